@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.22)
+# C is enabled because Debian's VTK 9.1 package needs MPI::MPI_C found before VTK (docs/dependencies.md).
+project(mmt VERSION 0.1.0 DESCRIPTION "Markerless human motion transfer" LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MMT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MMT_BUILD_BENCHMARKS "Build the Google Benchmark kernels" ON)
+option(MMT_BUILD_NOTEBOOKS "Build the literate notebooks in notebooks_cpp/" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(MmtHelpers)
+include(MmtDependencies)
+
+# Version string compiled into `mmt --version`.
+execute_process(COMMAND git describe --always --dirty --tags
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+  OUTPUT_VARIABLE MMT_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT MMT_GIT_DESCRIBE)
+  set(MMT_GIT_DESCRIBE "unknown")
+endif()
+
+if(MMT_BUILD_TESTS)
+  enable_testing()
+endif()
+
+add_subdirectory(modules)
+add_subdirectory(apps)
+if(MMT_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(MMT_BUILD_NOTEBOOKS)
+  add_subdirectory(notebooks_cpp)
+endif()

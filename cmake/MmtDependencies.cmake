@@ -1,0 +1,43 @@
+# Every third-party library comes from Debian's packages through its own CMake package.
+# They are found once here; each module links the ones it needs, PRIVATE unless a public
+# header of the module names their types (none does: public headers are std + Eigen + mmt).
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d)
+find_package(Ceres 2.1 REQUIRED)
+find_package(flann 1.9 REQUIRED)          # link flann::flann_cpp; pkg-config flags break the link (hdf5)
+find_package(CGAL 5.5 REQUIRED)
+# Debian's VTK 9.1 package refers to MPI::MPI_C: find MPI (C) first, or configuration fails.
+find_package(MPI REQUIRED COMPONENTS C)
+find_package(VTK 9.1 REQUIRED COMPONENTS
+  CommonCore CommonDataModel CommonColor FiltersSources FiltersGeneral FiltersCore
+  RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation InteractionStyle
+  IOImage IOPLY ChartsCore ViewsContext2D RenderingContextOpenGL2)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search features registration filters)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 QUIET CONFIG)
+if(NOT CLI11_FOUND)
+  # Debian's libcli11-dev ships the header; its CMake package is not always installed.
+  find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
+  add_library(CLI11::CLI11 INTERFACE IMPORTED)
+  target_include_directories(CLI11::CLI11 INTERFACE ${CLI11_INCLUDE_DIR})
+endif()
+find_package(Threads REQUIRED)
+
+if(MMT_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  find_program(MMT_XVFB_RUN xvfb-run)
+endif()
+if(MMT_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+# PCL's config exports its include directories and definitions as variables rather than targets.
+if(NOT TARGET mmt_pcl)
+  add_library(mmt_pcl INTERFACE)
+  target_include_directories(mmt_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(mmt_pcl INTERFACE ${PCL_LIBRARIES})
+  target_compile_definitions(mmt_pcl INTERFACE ${PCL_DEFINITIONS})
+endif()

@@ -1,0 +1,3 @@
+mmt_add_module(NAME body
+  SOURCES src/body_model.cc src/exercise.cc
+  PUBLIC_DEPS mmt::core)

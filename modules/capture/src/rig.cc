@@ -1,0 +1,58 @@
+#include "mmt/capture/rig.h"
+
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+#include "mmt/core/error.h"
+
+namespace mmt::capture {
+
+void Rig::Check() const {
+  if (cameras.empty()) throw Error("rig: no cameras");
+  std::set<std::string> names;
+  for (size_t k = 0; k < cameras.size(); ++k) {
+    try {
+      cameras[k].Check();
+    } catch (const Error& e) {
+      throw Error("rig: cameras[" + std::to_string(k) + "]: " + e.what());
+    }
+    if (!names.insert(cameras[k].name).second) {
+      throw Error("rig: cameras[" + std::to_string(k) + "].name: '" + cameras[k].name + "' used twice");
+    }
+  }
+}
+
+void RigGeneratorOptions::Check() const {
+  auto fail = [](const std::string& f, const std::string& w) { throw Error("rig generator: " + f + ": " + w); };
+  if (num_cameras < 1) fail("num_cameras", "must be at least 1");
+  if (!(radius_m > 0) || !std::isfinite(radius_m)) fail("radius_m", "must be positive");
+  if (!std::isfinite(height_m)) fail("height_m", "not finite");
+  if (!look_at.allFinite() || !center.allFinite()) fail("look_at/center", "not finite");
+  if (!(focal_px > 0) || !std::isfinite(focal_px)) fail("focal_px", "must be positive");
+  if (width < 1 || height < 1) fail("width/height", "must be positive");
+}
+
+Rig GenerateRig(const RigGeneratorOptions& o) {
+  o.Check();
+  Rig rig;
+  for (int k = 0; k < o.num_cameras; ++k) {
+    const double az = (o.first_azimuth_deg + 360.0 * k / o.num_cameras) * M_PI / 180.0;
+    const Eigen::Vector3d c(o.center.x() + o.radius_m * std::cos(az), o.center.y() + o.radius_m * std::sin(az),
+                            o.height_m);
+    Camera cam;
+    char name[16];
+    std::snprintf(name, sizeof(name), "cam%02d", k);
+    cam.name = name;
+    cam.width = o.width;
+    cam.height = o.height;
+    cam.fx = cam.fy = o.focal_px;
+    cam.cx = 0.5 * (o.width - 1);
+    cam.cy = 0.5 * (o.height - 1);
+    cam.cam_from_world = LookAt(c, o.look_at);
+    rig.cameras.push_back(cam);
+  }
+  return rig;
+}
+
+}  // namespace mmt::capture

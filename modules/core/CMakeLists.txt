@@ -1,0 +1,5 @@
+mmt_add_module(NAME core
+  SOURCES src/rotation.cc src/error.cc src/text.cc src/atomic_file.cc src/progress.cc src/report.cc src/version.cc
+  PRIVATE_DEPS nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_definitions(mmt_core PRIVATE
+  MMT_VERSION="${PROJECT_VERSION}" MMT_GIT_DESCRIBE="${MMT_GIT_DESCRIBE}")

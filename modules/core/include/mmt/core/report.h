@@ -1,0 +1,39 @@
+#pragma once
+// The record every bench-like command writes with --json FILE:
+//   {"stage": ..., "scene": ..., "config": {...}, "metrics": {...}, "timings_ms": {...}}
+// Later issues name the metric keys each stage must report.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <variant>
+#include <vector>
+
+namespace mmt {
+
+using ConfigValue = std::variant<bool, int64_t, double, std::string>;
+
+struct BenchReport {
+  std::string stage;  // e.g. "motion", "hull", "track"
+  std::string scene;  // scene file, capture folder or input file the figures come from
+  std::vector<std::pair<std::string, ConfigValue>> config;  // settings that produced the figures
+  std::vector<std::pair<std::string, double>> metrics;      // NaN is written as null
+  std::vector<std::pair<std::string, double>> timings_ms;
+
+  // Set or replace a key, keeping first-insertion order.
+  void SetConfig(const std::string& key, ConfigValue value);
+  void SetMetric(const std::string& key, double value);
+  void SetTiming(const std::string& key, double ms);
+
+  // Value of a metric, NaN when absent.
+  double Metric(const std::string& key) const;
+};
+
+// Pretty-printed JSON text of the report.
+std::string ToJson(const BenchReport& report);
+
+// Writes ToJson(report) atomically to `path`.
+void WriteJson(const BenchReport& report, const std::filesystem::path& path);
+
+}  // namespace mmt

@@ -1,0 +1,64 @@
+#pragma once
+// Small, strict text-parsing helpers shared by the readers of outside input (BVH, ASF/AMC, ...).
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace mmt {
+
+// Whitespace-separated token and the 1-based line it starts on.
+struct Token {
+  std::string_view text;
+  int line = 0;
+};
+
+// Walks a text buffer token by token, counting lines. The buffer must outlive the tokenizer.
+class Tokenizer {
+ public:
+  explicit Tokenizer(std::string_view text) : text_(text) {}
+
+  // Next token, or false at the end of the text.
+  bool Next(Token* token);
+  // Like Next, without consuming.
+  bool Peek(Token* token);
+  // Line of the current position (after the last token read).
+  int line() const { return line_; }
+  // The rest of the current line, without consuming the newline; for "Frame Time: 0.0083".
+  std::string_view RestOfLine();
+  // Byte offset of the current position.
+  size_t offset() const { return pos_; }
+
+ private:
+  void SkipSpace();
+  std::string_view text_;
+  size_t pos_ = 0;
+  int line_ = 1;
+};
+
+enum class NumberStatus { kOk, kSyntax, kNotFinite };
+
+// Parses the whole of `s` as a decimal floating-point number ("1", "-2.5e3", "+.5"); a trailing
+// character, "nan" or "inf" is reported rather than accepted.
+NumberStatus ParseNumber(std::string_view s, double* value);
+
+// Parses the whole of `s` as a decimal integer.
+bool ParseInteger(std::string_view s, long long* value);
+
+// Splits a line at runs of whitespace.
+std::vector<std::string_view> SplitWhitespace(std::string_view line);
+
+// Lines of a buffer, without their line terminators ("\n" or "\r\n").
+std::vector<std::string_view> SplitLines(std::string_view text);
+
+bool EqualsIgnoreCase(std::string_view a, std::string_view b);
+std::string ToLower(std::string_view s);
+
+// Shortest decimal text that reads back as exactly the same double.
+std::string FormatDouble(double value);
+
+// Reads a whole file; throws InputError naming the file when it cannot be opened or is a directory.
+std::string ReadTextFile(const std::filesystem::path& path);
+
+}  // namespace mmt

@@ -1,0 +1,173 @@
+#include "mmt/viz/offscreen.h"
+
+#include <vtkActor.h>
+#include <vtkActor2D.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkGlyph3D.h>
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkPNGWriter.h>
+#include <vtkPoints.h>
+#include <vtkPointData.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkSmartPointer.h>
+#include <vtkSphereSource.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkWindowToImageFilter.h>
+
+#include <cstdlib>
+#include <cstring>
+
+#include "mmt/core/atomic_file.h"
+#include "mmt/core/error.h"
+
+namespace mmt::viz {
+
+struct OffscreenRenderer::Impl {
+  vtkNew<vtkRenderWindow> window;
+  vtkNew<vtkRenderer> renderer;
+  int width, height;
+};
+
+OffscreenRenderer::OffscreenRenderer(int width, int height) : impl_(std::make_unique<Impl>()) {
+  if (width < 1 || height < 1) throw Error("OffscreenRenderer: size must be positive");
+  impl_->width = width;
+  impl_->height = height;
+  impl_->window->SetOffScreenRendering(1);
+  impl_->window->SetSize(width, height);
+  impl_->window->SetMultiSamples(4);
+  impl_->window->AddRenderer(impl_->renderer);
+}
+
+OffscreenRenderer::~OffscreenRenderer() = default;
+
+namespace {
+
+vtkSmartPointer<vtkActor> LineActor(const LineSet& l) {
+  vtkNew<vtkPoints> pts;
+  for (const auto& p : l.points) pts->InsertNextPoint(p.x(), p.y(), p.z());
+  vtkNew<vtkCellArray> cells;
+  for (const auto& [a, b] : l.segments) {
+    const vtkIdType ids[2] = {a, b};
+    cells->InsertNextCell(2, ids);
+  }
+  vtkNew<vtkPolyData> poly;
+  poly->SetPoints(pts);
+  poly->SetLines(cells);
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(poly);
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetColor(l.color.x(), l.color.y(), l.color.z());
+  actor->GetProperty()->SetLineWidth(static_cast<float>(l.width_px));
+  actor->GetProperty()->SetLighting(false);
+  return actor;
+}
+
+vtkSmartPointer<vtkActor> SphereActor(const SphereSet& s) {
+  vtkNew<vtkPoints> pts;
+  for (const auto& p : s.centers) pts->InsertNextPoint(p.x(), p.y(), p.z());
+  vtkNew<vtkPolyData> centers;
+  centers->SetPoints(pts);
+  vtkNew<vtkSphereSource> sphere;
+  sphere->SetRadius(s.radius_m);
+  sphere->SetThetaResolution(16);
+  sphere->SetPhiResolution(12);
+  vtkNew<vtkGlyph3D> glyphs;
+  glyphs->SetInputData(centers);
+  glyphs->SetSourceConnection(sphere->GetOutputPort());
+  glyphs->ScalingOff();
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputConnection(glyphs->GetOutputPort());
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetColor(s.color.x(), s.color.y(), s.color.z());
+  return actor;
+}
+
+}  // namespace
+
+RgbImage OffscreenRenderer::Render(const Scene& scene, const ViewCamera& cam) {
+  const char* display = std::getenv("DISPLAY");
+  if (!display || !*display) {
+    throw Error("VTK rendering needs an X display: run under `xvfb-run -a` (package xvfb)");
+  }
+  vtkRenderer* r = impl_->renderer;
+  r->RemoveAllViewProps();
+  r->SetBackground(scene.background.x(), scene.background.y(), scene.background.z());
+  for (const LineSet& l : scene.lines) r->AddActor(LineActor(l));
+  for (const SphereSet& s : scene.spheres) r->AddActor(SphereActor(s));
+  for (const TextLabel& t : scene.labels) {
+    vtkNew<vtkTextActor> text;
+    text->SetInput(t.text.c_str());
+    text->SetDisplayPosition(t.x_px, t.y_px);
+    text->GetTextProperty()->SetFontSize(t.size_pt);
+    text->GetTextProperty()->SetColor(t.color.x(), t.color.y(), t.color.z());
+    r->AddActor2D(text);
+  }
+  vtkCamera* c = r->GetActiveCamera();
+  c->SetPosition(cam.eye.x(), cam.eye.y(), cam.eye.z());
+  c->SetFocalPoint(cam.target.x(), cam.target.y(), cam.target.z());
+  c->SetViewUp(cam.up.x(), cam.up.y(), cam.up.z());
+  c->SetViewAngle(cam.view_angle_deg);
+  r->ResetCameraClippingRange();
+  impl_->window->Render();
+
+  vtkNew<vtkWindowToImageFilter> grab;
+  grab->SetInput(impl_->window);
+  grab->SetInputBufferTypeToRGB();
+  grab->ReadFrontBufferOff();
+  grab->Update();
+  vtkImageData* img = grab->GetOutput();
+  int dims[3];
+  img->GetDimensions(dims);
+  RgbImage out;
+  out.width = dims[0];
+  out.height = dims[1];
+  out.pixels.resize(static_cast<size_t>(out.width) * out.height * 3);
+  auto* scalars = vtkUnsignedCharArray::SafeDownCast(img->GetPointData()->GetScalars());
+  if (!scalars || scalars->GetNumberOfComponents() != 3) throw Error("VTK returned no RGB pixels");
+  const unsigned char* src = scalars->GetPointer(0);
+  // VTK's rows run from the bottom; ours from the top.
+  const size_t row = static_cast<size_t>(out.width) * 3;
+  for (int y = 0; y < out.height; ++y) {
+    std::memcpy(out.pixels.data() + y * row, src + (out.height - 1 - y) * row, row);
+  }
+  return out;
+}
+
+void WritePng(const RgbImage& image, const std::filesystem::path& path) {
+  if (image.width < 1 || image.height < 1 || image.pixels.size() != static_cast<size_t>(image.width) * image.height * 3) {
+    throw Error(path.string() + ": image to write has an inconsistent size");
+  }
+  vtkNew<vtkImageData> img;
+  img->SetDimensions(image.width, image.height, 1);
+  img->AllocateScalars(VTK_UNSIGNED_CHAR, 3);
+  auto* dst = static_cast<unsigned char*>(img->GetScalarPointer());
+  const size_t row = static_cast<size_t>(image.width) * 3;
+  for (int y = 0; y < image.height; ++y) {
+    std::memcpy(dst + y * row, image.pixels.data() + (image.height - 1 - y) * row, row);
+  }
+  AtomicOutputFile out(path);
+  vtkNew<vtkPNGWriter> writer;
+  writer->SetFileName(out.temp_path().c_str());
+  writer->SetInputData(img);
+  writer->Write();
+  if (writer->GetErrorCode() != 0) throw Error(path.string() + ": PNG write failed");
+  out.Commit();
+}
+
+void RenderSnapshot(const Scene& scene, const ViewCamera& camera, int width, int height,
+                    const std::filesystem::path& png) {
+  OffscreenRenderer renderer(width, height);
+  WritePng(renderer.Render(scene, camera), png);
+}
+
+}  // namespace mmt::viz

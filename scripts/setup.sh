@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Installs what is missing (Debian packages, idempotent), then configures and builds mmt.
+#   scripts/setup.sh [build-type]     build-type: Release (default) | Debug | RelWithDebInfo
+# Environment: MMT_BUILD_DIR (default build/<build-type, lower case>), MMT_JOBS (default: nproc).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+# The libraries this field uses, all from Debian's packages (see docs/dependencies.md).
+packages=(
+  build-essential cmake ninja-build ccache git pkg-config
+  libeigen3-dev libpcl-dev libcgal-dev libflann-dev libopencv-dev libceres-dev libvtk9-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
+  xvfb xauth ffmpeg
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
+  [[ "$status" == "install ok installed" ]] || missing+=("$p")
+done
+
+if ((${#missing[@]})); then
+  echo "setup: installing ${#missing[@]} missing package(s): ${missing[*]}"
+  sudo=""
+  if [[ $(id -u) -ne 0 ]]; then sudo="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -q
+  $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
+else
+  echo "setup: all ${#packages[@]} packages present"
+fi
+
+build_type=${1:-Release}
+build_dir=${MMT_BUILD_DIR:-build/${build_type,,}}
+jobs=${MMT_JOBS:-$(nproc)}
+launcher=()
+if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache); fi
+
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="$build_type" "${launcher[@]}"
+cmake --build "$build_dir" -j "$jobs"

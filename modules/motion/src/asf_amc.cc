@@ -84,8 +84,8 @@ bool ParseDof(std::string_view name, Dof* d) {
   return true;
 }
 
-// `axis ax ay az XYZ`: C = R_X(ax) R_Y(ay) R_Z(az) for order "XYZ" (first listed outermost),
-// the convention of the CMU database's own viewer.
+// `axis ax ay az XYZ`: the axis listed first is applied first (innermost), as for AMC values:
+// C = R_Z(az) R_Y(ay) R_X(ax) for "XYZ" - the convention of the CMU database's own viewer.
 Eigen::Matrix3d AxisFrame(const std::vector<std::string_view>& t, size_t first, bool degrees,
                           const std::string& file, int line, const std::string& field) {
   if (t.size() != first + 4) Fail(file, line, field, "expected three angles and an axis order");
@@ -93,10 +93,9 @@ Eigen::Matrix3d AxisFrame(const std::vector<std::string_view>& t, size_t first, 
   for (int k = 0; k < 3; ++k) a[k] = Num(t[first + k], file, line, field) * (degrees ? kDeg : 1.0);
   const std::string order = ToLower(t[first + 3]);
   if (!IsTaitBryanOrder(order)) Fail(file, line, field, "axis order must be three distinct axes, found '" + std::string(t[first + 3]) + "'");
-  // Angles are given per axis (x, y, z); the order says how they compose.
-  Eigen::Vector3d ordered;
-  for (int k = 0; k < 3; ++k) ordered[k] = a[order[k] - 'x'];
-  return RotationFromEuler(order, ordered);
+  Eigen::Matrix3d c = Eigen::Matrix3d::Identity();
+  for (char axis : order) c = AxisRotation(axis - 'x', a[axis - 'x']) * c;
+  return c;
 }
 
 AsfSkeleton ParseAsf(std::string_view text, const std::string& file) {
@@ -142,7 +141,8 @@ AsfSkeleton ParseAsf(std::string_view text, const std::string& file) {
         if (key == "position") {
           s.root_position = v;
         } else {
-          s.root_axis = RotationFromEuler("XYZ", v * (s.degrees ? kDeg : 1.0));
+          const Eigen::Vector3d r = v * (s.degrees ? kDeg : 1.0);
+          s.root_axis = AxisRotation(2, r.z()) * AxisRotation(1, r.y()) * AxisRotation(0, r.x());
         }
       }
     } else if (section == "bonedata") {

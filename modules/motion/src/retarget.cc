@@ -1,5 +1,6 @@
 #include "mmt/motion/retarget.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -100,6 +101,41 @@ Eigen::Matrix3d TorsoFrame(const Eigen::Vector3d& hip_l, const Eigen::Vector3d& 
   f.col(1) = up.cross(lat);
   f.col(2) = up;
   return f;
+}
+
+// Rotation taking our rest bone `a` with hinge axis `h` onto the source's bone `b` with hinge `hs`
+// (hinges made perpendicular to their bones): frames (a, h, a x h) -> (b, hs, b x hs).
+Eigen::Matrix3d HingeAlignment(const Eigen::Vector3d& a, const Eigen::Vector3d& h, const Eigen::Vector3d& b,
+                               const Eigen::Vector3d& hs) {
+  auto frame = [](const Eigen::Vector3d& bone, const Eigen::Vector3d& hinge) {
+    const Eigen::Vector3d z = bone.normalized();
+    const Eigen::Vector3d x = (hinge - hinge.dot(z) * z).normalized();
+    Eigen::Matrix3d f;
+    f.col(0) = z;
+    f.col(1) = x;
+    f.col(2) = z.cross(x);
+    return f;
+  };
+  return frame(b, hs) * frame(a, h).transpose();
+}
+
+// Principal axis of a set of rotation vectors (weighted by angle^2), signed so that the mean
+// rotation about it is positive. Returns false when the rotations are too small to tell (RMS angle
+// under 5 degrees) or the axis is not clearly dominant.
+bool PrincipalHingeAxis(const std::vector<Eigen::Vector3d>& w, Eigen::Vector3d* axis) {
+  if (w.empty()) return false;
+  Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+  for (const auto& v : w) m += v * v.transpose();
+  m /= static_cast<double>(w.size());
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(m);
+  const double l1 = es.eigenvalues()[2], l2 = es.eigenvalues()[1];
+  if (!(l1 > 0) || std::sqrt(l1) < 5.0 * kDeg || l2 > 0.25 * l1) return false;
+  Eigen::Vector3d e = es.eigenvectors().col(2);
+  double along = 0;
+  for (const auto& v : w) along += v.dot(e);
+  if (along < 0) e = -e;
+  *axis = e.normalized();
+  return true;
 }
 
 }  // namespace
@@ -229,6 +265,30 @@ std::vector<Pose> RetargetToModel(const MotionClip& clip, const BodyModel& model
     if (src_dir.norm() < 1e-12) throw Error("retarget: source bone " + rep.mapping[l.key] + " has zero length");
     align.push_back(MinimalRotation(l.model_to - l.model_from, src_dir));
   }
+  // Hinge axes measured from the motion: relative rotations across each elbow and knee.
+  const int step = std::max(1, clip.num_frames() / 2000);
+  std::vector<std::vector<Rigid3d>> sampled;
+  for (int f = 0; f < clip.num_frames(); f += step) sampled.push_back(GlobalTransforms(clip, f));
+  const std::array<std::pair<int, int>, 4> hinge_limbs = {{{0, 1}, {2, 3}, {4, 5}, {6, 7}}};  // (upper, lower)
+  const std::array<int, 4> hinge_joint = {kElbowL, kElbowR, kKneeL, kKneeR};
+  for (int h = 0; h < 4; ++h) {
+    const Limb& up = limbs[hinge_limbs[h].first];
+    const Limb& lo = limbs[hinge_limbs[h].second];
+    const int ju = lm.at(up.key).joint, jl = lm.at(lo.key).joint;
+    std::vector<Eigen::Vector3d> w;
+    for (const auto& g : sampled) {
+      // In the world axes of the rest pose, where the source's joint frames are aligned.
+      w.push_back(s_in * RotationToAngleAxis(g[ju].rotation.transpose() * g[jl].rotation));
+    }
+    Eigen::Vector3d hs;
+    if (!PrincipalHingeAxis(w, &hs)) continue;
+    rep.hinge_axis_measured[h] = true;
+    const Eigen::Vector3d hm = model.HingeAxis(hinge_joint[h]);
+    align[hinge_limbs[h].first] =
+        HingeAlignment(up.model_to - up.model_from, hm, s_in * (rest_pos(up.distal_key) - rest_pos(up.key)), hs);
+    align[hinge_limbs[h].second] =
+        HingeAlignment(lo.model_to - lo.model_from, hm, s_in * (rest_pos(lo.distal_key) - rest_pos(lo.key)), hs);
+  }
   const Eigen::Matrix3d model_torso =
       TorsoFrame(model.joint_in_rest[kHipL], model.joint_in_rest[kHipR], model.joint_in_rest[kShoulderL],
                  model.joint_in_rest[kShoulderR]);
@@ -258,7 +318,15 @@ std::vector<Pose> RetargetToModel(const MotionClip& clip, const BodyModel& model
       sum[h] += deg;
       rep.hinge_residual_deg_max[h] = std::max(rep.hinge_residual_deg_max[h], deg);
     }
-    if (CountLimitViolations(model, poses.back(), 1e-6) > 0) ++rep.frames_outside_limits;
+    bool outside = false;
+    for (int d = 0; d < kNumDof; ++d) {
+      const double v = poses.back()[d];
+      if (v < model.limits[d].lower - 1e-6 || v > model.limits[d].upper + 1e-6) {
+        ++rep.dof_frames_outside_limits[d];
+        outside = true;
+      }
+    }
+    if (outside) ++rep.frames_outside_limits;
   }
   rep.frames = clip.num_frames();
   for (int h = 0; h < 4; ++h) rep.hinge_residual_deg_mean[h] = rep.frames > 0 ? sum[h] / rep.frames : 0.0;

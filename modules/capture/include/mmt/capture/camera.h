@@ -10,6 +10,7 @@
 //   xd = xn c + 2 p1 xn yn + p2 (r2 + 2 xn^2),  yd = yn c + p1 (r2 + 2 yn^2) + 2 p2 xn yn
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <string>
 

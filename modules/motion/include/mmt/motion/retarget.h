@@ -6,7 +6,12 @@
 //  - the torso's orientation is the frame of the hip and shoulder joints (up: hips to shoulders,
 //    lateral: right to left), so spine bending is averaged into the rigid torso;
 //  - each limb part takes the world rotation of the source joint mapped to it, after aligning the
-//    rest directions of the two bones (so T-pose and A-pose sources both work);
+//    rest pose of the two bones (so T-pose and A-pose sources both work): the bone directions, and
+//    about the bone the source's own elbow/knee hinge axis onto ours. A skeleton's rest pose says
+//    nothing about how its limbs are twisted, so the source hinge axis is measured from the motion:
+//    the principal axis of the relative rotations across the joint over all frames (sign: flexion
+//    positive on average); with less than 5 degrees of motion the bones are aligned by the minimal
+//    rotation alone;
 //  - elbows and knees keep the component of their relative rotation about the hinge axis; the rest
 //    (swing) is the projection residual, reported per hinge joint.
 
@@ -41,8 +46,11 @@ struct RetargetReport {
   // Per hinge (elbow_l, elbow_r, knee_l, knee_r): mean and max projection residual, degrees.
   std::array<double, 4> hinge_residual_deg_mean{};
   std::array<double, 4> hinge_residual_deg_max{};
+  // Per hinge: whether its axis was measured from the motion (else: minimal rest alignment).
+  std::array<bool, 4> hinge_axis_measured{};
   int frames = 0;
   int frames_outside_limits = 0;  // frames with at least one DOF beyond the model's limits
+  std::array<int, body::kNumDof> dof_frames_outside_limits{};  // per DOF
 };
 
 // Throws mmt::Error naming the keys that could not be mapped and the skeleton's joints.

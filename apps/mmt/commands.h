@@ -1,0 +1,17 @@
+#pragma once
+// Each file registers its subcommands; parsing stays thin, the work is in library functions.
+
+#include <CLI/CLI.hpp>
+#include <string>
+
+namespace mmt::cli {
+
+void AddMotionCommands(CLI::App& app);
+void AddRigCommands(CLI::App& app);
+void AddDemoCommand(CLI::App& app);
+void AddBenchCommands(CLI::App& app);
+
+// Prints "wrote FILE" to stdout (so scripts can follow what a command produced).
+void Wrote(const std::string& path);
+
+}  // namespace mmt::cli

@@ -1,0 +1,36 @@
+// mmt: one executable, one subcommand per pipeline stage (`mmt --help`).
+
+#include <cstdio>
+
+#include "commands.h"
+#include "mmt/core/error.h"
+#include "mmt/core/version.h"
+
+namespace mmt::cli {
+void Wrote(const std::string& path) { std::printf("wrote %s\n", path.c_str()); }
+}  // namespace mmt::cli
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "mmt: markerless human motion transfer (after Cheung, Baker, Hodgins and Kanade).\n"
+      "Kinematic models from silhouettes, markerless motion capture and image-based rendering\n"
+      "of one person performing another's motion. See README.md and docs/."};
+  app.set_version_flag("--version", "mmt " + mmt::VersionString());
+  app.require_subcommand(1);
+  mmt::cli::AddDemoCommand(app);
+  mmt::cli::AddMotionCommands(app);
+  mmt::cli::AddRigCommands(app);
+  mmt::cli::AddBenchCommands(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const mmt::Error& e) {
+    std::fprintf(stderr, "mmt: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mmt: internal error: %s\n", e.what());
+    return 3;
+  }
+  return 0;
+}

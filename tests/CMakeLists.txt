@@ -1,4 +1,43 @@
-# GoogleTest suites, one executable per module; each test case is one ctest entry.
+# GoogleTest suites, one executable per module; every test case is one ctest entry.
+# Tests assert against ground truth with stated tolerances; speed is measured in tests/bench/.
+
+mmt_add_test(NAME core
+  SOURCES core/rotation_test.cc core/text_test.cc core/atomic_file_test.cc core/progress_test.cc
+          core/report_test.cc
+  DEPS mmt::core nlohmann_json::nlohmann_json)
+
+mmt_add_test(NAME body
+  SOURCES body/body_model_test.cc
+  DEPS mmt::body Ceres::ceres)
+
+mmt_add_test(NAME capture
+  SOURCES capture/camera_test.cc capture/rig_test.cc
+  DEPS mmt::capture opencv_core opencv_calib3d)
+
 mmt_add_test(NAME motion
-  SOURCES motion/cmu_realdata_test.cc
+  SOURCES motion/bvh_test.cc motion/asf_amc_test.cc motion/retarget_test.cc motion/cmu_realdata_test.cc
   DEPS mmt::motion)
+
+mmt_add_test(NAME viz XVFB
+  SOURCES viz/offscreen_test.cc
+  DEPS mmt::viz opencv_core opencv_imgcodecs opencv_videoio)
+
+# One test per library the project builds on: it links and does something real.
+mmt_add_test(NAME deps_pcl SOURCES deps/pcl_test.cc DEPS mmt_pcl)
+mmt_add_test(NAME deps_cgal SOURCES deps/cgal_test.cc DEPS CGAL::CGAL)
+mmt_add_test(NAME deps_flann SOURCES deps/flann_test.cc DEPS flann::flann_cpp)
+mmt_add_test(NAME deps_opencv SOURCES deps/opencv_test.cc DEPS opencv_core opencv_imgcodecs)
+mmt_add_test(NAME deps_ceres SOURCES deps/ceres_test.cc DEPS Ceres::ceres)
+mmt_add_test(NAME deps_vtk XVFB SOURCES deps/vtk_test.cc
+  DEPS VTK::RenderingCore VTK::RenderingOpenGL2 VTK::FiltersSources VTK::IOImage VTK::CommonDataModel)
+vtk_module_autoinit(TARGETS test_deps_vtk MODULES VTK::RenderingOpenGL2 VTK::RenderingCore)
+
+mmt_add_test(NAME cli
+  SOURCES cli/cli_test.cc
+  DEPS mmt::motion nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli PRIVATE MMT_EXECUTABLE="$<TARGET_FILE:mmt>")
+add_dependencies(test_cli mmt)
+
+if(MMT_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

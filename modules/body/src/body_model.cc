@@ -31,10 +31,12 @@ constexpr std::array<const char*, kNumDof> kDofNames = {
 
 constexpr double kDeg = M_PI / 180.0;
 
-// Joint frame from the bone direction z and a flexion-axis hint orthogonalised against it.
-Eigen::Matrix3d JointFrame(const Eigen::Vector3d& bone, const Eigen::Vector3d& flexion_hint) {
+// Joint frame: z along the bone, x = z cross `motion` the flexion axis (a positive rotation about x
+// swings the bone towards `motion`, e.g. forwards), y = z cross x. Defined for any bone direction
+// not parallel to `motion`, so T-poses (arms along X) and A-poses alike.
+Eigen::Matrix3d JointFrame(const Eigen::Vector3d& bone, const Eigen::Vector3d& motion) {
   const Eigen::Vector3d z = bone.normalized();
-  const Eigen::Vector3d x = (flexion_hint - flexion_hint.dot(z) * z).normalized();
+  const Eigen::Vector3d x = z.cross(motion).normalized();
   Eigen::Matrix3d a;
   a.col(0) = x;
   a.col(1) = z.cross(x);
@@ -126,7 +128,7 @@ BodyModel MakeBodyModel(const BodyDimensions& dims, const std::string& name) {
 
   m.root_in_rest = {0.0, 0.0, hip_z + 0.03 * h};
 
-  const Eigen::Vector3d minus_x(-1, 0, 0), plus_x(1, 0, 0);
+  const Eigen::Vector3d forward(0, -1, 0), backward(0, 1, 0);
   for (int side = 0; side < 2; ++side) {
     const double sx = side == 0 ? 1.0 : -1.0;  // left is +X
     const int shoulder = side == 0 ? kShoulderL : kShoulderR;
@@ -144,12 +146,12 @@ BodyModel MakeBodyModel(const BodyDimensions& dims, const std::string& name) {
     const Eigen::Vector3d wrist = m.joint_in_rest[elbow] + lower_arm * arm_dir;
     const Eigen::Vector3d ankle = m.joint_in_rest[knee] + shank * leg_dir;
 
-    // Flexion swings the arm and thigh forward (-Y): positive about -X for a bone pointing down;
-    // the knee flexes backwards: positive about +X.
-    m.rest_from_joint[shoulder] = JointFrame(arm_dir, minus_x);
-    m.rest_from_joint[elbow] = JointFrame(arm_dir, minus_x);
-    m.rest_from_joint[hip] = JointFrame(leg_dir, minus_x);
-    m.rest_from_joint[knee] = JointFrame(leg_dir, plus_x);
+    // Flexion swings the arm, forearm and thigh forwards (-Y; about -X for a bone pointing down);
+    // the knee flexes backwards.
+    m.rest_from_joint[shoulder] = JointFrame(arm_dir, forward);
+    m.rest_from_joint[elbow] = JointFrame(arm_dir, forward);
+    m.rest_from_joint[hip] = JointFrame(leg_dir, forward);
+    m.rest_from_joint[knee] = JointFrame(leg_dir, backward);
 
     // With y = z x x, a positive y rotation moves a left limb towards the midline and a right limb
     // away from it, so the ab/adduction limits mirror between sides.

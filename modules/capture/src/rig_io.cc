@@ -14,6 +14,14 @@ namespace {
 // FileStorage writes them); 0 when it cannot be told.
 int LocateLine(std::string_view text, int index, const std::string& key) {
   const auto lines = SplitLines(text);
+  if (index < 0) {
+    if (key.empty()) return 0;
+    const std::regex top("^" + key + "\\s*:");
+    for (size_t i = 0; i < lines.size(); ++i) {
+      if (std::regex_search(std::string(lines[i]), top)) return static_cast<int>(i) + 1;
+    }
+    return 0;
+  }
   int cameras_line = -1;
   for (size_t i = 0; i < lines.size(); ++i) {
     if (std::regex_search(std::string(lines[i]), std::regex("^\\s*cameras\\s*:"))) {
@@ -22,7 +30,6 @@ int LocateLine(std::string_view text, int index, const std::string& key) {
     }
   }
   if (cameras_line < 0) return 0;
-  if (index < 0) return cameras_line + 1;
   int item = -1, item_line = 0;
   const std::regex item_start("^\\s*-");
   const std::regex key_re("(^|[\\s{,-])" + key + "\\s*:");
@@ -35,7 +42,7 @@ int LocateLine(std::string_view text, int index, const std::string& key) {
     }
     if (item == index && !key.empty() && std::regex_search(l, key_re)) return static_cast<int>(i) + 1;
   }
-  return item == index || item > index ? item_line : 0;
+  return item == index ? item_line : 0;
 }
 
 class RigReader {
@@ -93,8 +100,14 @@ class RigReader {
     }
     if (m.empty()) Fail(k, key, 0, "not an OpenCV matrix (!!opencv-matrix with rows, cols, dt, data)");
     m.convertTo(m, CV_64F);
+    // Vectors (distortion, t) may be written as a row or a column.
+    const bool vector = rows == 1 || (cols.size() == 1 && cols[0] == 1);
     bool shape_ok = false;
-    for (int cc : cols) shape_ok |= (m.rows == rows && m.cols == cc) || (rows == 1 && m.cols == 1 && m.rows == cc);
+    for (int cc : cols) {
+      const int n = rows * cc;
+      shape_ok |= vector ? (static_cast<int>(m.total()) == n && (m.rows == 1 || m.cols == 1))
+                         : (m.rows == rows && m.cols == cc);
+    }
     if (!shape_ok) {
       std::string want;
       for (int cc : cols) want += (want.empty() ? "" : " or ") + std::to_string(rows) + "x" + std::to_string(cc);

@@ -29,15 +29,17 @@ bool Tokenizer::Next(Token* token) {
   while (pos_ < text_.size() && !IsSpace(text_[pos_])) ++pos_;
   token->text = text_.substr(start, pos_ - start);
   token->line = line_;
+  last_token_line_ = line_;
   return true;
 }
 
 bool Tokenizer::Peek(Token* token) {
   const size_t pos = pos_;
-  const int line = line_;
+  const int line = line_, last = last_token_line_;
   const bool ok = Next(token);
   pos_ = pos;
   line_ = line;
+  last_token_line_ = last;
   return ok;
 }
 

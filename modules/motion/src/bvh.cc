@@ -21,7 +21,7 @@ class BvhParser {
     if (!EqualsIgnoreCase(t.text, "HIERARCHY")) Fail(t.line, "", "expected HIERARCHY, found '" + S(t) + "'");
     bool seen_root = false;
     while (true) {
-      if (!tok_.Next(&t)) Fail(tok_.line(), "MOTION", "unexpected end of file: no MOTION section (truncated?)");
+      if (!tok_.Next(&t)) Fail(tok_.last_token_line(), "MOTION", "unexpected end of file: no MOTION section (truncated?)");
       if (EqualsIgnoreCase(t.text, "ROOT")) {
         ParseJoint(-1, t.line);
         seen_root = true;
@@ -45,7 +45,7 @@ class BvhParser {
 
   double Number(const std::string& field) {
     Token t;
-    if (!tok_.Next(&t)) Fail(tok_.line(), field, "unexpected end of file, expected a number (truncated?)");
+    if (!tok_.Next(&t)) Fail(tok_.last_token_line(), field, "unexpected end of file, expected a number (truncated?)");
     double v = 0;
     switch (ParseNumber(t.text, &v)) {
       case NumberStatus::kOk: return v;
@@ -57,7 +57,7 @@ class BvhParser {
 
   void Expect(std::string_view word, const std::string& field) {
     Token t;
-    if (!tok_.Next(&t)) Fail(tok_.line(), field, "unexpected end of file, expected '" + std::string(word) + "' (truncated?)");
+    if (!tok_.Next(&t)) Fail(tok_.last_token_line(), field, "unexpected end of file, expected '" + std::string(word) + "' (truncated?)");
     if (t.text != word) Fail(t.line, field, "expected '" + std::string(word) + "', found '" + S(t) + "'");
   }
 
@@ -74,7 +74,7 @@ class BvhParser {
     bool seen_offset = false, seen_channels = false;
     Token t;
     while (true) {
-      if (!tok_.Next(&t)) Fail(tok_.line(), field, "unexpected end of file inside joint (truncated?)");
+      if (!tok_.Next(&t)) Fail(tok_.last_token_line(), field, "unexpected end of file inside joint (truncated?)");
       if (EqualsIgnoreCase(t.text, "OFFSET")) {
         if (seen_offset) Fail(t.line, field + ".OFFSET", "given twice");
         seen_offset = true;
@@ -113,12 +113,12 @@ class BvhParser {
   // children, so indices stay in file order.
   void ParseChannels(int index, const std::string& field) {
     Token t;
-    if (!tok_.Next(&t)) Fail(tok_.line(), field + ".CHANNELS", "unexpected end of file (truncated?)");
+    if (!tok_.Next(&t)) Fail(tok_.last_token_line(), field + ".CHANNELS", "unexpected end of file (truncated?)");
     long long n = 0;
     if (!ParseInteger(t.text, &n) || n < 0 || n > 6) Fail(t.line, field + ".CHANNELS", "count must be 0..6, found '" + S(t) + "'");
     SkeletonJoint& j = clip_.joints[index];
     for (long long k = 0; k < n; ++k) {
-      if (!tok_.Next(&t)) Fail(tok_.line(), field + ".CHANNELS", "unexpected end of file (truncated?)");
+      if (!tok_.Next(&t)) Fail(tok_.last_token_line(), field + ".CHANNELS", "unexpected end of file (truncated?)");
       Channel c;
       if (!ParseChannelName(t.text, &c)) {
         Fail(t.line, field + ".CHANNELS", "unknown channel name '" + S(t) + "' (channel " + std::to_string(k + 1) +
@@ -136,7 +136,7 @@ class BvhParser {
   void ParseMotion() {
     Token t;
     if (!tok_.Next(&t) || !EqualsIgnoreCase(t.text, "Frames:")) Fail(t.line ? t.line : tok_.line(), "Frames", "expected 'Frames:'");
-    if (!tok_.Next(&t)) Fail(tok_.line(), "Frames", "unexpected end of file (truncated?)");
+    if (!tok_.Next(&t)) Fail(tok_.last_token_line(), "Frames", "unexpected end of file (truncated?)");
     long long frames = 0;
     if (!ParseInteger(t.text, &frames) || frames < 0) Fail(t.line, "Frames", "expected a frame count, found '" + S(t) + "'");
     Token a, b;
@@ -144,7 +144,7 @@ class BvhParser {
       Fail(a.line ? a.line : tok_.line(), "Frame Time", "expected 'Frame Time:'");
     }
     const double dt = Number("Frame Time");
-    if (!(dt > 0)) Fail(tok_.line(), "Frame Time", "must be positive");
+    if (!(dt > 0)) Fail(tok_.last_token_line(), "Frame Time", "must be positive");
     clip_.frame_time_s = dt;
     tok_.RestOfLine();
 

@@ -25,6 +25,8 @@ class Tokenizer {
   bool Peek(Token* token);
   // Line of the current position (after the last token read).
   int line() const { return line_; }
+  // Line of the last token read (1 before any): where "unexpected end of file" points.
+  int last_token_line() const { return last_token_line_; }
   // The rest of the current line, without consuming the newline; for "Frame Time: 0.0083".
   std::string_view RestOfLine();
   // Byte offset of the current position.
@@ -35,6 +37,7 @@ class Tokenizer {
   std::string_view text_;
   size_t pos_ = 0;
   int line_ = 1;
+  int last_token_line_ = 1;
 };
 
 enum class NumberStatus { kOk, kSyntax, kNotFinite };

@@ -1,0 +1,84 @@
+// Kernels every later stage runs millions of times. Run the Release build:
+//   build/release/tests/bench/bench_kernels --benchmark_repetitions=5 --benchmark_report_aggregates_only
+// and record medians in docs/benchmarks.md.
+
+#include <benchmark/benchmark.h>
+#include <ceres/jet.h>
+
+#include <random>
+
+#include "mmt/body/exercise.h"
+#include "mmt/capture/rig.h"
+#include "mmt/motion/bvh.h"
+#include "mmt/motion/model_clip.h"
+#include "mmt/motion/retarget.h"
+
+namespace {
+
+using namespace mmt;
+
+body::Pose SomePose(const body::BodyModel& m) {
+  body::Pose p = body::RestPose(m);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  for (int d = 3; d < body::kNumDof; ++d) p[d] = u(rng);
+  return p;
+}
+
+void BM_ForwardKinematicsDouble(benchmark::State& state) {
+  const body::BodyModel m = body::DefaultBodyModel();
+  const body::Pose p = SomePose(m);
+  std::array<Rigid3d, body::kNumParts> parts;
+  for (auto _ : state) {
+    body::WorldFromParts<double>(m, p.data(), &parts);
+    benchmark::DoNotOptimize(parts);
+  }
+}
+BENCHMARK(BM_ForwardKinematicsDouble);
+
+void BM_ForwardKinematicsJet22(benchmark::State& state) {
+  const body::BodyModel m = body::DefaultBodyModel();
+  const body::Pose p = SomePose(m);
+  using Jet = ceres::Jet<double, body::kNumDof>;
+  std::array<Jet, body::kNumDof> x;
+  for (int d = 0; d < body::kNumDof; ++d) x[d] = Jet(p[d], d);
+  std::array<Rigid3<Jet>, body::kNumParts> parts;
+  for (auto _ : state) {
+    body::WorldFromParts<Jet>(m, x.data(), &parts);
+    benchmark::DoNotOptimize(parts);
+  }
+}
+BENCHMARK(BM_ForwardKinematicsJet22);
+
+void BM_ProjectDistorted(benchmark::State& state) {
+  capture::Camera cam = capture::GenerateRig()[0];
+  cam.distortion = {-0.2, 0.05, 0.001, -0.001, 0.01, 0, 0, 0};
+  const Eigen::Vector3d x(0.1, 0.2, 1.0);
+  Eigen::Vector2d px;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(cam.Project(x, &px));
+    benchmark::DoNotOptimize(px);
+  }
+}
+BENCHMARK(BM_ProjectDistorted);
+
+void BM_UndistortedRay(benchmark::State& state) {
+  capture::Camera cam = capture::GenerateRig()[0];
+  cam.distortion = {-0.2, 0.05, 0.001, -0.001, 0.01, 0, 0, 0};
+  for (auto _ : state) benchmark::DoNotOptimize(cam.RayThrough(Eigen::Vector2d(100.5, 50.25)));
+}
+BENCHMARK(BM_UndistortedRay);
+
+void BM_BvhParse480Frames(benchmark::State& state) {
+  const body::BodyModel m = body::DefaultBodyModel();
+  std::vector<body::Pose> poses;
+  for (int j = 0; j < body::kNumJoints; ++j) {
+    for (const auto& p : body::ExerciseMotion(m, j, 60)) poses.push_back(p);
+  }
+  const std::string text = motion::FormatBvh(motion::ModelMotionToClip(m, poses, 1.0 / 30));
+  for (auto _ : state) benchmark::DoNotOptimize(motion::ParseBvh(text, "bench.bvh"));
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(text.size()));
+}
+BENCHMARK(BM_BvhParse480Frames);
+
+}  // namespace

@@ -1,0 +1,160 @@
+// The mmt executable end to end: help, version, motion info/convert, rig, bench JSON, bad input.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "../support/realdata.h"
+#include "../support/temp_dir.h"
+#include "mmt/body/exercise.h"
+#include "mmt/core/atomic_file.h"
+#include "mmt/core/text.h"
+#include "mmt/motion/bvh.h"
+#include "mmt/motion/model_clip.h"
+
+namespace mmt {
+namespace {
+
+struct CommandResult {
+  int code;
+  std::string out;  // stdout and stderr
+};
+
+CommandResult Mmt(const std::string& args) {
+  const std::string cmd = std::string(MMT_EXECUTABLE) + " " + args + " 2>&1";
+  CommandResult r{-1, ""};
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::filesystem::path WriteExerciseBvh(const testing::TempDir& dir, int frames_per_joint) {
+  const body::BodyModel m = body::DefaultBodyModel();
+  std::vector<body::Pose> poses;
+  for (int j = 0; j < body::kNumJoints; ++j) {
+    for (const auto& p : body::ExerciseMotion(m, j, frames_per_joint)) poses.push_back(p);
+  }
+  const auto path = dir / "exercise.bvh";
+  motion::WriteBvh(motion::ModelMotionToClip(m, poses, 1.0 / 25), path);
+  return path;
+}
+
+TEST(Cli, HelpListsTheSubcommands) {
+  const CommandResult r = Mmt("--help");
+  EXPECT_EQ(r.code, 0);
+  for (const char* cmd : {"demo", "motion", "rig", "bench"}) EXPECT_NE(r.out.find(cmd), std::string::npos) << cmd;
+  const CommandResult m = Mmt("motion info --help");
+  EXPECT_EQ(m.code, 0);
+  EXPECT_NE(m.out.find("--json"), std::string::npos);
+  EXPECT_NE(Mmt("motion convert --help").out.find("--to-model"), std::string::npos);
+}
+
+TEST(Cli, VersionAndUsageErrors) {
+  const CommandResult v = Mmt("--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_EQ(v.out.rfind("mmt 0.", 0), 0u) << v.out;
+  EXPECT_NE(Mmt("").code, 0) << "a subcommand is required";
+  EXPECT_NE(Mmt("frobnicate").code, 0);
+  EXPECT_NE(Mmt("motion info").code, 0) << "FILE is required";
+}
+
+TEST(Cli, MotionInfoPrintsAndWritesJson) {
+  testing::TempDir dir;
+  const auto bvh = WriteExerciseBvh(dir, 10);
+  const CommandResult r = Mmt("motion info " + bvh.string() + " --json " + (dir / "info.json").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("frames:     80"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("fps:        25"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("duration:   3.200 s"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("joints:     9"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(ReadTextFile(dir / "info.json"));
+  for (const char* k : {"stage", "scene", "config", "metrics", "timings_ms"}) EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["metrics"]["frames"], 80);
+  EXPECT_EQ(j["metrics"]["joints"], 9);
+  EXPECT_DOUBLE_EQ(j["metrics"]["fps"].get<double>(), 25.0);
+}
+
+TEST(Cli, MotionConvertToModelRoundTrips) {
+  testing::TempDir dir;
+  const auto bvh = WriteExerciseBvh(dir, 6);
+  const auto out = dir / "model.bvh";
+  const CommandResult r = Mmt("motion convert " + bvh.string() + " " + out.string() + " --to-model --json " + (dir / "c.json").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("retargeted 48 frames"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("hinge projection residual"), std::string::npos);
+  const auto a = motion::ReadBvh(bvh), b = motion::ReadBvh(out);
+  ASSERT_EQ(a.num_frames(), b.num_frames());
+  double worst = 0;
+  for (int f = 0; f < a.num_frames(); ++f) {
+    const auto pa = motion::JointPositions(a, f), pb = motion::JointPositions(b, f);
+    for (size_t j = 0; j < pa.size(); ++j) worst = std::max(worst, (pa[j] - pb[j]).norm());
+  }
+  EXPECT_LT(worst, 1e-4) << "centimetres";
+}
+
+TEST(Cli, RigGenerateAndInfo) {
+  testing::TempDir dir;
+  const auto rig = dir / "rig.yaml";
+  ASSERT_EQ(Mmt("rig generate --out " + rig.string() + " --cameras 6 --radius 4").code, 0);
+  const CommandResult r = Mmt("rig info " + rig.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("6 cameras"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cam05"), std::string::npos);
+}
+
+TEST(Cli, BenchMotionWritesTheFiveKeys) {
+  testing::TempDir dir;
+  const CommandResult r = Mmt("bench motion --repeats 1 --json " + (dir / "b.json").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(ReadTextFile(dir / "b.json"));
+  EXPECT_EQ(j["stage"], "motion");
+  EXPECT_GT(j["metrics"]["retarget_us_per_frame"].get<double>(), 0.0);
+  EXPECT_TRUE(j["timings_ms"].contains("read"));
+}
+
+// Bad input: exit code 1 and one line naming the file (and line and field when there is one).
+TEST(Cli, BadInputGetsOneClearLine) {
+  testing::TempDir dir;
+  WriteFileAtomic(dir / "trunc.bvh", "HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 0 0\n");
+  WriteFileAtomic(dir / "notes.txt", "hello");
+  WriteFileAtomic(dir / "bad_rig.yaml", "%YAML:1.0\n---\nnum_cameras: 1\ncameras:\n  - { name: a, image_width: 640 }\n");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"motion info " + (dir / "missing.bvh").string(), "missing.bvh: no such file"},
+      {"motion info " + (dir / "trunc.bvh").string(), "trunc.bvh:4: Hips: unexpected end of file"},
+      {"motion info " + (dir / "notes.txt").string(), "notes.txt: unknown motion format '.txt'"},
+      {"rig info " + (dir / "bad_rig.yaml").string(), "bad_rig.yaml:5: cameras[0].image_height: missing"},
+      {"motion convert " + (dir / "trunc.bvh").string() + " " + (dir / "o.bvh").string(), "trunc.bvh:4"},
+  };
+  for (const auto& [args, expected] : cases) {
+    const CommandResult r = Mmt(args);
+    EXPECT_EQ(r.code, 1) << args << "\n" << r.out;
+    EXPECT_EQ(r.out.rfind("mmt: error: ", 0), 0u) << r.out;
+    EXPECT_NE(r.out.find(expected), std::string::npos) << r.out;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << "one line: " << r.out;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "o.bvh")) << "nothing written on failure";
+}
+
+TEST(Cli, RealCmuFrameCounts) {
+  MMT_REQUIRE_REALDATA(bvh, "cmu-mocap/01_01.bvh");
+  const CommandResult b = Mmt("motion info " + bvh.string());
+  ASSERT_EQ(b.code, 0) << b.out;
+  EXPECT_NE(b.out.find("frames:     2752"), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find("fps:        120"), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find("joints:     31"), std::string::npos) << b.out;
+  const CommandResult a = Mmt("motion info " + (bvh.parent_path() / "01_01.amc").string());
+  ASSERT_EQ(a.code, 0) << a.out;
+  EXPECT_NE(a.out.find("frames:     2751"), std::string::npos) << a.out;
+  EXPECT_NE(a.out.find("duration:   22.925 s"), std::string::npos) << a.out;
+}
+
+}  // namespace
+}  // namespace mmt

@@ -4,6 +4,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "../support/replace.h"
 #include "../support/temp_dir.h"
 #include "mmt/capture/layout.h"
 #include "mmt/core/error.h"
@@ -170,11 +171,7 @@ std::string ErrorOf(const std::string& text) {
   return "(no error)";
 }
 
-std::string Replace(std::string s, const std::string& from, const std::string& to) {
-  const size_t p = s.find(from);
-  if (p == std::string::npos) throw std::logic_error("test text not found: " + from);
-  return s.replace(p, from.size(), to);
-}
+using testing::Replace;
 
 TEST(RigFileErrors, MalformedYaml) {
   const std::string e = ErrorOf(Replace(kHandWritten, "image_width: 640", "image_width: [640"));

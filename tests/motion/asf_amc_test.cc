@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../support/replace.h"
 #include "../support/temp_dir.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
@@ -60,11 +61,7 @@ upper 90 0 0
 lower 90
 )";
 
-std::string Replace(std::string s, const std::string& from, const std::string& to) {
-  const size_t p = s.find(from);
-  if (p == std::string::npos) throw std::logic_error("test text not found: " + from);
-  return s.replace(p, from.size(), to);
-}
+using testing::Replace;
 
 TEST(AsfAmc, SkeletonAndFrames) {
   const MotionClip c = ParseAsfAmc(kAsf, "t.asf", kAmc, "t.amc");

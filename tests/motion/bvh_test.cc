@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../support/replace.h"
 #include "mmt/core/error.h"
 
 namespace mmt::motion {
@@ -48,11 +49,7 @@ Frame Time: .04
 1 2 3 90 0 0 0 0 0 3 0 0 0 0 90 90
 )";
 
-std::string Replace(std::string s, const std::string& from, const std::string& to) {
-  const size_t p = s.find(from);
-  if (p == std::string::npos) throw std::logic_error("test text not found: " + from);
-  return s.replace(p, from.size(), to);
-}
+using testing::Replace;
 
 TEST(Bvh, ParsesAnyHierarchyAndChannelOrder) {
   const MotionClip c = ParseBvh(kBvh, "t.bvh");

@@ -55,12 +55,7 @@ std::vector<Pose> HardPoses(const BodyModel& m) {
 
 double MaxPositionError(const BodyModel& m, const std::vector<Pose>& a, const std::vector<Pose>& b) {
   double e = 0;
-  for (size_t f = 0; f < a.size(); ++f) {
-    const auto ja = body::JointPositions(m, a[f]), jb = body::JointPositions(m, b[f]);
-    for (int j = 0; j < body::kNumJoints; ++j) e = std::max(e, (ja[j] - jb[j]).norm());
-    const auto sa = body::SitePositions(m, a[f]), sb = body::SitePositions(m, b[f]);
-    for (size_t s = 0; s < sa.size(); ++s) e = std::max(e, (sa[s] - sb[s]).norm());
-  }
+  for (size_t f = 0; f < a.size(); ++f) e = std::max(e, body::MaxJointSiteDistance(m, a[f], b[f]));
   return e;
 }
 

@@ -211,6 +211,15 @@ std::vector<Eigen::Vector3d> SitePositions(const BodyModel& model, const Pose& p
   return out;
 }
 
+double MaxJointSiteDistance(const BodyModel& model, const Pose& a, const Pose& b) {
+  double d = 0;
+  const auto ja = JointPositions(model, a), jb = JointPositions(model, b);
+  for (int j = 0; j < kNumJoints; ++j) d = std::max(d, (ja[j] - jb[j]).norm());
+  const auto sa = SitePositions(model, a), sb = SitePositions(model, b);
+  for (size_t s = 0; s < sa.size(); ++s) d = std::max(d, (sa[s] - sb[s]).norm());
+  return d;
+}
+
 Pose PoseFromPartRotations(const BodyModel& model, const Eigen::Vector3d& root_in_world,
                            const std::array<Eigen::Matrix3d, kNumParts>& rot,
                            PoseFromRotationsReport* report) {

@@ -105,12 +105,7 @@ DemoResult RunDemo(const DemoOptions& in) {
   motion::RetargetReport rr;
   const std::vector<body::Pose> back = motion::RetargetToModel(motion::ReadBvh(o.out_dir / "motion.bvh"), model, {}, &rr);
   double err = 0;
-  for (size_t f = 0; f < poses.size(); ++f) {
-    const auto a = body::JointPositions(model, poses[f]), b = body::JointPositions(model, back[f]);
-    for (int j = 0; j < body::kNumJoints; ++j) err = std::max(err, (a[j] - b[j]).norm());
-    const auto sa = body::SitePositions(model, poses[f]), sb = body::SitePositions(model, back[f]);
-    for (size_t s = 0; s < sa.size(); ++s) err = std::max(err, (sa[s] - sb[s]).norm());
-  }
+  for (size_t f = 0; f < poses.size(); ++f) err = std::max(err, body::MaxJointSiteDistance(model, poses[f], back[f]));
   rep.SetMetric("bvh_roundtrip_err_m", err);
   rep.SetTiming("motion_read_retarget", t.ElapsedMs());
 

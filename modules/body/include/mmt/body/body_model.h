@@ -159,6 +159,9 @@ std::array<Eigen::Vector3d, kNumJoints> JointPositions(const BodyModel& model, c
 // Positions of every site of the model in the world, in the order of model.sites.
 std::vector<Eigen::Vector3d> SitePositions(const BodyModel& model, const Pose& pose);
 
+// Largest distance between corresponding joints and sites of two poses of one model (metres).
+double MaxJointSiteDistance(const BodyModel& model, const Pose& a, const Pose& b);
+
 // Result of fitting DOFs to given part rotations (inverse kinematics from orientations).
 struct PoseFromRotationsReport {
   // Per hinge joint (elbow l, elbow r, knee l, knee r): angle of the part of the requested local

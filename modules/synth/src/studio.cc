@@ -1,0 +1,193 @@
+#include "mmt/synth/studio.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mmt/core/error.h"
+
+namespace mmt::synth {
+namespace {
+
+float Fract(float v) { return v - std::floor(v); }
+
+float Hash2(int x, int y) {
+  uint32_t h = static_cast<uint32_t>(x) * 374761393u + static_cast<uint32_t>(y) * 668265263u;
+  h = (h ^ (h >> 13)) * 1274126177u;
+  return static_cast<float>((h ^ (h >> 16)) & 0xffffffu) / static_cast<float>(0xffffff);
+}
+
+uint8_t ToByte(float v) { return static_cast<uint8_t>(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f); }
+
+// Floor: 50 cm tiles with grout, each tile a slightly different grey.
+Eigen::Vector3f FloorColor(const Studio& st, double x, double y) {
+  const float u = static_cast<float>(x / 0.5), v = static_cast<float>(y / 0.5);
+  const float fu = Fract(u), fv = Fract(v);
+  if (fu < 0.02f || fv < 0.02f) return Eigen::Vector3f(0.30f, 0.30f, 0.31f);
+  const float g = 0.50f + 0.06f * Hash2(static_cast<int>(std::floor(u)), static_cast<int>(std::floor(v)));
+  if (st.textured) {
+    // Tape marks and a rug near the capture area make the floor busy.
+    if (std::abs(x) < 1.2 && std::abs(y - 1.6) < 0.5) return Eigen::Vector3f(0.55f, 0.25f, 0.20f) * (0.8f + 0.3f * Hash2(int(x * 40), int(y * 40)));
+    if (std::abs(Fract(static_cast<float>((x + y) * 0.8)) - 0.5f) < 0.01f) return Eigen::Vector3f(0.85f, 0.75f, 0.15f);
+  }
+  return Eigen::Vector3f(g, g, g * 1.02f);
+}
+
+Eigen::Vector3f WallColor(const Studio& st, double along, double z, int wall) {
+  // Panels 1.2 m wide, each its own shade, with a dark skirting board.
+  if (z < 0.1) return Eigen::Vector3f(0.2f, 0.2f, 0.22f);
+  const int panel = static_cast<int>(std::floor(along / 1.2));
+  const float base = 0.62f + 0.08f * Hash2(panel, wall);
+  Eigen::Vector3f c(base, base * 0.98f, base * 0.93f);
+  if (st.textured) {
+    // Posters and shelves: rectangles of strong colour.
+    const float h = Hash2(panel * 7 + 3, wall * 13 + 1);
+    const double pz0 = 0.9 + 0.6 * h, pz1 = pz0 + 0.5 + 0.4 * Hash2(panel, wall + 5);
+    const double pa = Fract(static_cast<float>(along / 1.2));
+    if (z > pz0 && z < pz1 && pa > 0.15 && pa < 0.85) {
+      c = Eigen::Vector3f(Hash2(panel, wall * 3), Hash2(panel + 11, wall), Hash2(panel, wall + 17)) * 0.9f;
+    }
+  }
+  return c;
+}
+
+}  // namespace
+
+Eigen::Vector3f StudioColor(const Studio& st, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+  double best = 1e30;
+  Eigen::Vector3f color = st.backdrop;
+  // Platform: top disc and side.
+  if (st.platform) {
+    const double h = st.platform_height_m;
+    if (std::abs(d.z()) > 1e-12) {
+      const double t = (h - o.z()) / d.z();
+      if (t > 0) {
+        const Eigen::Vector3d p = o + t * d;
+        if ((p.head<2>() - st.platform_center).norm() <= st.platform_radius_m && t < best) {
+          best = t;
+          color = Eigen::Vector3f(0.34f, 0.34f, 0.36f);
+        }
+      }
+    }
+    // Side: |(o + t d)_xy - c| = r with 0 <= z <= h.
+    const Eigen::Vector2d oc = o.head<2>() - st.platform_center, dd = d.head<2>();
+    const double a = dd.squaredNorm(), b = 2 * oc.dot(dd), c = oc.squaredNorm() - st.platform_radius_m * st.platform_radius_m;
+    const double disc = b * b - 4 * a * c;
+    if (a > 1e-12 && disc >= 0) {
+      const double t = (-b - std::sqrt(disc)) / (2 * a);
+      const double z = o.z() + t * d.z();
+      if (t > 0 && t < best && z >= 0 && z <= h) {
+        best = t;
+        color = Eigen::Vector3f(0.24f, 0.24f, 0.26f);
+      }
+    }
+  }
+  if (st.floor && d.z() < -1e-12) {
+    const double t = -o.z() / d.z();
+    const Eigen::Vector3d p = o + t * d;
+    const bool inside = !st.walls || (std::abs(p.x()) <= st.room_half_size_m && std::abs(p.y()) <= st.room_half_size_m);
+    if (t > 0 && t < best && inside) {
+      best = t;
+      color = FloorColor(st, p.x(), p.y());
+    }
+  }
+  if (st.walls) {
+    for (int axis = 0; axis < 2; ++axis) {
+      for (double side : {-1.0, 1.0}) {
+        if (std::abs(d[axis]) < 1e-12) continue;
+        const double t = (side * st.room_half_size_m - o[axis]) / d[axis];
+        if (t <= 0 || t >= best) continue;
+        const Eigen::Vector3d p = o + t * d;
+        if (p.z() < 0 || p.z() > st.wall_height_m || std::abs(p[1 - axis]) > st.room_half_size_m) continue;
+        best = t;
+        color = WallColor(st, p[1 - axis] + st.room_half_size_m, p.z(), axis * 2 + (side > 0));
+      }
+    }
+  }
+  return color;
+}
+
+std::vector<uint8_t> RenderStudio(const capture::Camera& cam, const Studio& studio) {
+  std::vector<uint8_t> plate(static_cast<size_t>(cam.width) * cam.height * 3);
+  const auto& offsets = raster::SampleOffsets();
+  for (int y = 0; y < cam.height; ++y) {
+    for (int x = 0; x < cam.width; ++x) {
+      Eigen::Vector3f c = Eigen::Vector3f::Zero();
+      for (int s = 1; s <= raster::kColorSamples; ++s) {
+        const capture::Ray ray = cam.RayThrough(Eigen::Vector2d(x + offsets[s].x(), y + offsets[s].y()));
+        c += StudioColor(studio, ray.origin, ray.direction);
+      }
+      c /= static_cast<float>(raster::kColorSamples);
+      uint8_t* px = &plate[(static_cast<size_t>(y) * cam.width + x) * 3];
+      for (int k = 0; k < 3; ++k) px[k] = ToByte(c[k]);
+    }
+  }
+  return plate;
+}
+
+ViewRenderer::ViewRenderer(const capture::Camera& camera, const Studio& studio)
+    : camera_(camera), plate_(RenderStudio(camera, studio)) {
+  raster_.Reset(camera.width, camera.height);
+}
+
+void ViewRenderer::Render(const Subject& subject, const std::vector<Eigen::Vector3f>& vertices,
+                          const std::vector<Eigen::Vector3f>* normals, const SurfaceLight* light,
+                          const std::vector<uint8_t>* background, ViewImages* out) {
+  if (vertices.size() != subject.rest.vertices.size()) throw Error("ViewRenderer: posed vertices do not match the subject");
+  if (light && !normals) throw Error("ViewRenderer: lighting needs normals");
+  const int w = camera_.width, h = camera_.height;
+  const size_t n = static_cast<size_t>(w) * h;
+  out->width = w;
+  out->height = h;
+  out->color.resize(n * 3);
+  out->mask.assign(n, 0);
+  out->depth.assign(n, 0.0f);
+  out->label.assign(n, 0);
+  const std::vector<uint8_t>& bg = background ? *background : plate_;
+  raster_.Clear();
+  raster_.Draw(camera_, vertices, subject.rest.faces, true);
+  const auto& offsets = raster::SampleOffsets();
+  const auto& faces = subject.rest.faces;
+  for (size_t p = 0; p < n; ++p) {
+    const int x = static_cast<int>(p % w), y = static_cast<int>(p / w);
+    const int f0 = raster_.Face(static_cast<int>(p), 0);
+    if (f0 >= 0) {
+      out->mask[p] = 255;
+      out->label[p] = static_cast<uint8_t>(subject.face_part[f0] + 1);
+      out->depth[p] = raster_.Depth(static_cast<int>(p), 0);
+    }
+    bool any = f0 >= 0;
+    for (int s = 1; s <= raster::kColorSamples && !any; ++s) any = raster_.Face(static_cast<int>(p), s) >= 0;
+    uint8_t* px = &out->color[p * 3];
+    const uint8_t* bp = &bg[p * 3];
+    if (!any) {
+      px[0] = bp[0];
+      px[1] = bp[1];
+      px[2] = bp[2];
+      continue;
+    }
+    Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+    for (int s = 1; s <= raster::kColorSamples; ++s) {
+      const int f = raster_.Face(static_cast<int>(p), s);
+      if (f < 0) {
+        sum += Eigen::Vector3f(bp[0], bp[1], bp[2]) / 255.0f;
+        continue;
+      }
+      const Eigen::Vector3f b = raster_.Barycentric(f, x + offsets[s].x(), y + offsets[s].y());
+      const Eigen::Vector3i& t = faces[f];
+      const Eigen::Vector3f rest =
+          b[0] * subject.rest.vertices[t[0]] + b[1] * subject.rest.vertices[t[1]] + b[2] * subject.rest.vertices[t[2]];
+      Eigen::Vector3f c = subject.Albedo(rest, subject.face_part[f]);
+      if (light) {
+        const Eigen::Vector3f world = b[0] * vertices[t[0]] + b[1] * vertices[t[1]] + b[2] * vertices[t[2]];
+        const Eigen::Vector3f nrm =
+            (b[0] * (*normals)[t[0]] + b[1] * (*normals)[t[1]] + b[2] * (*normals)[t[2]]).normalized();
+        c *= light->At(world, nrm);
+      }
+      sum += c;
+    }
+    sum /= static_cast<float>(raster::kColorSamples);
+    for (int k = 0; k < 3; ++k) px[k] = ToByte(sum[k]);
+  }
+}
+
+}  // namespace mmt::synth

@@ -10,6 +10,8 @@ void AddMotionCommands(CLI::App& app);
 void AddRigCommands(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
 void AddBenchCommands(CLI::App& app);
+void AddSynthCommand(CLI::App& app);
+void AddViewCommand(CLI::App& app);
 
 // Prints "wrote FILE" to stdout (so scripts can follow what a command produced).
 void Wrote(const std::string& path);

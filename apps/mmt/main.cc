@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "mmt " + mmt::VersionString());
   app.require_subcommand(1);
   mmt::cli::AddDemoCommand(app);
+  mmt::cli::AddSynthCommand(app);
+  mmt::cli::AddViewCommand(app);
   mmt::cli::AddMotionCommands(app);
   mmt::cli::AddRigCommands(app);
   mmt::cli::AddBenchCommands(app);

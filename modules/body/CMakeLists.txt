@@ -1,3 +1,4 @@
 mmt_add_module(NAME body
-  SOURCES src/body_model.cc src/exercise.cc
-  PUBLIC_DEPS mmt::core)
+  SOURCES src/body_model.cc src/exercise.cc src/model_io.cc
+  PUBLIC_DEPS mmt::core
+  PRIVATE_DEPS yaml-cpp)

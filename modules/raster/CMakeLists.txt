@@ -1,3 +1,3 @@
 mmt_add_module(NAME raster
-  SOURCES src/mesh.cc src/rasterizer.cc
+  SOURCES src/mesh.cc src/mesh_io.cc src/rasterizer.cc
   PUBLIC_DEPS mmt::core mmt::capture)

@@ -8,6 +8,11 @@
 #include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkPNGWriter.h>
+#include <vtkPlaneSource.h>
+#include <vtkRenderWindowInteractor.h>
+#include <vtkInteractorStyleTrackballCamera.h>
+#include <vtkTexture.h>
+#include <vtkTriangle.h>
 #include <vtkPoints.h>
 #include <vtkPointData.h>
 #include <vtkPolyData.h>
@@ -92,18 +97,69 @@ vtkSmartPointer<vtkActor> SphereActor(const SphereSet& s) {
   return actor;
 }
 
-}  // namespace
-
-RgbImage OffscreenRenderer::Render(const Scene& scene, const ViewCamera& cam) {
-  const char* display = std::getenv("DISPLAY");
-  if (!display || !*display) {
-    throw Error("VTK rendering needs an X display: run under `xvfb-run -a` (package xvfb)");
+vtkSmartPointer<vtkActor> MeshActor(const MeshSet& m) {
+  vtkNew<vtkPoints> pts;
+  for (const auto& p : m.vertices) pts->InsertNextPoint(p.x(), p.y(), p.z());
+  vtkNew<vtkCellArray> cells;
+  for (const auto& f : m.faces) {
+    const vtkIdType ids[3] = {f[0], f[1], f[2]};
+    cells->InsertNextCell(3, ids);
   }
-  vtkRenderer* r = impl_->renderer;
+  vtkNew<vtkPolyData> poly;
+  poly->SetPoints(pts);
+  poly->SetPolys(cells);
+  vtkNew<vtkPolyDataMapper> mapper;
+  if (m.colors.size() == m.vertices.size() && !m.colors.empty()) {
+    vtkNew<vtkUnsignedCharArray> c;
+    c->SetNumberOfComponents(3);
+    c->SetName("colors");
+    for (const auto& col : m.colors) c->InsertNextTuple3(col[0], col[1], col[2]);
+    poly->GetPointData()->SetScalars(c);
+    mapper->SetColorModeToDirectScalars();
+  } else {
+    mapper->ScalarVisibilityOff();
+  }
+  mapper->SetInputData(poly);
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetColor(m.color.x(), m.color.y(), m.color.z());
+  actor->GetProperty()->SetOpacity(m.opacity);
+  actor->GetProperty()->SetInterpolationToGouraud();
+  return actor;
+}
+
+vtkSmartPointer<vtkActor> ImageActor(const ImageQuad& q) {
+  vtkNew<vtkPlaneSource> plane;
+  // Origin at the bottom-left corner; point1 along the bottom edge, point2 up the left edge, so
+  // texture (0, 0) is the image's bottom-left pixel as VTK stores images.
+  plane->SetOrigin(q.corners[3].x(), q.corners[3].y(), q.corners[3].z());
+  plane->SetPoint1(q.corners[2].x(), q.corners[2].y(), q.corners[2].z());
+  plane->SetPoint2(q.corners[0].x(), q.corners[0].y(), q.corners[0].z());
+  vtkNew<vtkImageData> img;
+  img->SetDimensions(q.width, q.height, 1);
+  img->AllocateScalars(VTK_UNSIGNED_CHAR, 3);
+  auto* dst = static_cast<unsigned char*>(img->GetScalarPointer());
+  const size_t row = static_cast<size_t>(q.width) * 3;
+  for (int y = 0; y < q.height; ++y) std::memcpy(dst + y * row, q.rgb.data() + (q.height - 1 - y) * row, row);
+  vtkNew<vtkTexture> tex;
+  tex->SetInputData(img);
+  tex->InterpolateOn();
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputConnection(plane->GetOutputPort());
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->SetTexture(tex);
+  actor->GetProperty()->SetLighting(false);
+  return actor;
+}
+
+void Populate(vtkRenderer* r, const Scene& scene, const ViewCamera& cam) {
   r->RemoveAllViewProps();
   r->SetBackground(scene.background.x(), scene.background.y(), scene.background.z());
   for (const LineSet& l : scene.lines) r->AddActor(LineActor(l));
   for (const SphereSet& s : scene.spheres) r->AddActor(SphereActor(s));
+  for (const MeshSet& m : scene.meshes) r->AddActor(MeshActor(m));
+  for (const ImageQuad& q : scene.images) r->AddActor(ImageActor(q));
   for (const TextLabel& t : scene.labels) {
     vtkNew<vtkTextActor> text;
     text->SetInput(t.text.c_str());
@@ -118,6 +174,36 @@ RgbImage OffscreenRenderer::Render(const Scene& scene, const ViewCamera& cam) {
   c->SetViewUp(cam.up.x(), cam.up.y(), cam.up.z());
   c->SetViewAngle(cam.view_angle_deg);
   r->ResetCameraClippingRange();
+}
+
+void RequireDisplay() {
+  const char* display = std::getenv("DISPLAY");
+  if (!display || !*display) {
+    throw Error("VTK rendering needs an X display: run under `xvfb-run -a` (package xvfb)");
+  }
+}
+
+}  // namespace
+
+void ShowInteractive(const Scene& scene, const ViewCamera& camera, int width, int height, const std::string& title) {
+  RequireDisplay();
+  vtkNew<vtkRenderer> r;
+  Populate(r, scene, camera);
+  vtkNew<vtkRenderWindow> window;
+  window->SetSize(width, height);
+  window->SetWindowName(title.c_str());
+  window->AddRenderer(r);
+  vtkNew<vtkRenderWindowInteractor> interactor;
+  vtkNew<vtkInteractorStyleTrackballCamera> style;
+  interactor->SetInteractorStyle(style);
+  interactor->SetRenderWindow(window);
+  window->Render();
+  interactor->Start();
+}
+
+RgbImage OffscreenRenderer::Render(const Scene& scene, const ViewCamera& cam) {
+  RequireDisplay();
+  Populate(impl_->renderer, scene, cam);
   impl_->window->Render();
 
   vtkNew<vtkWindowToImageFilter> grab;

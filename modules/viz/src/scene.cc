@@ -58,6 +58,17 @@ void AddRig(const capture::Rig& rig, double depth_m, Scene* scene) {
   }
 }
 
+ImageQuad CameraImageQuad(const capture::Camera& cam, double depth_m, int width, int height, std::vector<uint8_t> rgb) {
+  ImageQuad q;
+  q.corners = {cam.Unproject(Eigen::Vector2d(-0.5, -0.5), depth_m), cam.Unproject(Eigen::Vector2d(cam.width - 0.5, -0.5), depth_m),
+               cam.Unproject(Eigen::Vector2d(cam.width - 0.5, cam.height - 0.5), depth_m),
+               cam.Unproject(Eigen::Vector2d(-0.5, cam.height - 0.5), depth_m)};
+  q.width = width;
+  q.height = height;
+  q.rgb = std::move(rgb);
+  return q;
+}
+
 void AddSkeleton(const body::BodyModel& model, const body::Pose& pose, const Eigen::Vector3d& color, Scene* scene) {
   using namespace body;
   const auto parts = WorldFromParts(model, pose);

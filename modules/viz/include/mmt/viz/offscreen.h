@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "mmt/viz/scene.h"
@@ -32,6 +33,9 @@ class OffscreenRenderer {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// Opens an interactive window (needs a display) and returns when it is closed.
+void ShowInteractive(const Scene& scene, const ViewCamera& camera, int width, int height, const std::string& title);
 
 // Writes an RGB image as PNG, atomically.
 void WritePng(const RgbImage& image, const std::filesystem::path& path);

@@ -3,6 +3,7 @@
 // never pulls VTK headers into a caller.
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -33,9 +34,27 @@ struct TextLabel {
   Eigen::Vector3d color = Eigen::Vector3d(0.1, 0.1, 0.1);
 };
 
+struct MeshSet {
+  std::vector<Eigen::Vector3f> vertices;
+  std::vector<Eigen::Vector3i> faces;
+  std::vector<Eigen::Matrix<uint8_t, 3, 1>> colors;  // per vertex, or empty for `color`
+  Eigen::Vector3d color = Eigen::Vector3d(0.8, 0.8, 0.8);
+  double opacity = 1.0;
+};
+
+// An image shown as a textured quad: corners in the world, top-left, top-right, bottom-right,
+// bottom-left; pixels RGB8 row-major from the top.
+struct ImageQuad {
+  std::array<Eigen::Vector3d, 4> corners;
+  int width = 0, height = 0;
+  std::vector<uint8_t> rgb;
+};
+
 struct Scene {
   std::vector<LineSet> lines;
   std::vector<SphereSet> spheres;
+  std::vector<MeshSet> meshes;
+  std::vector<ImageQuad> images;
   std::vector<TextLabel> labels;
   Eigen::Vector3d background = Eigen::Vector3d(1.0, 1.0, 1.0);
 };
@@ -55,6 +74,9 @@ void AddRig(const capture::Rig& rig, double depth_m, Scene* scene);
 // Bones as lines, joints as spheres.
 void AddSkeleton(const body::BodyModel& model, const body::Pose& pose, const Eigen::Vector3d& color,
                  Scene* scene);
+// A camera's image on the plane at `depth_m` in front of it (the frustum's base).
+ImageQuad CameraImageQuad(const capture::Camera& camera, double depth_m, int width, int height, std::vector<uint8_t> rgb);
+
 // A distinct colour per index (camera, part).
 Eigen::Vector3d CategoryColor(int index);
 

@@ -1,0 +1,18 @@
+#pragma once
+// The body model as YAML (docs/formats.md, "model.yaml"): joints with centres, frames and limits,
+// the root, and sites. Degrees in the file, radians in memory.
+
+#include <filesystem>
+#include <string>
+
+#include "mmt/body/body_model.h"
+
+namespace mmt::body {
+
+std::string FormatBodyModel(const BodyModel& model);
+void WriteBodyModel(const BodyModel& model, const std::filesystem::path& path);  // atomic
+// Errors name the file, the line and the field (joints.elbow_l.frame).
+BodyModel ParseBodyModel(const std::string& yaml_text, const std::string& file_name);
+BodyModel ReadBodyModel(const std::filesystem::path& path);
+
+}  // namespace mmt::body

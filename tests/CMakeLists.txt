@@ -18,6 +18,14 @@ mmt_add_test(NAME motion
   SOURCES motion/bvh_test.cc motion/asf_amc_test.cc motion/retarget_test.cc motion/cmu_realdata_test.cc
   DEPS mmt::motion)
 
+mmt_add_test(NAME raster
+  SOURCES raster/rasterizer_test.cc raster/mesh_io_test.cc
+  DEPS mmt::raster)
+
+mmt_add_test(NAME synth
+  SOURCES synth/subject_test.cc synth/world_test.cc
+  DEPS mmt::synth opencv_core opencv_imgcodecs)
+
 mmt_add_test(NAME viz XVFB
   SOURCES viz/offscreen_test.cc
   DEPS mmt::viz opencv_core opencv_imgcodecs opencv_videoio)

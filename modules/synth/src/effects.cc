@@ -89,7 +89,10 @@ std::vector<uint8_t> SubtractBackground(const BackgroundEffect& e, int w, int h,
   cv::Mat mx = cv::max(cv::max(ch[0], ch[1]), ch[2]);
   cv::Mat fg;
   cv::threshold(mx, fg, e.threshold, 255, cv::THRESH_BINARY);
-  if (e.open_px > 0) cv::morphologyEx(fg, fg, cv::MORPH_OPEN, Disc(e.open_px));
+  // Radii and areas are given for 640x480 and scale with the image.
+  const double scale = w / 640.0;
+  const int open_r = static_cast<int>(std::lround(e.open_px * scale));
+  if (open_r > 0) cv::morphologyEx(fg, fg, cv::MORPH_OPEN, Disc(open_r));
   // Drop small components (noise, specks), scaled with the image area.
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(fg, labels, stats, centroids, 8, CV_32S);
@@ -102,7 +105,8 @@ std::vector<uint8_t> SubtractBackground(const BackgroundEffect& e, int w, int h,
   }
   // Close small holes where the subject matches the background.
   cv::Mat om(h, w, CV_8UC1, out.data());
-  cv::morphologyEx(om, om, cv::MORPH_CLOSE, Disc(2));
+  const int close_r = static_cast<int>(std::lround(2 * scale));
+  if (close_r > 0) cv::morphologyEx(om, om, cv::MORPH_CLOSE, Disc(close_r));
   return out;
 }
 

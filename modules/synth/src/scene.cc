@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <functional>
+#include <optional>
 #include <set>
 
 #include "mmt/core/error.h"
@@ -249,19 +250,22 @@ Scene ParseScene(const std::string& text, const std::filesystem::path& file) {
     if (!fx.IsNull()) {
       std::set<std::string> known(kEffectNames.begin(), kEffectNames.end());
       r.Keys(fx, "effects", known);
-      auto block = [&](const char* name) -> YAML::Node {
+      // An effect is named when its key is present; an empty value takes every default.
+      auto block = [&](const char* name) -> std::optional<YAML::Node> {
         const YAML::Node b = fx[name];
-        if (!b) return YAML::Node();
+        if (!b.IsDefined()) return std::nullopt;
         if (b.IsNull()) return YAML::Node(YAML::NodeType::Map);
         if (!b.IsMap()) r.Fail(b, std::string("effects.") + name, "must be a map of parameters (or empty)");
         return b;
       };
       const std::string e = "effects.";
-      if (YAML::Node b = block("noise")) {
+      if (const auto ob = block("noise")) {
+        const YAML::Node& b = *ob;
         r.Keys(b, e + "noise", {"sigma"});
         s.effects.noise = NoiseEffect{r.Num(b, "sigma", e + "noise", 2.0, 0, 100)};
       }
-      if (YAML::Node b = block("silhouette")) {
+      if (const auto ob = block("silhouette")) {
+        const YAML::Node& b = *ob;
         const std::string f = e + "silhouette";
         r.Keys(b, f, {"erode_px", "dilate_px", "holes", "hole_radius_px", "blobs", "blob_radius_px"});
         SilhouetteEffect x;
@@ -273,19 +277,22 @@ Scene ParseScene(const std::string& text, const std::filesystem::path& file) {
         x.blob_radius_px = r.Num(b, "blob_radius_px", f, 5, 0.5, 100);
         s.effects.silhouette = x;
       }
-      if (YAML::Node b = block("color_imbalance")) {
+      if (const auto ob = block("color_imbalance")) {
+        const YAML::Node& b = *ob;
         const std::string f = e + "color_imbalance";
         r.Keys(b, f, {"gain_sigma", "bias_sigma"});
         s.effects.color_imbalance = ColorImbalanceEffect{r.Num(b, "gain_sigma", f, 0.05, 0, 1), r.Num(b, "bias_sigma", f, 4.0, 0, 100)};
       }
-      if (YAML::Node b = block("calibration_error")) {
+      if (const auto ob = block("calibration_error")) {
+        const YAML::Node& b = *ob;
         const std::string f = e + "calibration_error";
         r.Keys(b, f, {"rotation_deg", "translation_mm", "focal_percent"});
         s.effects.calibration_error = CalibrationErrorEffect{r.Num(b, "rotation_deg", f, 0.2, 0, 10),
                                                              r.Num(b, "translation_mm", f, 5, 0, 500),
                                                              r.Num(b, "focal_percent", f, 0.5, 0, 20)};
       }
-      if (YAML::Node b = block("lens_distortion")) {
+      if (const auto ob = block("lens_distortion")) {
+        const YAML::Node& b = *ob;
         const std::string f = e + "lens_distortion";
         r.Keys(b, f, {"k1", "k2", "p1", "p2", "k3"});
         LensDistortionEffect x;
@@ -293,7 +300,8 @@ Scene ParseScene(const std::string& text, const std::filesystem::path& file) {
         for (int k = 0; k < 5; ++k) x.coefficients[k] = r.Num(b, names[k], f, x.coefficients[k], -2, 2);
         s.effects.lens_distortion = x;
       }
-      if (YAML::Node b = block("lighting")) {
+      if (const auto ob = block("lighting")) {
+        const YAML::Node& b = *ob;
         const std::string f = e + "lighting";
         r.Keys(b, f, {"lights", "height_m", "radius_m", "ambient", "shadows", "shadow_map_px"});
         LightingEffect x;
@@ -305,18 +313,21 @@ Scene ParseScene(const std::string& text, const std::filesystem::path& file) {
         x.shadow_map_px = r.Int(b, "shadow_map_px", f, 1024, 64, 8192);
         s.effects.lighting = x;
       }
-      if (YAML::Node b = block("background")) {
+      if (const auto ob = block("background")) {
+        const YAML::Node& b = *ob;
         const std::string f = e + "background";
         r.Keys(b, f, {"threshold", "open_px", "min_area_px"});
         s.effects.background = BackgroundEffect{r.Num(b, "threshold", f, 30, 1, 255), r.Int(b, "open_px", f, 1, 0, 20),
                                                 r.Int(b, "min_area_px", f, 150, 0, 1000000)};
       }
-      if (YAML::Node b = block("motion_blur")) {
+      if (const auto ob = block("motion_blur")) {
+        const YAML::Node& b = *ob;
         const std::string f = e + "motion_blur";
         r.Keys(b, f, {"samples", "shutter"});
         s.effects.motion_blur = MotionBlurEffect{r.Int(b, "samples", f, 5, 2, 64), r.Num(b, "shutter", f, 0.5, 0.01, 1)};
       }
-      if (YAML::Node b = block("sync_jitter")) {
+      if (const auto ob = block("sync_jitter")) {
+        const YAML::Node& b = *ob;
         r.Keys(b, e + "sync_jitter", {"sigma_ms"});
         s.effects.sync_jitter = SyncJitterEffect{r.Num(b, "sigma_ms", e + "sync_jitter", 4, 0, 1000)};
       }

@@ -49,7 +49,8 @@ struct LightingEffect {
 };
 struct BackgroundEffect {
   double threshold = 30.0;     // background subtraction: largest channel difference, 8-bit levels
-  int open_px = 1;             // morphological opening radius after thresholding
+  int open_px = 1;             // morphological opening radius after thresholding (at 640 px width;
+                               // radii and areas scale with the image)
   int min_area_px = 150;       // connected components smaller than this (at 640x480) are dropped
 };
 struct MotionBlurEffect {

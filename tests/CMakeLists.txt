@@ -27,8 +27,8 @@ mmt_add_test(NAME synth
   DEPS mmt::synth opencv_core opencv_imgcodecs)
 
 mmt_add_test(NAME viz XVFB
-  SOURCES viz/offscreen_test.cc
-  DEPS mmt::viz opencv_core opencv_imgcodecs opencv_videoio)
+  SOURCES viz/offscreen_test.cc viz/capture_view_test.cc
+  DEPS mmt::viz mmt::synth opencv_core opencv_imgcodecs opencv_videoio)
 
 # One test per library the project builds on: it links and does something real.
 mmt_add_test(NAME deps_pcl SOURCES deps/pcl_test.cc DEPS mmt_pcl)
@@ -42,7 +42,7 @@ vtk_module_autoinit(TARGETS test_deps_vtk MODULES VTK::RenderingOpenGL2 VTK::Ren
 
 mmt_add_test(NAME cli
   SOURCES cli/cli_test.cc
-  DEPS mmt::motion nlohmann_json::nlohmann_json)
+  DEPS mmt::motion nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
 target_compile_definitions(test_cli PRIVATE MMT_EXECUTABLE="$<TARGET_FILE:mmt>")
 add_dependencies(test_cli mmt)
 

@@ -1,5 +1,5 @@
 # Jobs that run several stages end to end: the main job (`mmt demo`) and the stage benches.
 mmt_add_module(NAME pipeline
-  SOURCES src/demo.cc src/bench_motion.cc
-  PUBLIC_DEPS mmt::core mmt::body mmt::capture mmt::motion mmt::viz
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  SOURCES src/demo.cc src/bench_motion.cc src/bench_synth.cc
+  PUBLIC_DEPS mmt::core mmt::body mmt::capture mmt::motion mmt::synth mmt::viz
+  PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)

@@ -4,6 +4,9 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <csignal>
+#include <opencv2/imgcodecs.hpp>
+#include <unistd.h>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -141,6 +144,58 @@ TEST(Cli, BadInputGetsOneClearLine) {
     EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << "one line: " << r.out;
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "o.bvh")) << "nothing written on failure";
+}
+
+TEST(Cli, SynthWritesCaptureFolders) {
+  testing::TempDir dir;
+  const std::string scene = std::string(MMT_SOURCE_DIR) + "/datasets_synthetic/scenes/quick.yaml";
+  const CommandResult r = Mmt("synth --scene " + scene + " --out " + dir.path().string() + " --threads 2");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("views rendered"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(dir / "subject1/sequences/turntable/cam03/color/000005.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "subject1/truth/turntable/platform.csv"));
+  const CommandResult again = Mmt("synth --scene " + scene + " --out " + dir.path().string());
+  EXPECT_NE(again.out.find("0 views rendered"), std::string::npos) << again.out;
+  const CommandResult bad = Mmt("synth --scene " + (dir / "missing.yaml").string() + " --out " + dir.path().string());
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.out.find("missing.yaml: cannot open file"), std::string::npos) << bad.out;
+}
+
+// A run killed at any moment leaves complete files only, and the rerun finishes the job.
+TEST(Cli, KilledSynthLeavesOnlyCompleteFilesAndResumes) {
+  testing::TempDir dir;
+  const std::string scene = std::string(MMT_SOURCE_DIR) + "/datasets_synthetic/scenes/quick.yaml";
+  int kills = 0;
+  for (int delay_ms : {300, 700, 1100}) {
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      execl(MMT_EXECUTABLE, MMT_EXECUTABLE, "synth", "--scene", scene.c_str(), "--out", dir.path().c_str(), "--threads", "1",
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    usleep(delay_ms * 1000);
+    if (kill(pid, SIGKILL) == 0) ++kills;
+    int status = 0;
+    waitpid(pid, &status, 0);
+    // Every PNG present decodes completely.
+    for (const auto& e : std::filesystem::recursive_directory_iterator(dir.path())) {
+      const std::string name = e.path().filename().string();
+      if (e.path().extension() == ".png" && name[0] != '.') {
+        EXPECT_FALSE(cv::imread(e.path().string(), cv::IMREAD_UNCHANGED).empty()) << e.path();
+      }
+    }
+  }
+  EXPECT_GT(kills, 0);
+  const CommandResult r = Mmt("synth --scene " + scene + " --out " + dir.path().string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  int temps = 0, colors = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir.path())) {
+    temps += e.path().filename().string().find(".tmp-") != std::string::npos;
+    colors += e.path().parent_path().filename() == "color";
+  }
+  EXPECT_EQ(temps, 0) << "stale temporary files are cleared";
+  EXPECT_EQ(colors, 4 * (6 + 4 + 4 + 4 + 4)) << "every view of quick.yaml";
 }
 
 TEST(Cli, RealCmuFrameCounts) {

@@ -118,7 +118,7 @@ TEST(SynthWorld, CleanImagesAreTheExactProjection) {
     }
     EXPECT_EQ(mismatch, 0) << cam.name;
     EXPECT_GT(covered, 300) << cam.name;
-    EXPECT_EQ(views[k].true_mask, im.mask);
+    EXPECT_TRUE(views[k].true_mask.empty()) << "no mask effect: the written mask is the exact one";
   }
 }
 
@@ -163,7 +163,7 @@ TEST_F(EffectTest, SilhouetteErrorsChangeOnlyTheWrittenMask) {
                             "exercise_elbow_r", 2);
   for (size_t k = 0; k < r.views.size(); ++k) {
     EXPECT_EQ(r.views[k].images.color, Clean(k).color);
-    EXPECT_EQ(r.views[k].true_mask, Clean(k).mask);
+    EXPECT_EQ(r.views[k].exact_mask(), Clean(k).mask);
     EXPECT_NE(r.views[k].images.mask, Clean(k).mask);
     const double iou = Iou(r.views[k].images.mask, Clean(k).mask);
     EXPECT_GT(iou, 0.5);
@@ -223,7 +223,7 @@ TEST_F(EffectTest, LightingShadesColourOnly) {
 TEST_F(EffectTest, BackgroundSubtractionRecoversTheSilhouette) {
   const Rendered r = Render(SmallScene("{background: {threshold: 25, min_area_px: 20}}"), "exercise_elbow_r", 2);
   for (size_t k = 0; k < r.views.size(); ++k) {
-    EXPECT_EQ(r.views[k].true_mask, Clean(k).mask);
+    EXPECT_EQ(r.views[k].exact_mask(), Clean(k).mask);
     const double iou = Iou(r.views[k].images.mask, Clean(k).mask);
     EXPECT_GT(iou, 0.85) << "camera " << k;
     EXPECT_LT(iou, 1.0) << "a subtracted silhouette is not the exact one";

@@ -10,6 +10,7 @@
 #include "mmt/motion/model_clip.h"
 #include "mmt/motion/motion_io.h"
 #include "mmt/motion/retarget.h"
+#include "mmt/synth/scene.h"
 
 namespace mmt::pipeline {
 namespace {
@@ -25,7 +26,9 @@ double Median(std::vector<double> v) {
 BenchReport BenchMotion(const BenchMotionOptions& o) {
   if (o.repeats < 1) throw Error("bench motion: repeats must be at least 1");
   namespace fs = std::filesystem;
-  const body::BodyModel model = body::DefaultBodyModel();
+  const std::filesystem::path scene_path = o.scene.empty() ? synth::DefaultScenePath("paper") : o.scene;
+  const synth::Scene scene = synth::LoadScene(scene_path);
+  const body::BodyModel model = body::MakeBodyModel(scene.subjects.front().dims, scene.subjects.front().name);
   fs::path file = o.file;
   fs::path temp;
   if (file.empty()) {
@@ -65,6 +68,8 @@ BenchReport BenchMotion(const BenchMotionOptions& o) {
   rep.scene = o.file.empty() ? "built-in exercise motion (480 frames)" : o.file.string();
   rep.SetConfig("file", o.file.empty() ? std::string("built-in") : o.file.string());
   rep.SetConfig("repeats", static_cast<int64_t>(o.repeats));
+  rep.SetConfig("scene", scene_path.string());
+  rep.SetConfig("model", model.name);
   const double frames = std::max(1, clip.num_frames());
   rep.SetMetric("frames", clip.num_frames());
   rep.SetMetric("joints", static_cast<double>(clip.joints.size()));

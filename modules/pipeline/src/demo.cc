@@ -2,17 +2,21 @@
 
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
-#include "mmt/body/exercise.h"
-#include "mmt/capture/rig.h"
+#include "mmt/capture/layout.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
-#include "mmt/core/progress.h"
+#include "mmt/core/text.h"
 #include "mmt/core/timer.h"
 #include "mmt/core/version.h"
 #include "mmt/motion/bvh.h"
-#include "mmt/motion/model_clip.h"
 #include "mmt/motion/retarget.h"
+#include "mmt/pipeline/bench_synth.h"
+#include "mmt/synth/synthesize.h"
+#include "mmt/viz/capture_view.h"
 #include "mmt/viz/offscreen.h"
 #include "mmt/viz/video.h"
 
@@ -20,11 +24,7 @@ namespace mmt::pipeline {
 namespace fs = std::filesystem;
 
 void DemoOptions::Check() const {
-  auto fail = [](const std::string& f, const std::string& w) { throw Error("demo options: " + f + ": " + w); };
-  if (out_dir.empty()) fail("out_dir", "empty");
-  if (frames_per_joint < 2) fail("frames_per_joint", "must be at least 2");
-  if (!(fps > 0)) fail("fps", "must be positive");
-  if (video_width < 16 || video_height < 16) fail("video size", "must be at least 16x16");
+  if (out_dir.empty()) throw Error("demo options: out_dir: empty");
 }
 
 namespace {
@@ -35,135 +35,174 @@ std::string Fmt(const char* f, double v) {
   return buf;
 }
 
-double MaxRigDifference(const capture::Rig& a, const capture::Rig& b) {
-  double d = 0;
-  for (int k = 0; k < a.size(); ++k) {
-    d = std::max(d, (a[k].K() - b[k].K()).cwiseAbs().maxCoeff());
-    d = std::max(d, (a[k].cam_from_world.Matrix() - b[k].cam_from_world.Matrix()).cwiseAbs().maxCoeff());
-  }
-  return d;
+void WritePngAtomic(const fs::path& path, const cv::Mat& bgr) {
+  AtomicOutputFile out(path);
+  if (!cv::imwrite(out.temp_path().string(), bgr)) throw Error(path.string() + ": cannot write");
+  out.Commit();
 }
 
 }  // namespace
 
 DemoResult RunDemo(const DemoOptions& in) {
   DemoOptions o = in;
-  if (o.quick) {
-    o.frames_per_joint = std::min(o.frames_per_joint, 8);
-    o.video_width = std::min(o.video_width, 320);
-    o.video_height = std::min(o.video_height, 240);
-  }
   o.Check();
+  if (o.scene.empty()) o.scene = synth::DefaultScenePath(o.quick ? "quick" : "paper");
   fs::create_directories(o.out_dir);
   Timer total;
+  const synth::Scene scene = synth::LoadScene(o.scene);
 
   BenchReport rep;
   rep.stage = "demo";
-  rep.scene = "built-in default: 8-camera studio at 640x480, default subject (1.75 m), exercise of every joint";
+  rep.scene = o.scene.string();
   rep.SetConfig("quick", o.quick);
-  rep.SetConfig("frames_per_joint", static_cast<int64_t>(o.frames_per_joint));
-  rep.SetConfig("fps", o.fps);
   rep.SetConfig("render", o.render);
-  rep.SetConfig("video_width", static_cast<int64_t>(o.video_width));
-  rep.SetConfig("video_height", static_cast<int64_t>(o.video_height));
+  rep.SetConfig("threads", static_cast<int64_t>(o.threads));
   rep.SetConfig("version", VersionString());
   {
     nlohmann::ordered_json cfg;
     cfg["command"] = "mmt demo";
-    cfg["version"] = VersionString();
+    cfg["scene"] = o.scene.string();
     for (const auto& [k, v] : rep.config) std::visit([&](const auto& x) { cfg[k] = x; }, v);
     WriteFileAtomic(o.out_dir / "config.json", cfg.dump(2) + "\n");
+    WriteFileAtomic(o.out_dir / "scene.yaml", scene.text);
   }
+  std::vector<std::string> files = {"config.json", "scene.yaml"};
 
-  // 1. The studio.
+  // 1. The synthetic capture: every subject, sequence and camera.
   Timer t;
-  const capture::Rig rig = capture::GenerateRig();
-  capture::WriteRig(rig, o.out_dir / "rig.yaml");
-  const capture::Rig rig_back = capture::ReadRig(o.out_dir / "rig.yaml");
-  rep.SetMetric("cameras", rig.size());
-  rep.SetMetric("rig_roundtrip_max_abs_diff", MaxRigDifference(rig, rig_back));
-  rep.SetTiming("rig", t.ElapsedMs());
+  synth::SynthOptions so;
+  so.out = o.out_dir / "captures";
+  so.threads = o.threads;
+  const synth::SynthStats st = synth::Synthesize(scene, so);
+  rep.SetMetric("subjects", st.subjects);
+  rep.SetMetric("sequences", st.sequences);
+  rep.SetMetric("frames", st.frames);
+  rep.SetMetric("views", st.views + st.views_skipped);
+  rep.SetTiming("synth", t.ElapsedMs());
+  rep.SetTiming("synth_subjects", st.ms_subjects);
+  rep.SetTiming("synth_render", st.ms_render);
+  rep.SetTiming("synth_write", st.ms_write);
+  files.push_back("captures/");
 
-  // 2. The subject exercises each joint in turn.
+  // 2. Each subject (columns) from two cameras (rows), turntable frame 0 or the first sequence's,
+  //    cropped to the middle half of the image where the subject stands.
   t.Reset();
-  const body::BodyModel model = body::DefaultBodyModel();
-  std::vector<body::Pose> poses;
-  std::vector<int> joint_of_frame;
-  for (int j = 0; j < body::kNumJoints; ++j) {
-    for (const body::Pose& p : body::ExerciseMotion(model, j, o.frames_per_joint)) {
-      poses.push_back(p);
-      joint_of_frame.push_back(j);
+  const synth::SequenceSpec& first = scene.sequences.front();
+  const int cam_b = scene.rig.num_cameras > 2 ? scene.rig.num_cameras / 4 : scene.rig.num_cameras - 1;
+  std::vector<cv::Mat> rows;
+  for (int k : {0, cam_b}) {
+    std::vector<cv::Mat> tiles;
+    for (const synth::SubjectSpec& s : scene.subjects) {
+      char cam[16];
+      std::snprintf(cam, sizeof(cam), "cam%02d", k);
+      cv::Mat img = cv::imread(capture::ColorPath(so.out / s.name, first.name, cam, 0).string());
+      if (img.empty()) throw Error("demo: missing rendered image of " + s.name);
+      img = img(cv::Rect(img.cols / 4, 0, img.cols / 2, img.rows)).clone();
+      cv::putText(img, s.name + " " + cam, cv::Point(6, 18), cv::FONT_HERSHEY_SIMPLEX, 0.25 + 0.35 * img.cols / 320.0,
+                  cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+      tiles.push_back(img);
     }
+    cv::Mat row;
+    cv::hconcat(tiles, row);
+    rows.push_back(row);
   }
-  const motion::MotionClip clip = motion::ModelMotionToClip(model, poses, 1.0 / o.fps);
-  motion::WriteBvh(clip, o.out_dir / "motion.bvh");
-  rep.SetMetric("frames", static_cast<double>(poses.size()));
-  rep.SetTiming("motion_write", t.ElapsedMs());
+  cv::Mat subjects;
+  cv::vconcat(rows, subjects);
+  WritePngAtomic(o.out_dir / "subjects.png", subjects);
+  files.push_back("subjects.png");
 
-  // 3. Read the BVH back onto the model: every joint and site must return where it was.
+  // 3. A video of the second sequence (a motion, when there is one) from camera 0.
+  const synth::SequenceSpec& shown = scene.sequences.size() > 1 ? scene.sequences.back() : first;
+  const fs::path cap0 = so.out / scene.subjects.front().name;
+  {
+    viz::VideoWriter video(o.out_dir / (shown.name + "_cam00.mp4"), scene.rig.width, scene.rig.height, scene.fps);
+    for (int f = 0; f < shown.frames; ++f) {
+      cv::Mat bgr = cv::imread(capture::ColorPath(cap0, shown.name, "cam00", f).string()), rgb;
+      cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+      viz::RgbImage frame{rgb.cols, rgb.rows, std::vector<uint8_t>(rgb.data, rgb.data + rgb.total() * 3)};
+      video.Add(frame);
+    }
+    video.Close();
+    rep.SetConfig("video_codec", std::string(video.codec()));
+  }
+  files.push_back(shown.name + "_cam00.mp4");
+  rep.SetTiming("pictures", t.ElapsedMs());
+
+  // 4. The true motion of that sequence read back from its BVH onto the subject's model.
   t.Reset();
-  motion::RetargetReport rr;
-  const std::vector<body::Pose> back = motion::RetargetToModel(motion::ReadBvh(o.out_dir / "motion.bvh"), model, {}, &rr);
-  double err = 0;
-  for (size_t f = 0; f < poses.size(); ++f) err = std::max(err, body::MaxJointSiteDistance(model, poses[f], back[f]));
-  rep.SetMetric("bvh_roundtrip_err_m", err);
-  rep.SetTiming("motion_read_retarget", t.ElapsedMs());
+  {
+    const fs::path truth = capture::TruthDir(cap0) / shown.name;
+    const body::BodyModel model = body::MakeBodyModel(scene.subjects.front().dims, scene.subjects.front().name);
+    const std::vector<body::Pose> back = motion::RetargetToModel(motion::ReadBvh(truth / "motion.bvh"), model);
+    std::vector<std::string> lines;
+    for (const auto l : SplitLines(ReadTextFile(truth / "poses.csv"))) lines.emplace_back(l);
+    double err = 0;
+    for (size_t f = 0; f + 1 < lines.size() && f < back.size(); ++f) {
+      body::Pose p;
+      size_t pos = 0;
+      const std::string& l = lines[f + 1];
+      for (int c = 0; c < 2 + body::kNumDof; ++c) {
+        const size_t comma = l.find(',', pos);
+        const std::string cell = l.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
+        if (c >= 2) p[c - 2] = std::stod(cell);
+        pos = comma + 1;
+      }
+      err = std::max(err, body::MaxJointSiteDistance(model, p, back[f]));
+    }
+    rep.SetMetric("bvh_roundtrip_err_m", err);
+  }
+  rep.SetTiming("motion_roundtrip", t.ElapsedMs());
 
-  // 4. Pictures: a snapshot and a video of the skeleton in the studio.
-  std::vector<std::string> files = {"config.json", "rig.yaml", "motion.bvh"};
+  // 5. The VTK view of the first subject's capture.
   if (o.render) {
     t.Reset();
-    viz::Scene base;
-    viz::AddFloorGrid(4.0, 0.5, &base);
-    viz::AddRig(rig, 0.5, &base);
-    const viz::ViewCamera view;
-    viz::OffscreenRenderer renderer(o.video_width, o.video_height);
-    viz::VideoWriter video(o.out_dir / "skeleton.mp4", o.video_width, o.video_height, o.fps);
-    Progress progress("render", static_cast<int64_t>(poses.size()));
-    // Snapshot at the peak of the left elbow's exercise.
-    const int snapshot_frame = static_cast<int>(body::kElbowL) * o.frames_per_joint + o.frames_per_joint / 2;
-    for (size_t f = 0; f < poses.size(); ++f) {
-      viz::Scene scene = base;
-      viz::AddSkeleton(model, poses[f], viz::CategoryColor(3), &scene);
-      scene.labels.push_back({std::string("exercise: ") + body::JointTable(joint_of_frame[f]).name + "   frame " +
-                                  std::to_string(f + 1) + "/" + std::to_string(poses.size()),
-                              10, 10, o.quick ? 10 : 18});
-      const viz::RgbImage img = renderer.Render(scene, view);
-      video.Add(img);
-      if (static_cast<int>(f) == snapshot_frame) viz::WritePng(img, o.out_dir / "snapshot.png");
-      progress.Advance();
-    }
-    progress.Finish();
-    video.Close();
-    rep.SetMetric("video_frames", video.frames());
-    rep.SetConfig("video_codec", std::string(video.codec()));
-    rep.SetTiming("render", t.ElapsedMs());
+    viz::CaptureViewOptions vo;
+    vo.capture = cap0;
+    vo.sequence = first.name;
+    const viz::CaptureView view = viz::BuildCaptureView(vo);
+    viz::RenderSnapshot(view.scene, view.camera, 1280, 896, o.out_dir / "snapshot.png");
     files.push_back("snapshot.png");
-    files.push_back("skeleton.mp4");
+    rep.SetTiming("snapshot", t.ElapsedMs());
   }
+
+  // 6. Throughput of the synthetic world on this scene (a short run of the bench).
+  t.Reset();
+  BenchSynthOptions bo;
+  bo.scene = o.scene;
+  bo.frames = o.quick ? 2 : 5;
+  bo.repeats = o.quick ? 1 : 3;
+  bo.threads = o.threads;
+  const BenchReport bench = BenchSynth(bo);
+  rep.SetMetric("synth_frames_per_s", bench.Metric("frames_per_s"));
+  rep.SetMetric("effects_unnamed_overhead", bench.Metric("effects_unnamed_overhead"));
+  rep.SetTiming("bench_synth", t.ElapsedMs());
 
   rep.SetTiming("total", total.ElapsedMs());
   rep.SetMetric("ok", 1.0);
   files.push_back("demo.json");
   files.push_back("report.md");
 
-  // 5. The report.
   std::string md = "# mmt demo\n\n";
   md += "The built-in synthetic default, as far as the pipeline exists today (" + VersionString() + ").\n\n";
-  md += "- Studio: " + std::to_string(rig.size()) + " cameras at 640x480 on a 3.5 m circle, 1.3 m high (`rig.yaml`).\n";
-  md += "- Subject: the default 22-DOF body model (1.75 m), every joint exercised in turn, " +
-        std::to_string(poses.size()) + " frames at " + Fmt("%.0f", o.fps) + " fps (`motion.bvh`).\n\n";
-  if (o.render) md += "![skeleton in the studio](snapshot.png)\n\nVideo: `skeleton.mp4`.\n\n";
+  md += "Scene `" + o.scene.string() + "`: " + std::to_string(st.subjects) + " subjects, " + std::to_string(scene.rig.num_cameras) +
+        " cameras at " + std::to_string(scene.rig.width) + "x" + std::to_string(scene.rig.height) + ", " +
+        std::to_string(scene.sequences.size()) + " sequences each, " + std::to_string(st.frames) + " frames, " +
+        std::to_string(st.views + st.views_skipped) + " views (" + std::to_string(st.views_skipped) +
+        " already complete from an earlier run).\n\n";
+  if (o.render) md += "![the first subject's capture in VTK](snapshot.png)\n\n";
+  md += "![every subject from two cameras](subjects.png)\n\nVideo: `" + shown.name + "_cam00.mp4`.\n\n";
   md += "| figure | value |\n|---|---|\n";
-  md += "| rig file round trip, max abs difference | " + Fmt("%.3g", rep.Metric("rig_roundtrip_max_abs_diff")) + " |\n";
-  md += "| BVH round trip, max joint/site error | " + Fmt("%.3g", err) + " m |\n";
-  md += "| frames | " + std::to_string(poses.size()) + " |\n\n";
+  md += "| synthetic world, frames per second (" + std::to_string(scene.rig.num_cameras) +
+        " views, colour+mask+depth+labels, in memory) | " +
+        Fmt("%.1f", rep.Metric("synth_frames_per_s")) + " |\n";
+  md += "| cost of effects the scene does not name (pipeline / bare renderer) | " +
+        Fmt("%.3f", rep.Metric("effects_unnamed_overhead")) + " |\n";
+  md += "| true motion, BVH round trip, max joint/site error | " + Fmt("%.3g", rep.Metric("bvh_roundtrip_err_m")) + " m |\n\n";
   md += "| step | ms |\n|---|---|\n";
   for (const auto& [k, v] : rep.timings_ms) md += "| " + k + " | " + Fmt("%.1f", v) + " |\n";
   md += "\nFiles:";
   for (const auto& f : files) md += " `" + f + "`";
   md += "\n";
-
   WriteJson(rep, o.out_dir / "demo.json");
   WriteFileAtomic(o.out_dir / "report.md", md);
   return {rep, o.out_dir / "report.md"};

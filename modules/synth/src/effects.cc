@@ -52,8 +52,16 @@ void ApplyColorImbalance(const std::array<float, 3>& gain, const std::array<floa
 }
 
 void ApplyNoise(const NoiseEffect& e, std::mt19937_64& rng, std::vector<uint8_t>* rgb) {
-  std::normal_distribution<double> n(0.0, e.sigma);
-  for (auto& v : *rgb) v = Clamp8(v + n(rng));
+  // OpenCV's generator, seeded from this view's stream, fills the noise an order of magnitude
+  // faster than std::normal_distribution; the sum is rounded and clamped to 8 bits.
+  cv::Mat img(1, static_cast<int>(rgb->size()), CV_8UC1, rgb->data());
+  cv::Mat noise(img.size(), CV_32FC1);
+  cv::RNG cvrng(rng());
+  cvrng.fill(noise, cv::RNG::NORMAL, 0.0, e.sigma);
+  cv::Mat sum;
+  img.convertTo(sum, CV_32FC1);
+  sum += noise;
+  sum.convertTo(img, CV_8UC1);
 }
 
 void ApplySilhouetteErrors(const SilhouetteEffect& e, std::mt19937_64& rng, int w, int h, std::vector<uint8_t>* mask) {
@@ -153,7 +161,19 @@ CeilingLights::CeilingLights(const LightingEffect& e, const Eigen::Vector3d& cen
 }
 
 void CeilingLights::Update(const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& faces) {
+  shadow_lo_ = Eigen::Vector2f::Constant(1e9f);
+  shadow_hi_ = Eigen::Vector2f::Constant(-1e9f);
   if (!e_.shadows) return;
+  // Where on the floor shadows can fall: every vertex projected from every light onto z = 0.
+  for (const Light& l : lights_) {
+    const Eigen::Vector3f lp = l.position.cast<float>();
+    for (const Eigen::Vector3f& p : vertices) {
+      if (p.z() >= lp.z() - 1e-3f) continue;
+      const Eigen::Vector3f q = lp + (p - lp) * (lp.z() / (lp.z() - p.z()));
+      shadow_lo_ = shadow_lo_.cwiseMin(q.head<2>());
+      shadow_hi_ = shadow_hi_.cwiseMax(q.head<2>());
+    }
+  }
   for (Light& l : lights_) {
     l.depth.Clear();
     l.depth.Draw(l.camera, vertices, faces, false);
@@ -161,6 +181,18 @@ void CeilingLights::Update(const std::vector<Eigen::Vector3f>& vertices, const s
 }
 
 float CeilingLights::At(const Eigen::Vector3f& point, const Eigen::Vector3f& normal) const {
+  return Factor(point, normal, e_.shadows);
+}
+
+float CeilingLights::Unoccluded(const Eigen::Vector3f& point, const Eigen::Vector3f& normal) const {
+  return Factor(point, normal, false);
+}
+
+bool CeilingLights::MayShadow(const Eigen::Vector2f& xy) const {
+  return (xy.array() >= shadow_lo_.array()).all() && (xy.array() <= shadow_hi_.array()).all();
+}
+
+float CeilingLights::Factor(const Eigen::Vector3f& point, const Eigen::Vector3f& normal, bool shadows) const {
   float sum = 0;
   const Eigen::Vector3d p = point.cast<double>();
   for (const Light& l : lights_) {
@@ -168,7 +200,7 @@ float CeilingLights::At(const Eigen::Vector3f& point, const Eigen::Vector3f& nor
     const double dist = d.norm();
     float lambert = static_cast<float>(std::max(0.0, normal.cast<double>().dot(d) / dist));
     if (lambert <= 0) continue;
-    if (e_.shadows) {
+    if (shadows) {
       Eigen::Vector2d px;
       double z = 0;
       if (l.camera.Project(p, &px, &z) && l.camera.InImage(px)) {
@@ -201,14 +233,27 @@ std::vector<Eigen::Vector3f> FloorPoints(const capture::Camera& camera, const St
   return pts;
 }
 
-std::vector<uint8_t> ShadowedBackground(const std::vector<uint8_t>& plate, const std::vector<Eigen::Vector3f>& floor_points,
-                                        const CeilingLights& lights) {
+std::vector<uint8_t> ShadowedBackground(const std::vector<uint8_t>& plate, const std::vector<uint8_t>& lit_plate,
+                                        const std::vector<Eigen::Vector3f>& floor_points, const CeilingLights& lights) {
+  std::vector<uint8_t> out = lit_plate;
+  const Eigen::Vector3f up(0, 0, 1);
+  for (size_t i = 0; i < floor_points.size(); ++i) {
+    const Eigen::Vector3f& p = floor_points[i];
+    if (std::isnan(p.x()) || !lights.MayShadow(p.head<2>())) continue;
+    const float k = lights.At(p, up);
+    for (int c = 0; c < 3; ++c) out[i * 3 + c] = Clamp8(plate[i * 3 + c] * k);
+  }
+  return out;
+}
+
+std::vector<uint8_t> LitPlate(const std::vector<uint8_t>& plate, const std::vector<Eigen::Vector3f>& floor_points,
+                              const CeilingLights& lights) {
   std::vector<uint8_t> out = plate;
   const Eigen::Vector3f up(0, 0, 1);
   for (size_t i = 0; i < floor_points.size(); ++i) {
     const Eigen::Vector3f& p = floor_points[i];
     if (std::isnan(p.x())) continue;
-    const float k = lights.At(p, up);
+    const float k = lights.Unoccluded(p, up);
     for (int c = 0; c < 3; ++c) out[i * 3 + c] = Clamp8(plate[i * 3 + c] * k);
   }
   return out;

@@ -115,7 +115,7 @@ void SubjectWorld::EnsureCameras(bool platform) {
     if (scene.effects.lighting) {
       st->lights = std::make_unique<CeilingLights>(*scene.effects.lighting, centre);
       st->floor_points = FloorPoints(st->camera, st->studio);
-      st->plate = ShadowedBackground(st->plate, st->floor_points, *st->lights);  // no occluder yet: the lit floor
+      st->plate = LitPlate(st->plate, st->floor_points, *st->lights);
     }
     if (scene.effects.color_imbalance) {
       auto rng = Stream(scene.seed, {HashString(subject_.spec.name), kKeyImbalance, static_cast<uint64_t>(k)});
@@ -209,7 +209,7 @@ std::vector<ViewResult> SubjectWorld::RenderFrame(const SequenceSpec& seq, const
       std::vector<uint8_t> background;
       if (lit) {
         cs.lights->Update(*v, subject_.rest.faces);
-        background = ShadowedBackground(cs.renderer->clean_plate(), cs.floor_points, *cs.lights);
+        background = ShadowedBackground(cs.renderer->clean_plate(), cs.plate, cs.floor_points, *cs.lights);
       }
       cs.renderer->Render(subject_, *v, lit ? n : nullptr, lit ? cs.lights.get() : nullptr, lit ? &background : nullptr, img);
     };
@@ -226,7 +226,7 @@ std::vector<ViewResult> SubjectWorld::RenderFrame(const SequenceSpec& seq, const
       }
       for (size_t i = 0; i < acc.size(); ++i) r.images.color[i] = static_cast<uint8_t>(std::clamp(acc[i] / n + 0.5f, 0.0f, 255.0f));
     }
-    r.true_mask = r.images.mask;
+    if (fx.background || fx.silhouette) r.true_mask = r.images.mask;
     const uint64_t subj = HashString(subject_.spec.name), sq = HashString(seq.name);
     if (fx.color_imbalance) ApplyColorImbalance(cs.gain, cs.bias, &r.images.color);
     if (fx.noise) {
@@ -378,6 +378,16 @@ SynthStats Synthesize(const Scene& scene, const SynthOptions& o) {
         fs::remove_all(cap / "background", ec);
       }
     }
+    // Temporary files of a run that was killed before it could rename them are not frames:
+    // remove them (complete files are only ever renamed into place).
+    if (fs::exists(cap, ec)) {
+      std::vector<fs::path> stale;
+      for (auto it = fs::recursive_directory_iterator(cap, ec); it != fs::recursive_directory_iterator(); it.increment(ec)) {
+        const std::string n = it->path().filename().string();
+        if (!n.empty() && n[0] == '.' && n.find(".tmp-") != std::string::npos) stale.push_back(it->path());
+      }
+      for (const auto& p : stale) fs::remove(p, ec);
+    }
     Timer t;
     SubjectWorld world(scene, spec, o.threads);
     stats.ms_subjects += t.ElapsedMs();
@@ -432,7 +442,7 @@ SynthStats Synthesize(const Scene& scene, const SynthOptions& o) {
           WriteGray(capture::MaskPath(cap, seq->name, cam, f), im.width, im.height, im.mask);
           if (scene.truth.depth) WriteDepth(TruthViewPath(cap, seq->name, cam, "depth", f), im.width, im.height, im.depth);
           if (scene.truth.labels) WriteGray(TruthViewPath(cap, seq->name, cam, "labels", f), im.width, im.height, im.label);
-          if (mask_effects) WriteGray(TruthViewPath(cap, seq->name, cam, "mask", f), im.width, im.height, views[k].true_mask);
+          if (mask_effects) WriteGray(TruthViewPath(cap, seq->name, cam, "mask", f), im.width, im.height, views[k].exact_mask());
         }, o.threads);
         stats.ms_write += tr.ElapsedMs();
         stats.views += static_cast<int>(views.size());

@@ -116,9 +116,9 @@ CaptureView BuildCaptureView(const CaptureViewOptions& o) {
     AddSkeleton(model, pose, Eigen::Vector3d(0.85, 0.15, 0.15), &v.scene);
   }
   v.scene.labels.push_back({v.title, 10, 10, 16});
-  v.camera.eye = Eigen::Vector3d(5.0, -7.0, 3.6);
-  v.camera.target = Eigen::Vector3d(0.0, 0.0, 0.7);
-  v.camera.view_angle_deg = 34;
+  v.camera.eye = Eigen::Vector3d(4.6, -6.4, 3.0);
+  v.camera.target = Eigen::Vector3d(0.0, 0.0, 0.75);
+  v.camera.view_angle_deg = 36;
   return v;
 }
 

@@ -1,9 +1,10 @@
 #pragma once
-// The main job on the built-in synthetic default. It grows with the pipeline: today it builds the
-// studio rig and the default subject, exercises every joint, writes the motion as BVH, reads it
-// back onto the model, and renders the skeleton in the rig (snapshot PNG and MP4 video); a report
-// (report.md, demo.json) gives every figure and timing. Every file lands in one run folder
-// together with the configuration that produced it (config.json).
+// The main job on the built-in synthetic default. It grows with the pipeline; today it generates
+// the paper-setting scene (three subjects, eight cameras at 640x480, turntable, exercises, throw,
+// kung fu), renders a VTK snapshot of a capture folder, puts the subjects side by side from two
+// cameras, writes a video of one sequence, checks the true motion's BVH round trip, and writes a
+// report (report.md, demo.json) with every figure and timing. Every file lands in one run folder
+// with the configuration that produced it (config.json).
 
 #include <filesystem>
 #include <string>
@@ -14,18 +15,16 @@ namespace mmt::pipeline {
 
 struct DemoOptions {
   std::filesystem::path out_dir = "runs/demo";
-  bool quick = false;          // small preset for tests: fewer frames, smaller video
-  int frames_per_joint = 30;   // exercise length per joint (quick: 8)
-  double fps = 30.0;
-  bool render = true;          // snapshot and video through VTK (needs an X display: xvfb-run -a)
-  int video_width = 960;       // quick: 320
-  int video_height = 720;      // quick: 240
+  std::filesystem::path scene;   // default: datasets_synthetic/scenes/paper.yaml (quick: quick.yaml)
+  bool quick = false;            // the quick scene, for tests
+  bool render = true;            // VTK snapshot (needs an X display: xvfb-run -a)
+  int threads = 0;
 
-  void Check() const;          // throws mmt::Error naming the field
+  void Check() const;            // throws mmt::Error naming the field
 };
 
 struct DemoResult {
-  BenchReport report;            // stage "demo"; metrics include ok, bvh_roundtrip_err_m
+  BenchReport report;            // stage "demo"; metrics include ok, views, bvh_roundtrip_err_m
   std::filesystem::path report_md;
 };
 

@@ -43,8 +43,14 @@ class CeilingLights : public SurfaceLight {
   // Shadow maps of the posed surface (only with shadows on).
   void Update(const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& faces);
   float At(const Eigen::Vector3f& point, const Eigen::Vector3f& normal) const override;
+  // The same without occlusion (the lit studio without the subject).
+  float Unoccluded(const Eigen::Vector3f& point, const Eigen::Vector3f& normal) const;
+  // Whether a floor point can lie in the subject's shadow (inside the floor box of the shadows of
+  // its vertices from every light, as of the last Update).
+  bool MayShadow(const Eigen::Vector2f& xy) const;
 
  private:
+  float Factor(const Eigen::Vector3f& point, const Eigen::Vector3f& normal, bool shadows) const;
   struct Light {
     Eigen::Vector3d position;
     capture::Camera camera;  // looking down at the capture area, for the shadow map
@@ -53,12 +59,17 @@ class CeilingLights : public SurfaceLight {
   LightingEffect e_;
   std::vector<Light> lights_;
   float norm_ = 1.0f;
+  Eigen::Vector2f shadow_lo_ = Eigen::Vector2f::Constant(1e9f), shadow_hi_ = Eigen::Vector2f::Constant(-1e9f);
 };
 
-// The background of one view under lighting: the studio's floor darkened by the subject's shadows.
+// The studio under the lights without the subject: the clean plate of a lit scene.
 // `floor_points` holds, per pixel, the floor point the pixel's centre sees (NaN elsewhere).
-std::vector<uint8_t> ShadowedBackground(const std::vector<uint8_t>& plate, const std::vector<Eigen::Vector3f>& floor_points,
-                                        const CeilingLights& lights);
+std::vector<uint8_t> LitPlate(const std::vector<uint8_t>& plate, const std::vector<Eigen::Vector3f>& floor_points,
+                              const CeilingLights& lights);
+// The background of one view under lighting: the lit plate, with the subject's shadows on the
+// floor where they can fall (recomputed from the unlit `plate` there).
+std::vector<uint8_t> ShadowedBackground(const std::vector<uint8_t>& plate, const std::vector<uint8_t>& lit_plate,
+                                        const std::vector<Eigen::Vector3f>& floor_points, const CeilingLights& lights);
 std::vector<Eigen::Vector3f> FloorPoints(const capture::Camera& camera, const Studio& studio);
 
 }  // namespace mmt::synth

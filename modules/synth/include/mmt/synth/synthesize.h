@@ -23,8 +23,10 @@ namespace mmt::synth {
 // One camera's output for one frame, after every named effect.
 struct ViewResult {
   ViewImages images;              // colour and mask as written; depth and labels are truth
-  std::vector<uint8_t> true_mask; // the exact silhouette (equal to images.mask without mask effects)
+  std::vector<uint8_t> true_mask; // the exact silhouette when a mask effect changed images.mask, else empty
   double time_s = 0;              // when this camera exposed (sync jitter)
+
+  const std::vector<uint8_t>& exact_mask() const { return true_mask.empty() ? images.mask : true_mask; }
 };
 
 // Everything needed to render one subject of a scene.

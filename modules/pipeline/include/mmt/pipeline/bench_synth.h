@@ -1,0 +1,25 @@
+#pragma once
+// `mmt bench synth`: throughput of the synthetic world, and the proof that effects a scene does
+// not name cost nothing.
+
+#include <filesystem>
+
+#include "mmt/core/report.h"
+
+namespace mmt::pipeline {
+
+struct BenchSynthOptions {
+  std::filesystem::path scene;  // default: datasets_synthetic/scenes/paper.yaml
+  int frames = 10;              // frames of the first sequence, each rendered by every camera
+  int repeats = 5;              // passes over the frames; timings are medians over every frame of
+                                // every pass, pipeline and bare renderer alternating frame by frame
+  int threads = 0;
+};
+
+// Metrics: frames_per_s (all K views of a frame: colour, mask, depth, labels, in memory, with the
+// scene's effects), effects_unnamed_overhead (the scene without effects through the full pipeline,
+// divided by the bare renderer on the same frames, same run), frames_per_s_bare, cameras, width,
+// height, faces, write_ms_per_frame (PNG encoding and writing of one frame's outputs).
+BenchReport BenchSynth(const BenchSynthOptions& options);
+
+}  // namespace mmt::pipeline

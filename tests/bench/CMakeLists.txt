@@ -1,1 +1,1 @@
-mmt_add_benchmark(NAME kernels SOURCES kernels_bench.cc DEPS mmt::motion mmt::capture Ceres::ceres)
+mmt_add_benchmark(NAME kernels SOURCES kernels_bench.cc DEPS mmt::motion mmt::capture mmt::synth Ceres::ceres)

@@ -12,6 +12,7 @@
 #include "mmt/motion/bvh.h"
 #include "mmt/motion/model_clip.h"
 #include "mmt/motion/retarget.h"
+#include "mmt/synth/studio.h"
 
 namespace {
 
@@ -80,5 +81,49 @@ void BM_BvhParse480Frames(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(text.size()));
 }
 BENCHMARK(BM_BvhParse480Frames);
+
+// One subject of the paper scene, one 640x480 view.
+struct ViewFixture {
+  ViewFixture() : subject(synth::MakeSubject(synth::BuiltinSubject("subject1"))), renderer(capture::GenerateRig()[0], synth::Studio{}) {
+    synth::PoseSurface(subject, body::RestPose(subject.model), &vertices);
+  }
+  synth::Subject subject;
+  synth::ViewRenderer renderer;
+  std::vector<Eigen::Vector3f> vertices;
+};
+
+ViewFixture& Fixture() {
+  static ViewFixture f;
+  return f;
+}
+
+void BM_RasterizeSubject640x480(benchmark::State& state) {
+  ViewFixture& f = Fixture();
+  raster::Rasterizer r;
+  r.Reset(640, 480);
+  const capture::Camera cam = capture::GenerateRig()[0];
+  for (auto _ : state) {
+    r.Clear();
+    benchmark::DoNotOptimize(r.Draw(cam, f.vertices, f.subject.rest.faces));
+  }
+  state.counters["faces"] = f.subject.rest.num_faces();
+}
+BENCHMARK(BM_RasterizeSubject640x480)->Unit(benchmark::kMillisecond);
+
+void BM_RenderView640x480(benchmark::State& state) {
+  ViewFixture& f = Fixture();
+  synth::ViewImages img;
+  for (auto _ : state) f.renderer.Render(f.subject, f.vertices, nullptr, nullptr, nullptr, &img);
+}
+BENCHMARK(BM_RenderView640x480)->Unit(benchmark::kMillisecond);
+
+void BM_SkinSubject(benchmark::State& state) {
+  ViewFixture& f = Fixture();
+  body::Pose p = body::RestPose(f.subject.model);
+  p[body::JointTable(body::kElbowL).pose_offset] = 1.0;
+  std::vector<Eigen::Vector3f> v;
+  for (auto _ : state) synth::PoseSurface(f.subject, p, &v);
+}
+BENCHMARK(BM_SkinSubject)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

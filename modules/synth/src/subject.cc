@@ -370,7 +370,7 @@ SubjectSpec BuiltinSubject(const std::string& name) {
     s.shape.waist_half_width = 0.115;
     s.shape.hip_half_width = 0.172;
     s.shape.thigh_radius = 0.082;
-    s.shape.girth_scale = 0.95;
+    s.shape.girth_scale = 1.06;
     s.clothing.skin = {0.72f, 0.52f, 0.40f};
     s.clothing.hair = {0.22f, 0.12f, 0.05f};
     s.clothing.hair_length = 0.9;

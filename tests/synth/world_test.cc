@@ -11,6 +11,10 @@
 #include "mmt/capture/layout.h"
 #include "mmt/core/error.h"
 #include "mmt/core/text.h"
+#include "mmt/body/exercise.h"
+#include "mmt/motion/bvh.h"
+#include "mmt/motion/model_clip.h"
+#include "mmt/motion/retarget.h"
 #include "mmt/synth/synthesize.h"
 
 namespace mmt::synth {
@@ -333,6 +337,32 @@ TEST(SynthMotions, StayOnTheFloorContinuousAndFinite) {
   // Walking forwards (-Y) at about 1.2 m/s.
   const auto walk = MakeProceduralMotion(m, "walk", 2.0);
   EXPECT_NEAR((walk->At(0)[1] - walk->At(2.0)[1]) / 2.0, 1.2, 0.01);
+}
+
+TEST(SynthMotions, FileSequencesAreRetargetedOntoTheSubject) {
+  // A motion of another skeleton (the taller subject3's), as a BVH file, played by subject1.
+  testing::TempDir dir;
+  const body::BodyModel source = body::MakeBodyModel(BuiltinSubject("subject3").dims, "subject3");
+  std::vector<body::Pose> poses;
+  for (int j : {body::kShoulderR, body::kKneeL}) {
+    for (const auto& p : body::ExerciseMotion(source, j, 15)) poses.push_back(p);
+  }
+  motion::WriteBvh(motion::ModelMotionToClip(source, poses, 1.0 / 30), dir / "other.bvh");
+  const Scene scene = ParseScene("subjects: [subject1]\nsequences:\n  - {name: played, type: file, file: " + (dir / "other.bvh").string() +
+                                     ", start_s: 0.1, frames: 20}\n",
+                                 dir / "scene.yaml");
+  const body::BodyModel target = body::MakeBodyModel(BuiltinSubject("subject1").dims, "subject1");
+  const auto curve = MakeFileMotion(target, scene.sequences[0].file, scene.sequences[0].start_s, 19 / 30.0);
+  const std::vector<body::Pose> direct = motion::RetargetToModel(motion::ReadBvh(dir / "other.bvh"), target);
+  double lowest = 1e9;
+  for (int f = 0; f < 20; ++f) {
+    const body::Pose p = curve->At(f / 30.0);
+    // Frame f of the sequence is frame f + 3 of the file (start 0.1 s at 30 fps).
+    EXPECT_LT((p.tail<16>() - direct[f + 3].tail<16>()).norm(), 1e-9) << "joint angles, frame " << f;
+    EXPECT_LT(RotationAngleBetween(AngleAxisToRotation<double>(p.segment<3>(3)), AngleAxisToRotation<double>(direct[f + 3].segment<3>(3))), 1e-9);
+    lowest = std::min(lowest, LowestSoleZ(target, p));
+  }
+  EXPECT_NEAR(lowest, 0.0, 1e-3) << "the clip stands on the floor";
 }
 
 TEST(SynthMotions, TurntableTurnsOnceAboutItsAxis) {

@@ -5,6 +5,7 @@
 
 #include "mmt/body/exercise.h"
 #include "mmt/core/error.h"
+#include "mmt/core/stats.h"
 #include "mmt/core/timer.h"
 #include "mmt/motion/bvh.h"
 #include "mmt/motion/model_clip.h"
@@ -13,16 +14,6 @@
 #include "mmt/synth/scene.h"
 
 namespace mmt::pipeline {
-namespace {
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-}  // namespace
-
 BenchReport BenchMotion(const BenchMotionOptions& o) {
   if (o.repeats < 1) throw Error("bench motion: repeats must be at least 1");
   namespace fs = std::filesystem;

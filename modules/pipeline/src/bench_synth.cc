@@ -5,20 +5,11 @@
 #include <unistd.h>
 
 #include "mmt/core/error.h"
+#include "mmt/core/stats.h"
 #include "mmt/core/timer.h"
 #include "mmt/synth/synthesize.h"
 
 namespace mmt::pipeline {
-namespace {
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-}  // namespace
-
 BenchReport BenchSynth(const BenchSynthOptions& o) {
   if (o.frames < 1 || o.repeats < 1) throw Error("bench synth: frames and repeats must be at least 1");
   const std::filesystem::path scene_path = o.scene.empty() ? synth::DefaultScenePath("paper") : o.scene;

@@ -3,11 +3,11 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <thread>
 #include <unordered_map>
 
 #include "decimate.h"
 #include "mmt/core/error.h"
+#include "mmt/core/parallel.h"
 
 namespace mmt::synth {
 namespace {
@@ -238,24 +238,15 @@ raster::TriangleMesh Polygonize(const BodySurface& surf, double cell) {
   const int nz = static_cast<int>(std::ceil((hi.z() - lo.z()) / cell)) + 1;
   std::vector<float> f(static_cast<size_t>(nx) * ny * nz);
   auto index = [&](int x, int y, int z) { return (static_cast<size_t>(z) * ny + y) * nx + x; };
-  {
-    const unsigned threads = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
-    std::vector<std::thread> pool;
-    for (unsigned t = 0; t < threads; ++t) {
-      pool.emplace_back([&, t] {
-        for (int z = static_cast<int>(t); z < nz; z += static_cast<int>(threads)) {
-          for (int y = 0; y < ny; ++y) {
-            for (int x = 0; x < nx; ++x) {
-              float v = static_cast<float>(surf.Value(lo + Vec3(x, y, z) * cell));
-              if (std::abs(v) < 1e-9f) v = 1e-9f;
-              f[index(x, y, z)] = v;
-            }
-          }
-        }
-      });
+  ParallelFor(nz, [&](int z) {
+    for (int y = 0; y < ny; ++y) {
+      for (int x = 0; x < nx; ++x) {
+        float v = static_cast<float>(surf.Value(lo + Vec3(x, y, z) * cell));
+        if (std::abs(v) < 1e-9f) v = 1e-9f;
+        f[index(x, y, z)] = v;
+      }
     }
-    for (auto& th : pool) th.join();
-  }
+  });
   raster::TriangleMesh mesh;
   std::unordered_map<uint64_t, int> edge_vertex;
   edge_vertex.reserve(1 << 18);
@@ -453,46 +444,37 @@ Subject MakeSubject(const SubjectSpec& spec) {
   subj.skin.resize(nv);
   subj.vertex_part.resize(nv);
   const double s = spec.dims.height_m / 1.75;
-  {
-    const unsigned threads = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
-    std::vector<std::thread> pool;
-    for (unsigned t = 0; t < threads; ++t) {
-      pool.emplace_back([&, t] {
-        for (size_t v = t; v < nv; v += threads) {
-          const Vec3 p = subj.rest.vertices[v].cast<double>();
-          Vec3 gr;
-          for (int a = 0; a < 3; ++a) {
-            Vec3 e = Vec3::Zero();
-            e[a] = h;
-            gr[a] = surf.Value(p + e) - surf.Value(p - e);
-          }
-          subj.rest_normals[v] = gr.normalized().cast<float>();
-          // Skinning: the nearest part, blended with the nearest adjacent part within a band.
-          const auto d = surf.PartDistances(p);
-          int k1 = 0;
-          for (int k = 1; k < kNumParts; ++k) {
-            if (d[k] < d[k1]) k1 = k;
-          }
-          int k2 = -1;
-          for (int k = 0; k < kNumParts; ++k) {
-            if (k != k1 && Adjacent(k, k1) && (k2 < 0 || d[k] < d[k2])) k2 = k;
-          }
-          SkinWeight w;
-          w.part = {static_cast<uint8_t>(k1), static_cast<uint8_t>(k2 < 0 ? k1 : k2)};
-          w.weight = {1.0f, 0.0f};
-          if (k2 >= 0) {
-            const bool trunk_joint = k1 == kTorso || k2 == kTorso;
-            const double band = (trunk_joint ? 0.045 : 0.03) * s;
-            const double w2 = 0.5 * (1.0 - SmoothStep(0.0, band, d[k2] - d[k1]));
-            w.weight = {static_cast<float>(1.0 - w2), static_cast<float>(w2)};
-          }
-          subj.skin[v] = w;
-          subj.vertex_part[v] = static_cast<uint8_t>(k1);
-        }
-      });
+  ParallelFor(static_cast<int>(nv), [&](int v) {
+    const Vec3 p = subj.rest.vertices[v].cast<double>();
+    Vec3 gr;
+    for (int a = 0; a < 3; ++a) {
+      Vec3 e = Vec3::Zero();
+      e[a] = h;
+      gr[a] = surf.Value(p + e) - surf.Value(p - e);
     }
-    for (auto& th : pool) th.join();
-  }
+    subj.rest_normals[v] = gr.normalized().cast<float>();
+    // Skinning: the nearest part, blended with the nearest adjacent part within a band.
+    const auto d = surf.PartDistances(p);
+    int k1 = 0;
+    for (int k = 1; k < kNumParts; ++k) {
+      if (d[k] < d[k1]) k1 = k;
+    }
+    int k2 = -1;
+    for (int k = 0; k < kNumParts; ++k) {
+      if (k != k1 && Adjacent(k, k1) && (k2 < 0 || d[k] < d[k2])) k2 = k;
+    }
+    SkinWeight w;
+    w.part = {static_cast<uint8_t>(k1), static_cast<uint8_t>(k2 < 0 ? k1 : k2)};
+    w.weight = {1.0f, 0.0f};
+    if (k2 >= 0) {
+      const bool trunk_joint = k1 == kTorso || k2 == kTorso;
+      const double band = (trunk_joint ? 0.045 : 0.03) * s;
+      const double w2 = 0.5 * (1.0 - SmoothStep(0.0, band, d[k2] - d[k1]));
+      w.weight = {static_cast<float>(1.0 - w2), static_cast<float>(w2)};
+    }
+    subj.skin[v] = w;
+    subj.vertex_part[v] = static_cast<uint8_t>(k1);
+  });
   subj.face_part.resize(subj.rest.faces.size());
   for (size_t fi = 0; fi < subj.rest.faces.size(); ++fi) {
     const auto& f = subj.rest.faces[fi];

@@ -12,6 +12,7 @@ void AddDemoCommand(CLI::App& app);
 void AddBenchCommands(CLI::App& app);
 void AddSynthCommand(CLI::App& app);
 void AddViewCommand(CLI::App& app);
+void AddHullCommand(CLI::App& app);
 
 // Prints "wrote FILE" to stdout (so scripts can follow what a command produced).
 void Wrote(const std::string& path);

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   mmt::cli::AddDemoCommand(app);
   mmt::cli::AddSynthCommand(app);
   mmt::cli::AddViewCommand(app);
+  mmt::cli::AddHullCommand(app);
   mmt::cli::AddMotionCommands(app);
   mmt::cli::AddRigCommands(app);
   mmt::cli::AddBenchCommands(app);

@@ -1,0 +1,50 @@
+#pragma once
+// Reading a capture folder (docs/formats.md): the rig, the sequences and their frames' images.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "mmt/capture/rig.h"
+#include "mmt/core/image.h"
+
+namespace mmt::capture {
+
+struct SequenceInfo {
+  std::string name;
+  int frames = 0;
+};
+
+// One frame seen by every camera.
+struct FrameImages {
+  std::vector<Image8> color;  // RGB, per camera (empty when not loaded)
+  std::vector<Image8> mask;   // 0 / 255, per camera
+};
+
+class CaptureFolder {
+ public:
+  // Reads rig.yaml and the list of sequences (capture.json, or the folders under sequences/).
+  // Throws InputError naming the file when the folder is not a capture folder.
+  explicit CaptureFolder(const std::filesystem::path& dir);
+
+  const std::filesystem::path& dir() const { return dir_; }
+  const Rig& rig() const { return rig_; }
+  const std::vector<SequenceInfo>& sequences() const { return sequences_; }
+  // Throws InputError listing the sequences there are when `name` is not one of them.
+  const SequenceInfo& Sequence(const std::string& name) const;
+
+  // Colour (when asked) and masks of one frame of a sequence, one per camera of the rig. Errors name
+  // the missing or unreadable file, and a size that differs from the rig's.
+  FrameImages LoadFrame(const std::string& sequence, int frame, bool color = true) const;
+
+ private:
+  std::filesystem::path dir_;
+  Rig rig_;
+  std::vector<SequenceInfo> sequences_;
+};
+
+// Reads an 8-bit image: RGB for colour images, single-channel for masks (values > 127 -> 255).
+Image8 ReadColorImage(const std::filesystem::path& path);
+Image8 ReadMaskImage(const std::filesystem::path& path);
+
+}  // namespace mmt::capture

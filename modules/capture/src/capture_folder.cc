@@ -1,0 +1,105 @@
+#include "mmt/capture/capture_folder.h"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cstring>
+
+#include "mmt/capture/layout.h"
+#include "mmt/core/error.h"
+#include "mmt/core/text.h"
+
+namespace mmt::capture {
+namespace fs = std::filesystem;
+
+Image8 ReadColorImage(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) ThrowInputError(path.string(), 0, "", "no such image");
+  cv::Mat bgr = cv::imread(path.string(), cv::IMREAD_COLOR);
+  if (bgr.empty()) ThrowInputError(path.string(), 0, "", "cannot be decoded as an image");
+  cv::Mat rgb;
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  Image8 img(rgb.cols, rgb.rows, 3);
+  std::memcpy(img.data.data(), rgb.data, img.data.size());
+  return img;
+}
+
+Image8 ReadMaskImage(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) ThrowInputError(path.string(), 0, "", "no such mask");
+  cv::Mat m = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
+  if (m.empty()) ThrowInputError(path.string(), 0, "", "cannot be decoded as an image");
+  Image8 img(m.cols, m.rows, 1);
+  for (int y = 0; y < m.rows; ++y) {
+    const uint8_t* row = m.ptr<uint8_t>(y);
+    for (int x = 0; x < m.cols; ++x) img.at(x, y) = row[x] > 127 ? 255 : 0;
+  }
+  return img;
+}
+
+CaptureFolder::CaptureFolder(const fs::path& dir) : dir_(dir), rig_(ReadRig(RigPath(dir))) {
+  std::error_code ec;
+  const fs::path info = dir / "capture.json";
+  if (fs::exists(info, ec)) {
+    const auto j = nlohmann::json::parse(ReadTextFile(info), nullptr, false);
+    if (j.is_discarded() || !j.contains("sequences") || !j["sequences"].is_array()) {
+      ThrowInputError(info.string(), 0, "sequences", "not a list of {name, frames}");
+    }
+    for (const auto& s : j["sequences"]) {
+      if (!s.contains("name") || !s.contains("frames") || !s["name"].is_string() || !s["frames"].is_number_integer()) {
+        ThrowInputError(info.string(), 0, "sequences", "each entry needs a name and a frame count");
+      }
+      sequences_.push_back({s["name"].get<std::string>(), s["frames"].get<int>()});
+    }
+    if (j.contains("cameras") && j["cameras"].is_number_integer() && j["cameras"].get<int>() != rig_.size()) {
+      ThrowInputError(info.string(), 0, "cameras", "says " + std::to_string(j["cameras"].get<int>()) + " cameras, the rig " +
+                                                      RigPath(dir).string() + " has " + std::to_string(rig_.size()));
+    }
+  } else {
+    // Without capture.json: every folder under sequences/, frames counted on the first camera.
+    for (const auto& e : fs::directory_iterator(dir / "sequences", ec)) {
+      if (!e.is_directory()) continue;
+      int n = 0;
+      for ([[maybe_unused]] const auto& f : fs::directory_iterator(e.path() / rig_[0].name / "mask", ec)) ++n;
+      sequences_.push_back({e.path().filename().string(), n});
+    }
+    std::sort(sequences_.begin(), sequences_.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
+  }
+}
+
+const SequenceInfo& CaptureFolder::Sequence(const std::string& name) const {
+  for (const auto& s : sequences_) {
+    if (s.name == name) return s;
+  }
+  std::string list;
+  for (const auto& s : sequences_) list += (list.empty() ? "" : ", ") + s.name;
+  ThrowInputError(dir_.string(), 0, "sequence", "no sequence '" + name + "' (there are: " + list + ")");
+}
+
+FrameImages CaptureFolder::LoadFrame(const std::string& sequence, int frame, bool color) const {
+  const SequenceInfo& s = Sequence(sequence);
+  if (frame < 0 || frame >= s.frames) {
+    ThrowInputError(dir_.string(), 0, "frame", "frame " + std::to_string(frame) + " of sequence '" + sequence + "', which has " +
+                                                   std::to_string(s.frames) + " frames");
+  }
+  FrameImages out;
+  for (const Camera& cam : rig_.cameras) {
+    const fs::path mp = MaskPath(dir_, sequence, cam.name, frame);
+    out.mask.push_back(ReadMaskImage(mp));
+    if (out.mask.back().width != cam.width || out.mask.back().height != cam.height) {
+      ThrowInputError(mp.string(), 0, "", "is " + std::to_string(out.mask.back().width) + "x" + std::to_string(out.mask.back().height) +
+                                              ", the rig says " + std::to_string(cam.width) + "x" + std::to_string(cam.height));
+    }
+    if (color) {
+      const fs::path cp = ColorPath(dir_, sequence, cam.name, frame);
+      out.color.push_back(ReadColorImage(cp));
+      if (out.color.back().width != cam.width || out.color.back().height != cam.height) {
+        ThrowInputError(cp.string(), 0, "", "size differs from the rig's");
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace mmt::capture

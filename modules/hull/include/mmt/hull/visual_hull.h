@@ -1,0 +1,98 @@
+#pragma once
+// Visual hulls from calibrated silhouettes (any number of cameras, lens distortion included).
+//
+// A voxel is occupied when its centre projects inside the silhouette of every camera that sees it:
+// a centre outside a camera's image, or behind it, is not constrained by that camera (so a camera
+// that sees nothing of the volume changes nothing, and silhouettes cut by the image border do not
+// carve what lies beyond it). The octree carver classifies whole cells per camera from the
+// summed-area table of its silhouette over the cell's projected bounding box (all outside: carved;
+// all inside: filled; else subdivided), so its cost follows the surface; it gives exactly the
+// occupancy of the dense grid, which tests every voxel centre (tests/hull).
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mmt/capture/camera.h"
+#include "mmt/core/image.h"
+
+namespace mmt::hull {
+
+// An axis-aligned box of voxels: voxel (i, j, k) spans origin + voxel * [i, i+1) x [j, j+1) x [k, k+1).
+struct OccupancyGrid {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  double voxel = 0.01;
+  int nx = 0, ny = 0, nz = 0;
+  std::vector<uint64_t> bits;  // one bit per voxel, x fastest
+
+  OccupancyGrid() = default;
+  OccupancyGrid(const Eigen::Vector3d& origin, double voxel, int nx, int ny, int nz);
+
+  size_t Index(int i, int j, int k) const { return (static_cast<size_t>(k) * ny + j) * nx + i; }
+  bool Inside(int i, int j, int k) const { return i >= 0 && j >= 0 && k >= 0 && i < nx && j < ny && k < nz; }
+  bool Get(int i, int j, int k) const {
+    const size_t n = Index(i, j, k);
+    return (bits[n >> 6] >> (n & 63)) & 1;
+  }
+  void Set(int i, int j, int k) {
+    const size_t n = Index(i, j, k);
+    bits[n >> 6] |= uint64_t{1} << (n & 63);
+  }
+  Eigen::Vector3d Center(int i, int j, int k) const { return origin + voxel * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5); }
+  size_t Count() const;
+  double Volume() const { return Count() * voxel * voxel * voxel; }
+};
+
+// The volume to carve: the paper's setting uses a 2 m cube standing on the floor at the centre.
+struct HullVolume {
+  Eigen::Vector3d min = Eigen::Vector3d(-1.0, -1.0, 0.0);
+  Eigen::Vector3d max = Eigen::Vector3d(1.0, 1.0, 2.0);
+};
+
+struct HullOptions {
+  HullVolume volume;
+  double voxel_m = 0.0078125;  // 2 m / 256
+  int threads = 0;             // 0: all hardware threads
+  // Cameras whose silhouette is empty though they see the volume are taken as failed (an empty
+  // silhouette would carve everything) and left out; listed in HullStats::cameras_ignored.
+  bool ignore_empty_silhouettes = true;
+};
+
+struct HullStats {
+  double ms = 0;
+  int64_t cells_visited = 0;     // octree cells classified
+  int64_t projections = 0;       // cell corner and voxel centre projections
+  std::vector<int> cameras_ignored;
+  std::vector<std::string> notes;  // e.g. "camera 3: empty silhouette, ignored"
+};
+
+// Octree carving. `masks[k]` is camera k's silhouette (0 / 255).
+OccupancyGrid CarveHull(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks,
+                        const HullOptions& options, HullStats* stats = nullptr);
+// The plain dense grid: every voxel centre tested (for comparison and tests).
+OccupancyGrid CarveHullDense(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks,
+                             const HullOptions& options, HullStats* stats = nullptr);
+
+// Surface voxels: occupied voxels with an empty 6-neighbour (outside the grid counts as empty).
+struct SurfaceCloud {
+  std::vector<Eigen::Vector3f> points;   // voxel centres
+  std::vector<Eigen::Vector3f> normals;  // outward, from the occupancy gradient
+  std::vector<Eigen::Matrix<uint8_t, 3, 1>> colors;  // mean over the cameras that see the voxel
+  std::vector<uint8_t> seen_by;          // how many cameras see it (0: no colour)
+  std::vector<Eigen::Vector3i> voxels;   // grid indices
+};
+
+// Extracts the surface; with images, colours each voxel from the cameras that see it (visibility by
+// a z-buffer of the surface per camera).
+SurfaceCloud ExtractSurface(const OccupancyGrid& grid, const std::vector<capture::Camera>& cameras = {},
+                            const std::vector<const Image8*>& colors = {}, int threads = 0);
+
+// Per-camera depth of the hull surface (camera z, metres; +inf where it is not seen), for
+// visibility tests: a point is seen by camera k when its depth is within `tolerance` of this map.
+std::vector<ImageF> SurfaceDepthMaps(const SurfaceCloud& surface, double voxel, const std::vector<capture::Camera>& cameras);
+
+// Intersection over union of two grids of the same geometry.
+double Iou(const OccupancyGrid& a, const OccupancyGrid& b);
+
+}  // namespace mmt::hull

@@ -1,0 +1,294 @@
+#include "mmt/hull/visual_hull.h"
+
+#include <algorithm>
+#include <atomic>
+#include <bit>
+#include <cmath>
+#include <numeric>
+
+#include "mmt/core/error.h"
+#include "mmt/core/parallel.h"
+#include "mmt/core/timer.h"
+
+namespace mmt::hull {
+namespace {
+
+void AtomicSet(std::vector<uint64_t>& bits, size_t n) {
+  std::atomic_ref<uint64_t>(bits[n >> 6]).fetch_or(uint64_t{1} << (n & 63), std::memory_order_relaxed);
+}
+
+enum class Verdict { kEmpty, kFull, kMixed, kNoInfo };
+
+// One camera's silhouette with its summed-area table.
+struct SilhouetteTest {
+  const capture::Camera* cam;
+  const Image8* mask;
+  std::vector<uint32_t> sat;  // (w + 1) x (h + 1), sat[y][x] = foreground pixels above and left
+  double pad;                  // pixels added around projected boxes (lens distortion bends edges)
+  bool distorted;
+  Eigen::Matrix<double, 3, 4> P;  // K [R | t], the projection without distortion
+
+  // Image point of a world point; false when it is not in front of the camera.
+  bool Project(const Eigen::Vector3d& p, Eigen::Vector2d* px) const {
+    if (distorted) return cam->Project(p, px);
+    const Eigen::Vector3d h = P.leftCols<3>() * p + P.col(3);
+    if (!(h.z() > 0)) return false;
+    *px = h.head<2>() / h.z();
+    return true;
+  }
+
+  SilhouetteTest(const capture::Camera& c, const Image8& m) : cam(&c), mask(&m) {
+    distorted = c.HasDistortion();
+    P.leftCols<3>() = c.K() * c.cam_from_world.rotation;
+    P.col(3) = c.K() * c.cam_from_world.translation;
+    const int w = m.width, h = m.height;
+    sat.assign(static_cast<size_t>(w + 1) * (h + 1), 0);
+    for (int y = 0; y < h; ++y) {
+      uint32_t row = 0;
+      for (int x = 0; x < w; ++x) {
+        row += m.at(x, y) > 0;
+        sat[static_cast<size_t>(y + 1) * (w + 1) + x + 1] = sat[static_cast<size_t>(y) * (w + 1) + x + 1] + row;
+      }
+    }
+    pad = c.HasDistortion() ? 2.0 : 0.5;
+  }
+  uint32_t Foreground() const { return sat.back(); }
+  uint32_t Sum(int x0, int y0, int x1, int y1) const {  // inclusive pixel ranges
+    const int w = mask->width + 1;
+    return sat[static_cast<size_t>(y1 + 1) * w + x1 + 1] - sat[static_cast<size_t>(y0) * w + x1 + 1] -
+           sat[static_cast<size_t>(y1 + 1) * w + x0] + sat[static_cast<size_t>(y0) * w + x0];
+  }
+  // Pixel containing image point (u, v): pixel centres are at integer coordinates.
+  static int PixelOf(double u) { return static_cast<int>(std::floor(u + 0.5)); }
+
+  bool PointInside(const Eigen::Vector3d& p) const {
+    Eigen::Vector2d px;
+    if (!Project(p, &px)) return true;  // behind the camera: unconstrained
+    const int x = PixelOf(px.x()), y = PixelOf(px.y());
+    if (x < 0 || y < 0 || x >= mask->width || y >= mask->height) return true;  // beyond the image
+    return mask->at(x, y) > 0;
+  }
+
+  Verdict Classify(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int64_t* projections) const {
+    double u0 = 1e300, v0 = 1e300, u1 = -1e300, v1 = -1e300;
+    int behind = 0;
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d p((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
+      Eigen::Vector2d px;
+      ++*projections;
+      if (!Project(p, &px)) {
+        ++behind;
+        continue;
+      }
+      u0 = std::min(u0, px.x());
+      u1 = std::max(u1, px.x());
+      v0 = std::min(v0, px.y());
+      v1 = std::max(v1, px.y());
+    }
+    if (behind == 8) return Verdict::kNoInfo;
+    if (behind > 0) return Verdict::kMixed;
+    const int w = mask->width, h = mask->height;
+    const int x0 = PixelOf(u0 - pad), x1 = PixelOf(u1 + pad), y0 = PixelOf(v0 - pad), y1 = PixelOf(v1 + pad);
+    if (x1 < 0 || y1 < 0 || x0 >= w || y0 >= h) return Verdict::kNoInfo;
+    const bool partial = x0 < 0 || y0 < 0 || x1 >= w || y1 >= h;
+    const int cx0 = std::max(x0, 0), cy0 = std::max(y0, 0), cx1 = std::min(x1, w - 1), cy1 = std::min(y1, h - 1);
+    const uint32_t fg = Sum(cx0, cy0, cx1, cy1);
+    const uint32_t area = static_cast<uint32_t>(cx1 - cx0 + 1) * static_cast<uint32_t>(cy1 - cy0 + 1);
+    if (fg == 0) return partial ? Verdict::kMixed : Verdict::kEmpty;
+    if (fg == area) return Verdict::kFull;
+    return Verdict::kMixed;
+  }
+};
+
+struct Carver {
+  OccupancyGrid* grid;
+  const std::vector<SilhouetteTest>* tests;
+  std::atomic<int64_t> cells{0}, projections{0};
+
+  void Fill(int i0, int j0, int k0, int size) {
+    const int i1 = std::min(i0 + size, grid->nx), j1 = std::min(j0 + size, grid->ny), k1 = std::min(k0 + size, grid->nz);
+    for (int k = k0; k < k1; ++k) {
+      for (int j = j0; j < j1; ++j) {
+        for (int i = i0; i < i1; ++i) AtomicSet(grid->bits, grid->Index(i, j, k));
+      }
+    }
+  }
+
+  void Leaf(int i, int j, int k, const int* active, int n, int64_t* proj) {
+    if (i >= grid->nx || j >= grid->ny || k >= grid->nz) return;
+    const Eigen::Vector3d c = grid->Center(i, j, k);
+    for (int a = 0; a < n; ++a) {
+      ++*proj;
+      if (!(*tests)[active[a]].PointInside(c)) return;
+    }
+    AtomicSet(grid->bits, grid->Index(i, j, k));
+  }
+
+  // `active` holds the n cameras that may still carve inside this cell; `scratch` has room for the
+  // active lists of every deeper level (no allocation per cell).
+  void Process(int i0, int j0, int k0, int size, const int* active, int n, int* scratch) {
+    if (i0 >= grid->nx || j0 >= grid->ny || k0 >= grid->nz) return;
+    int64_t proj = 0;
+    ++cells;
+    if (size <= 2) {
+      // Testing the (up to) eight voxel centres costs what classifying the cell would.
+      for (int c = 0; c < (size == 2 ? 8 : 1); ++c) Leaf(i0 + (c & 1), j0 + ((c >> 1) & 1), k0 + ((c >> 2) & 1), active, n, &proj);
+      projections += proj;
+      return;
+    }
+    const Eigen::Vector3d lo = grid->origin + grid->voxel * Eigen::Vector3d(i0, j0, k0);
+    const Eigen::Vector3d hi = grid->origin + grid->voxel * Eigen::Vector3d(std::min(i0 + size, grid->nx), std::min(j0 + size, grid->ny),
+                                                                           std::min(k0 + size, grid->nz));
+    // Box of the voxel centres this cell holds (its tests only need to cover those).
+    const Eigen::Vector3d clo = lo + Eigen::Vector3d::Constant(0.5 * grid->voxel);
+    const Eigen::Vector3d chi = hi - Eigen::Vector3d::Constant(0.5 * grid->voxel);
+    int* still = scratch;
+    int m = 0;
+    for (int a = 0; a < n; ++a) {
+      const Verdict v = (*tests)[active[a]].Classify(clo, chi, &proj);
+      if (v == Verdict::kEmpty) {
+        projections += proj;
+        return;
+      }
+      if (v == Verdict::kMixed) still[m++] = active[a];
+    }
+    projections += proj;
+    if (m == 0) {
+      Fill(i0, j0, k0, size);
+      return;
+    }
+    const int h = size / 2;
+    for (int c = 0; c < 8; ++c) {
+      Process(i0 + ((c & 1) ? h : 0), j0 + ((c & 2) ? h : 0), k0 + ((c & 4) ? h : 0), h, still, m, scratch + m);
+    }
+  }
+};
+
+std::vector<SilhouetteTest> MakeTests(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks,
+                                      const HullOptions& o, HullStats* stats) {
+  if (cameras.size() != masks.size()) throw Error("visual hull: " + std::to_string(cameras.size()) + " cameras but " + std::to_string(masks.size()) + " silhouettes");
+  if (!(o.voxel_m > 0)) throw Error("visual hull: voxel size must be positive");
+  if (!(o.volume.max.array() > o.volume.min.array()).all()) throw Error("visual hull: empty volume");
+  std::vector<SilhouetteTest> tests;
+  for (size_t k = 0; k < cameras.size(); ++k) {
+    if (!masks[k] || masks[k]->width != cameras[k].width || masks[k]->height != cameras[k].height || masks[k]->channels != 1) {
+      throw Error("visual hull: silhouette " + std::to_string(k) + " does not match camera " + cameras[k].name + "'s image size");
+    }
+    SilhouetteTest t(cameras[k], *masks[k]);
+    if (t.Foreground() == 0 && o.ignore_empty_silhouettes) {
+      if (stats) {
+        stats->cameras_ignored.push_back(static_cast<int>(k));
+        stats->notes.push_back("camera " + cameras[k].name + ": empty silhouette, ignored");
+      }
+      continue;
+    }
+    tests.push_back(std::move(t));
+  }
+  return tests;
+}
+
+OccupancyGrid EmptyGrid(const HullOptions& o) {
+  const Eigen::Vector3d size = o.volume.max - o.volume.min;
+  const int nx = std::max(1, static_cast<int>(std::lround(size.x() / o.voxel_m)));
+  const int ny = std::max(1, static_cast<int>(std::lround(size.y() / o.voxel_m)));
+  const int nz = std::max(1, static_cast<int>(std::lround(size.z() / o.voxel_m)));
+  return OccupancyGrid(o.volume.min, o.voxel_m, nx, ny, nz);
+}
+
+}  // namespace
+
+OccupancyGrid::OccupancyGrid(const Eigen::Vector3d& o, double v, int x, int y, int z) : origin(o), voxel(v), nx(x), ny(y), nz(z) {
+  const size_t n = static_cast<size_t>(x) * y * z;
+  if (n > (size_t{1} << 34)) throw Error("occupancy grid: too many voxels");
+  bits.assign((n + 63) / 64, 0);
+}
+
+size_t OccupancyGrid::Count() const {
+  size_t n = 0;
+  for (uint64_t w : bits) n += std::popcount(w);
+  return n;
+}
+
+OccupancyGrid CarveHull(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks,
+                        const HullOptions& o, HullStats* stats) {
+  Timer timer;
+  HullStats local;
+  HullStats& st = stats ? *stats : local;
+  const std::vector<SilhouetteTest> tests = MakeTests(cameras, masks, o, &st);
+  OccupancyGrid grid = EmptyGrid(o);
+  Carver carver{&grid, &tests};
+  std::vector<int> all(tests.size());
+  std::iota(all.begin(), all.end(), 0);
+  int size = 1;
+  while (size < std::max({grid.nx, grid.ny, grid.nz})) size *= 2;
+  // Top cells handed to threads: split until there are enough to share.
+  struct Cell {
+    int i, j, k, size;
+  };
+  std::vector<Cell> cells = {{0, 0, 0, size}};
+  while (cells.size() < 64 && cells.front().size > 4) {
+    std::vector<Cell> next;
+    for (const Cell& c : cells) {
+      const int h = c.size / 2;
+      for (int q = 0; q < 8; ++q) {
+        const Cell d{c.i + ((q & 1) ? h : 0), c.j + ((q & 2) ? h : 0), c.k + ((q & 4) ? h : 0), h};
+        if (d.i < grid.nx && d.j < grid.ny && d.k < grid.nz) next.push_back(d);
+      }
+    }
+    cells = std::move(next);
+  }
+  int depth = 1;
+  for (int sz = size; sz > 1; sz /= 2) ++depth;
+  ParallelFor(static_cast<int>(cells.size()), [&](int n) {
+    std::vector<int> scratch(all.size() * (depth + 1));
+    carver.Process(cells[n].i, cells[n].j, cells[n].k, cells[n].size, all.data(), static_cast<int>(all.size()), scratch.data());
+  }, o.threads);
+  st.cells_visited = carver.cells;
+  st.projections = carver.projections;
+  st.ms = timer.ElapsedMs();
+  return grid;
+}
+
+OccupancyGrid CarveHullDense(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks,
+                             const HullOptions& o, HullStats* stats) {
+  Timer timer;
+  HullStats local;
+  HullStats& st = stats ? *stats : local;
+  const std::vector<SilhouetteTest> tests = MakeTests(cameras, masks, o, &st);
+  OccupancyGrid grid = EmptyGrid(o);
+  std::atomic<int64_t> projections{0};
+  ParallelFor(grid.nz, [&](int k) {
+    int64_t proj = 0;
+    for (int j = 0; j < grid.ny; ++j) {
+      for (int i = 0; i < grid.nx; ++i) {
+        const Eigen::Vector3d c = grid.Center(i, j, k);
+        bool inside = true;
+        for (const SilhouetteTest& t : tests) {
+          ++proj;
+          if (!t.PointInside(c)) {
+            inside = false;
+            break;
+          }
+        }
+        if (inside) AtomicSet(grid.bits, grid.Index(i, j, k));
+      }
+    }
+    projections += proj;
+  }, o.threads);
+  st.cells_visited = static_cast<int64_t>(grid.nx) * grid.ny * grid.nz;
+  st.projections = projections;
+  st.ms = timer.ElapsedMs();
+  return grid;
+}
+
+double Iou(const OccupancyGrid& a, const OccupancyGrid& b) {
+  if (a.nx != b.nx || a.ny != b.ny || a.nz != b.nz) throw Error("IoU of grids of different sizes");
+  size_t inter = 0, uni = 0;
+  for (size_t w = 0; w < a.bits.size(); ++w) {
+    inter += std::popcount(a.bits[w] & b.bits[w]);
+    uni += std::popcount(a.bits[w] | b.bits[w]);
+  }
+  return uni ? static_cast<double>(inter) / uni : 1.0;
+}
+
+}  // namespace mmt::hull

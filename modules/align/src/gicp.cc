@@ -1,0 +1,57 @@
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/registration/gicp.h>
+
+#include "mmt/core/timer.h"
+#include "strategies_internal.h"
+
+namespace mmt::align {
+namespace {
+
+class Gicp : public Strategy {
+ public:
+  std::string name() const override { return "gicp"; }
+  std::string description() const override { return "PCL Generalized-ICP on surface voxels (outside baseline)"; }
+
+ protected:
+  LocalResult Solve(const FrameObservation& from, const FrameObservation& to, const Rigid3d& start, const AlignOptions& o,
+                    std::vector<std::pair<std::string, double>>* ms) const override {
+    Timer t;
+    auto cloud = [&](const std::vector<Eigen::Vector3f>& pts) {
+      pcl::PointCloud<pcl::PointXYZ>::Ptr c(new pcl::PointCloud<pcl::PointXYZ>);
+      const size_t n = pts.size();
+      const size_t m = o.max_points > 0 ? std::min<size_t>(n, o.max_points) : n;
+      for (size_t i = 0; i < m; ++i) {
+        const auto& p = pts[i * n / m];
+        c->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+      }
+      return c;
+    };
+    auto src = cloud(from.surface.points), dst = cloud(to.surface.points);
+    pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> gicp;
+    gicp.setInputSource(src);
+    gicp.setInputTarget(dst);
+    gicp.setMaximumIterations(std::max(10, o.outer_iterations * 10));
+    gicp.setMaxCorrespondenceDistance(10 * to.hull.voxel);
+    gicp.setTransformationEpsilon(1e-10);
+    const double setup = t.ElapsedMs();
+    t.Reset();
+    pcl::PointCloud<pcl::PointXYZ> aligned;
+    gicp.align(aligned, start.Matrix().cast<float>());
+    const Eigen::Matrix4d m = gicp.getFinalTransformation().cast<double>();
+    LocalResult r;
+    r.motion = Rigid3d(m.topLeftCorner<3, 3>(), m.topRightCorner<3, 1>());
+    r.final_cost = gicp.getFitnessScore();
+    r.initial_cost = r.final_cost;
+    r.iterations = gicp.nr_iterations_;
+    ms->emplace_back("setup", setup);
+    ms->emplace_back("solve", t.ElapsedMs());
+    return r;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Strategy> MakeGicpStrategy() { return std::make_unique<Gicp>(); }
+
+}  // namespace mmt::align

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   mmt::cli::AddSynthCommand(app);
   mmt::cli::AddViewCommand(app);
   mmt::cli::AddHullCommand(app);
+  mmt::cli::AddModelCommands(app);
   mmt::cli::AddMotionCommands(app);
   mmt::cli::AddRigCommands(app);
   mmt::cli::AddBenchCommands(app);

@@ -341,8 +341,17 @@ class CspAlign : public Strategy {
       from_index = std::make_unique<SurfaceIndex>(from.surface.points);
     }
     double setup = t.ElapsedMs(), build = 0, solve = 0;
-    const std::vector<int> sel_f = Subsample(static_cast<int>(from.csps.size()), o.max_points);
-    const std::vector<int> sel_t = Subsample(static_cast<int>(to.csps.size()), o.max_points);
+    auto select = [&](const FrameObservation& f) {
+      std::vector<int> good;
+      for (size_t i = 0; i < f.csps.size(); ++i) {
+        const hull::Csp& c = f.csps[i];
+        if (c.edge_length <= o.max_edge_m && c.variance <= o.max_csp_std * o.max_csp_std) good.push_back(static_cast<int>(i));
+      }
+      std::vector<int> out;
+      for (int k : Subsample(static_cast<int>(good.size()), o.max_points)) out.push_back(good[k]);
+      return out;
+    };
+    const std::vector<int> sel_f = select(from), sel_t = select(to);
     LocalResult r;
     double w[3], tr[3];
     ToParams(start, w, tr);
@@ -362,16 +371,19 @@ class CspAlign : public Strategy {
           const Eigen::Vector3d p = src.csps[i].point.cast<double>();
           const Eigen::Vector3d q = map * p;
           moved.push_back(q.cast<float>());
+          const double edge = o.edge_scale_m > 0 ? src.csps[i].edge_length / o.edge_scale_m : 0.0;
+          const double wt = 1.0 / (1.0 + edge * edge);
           for (size_t k = 0; k < dst.cameras.size(); ++k) {
             Eigen::Vector2d px;
             double z;
             if (!InImage(dst.cameras[k], q, &px, &z)) continue;
-            problem.AddResidualBlock(SilhouetteResidual::Create(&dst.cameras[k], dst_i.dt[k].get(), p, inverse), new ceres::HuberLoss(1.0), w, tr);
+            problem.AddResidualBlock(SilhouetteResidual::Create(&dst.cameras[k], dst_i.dt[k].get(), p, inverse),
+                                     new ceres::ScaledLoss(new ceres::HuberLoss(1.0), wt, ceres::TAKE_OWNERSHIP), w, tr);
             ++blocks;
             if (color_ && Visible(dst, static_cast<int>(k), q, tol)) {
               const Eigen::Vector3d c(src.csps[i].color[0], src.csps[i].color[1], src.csps[i].color[2]);
               problem.AddResidualBlock(ColorResidual::Create(&dst.cameras[k], dst_i.color[k].get(), p, c, o.color_sigma, inverse),
-                                       new ceres::ScaledLoss(new ceres::CauchyLoss(1.0), o.color_weight, ceres::TAKE_OWNERSHIP), w, tr);
+                                       new ceres::ScaledLoss(new ceres::CauchyLoss(1.0), o.color_weight * wt, ceres::TAKE_OWNERSHIP), w, tr);
               ++blocks;
             }
           }
@@ -495,7 +507,9 @@ AlignSummary Strategy::Align(const FrameObservation& from, const FrameObservatio
   quick.max_points = o.start_points;
   quick.outer_iterations = 1;
   quick.max_solver_iterations = o.start_solver_iterations;
-  const AlignOptions& first = starts.size() > 1 ? quick : o;
+  AlignOptions refine = o;
+  refine.point_weight = o.final_point_weight;
+  const AlignOptions& first = starts.size() > 1 ? quick : refine;
   double best = std::numeric_limits<double>::infinity();
   Rigid3d best_start_motion = o.initial;
   for (size_t k = 0; k < starts.size(); ++k) {
@@ -517,7 +531,7 @@ AlignSummary Strategy::Align(const FrameObservation& from, const FrameObservatio
   }
   if (starts.size() > 1) {
     std::vector<std::pair<std::string, double>> ms;
-    const LocalResult r = Solve(from, to, best_start_motion, o, &ms);
+    const LocalResult r = Solve(from, to, best_start_motion, refine, &ms);
     accumulate(ms);
     s.iterations += r.iterations;
     s.motion = r.motion;

@@ -13,14 +13,6 @@
 namespace mmt::hull {
 namespace {
 
-bool InsideSilhouette(const capture::Camera& cam, const Image8& mask, const Eigen::Vector3d& p) {
-  Eigen::Vector2d px;
-  if (!cam.Project(p, &px)) return true;
-  const int x = static_cast<int>(std::floor(px.x() + 0.5)), y = static_cast<int>(std::floor(px.y() + 0.5));
-  if (!mask.Contains(x, y)) return true;
-  return mask.at(x, y) > 0;
-}
-
 Eigen::Vector3f Bilinear(const Image8& img, double u, double v) {
   const int x0 = static_cast<int>(std::floor(u)), y0 = static_cast<int>(std::floor(v));
   const double fx = u - x0, fy = v - y0;
@@ -85,6 +77,8 @@ std::vector<Csp> ComputeCsps(const std::vector<capture::Camera>& cameras, const 
   const std::vector<ImageF> depth = SurfaceDepthMaps(surface, hull.voxel, cameras);
   const double tol = o.visibility_tolerance_m > 0 ? o.visibility_tolerance_m : 1.5 * hull.voxel;
 
+  std::vector<SilhouetteProbe> probes;
+  for (int j = 0; j < K; ++j) probes.emplace_back(cameras[j], *masks[j], o.test);
   std::mutex m;
   std::atomic<int> boundary{0}, edges{0};
   ParallelFor(K, [&](int k) {
@@ -106,7 +100,7 @@ std::vector<Csp> ComputeCsps(const std::vector<capture::Camera>& cameras, const 
         auto inside_others = [&](double t) {
           const Eigen::Vector3d p = ray.origin + t * ray.direction;
           for (int j = 0; j < K; ++j) {
-            if (j != k && !InsideSilhouette(cameras[j], *masks[j], p)) return false;
+            if (j != k && !probes[j].Inside(p)) return false;
           }
           return true;
         };

@@ -19,56 +19,37 @@ void AtomicSet(std::vector<uint64_t>& bits, size_t n) {
 
 enum class Verdict { kEmpty, kFull, kMixed, kNoInfo };
 
-// One camera's silhouette with its summed-area table.
-struct SilhouetteTest {
-  const capture::Camera* cam;
-  const Image8* mask;
+// One camera's silhouette probe with the summed-area table of the image it looks points up in.
+struct CameraSilhouette {
+  SilhouetteProbe probe;
   std::vector<uint32_t> sat;  // (w + 1) x (h + 1), sat[y][x] = foreground pixels above and left
   double pad;                  // pixels added around projected boxes (lens distortion bends edges)
-  bool distorted;
-  Eigen::Matrix<double, 3, 4> P;  // K [R | t], the projection without distortion
 
-  // Image point of a world point; false when it is not in front of the camera.
-  bool Project(const Eigen::Vector3d& p, Eigen::Vector2d* px) const {
-    if (distorted) return cam->Project(p, px);
-    const Eigen::Vector3d h = P.leftCols<3>() * p + P.col(3);
-    if (!(h.z() > 0)) return false;
-    *px = h.head<2>() / h.z();
-    return true;
-  }
-
-  SilhouetteTest(const capture::Camera& c, const Image8& m) : cam(&c), mask(&m) {
-    distorted = c.HasDistortion();
-    P.leftCols<3>() = c.K() * c.cam_from_world.rotation;
-    P.col(3) = c.K() * c.cam_from_world.translation;
-    const int w = m.width, h = m.height;
+  CameraSilhouette(const capture::Camera& c, const Image8& m, SilhouetteTest test) : probe(c, m, test) {
+    pad = c.HasDistortion() ? 2.0 : 0.5;
+    const Image8& img = probe.mask();
+    const int w = img.width, h = img.height;
     sat.assign(static_cast<size_t>(w + 1) * (h + 1), 0);
     for (int y = 0; y < h; ++y) {
       uint32_t row = 0;
+      const uint8_t* in = &img.data[static_cast<size_t>(y) * w];
+      const uint32_t* above = &sat[static_cast<size_t>(y) * (w + 1)];
+      uint32_t* cur = &sat[static_cast<size_t>(y + 1) * (w + 1)];
       for (int x = 0; x < w; ++x) {
-        row += m.at(x, y) > 0;
-        sat[static_cast<size_t>(y + 1) * (w + 1) + x + 1] = sat[static_cast<size_t>(y) * (w + 1) + x + 1] + row;
+        row += in[x] != 0;
+        cur[x + 1] = above[x + 1] + row;
       }
     }
-    pad = c.HasDistortion() ? 2.0 : 0.5;
   }
   uint32_t Foreground() const { return sat.back(); }
   uint32_t Sum(int x0, int y0, int x1, int y1) const {  // inclusive pixel ranges
-    const int w = mask->width + 1;
+    const int w = probe.mask().width + 1;
     return sat[static_cast<size_t>(y1 + 1) * w + x1 + 1] - sat[static_cast<size_t>(y0) * w + x1 + 1] -
            sat[static_cast<size_t>(y1 + 1) * w + x0] + sat[static_cast<size_t>(y0) * w + x0];
   }
-  // Pixel containing image point (u, v): pixel centres are at integer coordinates.
-  static int PixelOf(double u) { return static_cast<int>(std::floor(u + 0.5)); }
+  bool PointInside(const Eigen::Vector3d& p) const { return probe.Inside(p); }
 
-  bool PointInside(const Eigen::Vector3d& p) const {
-    Eigen::Vector2d px;
-    if (!Project(p, &px)) return true;  // behind the camera: unconstrained
-    const int x = PixelOf(px.x()), y = PixelOf(px.y());
-    if (x < 0 || y < 0 || x >= mask->width || y >= mask->height) return true;  // beyond the image
-    return mask->at(x, y) > 0;
-  }
-
+  // Every point of the box looks up a pixel of the range its projected corners span.
   Verdict Classify(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int64_t* projections) const {
     double u0 = 1e300, v0 = 1e300, u1 = -1e300, v1 = -1e300;
     int behind = 0;
@@ -76,7 +57,7 @@ struct SilhouetteTest {
       const Eigen::Vector3d p((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
       Eigen::Vector2d px;
       ++*projections;
-      if (!Project(p, &px)) {
+      if (!probe.Project(p, &px)) {
         ++behind;
         continue;
       }
@@ -87,14 +68,15 @@ struct SilhouetteTest {
     }
     if (behind == 8) return Verdict::kNoInfo;
     if (behind > 0) return Verdict::kMixed;
-    const int w = mask->width, h = mask->height;
-    const int x0 = PixelOf(u0 - pad), x1 = PixelOf(u1 + pad), y0 = PixelOf(v0 - pad), y1 = PixelOf(v1 + pad);
+    const Image8& img = probe.mask();
+    const int w = img.width, h = img.height;
+    const int x0 = probe.PixelOf(u0 - pad), x1 = probe.PixelOf(u1 + pad), y0 = probe.PixelOf(v0 - pad), y1 = probe.PixelOf(v1 + pad);
     if (x1 < 0 || y1 < 0 || x0 >= w || y0 >= h) return Verdict::kNoInfo;
     const bool partial = x0 < 0 || y0 < 0 || x1 >= w || y1 >= h;
     const int cx0 = std::max(x0, 0), cy0 = std::max(y0, 0), cx1 = std::min(x1, w - 1), cy1 = std::min(y1, h - 1);
     const uint32_t fg = Sum(cx0, cy0, cx1, cy1);
-    const uint32_t area = static_cast<uint32_t>(cx1 - cx0 + 1) * static_cast<uint32_t>(cy1 - cy0 + 1);
     if (fg == 0) return partial ? Verdict::kMixed : Verdict::kEmpty;
+    const uint32_t area = static_cast<uint32_t>(cx1 - cx0 + 1) * static_cast<uint32_t>(cy1 - cy0 + 1);
     if (fg == area) return Verdict::kFull;
     return Verdict::kMixed;
   }
@@ -102,7 +84,7 @@ struct SilhouetteTest {
 
 struct Carver {
   OccupancyGrid* grid;
-  const std::vector<SilhouetteTest>* tests;
+  const std::vector<CameraSilhouette>* tests;
   std::atomic<int64_t> cells{0}, projections{0};
 
   void Fill(int i0, int j0, int k0, int size) {
@@ -164,17 +146,18 @@ struct Carver {
   }
 };
 
-std::vector<SilhouetteTest> MakeTests(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks,
+std::vector<CameraSilhouette> MakeTests(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks,
                                       const HullOptions& o, HullStats* stats) {
   if (cameras.size() != masks.size()) throw Error("visual hull: " + std::to_string(cameras.size()) + " cameras but " + std::to_string(masks.size()) + " silhouettes");
   if (!(o.voxel_m > 0)) throw Error("visual hull: voxel size must be positive");
   if (!(o.volume.max.array() > o.volume.min.array()).all()) throw Error("visual hull: empty volume");
-  std::vector<SilhouetteTest> tests;
+  std::vector<CameraSilhouette> tests;
+  tests.reserve(cameras.size());
   for (size_t k = 0; k < cameras.size(); ++k) {
     if (!masks[k] || masks[k]->width != cameras[k].width || masks[k]->height != cameras[k].height || masks[k]->channels != 1) {
       throw Error("visual hull: silhouette " + std::to_string(k) + " does not match camera " + cameras[k].name + "'s image size");
     }
-    SilhouetteTest t(cameras[k], *masks[k]);
+    CameraSilhouette t(cameras[k], *masks[k], o.test);
     if (t.Foreground() == 0 && o.ignore_empty_silhouettes) {
       if (stats) {
         stats->cameras_ignored.push_back(static_cast<int>(k));
@@ -197,6 +180,40 @@ OccupancyGrid EmptyGrid(const HullOptions& o) {
 
 }  // namespace
 
+SilhouetteProbe::SilhouetteProbe(const capture::Camera& camera, const Image8& mask, SilhouetteTest test)
+    : camera_(&camera), conservative_(test == SilhouetteTest::kConservative), distorted_(camera.HasDistortion()), mask_(&mask) {
+  P_.leftCols<3>() = camera.K() * camera.cam_from_world.rotation;
+  P_.col(3) = camera.K() * camera.cam_from_world.translation;
+  if (conservative_) {
+    const int w = mask.width, h = mask.height;
+    dilated_ = Image8(w, h, 1, 0);
+    for (int y = 0; y < h; ++y) {
+      const uint8_t* a = &mask.data[static_cast<size_t>(y) * w];
+      const uint8_t* b = &mask.data[static_cast<size_t>(std::min(y + 1, h - 1)) * w];
+      uint8_t* out = &dilated_.data[static_cast<size_t>(y) * w];
+      for (int x = 0; x + 1 < w; ++x) out[x] = a[x] | a[x + 1] | b[x] | b[x + 1];
+      out[w - 1] = a[w - 1] | b[w - 1];
+    }
+  }
+}
+
+bool SilhouetteProbe::Project(const Eigen::Vector3d& p, Eigen::Vector2d* px) const {
+  if (distorted_) return camera_->Project(p, px);
+  const Eigen::Vector3d h = P_.leftCols<3>() * p + P_.col(3);
+  if (!(h.z() > 0)) return false;
+  *px = h.head<2>() / h.z();
+  return true;
+}
+
+bool SilhouetteProbe::Inside(const Eigen::Vector3d& p) const {
+  Eigen::Vector2d px;
+  if (!Project(p, &px)) return true;  // behind the camera: unconstrained
+  const int x = PixelOf(px.x()), y = PixelOf(px.y());
+  const Image8& m = mask();
+  if (x < 0 || y < 0 || x >= m.width || y >= m.height) return true;  // beyond the image: unconstrained
+  return m.at(x, y) > 0;
+}
+
 OccupancyGrid::OccupancyGrid(const Eigen::Vector3d& o, double v, int x, int y, int z) : origin(o), voxel(v), nx(x), ny(y), nz(z) {
   const size_t n = static_cast<size_t>(x) * y * z;
   if (n > (size_t{1} << 34)) throw Error("occupancy grid: too many voxels");
@@ -214,7 +231,7 @@ OccupancyGrid CarveHull(const std::vector<capture::Camera>& cameras, const std::
   Timer timer;
   HullStats local;
   HullStats& st = stats ? *stats : local;
-  const std::vector<SilhouetteTest> tests = MakeTests(cameras, masks, o, &st);
+  const std::vector<CameraSilhouette> tests = MakeTests(cameras, masks, o, &st);
   OccupancyGrid grid = EmptyGrid(o);
   Carver carver{&grid, &tests};
   std::vector<int> all(tests.size());
@@ -254,7 +271,7 @@ OccupancyGrid CarveHullDense(const std::vector<capture::Camera>& cameras, const 
   Timer timer;
   HullStats local;
   HullStats& st = stats ? *stats : local;
-  const std::vector<SilhouetteTest> tests = MakeTests(cameras, masks, o, &st);
+  const std::vector<CameraSilhouette> tests = MakeTests(cameras, masks, o, &st);
   OccupancyGrid grid = EmptyGrid(o);
   std::atomic<int64_t> projections{0};
   ParallelFor(grid.nz, [&](int k) {
@@ -263,7 +280,7 @@ OccupancyGrid CarveHullDense(const std::vector<capture::Camera>& cameras, const 
       for (int i = 0; i < grid.nx; ++i) {
         const Eigen::Vector3d c = grid.Center(i, j, k);
         bool inside = true;
-        for (const SilhouetteTest& t : tests) {
+        for (const CameraSilhouette& t : tests) {
           ++proj;
           if (!t.PointInside(c)) {
             inside = false;

@@ -8,8 +8,8 @@
 //   silhouette  CSPs of each frame must project inside the other frame's silhouettes: distance
 //               transforms (bicubic) in Ceres, both directions, Huber loss
 //   csp         Cheung's SFSAT: the silhouette terms plus colour constancy of the CSPs in the cameras
-//               that see them in the other frame, both directions, with a weak FLANN
-//               point-to-plane term, Cauchy loss
+//               that see them in the other frame, both directions, Cauchy loss; a FLANN
+//               point-to-plane term while comparing starts
 //   gicp        PCL's Generalized-ICP on the surface voxels (an outside baseline)
 //
 // Every strategy runs from several starts (rotations about the vertical axis through the source's
@@ -32,6 +32,12 @@ struct AlignOptions {
   Rigid3d initial;                          // initial guess of the motion
   std::vector<double> start_yaws_deg = {0.0, -15.0, 15.0, 180.0};  // starts, about the vertical axis
   int max_points = 800;                     // points (CSPs or voxels) used per direction
+  // CSPs used by silhouette and csp: a short bounding edge and agreeing colours locate a CSP best
+  // (a CSP can only err outwards, off the surface, and an outward error makes a rotation look
+  // smaller by error / radius; long edges are where it errs most).
+  double max_edge_m = 1.0;
+  double edge_scale_m = 0.025;              // > 0: weight each CSP's residuals by 1 / (1 + (edge / scale)^2)
+  double max_csp_std = 1e9;                 // colour standard deviation across its views, 8-bit levels
   int outer_iterations = 2;                 // correspondence / visibility updates
   int max_solver_iterations = 20;           // Ceres iterations per update
   double color_sigma = 12.0;                // csp: colour residual scale, 8-bit levels
@@ -39,7 +45,12 @@ struct AlignOptions {
   // wherever a point projects inside), so it leaves a flat basin and stops motions at its edge
   // nearest the start; colour is what places the motion inside it.
   double color_weight = 2.0;
-  double point_weight = 0.2;                // csp: weight of the FLANN point-to-plane term (per pixel of ~6 mm)
+  // csp: weight of the FLANN point-to-plane term (per pixel of ~6 mm) while starts are compared.
+  // Visual hulls carry artefacts fixed to the cameras, not to the body, so this term pulls towards
+  // zero motion (the ICP strategies under-turn by 0.4-0.7 degrees a frame on the turntable): it
+  // helps find the basin and is left out of the final refinement (final_point_weight).
+  double point_weight = 0.2;
+  double final_point_weight = 0.0;
   // Starts are compared after a short solve on a subsample; only the best is refined in full.
   int start_points = 300;                   // points per direction in that comparison
   int start_solver_iterations = 8;

@@ -30,6 +30,7 @@ struct CspOptions {
   double coarse_step_m = 0.008;    // ray march that finds the bounding edge's intervals
   double fine_step_m = 0.001;      // sampling of the bounding edge for photo-consistency
   int min_views = 2;               // cameras besides the boundary camera that must see the point
+  SilhouetteTest test = SilhouetteTest::kConservative;  // inside the other cones (visual_hull.h)
   double visibility_tolerance_m = 0.0;  // 0: 1.5 hull voxels
   int threads = 0;
 };

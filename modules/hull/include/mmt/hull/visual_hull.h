@@ -4,12 +4,17 @@
 // A voxel is occupied when its centre projects inside the silhouette of every camera that sees it:
 // a centre outside a camera's image, or behind it, is not constrained by that camera (so a camera
 // that sees nothing of the volume changes nothing, and silhouettes cut by the image border do not
-// carve what lies beyond it). The octree carver classifies whole cells per camera from the
+// carve what lies beyond it). "Inside" is conservative by default: a point counts as inside when
+// any of the four pixel centres around it is in the silhouette. The plain test (the pixel that
+// contains the point) puts each view's boundary within half a pixel either side of the true one,
+// so the intersection of many views - the refined hull carves 240 - eats into the true shape;
+// the conservative one keeps the hull a superset of it, as a visual hull is. The octree carver classifies whole cells per camera from the
 // summed-area table of its silhouette over the cell's projected bounding box (all outside: carved;
 // all inside: filled; else subdivided), so its cost follows the surface; it gives exactly the
 // occupancy of the dense grid, which tests every voxel centre (tests/hull).
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -50,8 +55,14 @@ struct HullVolume {
   Eigen::Vector3d max = Eigen::Vector3d(1.0, 1.0, 2.0);
 };
 
+enum class SilhouetteTest {
+  kConservative,  // inside when any of the 4 pixel centres around the point is in the silhouette
+  kPixel,         // inside when the pixel containing the point is
+};
+
 struct HullOptions {
   HullVolume volume;
+  SilhouetteTest test = SilhouetteTest::kConservative;
   double voxel_m = 0.0078125;  // 2 m / 256
   int threads = 0;             // 0: all hardware threads
   // Cameras whose silhouette is empty though they see the volume are taken as failed (an empty
@@ -65,6 +76,30 @@ struct HullStats {
   int64_t projections = 0;       // cell corner and voxel centre projections
   std::vector<int> cameras_ignored;
   std::vector<std::string> notes;  // e.g. "camera 3: empty silhouette, ignored"
+};
+
+// Whether points lie inside one camera's silhouette by `test` (true where the camera does not see
+// them: behind it, or beyond its image). The conservative test is the plain one on the silhouette
+// dilated by a 2x2 box, indexed by the pixel whose centre is up and left of the point.
+class SilhouetteProbe {
+ public:
+  SilhouetteProbe(const capture::Camera& camera, const Image8& mask, SilhouetteTest test = SilhouetteTest::kConservative);
+  bool Inside(const Eigen::Vector3d& point) const;
+  // Image point of a world point (with lens distortion); false when it is behind the camera.
+  bool Project(const Eigen::Vector3d& point, Eigen::Vector2d* pixel) const;
+  // The pixel a point at image position u falls in, for this test.
+  int PixelOf(double u) const { return static_cast<int>(std::floor(conservative_ ? u : u + 0.5)); }
+  // The image points are looked up in (the dilated silhouette when conservative).
+  const Image8& mask() const { return conservative_ ? dilated_ : *mask_; }
+  const capture::Camera& camera() const { return *camera_; }
+
+ private:
+  const capture::Camera* camera_;
+  bool conservative_;
+  bool distorted_;
+  Eigen::Matrix<double, 3, 4> P_;  // K [R | t]
+  Image8 dilated_;                  // conservative: max over the 2x2 box from (x, y) to (x+1, y+1)
+  const Image8* mask_;              // the silhouette given (not owned)
 };
 
 // Octree carving. `masks[k]` is camera k's silhouette (0 / 255).

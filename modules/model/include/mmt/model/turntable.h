@@ -1,0 +1,57 @@
+#pragma once
+// Shape from silhouette across time on the turntable (the paper's section 3 and Cheung's SFSAT):
+// the unknown platform motion is recovered frame to frame by a named alignment strategy, made
+// consistent over the revolution by loop closure, and one refined hull is carved from all J x K
+// views in the reference frame (frame 0).
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "mmt/align/strategy.h"
+#include "mmt/capture/capture_folder.h"
+#include "mmt/hull/visual_hull.h"
+
+namespace mmt::model {
+
+struct TurntableOptions {
+  std::string sequence = "turntable";
+  std::string strategy = "csp";
+  align::ObserveOptions observe;   // per-frame hull (7.8 mm in the 2 m cube) and CSPs
+  align::AlignOptions align;
+  // The sequence covers one revolution, so frame J-1 is followed by frame 0: align that pair too and
+  // distribute the chain's disagreement over the loop (a pose graph in Ceres).
+  bool loop_closure = true;
+  double refined_voxel_m = 0.005;
+  bool refined_colors = true;      // colour the refined surface from all J x K images
+  int frames = 0;                  // 0: all of the sequence
+  int threads = 0;
+  bool progress = true;
+};
+
+struct TurntableResult {
+  int frames = 0;
+  // Pair t: frame t to frame t + 1 (with loop closure the last pair is J-1 -> 0): x_{t+1} = motion * x_t.
+  std::vector<Rigid3d> pair_motions;
+  std::vector<align::AlignSummary> pair_summaries;
+  std::vector<Rigid3d> chain_poses;  // x_t = chain_poses[t] * x_0, composing the pairs (before closure)
+  std::vector<Rigid3d> poses;        // the same after loop closure
+  double loop_drift_deg = 0;         // rotation left over when the chain comes back to frame 0
+  double loop_drift_mm = 0;          // ... and displacement at the hull's centroid
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // of frame 0's hull
+  hull::OccupancyGrid frame0_hull;
+  hull::OccupancyGrid refined;       // in frame 0's coordinates
+  hull::SurfaceCloud refined_surface;
+  std::vector<std::pair<std::string, double>> timings_ms;
+};
+
+TurntableResult BuildTurntableModel(const capture::CaptureFolder& capture, const TurntableOptions& options);
+
+// Relative motion of pair t from the final poses: poses[t+1] poses[t]^-1.
+Rigid3d PairFromPoses(const std::vector<Rigid3d>& poses, int t);
+
+// MODELDIR/turntable/: motions.csv, poses.csv, summary.json, hull_frame0.ply, refined_hull.ply,
+// refined_hull.occ (docs/formats.md).
+void WriteTurntableModel(const TurntableResult& result, const TurntableOptions& options, const std::filesystem::path& model_dir);
+
+}  // namespace mmt::model

@@ -2,9 +2,13 @@
 
 #include <cstdio>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "commands.h"
 #include "mmt/core/report.h"
+#include "mmt/pipeline/bench_align.h"
+#include "mmt/pipeline/bench_hull.h"
 #include "mmt/pipeline/bench_motion.h"
 #include "mmt/pipeline/bench_synth.h"
 
@@ -64,6 +68,62 @@ void AddBenchCommands(CLI::App& app) {
     if (!s->json.empty()) {
       WriteJson(r, s->json);
       Wrote(s->json);
+    }
+  });
+  struct HullArgs {
+    pipeline::BenchHullOptions options;
+    std::string scene, json, cache = "runs/cache", sweep_dir = "docs";
+    std::vector<std::string> subjects;
+    bool no_sweep = false;
+  };
+  auto h = std::make_shared<HullArgs>();
+  auto* hull = bench->add_subcommand("hull", "Visual hulls and SFSAT on the turntable against truth; voxel-size and CSP-count sweeps");
+  hull->add_option("--scene", h->scene, "scene file (default: datasets_synthetic/scenes/paper.yaml)");
+  hull->add_option("--subjects", h->subjects, "subjects, comma-separated, or 'all' (default: the scene's first)")->delimiter(',');
+  hull->add_option("--strategy", h->options.strategy, "alignment strategy of the turntable")->capture_default_str();
+  hull->add_option("--repeats", h->options.repeats, "hull timings: medians of this many runs")->capture_default_str();
+  hull->add_option("--cache", h->cache, "where synthesised captures are kept between runs")->capture_default_str();
+  hull->add_option("--sweep-dir", h->sweep_dir, "where the sweeps' CSV (and charts under images/) go")->capture_default_str();
+  hull->add_flag("--no-sweep", h->no_sweep, "skip the voxel-size and CSP-count sweeps");
+  hull->add_option("--sweep-pairs", h->options.sweep_pairs, "turntable pairs aligned per CSP setting")->capture_default_str();
+  hull->add_option("--threads", h->options.threads, "worker threads (0: all)")->capture_default_str();
+  hull->add_option("--json", h->json, "write {stage, scene, config, metrics, timings_ms} to this file");
+  hull->callback([h] {
+    h->options.scene = h->scene;
+    h->options.subjects = h->subjects;
+    h->options.cache = h->cache;
+    h->options.sweep_dir = h->no_sweep ? std::string() : h->sweep_dir;
+    const BenchReport r = pipeline::BenchHull(h->options);
+    Print(r);
+    if (!h->json.empty()) {
+      WriteJson(r, h->json);
+      Wrote(h->json);
+    }
+  });
+
+  struct AlignArgs {
+    pipeline::BenchAlignOptions options;
+    std::string scene, json, cache = "runs/cache", table = "docs/alignment_table.md";
+  };
+  auto al = std::make_shared<AlignArgs>();
+  auto* align = bench->add_subcommand("align", "The alignment strategies on the same turntable pairs, against truth");
+  align->add_option("--scene", al->scene, "scene file (default: datasets_synthetic/scenes/paper.yaml)");
+  align->add_option("--subject", al->options.subject, "subject (default: the scene's first)");
+  align->add_option("--strategies", al->options.strategies, "strategies, comma-separated (default: all)")->delimiter(',');
+  align->add_option("--pairs", al->options.pairs, "turntable pairs from frame 0")->capture_default_str();
+  align->add_option("--cache", al->cache, "where synthesised captures are kept between runs")->capture_default_str();
+  align->add_option("--table", al->table, "markdown table to write (a per-pair CSV goes beside it); '' for none")->capture_default_str();
+  align->add_option("--threads", al->options.threads, "worker threads (0: all)")->capture_default_str();
+  align->add_option("--json", al->json, "write {stage, scene, config, metrics, timings_ms} to this file");
+  align->callback([al] {
+    al->options.scene = al->scene;
+    al->options.cache = al->cache;
+    al->options.table = al->table;
+    const BenchReport r = pipeline::BenchAlign(al->options);
+    Print(r);
+    if (!al->json.empty()) {
+      WriteJson(r, al->json);
+      Wrote(al->json);
     }
   });
 }

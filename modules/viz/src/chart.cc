@@ -1,0 +1,79 @@
+#include "mmt/viz/chart.h"
+
+#include <vtkAxis.h>
+#include <vtkChartLegend.h>
+#include <vtkChartXY.h>
+#include <vtkContextScene.h>
+#include <vtkContextView.h>
+#include <vtkDoubleArray.h>
+#include <vtkNew.h>
+#include <vtkPNGWriter.h>
+#include <vtkPen.h>
+#include <vtkPlot.h>
+#include <vtkPlotPoints.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkTable.h>
+#include <vtkTextProperty.h>
+#include <vtkWindowToImageFilter.h>
+
+#include <cstdlib>
+
+#include "mmt/core/atomic_file.h"
+#include "mmt/core/error.h"
+
+namespace mmt::viz {
+
+void RenderChart(const ChartSpec& spec, int width, int height, const std::filesystem::path& png) {
+  const char* display = std::getenv("DISPLAY");
+  if (!display || !*display) throw Error("VTK charts need an X display: run under `xvfb-run -a` (package xvfb)");
+  vtkNew<vtkContextView> view;
+  view->GetRenderer()->SetBackground(1, 1, 1);
+  view->GetRenderWindow()->SetOffScreenRendering(1);
+  view->GetRenderWindow()->SetSize(width, height);
+  vtkNew<vtkChartXY> chart;
+  view->GetScene()->AddItem(chart);
+  chart->SetTitle(spec.title.c_str());
+  chart->GetTitleProperties()->SetFontSize(16);
+  chart->SetShowLegend(true);
+  chart->GetLegend()->SetHorizontalAlignment(vtkChartLegend::RIGHT);
+  chart->GetLegend()->SetVerticalAlignment(vtkChartLegend::TOP);
+  chart->GetAxis(vtkAxis::BOTTOM)->SetTitle(spec.x_label.c_str());
+  chart->GetAxis(vtkAxis::LEFT)->SetTitle(spec.y_label.c_str());
+  chart->GetAxis(vtkAxis::BOTTOM)->SetLogScale(spec.log_x);
+  chart->GetAxis(vtkAxis::LEFT)->SetLogScale(spec.log_y);
+  std::vector<vtkSmartPointer<vtkTable>> tables;
+  for (const ChartSeries& s : spec.series) {
+    if (s.x.size() != s.y.size() || s.x.empty()) throw Error("chart '" + spec.title + "': series '" + s.name + "' has no points or unequal x and y");
+    auto table = vtkSmartPointer<vtkTable>::New();
+    vtkNew<vtkDoubleArray> x, y;
+    x->SetName((s.name + " x").c_str());
+    y->SetName(s.name.c_str());
+    table->AddColumn(x);
+    table->AddColumn(y);
+    table->SetNumberOfRows(static_cast<vtkIdType>(s.x.size()));
+    for (size_t i = 0; i < s.x.size(); ++i) {
+      table->SetValue(static_cast<vtkIdType>(i), 0, s.x[i]);
+      table->SetValue(static_cast<vtkIdType>(i), 1, s.y[i]);
+    }
+    vtkPlot* line = chart->AddPlot(vtkChart::LINE);
+    line->SetInputData(table, 0, 1);
+    line->SetColor(static_cast<unsigned char>(255 * s.color.x()), static_cast<unsigned char>(255 * s.color.y()),
+                   static_cast<unsigned char>(255 * s.color.z()), 255);
+    line->SetWidth(2.0);
+    if (auto* pts = vtkPlotPoints::SafeDownCast(line)) pts->SetMarkerStyle(vtkPlotPoints::CIRCLE);
+    tables.push_back(table);
+  }
+  view->GetRenderWindow()->Render();
+  vtkNew<vtkWindowToImageFilter> grab;
+  grab->SetInput(view->GetRenderWindow());
+  grab->Update();
+  AtomicOutputFile out(png);
+  vtkNew<vtkPNGWriter> writer;
+  writer->SetFileName(out.temp_path().c_str());
+  writer->SetInputConnection(grab->GetOutputPort());
+  writer->Write();
+  out.Commit();
+}
+
+}  // namespace mmt::viz

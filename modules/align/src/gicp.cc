@@ -12,6 +12,11 @@ class Gicp : public Strategy {
  public:
   std::string name() const override { return "gicp"; }
   std::string description() const override { return "PCL Generalized-ICP on surface voxels (outside baseline)"; }
+  // GICP estimates each point's plane from its 20 nearest neighbours, which must be close by: a
+  // sparse subsample spreads them over centimetres. On the paper's turntable pairs (bench align),
+  // 800 scattered voxels gave 2.1 deg mean rotation error, 6400 gave 0.54 deg, 25600 0.41 deg at
+  // four times the cost.
+  int points_per_budget() const override { return 8; }
 
  protected:
   LocalResult Solve(const FrameObservation& from, const FrameObservation& to, const Rigid3d& start, const AlignOptions& o,
@@ -20,7 +25,7 @@ class Gicp : public Strategy {
     auto cloud = [&](const std::vector<Eigen::Vector3f>& pts) {
       pcl::PointCloud<pcl::PointXYZ>::Ptr c(new pcl::PointCloud<pcl::PointXYZ>);
       const size_t n = pts.size();
-      const size_t m = o.max_points > 0 ? std::min<size_t>(n, o.max_points) : n;
+      const size_t m = o.max_points > 0 ? std::min<size_t>(n, static_cast<size_t>(points_per_budget()) * o.max_points) : n;
       for (size_t i = 0; i < m; ++i) {
         const auto& p = pts[i * n / m];
         c->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
@@ -31,7 +36,7 @@ class Gicp : public Strategy {
     pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> gicp;
     gicp.setInputSource(src);
     gicp.setInputTarget(dst);
-    gicp.setMaximumIterations(std::max(10, o.outer_iterations * 10));
+    gicp.setMaximumIterations(std::max(10, o.outer_iterations * o.max_solver_iterations));
     gicp.setMaxCorrespondenceDistance(10 * to.hull.voxel);
     gicp.setTransformationEpsilon(1e-10);
     const double setup = t.ElapsedMs();

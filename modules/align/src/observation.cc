@@ -38,7 +38,8 @@ FrameObservation Observe(const std::vector<capture::Camera>& cameras, capture::F
   f.hull = hull::CarveHull(cameras, masks, o.hull);
   f.ms_hull = t.ElapsedMs();
   t.Reset();
-  f.surface = hull::ExtractSurface(f.hull, cameras, colors.empty() ? std::vector<const Image8*>{} : colors, o.hull.threads);
+  f.surface = colors.empty() ? hull::ExtractSurface(f.hull, {}, {}, o.hull.threads)
+                             : hull::ExtractSurface(f.hull, cameras, colors, o.hull.threads, masks);
   f.depth = hull::SurfaceDepthMaps(f.surface, f.hull.voxel, cameras);
   f.ms_surface = t.ElapsedMs();
   if (o.csps && !colors.empty()) {

@@ -71,50 +71,56 @@ class SurfaceIndex {
   std::unique_ptr<flann::Index<flann::L2_Simple<float>>> index_;
 };
 
+// The motion is parametrised about a centre c near the points (the source's centroid):
+// M x = R(w) (x - c) + c + t. About the world origin, a scene far from it couples rotation and
+// translation so strongly (a 1e-6 rad step moves points by 1 mm at 1 km) that the solver stalls.
 template <typename T>
-void Transform(const T* w, const T* t, bool inverse, const T* p, T* q) {
+void Transform(const T* w, const T* t, const Eigen::Vector3d& c, bool inverse, const T* p, T* q) {
   if (!inverse) {
-    ceres::AngleAxisRotatePoint(w, p, q);
-    for (int k = 0; k < 3; ++k) q[k] += t[k];
+    const T d[3] = {p[0] - T(c.x()), p[1] - T(c.y()), p[2] - T(c.z())};
+    ceres::AngleAxisRotatePoint(w, d, q);
+    for (int k = 0; k < 3; ++k) q[k] += T(c[k]) + t[k];
   } else {
-    const T d[3] = {p[0] - t[0], p[1] - t[1], p[2] - t[2]};
+    const T d[3] = {p[0] - T(c.x()) - t[0], p[1] - T(c.y()) - t[1], p[2] - T(c.z()) - t[2]};
     const T wn[3] = {-w[0], -w[1], -w[2]};
     ceres::AngleAxisRotatePoint(wn, d, q);
+    for (int k = 0; k < 3; ++k) q[k] += T(c[k]);
   }
 }
 
 // r = DT(pi(M p)) (or pi(M^-1 p)): a point that must lie inside the silhouette, pixels.
 struct SilhouetteResidual {
-  SilhouetteResidual(const capture::Camera* cam, const DistanceInterp* dt, const Eigen::Vector3d& p, bool inverse)
-      : cam(cam), dt(dt), p(p), inverse(inverse) {}
+  SilhouetteResidual(const capture::Camera* cam, const DistanceInterp* dt, const Eigen::Vector3d& p, const Eigen::Vector3d& c, bool inverse)
+      : cam(cam), dt(dt), p(p), c(c), inverse(inverse) {}
   template <typename T>
   bool operator()(const T* w, const T* t, T* r) const {
     const T x[3] = {T(p.x()), T(p.y()), T(p.z())};
     T q[3];
-    Transform(w, t, inverse, x, q);
+    Transform(w, t, c, inverse, x, q);
     const Eigen::Matrix<T, 2, 1> px = capture::ProjectToPixel<T>(*cam, Eigen::Matrix<T, 3, 1>(q[0], q[1], q[2]));
     dt->Evaluate(px.y(), px.x(), r);
     return true;
   }
-  static ceres::CostFunction* Create(const capture::Camera* cam, const DistanceInterp* dt, const Eigen::Vector3d& p, bool inverse) {
-    return new ceres::AutoDiffCostFunction<SilhouetteResidual, 1, 3, 3>(new SilhouetteResidual(cam, dt, p, inverse));
+  static ceres::CostFunction* Create(const capture::Camera* cam, const DistanceInterp* dt, const Eigen::Vector3d& p, const Eigen::Vector3d& c,
+                                     bool inverse) {
+    return new ceres::AutoDiffCostFunction<SilhouetteResidual, 1, 3, 3>(new SilhouetteResidual(cam, dt, p, c, inverse));
   }
   const capture::Camera* cam;
   const DistanceInterp* dt;
-  Eigen::Vector3d p;
+  Eigen::Vector3d p, c;
   bool inverse;
 };
 
 // r = (I(pi(M p)) - c) / sigma: colour constancy of a CSP in a camera that sees it.
 struct ColorResidual {
   ColorResidual(const capture::Camera* cam, const ColorInterp* img, const Eigen::Vector3d& p, const Eigen::Vector3d& c,
-                double sigma, bool inverse)
-      : cam(cam), img(img), p(p), c(c), inv_sigma(1.0 / sigma), inverse(inverse) {}
+                double sigma, const Eigen::Vector3d& centre, bool inverse)
+      : cam(cam), img(img), p(p), c(c), centre(centre), inv_sigma(1.0 / sigma), inverse(inverse) {}
   template <typename T>
   bool operator()(const T* w, const T* t, T* r) const {
     const T x[3] = {T(p.x()), T(p.y()), T(p.z())};
     T q[3];
-    Transform(w, t, inverse, x, q);
+    Transform(w, t, centre, inverse, x, q);
     const Eigen::Matrix<T, 2, 1> px = capture::ProjectToPixel<T>(*cam, Eigen::Matrix<T, 3, 1>(q[0], q[1], q[2]));
     T v[3];
     img->Evaluate(px.y(), px.x(), v);
@@ -122,46 +128,50 @@ struct ColorResidual {
     return true;
   }
   static ceres::CostFunction* Create(const capture::Camera* cam, const ColorInterp* img, const Eigen::Vector3d& p,
-                                     const Eigen::Vector3d& c, double sigma, bool inverse) {
-    return new ceres::AutoDiffCostFunction<ColorResidual, 3, 3, 3>(new ColorResidual(cam, img, p, c, sigma, inverse));
+                                     const Eigen::Vector3d& c, double sigma, const Eigen::Vector3d& centre, bool inverse) {
+    return new ceres::AutoDiffCostFunction<ColorResidual, 3, 3, 3>(new ColorResidual(cam, img, p, c, sigma, centre, inverse));
   }
   const capture::Camera* cam;
   const ColorInterp* img;
-  Eigen::Vector3d p, c;
+  Eigen::Vector3d p, c, centre;
   double inv_sigma;
   bool inverse;
 };
 
 // r = n . (M p - q) / scale: point-to-plane distance to a FLANN correspondence.
 struct PointToPlaneResidual {
-  PointToPlaneResidual(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& n, double scale, bool inverse)
-      : p(p), q(q), n(n), inv_scale(1.0 / scale), inverse(inverse) {}
+  PointToPlaneResidual(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& n, double scale, const Eigen::Vector3d& c,
+                       bool inverse)
+      : p(p), q(q), n(n), c(c), inv_scale(1.0 / scale), inverse(inverse) {}
   template <typename T>
   bool operator()(const T* w, const T* t, T* r) const {
     const T x[3] = {T(p.x()), T(p.y()), T(p.z())};
     T y[3];
-    Transform(w, t, inverse, x, y);
+    Transform(w, t, c, inverse, x, y);
     r[0] = (T(n.x()) * (y[0] - T(q.x())) + T(n.y()) * (y[1] - T(q.y())) + T(n.z()) * (y[2] - T(q.z()))) * T(inv_scale);
     return true;
   }
   static ceres::CostFunction* Create(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& n, double scale,
-                                     bool inverse) {
-    return new ceres::AutoDiffCostFunction<PointToPlaneResidual, 1, 3, 3>(new PointToPlaneResidual(p, q, n, scale, inverse));
+                                     const Eigen::Vector3d& c, bool inverse) {
+    return new ceres::AutoDiffCostFunction<PointToPlaneResidual, 1, 3, 3>(new PointToPlaneResidual(p, q, n, scale, c, inverse));
   }
-  Eigen::Vector3d p, q, n;
+  Eigen::Vector3d p, q, n, c;
   double inv_scale;
   bool inverse;
 };
 
-Rigid3d FromParams(const double* w, const double* t) {
-  return Rigid3d(AngleAxisToRotation<double>(Eigen::Vector3d(w[0], w[1], w[2])), Eigen::Vector3d(t[0], t[1], t[2]));
+// M = (R, c + t - R c) for the parameters (w, t) about the centre c (Transform).
+Rigid3d FromParams(const double* w, const double* t, const Eigen::Vector3d& c) {
+  const Eigen::Matrix3d R = AngleAxisToRotation<double>(Eigen::Vector3d(w[0], w[1], w[2]));
+  return Rigid3d(R, c + Eigen::Vector3d(t[0], t[1], t[2]) - R * c);
 }
 
-void ToParams(const Rigid3d& m, double* w, double* t) {
+void ToParams(const Rigid3d& m, const Eigen::Vector3d& c, double* w, double* t) {
   const Eigen::Vector3d a = RotationToAngleAxis(m.rotation);
+  const Eigen::Vector3d local = m.translation - c + m.rotation * c;
   for (int k = 0; k < 3; ++k) {
     w[k] = a[k];
-    t[k] = m.translation[k];
+    t[k] = local[k];
   }
 }
 
@@ -283,15 +293,16 @@ class IcpPlane : public Strategy {
     double build = t.ElapsedMs(), match = 0, solve = 0;
     const std::vector<int> sel = Subsample(static_cast<int>(from.surface.points.size()), o.max_points);
     LocalResult r;
+    const Eigen::Vector3d centre = Centroid(from.surface.points);
     double w[3], tr[3];
-    ToParams(start, w, tr);
+    ToParams(start, centre, w, tr);
     const double scale = to.hull.voxel;
     std::vector<Eigen::Vector3f> q(sel.size());
     std::vector<int> idx;
     std::vector<float> d2;
     for (int outer = 0; outer < std::max(1, o.outer_iterations * 2); ++outer) {
       Timer tm;
-      const Rigid3d m = FromParams(w, tr);
+      const Rigid3d m = FromParams(w, tr, centre);
       for (size_t i = 0; i < sel.size(); ++i) q[i] = (m * from.surface.points[sel[i]].cast<double>()).cast<float>();
       index.Nearest(q, &idx, &d2);
       match += tm.ElapsedMs();
@@ -300,7 +311,7 @@ class IcpPlane : public Strategy {
       for (size_t i = 0; i < sel.size(); ++i) {
         if (idx[i] < 0) continue;
         problem.AddResidualBlock(PointToPlaneResidual::Create(from.surface.points[sel[i]].cast<double>(), to.surface.points[idx[i]].cast<double>(),
-                                                              to.surface.normals[idx[i]].cast<double>(), scale, false),
+                                                              to.surface.normals[idx[i]].cast<double>(), scale, centre, false),
                                  new ceres::HuberLoss(2.0), w, tr);
       }
       if (problem.NumResidualBlocks() == 0) break;
@@ -311,7 +322,7 @@ class IcpPlane : public Strategy {
       r.final_cost = s.final_cost / problem.NumResidualBlocks();
       r.iterations += static_cast<int>(s.iterations.size());
     }
-    r.motion = FromParams(w, tr);
+    r.motion = FromParams(w, tr, centre);
     ms->emplace_back("index", build);
     ms->emplace_back("correspondences", match);
     ms->emplace_back("solve", solve);
@@ -353,12 +364,13 @@ class CspAlign : public Strategy {
     };
     const std::vector<int> sel_f = select(from), sel_t = select(to);
     LocalResult r;
+    const Eigen::Vector3d centre = Centroid(from.surface.points);
     double w[3], tr[3];
-    ToParams(start, w, tr);
+    ToParams(start, centre, w, tr);
     const double tol = 2.0 * to.hull.voxel;
     for (int outer = 0; outer < std::max(1, o.outer_iterations); ++outer) {
       Timer tm;
-      const Rigid3d m = FromParams(w, tr), mi = m.Inverse();
+      const Rigid3d m = FromParams(w, tr, centre), mi = m.Inverse();
       ceres::Problem::Options po;
       ceres::Problem problem(po);
       int blocks = 0;
@@ -377,12 +389,12 @@ class CspAlign : public Strategy {
             Eigen::Vector2d px;
             double z;
             if (!InImage(dst.cameras[k], q, &px, &z)) continue;
-            problem.AddResidualBlock(SilhouetteResidual::Create(&dst.cameras[k], dst_i.dt[k].get(), p, inverse),
+            problem.AddResidualBlock(SilhouetteResidual::Create(&dst.cameras[k], dst_i.dt[k].get(), p, centre, inverse),
                                      new ceres::ScaledLoss(new ceres::HuberLoss(1.0), wt, ceres::TAKE_OWNERSHIP), w, tr);
             ++blocks;
             if (color_ && Visible(dst, static_cast<int>(k), q, tol)) {
               const Eigen::Vector3d c(src.csps[i].color[0], src.csps[i].color[1], src.csps[i].color[2]);
-              problem.AddResidualBlock(ColorResidual::Create(&dst.cameras[k], dst_i.color[k].get(), p, c, o.color_sigma, inverse),
+              problem.AddResidualBlock(ColorResidual::Create(&dst.cameras[k], dst_i.color[k].get(), p, c, o.color_sigma, centre, inverse),
                                        new ceres::ScaledLoss(new ceres::CauchyLoss(1.0), o.color_weight * wt, ceres::TAKE_OWNERSHIP), w, tr);
               ++blocks;
             }
@@ -395,7 +407,7 @@ class CspAlign : public Strategy {
           for (size_t n = 0; n < sel.size(); ++n) {
             if (idx[n] < 0) continue;
             problem.AddResidualBlock(PointToPlaneResidual::Create(src.csps[sel[n]].point.cast<double>(), dst.surface.points[idx[n]].cast<double>(),
-                                                                  dst.surface.normals[idx[n]].cast<double>(), 0.006, inverse),
+                                                                  dst.surface.normals[idx[n]].cast<double>(), 0.006, centre, inverse),
                                      new ceres::ScaledLoss(new ceres::HuberLoss(1.0), o.point_weight, ceres::TAKE_OWNERSHIP), w, tr);
             ++blocks;
           }
@@ -413,7 +425,7 @@ class CspAlign : public Strategy {
       r.final_cost = s.final_cost / blocks;
       r.iterations += static_cast<int>(s.iterations.size());
     }
-    r.motion = FromParams(w, tr);
+    r.motion = FromParams(w, tr, centre);
     ms->emplace_back("setup", setup);
     ms->emplace_back("residuals", build);
     ms->emplace_back("solve", solve);
@@ -486,7 +498,7 @@ AlignSummary Strategy::Align(const FrameObservation& from, const FrameObservatio
   const int points = static_cast<int>(name() == "csp" || name() == "silhouette" ? std::min(from.csps.size(), to.csps.size())
                                                                                    : from.surface.points.size());
   s.used = {{"start_yaws_deg", yaws.empty() ? "0" : yaws},
-            {"max_points", std::to_string(std::min(points, o.max_points > 0 ? o.max_points : points))},
+            {"max_points", std::to_string(std::min(points, o.max_points > 0 ? o.max_points * points_per_budget() : points))},
             {"outer_iterations", std::to_string(std::max(1, o.outer_iterations))},
             {"max_solver_iterations", std::to_string(o.max_solver_iterations)}};
   const Eigen::Vector3d centre = o.initial * Centroid(from.surface.points);

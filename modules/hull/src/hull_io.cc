@@ -1,5 +1,6 @@
 #include "mmt/hull/hull_io.h"
 
+#include <pcl/console/print.h>
 #include <pcl/io/ply_io.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -64,7 +65,12 @@ SurfaceCloud ReadSurfacePly(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) ThrowInputError(path.string(), 0, "", "no such file");
   pcl::PointCloud<pcl::PointXYZRGBNormal> cloud;
-  if (pcl::io::loadPLYFile(path.string(), cloud) != 0) ThrowInputError(path.string(), 0, "", "cannot be read as a PLY point cloud");
+  // PCL's reader warns about the camera element its own writer adds; errors still show.
+  const pcl::console::VERBOSITY_LEVEL level = pcl::console::getVerbosityLevel();
+  pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
+  const int read = pcl::io::loadPLYFile(path.string(), cloud);
+  pcl::console::setVerbosityLevel(level);
+  if (read != 0) ThrowInputError(path.string(), 0, "", "cannot be read as a PLY point cloud");
   SurfaceCloud s;
   for (const auto& p : cloud) {
     s.points.emplace_back(p.x, p.y, p.z);

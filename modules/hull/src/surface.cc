@@ -38,8 +38,9 @@ std::vector<ImageF> SurfaceDepthMaps(const SurfaceCloud& s, double voxel, const 
 }
 
 SurfaceCloud ExtractSurface(const OccupancyGrid& g, const std::vector<capture::Camera>& cameras,
-                            const std::vector<const Image8*>& colors, int threads) {
+                            const std::vector<const Image8*>& colors, int threads, const std::vector<const Image8*>& masks) {
   if (!colors.empty() && colors.size() != cameras.size()) throw Error("surface colours: one image per camera");
+  if (!masks.empty() && masks.size() != colors.size()) throw Error("surface colours: one silhouette per colour image");
   SurfaceCloud s;
   // Occupied voxels with an empty 6-neighbour, found a 64-voxel word at a time.
   for (int k = 0; k < g.nz; ++k) {
@@ -98,8 +99,28 @@ SurfaceCloud ExtractSurface(const OccupancyGrid& g, const std::vector<capture::C
         // Facing the camera.
         const Eigen::Vector3d view = (cameras[k].CenterInWorld() - s.points[v].cast<double>()).normalized();
         if (s.normals[v].cast<double>().dot(view) < 0.1) continue;
+        int cx = x, cy = y;
+        if (!masks.empty() && !masks[k]->at(x, y)) {
+          // Near the rim the hull overhangs the silhouette: the nearest silhouette pixel of the
+          // 3x3 around has the body's colour, the background does not.
+          double best = 1e9;
+          cx = -1;
+          for (int dy = -1; dy <= 1; ++dy) {
+            for (int dx = -1; dx <= 1; ++dx) {
+              const int qx = x + dx, qy = y + dy;
+              if (!masks[k]->Contains(qx, qy) || !masks[k]->at(qx, qy)) continue;
+              const double d2 = (Eigen::Vector2d(qx, qy) - px).squaredNorm();
+              if (d2 < best) {
+                best = d2;
+                cx = qx;
+                cy = qy;
+              }
+            }
+          }
+          if (cx < 0) continue;
+        }
         const Image8& img = *colors[k];
-        sum += Eigen::Vector3f(img.at(x, y, 0), img.at(x, y, 1), img.at(x, y, 2));
+        sum += Eigen::Vector3f(img.at(cx, cy, 0), img.at(cx, cy, 1), img.at(cx, cy, 2));
         ++seen;
       }
       s.seen_by[v] = static_cast<uint8_t>(std::min(seen, 255));

@@ -4,6 +4,7 @@
 #include <ceres/rotation.h>
 
 #include <cstdio>
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include "mmt/core/atomic_file.h"
@@ -44,8 +45,13 @@ struct LoopEdge {
   double sr, st;
 };
 
-std::vector<Rigid3d> CloseLoop(const std::vector<Rigid3d>& chain, const std::vector<Rigid3d>& pairs) {
-  const int n = static_cast<int>(chain.size());
+}  // namespace
+
+std::vector<Rigid3d> CloseLoop(const std::vector<Rigid3d>& pairs) {
+  const int n = static_cast<int>(pairs.size());
+  if (n < 2) throw Error("loop closure: needs at least two pair motions");
+  std::vector<Rigid3d> chain(n, Rigid3d::Identity());
+  for (int f = 1; f < n; ++f) chain[f] = pairs[f - 1] * chain[f - 1];
   std::vector<std::array<double, 4>> q(n);
   std::vector<std::array<double, 3>> t(n);
   for (int i = 0; i < n; ++i) {
@@ -75,8 +81,6 @@ std::vector<Rigid3d> CloseLoop(const std::vector<Rigid3d>& chain, const std::vec
   }
   return out;
 }
-
-}  // namespace
 
 Rigid3d PairFromPoses(const std::vector<Rigid3d>& poses, int t) {
   const int n = static_cast<int>(poses.size());
@@ -141,7 +145,7 @@ TurntableResult BuildTurntableModel(const capture::CaptureFolder& cap, const Tur
     r.loop_drift_deg = RotationToAngleAxis(drift.rotation).norm() * 180.0 / M_PI;
     r.loop_drift_mm = ((drift * r.centroid) - r.centroid).norm() * 1000.0;
     t.Reset();
-    r.poses = CloseLoop(r.chain_poses, r.pair_motions);
+    r.poses = CloseLoop(r.pair_motions);
     r.timings_ms.emplace_back("loop_closure", t.ElapsedMs());
   } else {
     r.poses = r.chain_poses;
@@ -173,7 +177,7 @@ TurntableResult BuildTurntableModel(const capture::CaptureFolder& cap, const Tur
     }
     std::vector<const Image8*> cp;
     for (const auto& c : colors) cp.push_back(&c);
-    r.refined_surface = hull::ExtractSurface(r.refined, all, cp, o.threads);
+    r.refined_surface = hull::ExtractSurface(r.refined, all, cp, o.threads, all_masks);
   } else {
     r.refined_surface = hull::ExtractSurface(r.refined, {}, {}, o.threads);
   }
@@ -184,7 +188,19 @@ TurntableResult BuildTurntableModel(const capture::CaptureFolder& cap, const Tur
 }
 
 void WriteTurntableModel(const TurntableResult& r, const TurntableOptions& o, const std::filesystem::path& dir) {
-  const std::filesystem::path d = dir / "turntable";
+  // Written into a temporary folder renamed into place at the end: a failed run leaves the old
+  // model (or none), never half of a new one.
+  const std::filesystem::path final_dir = dir / "turntable";
+  const std::filesystem::path d = dir / (".turntable.tmp-" + std::to_string(::getpid()));
+  std::error_code ec;
+  std::filesystem::remove_all(d, ec);
+  struct Cleanup {
+    std::filesystem::path p;
+    ~Cleanup() {
+      std::error_code e;
+      if (!p.empty()) std::filesystem::remove_all(p, e);
+    }
+  } cleanup{d};
   std::string motions = "pair,from,to,angle_deg,axis_x,axis_y,axis_z,tx,ty,tz,cost,ambiguous\n";
   for (size_t p = 0; p < r.pair_motions.size(); ++p) {
     const Rigid3d m = PairFromPoses(r.poses, static_cast<int>(p));
@@ -224,6 +240,10 @@ void WriteTurntableModel(const TurntableResult& r, const TurntableOptions& o, co
   hull::WriteSurfacePly(hull::ExtractSurface(r.frame0_hull), d / "hull_frame0.ply");
   hull::WriteSurfacePly(r.refined_surface, d / "refined_hull.ply");
   hull::WriteOccupancy(r.refined, d / "refined_hull.occ");
+  std::filesystem::remove_all(final_dir, ec);
+  std::filesystem::rename(d, final_dir, ec);
+  if (ec) throw Error("cannot move " + d.string() + " to " + final_dir.string() + ": " + ec.message());
+  cleanup.p.clear();
 }
 
 }  // namespace mmt::model

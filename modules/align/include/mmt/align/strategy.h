@@ -10,7 +10,8 @@
 //   csp         Cheung's SFSAT: the silhouette terms plus colour constancy of the CSPs in the cameras
 //               that see them in the other frame, both directions, Cauchy loss; a FLANN
 //               point-to-plane term while comparing starts
-//   gicp        PCL's Generalized-ICP on the surface voxels (an outside baseline)
+//   gicp        PCL's Generalized-ICP on the surface voxels (an outside baseline), 8 voxels per
+//               point of max_points (its covariances need dense neighbourhoods)
 //
 // Every strategy runs from several starts (rotations about the vertical axis through the source's
 // centroid, added to the initial guess) to escape the symmetric minima a standing person offers:
@@ -85,6 +86,8 @@ class Strategy {
   virtual ~Strategy() = default;
   virtual std::string name() const = 0;
   virtual std::string description() const = 0;
+  // Points a strategy takes per unit of AlignOptions::max_points (and start_points).
+  virtual int points_per_budget() const { return 1; }
   // Aligns `from` onto `to`.
   AlignSummary Align(const FrameObservation& from, const FrameObservation& to, const AlignOptions& options) const;
 

@@ -119,9 +119,11 @@ struct SurfaceCloud {
 };
 
 // Extracts the surface; with images, colours each voxel from the cameras that see it (visibility by
-// a z-buffer of the surface per camera).
+// a z-buffer of the surface per camera). With silhouettes, only silhouette pixels give colour (the
+// nearest of the 3x3 around the projection): the hull overhangs the silhouette at its rim.
 SurfaceCloud ExtractSurface(const OccupancyGrid& grid, const std::vector<capture::Camera>& cameras = {},
-                            const std::vector<const Image8*>& colors = {}, int threads = 0);
+                            const std::vector<const Image8*>& colors = {}, int threads = 0,
+                            const std::vector<const Image8*>& masks = {});
 
 // Per-camera depth of the hull surface (camera z, metres; +inf where it is not seen), for
 // visibility tests: a point is seen by camera k when its depth is within `tolerance` of this map.

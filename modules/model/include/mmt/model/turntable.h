@@ -47,6 +47,11 @@ struct TurntableResult {
 
 TurntableResult BuildTurntableModel(const capture::CaptureFolder& capture, const TurntableOptions& options);
 
+// Poses of a closed loop (x_t = pose_t * x_0, pose_0 = identity) from the J measured pair motions
+// (pair t: frame t to t+1, the last J-1 -> 0): the pose graph in Ceres spreads the chain's
+// disagreement over the loop, weighting every pair alike.
+std::vector<Rigid3d> CloseLoop(const std::vector<Rigid3d>& pair_motions);
+
 // Relative motion of pair t from the final poses: poses[t+1] poses[t]^-1.
 Rigid3d PairFromPoses(const std::vector<Rigid3d>& poses, int t);
 

@@ -26,6 +26,18 @@ mmt_add_test(NAME synth
   SOURCES synth/subject_test.cc synth/world_test.cc
   DEPS mmt::synth opencv_core opencv_imgcodecs)
 
+mmt_add_test(NAME hull
+  SOURCES hull/hull_test.cc
+  DEPS mmt::hull opencv_core opencv_calib3d opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
+
+mmt_add_test(NAME align
+  SOURCES align/align_test.cc
+  DEPS mmt::align opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
+
+mmt_add_test(NAME model
+  SOURCES model/turntable_test.cc
+  DEPS mmt::model mmt::eval opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
+
 mmt_add_test(NAME viz XVFB
   SOURCES viz/offscreen_test.cc viz/capture_view_test.cc
   DEPS mmt::viz mmt::synth opencv_core opencv_imgcodecs opencv_videoio)
@@ -42,7 +54,7 @@ vtk_module_autoinit(TARGETS test_deps_vtk MODULES VTK::RenderingOpenGL2 VTK::Ren
 
 mmt_add_test(NAME cli
   SOURCES cli/cli_test.cc
-  DEPS mmt::motion nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
+  DEPS mmt::motion mmt::hull nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
 target_compile_definitions(test_cli PRIVATE MMT_EXECUTABLE="$<TARGET_FILE:mmt>")
 add_dependencies(test_cli mmt)
 

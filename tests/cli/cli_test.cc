@@ -10,9 +10,11 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "../support/analytic_scene.h"
 #include "../support/realdata.h"
 #include "../support/temp_dir.h"
 #include "mmt/body/exercise.h"
+#include "mmt/hull/hull_io.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/text.h"
 #include "mmt/motion/bvh.h"
@@ -209,6 +211,75 @@ TEST(Cli, RealCmuFrameCounts) {
   ASSERT_EQ(a.code, 0) << a.out;
   EXPECT_NE(a.out.find("frames:     2751"), std::string::npos) << a.out;
   EXPECT_NE(a.out.find("duration:   22.925 s"), std::string::npos) << a.out;
+}
+
+// mmt hull and mmt model turntable on a capture folder of the analytic figure turning 12 degrees a
+// frame (the paper's step).
+TEST(Cli, HullAndTurntableModel) {
+  testing::TempDir dir;
+  const auto cams = testing::RingCameras();
+  std::vector<Rigid3d> poses;
+  for (int f = 0; f < 4; ++f) poses.push_back(testing::Turn(12.0 * f, {0.02, 0.01}));
+  const auto cap = dir / "capture";
+  testing::WriteAnalyticCapture(cap, cams, testing::Figure(), poses);
+
+  const CommandResult h = Mmt("hull --capture " + cap.string() + " --sequence turntable --frame 2 --voxel 10mm --out " + (dir / "h.ply").string() +
+                              " --grid " + (dir / "h.occ").string() + " --csp " + (dir / "c.ply").string() + " --json " + (dir / "h.json").string());
+  ASSERT_EQ(h.code, 0) << h.out;
+  const hull::SurfaceCloud s = hull::ReadSurfacePly(dir / "h.ply");
+  EXPECT_GT(s.points.size(), 1000u);
+  const hull::OccupancyGrid g = hull::ReadOccupancy(dir / "h.occ");
+  EXPECT_DOUBLE_EQ(g.voxel, 0.01);
+  EXPECT_EQ(g.nx, 200);
+  // Every surface voxel of the PLY is an occupied voxel of the grid.
+  for (size_t i = 0; i < s.points.size(); i += 13) {
+    const Eigen::Vector3d q = (s.points[i].cast<double>() - g.origin) / g.voxel;
+    EXPECT_TRUE(g.Get(static_cast<int>(q.x()), static_cast<int>(q.y()), static_cast<int>(q.z())));
+  }
+  const auto hj = nlohmann::json::parse(ReadTextFile(dir / "h.json"));
+  EXPECT_EQ(hj["stage"], "hull");
+  EXPECT_GT(hj["metrics"]["csps"].get<double>(), 100.0);
+
+  const CommandResult m = Mmt("model turntable --capture " + cap.string() + " --out " + (dir / "model").string() +
+                              " --no-loop-closure --strategy csp --refined-voxel 10mm --json " + (dir / "m.json").string());
+  ASSERT_EQ(m.code, 0) << m.out;
+  const std::string motions = ReadTextFile(dir / "model/turntable/motions.csv");
+  const auto lines = SplitLines(motions);
+  ASSERT_EQ(lines.size(), 4u) << "header and three pairs";
+  for (size_t p = 1; p < lines.size(); ++p) {
+    // pair,from,to,angle_deg,...
+    std::string line(lines[p]);
+    for (int n = 0; n < 3; ++n) line = line.substr(line.find(',') + 1);
+    EXPECT_NEAR(std::stod(line.substr(0, line.find(','))), 12.0, 0.3) << lines[p];
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir / "model/turntable/refined_hull.ply"));
+  const auto mj = nlohmann::json::parse(ReadTextFile(dir / "m.json"));
+  EXPECT_EQ(mj["metrics"]["frames"], 4);
+
+  // A capture folder without the sequence: one line naming the folder and the field.
+  const CommandResult bad = Mmt("model turntable --capture " + cap.string() + " --sequence walk --out " + (dir / "m2").string());
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.out.find("sequence: no sequence 'walk'"), std::string::npos) << bad.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "m2" / "turntable"));
+}
+
+// mmt bench hull writes the keys issue 4 names (on the small scene, no sweeps).
+TEST(Cli, BenchHullWritesItsKeys) {
+  testing::TempDir dir;
+  const std::string scene = std::string(MMT_SOURCE_DIR) + "/datasets_synthetic/scenes/quick.yaml";
+  const CommandResult r = Mmt("bench hull --scene " + scene + " --no-sweep --repeats 1 --cache " + (dir / "cache").string() + " --json " +
+                              (dir / "b.json").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(ReadTextFile(dir / "b.json"));
+  EXPECT_EQ(j["stage"], "hull");
+  for (const char* k : {"rot_err_deg_mean", "rot_err_deg_max", "loop_drift_deg", "trans_err_mm_mean", "hull_iou", "refined_iou",
+                        "refined_dist_mm_mean", "refined_dist_mm_p95", "hull_ms", "dense_ms"}) {
+    ASSERT_TRUE(j["metrics"].contains(k)) << k;
+    EXPECT_TRUE(j["metrics"][k].is_number()) << k;
+  }
+  EXPECT_GT(j["metrics"]["hull_iou"].get<double>(), 0.3);
+  EXPECT_LE(j["metrics"]["hull_iou"].get<double>(), 1.0);
+  EXPECT_GT(j["metrics"]["hull_ms"].get<double>(), 0.0);
 }
 
 }  // namespace

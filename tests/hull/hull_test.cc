@@ -1,0 +1,313 @@
+// Visual hulls against exact silhouettes of analytic bodies: the octree equals the dense grid
+// (with lens distortion), both agree with an independent projection through OpenCV, the
+// conservative hull contains the true shape, and the hard cases of issue 4.
+
+#include <gtest/gtest.h>
+
+#include <opencv2/calib3d.hpp>
+#include <random>
+
+#include "../support/analytic_scene.h"
+#include "../support/temp_dir.h"
+#include "mmt/hull/hull_io.h"
+#include "mmt/hull/visual_hull.h"
+
+namespace mmt {
+namespace {
+
+using testing::AnalyticBody;
+using testing::RingCameras;
+
+std::vector<const Image8*> Ptrs(const std::vector<Image8>& v) {
+  std::vector<const Image8*> p;
+  for (const auto& i : v) p.push_back(&i);
+  return p;
+}
+
+std::vector<capture::Camera> DistortedRing() {
+  auto cams = RingCameras(8, 320, 240, 300);
+  for (size_t k = 0; k < cams.size(); ++k) {
+    // Barrel and some tangential distortion, different per camera.
+    cams[k].distortion = {-0.25 + 0.02 * k, 0.08, 0.001 * (k % 3), -0.0008, -0.01, 0, 0, 0};
+  }
+  return cams;
+}
+
+size_t CountDiff(const hull::OccupancyGrid& a, const hull::OccupancyGrid& b) {
+  size_t d = 0;
+  for (size_t w = 0; w < a.bits.size(); ++w) d += __builtin_popcountll(a.bits[w] ^ b.bits[w]);
+  return d;
+}
+
+// Voxels of `grid`'s geometry whose centres lie inside the body by more than `margin`.
+std::vector<Eigen::Vector3i> TrueVoxels(const AnalyticBody& body, const hull::OccupancyGrid& g, double margin) {
+  std::vector<Eigen::Vector3i> v;
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i)
+        if (body.Inside(g.Center(i, j, k), margin)) v.emplace_back(i, j, k);
+  return v;
+}
+
+TEST(VisualHull, OctreeEqualsDenseWithDistortionForBothTests) {
+  const auto cams = DistortedRing();
+  const auto frame = testing::RenderFrame(testing::Figure(), cams);
+  for (const double voxel : {0.02, 0.0078125}) {
+    for (const auto test : {hull::SilhouetteTest::kConservative, hull::SilhouetteTest::kPixel}) {
+      hull::HullOptions o;
+      o.voxel_m = voxel;
+      o.test = test;
+      hull::HullStats st;
+      const auto octree = hull::CarveHull(cams, Ptrs(frame.mask), o, &st);
+      const auto dense = hull::CarveHullDense(cams, Ptrs(frame.mask), o);
+      ASSERT_EQ(octree.nx, dense.nx);
+      EXPECT_EQ(CountDiff(octree, dense), 0u) << "voxel " << voxel;
+      EXPECT_GT(octree.Count(), 1000u);
+      // The cost follows the surface: far fewer cells classified than voxels in the cube.
+      if (voxel < 0.01) EXPECT_LT(st.cells_visited, static_cast<int64_t>(octree.nx) * octree.ny * octree.nz / 50);
+    }
+  }
+}
+
+// Each voxel's occupancy is the definition: its centre projects (cv::projectPoints, distortion
+// included) into the silhouette of every camera that sees it.
+TEST(VisualHull, AgreesWithIndependentProjection) {
+  const auto cams = DistortedRing();
+  const auto frame = testing::RenderFrame(testing::Figure(), cams);
+  hull::HullOptions o;
+  o.voxel_m = 0.01;
+  o.test = hull::SilhouetteTest::kPixel;
+  const auto g = hull::CarveHull(cams, Ptrs(frame.mask), o);
+  std::mt19937 rng(5);
+  // Samples near the body, where the answer varies.
+  std::uniform_int_distribution<int> di(60, 140), dj(60, 140), dk(0, 170);
+  int checked = 0, occupied = 0;
+  for (int n = 0; n < 20000; ++n) {
+    const int i = di(rng), j = dj(rng), k = dk(rng);
+    const Eigen::Vector3d c = g.Center(i, j, k);
+    bool inside = true, ambiguous = false;
+    for (size_t q = 0; q < cams.size() && inside; ++q) {
+      const auto& cam = cams[q];
+      const Eigen::Vector3d pc = cam.cam_from_world * c;
+      if (pc.z() <= 0) continue;
+      cv::Mat K = (cv::Mat_<double>(3, 3) << cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1);
+      cv::Mat D(1, 8, CV_64F);
+      for (int d = 0; d < 8; ++d) D.at<double>(d) = cam.distortion[d];
+      std::vector<cv::Point3d> obj{{pc.x(), pc.y(), pc.z()}};
+      std::vector<cv::Point2d> img;
+      cv::projectPoints(obj, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, D, img);
+      const double u = img[0].x, v = img[0].y;
+      if (u < -0.5 || v < -0.5 || u >= cam.width - 0.5 || v >= cam.height - 0.5) continue;
+      // Points within 1e-6 px of a pixel boundary could go either way in rounding.
+      if (std::abs(u - std::floor(u) - 0.5) < 1e-6 || std::abs(v - std::floor(v) - 0.5) < 1e-6) ambiguous = true;
+      const int x = static_cast<int>(std::floor(u + 0.5)), y = static_cast<int>(std::floor(v + 0.5));
+      inside = frame.mask[q].at(x, y) != 0;
+    }
+    if (ambiguous) continue;
+    ++checked;
+    occupied += inside;
+    EXPECT_EQ(g.Get(i, j, k), inside) << "voxel " << i << " " << j << " " << k;
+  }
+  EXPECT_GT(checked, 19000);
+  EXPECT_GT(occupied, 1000);
+}
+
+// A visual hull contains the shape: the conservative test keeps every voxel whose centre is inside
+// the body by 0.5 mm (a tenth of a pixel here); the plain pixel test loses some of them.
+TEST(VisualHull, ConservativeHullContainsTheTrueShape) {
+  const auto cams = DistortedRing();
+  const AnalyticBody body = testing::Figure();
+  const auto frame = testing::RenderFrame(body, cams);
+  hull::HullOptions o;
+  o.voxel_m = 0.0078125;
+  const auto g = hull::CarveHull(cams, Ptrs(frame.mask), o);
+  const auto truth = TrueVoxels(body, g, 0.0005);
+  ASSERT_GT(truth.size(), 10000u);
+  size_t missing = 0;
+  for (const auto& v : truth) missing += !g.Get(v.x(), v.y(), v.z());
+  EXPECT_EQ(missing, 0u);
+  // And the hull is bounded: within 8 views of a convex-ish figure it is at most twice the truth.
+  EXPECT_LT(g.Count(), 2 * truth.size());
+}
+
+// A camera whose silhouette is empty (a failed segmentation) would carve everything: it is left
+// out and reported; the hull is that of the other cameras.
+TEST(VisualHullHardCases, EmptySilhouetteIsIgnoredAndReported) {
+  const auto cams = RingCameras();
+  auto frame = testing::RenderFrame(testing::Figure(), cams);
+  hull::HullOptions o;
+  o.voxel_m = 0.01;
+  std::vector<capture::Camera> others;
+  std::vector<Image8> other_masks;
+  for (size_t k = 0; k < cams.size(); ++k) {
+    if (k == 3) continue;
+    others.push_back(cams[k]);
+    other_masks.push_back(frame.mask[k]);
+  }
+  const auto without = hull::CarveHull(others, Ptrs(other_masks), o);
+  std::fill(frame.mask[3].data.begin(), frame.mask[3].data.end(), 0);
+  hull::HullStats st;
+  const auto g = hull::CarveHull(cams, Ptrs(frame.mask), o, &st);
+  EXPECT_EQ(CountDiff(g, without), 0u);
+  ASSERT_EQ(st.cameras_ignored, std::vector<int>{3});
+  ASSERT_EQ(st.notes.size(), 1u);
+  EXPECT_NE(st.notes[0].find("cam03: empty silhouette, ignored"), std::string::npos) << st.notes[0];
+  // Asked not to ignore it, the empty silhouette carves everything, as the definition says.
+  o.ignore_empty_silhouettes = false;
+  EXPECT_EQ(hull::CarveHull(cams, Ptrs(frame.mask), o).Count(), 0u);
+}
+
+// A camera that sees nothing of the volume (looking away from it) constrains nothing, whatever its
+// silhouette holds.
+TEST(VisualHullHardCases, CameraThatSeesNothingChangesNothing) {
+  auto cams = RingCameras();
+  auto frame = testing::RenderFrame(testing::Figure(), cams);
+  hull::HullOptions o;
+  o.voxel_m = 0.01;
+  const auto before = hull::CarveHull(cams, Ptrs(frame.mask), o);
+  // Outside the volume at (5, 0, 1), looking further out along +x.
+  capture::Camera away = cams[0];
+  away.name = "away";
+  const Eigen::Vector3d centre(5, 0, 1);
+  Eigen::Matrix3d R;  // rows: camera axes in the world; z (forward) = +x, y (down) = -z
+  R.row(2) = Eigen::Vector3d(1, 0, 0);
+  R.row(1) = Eigen::Vector3d(0, 0, -1);
+  R.row(0) = R.row(1).cross(R.row(2));
+  away.cam_from_world = Rigid3d(R, -R * centre);
+  // A silhouette with a hole pattern: if it constrained anything, it would carve.
+  Image8 mask(away.width, away.height, 1, 0);
+  for (int y = 0; y < mask.height; ++y)
+    for (int x = 0; x < mask.width; ++x) mask.at(x, y) = ((x / 20 + y / 20) % 2) ? 255 : 0;
+  cams.push_back(away);
+  frame.mask.push_back(mask);
+  hull::HullStats st;
+  const auto after = hull::CarveHull(cams, Ptrs(frame.mask), o, &st);
+  EXPECT_EQ(CountDiff(before, after), 0u);
+  EXPECT_TRUE(st.cameras_ignored.empty());
+  EXPECT_EQ(CountDiff(after, hull::CarveHullDense(cams, Ptrs(frame.mask), o)), 0u);
+}
+
+// Silhouettes cut by the image border carve nothing beyond the border: with two cameras so close
+// that the figure overflows their images, the hull still contains the true shape.
+TEST(VisualHullHardCases, SilhouettesCutByTheBorderKeepTheShape) {
+  auto cams = RingCameras();
+  capture::RigGeneratorOptions near;
+  near.num_cameras = 2;
+  near.radius_m = 1.0;
+  near.width = 320;
+  near.height = 240;
+  near.focal_px = 300;
+  near.first_azimuth_deg = -60;
+  for (const auto& c : capture::GenerateRig(near).cameras) cams.push_back(c);
+  const AnalyticBody body = testing::Figure();
+  const auto frame = testing::RenderFrame(body, cams);
+  // The near cameras' silhouettes touch the border (the body is cut).
+  for (size_t k = cams.size() - 2; k < cams.size(); ++k) {
+    const Image8& m = frame.mask[k];
+    int border = 0;
+    for (int x = 0; x < m.width; ++x) border += (m.at(x, 0) != 0) + (m.at(x, m.height - 1) != 0);
+    EXPECT_GT(border, 10) << "camera " << k << " does not cut the body";
+  }
+  hull::HullOptions o;
+  o.voxel_m = 0.0078125;
+  const auto g = hull::CarveHull(cams, Ptrs(frame.mask), o);
+  size_t missing = 0;
+  const auto truth = TrueVoxels(body, g, 0.0005);
+  for (const auto& v : truth) missing += !g.Get(v.x(), v.y(), v.z());
+  EXPECT_EQ(missing, 0u);
+  EXPECT_EQ(CountDiff(g, hull::CarveHullDense(cams, Ptrs(frame.mask), o)), 0u);
+}
+
+// The whole scene (body, cameras, volume) 1 km from the origin gives the same hull.
+TEST(VisualHullHardCases, SceneOneKilometreFromTheOrigin) {
+  const auto cams = RingCameras();
+  AnalyticBody body = testing::Figure();
+  const auto frame = testing::RenderFrame(body, cams);
+  hull::HullOptions o;
+  o.voxel_m = 0.0078125;
+  const auto here = hull::CarveHull(cams, Ptrs(frame.mask), o);
+
+  const Eigen::Vector3d shift(700, -700, 30);  // 990 m away
+  body.world_from_body = Rigid3d(Eigen::Matrix3d::Identity(), shift);
+  std::vector<capture::Camera> far = cams;
+  for (auto& c : far) c.cam_from_world = c.cam_from_world * Rigid3d(Eigen::Matrix3d::Identity(), -shift);
+  const auto far_frame = testing::RenderFrame(body, far);
+  hull::HullOptions fo = o;
+  fo.volume.min += shift;
+  fo.volume.max += shift;
+  const auto there = hull::CarveHull(far, Ptrs(far_frame.mask), fo);
+  ASSERT_EQ(there.nx, here.nx);
+  // Rendering and carving each round at ~1e-10 px there: a voxel whose centre falls that close
+  // to a pixel boundary may flip, no more.
+  EXPECT_LE(CountDiff(here, there), here.Count() / 10000);
+  EXPECT_GT(here.Count(), 10000u);
+  const auto s_here = hull::ExtractSurface(here), s_there = hull::ExtractSurface(there);
+  EXPECT_NEAR(static_cast<double>(s_there.points.size()), static_cast<double>(s_here.points.size()), s_here.points.size() * 1e-3);
+}
+
+// Surface voxels: outward normals, colours from the cameras that see them.
+TEST(Surface, NormalsPointOutAndColoursMatchAFlatBody) {
+  const auto cams = RingCameras();
+  AnalyticBody body;
+  body.balls = {{{0.0, 0.0, 1.0}, 0.3}};
+  body.textured = false;
+  const auto frame = testing::RenderFrame(body, cams);
+  hull::HullOptions o;
+  o.voxel_m = 0.01;
+  const auto g = hull::CarveHull(cams, Ptrs(frame.mask), o);
+  const auto s = hull::ExtractSurface(g, cams, Ptrs(frame.color), 0, Ptrs(frame.mask));
+  ASSERT_GT(s.points.size(), 1000u);
+  int outward = 0, side = 0, side_seen = 0;
+  for (size_t i = 0; i < s.points.size(); ++i) {
+    const Eigen::Vector3f radial = (s.points[i] - Eigen::Vector3f(0, 0, 1)).normalized();
+    outward += s.normals[i].dot(radial) > 0.7f;
+    // The cameras stand at one height: what faces sideways is seen, the hull's roof and floor
+    // (ridges the cones leave above and below the ball) only at grazing angles.
+    if (std::abs(s.normals[i].z()) < 0.5f) {
+      ++side;
+      side_seen += s.seen_by[i] > 0;
+    }
+    if (s.seen_by[i] == 0) continue;
+    // Exactly the body's colour: silhouette pixels only, however far the hull overhangs.
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(s.colors[i][c], body.flat[c], 1.0);
+  }
+  EXPECT_GT(outward, 0.95 * s.points.size());
+  // Visibility is a z-buffer at pixel resolution (a voxel is about a pixel here): where stair-step
+  // voxels share a pixel, those more than 1.5 voxels behind the nearest are taken as hidden.
+  EXPECT_GT(side_seen, 0.9 * side) << side;
+}
+
+TEST(HullIo, OccupancyAndPlyRoundTrip) {
+  testing::TempDir dir;
+  const auto cams = RingCameras();
+  const auto frame = testing::RenderFrame(testing::Figure(), cams);
+  hull::HullOptions o;
+  o.voxel_m = 0.02;
+  const auto g = hull::CarveHull(cams, Ptrs(frame.mask), o);
+  hull::WriteOccupancy(g, dir / "h.occ");
+  const auto back = hull::ReadOccupancy(dir / "h.occ");
+  EXPECT_EQ(back.nx, g.nx);
+  EXPECT_EQ(back.voxel, g.voxel);
+  EXPECT_EQ(back.origin, g.origin);
+  EXPECT_EQ(back.bits, g.bits);
+  const auto s = hull::ExtractSurface(g, cams, Ptrs(frame.color));
+  hull::WriteSurfacePly(s, dir / "h.ply");
+  const auto sb = hull::ReadSurfacePly(dir / "h.ply");
+  ASSERT_EQ(sb.points.size(), s.points.size());
+  for (size_t i = 0; i < s.points.size(); i += 97) {
+    EXPECT_EQ(sb.points[i], s.points[i]);
+    EXPECT_NEAR((sb.normals[i] - s.normals[i]).norm(), 0.0, 1e-6);
+    EXPECT_EQ(sb.colors[i], s.colors[i]);
+  }
+  // A truncated occupancy file is an error naming the file.
+  WriteFileAtomic(dir / "bad.occ", "{\"format\": \"mmt-occupancy-1\", \"origin\": [0,0,0], \"voxel\": 0.02, \"dims\": [100,100,100]}\n1234");
+  try {
+    hull::ReadOccupancy(dir / "bad.occ");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.occ"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace mmt

@@ -27,7 +27,7 @@ mmt_add_test(NAME synth
   DEPS mmt::synth opencv_core opencv_imgcodecs)
 
 mmt_add_test(NAME hull
-  SOURCES hull/hull_test.cc
+  SOURCES hull/hull_test.cc hull/dino_realdata_test.cc
   DEPS mmt::hull opencv_core opencv_calib3d opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 
 mmt_add_test(NAME align

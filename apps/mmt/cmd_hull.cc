@@ -9,15 +9,45 @@
 #include "mmt/core/report.h"
 #include "mmt/core/timer.h"
 #include "mmt/core/units.h"
+#include "mmt/core/atomic_file.h"
+#include "mmt/core/text.h"
+#include "mmt/hull/coverage.h"
 #include "mmt/hull/csp.h"
 #include "mmt/hull/hull_io.h"
+#include "mmt/viz/hull_view.h"
+#include "mmt/viz/offscreen.h"
 
 namespace mmt::cli {
+namespace {
+
+// "xmin,ymin,zmin,xmax,ymax,zmax" in metres.
+hull::HullVolume ParseVolume(const std::string& text) {
+  std::vector<double> v;
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t comma = std::min(text.find(',', start), text.size());
+    double x;
+    if (ParseNumber(text.substr(start, comma - start), &x) != NumberStatus::kOk) {
+      throw Error("--volume: '" + text + "' is not six numbers xmin,ymin,zmin,xmax,ymax,zmax (metres)");
+    }
+    v.push_back(x);
+    start = comma + 1;
+  }
+  if (v.size() != 6) throw Error("--volume: '" + text + "' is not six numbers xmin,ymin,zmin,xmax,ymax,zmax (metres)");
+  hull::HullVolume vol;
+  vol.min = Eigen::Vector3d(v[0], v[1], v[2]);
+  vol.max = Eigen::Vector3d(v[3], v[4], v[5]);
+  if (!(vol.max.array() > vol.min.array()).all()) throw Error("--volume: max must exceed min on every axis");
+  return vol;
+}
+
+}  // namespace
 
 void AddHullCommand(CLI::App& app) {
   struct Args {
-    std::string capture, sequence, voxel = "7.8125mm", out, csp, grid, json;
-    int frame = 0, threads = 0, csp_stride = 1;
+    std::string capture, sequence, voxel = "7.8125mm", out, csp, grid, json, volume, coverage, coverage_png, snapshot;
+    int frame = 0, threads = 0, csp_stride = 1, snapshot_camera = 0;
+    bool snapshot_colors = false;
   };
   auto a = std::make_shared<Args>();
   auto* c = app.add_subcommand("hull", "Visual hull of one frame: surface voxels (PLY), occupancy grid, CSPs");
@@ -29,6 +59,14 @@ void AddHullCommand(CLI::App& app) {
   c->add_option("--grid", a->grid, "also write the occupancy grid (.occ)");
   c->add_option("--csp", a->csp, "also compute Colored Surface Points and write them (PLY)");
   c->add_option("--csp-stride", a->csp_stride, "every n-th silhouette boundary pixel")->capture_default_str();
+  c->add_option("--volume", a->volume,
+                "box to carve, metres: xmin,ymin,zmin,xmax,ymax,zmax (default: capture.json's volume, else the 2 m cube "
+                "-1,-1,0,1,1,2)");
+  c->add_option("--coverage", a->coverage, "reproject the hull into every view and write how much of each silhouette it covers (CSV)");
+  c->add_option("--coverage-png", a->coverage_png, "with --coverage: every view with the reprojected hull over it (PNG mosaic)");
+  c->add_option("--snapshot", a->snapshot, "render the hull headless to this PNG (needs xvfb-run -a)");
+  c->add_option("--snapshot-camera", a->snapshot_camera, "the snapshot looks from this camera's side")->capture_default_str();
+  c->add_flag("--snapshot-colors", a->snapshot_colors, "colour the snapshot's voxels from the images (default: plain, to show the shape)");
   c->add_option("--threads", a->threads, "worker threads (0: all)")->capture_default_str();
   c->add_option("--json", a->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   c->callback([a] {
@@ -42,6 +80,12 @@ void AddHullCommand(CLI::App& app) {
     hull::HullOptions o;
     o.voxel_m = ParseLength(a->voxel);
     o.threads = a->threads;
+    if (!a->volume.empty()) {
+      o.volume = ParseVolume(a->volume);
+    } else if (cap.has_volume()) {
+      o.volume.min = cap.volume_min();
+      o.volume.max = cap.volume_max();
+    }
     hull::HullStats st;
     const hull::OccupancyGrid grid = hull::CarveHull(cap.rig().cameras, masks, o, &st);
     for (const auto& n : st.notes) std::printf("note: %s\n", n.c_str());
@@ -66,6 +110,33 @@ void AddHullCommand(CLI::App& app) {
       std::printf("CSPs: %d from %d boundary pixels, %.1f ms\n", cs.csps, cs.boundary_pixels, cs.ms);
       Wrote(a->csp);
     }
+    std::vector<hull::SilhouetteCoverage> cov;
+    if (!a->coverage.empty()) {
+      std::vector<Image8> labels;
+      cov = hull::ReprojectionCoverage(grid, cap.rig().cameras, masks, a->threads, a->coverage_png.empty() ? nullptr : &labels);
+      if (!a->coverage_png.empty()) {
+        std::vector<std::string> names;
+        for (const auto& cam : cap.rig().cameras) names.push_back(cam.name);
+        viz::WritePng(viz::CoverageMosaic(frame.color, labels, names), a->coverage_png);
+        Wrote(a->coverage_png);
+      }
+      std::string csv = "camera,silhouette_pixels,covered,coverage,spill_pixels,spill_fraction\n";
+      for (const auto& c : cov) {
+        char line[256];
+        std::snprintf(line, sizeof(line), "%s,%lld,%lld,%.6f,%lld,%.6f\n", c.camera.c_str(), static_cast<long long>(c.silhouette_pixels),
+                      static_cast<long long>(c.covered), c.coverage(), static_cast<long long>(c.spill), c.spill_fraction());
+        csv += line;
+        std::printf("  %-12s silhouette %7lld px, covered %6.2f %%, spill %5.2f %%\n", c.camera.c_str(), static_cast<long long>(c.silhouette_pixels),
+                    100 * c.coverage(), 100 * c.spill_fraction());
+      }
+      WriteFileAtomic(a->coverage, csv);
+      Wrote(a->coverage);
+    }
+    if (!a->snapshot.empty()) {
+      const viz::HullView view = viz::BuildHullView(grid, a->snapshot_colors ? &surface : nullptr, cap.rig(), a->snapshot_camera);
+      viz::RenderSnapshot(view.scene, view.camera, 900, 700, a->snapshot);
+      Wrote(a->snapshot);
+    }
     if (!a->json.empty()) {
       BenchReport r;
       r.stage = "hull";
@@ -78,6 +149,20 @@ void AddHullCommand(CLI::App& app) {
       r.SetMetric("surface_voxels", static_cast<double>(surface.points.size()));
       r.SetMetric("cameras_ignored", static_cast<double>(st.cameras_ignored.size()));
       if (!a->csp.empty()) r.SetMetric("csps", cs.csps);
+      if (!cov.empty()) {
+        double lo = 1, mean = 0, spill = 0;
+        int n = 0;
+        for (const auto& c : cov) {
+          if (c.silhouette_pixels == 0) continue;
+          lo = std::min(lo, c.coverage());
+          mean += c.coverage();
+          spill += c.spill_fraction();
+          ++n;
+        }
+        r.SetMetric("coverage_min", n ? lo : NAN);
+        r.SetMetric("coverage_mean", n ? mean / n : NAN);
+        r.SetMetric("spill_fraction_mean", n ? spill / n : NAN);
+      }
       r.SetTiming("load", load_ms);
       r.SetTiming("hull", st.ms);
       r.SetTiming("surface", surface_ms);

@@ -14,6 +14,7 @@ void AddSynthCommand(CLI::App& app);
 void AddViewCommand(CLI::App& app);
 void AddHullCommand(CLI::App& app);
 void AddModelCommands(CLI::App& app);
+void AddImportCommands(CLI::App& app);
 
 // Prints "wrote FILE" to stdout (so scripts can follow what a command produced).
 void Wrote(const std::string& path);

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   mmt::cli::AddViewCommand(app);
   mmt::cli::AddHullCommand(app);
   mmt::cli::AddModelCommands(app);
+  mmt::cli::AddImportCommands(app);
   mmt::cli::AddMotionCommands(app);
   mmt::cli::AddRigCommands(app);
   mmt::cli::AddBenchCommands(app);

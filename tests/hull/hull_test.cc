@@ -9,6 +9,7 @@
 
 #include "../support/analytic_scene.h"
 #include "../support/temp_dir.h"
+#include "mmt/hull/coverage.h"
 #include "mmt/hull/hull_io.h"
 #include "mmt/hull/visual_hull.h"
 
@@ -306,6 +307,58 @@ TEST(HullIo, OccupancyAndPlyRoundTrip) {
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("bad.occ"), std::string::npos) << e.what();
+  }
+}
+
+// Ray traversal through the grid against sampling along the ray every 1/50 voxel: every sampled
+// hit is found; the traversal may also find corners the samples step over.
+TEST(Coverage, RayTraversalFindsWhatSamplingFinds) {
+  hull::OccupancyGrid g(Eigen::Vector3d(-0.5, -0.3, 0.1), 0.05, 20, 12, 16);
+  std::mt19937 rng(9);
+  std::uniform_int_distribution<int> occ(0, 30);
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i)
+        if (occ(rng) == 0) g.Set(i, j, k);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int agree = 0, sampled_hits = 0;
+  const int n = 3000;
+  for (int r = 0; r < n; ++r) {
+    const Eigen::Vector3d o(2 * u(rng), 2 * u(rng), 0.5 + 2 * u(rng));
+    const Eigen::Vector3d target = g.origin + Eigen::Vector3d((u(rng) + 1) * 0.5 * 1.0, (u(rng) + 1) * 0.5 * 0.6, (u(rng) + 1) * 0.5 * 0.8);
+    const Eigen::Vector3d d = (target - o).normalized();
+    bool sampled = false;
+    for (double t = 0; t < 6 && !sampled; t += g.voxel / 50) {
+      const Eigen::Vector3d q = (o + t * d - g.origin) / g.voxel;
+      const int i = static_cast<int>(std::floor(q.x())), j = static_cast<int>(std::floor(q.y())), k = static_cast<int>(std::floor(q.z()));
+      sampled = g.Inside(i, j, k) && g.Get(i, j, k);
+    }
+    const bool traced = hull::RayHitsHull(g, o, d);
+    sampled_hits += sampled;
+    if (sampled) EXPECT_TRUE(traced) << "ray " << r;
+    agree += sampled == traced;
+  }
+  EXPECT_GT(sampled_hits, n / 4);
+  EXPECT_GT(agree, 0.99 * n);
+}
+
+// Exact silhouettes of one body: the conservative hull covers them all but the odd grazing rim
+// pixel, and spills only by the voxels' extent beyond their centres.
+TEST(Coverage, ExactSilhouettesAreCovered) {
+  const auto cams = DistortedRing();
+  const auto frame = testing::RenderFrame(testing::Figure(), cams);
+  hull::HullOptions o;
+  o.voxel_m = 0.0078125;
+  const auto g = hull::CarveHull(cams, Ptrs(frame.mask), o);
+  std::vector<Image8> labels;
+  const auto cov = hull::ReprojectionCoverage(g, cams, Ptrs(frame.mask), 0, &labels);
+  ASSERT_EQ(labels.size(), cams.size());
+  for (size_t k = 0; k < cov.size(); ++k) {
+    EXPECT_GT(cov[k].coverage(), 0.995) << cov[k].camera;
+    EXPECT_LT(cov[k].spill_fraction(), 0.15) << cov[k].camera;
+    int64_t covered = 0;
+    for (uint8_t l : labels[k].data) covered += l == hull::kCovered;
+    EXPECT_EQ(covered, cov[k].covered);
   }
 }
 

@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "mmt/capture/layout.h"
+#include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
 #include "mmt/core/text.h"
 
@@ -23,6 +24,20 @@ Image8 ReadColorImage(const fs::path& path) {
   Image8 img(rgb.cols, rgb.rows, 3);
   std::memcpy(img.data.data(), rgb.data, img.data.size());
   return img;
+}
+
+void WriteImagePng(const Image8& image, const fs::path& path) {
+  if (image.channels != 1 && image.channels != 3) throw Error(path.string() + ": only 1- or 3-channel images are written");
+  cv::Mat m(image.height, image.width, image.channels == 3 ? CV_8UC3 : CV_8UC1, const_cast<uint8_t*>(image.data.data()));
+  cv::Mat out;
+  if (image.channels == 3) {
+    cv::cvtColor(m, out, cv::COLOR_RGB2BGR);
+  } else {
+    out = m;
+  }
+  AtomicOutputFile file(path);
+  if (!cv::imwrite(file.temp_path().string(), out)) throw Error(path.string() + ": PNG write failed");
+  file.Commit();
 }
 
 Image8 ReadMaskImage(const fs::path& path) {
@@ -51,6 +66,22 @@ CaptureFolder::CaptureFolder(const fs::path& dir) : dir_(dir), rig_(ReadRig(RigP
         ThrowInputError(info.string(), 0, "sequences", "each entry needs a name and a frame count");
       }
       sequences_.push_back({s["name"].get<std::string>(), s["frames"].get<int>()});
+    }
+    if (j.contains("volume")) {
+      const auto& v = j["volume"];
+      auto corner = [&](const char* key, Eigen::Vector3d* out) {
+        if (!v.is_object() || !v.contains(key) || !v[key].is_array() || v[key].size() != 3) {
+          ThrowInputError(info.string(), 0, std::string("volume.") + key, "needs three numbers (metres)");
+        }
+        for (int k = 0; k < 3; ++k) {
+          if (!v[key][k].is_number()) ThrowInputError(info.string(), 0, std::string("volume.") + key, "needs three numbers (metres)");
+          (*out)[k] = v[key][k].get<double>();
+        }
+      };
+      corner("min", &volume_min_);
+      corner("max", &volume_max_);
+      if (!(volume_max_.array() > volume_min_.array()).all()) ThrowInputError(info.string(), 0, "volume", "max must exceed min on every axis");
+      has_volume_ = true;
     }
     if (j.contains("cameras") && j["cameras"].is_number_integer() && j["cameras"].get<int>() != rig_.size()) {
       ThrowInputError(info.string(), 0, "cameras", "says " + std::to_string(j["cameras"].get<int>()) + " cameras, the rig " +

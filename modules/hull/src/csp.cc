@@ -9,6 +9,7 @@
 #include "mmt/core/error.h"
 #include "mmt/core/parallel.h"
 #include "mmt/core/timer.h"
+#include "mmt/hull/coverage.h"
 
 namespace mmt::hull {
 namespace {
@@ -25,25 +26,6 @@ Eigen::Vector3f Bilinear(const Image8& img, double u, double v) {
     }
   }
   return out;
-}
-
-// Ray parameters [t0, t1] inside an axis-aligned box, false when it misses.
-bool ClipToBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
-               double* t0, double* t1) {
-  double a = 0, b = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < 3; ++k) {
-    if (std::abs(d[k]) < 1e-15) {
-      if (o[k] < lo[k] || o[k] > hi[k]) return false;
-      continue;
-    }
-    double u = (lo[k] - o[k]) / d[k], w = (hi[k] - o[k]) / d[k];
-    if (u > w) std::swap(u, w);
-    a = std::max(a, u);
-    b = std::min(b, w);
-  }
-  *t0 = a;
-  *t1 = b;
-  return a < b;
 }
 
 }  // namespace
@@ -96,7 +78,7 @@ std::vector<Csp> ComputeCsps(const std::vector<capture::Camera>& cameras, const 
         if (counter++ % o.pixel_stride) continue;
         const capture::Ray ray = cam.RayThrough(Eigen::Vector2d(x, y));
         double t0, t1;
-        if (!ClipToBox(ray.origin, ray.direction, lo, hi, &t0, &t1)) continue;
+        if (!ClipRayToBox(ray.origin, ray.direction, lo, hi, &t0, &t1)) continue;
         auto inside_others = [&](double t) {
           const Eigen::Vector3d p = ray.origin + t * ray.direction;
           for (int j = 0; j < K; ++j) {

@@ -1,6 +1,7 @@
 #pragma once
 // Reading a capture folder (docs/formats.md): the rig, the sequences and their frames' images.
 
+#include <Eigen/Core>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -30,6 +31,11 @@ class CaptureFolder {
   const std::filesystem::path& dir() const { return dir_; }
   const Rig& rig() const { return rig_; }
   const std::vector<SequenceInfo>& sequences() const { return sequences_; }
+  // The box the subject stays in, when capture.json gives one ("volume": {"min": [x, y, z],
+  // "max": [x, y, z]}, metres, world frame): hulls carve it instead of the default 2 m cube.
+  bool has_volume() const { return has_volume_; }
+  const Eigen::Vector3d& volume_min() const { return volume_min_; }
+  const Eigen::Vector3d& volume_max() const { return volume_max_; }
   // Throws InputError listing the sequences there are when `name` is not one of them.
   const SequenceInfo& Sequence(const std::string& name) const;
 
@@ -41,10 +47,14 @@ class CaptureFolder {
   std::filesystem::path dir_;
   Rig rig_;
   std::vector<SequenceInfo> sequences_;
+  bool has_volume_ = false;
+  Eigen::Vector3d volume_min_ = Eigen::Vector3d::Zero(), volume_max_ = Eigen::Vector3d::Zero();
 };
 
 // Reads an 8-bit image: RGB for colour images, single-channel for masks (values > 127 -> 255).
 Image8 ReadColorImage(const std::filesystem::path& path);
 Image8 ReadMaskImage(const std::filesystem::path& path);
+// Writes an RGB or single-channel image as PNG, atomically (parent folders are made).
+void WriteImagePng(const Image8& image, const std::filesystem::path& path);
 
 }  // namespace mmt::capture

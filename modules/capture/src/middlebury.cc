@@ -1,0 +1,169 @@
+#include "mmt/capture/middlebury.h"
+
+#include <Eigen/SVD>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <regex>
+
+#include "mmt/capture/capture_folder.h"
+#include "mmt/capture/layout.h"
+#include "mmt/core/atomic_file.h"
+#include "mmt/core/error.h"
+#include "mmt/core/text.h"
+
+namespace mmt::capture {
+namespace fs = std::filesystem;
+
+std::vector<uint8_t> MiddleburySilhouette(const std::vector<uint8_t>& rgb, int width, int height, const MiddleburyOptions& o) {
+  cv::Mat m(height, width, CV_8UC1);
+  const double level = o.threshold * 255.0;
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const uint8_t* p = &rgb[(static_cast<size_t>(y) * width + x) * 3];
+      m.at<uint8_t>(y, x) = std::max({p[0], p[1], p[2]}) > level ? 255 : 0;
+    }
+  }
+  auto disc = [](int r) { return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1)); };
+  // Beyond the border is background for the dilation and foreground for the erosion, so that a
+  // silhouette cut by the border stays cut there rather than being eaten from it.
+  if (o.dilate_px > 0) cv::dilate(m, m, disc(o.dilate_px), cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  if (o.erode_px > 0) cv::erode(m, m, disc(o.erode_px), cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(255));
+  return std::vector<uint8_t>(m.data, m.data + m.total());
+}
+
+namespace {
+
+// The two "(x y z)" corners after "bounding box" in README.txt, if there.
+bool ReadBoundingBox(const fs::path& readme, Eigen::Vector3d* lo, Eigen::Vector3d* hi) {
+  std::error_code ec;
+  if (!fs::exists(readme, ec)) return false;
+  const std::string text = ReadTextFile(readme);
+  const size_t at = ToLower(text).find("bounding box");
+  if (at == std::string::npos) return false;
+  static const std::regex corner(R"(\(\s*([-+0-9.eE]+)\s+([-+0-9.eE]+)\s+([-+0-9.eE]+)\s*\))");
+  std::vector<Eigen::Vector3d> found;
+  for (std::sregex_iterator it(text.begin() + static_cast<std::ptrdiff_t>(at), text.end(), corner), end; it != end && found.size() < 2; ++it) {
+    Eigen::Vector3d v;
+    for (int k = 0; k < 3; ++k) {
+      if (ParseNumber((*it)[k + 1].str(), &v[k]) != NumberStatus::kOk) return false;
+    }
+    found.push_back(v);
+  }
+  if (found.size() != 2) return false;
+  *lo = found[0].cwiseMin(found[1]);
+  *hi = found[0].cwiseMax(found[1]);
+  return true;
+}
+
+}  // namespace
+
+MiddleburyImport ImportMiddlebury(const fs::path& dir, const fs::path& out, const MiddleburyOptions& o) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) ThrowInputError(dir.string(), 0, "", "not a folder");
+  fs::path par;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.size() > 8 && n.substr(n.size() - 8) == "_par.txt") {
+      if (!par.empty()) ThrowInputError(dir.string(), 0, "", "more than one *_par.txt calibration file");
+      par = e.path();
+    }
+  }
+  if (par.empty()) ThrowInputError(dir.string(), 0, "", "no *_par.txt calibration file");
+  MiddleburyImport result;
+  result.name = par.filename().string().substr(0, par.filename().string().size() - 8);
+
+  std::vector<std::string> good;
+  const fs::path good_path = dir / (result.name + "_good_silhouette_images.txt");
+  if (fs::exists(good_path, ec)) {
+    const std::string g = ReadTextFile(good_path);
+    for (const auto line : SplitLines(g)) {
+      for (const auto tok : SplitWhitespace(line)) good.emplace_back(tok);
+    }
+  } else if (!o.all_views) {
+    ThrowInputError(good_path.string(), 0, "", "no list of good silhouettes (use all views to import without it)");
+  }
+
+  const std::string text = ReadTextFile(par);
+  const auto lines = SplitLines(text);
+  if (lines.empty()) ThrowInputError(par.string(), 1, "count", "empty file");
+  long long count = 0;
+  {
+    const auto first = SplitWhitespace(lines[0]);
+    if (first.size() != 1 || !ParseInteger(first[0], &count) || count < 1) ThrowInputError(par.string(), 1, "count", "not a positive view count");
+  }
+  Rig rig;
+  std::vector<Image8> images;
+  std::vector<std::string> files;
+  for (size_t l = 1; l < lines.size(); ++l) {
+    const auto tok = SplitWhitespace(lines[l]);
+    if (tok.empty()) continue;
+    const int line_no = static_cast<int>(l + 1);
+    if (tok.size() != 22) ThrowInputError(par.string(), line_no, std::string(tok[0]), "needs an image name and 21 numbers (K, R, t), has " + std::to_string(tok.size() - 1));
+    const std::string image(tok[0]);
+    double v[21];
+    for (int k = 0; k < 21; ++k) {
+      if (ParseNumber(tok[k + 1], &v[k]) != NumberStatus::kOk) {
+        ThrowInputError(par.string(), line_no, image + (k < 9 ? ".K" : k < 18 ? ".R" : ".t"), "'" + std::string(tok[k + 1]) + "' is not a number");
+      }
+    }
+    if (!o.all_views && std::find(good.begin(), good.end(), image) == good.end()) continue;
+    if (v[1] != 0 || v[3] != 0 || v[6] != 0 || v[7] != 0 || v[8] != 1) ThrowInputError(par.string(), line_no, image + ".K", "skew or a non-standard last row");
+    Camera c;
+    c.name = fs::path(image).stem().string();
+    c.fx = v[0];
+    c.cx = v[2];
+    c.fy = v[4];
+    c.cy = v[5];
+    Eigen::Matrix3d R;
+    R << v[9], v[10], v[11], v[12], v[13], v[14], v[15], v[16], v[17];
+    // The file's rotations are orthonormal to about 1e-6; the nearest rotation is used.
+    if ((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-4 || R.determinant() < 0) {
+      ThrowInputError(par.string(), line_no, image + ".R", "not a rotation");
+    }
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    R = svd.matrixU() * svd.matrixV().transpose();
+    c.cam_from_world = Rigid3d(R, Eigen::Vector3d(v[18], v[19], v[20]));
+    rig.cameras.push_back(c);
+    files.push_back(image);
+  }
+  if (static_cast<long long>(lines.size()) - 1 < count) ThrowInputError(par.string(), static_cast<int>(lines.size()), "count", "says " + std::to_string(count) + " views, the file has fewer");
+  if (rig.cameras.empty()) ThrowInputError(par.string(), 0, "", "no view left to import");
+  // Images only once the whole calibration has been read.
+  for (size_t k = 0; k < files.size(); ++k) {
+    images.push_back(ReadColorImage(dir / files[k]));
+    rig.cameras[k].width = images.back().width;
+    rig.cameras[k].height = images.back().height;
+  }
+  rig.Check();
+
+  WriteRig(rig, RigPath(out));
+  for (size_t k = 0; k < rig.cameras.size(); ++k) {
+    const Camera& c = rig.cameras[k];
+    const Image8& rgb = images[k];
+    Image8 mask(c.width, c.height, 1);
+    mask.data = MiddleburySilhouette(rgb.data, c.width, c.height, o);
+    WriteImagePng(rgb, ColorPath(out, o.sequence, c.name, 0));
+    WriteImagePng(mask, MaskPath(out, o.sequence, c.name, 0));
+    result.cameras.push_back(c.name);
+  }
+  nlohmann::ordered_json info;
+  info["source"] = "Middlebury multi-view data set " + result.name + " (" + fs::absolute(dir).string() + ")";
+  info["cameras"] = rig.size();
+  info["image_width"] = rig.cameras[0].width;
+  info["image_height"] = rig.cameras[0].height;
+  info["sequences"] = nlohmann::ordered_json::array({{{"name", o.sequence}, {"frames", 1}}});
+  info["silhouettes"] = {{"threshold", o.threshold}, {"dilate_px", o.dilate_px}, {"erode_px", o.erode_px}};
+  Eigen::Vector3d lo, hi;
+  if (ReadBoundingBox(dir / "README.txt", &lo, &hi)) {
+    lo.array() -= o.volume_margin_m;
+    hi.array() += o.volume_margin_m;
+    info["volume"] = {{"min", {lo.x(), lo.y(), lo.z()}}, {"max", {hi.x(), hi.y(), hi.z()}}};
+    result.volume = true;
+  }
+  WriteFileAtomic(out / "capture.json", info.dump(2) + "\n");
+  return result;
+}
+
+}  // namespace mmt::capture

@@ -1,0 +1,132 @@
+#include "mmt/viz/hull_view.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+#include <unordered_map>
+
+#include "mmt/core/error.h"
+
+namespace mmt::viz {
+
+MeshSet VoxelFaces(const hull::OccupancyGrid& g, const hull::SurfaceCloud* surface, const Eigen::Vector3d& color) {
+  MeshSet mesh;
+  mesh.color = color;
+  std::unordered_map<size_t, size_t> colour_of;  // voxel index -> surface entry
+  const bool coloured = surface && surface->colors.size() == surface->voxels.size() && surface->seen_by.size() == surface->voxels.size();
+  if (coloured) {
+    for (size_t i = 0; i < surface->voxels.size(); ++i) {
+      const Eigen::Vector3i& v = surface->voxels[i];
+      if (surface->seen_by[i] > 0) colour_of[g.Index(v.x(), v.y(), v.z())] = i;
+    }
+  }
+  const Eigen::Matrix<uint8_t, 3, 1> fallback((color * 255).cast<uint8_t>());
+  // The six face directions and, for each, the quad's corners in voxel units (counter-clockwise
+  // seen from outside).
+  static const int dirs[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  static const int quads[6][4][3] = {
+      {{1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {1, 0, 1}}, {{0, 0, 0}, {0, 0, 1}, {0, 1, 1}, {0, 1, 0}},
+      {{0, 1, 0}, {0, 1, 1}, {1, 1, 1}, {1, 1, 0}}, {{0, 0, 0}, {1, 0, 0}, {1, 0, 1}, {0, 0, 1}},
+      {{0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}}, {{0, 0, 0}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0}}};
+  auto occupied = [&](int i, int j, int k) { return g.Inside(i, j, k) && g.Get(i, j, k); };
+  for (int k = 0; k < g.nz; ++k) {
+    for (int j = 0; j < g.ny; ++j) {
+      for (int i = 0; i < g.nx; ++i) {
+        const size_t n = g.Index(i, j, k);
+        if (g.bits[n >> 6] == 0) {
+          i += 63 - static_cast<int>(n & 63);
+          continue;
+        }
+        if (!g.Get(i, j, k)) continue;
+        Eigen::Matrix<uint8_t, 3, 1> c = fallback;
+        if (coloured) {
+          const auto it = colour_of.find(n);
+          if (it != colour_of.end()) c = surface->colors[it->second];
+        }
+        for (int f = 0; f < 6; ++f) {
+          if (occupied(i + dirs[f][0], j + dirs[f][1], k + dirs[f][2])) continue;
+          const int base = static_cast<int>(mesh.vertices.size());
+          for (const auto& q : quads[f]) {
+            mesh.vertices.push_back((g.origin + g.voxel * Eigen::Vector3d(i + q[0], j + q[1], k + q[2])).cast<float>());
+            mesh.colors.push_back(c);
+          }
+          mesh.faces.emplace_back(base, base + 1, base + 2);
+          mesh.faces.emplace_back(base, base + 2, base + 3);
+        }
+      }
+    }
+  }
+  if (!coloured) mesh.colors.clear();
+  return mesh;
+}
+
+HullView BuildHullView(const hull::OccupancyGrid& g, const hull::SurfaceCloud* surface, const capture::Rig& rig, int from_camera,
+                       double frusta_depth_m) {
+  HullView v;
+  v.scene.meshes.push_back(VoxelFaces(g, surface));
+  if (v.scene.meshes.back().faces.empty()) throw Error("hull view: the hull is empty");
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+  for (const auto& p : v.scene.meshes.back().vertices) {
+    lo = lo.cwiseMin(p.cast<double>());
+    hi = hi.cwiseMax(p.cast<double>());
+  }
+  if (frusta_depth_m > 0) AddRig(rig, frusta_depth_m, &v.scene);
+  const Eigen::Vector3d centre = 0.5 * (lo + hi);
+  const double radius = 0.5 * (hi - lo).norm();
+  Eigen::Vector3d dir = Eigen::Vector3d(1, -1, 0.6).normalized();
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  if (from_camera >= 0 && from_camera < rig.size()) {
+    const capture::Camera& c = rig[from_camera];
+    dir = (c.CenterInWorld() - centre).normalized();
+    // The camera's own up (image -y), so the view looks like its image.
+    up = -(c.cam_from_world.rotation.transpose() * Eigen::Vector3d::UnitY());
+    dir = (dir + 0.35 * up).normalized();
+  }
+  v.camera.target = centre;
+  v.camera.up = up;
+  v.camera.view_angle_deg = 30.0;
+  // Far enough that the bounding sphere fits the view angle.
+  v.camera.eye = centre + dir * (radius / std::sin(0.5 * v.camera.view_angle_deg * M_PI / 180.0)) * 1.05;
+  char label[128];
+  std::snprintf(label, sizeof(label), "visual hull: %zu voxels of %.3g mm", g.Count(), g.voxel * 1000);
+  v.scene.labels.push_back({label, 10, 10, 14});
+  return v;
+}
+
+RgbImage CoverageMosaic(const std::vector<Image8>& colors, const std::vector<Image8>& labels, const std::vector<std::string>& names,
+                        int columns, int tile_width) {
+  if (colors.size() != labels.size() || colors.empty()) throw Error("coverage mosaic: one label image per colour image");
+  columns = std::max(1, std::min<int>(columns, static_cast<int>(colors.size())));
+  const int rows = (static_cast<int>(colors.size()) + columns - 1) / columns;
+  const int tile_h = tile_width * colors[0].height / colors[0].width;
+  cv::Mat mosaic(rows * tile_h, columns * tile_width, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (size_t k = 0; k < colors.size(); ++k) {
+    const Image8& c = colors[k];
+    const Image8& l = labels[k];
+    if (c.width != l.width || c.height != l.height || c.channels != 3) throw Error("coverage mosaic: image " + std::to_string(k) + " does not match its labels");
+    cv::Mat tile(c.height, c.width, CV_8UC3);
+    for (int y = 0; y < c.height; ++y) {
+      for (int x = 0; x < c.width; ++x) {
+        cv::Vec3b& o = tile.at<cv::Vec3b>(y, x);
+        const uint8_t* p = &c.data[(static_cast<size_t>(y) * c.width + x) * 3];
+        switch (l.at(x, y)) {
+          case 1: o = cv::Vec3b(p[0], p[1], p[2]); break;
+          case 2: o = cv::Vec3b(230, 20, 20); break;
+          case 3: o = cv::Vec3b(30, 90, 240); break;
+          default: o = cv::Vec3b(p[0] * 0.3, p[1] * 0.3, p[2] * 0.3);
+        }
+      }
+    }
+    cv::Mat small;
+    cv::resize(tile, small, cv::Size(tile_width, tile_h), 0, 0, cv::INTER_AREA);
+    if (k < names.size()) cv::putText(small, names[k], cv::Point(6, 18), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 0), 1, cv::LINE_AA);
+    small.copyTo(mosaic(cv::Rect(static_cast<int>(k % columns) * tile_width, static_cast<int>(k / columns) * tile_h, tile_width, tile_h)));
+  }
+  RgbImage out;
+  out.width = mosaic.cols;
+  out.height = mosaic.rows;
+  out.pixels.assign(mosaic.data, mosaic.data + mosaic.total() * 3);
+  return out;
+}
+
+}  // namespace mmt::viz

@@ -53,6 +53,14 @@ std::vector<Eigen::Vector3i> TrueVoxels(const AnalyticBody& body, const hull::Oc
 TEST(VisualHull, OctreeEqualsDenseWithDistortionForBothTests) {
   const auto cams = DistortedRing();
   const auto frame = testing::RenderFrame(testing::Figure(), cams);
+  // And strong barrel distortion (a wide lens): the octree's projected boxes must still hold
+  // every voxel centre's projection.
+  auto wide = RingCameras(8, 320, 240, 240);
+  for (auto& c : wide) c.distortion = {-0.38, 0.16, 0.0, 0.0, -0.03, 0, 0, 0};
+  const auto wide_frame = testing::RenderFrame(testing::Figure(), wide);
+  hull::HullOptions wo;
+  wo.voxel_m = 0.01;
+  EXPECT_EQ(CountDiff(hull::CarveHull(wide, Ptrs(wide_frame.mask), wo), hull::CarveHullDense(wide, Ptrs(wide_frame.mask), wo)), 0u);
   for (const double voxel : {0.02, 0.0078125}) {
     for (const auto test : {hull::SilhouetteTest::kConservative, hull::SilhouetteTest::kPixel}) {
       hull::HullOptions o;

@@ -23,10 +23,10 @@ enum class Verdict { kEmpty, kFull, kMixed, kNoInfo };
 struct CameraSilhouette {
   SilhouetteProbe probe;
   std::vector<uint32_t> sat;  // (w + 1) x (h + 1), sat[y][x] = foreground pixels above and left
-  double pad;                  // pixels added around projected boxes (lens distortion bends edges)
+  bool distorted;
 
   CameraSilhouette(const capture::Camera& c, const Image8& m, SilhouetteTest test) : probe(c, m, test) {
-    pad = c.HasDistortion() ? 2.0 : 0.5;
+    distorted = c.HasDistortion();
     const Image8& img = probe.mask();
     const int w = img.width, h = img.height;
     sat.assign(static_cast<size_t>(w + 1) * (h + 1), 0);
@@ -49,25 +49,50 @@ struct CameraSilhouette {
   }
   bool PointInside(const Eigen::Vector3d& p) const { return probe.Inside(p); }
 
-  // Every point of the box looks up a pixel of the range its projected corners span.
+  // Every point of the box looks up a pixel of the range its projection spans. Without lens
+  // distortion that is the range of the projected corners (a box projects to the convex hull of
+  // its corners); with it, the outline is the distorted image of the box's edges, so the edges'
+  // midpoints are projected too and the range grows by twice the largest bend of an edge (how far
+  // its projected midpoint lies from the middle of its projected ends).
   Verdict Classify(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int64_t* projections) const {
     double u0 = 1e300, v0 = 1e300, u1 = -1e300, v1 = -1e300;
     int behind = 0;
-    for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector3d p((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
-      Eigen::Vector2d px;
-      ++*projections;
-      if (!probe.Project(p, &px)) {
-        ++behind;
-        continue;
-      }
+    Eigen::Vector2d corner[8];
+    auto extend = [&](const Eigen::Vector2d& px) {
       u0 = std::min(u0, px.x());
       u1 = std::max(u1, px.x());
       v0 = std::min(v0, px.y());
       v1 = std::max(v1, px.y());
+    };
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d p((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
+      ++*projections;
+      if (!probe.Project(p, &corner[c])) {
+        ++behind;
+        continue;
+      }
+      extend(corner[c]);
     }
     if (behind == 8) return Verdict::kNoInfo;
     if (behind > 0) return Verdict::kMixed;
+    double pad = 0.5;
+    if (distorted) {
+      double bend = 0;
+      for (int c = 0; c < 8; ++c) {
+        for (int axis = 0; axis < 3; ++axis) {
+          const int n = c | (1 << axis);
+          if (n == c) continue;  // each edge once, from its lower corner
+          const Eigen::Vector3d a((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
+          const Eigen::Vector3d b((n & 1) ? hi.x() : lo.x(), (n & 2) ? hi.y() : lo.y(), (n & 4) ? hi.z() : lo.z());
+          Eigen::Vector2d mid;
+          ++*projections;
+          if (!probe.Project(0.5 * (a + b), &mid)) return Verdict::kMixed;
+          extend(mid);
+          bend = std::max(bend, (mid - 0.5 * (corner[c] + corner[n])).norm());
+        }
+      }
+      pad += 2.0 * bend;
+    }
     const Image8& img = probe.mask();
     const int w = img.width, h = img.height;
     const int x0 = probe.PixelOf(u0 - pad), x1 = probe.PixelOf(u1 + pad), y0 = probe.PixelOf(v0 - pad), y1 = probe.PixelOf(v1 + pad);

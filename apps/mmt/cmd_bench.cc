@@ -81,6 +81,7 @@ void AddBenchCommands(CLI::App& app) {
   hull->add_option("--scene", h->scene, "scene file (default: datasets_synthetic/scenes/paper.yaml)");
   hull->add_option("--subjects", h->subjects, "subjects, comma-separated, or 'all' (default: the scene's first)")->delimiter(',');
   hull->add_option("--strategy", h->options.strategy, "alignment strategy of the turntable")->capture_default_str();
+  hull->add_option("--refined-miss-fraction", h->options.refined_miss_fraction, "see mmt model turntable")->capture_default_str();
   hull->add_option("--repeats", h->options.repeats, "hull timings: medians of this many runs")->capture_default_str();
   hull->add_option("--cache", h->cache, "where synthesised captures are kept between runs")->capture_default_str();
   hull->add_option("--sweep-dir", h->sweep_dir, "where the sweeps' CSV (and charts under images/) go")->capture_default_str();

@@ -27,6 +27,9 @@ void AddModelCommands(CLI::App& app) {
   tt->add_option("--voxel", a->voxel, "per-frame hull voxel")->capture_default_str();
   tt->add_option("--refined-voxel", a->refined, "refined hull voxel")->capture_default_str();
   tt->add_option("--frames", a->options.frames, "use the first N frames (0: all)")->capture_default_str();
+  tt->add_option("--refined-miss-fraction", a->options.refined_miss_fraction,
+                 "the refined hull keeps voxels outside at most this share of the J x K silhouettes (0: strict; ~0.02 against "
+                 "silhouette and calibration errors)")->capture_default_str();
   tt->add_flag("--no-loop-closure", a->no_loop, "the sequence is not a full revolution");
   tt->add_option("--threads", a->options.threads, "worker threads (0: all)")->capture_default_str();
   tt->add_option("--json", a->json, "write {stage, scene, config, metrics, timings_ms} to this file");
@@ -52,6 +55,7 @@ void AddModelCommands(CLI::App& app) {
       rep.SetConfig("strategy", o.strategy);
       rep.SetConfig("voxel_m", o.observe.hull.voxel_m);
       rep.SetConfig("refined_voxel_m", o.refined_voxel_m);
+      rep.SetConfig("refined_miss_fraction", o.refined_miss_fraction);
       rep.SetMetric("frames", r.frames);
       rep.SetMetric("loop_drift_deg", r.loop_drift_deg);
       rep.SetMetric("loop_drift_mm", r.loop_drift_mm);

@@ -370,5 +370,36 @@ TEST(Coverage, ExactSilhouettesAreCovered) {
   }
 }
 
+// Tolerating misses: a hole punched into one silhouette cuts a tunnel through the strict hull; a
+// hull that lets a voxel lie outside one silhouette in eight keeps the body whole. Octree and
+// dense grid agree on it too.
+TEST(VisualHull, ToleratedMissesCloseSingleViewHoles) {
+  const auto cams = RingCameras();
+  const AnalyticBody body = testing::Figure();
+  auto frame = testing::RenderFrame(body, cams);
+  // A 12-pixel hole in the middle of camera 2's silhouette.
+  Eigen::Vector2d centre;
+  ASSERT_TRUE(cams[2].Project(Eigen::Vector3d(0, 0, 1.05), &centre));
+  for (int y = -6; y <= 6; ++y)
+    for (int x = -6; x <= 6; ++x) frame.mask[2].at(static_cast<int>(centre.x()) + x, static_cast<int>(centre.y()) + y) = 0;
+  hull::HullOptions o;
+  o.voxel_m = 0.01;
+  const auto strict = hull::CarveHull(cams, Ptrs(frame.mask), o);
+  o.max_miss_fraction = 1.0 / 8;
+  const auto tolerant = hull::CarveHull(cams, Ptrs(frame.mask), o);
+  EXPECT_EQ(CountDiff(tolerant, hull::CarveHullDense(cams, Ptrs(frame.mask), o)), 0u);
+  size_t lost_strict = 0, lost_tolerant = 0;
+  for (const auto& v : TrueVoxels(body, strict, 0.0005)) {
+    lost_strict += !strict.Get(v.x(), v.y(), v.z());
+    lost_tolerant += !tolerant.Get(v.x(), v.y(), v.z());
+  }
+  EXPECT_GT(lost_strict, 100u);
+  EXPECT_EQ(lost_tolerant, 0u);
+  // Every strict voxel stays, and the tolerant hull is larger, never smaller.
+  for (size_t w = 0; w < strict.bits.size(); ++w) EXPECT_EQ(strict.bits[w] & ~tolerant.bits[w], 0u);
+  o.max_miss_fraction = 1.0;
+  EXPECT_THROW(hull::CarveHull(cams, Ptrs(frame.mask), o), Error);
+}
+
 }  // namespace
 }  // namespace mmt

@@ -110,6 +110,7 @@ struct CameraSilhouette {
 struct Carver {
   OccupancyGrid* grid;
   const std::vector<CameraSilhouette>* tests;
+  int allowed = 0;  // silhouettes a voxel may be outside of (HullOptions::max_miss_fraction)
   std::atomic<int64_t> cells{0}, projections{0};
 
   void Fill(int i0, int j0, int k0, int size) {
@@ -121,25 +122,26 @@ struct Carver {
     }
   }
 
-  void Leaf(int i, int j, int k, const int* active, int n, int64_t* proj) {
+  void Leaf(int i, int j, int k, const int* active, int n, int misses, int64_t* proj) {
     if (i >= grid->nx || j >= grid->ny || k >= grid->nz) return;
     const Eigen::Vector3d c = grid->Center(i, j, k);
     for (int a = 0; a < n; ++a) {
       ++*proj;
-      if (!(*tests)[active[a]].PointInside(c)) return;
+      if (!(*tests)[active[a]].PointInside(c) && ++misses > allowed) return;
     }
     AtomicSet(grid->bits, grid->Index(i, j, k));
   }
 
-  // `active` holds the n cameras that may still carve inside this cell; `scratch` has room for the
-  // active lists of every deeper level (no allocation per cell).
-  void Process(int i0, int j0, int k0, int size, const int* active, int n, int* scratch) {
+  // `active` holds the n cameras that may still carve inside this cell, `misses` the cameras whose
+  // silhouette the whole cell is outside of; `scratch` has room for the active lists of every
+  // deeper level (no allocation per cell).
+  void Process(int i0, int j0, int k0, int size, const int* active, int n, int misses, int* scratch) {
     if (i0 >= grid->nx || j0 >= grid->ny || k0 >= grid->nz) return;
     int64_t proj = 0;
     ++cells;
     if (size <= 2) {
       // Testing the (up to) eight voxel centres costs what classifying the cell would.
-      for (int c = 0; c < (size == 2 ? 8 : 1); ++c) Leaf(i0 + (c & 1), j0 + ((c >> 1) & 1), k0 + ((c >> 2) & 1), active, n, &proj);
+      for (int c = 0; c < (size == 2 ? 8 : 1); ++c) Leaf(i0 + (c & 1), j0 + ((c >> 1) & 1), k0 + ((c >> 2) & 1), active, n, misses, &proj);
       projections += proj;
       return;
     }
@@ -153,7 +155,7 @@ struct Carver {
     int m = 0;
     for (int a = 0; a < n; ++a) {
       const Verdict v = (*tests)[active[a]].Classify(clo, chi, &proj);
-      if (v == Verdict::kEmpty) {
+      if (v == Verdict::kEmpty && ++misses > allowed) {
         projections += proj;
         return;
       }
@@ -166,7 +168,7 @@ struct Carver {
     }
     const int h = size / 2;
     for (int c = 0; c < 8; ++c) {
-      Process(i0 + ((c & 1) ? h : 0), j0 + ((c & 2) ? h : 0), k0 + ((c & 4) ? h : 0), h, still, m, scratch + m);
+      Process(i0 + ((c & 1) ? h : 0), j0 + ((c & 2) ? h : 0), k0 + ((c & 4) ? h : 0), h, still, m, misses, scratch + m);
     }
   }
 };
@@ -193,6 +195,11 @@ std::vector<CameraSilhouette> MakeTests(const std::vector<capture::Camera>& came
     tests.push_back(std::move(t));
   }
   return tests;
+}
+
+int AllowedMisses(const HullOptions& o, size_t cameras) {
+  if (!(o.max_miss_fraction >= 0.0 && o.max_miss_fraction < 1.0)) throw Error("visual hull: max_miss_fraction must be in [0, 1)");
+  return static_cast<int>(std::floor(o.max_miss_fraction * static_cast<double>(cameras)));
 }
 
 OccupancyGrid EmptyGrid(const HullOptions& o) {
@@ -258,7 +265,7 @@ OccupancyGrid CarveHull(const std::vector<capture::Camera>& cameras, const std::
   HullStats& st = stats ? *stats : local;
   const std::vector<CameraSilhouette> tests = MakeTests(cameras, masks, o, &st);
   OccupancyGrid grid = EmptyGrid(o);
-  Carver carver{&grid, &tests};
+  Carver carver{&grid, &tests, AllowedMisses(o, tests.size())};
   std::vector<int> all(tests.size());
   std::iota(all.begin(), all.end(), 0);
   int size = 1;
@@ -283,7 +290,7 @@ OccupancyGrid CarveHull(const std::vector<capture::Camera>& cameras, const std::
   for (int sz = size; sz > 1; sz /= 2) ++depth;
   ParallelFor(static_cast<int>(cells.size()), [&](int n) {
     std::vector<int> scratch(all.size() * (depth + 1));
-    carver.Process(cells[n].i, cells[n].j, cells[n].k, cells[n].size, all.data(), static_cast<int>(all.size()), scratch.data());
+    carver.Process(cells[n].i, cells[n].j, cells[n].k, cells[n].size, all.data(), static_cast<int>(all.size()), 0, scratch.data());
   }, o.threads);
   st.cells_visited = carver.cells;
   st.projections = carver.projections;
@@ -299,15 +306,17 @@ OccupancyGrid CarveHullDense(const std::vector<capture::Camera>& cameras, const 
   const std::vector<CameraSilhouette> tests = MakeTests(cameras, masks, o, &st);
   OccupancyGrid grid = EmptyGrid(o);
   std::atomic<int64_t> projections{0};
+  const int allowed = AllowedMisses(o, tests.size());
   ParallelFor(grid.nz, [&](int k) {
     int64_t proj = 0;
     for (int j = 0; j < grid.ny; ++j) {
       for (int i = 0; i < grid.nx; ++i) {
         const Eigen::Vector3d c = grid.Center(i, j, k);
         bool inside = true;
+        int misses = 0;
         for (const CameraSilhouette& t : tests) {
           ++proj;
-          if (!t.PointInside(c)) {
+          if (!t.PointInside(c) && ++misses > allowed) {
             inside = false;
             break;
           }

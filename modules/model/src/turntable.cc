@@ -166,6 +166,7 @@ TurntableResult BuildTurntableModel(const capture::CaptureFolder& cap, const Tur
   }
   hull::HullOptions ho = oo.hull;
   ho.voxel_m = o.refined_voxel_m;
+  ho.max_miss_fraction = o.refined_miss_fraction;
   r.refined = hull::CarveHull(all, all_masks, ho);
   r.timings_ms.emplace_back("refined_hull", t.ElapsedMs());
   t.Reset();
@@ -232,6 +233,7 @@ void WriteTurntableModel(const TurntableResult& r, const TurntableOptions& o, co
   j["loop_drift_mm"] = r.loop_drift_mm;
   j["hull_voxel_m"] = r.frame0_hull.voxel;
   j["refined_voxel_m"] = r.refined.voxel;
+  j["refined_miss_fraction"] = o.refined_miss_fraction;
   j["refined_volume_m3"] = r.refined.Volume();
   j["pairs"] = nlohmann::ordered_json::array();
   for (const auto& s : r.pair_summaries) j["pairs"].push_back(s.BriefReport());

@@ -243,6 +243,7 @@ BenchReport BenchHull(const BenchHullOptions& o) {
   rep.SetConfig("subjects", list);
   rep.SetConfig("sequence", seq);
   rep.SetConfig("strategy", o.strategy);
+  rep.SetConfig("refined_miss_fraction", o.refined_miss_fraction);
   std::string effects;
   for (const auto& n : scene.effects.Names()) effects += (effects.empty() ? "" : ",") + n;
   rep.SetConfig("effects", effects.empty() ? std::string("none") : effects);
@@ -257,6 +258,7 @@ BenchReport BenchHull(const BenchHullOptions& o) {
     model::TurntableOptions to;
     to.sequence = seq;
     to.strategy = o.strategy;
+    to.refined_miss_fraction = o.refined_miss_fraction;
     to.threads = o.threads;
     to.progress = o.progress;
     Timer t;

@@ -68,6 +68,10 @@ struct HullOptions {
   // Cameras whose silhouette is empty though they see the volume are taken as failed (an empty
   // silhouette would carve everything) and left out; listed in HullStats::cameras_ignored.
   bool ignore_empty_silhouettes = true;
+  // A voxel may lie outside this share of the cameras' silhouettes (rounded down) and stay: a
+  // hull carved from many views with silhouette holes or calibration error keeps what single bad
+  // views would cut away. 0: the strict intersection.
+  double max_miss_fraction = 0.0;
 };
 
 struct HullStats {

@@ -23,6 +23,10 @@ struct TurntableOptions {
   // distribute the chain's disagreement over the loop (a pose graph in Ceres).
   bool loop_closure = true;
   double refined_voxel_m = 0.005;
+  // The refined hull keeps voxels outside at most this share of the J x K silhouettes
+  // (HullOptions::max_miss_fraction): silhouette holes and calibration error in single views
+  // would otherwise cut into the shape that 240 views intersect.
+  double refined_miss_fraction = 0.0;
   bool refined_colors = true;      // colour the refined surface from all J x K images
   int frames = 0;                  // 0: all of the sequence
   int threads = 0;

@@ -68,8 +68,8 @@ TEST(LoopClosure, SpreadsTheDriftOverTheLoop) {
   }
 }
 
-// The figure on a turntable: 12 frames of 30 degrees, 8 cameras at 320 x 240. The starts are set
-// to cover a 30 degree step (the default ones cover the paper's 12).
+// The figure on a turntable: 12 frames of 30 degrees (the default starts cover +-15; one
+// revolution in 12 frames adds +-30 for the first pair), 8 cameras at 320 x 240.
 TEST(Turntable, RecoversTheMotionAndCarvesARefinedHull) {
   testing::TempDir dir;
   const auto cams = testing::RingCameras();
@@ -79,7 +79,6 @@ TEST(Turntable, RecoversTheMotionAndCarvesARefinedHull) {
   const capture::CaptureFolder cap(dir / "capture");
   model::TurntableOptions o;
   o.progress = false;
-  o.align.start_yaws_deg = {0.0, 30.0, -30.0, 180.0};
   o.align.max_points = 400;
   o.refined_voxel_m = 0.005;
   const model::TurntableResult r = model::BuildTurntableModel(cap, o);

@@ -3,6 +3,7 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include <cmath>
 #include <cstdio>
 #include <unistd.h>
 #include <nlohmann/json.hpp>
@@ -127,7 +128,18 @@ TurntableResult BuildTurntableModel(const capture::CaptureFolder& cap, const Tur
     if (next != 0) masks[next] = cur.masks;
     t.Reset();
     ao.initial = guess;  // constant velocity: the last pair's motion
-    align::AlignSummary s = strategy->Align(prev, cur, ao);
+    align::AlignOptions first_pair = ao;
+    if (p == 0 && o.loop_closure) {
+      // No velocity yet, but the sequence is one revolution: a step of 360 / J degrees, either way
+      // round, joins the starts.
+      const double step = 360.0 / J;
+      for (const double y : {step, -step}) {
+        bool near = false;
+        for (const double s0 : first_pair.start_yaws_deg) near = near || std::abs(std::remainder(s0 - y, 360.0)) < 3.0;
+        if (!near) first_pair.start_yaws_deg.push_back(y);
+      }
+    }
+    align::AlignSummary s = strategy->Align(prev, cur, p == 0 ? first_pair : ao);
     ms_align += t.ElapsedMs();
     r.pair_motions.push_back(s.motion);
     r.pair_summaries.push_back(std::move(s));

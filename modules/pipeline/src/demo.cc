@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "mmt/capture/capture_folder.h"
 #include "mmt/capture/layout.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
@@ -14,9 +15,12 @@
 #include "mmt/core/version.h"
 #include "mmt/motion/bvh.h"
 #include "mmt/motion/retarget.h"
+#include "mmt/eval/turntable_eval.h"
+#include "mmt/model/turntable.h"
 #include "mmt/pipeline/bench_synth.h"
 #include "mmt/synth/synthesize.h"
 #include "mmt/viz/capture_view.h"
+#include "mmt/viz/hull_view.h"
 #include "mmt/viz/offscreen.h"
 #include "mmt/viz/video.h"
 
@@ -165,7 +169,40 @@ DemoResult RunDemo(const DemoOptions& in) {
     rep.SetTiming("snapshot", t.ElapsedMs());
   }
 
-  // 6. Throughput of the synthetic world on this scene (a short run of the bench).
+  // 6. Shape from silhouette across time on the first subject's turntable: the motions, the
+  //    refined hull, and their accuracy against the truth.
+  const synth::SequenceSpec* turntable = nullptr;
+  for (const auto& q : scene.sequences) {
+    if (q.type == "turntable" && !turntable) turntable = &q;
+  }
+  eval::TurntableAccuracy acc;
+  if (turntable) {
+    t.Reset();
+    const capture::CaptureFolder cap(cap0);
+    model::TurntableOptions to;
+    to.sequence = turntable->name;
+    to.threads = o.threads;
+    const model::TurntableResult r = model::BuildTurntableModel(cap, to);
+    const fs::path model_dir = o.out_dir / "model" / scene.subjects.front().name;
+    model::WriteTurntableModel(r, to, model_dir);
+    files.push_back("model/" + scene.subjects.front().name + "/turntable/");
+    rep.SetTiming("turntable_model", t.ElapsedMs());
+    t.Reset();
+    acc = eval::EvaluateTurntable(cap, r, to);
+    rep.SetMetric("rot_err_deg_mean", acc.rot_err_deg_mean);
+    rep.SetMetric("loop_drift_deg", acc.loop_drift_deg);
+    rep.SetMetric("hull_iou", acc.hull_iou);
+    rep.SetMetric("refined_iou", acc.refined_iou);
+    rep.SetMetric("refined_dist_mm_mean", acc.refined_dist_visible.mean * 1e3);
+    rep.SetTiming("turntable_evaluation", t.ElapsedMs());
+    if (o.render) {
+      const viz::HullView hv = viz::BuildHullView(r.refined, &r.refined_surface, cap.rig(), 0);
+      viz::RenderSnapshot(hv.scene, hv.camera, 900, 900, o.out_dir / "refined_hull.png");
+      files.push_back("refined_hull.png");
+    }
+  }
+
+  // 7. Throughput of the synthetic world on this scene (a short run of the bench).
   t.Reset();
   BenchSynthOptions bo;
   bo.scene = o.scene;
@@ -197,7 +234,22 @@ DemoResult RunDemo(const DemoOptions& in) {
         Fmt("%.1f", rep.Metric("synth_frames_per_s")) + " |\n";
   md += "| cost of effects the scene does not name (pipeline / bare renderer) | " +
         Fmt("%.3f", rep.Metric("effects_unnamed_overhead")) + " |\n";
-  md += "| true motion, BVH round trip, max joint/site error | " + Fmt("%.3g", rep.Metric("bvh_roundtrip_err_m")) + " m |\n\n";
+  md += "| true motion, BVH round trip, max joint/site error | " + Fmt("%.3g", rep.Metric("bvh_roundtrip_err_m")) + " m |\n";
+  if (turntable && o.quick) {
+    md += "| (the quick scene's turntable: 4 cameras at 160x120 and 60 degrees a frame, far too coarse for alignment; these figures only show "
+          "that the stage runs) | |\n";
+  }
+  if (turntable) {
+    md += "| turntable (" + scene.subjects.front().name + ", csp, loop closure): rotation error per frame, mean | " +
+          Fmt("%.3f", acc.rot_err_deg_mean) + " deg |\n";
+    md += "| turntable: drift over the revolution before loop closure | " + Fmt("%.3f", acc.loop_drift_deg) + " deg |\n";
+    md += "| IoU with the true volume: one frame's hull / the refined hull | " + Fmt("%.3f", acc.hull_iou) + " / " +
+          Fmt("%.3f", acc.refined_iou) + " |\n";
+    md += "| refined hull to the true surface (the part silhouettes see), mean / 95th percentile | " +
+          Fmt("%.2f", acc.refined_dist_visible.mean * 1e3) + " / " + Fmt("%.2f", acc.refined_dist_visible.p95 * 1e3) + " mm |\n";
+  }
+  md += "\n";
+  if (turntable && o.render) md += "![the refined hull of the first subject, from all turntable views](refined_hull.png)\n\n";
   md += "| step | ms |\n|---|---|\n";
   for (const auto& [k, v] : rep.timings_ms) md += "| " + k + " | " + Fmt("%.1f", v) + " |\n";
   md += "\nFiles:";

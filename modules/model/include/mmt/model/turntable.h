@@ -20,7 +20,8 @@ struct TurntableOptions {
   align::ObserveOptions observe;   // per-frame hull (7.8 mm in the 2 m cube) and CSPs
   align::AlignOptions align;
   // The sequence covers one revolution, so frame J-1 is followed by frame 0: align that pair too and
-  // distribute the chain's disagreement over the loop (a pose graph in Ceres).
+  // distribute the chain's disagreement over the loop (a pose graph in Ceres). The first pair,
+  // which has no velocity to start from, also starts from +-360/J degrees.
   bool loop_closure = true;
   double refined_voxel_m = 0.005;
   // The refined hull keeps voxels outside at most this share of the J x K silhouettes

@@ -2,7 +2,8 @@
 // The main job on the built-in synthetic default. It grows with the pipeline; today it generates
 // the paper-setting scene (three subjects, eight cameras at 640x480, turntable, exercises, throw,
 // kung fu), renders a VTK snapshot of a capture folder, puts the subjects side by side from two
-// cameras, writes a video of one sequence, checks the true motion's BVH round trip, and writes a
+// cameras, writes a video of one sequence, checks the true motion's BVH round trip, models the
+// first subject's turntable (SFSAT, loop closure, refined hull, accuracy against truth), and writes a
 // report (report.md, demo.json) with every figure and timing. Every file lands in one run folder
 // with the configuration that produced it (config.json).
 

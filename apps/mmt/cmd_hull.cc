@@ -23,17 +23,12 @@ namespace {
 // "xmin,ymin,zmin,xmax,ymax,zmax" in metres.
 hull::HullVolume ParseVolume(const std::string& text) {
   std::vector<double> v;
-  size_t start = 0;
-  while (start <= text.size()) {
-    const size_t comma = std::min(text.find(',', start), text.size());
+  for (const auto cell : SplitFields(text)) {
     double x;
-    if (ParseNumber(text.substr(start, comma - start), &x) != NumberStatus::kOk) {
-      throw Error("--volume: '" + text + "' is not six numbers xmin,ymin,zmin,xmax,ymax,zmax (metres)");
-    }
+    if (ParseNumber(cell, &x) != NumberStatus::kOk) break;
     v.push_back(x);
-    start = comma + 1;
   }
-  if (v.size() != 6) throw Error("--volume: '" + text + "' is not six numbers xmin,ymin,zmin,xmax,ymax,zmax (metres)");
+  if (v.size() != 6 || SplitFields(text).size() != 6) throw Error("--volume: '" + text + "' is not six numbers xmin,ymin,zmin,xmax,ymax,zmax (metres)");
   hull::HullVolume vol;
   vol.min = Eigen::Vector3d(v[0], v[1], v[2]);
   vol.max = Eigen::Vector3d(v[3], v[4], v[5]);
@@ -63,7 +58,8 @@ void AddHullCommand(CLI::App& app) {
                 "box to carve, metres: xmin,ymin,zmin,xmax,ymax,zmax (default: capture.json's volume, else the 2 m cube "
                 "-1,-1,0,1,1,2)");
   c->add_option("--coverage", a->coverage, "reproject the hull into every view and write how much of each silhouette it covers (CSV)");
-  c->add_option("--coverage-png", a->coverage_png, "with --coverage: every view with the reprojected hull over it (PNG mosaic)");
+  auto* coverage = c->get_option("--coverage");
+  c->add_option("--coverage-png", a->coverage_png, "with --coverage: every view with the reprojected hull over it (PNG mosaic)")->needs(coverage);
   c->add_option("--snapshot", a->snapshot, "render the hull headless to this PNG (needs xvfb-run -a)");
   c->add_option("--snapshot-camera", a->snapshot_camera, "the snapshot looks from this camera's side")->capture_default_str();
   c->add_flag("--snapshot-colors", a->snapshot_colors, "colour the snapshot's voxels from the images (default: plain, to show the shape)");
@@ -133,6 +129,9 @@ void AddHullCommand(CLI::App& app) {
       Wrote(a->coverage);
     }
     if (!a->snapshot.empty()) {
+      if (a->snapshot_camera < 0 || a->snapshot_camera >= cap.rig().size()) {
+        throw Error("--snapshot-camera: " + std::to_string(a->snapshot_camera) + " is not a camera of the rig (0.." + std::to_string(cap.rig().size() - 1) + ")");
+      }
       const viz::HullView view = viz::BuildHullView(grid, a->snapshot_colors ? &surface : nullptr, cap.rig(), a->snapshot_camera);
       viz::RenderSnapshot(view.scene, view.camera, 900, 700, a->snapshot);
       Wrote(a->snapshot);

@@ -109,5 +109,16 @@ TEST(Error, MessageNamesFileLineAndField) {
   EXPECT_EQ(e.field(), "cameras[3].K");
 }
 
+TEST(Text, SplitFieldsKeepsEmptyCells) {
+  const auto f = SplitFields("a,,b");
+  ASSERT_EQ(f.size(), 3u);
+  EXPECT_EQ(f[0], "a");
+  EXPECT_EQ(f[1], "");
+  EXPECT_EQ(f[2], "b");
+  EXPECT_EQ(SplitFields("").size(), 1u);
+  EXPECT_EQ(SplitFields("x;y", ';').size(), 2u);
+  EXPECT_EQ(SplitFields("1,2,").back(), "");
+}
+
 }  // namespace
 }  // namespace mmt

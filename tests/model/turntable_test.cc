@@ -135,6 +135,16 @@ TEST(Turntable, RecoversTheMotionAndCarvesARefinedHull) {
   });
   EXPECT_GT(kept, 0.999 * truth_count);
 
+  // Part of the revolution with loop closure on is refused before any work.
+  model::TurntableOptions part = o;
+  part.frames = 6;
+  try {
+    model::BuildTurntableModel(cap, part);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--no-loop-closure"), std::string::npos) << e.what();
+  }
+
   model::WriteTurntableModel(r, o, dir / "model");
   const auto d = dir / "model" / "turntable";
   for (const char* f : {"motions.csv", "poses.csv", "summary.json", "hull_frame0.ply", "refined_hull.ply", "refined_hull.occ"}) {

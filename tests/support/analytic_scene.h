@@ -10,8 +10,6 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "mmt/capture/camera.h"
 #include "mmt/capture/capture_folder.h"
@@ -186,14 +184,8 @@ inline void WriteAnalyticCapture(const std::filesystem::path& dir, const std::ve
     body.world_from_body = poses[f];
     const capture::FrameImages frame = RenderFrame(body, cams);
     for (size_t k = 0; k < cams.size(); ++k) {
-      const auto cp = capture::ColorPath(dir, sequence, cams[k].name, static_cast<int>(f));
-      const auto mp = capture::MaskPath(dir, sequence, cams[k].name, static_cast<int>(f));
-      std::filesystem::create_directories(cp.parent_path());
-      std::filesystem::create_directories(mp.parent_path());
-      cv::Mat rgb(cams[k].height, cams[k].width, CV_8UC3, const_cast<uint8_t*>(frame.color[k].data.data())), bgr;
-      cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-      cv::Mat m(cams[k].height, cams[k].width, CV_8UC1, const_cast<uint8_t*>(frame.mask[k].data.data()));
-      if (!cv::imwrite(cp.string(), bgr) || !cv::imwrite(mp.string(), m)) throw Error("cannot write " + cp.string());
+      capture::WriteImagePng(frame.color[k], capture::ColorPath(dir, sequence, cams[k].name, static_cast<int>(f)));
+      capture::WriteImagePng(frame.mask[k], capture::MaskPath(dir, sequence, cams[k].name, static_cast<int>(f)));
     }
   }
 }

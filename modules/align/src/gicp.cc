@@ -20,15 +20,12 @@ class Gicp : public Strategy {
 
  protected:
   LocalResult Solve(const FrameObservation& from, const FrameObservation& to, const Rigid3d& start, const AlignOptions& o,
-                    std::vector<std::pair<std::string, double>>* ms) const override {
+                    PairCache&, std::vector<std::pair<std::string, double>>* ms) const override {
     Timer t;
     auto cloud = [&](const std::vector<Eigen::Vector3f>& pts) {
       pcl::PointCloud<pcl::PointXYZ>::Ptr c(new pcl::PointCloud<pcl::PointXYZ>);
-      const size_t n = pts.size();
-      const size_t m = o.max_points > 0 ? std::min<size_t>(n, static_cast<size_t>(points_per_budget()) * o.max_points) : n;
-      for (size_t i = 0; i < m; ++i) {
-        const auto& p = pts[i * n / m];
-        c->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+      for (const int i : Subsample(static_cast<int>(pts.size()), o.max_points > 0 ? points_per_budget() * o.max_points : 0)) {
+        c->push_back(pcl::PointXYZ(pts[i].x(), pts[i].y(), pts[i].z()));
       }
       return c;
     };

@@ -26,7 +26,9 @@ FrameObservation Observe(const std::vector<capture::Camera>& cameras, capture::F
   f.cameras = cameras;
   f.masks = std::move(images.mask);
   f.colors = std::move(images.color);
-  if (f.masks.size() != cameras.size()) throw Error("observe: one silhouette per camera");
+  if (f.masks.size() != cameras.size()) {
+    throw Error("observe: " + std::to_string(cameras.size()) + " cameras but " + std::to_string(f.masks.size()) + " silhouettes");
+  }
   std::vector<const Image8*> masks, colors;
   for (const auto& m : f.masks) masks.push_back(&m);
   for (const auto& c : f.colors) colors.push_back(&c);
@@ -38,15 +40,14 @@ FrameObservation Observe(const std::vector<capture::Camera>& cameras, capture::F
   f.hull = hull::CarveHull(cameras, masks, o.hull);
   f.ms_hull = t.ElapsedMs();
   t.Reset();
-  f.surface = colors.empty() ? hull::ExtractSurface(f.hull, {}, {}, o.hull.threads)
-                             : hull::ExtractSurface(f.hull, cameras, colors, o.hull.threads, masks);
-  f.depth = hull::SurfaceDepthMaps(f.surface, f.hull.voxel, cameras);
+  f.surface = colors.empty() ? hull::ExtractSurface(f.hull, cameras, {}, o.hull.threads, {}, &f.depth)
+                             : hull::ExtractSurface(f.hull, cameras, colors, o.hull.threads, masks, &f.depth);
   f.ms_surface = t.ElapsedMs();
   if (o.csps && !colors.empty()) {
     t.Reset();
     hull::CspOptions co = o.csp;
     co.threads = o.hull.threads;
-    f.csps = hull::ComputeCsps(cameras, masks, colors, f.hull, co);
+    f.csps = hull::ComputeCsps(cameras, masks, colors, f.hull, co, nullptr, &f.depth);
     f.ms_csp = t.ElapsedMs();
   }
   return f;

@@ -23,57 +23,6 @@ using DistanceInterp = ceres::BiCubicInterpolator<DistanceGrid>;
 using ColorGrid = ceres::Grid2D<uint8_t, 3>;
 using ColorInterp = ceres::BiCubicInterpolator<ColorGrid>;
 
-std::vector<int> Subsample(int n, int max) {
-  std::vector<int> idx;
-  if (n <= 0) return idx;
-  const int m = max > 0 ? std::min(n, max) : n;
-  idx.reserve(m);
-  for (int i = 0; i < m; ++i) idx.push_back(static_cast<int>(static_cast<int64_t>(i) * n / m));
-  return idx;
-}
-
-Eigen::Vector3d Centroid(const std::vector<Eigen::Vector3f>& pts) {
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (const auto& p : pts) c += p.cast<double>();
-  return pts.empty() ? c : c / static_cast<double>(pts.size());
-}
-
-// Nearest neighbours among a frame's surface voxels: FLANN, a single kd-tree (leaf 10).
-class SurfaceIndex {
- public:
-  explicit SurfaceIndex(const std::vector<Eigen::Vector3f>& pts) : data_(pts.size() * 3) {
-    for (size_t i = 0; i < pts.size(); ++i) {
-      for (int k = 0; k < 3; ++k) data_[i * 3 + k] = pts[i][k];
-    }
-    if (!pts.empty()) {
-      index_ = std::make_unique<flann::Index<flann::L2_Simple<float>>>(flann::Matrix<float>(data_.data(), pts.size(), 3),
-                                                                      flann::KDTreeSingleIndexParams(10));
-      index_->buildIndex();
-    }
-  }
-  // Index and squared distance of the nearest point to each query.
-  void Nearest(const std::vector<Eigen::Vector3f>& q, std::vector<int>* idx, std::vector<float>* d2) const {
-    idx->assign(q.size(), -1);
-    d2->assign(q.size(), std::numeric_limits<float>::infinity());
-    if (!index_ || q.empty()) return;
-    std::vector<float> qd(q.size() * 3);
-    for (size_t i = 0; i < q.size(); ++i) {
-      for (int k = 0; k < 3; ++k) qd[i * 3 + k] = q[i][k];
-    }
-    flann::Matrix<float> qm(qd.data(), q.size(), 3);
-    flann::Matrix<int> im(idx->data(), q.size(), 1);
-    flann::Matrix<float> dm(d2->data(), q.size(), 1);
-    index_->knnSearch(qm, im, dm, 1, flann::SearchParams(flann::FLANN_CHECKS_UNLIMITED));
-  }
-
- private:
-  std::vector<float> data_;
-  std::unique_ptr<flann::Index<flann::L2_Simple<float>>> index_;
-};
-
-// The motion is parametrised about a centre c near the points (the source's centroid):
-// M x = R(w) (x - c) + c + t. About the world origin, a scene far from it couples rotation and
-// translation so strongly (a 1e-6 rad step moves points by 1 mm at 1 km) that the solver stalls.
 template <typename T>
 void Transform(const T* w, const T* t, const Eigen::Vector3d& c, bool inverse, const T* p, T* q) {
   if (!inverse) {
@@ -225,13 +174,17 @@ class IcpPoint : public Strategy {
 
  protected:
   LocalResult Solve(const FrameObservation& from, const FrameObservation& to, const Rigid3d& start, const AlignOptions& o,
-                    std::vector<std::pair<std::string, double>>* ms) const override {
+                    PairCache& cache, std::vector<std::pair<std::string, double>>* ms) const override {
     Timer t;
-    const SurfaceIndex index(to.surface.points);
+    const SurfaceIndex& index = cache.To();
     double build = t.ElapsedMs(), match = 0, solve = 0;
     const std::vector<int> sel = Subsample(static_cast<int>(from.surface.points.size()), o.max_points);
     LocalResult r;
     r.motion = start;
+    if (sel.empty()) {
+      ms->emplace_back("index", build);
+      return r;
+    }
     std::vector<Eigen::Vector3f> q(sel.size());
     std::vector<int> idx;
     std::vector<float> d2;
@@ -287,13 +240,13 @@ class IcpPlane : public Strategy {
 
  protected:
   LocalResult Solve(const FrameObservation& from, const FrameObservation& to, const Rigid3d& start, const AlignOptions& o,
-                    std::vector<std::pair<std::string, double>>* ms) const override {
+                    PairCache& cache, std::vector<std::pair<std::string, double>>* ms) const override {
     Timer t;
-    const SurfaceIndex index(to.surface.points);
+    const SurfaceIndex& index = cache.To();
     double build = t.ElapsedMs(), match = 0, solve = 0;
     const std::vector<int> sel = Subsample(static_cast<int>(from.surface.points.size()), o.max_points);
     LocalResult r;
-    const Eigen::Vector3d centre = Centroid(from.surface.points);
+    const Eigen::Vector3d centre = hull::SurfaceCentroid(from.surface);
     double w[3], tr[3];
     ToParams(start, centre, w, tr);
     const double scale = to.hull.voxel;
@@ -339,17 +292,19 @@ class CspAlign : public Strategy {
     return color_ ? "Cheung's SFSAT: CSP silhouette + colour terms, both directions, FLANN point-to-plane, in Ceres"
                   : "CSPs inside the other frame's silhouettes (distance transforms), both directions, in Ceres";
   }
+  bool uses_csps() const override { return true; }
 
  protected:
   LocalResult Solve(const FrameObservation& from, const FrameObservation& to, const Rigid3d& start, const AlignOptions& o,
-                    std::vector<std::pair<std::string, double>>* ms) const override {
+                    PairCache& cache, std::vector<std::pair<std::string, double>>* ms) const override {
     if (from.csps.empty() || to.csps.empty()) throw Error(name() + " alignment needs the CSPs of both frames");
     Timer t;
     const FrameInterp fi(from), ti(to);
-    std::unique_ptr<SurfaceIndex> to_index, from_index;
+    const SurfaceIndex* to_index = nullptr;
+    const SurfaceIndex* from_index = nullptr;
     if (color_ && o.point_weight > 0) {
-      to_index = std::make_unique<SurfaceIndex>(to.surface.points);
-      from_index = std::make_unique<SurfaceIndex>(from.surface.points);
+      to_index = &cache.To();
+      from_index = &cache.From();
     }
     double setup = t.ElapsedMs(), build = 0, solve = 0;
     auto select = [&](const FrameObservation& f) {
@@ -364,7 +319,7 @@ class CspAlign : public Strategy {
     };
     const std::vector<int> sel_f = select(from), sel_t = select(to);
     LocalResult r;
-    const Eigen::Vector3d centre = Centroid(from.surface.points);
+    const Eigen::Vector3d centre = hull::SurfaceCentroid(from.surface);
     double w[3], tr[3];
     ToParams(start, centre, w, tr);
     const double tol = 2.0 * to.hull.voxel;
@@ -413,8 +368,8 @@ class CspAlign : public Strategy {
           }
         }
       };
-      add(from, sel_f, to, ti, m, false, to_index.get());
-      add(to, sel_t, from, fi, mi, true, from_index.get());
+      add(from, sel_f, to, ti, m, false, to_index);
+      add(to, sel_t, from, fi, mi, true, from_index);
       build += tm.ElapsedMs();
       if (blocks == 0) break;
       tm.Reset();
@@ -468,7 +423,8 @@ std::string AlignSummary::FullReport() const {
     s += buf;
   }
   if (ambiguous) {
-    std::snprintf(buf, sizeof(buf), "  ambiguous: starts %.1f deg apart end within %.0f%% of the best cost\n", ambiguity_spread_deg, 0.0);
+    std::snprintf(buf, sizeof(buf), "  ambiguous: starts %.1f deg apart end within %.0f%% of the best cost\n", ambiguity_spread_deg,
+                  100.0 * (ambiguity_cost_ratio - 1.0));
     s += buf;
   }
   if (!message.empty()) s += "  " + message + "\n";
@@ -483,6 +439,7 @@ Rigid3d YawAbout(const Eigen::Vector3d& c, double yaw) {
 AlignSummary Strategy::Align(const FrameObservation& from, const FrameObservation& to, const AlignOptions& o) const {
   AlignSummary s;
   s.strategy = name();
+  s.ambiguity_cost_ratio = o.ambiguity_cost_ratio;
   char buf[64];
   std::string yaws;
   for (double y : o.start_yaws_deg) {
@@ -495,13 +452,13 @@ AlignSummary Strategy::Align(const FrameObservation& from, const FrameObservatio
                  {"max_solver_iterations", std::to_string(o.max_solver_iterations)},
                  {"start_points", std::to_string(o.start_points)}};
   const std::vector<double> starts = o.start_yaws_deg.empty() ? std::vector<double>{0.0} : o.start_yaws_deg;
-  const int points = static_cast<int>(name() == "csp" || name() == "silhouette" ? std::min(from.csps.size(), to.csps.size())
-                                                                                   : from.surface.points.size());
+  const int points = static_cast<int>(uses_csps() ? std::min(from.csps.size(), to.csps.size()) : from.surface.points.size());
   s.used = {{"start_yaws_deg", yaws.empty() ? "0" : yaws},
             {"max_points", std::to_string(std::min(points, o.max_points > 0 ? o.max_points * points_per_budget() : points))},
             {"outer_iterations", std::to_string(std::max(1, o.outer_iterations))},
             {"max_solver_iterations", std::to_string(o.max_solver_iterations)}};
-  const Eigen::Vector3d centre = o.initial * Centroid(from.surface.points);
+  const Eigen::Vector3d centre = o.initial * hull::SurfaceCentroid(from.surface);
+  PairCache cache(from, to);
   auto accumulate = [&](const std::vector<std::pair<std::string, double>>& ms) {
     for (const auto& [name, v] : ms) {
       bool found = false;
@@ -527,7 +484,7 @@ AlignSummary Strategy::Align(const FrameObservation& from, const FrameObservatio
   for (size_t k = 0; k < starts.size(); ++k) {
     const Rigid3d start = YawAbout(centre, starts[k] * M_PI / 180.0) * o.initial;
     std::vector<std::pair<std::string, double>> ms;
-    const LocalResult r = Solve(from, to, start, first, &ms);
+    const LocalResult r = Solve(from, to, start, first, cache, &ms);
     accumulate(ms);
     s.iterations += r.iterations;
     s.start_costs.push_back(r.final_cost);
@@ -543,10 +500,12 @@ AlignSummary Strategy::Align(const FrameObservation& from, const FrameObservatio
   }
   if (starts.size() > 1) {
     std::vector<std::pair<std::string, double>> ms;
-    const LocalResult r = Solve(from, to, best_start_motion, refine, &ms);
+    const LocalResult r = Solve(from, to, best_start_motion, refine, cache, &ms);
     accumulate(ms);
     s.iterations += r.iterations;
     s.motion = r.motion;
+    // The refinement's own objective (all points, final weights), from the best start's end.
+    s.initial_cost = r.initial_cost;
     s.final_cost = r.final_cost;
   }
   s.starts = static_cast<int>(starts.size());

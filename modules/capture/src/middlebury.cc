@@ -1,6 +1,5 @@
 #include "mmt/capture/middlebury.h"
 
-#include <Eigen/SVD>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -11,6 +10,7 @@
 #include "mmt/capture/layout.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
+#include "mmt/core/rotation.h"
 #include "mmt/core/text.h"
 
 namespace mmt::capture {
@@ -35,25 +35,30 @@ std::vector<uint8_t> MiddleburySilhouette(const std::vector<uint8_t>& rgb, int w
 
 namespace {
 
-// The two "(x y z)" corners after "bounding box" in README.txt, if there.
+// The two "(x y z)" corners after "bounding box" in README.txt; false when it names no bounding
+// box, an InputError when it names one that does not parse.
 bool ReadBoundingBox(const fs::path& readme, Eigen::Vector3d* lo, Eigen::Vector3d* hi) {
   std::error_code ec;
   if (!fs::exists(readme, ec)) return false;
   const std::string text = ReadTextFile(readme);
   const size_t at = ToLower(text).find("bounding box");
   if (at == std::string::npos) return false;
+  const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
   static const std::regex corner(R"(\(\s*([-+0-9.eE]+)\s+([-+0-9.eE]+)\s+([-+0-9.eE]+)\s*\))");
   std::vector<Eigen::Vector3d> found;
   for (std::sregex_iterator it(text.begin() + static_cast<std::ptrdiff_t>(at), text.end(), corner), end; it != end && found.size() < 2; ++it) {
     Eigen::Vector3d v;
     for (int k = 0; k < 3; ++k) {
-      if (ParseNumber((*it)[k + 1].str(), &v[k]) != NumberStatus::kOk) return false;
+      if (ParseNumber((*it)[k + 1].str(), &v[k]) != NumberStatus::kOk) {
+        ThrowInputError(readme.string(), line, "bounding box", "'" + (*it)[k + 1].str() + "' is not a number");
+      }
     }
     found.push_back(v);
   }
-  if (found.size() != 2) return false;
+  if (found.size() != 2) ThrowInputError(readme.string(), line, "bounding box", "expected two corners \"(x y z)\"");
   *lo = found[0].cwiseMin(found[1]);
   *hi = found[0].cwiseMax(found[1]);
+  if (!(hi->array() > lo->array()).all()) ThrowInputError(readme.string(), line, "bounding box", "is empty");
   return true;
 }
 
@@ -95,13 +100,16 @@ MiddleburyImport ImportMiddlebury(const fs::path& dir, const fs::path& out, cons
   }
   Rig rig;
   std::vector<Image8> images;
-  std::vector<std::string> files;
+  std::vector<std::string> files, listed;
+  long long views_listed = 0;
   for (size_t l = 1; l < lines.size(); ++l) {
     const auto tok = SplitWhitespace(lines[l]);
     if (tok.empty()) continue;
     const int line_no = static_cast<int>(l + 1);
     if (tok.size() != 22) ThrowInputError(par.string(), line_no, std::string(tok[0]), "needs an image name and 21 numbers (K, R, t), has " + std::to_string(tok.size() - 1));
     const std::string image(tok[0]);
+    ++views_listed;
+    listed.push_back(image);
     double v[21];
     for (int k = 0; k < 21; ++k) {
       if (ParseNumber(tok[k + 1], &v[k]) != NumberStatus::kOk) {
@@ -122,13 +130,19 @@ MiddleburyImport ImportMiddlebury(const fs::path& dir, const fs::path& out, cons
     if ((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-4 || R.determinant() < 0) {
       ThrowInputError(par.string(), line_no, image + ".R", "not a rotation");
     }
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    R = svd.matrixU() * svd.matrixV().transpose();
+    R = ProjectToRotation(R);
     c.cam_from_world = Rigid3d(R, Eigen::Vector3d(v[18], v[19], v[20]));
     rig.cameras.push_back(c);
     files.push_back(image);
   }
-  if (static_cast<long long>(lines.size()) - 1 < count) ThrowInputError(par.string(), static_cast<int>(lines.size()), "count", "says " + std::to_string(count) + " views, the file has fewer");
+  if (views_listed != count) {
+    ThrowInputError(par.string(), 1, "count", "says " + std::to_string(count) + " views, the file lists " + std::to_string(views_listed));
+  }
+  for (const auto& g : good) {
+    if (std::find(listed.begin(), listed.end(), g) == listed.end()) {
+      ThrowInputError(good_path.string(), 0, g, "is not a view of " + par.filename().string());
+    }
+  }
   if (rig.cameras.empty()) ThrowInputError(par.string(), 0, "", "no view left to import");
   // Images only once the whole calibration has been read.
   for (size_t k = 0; k < files.size(); ++k) {

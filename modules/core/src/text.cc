@@ -88,6 +88,17 @@ std::vector<std::string_view> SplitWhitespace(std::string_view line) {
   return out;
 }
 
+std::vector<std::string_view> SplitFields(std::string_view line, char separator) {
+  std::vector<std::string_view> out;
+  size_t start = 0;
+  while (true) {
+    const size_t c = line.find(separator, start);
+    out.push_back(line.substr(start, c == std::string_view::npos ? std::string_view::npos : c - start));
+    if (c == std::string_view::npos) return out;
+    start = c + 1;
+  }
+}
+
 std::vector<std::string_view> SplitLines(std::string_view text) {
   std::vector<std::string_view> lines;
   size_t start = 0;

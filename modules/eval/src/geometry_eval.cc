@@ -25,7 +25,10 @@ hull::OccupancyGrid Voxelize(const raster::TriangleMesh& mesh, const hull::Occup
     const int k1 = std::min(g.nz - 1, static_cast<int>(std::floor((zhi - g.origin.z()) / g.voxel - 0.5)));
     for (int k = k0; k <= k1; ++k) {
       for (int j = j0; j <= j1; ++j) {
-        const double y = g.origin.y() + (j + 0.5) * g.voxel, z = g.origin.z() + (k + 0.5) * g.voxel;
+        // Rows pass a hair (a fixed irrational share of a voxel) off the centres, so that no row
+        // runs exactly through a mesh edge or vertex, where the half-open test below would count
+        // the crossing in both triangles or in neither, depending on their vertex order.
+        const double y = g.origin.y() + (j + 0.5 + 1.4142e-7) * g.voxel, z = g.origin.z() + (k + 0.5 + 1.7321e-7) * g.voxel;
         // Barycentric coordinates of (y, z) in the triangle's yz projection.
         const double d = (b.y() - a.y()) * (c.z() - a.z()) - (c.y() - a.y()) * (b.z() - a.z());
         if (d == 0) continue;

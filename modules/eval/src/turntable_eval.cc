@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "mmt/align/strategy.h"
 #include "mmt/capture/layout.h"
 #include "mmt/core/error.h"
 #include "mmt/core/rotation.h"
@@ -17,25 +18,23 @@ std::vector<Rigid3d> TrueTurntablePoses(const capture::CaptureFolder& cap, const
   std::vector<Rigid3d> poses;
   double a0 = 0;
   int line = 0;
+  static const char* kColumns[5] = {"frame", "time_s", "angle_rad", "axis_x", "axis_y"};
   for (const auto l : SplitLines(text)) {
-    if (++line == 1 || l.empty()) continue;
-    std::vector<double> v;
-    size_t start = 0;
-    while (start <= l.size()) {
-      const size_t c = l.find(',', start);
-      double x = 0;
-      if (ParseNumber(l.substr(start, c == std::string_view::npos ? std::string_view::npos : c - start), &x) != NumberStatus::kOk) {
-        ThrowInputError(csv.string(), line, "", "expected frame,time_s,angle_rad,axis_x,axis_y");
-      }
-      v.push_back(x);
-      if (c == std::string_view::npos) break;
-      start = c + 1;
+    if (++line == 1) {
+      if (l.rfind("frame,time_s,angle_rad,axis_x,axis_y", 0) != 0) ThrowInputError(csv.string(), 1, "header", "expected frame,time_s,angle_rad,axis_x,axis_y");
+      continue;
     }
-    if (v.size() != 5) ThrowInputError(csv.string(), line, "", "expected 5 values");
+    if (l.empty()) continue;
+    const std::vector<std::string_view> cells = SplitFields(l);
+    if (cells.size() != 5) ThrowInputError(csv.string(), line, "", "expected 5 values, found " + std::to_string(cells.size()));
+    double v[5];
+    for (int c = 0; c < 5; ++c) {
+      if (ParseNumber(cells[c], &v[c]) != NumberStatus::kOk) ThrowInputError(csv.string(), line, kColumns[c], "'" + std::string(cells[c]) + "' is not a number");
+    }
+    if (v[0] != static_cast<double>(poses.size())) ThrowInputError(csv.string(), line, "frame", "expected frame " + std::to_string(poses.size()));
     if (poses.empty()) a0 = v[2];
-    const Eigen::Matrix3d r = AxisRotation(2, v[2] - a0);
-    const Eigen::Vector3d axis(v[3], v[4], 0.0);
-    poses.emplace_back(r, axis - r * axis);
+    const Eigen::Vector3d centre(v[3], v[4], 0.0);
+    poses.push_back(align::YawAbout(centre, v[2] - a0));
   }
   return poses;
 }
@@ -43,7 +42,10 @@ std::vector<Rigid3d> TrueTurntablePoses(const capture::CaptureFolder& cap, const
 TurntableAccuracy EvaluateTurntable(const capture::CaptureFolder& cap, const model::TurntableResult& r, const model::TurntableOptions& o) {
   TurntableAccuracy a;
   const std::vector<Rigid3d> truth = TrueTurntablePoses(cap, o.sequence);
-  if (static_cast<int>(truth.size()) < r.frames) throw Error("turntable truth has fewer frames than the result");
+  if (static_cast<int>(truth.size()) < r.frames) {
+    ThrowInputError((capture::TruthDir(cap.dir()) / o.sequence / "platform.csv").string(), 0, "frame",
+                    "has " + std::to_string(truth.size()) + " frames, the model " + std::to_string(r.frames));
+  }
   const int pairs = static_cast<int>(r.pair_motions.size());
   auto true_pair = [&](int p) { return truth[(p + 1) % r.frames] * truth[p].Inverse(); };
   for (int p = 0; p < pairs; ++p) {
@@ -95,6 +97,7 @@ TurntableAccuracy EvaluateTurntable(const capture::CaptureFolder& cap, const mod
   std::vector<const Image8*> mp;
   for (const auto& m : masks) mp.push_back(&m);
   hull::HullOptions ho = o.observe.hull;
+  ho.volume = model::CaptureVolume(cap, ho.volume);
   ho.voxel_m = r.refined.voxel;
   ho.threads = o.threads;
   const hull::OccupancyGrid ideal = hull::CarveHull(cams, mp, ho);

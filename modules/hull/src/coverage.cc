@@ -27,13 +27,14 @@ bool ClipRayToBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eige
   return a < b;
 }
 
-bool RayHitsHull(const OccupancyGrid& g, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
-  const Eigen::Vector3d lo = g.origin;
-  const Eigen::Vector3d hi = g.origin + g.voxel * Eigen::Vector3d(g.nx, g.ny, g.nz);
+namespace {
+
+// [lo, hi] lies on voxel boundaries inside the grid.
+bool Traverse(const OccupancyGrid& g, const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   double t0, t1;
   if (!ClipRayToBox(o, d, lo, hi, &t0, &t1)) return false;
-  // Voxel by voxel from the entry point.
-  const Eigen::Vector3d p = (o + t0 * d - lo) / g.voxel;
+  // Voxel by voxel (grid indices) from the entry point into [lo, hi] until the exit at t1.
+  const Eigen::Vector3d p = (o + t0 * d - g.origin) / g.voxel;
   int idx[3], step[3], dims[3] = {g.nx, g.ny, g.nz};
   double next[3], delta[3];
   for (int a = 0; a < 3; ++a) {
@@ -61,15 +62,51 @@ bool RayHitsHull(const OccupancyGrid& g, const Eigen::Vector3d& o, const Eigen::
   }
 }
 
+// Corners of the box of occupied voxels (false for an empty grid).
+bool OccupiedBox(const OccupancyGrid& g, Eigen::Vector3d* lo, Eigen::Vector3d* hi) {
+  Eigen::Vector3i a(g.nx, g.ny, g.nz), b(-1, -1, -1);
+  for (int k = 0; k < g.nz; ++k) {
+    for (int j = 0; j < g.ny; ++j) {
+      for (int i = 0; i < g.nx; ++i) {
+        const size_t n = g.Index(i, j, k);
+        if (g.bits[n >> 6] == 0) {
+          i += 63 - static_cast<int>(n & 63);
+          continue;
+        }
+        if (!g.Get(i, j, k)) continue;
+        a = a.cwiseMin(Eigen::Vector3i(i, j, k));
+        b = b.cwiseMax(Eigen::Vector3i(i, j, k));
+      }
+    }
+  }
+  if (b.x() < 0) return false;
+  *lo = g.origin + g.voxel * a.cast<double>();
+  *hi = g.origin + g.voxel * (b + Eigen::Vector3i::Ones()).cast<double>();
+  return true;
+}
+
+}  // namespace
+
+bool RayHitsHull(const OccupancyGrid& g, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+  return Traverse(g, o, d, g.origin, g.origin + g.voxel * Eigen::Vector3d(g.nx, g.ny, g.nz));
+}
+
 std::vector<SilhouetteCoverage> ReprojectionCoverage(const OccupancyGrid& g, const std::vector<capture::Camera>& cameras,
                                                      const std::vector<const Image8*>& masks, int threads, std::vector<Image8>* labels) {
-  if (cameras.size() != masks.size()) throw Error("coverage: one silhouette per camera");
+  if (cameras.size() != masks.size()) {
+    throw Error("coverage: " + std::to_string(cameras.size()) + " cameras but " + std::to_string(masks.size()) + " silhouettes");
+  }
   std::vector<SilhouetteCoverage> out(cameras.size());
   if (labels) labels->assign(cameras.size(), Image8());
+  // Rays only need to cross the box of occupied voxels.
+  Eigen::Vector3d lo, hi;
+  const bool any = OccupiedBox(g, &lo, &hi);
   for (size_t k = 0; k < cameras.size(); ++k) {
     const capture::Camera& cam = cameras[k];
+    if (!masks[k] || masks[k]->width != cam.width || masks[k]->height != cam.height) {
+      throw Error("coverage: the silhouette of camera " + cam.name + " does not match its image size");
+    }
     const Image8& m = *masks[k];
-    if (m.width != cam.width || m.height != cam.height) throw Error("coverage: silhouette " + std::to_string(k) + " does not match camera " + cam.name);
     std::atomic<int64_t> sil{0}, covered{0}, spill{0};
     Image8* lab = labels ? &(*labels)[k] : nullptr;
     if (lab) *lab = Image8(cam.width, cam.height, 1, kBackground);
@@ -78,7 +115,7 @@ std::vector<SilhouetteCoverage> ReprojectionCoverage(const OccupancyGrid& g, con
       for (int x = 0; x < cam.width; ++x) {
         const bool in = m.at(x, y) != 0;
         const capture::Ray ray = cam.RayThrough(Eigen::Vector2d(x, y));
-        const bool hit = RayHitsHull(g, ray.origin, ray.direction);
+        const bool hit = any && Traverse(g, ray.origin, ray.direction, lo, hi);
         s += in;
         c += in && hit;
         sp += !in && hit;

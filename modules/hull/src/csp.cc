@@ -32,10 +32,20 @@ Eigen::Vector3f Bilinear(const Image8& img, double u, double v) {
 
 std::vector<Csp> ComputeCsps(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks,
                              const std::vector<const Image8*>& colors, const OccupancyGrid& hull, const CspOptions& o,
-                             CspStats* stats) {
+                             CspStats* stats, const std::vector<ImageF>* hull_depth) {
   Timer timer;
   const int K = static_cast<int>(cameras.size());
-  if (static_cast<int>(masks.size()) != K || static_cast<int>(colors.size()) != K) throw Error("CSPs: one mask and one colour image per camera");
+  if (static_cast<int>(masks.size()) != K || static_cast<int>(colors.size()) != K) {
+    throw Error("CSPs: " + std::to_string(K) + " cameras but " + std::to_string(masks.size()) + " masks and " + std::to_string(colors.size()) +
+                " colour images");
+  }
+  for (int k = 0; k < K; ++k) {
+    if (!masks[k] || !colors[k] || masks[k]->width != cameras[k].width || masks[k]->height != cameras[k].height ||
+        colors[k]->width != cameras[k].width || colors[k]->height != cameras[k].height || colors[k]->channels != 3) {
+      throw Error("CSPs: the images of camera " + cameras[k].name + " do not match its size (or the colour image is not RGB)");
+    }
+  }
+  if (hull_depth && static_cast<int>(hull_depth->size()) != K) throw Error("CSPs: one hull depth map per camera");
   if (o.pixel_stride < 1 || !(o.coarse_step_m > 0) || !(o.fine_step_m > 0)) throw Error("CSPs: strides and steps must be positive");
   // The ray range: the box of occupied voxels, a voxel wider.
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
@@ -55,8 +65,9 @@ std::vector<Csp> ComputeCsps(const std::vector<capture::Camera>& cameras, const 
   }
   lo -= Eigen::Vector3d::Constant(hull.voxel);
   hi += Eigen::Vector3d::Constant(hull.voxel);
-  const SurfaceCloud surface = ExtractSurface(hull, {}, {}, o.threads);
-  const std::vector<ImageF> depth = SurfaceDepthMaps(surface, hull.voxel, cameras);
+  std::vector<ImageF> own_depth;
+  if (!hull_depth) own_depth = SurfaceDepthMaps(ExtractSurface(hull, {}, {}, o.threads), hull.voxel, cameras);
+  const std::vector<ImageF>& depth = hull_depth ? *hull_depth : own_depth;
   const double tol = o.visibility_tolerance_m > 0 ? o.visibility_tolerance_m : 1.5 * hull.voxel;
 
   std::vector<SilhouetteProbe> probes;

@@ -37,10 +37,28 @@ std::vector<ImageF> SurfaceDepthMaps(const SurfaceCloud& s, double voxel, const 
   return maps;
 }
 
+Eigen::Vector3d SurfaceCentroid(const SurfaceCloud& s) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& p : s.points) c += p.cast<double>();
+  return s.points.empty() ? c : Eigen::Vector3d(c / static_cast<double>(s.points.size()));
+}
+
 SurfaceCloud ExtractSurface(const OccupancyGrid& g, const std::vector<capture::Camera>& cameras,
-                            const std::vector<const Image8*>& colors, int threads, const std::vector<const Image8*>& masks) {
-  if (!colors.empty() && colors.size() != cameras.size()) throw Error("surface colours: one image per camera");
-  if (!masks.empty() && masks.size() != colors.size()) throw Error("surface colours: one silhouette per colour image");
+                            const std::vector<const Image8*>& colors, int threads, const std::vector<const Image8*>& masks,
+                            std::vector<ImageF>* depth_out) {
+  if (!colors.empty() && colors.size() != cameras.size()) {
+    throw Error("surface colours: " + std::to_string(cameras.size()) + " cameras but " + std::to_string(colors.size()) + " colour images");
+  }
+  if (!masks.empty() && masks.size() != colors.size()) {
+    throw Error("surface colours: " + std::to_string(colors.size()) + " colour images but " + std::to_string(masks.size()) + " silhouettes");
+  }
+  for (size_t k = 0; k < colors.size(); ++k) {
+    const capture::Camera& c = cameras[k];
+    if (!colors[k] || colors[k]->width != c.width || colors[k]->height != c.height || colors[k]->channels != 3 ||
+        (!masks.empty() && (!masks[k] || masks[k]->width != c.width || masks[k]->height != c.height))) {
+      throw Error("surface colours: the images of camera " + c.name + " do not match its size (or the colour image is not RGB)");
+    }
+  }
   SurfaceCloud s;
   // Occupied voxels with an empty 6-neighbour, found a 64-voxel word at a time.
   for (int k = 0; k < g.nz; ++k) {
@@ -85,8 +103,10 @@ SurfaceCloud ExtractSurface(const OccupancyGrid& g, const std::vector<capture::C
     s.normals[v] = nrm.norm() > 0 ? nrm.normalized() : Eigen::Vector3f(0, 0, 1);
   }, threads);
 
+  std::vector<ImageF> own_depth;
+  if (!colors.empty() || depth_out) own_depth = SurfaceDepthMaps(s, g.voxel, cameras);
+  const std::vector<ImageF>& depth = own_depth;
   if (!colors.empty()) {
-    const std::vector<ImageF> depth = SurfaceDepthMaps(s, g.voxel, cameras);
     ParallelFor(static_cast<int>(n), [&](int v) {
       Eigen::Vector3f sum = Eigen::Vector3f::Zero();
       int seen = 0;
@@ -130,6 +150,7 @@ SurfaceCloud ExtractSurface(const OccupancyGrid& g, const std::vector<capture::C
       }
     }, threads);
   }
+  if (depth_out) *depth_out = std::move(own_depth);
   return s;
 }
 

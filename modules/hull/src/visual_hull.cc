@@ -23,10 +23,8 @@ enum class Verdict { kEmpty, kFull, kMixed, kNoInfo };
 struct CameraSilhouette {
   SilhouetteProbe probe;
   std::vector<uint32_t> sat;  // (w + 1) x (h + 1), sat[y][x] = foreground pixels above and left
-  bool distorted;
 
   CameraSilhouette(const capture::Camera& c, const Image8& m, SilhouetteTest test) : probe(c, m, test) {
-    distorted = c.HasDistortion();
     const Image8& img = probe.mask();
     const int w = img.width, h = img.height;
     sat.assign(static_cast<size_t>(w + 1) * (h + 1), 0);
@@ -58,6 +56,7 @@ struct CameraSilhouette {
     double u0 = 1e300, v0 = 1e300, u1 = -1e300, v1 = -1e300;
     int behind = 0;
     Eigen::Vector2d corner[8];
+    Eigen::Vector3d corner3[8];
     auto extend = [&](const Eigen::Vector2d& px) {
       u0 = std::min(u0, px.x());
       u1 = std::max(u1, px.x());
@@ -65,9 +64,9 @@ struct CameraSilhouette {
       v1 = std::max(v1, px.y());
     };
     for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector3d p((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
+      corner3[c] = Eigen::Vector3d((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
       ++*projections;
-      if (!probe.Project(p, &corner[c])) {
+      if (!probe.Project(corner3[c], &corner[c])) {
         ++behind;
         continue;
       }
@@ -76,17 +75,15 @@ struct CameraSilhouette {
     if (behind == 8) return Verdict::kNoInfo;
     if (behind > 0) return Verdict::kMixed;
     double pad = 0.5;
-    if (distorted) {
+    if (probe.distorted()) {
       double bend = 0;
       for (int c = 0; c < 8; ++c) {
         for (int axis = 0; axis < 3; ++axis) {
           const int n = c | (1 << axis);
           if (n == c) continue;  // each edge once, from its lower corner
-          const Eigen::Vector3d a((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
-          const Eigen::Vector3d b((n & 1) ? hi.x() : lo.x(), (n & 2) ? hi.y() : lo.y(), (n & 4) ? hi.z() : lo.z());
           Eigen::Vector2d mid;
           ++*projections;
-          if (!probe.Project(0.5 * (a + b), &mid)) return Verdict::kMixed;
+          if (!probe.Project(0.5 * (corner3[c] + corner3[n]), &mid)) return Verdict::kMixed;
           extend(mid);
           bend = std::max(bend, (mid - 0.5 * (corner[c] + corner[n])).norm());
         }

@@ -88,44 +88,62 @@ Rigid3d PairFromPoses(const std::vector<Rigid3d>& poses, int t) {
   return poses[(t + 1) % n] * poses[t].Inverse();
 }
 
+hull::HullVolume CaptureVolume(const capture::CaptureFolder& cap, const hull::HullVolume& fallback) {
+  if (!cap.has_volume()) return fallback;
+  hull::HullVolume v;
+  v.min = cap.volume_min();
+  v.max = cap.volume_max();
+  return v;
+}
+
 TurntableResult BuildTurntableModel(const capture::CaptureFolder& cap, const TurntableOptions& o) {
   Timer total;
   TurntableResult r;
   const capture::SequenceInfo& seq = cap.Sequence(o.sequence);
   const int J = o.frames > 0 ? std::min(o.frames, seq.frames) : seq.frames;
   if (J < 2) throw Error("turntable: needs at least two frames, '" + o.sequence + "' has " + std::to_string(seq.frames));
+  if (o.loop_closure && J < seq.frames) {
+    throw Error("turntable: " + std::to_string(J) + " of the " + std::to_string(seq.frames) + " frames of '" + o.sequence +
+                "' are not a revolution; loop closure needs them all (or turn it off: --no-loop-closure)");
+  }
   r.frames = J;
   const auto strategy = align::MakeStrategy(o.strategy);
   align::ObserveOptions oo = o.observe;
   oo.hull.threads = o.threads;
-  oo.csps = o.strategy == "csp" || o.strategy == "silhouette";
+  oo.hull.volume = CaptureVolume(cap, oo.hull.volume);
+  oo.csps = strategy->uses_csps();
   align::AlignOptions ao = o.align;
   ao.threads = o.threads;
   const std::vector<capture::Camera>& cams = cap.rig().cameras;
 
-  // Frame by frame; only the masks of every frame are kept, for the refined hull.
-  std::vector<std::vector<Image8>> masks(J);
+  // Frame by frame, two observations alive at a time; the masks (and colours, for the refined
+  // surface) of every frame are kept.
+  std::vector<std::vector<Image8>> masks(J), colors(J);
   double ms_observe = 0, ms_align = 0;
   Timer t;
-  align::FrameObservation first = align::Observe(cams, cap.LoadFrame(o.sequence, 0, true), oo);
+  const align::FrameObservation first = align::Observe(cams, cap.LoadFrame(o.sequence, 0, true), oo);
   ms_observe += t.ElapsedMs();
   masks[0] = first.masks;
+  if (o.refined_colors) colors[0] = first.colors;
   r.frame0_hull = first.hull;
-  {
-    const auto& pts = first.surface.points;
-    for (const auto& p : pts) r.centroid += p.cast<double>();
-    if (!pts.empty()) r.centroid /= static_cast<double>(pts.size());
-  }
+  r.frame0_surface = first.surface;
+  r.centroid = hull::SurfaceCentroid(first.surface);
   const int pairs = o.loop_closure ? J : J - 1;
   Progress progress("turntable " + o.strategy, pairs, nullptr);
-  align::FrameObservation prev = first;
+  align::FrameObservation held[2];
+  const align::FrameObservation* prev = &first;
   Rigid3d guess = Rigid3d::Identity();
   for (int p = 0; p < pairs; ++p) {
     const int next = (p + 1) % J;
     t.Reset();
-    align::FrameObservation cur = next == 0 ? first : align::Observe(cams, cap.LoadFrame(o.sequence, next, true), oo);
+    const align::FrameObservation* cur = &first;
+    if (next != 0) {
+      held[p % 2] = align::Observe(cams, cap.LoadFrame(o.sequence, next, true), oo);
+      cur = &held[p % 2];
+      masks[next] = cur->masks;
+      if (o.refined_colors) colors[next] = cur->colors;
+    }
     ms_observe += t.ElapsedMs();
-    if (next != 0) masks[next] = cur.masks;
     t.Reset();
     ao.initial = guess;  // constant velocity: the last pair's motion
     align::AlignOptions first_pair = ao;
@@ -139,12 +157,12 @@ TurntableResult BuildTurntableModel(const capture::CaptureFolder& cap, const Tur
         if (!near) first_pair.start_yaws_deg.push_back(y);
       }
     }
-    align::AlignSummary s = strategy->Align(prev, cur, p == 0 ? first_pair : ao);
+    align::AlignSummary s = strategy->Align(*prev, *cur, p == 0 ? first_pair : ao);
     ms_align += t.ElapsedMs();
     r.pair_motions.push_back(s.motion);
     r.pair_summaries.push_back(std::move(s));
     guess = r.pair_motions.back();
-    prev = std::move(cur);
+    prev = cur;
     if (o.progress) progress.Advance();
   }
   progress.Finish();
@@ -183,13 +201,10 @@ TurntableResult BuildTurntableModel(const capture::CaptureFolder& cap, const Tur
   r.timings_ms.emplace_back("refined_hull", t.ElapsedMs());
   t.Reset();
   if (o.refined_colors) {
-    std::vector<Image8> colors;
-    colors.reserve(all.size());
-    for (int f = 0; f < J; ++f) {
-      for (auto& img : cap.LoadFrame(o.sequence, f, true).color) colors.push_back(std::move(img));
-    }
     std::vector<const Image8*> cp;
-    for (const auto& c : colors) cp.push_back(&c);
+    for (int f = 0; f < J; ++f) {
+      for (const auto& c : colors[f]) cp.push_back(&c);
+    }
     r.refined_surface = hull::ExtractSurface(r.refined, all, cp, o.threads, all_masks);
   } else {
     r.refined_surface = hull::ExtractSurface(r.refined, {}, {}, o.threads);
@@ -251,7 +266,7 @@ void WriteTurntableModel(const TurntableResult& r, const TurntableOptions& o, co
   for (const auto& s : r.pair_summaries) j["pairs"].push_back(s.BriefReport());
   for (const auto& [k, v] : r.timings_ms) j["timings_ms"][k] = v;
   WriteFileAtomic(d / "summary.json", j.dump(2) + "\n");
-  hull::WriteSurfacePly(hull::ExtractSurface(r.frame0_hull), d / "hull_frame0.ply");
+  hull::WriteSurfacePly(r.frame0_surface, d / "hull_frame0.ply");
   hull::WriteSurfacePly(r.refined_surface, d / "refined_hull.ply");
   hull::WriteOccupancy(r.refined, d / "refined_hull.occ");
   std::filesystem::remove_all(final_dir, ec);

@@ -49,9 +49,7 @@ BenchReport BenchAlign(const BenchAlignOptions& o) {
       if (o.progress) progress.Advance();
     }
   }
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (const auto& p : obs[0].surface.points) centre += p.cast<double>();
-  if (!obs[0].surface.points.empty()) centre /= static_cast<double>(obs[0].surface.points.size());
+  const Eigen::Vector3d centre = hull::SurfaceCentroid(obs[0].surface);
 
   align::AlignOptions ao;
   ao.threads = o.threads;

@@ -136,11 +136,7 @@ PairFigures AlignPairs(const std::vector<align::FrameObservation>& obs, const st
   PairFigures f;
   const auto s = align::MakeStrategy(strategy);
   std::vector<double> ms, csp_ms;
-  const Eigen::Vector3d centre = [&] {
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (const auto& p : obs[0].surface.points) c += p.cast<double>();
-    return obs[0].surface.points.empty() ? c : Eigen::Vector3d(c / static_cast<double>(obs[0].surface.points.size()));
-  }();
+  const Eigen::Vector3d centre = hull::SurfaceCentroid(obs[0].surface);
   for (const auto& ob : obs) {
     f.csps_per_frame += static_cast<double>(ob.csps.size()) / obs.size();
     csp_ms.push_back(ob.ms_csp);
@@ -187,19 +183,27 @@ void CspSweep(const capture::CaptureFolder& cap, const std::string& seq, const B
     series->x.push_back(time);
     series->y.push_back(f.rot_mean);
   };
-  std::vector<align::FrameObservation> stride1;
+  // Hulls, surfaces and distance transforms once; only the CSPs depend on the stride.
+  align::ObserveOptions oo;
+  oo.hull.threads = o.threads;
+  oo.csps = false;
+  std::vector<align::FrameObservation> obs;
+  for (auto& im : images) obs.push_back(align::Observe(cap.rig().cameras, std::move(im), oo));
   for (const int stride : strides) {
-    align::ObserveOptions oo;
-    oo.hull.threads = o.threads;
-    oo.csp.pixel_stride = stride;
-    oo.csp.threads = o.threads;
-    std::vector<align::FrameObservation> obs;
-    for (const auto& im : images) obs.push_back(align::Observe(cap.rig().cameras, im, oo));
+    hull::CspOptions co;
+    co.pixel_stride = stride;
+    co.threads = o.threads;
+    for (auto& ob : obs) {
+      std::vector<const Image8*> masks = Pointers(ob.masks), colors = Pointers(ob.colors);
+      Timer tc;
+      ob.csps = hull::ComputeCsps(ob.cameras, masks, colors, ob.hull, co, nullptr, &ob.depth);
+      ob.ms_csp = tc.ElapsedMs();
+    }
     const PairFigures f = AlignPairs(obs, truth, ao, o.strategy);
     row("stride", stride, ao.max_points, f, &by_stride);
-    if (stride == 1) stride1 = std::move(obs);
     if (o.progress) progress.Advance();
   }
+  const std::vector<align::FrameObservation>& stride1 = obs;  // the last stride was 1
   for (const int count : counts) {
     align::AlignOptions c = ao;
     c.max_points = count;

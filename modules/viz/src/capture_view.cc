@@ -37,15 +37,7 @@ bool ReadPose(const fs::path& csv, int frame, body::Pose* pose) {
   const std::string text = ReadTextFile(csv);
   const auto lines = SplitLines(text);
   for (size_t i = 1; i < lines.size(); ++i) {
-    std::vector<std::string_view> cells;
-    size_t start = 0;
-    const std::string_view l = lines[i];
-    while (start <= l.size()) {
-      const size_t c = l.find(',', start);
-      cells.push_back(l.substr(start, c == std::string_view::npos ? std::string_view::npos : c - start));
-      if (c == std::string_view::npos) break;
-      start = c + 1;
-    }
+    const std::vector<std::string_view> cells = SplitFields(lines[i]);
     long long f = -1;
     if (cells.size() != 2 + body::kNumDof || !ParseInteger(cells[0], &f)) {
       ThrowInputError(csv.string(), static_cast<int>(i) + 1, "", "expected frame, time_s and 22 DOF values");

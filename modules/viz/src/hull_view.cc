@@ -3,23 +3,19 @@
 #include <algorithm>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
-#include <unordered_map>
 
 #include "mmt/core/error.h"
+#include "mmt/hull/coverage.h"
 
 namespace mmt::viz {
 
 MeshSet VoxelFaces(const hull::OccupancyGrid& g, const hull::SurfaceCloud* surface, const Eigen::Vector3d& color) {
   MeshSet mesh;
   mesh.color = color;
-  std::unordered_map<size_t, size_t> colour_of;  // voxel index -> surface entry
-  const bool coloured = surface && surface->colors.size() == surface->voxels.size() && surface->seen_by.size() == surface->voxels.size();
-  if (coloured) {
-    for (size_t i = 0; i < surface->voxels.size(); ++i) {
-      const Eigen::Vector3i& v = surface->voxels[i];
-      if (surface->seen_by[i] > 0) colour_of[g.Index(v.x(), v.y(), v.z())] = i;
-    }
-  }
+  // Only surface voxels have exposed faces.
+  const hull::SurfaceCloud own = surface ? hull::SurfaceCloud{} : hull::ExtractSurface(g);
+  const hull::SurfaceCloud& s = surface ? *surface : own;
+  const bool coloured = s.colors.size() == s.voxels.size() && s.seen_by.size() == s.voxels.size() && !s.voxels.empty() && surface;
   const Eigen::Matrix<uint8_t, 3, 1> fallback((color * 255).cast<uint8_t>());
   // The six face directions and, for each, the quad's corners in voxel units (counter-clockwise
   // seen from outside).
@@ -29,34 +25,20 @@ MeshSet VoxelFaces(const hull::OccupancyGrid& g, const hull::SurfaceCloud* surfa
       {{0, 1, 0}, {0, 1, 1}, {1, 1, 1}, {1, 1, 0}}, {{0, 0, 0}, {1, 0, 0}, {1, 0, 1}, {0, 0, 1}},
       {{0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}}, {{0, 0, 0}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0}}};
   auto occupied = [&](int i, int j, int k) { return g.Inside(i, j, k) && g.Get(i, j, k); };
-  for (int k = 0; k < g.nz; ++k) {
-    for (int j = 0; j < g.ny; ++j) {
-      for (int i = 0; i < g.nx; ++i) {
-        const size_t n = g.Index(i, j, k);
-        if (g.bits[n >> 6] == 0) {
-          i += 63 - static_cast<int>(n & 63);
-          continue;
-        }
-        if (!g.Get(i, j, k)) continue;
-        Eigen::Matrix<uint8_t, 3, 1> c = fallback;
-        if (coloured) {
-          const auto it = colour_of.find(n);
-          if (it != colour_of.end()) c = surface->colors[it->second];
-        }
-        for (int f = 0; f < 6; ++f) {
-          if (occupied(i + dirs[f][0], j + dirs[f][1], k + dirs[f][2])) continue;
-          const int base = static_cast<int>(mesh.vertices.size());
-          for (const auto& q : quads[f]) {
-            mesh.vertices.push_back((g.origin + g.voxel * Eigen::Vector3d(i + q[0], j + q[1], k + q[2])).cast<float>());
-            mesh.colors.push_back(c);
-          }
-          mesh.faces.emplace_back(base, base + 1, base + 2);
-          mesh.faces.emplace_back(base, base + 2, base + 3);
-        }
+  for (size_t v = 0; v < s.voxels.size(); ++v) {
+    const int i = s.voxels[v].x(), j = s.voxels[v].y(), k = s.voxels[v].z();
+    const Eigen::Matrix<uint8_t, 3, 1> c = coloured && s.seen_by[v] > 0 ? s.colors[v] : fallback;
+    for (int f = 0; f < 6; ++f) {
+      if (occupied(i + dirs[f][0], j + dirs[f][1], k + dirs[f][2])) continue;
+      const int base = static_cast<int>(mesh.vertices.size());
+      for (const auto& q : quads[f]) {
+        mesh.vertices.push_back((g.origin + g.voxel * Eigen::Vector3d(i + q[0], j + q[1], k + q[2])).cast<float>());
+        if (coloured) mesh.colors.push_back(c);
       }
+      mesh.faces.emplace_back(base, base + 1, base + 2);
+      mesh.faces.emplace_back(base, base + 2, base + 3);
     }
   }
-  if (!coloured) mesh.colors.clear();
   return mesh;
 }
 
@@ -110,9 +92,9 @@ RgbImage CoverageMosaic(const std::vector<Image8>& colors, const std::vector<Ima
         cv::Vec3b& o = tile.at<cv::Vec3b>(y, x);
         const uint8_t* p = &c.data[(static_cast<size_t>(y) * c.width + x) * 3];
         switch (l.at(x, y)) {
-          case 1: o = cv::Vec3b(p[0], p[1], p[2]); break;
-          case 2: o = cv::Vec3b(230, 20, 20); break;
-          case 3: o = cv::Vec3b(30, 90, 240); break;
+          case hull::kCovered: o = cv::Vec3b(p[0], p[1], p[2]); break;
+          case hull::kUncovered: o = cv::Vec3b(230, 20, 20); break;
+          case hull::kSpill: o = cv::Vec3b(30, 90, 240); break;
           default: o = cv::Vec3b(p[0] * 0.3, p[1] * 0.3, p[2] * 0.3);
         }
       }

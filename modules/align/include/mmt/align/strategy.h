@@ -74,6 +74,7 @@ struct AlignSummary {
   std::vector<std::pair<std::string, double>> phase_ms;  // time per phase
   bool ambiguous = false;
   double ambiguity_spread_deg = 0;        // largest rotation between near-best starts
+  double ambiguity_cost_ratio = 0;        // the cost ratio that counted as near-best
   std::string message;
 
   double TotalMs() const;
@@ -88,6 +89,8 @@ class Strategy {
   virtual std::string description() const = 0;
   // Points a strategy takes per unit of AlignOptions::max_points (and start_points).
   virtual int points_per_budget() const { return 1; }
+  // Whether it aligns CSPs (and needs them observed) rather than surface voxels.
+  virtual bool uses_csps() const { return false; }
   // Aligns `from` onto `to`.
   AlignSummary Align(const FrameObservation& from, const FrameObservation& to, const AlignOptions& options) const;
 
@@ -97,9 +100,12 @@ class Strategy {
     double initial_cost = 0, final_cost = 0;
     int iterations = 0;
   };
+  // What the starts of one Align call share (nearest-neighbour indices), built on first use.
+  struct PairCache;
   // One local optimisation from a start.
   virtual LocalResult Solve(const FrameObservation& from, const FrameObservation& to, const Rigid3d& start,
-                            const AlignOptions& options, std::vector<std::pair<std::string, double>>* phase_ms) const = 0;
+                            const AlignOptions& options, PairCache& cache,
+                            std::vector<std::pair<std::string, double>>* phase_ms) const = 0;
 };
 
 // Throws mmt::Error listing the known names for an unknown one.

@@ -52,6 +52,9 @@ bool ParseInteger(std::string_view s, long long* value);
 // Splits a line at runs of whitespace.
 std::vector<std::string_view> SplitWhitespace(std::string_view line);
 
+// Splits a line at every `separator` (CSV cells, comma-separated options): "a,,b" gives three.
+std::vector<std::string_view> SplitFields(std::string_view line, char separator = ',');
+
 // Lines of a buffer, without their line terminators ("\n" or "\r\n").
 std::vector<std::string_view> SplitLines(std::string_view text);
 

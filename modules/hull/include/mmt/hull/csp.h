@@ -42,9 +42,11 @@ struct CspStats {
   double ms = 0;
 };
 
-// `hull` is the visual hull of the same silhouettes (for the ray range and visibility).
+// `hull` is the visual hull of the same silhouettes (for the ray range and visibility); its surface
+// and per-camera depth maps (SurfaceDepthMaps) are computed unless given.
 std::vector<Csp> ComputeCsps(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks,
                              const std::vector<const Image8*>& colors, const OccupancyGrid& hull,
-                             const CspOptions& options = {}, CspStats* stats = nullptr);
+                             const CspOptions& options = {}, CspStats* stats = nullptr,
+                             const std::vector<ImageF>* hull_depth = nullptr);
 
 }  // namespace mmt::hull

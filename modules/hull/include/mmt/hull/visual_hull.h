@@ -96,6 +96,7 @@ class SilhouetteProbe {
   // The image points are looked up in (the dilated silhouette when conservative).
   const Image8& mask() const { return conservative_ ? dilated_ : *mask_; }
   const capture::Camera& camera() const { return *camera_; }
+  bool distorted() const { return distorted_; }
 
  private:
   const capture::Camera* camera_;
@@ -125,9 +126,13 @@ struct SurfaceCloud {
 // Extracts the surface; with images, colours each voxel from the cameras that see it (visibility by
 // a z-buffer of the surface per camera). With silhouettes, only silhouette pixels give colour (the
 // nearest of the 3x3 around the projection): the hull overhangs the silhouette at its rim.
+// `depth`, when given, receives SurfaceDepthMaps of the surface for `cameras`.
 SurfaceCloud ExtractSurface(const OccupancyGrid& grid, const std::vector<capture::Camera>& cameras = {},
                             const std::vector<const Image8*>& colors = {}, int threads = 0,
-                            const std::vector<const Image8*>& masks = {});
+                            const std::vector<const Image8*>& masks = {}, std::vector<ImageF>* depth = nullptr);
+
+// Mean of the surface voxels' centres (zero for none).
+Eigen::Vector3d SurfaceCentroid(const SurfaceCloud& surface);
 
 // Per-camera depth of the hull surface (camera z, metres; +inf where it is not seen), for
 // visibility tests: a point is seen by camera k when its depth is within `tolerance` of this map.

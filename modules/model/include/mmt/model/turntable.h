@@ -45,11 +45,17 @@ struct TurntableResult {
   double loop_drift_mm = 0;          // ... and displacement at the hull's centroid
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // of frame 0's hull
   hull::OccupancyGrid frame0_hull;
+  hull::SurfaceCloud frame0_surface;  // its surface voxels, coloured from frame 0's images
   hull::OccupancyGrid refined;       // in frame 0's coordinates
   hull::SurfaceCloud refined_surface;
   std::vector<std::pair<std::string, double>> timings_ms;
 };
 
+// The capture's volume (capture.json) when it gives one, else `fallback`.
+hull::HullVolume CaptureVolume(const capture::CaptureFolder& capture, const hull::HullVolume& fallback);
+
+// Hulls are carved in the capture's volume when capture.json gives one. Throws when `frames`
+// leaves part of the revolution out while loop closure is on.
 TurntableResult BuildTurntableModel(const capture::CaptureFolder& capture, const TurntableOptions& options);
 
 // Poses of a closed loop (x_t = pose_t * x_0, pose_0 = identity) from the J measured pair motions

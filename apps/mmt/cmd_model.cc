@@ -1,4 +1,5 @@
 // mmt model turntable: shape from silhouette across time on the turntable.
+// mmt model build: the turntable and every joint exercise, merged into the 9-part kinematic model.
 
 #include <cstdio>
 #include <memory>
@@ -6,12 +7,20 @@
 #include "commands.h"
 #include "mmt/core/report.h"
 #include "mmt/core/units.h"
+#include <cmath>
+
+#include "mmt/body/model_io.h"
+#include "mmt/core/error.h"
+#include "mmt/core/rotation.h"
+#include "mmt/eval/model_eval.h"
+#include "mmt/hull/hull_io.h"
+#include "mmt/model/kinematic.h"
 #include "mmt/model/turntable.h"
 
 namespace mmt::cli {
 
 void AddModelCommands(CLI::App& app) {
-  auto* model = app.add_subcommand("model", "Kinematic model acquisition: turntable shape (and later joints)");
+  auto* model = app.add_subcommand("model", "Kinematic model acquisition: turntable shape, joints from the exercises");
   model->require_subcommand(1);
   struct Args {
     model::TurntableOptions options;
@@ -64,6 +73,163 @@ void AddModelCommands(CLI::App& app) {
       for (const auto& [k, v] : r.timings_ms) rep.SetTiming(k, v);
       WriteJson(rep, a->json);
       Wrote(a->json);
+    }
+  });
+
+  struct BuildArgs {
+    model::BuildOptions options;
+    std::string capture, out, json;
+    bool evaluate = false;
+  };
+  auto b = std::make_shared<BuildArgs>();
+  auto* bd = model->add_subcommand("build", "Turntable shape plus every joint's exercise: the 9-part kinematic model (model.yaml, parts.ply)");
+  bd->add_option("--capture", b->capture, "capture folder")->required();
+  bd->add_option("--out", b->out, "model folder")->required();
+  bd->add_option("--exercise-prefix", b->options.exercise_prefix, "joint j's exercise is <prefix><joint name>")->capture_default_str();
+  bd->add_option("--refined-miss-fraction", b->options.turntable.refined_miss_fraction, "see mmt model turntable")->capture_default_str();
+  bd->add_option("--alternations", b->options.exercise.alternations, "segmentation / alignment rounds at most")->capture_default_str();
+  bd->add_option("--moving-points", b->options.exercise.moving_points, "points aligned per frame for the moving part")->capture_default_str();
+  bd->add_flag("--reuse-turntable", b->options.reuse_turntable, "take <out>/turntable/ when it is there");
+  bd->add_flag("--evaluate", b->evaluate, "compare with the capture's truth/ (synthetic captures) and print the errors");
+  bd->add_option("--threads", b->options.threads, "worker threads (0: all)")->capture_default_str();
+  bd->add_option("--json", b->json, "write {stage, scene, config, metrics, timings_ms} to this file");
+  bd->callback([b] {
+    const capture::CaptureFolder cap(b->capture);
+    const model::KinematicModel m = model::BuildKinematicModel(cap, b->options, b->out);
+    model::WriteKinematicModel(m, b->out);
+    for (int j = 0; j < body::kNumJoints; ++j) {
+      const model::JointEstimate& e = m.joints[j];
+      std::printf("%-10s centre (%.3f, %.3f, %.3f) m  std %.1f mm%s  %d points moving  %d rounds  %.1f s%s%s\n", body::JointTable(j).name,
+                  e.centre.x(), e.centre.y(), e.centre.z(), e.centre_std_mm, e.ill_conditioned ? " (ill-conditioned)" : "", e.moving_points,
+                  e.alternations, e.ms / 1000.0, e.message.empty() ? "" : "  ", e.message.c_str());
+    }
+    Wrote(b->out);
+    BenchReport rep;
+    rep.stage = "model_build";
+    rep.scene = b->capture;
+    rep.SetConfig("alternations", b->options.exercise.alternations);
+    rep.SetConfig("moving_points", b->options.exercise.moving_points);
+    rep.SetMetric("height_m", m.height_m);
+    if (b->evaluate) {
+      const eval::ModelAccuracy a = eval::EvaluateKinematicModel(cap, m);
+      for (int j = 0; j < body::kNumJoints; ++j) {
+        std::printf("  %-10s joint error %.1f mm", body::JointTable(j).name, a.joint_err_mm[j]);
+        if (body::JointTable(j).dof == 1) std::printf("  hinge axis error %.2f deg", a.hinge_err_deg[j]);
+        std::printf("\n");
+        rep.SetMetric(std::string("joint_err_mm_") + body::JointTable(j).name, a.joint_err_mm[j]);
+      }
+      std::printf("joint error mean %.1f mm, max %.1f mm; hinge axis error mean %.2f deg; label accuracy %.4f\n", a.joint_err_mm_mean,
+                  a.joint_err_mm_max, a.hinge_err_deg_mean, a.label_accuracy);
+      for (int p = 0; p < body::kNumParts; ++p) std::printf("  %-12s label accuracy %.4f\n", body::PartName(p), a.part_accuracy[p]);
+      rep.SetMetric("joint_err_mm_mean", a.joint_err_mm_mean);
+      rep.SetMetric("joint_err_mm_max", a.joint_err_mm_max);
+      rep.SetMetric("hinge_err_deg_mean", a.hinge_err_deg_mean);
+      rep.SetMetric("label_accuracy", a.label_accuracy);
+    }
+    for (const auto& [k, v] : m.timings_ms) rep.SetTiming(k, v);
+    if (!b->json.empty()) {
+      WriteJson(rep, b->json);
+      Wrote(b->json);
+    }
+  });
+
+  struct JointArgs {
+    model::ExerciseOptions options;
+    std::string capture, model_dir, sequence, joint;
+  };
+  auto ja = std::make_shared<JointArgs>();
+  auto* jt = model->add_subcommand("joint", "One joint from its exercise against a turntable model: per-frame motions, centre, axis");
+  jt->add_option("--capture", ja->capture, "capture folder")->required();
+  jt->add_option("--model", ja->model_dir, "model folder with turntable/ (mmt model turntable)")->required();
+  jt->add_option("--joint", ja->joint, "joint name (shoulder_l, elbow_l, ...)")->required();
+  jt->add_option("--sequence", ja->sequence, "exercise sequence (default: exercise_<joint>)");
+  jt->add_option("--alternations", ja->options.alternations, "segmentation / alignment rounds at most")->capture_default_str();
+  jt->add_option("--color-weight", ja->options.color_weight, "weight of colour constancy (0: silhouettes only)")->capture_default_str();
+  jt->add_option("--exclusion", ja->options.joint_exclusion_m, "fit the part to points farther than this from the joint (m)")->capture_default_str();
+  jt->add_option("--reverse-weight", ja->options.reverse_weight, "weight of the silhouette coverage term")->capture_default_str();
+  jt->add_option("--smooth", ja->options.smooth_px_per_deg, "pixels per degree of change from the previous frame")->capture_default_str();
+  jt->add_option("--threads", ja->options.threads, "worker threads (0: all)")->capture_default_str();
+  jt->callback([ja] {
+    const int j = body::JointFromName(ja->joint);
+    if (j < 0) throw Error("--joint: unknown joint '" + ja->joint + "'");
+    const std::string seq = ja->sequence.empty() ? "exercise_" + ja->joint : ja->sequence;
+    const capture::CaptureFolder cap(ja->capture);
+    const auto tt = std::filesystem::path(ja->model_dir) / "turntable";
+    const hull::SurfaceCloud s = hull::ReadSurfacePly(tt / "refined_hull.ply");
+    const model::ModelSurface ms = model::ToModelSurface(s, hull::ReadOccupancy(tt / "refined_hull.occ").voxel);
+    const model::ExerciseResult r = model::EstimateJoint(cap, seq, j, ms, ja->options);
+    // Truth, when the capture has it: the joint's DOF per frame.
+    const auto truth = cap.dir() / "truth" / seq / "poses.csv";
+    std::printf("frame  angle_deg  true_deg  base_deg  base_mm\n");
+    for (int f = 0; f < r.frames; ++f) {
+      body::Pose p;
+      double true_deg = NAN;
+      if (body::ReadPoseRow(truth, f, &p)) {
+        const body::JointInfo& info = body::JointTable(j);
+        true_deg = (info.dof == 1 ? p[info.pose_offset] : p.segment<3>(info.pose_offset).norm()) * 180 / M_PI;
+      }
+      const Rigid3d& b = r.base_motions[f];
+      std::printf("%5d  %9.2f  %8.2f  %8.3f  %7.2f\n", f, r.angle_deg[f], true_deg, RotationToAngleAxis(b.rotation).norm() * 180 / M_PI,
+                  b.translation.norm() * 1000);
+    }
+    int moving = 0;
+    for (uint8_t v : r.moving) moving += v;
+    std::printf("centre (%.4f, %.4f, %.4f) m, std %.1f mm; axis (%.3f, %.3f, %.3f); %d of %zu points moving; placement %.2f px; rounds %d;",
+                r.centre.x(), r.centre.y(), r.centre.z(), r.centre_std_mm, r.axis.x(), r.axis.y(), r.axis.z(), moving, r.moving.size(),
+                r.placement_cost_px, r.alternations);
+    for (int c : r.label_changes) std::printf(" %d", c);
+    std::printf("\n");
+    for (const auto& [k, v] : r.timings_ms) std::printf("  %s %.0f ms\n", k.c_str(), v);
+    if (std::filesystem::exists(cap.dir() / "truth" / "model.yaml")) {
+      std::array<Eigen::Vector3d, body::kNumJoints> c, a;
+      eval::TrueJoints(cap, "turntable", &c, &a);
+      std::printf("true centre (%.4f, %.4f, %.4f): error %.1f mm", c[j].x(), c[j].y(), c[j].z(), (c[j] - r.centre).norm() * 1000);
+      if (body::JointTable(j).dof == 1) std::printf("; axis error %.2f deg", std::acos(std::clamp(a[j].dot(r.axis), -1.0, 1.0)) * 180 / M_PI);
+      std::printf("\n");
+      // The moving set against the true subtree of the joint.
+      const std::vector<int> truth = eval::TrueLabels(cap, "turntable", ms.points);
+      int tp = 0, fp = 0, fn = 0;
+      for (size_t i = 0; i < truth.size(); ++i) {
+        bool in = false;
+        for (int q = truth[i]; q > 0; q = body::PartParent(q)) in = in || q == body::JointTable(j).child_part;
+        tp += in && r.moving[i];
+        fp += !in && r.moving[i];
+        fn += in && !r.moving[i];
+      }
+      std::printf("moving set: %d right, %d wrongly moving, %d wrongly still\n", tp, fp, fn);
+      {
+        Eigen::Vector3d cs = Eigen::Vector3d::Zero();
+        int ns = 0;
+        for (size_t i = 0; i < truth.size(); ++i) {
+          bool in = false;
+          for (int q = truth[i]; q > 0; q = body::PartParent(q)) in = in || q == body::JointTable(j).child_part;
+          if (in && !r.moving[i]) cs += ms.points[i].cast<double>(), ++ns;
+        }
+        if (ns) std::printf("wrongly still centroid (%.3f %.3f %.3f)\n", cs.x() / ns, cs.y() / ns, cs.z() / ns);
+      }
+      std::array<int, body::kNumParts> hist{};
+      for (size_t i = 0; i < truth.size(); ++i) {
+        if (r.moving[i] && truth[i] >= 0) ++hist[truth[i]];
+      }
+      for (int p = 0; p < body::kNumParts; ++p) std::printf(" %s %d", body::PartName(p), hist[p]);
+      Eigen::Vector3d cm = Eigen::Vector3d::Zero();
+      int nm = 0;
+      for (size_t i = 0; i < truth.size(); ++i) {
+        if (r.moving[i]) cm += ms.points[i].cast<double>(), ++nm;
+      }
+      cm /= std::max(nm, 1);
+      std::printf("\nmoving centroid (%.3f, %.3f, %.3f)\n", cm.x(), cm.y(), cm.z());
+      std::array<double, body::kNumParts> ev{};
+      std::array<int, body::kNumParts> en{}, pos{}, neg{};
+      for (size_t i = 0; i < truth.size(); ++i) {
+        if (truth[i] < 0) continue;
+        ev[truth[i]] += r.evidence[i];
+        ++en[truth[i]];
+        pos[truth[i]] += r.evidence[i] > 1;
+        neg[truth[i]] += r.evidence[i] < -1;
+      }
+      for (int p = 0; p < body::kNumParts; ++p) std::printf(" %s %.2f (%d+ %d-)", body::PartName(p), ev[p] / std::max(1, en[p]), pos[p], neg[p]);
+      std::printf("\n");
     }
   });
 }

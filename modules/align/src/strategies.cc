@@ -5,7 +5,6 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cstdio>
-#include <flann/flann.hpp>
 #include <numeric>
 
 #include "mmt/align/strategy.h"

@@ -1,13 +1,12 @@
 #pragma once
 // Pieces the strategies share (strategies.cc, gicp.cc).
 
-#include <flann/flann.hpp>
-
 #include <algorithm>
 #include <limits>
 #include <memory>
 #include <vector>
 
+#include "mmt/align/nearest.h"
 #include "mmt/align/strategy.h"
 
 namespace mmt::align {
@@ -22,38 +21,8 @@ inline std::vector<int> Subsample(int n, int max) {
   return idx;
 }
 
-// Nearest neighbours among a frame's surface voxels: FLANN, a single kd-tree (leaf 10).
-class SurfaceIndex {
- public:
-  explicit SurfaceIndex(const std::vector<Eigen::Vector3f>& pts) : data_(pts.size() * 3) {
-    for (size_t i = 0; i < pts.size(); ++i) {
-      for (int k = 0; k < 3; ++k) data_[i * 3 + k] = pts[i][k];
-    }
-    if (!pts.empty()) {
-      index_ = std::make_unique<flann::Index<flann::L2_Simple<float>>>(flann::Matrix<float>(data_.data(), pts.size(), 3),
-                                                                      flann::KDTreeSingleIndexParams(10));
-      index_->buildIndex();
-    }
-  }
-  // Index and squared distance of the nearest point to each query.
-  void Nearest(const std::vector<Eigen::Vector3f>& q, std::vector<int>* idx, std::vector<float>* d2) const {
-    idx->assign(q.size(), -1);
-    d2->assign(q.size(), std::numeric_limits<float>::infinity());
-    if (!index_ || q.empty()) return;
-    std::vector<float> qd(q.size() * 3);
-    for (size_t i = 0; i < q.size(); ++i) {
-      for (int k = 0; k < 3; ++k) qd[i * 3 + k] = q[i][k];
-    }
-    flann::Matrix<float> qm(qd.data(), q.size(), 3);
-    flann::Matrix<int> im(idx->data(), q.size(), 1);
-    flann::Matrix<float> dm(d2->data(), q.size(), 1);
-    index_->knnSearch(qm, im, dm, 1, flann::SearchParams(flann::FLANN_CHECKS_UNLIMITED));
-  }
-
- private:
-  std::vector<float> data_;
-  std::unique_ptr<flann::Index<flann::L2_Simple<float>>> index_;
-};
+// Nearest neighbours among a frame's surface voxels.
+using SurfaceIndex = NearestIndex;
 
 // The motion is parametrised about a centre c near the points (the source's centroid):
 // M x = R(w) (x - c) + c + t. About the world origin, a scene far from it couples rotation and

@@ -141,4 +141,26 @@ BodyModel ParseBodyModel(const std::string& text, const std::string& file) {
 
 BodyModel ReadBodyModel(const std::filesystem::path& path) { return ParseBodyModel(ReadTextFile(path), path.string()); }
 
+bool ReadPoseRow(const std::filesystem::path& csv, int frame, Pose* pose) {
+  std::error_code ec;
+  if (!std::filesystem::exists(csv, ec)) return false;
+  const std::string text = ReadTextFile(csv);
+  const auto lines = SplitLines(text);
+  for (size_t i = 1; i < lines.size(); ++i) {
+    const std::vector<std::string_view> cells = SplitFields(lines[i]);
+    long long f = -1;
+    if (cells.size() != 2 + kNumDof || !ParseInteger(cells[0], &f)) {
+      ThrowInputError(csv.string(), static_cast<int>(i) + 1, "", "expected frame, time_s and 22 DOF values");
+    }
+    if (f != frame) continue;
+    for (int d = 0; d < kNumDof; ++d) {
+      if (ParseNumber(cells[2 + d], &(*pose)[d]) != NumberStatus::kOk) {
+        ThrowInputError(csv.string(), static_cast<int>(i) + 1, DofName(d), "not a finite number");
+      }
+    }
+    return true;
+  }
+  return false;
+}
+
 }  // namespace mmt::body

@@ -30,29 +30,6 @@ std::string FirstSequence(const fs::path& capture) {
   return names.empty() ? std::string() : names.front();
 }
 
-// Row `frame` of truth/<seq>/poses.csv (frame, time_s, 22 DOF).
-bool ReadPose(const fs::path& csv, int frame, body::Pose* pose) {
-  std::error_code ec;
-  if (!fs::exists(csv, ec)) return false;
-  const std::string text = ReadTextFile(csv);
-  const auto lines = SplitLines(text);
-  for (size_t i = 1; i < lines.size(); ++i) {
-    const std::vector<std::string_view> cells = SplitFields(lines[i]);
-    long long f = -1;
-    if (cells.size() != 2 + body::kNumDof || !ParseInteger(cells[0], &f)) {
-      ThrowInputError(csv.string(), static_cast<int>(i) + 1, "", "expected frame, time_s and 22 DOF values");
-    }
-    if (f != frame) continue;
-    for (int d = 0; d < body::kNumDof; ++d) {
-      if (ParseNumber(cells[2 + d], &(*pose)[d]) != NumberStatus::kOk) {
-        ThrowInputError(csv.string(), static_cast<int>(i) + 1, body::DofName(d), "not a finite number");
-      }
-    }
-    return true;
-  }
-  return false;
-}
-
 }  // namespace
 
 CaptureView BuildCaptureView(const CaptureViewOptions& o) {
@@ -81,7 +58,7 @@ CaptureView BuildCaptureView(const CaptureViewOptions& o) {
   std::error_code ec;
   body::Pose pose;
   if (o.truth && !seq.empty() && fs::exists(truth / "model.yaml", ec) && fs::exists(truth / "subject.ply", ec) &&
-      ReadPose(truth / seq / "poses.csv", o.frame, &pose)) {
+      body::ReadPoseRow(truth / seq / "poses.csv", o.frame, &pose)) {
     const body::BodyModel model = body::ReadBodyModel(truth / "model.yaml");
     raster::MeshAttributes a;
     const raster::TriangleMesh rest = raster::ReadPly(truth / "subject.ply", &a);

@@ -15,4 +15,8 @@ void WriteBodyModel(const BodyModel& model, const std::filesystem::path& path); 
 BodyModel ParseBodyModel(const std::string& yaml_text, const std::string& file_name);
 BodyModel ReadBodyModel(const std::filesystem::path& path);
 
+// Row `frame` of a pose table (poses.csv of a synthetic capture's truth: frame, time_s, 22 DOF).
+// False when the file or the row is missing; errors name the file, line and field.
+bool ReadPoseRow(const std::filesystem::path& csv, int frame, Pose* pose);
+
 }  // namespace mmt::body

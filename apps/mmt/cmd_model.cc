@@ -120,7 +120,13 @@ void AddModelCommands(CLI::App& app) {
       }
       std::printf("joint error mean %.1f mm, max %.1f mm; hinge axis error mean %.2f deg; label accuracy %.4f\n", a.joint_err_mm_mean,
                   a.joint_err_mm_max, a.hinge_err_deg_mean, a.label_accuracy);
-      for (int p = 0; p < body::kNumParts; ++p) std::printf("  %-12s label accuracy %.4f\n", body::PartName(p), a.part_accuracy[p]);
+      for (int p = 0; p < body::kNumParts; ++p) {
+        std::printf("  %-12s label accuracy %.4f; taken for", body::PartName(p), a.part_accuracy[p]);
+        for (int q = 0; q < body::kNumParts; ++q) {
+          if (q != p && a.confusion[p][q] > 0) std::printf(" %s %d", body::PartName(q), a.confusion[p][q]);
+        }
+        std::printf("\n");
+      }
       rep.SetMetric("joint_err_mm_mean", a.joint_err_mm_mean);
       rep.SetMetric("joint_err_mm_max", a.joint_err_mm_max);
       rep.SetMetric("hinge_err_deg_mean", a.hinge_err_deg_mean);

@@ -82,6 +82,7 @@ ModelAccuracy EvaluateKinematicModel(const capture::CaptureFolder& cap, const mo
     const int truth = truth_label[i];
     if (truth < 0) continue;
     ++total[truth];
+    ++a.confusion[truth][m.labels[i]];
     if (m.labels[i] == truth) ++right[truth], ++correct;
   }
   a.label_accuracy = truth_label.empty() ? 0.0 : static_cast<double>(correct) / truth_label.size();

@@ -1021,11 +1021,17 @@ ExerciseResult Estimator::Run(const std::vector<capture::FrameImages>& images, c
     ParallelFor(F - 1, [&](int k) { base_[k + 1] = AlignBase(k + 1, base_prev[k + 1], sub); }, o_.threads);
     const std::vector<Rigid3d> prev = rel_;
     for (int f = 1; f < F; ++f) {
-      std::vector<Rigid3d> cand = {Rigid3d::Identity(), rel_[f - 1]};
-      if (round > 0) cand.push_back(prev[f]);
-      if (f >= 2) cand.push_back(rel_[f - 1] * rel_[f - 2].Inverse() * rel_[f - 1]);
-      for (const Vec3& ax : axes) {
-        for (double deg = 20; deg <= 100; deg += 20) cand.push_back(RotationAbout(ax * deg * M_PI / 180, centre_));
+      // The first round searches; later ones refine the last round's motion under the new labels.
+      std::vector<Rigid3d> cand;
+      if (round > 0) {
+        cand = {prev[f]};
+      } else {
+        cand = {Rigid3d::Identity(), rel_[f - 1]};
+        if (f >= 2) cand.push_back(rel_[f - 1] * rel_[f - 2].Inverse() * rel_[f - 1]);
+        // Exercises move smoothly: the search spans up to 40 degrees about the last frame's motion.
+        for (const Vec3& ax : axes) {
+          for (double deg = 10; deg <= 40; deg += 10) cand.push_back(RotationAbout(ax * deg * M_PI / 180, centre_) * rel_[f - 1]);
+        }
       }
       rel_[f] = AlignMoving(f, cand, rel_[f - 1]);
     }

@@ -19,6 +19,7 @@ struct ModelAccuracy {
   double hinge_err_deg_mean = 0, hinge_err_deg_max = 0;
   double label_accuracy = 0;                             // share of surface points labelled as the truth
   std::array<double, body::kNumParts> part_accuracy{};   // per true part: share of its points labelled so
+  std::array<std::array<int, body::kNumParts>, body::kNumParts> confusion{};  // [true][estimated] points
 };
 
 ModelAccuracy EvaluateKinematicModel(const capture::CaptureFolder& capture, const model::KinematicModel& model,

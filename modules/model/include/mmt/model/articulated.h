@@ -33,7 +33,7 @@ ModelSurface ToModelSurface(const hull::SurfaceCloud& surface, double voxel);
 
 struct ExerciseOptions {
   int base_points = 800;         // points aligned per frame for the motion of the rest
-  int moving_points = 300;       // ... and for the moving part
+  int moving_points = 200;       // ... and for the moving part
   int alternations = 4;          // segmentation / alignment rounds at most
   double stable_fraction = 0.002;  // stop when fewer labels than this share change in a round
   double cap_px = 20.0;          // silhouette distances are capped here when scoring
@@ -56,7 +56,7 @@ struct ExerciseOptions {
   // exercised over a small range from running away; its uncertainty is reported either way.
   double prior_sigma_m = 0.04;
   double ill_conditioned_mm = 10.0;  // a centre with a larger standard deviation is flagged
-  int solver_iterations = 25;
+  int solver_iterations = 12;
   int threads = 0;
 };
 

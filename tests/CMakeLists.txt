@@ -35,7 +35,7 @@ mmt_add_test(NAME align
   DEPS mmt::align opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 
 mmt_add_test(NAME model
-  SOURCES model/turntable_test.cc
+  SOURCES model/turntable_test.cc model/articulated_test.cc
   DEPS mmt::model mmt::eval opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 
 mmt_add_test(NAME viz XVFB

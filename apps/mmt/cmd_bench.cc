@@ -9,6 +9,7 @@
 #include "mmt/core/report.h"
 #include "mmt/pipeline/bench_align.h"
 #include "mmt/pipeline/bench_hull.h"
+#include "mmt/pipeline/bench_model.h"
 #include "mmt/pipeline/bench_motion.h"
 #include "mmt/pipeline/bench_synth.h"
 
@@ -99,6 +100,37 @@ void AddBenchCommands(CLI::App& app) {
     if (!h->json.empty()) {
       WriteJson(r, h->json);
       Wrote(h->json);
+    }
+  });
+
+  struct ModelArgs {
+    pipeline::BenchModelOptions options;
+    std::string scene, effects_scene, json, cache = "runs/cache", sweep_dir = "docs";
+    std::vector<std::string> subjects = {"all"};
+    bool no_sweep = false;
+  };
+  auto mo = std::make_shared<ModelArgs>();
+  auto* model = bench->add_subcommand("model", "Kinematic models (turntable and joint exercises) against truth, clean and with effects; a sweep");
+  model->add_option("--scene", mo->scene, "scene file (default: datasets_synthetic/scenes/paper.yaml)");
+  model->add_option("--effects-scene", mo->effects_scene, "the same with effects (default: <scene>_effects.yaml; 'none' to skip)");
+  model->add_option("--subjects", mo->subjects, "subjects, comma-separated, or 'all'")->delimiter(',')->capture_default_str();
+  model->add_option("--cache", mo->cache, "where synthesised captures are kept between runs")->capture_default_str();
+  model->add_option("--model-dir", mo->options.model_dir, "where the models built go")->capture_default_str();
+  model->add_option("--sweep-dir", mo->sweep_dir, "where the sweep's CSV (and chart under images/) go")->capture_default_str();
+  model->add_flag("--no-sweep", mo->no_sweep, "skip the sweep");
+  model->add_option("--threads", mo->options.threads, "worker threads (0: all)")->capture_default_str();
+  model->add_option("--json", mo->json, "write {stage, scene, config, metrics, timings_ms} to this file");
+  model->callback([mo] {
+    mo->options.scene = mo->scene;
+    mo->options.effects_scene = mo->effects_scene;
+    mo->options.subjects = mo->subjects;
+    mo->options.cache = mo->cache;
+    mo->options.sweep_dir = mo->no_sweep ? std::string() : mo->sweep_dir;
+    const BenchReport r = pipeline::BenchModel(mo->options);
+    Print(r);
+    if (!mo->json.empty()) {
+      WriteJson(r, mo->json);
+      Wrote(mo->json);
     }
   });
 

@@ -285,6 +285,10 @@ class Estimator {
   void CentreOnAxis();
   Vec3 LongAxisOf(const std::vector<int>& pts) const;
   std::vector<int> FitPoints() const;
+  Vec3 ProximalEnd() const;
+  double CentreStdMm() const;
+  double ConditioningStdMm() const;
+  double StdMm(const Eigen::Matrix3d& cov) const;
   int Segment();
   void InitialSegmentation();
 
@@ -307,6 +311,7 @@ class Estimator {
   Vec3 centre_ = Vec3::Zero();    // joint centre (exercise coordinates)
   Vec3 prior_ = Vec3::Zero();
   Eigen::Matrix3d cov_ = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d floor_cov_ = Eigen::Matrix3d::Zero();  // the same at a quarter-pixel noise: conditioning alone
   Vec3 axis_ = Vec3::UnitX();
   std::unique_ptr<align::NearestIndex> index_all_;
   ExerciseResult r_;
@@ -386,8 +391,8 @@ Rigid3d Estimator::Place() {
       std::vector<int> nn;
       std::vector<float> d2;
       index.Nearest(q, &nn, &d2);
-      const double wr = o_.reverse_weight * std::sqrt(static_cast<double>(cams_.size()) * sub.size() / hull_idx.size()) / px_m_;
-      for (size_t j = 0; j < hull_idx.size(); ++j) {
+      const double wr = o_.placement_hull_weight * std::sqrt(static_cast<double>(cams_.size()) * sub.size() / hull_idx.size()) / px_m_;
+      for (size_t j = 0; j < hull_idx.size() && wr > 0; ++j) {
         if (nn[j] < 0) continue;
         auto* term = new FreeTerm;
         term->kind = kHull;
@@ -418,6 +423,10 @@ Rigid3d Estimator::Place() {
   int best = 0;
   for (int s = 1; s < 12; ++s) {
     if (starts[s].second < starts[best].second) best = s;
+  }
+  if (std::getenv("MMT_DEBUG")) {
+    for (int s = 0; s < 12; ++s) std::fprintf(stderr, " start %d: %.3f", s * 30, starts[s].second);
+    std::fprintf(stderr, "\n");
   }
   const auto [m, cost] = solve(starts[best].first, 3, o_.solver_iterations);
   r_.placement_cost_px = cost;
@@ -727,9 +736,11 @@ void Estimator::SolveCentre() {
     for (size_t t = 1; t < rel_.size(); ++t) {
       ss += ((Eigen::Matrix3d::Identity() - rel_[t].rotation) * c - rel_[t].translation).squaredNorm();
     }
-    sigma = std::max(0.0005, std::sqrt(ss / std::max(1, rows - 3)));
+    // Not below a quarter of a pixel: a part's motion is not known better than that at the joint.
+    sigma = std::max(0.25 * px_m_, std::sqrt(ss / std::max(1, rows - 3)));
     cov_ = sigma * sigma * N.inverse();
   }
+  floor_cov_ = std::pow(0.25 * px_m_, 2) * (AtA + std::pow(0.25 * px_m_ / o_.prior_sigma_m, 2) * Eigen::Matrix3d::Identity()).inverse();
   centre_ = c;
   if (std::getenv("MMT_DEBUG")) {
     std::fprintf(stderr, "LS centre (%.4f %.4f %.4f) sigma %.2f mm prior (%.4f %.4f %.4f)\n", c.x(), c.y(), c.z(), sigma * 1000, prior_.x(),
@@ -808,6 +819,9 @@ void Estimator::Bundle() {
     AddColorTerms(t, rel_[t], fwd, static_cast<int>(fwd.size() * cams_.size()), [&](Term* term) { add(term, t, new ceres::CauchyLoss(1.0)); });
   }
   problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CentrePrior, 3, 3>(new CentrePrior{prior_, 1.0 / o_.prior_sigma_m}), nullptr, c);
+  // A centre the motions do not pin down (ill-conditioned) stays where the least squares with its
+  // prior put it; the bundle then only refines the motions.
+  if (ConditioningStdMm() > o_.ill_conditioned_mm) problem.SetParameterBlockConstant(c);
   ceres::Solver::Options so = Solver(o_.solver_iterations);
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   so.num_threads = ThreadCount(o_.threads);
@@ -844,6 +858,20 @@ std::vector<int> Estimator::FitPoints() const {
   return far.size() >= std::max<size_t>(50, mov.size() / 4) ? far : mov;
 }
 
+// Largest standard deviation of the centre (mm); for a hinge only across its axis, along which
+// the limb's surface places it.
+double Estimator::ConditioningStdMm() const { return StdMm(floor_cov_); }
+double Estimator::CentreStdMm() const { return StdMm(cov_); }
+double Estimator::StdMm(const Eigen::Matrix3d& cov) const {
+  Eigen::Matrix3d C = cov;
+  if (hinge_) {
+    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - axis_ * axis_.transpose();
+    C = P * cov * P;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+  return std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff())) * 1000.0;
+}
+
 // The long axis of points (exercise coordinates), pointing away from the joint centre.
 Vec3 Estimator::LongAxisOf(const std::vector<int>& pts) const {
   Vec3 mean = Vec3::Zero();
@@ -859,16 +887,19 @@ Vec3 Estimator::LongAxisOf(const std::vector<int>& pts) const {
 // A hinge leaves its centre free along the axis: it goes midway between where the axis leaves
 // the limb on either side (the surface points nearest the axis line).
 void Estimator::CentreOnAxis() {
+  // The moving part's points near the axis line: its two ends along the axis are the limb's sides.
   const double near = 1.5 * model_.voxel, reach = 0.10;
-  double plus = 1e9, minus = -1e9;
-  for (const Vec3& p : y_) {
-    const Vec3 d = p - centre_;
+  double plus = -1e9, minus = 1e9;
+  for (size_t i = 0; i < y_.size(); ++i) {
+    if (!moving_[i]) continue;
+    const Vec3 d = y_[i] - centre_;
     const double s = d.dot(axis_);
     if (std::abs(s) > reach || (d - s * axis_).norm() > near) continue;
-    if (s > 0) plus = std::min(plus, s);
-    else minus = std::max(minus, s);
+    plus = std::max(plus, s);
+    minus = std::min(minus, s);
   }
-  if (plus < 1e8 && minus > -1e8) centre_ += 0.5 * (plus + minus) * axis_;
+  if (std::getenv("MMT_DEBUG")) std::fprintf(stderr, "on axis: plus %.4f minus %.4f\n", plus, minus);
+  if (plus > -1e8 && minus < 1e8) centre_ += 0.5 * (plus + minus) * axis_;
 }
 
 // Evidence per point: its silhouette cost when it stays with the rest minus when it moves with
@@ -947,6 +978,13 @@ void Estimator::InitialSegmentation() {
       o_.threads);
   std::vector<uint8_t> keep = moving_;
   KeepLargestComponents(graph_, &keep);
+  if (std::getenv("MMT_DEBUG")) {
+    int a = 0, b = 0;
+    Vec3 ca = Vec3::Zero();
+    for (int i = 0; i < N; ++i) a += moving_[i], b += keep[i], ca += keep[i] ? y_[i] : Vec3::Zero();
+    std::fprintf(stderr, "initial moving %d, kept %d, centroid (%.3f %.3f %.3f)\n", a, b, ca.x() / std::max(b, 1), ca.y() / std::max(b, 1),
+                 ca.z() / std::max(b, 1));
+  }
   moving_ = keep;
   int count = 0;
   for (uint8_t m : moving_) count += m;
@@ -954,24 +992,29 @@ void Estimator::InitialSegmentation() {
     throw Error("exercise: no part of the body moves out of the first frame's silhouettes (" + std::to_string(count) +
                 " of " + std::to_string(N) + " points)");
   }
-  // The part's boundary: moving points next to the rest.
-  Vec3 sum = Vec3::Zero();
-  int n = 0;
-  for (int i = 0; i < N; ++i) {
-    if (!moving_[i]) continue;
-    bool boundary = false;
-    for (int j : graph_[i]) boundary = boundary || !moving_[j];
-    if (boundary) {
-      sum += y_[i];
-      ++n;
-    }
+  c0_ = prior_ = centre_ = ProximalEnd();
+}
+
+// Where the moving part meets the rest: the centroid of the moving points nearest to the rest
+// (the nearest 5 %). The joint's prior: it holds even where the surface graph does not join them.
+Vec3 Estimator::ProximalEnd() const {
+  std::vector<int> base_idx, mov;
+  for (size_t i = 0; i < y_.size(); ++i) (moving_[i] ? mov : base_idx).push_back(static_cast<int>(i));
+  Vec3 c = Vec3::Zero();
+  if (mov.empty()) return c;
+  if (base_idx.empty()) {
+    for (int i : mov) c += y_[i];
+    return c / mov.size();
   }
-  if (n == 0) {
-    for (int i = 0; i < N; ++i) {
-      if (moving_[i]) sum += y_[i], ++n;
-    }
-  }
-  c0_ = prior_ = centre_ = sum / n;
+  const align::NearestIndex index(ToFloat(y_, base_idx));
+  std::vector<int> nn;
+  std::vector<float> d2;
+  index.Nearest(ToFloat(y_, mov), &nn, &d2);
+  std::vector<int> order = AllIndices(mov.size());
+  const size_t k = std::min(mov.size(), std::max<size_t>(10, mov.size() / 20));
+  std::partial_sort(order.begin(), order.begin() + k, order.end(), [&](int a, int b) { return d2[a] < d2[b]; });
+  for (size_t j = 0; j < k; ++j) c += y_[mov[order[j]]];
+  return c / k;
 }
 
 ExerciseResult Estimator::Run(const std::vector<capture::FrameImages>& images, const hull::HullVolume& volume) {
@@ -997,6 +1040,10 @@ ExerciseResult Estimator::Run(const std::vector<capture::FrameImages>& images, c
   index_all_ = std::make_unique<align::NearestIndex>(model_.points);
   const Rigid3d P = Place();
   r_.exercise_from_model = P;
+  if (std::getenv("MMT_DEBUG")) {
+    std::fprintf(stderr, "placement: %.2f deg, (%.4f %.4f %.4f), cost %.3f px, px %.4f m\n", RotationToAngleAxis(P.rotation).norm() * 57.3,
+                 P.translation.x(), P.translation.y(), P.translation.z(), r_.placement_cost_px, px_m_);
+  }
   y_.resize(model_.points.size());
   n_.resize(model_.points.size());
   for (size_t i = 0; i < y_.size(); ++i) {
@@ -1044,6 +1091,7 @@ ExerciseResult Estimator::Run(const std::vector<capture::FrameImages>& images, c
     ms_joint += t.ElapsedMs();
     t.Reset();
     const int changes = Segment();
+    prior_ = ProximalEnd();
     ms_segment += t.ElapsedMs();
     r_.label_changes.push_back(changes);
     r_.alternations = round + 1;
@@ -1057,15 +1105,7 @@ ExerciseResult Estimator::Run(const std::vector<capture::FrameImages>& images, c
   const Rigid3d inv = P.Inverse();
   r_.centre = inv * centre_;
   r_.centre_cov = inv.rotation * cov_ * inv.rotation.transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov_);
-  Vec3 ev = es.eigenvalues().cwiseMax(0.0);
-  if (hinge_) {
-    // Along the axis the centre is set by the limb's surface, not by the motion.
-    Eigen::Matrix3d Pp = Eigen::Matrix3d::Identity() - axis_ * axis_.transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> ep(Pp * cov_ * Pp);
-    ev = ep.eigenvalues().cwiseMax(0.0);
-  }
-  r_.centre_std_mm = std::sqrt(ev.maxCoeff()) * 1000.0;
+  r_.centre_std_mm = CentreStdMm();
   r_.ill_conditioned = r_.centre_std_mm > o_.ill_conditioned_mm;
   r_.axis = inv.rotation * axis_;
   r_.base_motions = base_;
@@ -1113,16 +1153,37 @@ int KeepLargestComponents(const std::vector<std::vector<int>>& graph, std::vecto
   std::vector<uint8_t>& l = *labels;
   const int N = static_cast<int>(l.size());
   int changes = 0;
-  for (uint8_t value : {uint8_t{1}, uint8_t{0}}) {
+  // The moving part is one piece: smaller pieces of it go back to the rest.
+  {
     std::vector<uint8_t> in(N);
-    for (int i = 0; i < N; ++i) in[i] = l[i] == value;
+    for (int i = 0; i < N; ++i) in[i] = l[i] == 1;
     const std::vector<int> keep = LargestComponent(graph, in);
     for (int i = 0; i < N; ++i) {
-      if (in[i] && !keep[i]) {
-        l[i] = value ? 0 : 1;
-        ++changes;
+      if (in[i] && !keep[i]) l[i] = 0, ++changes;
+    }
+  }
+  // Pieces of the rest that touch the moving part but not the rest's main piece are islands in
+  // it; pieces that touch nothing (a separate surface) stay as they are.
+  std::vector<uint8_t> in(N);
+  for (int i = 0; i < N; ++i) in[i] = l[i] == 0;
+  const std::vector<int> main = LargestComponent(graph, in);
+  std::vector<int> comp(N, -1);
+  for (int s = 0; s < N; ++s) {
+    if (!in[s] || main[s] || comp[s] >= 0) continue;
+    std::vector<int> members, stack = {s};
+    comp[s] = s;
+    bool touches = false;
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      members.push_back(i);
+      for (int j : graph[i]) {
+        if (!in[j]) touches = true;
+        else if (comp[j] < 0) comp[j] = s, stack.push_back(j);
       }
     }
+    if (!touches) continue;
+    for (int i : members) l[i] = 1, ++changes;
   }
   return changes;
 }

@@ -43,6 +43,8 @@ struct ExerciseOptions {
   // Weight of the coverage term against the silhouette term. It pulls only where the rest does not
   // cover the silhouette, so it is biased where the part passes in front of the rest: keep it low.
   double reverse_weight = 0.2;
+  // Weight of the first frame's visual hull (its points on the model) in the model's placement.
+  double placement_hull_weight = 0.0;
   // Colour constancy of the moving part (the model's colours in the cameras facing each point):
   // what fixes a limb's twist about its own axis, which silhouettes hardly show. 0: silhouettes only.
   double color_weight = 0.5;
@@ -98,8 +100,9 @@ ExerciseResult EstimateJoint(const capture::CaptureFolder& capture, const std::s
 // Neighbours within `radius` of every point (FLANN radius search), for segmentation.
 std::vector<std::vector<int>> NeighbourGraph(const std::vector<Eigen::Vector3f>& points, double radius);
 
-// Keeps the largest connected component of each label (0 / 1) and gives the smaller ones to the
-// other label. Returns how many points changed.
+// Keeps the largest connected piece of the moving label (1), the others go to the rest (0); then
+// pieces of the rest enclosed by the moving part join it (a piece touching nothing stays).
+// Returns how many points changed.
 int KeepLargestComponents(const std::vector<std::vector<int>>& graph, std::vector<uint8_t>* labels);
 
 }  // namespace mmt::model

@@ -52,9 +52,9 @@ mmt_add_test(NAME deps_vtk XVFB SOURCES deps/vtk_test.cc
   DEPS VTK::RenderingCore VTK::RenderingOpenGL2 VTK::FiltersSources VTK::IOImage VTK::CommonDataModel)
 vtk_module_autoinit(TARGETS test_deps_vtk MODULES VTK::RenderingOpenGL2 VTK::RenderingCore)
 
-mmt_add_test(NAME cli
+mmt_add_test(NAME cli XVFB
   SOURCES cli/cli_test.cc
-  DEPS mmt::motion mmt::hull nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
+  DEPS mmt::motion mmt::hull mmt::model nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
 target_compile_definitions(test_cli PRIVATE MMT_EXECUTABLE="$<TARGET_FILE:mmt>")
 add_dependencies(test_cli mmt)
 

@@ -1,4 +1,5 @@
-# Small and fast, for tests: one subject, four cameras at 160x120, a few frames of each kind.
+# Small and fast, for tests: one subject, four cameras at 160x120, a few frames of each kind
+# (every joint's exercise, so `mmt model build` runs on it).
 name: quick
 seed: 3
 fps: 30
@@ -14,6 +15,6 @@ subjects:
   - {name: subject1, base: subject1, cell_m: 0.015, target_edge_m: 0.025}
 sequences:
   - {name: turntable, type: turntable, frames: 6}
-  - {name: exercise, type: exercises, frames: 4, joints: [elbow_l, knee_r]}
+  - {name: exercise, type: exercises, frames: 6}
   - {name: throw, type: throw, frames: 4}
   - {name: kungfu, type: kungfu, frames: 4}

@@ -14,6 +14,7 @@
 #include "../support/realdata.h"
 #include "../support/temp_dir.h"
 #include "mmt/body/exercise.h"
+#include "mmt/model/kinematic.h"
 #include "mmt/hull/hull_io.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/text.h"
@@ -197,7 +198,7 @@ TEST(Cli, KilledSynthLeavesOnlyCompleteFilesAndResumes) {
     colors += e.path().parent_path().filename() == "color";
   }
   EXPECT_EQ(temps, 0) << "stale temporary files are cleared";
-  EXPECT_EQ(colors, 4 * (6 + 4 + 4 + 4 + 4)) << "every view of quick.yaml";
+  EXPECT_EQ(colors, 4 * (6 + 8 * 6 + 4 + 4)) << "every view of quick.yaml";
 }
 
 TEST(Cli, RealCmuFrameCounts) {
@@ -261,6 +262,53 @@ TEST(Cli, HullAndTurntableModel) {
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(bad.out.find("sequence: no sequence 'walk'"), std::string::npos) << bad.out;
   EXPECT_FALSE(std::filesystem::exists(dir / "m2" / "turntable"));
+}
+
+// mmt model build on a small scene (8 cameras at 256x192, a 15-frame turntable, 24-frame
+// exercises, so the shoulders' swings stay within the 40-degree search a frame): a model folder
+// that reads back, every part has points, and mmt view renders it.
+TEST(Cli, ModelBuildWritesAModelFolder) {
+  testing::TempDir dir;
+  const auto scene = dir / "small.yaml";
+  WriteFileAtomic(scene,
+                  "name: small_model\nseed: 5\nfps: 30\n"
+                  "rig: {cameras: 8, radius_m: 3.5, height_m: 1.3, look_at: [0.0, 0.0, 0.95], focal_px: 240, width: 256, height: 192}\n"
+                  "subjects:\n  - {name: subject1, base: subject1, cell_m: 0.012, target_edge_m: 0.02}\n"
+                  "sequences:\n  - {name: turntable, type: turntable, frames: 15}\n  - {name: exercise, type: exercises, frames: 24}\n");
+  const CommandResult s = Mmt("synth --scene " + scene.string() + " --out " + (dir / "cap").string());
+  ASSERT_EQ(s.code, 0) << s.out;
+  const auto cap = dir / "cap" / "subject1";
+  const auto out = dir / "model";
+  const CommandResult m = Mmt("model build --capture " + cap.string() + " --out " + out.string() +
+                              " --alternations 1 --moving-points 100 --evaluate --json " + (dir / "m.json").string());
+  ASSERT_EQ(m.code, 0) << m.out;
+  const model::KinematicModel km = model::ReadKinematicModel(out);
+  km.body.Check();
+  std::array<int, body::kNumParts> count{};
+  for (uint8_t l : km.labels) ++count[l];
+  for (int p = 0; p < body::kNumParts; ++p) EXPECT_GT(count[p], 0) << body::PartName(p);
+  EXPECT_EQ(km.voxels.Count(), hull::ReadOccupancy(out / "turntable" / "refined_hull.occ").Count());
+  EXPECT_TRUE(std::filesystem::exists(out / "turntable" / "refined_hull.ply"));
+  const auto jj = nlohmann::json::parse(ReadTextFile(out / "joints.json"));
+  for (int j = 0; j < body::kNumJoints; ++j) EXPECT_TRUE(jj["joints"].contains(body::JointTable(j).name));
+  const auto mj = nlohmann::json::parse(ReadTextFile(dir / "m.json"));
+  for (const char* k : {"joint_err_mm_mean", "joint_err_mm_max", "hinge_err_deg_mean", "label_accuracy"}) {
+    ASSERT_TRUE(mj["metrics"].contains(k)) << k;
+    EXPECT_TRUE(std::isfinite(mj["metrics"][k].get<double>())) << k;
+  }
+  // At 1.5 cm a pixel, one round and 100 points a frame the model is coarse, but joints and parts
+  // are where they belong.
+  EXPECT_GT(mj["metrics"]["label_accuracy"].get<double>(), 0.85);
+  EXPECT_LT(mj["metrics"]["joint_err_mm_mean"].get<double>(), 40.0);
+  const CommandResult v = Mmt("view " + out.string() + " --snapshot " + (dir / "v.png").string() + " --size 400");
+  ASSERT_EQ(v.code, 0) << v.out;
+  EXPECT_FALSE(cv::imread((dir / "v.png").string()).empty());
+
+  // A capture without the exercises: one line naming the missing sequence, no model written.
+  const CommandResult bad = Mmt("model build --capture " + cap.string() + " --out " + (dir / "m2").string() + " --exercise-prefix ex_");
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.out.find("no exercise sequence 'ex_shoulder_l'"), std::string::npos) << bad.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "m2" / "model.yaml"));
 }
 
 // mmt bench hull writes the keys issue 4 names (on the small scene, no sweeps).

@@ -1201,7 +1201,14 @@ ExerciseResult EstimateJoint(const capture::CaptureFolder& capture, const std::s
   std::vector<capture::FrameImages> frames(seq.frames);
   ParallelFor(seq.frames, [&](int f) { frames[f] = capture.LoadFrame(sequence, f, options.color_weight > 0 && !model.colors.empty()); }, options.threads);
   const hull::HullVolume volume = CaptureVolume(capture, hull::HullVolume{});
-  ExerciseResult r = EstimateJoint(capture.rig().cameras, frames, model, body::JointTable(joint).dof == 1, volume, options);
+  ExerciseResult r;
+  try {
+    r = EstimateJoint(capture.rig().cameras, frames, model, body::JointTable(joint).dof == 1, volume, options);
+  } catch (const InputError&) {
+    throw;
+  } catch (const Error& e) {
+    throw Error(capture.dir().string() + ": sequence " + sequence + " (joint " + body::JointTable(joint).name + "): " + e.what());
+  }
   r.sequence = sequence;
   r.joint = joint;
   return r;

@@ -112,3 +112,59 @@ RgbImage CoverageMosaic(const std::vector<Image8>& colors, const std::vector<Ima
 }
 
 }  // namespace mmt::viz
+
+namespace mmt::viz {
+
+HullView BuildModelView(const hull::OccupancyGrid& grid, const hull::SurfaceCloud& surface,
+                        const std::vector<Eigen::Matrix<uint8_t, 3, 1>>& part_colors, const body::BodyModel& model) {
+  if (part_colors.size() != surface.points.size()) throw Error("model view: one colour per surface point is needed");
+  hull::SurfaceCloud s = surface;
+  s.colors = part_colors;
+  s.seen_by.assign(s.points.size(), 1);
+  if (s.voxels.size() != s.points.size()) {
+    s.voxels.clear();
+    for (const auto& p : s.points) {
+      const Eigen::Vector3d q = (p.cast<double>() - grid.origin) / grid.voxel;
+      s.voxels.emplace_back(static_cast<int>(std::floor(q.x())), static_cast<int>(std::floor(q.y())), static_cast<int>(std::floor(q.z())));
+    }
+  }
+  HullView v;
+  v.scene.meshes.push_back(VoxelFaces(grid, &s));
+  v.scene.meshes.back().opacity = 0.55;  // the skeleton shows through
+  AddSkeleton(model, body::RestPose(model), Eigen::Vector3d(0.1, 0.1, 0.1), &v.scene);
+  SphereSet joints;
+  joints.radius_m = 0.025;
+  joints.color = Eigen::Vector3d(0.85, 0.1, 0.1);
+  LineSet axes;
+  axes.color = Eigen::Vector3d(0.0, 0.0, 0.0);
+  axes.width_px = 4.0;
+  for (int j = 0; j < body::kNumJoints; ++j) {
+    joints.centers.push_back(model.joint_in_rest[j]);
+    if (body::JointTable(j).dof != 1) continue;
+    const Eigen::Vector3d a = model.HingeAxis(j).normalized();
+    axes.points.push_back(model.joint_in_rest[j] - 0.15 * a);
+    axes.points.push_back(model.joint_in_rest[j] + 0.15 * a);
+    axes.segments.emplace_back(static_cast<int>(axes.points.size()) - 2, static_cast<int>(axes.points.size()) - 1);
+  }
+  v.scene.spheres.push_back(joints);
+  v.scene.lines.push_back(axes);
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+  for (const auto& p : s.points) {
+    lo = lo.cwiseMin(p.cast<double>());
+    hi = hi.cwiseMax(p.cast<double>());
+  }
+  const Eigen::Vector3d centre = 0.5 * (lo + hi);
+  const double radius = 0.5 * (hi - lo).norm();
+  // The subject faces -Y in the rest frame: look from the front, a little to its left and above.
+  const Eigen::Vector3d dir = Eigen::Vector3d(0.45, -1.0, 0.25).normalized();
+  v.camera.target = centre;
+  v.camera.eye = centre + dir * radius / std::tan(0.5 * v.camera.view_angle_deg * M_PI / 180.0) * 1.1;
+  v.camera.up = Eigen::Vector3d::UnitZ();
+  TextLabel t;
+  t.text = "parts (left / right): torso grey, upper arms red / blue, forearms orange / cyan, thighs green / purple, shanks yellow / pink";
+  t.size_pt = 14;
+  v.scene.labels.push_back(t);
+  return v;
+}
+
+}  // namespace mmt::viz

@@ -64,6 +64,7 @@ SubjectFigures RunSubject(const synth::Scene& scene, const std::string& subject,
   std::printf("%s %s: joint error mean %.1f mm, max %.1f mm; hinge axis %.2f deg; labels %.4f; %.0f s\n", scene.name.c_str(),
               subject.c_str(), f.accuracy.joint_err_mm_mean, f.accuracy.joint_err_mm_max, f.accuracy.hinge_err_deg_mean,
               f.accuracy.label_accuracy, f.ms_total / 1000);
+  std::fflush(stdout);
   return f;
 }
 
@@ -167,6 +168,7 @@ void Sweep(const fs::path& capture_dir, const BenchModelOptions& o, const std::s
         << Fmt(row.err_max) << ',' << Fmt(row.hinge) << ',' << Fmt(row.ms) << ',' << Fmt(tt_ms) << '\n';
     std::printf("sweep %s voxel %.1f mm, %d points, %d iterations: joint error %.1f mm (max %.1f), hinge %.2f deg, %.0f ms a joint\n",
                 p.sweep.c_str(), p.voxel * 1000, p.points, p.iterations, row.err_mean, row.err_max, row.hinge, row.ms);
+    std::fflush(stdout);
   }
   // Each series runs through the default point, sorted by its parameter.
   auto series = [&](const std::string& name, viz::ChartSeries* s, auto key) {

@@ -58,7 +58,7 @@ struct ExerciseOptions {
   // exercised over a small range from running away; its uncertainty is reported either way.
   double prior_sigma_m = 0.04;
   double ill_conditioned_mm = 10.0;  // a centre with a larger standard deviation is flagged
-  int solver_iterations = 12;
+  int solver_iterations = 25;   // the sweep (docs/model_sweep.csv): 12 -> 25 took the joint error from 6.6 to 2.7 mm
   int threads = 0;
 };
 

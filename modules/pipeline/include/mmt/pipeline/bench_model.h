@@ -24,7 +24,7 @@ struct BenchModelOptions {
   std::filesystem::path sweep_dir;
   std::vector<double> sweep_voxels_m = {0.010, 0.0075};
   std::vector<int> sweep_points = {100, 400};
-  std::vector<int> sweep_iterations = {6, 25};
+  std::vector<int> sweep_iterations = {6, 12};
   int threads = 0;
   bool progress = true;
 };

@@ -2,8 +2,8 @@
 // Articulated shape from silhouette across time on one joint's exercise sequence (the paper's
 // section 3, Cheung's articulated SFSAT): the subject's surface points from the turntable are
 // placed into the exercise's first frame, split into the part that moves and the rest, the motion
-// of each is estimated frame by frame against the silhouettes (distance transforms in Ceres) and
-// the frame's visual hull (FLANN correspondences), and the joint centre consistent with both
+// of each is estimated frame by frame against the silhouettes (distance transforms in Ceres, the
+// silhouette pixels the rest leaves uncovered, colours), and the joint centre consistent with both
 // motions is solved for; hinges (elbows, knees) also give their axis. Segmentation and alignment
 // alternate until the labels stop changing (docs/kinematic_model.md).
 
@@ -38,8 +38,7 @@ struct ExerciseOptions {
   double stable_fraction = 0.002;  // stop when fewer labels than this share change in a round
   double cap_px = 20.0;          // silhouette distances are capped here when scoring
   double segment_px = 1.0;       // evidence (pixels, summed over frames) a label needs
-  double hull_voxel_m = 0.01;    // per-frame visual hull (the reverse, coverage term)
-  double unexplained_m = 0.025;  // hull points farther than this from the rest belong to the moving part
+  double hull_voxel_m = 0.01;    // the first frame's visual hull (where the placement starts)
   // Weight of the coverage term against the silhouette term. It pulls only where the rest does not
   // cover the silhouette, so it is biased where the part passes in front of the rest: keep it low.
   double reverse_weight = 0.2;

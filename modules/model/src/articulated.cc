@@ -384,15 +384,18 @@ Rigid3d Estimator::Place() {
           problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FreeTerm, 3, 3, 3>(term), new ceres::CauchyLoss(2.0), w, t);
         }
       }
-      // The hull points must lie on the model: matches at the current placement.
-      const Rigid3d inv = m.Inverse();
-      std::vector<Eigen::Vector3f> q;
-      for (int h : hull_idx) q.push_back((inv * f0.hull[h].cast<double>()).cast<float>());
+      // The hull points must lie on the model: matches at the current placement (only when the
+      // term has a weight; by default it has none).
+      const double wr = o_.placement_hull_weight * std::sqrt(static_cast<double>(cams_.size()) * sub.size() / hull_idx.size()) / px_m_;
       std::vector<int> nn;
       std::vector<float> d2;
-      index.Nearest(q, &nn, &d2);
-      const double wr = o_.placement_hull_weight * std::sqrt(static_cast<double>(cams_.size()) * sub.size() / hull_idx.size()) / px_m_;
-      for (size_t j = 0; j < hull_idx.size() && wr > 0; ++j) {
+      if (wr > 0) {
+        const Rigid3d inv = m.Inverse();
+        std::vector<Eigen::Vector3f> q;
+        for (int h : hull_idx) q.push_back((inv * f0.hull[h].cast<double>()).cast<float>());
+        index.Nearest(q, &nn, &d2);
+      }
+      for (size_t j = 0; j < nn.size(); ++j) {
         if (nn[j] < 0) continue;
         auto* term = new FreeTerm;
         term->kind = kHull;

@@ -2,6 +2,7 @@
 // mmt model build: the turntable and every joint exercise, merged into the 9-part kinematic model.
 
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 
 #include "commands.h"
@@ -152,6 +153,8 @@ void AddModelCommands(CLI::App& app) {
   jt->add_option("--alternations", ja->options.alternations, "segmentation / alignment rounds at most")->capture_default_str();
   jt->add_option("--color-weight", ja->options.color_weight, "weight of colour constancy (0: silhouettes only)")->capture_default_str();
   jt->add_option("--exclusion", ja->options.joint_exclusion_m, "fit the part to points farther than this from the joint (m)")->capture_default_str();
+  jt->add_option("--csp-weight", ja->options.csp_weight, "weight of the frames' colored surface points on the part")->capture_default_str();
+  jt->add_option("--csp-max-edge", ja->options.csp_max_edge_m, "CSPs from bounding edges at most this long (m)")->capture_default_str();
   jt->add_option("--reverse-weight", ja->options.reverse_weight, "weight of the silhouette coverage term")->capture_default_str();
   jt->add_option("--smooth", ja->options.smooth_px_per_deg, "pixels per degree of change from the previous frame")->capture_default_str();
   jt->add_option("--threads", ja->options.threads, "worker threads (0: all)")->capture_default_str();
@@ -163,9 +166,24 @@ void AddModelCommands(CLI::App& app) {
     const auto tt = std::filesystem::path(ja->model_dir) / "turntable";
     const hull::SurfaceCloud s = hull::ReadSurfacePly(tt / "refined_hull.ply");
     const model::ModelSurface ms = model::ToModelSurface(s, hull::ReadOccupancy(tt / "refined_hull.occ").voxel);
-    const model::ExerciseResult r = model::EstimateJoint(cap, seq, j, ms, ja->options);
     // Truth, when the capture has it: the joint's DOF per frame.
     const auto truth = cap.dir() / "truth" / seq / "poses.csv";
+    model::ExerciseOptions options = ja->options;
+    if (std::getenv("MMT_DEBUG") && std::filesystem::exists(cap.dir() / "truth" / "model.yaml")) {
+      // The true motions of the part and of the rest, for the estimator's diagnostics.
+      const body::BodyModel bm = body::ReadBodyModel(cap.dir() / "truth" / "model.yaml");
+      const body::JointInfo& info = body::JointTable(j);
+      body::Pose p0, p;
+      if (body::ReadPoseRow(truth, 0, &p0)) {
+        const auto w0 = body::WorldFromParts(bm, p0);
+        for (int f = 0; body::ReadPoseRow(truth, f, &p); ++f) {
+          const auto w = body::WorldFromParts(bm, p);
+          options.truth_base.push_back(w[info.parent_part] * w0[info.parent_part].Inverse());
+          options.truth_moving.push_back(w[info.child_part] * w0[info.child_part].Inverse());
+        }
+      }
+    }
+    const model::ExerciseResult r = model::EstimateJoint(cap, seq, j, ms, options);
     std::printf("frame  angle_deg  true_deg  base_deg  base_mm\n");
     for (int f = 0; f < r.frames; ++f) {
       body::Pose p;

@@ -20,6 +20,7 @@
 #include "mmt/core/parallel.h"
 #include "mmt/core/rotation.h"
 #include "mmt/core/timer.h"
+#include "mmt/hull/csp.h"
 #include "mmt/model/turntable.h"
 
 namespace mmt::model {
@@ -42,6 +43,7 @@ struct Frame {
   std::vector<std::unique_ptr<ColorGrid>> color_grid;
   std::vector<std::unique_ptr<ColorInterp>> color;
   std::vector<Eigen::Vector3f> hull;
+  std::vector<Vec3> csp;  // Colored Surface Points: points on the true surface, from silhouette edges and colour
 };
 
 // Up to `max` indices spread evenly over `from`.
@@ -268,13 +270,18 @@ class Estimator {
   void Observe(const std::vector<capture::FrameImages>& images, const hull::HullVolume& volume);
   Rigid3d Place();
   Rigid3d AlignBase(int t, const Rigid3d& start, const std::vector<int>& points) const;
-  Rigid3d AlignMoving(int t, const std::vector<Rigid3d>& candidates, const Rigid3d& previous) const;
+  Rigid3d AlignMoving(int t, const std::vector<Rigid3d>& candidates, const Rigid3d& previous, bool slides, bool twists) const;
   using Pixels = std::vector<std::vector<Eigen::Vector2d>>;
   Pixels Unexplained(int t, int max_per_camera) const;
   std::vector<std::vector<Eigen::Vector2d>> ProjectMoving(int t, const Rigid3d& g, const std::vector<int>& pts) const;
   void MatchPixels(const Pixels& un, const std::vector<std::vector<Eigen::Vector2d>>& proj, std::vector<std::vector<int>>* match,
                    std::vector<std::vector<double>>* dist) const;
-  double ScoreMoving(int t, const Rigid3d& g, const std::vector<int>& fwd, const Pixels& un, const std::vector<int>& cover) const;
+  double ScoreMoving(int t, const Rigid3d& g, const std::vector<int>& fwd, const Pixels& un, const std::vector<int>& cover,
+                     const std::vector<Vec3>& csp = {}) const;
+  void IndexParts();
+  std::vector<Vec3> UnexplainedCsps(int t, int max) const;
+  double CspScore(const Rigid3d& g, const std::vector<Vec3>& csp) const;
+  void AddCspTerms(const Rigid3d& g, const std::vector<Vec3>& csp, int forward, const std::function<void(Term*)>& add) const;
   bool Faces(int t, const Rigid3d& g, int i, int k, Vec3* world) const;
   double ColorScore(int t, const Rigid3d& g, const std::vector<int>& pts) const;
   void AddColorTerms(int t, const Rigid3d& g, const std::vector<int>& pts, int forward, const std::function<void(Term*)>& add) const;
@@ -307,6 +314,7 @@ class Estimator {
   std::vector<std::vector<int>> graph_;
   std::vector<Rigid3d> base_;     // B_t
   std::vector<Rigid3d> rel_;      // G_t: moving relative to the rest, y_t = B_t G_t y
+  std::vector<Rigid3d> free_rel_; // the same before the joint constraint (diagnostics)
   Vec3 c0_ = Vec3::Zero();        // centre the free motions turn about (the boundary of the part)
   Vec3 centre_ = Vec3::Zero();    // joint centre (exercise coordinates)
   Vec3 prior_ = Vec3::Zero();
@@ -314,6 +322,9 @@ class Estimator {
   Eigen::Matrix3d floor_cov_ = Eigen::Matrix3d::Zero();  // the same at a quarter-pixel noise: conditioning alone
   Vec3 axis_ = Vec3::UnitX();
   std::unique_ptr<align::NearestIndex> index_all_;
+  // The rest's and the moving part's points (exercise frame 0), for matching CSPs.
+  std::unique_ptr<align::NearestIndex> base_index_, moving_index_;
+  std::vector<int> base_ids_, moving_ids_;
   ExerciseResult r_;
 };
 
@@ -351,6 +362,18 @@ void Estimator::Observe(const std::vector<capture::FrameImages>& images, const h
           }
         }
         if (t == 0) f.hull = hull::ExtractSurface(hull::CarveHull(cams_, masks, ho), {}, {}, 1).points;
+        if (t > 0 && !f.colors.empty() && o_.csp_weight > 0) {
+          hull::HullOptions ch;
+          ch.volume = volume;
+          ch.threads = 1;
+          std::vector<const Image8*> colors;
+          for (const Image8& c : f.colors) colors.push_back(&c);
+          hull::CspOptions co;
+          co.threads = 1;
+          for (const hull::Csp& c : hull::ComputeCsps(cams_, masks, colors, hull::CarveHull(cams_, masks, ch), co)) {
+            if (o_.csp_max_edge_m <= 0 || c.edge_length <= o_.csp_max_edge_m) f.csp.push_back(c.point.cast<double>());
+          }
+        }
       },
       o_.threads);
 }
@@ -594,12 +617,81 @@ void Estimator::AddColorTerms(int t, const Rigid3d& g, const std::vector<int>& p
   }
 }
 
-double Estimator::ScoreMoving(int t, const Rigid3d& g, const std::vector<int>& fwd, const Pixels& un, const std::vector<int>& cover) const {
+void Estimator::IndexParts() {
+  base_ids_.clear();
+  moving_ids_.clear();
+  for (size_t i = 0; i < y_.size(); ++i) (moving_[i] ? moving_ids_ : base_ids_).push_back(static_cast<int>(i));
+  base_index_ = std::make_unique<align::NearestIndex>(ToFloat(y_, base_ids_));
+  moving_index_ = std::make_unique<align::NearestIndex>(ToFloat(y_, moving_ids_));
+}
+
+// The CSPs of frame t that the rest, moved by B_t, does not explain (none of its points within
+// 1.5 cm), in exercise frame-0 coordinates of the rest (B_t^-1 q): the moving part's surface.
+std::vector<Vec3> Estimator::UnexplainedCsps(int t, int max) const {
+  const Frame& f = frames_[t];
+  if (f.csp.empty() || !base_index_) return {};
+  const Rigid3d inv = base_[t].Inverse();
+  std::vector<Eigen::Vector3f> q;
+  for (const Vec3& c : f.csp) q.push_back((inv * c).cast<float>());
+  std::vector<int> nn;
+  std::vector<float> d2;
+  base_index_->Nearest(q, &nn, &d2);
+  const double r = std::max(0.015, 3.0 * model_.voxel);
+  std::vector<Vec3> out;
+  for (size_t j = 0; j < q.size(); ++j) {
+    if (d2[j] > r * r) out.push_back(q[j].cast<double>());
+  }
+  std::vector<Vec3> spread;
+  for (int j : Spread(AllIndices(out.size()), max)) spread.push_back(out[j]);
+  return spread;
+}
+
+// Mean distance (pixels at the subject, capped) of unexplained CSPs to the moving part at g.
+double Estimator::CspScore(const Rigid3d& g, const std::vector<Vec3>& csp) const {
+  if (csp.empty() || !moving_index_ || moving_ids_.empty()) return 0.0;
+  const Rigid3d inv = g.Inverse();
+  std::vector<Eigen::Vector3f> q;
+  for (const Vec3& c : csp) q.push_back((inv * c).cast<float>());
+  std::vector<int> nn;
+  std::vector<float> d2;
+  moving_index_->Nearest(q, &nn, &d2);
+  double sum = 0;
+  for (float d : d2) sum += std::min(std::sqrt(static_cast<double>(d)) / px_m_, static_cast<double>(cap_));
+  return sum / csp.size();
+}
+
+// Point-to-plane terms of the unexplained CSPs against their nearest moving points at g, in
+// pixels at the subject; their weight balances them against the `forward` silhouette terms.
+void Estimator::AddCspTerms(const Rigid3d& g, const std::vector<Vec3>& csp, int forward, const std::function<void(Term*)>& add) const {
+  if (csp.empty() || !moving_index_ || moving_ids_.empty() || o_.csp_weight <= 0) return;
+  const Rigid3d inv = g.Inverse();
+  std::vector<Eigen::Vector3f> q;
+  for (const Vec3& c : csp) q.push_back((inv * c).cast<float>());
+  std::vector<int> nn;
+  std::vector<float> d2;
+  moving_index_->Nearest(q, &nn, &d2);
+  const double w = o_.csp_weight * std::sqrt(static_cast<double>(forward) / csp.size()) / px_m_;
+  for (size_t j = 0; j < csp.size(); ++j) {
+    if (nn[j] < 0) continue;
+    const int i = moving_ids_[nn[j]];
+    Term term;
+    term.kind = kHull;
+    term.h0 = csp[j];
+    term.m = y_[i];
+    term.n = n_[i];
+    term.weight = w;
+    add(&term);
+  }
+}
+
+double Estimator::ScoreMoving(int t, const Rigid3d& g, const std::vector<int>& fwd, const Pixels& un, const std::vector<int>& cover,
+                              const std::vector<Vec3>& csp) const {
   const Rigid3d m = base_[t] * g;
   double f = 0;
   for (int i : fwd) f += PointCost(cams_, frames_[t], m * y_[i], cap_);
   f /= std::max<size_t>(fwd.size(), 1);
   f += o_.color_weight * ColorScore(t, g, fwd);
+  f += o_.csp_weight * CspScore(g, csp);
   std::vector<std::vector<int>> match;
   std::vector<std::vector<double>> dist;
   MatchPixels(un, ProjectMoving(t, g, cover), &match, &dist);
@@ -639,7 +731,7 @@ void Estimator::AddPixelTerms(int t, const Rigid3d& g, const Pixels& un, const s
 
 // The moving part's motion in frame t, relative to the rest: the candidates scored, the best few
 // refined in Ceres (silhouettes forward, unexplained silhouette pixels backward), the best kept.
-Rigid3d Estimator::AlignMoving(int t, const std::vector<Rigid3d>& candidates, const Rigid3d& previous) const {
+Rigid3d Estimator::AlignMoving(int t, const std::vector<Rigid3d>& candidates, const Rigid3d& previous, bool slides, bool twists) const {
   const std::vector<int> mov = FitPoints();
   const std::vector<int> fwd = Spread(mov, o_.moving_points);
   const std::vector<int> fwd_small = Spread(mov, std::max(50, o_.moving_points / 3));
@@ -648,6 +740,9 @@ Rigid3d Estimator::AlignMoving(int t, const std::vector<Rigid3d>& candidates, co
   for (size_t k = 0; k < un.size(); ++k) {
     for (int j : Spread(AllIndices(un[k].size()), 20)) un_small[k].push_back(un[k][j]);
   }
+  const std::vector<Vec3> csp = UnexplainedCsps(t, 400);
+  std::vector<Vec3> csp_small;
+  for (int j : Spread(AllIndices(csp.size()), 100)) csp_small.push_back(csp[j]);
 
   // Silhouettes of a limb tie between a swing and the same swing with a twist about the limb's
   // axis; exercises move smoothly, so among equals the motion nearest the previous frame's wins.
@@ -657,7 +752,7 @@ Rigid3d Estimator::AlignMoving(int t, const std::vector<Rigid3d>& candidates, co
   std::vector<double> score(candidates.size());
   ParallelFor(
       static_cast<int>(candidates.size()),
-      [&](int c) { score[c] = ScoreMoving(t, candidates[c], fwd_small, un_small, fwd_small) + smooth(candidates[c]); }, o_.threads);
+      [&](int c) { score[c] = ScoreMoving(t, candidates[c], fwd_small, un_small, fwd_small, csp_small) + smooth(candidates[c]); }, o_.threads);
   std::vector<int> order = AllIndices(candidates.size());
   std::sort(order.begin(), order.end(), [&](int a, int b) { return score[a] < score[b]; });
   const int refine = std::min<int>(2, order.size());
@@ -686,6 +781,7 @@ Rigid3d Estimator::AlignMoving(int t, const std::vector<Rigid3d>& candidates, co
       }
       AddPixelTerms(t, g, un, fwd, static_cast<int>(fwd.size() * cams_.size()), [&](Term* term) { add(term, new ceres::HuberLoss(3.0)); });
       AddColorTerms(t, g, fwd, static_cast<int>(fwd.size() * cams_.size()), [&](Term* term) { add(term, new ceres::CauchyLoss(1.0)); });
+      AddCspTerms(g, csp, static_cast<int>(fwd.size() * cams_.size()), [&](Term* term) { add(term, new ceres::CauchyLoss(1.0)); });
       ceres::Solver::Summary s;
       ceres::Solve(Solver(o_.solver_iterations), &problem, &s);
       g = RotationAbout(Vec3(w[0], w[1], w[2]), c0_, Vec3(tt[0], tt[1], tt[2]));
@@ -698,12 +794,42 @@ Rigid3d Estimator::AlignMoving(int t, const std::vector<Rigid3d>& candidates, co
       refine,
       [&](int s) {
         refined[s] = refine_one(candidates[order[s]]);
-        final_score[s] = ScoreMoving(t, refined[s], fwd, un, fwd) + smooth(refined[s]);
+        final_score[s] = ScoreMoving(t, refined[s], fwd, un, fwd, csp) + smooth(refined[s]);
       },
       o_.threads);
   int best = 0;
   for (int s = 1; s < refine; ++s) {
     if (final_score[s] < final_score[best]) best = s;
+  }
+  // A limb's silhouettes hardly change when it slides along its own axis or twists about it, and
+  // the skin near the joint (which moves with both sides) pulls it in: such moves of the best,
+  // scored, and the best of them refined when it scores better.
+  // The limb's axis: the long axis of its points through their mean.
+  const Vec3 bone = LongAxisOf(mov);
+  Vec3 mean = Vec3::Zero();
+  for (int i : mov) mean += y_[i];
+  mean /= std::max<size_t>(mov.size(), 1);
+  for (int pass = 0; pass < (slides || twists ? 2 : 0); ++pass) {
+    std::vector<Rigid3d> var;
+    if (slides) {
+      for (double d : {-0.04, -0.03, -0.02, -0.01, 0.01, 0.02, 0.03, 0.04}) var.push_back(refined[best] * Rigid3d(Eigen::Matrix3d::Identity(), d * bone));
+    }
+    if (twists) {
+      for (double a : {-30.0, -20.0, -10.0, -5.0, 5.0, 10.0, 20.0, 30.0}) var.push_back(refined[best] * RotationAbout(bone * a * M_PI / 180, mean));
+    }
+    std::vector<double> vs(var.size());
+    ParallelFor(
+        static_cast<int>(var.size()), [&](int v) { vs[v] = ScoreMoving(t, var[v], fwd, un, fwd, csp) + smooth(var[v]); }, o_.threads);
+    const int vb = static_cast<int>(std::min_element(vs.begin(), vs.end()) - vs.begin());
+    // Taken only when clearly better (1 %): where the score is flat, noise must not move the limb.
+    const double bar = 0.99 * final_score[best];
+    if (vs[vb] >= bar) break;
+    const Rigid3d g = refine_one(var[vb]);
+    const double gs = ScoreMoving(t, g, fwd, un, fwd, csp) + smooth(g);
+    if (std::getenv("MMT_DEBUG")) std::fprintf(stderr, "frame %d: variation %d %.3f -> refined %.3f (best %.3f)\n", t, vb, vs[vb], gs, final_score[best]);
+    if (gs >= bar) break;
+    refined[best] = g;
+    final_score[best] = gs;
   }
   if (std::getenv("MMT_DEBUG")) {
     std::fprintf(stderr, "frame %d: identity score %.3f (fwd %.3f); top:", t, ScoreMoving(t, candidates[0], fwd_small, un_small, fwd_small),
@@ -820,6 +946,8 @@ void Estimator::Bundle() {
     const Pixels un = Unexplained(t, 40);
     AddPixelTerms(t, rel_[t], un, fwd, static_cast<int>(fwd.size() * cams_.size()), [&](Term* term) { add(term, t, new ceres::HuberLoss(3.0)); });
     AddColorTerms(t, rel_[t], fwd, static_cast<int>(fwd.size() * cams_.size()), [&](Term* term) { add(term, t, new ceres::CauchyLoss(1.0)); });
+    AddCspTerms(rel_[t], UnexplainedCsps(t, 300), static_cast<int>(fwd.size() * cams_.size()),
+                [&](Term* term) { add(term, t, new ceres::CauchyLoss(1.0)); });
   }
   problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CentrePrior, 3, 3>(new CentrePrior{prior_, 1.0 / o_.prior_sigma_m}), nullptr, c);
   // A centre the motions do not pin down (ill-conditioned) stays where the least squares with its
@@ -887,22 +1015,25 @@ Vec3 Estimator::LongAxisOf(const std::vector<int>& pts) const {
   return a.dot(mean - centre_) < 0 ? Vec3(-a) : a;
 }
 
-// A hinge leaves its centre free along the axis: it goes midway between where the axis leaves
-// the limb on either side (the surface points nearest the axis line).
+// A hinge leaves its centre free along the axis: it goes midway between the limb's sides along
+// the axis, from the moving points in a thin slab across the limb at the joint (a slab rather
+// than the axis line itself, whose points one side may lack). Kept where the extent is too thin
+// to be a limb's.
 void Estimator::CentreOnAxis() {
-  // The moving part's points near the axis line: its two ends along the axis are the limb's sides.
-  const double near = 1.5 * model_.voxel, reach = 0.10;
+  const double reach = 0.10, slab = std::max(0.015, 3.0 * model_.voxel);
+  Vec3 bone = LongAxisOf(FitPoints());
+  bone = (bone - bone.dot(axis_) * axis_).normalized();
   double plus = -1e9, minus = 1e9;
   for (size_t i = 0; i < y_.size(); ++i) {
     if (!moving_[i]) continue;
     const Vec3 d = y_[i] - centre_;
     const double s = d.dot(axis_);
-    if (std::abs(s) > reach || (d - s * axis_).norm() > near) continue;
+    if (std::abs(s) > reach || std::abs(d.dot(bone)) > slab) continue;
     plus = std::max(plus, s);
     minus = std::min(minus, s);
   }
   if (std::getenv("MMT_DEBUG")) std::fprintf(stderr, "on axis: plus %.4f minus %.4f\n", plus, minus);
-  if (plus > -1e8 && minus < 1e8) centre_ += 0.5 * (plus + minus) * axis_;
+  if (plus - minus > 0.03 && plus - minus < 2 * reach) centre_ += 0.5 * (plus + minus) * axis_;
 }
 
 // Evidence per point: its silhouette cost when it stays with the rest minus when it moves with
@@ -928,7 +1059,7 @@ int Estimator::Segment() {
     if (evidence_[i] > o_.segment_px) label[i] = 1;
     else if (evidence_[i] < -o_.segment_px) label[i] = 0;
   }
-  for (int value : {1, 0}) {
+  for (int value : {1}) {
     std::vector<uint8_t> in(N, 0);
     for (int i = 0; i < N; ++i) in[i] = label[i] == value;
     const std::vector<int> comp = LargestComponent(graph_, in);
@@ -949,6 +1080,14 @@ int Estimator::Segment() {
         queue.push_back(j);
       }
     }
+  }
+  // Near the joint the motion shows little (skin there blends both sides' motions): points without
+  // clear evidence go by the side of the joint's plane, normal to the part's long axis, they lie on.
+  const Vec3 bone = LongAxisOf(FitPoints());
+  const double r2 = o_.joint_plane_radius_m * o_.joint_plane_radius_m;
+  for (int i = 0; i < N; ++i) {
+    if (std::abs(evidence_[i]) > o_.segment_px || (y_[i] - centre_).squaredNorm() > r2) continue;
+    label[i] = (y_[i] - centre_).dot(bone) > 0 ? 1 : 0;
   }
   std::vector<uint8_t> next(N);
   for (int i = 0; i < N; ++i) next[i] = label[i] == 1 ? 1 : 0;
@@ -1069,6 +1208,7 @@ ExerciseResult Estimator::Run(const std::vector<capture::FrameImages>& images, c
     const std::vector<int> sub = Spread(base_idx, o_.base_points);
     const std::vector<Rigid3d> base_prev = base_;
     ParallelFor(F - 1, [&](int k) { base_[k + 1] = AlignBase(k + 1, base_prev[k + 1], sub); }, o_.threads);
+    IndexParts();
     const std::vector<Rigid3d> prev = rel_;
     for (int f = 1; f < F; ++f) {
       // The first round searches; later ones refine the last round's motion under the new labels.
@@ -1083,9 +1223,12 @@ ExerciseResult Estimator::Run(const std::vector<capture::FrameImages>& images, c
           for (double deg = 10; deg <= 40; deg += 10) cand.push_back(RotationAbout(ax * deg * M_PI / 180, centre_) * rel_[f - 1]);
         }
       }
-      rel_[f] = AlignMoving(f, cand, rel_[f - 1]);
+      // Slides of the limb from the start, twists once the segmentation has had a round (the axis of
+      // a part segmented in part is not the limb's).
+      rel_[f] = AlignMoving(f, cand, rel_[f - 1], o_.limb_moves, o_.limb_moves && round > 0);
     }
     ms_align += t.ElapsedMs();
+    free_rel_ = rel_;
     t.Reset();
     SolveCentre();
     Bundle();
@@ -1099,6 +1242,77 @@ ExerciseResult Estimator::Run(const std::vector<capture::FrameImages>& images, c
     r_.label_changes.push_back(changes);
     r_.alternations = round + 1;
     if (changes <= o_.stable_fraction * y_.size()) break;
+  }
+  if (std::getenv("MMT_DEBUG") && o_.truth_moving.size() == static_cast<size_t>(F) && o_.truth_base.size() == static_cast<size_t>(F)) {
+    // The cost at the true motions against the estimate's: a biased cost or a missed minimum.
+    const std::vector<int> fwd = Spread(FitPoints(), o_.moving_points);
+    Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
+    Vec3 Atb = Vec3::Zero();
+    for (int f = 1; f < F; ++f) {
+      const Rigid3d g = o_.truth_base[f].Inverse() * o_.truth_moving[f];
+      const Eigen::Matrix3d A = Eigen::Matrix3d::Identity() - g.rotation;
+      AtA += A.transpose() * A;
+      Atb += A.transpose() * g.translation;
+    }
+    const Vec3 ct = AtA.ldlt().solve(Atb);
+    const Vec3 bone = LongAxisOf(FitPoints());
+    std::fprintf(stderr, "truth centre (exercise) (%.4f %.4f %.4f), estimate (%.4f %.4f %.4f); bone (%.3f %.3f %.3f)\n", ct.x(), ct.y(), ct.z(),
+                 centre_.x(), centre_.y(), centre_.z(), bone.x(), bone.y(), bone.z());
+    for (int f = 1; f < F; ++f) {
+      const Rigid3d gt = o_.truth_base[f].Inverse() * o_.truth_moving[f];
+      // The error as a motion of frame 0's points: E = G_true^-1 G_est.
+      const Rigid3d e = gt.Inverse() * free_rel_[f];
+      const Vec3 w = RotationToAngleAxis(e.rotation);
+      const Vec3 ah = w / (w.norm() + 1e-12);
+      if (f == 1) std::fprintf(stderr, "  (free motions, before the joint constraint)\n");
+      std::fprintf(stderr, "  err %d: %.1f deg about (%.2f %.2f %.2f), |bone.axis| %.2f, moves true centre %.1f mm (along axis %.1f), slide %.1f mm\n", f,
+                   w.norm() * 57.3, ah.x(), ah.y(), ah.z(), std::abs(bone.dot(ah)), (e * ct - ct).norm() * 1000, (e * ct - ct).dot(ah) * 1000,
+                   e.translation.dot(ah) * 1000);
+    }
+    {
+      // Where the true motion leaves moving points outside the silhouettes: by distance along the bone.
+      std::array<double, 16> sum{}, sum_est{};
+      std::array<int, 16> cnt{};
+      for (int f = 1; f < F; ++f) {
+        for (size_t i = 0; i < y_.size(); ++i) {
+          if (!moving_[i]) continue;
+          const int b = std::clamp(static_cast<int>((y_[i] - ct).dot(bone) / 0.05 + 2), 0, 15);
+          sum[b] += PointCost(cams_, frames_[f], base_[f] * (o_.truth_base[f].Inverse() * o_.truth_moving[f]) * y_[i], cap_);
+          sum_est[b] += PointCost(cams_, frames_[f], base_[f] * rel_[f] * y_[i], cap_);
+          ++cnt[b];
+        }
+      }
+      for (int b = 0; b < 16; ++b)
+        if (cnt[b]) std::fprintf(stderr, "  along bone %+.2f m: %d points, truth %.3f px, estimate %.3f px\n", (b - 2) * 0.05, cnt[b] / (F - 1), sum[b] / cnt[b], sum_est[b] / cnt[b]);
+    }
+    for (int f = 1; f < F; ++f) {
+      const Pixels un = Unexplained(f, 60);
+      const Rigid3d truth = base_[f].Inverse() * o_.truth_moving[f];
+      auto parts = [&](const Rigid3d& g) {
+        const std::vector<Vec3> csp = UnexplainedCsps(f, 400);
+        const double all = ScoreMoving(f, g, fwd, un, fwd), nocov = ScoreMoving(f, g, fwd, {}, fwd);
+        const double col = o_.color_weight * ColorScore(f, g, fwd);
+        {
+          const std::vector<Vec3> all_csp = UnexplainedCsps(f, 1 << 30);
+          const Rigid3d inv = g.Inverse();
+          std::vector<Eigen::Vector3f> q;
+          for (const Vec3& c : all_csp) q.push_back((inv * c).cast<float>());
+          std::vector<int> nn;
+          std::vector<float> d2;
+          moving_index_->Nearest(q, &nn, &d2);
+          int h[4] = {0, 0, 0, 0};
+          for (float d : d2) h[d < 1e-4 ? 0 : d < 9e-4 ? 1 : d < 0.0025 ? 2 : 3]++;
+          std::fprintf(stderr, "  csp %d: %zu of %zu unexplained, %.3f px; <1cm %d, 1-3 %d, 3-5 %d, >5 %d\n", f, all_csp.size(), frames_[f].csp.size(),
+                       CspScore(g, csp), h[0], h[1], h[2], h[3]);
+        }
+        return Vec3(nocov - col, col, all - nocov);
+      };
+      const Vec3 a = parts(truth), b = parts(rel_[f]);
+      const double err = RotationToAngleAxis(truth.rotation * rel_[f].rotation.transpose()).norm() * 180 / M_PI;
+      const double base_err = RotationToAngleAxis(o_.truth_base[f].rotation * base_[f].rotation.transpose()).norm() * 180 / M_PI;
+      std::fprintf(stderr, "truth %d: rot err %.2f deg (base %.2f); true fwd %.3f col %.3f cov %.3f = %.3f; est fwd %.3f col %.3f cov %.3f = %.3f\n", f,
+                   err, base_err, a[0], a[1], a[2], a.sum(), b[0], b[1], b[2], b.sum());
+    }
   }
   r_.timings_ms.emplace_back("align", ms_align);
   r_.timings_ms.emplace_back("joint", ms_joint);

@@ -38,6 +38,10 @@ struct ExerciseOptions {
   double stable_fraction = 0.002;  // stop when fewer labels than this share change in a round
   double cap_px = 20.0;          // silhouette distances are capped here when scoring
   double segment_px = 1.0;       // evidence (pixels, summed over frames) a label needs
+  // Points with less evidence within this distance of the joint take the side of the joint's plane
+  // (normal to the part's long axis) they lie on; farther ones the label of their nearest labelled
+  // neighbours. 0: the neighbours everywhere.
+  double joint_plane_radius_m = 0.15;
   double hull_voxel_m = 0.01;    // the first frame's visual hull (where the placement starts)
   // Weight of the coverage term against the silhouette term. It pulls only where the rest does not
   // cover the silhouette, so it is biased where the part passes in front of the rest: keep it low.
@@ -48,6 +52,16 @@ struct ExerciseOptions {
   // what fixes a limb's twist about its own axis, which silhouettes hardly show. 0: silhouettes only.
   double color_weight = 0.5;
   double color_sigma = 12.0;     // 8-bit levels
+  // Weight of the exercise frames' Colored Surface Points the rest does not explain: points on the
+  // true surface that must lie on the moving part (point-to-plane). They hold a limb's ends, which
+  // the silhouettes alone let slide along the limb's axis. 0: none (and none computed).
+  double csp_weight = 1.0;
+  // Only CSPs whose bounding edge is at most this long (0: all): the true surface touches the edge
+  // somewhere, so a short edge places its CSP well even where colour has no texture to place it by.
+  double csp_max_edge_m = 0.0;
+  // After each frame's fit, slides of the part along its long axis (up to 4 cm) and twists about it
+  // (up to 30 degrees) are scored and the best refined when it scores better.
+  bool limb_moves = true;
   // The part's motion is fitted to its points farther than this from the joint centre (skin near a
   // joint moves with both sides).
   double joint_exclusion_m = 0.0;
@@ -59,6 +73,9 @@ struct ExerciseOptions {
   double ill_conditioned_mm = 10.0;  // a centre with a larger standard deviation is flagged
   int solver_iterations = 25;   // the sweep (docs/model_sweep.csv): 12 -> 25 took the joint error from 6.6 to 2.7 mm
   int threads = 0;
+  // Diagnostics only (printed under MMT_DEBUG=1): the true motions of the moving part and of the
+  // rest per frame, exercise coordinates (mmt model joint fills them from a synthetic capture).
+  std::vector<Rigid3d> truth_moving, truth_base;
 };
 
 struct ExerciseResult {

@@ -20,6 +20,28 @@
 
 namespace mmt::cli {
 
+namespace {
+
+// Joint, hinge and label errors against a synthetic capture's truth, per joint and part.
+void PrintAccuracy(const eval::ModelAccuracy& a) {
+  for (int j = 0; j < body::kNumJoints; ++j) {
+    std::printf("  %-10s joint error %.1f mm", body::JointTable(j).name, a.joint_err_mm[j]);
+    if (body::JointTable(j).dof == 1) std::printf("  hinge axis error %.2f deg", a.hinge_err_deg[j]);
+    std::printf("\n");
+  }
+  std::printf("joint error mean %.1f mm, max %.1f mm; hinge axis error mean %.2f deg; label accuracy %.4f\n", a.joint_err_mm_mean,
+              a.joint_err_mm_max, a.hinge_err_deg_mean, a.label_accuracy);
+  for (int p = 0; p < body::kNumParts; ++p) {
+    std::printf("  %-12s label accuracy %.4f; taken for", body::PartName(p), a.part_accuracy[p]);
+    for (int q = 0; q < body::kNumParts; ++q) {
+      if (q != p && a.confusion[p][q] > 0) std::printf(" %s %d", body::PartName(q), a.confusion[p][q]);
+    }
+    std::printf("\n");
+  }
+}
+
+}  // namespace
+
 void AddModelCommands(CLI::App& app) {
   auto* model = app.add_subcommand("model", "Kinematic model acquisition: turntable shape, joints from the exercises");
   model->require_subcommand(1);
@@ -113,21 +135,8 @@ void AddModelCommands(CLI::App& app) {
     rep.SetMetric("height_m", m.height_m);
     if (b->evaluate) {
       const eval::ModelAccuracy a = eval::EvaluateKinematicModel(cap, m);
-      for (int j = 0; j < body::kNumJoints; ++j) {
-        std::printf("  %-10s joint error %.1f mm", body::JointTable(j).name, a.joint_err_mm[j]);
-        if (body::JointTable(j).dof == 1) std::printf("  hinge axis error %.2f deg", a.hinge_err_deg[j]);
-        std::printf("\n");
-        rep.SetMetric(std::string("joint_err_mm_") + body::JointTable(j).name, a.joint_err_mm[j]);
-      }
-      std::printf("joint error mean %.1f mm, max %.1f mm; hinge axis error mean %.2f deg; label accuracy %.4f\n", a.joint_err_mm_mean,
-                  a.joint_err_mm_max, a.hinge_err_deg_mean, a.label_accuracy);
-      for (int p = 0; p < body::kNumParts; ++p) {
-        std::printf("  %-12s label accuracy %.4f; taken for", body::PartName(p), a.part_accuracy[p]);
-        for (int q = 0; q < body::kNumParts; ++q) {
-          if (q != p && a.confusion[p][q] > 0) std::printf(" %s %d", body::PartName(q), a.confusion[p][q]);
-        }
-        std::printf("\n");
-      }
+      PrintAccuracy(a);
+      for (int j = 0; j < body::kNumJoints; ++j) rep.SetMetric(std::string("joint_err_mm_") + body::JointTable(j).name, a.joint_err_mm[j]);
       rep.SetMetric("joint_err_mm_mean", a.joint_err_mm_mean);
       rep.SetMetric("joint_err_mm_max", a.joint_err_mm_max);
       rep.SetMetric("hinge_err_deg_mean", a.hinge_err_deg_mean);
@@ -138,6 +147,18 @@ void AddModelCommands(CLI::App& app) {
       WriteJson(rep, b->json);
       Wrote(b->json);
     }
+  });
+
+  struct EvalArgs {
+    std::string capture, model_dir;
+  };
+  auto ea = std::make_shared<EvalArgs>();
+  auto* ev = model->add_subcommand("evaluate", "A model folder against a synthetic capture's truth: joint, hinge and label errors");
+  ev->add_option("--capture", ea->capture, "capture folder (with truth/)")->required();
+  ev->add_option("--model", ea->model_dir, "model folder (mmt model build)")->required();
+  ev->callback([ea] {
+    const capture::CaptureFolder cap(ea->capture);
+    PrintAccuracy(eval::EvaluateKinematicModel(cap, model::ReadKinematicModel(ea->model_dir)));
   });
 
   struct JointArgs {
@@ -155,6 +176,7 @@ void AddModelCommands(CLI::App& app) {
   jt->add_option("--exclusion", ja->options.joint_exclusion_m, "fit the part to points farther than this from the joint (m)")->capture_default_str();
   jt->add_option("--csp-weight", ja->options.csp_weight, "weight of the frames' colored surface points on the part")->capture_default_str();
   jt->add_option("--csp-max-edge", ja->options.csp_max_edge_m, "CSPs from bounding edges at most this long (m)")->capture_default_str();
+  jt->add_option("--joint-ring", ja->options.joint_ring_m, "points within this of the joint's plane take its side (m)")->capture_default_str();
   jt->add_option("--reverse-weight", ja->options.reverse_weight, "weight of the silhouette coverage term")->capture_default_str();
   jt->add_option("--smooth", ja->options.smooth_px_per_deg, "pixels per degree of change from the previous frame")->capture_default_str();
   jt->add_option("--threads", ja->options.threads, "worker threads (0: all)")->capture_default_str();

@@ -1086,8 +1086,14 @@ int Estimator::Segment() {
   const Vec3 bone = LongAxisOf(FitPoints());
   const double r2 = o_.joint_plane_radius_m * o_.joint_plane_radius_m;
   for (int i = 0; i < N; ++i) {
-    if (std::abs(evidence_[i]) > o_.segment_px || (y_[i] - centre_).squaredNorm() > r2) continue;
-    label[i] = (y_[i] - centre_).dot(bone) > 0 ? 1 : 0;
+    const Vec3 d = y_[i] - centre_;
+    if (d.squaredNorm() > r2) continue;
+    // Across a hinge, in a thin ring about the joint, the plane decides even against the evidence:
+    // the skin there folds and stretches (the back of a bent knee), and the two limbs meet in
+    // that plane. Not at the trunk, whose surface, not a plane, bounds the limb.
+    const bool ring = hinge_ && std::abs(d.dot(bone)) <= o_.joint_ring_m;
+    if (std::abs(evidence_[i]) > o_.segment_px && !ring) continue;
+    label[i] = d.dot(bone) > 0 ? 1 : 0;
   }
   std::vector<uint8_t> next(N);
   for (int i = 0; i < N; ++i) next[i] = label[i] == 1 ? 1 : 0;

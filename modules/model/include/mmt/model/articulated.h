@@ -42,6 +42,7 @@ struct ExerciseOptions {
   // (normal to the part's long axis) they lie on; farther ones the label of their nearest labelled
   // neighbours. 0: the neighbours everywhere.
   double joint_plane_radius_m = 0.15;
+  double joint_ring_m = 0.03;  // hinges: ... and within this of the plane even points with clear evidence
   double hull_voxel_m = 0.01;    // the first frame's visual hull (where the placement starts)
   // Weight of the coverage term against the silhouette term. It pulls only where the rest does not
   // cover the silhouette, so it is biased where the part passes in front of the rest: keep it low.

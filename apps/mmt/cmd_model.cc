@@ -177,6 +177,8 @@ void AddModelCommands(CLI::App& app) {
   jt->add_option("--csp-weight", ja->options.csp_weight, "weight of the frames' colored surface points on the part")->capture_default_str();
   jt->add_option("--csp-max-edge", ja->options.csp_max_edge_m, "CSPs from bounding edges at most this long (m)")->capture_default_str();
   jt->add_option("--joint-ring", ja->options.joint_ring_m, "points within this of the joint's plane take its side (m)")->capture_default_str();
+  jt->add_option("--limb-capsule", ja->options.limb_capsule, "ball joints: unclear points near the joint by the limb's capsule (0: by the plane)")->capture_default_str();
+  jt->add_option("--capsule-margin", ja->options.capsule_margin, "... within this many limb radii")->capture_default_str();
   jt->add_option("--reverse-weight", ja->options.reverse_weight, "weight of the silhouette coverage term")->capture_default_str();
   jt->add_option("--smooth", ja->options.smooth_px_per_deg, "pixels per degree of change from the previous frame")->capture_default_str();
   jt->add_option("--threads", ja->options.threads, "worker threads (0: all)")->capture_default_str();
@@ -243,6 +245,20 @@ void AddModelCommands(CLI::App& app) {
         fn += in && !r.moving[i];
       }
       std::printf("moving set: %d right, %d wrongly moving, %d wrongly still\n", tp, fp, fn);
+      {
+        // Points without clear evidence near the joint: their label, and the evidence's sign, against the truth.
+        int n = 0, label_ok = 0, sign_ok = 0, zero = 0;
+        for (size_t i = 0; i < truth.size(); ++i) {
+          if (std::abs(r.evidence[i]) > ja->options.segment_px || (ms.points[i].cast<double>() - r.centre).norm() > ja->options.joint_plane_radius_m) continue;
+          bool in = false;
+          for (int q = truth[i]; q > 0; q = body::PartParent(q)) in = in || q == body::JointTable(j).child_part;
+          ++n;
+          label_ok += (r.moving[i] != 0) == in;
+          sign_ok += (r.evidence[i] > 0) == in;
+          zero += r.evidence[i] == 0;
+        }
+        std::printf("unclear near the joint: %d points, label right %d, evidence sign right %d (%d at zero)\n", n, label_ok, sign_ok, zero);
+      }
       {
         Eigen::Vector3d cs = Eigen::Vector3d::Zero();
         int ns = 0;

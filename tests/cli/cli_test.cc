@@ -300,6 +300,12 @@ TEST(Cli, ModelBuildWritesAModelFolder) {
   // are where they belong.
   EXPECT_GT(mj["metrics"]["label_accuracy"].get<double>(), 0.85);
   EXPECT_LT(mj["metrics"]["joint_err_mm_mean"].get<double>(), 40.0);
+  // mmt model evaluate reads the folder back and finds the same label accuracy.
+  const CommandResult e = Mmt("model evaluate --capture " + cap.string() + " --model " + out.string());
+  ASSERT_EQ(e.code, 0) << e.out;
+  const size_t at = e.out.find("label accuracy ");
+  ASSERT_NE(at, std::string::npos) << e.out;
+  EXPECT_NEAR(std::stod(e.out.substr(at + 15)), mj["metrics"]["label_accuracy"].get<double>(), 1e-3) << e.out;
   const CommandResult v = Mmt("view " + out.string() + " --snapshot " + (dir / "v.png").string() + " --size 400");
   ASSERT_EQ(v.code, 0) << v.out;
   EXPECT_FALSE(cv::imread((dir / "v.png").string()).empty());

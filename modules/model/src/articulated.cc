@@ -1085,9 +1085,31 @@ int Estimator::Segment() {
   // clear evidence go by the side of the joint's plane, normal to the part's long axis, they lie on.
   const Vec3 bone = LongAxisOf(FitPoints());
   const double r2 = o_.joint_plane_radius_m * o_.joint_plane_radius_m;
+  // A limb at the trunk, as a capsule from the joint: the radius its points keep from its axis.
+  double limb_radius = -1;
+  if (!hinge_ && o_.limb_capsule) {
+    std::vector<double> rad;
+    for (int i = 0; i < N; ++i) {
+      if (!moving_[i]) continue;
+      const Vec3 d = y_[i] - centre_;
+      const double s = d.dot(bone);
+      if (s > 0.04 && s < 0.20) rad.push_back((d - s * bone).norm());
+    }
+    if (rad.size() >= 20) {
+      std::nth_element(rad.begin(), rad.begin() + rad.size() / 2, rad.end());
+      limb_radius = rad[rad.size() / 2];
+    }
+  }
   for (int i = 0; i < N; ++i) {
     const Vec3 d = y_[i] - centre_;
     if (d.squaredNorm() > r2) continue;
+    if (limb_radius > 0) {
+      if (std::abs(evidence_[i]) > o_.segment_px) continue;
+      const double s = d.dot(bone);
+      const double off = s < 0 ? d.norm() : (d - s * bone).norm();
+      label[i] = off <= o_.capsule_margin * limb_radius ? 1 : 0;
+      continue;
+    }
     // Across a hinge, in a thin ring about the joint, the plane decides even against the evidence:
     // the skin there folds and stretches (the back of a bent knee), and the two limbs meet in
     // that plane. Not at the trunk, whose surface, not a plane, bounds the limb.

@@ -43,6 +43,11 @@ struct ExerciseOptions {
   // neighbours. 0: the neighbours everywhere.
   double joint_plane_radius_m = 0.15;
   double joint_ring_m = 0.03;  // hinges: ... and within this of the plane even points with clear evidence
+  // Ball joints (at the trunk): the unclear points near the joint belong to the limb when they lie
+  // on its capsule (within `capsule_margin` times its radius, measured on its points, of its axis
+  // from the joint, or of the joint itself above it) instead of by the plane.
+  bool limb_capsule = true;
+  double capsule_margin = 1.1;
   double hull_voxel_m = 0.01;    // the first frame's visual hull (where the placement starts)
   // Weight of the coverage term against the silhouette term. It pulls only where the rest does not
   // cover the silhouette, so it is biased where the part passes in front of the rest: keep it low.

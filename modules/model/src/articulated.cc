@@ -280,6 +280,7 @@ class Estimator {
                      const std::vector<Vec3>& csp = {}) const;
   void IndexParts();
   std::vector<Vec3> UnexplainedCsps(int t, int max) const;
+  void NearestMoving(const Rigid3d& g, const std::vector<Vec3>& csp, std::vector<int>* nn, std::vector<float>* d2) const;
   double CspScore(const Rigid3d& g, const std::vector<Vec3>& csp) const;
   void AddCspTerms(const Rigid3d& g, const std::vector<Vec3>& csp, int forward, const std::function<void(Term*)>& add) const;
   bool Faces(int t, const Rigid3d& g, int i, int k, Vec3* world) const;
@@ -290,6 +291,7 @@ class Estimator {
   void SolveCentre();
   void Bundle();
   void CentreOnAxis();
+  void PrintTruthDiagnostics() const;
   Vec3 LongAxisOf(const std::vector<int>& pts) const;
   std::vector<int> FitPoints() const;
   Vec3 ProximalEnd() const;
@@ -646,15 +648,22 @@ std::vector<Vec3> Estimator::UnexplainedCsps(int t, int max) const {
   return spread;
 }
 
+// The moving point (index into moving_ids_) nearest to each CSP taken back through g, and the
+// squared distance.
+void Estimator::NearestMoving(const Rigid3d& g, const std::vector<Vec3>& csp, std::vector<int>* nn, std::vector<float>* d2) const {
+  const Rigid3d inv = g.Inverse();
+  std::vector<Eigen::Vector3f> q;
+  q.reserve(csp.size());
+  for (const Vec3& c : csp) q.push_back((inv * c).cast<float>());
+  moving_index_->Nearest(q, nn, d2);
+}
+
 // Mean distance (pixels at the subject, capped) of unexplained CSPs to the moving part at g.
 double Estimator::CspScore(const Rigid3d& g, const std::vector<Vec3>& csp) const {
   if (csp.empty() || !moving_index_ || moving_ids_.empty()) return 0.0;
-  const Rigid3d inv = g.Inverse();
-  std::vector<Eigen::Vector3f> q;
-  for (const Vec3& c : csp) q.push_back((inv * c).cast<float>());
   std::vector<int> nn;
   std::vector<float> d2;
-  moving_index_->Nearest(q, &nn, &d2);
+  NearestMoving(g, csp, &nn, &d2);
   double sum = 0;
   for (float d : d2) sum += std::min(std::sqrt(static_cast<double>(d)) / px_m_, static_cast<double>(cap_));
   return sum / csp.size();
@@ -664,12 +673,9 @@ double Estimator::CspScore(const Rigid3d& g, const std::vector<Vec3>& csp) const
 // pixels at the subject; their weight balances them against the `forward` silhouette terms.
 void Estimator::AddCspTerms(const Rigid3d& g, const std::vector<Vec3>& csp, int forward, const std::function<void(Term*)>& add) const {
   if (csp.empty() || !moving_index_ || moving_ids_.empty() || o_.csp_weight <= 0) return;
-  const Rigid3d inv = g.Inverse();
-  std::vector<Eigen::Vector3f> q;
-  for (const Vec3& c : csp) q.push_back((inv * c).cast<float>());
   std::vector<int> nn;
   std::vector<float> d2;
-  moving_index_->Nearest(q, &nn, &d2);
+  NearestMoving(g, csp, &nn, &d2);
   const double w = o_.csp_weight * std::sqrt(static_cast<double>(forward) / csp.size()) / px_m_;
   for (size_t j = 0; j < csp.size(); ++j) {
     if (nn[j] < 0) continue;
@@ -1036,6 +1042,83 @@ void Estimator::CentreOnAxis() {
   if (plus - minus > 0.03 && plus - minus < 2 * reach) centre_ += 0.5 * (plus + minus) * axis_;
 }
 
+// Diagnostics against the true motions (when the options carry them): the error of each frame's
+// free motion (angle, axis against the limb's long axis, slide along it, how far it moves the true
+// centre), where along the limb the true motion leaves points outside the silhouettes, and the
+// score of the true motion beside the estimate's, term by term: a biased cost or a missed minimum.
+void Estimator::PrintTruthDiagnostics() const {
+  const int F = static_cast<int>(frames_.size());
+  if (o_.truth_moving.size() != static_cast<size_t>(F) || o_.truth_base.size() != static_cast<size_t>(F)) return;
+  std::vector<Rigid3d> gt(F);  // the true motion of the part relative to the rest
+  Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
+  Vec3 Atb = Vec3::Zero();
+  for (int f = 0; f < F; ++f) {
+    gt[f] = o_.truth_base[f].Inverse() * o_.truth_moving[f];
+    const Eigen::Matrix3d A = Eigen::Matrix3d::Identity() - gt[f].rotation;
+    AtA += A.transpose() * A;
+    Atb += A.transpose() * gt[f].translation;
+  }
+  const Vec3 ct = AtA.ldlt().solve(Atb);
+  const std::vector<int> fit = FitPoints();
+  const std::vector<int> fwd = Spread(fit, o_.moving_points);
+  const Vec3 bone = LongAxisOf(fit);
+  std::fprintf(stderr, "truth centre (exercise) (%.4f %.4f %.4f), estimate (%.4f %.4f %.4f); bone (%.3f %.3f %.3f)\n", ct.x(), ct.y(), ct.z(),
+               centre_.x(), centre_.y(), centre_.z(), bone.x(), bone.y(), bone.z());
+  std::fprintf(stderr, "  (free motions, before the joint constraint)\n");
+  for (int f = 1; f < F; ++f) {
+    // The error as a motion of frame 0's points: E = G_true^-1 G_est.
+    const Rigid3d e = gt[f].Inverse() * free_rel_[f];
+    const Vec3 w = RotationToAngleAxis(e.rotation);
+    const Vec3 ah = w / (w.norm() + 1e-12);
+    std::fprintf(stderr, "  err %d: %.1f deg about (%.2f %.2f %.2f), |bone.axis| %.2f, moves true centre %.1f mm (along axis %.1f), slide %.1f mm\n", f,
+                 w.norm() * 57.3, ah.x(), ah.y(), ah.z(), std::abs(bone.dot(ah)), (e * ct - ct).norm() * 1000, (e * ct - ct).dot(ah) * 1000,
+                 e.translation.dot(ah) * 1000);
+  }
+  {
+    // Where the true motion leaves moving points outside the silhouettes: by distance along the bone.
+    std::array<double, 16> sum{}, sum_est{};
+    std::array<int, 16> cnt{};
+    for (int f = 1; f < F; ++f) {
+      const Rigid3d truth = base_[f] * gt[f], est = base_[f] * rel_[f];
+      for (size_t i = 0; i < y_.size(); ++i) {
+        if (!moving_[i]) continue;
+        const int b = std::clamp(static_cast<int>((y_[i] - ct).dot(bone) / 0.05 + 2), 0, 15);
+        sum[b] += PointCost(cams_, frames_[f], truth * y_[i], cap_);
+        sum_est[b] += PointCost(cams_, frames_[f], est * y_[i], cap_);
+        ++cnt[b];
+      }
+    }
+    for (int b = 0; b < 16; ++b) {
+      if (cnt[b]) {
+        std::fprintf(stderr, "  along bone %+.2f m: %d points, truth %.3f px, estimate %.3f px\n", (b - 2) * 0.05, cnt[b] / (F - 1),
+                     sum[b] / cnt[b], sum_est[b] / cnt[b]);
+      }
+    }
+  }
+  for (int f = 1; f < F; ++f) {
+    const Pixels un = Unexplained(f, 60);
+    const std::vector<Vec3> csp = UnexplainedCsps(f, 400), all_csp = UnexplainedCsps(f, 1 << 30);
+    const Rigid3d truth = base_[f].Inverse() * o_.truth_moving[f];
+    auto parts = [&](const Rigid3d& g) {
+      const double all = ScoreMoving(f, g, fwd, un, fwd), nocov = ScoreMoving(f, g, fwd, {}, fwd);
+      const double col = o_.color_weight * ColorScore(f, g, fwd);
+      std::vector<int> nn;
+      std::vector<float> d2;
+      if (!all_csp.empty()) NearestMoving(g, all_csp, &nn, &d2);
+      int h[4] = {0, 0, 0, 0};
+      for (float d : d2) h[d < 1e-4 ? 0 : d < 9e-4 ? 1 : d < 0.0025 ? 2 : 3]++;
+      std::fprintf(stderr, "  csp %d: %zu of %zu unexplained, %.3f px; <1cm %d, 1-3 %d, 3-5 %d, >5 %d\n", f, all_csp.size(), frames_[f].csp.size(),
+                   CspScore(g, csp), h[0], h[1], h[2], h[3]);
+      return Vec3(nocov - col, col, all - nocov);
+    };
+    const Vec3 a = parts(truth), b = parts(rel_[f]);
+    const double err = RotationToAngleAxis(truth.rotation * rel_[f].rotation.transpose()).norm() * 180 / M_PI;
+    const double base_err = RotationToAngleAxis(o_.truth_base[f].rotation * base_[f].rotation.transpose()).norm() * 180 / M_PI;
+    std::fprintf(stderr, "truth %d: rot err %.2f deg (base %.2f); true fwd %.3f col %.3f cov %.3f = %.3f; est fwd %.3f col %.3f cov %.3f = %.3f\n", f,
+                 err, base_err, a[0], a[1], a[2], a.sum(), b[0], b[1], b[2], b.sum());
+  }
+}
+
 // Evidence per point: its silhouette cost when it stays with the rest minus when it moves with
 // the part, summed over frames; labels where it is clear, spread over the graph elsewhere.
 int Estimator::Segment() {
@@ -1103,19 +1186,17 @@ int Estimator::Segment() {
   for (int i = 0; i < N; ++i) {
     const Vec3 d = y_[i] - centre_;
     if (d.squaredNorm() > r2) continue;
-    if (limb_radius > 0) {
-      if (std::abs(evidence_[i]) > o_.segment_px) continue;
-      const double s = d.dot(bone);
-      const double off = s < 0 ? d.norm() : (d - s * bone).norm();
-      label[i] = off <= o_.capsule_margin * limb_radius ? 1 : 0;
-      continue;
-    }
+    const double s = d.dot(bone);
+    const bool clear = std::abs(evidence_[i]) > o_.segment_px;
     // Across a hinge, in a thin ring about the joint, the plane decides even against the evidence:
     // the skin there folds and stretches (the back of a bent knee), and the two limbs meet in
     // that plane. Not at the trunk, whose surface, not a plane, bounds the limb.
-    const bool ring = hinge_ && std::abs(d.dot(bone)) <= o_.joint_ring_m;
-    if (std::abs(evidence_[i]) > o_.segment_px && !ring) continue;
-    label[i] = d.dot(bone) > 0 ? 1 : 0;
+    const bool ring = hinge_ && std::abs(s) <= o_.joint_ring_m;
+    if (limb_radius > 0) {
+      if (!clear) label[i] = ((s < 0 ? d : Vec3(d - s * bone)).norm() <= o_.capsule_margin * limb_radius) ? 1 : 0;
+    } else if (!clear || ring) {
+      label[i] = s > 0 ? 1 : 0;
+    }
   }
   std::vector<uint8_t> next(N);
   for (int i = 0; i < N; ++i) next[i] = label[i] == 1 ? 1 : 0;
@@ -1271,77 +1352,7 @@ ExerciseResult Estimator::Run(const std::vector<capture::FrameImages>& images, c
     r_.alternations = round + 1;
     if (changes <= o_.stable_fraction * y_.size()) break;
   }
-  if (std::getenv("MMT_DEBUG") && o_.truth_moving.size() == static_cast<size_t>(F) && o_.truth_base.size() == static_cast<size_t>(F)) {
-    // The cost at the true motions against the estimate's: a biased cost or a missed minimum.
-    const std::vector<int> fwd = Spread(FitPoints(), o_.moving_points);
-    Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
-    Vec3 Atb = Vec3::Zero();
-    for (int f = 1; f < F; ++f) {
-      const Rigid3d g = o_.truth_base[f].Inverse() * o_.truth_moving[f];
-      const Eigen::Matrix3d A = Eigen::Matrix3d::Identity() - g.rotation;
-      AtA += A.transpose() * A;
-      Atb += A.transpose() * g.translation;
-    }
-    const Vec3 ct = AtA.ldlt().solve(Atb);
-    const Vec3 bone = LongAxisOf(FitPoints());
-    std::fprintf(stderr, "truth centre (exercise) (%.4f %.4f %.4f), estimate (%.4f %.4f %.4f); bone (%.3f %.3f %.3f)\n", ct.x(), ct.y(), ct.z(),
-                 centre_.x(), centre_.y(), centre_.z(), bone.x(), bone.y(), bone.z());
-    for (int f = 1; f < F; ++f) {
-      const Rigid3d gt = o_.truth_base[f].Inverse() * o_.truth_moving[f];
-      // The error as a motion of frame 0's points: E = G_true^-1 G_est.
-      const Rigid3d e = gt.Inverse() * free_rel_[f];
-      const Vec3 w = RotationToAngleAxis(e.rotation);
-      const Vec3 ah = w / (w.norm() + 1e-12);
-      if (f == 1) std::fprintf(stderr, "  (free motions, before the joint constraint)\n");
-      std::fprintf(stderr, "  err %d: %.1f deg about (%.2f %.2f %.2f), |bone.axis| %.2f, moves true centre %.1f mm (along axis %.1f), slide %.1f mm\n", f,
-                   w.norm() * 57.3, ah.x(), ah.y(), ah.z(), std::abs(bone.dot(ah)), (e * ct - ct).norm() * 1000, (e * ct - ct).dot(ah) * 1000,
-                   e.translation.dot(ah) * 1000);
-    }
-    {
-      // Where the true motion leaves moving points outside the silhouettes: by distance along the bone.
-      std::array<double, 16> sum{}, sum_est{};
-      std::array<int, 16> cnt{};
-      for (int f = 1; f < F; ++f) {
-        for (size_t i = 0; i < y_.size(); ++i) {
-          if (!moving_[i]) continue;
-          const int b = std::clamp(static_cast<int>((y_[i] - ct).dot(bone) / 0.05 + 2), 0, 15);
-          sum[b] += PointCost(cams_, frames_[f], base_[f] * (o_.truth_base[f].Inverse() * o_.truth_moving[f]) * y_[i], cap_);
-          sum_est[b] += PointCost(cams_, frames_[f], base_[f] * rel_[f] * y_[i], cap_);
-          ++cnt[b];
-        }
-      }
-      for (int b = 0; b < 16; ++b)
-        if (cnt[b]) std::fprintf(stderr, "  along bone %+.2f m: %d points, truth %.3f px, estimate %.3f px\n", (b - 2) * 0.05, cnt[b] / (F - 1), sum[b] / cnt[b], sum_est[b] / cnt[b]);
-    }
-    for (int f = 1; f < F; ++f) {
-      const Pixels un = Unexplained(f, 60);
-      const Rigid3d truth = base_[f].Inverse() * o_.truth_moving[f];
-      auto parts = [&](const Rigid3d& g) {
-        const std::vector<Vec3> csp = UnexplainedCsps(f, 400);
-        const double all = ScoreMoving(f, g, fwd, un, fwd), nocov = ScoreMoving(f, g, fwd, {}, fwd);
-        const double col = o_.color_weight * ColorScore(f, g, fwd);
-        {
-          const std::vector<Vec3> all_csp = UnexplainedCsps(f, 1 << 30);
-          const Rigid3d inv = g.Inverse();
-          std::vector<Eigen::Vector3f> q;
-          for (const Vec3& c : all_csp) q.push_back((inv * c).cast<float>());
-          std::vector<int> nn;
-          std::vector<float> d2;
-          moving_index_->Nearest(q, &nn, &d2);
-          int h[4] = {0, 0, 0, 0};
-          for (float d : d2) h[d < 1e-4 ? 0 : d < 9e-4 ? 1 : d < 0.0025 ? 2 : 3]++;
-          std::fprintf(stderr, "  csp %d: %zu of %zu unexplained, %.3f px; <1cm %d, 1-3 %d, 3-5 %d, >5 %d\n", f, all_csp.size(), frames_[f].csp.size(),
-                       CspScore(g, csp), h[0], h[1], h[2], h[3]);
-        }
-        return Vec3(nocov - col, col, all - nocov);
-      };
-      const Vec3 a = parts(truth), b = parts(rel_[f]);
-      const double err = RotationToAngleAxis(truth.rotation * rel_[f].rotation.transpose()).norm() * 180 / M_PI;
-      const double base_err = RotationToAngleAxis(o_.truth_base[f].rotation * base_[f].rotation.transpose()).norm() * 180 / M_PI;
-      std::fprintf(stderr, "truth %d: rot err %.2f deg (base %.2f); true fwd %.3f col %.3f cov %.3f = %.3f; est fwd %.3f col %.3f cov %.3f = %.3f\n", f,
-                   err, base_err, a[0], a[1], a[2], a.sum(), b[0], b[1], b[2], b.sum());
-    }
-  }
+  if (std::getenv("MMT_DEBUG")) PrintTruthDiagnostics();
   r_.timings_ms.emplace_back("align", ms_align);
   r_.timings_ms.emplace_back("joint", ms_joint);
   r_.timings_ms.emplace_back("segment", ms_segment);

@@ -111,10 +111,6 @@ RgbImage CoverageMosaic(const std::vector<Image8>& colors, const std::vector<Ima
   return out;
 }
 
-}  // namespace mmt::viz
-
-namespace mmt::viz {
-
 HullView BuildModelView(const hull::OccupancyGrid& grid, const hull::SurfaceCloud& surface,
                         const std::vector<Eigen::Matrix<uint8_t, 3, 1>>& part_colors, const body::BodyModel& model) {
   if (part_colors.size() != surface.points.size()) throw Error("model view: one colour per surface point is needed");

@@ -34,10 +34,6 @@ HullView BuildHullView(const hull::OccupancyGrid& grid, const hull::SurfaceCloud
 RgbImage CoverageMosaic(const std::vector<Image8>& colors, const std::vector<Image8>& labels, const std::vector<std::string>& names,
                         int columns = 4, int tile_width = 320);
 
-}  // namespace mmt::viz
-
-namespace mmt::viz {
-
 // A kinematic model: its voxels coloured by part (`part_colors`: one colour per surface point of
 // `surface`, whose voxels index `grid`), the skeleton in the rest pose, joints as spheres and the
 // hinge axes of elbows and knees as lines, seen from the front and a little to the side.

@@ -15,6 +15,7 @@ void AddViewCommand(CLI::App& app);
 void AddHullCommand(CLI::App& app);
 void AddModelCommands(CLI::App& app);
 void AddImportCommands(CLI::App& app);
+void AddTrackCommand(CLI::App& app);
 
 // Prints "wrote FILE" to stdout (so scripts can follow what a command produced).
 void Wrote(const std::string& path);

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   mmt::cli::AddHullCommand(app);
   mmt::cli::AddModelCommands(app);
   mmt::cli::AddImportCommands(app);
+  mmt::cli::AddTrackCommand(app);
   mmt::cli::AddMotionCommands(app);
   mmt::cli::AddRigCommands(app);
   mmt::cli::AddBenchCommands(app);

@@ -1,6 +1,6 @@
 # The paper's setting: eight cameras at 640x480 evenly spaced around the capture area, three
-# subjects, each on the turntable (one revolution over 30 frames), exercising every joint, throwing
-# and doing kung fu. Clean: no effect is named, so images are exact.
+# subjects, each on the turntable (one revolution over 30 frames), exercising every joint, throwing,
+# doing kung fu and walking. Clean: no effect is named, so images are exact.
 name: paper
 seed: 7
 fps: 30
@@ -21,6 +21,7 @@ sequences:
   - {name: exercise, type: exercises, frames: 24}
   - {name: throw, type: throw, frames: 60}
   - {name: kungfu, type: kungfu, frames: 90}
+  - {name: walk, type: walk, frames: 60}
 truth:
   depth: true
   labels: true

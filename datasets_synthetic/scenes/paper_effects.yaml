@@ -17,6 +17,7 @@ sequences:
   - {name: exercise, type: exercises, frames: 24}
   - {name: throw, type: throw, frames: 60}
   - {name: kungfu, type: kungfu, frames: 90}
+  - {name: walk, type: walk, frames: 60}
 effects:
   noise: {sigma: 3.0}
   silhouette: {erode_px: 0, dilate_px: 0, holes: 2, hole_radius_px: 2, blobs: 2, blob_radius_px: 3}

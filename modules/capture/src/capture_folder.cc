@@ -67,6 +67,10 @@ CaptureFolder::CaptureFolder(const fs::path& dir) : dir_(dir), rig_(ReadRig(RigP
       }
       sequences_.push_back({s["name"].get<std::string>(), s["frames"].get<int>()});
     }
+    if (j.contains("fps")) {
+      if (!j["fps"].is_number() || !(j["fps"].get<double>() > 0)) ThrowInputError(info.string(), 0, "fps", "must be a positive number");
+      fps_ = j["fps"].get<double>();
+    }
     if (j.contains("volume")) {
       const auto& v = j["volume"];
       auto corner = [&](const char* key, Eigen::Vector3d* out) {

@@ -36,6 +36,8 @@ class CaptureFolder {
   bool has_volume() const { return has_volume_; }
   const Eigen::Vector3d& volume_min() const { return volume_min_; }
   const Eigen::Vector3d& volume_max() const { return volume_max_; }
+  // Frame rate (capture.json "fps"; 30 when it does not say).
+  double fps() const { return fps_; }
   // Throws InputError listing the sequences there are when `name` is not one of them.
   const SequenceInfo& Sequence(const std::string& name) const;
 
@@ -48,6 +50,7 @@ class CaptureFolder {
   Rig rig_;
   std::vector<SequenceInfo> sequences_;
   bool has_volume_ = false;
+  double fps_ = 30.0;
   Eigen::Vector3d volume_min_ = Eigen::Vector3d::Zero(), volume_max_ = Eigen::Vector3d::Zero();
 };
 

@@ -1,0 +1,65 @@
+// mmt track: markerless motion capture of a capture's sequence into a BVH.
+
+#include <cstdio>
+#include <memory>
+
+#include "commands.h"
+#include "mmt/core/error.h"
+#include "mmt/track/track.h"
+
+namespace mmt::cli {
+namespace {
+
+struct TrackArgs {
+  std::string capture, sequence, model, out = "motion.bvh", truth;
+  track::TrackOptions options;
+  int first = 0, count = -1;
+  bool list = false;
+};
+
+void RunTrack(const TrackArgs& a) {
+  if (a.list) {
+    for (const auto& [name, description] : track::ListTrackStrategies()) std::printf("%-22s %s\n", name.c_str(), description.c_str());
+    return;
+  }
+  if (a.capture.empty() || a.sequence.empty()) throw Error("track: --capture and --sequence are required");
+  if (a.model.empty() == (a.truth != "model")) throw Error("track: give --model MODELDIR or --truth model (not both)");
+  track::CheckTrackStrategy(a.options.strategy);
+  const capture::CaptureFolder capture(a.capture);
+  const track::TrackModel model = a.truth == "model" ? track::LoadTrueModel(a.capture) : track::LoadModelFolder(a.model);
+  const track::TrackSummary s = track::TrackSequence(model, capture, a.sequence, a.options, a.first, a.count);
+  std::printf("%s\n", s.BriefReport().c_str());
+  track::TrackAccuracy acc;
+  if (track::EvaluateAgainstTruth(model, s, a.capture, a.sequence, &acc)) {
+    std::printf("against truth: MPJPE %.1f mm (worst frame %.1f), joint angles %.2f deg\n", acc.mpjpe_mm, acc.mpjpe_mm_max, acc.angle_err_deg);
+  }
+  track::WriteTrackResult(model, s, 1.0 / capture.fps(), a.out);
+  Wrote(a.out);
+}
+
+}  // namespace
+
+void AddTrackCommand(CLI::App& app) {
+  auto a = std::make_shared<TrackArgs>();
+  auto* c = app.add_subcommand("track", "Markerless motion capture: the body model fitted to every frame of a sequence, BVH out");
+  c->add_option("--capture", a->capture, "capture folder");
+  c->add_option("--sequence", a->sequence, "sequence to track");
+  c->add_option("--model", a->model, "model folder (mmt model build)");
+  c->add_option("--truth", a->truth, "'model': the synthetic world's true model instead of --model")->check(CLI::IsMember({"model"}));
+  c->add_option("--out", a->out, "BVH to write; <stem>.residuals.csv and <stem>.json beside it")->capture_default_str();
+  c->add_option("--strategy", a->options.strategy, "see --list")->capture_default_str();
+  c->add_flag("--list", a->list, "list the strategies");
+  c->add_option("--solver", a->options.solver, "override the strategy's solver: lm | ceres");
+  c->add_option("--correspondence", a->options.correspondence, "override: plane | point");
+  c->add_option("--color", a->options.use_color, "override: 0 | 1");
+  c->add_option("--iterations", a->options.iterations, "solver iterations per stage")->capture_default_str();
+  c->add_option("--model-points", a->options.model_points, "model surface points used")->capture_default_str();
+  c->add_option("--hull-points", a->options.hull_points, "frame hull voxels used")->capture_default_str();
+  c->add_option("--image-scale", a->options.image_scale, "images scaled by this before the cues")->capture_default_str();
+  c->add_option("--first", a->first, "first frame")->capture_default_str();
+  c->add_option("--count", a->count, "frames to track (-1: to the end)")->capture_default_str();
+  c->add_option("--threads", a->options.threads, "worker threads (0: all)")->capture_default_str();
+  c->callback([a] { RunTrack(*a); });
+}
+
+}  // namespace mmt::cli

@@ -38,6 +38,10 @@ mmt_add_test(NAME model
   SOURCES model/turntable_test.cc model/articulated_test.cc
   DEPS mmt::model mmt::eval opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 
+mmt_add_test(NAME track
+  SOURCES track/track_test.cc
+  DEPS mmt::track mmt::synth mmt::raster mmt::motion)
+
 mmt_add_test(NAME viz XVFB
   SOURCES viz/offscreen_test.cc viz/capture_view_test.cc
   DEPS mmt::viz mmt::synth opencv_core opencv_imgcodecs opencv_videoio)

@@ -10,6 +10,7 @@
 #include "mmt/pipeline/bench_align.h"
 #include "mmt/pipeline/bench_hull.h"
 #include "mmt/pipeline/bench_model.h"
+#include "mmt/pipeline/bench_track.h"
 #include "mmt/pipeline/bench_motion.h"
 #include "mmt/pipeline/bench_synth.h"
 
@@ -131,6 +132,44 @@ void AddBenchCommands(CLI::App& app) {
     if (!mo->json.empty()) {
       WriteJson(r, mo->json);
       Wrote(mo->json);
+    }
+  });
+
+  struct TrackArgs {
+    pipeline::BenchTrackOptions options;
+    std::string scene, effects_scene, json, sweep_dir = "docs";
+    bool no_sweep = false, no_estimated = false;
+  };
+  auto tr = std::make_shared<TrackArgs>();
+  auto* trk = bench->add_subcommand("track", "Markerless motion capture against truth: true and estimated models, clean and with effects; strategies; sweeps");
+  trk->add_option("--scene", tr->scene, "scene file (default: datasets_synthetic/scenes/paper.yaml)");
+  trk->add_option("--effects-scene", tr->effects_scene, "the same with effects (default: <scene>_effects.yaml; 'none' to skip)");
+  trk->add_option("--subjects", tr->options.subjects, "subjects, comma-separated, or 'all'")->delimiter(',')->capture_default_str();
+  trk->add_option("--motions", tr->options.motions, "motions (sequences), comma-separated")->delimiter(',')->capture_default_str();
+  trk->add_option("--cache", tr->options.cache, "where synthesised captures are kept between runs")->capture_default_str();
+  trk->add_option("--model-dir", tr->options.model_dir, "estimated models, <dir>/<scene>/<subject> (built when missing)")->capture_default_str();
+  trk->add_flag("--rebuild-models", tr->options.rebuild_models, "build the estimated models even when they are there");
+  trk->add_flag("--no-estimated", tr->no_estimated, "only the true model (no model builds, no effects runs)");
+  trk->add_option("--strategy", tr->options.track.strategy, "strategy of the main runs (mmt track --list)")->capture_default_str();
+  trk->add_option("--compare", tr->options.compare_strategies, "strategies compared (default: all)")->delimiter(',');
+  trk->add_option("--compare-motions", tr->options.compare_motions, "motions the strategies are compared on")->delimiter(',')->capture_default_str();
+  trk->add_option("--max-frames", tr->options.max_frames, "frames per motion (-1: all)")->capture_default_str();
+  trk->add_option("--sweep-dir", tr->sweep_dir, "where the sweep's CSV (and chart under images/) go")->capture_default_str();
+  trk->add_option("--sweep-frames", tr->options.sweep_frames, "frames of the first motion each sweep point tracks")->capture_default_str();
+  trk->add_option("--sweep-strategies", tr->options.sweep_strategies, "strategies swept (one curve each)")->delimiter(',')->capture_default_str();
+  trk->add_flag("--no-sweep", tr->no_sweep, "skip the sweep");
+  trk->add_option("--threads", tr->options.threads, "worker threads (0: all)")->capture_default_str();
+  trk->add_option("--json", tr->json, "write {stage, scene, config, metrics, timings_ms} to this file");
+  trk->callback([tr] {
+    tr->options.scene = tr->scene;
+    tr->options.effects_scene = tr->effects_scene;
+    tr->options.estimated = !tr->no_estimated;
+    tr->options.sweep_dir = tr->no_sweep ? std::string() : tr->sweep_dir;
+    const BenchReport r = pipeline::BenchTrack(tr->options);
+    Print(r);
+    if (!tr->json.empty()) {
+      WriteJson(r, tr->json);
+      Wrote(tr->json);
     }
   });
 

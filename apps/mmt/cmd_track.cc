@@ -32,6 +32,11 @@ void RunTrack(const TrackArgs& a) {
   track::TrackAccuracy acc;
   if (track::EvaluateAgainstTruth(model, s, a.capture, a.sequence, &acc)) {
     std::printf("against truth: MPJPE %.1f mm (worst frame %.1f), joint angles %.2f deg\n", acc.mpjpe_mm, acc.mpjpe_mm_max, acc.angle_err_deg);
+    std::printf("  per joint (mm):");
+    for (int j = 0; j < body::kNumJoints; ++j) std::printf(" %s %.1f", body::JointTable(j).name, acc.joint_err_mm[j]);
+    std::printf("\n  per frame (mm):");
+    for (size_t f = 0; f < acc.frame_mpjpe_mm.size(); ++f) std::printf(" %.0f", acc.frame_mpjpe_mm[f]);
+    std::printf("\n");
   }
   track::WriteTrackResult(model, s, 1.0 / capture.fps(), a.out);
   Wrote(a.out);
@@ -56,6 +61,9 @@ void AddTrackCommand(CLI::App& app) {
   c->add_option("--model-points", a->options.model_points, "model surface points used")->capture_default_str();
   c->add_option("--hull-points", a->options.hull_points, "frame hull voxels used")->capture_default_str();
   c->add_option("--image-scale", a->options.image_scale, "images scaled by this before the cues")->capture_default_str();
+  c->add_option("--fail-silhouette", a->options.fail_silhouette_px, "a frame failed when its mean silhouette residual (pixels) exceeds this")->capture_default_str();
+  c->add_option("--fail-unexplained", a->options.fail_unexplained, "... or the share of silhouette the model leaves unexplained exceeds this")->capture_default_str();
+  c->add_option("--twist-prior", a->options.twist_prior_weight, "weight of the pull of a shoulder's or hip's twist to its prediction")->capture_default_str();
   c->add_option("--first", a->first, "first frame")->capture_default_str();
   c->add_option("--count", a->count, "frames to track (-1: to the end)")->capture_default_str();
   c->add_option("--threads", a->options.threads, "worker threads (0: all)")->capture_default_str();

@@ -1,1 +1,2 @@
 mmt_add_benchmark(NAME kernels SOURCES kernels_bench.cc DEPS mmt::motion mmt::capture mmt::synth Ceres::ceres)
+mmt_add_benchmark(NAME track SOURCES track_bench.cc DEPS mmt::align mmt::core opencv_core opencv_imgproc)

@@ -27,17 +27,6 @@ std::string Fmt(double v) {
   return b;
 }
 
-std::vector<std::string> ModelSequences(const synth::Scene& scene) {
-  std::vector<std::string> seqs = {TurntableSequences(scene).front()};
-  for (int j = 0; j < body::kNumJoints; ++j) seqs.push_back(std::string("exercise_") + body::JointTable(j).name);
-  for (size_t i = 1; i < seqs.size(); ++i) {
-    bool found = false;
-    for (const auto& s : scene.sequences) found = found || s.name == seqs[i];
-    if (!found) throw Error(scene.path.string() + ": sequences: no '" + seqs[i] + "' (bench model needs every joint's exercise)");
-  }
-  return seqs;
-}
-
 struct SubjectFigures {
   eval::ModelAccuracy accuracy;
   double ms_total = 0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "mmt/body/body_model.h"
 #include "mmt/core/error.h"
 #include "mmt/synth/synthesize.h"
 
@@ -14,6 +15,17 @@ std::vector<std::string> TurntableSequences(const synth::Scene& scene) {
   }
   if (names.empty()) throw Error(scene.path.string() + ": sequences: no sequence of type turntable");
   return names;
+}
+
+std::vector<std::string> ModelSequences(const synth::Scene& scene) {
+  std::vector<std::string> seqs = {TurntableSequences(scene).front()};
+  for (int j = 0; j < body::kNumJoints; ++j) seqs.push_back(std::string("exercise_") + body::JointTable(j).name);
+  for (size_t i = 1; i < seqs.size(); ++i) {
+    bool found = false;
+    for (const auto& s : scene.sequences) found = found || s.name == seqs[i];
+    if (!found) throw Error(scene.path.string() + ": sequences: no '" + seqs[i] + "' (a kinematic model needs every joint's exercise)");
+  }
+  return seqs;
 }
 
 std::filesystem::path SyntheticCapture(const synth::Scene& scene, const std::string& subject,

@@ -3,6 +3,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include "cues_internal.h"
@@ -31,13 +33,6 @@ namespace {
 
 cv::Mat AsMat(const Image8& im) {
   return cv::Mat(im.height, im.width, im.channels == 3 ? CV_8UC3 : CV_8UC1, const_cast<uint8_t*>(im.data.data()));
-}
-
-ImageF FromMat(const cv::Mat& m) {
-  ImageF out(m.cols, m.rows, m.channels());
-  const cv::Mat c = m.isContinuous() ? m : m.clone();
-  std::memcpy(out.data.data(), c.ptr<float>(), out.data.size() * sizeof(float));
-  return out;
 }
 
 }  // namespace
@@ -75,15 +70,16 @@ std::shared_ptr<const FrameCues> PrepareCues(const std::vector<capture::Camera>&
     }
     if (color) {
       // Blurred so that its bilinear interpolant's gradient (the colour term's Jacobian) reaches
-      // a few pixels; blurred in 8 bits (fast), then taken to float.
-      cv::Mat c8 = AsMat(images.color[k]), blurred, c;
+      // a few pixels.
+      cv::Mat c8 = AsMat(images.color[k]);
       if (s != 1.0) cv::resize(c8, c8, cv::Size(cc.cam.width, cc.cam.height), 0, 0, cv::INTER_AREA);
-      cv::GaussianBlur(c8, blurred, cv::Size(5, 5), 1.2);
-      blurred.convertTo(c, CV_32FC3);
-      cc.color = FromMat(c);
+      cc.color = Image8(c8.cols, c8.rows, 3);
+      cv::Mat out(c8.rows, c8.cols, CV_8UC3, cc.color.data.data());
+      cv::GaussianBlur(c8, out, cv::Size(5, 5), 1.2);
     }
   }, o.threads);
 
+  const double ms_images = timer.ElapsedMs();
   // The frame's visual hull at a coarse voxel: its surface voxels are where the body is.
   std::vector<const Image8*> masks;
   for (const auto& m : images.mask) masks.push_back(&m);
@@ -110,6 +106,7 @@ std::shared_ptr<const FrameCues> PrepareCues(const std::vector<capture::Camera>&
   cues->hull_centre = n ? Eigen::Vector3d(sum / static_cast<double>(n)) : Eigen::Vector3d::Zero();
   cues->hull_min_z = n ? zmin - 0.5 * o.hull_voxel_m : 0.0;
   if (ms_prepare) *ms_prepare = timer.ElapsedMs();
+  if (std::getenv("MMT_DEBUG")) std::fprintf(stderr, "cues: images %.1f ms, hull %.1f ms (%zu voxels)\n", ms_images, timer.ElapsedMs() - ms_images, n);
   return cues;
 }
 

@@ -132,6 +132,16 @@ void WriteTrackResult(const TrackModel& model, const TrackSummary& summary, doub
     for (double c : f.confidence) csv << ',' << FormatDouble(c);
     csv << ',' << FormatDouble(f.ms_prepare) << ',' << FormatDouble(f.ms_fit) << '\n';
   }
+  // The 22 DOFs per frame, as the synthetic world's truth/<seq>/poses.csv has them.
+  std::ostringstream poses_csv;
+  poses_csv << "frame,time_s";
+  for (int d = 0; d < body::kNumDof; ++d) poses_csv << ',' << body::DofName(d);
+  poses_csv << '\n';
+  for (const auto& f : summary.frames) {
+    poses_csv << f.frame << ',' << FormatDouble(f.frame * frame_time_s);
+    for (int d = 0; d < body::kNumDof; ++d) poses_csv << ',' << FormatDouble(f.pose[d]);
+    poses_csv << '\n';
+  }
   nlohmann::json j;
   j["strategy"] = summary.strategy;
   for (const auto& [k, v] : summary.used) j["config"][k] = v;
@@ -143,8 +153,10 @@ void WriteTrackResult(const TrackModel& model, const TrackSummary& summary, doub
   j["ms_load_per_frame"] = summary.frames.empty() ? 0.0 : summary.ms_load / summary.frames.size();
   j["bvh"] = bvh_path.filename().string();
   j["residuals"] = stem.filename().string() + ".residuals.csv";
+  j["poses"] = stem.filename().string() + ".poses.csv";
   // Residual and BVH files first, the summary last: its presence says the run completed.
   WriteFileAtomic(fs::path(stem.string() + ".residuals.csv"), csv.str());
+  WriteFileAtomic(fs::path(stem.string() + ".poses.csv"), poses_csv.str());
   motion::WriteBvh(clip, bvh_path);
   WriteFileAtomic(fs::path(stem.string() + ".json"), j.dump(2) + "\n");
 }

@@ -101,6 +101,7 @@ bool ProjectWithJacobian(const capture::Camera& cam, const Vec3& x, Eigen::Vecto
 struct Settings {
   bool hierarchical = true;
   bool polish = true;
+  bool limb_refine = true;
   bool ceres = false;
   bool plane = true;
   bool color = true;
@@ -114,15 +115,16 @@ struct StrategyInfo {
 
 const std::vector<StrategyInfo>& Strategies() {
   static const std::vector<StrategyInfo> s = {
-      {"hierarchical", "the paper's: torso base, then each limb (shoulder/hip, then elbow/knee), a short polish of all 22; "
+      {"hierarchical", "the paper's order: torso base, then each limb (shoulder/hip from the upper part, elbow/knee from the lower, "
+                       "then both together), a short polish of all 22; "
                        "silhouette + hull point-to-plane + colour; hand-written Levenberg-Marquardt",
-       {true, true, false, true, true}},
-      {"hierarchical_strict", "the paper's order without the final polish of all 22 DOFs", {true, false, false, true, true}},
-      {"all_at_once", "all 22 DOFs together from the prediction; hand-written Levenberg-Marquardt", {false, false, false, true, true}},
-      {"hierarchical_nocolor", "hierarchical without the colour term", {true, true, false, true, false}},
-      {"hierarchical_point", "hierarchical with point-to-point hull correspondences", {true, true, false, false, true}},
-      {"hierarchical_ceres", "hierarchical, every stage solved by Ceres (trust region with bounds)", {true, true, true, true, true}},
-      {"all_at_once_ceres", "all 22 DOFs together, solved by Ceres", {false, false, true, true, true}},
+       {true, true, true, false, true, true}},
+      {"hierarchical_strict", "the paper's order only: torso, then per limb the ball joint from the upper part and the hinge from the lower part", {true, false, false, false, true, true}},
+      {"all_at_once", "all 22 DOFs together from the prediction; hand-written Levenberg-Marquardt", {false, false, false, false, true, true}},
+      {"hierarchical_nocolor", "hierarchical without the colour term", {true, true, true, false, true, false}},
+      {"hierarchical_point", "hierarchical with point-to-point hull correspondences", {true, true, true, false, false, true}},
+      {"hierarchical_ceres", "hierarchical, every stage solved by Ceres (trust region with bounds)", {true, true, true, true, true, true}},
+      {"all_at_once_ceres", "all 22 DOFs together, solved by Ceres", {false, false, false, true, true, true}},
   };
   return s;
 }
@@ -180,6 +182,7 @@ struct Tracker::Impl {
   std::vector<int> vis_sample;   // denser set for the visibility z-buffer
   std::array<int, kNumParts> sample_per_part{};
   std::vector<body::Pose> history;
+  std::array<double, kNumParts> part_confidence{1, 1, 1, 1, 1, 1, 1, 1, 1};  // at the frame's prediction
   double model_min_z = 0;
   const FrameCues* cues = nullptr;
   body::Pose prediction = body::Pose::Zero();
@@ -400,8 +403,11 @@ struct Tracker::Impl {
             double v, dx, dy;
             if (!SampleBilinear(cc.dist, uv.x(), uv.y(), 0, &v, &dx, &dy)) continue;
             const double a = c.norm.sil;  // per full-resolution pixel
-            if (jac) row = (a * inv_s) * (Eigen::RowVector2d(dx, dy) * Ju) * Jx;
-            add(a * inv_s * v, a * kHuberSilhouettePx, false);
+            // Inside the silhouette (and away from its edge) the term is flat: nothing to add.
+            if (v != 0 || dx != 0 || dy != 0) {
+              if (jac) row = (a * inv_s) * (Eigen::RowVector2d(dx, dy) * Ju) * Jx;
+              add(a * inv_s * v, a * kHuberSilhouettePx, false);
+            }
             if (color && (c.visible[n] >> k & 1u)) {
               const Eigen::Vector3f& target = model.colors[sample[n]];
               for (int ch = 0; ch < 3; ++ch) {
@@ -448,8 +454,7 @@ struct Tracker::Impl {
     // The pull to the prediction, per radian or per 10 cm.
     for (int a = 0; a < na; ++a) {
       const int dof = st.dofs[a];
-      const double unit = dof < 3 ? 10.0 : 1.0;
-      const double w = std::sqrt(o.prior_weight) * unit;
+      const double w = PriorWeight(dof);
       const double r = w * (q[dof] - prediction[dof]);
       total.cost += 0.5 * r * r;
       if (jac) {
@@ -457,9 +462,69 @@ struct Tracker::Impl {
         total.g[a] += w * r;
       }
     }
+    for (int j : BallJoints(st)) {
+      Eigen::RowVector3d grad;
+      const double r = TwistTerm(q, j, &grad);
+      total.cost += 0.5 * r * r;
+      if (jac) {
+        const int c0 = col[body::JointTable(j).pose_offset];
+        // Lower triangle only, like rankUpdate, before the symmetric fill below.
+        for (int a = 0; a < 3; ++a) {
+          for (int b = 0; b <= a; ++b) total.H(c0 + a, c0 + b) += grad[a] * grad[b];
+          total.g[c0 + a] += grad[a] * r;
+        }
+      }
+    }
     if (jac) total.H = total.H.selfadjointView<Eigen::Lower>();
     if (ev) *ev = std::move(total);
     return ev ? ev->cost : total.cost;
+  }
+
+  // A ball joint's twist about its bone, relative to the prediction: a straight limb does not
+  // show it, so without this pull a bending limb may twist instead of bending (joint j + 1 is
+  // the hinge below ball joint j). Residual (radians,
+  // weighted) and its gradient over the joint's three DOFs: with R = Exp(A w) and R_p the
+  // prediction's, phi = Log(R R_p^T) and r = b . phi for the bone b = R A e_z; a change e of w
+  // moves phi by A J_l(w) e (to first order in the relative rotation).
+  double TwistTerm(const body::Pose& q, int j, Eigen::RowVector3d* grad) const {
+    const body::JointInfo& info = body::JointTable(j);
+    const Eigen::Matrix3d& A = model.body.rest_from_joint[j];
+    const Eigen::Matrix3d R = body::JointRotation<double>(model.body, j, q.data() + info.pose_offset);
+    const Eigen::Matrix3d Rp = body::JointRotation<double>(model.body, j, prediction.data() + info.pose_offset);
+    const Vec3 phi = RotationToAngleAxis(R * Rp.transpose());
+    const Vec3 b = R * A.col(2);
+    const double held = 1.0 / std::sqrt(std::max(0.05, std::min(1.0, part_confidence[info.child_part])));
+    // Full weight on a straight limb, a tenth once the hinge below is bent by 0.5 rad or more
+    // (then the lower part shows the twist).
+    const double bend = std::abs(prediction[body::JointTable(j + 1).pose_offset]);
+    const double straight = std::max(0.0, 1.0 - bend / 0.5);
+    const double sw = std::sqrt(o.twist_prior_weight * (0.1 + 0.9 * straight)) * held;
+    if (grad) *grad = sw * b.transpose() * A * LeftJacobian(q.segment<3>(info.pose_offset));
+    return sw * b.dot(phi);
+  }
+
+  // Ball joints whose three DOFs a stage moves.
+  static std::vector<int> BallJoints(const Stage& st) {
+    std::vector<int> out;
+    for (int j = 0; j < body::kNumJoints; ++j) {
+      const body::JointInfo& info = body::JointTable(j);
+      if (info.dof == 3 && std::find(st.dofs.begin(), st.dofs.end(), info.pose_offset) != st.dofs.end()) out.push_back(j);
+    }
+    return out;
+  }
+
+  // Square root of the prior's weight on a DOF (per 10 cm for the root's position, per radian
+  // else).
+  // A part its cameras barely see is held harder, by 1 / confidence (up to 20 times).
+  double PriorWeight(int dof) const {
+    if (dof < 3) return std::sqrt(o.prior_weight) * 10.0;
+    for (int j = 0; j < body::kNumJoints; ++j) {
+      const body::JointInfo& info = body::JointTable(j);
+      if (dof < info.pose_offset || dof >= info.pose_offset + info.dof) continue;
+      const double held = 1.0 / std::sqrt(std::max(0.05, std::min(1.0, part_confidence[info.child_part])));
+      return std::sqrt(o.prior_weight) * held;
+    }
+    return std::sqrt(o.prior_weight);
   }
 
   void Clamp(body::Pose* q) const { body::ClampToLimits(model.body, q); }
@@ -502,7 +567,7 @@ struct Tracker::Impl {
     // kind 0: silhouette (point n, camera k); 1: colour (n, k); 2: hull pair; 3: prior.
     PoseCost(const Impl* impl, const Stage* st, const Correspondences* c, const body::Pose* base, int kind, int a, int b)
         : impl_(impl), st_(st), c_(c), base_(base), kind_(kind), a_(a), b_(b) {
-      const int n = kind == 1 ? 3 : kind == 2 ? (impl->s.plane ? 1 : 3) : kind == 3 ? static_cast<int>(st->dofs.size()) : 1;
+      const int n = kind == 1 ? 3 : kind == 2 ? (impl->s.plane ? 1 : 3) : kind == 3 ? static_cast<int>(st->dofs.size() + BallJoints(*st).size()) : 1;
       set_num_residuals(n);
       mutable_parameter_block_sizes()->push_back(static_cast<int>(st->dofs.size()));
     }
@@ -518,9 +583,19 @@ struct Tracker::Impl {
       if (kind_ == 3) {
         for (int i = 0; i < na; ++i) {
           const int dof = st_->dofs[i];
-          const double w = std::sqrt(impl_->o.prior_weight) * (dof < 3 ? 10.0 : 1.0);
+          const double w = impl_->PriorWeight(dof);
           residuals[i] = w * (q[dof] - impl_->prediction[dof]);
           if (J.size()) J(i, i) = w;
+        }
+        int r = na;
+        for (int j : BallJoints(*st_)) {
+          Eigen::RowVector3d grad;
+          residuals[r] = impl_->TwistTerm(q, j, &grad);
+          if (J.size()) {
+            const int c0 = static_cast<int>(std::find(st_->dofs.begin(), st_->dofs.end(), body::JointTable(j).pose_offset) - st_->dofs.begin());
+            J.block<1, 3>(r, c0) = grad;
+          }
+          ++r;
         }
         return true;
       }
@@ -656,13 +731,22 @@ struct Tracker::Impl {
       for (int d = 0; d < 6; ++d) torso.dofs.push_back(d);
       torso.parts[body::kTorso] = true;
       out.push_back(torso);
-      for (int j = 0; j < body::kNumJoints; ++j) {
-        const body::JointInfo& info = body::JointTable(j);
-        Stage st;
-        for (int k = 0; k < info.dof; ++k) st.dofs.push_back(info.pose_offset + k);
-        st.parts[info.child_part] = true;
-        if (info.dof == 3) st.parts[info.child_part + 1] = true;  // the lower limb moves with it
-        out.push_back(st);
+      // Per limb: the ball joint from the whole limb (the lower part moving with it), then the
+      // hinge from the lower part, then (unless strict) both joints together.
+      for (int l = 0; l < 4; ++l) {
+        const body::JointInfo& ball = body::JointTable(2 * l);
+        const body::JointInfo& hinge = body::JointTable(2 * l + 1);
+        Stage a, b, both;
+        for (int k = 0; k < 3; ++k) a.dofs.push_back(ball.pose_offset + k);
+        a.parts[ball.child_part] = a.parts[hinge.child_part] = true;
+        b.dofs.push_back(hinge.pose_offset);
+        b.parts[hinge.child_part] = true;
+        both.dofs = a.dofs;
+        both.dofs.push_back(hinge.pose_offset);
+        both.parts = a.parts;
+        out.push_back(a);
+        out.push_back(b);
+        out.push_back(s.limb_refine ? both : Stage{});
       }
       if (s.polish) out.push_back(all());
     }
@@ -687,8 +771,7 @@ struct Tracker::Impl {
 
   // Confidence per part: the share of its sample points' views that see it (visible, in an
   // image), against two views a point; 1 when every point is seen twice or more.
-  std::array<double, kNumParts> Confidence(const Posed& posed) const {
-    const std::vector<uint32_t> visible = Visibility(posed);
+  std::array<double, kNumParts> Confidence(const std::vector<uint32_t>& visible) const {
     std::array<double, kNumParts> seen{};
     for (size_t n = 0; n < sample.size(); ++n) seen[model.parts[sample[n]]] += std::min(2, __builtin_popcount(visible[n]));
     std::array<double, kNumParts> conf{};
@@ -696,13 +779,19 @@ struct Tracker::Impl {
     return conf;
   }
 
-  int Fit(body::Pose* q, int iterations_scale, const std::array<bool, kNumParts>& frozen) {
+  // `visible`: Visibility at *q when the caller has it.
+  int Fit(body::Pose* q, int iterations_scale, const std::array<bool, kNumParts>& frozen, const std::vector<uint32_t>* visible_at_start) {
     const int before = iterations;
     const int updates = std::max(1, o.correspondence_updates);
     const int per = std::max(1, o.iterations * iterations_scale / updates);
-    Posed start;
-    PoseModel(model.body, *q, &start);
-    const std::vector<uint32_t> visible = Visibility(start);  // once per fit: it changes little
+    std::vector<uint32_t> visible;  // once per fit: it changes little
+    if (visible_at_start) {
+      visible = *visible_at_start;
+    } else {
+      Posed start;
+      PoseModel(model.body, *q, &start);
+      visible = Visibility(start);
+    }
     auto run = [&](const Stage& st, int it, body::Pose* pose) {
       if (st.dofs.empty()) return;
       for (int u = 0; u < updates; ++u) {
@@ -724,8 +813,7 @@ struct Tracker::Impl {
     std::array<body::Pose, 4> limb;
     ParallelFor(4, [&](int l) {
       limb[l] = *q;
-      run(stages[1 + 2 * l], per, &limb[l]);
-      run(stages[2 + 2 * l], per, &limb[l]);
+      for (int k = 1; k <= 3; ++k) run(stages[3 * l + k], per, &limb[l]);
     }, s.ceres ? 1 : o.threads);
     for (int l = 0; l < 4; ++l) {
       for (int j = 2 * l; j <= 2 * l + 1; ++j) {
@@ -733,7 +821,7 @@ struct Tracker::Impl {
         for (int k = 0; k < info.dof; ++k) (*q)[info.pose_offset + k] = limb[l][info.pose_offset + k];
       }
     }
-    if (s.polish) run(stages[9], std::max(1, per / 2), q);
+    if (s.polish) run(stages[13], std::max(1, per / 2), q);
     return iterations - before;
   }
 
@@ -743,9 +831,9 @@ struct Tracker::Impl {
     PoseModel(model.body, q, &posed);
     double sil = 0, col = 0;
     int nsil = 0, ncol = 0;
-    Stage st;
-    st.parts.fill(true);
-    const Correspondences c = Correspond(posed, st, Visibility(posed));
+    Correspondences c;
+    c.visible = Visibility(posed);
+    f->confidence = Confidence(c.visible);
     for (size_t n = 0; n < sample.size(); ++n) {
       const int i = sample[n];
       const Vec3 x = posed.parts[model.parts[i]] * model.points[i].cast<double>();
@@ -811,7 +899,9 @@ struct Tracker::Impl {
     f->silhouette_px = nsil ? sil / nsil : 0.0;
     f->hull_rms_m = std::sqrt(h2);
     f->color_rms = ncol ? std::sqrt(col / ncol) : 0.0;
-    f->cost = f->silhouette_px / o.fail_silhouette_px + f->unexplained / o.fail_unexplained;
+    // Starts are compared by this cost: the silhouette cues, and colour where there is colour
+    // (a body turned front to back fits the silhouettes nearly as well; its colours do not).
+    f->cost = f->silhouette_px / o.fail_silhouette_px + f->unexplained / o.fail_unexplained + f->color_rms / (4 * o.color_sigma);
   }
 
   bool Passes(const FrameFit& f) const { return f.silhouette_px <= o.fail_silhouette_px && f.unexplained <= o.fail_unexplained; }
@@ -854,6 +944,7 @@ struct Tracker::Impl {
     best.frame = frame;
     std::vector<body::Pose> starts;
     std::array<bool, kNumParts> frozen{};
+    std::vector<uint32_t> predicted_visible;
     if (history.empty()) {
       if (initial) starts.push_back(*initial);
       else starts = InitialStarts();
@@ -861,12 +952,22 @@ struct Tracker::Impl {
       starts.push_back(Predict());
       Posed posed;
       PoseModel(model.body, starts[0], &posed);
-      const auto conf = Confidence(posed);
-      for (int p = 1; p < kNumParts; ++p) frozen[p] = conf[p] < 0.05;
+      predicted_visible = Visibility(posed);
+      const auto conf = Confidence(predicted_visible);
+      // A part no camera sees keeps its last estimate (not extrapolated) and is left out of
+      // the fit.
+      part_confidence = conf;
+      for (int p = 1; p < kNumParts; ++p) {
+        frozen[p] = conf[p] < 0.1;
+        if (!frozen[p]) continue;
+        const body::JointInfo& info = body::JointTable(body::PartJoint(p));
+        for (int k = 0; k < info.dof; ++k) starts[0][info.pose_offset + k] = history.back()[info.pose_offset + k];
+      }
     }
     auto attempt = [&](body::Pose q, int scale) {
+      const bool predicted = !predicted_visible.empty() && q == starts[0];
       prediction = q;
-      Fit(&q, scale, frozen);
+      Fit(&q, scale, frozen, predicted ? &predicted_visible : nullptr);
       FrameFit f;
       f.pose = q;
       Score(q, &f);
@@ -910,9 +1011,6 @@ struct Tracker::Impl {
       }
       best.lost = !Passes(best);
     }
-    Posed posed;
-    PoseModel(model.body, best.pose, &posed);
-    best.confidence = Confidence(posed);
     best.iterations = iterations.load();
     best.ms_fit = timer.ElapsedMs();
     history.push_back(best.pose);

@@ -14,6 +14,10 @@ namespace mmt::pipeline {
 // The names of the scene's turntable sequences (throws when it has none).
 std::vector<std::string> TurntableSequences(const synth::Scene& scene);
 
+// The sequences a kinematic model is built from: the first turntable and every joint's exercise
+// (exercise_<joint>); throws naming the first the scene lacks.
+std::vector<std::string> ModelSequences(const synth::Scene& scene);
+
 // The capture folder of `subject` holding at least `sequences`.
 std::filesystem::path SyntheticCapture(const synth::Scene& scene, const std::string& subject,
                                        const std::vector<std::string>& sequences, const std::filesystem::path& cache,

@@ -72,12 +72,14 @@ struct TrackOptions {
   double color_sigma = 12.0;       // 8-bit levels
   double hull_trim_m = 0.08;       // hull voxels farther than this from the model are ignored
   double prior_weight = 0.02;      // pull to the prediction (per radian / per 10 cm), keeps unseen parts
+  double twist_prior_weight = 5.0; // pull of a shoulder's or hip's twist about its bone to the prediction's
+                                   // (on a straight limb; a tenth of it once the elbow or knee is bent)
   double prediction_damping = 0.7; // share of the last frame's velocity carried into the prediction
   // A fitted frame failed when the mean silhouette residual (pixels at full resolution) or the
   // share of silhouette the posed model leaves unexplained exceed these: it is retried from
   // other starts.
   double fail_silhouette_px = 2.0;
-  double fail_unexplained = 0.03;
+  double fail_unexplained = 0.01;
   bool recover = true;
   int threads = 0;
   bool progress = true;
@@ -143,7 +145,8 @@ std::vector<std::pair<std::string, std::string>> ListTrackStrategies();
 void CheckTrackStrategy(const std::string& name);
 
 // Writes the motion (BVH, docs/formats.md) and beside it <stem>.residuals.csv (per frame: the
-// residuals, failed/recovered/lost, confidence per part, timings) and <stem>.json (summary).
+// residuals, failed/recovered/lost, confidence per part, timings), <stem>.poses.csv (the 22 DOFs
+// per frame, radians and metres, as truth/<seq>/poses.csv) and <stem>.json (summary, written last).
 void WriteTrackResult(const TrackModel& model, const TrackSummary& summary, double frame_time_s,
                       const std::filesystem::path& bvh_path);
 

@@ -292,8 +292,10 @@ TEST(Track, LimbHiddenFromEveryCamera) {
     // The hidden forearm keeps its estimate: the elbow DOF moves by less than 5 degrees.
     const int e = body::JointTable(body::kElbowL).pose_offset;
     EXPECT_NEAR(fit.pose[e], before.pose[e], 5 * kDeg) << "frame " << f;
-    // The mostly hidden upper arm does not run away: each shoulder DOF within 20 degrees.
-    for (int k = 0; k < 3; ++k) EXPECT_NEAR(fit.pose[s + k], before.pose[s + k], 20 * kDeg) << "frame " << f << " dof " << k;
+    // The mostly hidden upper arm (its top is still seen) does not run away: the elbow's error
+    // grows by less than 5 cm from the last frame the forearm was seen in.
+    EXPECT_LT(JointError(m, fit.pose, poses[f], body::kElbowL), JointError(m, before.pose, poses[hidden_from - 1], body::kElbowL) + 0.05)
+        << "frame " << f;
     // The legs are still tracked.
     EXPECT_LT(JointError(m, fit.pose, poses[f], body::kKneeR), 0.03) << "frame " << f;
     EXPECT_GT(fit.confidence[body::kLowerLegR], 0.5) << "frame " << f;

@@ -4,6 +4,8 @@
 #include <memory>
 
 #include "commands.h"
+#include "mmt/body/model_io.h"
+#include "mmt/capture/layout.h"
 #include "mmt/core/error.h"
 #include "mmt/track/track.h"
 
@@ -11,7 +13,7 @@ namespace mmt::cli {
 namespace {
 
 struct TrackArgs {
-  std::string capture, sequence, model, out = "motion.bvh", truth;
+  std::string capture, sequence, model, out = "motion.bvh", truth, initial = "search";
   track::TrackOptions options;
   int first = 0, count = -1;
   bool list = false;
@@ -27,7 +29,13 @@ void RunTrack(const TrackArgs& a) {
   track::CheckTrackStrategy(a.options.strategy);
   const capture::CaptureFolder capture(a.capture);
   const track::TrackModel model = a.truth == "model" ? track::LoadTrueModel(a.capture) : track::LoadModelFolder(a.model);
-  const track::TrackSummary s = track::TrackSequence(model, capture, a.sequence, a.options, a.first, a.count);
+  body::Pose start;
+  if (a.initial == "truth") {
+    const auto poses = capture::TruthDir(a.capture) / a.sequence / "poses.csv";
+    if (!body::ReadPoseRow(poses, a.first, &start)) ThrowInputError(poses.string(), 0, "frame", "--initial truth: no row for frame " + std::to_string(a.first));
+    body::ClampToLimits(model.body, &start);
+  }
+  const track::TrackSummary s = track::TrackSequence(model, capture, a.sequence, a.options, a.first, a.count, a.initial == "truth" ? &start : nullptr);
   std::printf("%s\n", s.BriefReport().c_str());
   track::TrackAccuracy acc;
   if (track::EvaluateAgainstTruth(model, s, a.capture, a.sequence, &acc)) {
@@ -53,6 +61,8 @@ void AddTrackCommand(CLI::App& app) {
   c->add_option("--truth", a->truth, "'model': the synthetic world's true model instead of --model")->check(CLI::IsMember({"model"}));
   c->add_option("--out", a->out, "BVH to write; <stem>.residuals.csv and <stem>.json beside it")->capture_default_str();
   c->add_option("--strategy", a->options.strategy, "see --list")->capture_default_str();
+  c->add_option("--initial", a->initial, "first frame: 'search' (headings and strides around the hull) or 'truth' (a synthetic capture's true pose)")
+      ->check(CLI::IsMember({"search", "truth"}))->capture_default_str();
   c->add_flag("--list", a->list, "list the strategies");
   c->add_option("--solver", a->options.solver, "override the strategy's solver: lm | ceres");
   c->add_option("--correspondence", a->options.correspondence, "override: plane | point");

@@ -274,11 +274,13 @@ TEST(Cli, ModelBuildWritesAModelFolder) {
                   "name: small_model\nseed: 5\nfps: 30\n"
                   "rig: {cameras: 8, radius_m: 3.5, height_m: 1.3, look_at: [0.0, 0.0, 0.95], focal_px: 240, width: 256, height: 192}\n"
                   "subjects:\n  - {name: subject1, base: subject1, cell_m: 0.012, target_edge_m: 0.02}\n"
-                  "sequences:\n  - {name: turntable, type: turntable, frames: 15}\n  - {name: exercise, type: exercises, frames: 24}\n");
-  const CommandResult s = Mmt("synth --scene " + scene.string() + " --out " + (dir / "cap").string());
+                  "sequences:\n  - {name: turntable, type: turntable, frames: 15}\n  - {name: exercise, type: exercises, frames: 24}\n"
+                  "  - {name: throw, type: throw, frames: 8}\n");
+  // Laid out as mmt bench track expects its cache and model folders, so it reuses both below.
+  const CommandResult s = Mmt("synth --scene " + scene.string() + " --out " + (dir / "cache" / "small_model").string());
   ASSERT_EQ(s.code, 0) << s.out;
-  const auto cap = dir / "cap" / "subject1";
-  const auto out = dir / "model";
+  const auto cap = dir / "cache" / "small_model" / "subject1";
+  const auto out = dir / "models" / "small_model" / "subject1";
   const CommandResult m = Mmt("model build --capture " + cap.string() + " --out " + out.string() +
                               " --alternations 1 --moving-points 100 --evaluate --json " + (dir / "m.json").string());
   ASSERT_EQ(m.code, 0) << m.out;
@@ -309,6 +311,34 @@ TEST(Cli, ModelBuildWritesAModelFolder) {
   const CommandResult v = Mmt("view " + out.string() + " --snapshot " + (dir / "v.png").string() + " --size 400");
   ASSERT_EQ(v.code, 0) << v.out;
   EXPECT_FALSE(cv::imread((dir / "v.png").string()).empty());
+
+  // The model tracks the throw: a BVH of every frame, residuals, poses and a summary beside it,
+  // and joints within 4 cm of the truth (a coarse model at 1.5 cm a pixel).
+  const auto bvh = dir / "track" / "throw.bvh";
+  const CommandResult t = Mmt("track --capture " + cap.string() + " --sequence throw --model " + out.string() + " --out " + bvh.string());
+  ASSERT_EQ(t.code, 0) << t.out;
+  EXPECT_EQ(motion::ReadBvh(bvh).num_frames(), 8);
+  for (const char* f : {"throw.residuals.csv", "throw.poses.csv", "throw.json"}) EXPECT_TRUE(std::filesystem::exists(dir / "track" / f)) << f;
+  const size_t mp = t.out.find("MPJPE ");
+  ASSERT_NE(mp, std::string::npos) << t.out;
+  EXPECT_LT(std::stod(t.out.substr(mp + 6)), 40.0) << t.out;
+  const auto tj = nlohmann::json::parse(ReadTextFile(dir / "track" / "throw.json"));
+  EXPECT_EQ(tj["frames"], 8);
+  // mmt bench track on the same folders: the keys issue 6 names, against truth.
+  const CommandResult b = Mmt("bench track --scene " + scene.string() + " --effects-scene none --subjects subject1 --motions throw"
+                              " --cache " + (dir / "cache").string() + " --model-dir " + (dir / "models").string() +
+                              " --compare hierarchical,all_at_once --no-sweep --json " + (dir / "t.json").string());
+  ASSERT_EQ(b.code, 0) << b.out;
+  const auto bj = nlohmann::json::parse(ReadTextFile(dir / "t.json"));
+  EXPECT_EQ(bj["stage"], "track");
+  for (const char* k : {"mpjpe_mm", "angle_err_deg", "mpjpe_mm_estimated_model", "lost_frames", "ms_per_frame",
+                        "strategy.hierarchical.mpjpe_mm", "strategy.all_at_once.mpjpe_mm"}) {
+    ASSERT_TRUE(bj["metrics"].contains(k)) << k;
+    EXPECT_TRUE(bj["metrics"][k].is_number()) << k;
+  }
+  EXPECT_LT(bj["metrics"]["mpjpe_mm"].get<double>(), 25.0);  // the true model
+  EXPECT_LT(bj["metrics"]["mpjpe_mm_estimated_model"].get<double>(), 40.0);
+  EXPECT_GT(bj["metrics"]["ms_per_frame"].get<double>(), 0.0);
 
   // A capture without the exercises: one line naming the missing sequence, no model written.
   const CommandResult bad = Mmt("model build --capture " + cap.string() + " --out " + (dir / "m2").string() + " --exercise-prefix ex_");

@@ -5,7 +5,9 @@
 #include <cstdio>
 #include <sstream>
 
+#include "mmt/body/model_io.h"
 #include "mmt/capture/capture_folder.h"
+#include "mmt/capture/layout.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
 #include "mmt/core/timer.h"
@@ -23,10 +25,19 @@ struct RunFigures {
   int lost = 0, recovered = 0, frames = 0;
 };
 
+// Tracks a motion from its true first-frame pose (the benchmark's protocol: the first frame's
+// search is measured apart, by FirstFrameSearch).
 RunFigures RunOne(const track::TrackModel& model, const fs::path& capture_dir, const std::string& motion,
                   const track::TrackOptions& options, int max_frames) {
   const capture::CaptureFolder cap(capture_dir);
-  const track::TrackSummary s = track::TrackSequence(model, cap, motion, options, 0, max_frames);
+  body::Pose first;
+  if (!body::ReadPoseRow(capture::TruthDir(capture_dir) / motion / "poses.csv", 0, &first)) {
+    throw Error("bench track: " + capture_dir.string() + " has no truth for " + motion);
+  }
+  // The true pose is of the true model; an estimated model's root and joint frames differ, so it
+  // starts from the true root and DOFs, clamped to its own limits (tracking then corrects it).
+  body::ClampToLimits(model.body, &first);
+  const track::TrackSummary s = track::TrackSequence(model, cap, motion, options, 0, max_frames, &first);
   RunFigures f;
   if (!track::EvaluateAgainstTruth(model, s, capture_dir, motion, &f.accuracy)) {
     throw Error("bench track: " + capture_dir.string() + " has no truth for " + motion);
@@ -36,6 +47,18 @@ RunFigures RunOne(const track::TrackModel& model, const fs::path& capture_dir, c
   f.recovered = s.recovered_frames;
   f.frames = static_cast<int>(s.frames.size());
   return f;
+}
+
+// The first frame from no guess (the tracker's heading and stride search): its MPJPE.
+double FirstFrameSearch(const track::TrackModel& model, const fs::path& capture_dir, const std::string& motion,
+                        const track::TrackOptions& options) {
+  const capture::CaptureFolder cap(capture_dir);
+  track::TrackOptions o = options;
+  o.progress = false;
+  const track::TrackSummary s = track::TrackSequence(model, cap, motion, o, 0, 1);
+  track::TrackAccuracy a;
+  track::EvaluateAgainstTruth(model, s, capture_dir, motion, &a);
+  return a.mpjpe_mm;
 }
 
 // The model `mmt model build` makes of a subject, built once and reused.
@@ -196,6 +219,7 @@ BenchReport BenchTrack(const BenchTrackOptions& o) {
   to.threads = o.threads;
   to.progress = o.progress;
   Pool truth_clean, est_clean, est_fx;
+  int searches = 0, search_failures = 0;
   fs::path first_capture;
   track::TrackModel first_model;
   std::vector<std::string> motion_names = o.motions;
@@ -210,6 +234,10 @@ BenchReport BenchTrack(const BenchTrackOptions& o) {
       Say(subject + " " + motion + " (true model, clean)", f);
       SetRun(subject + "." + motion + ".true_model", f, &rep);
       truth_clean.Add(f);
+      const double search = FirstFrameSearch(truth, dir, motion, to);
+      rep.SetMetric(subject + "." + motion + ".true_model.first_frame_search_mpjpe_mm", search);
+      search_failures += search > 50.0;
+      ++searches;
     }
     if (o.estimated) {
       const track::TrackModel est = track::LoadModelFolder(EstimatedModel(scene, subject, o));
@@ -218,6 +246,10 @@ BenchReport BenchTrack(const BenchTrackOptions& o) {
         Say(subject + " " + motion + " (estimated model, clean)", f);
         SetRun(subject + "." + motion + ".estimated_model", f, &rep);
         est_clean.Add(f);
+        const double search = FirstFrameSearch(est, dir, motion, to);
+        rep.SetMetric(subject + "." + motion + ".estimated_model.first_frame_search_mpjpe_mm", search);
+        search_failures += search > 50.0;
+        ++searches;
       }
     }
     if (effects) {
@@ -229,6 +261,10 @@ BenchReport BenchTrack(const BenchTrackOptions& o) {
         Say(subject + " " + motion + " (estimated model, effects)", f);
         SetRun(subject + "." + motion + ".effects", f, &rep);
         est_fx.Add(f);
+        const double search = FirstFrameSearch(est, fdir, motion, to);
+        rep.SetMetric(subject + "." + motion + ".effects.first_frame_search_mpjpe_mm", search);
+        search_failures += search > 50.0;
+        ++searches;
       }
     }
     if (first_capture.empty()) {
@@ -253,6 +289,8 @@ BenchReport BenchTrack(const BenchTrackOptions& o) {
   rep.SetMetric("lost_frames_effects", est_fx.lost);
   rep.SetMetric("frames_tracked", truth_clean.frames + est_clean.frames + est_fx.frames);
   rep.SetMetric("ms_per_frame", Median(truth_clean.ms));
+  rep.SetMetric("first_frame_searches", searches);
+  rep.SetMetric("first_frame_search_failures", search_failures);  // MPJPE above 50 mm
 
   // The strategies side by side (true model, clean), each on the same motions.
   std::vector<std::string> strategies = o.compare_strategies;

@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <optional>
 #include <sstream>
@@ -67,12 +68,21 @@ TrackModel LoadTrueModel(const fs::path& capture_dir) {
   return m;
 }
 
-double TrackSummary::MsPerFrame() const { return frames.empty() ? 0.0 : (ms_prepare + ms_fit) / frames.size(); }
+double TrackSummary::MsPerFrame() const {
+  std::vector<double> ms;
+  for (const auto& f : frames) ms.push_back(f.ms_prepare + f.ms_fit);
+  if (ms.empty()) return 0.0;
+  std::sort(ms.begin(), ms.end());
+  const size_t n = ms.size();
+  return n % 2 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]);
+}
+
+double TrackSummary::MeanMsPerFrame() const { return frames.empty() ? 0.0 : (ms_prepare + ms_fit) / frames.size(); }
 
 std::string TrackSummary::BriefReport() const {
   char buf[256];
-  std::snprintf(buf, sizeof(buf), "%s: %zu frames, %d lost, %d recovered, %.1f ms a frame (cues %.1f, fit %.1f; loading %.1f)",
-                strategy.c_str(), frames.size(), lost_frames, recovered_frames, MsPerFrame(),
+  std::snprintf(buf, sizeof(buf), "%s: %zu frames, %d lost, %d recovered, %.1f ms a frame (median; mean %.1f: cues %.1f, fit %.1f; loading %.1f)",
+                strategy.c_str(), frames.size(), lost_frames, recovered_frames, MsPerFrame(), MeanMsPerFrame(),
                 frames.empty() ? 0.0 : ms_prepare / frames.size(), frames.empty() ? 0.0 : ms_fit / frames.size(),
                 frames.empty() ? 0.0 : ms_load / frames.size());
   return buf;
@@ -150,6 +160,7 @@ void WriteTrackResult(const TrackModel& model, const TrackSummary& summary, doub
   j["lost_frames"] = summary.lost_frames;
   j["recovered_frames"] = summary.recovered_frames;
   j["ms_per_frame"] = summary.MsPerFrame();
+  j["ms_per_frame_mean"] = summary.MeanMsPerFrame();
   j["ms_load_per_frame"] = summary.frames.empty() ? 0.0 : summary.ms_load / summary.frames.size();
   j["bvh"] = bvh_path.filename().string();
   j["residuals"] = stem.filename().string() + ".residuals.csv";

@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <mutex>
@@ -187,6 +189,14 @@ struct Tracker::Impl {
   const FrameCues* cues = nullptr;
   body::Pose prediction = body::Pose::Zero();
   std::atomic<int> iterations{0};
+  // The hull term's reach, in hull_trim_m: wider on the first frame and on retries, where a limb
+  // may start far from its silhouette.
+  double trim_scale = 1.0;
+  const bool debug_ = std::getenv("MMT_DEBUG") != nullptr;
+  // Twice the iterations (and the wider hull reach) for each of them, then as much again for the
+  // best four.
+  static constexpr int kFirstFrameScale = 2;
+  static constexpr int kFirstFrameKeep = 4;
 
   Impl(TrackModel m, std::vector<capture::Camera> c, TrackOptions opt) : model(std::move(m)), cameras(std::move(c)), o(std::move(opt)) {
     CheckTrackStrategy(o.strategy);
@@ -298,7 +308,7 @@ struct Tracker::Impl {
       std::vector<int> nn;
       std::vector<float> d2;
       index.Nearest(cues->hull_points, &nn, &d2);
-      const double trim2 = o.hull_trim_m * o.hull_trim_m;
+      const double trim2 = trim_scale * trim_scale * o.hull_trim_m * o.hull_trim_m;
       for (size_t j = 0; j < nn.size(); ++j) {
         if (nn[j] < 0 || d2[j] > trim2) continue;
         const int i = sample[nn[j]];
@@ -493,7 +503,7 @@ struct Tracker::Impl {
     const Eigen::Matrix3d Rp = body::JointRotation<double>(model.body, j, prediction.data() + info.pose_offset);
     const Vec3 phi = RotationToAngleAxis(R * Rp.transpose());
     const Vec3 b = R * A.col(2);
-    const double held = 1.0 / std::sqrt(std::max(0.05, std::min(1.0, part_confidence[info.child_part])));
+    const double held = 1.0 / std::max(0.05, std::min(1.0, part_confidence[info.child_part]));
     // Full weight on a straight limb, a tenth once the hinge below is bent by 0.5 rad or more
     // (then the lower part shows the twist).
     const double bend = std::abs(prediction[body::JointTable(j + 1).pose_offset]);
@@ -515,13 +525,13 @@ struct Tracker::Impl {
 
   // Square root of the prior's weight on a DOF (per 10 cm for the root's position, per radian
   // else).
-  // A part its cameras barely see is held harder, by 1 / confidence (up to 20 times).
+  // A part its cameras barely see is held harder, by 1 / confidence^2 (up to 400 times).
   double PriorWeight(int dof) const {
     if (dof < 3) return std::sqrt(o.prior_weight) * 10.0;
     for (int j = 0; j < body::kNumJoints; ++j) {
       const body::JointInfo& info = body::JointTable(j);
       if (dof < info.pose_offset || dof >= info.pose_offset + info.dof) continue;
-      const double held = 1.0 / std::sqrt(std::max(0.05, std::min(1.0, part_confidence[info.child_part])));
+      const double held = 1.0 / std::max(0.05, std::min(1.0, part_confidence[info.child_part]));
       return std::sqrt(o.prior_weight) * held;
     }
     return std::sqrt(o.prior_weight);
@@ -830,7 +840,7 @@ struct Tracker::Impl {
     Posed posed;
     PoseModel(model.body, q, &posed);
     double sil = 0, col = 0;
-    int nsil = 0, ncol = 0;
+    int nsil = 0, ncol = 0, nviews = 0, agree = 0;
     Correspondences c;
     c.visible = Visibility(posed);
     f->confidence = Confidence(c.visible);
@@ -846,11 +856,18 @@ struct Tracker::Impl {
         sil += v / cues->scale;
         ++nsil;
         if (UseColor() && (c.visible[n] >> k & 1u)) {
-          for (int ch = 0; ch < 3; ++ch) {
+          double d2 = 0;
+          bool in = true;
+          for (int ch = 0; ch < 3 && in; ++ch) {
             double iv;
-            if (!SampleBilinear(cc.color, uv.x(), uv.y(), ch, &iv, nullptr, nullptr)) break;
-            col += (iv - model.colors[i][ch]) * (iv - model.colors[i][ch]);
-            ++ncol;
+            in = SampleBilinear(cc.color, uv.x(), uv.y(), ch, &iv, nullptr, nullptr);
+            d2 += (iv - model.colors[i][ch]) * (iv - model.colors[i][ch]);
+          }
+          if (in) {
+            col += d2;
+            ncol += 3;
+            ++nviews;
+            agree += d2 < 3 * 4 * o.color_sigma * o.color_sigma;  // within 2 sigma a channel
           }
         }
       }
@@ -899,12 +916,23 @@ struct Tracker::Impl {
     f->silhouette_px = nsil ? sil / nsil : 0.0;
     f->hull_rms_m = std::sqrt(h2);
     f->color_rms = ncol ? std::sqrt(col / ncol) : 0.0;
+    f->color_agree = nviews ? static_cast<double>(agree) / nviews : 0.0;
     // Starts are compared by this cost: the silhouette cues, and colour where there is colour
     // (a body turned front to back fits the silhouettes nearly as well; its colours do not).
     f->cost = f->silhouette_px / o.fail_silhouette_px + f->unexplained / o.fail_unexplained + f->color_rms / (4 * o.color_sigma);
   }
 
   bool Passes(const FrameFit& f) const { return f.silhouette_px <= o.fail_silhouette_px && f.unexplained <= o.fail_unexplained; }
+
+  // Which of two fits of one frame to keep: one that passes the failure test; between two that
+  // pass, the one whose colours agree clearly better (a body turned front to back fits the
+  // silhouettes as well); else the lower cost.
+  bool Better(const FrameFit& a, const FrameFit& b) const {
+    const bool pa = Passes(a), pb = Passes(b);
+    if (pa != pb) return pa;
+    if (pa && UseColor() && std::abs(a.color_agree - b.color_agree) > 0.02) return a.color_agree > b.color_agree;
+    return a.cost < b.cost;
+  }
 
   body::Pose Predict() const {
     body::Pose q = history.back();
@@ -914,15 +942,22 @@ struct Tracker::Impl {
   }
 
   // The first frame: the rest pose standing on the hull's floor print, headings every 90 degrees.
+  // Headings every 90 degrees, each with the legs together and striding either way (two legs
+  // that start together can both settle in one leg's silhouette).
   std::vector<body::Pose> InitialStarts() const {
     std::vector<body::Pose> out;
-    for (int k = 0; k < 4; ++k) {
+    const int hip_l = body::JointTable(body::kHipL).pose_offset, hip_r = body::JointTable(body::kHipR).pose_offset;
+    for (int k = 0; k < 12; ++k) {
       body::Pose q = body::RestPose(model.body);
+      const double stride = k % 3 == 0 ? 0.0 : k % 3 == 1 ? 0.35 : -0.35;
+      q[hip_l] = stride;
+      q[hip_r] = -stride;
+      Clamp(&q);
       const Vec3 root = model.body.root_in_rest;
       q[0] = cues->hull_centre.x();
       q[1] = cues->hull_centre.y();
       q[2] = root.z() - model_min_z + cues->hull_min_z;
-      q[5] = k * M_PI / 2;
+      q[5] = (k / 3) * M_PI / 2;
       // The hull's centre is the body's, not the root's: shift the root by the rotated offset.
       const Eigen::Matrix3d R = AngleAxisToRotation<double>(Vec3(q[3], q[4], q[5]));
       Vec3 centre = Vec3::Zero();
@@ -965,6 +1000,7 @@ struct Tracker::Impl {
       }
     }
     auto attempt = [&](body::Pose q, int scale) {
+      trim_scale = scale > 1 ? 4.0 : 1.0;
       const bool predicted = !predicted_visible.empty() && q == starts[0];
       prediction = q;
       Fit(&q, scale, frozen, predicted ? &predicted_visible : nullptr);
@@ -974,15 +1010,37 @@ struct Tracker::Impl {
       return f;
     };
     bool have = false;
+    if (history.empty() && !initial) {
+      // The first frame from no guess: every start fitted, the best four refined.
+      std::vector<FrameFit> first;
+      for (const body::Pose& q0 : starts) {
+        first.push_back(attempt(q0, kFirstFrameScale));
+        if (debug_) {
+          const FrameFit& f = first.back();
+          std::fprintf(stderr, "track: first frame, start heading %.0f deg, hips %.2f: silhouette %.3f px, unexplained %.4f, colour %.1f (agree %.3f), cost %.3f\n",
+                       q0[5] * 180 / M_PI, q0[body::JointTable(body::kHipL).pose_offset], f.silhouette_px, f.unexplained, f.color_rms, f.color_agree, f.cost);
+        }
+      }
+      std::sort(first.begin(), first.end(), [](const FrameFit& a, const FrameFit& b) { return a.cost < b.cost; });
+      first.resize(std::min<size_t>(first.size(), kFirstFrameKeep));
+      starts.clear();
+      for (const FrameFit& f : first) starts.push_back(f.pose);
+    }
     for (const body::Pose& q0 : starts) {
-      FrameFit f = attempt(q0, history.empty() ? 2 : 1);
-      if (!have || f.cost < best.cost) {
+      FrameFit f = attempt(q0, history.empty() && !initial ? kFirstFrameScale : 1);
+      if (debug_ && history.empty()) {
+        std::fprintf(stderr, "track: frame %d start heading %.0f deg: silhouette %.3f px, unexplained %.4f, colour %.1f, cost %.3f\n", frame,
+                     q0[5] * 180 / M_PI, f.silhouette_px, f.unexplained, f.color_rms, f.cost);
+        for (int d = 0; d < kNumDof; ++d) std::fprintf(stderr, " %s=%.2f", body::DofName(d), f.pose[d]);
+        std::fprintf(stderr, "\n");
+      }
+      if (!have || Better(f, best)) {
         f.frame = frame;
         best = f;
         have = true;
       }
     }
-    best.starts = static_cast<int>(starts.size());
+    best.starts = static_cast<int>(starts.size()) + (history.empty() && !initial ? 12 : 0);
     if (!Passes(best)) {
       best.failed = true;
       if (o.recover) {
@@ -999,7 +1057,7 @@ struct Tracker::Impl {
         for (const body::Pose& q0 : retry) {
           FrameFit f = attempt(q0, 3);
           ++best.starts;
-          if (f.cost < best.cost) {
+          if (Better(f, best)) {
             f.frame = frame;
             f.failed = true;
             f.starts = best.starts;

@@ -99,6 +99,7 @@ struct FrameFit {
   double hull_rms_m = 0;        // RMS of hull voxel to model distance (capped at hull_trim_m)
   double unexplained = 0;       // share of silhouette (8-pixel cells) no posed model point covers
   double color_rms = 0;         // RMS colour residual (8-bit levels), 0 without colour
+  double color_agree = 0;       // share of the views of visible model points whose colour agrees (2 sigma)
   double cost = 0;              // the objective at the end
   bool failed = false;          // the first fit failed its residual test
   bool recovered = false;       // ... and a retry passed
@@ -116,7 +117,10 @@ struct TrackSummary {
   std::vector<FrameFit> frames;
   int lost_frames = 0, recovered_frames = 0;
   double ms_load = 0, ms_prepare = 0, ms_fit = 0;  // totals
-  double MsPerFrame() const;  // prepare + fit, per frame (loading images excluded)
+  // Cues and fit of a frame (loading images excluded): the median over frames (the first frame's
+  // search and retries are the outliers), and the mean.
+  double MsPerFrame() const;
+  double MeanMsPerFrame() const;
   std::string BriefReport() const;
 };
 

@@ -13,6 +13,7 @@
 #include "mmt/core/timer.h"
 #include "mmt/eval/model_eval.h"
 #include "mmt/hull/hull_io.h"
+#include "mmt/pipeline/bench_common.h"
 #include "mmt/pipeline/synthetic_capture.h"
 #include "mmt/synth/scene.h"
 #include "mmt/viz/chart.h"
@@ -182,12 +183,7 @@ void Sweep(const fs::path& capture_dir, const BenchModelOptions& o, const std::s
   chart.x_label = "ms per joint (exercise of 24 frames, 8 views)";
   chart.y_label = "joint centre error (mm, mean of 4 joints)";
   chart.series = {by_voxel, by_points, by_iter};
-  try {
-    viz::RenderChart(chart, 900, 560, o.sweep_dir / "images" / "model_sweep.png");
-    wrote->push_back((o.sweep_dir / "images" / "model_sweep.png").string());
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "bench model: no chart (%s); the CSV has the figures\n", e.what());
-  }
+  RenderChartOrSay(chart, o.sweep_dir / "images" / "model_sweep.png", "bench model", wrote);
 }
 
 }  // namespace
@@ -196,8 +192,7 @@ BenchReport BenchModel(const BenchModelOptions& o) {
   const fs::path scene_path = o.scene.empty() ? synth::DefaultScenePath("paper") : o.scene;
   const synth::Scene scene = synth::LoadScene(scene_path);
   const std::vector<std::string> subjects = ChooseSubjects(scene, o.subjects);
-  fs::path effects_path = o.effects_scene;
-  if (effects_path.empty()) effects_path = scene_path.parent_path() / (scene_path.stem().string() + "_effects.yaml");
+  const fs::path effects_path = EffectsScenePath(scene_path, o.effects_scene);
   const bool effects = effects_path != "none";
 
   BenchReport rep;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 
 #include "mmt/body/model_io.h"
@@ -11,6 +12,7 @@
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
 #include "mmt/core/timer.h"
+#include "mmt/pipeline/bench_common.h"
 #include "mmt/pipeline/synthetic_capture.h"
 #include "mmt/synth/scene.h"
 #include "mmt/viz/chart.h"
@@ -126,7 +128,8 @@ void Sweep(const track::TrackModel& model, const fs::path& capture_dir, const st
   csv << "strategy,sweep,value,mpjpe_mm,angle_err_deg,lost_frames,ms_per_frame\n";
   const Eigen::Vector3d colors[] = {{0.12, 0.47, 0.71}, {0.84, 0.15, 0.16}, {0.17, 0.63, 0.17}, {0.58, 0.40, 0.74}, {1.0, 0.5, 0.05}};
   viz::ChartSpec chart;
-  chart.title = "Tracking: accuracy against time (" + motion + ", " + std::to_string(o.sweep_frames) + " frames, true model)";
+  chart.title = "Tracking: best accuracy for the time (" + motion + ", " + std::to_string(o.sweep_frames) +
+                " frames, true model; iterations, points, image scale)";
   chart.x_label = "ms per frame (cues and fit, 8 views)";
   chart.y_label = "MPJPE (mm)";
   chart.log_x = true;
@@ -166,9 +169,13 @@ void Sweep(const track::TrackModel& model, const fs::path& capture_dir, const st
       std::fflush(stdout);
       xy.emplace_back(f.ms_per_frame, f.accuracy.mpjpe_mm);
     }
-    // A curve through the points in order of time.
+    // The strategy's curve: its best accuracy for the time spent (the points no other point of
+    // it beats in both), in order of time; the CSV has every point.
     std::sort(xy.begin(), xy.end());
+    double best = std::numeric_limits<double>::infinity();
     for (const auto& [x, y] : xy) {
+      if (y >= best) continue;
+      best = y;
       series.x.push_back(x);
       series.y.push_back(y);
     }
@@ -177,12 +184,7 @@ void Sweep(const track::TrackModel& model, const fs::path& capture_dir, const st
   fs::create_directories(o.sweep_dir / "images");
   WriteFileAtomic(o.sweep_dir / "track_sweep.csv", csv.str());
   wrote->push_back((o.sweep_dir / "track_sweep.csv").string());
-  try {
-    viz::RenderChart(chart, 900, 560, o.sweep_dir / "images" / "track_sweep.png");
-    wrote->push_back((o.sweep_dir / "images" / "track_sweep.png").string());
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "bench track: no chart (%s); the CSV has the figures\n", e.what());
-  }
+  RenderChartOrSay(chart, o.sweep_dir / "images" / "track_sweep.png", "bench track", wrote);
 }
 
 }  // namespace
@@ -191,8 +193,7 @@ BenchReport BenchTrack(const BenchTrackOptions& o) {
   const fs::path scene_path = o.scene.empty() ? synth::DefaultScenePath("paper") : o.scene;
   const synth::Scene scene = synth::LoadScene(scene_path);
   const std::vector<std::string> subjects = ChooseSubjects(scene, o.subjects);
-  fs::path effects_path = o.effects_scene;
-  if (effects_path.empty()) effects_path = scene_path.parent_path() / (scene_path.stem().string() + "_effects.yaml");
+  const fs::path effects_path = EffectsScenePath(scene_path, o.effects_scene);
   const bool effects = effects_path != "none" && o.estimated;
   track::CheckTrackStrategy(o.track.strategy);
   for (const auto& s : o.compare_strategies) track::CheckTrackStrategy(s);
@@ -229,43 +230,27 @@ BenchReport BenchTrack(const BenchTrackOptions& o) {
   for (const auto& subject : subjects) {
     const fs::path dir = SyntheticCapture(scene, subject, motion_names, o.cache, o.threads, o.progress);
     track::TrackModel truth = track::LoadTrueModel(dir);
-    for (const auto& motion : o.motions) {
-      const RunFigures f = RunOne(truth, dir, motion, to, o.max_frames);
-      Say(subject + " " + motion + " (true model, clean)", f);
-      SetRun(subject + "." + motion + ".true_model", f, &rep);
-      truth_clean.Add(f);
-      const double search = FirstFrameSearch(truth, dir, motion, to);
-      rep.SetMetric(subject + "." + motion + ".true_model.first_frame_search_mpjpe_mm", search);
-      search_failures += search > 50.0;
-      ++searches;
-    }
-    if (o.estimated) {
-      const track::TrackModel est = track::LoadModelFolder(EstimatedModel(scene, subject, o));
+    // Every motion of one model and capture: tracked from the true first pose, and the first
+    // frame searched from no guess.
+    auto run_motions = [&](const track::TrackModel& model, const fs::path& capture_dir, const std::string& tag,
+                           const std::string& label, Pool* pool) {
       for (const auto& motion : o.motions) {
-        const RunFigures f = RunOne(est, dir, motion, to, o.max_frames);
-        Say(subject + " " + motion + " (estimated model, clean)", f);
-        SetRun(subject + "." + motion + ".estimated_model", f, &rep);
-        est_clean.Add(f);
-        const double search = FirstFrameSearch(est, dir, motion, to);
-        rep.SetMetric(subject + "." + motion + ".estimated_model.first_frame_search_mpjpe_mm", search);
+        const RunFigures f = RunOne(model, capture_dir, motion, to, o.max_frames);
+        Say(subject + " " + motion + " (" + label + ")", f);
+        SetRun(subject + "." + motion + "." + tag, f, &rep);
+        pool->Add(f);
+        const double search = FirstFrameSearch(model, capture_dir, motion, to);
+        rep.SetMetric(subject + "." + motion + "." + tag + ".first_frame_search_mpjpe_mm", search);
         search_failures += search > 50.0;
         ++searches;
       }
-    }
+    };
+    run_motions(truth, dir, "true_model", "true model, clean", &truth_clean);
+    if (o.estimated) run_motions(track::LoadModelFolder(EstimatedModel(scene, subject, o)), dir, "estimated_model", "estimated model, clean", &est_clean);
     if (effects) {
       const synth::Scene fx = synth::LoadScene(effects_path);
       const track::TrackModel est = track::LoadModelFolder(EstimatedModel(fx, subject, o));
-      const fs::path fdir = SyntheticCapture(fx, subject, o.motions, o.cache, o.threads, o.progress);
-      for (const auto& motion : o.motions) {
-        const RunFigures f = RunOne(est, fdir, motion, to, o.max_frames);
-        Say(subject + " " + motion + " (estimated model, effects)", f);
-        SetRun(subject + "." + motion + ".effects", f, &rep);
-        est_fx.Add(f);
-        const double search = FirstFrameSearch(est, fdir, motion, to);
-        rep.SetMetric(subject + "." + motion + ".effects.first_frame_search_mpjpe_mm", search);
-        search_failures += search > 50.0;
-        ++searches;
-      }
+      run_motions(est, SyntheticCapture(fx, subject, o.motions, o.cache, o.threads, o.progress), "effects", "estimated model, effects", &est_fx);
     }
     if (first_capture.empty()) {
       first_capture = dir;

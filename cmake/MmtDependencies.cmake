@@ -7,6 +7,7 @@ find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib
 find_package(Ceres 2.1 REQUIRED)
 find_package(flann 1.9 REQUIRED)          # link flann::flann_cpp; pkg-config flags break the link (hdf5)
 find_package(CGAL 5.5 REQUIRED)
+include(CGAL_Eigen3_support)   # CGAL::Eigen3_support: smooth_shape solves with Eigen
 # Debian's VTK 9.1 package refers to MPI::MPI_C: find MPI (C) first, or configuration fails.
 find_package(MPI REQUIRED COMPONENTS C)
 find_package(VTK 9.1 REQUIRED COMPONENTS

@@ -42,6 +42,10 @@ mmt_add_test(NAME track
   SOURCES track/track_test.cc
   DEPS mmt::track mmt::synth mmt::raster mmt::motion)
 
+mmt_add_test(NAME mesh
+  SOURCES mesh/surface_test.cc
+  DEPS mmt::mesh)
+
 mmt_add_test(NAME viz XVFB
   SOURCES viz/offscreen_test.cc viz/capture_view_test.cc
   DEPS mmt::viz mmt::synth opencv_core opencv_imgcodecs opencv_videoio)
@@ -58,7 +62,7 @@ vtk_module_autoinit(TARGETS test_deps_vtk MODULES VTK::RenderingOpenGL2 VTK::Ren
 
 mmt_add_test(NAME cli XVFB
   SOURCES cli/cli_test.cc
-  DEPS mmt::motion mmt::hull mmt::model nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
+  DEPS mmt::motion mmt::hull mmt::model mmt::raster nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
 target_compile_definitions(test_cli PRIVATE MMT_EXECUTABLE="$<TARGET_FILE:mmt>")
 add_dependencies(test_cli mmt)
 

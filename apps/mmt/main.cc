@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   mmt::cli::AddModelCommands(app);
   mmt::cli::AddImportCommands(app);
   mmt::cli::AddTrackCommand(app);
+  mmt::cli::AddMeshCommand(app);
   mmt::cli::AddMotionCommands(app);
   mmt::cli::AddRigCommands(app);
   mmt::cli::AddBenchCommands(app);

@@ -20,6 +20,7 @@
 #include "mmt/core/text.h"
 #include "mmt/motion/bvh.h"
 #include "mmt/motion/model_clip.h"
+#include "mmt/raster/mesh_io.h"
 
 namespace mmt {
 namespace {
@@ -339,6 +340,22 @@ TEST(Cli, ModelBuildWritesAModelFolder) {
   EXPECT_LT(bj["metrics"]["mpjpe_mm"].get<double>(), 25.0);  // the true model
   EXPECT_LT(bj["metrics"]["mpjpe_mm_estimated_model"].get<double>(), 40.0);
   EXPECT_GT(bj["metrics"]["ms_per_frame"].get<double>(), 0.0);
+
+  // mmt mesh: a closed, labelled surface mesh of the model (every part on it).
+  const CommandResult me = Mmt("mesh --model " + out.string() + " --json " + (dir / "mesh.json").string());
+  ASSERT_EQ(me.code, 0) << me.out;
+  raster::MeshAttributes attr;
+  const raster::TriangleMesh mesh = raster::ReadPly(out / "mesh.ply", &attr);
+  const raster::ManifoldReport mr = raster::CheckManifold(mesh);
+  EXPECT_TRUE(mr.closed && mr.manifold && mr.oriented);
+  ASSERT_EQ(attr.vertex_uchar["part"].size(), mesh.vertices.size());
+  ASSERT_EQ(attr.face_uchar["part"].size(), mesh.faces.size());
+  std::array<int, body::kNumParts> on_mesh{};
+  for (uint8_t p : attr.vertex_uchar["part"]) ++on_mesh[p];
+  for (int p = 0; p < body::kNumParts; ++p) EXPECT_GT(on_mesh[p], 0) << body::PartName(p);
+  const auto mj2 = nlohmann::json::parse(ReadTextFile(dir / "mesh.json"));
+  EXPECT_EQ(mj2["metrics"]["closed_manifold"], 1);
+  EXPECT_EQ(mj2["metrics"]["self_intersections"], 0);
 
   // A capture without the exercises: one line naming the missing sequence, no model written.
   const CommandResult bad = Mmt("model build --capture " + cap.string() + " --out " + (dir / "m2").string() + " --exercise-prefix ex_");

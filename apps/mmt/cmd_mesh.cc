@@ -1,0 +1,71 @@
+// mmt mesh: the surface mesh of a model folder (marching cubes, CGAL remeshing and smoothing, part labels).
+
+#include <cstdio>
+#include <memory>
+
+#include "commands.h"
+#include "mmt/core/report.h"
+#include "mmt/mesh/surface.h"
+#include "mmt/model/kinematic.h"
+#include "mmt/raster/mesh_io.h"
+
+namespace mmt::cli {
+namespace {
+
+struct MeshArgs {
+  std::string model, out, json;
+  mesh::SurfaceOptions options;
+};
+
+void RunMesh(const MeshArgs& a) {
+  const model::KinematicModel km = model::ReadKinematicModel(a.model);
+  mesh::SurfaceReport rep;
+  const raster::TriangleMesh m = mesh::SurfaceFromOccupancy(km.voxels, a.options, &rep);
+  const mesh::PartLabels labels = mesh::LabelParts(m, km.surface.points, km.labels);
+  raster::MeshAttributes attr;
+  attr.normals = raster::VertexNormals(m);
+  attr.vertex_uchar["part"] = labels.vertex;
+  attr.face_uchar["part"] = labels.face;
+  const std::string out = a.out.empty() ? (std::filesystem::path(a.model) / "mesh.ply").string() : a.out;
+  raster::WritePly(out, m, attr);
+  std::printf("mesh: %d vertices, %d faces (marching cubes %d faces); closed 2-manifold %s, self-intersections %d, "
+              "triangles with angles >= 20 deg %.3f; %.0f ms (marching %.0f, remesh %.0f, smooth %.0f, checks %.0f)\n",
+              rep.vertices, rep.faces, rep.mc_faces, rep.closed_manifold ? "yes" : "NO", rep.self_intersections,
+              rep.min_angle_ok_fraction, rep.MsTotal(), rep.ms_marching, rep.ms_remesh, rep.ms_smooth, rep.ms_checks);
+  Wrote(out);
+  if (!a.json.empty()) {
+    BenchReport r;
+    r.stage = "mesh";
+    r.scene = a.model;
+    r.SetConfig("target_edge_m", a.options.target_edge_m);
+    r.SetConfig("blur_voxels", a.options.blur_voxels);
+    r.SetMetric("closed_manifold", rep.closed_manifold ? 1 : 0);
+    r.SetMetric("self_intersections", rep.self_intersections);
+    r.SetMetric("min_angle_ok_fraction", rep.min_angle_ok_fraction);
+    r.SetMetric("faces", rep.faces);
+    r.SetMetric("ms_total", rep.MsTotal());
+    r.SetTiming("marching", rep.ms_marching);
+    r.SetTiming("remesh", rep.ms_remesh);
+    r.SetTiming("smooth", rep.ms_smooth);
+    r.SetTiming("checks", rep.ms_checks);
+    WriteJson(r, a.json);
+    Wrote(a.json);
+  }
+}
+
+}  // namespace
+
+void AddMeshCommand(CLI::App& app) {
+  auto a = std::make_shared<MeshArgs>();
+  auto* c = app.add_subcommand("mesh", "Surface mesh of a model folder: marching cubes, CGAL remeshing and smoothing, part labels -> mesh.ply");
+  c->add_option("--model", a->model, "model folder (mmt model build)")->required();
+  c->add_option("--out", a->out, "mesh to write (default: MODELDIR/mesh.ply)");
+  c->add_option("--target-edge", a->options.target_edge_m, "remeshing edge length (metres)")->capture_default_str();
+  c->add_option("--blur", a->options.blur_voxels, "occupancy blur before marching cubes (voxels)")->capture_default_str();
+  c->add_option("--remesh-iterations", a->options.remesh_iterations, "isotropic remeshing iterations")->capture_default_str();
+  c->add_option("--smooth-iterations", a->options.shape_smoothing_iterations, "shape smoothing iterations")->capture_default_str();
+  c->add_option("--json", a->json, "write {stage, scene, config, metrics, timings_ms} to this file");
+  c->callback([a] { RunMesh(*a); });
+}
+
+}  // namespace mmt::cli

@@ -1,0 +1,65 @@
+#pragma once
+// The subject's surface mesh from a voxel model (the paper's section 5 pre-processing, first half):
+// marching cubes (VTK's flying edges) of the slightly blurred occupancy, then CGAL's isotropic
+// remeshing and smoothing, with the closed-manifold and self-intersection checks
+// (docs/mesh.md). VTK and CGAL stay inside this module's .cc files.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mmt/hull/visual_hull.h"
+#include "mmt/raster/mesh.h"
+
+namespace mmt::mesh {
+
+struct SurfaceOptions {
+  double blur_voxels = 0.8;       // Gaussian blur of the occupancy before the iso-surface (sigma, voxels)
+  double target_edge_m = 0.01;    // isotropic remeshing's edge length; must lie in [voxel / 4, 20 voxel]
+  int remesh_iterations = 3;
+  int shape_smoothing_iterations = 3;  // CGAL smooth_shape (mean curvature flow), 0: none
+  double shape_smoothing_time = 1e-5;
+  int relaxation_iterations = 3;       // tangential relaxation after remeshing
+  bool check_self_intersections = true;
+};
+
+struct SurfaceReport {
+  int mc_vertices = 0, mc_faces = 0;
+  int vertices = 0, faces = 0;
+  bool closed_manifold = false;
+  int self_intersections = -1;          // intersecting face pairs (-1: not checked)
+  double min_angle_ok_fraction = 0;     // share of faces whose smallest angle is >= 20 degrees
+  double ms_marching = 0, ms_remesh = 0, ms_smooth = 0, ms_checks = 0;
+  double MsTotal() const { return ms_marching + ms_remesh + ms_smooth + ms_checks; }
+};
+
+// Marching cubes (vtkFlyingEdges3D) of the occupancy blurred by `blur_voxels`, at level 0.5: a
+// closed, outward-oriented triangle mesh in world coordinates.
+raster::TriangleMesh MarchingCubes(const hull::OccupancyGrid& grid, double blur_voxels);
+
+// CGAL isotropic remeshing and smoothing of a closed 2-manifold, then the checks. Throws
+// mmt::Error naming target_edge_m when it is outside [voxel / 4, 20 voxel] of `voxel_m` (a target
+// in the wrong units has made CGAL remesh for hours elsewhere), and when the input is not an
+// oriented 2-manifold.
+raster::TriangleMesh RemeshAndSmooth(const raster::TriangleMesh& in, double voxel_m, const SurfaceOptions& options,
+                                     SurfaceReport* report);
+
+// Both, with timings and checks in `report`.
+raster::TriangleMesh SurfaceFromOccupancy(const hull::OccupancyGrid& grid, const SurfaceOptions& options, SurfaceReport* report);
+
+// Share of faces whose smallest angle is at least `degrees`.
+double MinAngleOkFraction(const raster::TriangleMesh& mesh, double degrees = 20.0);
+
+}  // namespace mmt::mesh
+
+namespace mmt::mesh {
+
+// Per-vertex part labels from the nearest labelled point (FLANN), and per-face labels by the
+// majority of the face's vertices (ties: the first vertex's).
+struct PartLabels {
+  std::vector<uint8_t> vertex, face;
+};
+PartLabels LabelParts(const raster::TriangleMesh& mesh, const std::vector<Eigen::Vector3f>& points,
+                      const std::vector<uint8_t>& labels);
+
+}  // namespace mmt::mesh

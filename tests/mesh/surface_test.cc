@@ -28,18 +28,23 @@ hull::OccupancyGrid Spheres(const std::vector<std::pair<Eigen::Vector3d, double>
   return g;
 }
 
+// The surface at 8 mm edges, checked closed and free of self-intersections.
+raster::TriangleMesh CheckedSurface(const hull::OccupancyGrid& grid, mesh::SurfaceReport* rep) {
+  mesh::SurfaceOptions o;
+  o.target_edge_m = 0.008;
+  raster::TriangleMesh m = mesh::SurfaceFromOccupancy(grid, o, rep);
+  EXPECT_TRUE(rep->closed_manifold);
+  EXPECT_EQ(rep->self_intersections, 0);
+  return m;
+}
+
 // A 10 cm sphere at 5 mm voxels: closed manifold, no self-intersections, within 1 mm of the
 // sphere on average and 2.5 mm at worst, volume within 3 %, 95 % of the triangles with angles
 // of 20 degrees or more.
 TEST(Surface, SphereAtFiveMillimetres) {
   const double r = 0.1;
-  const auto grid = Spheres({{Eigen::Vector3d::Zero(), r}}, 0.005);
-  mesh::SurfaceOptions o;
-  o.target_edge_m = 0.008;
   mesh::SurfaceReport rep;
-  const raster::TriangleMesh m = mesh::SurfaceFromOccupancy(grid, o, &rep);
-  EXPECT_TRUE(rep.closed_manifold);
-  EXPECT_EQ(rep.self_intersections, 0);
+  const raster::TriangleMesh m = CheckedSurface(Spheres({{Eigen::Vector3d::Zero(), r}}, 0.005), &rep);
   const raster::ManifoldReport mr = raster::CheckManifold(m);
   EXPECT_TRUE(mr.closed && mr.manifold && mr.oriented);
   EXPECT_EQ(mr.components, 1);
@@ -75,16 +80,11 @@ TEST(Surface, TargetEdgeInTheWrongUnitsIsRefused) {
 // A spurious blob beside the body stays a separate closed component (no bridge, no
 // self-intersection); an empty model is an error.
 TEST(Surface, SpuriousBlobAndEmptyModel) {
-  const auto grid = Spheres({{Eigen::Vector3d::Zero(), 0.08}, {Eigen::Vector3d(0.14, 0, 0), 0.015}}, 0.005);
-  mesh::SurfaceOptions o;
-  o.target_edge_m = 0.008;
   mesh::SurfaceReport rep;
-  const raster::TriangleMesh m = mesh::SurfaceFromOccupancy(grid, o, &rep);
-  EXPECT_TRUE(rep.closed_manifold);
-  EXPECT_EQ(rep.self_intersections, 0);
+  const raster::TriangleMesh m = CheckedSurface(Spheres({{Eigen::Vector3d::Zero(), 0.08}, {Eigen::Vector3d(0.14, 0, 0), 0.015}}, 0.005), &rep);
   EXPECT_EQ(raster::CheckManifold(m).components, 2);
   hull::OccupancyGrid empty(Eigen::Vector3d::Zero(), 0.01, 4, 4, 4);
-  EXPECT_THROW(mesh::SurfaceFromOccupancy(empty, o, nullptr), Error);
+  EXPECT_THROW(mesh::SurfaceFromOccupancy(empty, mesh::SurfaceOptions{}, nullptr), Error);
 }
 
 }  // namespace

@@ -43,8 +43,8 @@ mmt_add_test(NAME track
   DEPS mmt::track mmt::synth mmt::raster mmt::motion)
 
 mmt_add_test(NAME mesh
-  SOURCES mesh/surface_test.cc
-  DEPS mmt::mesh)
+  SOURCES mesh/surface_test.cc mesh/skinning_test.cc
+  DEPS mmt::mesh mmt::synth)
 
 mmt_add_test(NAME viz XVFB
   SOURCES viz/offscreen_test.cc viz/capture_view_test.cc

@@ -9,6 +9,7 @@
 #include "mmt/core/report.h"
 #include "mmt/pipeline/bench_align.h"
 #include "mmt/pipeline/bench_hull.h"
+#include "mmt/pipeline/bench_mesh.h"
 #include "mmt/pipeline/bench_model.h"
 #include "mmt/pipeline/bench_track.h"
 #include "mmt/pipeline/bench_motion.h"
@@ -170,6 +171,33 @@ void AddBenchCommands(CLI::App& app) {
     if (!tr->json.empty()) {
       WriteJson(r, tr->json);
       Wrote(tr->json);
+    }
+  });
+
+  struct MeshArgs {
+    pipeline::BenchMeshOptions options;
+    std::string scene, json, sweep_dir = "docs";
+    bool no_sweep = false;
+  };
+  auto me = std::make_shared<MeshArgs>();
+  auto* msh = bench->add_subcommand("mesh", "Surface meshes against the true surface: from the true occupancy and from the estimated models; a sweep");
+  msh->add_option("--scene", me->scene, "scene file (default: datasets_synthetic/scenes/paper.yaml)");
+  msh->add_option("--subjects", me->options.subjects, "subjects, comma-separated, or 'all'")->delimiter(',')->capture_default_str();
+  msh->add_option("--cache", me->options.cache, "where synthesised captures are kept between runs")->capture_default_str();
+  msh->add_option("--model-dir", me->options.model_dir, "estimated models, <dir>/<scene>/<subject> (skipped when missing)")->capture_default_str();
+  msh->add_option("--voxel", me->options.voxel_m, "the true occupancy's voxel (metres)")->capture_default_str();
+  msh->add_option("--target-edge", me->options.surface.target_edge_m, "remeshing edge length (metres)")->capture_default_str();
+  msh->add_option("--sweep-dir", me->sweep_dir, "where the sweep's CSV (and chart under images/) go")->capture_default_str();
+  msh->add_flag("--no-sweep", me->no_sweep, "skip the sweep");
+  msh->add_option("--json", me->json, "write {stage, scene, config, metrics, timings_ms} to this file");
+  msh->callback([me] {
+    me->options.scene = me->scene;
+    me->options.sweep_dir = me->no_sweep ? std::string() : me->sweep_dir;
+    const BenchReport r = pipeline::BenchMesh(me->options);
+    Print(r);
+    if (!me->json.empty()) {
+      WriteJson(r, me->json);
+      Wrote(me->json);
     }
   });
 

@@ -5,6 +5,7 @@
 
 #include "commands.h"
 #include "mmt/core/report.h"
+#include "mmt/mesh/skinning.h"
 #include "mmt/mesh/surface.h"
 #include "mmt/model/kinematic.h"
 #include "mmt/raster/mesh_io.h"
@@ -26,6 +27,20 @@ void RunMesh(const MeshArgs& a) {
   attr.normals = raster::VertexNormals(m);
   attr.vertex_uchar["part"] = labels.vertex;
   attr.face_uchar["part"] = labels.face;
+  // Skinning weights, two influences a vertex (as the synthetic truth's subject.ply).
+  const mesh::SkinWeights skin = mesh::ComputeSkinWeights(m, labels.vertex, km.body);
+  std::vector<uint8_t> p0(m.vertices.size()), p1(m.vertices.size());
+  std::vector<float> w0(m.vertices.size()), w1(m.vertices.size());
+  for (size_t v = 0; v < m.vertices.size(); ++v) {
+    p0[v] = skin.part[v][0];
+    p1[v] = skin.part[v][1];
+    w0[v] = skin.weight[v][0];
+    w1[v] = skin.weight[v][1];
+  }
+  attr.vertex_float["skin_weight0"] = w0;
+  attr.vertex_float["skin_weight1"] = w1;
+  attr.vertex_uchar["skin_part0"] = p0;
+  attr.vertex_uchar["skin_part1"] = p1;
   const std::string out = a.out.empty() ? (std::filesystem::path(a.model) / "mesh.ply").string() : a.out;
   raster::WritePly(out, m, attr);
   std::printf("mesh: %d vertices, %d faces (marching cubes %d faces); closed 2-manifold %s, self-intersections %d, "
@@ -57,7 +72,7 @@ void RunMesh(const MeshArgs& a) {
 
 void AddMeshCommand(CLI::App& app) {
   auto a = std::make_shared<MeshArgs>();
-  auto* c = app.add_subcommand("mesh", "Surface mesh of a model folder: marching cubes, CGAL remeshing and smoothing, part labels -> mesh.ply");
+  auto* c = app.add_subcommand("mesh", "Surface mesh of a model folder: marching cubes, CGAL remeshing and smoothing, part labels, skinning weights -> mesh.ply");
   c->add_option("--model", a->model, "model folder (mmt model build)")->required();
   c->add_option("--out", a->out, "mesh to write (default: MODELDIR/mesh.ply)");
   c->add_option("--target-edge", a->options.target_edge_m, "remeshing edge length (metres)")->capture_default_str();

@@ -8,6 +8,6 @@ target_link_libraries(mmt_mesh_cgal PRIVATE CGAL::CGAL CGAL::Eigen3_support Eige
 set_target_properties(mmt_mesh_cgal PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 mmt_add_module(NAME mesh
-  SOURCES src/marching.cc src/surface.cc $<TARGET_OBJECTS:mmt_mesh_cgal>
-  PUBLIC_DEPS mmt::core mmt::raster mmt::hull
+  SOURCES src/marching.cc src/surface.cc src/skinning.cc src/measure.cc $<TARGET_OBJECTS:mmt_mesh_cgal>
+  PUBLIC_DEPS mmt::core mmt::body mmt::raster mmt::hull
   PRIVATE_DEPS mmt::align VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore CGAL::CGAL CGAL::Eigen3_support)

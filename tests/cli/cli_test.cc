@@ -350,6 +350,10 @@ TEST(Cli, ModelBuildWritesAModelFolder) {
   EXPECT_TRUE(mr.closed && mr.manifold && mr.oriented);
   ASSERT_EQ(attr.vertex_uchar["part"].size(), mesh.vertices.size());
   ASSERT_EQ(attr.face_uchar["part"].size(), mesh.faces.size());
+  ASSERT_EQ(attr.vertex_float["skin_weight0"].size(), mesh.vertices.size());
+  for (size_t v = 0; v < mesh.vertices.size(); ++v) {
+    EXPECT_NEAR(attr.vertex_float["skin_weight0"][v] + attr.vertex_float["skin_weight1"][v], 1.0f, 1e-5f);
+  }
   std::array<int, body::kNumParts> on_mesh{};
   for (uint8_t p : attr.vertex_uchar["part"]) ++on_mesh[p];
   for (int p = 0; p < body::kNumParts; ++p) EXPECT_GT(on_mesh[p], 0) << body::PartName(p);

@@ -89,3 +89,26 @@ TEST(Surface, SpuriousBlobAndEmptyModel) {
 
 }  // namespace
 }  // namespace mmt
+
+namespace mmt {
+namespace {
+
+// Voxelising the sphere's mesh gives the sphere's volume (within 3 %); the distance of a mesh to
+// itself is zero and to a copy grown by 2 mm is 2 mm (within 0.2 mm on average, the chords of
+// the grown copy's triangles apart).
+TEST(Surface, VoxelizeAndDistance) {
+  const double r = 0.1;
+  mesh::SurfaceReport rep;
+  const raster::TriangleMesh m = CheckedSurface(Spheres({{Eigen::Vector3d::Zero(), r}}, 0.005), &rep);
+  const hull::OccupancyGrid g = mesh::VoxelizeMesh(m, 0.004);
+  EXPECT_NEAR(g.Volume(), raster::SignedVolume(m), 0.03 * raster::SignedVolume(m));
+  EXPECT_NEAR(mesh::MeshDistance(m, m).max_m, 0.0, 1e-9);
+  raster::TriangleMesh grown = m;
+  for (auto& v : grown.vertices) v *= static_cast<float>((r + 0.002) / r);
+  const mesh::SurfaceDistance d = mesh::MeshDistance(m, grown);
+  EXPECT_NEAR(d.mean_m, 0.002, 0.0002);
+  EXPECT_LT(d.max_m, 0.0025);
+}
+
+}  // namespace
+}  // namespace mmt

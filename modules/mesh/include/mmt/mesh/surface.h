@@ -17,7 +17,9 @@ struct SurfaceOptions {
   double blur_voxels = 0.8;       // Gaussian blur of the occupancy before the iso-surface (sigma, voxels)
   double target_edge_m = 0.01;    // isotropic remeshing's edge length; must lie in [voxel / 4, 20 voxel]
   int remesh_iterations = 3;
-  int shape_smoothing_iterations = 3;  // CGAL smooth_shape (mean curvature flow), 0: none
+  // CGAL smooth_shape (mean curvature flow). Off by default: on the subjects it shrank thin parts
+  // (3 iterations: 0.50 -> 3.1 mm mean distance, 5.5 -> 31 mm worst; bench mesh sweep).
+  int shape_smoothing_iterations = 0;
   double shape_smoothing_time = 1e-5;
   int relaxation_iterations = 3;       // tangential relaxation after remeshing
   bool check_self_intersections = true;
@@ -61,5 +63,22 @@ struct PartLabels {
 };
 PartLabels LabelParts(const raster::TriangleMesh& mesh, const std::vector<Eigen::Vector3f>& points,
                       const std::vector<uint8_t>& labels);
+
+}  // namespace mmt::mesh
+
+namespace mmt::mesh {
+
+// The voxels (centres) inside a closed mesh, by the parity of its crossings along z through each
+// column of voxel centres; the grid covers the mesh's box plus `margin` voxels.
+hull::OccupancyGrid VoxelizeMesh(const raster::TriangleMesh& mesh, double voxel_m, int margin = 2);
+
+// Distances between two surfaces: each vertex of one to the other's triangles near it (the
+// triangles around the vertices there within its nearest vertex's distance plus the longest edge,
+// which hold the closest point), both ways.
+struct SurfaceDistance {
+  double mean_m = 0;  // over the vertices of both
+  double max_m = 0;
+};
+SurfaceDistance MeshDistance(const raster::TriangleMesh& a, const raster::TriangleMesh& b);
 
 }  // namespace mmt::mesh

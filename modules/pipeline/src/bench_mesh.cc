@@ -1,0 +1,217 @@
+#include "mmt/pipeline/bench_mesh.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "mmt/body/model_io.h"
+#include "mmt/capture/layout.h"
+#include "mmt/core/atomic_file.h"
+#include "mmt/core/error.h"
+#include "mmt/core/timer.h"
+#include "mmt/mesh/skinning.h"
+#include "mmt/model/kinematic.h"
+#include "mmt/pipeline/bench_common.h"
+#include "mmt/pipeline/synthetic_capture.h"
+#include "mmt/raster/mesh_io.h"
+#include "mmt/synth/scene.h"
+
+namespace mmt::pipeline {
+namespace fs = std::filesystem;
+namespace {
+
+struct MeshFigures {
+  mesh::SurfaceReport report;
+  mesh::SurfaceDistance distance;
+  double bend_volume_change = 0;  // signed, the largest in size over the four hinges
+};
+
+// Signed volume change of each hinge's limb bent 90 degrees, relative to the limb's volume (its
+// faces' cones to the ball joint above it); the largest in size.
+double BendVolumeChange(const raster::TriangleMesh& m, const std::vector<uint8_t>& vertex_parts, const std::vector<uint8_t>& face_parts,
+                        const body::BodyModel& model) {
+  const mesh::SkinWeights w = mesh::ComputeSkinWeights(m, vertex_parts, model);
+  const double v0 = raster::SignedVolume(m);
+  double worst = 0;
+  for (int joint : {body::kElbowL, body::kElbowR, body::kKneeL, body::kKneeR}) {
+    const body::JointInfo& info = body::JointTable(joint);
+    body::Pose bent = body::RestPose(model);
+    bent[info.pose_offset] = M_PI / 2;
+    raster::TriangleMesh posed = m;
+    mesh::SkinMesh(m, w, model, bent, &posed.vertices);
+    const Eigen::Vector3d apex = model.joint_in_rest[joint - 1];
+    double limb = 0;
+    for (size_t f = 0; f < m.faces.size(); ++f) {
+      if (face_parts[f] != info.parent_part && face_parts[f] != info.child_part) continue;
+      const auto& t = m.faces[f];
+      const Eigen::Vector3d a = m.vertices[t[0]].cast<double>() - apex, b = m.vertices[t[1]].cast<double>() - apex,
+                            c = m.vertices[t[2]].cast<double>() - apex;
+      limb += a.dot(b.cross(c)) / 6.0;
+    }
+    if (!(limb > 0)) continue;
+    const double change = (raster::SignedVolume(posed) - v0) / limb;
+    if (std::abs(change) > std::abs(worst)) worst = change;
+  }
+  return worst;
+}
+
+MeshFigures Measure(const hull::OccupancyGrid& occupancy, const mesh::SurfaceOptions& so, const raster::TriangleMesh& truth,
+                    const std::vector<Eigen::Vector3f>& label_points, const std::vector<uint8_t>& label_parts, const body::BodyModel& model,
+                    raster::TriangleMesh* out) {
+  MeshFigures f;
+  *out = mesh::SurfaceFromOccupancy(occupancy, so, &f.report);
+  f.distance = mesh::MeshDistance(*out, truth);
+  const mesh::PartLabels labels = mesh::LabelParts(*out, label_points, label_parts);
+  f.bend_volume_change = BendVolumeChange(*out, labels.vertex, labels.face, model);
+  return f;
+}
+
+void Pool(const std::vector<std::string>& subjects, const std::vector<MeshFigures>& figs, const std::string& suffix, BenchReport* rep) {
+  double mean = 0, mx = 0, angles = 1, ms = 0, bend = 0;
+  int closed = 1, self = 0;
+  for (size_t s = 0; s < figs.size(); ++s) {
+    const MeshFigures& f = figs[s];
+    mean += f.distance.mean_m / figs.size();
+    mx = std::max(mx, f.distance.max_m);
+    angles = std::min(angles, f.report.min_angle_ok_fraction);
+    ms += f.report.MsTotal() / figs.size();
+    closed &= f.report.closed_manifold;
+    self += f.report.self_intersections;
+    if (std::abs(f.bend_volume_change) > std::abs(bend)) bend = f.bend_volume_change;
+    const std::string p = subjects[s] + "." + (suffix.empty() ? "" : suffix.substr(1) + ".");
+    rep->SetMetric(p + "dist_mm_mean", 1000 * f.distance.mean_m);
+    rep->SetMetric(p + "dist_mm_max", 1000 * f.distance.max_m);
+    rep->SetMetric(p + "min_angle_ok_fraction", f.report.min_angle_ok_fraction);
+    rep->SetMetric(p + "closed_manifold", f.report.closed_manifold ? 1 : 0);
+    rep->SetMetric(p + "self_intersections", f.report.self_intersections);
+    rep->SetMetric(p + "bend_volume_change", f.bend_volume_change);
+    rep->SetMetric(p + "ms_total", f.report.MsTotal());
+    rep->SetMetric(p + "faces", f.report.faces);
+  }
+  rep->SetMetric("dist_mm_mean" + suffix, 1000 * mean);
+  rep->SetMetric("dist_mm_max" + suffix, 1000 * mx);
+  rep->SetMetric("min_angle_ok_fraction" + suffix, angles);
+  rep->SetMetric("closed_manifold" + suffix, closed);
+  rep->SetMetric("self_intersections" + suffix, self);
+  rep->SetMetric("bend_volume_change" + suffix, bend);
+  rep->SetMetric("ms_total" + suffix, ms);
+}
+
+void Say(const std::string& what, const MeshFigures& f) {
+  std::printf("%s: %d faces, distance %.2f mm mean / %.2f max, angles >= 20 deg %.4f, closed manifold %d, self-intersections %d, "
+              "bend volume change %+.4f, %.0f ms (marching %.0f, remesh %.0f, smooth %.0f, checks %.0f)\n",
+              what.c_str(), f.report.faces, 1000 * f.distance.mean_m, 1000 * f.distance.max_m, f.report.min_angle_ok_fraction,
+              f.report.closed_manifold ? 1 : 0, f.report.self_intersections, f.bend_volume_change, f.report.MsTotal(), f.report.ms_marching,
+              f.report.ms_remesh, f.report.ms_smooth, f.report.ms_checks);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+BenchReport BenchMesh(const BenchMeshOptions& o) {
+  const fs::path scene_path = o.scene.empty() ? synth::DefaultScenePath("paper") : o.scene;
+  const synth::Scene scene = synth::LoadScene(scene_path);
+  const std::vector<std::string> subjects = ChooseSubjects(scene, o.subjects);
+  const std::string turntable = TurntableSequences(scene).front();
+  BenchReport rep;
+  rep.stage = "mesh";
+  rep.scene = scene_path.string();
+  rep.SetConfig("voxel_m", o.voxel_m);
+  rep.SetConfig("target_edge_m", o.surface.target_edge_m);
+  rep.SetConfig("blur_voxels", o.surface.blur_voxels);
+  rep.SetConfig("remesh_iterations", static_cast<int64_t>(o.surface.remesh_iterations));
+  rep.SetConfig("shape_smoothing_iterations", static_cast<int64_t>(o.surface.shape_smoothing_iterations));
+
+  std::vector<MeshFigures> truth_figs, est_figs;
+  std::vector<std::string> est_subjects;
+  raster::TriangleMesh first_truth;
+  hull::OccupancyGrid first_occupancy;
+  body::BodyModel first_model;
+  std::vector<uint8_t> first_parts;
+  for (const auto& subject : subjects) {
+    const fs::path dir = SyntheticCapture(scene, subject, {turntable}, o.cache, o.threads, o.progress);
+    const fs::path truth_dir = capture::TruthDir(dir);
+    raster::MeshAttributes attr;
+    const raster::TriangleMesh truth = raster::ReadPly(truth_dir / "subject.ply", &attr);
+    const std::vector<uint8_t> parts = attr.vertex_uchar["part"];
+    const body::BodyModel model = body::ReadBodyModel(truth_dir / "model.yaml");
+    const hull::OccupancyGrid occupancy = mesh::VoxelizeMesh(truth, o.voxel_m);
+    raster::TriangleMesh out;
+    truth_figs.push_back(Measure(occupancy, o.surface, truth, truth.vertices, parts, model, &out));
+    Say(subject + " (true occupancy at " + std::to_string(static_cast<int>(std::lround(o.voxel_m * 1000))) + " mm)", truth_figs.back());
+    if (first_truth.faces.empty()) {
+      first_truth = truth;
+      first_occupancy = occupancy;
+      first_model = model;
+      first_parts = parts;
+    }
+    // The estimated model lives in the turntable's frame 0: the true surface posed there.
+    const fs::path model_dir = o.model_dir / scene.name / subject;
+    body::Pose pose0;
+    if (fs::exists(model_dir / "model.yaml") && body::ReadPoseRow(truth_dir / turntable / "poses.csv", 0, &pose0)) {
+      const model::KinematicModel km = model::ReadKinematicModel(model_dir);
+      raster::TriangleMesh truth0 = truth;
+      const auto wp = body::WorldFromParts(model, pose0);
+      for (size_t v = 0; v < truth0.vertices.size(); ++v) truth0.vertices[v] = (wp[parts[v]] * truth.vertices[v].cast<double>()).cast<float>();
+      est_figs.push_back(Measure(km.voxels, o.surface, truth0, km.surface.points, km.labels, km.body, &out));
+      est_subjects.push_back(subject);
+      Say(subject + " (estimated model, " + model_dir.string() + ")", est_figs.back());
+    }
+  }
+  Pool(subjects, truth_figs, "", &rep);
+  if (!est_figs.empty()) Pool(est_subjects, est_figs, "_estimated", &rep);
+
+  if (!o.sweep_dir.empty()) {
+    std::ostringstream csv;
+    csv << "sweep,value,dist_mm_mean,dist_mm_max,min_angle_ok_fraction,faces,ms_total\n";
+    viz::ChartSeries by_edge{"target edge 6, 8, 10, 15, 20 mm", {}, {}, Eigen::Vector3d(0.12, 0.47, 0.71)};
+    viz::ChartSeries by_smooth{"shape smoothing 0, 3, 6 iterations (mean curvature flow)", {}, {}, Eigen::Vector3d(0.84, 0.15, 0.16)};
+    std::vector<std::pair<double, MeshFigures>> edges, smooths;
+    auto run = [&](const std::string& sweep, double value, const mesh::SurfaceOptions& so) {
+      raster::TriangleMesh out;
+      const MeshFigures f = Measure(first_occupancy, so, first_truth, first_truth.vertices, first_parts, first_model, &out);
+      char line[256];
+      std::snprintf(line, sizeof(line), "%s,%g,%.4f,%.4f,%.4f,%d,%.1f\n", sweep.c_str(), value, 1000 * f.distance.mean_m, 1000 * f.distance.max_m,
+                    f.report.min_angle_ok_fraction, f.report.faces, f.report.MsTotal());
+      csv << line;
+      char what[96];
+      std::snprintf(what, sizeof(what), "sweep %s=%g", sweep.c_str(), value);
+      Say(what, f);
+      return f;
+    };
+    std::vector<double> edge_values = o.sweep_edges_m;
+    edge_values.push_back(o.surface.target_edge_m);
+    std::sort(edge_values.begin(), edge_values.end());
+    for (double e : edge_values) {
+      mesh::SurfaceOptions so = o.surface;
+      so.target_edge_m = e;
+      const MeshFigures f = run("target_edge_m", e, so);
+      by_edge.x.push_back(f.report.MsTotal());
+      by_edge.y.push_back(1000 * f.distance.mean_m);
+    }
+    std::vector<int> smooth_values = o.sweep_smoothing;
+    smooth_values.push_back(o.surface.shape_smoothing_iterations);
+    std::sort(smooth_values.begin(), smooth_values.end());
+    for (int s : smooth_values) {
+      mesh::SurfaceOptions so = o.surface;
+      so.shape_smoothing_iterations = s;
+      const MeshFigures f = run("shape_smoothing_iterations", s, so);
+      by_smooth.x.push_back(f.report.MsTotal());
+      by_smooth.y.push_back(1000 * f.distance.mean_m);
+    }
+    fs::create_directories(o.sweep_dir / "images");
+    WriteFileAtomic(o.sweep_dir / "mesh_sweep.csv", csv.str());
+    std::vector<std::string> wrote = {(o.sweep_dir / "mesh_sweep.csv").string()};
+    viz::ChartSpec chart;
+    chart.title = "Surface mesh from the true occupancy at 5 mm (" + subjects.front() + "): distance against time";
+    chart.x_label = "ms (marching cubes, remeshing, smoothing, checks)";
+    chart.y_label = "mean distance to the true surface (mm)";
+    chart.series = {by_edge, by_smooth};
+    RenderChartOrSay(chart, o.sweep_dir / "images" / "mesh_sweep.png", "bench mesh", &wrote);
+    for (const auto& w : wrote) std::printf("wrote %s\n", w.c_str());
+  }
+  return rep;
+}
+
+}  // namespace mmt::pipeline

@@ -387,5 +387,26 @@ TEST(Cli, BenchHullWritesItsKeys) {
   EXPECT_GT(j["metrics"]["hull_ms"].get<double>(), 0.0);
 }
 
+// mmt bench mesh writes the keys issue 7 names (quick scene, true occupancy, no sweep), and the
+// mesh of the true surface meets the topology goals.
+TEST(Cli, BenchMeshWritesItsKeys) {
+  testing::TempDir dir;
+  const std::string scene = std::string(MMT_SOURCE_DIR) + "/datasets_synthetic/scenes/quick.yaml";
+  const CommandResult r = Mmt("bench mesh --scene " + scene + " --no-sweep --cache " + (dir / "cache").string() + " --model-dir " +
+                              (dir / "none").string() + " --json " + (dir / "b.json").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(ReadTextFile(dir / "b.json"));
+  EXPECT_EQ(j["stage"], "mesh");
+  for (const char* k : {"dist_mm_mean", "dist_mm_max", "min_angle_ok_fraction", "closed_manifold", "self_intersections",
+                        "bend_volume_change", "ms_total"}) {
+    ASSERT_TRUE(j["metrics"].contains(k)) << k;
+    EXPECT_TRUE(j["metrics"][k].is_number()) << k;
+  }
+  EXPECT_EQ(j["metrics"]["closed_manifold"], 1);
+  EXPECT_EQ(j["metrics"]["self_intersections"], 0);
+  EXPECT_LT(j["metrics"]["dist_mm_mean"].get<double>(), 1.5);
+  EXPECT_LT(std::abs(j["metrics"]["bend_volume_change"].get<double>()), 0.05);
+}
+
 }  // namespace
 }  // namespace mmt

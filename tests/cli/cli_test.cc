@@ -5,6 +5,7 @@
 
 #include <array>
 #include <csignal>
+#include <initializer_list>
 #include <opencv2/imgcodecs.hpp>
 #include <unistd.h>
 #include <cstdio>
@@ -41,6 +42,17 @@ CommandResult Mmt(const std::string& args) {
   const int status = pclose(p);
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+// Whether the record's metrics hold every key, each a number (failures name the key).
+bool HasNumericMetrics(const nlohmann::json& record, std::initializer_list<const char*> keys) {
+  bool ok = true;
+  for (const char* k : keys) {
+    const bool good = record["metrics"].contains(k) && record["metrics"][k].is_number();
+    EXPECT_TRUE(good) << k;
+    ok = ok && good;
+  }
+  return ok;
 }
 
 std::filesystem::path WriteExerciseBvh(const testing::TempDir& dir, int frames_per_joint) {
@@ -332,11 +344,8 @@ TEST(Cli, ModelBuildWritesAModelFolder) {
   ASSERT_EQ(b.code, 0) << b.out;
   const auto bj = nlohmann::json::parse(ReadTextFile(dir / "t.json"));
   EXPECT_EQ(bj["stage"], "track");
-  for (const char* k : {"mpjpe_mm", "angle_err_deg", "mpjpe_mm_estimated_model", "lost_frames", "ms_per_frame",
-                        "strategy.hierarchical.mpjpe_mm", "strategy.all_at_once.mpjpe_mm"}) {
-    ASSERT_TRUE(bj["metrics"].contains(k)) << k;
-    EXPECT_TRUE(bj["metrics"][k].is_number()) << k;
-  }
+  ASSERT_TRUE(HasNumericMetrics(bj, {"mpjpe_mm", "angle_err_deg", "mpjpe_mm_estimated_model", "lost_frames", "ms_per_frame",
+                                     "strategy.hierarchical.mpjpe_mm", "strategy.all_at_once.mpjpe_mm"}));
   EXPECT_LT(bj["metrics"]["mpjpe_mm"].get<double>(), 25.0);  // the true model
   EXPECT_LT(bj["metrics"]["mpjpe_mm_estimated_model"].get<double>(), 40.0);
   EXPECT_GT(bj["metrics"]["ms_per_frame"].get<double>(), 0.0);
@@ -377,11 +386,8 @@ TEST(Cli, BenchHullWritesItsKeys) {
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(ReadTextFile(dir / "b.json"));
   EXPECT_EQ(j["stage"], "hull");
-  for (const char* k : {"rot_err_deg_mean", "rot_err_deg_max", "loop_drift_deg", "trans_err_mm_mean", "hull_iou", "refined_iou",
-                        "refined_dist_mm_mean", "refined_dist_mm_p95", "hull_ms", "dense_ms"}) {
-    ASSERT_TRUE(j["metrics"].contains(k)) << k;
-    EXPECT_TRUE(j["metrics"][k].is_number()) << k;
-  }
+  ASSERT_TRUE(HasNumericMetrics(j, {"rot_err_deg_mean", "rot_err_deg_max", "loop_drift_deg", "trans_err_mm_mean", "hull_iou", "refined_iou",
+                                    "refined_dist_mm_mean", "refined_dist_mm_p95", "hull_ms", "dense_ms"}));
   EXPECT_GT(j["metrics"]["hull_iou"].get<double>(), 0.3);
   EXPECT_LE(j["metrics"]["hull_iou"].get<double>(), 1.0);
   EXPECT_GT(j["metrics"]["hull_ms"].get<double>(), 0.0);
@@ -397,11 +403,8 @@ TEST(Cli, BenchMeshWritesItsKeys) {
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(ReadTextFile(dir / "b.json"));
   EXPECT_EQ(j["stage"], "mesh");
-  for (const char* k : {"dist_mm_mean", "dist_mm_max", "min_angle_ok_fraction", "closed_manifold", "self_intersections",
-                        "bend_volume_change", "ms_total"}) {
-    ASSERT_TRUE(j["metrics"].contains(k)) << k;
-    EXPECT_TRUE(j["metrics"][k].is_number()) << k;
-  }
+  ASSERT_TRUE(HasNumericMetrics(j, {"dist_mm_mean", "dist_mm_max", "min_angle_ok_fraction", "closed_manifold", "self_intersections",
+                                    "bend_volume_change", "ms_total"}));
   EXPECT_EQ(j["metrics"]["closed_manifold"], 1);
   EXPECT_EQ(j["metrics"]["self_intersections"], 0);
   EXPECT_LT(j["metrics"]["dist_mm_mean"].get<double>(), 1.5);

@@ -7,20 +7,13 @@
 #include <cstdio>
 
 #include "mmt/mesh/skinning.h"
+#include "../support/coarse_subject.h"
 #include "mmt/synth/subject.h"
 
 namespace mmt {
 namespace {
 
-const synth::Subject& TestSubject() {
-  static const synth::Subject s = [] {
-    synth::SubjectSpec spec = synth::BuiltinSubject("subject1");
-    spec.cell_m = 0.015;
-    spec.target_edge_m = 0.015;
-    return synth::MakeSubject(spec);
-  }();
-  return s;
-}
+const synth::Subject& TestSubject() { return testing::CoarseSubject(0.015); }
 
 TEST(Skinning, WeightsSumToOneAndAreRigidAwayFromJoints) {
   const synth::Subject& s = TestSubject();

@@ -15,6 +15,7 @@
 #include "mmt/synth/motions.h"
 #include "mmt/synth/subject.h"
 #include "mmt/track/track.h"
+#include "../support/coarse_subject.h"
 #include "../support/temp_dir.h"
 
 namespace mmt {
@@ -25,15 +26,7 @@ using body::Pose;
 
 constexpr double kDeg = M_PI / 180.0;
 
-const synth::Subject& TestSubject() {
-  static const synth::Subject s = [] {
-    synth::SubjectSpec spec = synth::BuiltinSubject("subject1");
-    spec.cell_m = 0.015;
-    spec.target_edge_m = 0.02;
-    return synth::MakeSubject(spec);
-  }();
-  return s;
-}
+const synth::Subject& TestSubject() { return testing::CoarseSubject(0.02); }
 
 track::TrackModel TrueModel() {
   const synth::Subject& s = TestSubject();
@@ -123,7 +116,7 @@ struct TrackedRun {
 TrackedRun TrackPoses(const std::vector<Pose>& poses, const std::vector<capture::Camera>& cams, track::TrackOptions o,
                bool start_from_truth = true) {
   o.progress = false;
-  track::Tracker tracker(TrueModel(), cams, o);
+  track::Tracker tracker(TrueModel(), o);
   TrackedRun run;
   for (size_t f = 0; f < poses.size(); ++f) {
     const auto cues = track::PrepareCues(cams, Render(cams, poses[f]), o);
@@ -319,7 +312,7 @@ TEST(Track, CeresAndLmAgree) {
     o.solver = solver;
     o.progress = false;
     o.iterations = 16;
-    track::Tracker tracker(TrueModel(), cams, o);
+    track::Tracker tracker(TrueModel(), o);
     const auto cues = track::PrepareCues(cams, Render(cams, truth), o);
     const track::FrameFit fit = tracker.Track(*cues, 0, &start);
     EXPECT_LT(MeanJointError(m, fit.pose, truth), 0.015) << solver;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <sstream>
 
 #include "mmt/body/model_io.h"
@@ -167,7 +168,6 @@ BenchReport BenchMesh(const BenchMeshOptions& o) {
     csv << "sweep,value,dist_mm_mean,dist_mm_max,min_angle_ok_fraction,faces,ms_total\n";
     viz::ChartSeries by_edge{"target edge 6, 8, 10, 15, 20 mm", {}, {}, Eigen::Vector3d(0.12, 0.47, 0.71)};
     viz::ChartSeries by_smooth{"shape smoothing 0, 3, 6 iterations (mean curvature flow)", {}, {}, Eigen::Vector3d(0.84, 0.15, 0.16)};
-    std::vector<std::pair<double, MeshFigures>> edges, smooths;
     auto run = [&](const std::string& sweep, double value, const mesh::SurfaceOptions& so) {
       raster::TriangleMesh out;
       const MeshFigures f = Measure(first_occupancy, so, first_truth, first_truth.vertices, first_parts, first_model, &out);
@@ -180,35 +180,30 @@ BenchReport BenchMesh(const BenchMeshOptions& o) {
       Say(what, f);
       return f;
     };
-    std::vector<double> edge_values = o.sweep_edges_m;
-    edge_values.push_back(o.surface.target_edge_m);
-    std::sort(edge_values.begin(), edge_values.end());
-    for (double e : edge_values) {
-      mesh::SurfaceOptions so = o.surface;
-      so.target_edge_m = e;
-      const MeshFigures f = run("target_edge_m", e, so);
-      by_edge.x.push_back(f.report.MsTotal());
-      by_edge.y.push_back(1000 * f.distance.mean_m);
-    }
-    std::vector<int> smooth_values = o.sweep_smoothing;
-    smooth_values.push_back(o.surface.shape_smoothing_iterations);
-    std::sort(smooth_values.begin(), smooth_values.end());
-    for (int s : smooth_values) {
-      mesh::SurfaceOptions so = o.surface;
-      so.shape_smoothing_iterations = s;
-      const MeshFigures f = run("shape_smoothing_iterations", s, so);
-      by_smooth.x.push_back(f.report.MsTotal());
-      by_smooth.y.push_back(1000 * f.distance.mean_m);
-    }
-    fs::create_directories(o.sweep_dir / "images");
-    WriteFileAtomic(o.sweep_dir / "mesh_sweep.csv", csv.str());
-    std::vector<std::string> wrote = {(o.sweep_dir / "mesh_sweep.csv").string()};
+    // One setting swept at a time from the defaults (the default's value included), in order.
+    auto sweep = [&](const std::string& name, std::vector<double> values, double current, viz::ChartSeries* series,
+                     const std::function<void(mesh::SurfaceOptions*, double)>& set) {
+      values.push_back(current);
+      std::sort(values.begin(), values.end());
+      for (double value : values) {
+        mesh::SurfaceOptions so = o.surface;
+        set(&so, value);
+        const MeshFigures f = run(name, value, so);
+        series->x.push_back(f.report.MsTotal());
+        series->y.push_back(1000 * f.distance.mean_m);
+      }
+    };
+    sweep("target_edge_m", o.sweep_edges_m, o.surface.target_edge_m, &by_edge, [](mesh::SurfaceOptions* so, double v) { so->target_edge_m = v; });
+    sweep("shape_smoothing_iterations", std::vector<double>(o.sweep_smoothing.begin(), o.sweep_smoothing.end()),
+          o.surface.shape_smoothing_iterations, &by_smooth,
+          [](mesh::SurfaceOptions* so, double v) { so->shape_smoothing_iterations = static_cast<int>(v); });
     viz::ChartSpec chart;
     chart.title = "Surface mesh from the true occupancy at 5 mm (" + subjects.front() + "): distance against time";
     chart.x_label = "ms (marching cubes, remeshing, smoothing, checks)";
     chart.y_label = "mean distance to the true surface (mm)";
     chart.series = {by_edge, by_smooth};
-    RenderChartOrSay(chart, o.sweep_dir / "images" / "mesh_sweep.png", "bench mesh", &wrote);
+    std::vector<std::string> wrote;
+    WriteSweep(o.sweep_dir, "mesh_sweep", csv.str(), chart, "bench mesh", &wrote);
     for (const auto& w : wrote) std::printf("wrote %s\n", w.c_str());
   }
   return rep;

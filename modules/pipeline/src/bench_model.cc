@@ -175,15 +175,12 @@ void Sweep(const fs::path& capture_dir, const BenchModelOptions& o, const std::s
   series("voxel", &by_voxel, [](const Point& p) { return -p.voxel; });
   series("points", &by_points, [](const Point& p) { return p.points; });
   series("iterations", &by_iter, [](const Point& p) { return p.iterations; });
-  const fs::path csv_path = o.sweep_dir / "model_sweep.csv";
-  WriteFileAtomic(csv_path, csv.str());
-  wrote->push_back(csv_path.string());
   viz::ChartSpec chart;
   chart.title = "Joint centres from the exercises: accuracy against time (left shoulder, elbow, hip, knee)";
   chart.x_label = "ms per joint (exercise of 24 frames, 8 views)";
   chart.y_label = "joint centre error (mm, mean of 4 joints)";
   chart.series = {by_voxel, by_points, by_iter};
-  RenderChartOrSay(chart, o.sweep_dir / "images" / "model_sweep.png", "bench model", wrote);
+  WriteSweep(o.sweep_dir, "model_sweep", csv.str(), chart, "bench model", wrote);
 }
 
 }  // namespace

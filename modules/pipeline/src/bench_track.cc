@@ -11,6 +11,7 @@
 #include "mmt/capture/layout.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
+#include "mmt/core/stats.h"
 #include "mmt/core/timer.h"
 #include "mmt/pipeline/bench_common.h"
 #include "mmt/pipeline/synthetic_capture.h"
@@ -77,13 +78,6 @@ fs::path EstimatedModel(const synth::Scene& scene, const std::string& subject, c
   const model::KinematicModel m = model::BuildKinematicModel(cap, b, out);
   model::WriteKinematicModel(m, out);
   return out;
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 // Frame-weighted pooling of runs.
@@ -181,10 +175,7 @@ void Sweep(const track::TrackModel& model, const fs::path& capture_dir, const st
     }
     chart.series.push_back(series);
   }
-  fs::create_directories(o.sweep_dir / "images");
-  WriteFileAtomic(o.sweep_dir / "track_sweep.csv", csv.str());
-  wrote->push_back((o.sweep_dir / "track_sweep.csv").string());
-  RenderChartOrSay(chart, o.sweep_dir / "images" / "track_sweep.png", "bench track", wrote);
+  WriteSweep(o.sweep_dir, "track_sweep", csv.str(), chart, "bench track", wrote);
 }
 
 }  // namespace

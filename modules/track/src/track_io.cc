@@ -2,7 +2,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include <algorithm>
 #include <cstdio>
 #include <optional>
 #include <sstream>
@@ -13,6 +12,7 @@
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
 #include "mmt/core/progress.h"
+#include "mmt/core/stats.h"
 #include "mmt/core/text.h"
 #include "mmt/core/timer.h"
 #include "mmt/motion/bvh.h"
@@ -71,10 +71,7 @@ TrackModel LoadTrueModel(const fs::path& capture_dir) {
 double TrackSummary::MsPerFrame() const {
   std::vector<double> ms;
   for (const auto& f : frames) ms.push_back(f.ms_prepare + f.ms_fit);
-  if (ms.empty()) return 0.0;
-  std::sort(ms.begin(), ms.end());
-  const size_t n = ms.size();
-  return n % 2 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]);
+  return Median(ms);
 }
 
 double TrackSummary::MeanMsPerFrame() const { return frames.empty() ? 0.0 : (ms_prepare + ms_fit) / frames.size(); }
@@ -98,14 +95,13 @@ TrackSummary TrackSequence(const TrackModel& model, const capture::CaptureFolder
     o.volume.min = capture.volume_min();
     o.volume.max = capture.volume_max();
   }
-  Tracker tracker(model, capture.rig().cameras, o);
+  Tracker tracker(model, o);
   TrackSummary summary;
   summary.strategy = o.strategy;
   summary.used = tracker.Used();
   std::optional<Progress> progress;
   if (o.progress) progress.emplace("track " + sequence, last - first);
-  bool color = false;
-  for (const auto& [k, v] : summary.used) color |= k == "color" && v == "1";
+  const bool color = tracker.uses_color();
   for (int f = first; f < last; ++f) {
     Timer t;
     const capture::FrameImages images = capture.LoadFrame(sequence, f, color);

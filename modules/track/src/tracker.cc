@@ -177,7 +177,6 @@ void CheckTrackStrategy(const std::string& name) {
 
 struct Tracker::Impl {
   TrackModel model;
-  std::vector<capture::Camera> cameras;
   TrackOptions o;
   Settings s;
   std::vector<int> sample;       // model points used in the cues
@@ -198,7 +197,7 @@ struct Tracker::Impl {
   static constexpr int kFirstFrameScale = 2;
   static constexpr int kFirstFrameKeep = 4;
 
-  Impl(TrackModel m, std::vector<capture::Camera> c, TrackOptions opt) : model(std::move(m)), cameras(std::move(c)), o(std::move(opt)) {
+  Impl(TrackModel m, TrackOptions opt) : model(std::move(m)), o(std::move(opt)) {
     CheckTrackStrategy(o.strategy);
     s = FindStrategy(o.strategy)->settings;
     if (!o.solver.empty()) {
@@ -503,7 +502,7 @@ struct Tracker::Impl {
     const Eigen::Matrix3d Rp = body::JointRotation<double>(model.body, j, prediction.data() + info.pose_offset);
     const Vec3 phi = RotationToAngleAxis(R * Rp.transpose());
     const Vec3 b = R * A.col(2);
-    const double held = 1.0 / std::max(0.05, std::min(1.0, part_confidence[info.child_part]));
+    const double held = Held(info.child_part);
     // Full weight on a straight limb, a tenth once the hinge below is bent by 0.5 rad or more
     // (then the lower part shows the twist).
     const double bend = std::abs(prediction[body::JointTable(j + 1).pose_offset]);
@@ -523,15 +522,18 @@ struct Tracker::Impl {
     return out;
   }
 
+  // How much harder a part its cameras barely see is held to its prediction: 1 / confidence as a
+  // residual factor (the cost's by 1 / confidence^2, up to 400 times).
+  double Held(int part) const { return 1.0 / std::max(0.05, std::min(1.0, part_confidence[part])); }
+
   // Square root of the prior's weight on a DOF (per 10 cm for the root's position, per radian
-  // else).
-  // A part its cameras barely see is held harder, by 1 / confidence^2 (up to 400 times).
+  // else), held harder for a part its cameras barely see.
   double PriorWeight(int dof) const {
     if (dof < 3) return std::sqrt(o.prior_weight) * 10.0;
     for (int j = 0; j < body::kNumJoints; ++j) {
       const body::JointInfo& info = body::JointTable(j);
       if (dof < info.pose_offset || dof >= info.pose_offset + info.dof) continue;
-      const double held = 1.0 / std::max(0.05, std::min(1.0, part_confidence[info.child_part]));
+      const double held = Held(info.child_part);
       return std::sqrt(o.prior_weight) * held;
     }
     return std::sqrt(o.prior_weight);
@@ -999,22 +1001,24 @@ struct Tracker::Impl {
         for (int k = 0; k < info.dof; ++k) starts[0][info.pose_offset + k] = history.back()[info.pose_offset + k];
       }
     }
-    auto attempt = [&](body::Pose q, int scale) {
+    // `visible`: the Visibility at q when already known.
+    auto attempt = [&](body::Pose q, int scale, const std::vector<uint32_t>* visible) {
       trim_scale = scale > 1 ? 4.0 : 1.0;
-      const bool predicted = !predicted_visible.empty() && q == starts[0];
       prediction = q;
-      Fit(&q, scale, frozen, predicted ? &predicted_visible : nullptr);
+      Fit(&q, scale, frozen, visible);
       FrameFit f;
       f.pose = q;
       Score(q, &f);
       return f;
     };
+    const bool search = history.empty() && !initial;
+    const int searched = search ? static_cast<int>(starts.size()) : 0;
     bool have = false;
-    if (history.empty() && !initial) {
+    if (search) {
       // The first frame from no guess: every start fitted, the best four refined.
       std::vector<FrameFit> first;
       for (const body::Pose& q0 : starts) {
-        first.push_back(attempt(q0, kFirstFrameScale));
+        first.push_back(attempt(q0, kFirstFrameScale, nullptr));
         if (debug_) {
           const FrameFit& f = first.back();
           std::fprintf(stderr, "track: first frame, start heading %.0f deg, hips %.2f: silhouette %.3f px, unexplained %.4f, colour %.1f (agree %.3f), cost %.3f\n",
@@ -1026,8 +1030,9 @@ struct Tracker::Impl {
       starts.clear();
       for (const FrameFit& f : first) starts.push_back(f.pose);
     }
-    for (const body::Pose& q0 : starts) {
-      FrameFit f = attempt(q0, history.empty() && !initial ? kFirstFrameScale : 1);
+    for (size_t i = 0; i < starts.size(); ++i) {
+      const body::Pose& q0 = starts[i];
+      FrameFit f = attempt(q0, search ? kFirstFrameScale : 1, i == 0 && !predicted_visible.empty() ? &predicted_visible : nullptr);
       if (debug_ && history.empty()) {
         std::fprintf(stderr, "track: frame %d start heading %.0f deg: silhouette %.3f px, unexplained %.4f, colour %.1f, cost %.3f\n", frame,
                      q0[5] * 180 / M_PI, f.silhouette_px, f.unexplained, f.color_rms, f.cost);
@@ -1040,7 +1045,7 @@ struct Tracker::Impl {
         have = true;
       }
     }
-    best.starts = static_cast<int>(starts.size()) + (history.empty() && !initial ? 12 : 0);
+    best.starts = static_cast<int>(starts.size()) + searched;
     if (!Passes(best)) {
       best.failed = true;
       if (o.recover) {
@@ -1055,7 +1060,7 @@ struct Tracker::Impl {
           retry = InitialStarts();
         }
         for (const body::Pose& q0 : retry) {
-          FrameFit f = attempt(q0, 3);
+          FrameFit f = attempt(q0, 3, nullptr);
           ++best.starts;
           if (Better(f, best)) {
             f.frame = frame;
@@ -1076,11 +1081,11 @@ struct Tracker::Impl {
   }
 };
 
-Tracker::Tracker(TrackModel model, std::vector<capture::Camera> cameras, TrackOptions options)
-    : impl_(std::make_unique<Impl>(std::move(model), std::move(cameras), std::move(options))) {}
+Tracker::Tracker(TrackModel model, TrackOptions options) : impl_(std::make_unique<Impl>(std::move(model), std::move(options))) {}
 Tracker::~Tracker() = default;
 FrameFit Tracker::Track(const FrameCues& cues, int frame, const body::Pose* initial) { return impl_->Track(cues, frame, initial); }
 const TrackOptions& Tracker::options() const { return impl_->o; }
+bool Tracker::uses_color() const { return impl_->s.color; }
 std::vector<std::pair<std::string, std::string>> Tracker::Used() const { return impl_->Used(); }
 
 }  // namespace mmt::track

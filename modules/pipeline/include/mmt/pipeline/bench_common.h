@@ -18,4 +18,8 @@ std::filesystem::path EffectsScenePath(const std::filesystem::path& scene, const
 void RenderChartOrSay(const viz::ChartSpec& chart, const std::filesystem::path& png, const std::string& stage,
                       std::vector<std::string>* wrote);
 
+// A sweep's figures: <dir>/<name>.csv (atomically) and its chart <dir>/images/<name>.png.
+void WriteSweep(const std::filesystem::path& dir, const std::string& name, const std::string& csv, const viz::ChartSpec& chart,
+                const std::string& stage, std::vector<std::string>* wrote);
+
 }  // namespace mmt::pipeline

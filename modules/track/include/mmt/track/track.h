@@ -126,12 +126,15 @@ struct TrackSummary {
 
 class Tracker {
  public:
-  Tracker(TrackModel model, std::vector<capture::Camera> cameras, TrackOptions options);
+  // The cameras come with each frame's cues (PrepareCues).
+  Tracker(TrackModel model, TrackOptions options);
   ~Tracker();
   // Fits the next frame (frames are fed in order). The first frame starts from `initial` when
   // given, else from a search over the torso's heading around the hull's centre.
   FrameFit Track(const FrameCues& cues, int frame, const body::Pose* initial = nullptr);
   const TrackOptions& options() const;
+  // Whether its strategy fits colour (so frames need their colour images).
+  bool uses_color() const;
   std::vector<std::pair<std::string, std::string>> Used() const;
 
  private:

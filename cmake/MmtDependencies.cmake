@@ -8,6 +8,10 @@ find_package(Ceres 2.1 REQUIRED)
 find_package(flann 1.9 REQUIRED)          # link flann::flann_cpp; pkg-config flags break the link (hdf5)
 find_package(CGAL 5.5 REQUIRED)
 include(CGAL_Eigen3_support)   # CGAL::Eigen3_support: smooth_shape solves with Eigen
+include(CGAL_Ceres_support)    # CGAL::Ceres_support: angle_and_area_smoothing's area term
+if(NOT TARGET CGAL::Ceres_support)
+  message(FATAL_ERROR "CGAL::Ceres_support is missing (CGAL found no Ceres)")
+endif()
 # Debian's VTK 9.1 package refers to MPI::MPI_C: find MPI (C) first, or configuration fails.
 find_package(MPI REQUIRED COMPONENTS C)
 find_package(VTK 9.1 REQUIRED COMPONENTS

@@ -43,7 +43,7 @@ mmt_add_test(NAME track
   DEPS mmt::track mmt::synth mmt::raster mmt::motion)
 
 mmt_add_test(NAME mesh
-  SOURCES mesh/surface_test.cc mesh/skinning_test.cc
+  SOURCES mesh/surface_test.cc mesh/skinning_test.cc mesh/hard_cases_test.cc
   DEPS mmt::mesh mmt::synth)
 
 mmt_add_test(NAME viz XVFB

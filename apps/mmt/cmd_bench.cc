@@ -176,7 +176,7 @@ void AddBenchCommands(CLI::App& app) {
 
   struct MeshArgs {
     pipeline::BenchMeshOptions options;
-    std::string scene, json, sweep_dir = "docs";
+    std::string scene, json, sweep_dir = "docs", iso_method = "flying_edges";
     bool no_sweep = false;
   };
   auto me = std::make_shared<MeshArgs>();
@@ -187,11 +187,19 @@ void AddBenchCommands(CLI::App& app) {
   msh->add_option("--model-dir", me->options.model_dir, "estimated models, <dir>/<scene>/<subject> (skipped when missing)")->capture_default_str();
   msh->add_option("--voxel", me->options.voxel_m, "the true occupancy's voxel (metres)")->capture_default_str();
   msh->add_option("--target-edge", me->options.surface.target_edge_m, "remeshing edge length (metres)")->capture_default_str();
+  msh->add_option("--remesh-iterations", me->options.surface.remesh_iterations, "isotropic remeshing iterations")->capture_default_str();
+  msh->add_option("--relaxation-iterations", me->options.surface.relaxation_iterations, "tangential relaxation iterations")->capture_default_str();
+  msh->add_option("--angle-area-smoothing", me->options.surface.angle_area_smoothing_iterations,
+                  "CGAL angle and area smoothing iterations (Ceres)")->capture_default_str();
+  msh->add_option("--pre-collapse", me->options.surface.pre_collapse, "collapse edges shorter than this x target edge before remeshing (0: off)")->capture_default_str();
+  msh->add_option("--blur", me->options.surface.blur_voxels, "occupancy blur before the iso-surface (voxels)")->capture_default_str();
+  msh->add_option("--iso-method", me->iso_method, "iso-surface: flying_edges, marching_cubes or tetrahedra")->capture_default_str();
   msh->add_option("--sweep-dir", me->sweep_dir, "where the sweep's CSV (and chart under images/) go")->capture_default_str();
   msh->add_flag("--no-sweep", me->no_sweep, "skip the sweep");
   msh->add_option("--json", me->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   msh->callback([me] {
     me->options.scene = me->scene;
+    me->options.surface.iso_method = mesh::ParseIsoMethod(me->iso_method);
     me->options.sweep_dir = me->no_sweep ? std::string() : me->sweep_dir;
     const BenchReport r = pipeline::BenchMesh(me->options);
     Print(r);

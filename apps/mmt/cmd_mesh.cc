@@ -14,7 +14,7 @@ namespace mmt::cli {
 namespace {
 
 struct MeshArgs {
-  std::string model, out, json;
+  std::string model, out, json, iso_method = "flying_edges";
   mesh::SurfaceOptions options;
 };
 
@@ -44,9 +44,9 @@ void RunMesh(const MeshArgs& a) {
   const std::string out = a.out.empty() ? (std::filesystem::path(a.model) / "mesh.ply").string() : a.out;
   raster::WritePly(out, m, attr);
   std::printf("mesh: %d vertices, %d faces (marching cubes %d faces); closed 2-manifold %s, self-intersections %d, "
-              "triangles with angles >= 20 deg %.3f; %.0f ms (marching %.0f, remesh %.0f, smooth %.0f, checks %.0f)\n",
+              "triangles with angles >= 20 deg %.3f; %.0f ms (marching %.0f, collapse %.0f, remesh %.0f, smooth %.0f, checks %.0f)\n",
               rep.vertices, rep.faces, rep.mc_faces, rep.closed_manifold ? "yes" : "NO", rep.self_intersections,
-              rep.min_angle_ok_fraction, rep.MsTotal(), rep.ms_marching, rep.ms_remesh, rep.ms_smooth, rep.ms_checks);
+              rep.min_angle_ok_fraction, rep.MsTotal(), rep.ms_marching, rep.ms_collapse, rep.ms_remesh, rep.ms_smooth, rep.ms_checks);
   Wrote(out);
   if (!a.json.empty()) {
     BenchReport r;
@@ -54,12 +54,14 @@ void RunMesh(const MeshArgs& a) {
     r.scene = a.model;
     r.SetConfig("target_edge_m", a.options.target_edge_m);
     r.SetConfig("blur_voxels", a.options.blur_voxels);
+    r.SetConfig("iso_method", std::string(mesh::IsoMethodName(a.options.iso_method)));
     r.SetMetric("closed_manifold", rep.closed_manifold ? 1 : 0);
     r.SetMetric("self_intersections", rep.self_intersections);
     r.SetMetric("min_angle_ok_fraction", rep.min_angle_ok_fraction);
     r.SetMetric("faces", rep.faces);
     r.SetMetric("ms_total", rep.MsTotal());
     r.SetTiming("marching", rep.ms_marching);
+    r.SetTiming("collapse", rep.ms_collapse);
     r.SetTiming("remesh", rep.ms_remesh);
     r.SetTiming("smooth", rep.ms_smooth);
     r.SetTiming("checks", rep.ms_checks);
@@ -79,8 +81,16 @@ void AddMeshCommand(CLI::App& app) {
   c->add_option("--blur", a->options.blur_voxels, "occupancy blur before marching cubes (voxels)")->capture_default_str();
   c->add_option("--remesh-iterations", a->options.remesh_iterations, "isotropic remeshing iterations")->capture_default_str();
   c->add_option("--smooth-iterations", a->options.shape_smoothing_iterations, "shape smoothing iterations")->capture_default_str();
+  c->add_option("--angle-area-smoothing", a->options.angle_area_smoothing_iterations, "CGAL angle and area smoothing iterations (Ceres)")
+      ->capture_default_str();
+  c->add_option("--pre-collapse", a->options.pre_collapse, "collapse edges shorter than this x target edge before remeshing (0: off)")
+      ->capture_default_str();
+  c->add_option("--iso-method", a->iso_method, "iso-surface: flying_edges, marching_cubes or tetrahedra")->capture_default_str();
   c->add_option("--json", a->json, "write {stage, scene, config, metrics, timings_ms} to this file");
-  c->callback([a] { RunMesh(*a); });
+  c->callback([a] {
+    a->options.iso_method = mesh::ParseIsoMethod(a->iso_method);
+    RunMesh(*a);
+  });
 }
 
 }  // namespace mmt::cli

@@ -369,6 +369,26 @@ TEST(Cli, ModelBuildWritesAModelFolder) {
   const auto mj2 = nlohmann::json::parse(ReadTextFile(dir / "mesh.json"));
   EXPECT_EQ(mj2["metrics"]["closed_manifold"], 1);
   EXPECT_EQ(mj2["metrics"]["self_intersections"], 0);
+  // mmt view of the mesh, skinned into a frame of the tracked throw: by part and by the weight of
+  // the right elbow (two different pictures); a joint that does not exist and a frame past the
+  // motion's end are one clear line each.
+  const std::string posed = " --motion " + bvh.string() + " --frame 5 --size 400 --snapshot ";
+  const CommandResult vp = Mmt("view " + (out / "mesh.ply").string() + " --color part" + posed + (dir / "mesh_part.png").string());
+  ASSERT_EQ(vp.code, 0) << vp.out;
+  const CommandResult vw = Mmt("view " + out.string() + " --mesh --color weight --joint elbow_r" + posed + (dir / "mesh_weight.png").string());
+  ASSERT_EQ(vw.code, 0) << vw.out;
+  const cv::Mat part_png = cv::imread((dir / "mesh_part.png").string()), weight_png = cv::imread((dir / "mesh_weight.png").string());
+  ASSERT_FALSE(part_png.empty());
+  ASSERT_FALSE(weight_png.empty());
+  ASSERT_EQ(part_png.size(), weight_png.size());
+  EXPECT_GT(cv::norm(part_png, weight_png, cv::NORM_L1) / part_png.total(), 1.0);
+  const CommandResult vj = Mmt("view " + out.string() + " --mesh --color weight --joint wrist_l --snapshot " + (dir / "x.png").string());
+  EXPECT_EQ(vj.code, 1);
+  EXPECT_NE(vj.out.find("--joint 'wrist_l'"), std::string::npos) << vj.out;
+  const CommandResult vf = Mmt("view " + out.string() + " --mesh --motion " + bvh.string() + " --frame 99 --snapshot " + (dir / "x.png").string());
+  EXPECT_EQ(vf.code, 1);
+  EXPECT_NE(vf.out.find("throw.bvh"), std::string::npos) << vf.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
 
   // A capture without the exercises: one line naming the missing sequence, no model written.
   const CommandResult bad = Mmt("model build --capture " + cap.string() + " --out " + (dir / "m2").string() + " --exercise-prefix ex_");

@@ -5,6 +5,7 @@
 
 #include "mmt/align/nearest.h"
 #include "mmt/core/error.h"
+#include "mmt/core/parallel.h"
 #include "mmt/mesh/surface.h"
 
 namespace mmt::mesh {
@@ -78,8 +79,8 @@ double PointTriangleDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
   return (p - (a + ab * (vb * denom) + ac * (vc * denom))).norm();
 }
 
-// Each vertex of `from` to the triangles of `to` around its 8 nearest vertices of `to`.
-void OneWay(const raster::TriangleMesh& from, const raster::TriangleMesh& to, double* sum, double* mx) {
+// Each vertex of `from` to the triangles of `to` near it; the vertices split over both cores.
+void OneWay(const raster::TriangleMesh& from, const raster::TriangleMesh& to, double* sum, double* mx, Eigen::Vector3f* at) {
   std::vector<std::vector<int>> faces_of(to.vertices.size());
   for (size_t f = 0; f < to.faces.size(); ++f)
     for (int k = 0; k < 3; ++k) faces_of[to.faces[f][k]].push_back(static_cast<int>(f));
@@ -92,19 +93,30 @@ void OneWay(const raster::TriangleMesh& from, const raster::TriangleMesh& to, do
   std::vector<int> nn;
   std::vector<float> d2;
   index.Nearest(from.vertices, &nn, &d2);
-  for (size_t v = 0; v < from.vertices.size(); ++v) {
-    const Eigen::Vector3d p = from.vertices[v].cast<double>();
-    double best = std::sqrt(d2[v]);
-    const auto near = index.Within({from.vertices[v]}, best + longest + 1e-6).front();
-    for (int u : near) {
-      for (int f : faces_of[u]) {
-        const auto& t = to.faces[f];
-        best = std::min(best, PointTriangleDistance(p, to.vertices[t[0]].cast<double>(), to.vertices[t[1]].cast<double>(),
-                                                    to.vertices[t[2]].cast<double>()));
+  std::vector<double> dist(from.vertices.size());
+  constexpr int kChunk = 1024;
+  ParallelFor(static_cast<int>((from.vertices.size() + kChunk - 1) / kChunk), [&](int chunk) {
+    const size_t end = std::min(from.vertices.size(), static_cast<size_t>(chunk + 1) * kChunk);
+    for (size_t v = static_cast<size_t>(chunk) * kChunk; v < end; ++v) {
+      const Eigen::Vector3d p = from.vertices[v].cast<double>();
+      double best = std::sqrt(d2[v]);
+      const auto near = index.Within({from.vertices[v]}, best + longest + 1e-6).front();
+      for (int u : near) {
+        for (int f : faces_of[u]) {
+          const auto& t = to.faces[f];
+          best = std::min(best, PointTriangleDistance(p, to.vertices[t[0]].cast<double>(), to.vertices[t[1]].cast<double>(),
+                                                      to.vertices[t[2]].cast<double>()));
+        }
       }
+      dist[v] = best;
     }
-    *sum += best;
-    *mx = std::max(*mx, best);
+  });
+  for (size_t v = 0; v < dist.size(); ++v) {
+    *sum += dist[v];
+    if (dist[v] > *mx) {
+      *mx = dist[v];
+      *at = from.vertices[v];
+    }
   }
 }
 
@@ -113,9 +125,10 @@ void OneWay(const raster::TriangleMesh& from, const raster::TriangleMesh& to, do
 SurfaceDistance MeshDistance(const raster::TriangleMesh& a, const raster::TriangleMesh& b) {
   if (a.vertices.empty() || b.vertices.empty()) throw Error("mesh distance: an empty mesh");
   double sum = 0, mx = 0;
-  OneWay(a, b, &sum, &mx);
-  OneWay(b, a, &sum, &mx);
-  return {sum / (a.vertices.size() + b.vertices.size()), mx};
+  Eigen::Vector3f at = Eigen::Vector3f::Zero();
+  OneWay(a, b, &sum, &mx, &at);
+  OneWay(b, a, &sum, &mx, &at);
+  return {sum / (a.vertices.size() + b.vertices.size()), mx, at};
 }
 
 }  // namespace mmt::mesh

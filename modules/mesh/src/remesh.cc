@@ -1,6 +1,7 @@
 // CGAL isotropic remeshing, smoothing and the mesh checks: the module's one CGAL translation unit.
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/angle_and_area_smoothing.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/smooth_shape.h>
@@ -72,6 +73,14 @@ raster::TriangleMesh RemeshAndSmooth(const raster::TriangleMesh& in, double voxe
   t.Reset();
   if (o.shape_smoothing_iterations > 0) {
     PMP::smooth_shape(m, o.shape_smoothing_time, CGAL::parameters::number_of_iterations(o.shape_smoothing_iterations));
+  }
+  if (o.angle_area_smoothing_iterations > 0) {
+    // Angle and area smoothing; the area term is solved with Ceres (CGAL::Ceres_support). Its
+    // safety constraints undo moves that would worsen angles or make the surface self-intersect.
+    PMP::angle_and_area_smoothing(m, CGAL::parameters::number_of_iterations(o.angle_area_smoothing_iterations)
+                                         .use_area_smoothing(true)
+                                         .use_safety_constraints(true)
+                                         .use_Delaunay_flips(true));
   }
   if (o.relaxation_iterations > 0) {
     PMP::tangential_relaxation(vertices(m), m, CGAL::parameters::number_of_iterations(o.relaxation_iterations));

@@ -15,6 +15,7 @@
 #include "mmt/model/kinematic.h"
 #include "mmt/pipeline/bench_common.h"
 #include "mmt/pipeline/synthetic_capture.h"
+#include "mmt/raster/mesh.h"
 #include "mmt/raster/mesh_io.h"
 #include "mmt/synth/scene.h"
 
@@ -26,6 +27,7 @@ struct MeshFigures {
   mesh::SurfaceReport report;
   mesh::SurfaceDistance distance;
   double bend_volume_change = 0;  // signed, the largest in size over the four hinges
+  std::string worst_part;         // the part nearest the largest distance
 };
 
 // Signed volume change of each hinge's limb bent 90 degrees, relative to the limb's volume (its
@@ -63,6 +65,10 @@ MeshFigures Measure(const hull::OccupancyGrid& occupancy, const mesh::SurfaceOpt
   MeshFigures f;
   *out = mesh::SurfaceFromOccupancy(occupancy, so, &f.report);
   f.distance = mesh::MeshDistance(*out, truth);
+  int nearest = 0;
+  for (size_t i = 1; i < label_points.size(); ++i)
+    if ((label_points[i] - f.distance.max_at).squaredNorm() < (label_points[nearest] - f.distance.max_at).squaredNorm()) nearest = static_cast<int>(i);
+  f.worst_part = body::PartName(label_parts[nearest]);
   const mesh::PartLabels labels = mesh::LabelParts(*out, label_points, label_parts);
   f.bend_volume_change = BendVolumeChange(*out, labels.vertex, labels.face, model);
   return f;
@@ -100,11 +106,11 @@ void Pool(const std::vector<std::string>& subjects, const std::vector<MeshFigure
 }
 
 void Say(const std::string& what, const MeshFigures& f) {
-  std::printf("%s: %d faces, distance %.2f mm mean / %.2f max, angles >= 20 deg %.4f, closed manifold %d, self-intersections %d, "
-              "bend volume change %+.4f, %.0f ms (marching %.0f, remesh %.0f, smooth %.0f, checks %.0f)\n",
-              what.c_str(), f.report.faces, 1000 * f.distance.mean_m, 1000 * f.distance.max_m, f.report.min_angle_ok_fraction,
+  std::printf("%s: %d faces, distance %.2f mm mean / %.2f max (%s), angles >= 20 deg %.4f, closed manifold %d, self-intersections %d, "
+              "bend volume change %+.4f, %.0f ms (marching %.0f, collapse %.0f, remesh %.0f, smooth %.0f, checks %.0f)\n",
+              what.c_str(), f.report.faces, 1000 * f.distance.mean_m, 1000 * f.distance.max_m, f.worst_part.c_str(), f.report.min_angle_ok_fraction,
               f.report.closed_manifold ? 1 : 0, f.report.self_intersections, f.bend_volume_change, f.report.MsTotal(), f.report.ms_marching,
-              f.report.ms_remesh, f.report.ms_smooth, f.report.ms_checks);
+              f.report.ms_collapse, f.report.ms_remesh, f.report.ms_smooth, f.report.ms_checks);
   std::fflush(stdout);
 }
 
@@ -123,8 +129,13 @@ BenchReport BenchMesh(const BenchMeshOptions& o) {
   rep.SetConfig("blur_voxels", o.surface.blur_voxels);
   rep.SetConfig("remesh_iterations", static_cast<int64_t>(o.surface.remesh_iterations));
   rep.SetConfig("shape_smoothing_iterations", static_cast<int64_t>(o.surface.shape_smoothing_iterations));
+  rep.SetConfig("angle_area_smoothing_iterations", static_cast<int64_t>(o.surface.angle_area_smoothing_iterations));
+  rep.SetConfig("relaxation_iterations", static_cast<int64_t>(o.surface.relaxation_iterations));
+  rep.SetConfig("pre_collapse", o.surface.pre_collapse);
+  rep.SetConfig("iso_method", std::string(mesh::IsoMethodName(o.surface.iso_method)));
 
   std::vector<MeshFigures> truth_figs, est_figs;
+  bool iso_first = true;
   std::vector<std::string> est_subjects;
   raster::TriangleMesh first_truth;
   hull::OccupancyGrid first_occupancy;
@@ -141,6 +152,28 @@ BenchReport BenchMesh(const BenchMeshOptions& o) {
     raster::TriangleMesh out;
     truth_figs.push_back(Measure(occupancy, o.surface, truth, truth.vertices, parts, model, &out));
     Say(subject + " (true occupancy at " + std::to_string(static_cast<int>(std::lround(o.voxel_m * 1000))) + " mm)", truth_figs.back());
+    for (mesh::IsoMethod method : {mesh::IsoMethod::kFlyingEdges, mesh::IsoMethod::kMarchingCubes, mesh::IsoMethod::kTetrahedra}) {
+      // With the sweep, on the first subject only: distances of the dense iso-surfaces take a while.
+      if (!iso_first || o.sweep_dir.empty()) break;
+      Timer timer;
+      const raster::TriangleMesh iso = mesh::MarchingCubes(occupancy, o.surface.blur_voxels, method, o.surface.keep_voxel_topology);
+      const double ms = timer.ElapsedMs();
+      const raster::ManifoldReport mr = raster::CheckManifold(iso);
+      const mesh::SurfaceDistance d = mesh::MeshDistance(iso, truth);
+      const int degenerate = mesh::DegenerateFaces(iso, 1e-12);
+      const std::string k = std::string("iso.") + mesh::IsoMethodName(method) + ".";
+      const bool closed = mr.closed && mr.manifold && mr.oriented;
+      rep.SetMetric(k + "ms", ms);
+      rep.SetMetric(k + "faces", iso.num_faces());
+      rep.SetMetric(k + "dist_mm_mean", 1000 * d.mean_m);
+      rep.SetMetric(k + "dist_mm_max", 1000 * d.max_m);
+      rep.SetMetric(k + "closed_manifold", closed ? 1 : 0);
+      rep.SetMetric(k + "degenerate_faces", degenerate);
+      std::printf("  %s iso-surface %s: %d faces, %.0f ms, distance %.2f mm mean / %.2f max, closed 2-manifold %d, degenerate faces %d\n",
+                  subject.c_str(), mesh::IsoMethodName(method), iso.num_faces(), ms, 1000 * d.mean_m, 1000 * d.max_m, closed ? 1 : 0, degenerate);
+      std::fflush(stdout);
+    }
+    iso_first = false;
     if (first_truth.faces.empty()) {
       first_truth = truth;
       first_occupancy = occupancy;
@@ -168,6 +201,11 @@ BenchReport BenchMesh(const BenchMeshOptions& o) {
     csv << "sweep,value,dist_mm_mean,dist_mm_max,min_angle_ok_fraction,faces,ms_total\n";
     viz::ChartSeries by_edge{"target edge 6, 8, 10, 15, 20 mm", {}, {}, Eigen::Vector3d(0.12, 0.47, 0.71)};
     viz::ChartSeries by_smooth{"shape smoothing 0, 3, 6 iterations (mean curvature flow)", {}, {}, Eigen::Vector3d(0.84, 0.15, 0.16)};
+    viz::ChartSeries by_angle_area{"angle and area smoothing 0, 1, 3 iterations (Ceres)", {}, {}, Eigen::Vector3d(0.58, 0.40, 0.74)};
+    viz::ChartSeries by_remesh{"remeshing 1, 2, 3, 5 iterations", {}, {}, Eigen::Vector3d(0.17, 0.63, 0.17)};
+    viz::ChartSeries by_collapse{"collapse before remeshing 0 (CGAL alone), 0.3, 0.5 x edge", {}, {}, Eigen::Vector3d(1.0, 0.5, 0.05)};
+    viz::ChartSeries by_blur{"blur 0.4, 0.6, 0.8, 1.0 voxels", {}, {}, Eigen::Vector3d(0.55, 0.34, 0.29)};
+    viz::ChartSeries by_iso{"iso-surface: flying edges, marching cubes, tetrahedra", {}, {}, Eigen::Vector3d(0.09, 0.75, 0.81)};
     auto run = [&](const std::string& sweep, double value, const mesh::SurfaceOptions& so) {
       raster::TriangleMesh out;
       const MeshFigures f = Measure(first_occupancy, so, first_truth, first_truth.vertices, first_parts, first_model, &out);
@@ -197,11 +235,28 @@ BenchReport BenchMesh(const BenchMeshOptions& o) {
     sweep("shape_smoothing_iterations", std::vector<double>(o.sweep_smoothing.begin(), o.sweep_smoothing.end()),
           o.surface.shape_smoothing_iterations, &by_smooth,
           [](mesh::SurfaceOptions* so, double v) { so->shape_smoothing_iterations = static_cast<int>(v); });
+    sweep("angle_area_smoothing_iterations", std::vector<double>(o.sweep_angle_area.begin(), o.sweep_angle_area.end()),
+          o.surface.angle_area_smoothing_iterations, &by_angle_area,
+          [](mesh::SurfaceOptions* so, double v) { so->angle_area_smoothing_iterations = static_cast<int>(v); });
+    sweep("remesh_iterations", std::vector<double>(o.sweep_remesh.begin(), o.sweep_remesh.end()), o.surface.remesh_iterations, &by_remesh,
+          [](mesh::SurfaceOptions* so, double v) { so->remesh_iterations = static_cast<int>(v); });
+    sweep("pre_collapse", o.sweep_pre_collapse, o.surface.pre_collapse, &by_collapse,
+          [](mesh::SurfaceOptions* so, double v) { so->pre_collapse = v; });
+    sweep("blur_voxels", o.sweep_blur, o.surface.blur_voxels, &by_blur, [](mesh::SurfaceOptions* so, double v) { so->blur_voxels = v; });
+    // The extractors through the whole pipeline (value: 0 flying edges, 1 marching cubes, 2 tetrahedra).
+    for (mesh::IsoMethod method : {mesh::IsoMethod::kFlyingEdges, mesh::IsoMethod::kMarchingCubes, mesh::IsoMethod::kTetrahedra}) {
+      mesh::SurfaceOptions so = o.surface;
+      so.iso_method = method;
+      const MeshFigures f = run(std::string("iso_method_") + mesh::IsoMethodName(method), static_cast<double>(method), so);
+      by_iso.x.push_back(f.report.MsTotal());
+      by_iso.y.push_back(1000 * f.distance.mean_m);
+    }
     viz::ChartSpec chart;
     chart.title = "Surface mesh from the true occupancy at 5 mm (" + subjects.front() + "): distance against time";
     chart.x_label = "ms (marching cubes, remeshing, smoothing, checks)";
     chart.y_label = "mean distance to the true surface (mm)";
-    chart.series = {by_edge, by_smooth};
+    chart.series = {by_edge, by_smooth, by_angle_area, by_remesh, by_collapse, by_blur, by_iso};
+    chart.log_y = true;  // shape smoothing is centimetres off, the rest within a millimetre
     std::vector<std::string> wrote;
     WriteSweep(o.sweep_dir, "mesh_sweep", csv.str(), chart, "bench mesh", &wrote);
     for (const auto& w : wrote) std::printf("wrote %s\n", w.c_str());

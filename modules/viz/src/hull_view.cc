@@ -1,6 +1,7 @@
 #include "mmt/viz/hull_view.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 
@@ -160,6 +161,60 @@ HullView BuildModelView(const hull::OccupancyGrid& grid, const hull::SurfaceClou
   t.text = "parts (left / right): torso grey, upper arms red / blue, forearms orange / cyan, thighs green / purple, shanks yellow / pink";
   t.size_pt = 14;
   v.scene.labels.push_back(t);
+  return v;
+}
+
+Eigen::Matrix<uint8_t, 3, 1> WeightColor(double value) {
+  // Five stops of viridis, linearly interpolated.
+  static const double kStops[5][3] = {{68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
+  const double t = std::clamp(std::isfinite(value) ? value : 0.0, 0.0, 1.0) * 4.0;
+  const int i = std::min(3, static_cast<int>(t));
+  const double f = t - i;
+  Eigen::Matrix<uint8_t, 3, 1> c;
+  for (int k = 0; k < 3; ++k) c[k] = static_cast<uint8_t>(std::lround(kStops[i][k] + f * (kStops[i + 1][k] - kStops[i][k])));
+  return c;
+}
+
+HullView BuildMeshView(const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& faces,
+                       const std::vector<Eigen::Matrix<uint8_t, 3, 1>>& colors, const body::BodyModel& model, const body::Pose& pose,
+                       const std::string& legend) {
+  if (vertices.empty() || faces.empty()) throw Error("mesh view: the mesh is empty");
+  if (colors.size() != vertices.size()) throw Error("mesh view: one colour per vertex is needed");
+  HullView v;
+  MeshSet m;
+  m.vertices = vertices;
+  m.faces = faces;
+  m.colors = colors;
+  m.opacity = 0.8;  // the skeleton shows through
+  v.scene.meshes.push_back(std::move(m));
+  AddSkeleton(model, pose, Eigen::Vector3d(0.1, 0.1, 0.1), &v.scene);
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+  for (const auto& p : vertices) {
+    lo = lo.cwiseMin(p.cast<double>());
+    hi = hi.cwiseMax(p.cast<double>());
+  }
+  const Eigen::Vector3d centre = 0.5 * (lo + hi);
+  const double radius = 0.5 * (hi - lo).norm();
+  // Face the subject as its torso faces (-Y of the torso in the rest frame), a little from its left and above.
+  const Eigen::Matrix3d torso = body::WorldFromParts(model, pose)[body::kTorso].rotation;
+  const Eigen::Vector3d dir = (torso * Eigen::Vector3d(0.45, -1.0, 0.0) + Eigen::Vector3d(0, 0, 0.3)).normalized();
+  v.camera.target = centre;
+  v.camera.eye = centre + dir * radius / std::tan(0.5 * v.camera.view_angle_deg * M_PI / 180.0) * 0.85;
+  v.camera.up = Eigen::Vector3d::UnitZ();
+  TextLabel t;
+  t.size_pt = 14;
+  // One label a line, from the bottom up.
+  std::vector<std::string> lines;
+  for (size_t at = 0; at <= legend.size();) {
+    const size_t nl = std::min(legend.find('\n', at), legend.size());
+    lines.push_back(legend.substr(at, nl - at));
+    at = nl + 1;
+  }
+  for (size_t i = 0; i < lines.size(); ++i) {
+    t.text = lines[lines.size() - 1 - i];
+    t.y_px = 10 + 22 * static_cast<int>(i);
+    v.scene.labels.push_back(t);
+  }
   return v;
 }
 

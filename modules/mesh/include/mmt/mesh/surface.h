@@ -1,8 +1,9 @@
 #pragma once
 // The subject's surface mesh from a voxel model (the paper's section 5 pre-processing, first half):
-// marching cubes (VTK's flying edges) of the slightly blurred occupancy, then CGAL's isotropic
-// remeshing and smoothing, with the closed-manifold and self-intersection checks
-// (docs/mesh.md). VTK and CGAL stay inside this module's .cc files.
+// an iso-surface (VTK's flying edges by default; VTK's classic marching cubes and our own marching
+// tetrahedra to compare) of the slightly blurred occupancy, then CGAL's isotropic remeshing and
+// smoothing, with the closed-manifold and self-intersection checks (docs/mesh.md). VTK and CGAL
+// stay inside this module's .cc files.
 
 #include <cstdint>
 #include <string>
@@ -13,14 +14,49 @@
 
 namespace mmt::mesh {
 
+// Iso-surface extraction: vtkFlyingEdges3D, vtkMarchingCubes, or ours (marching tetrahedra on the
+// six-tetrahedra Kuhn split of each cube, which has no ambiguous cases).
+enum class IsoMethod { kFlyingEdges, kMarchingCubes, kTetrahedra };
+// "flying_edges", "marching_cubes", "tetrahedra".
+const char* IsoMethodName(IsoMethod method);
+// Throws mmt::Error naming the value and the choices.
+IsoMethod ParseIsoMethod(const std::string& name);
+
+// Samples on a regular grid: sample (i, j, k) at origin + spacing (i, j, k), x fastest.
+struct ScalarVolume {
+  int nx = 0, ny = 0, nz = 0;
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  double spacing = 1.0;
+  std::vector<float> values;
+  float& at(int i, int j, int k) { return values[(static_cast<size_t>(k) * ny + j) * nx + i]; }
+};
+
+// The surface at `level` (inside: value > level), outward-oriented, in the volume's coordinates.
+// Every sample is first moved at least `guard` (in value) away from the level on its own side, so
+// no surface vertex lands on a sample: a sample exactly at the level otherwise makes the
+// extractors emit zero-area triangles (several vertices at one point). guard = 0 extracts the
+// samples as they are.
+raster::TriangleMesh IsoSurface(ScalarVolume volume, double level, IsoMethod method, double guard = 0.02);
+
 struct SurfaceOptions {
-  double blur_voxels = 0.8;       // Gaussian blur of the occupancy before the iso-surface (sigma, voxels)
+  double blur_voxels = 0.6;       // Gaussian blur of the occupancy before the iso-surface (sigma, voxels)
+  IsoMethod iso_method = IsoMethod::kFlyingEdges;
+  // Classify the blurred samples by the voxels themselves (occupied stays inside, empty outside),
+  // so the blur moves the surface within a voxel but never changes its topology: without it, a
+  // one-voxel gap between an arm and the body fills (blur 0.8: the gap's centre reaches 0.501).
+  bool keep_voxel_topology = true;
   double target_edge_m = 0.01;    // isotropic remeshing's edge length; must lie in [voxel / 4, 20 voxel]
-  int remesh_iterations = 3;
+  // Edges shorter than pre_collapse x target_edge_m collapsed before CGAL remeshes (0: off): the
+  // iso-surface has ~4x the faces of a 1 cm mesh, and CGAL's own collapses cost most of its time.
+  double pre_collapse = 0.5;
+  int remesh_iterations = 1;
   // CGAL smooth_shape (mean curvature flow). Off by default: on the subjects it shrank thin parts
   // (3 iterations: 0.50 -> 3.1 mm mean distance, 5.5 -> 31 mm worst; bench mesh sweep).
   int shape_smoothing_iterations = 0;
   double shape_smoothing_time = 1e-5;
+  // CGAL angle_and_area_smoothing (area term by Ceres) after remeshing; off by default (bench mesh
+  // sweep: remeshing alone already gives every triangle angles >= 20 degrees).
+  int angle_area_smoothing_iterations = 0;
   int relaxation_iterations = 3;       // tangential relaxation after remeshing
   bool check_self_intersections = true;
 };
@@ -31,13 +67,14 @@ struct SurfaceReport {
   bool closed_manifold = false;
   int self_intersections = -1;          // intersecting face pairs (-1: not checked)
   double min_angle_ok_fraction = 0;     // share of faces whose smallest angle is >= 20 degrees
-  double ms_marching = 0, ms_remesh = 0, ms_smooth = 0, ms_checks = 0;
-  double MsTotal() const { return ms_marching + ms_remesh + ms_smooth + ms_checks; }
+  double ms_marching = 0, ms_collapse = 0, ms_remesh = 0, ms_smooth = 0, ms_checks = 0;
+  double MsTotal() const { return ms_marching + ms_collapse + ms_remesh + ms_smooth + ms_checks; }
 };
 
-// Marching cubes (vtkFlyingEdges3D) of the occupancy blurred by `blur_voxels`, at level 0.5: a
-// closed, outward-oriented triangle mesh in world coordinates.
-raster::TriangleMesh MarchingCubes(const hull::OccupancyGrid& grid, double blur_voxels);
+// The iso-surface at level 0.5 of the occupancy blurred by `blur_voxels` (on its occupied box):
+// a closed, outward-oriented triangle mesh in world coordinates.
+raster::TriangleMesh MarchingCubes(const hull::OccupancyGrid& grid, double blur_voxels, IsoMethod method = IsoMethod::kFlyingEdges,
+                                   bool keep_voxel_topology = true);
 
 // CGAL isotropic remeshing and smoothing of a closed 2-manifold, then the checks. Throws
 // mmt::Error naming target_edge_m when it is outside [voxel / 4, 20 voxel] of `voxel_m` (a target
@@ -49,8 +86,16 @@ raster::TriangleMesh RemeshAndSmooth(const raster::TriangleMesh& in, double voxe
 // Both, with timings and checks in `report`.
 raster::TriangleMesh SurfaceFromOccupancy(const hull::OccupancyGrid& grid, const SurfaceOptions& options, SurfaceReport* report);
 
+// Collapses edges shorter than `min_edge_m` into their midpoints, shortest first, keeping a closed
+// 2-manifold closed and manifold (the link condition; no vertex left with fewer than three
+// neighbours), turning no face by more than 60 degrees and making no edge longer than
+// `max_edge_m`. `collapses` (optional) gets their number.
+raster::TriangleMesh CollapseShortEdges(const raster::TriangleMesh& mesh, double min_edge_m, double max_edge_m, int* collapses = nullptr);
+
 // Share of faces whose smallest angle is at least `degrees`.
 double MinAngleOkFraction(const raster::TriangleMesh& mesh, double degrees = 20.0);
+// Faces with repeated vertices, or an area below `min_area` (square metres).
+int DegenerateFaces(const raster::TriangleMesh& mesh, double min_area);
 
 }  // namespace mmt::mesh
 
@@ -78,6 +123,7 @@ hull::OccupancyGrid VoxelizeMesh(const raster::TriangleMesh& mesh, double voxel_
 struct SurfaceDistance {
   double mean_m = 0;  // over the vertices of both
   double max_m = 0;
+  Eigen::Vector3f max_at = Eigen::Vector3f::Zero();  // the vertex (of either) farthest from the other
 };
 SurfaceDistance MeshDistance(const raster::TriangleMesh& a, const raster::TriangleMesh& b);
 

@@ -21,7 +21,11 @@ struct BenchMeshOptions {
   mesh::SurfaceOptions surface;
   std::filesystem::path sweep_dir;  // empty: no sweep
   std::vector<double> sweep_edges_m = {0.006, 0.008, 0.015, 0.02};
-  std::vector<int> sweep_smoothing = {3, 6};
+  std::vector<int> sweep_smoothing = {3, 6};            // CGAL smooth_shape iterations
+  std::vector<int> sweep_angle_area = {1, 3};           // CGAL angle_and_area_smoothing iterations (Ceres)
+  std::vector<int> sweep_remesh = {2, 3, 5};            // isotropic remeshing iterations
+  std::vector<double> sweep_pre_collapse = {0.0, 0.3};  // our collapse before remeshing (0: CGAL alone)
+  std::vector<double> sweep_blur = {0.4, 0.8, 1.0};
   int threads = 0;
   bool progress = true;
 };
@@ -30,7 +34,10 @@ struct BenchMeshOptions {
 // min_angle_ok_fraction (the worst subject), closed_manifold (1 when every mesh is),
 // self_intersections (sum), bend_volume_change (the largest in size of the signed limb volume
 // changes with an elbow or knee bent 90 degrees), ms_total (mean per subject); the same from the
-// estimated models as <key>_estimated; per subject "<subject>.<key>".
+// estimated models as <key>_estimated; per subject "<subject>.<key>". The three iso-surface
+// extractors on the first subject's true occupancy, before remeshing (with the sweep): iso.<method>.ms,
+// iso.<method>.faces, iso.<method>.dist_mm_mean / dist_mm_max, iso.<method>.closed_manifold,
+// iso.<method>.degenerate_faces (area below 1e-12 m^2).
 BenchReport BenchMesh(const BenchMeshOptions& options);
 
 }  // namespace mmt::pipeline

@@ -40,4 +40,14 @@ RgbImage CoverageMosaic(const std::vector<Image8>& colors, const std::vector<Ima
 HullView BuildModelView(const hull::OccupancyGrid& grid, const hull::SurfaceCloud& surface,
                         const std::vector<Eigen::Matrix<uint8_t, 3, 1>>& part_colors, const body::BodyModel& model);
 
+// A surface mesh (already posed) with per-vertex colours, the skeleton in `pose` over it, a legend
+// (lines split at '\n'), seen from the subject's front and a little to the side.
+HullView BuildMeshView(const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& faces,
+                       const std::vector<Eigen::Matrix<uint8_t, 3, 1>>& colors, const body::BodyModel& model, const body::Pose& pose,
+                       const std::string& legend);
+
+// A colour map for values in [0, 1]: dark blue through teal and yellow-green to yellow
+// (viridis-like, perceptually ordered), for weights.
+Eigen::Matrix<uint8_t, 3, 1> WeightColor(double value);
+
 }  // namespace mmt::viz

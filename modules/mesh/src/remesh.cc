@@ -17,6 +17,10 @@
 #include "mmt/core/timer.h"
 #include "mmt/mesh/surface.h"
 
+#ifndef CGAL_PMP_USE_CERES_SOLVER
+#error "CGAL::Ceres_support is not linked: angle_and_area_smoothing would silently skip its area term"
+#endif
+
 namespace mmt::mesh {
 
 namespace {

@@ -45,6 +45,9 @@ mmt_add_test(NAME track
 mmt_add_test(NAME mesh
   SOURCES mesh/surface_test.cc mesh/skinning_test.cc mesh/hard_cases_test.cc
   DEPS mmt::mesh mmt::synth)
+mmt_add_test(NAME ibr
+  SOURCES ibr/render_test.cc
+  DEPS mmt::ibr)
 
 mmt_add_test(NAME viz XVFB
   SOURCES viz/offscreen_test.cc viz/capture_view_test.cc

@@ -1,0 +1,125 @@
+#pragma once
+// Image-based rendering of an articulated subject from J x K source images (the paper's section 5,
+// docs/rendering.md). Per target pixel:
+//   1. the item buffer: the face the virtual camera's ray meets first (a CPU z-buffer of face IDs
+//      of the mesh skinned into the target pose) and the ray's point P on it, with its barycentric
+//      coordinates a (perspective-correct, from the rasteriser);
+//   2. P_1 = sum a^i V_1^i in the reference frame (eq. 1-3: the stretch compensation, computed with
+//      the barycentrics, never the 3x3 vertex-matrix inverse, singular when a face's plane holds
+//      the origin), and P_j = sum a^i V_j^i in every source frame j (the face skinned there);
+//   3. P_j projected into camera k of frame j, visible when its depth is within a tolerance of
+//      that source view's depth map (one per source camera and frame, made once);
+//   4. weights 1 / (1 - cos theta) with theta the angle at P_1 between the virtual camera and
+//      source camera k of frame j, both moved into the reference frame with part Z's motion
+//      (eq. 4); the n largest weights' colours averaged (weighted).
+// Pixels no source sees are holes, filled from filled neighbours of the same part only. A planar
+// shadow on the floor (z = 0) and a background complete the frame.
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mmt/body/body_model.h"
+#include "mmt/capture/rig.h"
+#include "mmt/core/image.h"
+#include "mmt/core/rigid.h"
+#include "mmt/mesh/skinning.h"
+#include "mmt/raster/mesh.h"
+
+namespace mmt::ibr {
+
+// world_from_rest of every part: a pose of the model (body::WorldFromParts), or a rigid motion of
+// the whole subject (the turntable).
+using PartTransforms = std::array<Rigid3d, body::kNumParts>;
+
+// The skinned mesh of `mmt mesh` (or the synthetic truth's subject.ply) with its per-face parts.
+struct ArticulatedMesh {
+  raster::TriangleMesh rest;
+  mesh::SkinWeights skin;
+  std::vector<uint8_t> face_part;
+  // Vertices skinned by per-part transforms (linear blend, two influences).
+  std::vector<Eigen::Vector3f> Posed(const PartTransforms& parts) const;
+};
+
+// The source images: frames j = 0..J-1 (frame 0 is the reference frame) of K cameras, with the
+// subject's part transforms in each.
+struct SourceSet {
+  capture::Rig rig;
+  std::vector<PartTransforms> frames;
+  std::vector<std::vector<Image8>> images;  // [j][k], RGB
+  int num_frames() const { return static_cast<int>(frames.size()); }
+  int num_cameras() const { return static_cast<int>(rig.cameras.size()); }
+};
+
+enum class Weighting {
+  kPaper,  // 1 / (1 - cos theta), the n largest
+  kUlr,    // Unstructured Lumigraph Rendering: the n smallest angles, w = (1 - theta / theta_(n+1)) / theta
+};
+const char* WeightingName(Weighting w);  // "paper", "ulr"
+Weighting ParseWeighting(const std::string& name);
+
+struct RenderOptions {
+  int n = 5;                          // source pixels averaged per target pixel
+  Weighting weighting = Weighting::kPaper;
+  double depth_tolerance_m = 0.01;    // a source point is visible when within this of the depth map
+  bool fill_holes = true;
+  bool shadows = true;
+  Eigen::Vector3d light_direction = Eigen::Vector3d(0.3, 0.2, -1.0);  // towards the floor
+  double shadow_darkening = 0.55;     // background multiplied by this under the shadow
+  Eigen::Vector3d background = Eigen::Vector3d(0.55, 0.55, 0.58);    // RGB in [0, 1] when no image
+  const Image8* background_image = nullptr;  // RGB of the target camera's size, or null
+  int threads = 0;                    // 0: every core
+};
+
+struct StepTimes {
+  double ms_step1 = 0, ms_step2 = 0, ms_step3 = 0, ms_step4 = 0;  // steps 2-4 interleaved per pixel: apportioned by sampling
+  double ms_holes = 0, ms_shadow = 0, ms_total = 0;
+};
+
+struct RenderedFrame {
+  Image8 color;                  // RGB
+  Image8 body;                   // 255 where the mesh covers the pixel centre
+  Image8 hole;                   // 255 where no source image saw the point (before filling)
+  Image8 part;                   // part + 1 on the body, 0 off it
+  std::vector<int32_t> provenance;  // per pixel: source j * K + k of the largest weight, -1 none
+  int hole_pixels = 0, body_pixels = 0;
+};
+
+class Renderer {
+ public:
+  // Skins the mesh into every source frame and rasterises each source view's depth map once.
+  Renderer(const ArticulatedMesh& mesh, const SourceSet& sources, const RenderOptions& options);
+
+  // The fast renderer: both cores over rows, sources ordered by weight per pixel and tested for
+  // visibility only until n are found.
+  RenderedFrame Render(const capture::Camera& camera, const PartTransforms& target, StepTimes* times = nullptr) const;
+
+  // The straightforward per-pixel implementation of the paper's algorithm: one thread, every
+  // pixel's every source projected and depth-tested, then sorted; the depth maps made again for
+  // the frame as the paper does. The fast renderer is checked against it.
+  RenderedFrame RenderReference(const capture::Camera& camera, const PartTransforms& target, StepTimes* times = nullptr) const;
+
+  const RenderOptions& options() const { return options_; }
+  double ms_setup() const { return ms_setup_; }
+
+ private:
+  struct Depth {
+    std::vector<float> z;  // camera z at pixel centres, +inf where empty
+    int width = 0, height = 0;
+  };
+  const ArticulatedMesh& mesh_;
+  const SourceSet& sources_;
+  RenderOptions options_;
+  std::vector<std::vector<Eigen::Vector3f>> source_vertices_;  // [j]
+  std::vector<std::vector<Depth>> depth_;                      // [j][k]
+  double ms_setup_ = 0;
+  static Depth DepthMap(const capture::Camera& camera, const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& faces);
+};
+
+// Weight of a source seen at angle cos_theta from the virtual camera (paper): 1 / (1 - cos theta),
+// finite for cos theta = 1 (1 - cos theta held at >= 1e-9).
+double PaperWeight(double cos_theta);
+
+}  // namespace mmt::ibr

@@ -1,0 +1,521 @@
+#include "mmt/ibr/render.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <mutex>
+
+#include "mmt/core/error.h"
+#include "mmt/core/parallel.h"
+#include "mmt/core/timer.h"
+#include "mmt/raster/rasterizer.h"
+
+namespace mmt::ibr {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+// Bilinear colour of an RGB image at pixel coordinates (centres at integers), edges clamped.
+Eigen::Vector3f Sample(const Image8& im, const Eigen::Vector2d& p) {
+  const double x = std::clamp(p.x(), 0.0, im.width - 1.0), y = std::clamp(p.y(), 0.0, im.height - 1.0);
+  const int x0 = std::max(0, std::min(static_cast<int>(x), im.width - 2)), y0 = std::max(0, std::min(static_cast<int>(y), im.height - 2));
+  const int x1 = std::min(x0 + 1, im.width - 1), y1 = std::min(y0 + 1, im.height - 1);
+  const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+  Eigen::Vector3f c;
+  for (int ch = 0; ch < 3; ++ch) {
+    const float top = (1 - fx) * im.at(x0, y0, ch) + fx * im.at(x1, y0, ch);
+    const float bottom = (1 - fx) * im.at(x0, y1, ch) + fx * im.at(x1, y1, ch);
+    c[ch] = (1 - fy) * top + fy * bottom;
+  }
+  return c;
+}
+
+// Step 3 for one source: the colour where `point` projects, when that view's depth map shows the
+// point itself there (within `tol` either way: a point in front of the map would be off the
+// silhouette, one behind it hidden). Bilinear when the four pixels around all show it, else the
+// nearest pixel's colour (at silhouette edges, so the colour never mixes in what lies behind).
+bool VisibleColor(const capture::Camera& cam, const std::vector<float>& depth, const Image8& image, const Eigen::Vector3d& point, double tol,
+                  Eigen::Vector3f* color) {
+  Eigen::Vector2d px;
+  double d;
+  if (!cam.Project(point, &px, &d) || !cam.InImage(px)) return false;
+  const int w = cam.width, h = cam.height;
+  const int ix = static_cast<int>(std::lround(px.x())), iy = static_cast<int>(std::lround(px.y()));
+  auto on_surface = [&](int x, int y) {
+    const float z = depth[static_cast<size_t>(std::clamp(y, 0, h - 1)) * w + std::clamp(x, 0, w - 1)];
+    return std::isfinite(z) && std::abs(d - z) <= tol;
+  };
+  if (!on_surface(ix, iy)) return false;
+  const int x0 = static_cast<int>(std::floor(px.x())), y0 = static_cast<int>(std::floor(px.y()));
+  if (on_surface(x0, y0) && on_surface(x0 + 1, y0) && on_surface(x0, y0 + 1) && on_surface(x0 + 1, y0 + 1)) {
+    *color = Sample(image, px);
+  } else {
+    const int x = std::clamp(ix, 0, w - 1), y = std::clamp(iy, 0, h - 1);
+    *color = Eigen::Vector3f(image.at(x, y, 0), image.at(x, y, 1), image.at(x, y, 2));
+  }
+  return true;
+}
+
+// Per pixel of the item buffer: the face, its part, and the point's barycentrics.
+struct ItemBuffer {
+  std::vector<int32_t> face;
+  std::vector<Eigen::Vector3f> bary;
+};
+
+ItemBuffer Step1(const capture::Camera& camera, const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& faces) {
+  raster::Rasterizer r;
+  r.Reset(camera.width, camera.height);
+  r.Draw(camera, vertices, faces, /*cull_back_faces=*/true);
+  ItemBuffer ib;
+  const int n = camera.width * camera.height;
+  ib.face.resize(n);
+  ib.bary.resize(n);
+  for (int p = 0; p < n; ++p) {
+    ib.face[p] = r.Face(p, 0);
+    if (ib.face[p] >= 0) ib.bary[p] = r.Barycentric(ib.face[p], p % camera.width, p / camera.width);
+  }
+  return ib;
+}
+
+// Source camera centres and the virtual camera's, moved into the reference frame with each part's
+// motion: a point x of part Z in frame j is x_1 = A_1(Z) A_j(Z)^-1 x there (eq. 4's T_j; for the
+// target pose, T). The cameras move with the point: T_j(C^k) and T(C^virtual).
+struct ReferenceCameras {
+  std::array<std::vector<Eigen::Vector3d>, body::kNumParts> source;  // [Z][j * K + k]
+  std::array<Eigen::Vector3d, body::kNumParts> virtual_camera;
+};
+
+ReferenceCameras MoveCameras(const SourceSet& s, const PartTransforms& target, const Eigen::Vector3d& virtual_centre) {
+  ReferenceCameras rc;
+  const int J = s.num_frames(), K = s.num_cameras();
+  for (int z = 0; z < body::kNumParts; ++z) {
+    const Rigid3d& ref = s.frames[0][z];
+    rc.virtual_camera[z] = ref * (target[z].Inverse() * virtual_centre);
+    rc.source[z].resize(static_cast<size_t>(J) * K);
+    for (int j = 0; j < J; ++j) {
+      const Rigid3d to_ref = ref * s.frames[j][z].Inverse();
+      for (int k = 0; k < K; ++k) rc.source[z][j * K + k] = to_ref * s.rig.cameras[k].CenterInWorld();
+    }
+  }
+  return rc;
+}
+
+// Step 4's weights for the chosen sources: the paper's are the weights themselves; ULR's come from
+// the angles of the n + 1 best (Buehler et al. 2001: w = (1 - theta / theta_thresh) / theta).
+void BlendWeights(Weighting weighting, const std::vector<double>& cos_theta, double threshold_cos, std::vector<double>* w) {
+  w->resize(cos_theta.size());
+  if (weighting == Weighting::kPaper) {
+    for (size_t i = 0; i < cos_theta.size(); ++i) (*w)[i] = PaperWeight(cos_theta[i]);
+    return;
+  }
+  const double thresh = std::acos(std::clamp(threshold_cos, -1.0, 1.0));
+  double sum = 0;
+  for (size_t i = 0; i < cos_theta.size(); ++i) {
+    const double theta = std::acos(std::clamp(cos_theta[i], -1.0, 1.0));
+    const double penalty = std::max(theta, 1e-6);
+    (*w)[i] = thresh > 0 ? std::max(0.0, 1.0 - theta / thresh) / penalty : 1.0;
+    sum += (*w)[i];
+  }
+  if (!(sum > 0)) std::fill(w->begin(), w->end(), 1.0);  // every angle equal: a plain average
+}
+
+void FillHoles(RenderedFrame* f) {
+  const int w = f->color.width, h = f->color.height;
+  std::vector<uint8_t> known(static_cast<size_t>(w) * h, 0);
+  for (int p = 0; p < w * h; ++p) known[p] = f->body.data[p] && !f->hole.data[p];
+  std::vector<int> pending;
+  for (int p = 0; p < w * h; ++p)
+    if (f->hole.data[p]) pending.push_back(p);
+  // Rings inwards: each pass fills the holes that touch a known pixel of their own part with the
+  // mean of those neighbours.
+  while (!pending.empty()) {
+    std::vector<std::pair<int, Eigen::Vector3f>> filled;
+    std::vector<int> still;
+    for (int p : pending) {
+      const int x = p % w, y = p / w;
+      Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+      int n = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int qx = x + dx, qy = y + dy;
+          if ((dx == 0 && dy == 0) || qx < 0 || qy < 0 || qx >= w || qy >= h) continue;
+          const int q = qy * w + qx;
+          if (!known[q] || f->part.data[q] != f->part.data[p]) continue;
+          for (int c = 0; c < 3; ++c) sum[c] += f->color.data[3 * q + c];
+          ++n;
+        }
+      if (n > 0) {
+        filled.emplace_back(p, sum / static_cast<float>(n));
+      } else {
+        still.push_back(p);
+      }
+    }
+    if (filled.empty()) {
+      // The rest touch no known pixel of their part: the part's mean colour on the frame, else grey.
+      std::array<Eigen::Vector3d, body::kNumParts + 1> sum;
+      std::array<int, body::kNumParts + 1> count{};
+      sum.fill(Eigen::Vector3d::Zero());
+      for (int q = 0; q < w * h; ++q) {
+        if (!known[q]) continue;
+        for (int c = 0; c < 3; ++c) sum[f->part.data[q]][c] += f->color.data[3 * q + c];
+        ++count[f->part.data[q]];
+      }
+      for (int q : pending) {
+        const int part = f->part.data[q];
+        for (int c = 0; c < 3; ++c) {
+          f->color.data[3 * q + c] = count[part] ? static_cast<uint8_t>(std::lround(sum[part][c] / count[part])) : 128;
+        }
+      }
+      break;
+    }
+    for (const auto& [p, c] : filled) {
+      for (int ch = 0; ch < 3; ++ch) f->color.data[3 * p + ch] = static_cast<uint8_t>(std::lround(std::clamp(c[ch], 0.0f, 255.0f)));
+      known[p] = 1;
+    }
+    pending.swap(still);
+  }
+}
+
+void Background(const capture::Camera& camera, const ArticulatedMesh& mesh, const std::vector<Eigen::Vector3f>& target_vertices,
+                const RenderOptions& o, RenderedFrame* f, double* ms_shadow) {
+  const int w = camera.width, h = camera.height;
+  Timer t;
+  std::vector<uint8_t> shadow(static_cast<size_t>(w) * h, 0);
+  if (o.shadows && o.light_direction.z() < 0) {
+    // Planar shadow (Blinn 1988): every vertex pushed along the light onto the floor, drawn from the
+    // virtual camera with both sides.
+    const Eigen::Vector3d L = o.light_direction.normalized();
+    std::vector<Eigen::Vector3f> flat(target_vertices.size());
+    for (size_t v = 0; v < flat.size(); ++v) {
+      const Eigen::Vector3d p = target_vertices[v].cast<double>();
+      flat[v] = (p - (p.z() / L.z()) * L + Eigen::Vector3d(0, 0, 1e-3)).cast<float>();
+    }
+    raster::Rasterizer r;
+    r.Reset(w, h);
+    r.Draw(camera, flat, mesh.rest.faces, /*cull_back_faces=*/false);
+    for (int p = 0; p < w * h; ++p) shadow[p] = r.Face(p, 0) >= 0;
+  }
+  *ms_shadow = t.ElapsedMs();
+  const bool image = o.background_image && o.background_image->width == w && o.background_image->height == h && o.background_image->channels == 3;
+  for (int p = 0; p < w * h; ++p) {
+    if (f->body.data[p]) continue;
+    for (int c = 0; c < 3; ++c) {
+      const double b = image ? o.background_image->data[3 * p + c] : 255.0 * o.background[c];
+      f->color.data[3 * p + c] = static_cast<uint8_t>(std::lround(std::clamp(b * (shadow[p] ? o.shadow_darkening : 1.0), 0.0, 255.0)));
+    }
+  }
+}
+
+RenderedFrame EmptyFrame(const capture::Camera& camera) {
+  RenderedFrame f;
+  const int w = camera.width, h = camera.height;
+  f.color = Image8(w, h, 3);
+  f.body = Image8(w, h, 1);
+  f.hole = Image8(w, h, 1);
+  f.part = Image8(w, h, 1);
+  f.provenance.assign(static_cast<size_t>(w) * h, -1);
+  return f;
+}
+
+// One pixel's result of steps 2-4.
+struct PixelResult {
+  Eigen::Vector3f color = Eigen::Vector3f::Zero();
+  int provenance = -1;
+  bool hole = true;
+};
+
+void Store(const PixelResult& r, int p, int part, RenderedFrame* f) {
+  f->body.data[p] = 255;
+  f->part.data[p] = static_cast<uint8_t>(part + 1);
+  f->provenance[p] = r.provenance;
+  f->hole.data[p] = r.hole ? 255 : 0;
+  for (int c = 0; c < 3; ++c) f->color.data[3 * p + c] = static_cast<uint8_t>(std::lround(std::clamp(r.color[c], 0.0f, 255.0f)));
+}
+
+}  // namespace
+
+double PaperWeight(double cos_theta) { return 1.0 / std::max(1.0 - cos_theta, 1e-9); }
+
+const char* WeightingName(Weighting w) { return w == Weighting::kPaper ? "paper" : "ulr"; }
+
+Weighting ParseWeighting(const std::string& name) {
+  if (name == "paper") return Weighting::kPaper;
+  if (name == "ulr") return Weighting::kUlr;
+  throw Error("weighting '" + name + "' is not one of paper, ulr");
+}
+
+std::vector<Eigen::Vector3f> ArticulatedMesh::Posed(const PartTransforms& parts) const {
+  std::array<Eigen::Matrix3f, body::kNumParts> R;
+  std::array<Eigen::Vector3f, body::kNumParts> t;
+  for (int p = 0; p < body::kNumParts; ++p) {
+    R[p] = parts[p].rotation.cast<float>();
+    t[p] = parts[p].translation.cast<float>();
+  }
+  std::vector<Eigen::Vector3f> out(rest.vertices.size());
+  for (size_t v = 0; v < out.size(); ++v) {
+    const auto& pa = skin.part[v];
+    const auto& wa = skin.weight[v];
+    out[v] = wa[0] * (R[pa[0]] * rest.vertices[v] + t[pa[0]]) + wa[1] * (R[pa[1]] * rest.vertices[v] + t[pa[1]]);
+  }
+  return out;
+}
+
+Renderer::Depth Renderer::DepthMap(const capture::Camera& camera, const std::vector<Eigen::Vector3f>& vertices,
+                                   const std::vector<Eigen::Vector3i>& faces) {
+  raster::Rasterizer r;
+  r.Reset(camera.width, camera.height);
+  r.Draw(camera, vertices, faces, /*cull_back_faces=*/true);
+  Depth d;
+  d.width = camera.width;
+  d.height = camera.height;
+  d.z.resize(static_cast<size_t>(d.width) * d.height);
+  for (int p = 0; p < d.width * d.height; ++p) d.z[p] = r.Depth(p, 0);
+  return d;
+}
+
+Renderer::Renderer(const ArticulatedMesh& mesh, const SourceSet& sources, const RenderOptions& options)
+    : mesh_(mesh), sources_(sources), options_(options) {
+  if (mesh.rest.faces.empty()) throw Error("render: the mesh has no faces");
+  if (mesh.face_part.size() != mesh.rest.faces.size()) throw Error("render: the mesh needs a part per face (mesh.ply face property 'part')");
+  if (mesh.skin.part.size() != mesh.rest.vertices.size()) throw Error("render: the mesh needs skinning weights per vertex");
+  if (sources.num_frames() == 0 || sources.num_cameras() == 0) throw Error("render: no source images");
+  if (static_cast<int>(sources.images.size()) != sources.num_frames()) throw Error("render: source images and source frames differ in number");
+  for (const auto& frame : sources.images) {
+    if (static_cast<int>(frame.size()) != sources.num_cameras()) throw Error("render: a source frame lacks images of some cameras");
+    for (int k = 0; k < sources.num_cameras(); ++k) {
+      if (frame[k].width != sources.rig.cameras[k].width || frame[k].height != sources.rig.cameras[k].height || frame[k].channels != 3) {
+        throw Error("render: source image of camera " + sources.rig.cameras[k].name + " is not the camera's size in RGB");
+      }
+    }
+  }
+  if (options.n < 1) throw Error("render: n must be at least 1");
+  Timer t;
+  const int J = sources.num_frames(), K = sources.num_cameras();
+  source_vertices_.resize(J);
+  depth_.assign(J, std::vector<Depth>(K));
+  ParallelFor(J, [&](int j) { source_vertices_[j] = mesh.Posed(sources.frames[j]); }, options.threads);
+  ParallelFor(J * K, [&](int jk) {
+    const int j = jk / K, k = jk % K;
+    depth_[j][k] = DepthMap(sources.rig.cameras[k], source_vertices_[j], mesh.rest.faces);
+  }, options.threads);
+  ms_setup_ = t.ElapsedMs();
+}
+
+RenderedFrame Renderer::Render(const capture::Camera& camera, const PartTransforms& target, StepTimes* times) const {
+  StepTimes local;
+  StepTimes& tm = times ? *times : local;
+  Timer total;
+  const int J = sources_.num_frames(), K = sources_.num_cameras(), S = J * K;
+  const int w = camera.width, h = camera.height;
+  RenderedFrame f = EmptyFrame(camera);
+  Timer t;
+  const std::vector<Eigen::Vector3f> tv = mesh_.Posed(target);
+  const ItemBuffer ib = Step1(camera, tv, mesh_.rest.faces);
+  tm.ms_step1 = t.ElapsedMs();
+  t.Reset();
+  const ReferenceCameras rc = MoveCameras(sources_, target, camera.CenterInWorld());
+  const double tol = options_.depth_tolerance_m;
+  const int n = options_.n;
+  // CPU seconds of steps 2, 3, 4 over the threads, to apportion the section's wall time.
+  std::mutex m;
+  double cpu2 = 0, cpu3 = 0, cpu4 = 0;
+  ParallelFor(h, [&](int y) {
+    double s2 = 0, s3 = 0, s4 = 0;
+    std::vector<std::pair<double, int>> order(S);
+    std::vector<double> cosv, wv;
+    std::vector<Eigen::Vector3f> colors;
+    std::vector<int> used;
+    std::vector<Eigen::Vector3d> pj(J);
+    for (int x = 0; x < w; ++x) {
+      const int p = y * w + x;
+      const int face = ib.face[p];
+      if (face < 0) continue;
+      const auto c0 = Clock::now();
+      // Step 2: P_1 and P_j from the barycentrics.
+      const Eigen::Vector3i& tri = mesh_.rest.faces[face];
+      const Eigen::Vector3f& a = ib.bary[p];
+      for (int j = 0; j < J; ++j) {
+        const auto& V = source_vertices_[j];
+        pj[j] = (a[0] * V[tri[0]] + a[1] * V[tri[1]] + a[2] * V[tri[2]]).cast<double>();
+      }
+      const Eigen::Vector3d& p1 = pj[0];
+      const int z = mesh_.face_part[face];
+      const auto c1 = Clock::now();
+      // Step 4, first half: every source's angle at P_1 (eq. 4), best first.
+      const Eigen::Vector3d dv = (rc.virtual_camera[z] - p1).normalized();
+      for (int s = 0; s < S; ++s) {
+        const Eigen::Vector3d ds = rc.source[z][s] - p1;
+        order[s] = {-(ds.dot(dv) / ds.norm()), s};  // ascending = largest cos first
+      }
+      const int head = std::min(S, 4 * (n + 1));
+      std::partial_sort(order.begin(), order.begin() + head, order.end());
+      const auto c2 = Clock::now();
+      // Step 3: visibility of the best sources until n (ULR: n + 1) are found.
+      const int want = options_.weighting == Weighting::kUlr ? n + 1 : n;
+      cosv.clear();
+      colors.clear();
+      used.clear();
+      for (int i = 0; i < S && static_cast<int>(used.size()) < want; ++i) {
+        if (i == head) std::sort(order.begin() + head, order.end());
+        const int s = order[i].second, j = s / K, k = s % K;
+        Eigen::Vector3f c;
+        if (!VisibleColor(sources_.rig.cameras[k], depth_[j][k].z, sources_.images[j][k], pj[j], tol, &c)) continue;
+        cosv.push_back(-order[i].first);
+        colors.push_back(c);
+        used.push_back(s);
+      }
+      const auto c3 = Clock::now();
+      // Step 4, second half: the weighted average of the n best.
+      PixelResult r;
+      if (!used.empty()) {
+        double threshold_cos = -1.0;
+        if (options_.weighting == Weighting::kUlr && static_cast<int>(used.size()) == want) {
+          threshold_cos = cosv.back();
+          cosv.pop_back();
+          colors.pop_back();
+          used.pop_back();
+        }
+        BlendWeights(options_.weighting, cosv, threshold_cos, &wv);
+        double sum = 0;
+        Eigen::Vector3d c = Eigen::Vector3d::Zero();
+        for (size_t i = 0; i < wv.size(); ++i) {
+          c += wv[i] * colors[i].cast<double>();
+          sum += wv[i];
+        }
+        r.color = (c / sum).cast<float>();
+        r.provenance = used[0];
+        r.hole = false;
+      }
+      Store(r, p, z, &f);
+      const auto c4 = Clock::now();
+      s2 += Seconds(c0, c1);
+      s3 += Seconds(c2, c3);
+      s4 += Seconds(c1, c2) + Seconds(c3, c4);
+    }
+    std::lock_guard lock(m);
+    cpu2 += s2;
+    cpu3 += s3;
+    cpu4 += s4;
+  }, options_.threads);
+  const double wall = t.ElapsedMs(), cpu = cpu2 + cpu3 + cpu4;
+  tm.ms_step2 = cpu > 0 ? wall * cpu2 / cpu : 0;
+  tm.ms_step3 = cpu > 0 ? wall * cpu3 / cpu : 0;
+  tm.ms_step4 = cpu > 0 ? wall * cpu4 / cpu : 0;
+  for (int p = 0; p < w * h; ++p) {
+    f.body_pixels += f.body.data[p] != 0;
+    f.hole_pixels += f.hole.data[p] != 0;
+  }
+  t.Reset();
+  if (options_.fill_holes) FillHoles(&f);
+  tm.ms_holes = t.ElapsedMs();
+  Background(camera, mesh_, tv, options_, &f, &tm.ms_shadow);
+  tm.ms_total = total.ElapsedMs();
+  return f;
+}
+
+RenderedFrame Renderer::RenderReference(const capture::Camera& camera, const PartTransforms& target, StepTimes* times) const {
+  StepTimes local;
+  StepTimes& tm = times ? *times : local;
+  Timer total;
+  const int J = sources_.num_frames(), K = sources_.num_cameras(), S = J * K;
+  const int w = camera.width, h = camera.height;
+  RenderedFrame f = EmptyFrame(camera);
+  // Step 1: the item buffer.
+  Timer t;
+  const std::vector<Eigen::Vector3f> tv = mesh_.Posed(target);
+  const ItemBuffer ib = Step1(camera, tv, mesh_.rest.faces);
+  tm.ms_step1 = t.ElapsedMs();
+  // Step 2: P_1 and every P_j of every body pixel.
+  t.Reset();
+  std::vector<std::vector<Eigen::Vector3f>> vertices(J);
+  for (int j = 0; j < J; ++j) vertices[j] = mesh_.Posed(sources_.frames[j]);
+  std::vector<int> pixels;
+  for (int p = 0; p < w * h; ++p)
+    if (ib.face[p] >= 0) pixels.push_back(p);
+  std::vector<Eigen::Vector3d> points(pixels.size() * J);
+  for (size_t i = 0; i < pixels.size(); ++i) {
+    const Eigen::Vector3i& tri = mesh_.rest.faces[ib.face[pixels[i]]];
+    const Eigen::Vector3f& a = ib.bary[pixels[i]];
+    for (int j = 0; j < J; ++j) points[i * J + j] = (a[0] * vertices[j][tri[0]] + a[1] * vertices[j][tri[1]] + a[2] * vertices[j][tri[2]]).cast<double>();
+  }
+  tm.ms_step2 = t.ElapsedMs();
+  // Step 3: a depth map per source camera and frame, then every pixel's every source projected.
+  t.Reset();
+  std::vector<Depth> depth(S);
+  for (int s = 0; s < S; ++s) depth[s] = DepthMap(sources_.rig.cameras[s % K], vertices[s / K], mesh_.rest.faces);
+  struct Candidate {
+    int source;
+    Eigen::Vector3f color;
+  };
+  std::vector<std::vector<Candidate>> visible(pixels.size());
+  for (size_t i = 0; i < pixels.size(); ++i) {
+    for (int s = 0; s < S; ++s) {
+      const int j = s / K, k = s % K;
+      Eigen::Vector3f c;
+      if (!VisibleColor(sources_.rig.cameras[k], depth[s].z, sources_.images[j][k], points[i * J + j], options_.depth_tolerance_m, &c)) continue;
+      visible[i].push_back({s, c});
+    }
+  }
+  tm.ms_step3 = t.ElapsedMs();
+  // Step 4: viewing angles in the reference frame (eq. 4), sorted, the n best averaged.
+  t.Reset();
+  const ReferenceCameras rc = MoveCameras(sources_, target, camera.CenterInWorld());
+  const int want = options_.weighting == Weighting::kUlr ? options_.n + 1 : options_.n;
+  std::vector<double> wv;
+  for (size_t i = 0; i < pixels.size(); ++i) {
+    const int p = pixels[i], face = ib.face[p], z = mesh_.face_part[face];
+    const Eigen::Vector3d& p1 = points[i * J];
+    const Eigen::Vector3d dv = (rc.virtual_camera[z] - p1).normalized();
+    std::vector<std::pair<double, int>> ranked;  // (-cos, index into visible)
+    for (size_t c = 0; c < visible[i].size(); ++c) {
+      const Eigen::Vector3d ds = rc.source[z][visible[i][c].source] - p1;
+      ranked.emplace_back(-(ds.dot(dv) / ds.norm()), static_cast<int>(c));
+    }
+    // Ties in the angle fall to the lower source index, as in the fast renderer's sort.
+    std::sort(ranked.begin(), ranked.end(), [&](const auto& a, const auto& b) {
+      return a.first != b.first ? a.first < b.first : visible[i][a.second].source < visible[i][b.second].source;
+    });
+    PixelResult r;
+    if (!ranked.empty()) {
+      const int m = std::min<int>(want, static_cast<int>(ranked.size()));
+      std::vector<double> cosv;
+      for (int c = 0; c < m; ++c) cosv.push_back(-ranked[c].first);
+      double threshold_cos = -1.0;
+      int used = m;
+      if (options_.weighting == Weighting::kUlr && m == want) {
+        threshold_cos = cosv.back();
+        cosv.pop_back();
+        used = m - 1;
+      }
+      BlendWeights(options_.weighting, cosv, threshold_cos, &wv);
+      double sum = 0;
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (int q = 0; q < used; ++q) {
+        c += wv[q] * visible[i][ranked[q].second].color.cast<double>();
+        sum += wv[q];
+      }
+      r.color = (c / sum).cast<float>();
+      r.provenance = visible[i][ranked[0].second].source;
+      r.hole = false;
+    }
+    Store(r, p, z, &f);
+  }
+  tm.ms_step4 = t.ElapsedMs();
+  for (int p = 0; p < w * h; ++p) {
+    f.body_pixels += f.body.data[p] != 0;
+    f.hole_pixels += f.hole.data[p] != 0;
+  }
+  t.Reset();
+  if (options_.fill_holes) FillHoles(&f);
+  tm.ms_holes = t.ElapsedMs();
+  Background(camera, mesh_, tv, options_, &f, &tm.ms_shadow);
+  tm.ms_total = total.ElapsedMs();
+  return f;
+}
+
+}  // namespace mmt::ibr

@@ -1,0 +1,332 @@
+// The image-based renderer against exact images of a small textured two-part subject (a torso box
+// and an arm box, albedo a function of the rest-pose point) on a turntable seen by a ring of
+// cameras: its true image in any pose from any camera is the albedo at the surface point each
+// pixel centre sees. Tolerances per test.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "mmt/capture/camera.h"
+#include "mmt/ibr/render.h"
+#include "mmt/raster/rasterizer.h"
+
+namespace mmt {
+namespace {
+
+// Stripes and a checker at a few centimetres: detail a blur would lose.
+Eigen::Vector3f Albedo(const Eigen::Vector3f& x) {
+  const float s = std::sin(60.0f * x.x()) * std::sin(45.0f * x.y() + 1.0f) * std::cos(50.0f * x.z());
+  return Eigen::Vector3f(128 + 90 * s, 128 + 60 * std::sin(35.0f * x.z()), 128 - 80 * s);
+}
+
+// A box subdivided into n x n quads a side, faces outward.
+void AddBox(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, int n, uint8_t part, raster::TriangleMesh* m, std::vector<uint8_t>* vpart,
+            std::vector<uint8_t>* fpart) {
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int side = 0; side < 2; ++side) {
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      const int base = m->num_vertices();
+      for (int b = 0; b <= n; ++b)
+        for (int a = 0; a <= n; ++a) {
+          Eigen::Vector3f p;
+          p[axis] = side ? hi[axis] : lo[axis];
+          p[u] = lo[u] + (hi[u] - lo[u]) * a / n;
+          p[v] = lo[v] + (hi[v] - lo[v]) * b / n;
+          m->vertices.push_back(p);
+          vpart->push_back(part);
+        }
+      for (int b = 0; b < n; ++b)
+        for (int a = 0; a < n; ++a) {
+          const int i00 = base + b * (n + 1) + a, i10 = i00 + 1, i01 = i00 + n + 1, i11 = i01 + 1;
+          // (u, v, axis) is right-handed: counter-clockwise in (u, v) faces +axis.
+          if (side) {
+            m->faces.emplace_back(i00, i10, i11);
+            m->faces.emplace_back(i00, i11, i01);
+          } else {
+            m->faces.emplace_back(i00, i11, i10);
+            m->faces.emplace_back(i00, i01, i11);
+          }
+          fpart->push_back(part);
+          fpart->push_back(part);
+        }
+    }
+  }
+}
+
+struct World {
+  ibr::ArticulatedMesh mesh;
+  ibr::SourceSet sources;
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+};
+
+ibr::PartTransforms Uniform(const Rigid3d& t) {
+  ibr::PartTransforms p;
+  p.fill(t);
+  return p;
+}
+
+Rigid3d Turn(double angle, const Eigen::Vector3d& offset) {
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return Rigid3d(R, offset - R * offset);  // about the vertical through `offset`
+}
+
+// The true image: the albedo of the rest point each pixel centre sees (background 0); mask 255.
+void TrueImage(const World& w, const capture::Camera& cam, const ibr::PartTransforms& pose, Image8* color, Image8* mask) {
+  const std::vector<Eigen::Vector3f> v = w.mesh.Posed(pose);
+  raster::Rasterizer r;
+  r.Reset(cam.width, cam.height);
+  r.Draw(cam, v, w.mesh.rest.faces);
+  *color = Image8(cam.width, cam.height, 3);
+  *mask = Image8(cam.width, cam.height, 1);
+  for (int p = 0; p < cam.width * cam.height; ++p) {
+    const int f = r.Face(p, 0);
+    if (f < 0) continue;
+    const Eigen::Vector3f a = r.Barycentric(f, p % cam.width, p / cam.width);
+    const Eigen::Vector3i& t = w.mesh.rest.faces[f];
+    const Eigen::Vector3f rest = a[0] * w.mesh.rest.vertices[t[0]] + a[1] * w.mesh.rest.vertices[t[1]] + a[2] * w.mesh.rest.vertices[t[2]];
+    const Eigen::Vector3f c = Albedo(rest - w.offset.cast<float>());
+    for (int ch = 0; ch < 3; ++ch) color->data[3 * p + ch] = static_cast<uint8_t>(std::lround(std::clamp(c[ch], 0.0f, 255.0f)));
+    mask->data[p] = 255;
+  }
+}
+
+// Torso 30 x 20 x 60 cm and an arm 8 x 8 x 40 cm beside it, 160 x 120 cameras on a 2.5 m ring,
+// `frames` turntable frames over a full turn. `cameras_from`: the azimuths the ring covers.
+World MakeWorld(int frames, int cameras, const Eigen::Vector3d& offset = Eigen::Vector3d::Zero(), double ring_deg = 360.0) {
+  World w;
+  w.offset = offset;
+  std::vector<uint8_t> vpart;
+  const Eigen::Vector3f o = offset.cast<float>();
+  AddBox(o + Eigen::Vector3f(-0.15f, -0.1f, 0.7f), o + Eigen::Vector3f(0.15f, 0.1f, 1.3f), 8, 0, &w.mesh.rest, &vpart, &w.mesh.face_part);
+  AddBox(o + Eigen::Vector3f(0.19f, -0.04f, 0.8f), o + Eigen::Vector3f(0.27f, 0.04f, 1.2f), 6, 2, &w.mesh.rest, &vpart, &w.mesh.face_part);
+  for (uint8_t p : vpart) {
+    w.mesh.skin.part.push_back({p, p});
+    w.mesh.skin.weight.push_back({1.0f, 0.0f});
+  }
+  for (int k = 0; k < cameras; ++k) {
+    capture::Camera c;
+    c.name = "cam" + std::to_string(k);
+    c.width = 160;
+    c.height = 120;
+    c.fx = c.fy = 150;
+    c.cx = 79.5;
+    c.cy = 59.5;
+    const double az = (-90.0 + ring_deg * k / cameras) * M_PI / 180.0;
+    c.cam_from_world = capture::LookAt(offset + Eigen::Vector3d(2.5 * std::cos(az), 2.5 * std::sin(az), 1.2), offset + Eigen::Vector3d(0, 0, 1.0));
+    w.sources.rig.cameras.push_back(c);
+  }
+  for (int j = 0; j < frames; ++j) {
+    w.sources.frames.push_back(Uniform(Turn(2 * M_PI * j / frames, offset)));
+    std::vector<Image8> views;
+    for (int k = 0; k < cameras; ++k) {
+      Image8 color, mask;
+      TrueImage(w, w.sources.rig.cameras[k], w.sources.frames[j], &color, &mask);
+      views.push_back(color);
+    }
+    w.sources.images.push_back(views);
+  }
+  return w;
+}
+
+// PSNR (dB) over the true mask.
+double MaskedPsnr(const Image8& a, const Image8& b, const Image8& mask) {
+  double se = 0;
+  int n = 0;
+  for (int p = 0; p < mask.width * mask.height; ++p) {
+    if (!mask.data[p]) continue;
+    for (int c = 0; c < 3; ++c) {
+      const double d = static_cast<double>(a.data[3 * p + c]) - b.data[3 * p + c];
+      se += d * d;
+    }
+    n += 3;
+  }
+  return n ? 10 * std::log10(255.0 * 255.0 / std::max(se / n, 1e-12)) : 0;
+}
+
+capture::Camera Novel(const World& w, double azimuth_deg, double height) {
+  capture::Camera c = w.sources.rig.cameras[0];
+  const double az = azimuth_deg * M_PI / 180.0;
+  c.name = "virtual";
+  c.cam_from_world = capture::LookAt(w.offset + Eigen::Vector3d(2.4 * std::cos(az), 2.4 * std::sin(az), height), w.offset + Eigen::Vector3d(0, 0, 1.0));
+  return c;
+}
+
+// A novel viewpoint between the cameras, the subject turned as in no source frame: inside the true
+// mask the render is within 24 dB PSNR of the truth (the sources are 160 x 120 point samples of a
+// striped albedo, resampled bilinearly), holes below 1 %, every body pixel has a provenance.
+TEST(Ibr, NovelViewMatchesTheTruth) {
+  const World w = MakeWorld(12, 8);
+  ibr::RenderOptions o;
+  o.shadows = false;
+  const ibr::Renderer r(w.mesh, w.sources, o);
+  const capture::Camera cam = Novel(w, -70, 1.25);  // below the torso's top, which no source sees
+  const ibr::PartTransforms pose = Uniform(Turn(0.33, w.offset));
+  ibr::StepTimes t;
+  const ibr::RenderedFrame f = r.Render(cam, pose, &t);
+  Image8 truth, mask;
+  TrueImage(w, cam, pose, &truth, &mask);
+  EXPECT_GT(MaskedPsnr(f.color, truth, mask), 24.0);
+  EXPECT_LT(static_cast<double>(f.hole_pixels) / f.body_pixels, 0.01);
+  for (int p = 0; p < cam.width * cam.height; ++p)
+    if (f.body.data[p] && !f.hole.data[p]) ASSERT_GE(f.provenance[p], 0);
+  EXPECT_GT(t.ms_step1 + t.ms_step2 + t.ms_step3 + t.ms_step4, 0.0);
+}
+
+// The fast renderer and the straightforward reference give the same image: every pixel within one
+// grey level, the same holes and, but for ties, the same provenance - for the paper's weights and
+// for ULR's.
+TEST(Ibr, FastRendererMatchesTheReference) {
+  const World w = MakeWorld(6, 6);
+  for (ibr::Weighting weighting : {ibr::Weighting::kPaper, ibr::Weighting::kUlr}) {
+    SCOPED_TRACE(ibr::WeightingName(weighting));
+    ibr::RenderOptions o;
+    o.weighting = weighting;
+    o.n = 3;
+    const ibr::Renderer r(w.mesh, w.sources, o);
+    const capture::Camera cam = Novel(w, -40, 1.4);
+    const ibr::PartTransforms pose = Uniform(Turn(-0.5, w.offset));
+    const ibr::RenderedFrame a = r.Render(cam, pose), b = r.RenderReference(cam, pose);
+    int worst = 0, same_provenance = 0, body = 0;
+    for (size_t i = 0; i < a.color.data.size(); ++i) worst = std::max(worst, std::abs(a.color.data[i] - b.color.data[i]));
+    for (size_t p = 0; p < a.provenance.size(); ++p) {
+      if (!a.body.data[p]) continue;
+      ++body;
+      same_provenance += a.provenance[p] == b.provenance[p];
+    }
+    EXPECT_LE(worst, 1);
+    EXPECT_EQ(a.hole.data, b.hole.data);
+    EXPECT_EQ(a.body.data, b.body.data);
+    EXPECT_GE(same_provenance, body * 0.999);
+  }
+}
+
+// The virtual camera exactly at source camera 0 with the subject in the reference pose: cos theta
+// is 1 for that source, its weight stays finite, and the render reproduces that source image
+// (PSNR > 40 dB inside the mask).
+TEST(Ibr, VirtualCameraAtASourceCamera) {
+  const World w = MakeWorld(4, 8);
+  EXPECT_TRUE(std::isfinite(ibr::PaperWeight(1.0)));
+  EXPECT_GT(ibr::PaperWeight(1.0), 1e8);
+  ibr::RenderOptions o;
+  o.shadows = false;
+  const ibr::Renderer r(w.mesh, w.sources, o);
+  const capture::Camera& cam = w.sources.rig.cameras[0];
+  const ibr::RenderedFrame f = r.Render(cam, w.sources.frames[0]);
+  Image8 truth, mask;
+  TrueImage(w, cam, w.sources.frames[0], &truth, &mask);
+  EXPECT_GT(MaskedPsnr(f.color, truth, mask), 40.0);
+  int from_self = 0;
+  for (int p = 0; p < cam.width * cam.height; ++p) from_self += f.body.data[p] && f.provenance[p] == 0;
+  EXPECT_GT(from_self, 0.95 * f.body_pixels);
+}
+
+// Faces whose planes pass through the origin (the box's corner at the origin: eq. 3's vertex
+// matrix is singular for them) render like the others: within the same PSNR bound as elsewhere.
+TEST(Ibr, FacePlaneThroughTheOrigin) {
+  // Shift the world so the torso's corner sits at the origin.
+  const World w = MakeWorld(8, 8, Eigen::Vector3d(0.15, 0.1, -0.7));
+  int through_origin = 0;
+  for (const auto& f : w.mesh.rest.faces) {
+    const Eigen::Vector3d a = w.mesh.rest.vertices[f[0]].cast<double>(), b = w.mesh.rest.vertices[f[1]].cast<double>(),
+                          c = w.mesh.rest.vertices[f[2]].cast<double>();
+    through_origin += std::abs(a.dot((b - a).cross(c - a))) < 1e-12;
+  }
+  ASSERT_GT(through_origin, 10);
+  ibr::RenderOptions o;
+  o.shadows = false;
+  const ibr::Renderer r(w.mesh, w.sources, o);
+  const capture::Camera cam = Novel(w, -60, 1.0);
+  const ibr::RenderedFrame f = r.Render(cam, w.sources.frames[0]);
+  Image8 truth, mask;
+  TrueImage(w, cam, w.sources.frames[0], &truth, &mask);
+  EXPECT_GT(MaskedPsnr(f.color, truth, mask), 24.0);
+}
+
+// Sources from a third of the ring only (the front and the +x side) and no turntable motion: the
+// subject's back is seen by no source. Its pixels are holes, and filling takes their colour from
+// their own part only: with the torso painted red and the arm blue in the sources, every filled
+// hole of the arm is blue and every one of the torso red, where the two meet on the image too.
+TEST(Ibr, HolesAreFilledFromTheirOwnPart) {
+  World w = MakeWorld(1, 4, Eigen::Vector3d::Zero(), 120.0);
+  // Repaint the sources: torso red, arm blue.
+  for (int k = 0; k < 4; ++k) {
+    const std::vector<Eigen::Vector3f> v = w.mesh.Posed(w.sources.frames[0]);
+    raster::Rasterizer r;
+    const capture::Camera& cam = w.sources.rig.cameras[k];
+    r.Reset(cam.width, cam.height);
+    r.Draw(cam, v, w.mesh.rest.faces);
+    for (int p = 0; p < cam.width * cam.height; ++p) {
+      const int f = r.Face(p, 0);
+      if (f < 0) continue;
+      const bool arm = w.mesh.face_part[f] == 2;
+      w.sources.images[0][k].data[3 * p + 0] = arm ? 20 : 220;
+      w.sources.images[0][k].data[3 * p + 2] = arm ? 220 : 20;
+    }
+  }
+  ibr::RenderOptions o;
+  o.shadows = false;
+  const ibr::Renderer r(w.mesh, w.sources, o);
+  const capture::Camera cam = Novel(w, 40, 1.3);  // the back (unseen) beside the +x sides (seen)
+  const ibr::RenderedFrame f = r.Render(cam, w.sources.frames[0]);
+  ASSERT_GT(f.hole_pixels, 100);
+  int arm_holes = 0, torso_holes = 0;
+  for (int p = 0; p < cam.width * cam.height; ++p) {
+    if (!f.hole.data[p]) continue;
+    const bool arm = f.part.data[p] == 3;
+    const int red = f.color.data[3 * p], blue = f.color.data[3 * p + 2];
+    if (arm) {
+      ++arm_holes;
+      EXPECT_GT(blue, red + 100) << "arm hole at " << p;
+    } else {
+      ++torso_holes;
+      EXPECT_GT(red, blue + 100) << "torso hole at " << p;
+    }
+  }
+  EXPECT_GT(arm_holes, 10);
+  EXPECT_GT(torso_holes, 10);
+}
+
+// The same subject, rig and view 1 km from the origin render the same image (within two grey
+// levels on 99 % of the body) as at the origin.
+TEST(Ibr, SubjectOneKilometreAway) {
+  const Eigen::Vector3d far(1000.0, -300.0, 0.0);
+  const World a = MakeWorld(6, 6), b = MakeWorld(6, 6, far);
+  ibr::RenderOptions o;
+  o.shadows = false;
+  const ibr::Renderer ra(a.mesh, a.sources, o), rb(b.mesh, b.sources, o);
+  const ibr::RenderedFrame fa = ra.Render(Novel(a, -50, 1.4), Uniform(Turn(0.2, a.offset)));
+  const ibr::RenderedFrame fb = rb.Render(Novel(b, -50, 1.4), Uniform(Turn(0.2, b.offset)));
+  int body = 0, close = 0;
+  for (int p = 0; p < fa.color.width * fa.color.height; ++p) {
+    if (!fa.body.data[p]) continue;
+    ++body;
+    bool ok = fb.body.data[p] != 0;
+    for (int c = 0; c < 3 && ok; ++c) ok = std::abs(fa.color.data[3 * p + c] - fb.color.data[3 * p + c]) <= 2;
+    close += ok;
+  }
+  ASSERT_GT(body, 500);
+  EXPECT_GE(close, 0.99 * body);
+}
+
+// A virtual camera grazing the torso's side (its view direction within a degree of the face
+// planes): finite colours, no pixel off the body marked as body, and the render still close to
+// the truth where it sees the body.
+TEST(Ibr, GrazingFaces) {
+  const World w = MakeWorld(8, 8);
+  ibr::RenderOptions o;
+  o.shadows = false;
+  const ibr::Renderer r(w.mesh, w.sources, o);
+  capture::Camera cam = w.sources.rig.cameras[0];
+  // Along the torso's front face (y = -0.1), 0.5 degrees off it.
+  const double a = 0.5 * M_PI / 180.0;
+  cam.cam_from_world = capture::LookAt(Eigen::Vector3d(-2.5, -0.1 - 2.5 * std::tan(a), 1.0), Eigen::Vector3d(0, -0.1, 1.0));
+  const ibr::RenderedFrame f = r.Render(cam, w.sources.frames[0]);
+  Image8 truth, mask;
+  TrueImage(w, cam, w.sources.frames[0], &truth, &mask);
+  EXPECT_EQ(f.body.data, mask.data);
+  EXPECT_GT(MaskedPsnr(f.color, truth, mask), 20.0);
+}
+
+}  // namespace
+}  // namespace mmt

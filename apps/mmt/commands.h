@@ -17,6 +17,7 @@ void AddModelCommands(CLI::App& app);
 void AddImportCommands(CLI::App& app);
 void AddTrackCommand(CLI::App& app);
 void AddMeshCommand(CLI::App& app);
+void AddRenderCommand(CLI::App& app);
 
 // Prints "wrote FILE" to stdout (so scripts can follow what a command produced).
 void Wrote(const std::string& path);

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   mmt::cli::AddImportCommands(app);
   mmt::cli::AddTrackCommand(app);
   mmt::cli::AddMeshCommand(app);
+  mmt::cli::AddRenderCommand(app);
   mmt::cli::AddMotionCommands(app);
   mmt::cli::AddRigCommands(app);
   mmt::cli::AddBenchCommands(app);

@@ -1,0 +1,56 @@
+#pragma once
+// `mmt render`: a subject's mesh and source images, a target motion and a virtual camera in;
+// PNG frames, an MP4, provenance maps and hole masks out (docs/rendering.md).
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "mmt/body/body_model.h"
+#include "mmt/ibr/render.h"
+
+namespace mmt::pipeline {
+
+// mesh.ply of `mmt mesh` (or a synthetic truth's subject.ply): positions, per-vertex skin_part0/1 and
+// skin_weight0/1, per-face part. Throws InputError naming the file and the missing property.
+ibr::ArticulatedMesh LoadArticulatedMesh(const std::filesystem::path& ply);
+
+// The source set: `frames` frames spread evenly over sequence `sequence` of the capture (all when
+// 0 or more than it has), every camera's colour image, and the subject's part transforms in each:
+// from truth/<sequence>/poses.csv with `truth`, else from MODELDIR/turntable/poses.csv (the rigid
+// turntable motion relative to its frame 0, which is the model's frame) for the turntable, else
+// from `source_motion` (a BVH of that sequence, e.g. from mmt track).
+ibr::SourceSet LoadSources(const std::filesystem::path& capture, const std::string& sequence, const body::BodyModel& model, bool truth,
+                           const std::filesystem::path& model_dir, const std::filesystem::path& source_motion, int frames);
+
+struct RenderJobOptions {
+  std::filesystem::path model_dir;   // model folder (mesh.ply, model.yaml); ignored with truth
+  bool truth = false;                // the capture's truth/subject.ply, model.yaml and source poses
+  std::filesystem::path capture;     // source capture folder
+  std::string sequence = "turntable";
+  std::filesystem::path source_motion;  // BVH of the source sequence when it is not the turntable
+  std::filesystem::path motion;      // target motion (BVH or ASF/AMC, retargeted onto the model)
+  std::string camera = "rig:0";      // rig:K (a camera of the source rig), orbit, or a rig YAML file (its first camera)
+  int source_frames = 30;
+  int max_frames = 0;                // 0: every frame of the motion
+  ibr::RenderOptions render;
+  std::filesystem::path out;
+  bool video = true;
+};
+
+struct RenderJobResult {
+  int frames = 0;
+  double hole_fraction = 0;           // body pixels no source saw, over all frames
+  double ms_setup = 0;                // source skinning and depth maps, once
+  double ms_per_frame = 0;            // median
+  ibr::StepTimes median;              // per step, medians over the frames
+  std::vector<std::filesystem::path> written;
+};
+
+// The virtual camera of `spec` for frame `frame` of `frames` (orbit: once around the subject's
+// root over the motion, 3.2 m away, 1.3 m high, at the source rig's first camera's intrinsics).
+capture::Camera VirtualCamera(const std::string& spec, const capture::Rig& rig, const Eigen::Vector3d& subject, int frame, int frames);
+
+RenderJobResult RunRenderJob(const RenderJobOptions& options);
+
+}  // namespace mmt::pipeline

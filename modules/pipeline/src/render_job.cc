@@ -1,0 +1,246 @@
+#include "mmt/pipeline/render_job.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "mmt/body/model_io.h"
+#include "mmt/capture/capture_folder.h"
+#include "mmt/capture/layout.h"
+#include "mmt/core/error.h"
+#include "mmt/core/progress.h"
+#include "mmt/core/report.h"
+#include "mmt/core/stats.h"
+#include "mmt/core/timer.h"
+#include "mmt/motion/motion_io.h"
+#include "mmt/motion/retarget.h"
+#include "mmt/raster/mesh_io.h"
+#include "mmt/viz/video.h"
+
+namespace mmt::pipeline {
+namespace fs = std::filesystem;
+
+ibr::ArticulatedMesh LoadArticulatedMesh(const fs::path& ply) {
+  if (!fs::exists(ply)) throw InputError(ply.string(), 0, "", "missing (make it with mmt mesh --model DIR)");
+  raster::MeshAttributes a;
+  ibr::ArticulatedMesh m;
+  m.rest = raster::ReadPly(ply, &a);
+  const size_t nv = m.rest.vertices.size(), nf = m.rest.faces.size();
+  for (const char* key : {"skin_part0", "skin_part1"})
+    if (a.vertex_uchar[key].size() != nv) throw InputError(ply.string(), 0, key, "vertex property missing");
+  for (const char* key : {"skin_weight0", "skin_weight1"})
+    if (a.vertex_float[key].size() != nv) throw InputError(ply.string(), 0, key, "vertex property missing");
+  if (a.face_uchar["part"].size() != nf) throw InputError(ply.string(), 0, "part", "face property missing");
+  m.face_part = a.face_uchar["part"];
+  for (uint8_t p : m.face_part)
+    if (p >= body::kNumParts) throw InputError(ply.string(), 0, "part", "a face names part " + std::to_string(p) + " (there are 9)");
+  m.skin.part.resize(nv);
+  m.skin.weight.resize(nv);
+  for (size_t v = 0; v < nv; ++v) {
+    m.skin.part[v] = {a.vertex_uchar["skin_part0"][v], a.vertex_uchar["skin_part1"][v]};
+    m.skin.weight[v] = {a.vertex_float["skin_weight0"][v], a.vertex_float["skin_weight1"][v]};
+    if (m.skin.part[v][0] >= body::kNumParts || m.skin.part[v][1] >= body::kNumParts) {
+      throw InputError(ply.string(), 0, "skin_part0", "vertex " + std::to_string(v) + " names no part");
+    }
+    const float s = m.skin.weight[v][0] + m.skin.weight[v][1];
+    if (!(std::abs(s - 1.0f) < 1e-3f)) throw InputError(ply.string(), 0, "skin_weight0", "vertex " + std::to_string(v) + "'s weights do not sum to one");
+  }
+  return m;
+}
+
+namespace {
+
+ibr::PartTransforms FromPose(const body::BodyModel& model, const body::Pose& pose) {
+  const auto parts = body::WorldFromParts(model, pose);
+  ibr::PartTransforms t;
+  for (int p = 0; p < body::kNumParts; ++p) t[p] = parts[p];
+  return t;
+}
+
+// MODELDIR/turntable/poses.csv: frame, r00..r22, tx, ty, tz (x_t = pose_t x_0).
+std::vector<Rigid3d> ReadTurntablePoses(const fs::path& csv) {
+  std::ifstream in(csv);
+  if (!in) throw InputError(csv.string(), 0, "", "missing (the turntable motion of mmt model build)");
+  std::string line;
+  std::getline(in, line);
+  std::vector<Rigid3d> poses;
+  int row = 1;
+  while (std::getline(in, line)) {
+    ++row;
+    if (line.empty()) continue;
+    std::stringstream ss(line);
+    std::string cell;
+    std::vector<double> v;
+    while (std::getline(ss, cell, ',')) v.push_back(std::strtod(cell.c_str(), nullptr));
+    if (v.size() != 13 || static_cast<int>(v[0]) != static_cast<int>(poses.size())) throw InputError(csv.string(), row, "frame", "expected 13 numbers, frames in order");
+    Rigid3d t;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) t.rotation(i, j) = v[1 + 3 * i + j];
+    t.translation = Eigen::Vector3d(v[10], v[11], v[12]);
+    poses.push_back(t);
+  }
+  return poses;
+}
+
+std::string Frame6(int i) {
+  char b[16];
+  std::snprintf(b, sizeof(b), "%06d", i);
+  return b;
+}
+
+}  // namespace
+
+ibr::SourceSet LoadSources(const fs::path& capture, const std::string& sequence, const body::BodyModel& model, bool truth,
+                           const fs::path& model_dir, const fs::path& source_motion, int frames) {
+  const capture::CaptureFolder cap(capture);
+  const int total = cap.Sequence(sequence).frames;
+  const int J = frames <= 0 || frames > total ? total : frames;
+  std::vector<int> chosen;
+  for (int j = 0; j < J; ++j) chosen.push_back(static_cast<int>(static_cast<long long>(j) * total / J));
+  ibr::SourceSet s;
+  s.rig = cap.rig();
+  // The subject's parts in every chosen frame.
+  std::vector<Rigid3d> turntable;
+  std::vector<body::Pose> motion;
+  const fs::path poses_csv = capture::TruthDir(capture) / sequence / "poses.csv";
+  if (!truth) {
+    if (!source_motion.empty()) {
+      motion = motion::RetargetToModel(motion::LoadMotion(source_motion), model);
+      if (static_cast<int>(motion.size()) < total) {
+        throw InputError(source_motion.string(), 0, "", std::to_string(motion.size()) + " frames, the source sequence has " + std::to_string(total));
+      }
+    } else {
+      turntable = ReadTurntablePoses(model_dir / "turntable" / "poses.csv");
+      if (static_cast<int>(turntable.size()) < total) {
+        throw InputError((model_dir / "turntable" / "poses.csv").string(), 0, "frame",
+                         std::to_string(turntable.size()) + " frames, the source sequence has " + std::to_string(total) + " (another sequence? give --source-motion)");
+      }
+    }
+  }
+  for (int j : chosen) {
+    if (truth) {
+      body::Pose pose;
+      if (!body::ReadPoseRow(poses_csv, j, &pose)) throw InputError(poses_csv.string(), 0, "frame", "no row for frame " + std::to_string(j));
+      s.frames.push_back(FromPose(model, pose));
+    } else if (!motion.empty()) {
+      s.frames.push_back(FromPose(model, motion[j]));
+    } else {
+      ibr::PartTransforms t;
+      t.fill(turntable[j]);
+      s.frames.push_back(t);
+    }
+    const capture::FrameImages im = cap.LoadFrame(sequence, j, /*color=*/true);
+    s.images.push_back(im.color);
+  }
+  return s;
+}
+
+capture::Camera VirtualCamera(const std::string& spec, const capture::Rig& rig, const Eigen::Vector3d& subject, int frame, int frames) {
+  if (spec.rfind("rig:", 0) == 0) {
+    const std::string k = spec.substr(4);
+    char* end = nullptr;
+    const long i = std::strtol(k.c_str(), &end, 10);
+    if (k.empty() || *end || i < 0 || i >= rig.size()) {
+      throw Error("--camera " + spec + ": the source rig has cameras rig:0 .. rig:" + std::to_string(rig.size() - 1));
+    }
+    return rig.cameras[i];
+  }
+  if (spec == "orbit") {
+    capture::Camera c = rig.cameras.front();
+    c.name = "orbit";
+    const double az = -M_PI / 2 + 2 * M_PI * frame / std::max(1, frames);
+    const Eigen::Vector3d target(subject.x(), subject.y(), 1.0);
+    c.cam_from_world = capture::LookAt(target + Eigen::Vector3d(3.2 * std::cos(az), 3.2 * std::sin(az), 0.3), target);
+    return c;
+  }
+  const capture::Rig file = capture::ReadRig(spec);
+  if (file.cameras.empty()) throw InputError(spec, 0, "num_cameras", "no camera");
+  return file.cameras.front();
+}
+
+RenderJobResult RunRenderJob(const RenderJobOptions& o) {
+  if (o.out.empty()) throw Error("render: --out is needed");
+  const fs::path mesh_ply = o.truth ? capture::TruthDir(o.capture) / "subject.ply" : o.model_dir / "mesh.ply";
+  const fs::path model_yaml = o.truth ? capture::TruthDir(o.capture) / "model.yaml" : o.model_dir / "model.yaml";
+  const body::BodyModel model = body::ReadBodyModel(model_yaml);
+  const ibr::ArticulatedMesh mesh = LoadArticulatedMesh(mesh_ply);
+  const std::vector<body::Pose> target = motion::RetargetToModel(motion::LoadMotion(o.motion), model);
+  if (target.empty()) throw InputError(o.motion.string(), 0, "", "no frames");
+  const int frames = o.max_frames > 0 ? std::min<int>(o.max_frames, static_cast<int>(target.size())) : static_cast<int>(target.size());
+  const ibr::SourceSet sources = LoadSources(o.capture, o.sequence, model, o.truth, o.model_dir, o.source_motion, o.source_frames);
+  std::printf("render: %d source images (%d frames x %d cameras), %d faces, %d target frames\n", sources.num_frames() * sources.num_cameras(),
+              sources.num_frames(), sources.num_cameras(), mesh.rest.num_faces(), frames);
+  const ibr::Renderer renderer(mesh, sources, o.render);
+  RenderJobResult res;
+  res.ms_setup = renderer.ms_setup();
+  fs::create_directories(o.out);
+  std::unique_ptr<viz::VideoWriter> video;
+  std::vector<double> total, s1, s2, s3, s4;
+  long long holes = 0, body_px = 0;
+  Progress progress("render", frames);
+  for (int i = 0; i < frames; ++i) {
+    const Eigen::Vector3d root(target[i][0], target[i][1], target[i][2]);
+    const capture::Camera cam = VirtualCamera(o.camera, sources.rig, root, i, frames);
+    ibr::StepTimes t;
+    const ibr::RenderedFrame f = renderer.Render(cam, FromPose(model, target[i]), &t);
+    total.push_back(t.ms_total);
+    s1.push_back(t.ms_step1);
+    s2.push_back(t.ms_step2);
+    s3.push_back(t.ms_step3);
+    s4.push_back(t.ms_step4);
+    holes += f.hole_pixels;
+    body_px += f.body_pixels;
+    capture::WriteImagePng(f.color, o.out / "frames" / (Frame6(i) + ".png"));
+    capture::WriteImagePng(f.hole, o.out / "holes" / (Frame6(i) + ".png"));
+    // Provenance, exactly decodable: red = source camera + 1, green = source frame (of the J
+    // chosen), blue = 255 where a source fed the pixel.
+    Image8 prov(f.color.width, f.color.height, 3);
+    for (size_t p = 0; p < f.provenance.size(); ++p) {
+      if (f.provenance[p] < 0) continue;
+      prov.data[3 * p + 0] = static_cast<uint8_t>(f.provenance[p] % sources.num_cameras() + 1);
+      prov.data[3 * p + 1] = static_cast<uint8_t>(f.provenance[p] / sources.num_cameras());
+      prov.data[3 * p + 2] = 255;
+    }
+    capture::WriteImagePng(prov, o.out / "provenance" / (Frame6(i) + ".png"));
+    if (o.video) {
+      if (!video) video = std::make_unique<viz::VideoWriter>(o.out / "video.mp4", f.color.width, f.color.height, 30.0);
+      viz::RgbImage rgb{f.color.width, f.color.height, f.color.data};
+      video->Add(rgb);
+    }
+    progress.Advance();
+  }
+  progress.Finish();
+  if (video) video->Close();
+  res.frames = frames;
+  res.hole_fraction = body_px ? static_cast<double>(holes) / body_px : 0.0;
+  res.ms_per_frame = Median(total);
+  res.median.ms_step1 = Median(s1);
+  res.median.ms_step2 = Median(s2);
+  res.median.ms_step3 = Median(s3);
+  res.median.ms_step4 = Median(s4);
+  BenchReport r;
+  r.stage = "render";
+  r.scene = o.capture.string() + "/" + o.sequence;
+  r.SetConfig("model", o.truth ? std::string("truth") : o.model_dir.string());
+  r.SetConfig("motion", o.motion.string());
+  r.SetConfig("camera", o.camera);
+  r.SetConfig("n", static_cast<int64_t>(o.render.n));
+  r.SetConfig("weighting", std::string(ibr::WeightingName(o.render.weighting)));
+  r.SetConfig("source_frames", static_cast<int64_t>(sources.num_frames()));
+  r.SetMetric("frames", frames);
+  r.SetMetric("hole_fraction", res.hole_fraction);
+  r.SetMetric("ms_per_frame", res.ms_per_frame);
+  r.SetMetric("ms_step1", res.median.ms_step1);
+  r.SetMetric("ms_step2", res.median.ms_step2);
+  r.SetMetric("ms_step3", res.median.ms_step3);
+  r.SetMetric("ms_step4", res.median.ms_step4);
+  r.SetTiming("setup", res.ms_setup);
+  WriteJson(r, o.out / "render.json");
+  res.written = {o.out / "frames", o.out / "provenance", o.out / "holes", o.out / "render.json"};
+  if (video) res.written.push_back(o.out / "video.mp4");
+  return res;
+}
+
+}  // namespace mmt::pipeline

@@ -10,6 +10,7 @@
 #include "mmt/pipeline/bench_align.h"
 #include "mmt/pipeline/bench_hull.h"
 #include "mmt/pipeline/bench_mesh.h"
+#include "mmt/pipeline/bench_render.h"
 #include "mmt/pipeline/bench_model.h"
 #include "mmt/pipeline/bench_track.h"
 #include "mmt/pipeline/bench_motion.h"
@@ -171,6 +172,35 @@ void AddBenchCommands(CLI::App& app) {
     if (!tr->json.empty()) {
       WriteJson(r, tr->json);
       Wrote(tr->json);
+    }
+  });
+
+  struct RenderArgs {
+    pipeline::BenchRenderOptions options;
+    std::string scene, json, figure_dir = "docs";
+    bool no_figure = false;
+  };
+  auto re = std::make_shared<RenderArgs>();
+  auto* rnd = bench->add_subcommand("render", "Image-based rendering against the exact images: n = 1, 5, 9, ULR, figure 5's baselines, the estimated model; "
+                                              "per-step times and the reference renderer");
+  rnd->add_option("--scene", re->scene, "scene file (default: datasets_synthetic/scenes/paper.yaml)");
+  rnd->add_option("--subject", re->options.subject, "the subject rendered (default: the scene's first)");
+  rnd->add_option("--motion", re->options.motion, "the scene sequence whose motion the subject performs")->capture_default_str();
+  rnd->add_option("--frames", re->options.frames, "target frames spread over the motion")->capture_default_str();
+  rnd->add_option("--source-frames", re->options.source_frames, "source frames J of the turntable (x the rig's cameras)")->capture_default_str();
+  rnd->add_option("--cache", re->options.cache, "where synthesised captures are kept between runs")->capture_default_str();
+  rnd->add_option("--model-dir", re->options.model_dir, "estimated models, <dir>/<scene>/<subject> (skipped when missing)")->capture_default_str();
+  rnd->add_option("--figure-dir", re->figure_dir, "where figure 5 (images/render_fig5.png) and its table (render_fig5.csv) go")->capture_default_str();
+  rnd->add_flag("--no-figure", re->no_figure, "skip figure 5");
+  rnd->add_option("--json", re->json, "write {stage, scene, config, metrics, timings_ms} to this file");
+  rnd->callback([re] {
+    re->options.scene = re->scene;
+    re->options.figure_dir = re->no_figure ? std::string() : re->figure_dir;
+    const BenchReport r = pipeline::BenchRender(re->options);
+    Print(r);
+    if (!re->json.empty()) {
+      WriteJson(r, re->json);
+      Wrote(re->json);
     }
   });
 

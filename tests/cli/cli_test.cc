@@ -431,5 +431,66 @@ TEST(Cli, BenchMeshWritesItsKeys) {
   EXPECT_LT(std::abs(j["metrics"]["bend_volume_change"].get<double>()), 0.05);
 }
 
+
+// mmt bench render writes the keys issue 8 names (quick scene, true mesh and motion, no figure):
+// the fast renderer reproduces the reference, beats the voxel baseline and leaves few holes. Then
+// mmt render on the same capture writes frames, provenance, hole masks, a video and render.json,
+// and bad input is one line naming the option.
+TEST(Cli, RenderAndBenchRender) {
+  testing::TempDir dir;
+  const std::string scene = std::string(MMT_SOURCE_DIR) + "/datasets_synthetic/scenes/quick.yaml";
+  const CommandResult b = Mmt("bench render --scene " + scene + " --frames 2 --source-frames 6 --no-figure --cache " + (dir / "cache").string() +
+                              " --model-dir " + (dir / "none").string() + " --json " + (dir / "r.json").string());
+  ASSERT_EQ(b.code, 0) << b.out;
+  const auto j = nlohmann::json::parse(ReadTextFile(dir / "r.json"));
+  EXPECT_EQ(j["stage"], "render");
+  ASSERT_TRUE(HasNumericMetrics(j, {"psnr_db", "ssim", "psnr_voxel_db", "psnr_mesh_db", "psnr_ulr_db", "hole_fraction", "ms_per_frame", "ms_step1",
+                                    "ms_step2", "ms_step3", "ms_step4", "reference_ms_per_frame"}));
+  EXPECT_LE(j["metrics"]["reference_max_diff"].get<double>(), 1.0);
+  EXPECT_GT(j["metrics"]["psnr_db"].get<double>(), j["metrics"]["psnr_voxel_db"].get<double>());
+  EXPECT_GT(j["metrics"]["psnr_db"].get<double>(), 18.0);
+  EXPECT_GT(j["metrics"]["ssim"].get<double>(), 0.5);
+  EXPECT_LT(j["metrics"]["hole_fraction"].get<double>(), 0.1);
+
+  const auto cap = dir / "cache" / "quick" / "subject1";
+  const std::string bvh = (cap / "truth" / "turntable" / "motion.bvh").string();
+  const auto out = dir / "render";
+  const CommandResult r = Mmt("render --truth --source " + (cap / "turntable").string() + " --motion " + bvh + " --camera orbit --frames 3 --out " +
+                              out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* sub : {"frames", "provenance", "holes"})
+    for (int i = 0; i < 3; ++i) {
+      const auto png = out / sub / ("00000" + std::to_string(i) + ".png");
+      EXPECT_FALSE(cv::imread(png.string()).empty()) << png;
+    }
+  EXPECT_FALSE(std::filesystem::exists(out / "frames" / "000003.png"));
+  EXPECT_GT(std::filesystem::file_size(out / "video.mp4"), 0u);
+  const auto rj = nlohmann::json::parse(ReadTextFile(out / "render.json"));
+  EXPECT_EQ(rj["metrics"]["frames"], 3);
+  ASSERT_TRUE(HasNumericMetrics(rj, {"hole_fraction", "ms_per_frame", "ms_step1", "ms_step2", "ms_step3", "ms_step4"}));
+  // Provenance: every body pixel a source fed names a camera of the rig (red = camera + 1).
+  const cv::Mat prov = cv::imread((out / "provenance" / "000001.png").string());
+  int fed = 0;
+  for (int y = 0; y < prov.rows; ++y)
+    for (int x = 0; x < prov.cols; ++x) {
+      const cv::Vec3b p = prov.at<cv::Vec3b>(y, x);  // BGR
+      if (p[0] != 255) continue;
+      ++fed;
+      EXPECT_GE(p[2], 1);
+      EXPECT_LE(p[2], 4);
+    }
+  EXPECT_GT(fed, 100);
+
+  const CommandResult bad = Mmt("render --truth --source " + (cap / "turntable").string() + " --motion " + bvh + " --camera rig:9 --out " +
+                                (dir / "bad").string());
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.out.find("--camera rig:9"), std::string::npos) << bad.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad" / "render.json"));
+  const CommandResult nomesh = Mmt("render --model " + (dir / "nomodel").string() + " --source " + (cap / "turntable").string() + " --motion " + bvh +
+                                   " --out " + (dir / "bad2").string());
+  EXPECT_EQ(nomesh.code, 1);
+  EXPECT_NE(nomesh.out.find("model.yaml"), std::string::npos) << nomesh.out;
+}
+
 }  // namespace
 }  // namespace mmt

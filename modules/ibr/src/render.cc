@@ -181,7 +181,7 @@ void FillHoles(RenderedFrame* f) {
   }
 }
 
-void Background(const capture::Camera& camera, const ArticulatedMesh& mesh, const std::vector<Eigen::Vector3f>& target_vertices,
+void Background(const capture::Camera& camera, const std::vector<Eigen::Vector3i>& faces, const std::vector<Eigen::Vector3f>& target_vertices,
                 const RenderOptions& o, RenderedFrame* f, double* ms_shadow) {
   const int w = camera.width, h = camera.height;
   Timer t;
@@ -197,7 +197,7 @@ void Background(const capture::Camera& camera, const ArticulatedMesh& mesh, cons
     }
     raster::Rasterizer r;
     r.Reset(w, h);
-    r.Draw(camera, flat, mesh.rest.faces, /*cull_back_faces=*/false);
+    r.Draw(camera, flat, faces, /*cull_back_faces=*/false);
     for (int p = 0; p < w * h; ++p) shadow[p] = r.Face(p, 0) >= 0;
   }
   *ms_shadow = t.ElapsedMs();
@@ -303,7 +303,93 @@ Renderer::Renderer(const ArticulatedMesh& mesh, const SourceSet& sources, const 
     const int j = jk / K, k = jk % K;
     depth_[j][k] = DepthMap(sources.rig.cameras[k], source_vertices_[j], mesh.rest.faces);
   }, options.threads);
+  // The texture baseline's camera per face: the most frontal reference view that sees its centroid.
+  const std::vector<Eigen::Vector3f>& v0 = source_vertices_[0];
+  texture_camera_.assign(mesh.rest.faces.size(), -1);
+  for (size_t f = 0; f < mesh.rest.faces.size(); ++f) {
+    const Eigen::Vector3i& t = mesh.rest.faces[f];
+    const Eigen::Vector3d a = v0[t[0]].cast<double>(), b = v0[t[1]].cast<double>(), c = v0[t[2]].cast<double>();
+    const Eigen::Vector3d centroid = (a + b + c) / 3, normal = (b - a).cross(c - a).normalized();
+    double best = 0;
+    for (int k = 0; k < K; ++k) {
+      const Eigen::Vector3d to_cam = (sources.rig.cameras[k].CenterInWorld() - centroid).normalized();
+      const double facing = normal.dot(to_cam);
+      Eigen::Vector3f unused;
+      if (facing > best && VisibleColor(sources.rig.cameras[k], depth_[0][k].z, sources.images[0][k], centroid, options.depth_tolerance_m, &unused)) {
+        best = facing;
+        texture_camera_[f] = k;
+      }
+    }
+  }
   ms_setup_ = t.ElapsedMs();
+}
+
+bool Renderer::ReferenceColor(const Eigen::Vector3d& point, const Eigen::Vector3d& normal, double tol, Eigen::Vector3f* color) const {
+  double best = 0;
+  bool found = false;
+  for (int k = 0; k < sources_.num_cameras(); ++k) {
+    const double facing = normal.dot((sources_.rig.cameras[k].CenterInWorld() - point).normalized());
+    Eigen::Vector3f c;
+    if (facing > best && VisibleColor(sources_.rig.cameras[k], depth_[0][k].z, sources_.images[0][k], point, tol, &c)) {
+      best = facing;
+      *color = c;
+      found = true;
+    }
+  }
+  return found;
+}
+
+RenderedFrame Renderer::RenderTextured(const capture::Camera& camera, const PartTransforms& target) const {
+  const int w = camera.width, h = camera.height;
+  RenderedFrame f = EmptyFrame(camera);
+  const std::vector<Eigen::Vector3f> tv = mesh_.Posed(target);
+  const ItemBuffer ib = Step1(camera, tv, mesh_.rest.faces);
+  const std::vector<Eigen::Vector3f>& v0 = source_vertices_[0];
+  for (int p = 0; p < w * h; ++p) {
+    const int face = ib.face[p];
+    if (face < 0) continue;
+    const Eigen::Vector3i& tri = mesh_.rest.faces[face];
+    const Eigen::Vector3f& a = ib.bary[p];
+    const Eigen::Vector3d p1 = (a[0] * v0[tri[0]] + a[1] * v0[tri[1]] + a[2] * v0[tri[2]]).cast<double>();
+    PixelResult r;
+    r.color = Eigen::Vector3f::Constant(255);
+    const int k = texture_camera_[face];
+    Eigen::Vector2d px;
+    if (k >= 0 && sources_.rig.cameras[k].Project(p1, &px) && sources_.rig.cameras[k].InImage(px)) {
+      r.color = Sample(sources_.images[0][k], px);
+      r.provenance = k;
+      r.hole = false;
+    }
+    Store(r, p, mesh_.face_part[face], &f);
+  }
+  for (int p = 0; p < w * h; ++p) {
+    f.body_pixels += f.body.data[p] != 0;
+    f.hole_pixels += f.hole.data[p] != 0;
+  }
+  double ms_shadow = 0;
+  Background(camera, mesh_.rest.faces, tv, options_, &f, &ms_shadow);
+  return f;
+}
+
+RenderedFrame RenderFlat(const capture::Camera& camera, const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& faces,
+                         const std::vector<Eigen::Matrix<uint8_t, 3, 1>>& face_colors, const RenderOptions& options) {
+  if (face_colors.size() != faces.size()) throw Error("render: one colour per face is needed");
+  const int w = camera.width, h = camera.height;
+  RenderedFrame f = EmptyFrame(camera);
+  raster::Rasterizer r;
+  r.Reset(w, h);
+  r.Draw(camera, vertices, faces, /*cull_back_faces=*/true);
+  for (int p = 0; p < w * h; ++p) {
+    const int face = r.Face(p, 0);
+    if (face < 0) continue;
+    f.body.data[p] = 255;
+    f.part.data[p] = 1;
+    for (int c = 0; c < 3; ++c) f.color.data[3 * p + c] = face_colors[face][c];
+    ++f.body_pixels;
+  }
+  double ms_shadow = 0;
+  Background(camera, faces, vertices, options, &f, &ms_shadow);
+  return f;
 }
 
 RenderedFrame Renderer::Render(const capture::Camera& camera, const PartTransforms& target, StepTimes* times) const {
@@ -413,7 +499,7 @@ RenderedFrame Renderer::Render(const capture::Camera& camera, const PartTransfor
   t.Reset();
   if (options_.fill_holes) FillHoles(&f);
   tm.ms_holes = t.ElapsedMs();
-  Background(camera, mesh_, tv, options_, &f, &tm.ms_shadow);
+  Background(camera, mesh_.rest.faces, tv, options_, &f, &tm.ms_shadow);
   tm.ms_total = total.ElapsedMs();
   return f;
 }
@@ -513,7 +599,7 @@ RenderedFrame Renderer::RenderReference(const capture::Camera& camera, const Par
   t.Reset();
   if (options_.fill_holes) FillHoles(&f);
   tm.ms_holes = t.ElapsedMs();
-  Background(camera, mesh_, tv, options_, &f, &tm.ms_shadow);
+  Background(camera, mesh_.rest.faces, tv, options_, &f, &tm.ms_shadow);
   tm.ms_total = total.ElapsedMs();
   return f;
 }

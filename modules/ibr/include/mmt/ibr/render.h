@@ -101,6 +101,17 @@ class Renderer {
   // the frame as the paper does. The fast renderer is checked against it.
   RenderedFrame RenderReference(const capture::Camera& camera, const PartTransforms& target, StepTimes* times = nullptr) const;
 
+  // Baseline (b) of the paper's figure 5: the mesh texture-mapped from the reference frame only,
+  // each face from the one reference camera that sees it most frontally (its centroid visible in
+  // that view's depth map); faces no reference camera sees are white (the figure's patches), holes
+  // are not filled.
+  RenderedFrame RenderTextured(const capture::Camera& camera, const PartTransforms& target) const;
+
+  // The colour of a point of the reference frame (frame 0) from the most frontal reference view
+  // (by `normal`) that sees it within `tol` of its depth map; false when none does.
+  bool ReferenceColor(const Eigen::Vector3d& point, const Eigen::Vector3d& normal, double tol, Eigen::Vector3f* color) const;
+  const std::vector<Eigen::Vector3f>& reference_vertices() const { return source_vertices_[0]; }
+
   const RenderOptions& options() const { return options_; }
   double ms_setup() const { return ms_setup_; }
 
@@ -114,9 +125,15 @@ class Renderer {
   RenderOptions options_;
   std::vector<std::vector<Eigen::Vector3f>> source_vertices_;  // [j]
   std::vector<std::vector<Depth>> depth_;                      // [j][k]
+  std::vector<int> texture_camera_;                            // per face: the reference camera, -1 none
   double ms_setup_ = 0;
   static Depth DepthMap(const capture::Camera& camera, const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& faces);
 };
+
+// Baseline (a) of figure 5: a triangle mesh with one colour per face (a coloured voxel model's
+// exposed faces, posed), z-buffered from the camera over the background of `options`.
+RenderedFrame RenderFlat(const capture::Camera& camera, const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& faces,
+                         const std::vector<Eigen::Matrix<uint8_t, 3, 1>>& face_colors, const RenderOptions& options);
 
 // Weight of a source seen at angle cos_theta from the virtual camera (paper): 1 / (1 - cos theta),
 // finite for cos theta = 1 (1 - cos theta held at >= 1e-9).

@@ -1,0 +1,40 @@
+#pragma once
+// `mmt bench render`: image-based rendering against the synthetic world's exact image of the
+// subject in the target pose from the same camera (docs/rendering.md): the paper's weights at
+// n = 1, 5, 9, ULR's, both baselines of figure 5, the estimated model; the fast renderer timed per
+// step and against the straightforward reference in the same run; figure 5 as an image grid.
+
+#include <filesystem>
+#include <string>
+
+#include "mmt/core/image.h"
+#include "mmt/core/report.h"
+
+namespace mmt::pipeline {
+
+struct BenchRenderOptions {
+  std::filesystem::path scene;            // default: datasets_synthetic/scenes/paper.yaml
+  std::string subject;                    // default: the scene's first
+  std::string motion = "kungfu";          // a sequence of the scene whose motion the subject performs
+  int frames = 4;                         // target frames spread over the motion
+  int source_frames = 30;                 // J (x 8 cameras)
+  std::filesystem::path cache = "runs/cache";
+  std::filesystem::path model_dir = "runs/bench_model";  // estimated models, <dir>/<scene>/<subject> (skipped when missing)
+  std::filesystem::path figure_dir;       // figure 5 grid and table (docs/); empty: none
+  int threads = 0;
+};
+
+// Metrics (mean over target frames and the two viewpoints, a rig camera and a novel one between
+// two rig cameras; PSNR and SSIM inside the true body mask): psnr_db and ssim (true mesh and
+// motion, n = 5), psnr_n1_db, psnr_n9_db, psnr_ulr_db, psnr_voxel_db, psnr_mesh_db (figure 5's
+// baselines), psnr_db_estimated (the estimated model), hole_fraction (body pixels no source saw,
+// before filling), ms_per_frame and ms_step1..4 (medians), reference_ms_per_frame,
+// reference_speedup, reference_max_diff (grey levels between the two renderers' images).
+BenchReport BenchRender(const BenchRenderOptions& options);
+
+// SSIM (Wang et al. 2004: 11 x 11 Gaussian window, sigma 1.5) of two RGB images, averaged over
+// the channels and the pixels where `mask` is set.
+double MaskedSsim(const Image8& a, const Image8& b, const Image8& mask);
+double MaskedPsnr(const Image8& a, const Image8& b, const Image8& mask);
+
+}  // namespace mmt::pipeline

@@ -1,0 +1,415 @@
+#include "mmt/pipeline/bench_render.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+#include <optional>
+#include <sstream>
+
+#include "mmt/align/nearest.h"
+#include "mmt/body/model_io.h"
+#include "mmt/capture/capture_folder.h"
+#include "mmt/capture/layout.h"
+#include "mmt/core/atomic_file.h"
+#include "mmt/core/error.h"
+#include "mmt/core/stats.h"
+#include "mmt/core/timer.h"
+#include "mmt/ibr/render.h"
+#include "mmt/mesh/skinning.h"
+#include "mmt/mesh/surface.h"
+#include "mmt/model/kinematic.h"
+#include "mmt/pipeline/render_job.h"
+#include "mmt/pipeline/synthetic_capture.h"
+#include "mmt/synth/scene.h"
+#include "mmt/synth/synthesize.h"
+
+namespace mmt::pipeline {
+namespace fs = std::filesystem;
+
+double MaskedPsnr(const Image8& a, const Image8& b, const Image8& mask) {
+  double se = 0;
+  long long n = 0;
+  for (int p = 0; p < mask.width * mask.height; ++p) {
+    if (!mask.data[p]) continue;
+    for (int c = 0; c < 3; ++c) {
+      const double d = static_cast<double>(a.data[3 * p + c]) - b.data[3 * p + c];
+      se += d * d;
+    }
+    n += 3;
+  }
+  if (n == 0) return 0;
+  return 10 * std::log10(255.0 * 255.0 / std::max(se / n, 1e-10));
+}
+
+double MaskedSsim(const Image8& a, const Image8& b, const Image8& mask) {
+  const cv::Mat A(a.height, a.width, CV_8UC3, const_cast<uint8_t*>(a.data.data())), B(b.height, b.width, CV_8UC3, const_cast<uint8_t*>(b.data.data()));
+  cv::Mat x, y;
+  A.convertTo(x, CV_64F);
+  B.convertTo(y, CV_64F);
+  const double c1 = std::pow(0.01 * 255, 2), c2 = std::pow(0.03 * 255, 2);
+  auto blur = [](const cv::Mat& m) {
+    cv::Mat o;
+    cv::GaussianBlur(m, o, cv::Size(11, 11), 1.5);
+    return o;
+  };
+  const cv::Mat mx = blur(x), my = blur(y);
+  const cv::Mat sxx = blur(x.mul(x)) - mx.mul(mx), syy = blur(y.mul(y)) - my.mul(my), sxy = blur(x.mul(y)) - mx.mul(my);
+  cv::Mat num = (2 * mx.mul(my) + c1).mul(2 * sxy + c2), den = (mx.mul(mx) + my.mul(my) + c1).mul(sxx + syy + c2);
+  cv::Mat s;
+  cv::divide(num, den, s);
+  double sum = 0;
+  long long n = 0;
+  for (int yy = 0; yy < mask.height; ++yy)
+    for (int xx = 0; xx < mask.width; ++xx) {
+      if (!mask.at(xx, yy)) continue;
+      const cv::Vec3d v = s.at<cv::Vec3d>(yy, xx);
+      sum += (v[0] + v[1] + v[2]) / 3;
+      ++n;
+    }
+  return n ? sum / n : 0;
+}
+
+namespace {
+
+ibr::PartTransforms FromPose(const body::BodyModel& model, const body::Pose& pose) {
+  const auto parts = body::WorldFromParts(model, pose);
+  ibr::PartTransforms t;
+  for (int p = 0; p < body::kNumParts; ++p) t[p] = parts[p];
+  return t;
+}
+
+// Baseline (a): the coloured voxel model. The reference-frame surface voxelised at `voxel`, each
+// surface voxel coloured from the most frontal reference view that sees it and labelled with the
+// nearest mesh vertex's part; its exposed faces, moved rigidly with their part.
+struct VoxelModel {
+  std::vector<Eigen::Vector3f> vertices;  // reference frame
+  std::vector<Eigen::Vector3i> faces;
+  std::vector<uint8_t> vertex_part;
+  std::vector<Eigen::Matrix<uint8_t, 3, 1>> face_colors;
+};
+
+VoxelModel MakeVoxelModel(const ibr::ArticulatedMesh& mesh, const ibr::Renderer& renderer, double voxel) {
+  raster::TriangleMesh ref{renderer.reference_vertices(), mesh.rest.faces};
+  const hull::OccupancyGrid g = mesh::VoxelizeMesh(ref, voxel);
+  std::vector<uint8_t> vpart(mesh.rest.vertices.size());
+  for (size_t v = 0; v < vpart.size(); ++v) vpart[v] = mesh.skin.weight[v][0] >= mesh.skin.weight[v][1] ? mesh.skin.part[v][0] : mesh.skin.part[v][1];
+  align::NearestIndex index(ref.vertices);
+  VoxelModel vm;
+  static const int kDir[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        if (!g.Get(i, j, k)) continue;
+        Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+        std::vector<int> open;
+        for (int d = 0; d < 6; ++d) {
+          const int a = i + kDir[d][0], b = j + kDir[d][1], c = k + kDir[d][2];
+          const bool empty = a < 0 || b < 0 || c < 0 || a >= g.nx || b >= g.ny || c >= g.nz || !g.Get(a, b, c);
+          if (!empty) continue;
+          open.push_back(d);
+          normal += Eigen::Vector3d(kDir[d][0], kDir[d][1], kDir[d][2]);
+        }
+        if (open.empty()) continue;
+        const Eigen::Vector3d centre = g.Center(i, j, k);
+        Eigen::Vector3f color(255, 255, 255);
+        renderer.ReferenceColor(centre, normal.normalized(), 1.5 * voxel, &color);
+        std::vector<int> nn;
+        std::vector<float> d2;
+        index.Nearest({centre.cast<float>()}, &nn, &d2);
+        const uint8_t part = vpart[nn[0]];
+        Eigen::Matrix<uint8_t, 3, 1> c8;
+        for (int ch = 0; ch < 3; ++ch) c8[ch] = static_cast<uint8_t>(std::lround(std::clamp(color[ch], 0.0f, 255.0f)));
+        for (int d : open) {
+          // The quad of face d, counter-clockwise seen from outside.
+          const Eigen::Vector3d n(kDir[d][0], kDir[d][1], kDir[d][2]);
+          const Eigen::Vector3d u = std::abs(n.x()) > 0 ? Eigen::Vector3d(0, 1, 0) : Eigen::Vector3d(1, 0, 0);
+          const Eigen::Vector3d w = n.cross(u);
+          const Eigen::Vector3d c = centre + 0.5 * voxel * n;
+          const int base = static_cast<int>(vm.vertices.size());
+          for (const auto& [s, t] : std::vector<std::pair<double, double>>{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+            vm.vertices.push_back((c + 0.5 * voxel * (s * u + t * w)).cast<float>());
+            vm.vertex_part.push_back(part);
+          }
+          // u x w = n: (u, w) counter-clockwise about n.
+          vm.faces.emplace_back(base, base + 1, base + 2);
+          vm.faces.emplace_back(base, base + 2, base + 3);
+          vm.face_colors.push_back(c8);
+          vm.face_colors.push_back(c8);
+        }
+      }
+  return vm;
+}
+
+struct Variant {
+  std::string key;
+  std::vector<double> psnr, ssim;
+};
+
+}  // namespace
+
+BenchReport BenchRender(const BenchRenderOptions& o) {
+  const fs::path scene_path = o.scene.empty() ? synth::DefaultScenePath("paper") : o.scene;
+  const synth::Scene scene = synth::LoadScene(scene_path);
+  const std::string subject = ChooseSubjects(scene, o.subject.empty() ? std::vector<std::string>{} : std::vector<std::string>{o.subject}).front();
+  const std::string turntable = TurntableSequences(scene).front();
+  const synth::SequenceSpec* target_seq = nullptr;
+  for (const auto& s : scene.sequences)
+    if (s.name == o.motion) target_seq = &s;
+  if (!target_seq) throw Error("bench render: the scene " + scene_path.string() + " has no sequence '" + o.motion + "' (--motion)");
+  const synth::SubjectSpec* spec = nullptr;
+  for (const auto& s : scene.subjects)
+    if (s.name == subject) spec = &s;
+  const fs::path cap = SyntheticCapture(scene, subject, {turntable}, o.cache, o.threads, true);
+  const fs::path truth = capture::TruthDir(cap);
+  const body::BodyModel model = body::ReadBodyModel(truth / "model.yaml");
+  const ibr::ArticulatedMesh mesh = LoadArticulatedMesh(truth / "subject.ply");
+  const ibr::SourceSet sources = LoadSources(cap, turntable, model, true, {}, {}, o.source_frames);
+  std::printf("bench render: %s, %d source images (%d frames x %d cameras), %d target frames of %s, 2 viewpoints\n", subject.c_str(),
+              sources.num_frames() * sources.num_cameras(), sources.num_frames(), sources.num_cameras(), o.frames, o.motion.c_str());
+  std::fflush(stdout);
+
+  // The exact world: the subject's true surface posed, rendered over the studio.
+  synth::SubjectWorld world(scene, *spec, o.threads);
+  const auto curve = world.Motion(*target_seq);
+  const synth::Studio studio = world.studio(*target_seq);
+  std::vector<body::Pose> poses;
+  for (int i = 0; i < o.frames; ++i) poses.push_back(curve->At(curve->duration() * (i + 0.5) / o.frames));
+  // Viewpoints: rig camera 0, and a novel one halfway between cameras 0 and 1, a little higher.
+  std::vector<capture::Camera> views = {sources.rig.cameras[0]};
+  {
+    capture::Camera c = sources.rig.cameras[0];
+    c.name = "novel";
+    const auto& r = scene.rig;
+    const double az = (r.first_azimuth_deg + 180.0 / sources.num_cameras()) * M_PI / 180.0;
+    const Eigen::Vector3d centre(r.center.x() + r.radius_m * std::cos(az), r.center.y() + r.radius_m * std::sin(az), r.height_m + 0.3);
+    c.cam_from_world = capture::LookAt(centre, r.look_at);
+    views.push_back(c);
+  }
+  struct Shot {
+    Image8 truth, mask;
+    ibr::PartTransforms target;
+    int view, frame;
+  };
+  std::vector<Shot> shots;
+  for (int i = 0; i < o.frames; ++i) {
+    std::vector<Eigen::Vector3f> v;
+    synth::PoseSurface(world.subject(), poses[i], &v);
+    for (size_t vi = 0; vi < views.size(); ++vi) {
+      synth::ViewRenderer vr(views[vi], studio);
+      synth::ViewImages im;
+      vr.Render(world.subject(), v, nullptr, nullptr, nullptr, &im);
+      Shot s;
+      s.truth = Image8(im.width, im.height, 3);
+      s.truth.data = im.color;
+      s.mask = Image8(im.width, im.height, 1);
+      s.mask.data = im.mask;
+      s.target = FromPose(model, poses[i]);
+      s.view = static_cast<int>(vi);
+      s.frame = i;
+      shots.push_back(std::move(s));
+    }
+  }
+
+  BenchReport rep;
+  rep.stage = "render";
+  rep.scene = scene_path.string();
+  rep.SetConfig("subject", subject);
+  rep.SetConfig("motion", o.motion);
+  rep.SetConfig("frames", static_cast<int64_t>(o.frames));
+  rep.SetConfig("source_images", static_cast<int64_t>(sources.num_frames() * sources.num_cameras()));
+  ibr::RenderOptions base;
+  base.shadows = false;  // the clean scene's true images have none; PSNR is inside the body anyway
+  base.threads = o.threads;
+
+  std::vector<Variant> variants;
+  std::vector<double> ms, s1, s2, s3, s4, holes;
+  std::vector<std::vector<Image8>> grid(shots.size());  // per shot: voxel, mesh, n1, n5, n9 (figure 5)
+  auto measure = [&](const std::string& key, const Image8& img, const Shot& s, Variant* v) {
+    v->key = key;
+    v->psnr.push_back(MaskedPsnr(img, s.truth, s.mask));
+    v->ssim.push_back(MaskedSsim(img, s.truth, s.mask));
+  };
+  Variant voxel, textured, n1, n5, n9, ulr;
+  double reference_ms = 0, fast_ms_same = 0;
+  int reference_diff = 0;
+  for (int n : {1, 5, 9}) {
+    ibr::RenderOptions ro = base;
+    ro.n = n;
+    const ibr::Renderer r(mesh, sources, ro);
+    std::printf("  n = %d: set-up (skinning, %d depth maps) %.0f ms\n", n, sources.num_frames() * sources.num_cameras(), r.ms_setup());
+    std::optional<VoxelModel> vm;
+    for (size_t si = 0; si < shots.size(); ++si) {
+      const Shot& s = shots[si];
+      ibr::StepTimes t;
+      const ibr::RenderedFrame f = r.Render(views[s.view], s.target, &t);
+      Variant& v = n == 1 ? n1 : (n == 5 ? n5 : n9);
+      measure(n == 1 ? "psnr_n1_db" : (n == 5 ? "psnr_db" : "psnr_n9_db"), f.color, s, &v);
+      grid[si].push_back(f.color);
+      if (n == 5) {
+        ms.push_back(t.ms_total);
+        s1.push_back(t.ms_step1);
+        s2.push_back(t.ms_step2);
+        s3.push_back(t.ms_step3);
+        s4.push_back(t.ms_step4);
+        holes.push_back(f.body_pixels ? static_cast<double>(f.hole_pixels) / f.body_pixels : 0.0);
+        // Figure 5's baselines from the same source set.
+        const ibr::RenderedFrame tex = r.RenderTextured(views[s.view], s.target);
+        measure("psnr_mesh_db", tex.color, s, &textured);
+        if (!vm) vm = MakeVoxelModel(mesh, r, 0.005);
+        std::vector<Eigen::Vector3f> posed(vm->vertices.size());
+        for (size_t q = 0; q < posed.size(); ++q) {
+          const int p = vm->vertex_part[q];
+          posed[q] = (s.target[p] * (sources.frames[0][p].Inverse() * vm->vertices[q].cast<double>())).cast<float>();
+        }
+        const ibr::RenderedFrame vox = ibr::RenderFlat(views[s.view], posed, vm->faces, vm->face_colors, base);
+        measure("psnr_voxel_db", vox.color, s, &voxel);
+        grid[si].insert(grid[si].begin(), tex.color);  // [voxel, mesh, n1, n5] then n9
+        grid[si].insert(grid[si].begin(), vox.color);
+        if (si == 0) {
+          // The straightforward reference on the same frame, timed in the same run.
+          ibr::StepTimes rt, ft;
+          const ibr::RenderedFrame ref = r.RenderReference(views[s.view], s.target, &rt);
+          const ibr::RenderedFrame fast = r.Render(views[s.view], s.target, &ft);
+          reference_ms = rt.ms_total;
+          fast_ms_same = ft.ms_total;
+          for (size_t q = 0; q < ref.color.data.size(); ++q) reference_diff = std::max(reference_diff, std::abs(ref.color.data[q] - fast.color.data[q]));
+          std::printf("  reference renderer: %.0f ms (steps %.0f / %.0f / %.0f / %.0f), fast %.1f ms on the same frame; largest difference %d grey levels\n",
+                      rt.ms_total, rt.ms_step1, rt.ms_step2, rt.ms_step3, rt.ms_step4, ft.ms_total, reference_diff);
+        }
+      }
+    }
+    std::fflush(stdout);
+  }
+  {
+    ibr::RenderOptions ro = base;
+    ro.weighting = ibr::Weighting::kUlr;
+    const ibr::Renderer r(mesh, sources, ro);
+    for (const Shot& s : shots) measure("psnr_ulr_db", r.Render(views[s.view], s.target).color, s, &ulr);
+  }
+  auto mean = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x / v.size();
+    return v.empty() ? 0.0 : s;
+  };
+  rep.SetMetric("psnr_db", mean(n5.psnr));
+  rep.SetMetric("ssim", mean(n5.ssim));
+  rep.SetMetric("psnr_n1_db", mean(n1.psnr));
+  rep.SetMetric("psnr_n9_db", mean(n9.psnr));
+  rep.SetMetric("psnr_ulr_db", mean(ulr.psnr));
+  rep.SetMetric("psnr_voxel_db", mean(voxel.psnr));
+  rep.SetMetric("psnr_mesh_db", mean(textured.psnr));
+  rep.SetMetric("ssim_n1", mean(n1.ssim));
+  rep.SetMetric("ssim_n9", mean(n9.ssim));
+  rep.SetMetric("ssim_ulr", mean(ulr.ssim));
+  rep.SetMetric("ssim_voxel", mean(voxel.ssim));
+  rep.SetMetric("ssim_mesh", mean(textured.ssim));
+  rep.SetMetric("hole_fraction", mean(holes));
+  rep.SetMetric("ms_per_frame", Median(ms));
+  rep.SetMetric("ms_step1", Median(s1));
+  rep.SetMetric("ms_step2", Median(s2));
+  rep.SetMetric("ms_step3", Median(s3));
+  rep.SetMetric("ms_step4", Median(s4));
+  rep.SetMetric("reference_ms_per_frame", reference_ms);
+  rep.SetMetric("reference_speedup", fast_ms_same > 0 ? reference_ms / fast_ms_same : 0.0);
+  rep.SetMetric("reference_max_diff", reference_diff);
+
+  // The estimated model (mmt bench model's), meshed here, with its own turntable motion and
+  // source images; the target motion is the true one.
+  const fs::path est_dir = o.model_dir / scene.name / subject;
+  if (fs::exists(est_dir / "model.yaml")) {
+    const model::KinematicModel km = model::ReadKinematicModel(est_dir);
+    ibr::ArticulatedMesh em;
+    mesh::SurfaceReport sr;
+    em.rest = mesh::SurfaceFromOccupancy(km.voxels, mesh::SurfaceOptions{}, &sr);
+    const mesh::PartLabels labels = mesh::LabelParts(em.rest, km.surface.points, km.labels);
+    em.skin = mesh::ComputeSkinWeights(em.rest, labels.vertex, km.body);
+    em.face_part = labels.face;
+    const ibr::SourceSet es = LoadSources(cap, turntable, km.body, false, est_dir, {}, o.source_frames);
+    // The estimated model lives in the turntable's frame 0, as the true source frame 0 does: each
+    // part moves by the true part's motion from there to the target pose.
+    ibr::RenderOptions ro = base;
+    const ibr::Renderer r(em, es, ro);
+    Variant est;
+    for (const Shot& s : shots) {
+      ibr::PartTransforms t;
+      for (int p = 0; p < body::kNumParts; ++p) t[p] = s.target[p] * sources.frames[0][p].Inverse();
+      measure("psnr_db_estimated", r.Render(views[s.view], t).color, s, &est);
+    }
+    rep.SetMetric("psnr_db_estimated", mean(est.psnr));
+    rep.SetMetric("ssim_estimated", mean(est.ssim));
+  } else {
+    std::printf("  no estimated model at %s (mmt bench model): psnr_db_estimated skipped\n", est_dir.string().c_str());
+  }
+  for (const Variant* v : {&voxel, &textured, &n1, &n5, &n9, &ulr}) {
+    for (size_t i = 0; i < v->psnr.size(); ++i) {
+      rep.SetMetric(v->key + "." + views[shots[i].view].name + ".frame" + std::to_string(shots[i].frame), v->psnr[i]);
+    }
+  }
+
+  if (!o.figure_dir.empty()) {
+    // Figure 5: per viewpoint (rows), the middle target frame: truth, voxel, mesh, n = 1, 5, 9; and
+    // the first row's face enlarged 4x (the head: the body's topmost pixels).
+    const int frame = o.frames / 2;
+    std::vector<cv::Mat> rows;
+    const char* names[] = {"truth", "(a) voxels", "(b) textured mesh", "(c) n = 1", "(d) n = 5", "(e) n = 9"};
+    int top_x = 0, top_y = -1;
+    for (size_t si = 0; si < shots.size(); ++si) {
+      if (shots[si].frame != frame) continue;
+      std::vector<cv::Mat> tiles;
+      std::vector<const Image8*> imgs = {&shots[si].truth};
+      for (const Image8& g : grid[si]) imgs.push_back(&g);
+      for (size_t t = 0; t < imgs.size(); ++t) {
+        cv::Mat m(imgs[t]->height, imgs[t]->width, CV_8UC3, const_cast<uint8_t*>(imgs[t]->data.data()));
+        cv::Mat small;
+        cv::resize(m, small, cv::Size(320, 240), 0, 0, cv::INTER_AREA);
+        cv::putText(small, std::string(names[t]) + (shots[si].view == 0 ? "  rig cam00" : "  novel"), cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                    cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+        tiles.push_back(small);
+      }
+      cv::Mat row;
+      cv::hconcat(tiles, row);
+      rows.push_back(row);
+      if (shots[si].view == 0) {
+        for (int y = 0; y < shots[si].mask.height && top_y < 0; ++y)
+          for (int x = 0; x < shots[si].mask.width; ++x)
+            if (shots[si].mask.at(x, y)) {
+              top_x = x;
+              top_y = y;
+              break;
+            }
+        std::vector<cv::Mat> faces;
+        for (const Image8* im : imgs) {
+          cv::Mat m(im->height, im->width, CV_8UC3, const_cast<uint8_t*>(im->data.data()));
+          const cv::Rect box(std::clamp(top_x - 30, 0, im->width - 60), std::clamp(top_y - 6, 0, im->height - 60), 60, 60);
+          cv::Mat big;
+          cv::resize(m(box), big, cv::Size(320, 320), 0, 0, cv::INTER_NEAREST);
+          faces.push_back(big);
+        }
+        cv::Mat fr;
+        cv::hconcat(faces, fr);
+        rows.push_back(fr);
+      }
+    }
+    cv::Mat all;
+    cv::vconcat(rows, all);
+    Image8 out(all.cols, all.rows, 3);
+    std::copy(all.data, all.data + out.data.size(), out.data.begin());
+    capture::WriteImagePng(out, o.figure_dir / "images" / "render_fig5.png");
+    std::ostringstream csv;
+    csv << "method,viewpoint,frame,psnr_db,ssim\n";
+    const std::vector<std::pair<std::string, const Variant*>> methods = {
+        {"voxel", &voxel}, {"textured_mesh", &textured}, {"n1", &n1}, {"n5", &n5}, {"n9", &n9}, {"ulr_n5", &ulr}};
+    for (const auto& [name, v] : methods)
+      for (size_t i = 0; i < v->psnr.size(); ++i) {
+        char line[160];
+        std::snprintf(line, sizeof(line), "%s,%s,%d,%.3f,%.4f\n", name.c_str(), views[shots[i].view].name.c_str(), shots[i].frame, v->psnr[i], v->ssim[i]);
+        csv << line;
+      }
+    WriteFileAtomic(o.figure_dir / "render_fig5.csv", csv.str());
+    std::printf("wrote %s\nwrote %s\n", (o.figure_dir / "images" / "render_fig5.png").string().c_str(), (o.figure_dir / "render_fig5.csv").string().c_str());
+  }
+  return rep;
+}
+
+}  // namespace mmt::pipeline

@@ -187,7 +187,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     views.push_back(c);
   }
   struct Shot {
-    Image8 truth, mask;
+    Image8 truth, mask, interior;  // interior: the mask eroded by 2 pixels (no anti-aliased edge)
     ibr::PartTransforms target;
     int view, frame;
   };
@@ -204,6 +204,10 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
       s.truth.data = im.color;
       s.mask = Image8(im.width, im.height, 1);
       s.mask.data = im.mask;
+      s.interior = s.mask;
+      const cv::Mat m(im.height, im.width, CV_8UC1, s.mask.data.data());
+      cv::Mat e(im.height, im.width, CV_8UC1, s.interior.data.data());
+      cv::erode(m, e, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
       s.target = FromPose(model, poses[i]);
       s.view = static_cast<int>(vi);
       s.frame = i;
@@ -231,6 +235,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     v->ssim.push_back(MaskedSsim(img, s.truth, s.mask));
   };
   Variant voxel, textured, n1, n5, n9, ulr;
+  std::vector<double> interior;
   double reference_ms = 0, fast_ms_same = 0;
   int reference_diff = 0;
   for (int n : {1, 5, 9}) {
@@ -245,6 +250,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
       const ibr::RenderedFrame f = r.Render(views[s.view], s.target, &t);
       Variant& v = n == 1 ? n1 : (n == 5 ? n5 : n9);
       measure(n == 1 ? "psnr_n1_db" : (n == 5 ? "psnr_db" : "psnr_n9_db"), f.color, s, &v);
+      if (n == 5) interior.push_back(MaskedPsnr(f.color, s.truth, s.interior));
       grid[si].push_back(f.color);
       if (n == 5) {
         ms.push_back(t.ms_total);
@@ -294,6 +300,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   };
   rep.SetMetric("psnr_db", mean(n5.psnr));
   rep.SetMetric("ssim", mean(n5.ssim));
+  rep.SetMetric("psnr_db_interior", mean(interior));
   rep.SetMetric("psnr_n1_db", mean(n1.psnr));
   rep.SetMetric("psnr_n9_db", mean(n9.psnr));
   rep.SetMetric("psnr_ulr_db", mean(ulr.psnr));

@@ -11,7 +11,10 @@
 #include "mmt/model/kinematic.h"
 #include "mmt/motion/motion_io.h"
 #include "mmt/motion/retarget.h"
+#include "mmt/capture/capture_folder.h"
+#include "mmt/core/text.h"
 #include "mmt/raster/mesh_io.h"
+#include <nlohmann/json.hpp>
 #include "mmt/viz/capture_view.h"
 #include "mmt/viz/hull_view.h"
 #include "mmt/viz/offscreen.h"
@@ -82,6 +85,95 @@ viz::HullView BuildMeshViewFromFiles(const MeshViewArgs& a, std::string* title) 
   return viz::BuildMeshView(posed, rest.faces, colors, model, pose, *title + "\n" + legend);
 }
 
+// A render folder (mmt render): per frame, the rendered image, the exact one (synthetic captures),
+// the error on the body (|render - truth| x 4, viridis), the provenance (source camera by colour, darker for
+// earlier source frames), the mesh in the target pose from the same camera by part, and the holes.
+struct RenderFolder {
+  fs::path dir;
+  int frames = 0, source_frames = 1;
+  nlohmann::json metrics;
+};
+
+RenderFolder OpenRenderFolder(const fs::path& dir) {
+  RenderFolder rf;
+  rf.dir = dir;
+  const auto j = nlohmann::json::parse(ReadTextFile(dir / "render.json"));
+  if (!j.contains("metrics") || !j["metrics"].contains("frames")) throw InputError((dir / "render.json").string(), 0, "metrics.frames", "missing");
+  rf.frames = static_cast<int>(j["metrics"]["frames"].get<double>());
+  rf.source_frames = j.contains("config") && j["config"].contains("source_frames") ? std::max(1, j["config"]["source_frames"].get<int>()) : 1;
+  rf.metrics = j["metrics"];
+  return rf;
+}
+
+viz::Scene RenderFrameScene(const RenderFolder& rf, int frame) {
+  char name[16];
+  std::snprintf(name, sizeof(name), "%06d.png", frame);
+  const Image8 render = capture::ReadColorImage(rf.dir / "frames" / name);
+  const int w = render.width, h = render.height;
+  const bool has_truth = fs::exists(rf.dir / "truth" / name);
+  const Image8 truth = has_truth ? capture::ReadColorImage(rf.dir / "truth" / name) : Image8(w, h, 3, 0);
+  const Image8 prov = capture::ReadColorImage(rf.dir / "provenance" / name);
+  const Image8 parts = capture::ReadColorImage(rf.dir / "parts" / name);
+  const Image8 holes = capture::ReadMaskImage(rf.dir / "holes" / name);
+  Image8 error(w, h, 3, 0), prov_rgb(w, h, 3, 0), hole_rgb(w, h, 3, 0);
+  for (int p = 0; p < w * h; ++p) {
+    const bool on_body = parts.data[3 * p] || parts.data[3 * p + 1] || parts.data[3 * p + 2];
+    if (has_truth && on_body) {  // the background is not rendered from the sources: no error there
+      double e = 0;
+      for (int c = 0; c < 3; ++c) e += std::abs(render.data[3 * p + c] - truth.data[3 * p + c]) / 3.0;
+      const auto col = viz::WeightColor(std::min(1.0, 4.0 * e / 255.0));
+      for (int c = 0; c < 3; ++c) error.data[3 * p + c] = col[c];
+    }
+    if (prov.data[3 * p + 2] == 255) {
+      const Eigen::Vector3d col = viz::CategoryColor(prov.data[3 * p] - 1) * (0.45 + 0.55 * prov.data[3 * p + 1] / std::max(1, rf.source_frames - 1));
+      for (int c = 0; c < 3; ++c) prov_rgb.data[3 * p + c] = static_cast<uint8_t>(std::clamp(255.0 * col[c], 0.0, 255.0));
+    }
+    if (holes.data[p]) hole_rgb.data[3 * p + 0] = 255;
+    else if (on_body) for (int c = 0; c < 3; ++c) hole_rgb.data[3 * p + c] = 90;
+  }
+  viz::Scene s;
+  s.background = Eigen::Vector3d(0.15, 0.15, 0.17);
+  const double tw = 1.0, th = tw * h / w, gap = 0.05;
+  const Image8* tiles[6] = {&render, &truth, &error, &prov_rgb, &parts, &hole_rgb};
+  for (int t = 0; t < 6; ++t) {
+    const double x0 = (t % 3) * (tw + gap), z0 = -(t / 3) * (th + gap);
+    viz::ImageQuad q;
+    q.corners = {Eigen::Vector3d(x0, 0, z0), Eigen::Vector3d(x0 + tw, 0, z0), Eigen::Vector3d(x0 + tw, 0, z0 - th), Eigen::Vector3d(x0, 0, z0 - th)};
+    q.width = w;
+    q.height = h;
+    q.rgb = tiles[t]->data;
+    s.images.push_back(std::move(q));
+  }
+  viz::TextLabel l;
+  l.color = Eigen::Vector3d(0.95, 0.95, 0.95);
+  l.size_pt = 14;
+  char line[256];
+  std::string psnr;
+  if (rf.metrics.contains("psnr_db.frame" + std::to_string(frame))) {
+    char b[48];
+    std::snprintf(b, sizeof(b), ", PSNR %.2f dB", rf.metrics["psnr_db.frame" + std::to_string(frame)].get<double>());
+    psnr = b;
+  }
+  std::snprintf(line, sizeof(line), "%s frame %d of %d%s", rf.dir.filename().string().c_str(), frame, rf.frames, psnr.c_str());
+  l.text = line;
+  l.y_px = 34;
+  s.labels.push_back(l);
+  l.text = std::string("top: render | truth") + (has_truth ? "" : " (none: not a synthetic capture)") +
+           " | error x4 on the body (viridis);  bottom: provenance (camera colour, darker = earlier frame) | mesh by part | holes (red)";
+  l.y_px = 10;
+  s.labels.push_back(l);
+  return s;
+}
+
+viz::ViewCamera RenderGridCamera() {
+  viz::ViewCamera c;
+  c.target = Eigen::Vector3d(1.55, 0, -0.80);
+  c.eye = c.target + Eigen::Vector3d(0, -3.3, 0);
+  c.up = Eigen::Vector3d::UnitZ();
+  c.view_angle_deg = 40;
+  return c;
+}
+
 }  // namespace
 
 void AddViewCommand(CLI::App& app) {
@@ -94,7 +186,7 @@ void AddViewCommand(CLI::App& app) {
   };
   auto a = std::make_shared<Args>();
   auto* c = app.add_subcommand("view", "Inspect a capture folder (rig, surface, skeleton, images) or a model folder (parts, joints, hinge axes) in VTK");
-  c->add_option("DIR", a->dir, "capture folder, model folder (model.yaml, parts.ply: mmt model build), or a mesh.ply (mmt mesh)")->required();
+  c->add_option("DIR", a->dir, "capture folder, model folder (model.yaml, parts.ply: mmt model build), a mesh.ply (mmt mesh), or a render folder (mmt render)")->required();
   c->add_option("--sequence", a->options.sequence, "sequence to show (default: the turntable, else the first)");
   c->add_option("--frame", a->options.frame, "frame to show (of the sequence, or of --motion)")->capture_default_str();
   c->add_flag("--no-images", a->no_images, "leave out the images on the camera frusta");
@@ -107,6 +199,21 @@ void AddViewCommand(CLI::App& app) {
   c->callback([a] {
     const int h = a->width * 7 / 10;
     const fs::path dir(a->dir);
+    if (fs::exists(dir / "render.json")) {
+      const RenderFolder rf = OpenRenderFolder(dir);
+      if (rf.frames <= 0) throw InputError((dir / "render.json").string(), 0, "metrics.frames", "no frames");
+      if (!a->snapshot.empty()) {
+        if (a->options.frame < 0 || a->options.frame >= rf.frames) {
+          throw InputError((dir / "render.json").string(), 0, "--frame", std::to_string(a->options.frame) + " is outside its " + std::to_string(rf.frames) + " frames");
+        }
+        viz::RenderSnapshot(RenderFrameScene(rf, a->options.frame), RenderGridCamera(), a->width, h, a->snapshot);
+        Wrote(a->snapshot);
+      } else {
+        viz::PlayInteractive([&rf](int i) { return RenderFrameScene(rf, i); }, rf.frames, 10.0, RenderGridCamera(), a->width, h,
+                             "mmt view: " + dir.string());
+      }
+      return;
+    }
     if (a->mesh || dir.extension() == ".ply") {
       a->mesh_args.mesh = dir.extension() == ".ply" ? dir : dir / "mesh.ply";
       if (!fs::exists(a->mesh_args.mesh)) throw InputError(a->mesh_args.mesh.string(), 0, "", "missing (make it with mmt mesh --model DIR)");

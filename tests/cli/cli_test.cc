@@ -480,6 +480,18 @@ TEST(Cli, RenderAndBenchRender) {
       EXPECT_LE(p[2], 4);
     }
   EXPECT_GT(fed, 100);
+  // A synthetic capture: the exact images beside the frames, with PSNR in render.json.
+  EXPECT_FALSE(cv::imread((out / "truth" / "000002.png").string()).empty());
+  EXPECT_FALSE(cv::imread((out / "parts" / "000002.png").string()).empty());
+  ASSERT_TRUE(HasNumericMetrics(rj, {"psnr_db", "ssim", "psnr_db.frame0"}));
+  EXPECT_GT(rj["metrics"]["psnr_db"].get<double>(), 15.0);
+  // mmt view of the render folder, headless: one frame's grid; a frame past the end is refused.
+  const CommandResult v = Mmt("view " + out.string() + " --frame 1 --size 500 --snapshot " + (dir / "rv.png").string());
+  ASSERT_EQ(v.code, 0) << v.out;
+  EXPECT_FALSE(cv::imread((dir / "rv.png").string()).empty());
+  const CommandResult v9 = Mmt("view " + out.string() + " --frame 9 --snapshot " + (dir / "rv9.png").string());
+  EXPECT_EQ(v9.code, 1);
+  EXPECT_NE(v9.out.find("--frame"), std::string::npos) << v9.out;
 
   const CommandResult bad = Mmt("render --truth --source " + (cap / "turntable").string() + " --motion " + bvh + " --camera rig:9 --out " +
                                 (dir / "bad").string());

@@ -13,11 +13,18 @@
 #include "mmt/core/progress.h"
 #include "mmt/core/report.h"
 #include "mmt/core/stats.h"
+#include "mmt/core/text.h"
 #include "mmt/core/timer.h"
 #include "mmt/motion/motion_io.h"
 #include "mmt/motion/retarget.h"
 #include "mmt/raster/mesh_io.h"
+#include "mmt/model/kinematic.h"
+#include "mmt/motion/model_clip.h"
+#include "mmt/pipeline/bench_render.h"
+#include "mmt/synth/scene.h"
+#include "mmt/synth/synthesize.h"
 #include "mmt/viz/video.h"
+#include <nlohmann/json.hpp>
 
 namespace mmt::pipeline {
 namespace fs = std::filesystem;
@@ -173,6 +180,24 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   std::printf("render: %d source images (%d frames x %d cameras), %d faces, %d target frames\n", sources.num_frames() * sources.num_cameras(),
               sources.num_frames(), sources.num_cameras(), mesh.rest.num_faces(), frames);
   const ibr::Renderer renderer(mesh, sources, o.render);
+  // A synthetic capture knows its world (truth/scene.yaml and the subject): the exact image of the
+  // subject in each target pose from the same camera goes beside each frame, with PSNR and SSIM.
+  std::unique_ptr<synth::Scene> world_scene;
+  std::unique_ptr<synth::SubjectWorld> world;
+  std::vector<body::Pose> true_poses;
+  const fs::path truth_scene = capture::TruthDir(o.capture) / "scene.yaml";
+  if (fs::exists(truth_scene) && fs::exists(o.capture / "capture.json")) {
+    const auto cj = nlohmann::json::parse(ReadTextFile(o.capture / "capture.json"));
+    const std::string subject = cj.value("subject", std::string());
+    world_scene = std::make_unique<synth::Scene>(synth::LoadScene(truth_scene));
+    for (const auto& spec : world_scene->subjects)
+      if (spec.name == subject) world = std::make_unique<synth::SubjectWorld>(*world_scene, spec, o.render.threads);
+    if (world) {
+      const body::BodyModel& true_model = world->subject().model;
+      true_poses = o.truth ? target : motion::RetargetToModel(motion::LoadMotion(o.motion), true_model);
+    }
+  }
+  std::vector<double> psnr, ssim;
   RenderJobResult res;
   res.ms_setup = renderer.ms_setup();
   fs::create_directories(o.out);
@@ -204,6 +229,29 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
       prov.data[3 * p + 2] = 255;
     }
     capture::WriteImagePng(prov, o.out / "provenance" / (Frame6(i) + ".png"));
+    // The mesh in the target pose from the same camera, by part.
+    Image8 parts(f.color.width, f.color.height, 3);
+    for (size_t p = 0; p < f.provenance.size(); ++p) {
+      if (!f.part.data[p]) continue;
+      const auto c = model::PartColor(f.part.data[p] - 1);
+      for (int ch = 0; ch < 3; ++ch) parts.data[3 * p + ch] = c[ch];
+    }
+    capture::WriteImagePng(parts, o.out / "parts" / (Frame6(i) + ".png"));
+    if (world && i < static_cast<int>(true_poses.size())) {
+      std::vector<Eigen::Vector3f> v;
+      synth::PoseSurface(world->subject(), true_poses[i], &v);
+      synth::SequenceSpec plain;  // a studio without the turntable's platform
+      plain.type = "file";
+      synth::ViewRenderer vr(cam, world->studio(plain));
+      synth::ViewImages im;
+      vr.Render(world->subject(), v, nullptr, nullptr, nullptr, &im);
+      Image8 truth(im.width, im.height, 3), mask(im.width, im.height, 1);
+      truth.data = im.color;
+      mask.data = im.mask;
+      capture::WriteImagePng(truth, o.out / "truth" / (Frame6(i) + ".png"));
+      psnr.push_back(MaskedPsnr(f.color, truth, mask));
+      ssim.push_back(MaskedSsim(f.color, truth, mask));
+    }
     if (o.video) {
       if (!video) video = std::make_unique<viz::VideoWriter>(o.out / "video.mp4", f.color.width, f.color.height, 30.0);
       viz::RgbImage rgb{f.color.width, f.color.height, f.color.data};
@@ -232,13 +280,24 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   r.SetMetric("frames", frames);
   r.SetMetric("hole_fraction", res.hole_fraction);
   r.SetMetric("ms_per_frame", res.ms_per_frame);
+  if (!psnr.empty()) {
+    double a = 0, b = 0;
+    for (size_t i = 0; i < psnr.size(); ++i) {
+      a += psnr[i] / psnr.size();
+      b += ssim[i] / ssim.size();
+    }
+    r.SetMetric("psnr_db", a);
+    r.SetMetric("ssim", b);
+    for (size_t i = 0; i < psnr.size(); ++i) r.SetMetric("psnr_db.frame" + std::to_string(i), psnr[i]);
+  }
   r.SetMetric("ms_step1", res.median.ms_step1);
   r.SetMetric("ms_step2", res.median.ms_step2);
   r.SetMetric("ms_step3", res.median.ms_step3);
   r.SetMetric("ms_step4", res.median.ms_step4);
   r.SetTiming("setup", res.ms_setup);
   WriteJson(r, o.out / "render.json");
-  res.written = {o.out / "frames", o.out / "provenance", o.out / "holes", o.out / "render.json"};
+  res.written = {o.out / "frames", o.out / "provenance", o.out / "holes", o.out / "parts", o.out / "render.json"};
+  if (!psnr.empty()) res.written.push_back(o.out / "truth");
   if (video) res.written.push_back(o.out / "video.mp4");
   return res;
 }

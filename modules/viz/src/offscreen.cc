@@ -2,6 +2,7 @@
 
 #include <vtkActor.h>
 #include <vtkActor2D.h>
+#include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkGlyph3D.h>
@@ -198,6 +199,53 @@ void ShowInteractive(const Scene& scene, const ViewCamera& camera, int width, in
   interactor->SetInteractorStyle(style);
   interactor->SetRenderWindow(window);
   window->Render();
+  interactor->Start();
+}
+
+void PlayInteractive(const std::function<Scene(int)>& frame, int count, double fps, const ViewCamera& camera, int width, int height,
+                     const std::string& title) {
+  RequireDisplay();
+  if (count <= 0) throw Error("play: no frames");
+  vtkNew<vtkRenderer> r;
+  Populate(r, frame(0), camera);
+  vtkNew<vtkRenderWindow> window;
+  window->SetSize(width, height);
+  window->SetWindowName(title.c_str());
+  window->AddRenderer(r);
+  vtkNew<vtkRenderWindowInteractor> interactor;
+  vtkNew<vtkInteractorStyleTrackballCamera> style;
+  interactor->SetInteractorStyle(style);
+  interactor->SetRenderWindow(window);
+  window->Render();
+  struct State {
+    const std::function<Scene(int)>* frame;
+    int count, next;
+    vtkRenderer* renderer;
+    vtkRenderWindow* window;
+  } state{&frame, count, 1 % count, r, window};
+  vtkNew<vtkCallbackCommand> tick;
+  tick->SetClientData(&state);
+  tick->SetCallback([](vtkObject*, unsigned long, void* data, void*) {
+    auto* s = static_cast<State*>(data);
+    // Keep the camera the user has moved: copy it around the repopulation.
+    vtkCamera* c = s->renderer->GetActiveCamera();
+    double pos[3], focal[3], up[3];
+    c->GetPosition(pos);
+    c->GetFocalPoint(focal);
+    c->GetViewUp(up);
+    const double angle = c->GetViewAngle();
+    ViewCamera keep;
+    keep.eye = Eigen::Vector3d(pos[0], pos[1], pos[2]);
+    keep.target = Eigen::Vector3d(focal[0], focal[1], focal[2]);
+    keep.up = Eigen::Vector3d(up[0], up[1], up[2]);
+    keep.view_angle_deg = angle;
+    Populate(s->renderer, (*s->frame)(s->next), keep);
+    s->next = (s->next + 1) % s->count;
+    s->window->Render();
+  });
+  interactor->AddObserver(vtkCommand::TimerEvent, tick);
+  interactor->Initialize();
+  interactor->CreateRepeatingTimer(static_cast<unsigned long>(1000.0 / std::max(1.0, fps)));
   interactor->Start();
 }
 

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -36,6 +37,11 @@ class OffscreenRenderer {
 
 // Opens an interactive window (needs a display) and returns when it is closed.
 void ShowInteractive(const Scene& scene, const ViewCamera& camera, int width, int height, const std::string& title);
+
+// An interactive window playing `count` scenes made by `frame(i)` at `fps`, looping, with the
+// camera the user moves kept across frames; returns when the window is closed.
+void PlayInteractive(const std::function<Scene(int)>& frame, int count, double fps, const ViewCamera& camera, int width, int height,
+                     const std::string& title);
 
 // Writes an RGB image as PNG, atomically.
 void WritePng(const RgbImage& image, const std::filesystem::path& path);

@@ -72,13 +72,6 @@ double MaskedSsim(const Image8& a, const Image8& b, const Image8& mask) {
 
 namespace {
 
-ibr::PartTransforms FromPose(const body::BodyModel& model, const body::Pose& pose) {
-  const auto parts = body::WorldFromParts(model, pose);
-  ibr::PartTransforms t;
-  for (int p = 0; p < body::kNumParts; ++p) t[p] = parts[p];
-  return t;
-}
-
 // Baseline (a): the coloured voxel model. The reference-frame surface voxelised at `voxel`, each
 // surface voxel coloured from the most frontal reference view that sees it and labelled with the
 // nearest mesh vertex's part; its exposed faces, moved rigidly with their part.
@@ -208,7 +201,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
       const cv::Mat m(im.height, im.width, CV_8UC1, s.mask.data.data());
       cv::Mat e(im.height, im.width, CV_8UC1, s.interior.data.data());
       cv::erode(m, e, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
-      s.target = FromPose(model, poses[i]);
+      s.target = PartsFromPose(model, poses[i]);
       s.view = static_cast<int>(vi);
       s.frame = i;
       shots.push_back(std::move(s));

@@ -57,14 +57,14 @@ ibr::ArticulatedMesh LoadArticulatedMesh(const fs::path& ply) {
   return m;
 }
 
-namespace {
-
-ibr::PartTransforms FromPose(const body::BodyModel& model, const body::Pose& pose) {
+ibr::PartTransforms PartsFromPose(const body::BodyModel& model, const body::Pose& pose) {
   const auto parts = body::WorldFromParts(model, pose);
   ibr::PartTransforms t;
   for (int p = 0; p < body::kNumParts; ++p) t[p] = parts[p];
   return t;
 }
+
+namespace {
 
 // MODELDIR/turntable/poses.csv: frame, r00..r22, tx, ty, tz (x_t = pose_t x_0).
 std::vector<Rigid3d> ReadTurntablePoses(const fs::path& csv) {
@@ -130,9 +130,9 @@ ibr::SourceSet LoadSources(const fs::path& capture, const std::string& sequence,
     if (truth) {
       body::Pose pose;
       if (!body::ReadPoseRow(poses_csv, j, &pose)) throw InputError(poses_csv.string(), 0, "frame", "no row for frame " + std::to_string(j));
-      s.frames.push_back(FromPose(model, pose));
+      s.frames.push_back(PartsFromPose(model, pose));
     } else if (!motion.empty()) {
-      s.frames.push_back(FromPose(model, motion[j]));
+      s.frames.push_back(PartsFromPose(model, motion[j]));
     } else {
       ibr::PartTransforms t;
       t.fill(turntable[j]);
@@ -209,7 +209,7 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
     const Eigen::Vector3d root(target[i][0], target[i][1], target[i][2]);
     const capture::Camera cam = VirtualCamera(o.camera, sources.rig, root, i, frames);
     ibr::StepTimes t;
-    const ibr::RenderedFrame f = renderer.Render(cam, FromPose(model, target[i]), &t);
+    const ibr::RenderedFrame f = renderer.Render(cam, PartsFromPose(model, target[i]), &t);
     total.push_back(t.ms_total);
     s1.push_back(t.ms_step1);
     s2.push_back(t.ms_step2);

@@ -47,6 +47,9 @@ struct RenderJobResult {
   std::vector<std::filesystem::path> written;
 };
 
+// world_from_rest of every part in `pose` (body::WorldFromParts), as the renderer takes them.
+ibr::PartTransforms PartsFromPose(const body::BodyModel& model, const body::Pose& pose);
+
 // The virtual camera of `spec` for frame `frame` of `frames` (orbit: once around the subject's
 // root over the motion, 3.2 m away, 1.3 m high, at the source rig's first camera's intrinsics).
 capture::Camera VirtualCamera(const std::string& spec, const capture::Rig& rig, const Eigen::Vector3d& subject, int frame, int frames);

@@ -23,6 +23,7 @@
 #include "mmt/pipeline/synthetic_capture.h"
 #include "mmt/synth/scene.h"
 #include "mmt/synth/synthesize.h"
+#include "mmt/track/track.h"
 
 namespace mmt::pipeline {
 namespace fs = std::filesystem;
@@ -166,8 +167,13 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   synth::SubjectWorld world(scene, *spec, o.threads);
   const auto curve = world.Motion(*target_seq);
   const synth::Studio studio = world.studio(*target_seq);
+  // Target frames spread over the motion, at frame times (so a tracked estimate exists for them).
   std::vector<body::Pose> poses;
-  for (int i = 0; i < o.frames; ++i) poses.push_back(curve->At(curve->duration() * (i + 0.5) / o.frames));
+  std::vector<int> target_frames;
+  for (int i = 0; i < o.frames; ++i) {
+    target_frames.push_back(static_cast<int>(std::lround((target_seq->frames - 1) * (i + 0.5) / o.frames)));
+    poses.push_back(curve->At(world.FrameTime(target_frames.back())));
+  }
   // Viewpoints: rig camera 0, and a novel one halfway between cameras 0 and 1, a little higher.
   std::vector<capture::Camera> views = {sources.rig.cameras[0]};
   {
@@ -315,7 +321,8 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   rep.SetMetric("reference_max_diff", reference_diff);
 
   // The estimated model (mmt bench model's), meshed here, with its own turntable motion and
-  // source images; the target motion is the true one.
+  // source images; the target motion once the true one, once tracked by mmt track's default
+  // strategy from the true first-frame pose (bench track's protocol) on the synthesised motion.
   const fs::path est_dir = o.model_dir / scene.name / subject;
   if (fs::exists(est_dir / "model.yaml")) {
     const model::KinematicModel km = model::ReadKinematicModel(est_dir);
@@ -336,8 +343,26 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
       for (int p = 0; p < body::kNumParts; ++p) t[p] = s.target[p] * sources.frames[0][p].Inverse();
       measure("psnr_db_estimated", r.Render(views[s.view], t).color, s, &est);
     }
-    rep.SetMetric("psnr_db_estimated", mean(est.psnr));
-    rep.SetMetric("ssim_estimated", mean(est.ssim));
+    rep.SetMetric("psnr_db_estimated_true_motion", mean(est.psnr));
+    rep.SetMetric("ssim_estimated_true_motion", mean(est.ssim));
+    // Tracked: the motion's capture, the estimated model tracked through it.
+    const fs::path motion_cap = SyntheticCapture(scene, subject, {turntable, o.motion}, o.cache, o.threads, true);
+    const track::TrackModel tm = track::LoadModelFolder(est_dir);
+    body::Pose first;
+    if (!body::ReadPoseRow(capture::TruthDir(motion_cap) / o.motion / "poses.csv", 0, &first)) throw Error("bench render: no truth for " + o.motion);
+    body::ClampToLimits(tm.body, &first);
+    track::TrackOptions to;
+    to.progress = false;
+    const track::TrackSummary ts =
+        track::TrackSequence(tm, capture::CaptureFolder(motion_cap), o.motion, to, 0, target_frames.back() + 1, &first);
+    Variant tracked;
+    for (const Shot& s : shots) {
+      measure("psnr_db_estimated", r.Render(views[s.view], PartsFromPose(km.body, ts.frames[target_frames[s.frame]].pose)).color, s, &tracked);
+    }
+    rep.SetMetric("psnr_db_estimated", mean(tracked.psnr));
+    rep.SetMetric("ssim_estimated", mean(tracked.ssim));
+    std::printf("  estimated model: %.2f dB with the true motion, %.2f dB tracked (%d frames tracked, %.0f ms a frame)\n", mean(est.psnr),
+                mean(tracked.psnr), static_cast<int>(ts.frames.size()), ts.MsPerFrame());
   } else {
     std::printf("  no estimated model at %s (mmt bench model): psnr_db_estimated skipped\n", est_dir.string().c_str());
   }

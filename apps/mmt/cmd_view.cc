@@ -12,6 +12,10 @@
 #include "mmt/motion/motion_io.h"
 #include "mmt/motion/retarget.h"
 #include "mmt/capture/capture_folder.h"
+#include "mmt/capture/layout.h"
+#include "mmt/pipeline/render_job.h"
+#include <optional>
+#include "mmt/core/progress.h"
 #include "mmt/core/text.h"
 #include "mmt/raster/mesh_io.h"
 #include <nlohmann/json.hpp>
@@ -92,6 +96,11 @@ struct RenderFolder {
   fs::path dir;
   int frames = 0, source_frames = 1;
   nlohmann::json metrics;
+  // For the mesh from each frame's virtual camera (when cameras.yaml and the inputs are there).
+  capture::Rig cameras;
+  std::optional<ibr::ArticulatedMesh> mesh;
+  body::BodyModel model;
+  std::vector<body::Pose> poses;
 };
 
 RenderFolder OpenRenderFolder(const fs::path& dir) {
@@ -102,10 +111,54 @@ RenderFolder OpenRenderFolder(const fs::path& dir) {
   rf.frames = static_cast<int>(j["metrics"]["frames"].get<double>());
   rf.source_frames = j.contains("config") && j["config"].contains("source_frames") ? std::max(1, j["config"]["source_frames"].get<int>()) : 1;
   rf.metrics = j["metrics"];
+  // The mesh in each frame's pose: render.json names the model ("truth": the capture's) and the
+  // motion, cameras.yaml the virtual cameras.
+  const auto& cfg = j.contains("config") ? j["config"] : nlohmann::json::object();
+  if (fs::exists(dir / "cameras.yaml") && cfg.contains("model") && cfg.contains("motion")) {
+    const std::string model = cfg["model"].get<std::string>();
+    const fs::path capture = fs::path(j.value("scene", std::string())).parent_path();
+    const fs::path mdir = model == "truth" ? capture::TruthDir(capture) : fs::path(model);
+    const fs::path ply = model == "truth" ? mdir / "subject.ply" : mdir / "mesh.ply";
+    if (fs::exists(ply) && fs::exists(mdir / "model.yaml") && fs::exists(cfg["motion"].get<std::string>())) {
+      rf.cameras = capture::ReadRig(dir / "cameras.yaml");
+      rf.model = body::ReadBodyModel(mdir / "model.yaml");
+      rf.mesh = pipeline::LoadArticulatedMesh(ply);
+      rf.poses = motion::RetargetToModel(motion::LoadMotion(cfg["motion"].get<std::string>()), rf.model);
+    }
+  }
   return rf;
 }
 
-viz::Scene RenderFrameScene(const RenderFolder& rf, int frame) {
+// The mesh posed for `frame`, coloured by part, rendered by VTK from that frame's virtual camera.
+bool MeshFromVirtualCamera(const RenderFolder& rf, int frame, Image8* out) {
+  if (!rf.mesh || frame >= rf.cameras.size() || frame >= static_cast<int>(rf.poses.size())) return false;
+  const capture::Camera& cam = rf.cameras.cameras[frame];
+  viz::Scene s;
+  s.background = Eigen::Vector3d(0, 0, 0);
+  viz::MeshSet m;
+  m.vertices = rf.mesh->Posed(pipeline::PartsFromPose(rf.model, rf.poses[frame]));
+  m.faces = rf.mesh->rest.faces;
+  for (size_t v = 0; v < m.vertices.size(); ++v) {
+    const auto& w = rf.mesh->skin.weight[v];
+    m.colors.push_back(model::PartColor(rf.mesh->skin.part[v][w[0] >= w[1] ? 0 : 1]));
+  }
+  s.meshes.push_back(std::move(m));
+  const Eigen::Matrix3d Rt = cam.cam_from_world.rotation.transpose();
+  viz::ViewCamera vc;
+  vc.eye = cam.CenterInWorld();
+  vc.target = vc.eye + Rt * Eigen::Vector3d::UnitZ();
+  vc.up = -(Rt * Eigen::Vector3d::UnitY());
+  vc.view_angle_deg = 2 * std::atan(0.5 * cam.height / cam.fy) * 180 / M_PI;
+  viz::OffscreenRenderer r(cam.width, cam.height);
+  const viz::RgbImage img = r.Render(s, vc);
+  *out = Image8(img.width, img.height, 3);
+  out->data = img.pixels;
+  return true;
+}
+
+// `mesh_tiles` (optional): the VTK mesh tiles made beforehand (an interactive window is open while
+// frames play, so no offscreen window is made then).
+viz::Scene RenderFrameScene(const RenderFolder& rf, int frame, const std::vector<Image8>* mesh_tiles = nullptr) {
   char name[16];
   std::snprintf(name, sizeof(name), "%06d.png", frame);
   const Image8 render = capture::ReadColorImage(rf.dir / "frames" / name);
@@ -114,6 +167,13 @@ viz::Scene RenderFrameScene(const RenderFolder& rf, int frame) {
   const Image8 truth = has_truth ? capture::ReadColorImage(rf.dir / "truth" / name) : Image8(w, h, 3, 0);
   const Image8 prov = capture::ReadColorImage(rf.dir / "provenance" / name);
   const Image8 parts = capture::ReadColorImage(rf.dir / "parts" / name);
+  Image8 mesh_tile;
+  if (mesh_tiles) {
+    if (frame < static_cast<int>(mesh_tiles->size())) mesh_tile = (*mesh_tiles)[frame];
+  } else {
+    MeshFromVirtualCamera(rf, frame, &mesh_tile);
+  }
+  const bool vtk_mesh = mesh_tile.width == w && mesh_tile.height == h;
   const Image8 holes = capture::ReadMaskImage(rf.dir / "holes" / name);
   Image8 error(w, h, 3, 0), prov_rgb(w, h, 3, 0), hole_rgb(w, h, 3, 0);
   for (int p = 0; p < w * h; ++p) {
@@ -134,7 +194,7 @@ viz::Scene RenderFrameScene(const RenderFolder& rf, int frame) {
   viz::Scene s;
   s.background = Eigen::Vector3d(0.15, 0.15, 0.17);
   const double tw = 1.0, th = tw * h / w, gap = 0.05;
-  const Image8* tiles[6] = {&render, &truth, &error, &prov_rgb, &parts, &hole_rgb};
+  const Image8* tiles[6] = {&render, &truth, &error, &prov_rgb, vtk_mesh ? &mesh_tile : &parts, &hole_rgb};
   for (int t = 0; t < 6; ++t) {
     const double x0 = (t % 3) * (tw + gap), z0 = -(t / 3) * (th + gap);
     viz::ImageQuad q;
@@ -159,7 +219,8 @@ viz::Scene RenderFrameScene(const RenderFolder& rf, int frame) {
   l.y_px = 34;
   s.labels.push_back(l);
   l.text = std::string("top: render | truth") + (has_truth ? "" : " (none: not a synthetic capture)") +
-           " | error x4 on the body (viridis);  bottom: provenance (camera colour, darker = earlier frame) | mesh by part | holes (red)";
+           " | error x4 on the body (viridis);  bottom: provenance (camera colour, darker = earlier frame) | mesh by part" +
+           (vtk_mesh ? std::string(" (VTK, from the virtual camera)") : std::string(" (item buffer)")) + " | holes (red)";
   l.y_px = 10;
   s.labels.push_back(l);
   return s;
@@ -209,7 +270,14 @@ void AddViewCommand(CLI::App& app) {
         viz::RenderSnapshot(RenderFrameScene(rf, a->options.frame), RenderGridCamera(), a->width, h, a->snapshot);
         Wrote(a->snapshot);
       } else {
-        viz::PlayInteractive([&rf](int i) { return RenderFrameScene(rf, i); }, rf.frames, 10.0, RenderGridCamera(), a->width, h,
+        std::vector<Image8> tiles(rf.frames);
+        Progress progress("mesh views", rf.frames);
+        for (int i = 0; i < rf.frames; ++i) {
+          MeshFromVirtualCamera(rf, i, &tiles[i]);
+          progress.Advance();
+        }
+        progress.Finish();
+        viz::PlayInteractive([&rf, &tiles](int i) { return RenderFrameScene(rf, i, &tiles); }, rf.frames, 10.0, RenderGridCamera(), a->width, h,
                              "mmt view: " + dir.string());
       }
       return;

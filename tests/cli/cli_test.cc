@@ -15,6 +15,7 @@
 #include "../support/realdata.h"
 #include "../support/temp_dir.h"
 #include "mmt/body/exercise.h"
+#include "mmt/capture/rig.h"
 #include "mmt/model/kinematic.h"
 #include "mmt/hull/hull_io.h"
 #include "mmt/core/atomic_file.h"
@@ -483,6 +484,7 @@ TEST(Cli, RenderAndBenchRender) {
   // A synthetic capture: the exact images beside the frames, with PSNR in render.json.
   EXPECT_FALSE(cv::imread((out / "truth" / "000002.png").string()).empty());
   EXPECT_FALSE(cv::imread((out / "parts" / "000002.png").string()).empty());
+  EXPECT_EQ(capture::ReadRig(out / "cameras.yaml").size(), 3);  // the virtual camera of every frame
   ASSERT_TRUE(HasNumericMetrics(rj, {"psnr_db", "ssim", "psnr_db.frame0"}));
   EXPECT_GT(rj["metrics"]["psnr_db"].get<double>(), 15.0);
   // mmt view of the render folder, headless: one frame's grid; a frame past the end is refused.

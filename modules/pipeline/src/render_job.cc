@@ -198,6 +198,7 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
     }
   }
   std::vector<double> psnr, ssim;
+  capture::Rig virtual_cameras;
   RenderJobResult res;
   res.ms_setup = renderer.ms_setup();
   fs::create_directories(o.out);
@@ -207,7 +208,9 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   Progress progress("render", frames);
   for (int i = 0; i < frames; ++i) {
     const Eigen::Vector3d root(target[i][0], target[i][1], target[i][2]);
-    const capture::Camera cam = VirtualCamera(o.camera, sources.rig, root, i, frames);
+    capture::Camera cam = VirtualCamera(o.camera, sources.rig, root, i, frames);
+    cam.name = "frame" + Frame6(i);
+    virtual_cameras.cameras.push_back(cam);
     ibr::StepTimes t;
     const ibr::RenderedFrame f = renderer.Render(cam, PartsFromPose(model, target[i]), &t);
     total.push_back(t.ms_total);
@@ -295,8 +298,9 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   r.SetMetric("ms_step3", res.median.ms_step3);
   r.SetMetric("ms_step4", res.median.ms_step4);
   r.SetTiming("setup", res.ms_setup);
+  capture::WriteRig(virtual_cameras, o.out / "cameras.yaml");  // the virtual camera of every frame
   WriteJson(r, o.out / "render.json");
-  res.written = {o.out / "frames", o.out / "provenance", o.out / "holes", o.out / "parts", o.out / "render.json"};
+  res.written = {o.out / "frames", o.out / "provenance", o.out / "holes", o.out / "parts", o.out / "cameras.yaml", o.out / "render.json"};
   if (!psnr.empty()) res.written.push_back(o.out / "truth");
   if (video) res.written.push_back(o.out / "video.mp4");
   return res;

@@ -171,6 +171,14 @@ TEST(Ibr, NovelViewMatchesTheTruth) {
   for (int p = 0; p < cam.width * cam.height; ++p)
     if (f.body.data[p] && !f.hole.data[p]) ASSERT_GE(f.provenance[p], 0);
   EXPECT_GT(t.ms_step1 + t.ms_step2 + t.ms_step3 + t.ms_step4, 0.0);
+  // Supersampled: the same body and holes (the centre sample decides them), still close to the
+  // truth (these true images are point samples, so no gain is expected here).
+  o.supersample = true;
+  const ibr::Renderer rs(w.mesh, w.sources, o);
+  const ibr::RenderedFrame fs = rs.Render(cam, pose);
+  EXPECT_EQ(fs.body.data, f.body.data);
+  EXPECT_EQ(fs.hole.data, f.hole.data);
+  EXPECT_GT(MaskedPsnr(fs.color, truth, mask), 22.0);
 }
 
 // The fast renderer and the straightforward reference give the same image: every pixel within one

@@ -94,13 +94,17 @@ bool VisibleColor(const capture::Camera& cam, const std::vector<float>& depth, c
   return true;
 }
 
-// Per pixel of the item buffer: the face, its part, and the point's barycentrics.
+// Per pixel of the item buffer: the face its centre sees and the point's barycentrics; with
+// `samples` > 1 also those of the rasteriser's anti-aliasing samples 1..4 ([p * 4 + s - 1]).
 struct ItemBuffer {
   std::vector<int32_t> face;
   std::vector<Eigen::Vector3f> bary;
+  std::vector<int32_t> sub_face;
+  std::vector<Eigen::Vector3f> sub_bary;
 };
 
-ItemBuffer Step1(const capture::Camera& camera, const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& faces) {
+ItemBuffer Step1(const capture::Camera& camera, const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& faces,
+                 bool supersample = false) {
   raster::Rasterizer r;
   r.Reset(camera.width, camera.height);
   r.Draw(camera, vertices, faces, /*cull_back_faces=*/true);
@@ -108,9 +112,22 @@ ItemBuffer Step1(const capture::Camera& camera, const std::vector<Eigen::Vector3
   const int n = camera.width * camera.height;
   ib.face.resize(n);
   ib.bary.resize(n);
+  if (supersample) {
+    ib.sub_face.assign(static_cast<size_t>(n) * raster::kColorSamples, -1);
+    ib.sub_bary.resize(static_cast<size_t>(n) * raster::kColorSamples);
+  }
+  const auto& off = raster::SampleOffsets();
   for (int p = 0; p < n; ++p) {
+    const int x = p % camera.width, y = p / camera.width;
     ib.face[p] = r.Face(p, 0);
-    if (ib.face[p] >= 0) ib.bary[p] = r.Barycentric(ib.face[p], p % camera.width, p / camera.width);
+    if (ib.face[p] >= 0) ib.bary[p] = r.Barycentric(ib.face[p], x, y);
+    if (!supersample || ib.face[p] < 0) continue;
+    for (int s = 1; s <= raster::kColorSamples; ++s) {
+      const int f = r.Face(p, s);
+      const size_t i = static_cast<size_t>(p) * raster::kColorSamples + s - 1;
+      ib.sub_face[i] = f;
+      if (f >= 0) ib.sub_bary[i] = r.Barycentric(f, x + off[s].x(), y + off[s].y());
+    }
   }
   return ib;
 }
@@ -212,6 +229,15 @@ void FillHoles(RenderedFrame* f) {
     }
     pending.swap(still);
   }
+}
+
+// The background's colour at pixel p (no shadow).
+Eigen::Vector3f BackgroundColor(const RenderOptions& o, int p) {
+  if (o.background_image && o.background_image->channels == 3 && static_cast<size_t>(3 * p + 2) < o.background_image->data.size()) {
+    const auto& d = o.background_image->data;
+    return Eigen::Vector3f(d[3 * p], d[3 * p + 1], d[3 * p + 2]);
+  }
+  return (255.0 * o.background).cast<float>();
 }
 
 void Background(const capture::Camera& camera, const std::vector<Eigen::Vector3i>& faces, const std::vector<Eigen::Vector3f>& target_vertices,
@@ -434,7 +460,7 @@ RenderedFrame Renderer::Render(const capture::Camera& camera, const PartTransfor
   RenderedFrame f = EmptyFrame(camera);
   Timer t;
   const std::vector<Eigen::Vector3f> tv = mesh_.Posed(target);
-  const ItemBuffer ib = Step1(camera, tv, mesh_.rest.faces);
+  const ItemBuffer ib = Step1(camera, tv, mesh_.rest.faces, options_.supersample);
   tm.ms_step1 = t.ElapsedMs();
   t.Reset();
   const ReferenceCameras rc = MoveCameras(sources_, target, camera.CenterInWorld());
@@ -450,14 +476,11 @@ RenderedFrame Renderer::Render(const capture::Camera& camera, const PartTransfor
     std::vector<Eigen::Vector3f> colors;
     std::vector<int> used;
     std::vector<Eigen::Vector3d> pj(J);
-    for (int x = 0; x < w; ++x) {
-      const int p = y * w + x;
-      const int face = ib.face[p];
-      if (face < 0) continue;
+    // Steps 2-4 for the surface point at barycentrics `a` on `face`.
+    auto shade = [&](int face, const Eigen::Vector3f& a) {
       const auto c0 = Clock::now();
       // Step 2: P_1 and P_j from the barycentrics.
       const Eigen::Vector3i& tri = mesh_.rest.faces[face];
-      const Eigen::Vector3f& a = ib.bary[p];
       for (int j = 0; j < J; ++j) {
         const auto& V = source_vertices_[j];
         pj[j] = (a[0] * V[tri[0]] + a[1] * V[tri[1]] + a[2] * V[tri[2]]).cast<double>();
@@ -510,11 +533,33 @@ RenderedFrame Renderer::Render(const capture::Camera& camera, const PartTransfor
         r.provenance = used[0];
         r.hole = false;
       }
-      Store(r, p, z, &f);
       const auto c4 = Clock::now();
       s2 += Seconds(c0, c1);
       s3 += Seconds(c2, c3);
       s4 += Seconds(c1, c2) + Seconds(c3, c4);
+      return r;
+    };
+    for (int x = 0; x < w; ++x) {
+      const int p = y * w + x;
+      const int face = ib.face[p];
+      if (face < 0) continue;
+      PixelResult r = shade(face, ib.bary[p]);
+      if (options_.supersample && !r.hole) {
+        // The four anti-aliasing samples averaged (the background's colour where a sample misses
+        // the body), as the true images are made; the centre decides the hole and provenance.
+        const Eigen::Vector3f bg = BackgroundColor(options_, p);
+        Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+        int seen = 0;
+        for (int k = 0; k < raster::kColorSamples; ++k) {
+          const size_t i = static_cast<size_t>(p) * raster::kColorSamples + k;
+          const PixelResult sub = ib.sub_face[i] >= 0 ? shade(ib.sub_face[i], ib.sub_bary[i]) : PixelResult{bg, -1, false};
+          if (sub.hole) continue;
+          sum += sub.color;
+          ++seen;
+        }
+        if (seen > 0) r.color = sum / static_cast<float>(seen);
+      }
+      Store(r, p, mesh_.face_part[face], &f);
     }
     std::lock_guard lock(m);
     cpu2 += s2;

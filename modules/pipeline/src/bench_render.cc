@@ -286,6 +286,19 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     }
     std::fflush(stdout);
   }
+  Variant super;
+  std::vector<double> super_ms;
+  {
+    // The four anti-aliasing samples of every body pixel, as the true images are made.
+    ibr::RenderOptions ro = base;
+    ro.supersample = true;
+    const ibr::Renderer r(mesh, sources, ro);
+    for (const Shot& s : shots) {
+      ibr::StepTimes t;
+      measure("psnr_db_supersampled", r.Render(views[s.view], s.target, &t).color, s, &super);
+      super_ms.push_back(t.ms_total);
+    }
+  }
   {
     ibr::RenderOptions ro = base;
     ro.weighting = ibr::Weighting::kUlr;
@@ -300,6 +313,9 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   rep.SetMetric("psnr_db", mean(n5.psnr));
   rep.SetMetric("ssim", mean(n5.ssim));
   rep.SetMetric("psnr_db_interior", mean(interior));
+  rep.SetMetric("psnr_db_supersampled", mean(super.psnr));
+  rep.SetMetric("ssim_supersampled", mean(super.ssim));
+  rep.SetMetric("ms_per_frame_supersampled", Median(super_ms));
   rep.SetMetric("psnr_n1_db", mean(n1.psnr));
   rep.SetMetric("psnr_n9_db", mean(n9.psnr));
   rep.SetMetric("psnr_ulr_db", mean(ulr.psnr));

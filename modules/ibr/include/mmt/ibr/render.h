@@ -71,6 +71,9 @@ struct RenderOptions {
   Eigen::Vector3d background = Eigen::Vector3d(0.55, 0.55, 0.58);    // RGB in [0, 1] when no image
   const Image8* background_image = nullptr;  // RGB of the target camera's size, or null
   int threads = 0;                    // 0: every core
+  // Fast renderer only: steps 2-4 also at the rasteriser's four anti-aliasing samples of each body
+  // pixel, averaged as the true images are (about 4x the time of steps 2-4).
+  bool supersample = false;
 };
 
 struct StepTimes {

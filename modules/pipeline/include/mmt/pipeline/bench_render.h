@@ -26,7 +26,8 @@ struct BenchRenderOptions {
 
 // Metrics (mean over target frames and the two viewpoints, a rig camera and a novel one between
 // two rig cameras; PSNR and SSIM inside the true body mask): psnr_db and ssim (true mesh and
-// motion, n = 5), psnr_db_interior (the same inside the mask eroded by 2 pixels), psnr_n1_db, psnr_n9_db, psnr_ulr_db, psnr_voxel_db, psnr_mesh_db (figure 5's
+// motion, n = 5), psnr_db_interior (the same inside the mask eroded by 2 pixels),
+// psnr_db_supersampled and ms_per_frame_supersampled (RenderOptions::supersample), psnr_n1_db, psnr_n9_db, psnr_ulr_db, psnr_voxel_db, psnr_mesh_db (figure 5's
 // baselines), psnr_db_estimated (the estimated model and its motion tracked by mmt track's default
 // strategy; psnr_db_estimated_true_motion with the true motion), hole_fraction (body pixels no source saw,
 // before filling), ms_per_frame and ms_step1..4 (medians), reference_ms_per_frame,

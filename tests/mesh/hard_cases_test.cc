@@ -28,6 +28,28 @@ int RayCrossings(const raster::TriangleMesh& m, const Eigen::Vector3d& p0) {
   return n;
 }
 
+// A sphere of radius r about the origin, voxelised at its voxel centres in a 30 cm box.
+hull::OccupancyGrid SphereGrid(double r, double voxel) {
+  const int n = static_cast<int>(std::lround(0.3 / voxel));
+  hull::OccupancyGrid g(Eigen::Vector3d::Constant(-0.15), voxel, n, n, n);
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        if (g.Center(i, j, k).norm() <= r) g.Set(i, j, k);
+  return g;
+}
+
+// Mean and largest distance of the mesh's vertices from the sphere of radius r about the origin.
+std::pair<double, double> SphereDistance(const raster::TriangleMesh& m, double r) {
+  double sum = 0, worst = 0;
+  for (const auto& v : m.vertices) {
+    const double d = std::abs(v.cast<double>().norm() - r);
+    sum += d;
+    worst = std::max(worst, d);
+  }
+  return {sum / m.vertices.size(), worst};
+}
+
 // A box "torso" and a box "arm" pressed flat against it with one empty voxel layer between them
 // (5 mm voxels). With a wide blur (1 voxel) the blurred gap rises above the level (0.6) and the
 // extractors bridge it: one component. Classifying by the voxels keeps the gap: two closed components, no
@@ -110,11 +132,7 @@ TEST(MeshHardCases, SamplesAtTheLevelGiveNoDegenerateTriangles) {
 // (the same number of faces); the tetrahedra give more.
 TEST(MeshHardCases, ExtractorsAgreeOnASphere) {
   const double r = 0.1, voxel = 0.005;
-  hull::OccupancyGrid g(Eigen::Vector3d::Constant(-0.15), voxel, 60, 60, 60);
-  for (int k = 0; k < 60; ++k)
-    for (int j = 0; j < 60; ++j)
-      for (int i = 0; i < 60; ++i)
-        if (g.Center(i, j, k).norm() <= r) g.Set(i, j, k);
+  const hull::OccupancyGrid g = SphereGrid(r, voxel);
   std::vector<int> faces;
   for (mesh::IsoMethod method : {mesh::IsoMethod::kFlyingEdges, mesh::IsoMethod::kMarchingCubes, mesh::IsoMethod::kTetrahedra}) {
     SCOPED_TRACE(mesh::IsoMethodName(method));
@@ -122,13 +140,8 @@ TEST(MeshHardCases, ExtractorsAgreeOnASphere) {
     const raster::ManifoldReport mr = raster::CheckManifold(m);
     EXPECT_TRUE(mr.closed && mr.manifold && mr.oriented);
     EXPECT_EQ(mr.components, 1);
-    double sum = 0, worst = 0;
-    for (const auto& v : m.vertices) {
-      const double d = std::abs(v.cast<double>().norm() - r);
-      sum += d;
-      worst = std::max(worst, d);
-    }
-    EXPECT_LT(sum / m.vertices.size(), 0.001);
+    const auto [mean, worst] = SphereDistance(m, r);
+    EXPECT_LT(mean, 0.001);
     EXPECT_LT(worst, 0.0025);
     faces.push_back(m.num_faces());
   }
@@ -143,11 +156,7 @@ TEST(MeshHardCases, ExtractorsAgreeOnASphere) {
 // longer than the bound.
 TEST(MeshHardCases, CollapseKeepsAClosedManifold) {
   const double r = 0.1, voxel = 0.005;
-  hull::OccupancyGrid g(Eigen::Vector3d::Constant(-0.15), voxel, 60, 60, 60);
-  for (int k = 0; k < 60; ++k)
-    for (int j = 0; j < 60; ++j)
-      for (int i = 0; i < 60; ++i)
-        if (g.Center(i, j, k).norm() <= r) g.Set(i, j, k);
+  const hull::OccupancyGrid g = SphereGrid(r, voxel);
   const raster::TriangleMesh iso = mesh::MarchingCubes(g, 0.6);
   int collapses = 0;
   const raster::TriangleMesh m = mesh::CollapseShortEdges(iso, 0.005, 0.0133, &collapses);
@@ -157,11 +166,10 @@ TEST(MeshHardCases, CollapseKeepsAClosedManifold) {
   EXPECT_TRUE(mr.closed && mr.manifold && mr.oriented);
   EXPECT_EQ(mr.components, 1);
   EXPECT_NEAR(raster::SignedVolume(m), raster::SignedVolume(iso), 0.01 * raster::SignedVolume(iso));
-  double sum = 0, longest = 0;
-  for (const auto& v : m.vertices) sum += std::abs(v.cast<double>().norm() - r);
+  double longest = 0;
   for (const auto& f : m.faces)
     for (int k = 0; k < 3; ++k) longest = std::max(longest, static_cast<double>((m.vertices[f[k]] - m.vertices[f[(k + 1) % 3]]).norm()));
-  EXPECT_LT(sum / m.vertices.size(), 0.001);
+  EXPECT_LT(SphereDistance(m, r).first, 0.001);
   EXPECT_LE(longest, 0.0133 + 1e-6);
 }
 
@@ -170,11 +178,7 @@ TEST(MeshHardCases, CollapseKeepsAClosedManifold) {
 // within 3 % and at least as many well-shaped triangles (angles >= 20 degrees) as without it.
 TEST(MeshHardCases, AngleAndAreaSmoothingWithCeres) {
   const double r = 0.1, voxel = 0.005;
-  hull::OccupancyGrid g(Eigen::Vector3d::Constant(-0.15), voxel, 60, 60, 60);
-  for (int k = 0; k < 60; ++k)
-    for (int j = 0; j < 60; ++j)
-      for (int i = 0; i < 60; ++i)
-        if (g.Center(i, j, k).norm() <= r) g.Set(i, j, k);
+  const hull::OccupancyGrid g = SphereGrid(r, voxel);
   mesh::SurfaceOptions o;
   o.target_edge_m = 0.01;
   mesh::SurfaceReport plain, smoothed;
@@ -184,9 +188,7 @@ TEST(MeshHardCases, AngleAndAreaSmoothingWithCeres) {
   EXPECT_TRUE(smoothed.closed_manifold);
   EXPECT_EQ(smoothed.self_intersections, 0);
   EXPECT_GE(smoothed.min_angle_ok_fraction, plain.min_angle_ok_fraction - 1e-9);
-  double sum = 0;
-  for (const auto& v : m.vertices) sum += std::abs(v.cast<double>().norm() - r);
-  EXPECT_LT(sum / m.vertices.size(), 0.001);
+  EXPECT_LT(SphereDistance(m, r).first, 0.001);
   const double volume = 4.0 / 3.0 * M_PI * r * r * r;
   EXPECT_NEAR(raster::SignedVolume(m), volume, 0.03 * volume);
 }

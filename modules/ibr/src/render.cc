@@ -296,6 +296,45 @@ void Store(const PixelResult& r, int p, int part, RenderedFrame* f) {
   for (int c = 0; c < 3; ++c) f->color.data[3 * p + c] = static_cast<uint8_t>(std::lround(std::clamp(r.color[c], 0.0f, 255.0f)));
 }
 
+// Step 4's blend of the chosen sources (best first, at most `want`: ULR's last one only sets its
+// threshold): the weighted average colour, the best source as provenance; a hole when none.
+PixelResult Average(Weighting weighting, int want, std::vector<double>* cosv, std::vector<Eigen::Vector3f>* colors, std::vector<int>* used,
+                    std::vector<double>* wv) {
+  PixelResult r;
+  if (used->empty()) return r;
+  double threshold_cos = -1.0;
+  if (weighting == Weighting::kUlr && static_cast<int>(used->size()) == want) {
+    threshold_cos = cosv->back();
+    cosv->pop_back();
+    colors->pop_back();
+    used->pop_back();
+  }
+  BlendWeights(weighting, *cosv, threshold_cos, wv);
+  double sum = 0;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < wv->size(); ++i) {
+    c += (*wv)[i] * (*colors)[i].cast<double>();
+    sum += (*wv)[i];
+  }
+  r.color = (c / sum).cast<float>();
+  r.provenance = used->front();
+  r.hole = false;
+  return r;
+}
+
+// The frame's counts, then hole filling (when asked), the shadow and the background.
+void Finish(const capture::Camera& camera, const std::vector<Eigen::Vector3i>& faces, const std::vector<Eigen::Vector3f>& target_vertices,
+            const RenderOptions& o, bool fill, RenderedFrame* f, StepTimes* tm) {
+  for (size_t p = 0; p < f->body.data.size(); ++p) {
+    f->body_pixels += f->body.data[p] != 0;
+    f->hole_pixels += f->hole.data[p] != 0;
+  }
+  Timer t;
+  if (fill) FillHoles(f);
+  tm->ms_holes = t.ElapsedMs();
+  Background(camera, faces, target_vertices, o, f, &tm->ms_shadow);
+}
+
 }  // namespace
 
 double PaperWeight(double cos_theta) { return 1.0 / std::max(1.0 - cos_theta, 1e-9); }
@@ -421,12 +460,8 @@ RenderedFrame Renderer::RenderTextured(const capture::Camera& camera, const Part
     }
     Store(r, p, mesh_.face_part[face], &f);
   }
-  for (int p = 0; p < w * h; ++p) {
-    f.body_pixels += f.body.data[p] != 0;
-    f.hole_pixels += f.hole.data[p] != 0;
-  }
-  double ms_shadow = 0;
-  Background(camera, mesh_.rest.faces, tv, options_, &f, &ms_shadow);
+  StepTimes unused;
+  Finish(camera, mesh_.rest.faces, tv, options_, /*fill=*/false, &f, &unused);
   return f;
 }
 
@@ -513,26 +548,7 @@ RenderedFrame Renderer::Render(const capture::Camera& camera, const PartTransfor
       }
       const auto c3 = Clock::now();
       // Step 4, second half: the weighted average of the n best.
-      PixelResult r;
-      if (!used.empty()) {
-        double threshold_cos = -1.0;
-        if (options_.weighting == Weighting::kUlr && static_cast<int>(used.size()) == want) {
-          threshold_cos = cosv.back();
-          cosv.pop_back();
-          colors.pop_back();
-          used.pop_back();
-        }
-        BlendWeights(options_.weighting, cosv, threshold_cos, &wv);
-        double sum = 0;
-        Eigen::Vector3d c = Eigen::Vector3d::Zero();
-        for (size_t i = 0; i < wv.size(); ++i) {
-          c += wv[i] * colors[i].cast<double>();
-          sum += wv[i];
-        }
-        r.color = (c / sum).cast<float>();
-        r.provenance = used[0];
-        r.hole = false;
-      }
+      const PixelResult r = Average(options_.weighting, want, &cosv, &colors, &used, &wv);
       const auto c4 = Clock::now();
       s2 += Seconds(c0, c1);
       s3 += Seconds(c2, c3);
@@ -570,14 +586,7 @@ RenderedFrame Renderer::Render(const capture::Camera& camera, const PartTransfor
   tm.ms_step2 = cpu > 0 ? wall * cpu2 / cpu : 0;
   tm.ms_step3 = cpu > 0 ? wall * cpu3 / cpu : 0;
   tm.ms_step4 = cpu > 0 ? wall * cpu4 / cpu : 0;
-  for (int p = 0; p < w * h; ++p) {
-    f.body_pixels += f.body.data[p] != 0;
-    f.hole_pixels += f.hole.data[p] != 0;
-  }
-  t.Reset();
-  if (options_.fill_holes) FillHoles(&f);
-  tm.ms_holes = t.ElapsedMs();
-  Background(camera, mesh_.rest.faces, tv, options_, &f, &tm.ms_shadow);
+  Finish(camera, mesh_.rest.faces, tv, options_, options_.fill_holes, &f, &tm);
   tm.ms_total = total.ElapsedMs();
   return f;
 }
@@ -644,40 +653,18 @@ RenderedFrame Renderer::RenderReference(const capture::Camera& camera, const Par
     std::sort(ranked.begin(), ranked.end(), [&](const auto& a, const auto& b) {
       return a.first != b.first ? a.first < b.first : visible[i][a.second].source < visible[i][b.second].source;
     });
-    PixelResult r;
-    if (!ranked.empty()) {
-      const int m = std::min<int>(want, static_cast<int>(ranked.size()));
-      std::vector<double> cosv;
-      for (int c = 0; c < m; ++c) cosv.push_back(-ranked[c].first);
-      double threshold_cos = -1.0;
-      int used = m;
-      if (options_.weighting == Weighting::kUlr && m == want) {
-        threshold_cos = cosv.back();
-        cosv.pop_back();
-        used = m - 1;
-      }
-      BlendWeights(options_.weighting, cosv, threshold_cos, &wv);
-      double sum = 0;
-      Eigen::Vector3d c = Eigen::Vector3d::Zero();
-      for (int q = 0; q < used; ++q) {
-        c += wv[q] * visible[i][ranked[q].second].color.cast<double>();
-        sum += wv[q];
-      }
-      r.color = (c / sum).cast<float>();
-      r.provenance = visible[i][ranked[0].second].source;
-      r.hole = false;
+    std::vector<double> cosv;
+    std::vector<Eigen::Vector3f> colors;
+    std::vector<int> used;
+    for (int c = 0; c < std::min<int>(want, static_cast<int>(ranked.size())); ++c) {
+      cosv.push_back(-ranked[c].first);
+      colors.push_back(visible[i][ranked[c].second].color);
+      used.push_back(visible[i][ranked[c].second].source);
     }
-    Store(r, p, z, &f);
+    Store(Average(options_.weighting, want, &cosv, &colors, &used, &wv), p, z, &f);
   }
   tm.ms_step4 = t.ElapsedMs();
-  for (int p = 0; p < w * h; ++p) {
-    f.body_pixels += f.body.data[p] != 0;
-    f.hole_pixels += f.hole.data[p] != 0;
-  }
-  t.Reset();
-  if (options_.fill_holes) FillHoles(&f);
-  tm.ms_holes = t.ElapsedMs();
-  Background(camera, mesh_.rest.faces, tv, options_, &f, &tm.ms_shadow);
+  Finish(camera, mesh_.rest.faces, tv, options_, options_.fill_holes, &f, &tm);
   tm.ms_total = total.ElapsedMs();
   return f;
 }

@@ -186,37 +186,36 @@ void RequireDisplay() {
 
 }  // namespace
 
-void ShowInteractive(const Scene& scene, const ViewCamera& camera, int width, int height, const std::string& title) {
-  RequireDisplay();
-  vtkNew<vtkRenderer> r;
-  Populate(r, scene, camera);
+// A window with a trackball interactor showing `scene`.
+struct InteractiveWindow {
+  vtkNew<vtkRenderer> renderer;
   vtkNew<vtkRenderWindow> window;
-  window->SetSize(width, height);
-  window->SetWindowName(title.c_str());
-  window->AddRenderer(r);
   vtkNew<vtkRenderWindowInteractor> interactor;
   vtkNew<vtkInteractorStyleTrackballCamera> style;
-  interactor->SetInteractorStyle(style);
-  interactor->SetRenderWindow(window);
-  window->Render();
-  interactor->Start();
+  InteractiveWindow(const Scene& scene, const ViewCamera& camera, int width, int height, const std::string& title) {
+    RequireDisplay();
+    Populate(renderer, scene, camera);
+    window->SetSize(width, height);
+    window->SetWindowName(title.c_str());
+    window->AddRenderer(renderer);
+    interactor->SetInteractorStyle(style);
+    interactor->SetRenderWindow(window);
+    window->Render();
+  }
+};
+
+void ShowInteractive(const Scene& scene, const ViewCamera& camera, int width, int height, const std::string& title) {
+  InteractiveWindow iw(scene, camera, width, height, title);
+  iw.interactor->Start();
 }
 
 void PlayInteractive(const std::function<Scene(int)>& frame, int count, double fps, const ViewCamera& camera, int width, int height,
                      const std::string& title) {
-  RequireDisplay();
   if (count <= 0) throw Error("play: no frames");
-  vtkNew<vtkRenderer> r;
-  Populate(r, frame(0), camera);
-  vtkNew<vtkRenderWindow> window;
-  window->SetSize(width, height);
-  window->SetWindowName(title.c_str());
-  window->AddRenderer(r);
-  vtkNew<vtkRenderWindowInteractor> interactor;
-  vtkNew<vtkInteractorStyleTrackballCamera> style;
-  interactor->SetInteractorStyle(style);
-  interactor->SetRenderWindow(window);
-  window->Render();
+  InteractiveWindow iw(frame(0), camera, width, height, title);
+  vtkRenderer* r = iw.renderer;
+  vtkRenderWindow* window = iw.window;
+  vtkRenderWindowInteractor* interactor = iw.interactor;
   struct State {
     const std::function<Scene(int)>* frame;
     int count, next;

@@ -40,21 +40,10 @@ viz::HullView BuildMeshViewFromFiles(const MeshViewArgs& a, std::string* title) 
   const fs::path model_file = a.mesh.parent_path() / "model.yaml";
   if (!fs::exists(model_file)) throw InputError(model_file.string(), 0, "", "missing (the body model beside the mesh)");
   const body::BodyModel model = body::ReadBodyModel(model_file);
-  raster::MeshAttributes attr;
-  raster::TriangleMesh rest = raster::ReadPly(a.mesh, &attr);
-  for (const char* key : {"part", "skin_part0", "skin_part1"})
-    if (attr.vertex_uchar[key].size() != rest.vertices.size()) throw InputError(a.mesh.string(), 0, key, "vertex property missing (write the mesh with mmt mesh)");
-  for (const char* key : {"skin_weight0", "skin_weight1"})
-    if (attr.vertex_float[key].size() != rest.vertices.size()) throw InputError(a.mesh.string(), 0, key, "vertex property missing (write the mesh with mmt mesh)");
-  mesh::SkinWeights w;
-  w.part.resize(rest.vertices.size());
-  w.weight.resize(rest.vertices.size());
-  for (size_t v = 0; v < rest.vertices.size(); ++v) {
-    w.part[v] = {attr.vertex_uchar["skin_part0"][v], attr.vertex_uchar["skin_part1"][v]};
-    w.weight[v] = {attr.vertex_float["skin_weight0"][v], attr.vertex_float["skin_weight1"][v]};
-    for (int k = 0; k < 2; ++k)
-      if (w.part[v][k] >= body::kNumParts) throw InputError(a.mesh.string(), 0, "skin_part" + std::to_string(k), "vertex " + std::to_string(v) + " names no part");
-  }
+  const ibr::ArticulatedMesh skinned = pipeline::LoadArticulatedMesh(a.mesh);
+  if (skinned.vertex_part.size() != skinned.rest.vertices.size()) throw InputError(a.mesh.string(), 0, "part", "vertex property missing (write the mesh with mmt mesh)");
+  const mesh::SkinWeights& w = skinned.skin;
+  const raster::TriangleMesh& rest = skinned.rest;
   body::Pose pose = body::RestPose(model);
   std::string where = "rest pose";
   if (!a.motion.empty()) {
@@ -65,12 +54,11 @@ viz::HullView BuildMeshViewFromFiles(const MeshViewArgs& a, std::string* title) 
     pose = poses[a.motion_frame];
     where = fs::path(a.motion).filename().string() + " frame " + std::to_string(a.motion_frame);
   }
-  std::vector<Eigen::Vector3f> posed;
-  mesh::SkinMesh(rest, w, model, pose, &posed);
+  const std::vector<Eigen::Vector3f> posed = skinned.Posed(pipeline::PartsFromPose(model, pose));
   std::vector<Eigen::Matrix<uint8_t, 3, 1>> colors(rest.vertices.size());
   std::string legend;
   if (a.color == "part") {
-    for (size_t v = 0; v < colors.size(); ++v) colors[v] = model::PartColor(attr.vertex_uchar["part"][v]);
+    for (size_t v = 0; v < colors.size(); ++v) colors[v] = model::PartColor(skinned.vertex_part[v]);
     legend = "parts, left / right: torso grey, upper arms red / blue, forearms orange / cyan,\nthighs green / purple, shanks yellow / pink";
   } else if (a.color == "weight") {
     const int joint = body::JointFromName(a.joint);

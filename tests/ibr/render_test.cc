@@ -129,21 +129,6 @@ World MakeWorld(int frames, int cameras, const Eigen::Vector3d& offset = Eigen::
   return w;
 }
 
-// PSNR (dB) over the true mask.
-double MaskedPsnr(const Image8& a, const Image8& b, const Image8& mask) {
-  double se = 0;
-  int n = 0;
-  for (int p = 0; p < mask.width * mask.height; ++p) {
-    if (!mask.data[p]) continue;
-    for (int c = 0; c < 3; ++c) {
-      const double d = static_cast<double>(a.data[3 * p + c]) - b.data[3 * p + c];
-      se += d * d;
-    }
-    n += 3;
-  }
-  return n ? 10 * std::log10(255.0 * 255.0 / std::max(se / n, 1e-12)) : 0;
-}
-
 capture::Camera Novel(const World& w, double azimuth_deg, double height) {
   capture::Camera c = w.sources.rig.cameras[0];
   const double az = azimuth_deg * M_PI / 180.0;
@@ -166,7 +151,7 @@ TEST(Ibr, NovelViewMatchesTheTruth) {
   const ibr::RenderedFrame f = r.Render(cam, pose, &t);
   Image8 truth, mask;
   TrueImage(w, cam, pose, &truth, &mask);
-  EXPECT_GT(MaskedPsnr(f.color, truth, mask), 24.0);
+  EXPECT_GT(ibr::MaskedPsnr(f.color, truth, mask), 24.0);
   EXPECT_LT(static_cast<double>(f.hole_pixels) / f.body_pixels, 0.01);
   for (int p = 0; p < cam.width * cam.height; ++p)
     if (f.body.data[p] && !f.hole.data[p]) ASSERT_GE(f.provenance[p], 0);
@@ -178,7 +163,7 @@ TEST(Ibr, NovelViewMatchesTheTruth) {
   const ibr::RenderedFrame fs = rs.Render(cam, pose);
   EXPECT_EQ(fs.body.data, f.body.data);
   EXPECT_EQ(fs.hole.data, f.hole.data);
-  EXPECT_GT(MaskedPsnr(fs.color, truth, mask), 22.0);
+  EXPECT_GT(ibr::MaskedPsnr(fs.color, truth, mask), 22.0);
 }
 
 // The fast renderer and the straightforward reference give the same image: every pixel within one
@@ -223,7 +208,7 @@ TEST(Ibr, VirtualCameraAtASourceCamera) {
   const ibr::RenderedFrame f = r.Render(cam, w.sources.frames[0]);
   Image8 truth, mask;
   TrueImage(w, cam, w.sources.frames[0], &truth, &mask);
-  EXPECT_GT(MaskedPsnr(f.color, truth, mask), 40.0);
+  EXPECT_GT(ibr::MaskedPsnr(f.color, truth, mask), 40.0);
   int from_self = 0;
   for (int p = 0; p < cam.width * cam.height; ++p) from_self += f.body.data[p] && f.provenance[p] == 0;
   EXPECT_GT(from_self, 0.95 * f.body_pixels);
@@ -248,7 +233,7 @@ TEST(Ibr, FacePlaneThroughTheOrigin) {
   const ibr::RenderedFrame f = r.Render(cam, w.sources.frames[0]);
   Image8 truth, mask;
   TrueImage(w, cam, w.sources.frames[0], &truth, &mask);
-  EXPECT_GT(MaskedPsnr(f.color, truth, mask), 24.0);
+  EXPECT_GT(ibr::MaskedPsnr(f.color, truth, mask), 24.0);
 }
 
 // Sources from a third of the ring only (the front and the +x side) and no turntable motion: the
@@ -333,7 +318,7 @@ TEST(Ibr, GrazingFaces) {
   Image8 truth, mask;
   TrueImage(w, cam, w.sources.frames[0], &truth, &mask);
   EXPECT_EQ(f.body.data, mask.data);
-  EXPECT_GT(MaskedPsnr(f.color, truth, mask), 20.0);
+  EXPECT_GT(ibr::MaskedPsnr(f.color, truth, mask), 20.0);
 }
 
 }  // namespace

@@ -28,21 +28,6 @@
 namespace mmt::pipeline {
 namespace fs = std::filesystem;
 
-double MaskedPsnr(const Image8& a, const Image8& b, const Image8& mask) {
-  double se = 0;
-  long long n = 0;
-  for (int p = 0; p < mask.width * mask.height; ++p) {
-    if (!mask.data[p]) continue;
-    for (int c = 0; c < 3; ++c) {
-      const double d = static_cast<double>(a.data[3 * p + c]) - b.data[3 * p + c];
-      se += d * d;
-    }
-    n += 3;
-  }
-  if (n == 0) return 0;
-  return 10 * std::log10(255.0 * 255.0 / std::max(se / n, 1e-10));
-}
-
 double MaskedSsim(const Image8& a, const Image8& b, const Image8& mask) {
   const cv::Mat A(a.height, a.width, CV_8UC3, const_cast<uint8_t*>(a.data.data())), B(b.height, b.width, CV_8UC3, const_cast<uint8_t*>(b.data.data()));
   cv::Mat x, y;
@@ -230,7 +215,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   std::vector<std::vector<Image8>> grid(shots.size());  // per shot: voxel, mesh, n1, n5, n9 (figure 5)
   auto measure = [&](const std::string& key, const Image8& img, const Shot& s, Variant* v) {
     v->key = key;
-    v->psnr.push_back(MaskedPsnr(img, s.truth, s.mask));
+    v->psnr.push_back(ibr::MaskedPsnr(img, s.truth, s.mask));
     v->ssim.push_back(MaskedSsim(img, s.truth, s.mask));
   };
   Variant voxel, textured, n1, n5, n9, ulr;
@@ -249,7 +234,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
       const ibr::RenderedFrame f = r.Render(views[s.view], s.target, &t);
       Variant& v = n == 1 ? n1 : (n == 5 ? n5 : n9);
       measure(n == 1 ? "psnr_n1_db" : (n == 5 ? "psnr_db" : "psnr_n9_db"), f.color, s, &v);
-      if (n == 5) interior.push_back(MaskedPsnr(f.color, s.truth, s.interior));
+      if (n == 5) interior.push_back(ibr::MaskedPsnr(f.color, s.truth, s.interior));
       grid[si].push_back(f.color);
       if (n == 5) {
         ms.push_back(t.ms_total);

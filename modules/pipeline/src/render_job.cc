@@ -41,6 +41,7 @@ ibr::ArticulatedMesh LoadArticulatedMesh(const fs::path& ply) {
     if (a.vertex_float[key].size() != nv) throw InputError(ply.string(), 0, key, "vertex property missing");
   if (a.face_uchar["part"].size() != nf) throw InputError(ply.string(), 0, "part", "face property missing");
   m.face_part = a.face_uchar["part"];
+  if (a.vertex_uchar["part"].size() == nv) m.vertex_part = a.vertex_uchar["part"];
   for (uint8_t p : m.face_part)
     if (p >= body::kNumParts) throw InputError(ply.string(), 0, "part", "a face names part " + std::to_string(p) + " (there are 9)");
   m.skin.part.resize(nv);
@@ -252,7 +253,7 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
       truth.data = im.color;
       mask.data = im.mask;
       capture::WriteImagePng(truth, o.out / "truth" / (Frame6(i) + ".png"));
-      psnr.push_back(MaskedPsnr(f.color, truth, mask));
+      psnr.push_back(ibr::MaskedPsnr(f.color, truth, mask));
       ssim.push_back(MaskedSsim(f.color, truth, mask));
     }
     if (o.video) {

@@ -39,6 +39,7 @@ struct ArticulatedMesh {
   raster::TriangleMesh rest;
   mesh::SkinWeights skin;
   std::vector<uint8_t> face_part;
+  std::vector<uint8_t> vertex_part;  // the vertex's own part label (mesh.ply's vertex 'part'), when the file has it
   // Vertices skinned by per-part transforms (linear blend, two influences).
   std::vector<Eigen::Vector3f> Posed(const PartTransforms& parts) const;
 };
@@ -137,6 +138,9 @@ class Renderer {
 // exposed faces, posed), z-buffered from the camera over the background of `options`.
 RenderedFrame RenderFlat(const capture::Camera& camera, const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& faces,
                          const std::vector<Eigen::Matrix<uint8_t, 3, 1>>& face_colors, const RenderOptions& options);
+
+// PSNR (dB) of two RGB images over the pixels where `mask` is set (0 when none is).
+double MaskedPsnr(const Image8& a, const Image8& b, const Image8& mask);
 
 // Weight of a source seen at angle cos_theta from the virtual camera (paper): 1 / (1 - cos theta),
 // finite for cos theta = 1 (1 - cos theta held at >= 1e-9).

@@ -120,6 +120,33 @@ VoxelModel MakeVoxelModel(const ibr::ArticulatedMesh& mesh, const ibr::Renderer&
   return vm;
 }
 
+// The camera's pixel integral, as against the true images' four anti-aliasing samples: the view
+// rendered at `factor` times the resolution (factor^2 x 4 samples a pixel) and box-averaged.
+Image8 PixelIntegral(const capture::Camera& camera, const synth::Studio& studio, const synth::Subject& subject,
+                     const std::vector<Eigen::Vector3f>& vertices, int factor) {
+  capture::Camera fine = camera;
+  fine.width *= factor;
+  fine.height *= factor;
+  fine.fx *= factor;
+  fine.fy *= factor;
+  fine.cx = factor * (camera.cx + 0.5) - 0.5;  // pixel centres at integers in both
+  fine.cy = factor * (camera.cy + 0.5) - 0.5;
+  synth::ViewRenderer vr(fine, studio);
+  synth::ViewImages im;
+  vr.Render(subject, vertices, nullptr, nullptr, nullptr, &im);
+  Image8 out(camera.width, camera.height, 3);
+  const int n = factor * factor;
+  for (int y = 0; y < camera.height; ++y)
+    for (int x = 0; x < camera.width; ++x)
+      for (int k = 0; k < 3; ++k) {
+        int sum = 0;
+        for (int dy = 0; dy < factor; ++dy)
+          for (int dx = 0; dx < factor; ++dx) sum += im.color[(static_cast<size_t>(y * factor + dy) * fine.width + x * factor + dx) * 3 + k];
+        out.data[(static_cast<size_t>(y) * camera.width + x) * 3 + k] = static_cast<uint8_t>((sum + n / 2) / n);
+      }
+  return out;
+}
+
 struct Variant {
   std::string key;
   std::vector<double> psnr, ssim;
@@ -172,6 +199,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   }
   struct Shot {
     Image8 truth, mask, interior;  // interior: the mask eroded by 2 pixels (no anti-aliased edge)
+    Image8 integral;               // the same view's pixel integral (64 samples a pixel)
     ibr::PartTransforms target;
     int view, frame;
   };
@@ -192,6 +220,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
       const cv::Mat m(im.height, im.width, CV_8UC1, s.mask.data.data());
       cv::Mat e(im.height, im.width, CV_8UC1, s.interior.data.data());
       cv::erode(m, e, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
+      s.integral = PixelIntegral(views[vi], studio, world.subject(), v, 4);
       s.target = PartsFromPose(model, poses[i]);
       s.view = static_cast<int>(vi);
       s.frame = i;
@@ -219,7 +248,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     v->ssim.push_back(MaskedSsim(img, s.truth, s.mask));
   };
   Variant voxel, textured, n1, n5, n9, ulr;
-  std::vector<double> interior;
+  std::vector<double> interior, vs_integral;
   double reference_ms = 0, fast_ms_same = 0;
   int reference_diff = 0;
   for (int n : {1, 5, 9}) {
@@ -235,6 +264,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
       Variant& v = n == 1 ? n1 : (n == 5 ? n5 : n9);
       measure(n == 1 ? "psnr_n1_db" : (n == 5 ? "psnr_db" : "psnr_n9_db"), f.color, s, &v);
       if (n == 5) interior.push_back(ibr::MaskedPsnr(f.color, s.truth, s.interior));
+      if (n == 5) vs_integral.push_back(ibr::MaskedPsnr(f.color, s.integral, s.mask));
       grid[si].push_back(f.color);
       if (n == 5) {
         ms.push_back(t.ms_total);
@@ -298,6 +328,12 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   rep.SetMetric("psnr_db", mean(n5.psnr));
   rep.SetMetric("ssim", mean(n5.ssim));
   rep.SetMetric("psnr_db_interior", mean(interior));
+  // How far the true images' own sampling (4 samples a pixel) is from the camera's pixel integral:
+  // the PSNR a renderer that reproduced the integral exactly would score against them.
+  std::vector<double> sampling;
+  for (const Shot& s : shots) sampling.push_back(ibr::MaskedPsnr(s.truth, s.integral, s.mask));
+  rep.SetMetric("psnr_truth_sampling_db", mean(sampling));
+  rep.SetMetric("psnr_db_vs_integral", mean(vs_integral));
   rep.SetMetric("psnr_db_supersampled", mean(super.psnr));
   rep.SetMetric("ssim_supersampled", mean(super.ssim));
   rep.SetMetric("ms_per_frame_supersampled", Median(super_ms));

@@ -18,6 +18,7 @@ void AddImportCommands(CLI::App& app);
 void AddTrackCommand(CLI::App& app);
 void AddMeshCommand(CLI::App& app);
 void AddRenderCommand(CLI::App& app);
+void AddTransferCommand(CLI::App& app);
 
 // Prints "wrote FILE" to stdout (so scripts can follow what a command produced).
 void Wrote(const std::string& path);

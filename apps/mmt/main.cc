@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   mmt::cli::AddTrackCommand(app);
   mmt::cli::AddMeshCommand(app);
   mmt::cli::AddRenderCommand(app);
+  mmt::cli::AddTransferCommand(app);
   mmt::cli::AddMotionCommands(app);
   mmt::cli::AddRigCommands(app);
   mmt::cli::AddBenchCommands(app);

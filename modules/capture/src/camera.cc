@@ -21,6 +21,7 @@ bool Camera::HasDistortion() const {
 }
 
 Eigen::Vector2d Camera::Distort(const Eigen::Vector2d& xn) const {
+  if (!HasDistortion()) return xn;
   return DistortNormalized<double>(distortion, xn.x(), xn.y());
 }
 

@@ -292,6 +292,8 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
     }
     r.SetMetric("psnr_db", a);
     r.SetMetric("ssim", b);
+    res.psnr_db = a;
+    res.ssim = b;
     for (size_t i = 0; i < psnr.size(); ++i) r.SetMetric("psnr_db.frame" + std::to_string(i), psnr[i]);
   }
   r.SetMetric("ms_step1", res.median.ms_step1);

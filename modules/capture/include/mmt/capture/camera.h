@@ -76,7 +76,10 @@ template <typename T>
 Eigen::Matrix<T, 2, 1> ProjectToPixel(const Camera& cam, const Eigen::Matrix<T, 3, 1>& point_in_world) {
   const Eigen::Matrix<T, 3, 1> p = cam.cam_from_world.rotation.cast<T>() * point_in_world +
                                    cam.cam_from_world.translation.cast<T>();
-  const Eigen::Matrix<T, 2, 1> xd = DistortNormalized<T>(cam.distortion, p.x() / p.z(), p.y() / p.z());
+  const T x = p.x() / p.z(), y = p.y() / p.z();
+  // Without distortion the model is the identity (exactly: every term it adds is zero).
+  if (!cam.HasDistortion()) return {T(cam.fx) * x + T(cam.cx), T(cam.fy) * y + T(cam.cy)};
+  const Eigen::Matrix<T, 2, 1> xd = DistortNormalized<T>(cam.distortion, x, y);
   return {T(cam.fx) * xd.x() + T(cam.cx), T(cam.fy) * xd.y() + T(cam.cy)};
 }
 

@@ -44,6 +44,7 @@ struct RenderJobResult {
   double ms_setup = 0;                // source skinning and depth maps, once
   double ms_per_frame = 0;            // median
   ibr::StepTimes median;              // per step, medians over the frames
+  double psnr_db = -1, ssim = -1;     // against the exact images (synthetic captures), else -1
   std::vector<std::filesystem::path> written;
 };
 

@@ -15,7 +15,7 @@ mmt_add_test(NAME capture
   DEPS mmt::capture opencv_core opencv_calib3d)
 
 mmt_add_test(NAME motion
-  SOURCES motion/bvh_test.cc motion/asf_amc_test.cc motion/retarget_test.cc motion/cmu_realdata_test.cc
+  SOURCES motion/bvh_test.cc motion/asf_amc_test.cc motion/retarget_test.cc motion/cmu_realdata_test.cc motion/foot_plants_test.cc
   DEPS mmt::motion)
 
 mmt_add_test(NAME raster

@@ -112,6 +112,7 @@ void AddModelCommands(CLI::App& app) {
   bd->add_option("--refined-miss-fraction", b->options.turntable.refined_miss_fraction, "see mmt model turntable")->capture_default_str();
   bd->add_option("--alternations", b->options.exercise.alternations, "segmentation / alignment rounds at most")->capture_default_str();
   bd->add_option("--moving-points", b->options.exercise.moving_points, "points aligned per frame for the moving part")->capture_default_str();
+  bd->add_option("--search", b->options.exercise.search_deg, "exercises: rotations searched up to this far a frame (degrees)")->capture_default_str();
   bd->add_flag("--reuse-turntable", b->options.reuse_turntable, "take <out>/turntable/ when it is there");
   bd->add_flag("--evaluate", b->evaluate, "compare with the capture's truth/ (synthetic captures) and print the errors");
   bd->add_option("--threads", b->options.threads, "worker threads (0: all)")->capture_default_str();
@@ -181,6 +182,7 @@ void AddModelCommands(CLI::App& app) {
   jt->add_option("--capsule-margin", ja->options.capsule_margin, "... within this many limb radii")->capture_default_str();
   jt->add_option("--reverse-weight", ja->options.reverse_weight, "weight of the silhouette coverage term")->capture_default_str();
   jt->add_option("--smooth", ja->options.smooth_px_per_deg, "pixels per degree of change from the previous frame")->capture_default_str();
+  jt->add_option("--search", ja->options.search_deg, "the first round searches rotations up to this far (degrees) about the last frame's")->capture_default_str();
   jt->add_option("--threads", ja->options.threads, "worker threads (0: all)")->capture_default_str();
   jt->callback([ja] {
     const int j = body::JointFromName(ja->joint);

@@ -1327,9 +1327,9 @@ ExerciseResult Estimator::Run(const std::vector<capture::FrameImages>& images, c
       } else {
         cand = {Rigid3d::Identity(), rel_[f - 1]};
         if (f >= 2) cand.push_back(rel_[f - 1] * rel_[f - 2].Inverse() * rel_[f - 1]);
-        // Exercises move smoothly: the search spans up to 40 degrees about the last frame's motion.
+        // Exercises move smoothly: the search spans up to search_deg about the last frame's motion.
         for (const Vec3& ax : axes) {
-          for (double deg = 10; deg <= 40; deg += 10) cand.push_back(RotationAbout(ax * deg * M_PI / 180, centre_) * rel_[f - 1]);
+          for (double deg = 10; deg <= o_.search_deg + 1e-9; deg += 10) cand.push_back(RotationAbout(ax * deg * M_PI / 180, centre_) * rel_[f - 1]);
         }
       }
       // Slides of the limb from the start, twists once the segmentation has had a round (the axis of

@@ -5,6 +5,7 @@
 
 #include "commands.h"
 #include "mmt/core/report.h"
+#include "mmt/pipeline/mesh_job.h"
 #include "mmt/mesh/skinning.h"
 #include "mmt/mesh/surface.h"
 #include "mmt/model/kinematic.h"
@@ -19,30 +20,8 @@ struct MeshArgs {
 };
 
 void RunMesh(const MeshArgs& a) {
-  const model::KinematicModel km = model::ReadKinematicModel(a.model);
-  mesh::SurfaceReport rep;
-  const raster::TriangleMesh m = mesh::SurfaceFromOccupancy(km.voxels, a.options, &rep);
-  const mesh::PartLabels labels = mesh::LabelParts(m, km.surface.points, km.labels);
-  raster::MeshAttributes attr;
-  attr.normals = raster::VertexNormals(m);
-  attr.vertex_uchar["part"] = labels.vertex;
-  attr.face_uchar["part"] = labels.face;
-  // Skinning weights, two influences a vertex (as the synthetic truth's subject.ply).
-  const mesh::SkinWeights skin = mesh::ComputeSkinWeights(m, labels.vertex, km.body);
-  std::vector<uint8_t> p0(m.vertices.size()), p1(m.vertices.size());
-  std::vector<float> w0(m.vertices.size()), w1(m.vertices.size());
-  for (size_t v = 0; v < m.vertices.size(); ++v) {
-    p0[v] = skin.part[v][0];
-    p1[v] = skin.part[v][1];
-    w0[v] = skin.weight[v][0];
-    w1[v] = skin.weight[v][1];
-  }
-  attr.vertex_float["skin_weight0"] = w0;
-  attr.vertex_float["skin_weight1"] = w1;
-  attr.vertex_uchar["skin_part0"] = p0;
-  attr.vertex_uchar["skin_part1"] = p1;
   const std::string out = a.out.empty() ? (std::filesystem::path(a.model) / "mesh.ply").string() : a.out;
-  raster::WritePly(out, m, attr);
+  const mesh::SurfaceReport rep = pipeline::MeshModelFolder(a.model, a.options, out);
   std::printf("mesh: %d vertices, %d faces (marching cubes %d faces); closed 2-manifold %s, self-intersections %d, "
               "triangles with angles >= 20 deg %.3f; %.0f ms (marching %.0f, collapse %.0f, remesh %.0f, smooth %.0f, checks %.0f)\n",
               rep.vertices, rep.faces, rep.mc_faces, rep.closed_manifold ? "yes" : "NO", rep.self_intersections,

@@ -195,7 +195,23 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
       if (spec.name == subject) world = std::make_unique<synth::SubjectWorld>(*world_scene, spec, o.render.threads);
     if (world) {
       const body::BodyModel& true_model = world->subject().model;
-      true_poses = o.truth ? target : motion::RetargetToModel(motion::LoadMotion(o.motion), true_model);
+      body::Pose p0;
+      if (o.truth) {
+        true_poses = target;
+      } else if (body::ReadPoseRow(capture::TruthDir(o.capture) / o.sequence / "poses.csv", 0, &p0)) {
+        // The true subject with every part turned as the model's part is: a model's rest frame is
+        // the world of the source sequence's frame 0, where the true subject stands in pose p0.
+        const auto w0 = body::WorldFromParts(true_model, p0);
+        for (const body::Pose& p : target) {
+          const auto e = body::WorldFromParts(model, p);
+          std::array<Eigen::Matrix3d, body::kNumParts> r;
+          for (int k = 0; k < body::kNumParts; ++k) r[k] = e[k].rotation * w0[k].rotation;
+          const Eigen::Vector3d root = e[body::kTorso] * (w0[body::kTorso] * true_model.root_in_rest);
+          true_poses.push_back(body::PoseFromPartRotations(true_model, root, r));
+        }
+      } else {
+        true_poses = motion::RetargetToModel(motion::LoadMotion(o.motion), true_model);
+      }
     }
   }
   std::vector<double> psnr, ssim;

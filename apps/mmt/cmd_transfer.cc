@@ -20,7 +20,8 @@ void AddTransferCommand(CLI::App& app) {
   auto a = std::make_shared<Args>();
   auto* c = app.add_subcommand("transfer", "A subject performing another's motion: foot skate measured and removed by retargeting, "
                                            "rendered from its source images beside the performer -> transfer_<camera>.mp4, figure6.png, transfer.json");
-  c->add_option("--model", a->options.model_dir, "the target subject's model folder (model.yaml, mesh.ply of mmt mesh, turntable/)")->required();
+  c->add_option("--model", a->options.model_dir, "the target subject's model folder (model.yaml, mesh.ply of mmt mesh, turntable/)");
+  c->add_flag("--truth", a->options.truth, "the source capture's true model, mesh and source poses instead of --model (synthetic captures)");
   c->add_option("--source", a->source, "the target subject's source images: CAPTURE/SEQ")->required();
   c->add_option("--motion", a->options.motion, "the performer's motion (BVH or ASF/AMC, e.g. of mmt track)")->required();
   c->add_option("--performer-model", a->options.performer_model, "the model folder the motion was tracked with (foot contacts on its bones)");

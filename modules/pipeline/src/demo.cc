@@ -1,5 +1,10 @@
 #include "mmt/pipeline/demo.h"
 
+#include <algorithm>
+#include <atomic>
+#include <exception>
+#include <thread>
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -15,8 +20,11 @@
 #include "mmt/core/version.h"
 #include "mmt/motion/bvh.h"
 #include "mmt/motion/retarget.h"
-#include "mmt/eval/turntable_eval.h"
-#include "mmt/model/turntable.h"
+#include "mmt/eval/model_eval.h"
+#include "mmt/model/kinematic.h"
+#include "mmt/pipeline/mesh_job.h"
+#include "mmt/pipeline/transfer.h"
+#include "mmt/track/track.h"
 #include "mmt/pipeline/bench_synth.h"
 #include "mmt/synth/synthesize.h"
 #include "mmt/viz/capture_view.h"
@@ -50,7 +58,7 @@ void WritePngAtomic(const fs::path& path, const cv::Mat& bgr) {
 DemoResult RunDemo(const DemoOptions& in) {
   DemoOptions o = in;
   o.Check();
-  if (o.scene.empty()) o.scene = synth::DefaultScenePath(o.quick ? "quick" : "paper");
+  if (o.scene.empty()) o.scene = synth::DefaultScenePath(o.quick ? "demo_quick" : "demo");
   fs::create_directories(o.out_dir);
   Timer total;
   const synth::Scene scene = synth::LoadScene(o.scene);
@@ -66,6 +74,9 @@ DemoResult RunDemo(const DemoOptions& in) {
     nlohmann::ordered_json cfg;
     cfg["command"] = "mmt demo";
     cfg["scene"] = o.scene.string();
+    // The folder alone reproduces the run: its scene.yaml and these settings.
+    cfg["reproduce"] = std::string("mmt demo --scene <this folder>/scene.yaml --out <new folder>") + (o.threads ? " --threads " + std::to_string(o.threads) : "") +
+                       (o.render ? "" : " --no-render");
     for (const auto& [k, v] : rep.config) std::visit([&](const auto& x) { cfg[k] = x; }, v);
     WriteFileAtomic(o.out_dir / "config.json", cfg.dump(2) + "\n");
     WriteFileAtomic(o.out_dir / "scene.yaml", scene.text);
@@ -77,6 +88,9 @@ DemoResult RunDemo(const DemoOptions& in) {
   synth::SynthOptions so;
   so.out = o.out_dir / "captures";
   so.threads = o.threads;
+  // What the transfers need: turntables, exercises, throws and kung fu (not the walks).
+  for (const auto& q : scene.sequences)
+    if (q.type == "turntable" || q.type == "exercise" || q.type == "throw" || q.type == "kungfu") so.sequences.push_back(q.name);
   const synth::SynthStats st = synth::Synthesize(scene, so);
   rep.SetMetric("subjects", st.subjects);
   rep.SetMetric("sequences", st.sequences);
@@ -116,7 +130,10 @@ DemoResult RunDemo(const DemoOptions& in) {
   files.push_back("subjects.png");
 
   // 3. A video of the second sequence (a motion, when there is one) from camera 0.
-  const synth::SequenceSpec& shown = scene.sequences.size() > 1 ? scene.sequences.back() : first;
+  const synth::SequenceSpec* shown_p = &first;
+  for (const auto& q : scene.sequences)
+    if (std::find(so.sequences.begin(), so.sequences.end(), q.name) != so.sequences.end()) shown_p = &q;
+  const synth::SequenceSpec& shown = *shown_p;
   const fs::path cap0 = so.out / scene.subjects.front().name;
   {
     viz::VideoWriter video(o.out_dir / (shown.name + "_cam00.mp4"), scene.rig.width, scene.rig.height, scene.fps);
@@ -139,7 +156,8 @@ DemoResult RunDemo(const DemoOptions& in) {
     const body::BodyModel model = body::MakeBodyModel(scene.subjects.front().dims, scene.subjects.front().name);
     const std::vector<body::Pose> back = motion::RetargetToModel(motion::ReadBvh(truth / "motion.bvh"), model);
     std::vector<std::string> lines;
-    for (const auto l : SplitLines(ReadTextFile(truth / "poses.csv"))) lines.emplace_back(l);
+    const std::string csv = ReadTextFile(truth / "poses.csv");  // SplitLines views into it
+    for (const auto l : SplitLines(csv)) lines.emplace_back(l);
     double err = 0;
     for (size_t f = 0; f + 1 < lines.size() && f < back.size(); ++f) {
       body::Pose p;
@@ -169,89 +187,256 @@ DemoResult RunDemo(const DemoOptions& in) {
     rep.SetTiming("snapshot", t.ElapsedMs());
   }
 
-  // 6. Shape from silhouette across time on the first subject's turntable: the motions, the
-  //    refined hull, and their accuracy against the truth.
-  const synth::SequenceSpec* turntable = nullptr;
-  for (const auto& q : scene.sequences) {
-    if (q.type == "turntable" && !turntable) turntable = &q;
+  // 6. Kinematic models (turntable shape, joints from the exercises) of every subject the transfers
+  //    need, against the truth; meshes of the subjects rendered; the performers' motions tracked;
+  //    the transfers rendered beside their performers.
+  struct Pair {
+    int target, performer;
+    const synth::SequenceSpec* motion;
+  };
+  std::vector<Pair> pairs;
+  const int ns = static_cast<int>(scene.subjects.size());
+  for (int i = 0; i < 2; ++i) {
+    const char* type = i == 0 ? "throw" : "kungfu";
+    const synth::SequenceSpec* m = nullptr;
+    for (const auto& q : scene.sequences)
+      if (q.type == type && !m) m = &q;
+    if (m) pairs.push_back({i % ns, (i + 1) % ns, m});
   }
-  eval::TurntableAccuracy acc;
-  if (turntable) {
+  std::vector<bool> need_model(ns, false), need_mesh(ns, false);
+  for (const Pair& p : pairs) need_model[p.target] = need_model[p.performer] = need_mesh[p.target] = true;
+  auto capture_of = [&](int s) { return so.out / scene.subjects[s].name; };
+  auto model_of = [&](int s) { return o.out_dir / "model" / scene.subjects[s].name; };
+  std::vector<eval::ModelAccuracy> model_acc(ns);
+  std::vector<double> model_ms(ns, 0);
+  {
+    // Two subjects at a time, one thread each: a build keeps about 1.6 of two cores busy alone.
     t.Reset();
-    const capture::CaptureFolder cap(cap0);
-    model::TurntableOptions to;
-    to.sequence = turntable->name;
-    to.threads = o.threads;
-    const model::TurntableResult r = model::BuildTurntableModel(cap, to);
-    const fs::path model_dir = o.out_dir / "model" / scene.subjects.front().name;
-    model::WriteTurntableModel(r, to, model_dir);
-    files.push_back("model/" + scene.subjects.front().name + "/turntable/");
-    rep.SetTiming("turntable_model", t.ElapsedMs());
-    t.Reset();
-    acc = eval::EvaluateTurntable(cap, r, to);
-    rep.SetMetric("rot_err_deg_mean", acc.rot_err_deg_mean);
-    rep.SetMetric("loop_drift_deg", acc.loop_drift_deg);
-    rep.SetMetric("hull_iou", acc.hull_iou);
-    rep.SetMetric("refined_iou", acc.refined_iou);
-    rep.SetMetric("refined_dist_mm_mean", acc.refined_dist_visible.mean * 1e3);
-    rep.SetTiming("turntable_evaluation", t.ElapsedMs());
-    if (o.render) {
-      const viz::HullView hv = viz::BuildHullView(r.refined, &r.refined_surface, cap.rig(), 0);
-      viz::RenderSnapshot(hv.scene, hv.camera, 900, 900, o.out_dir / "refined_hull.png");
-      files.push_back("refined_hull.png");
+    std::vector<int> todo;
+    for (int s = 0; s < ns; ++s)
+      if (need_model[s]) todo.push_back(s);
+    const int cores = o.threads > 0 ? o.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+    const int workers = std::max(1, std::min<int>(static_cast<int>(todo.size()), cores));
+    std::printf("demo: models of %zu subjects (turntable, %d exercises each), %d at a time\n", todo.size(), body::kNumJoints, workers);
+    std::fflush(stdout);
+    std::atomic<size_t> next{0};
+    std::vector<std::exception_ptr> errors(ns);
+    auto work = [&] {
+      for (size_t k; (k = next++) < todo.size();) {
+        const int s = todo[k];
+        try {
+          Timer ts;
+          const capture::CaptureFolder cap(capture_of(s));
+          model::BuildOptions bo;
+          // The last of more jobs than workers runs while the others finish: all the cores.
+          const bool last = todo.size() > static_cast<size_t>(workers) && k + 1 == todo.size();
+          bo.turntable.threads = bo.exercise.threads = last ? cores : std::max(1, cores / workers);
+          bo.exercise.search_deg = 80;  // 12 frames an exercise: up to ~70 degrees between frames
+          if (o.quick) {                // one segmentation round, fewer points and iterations, an 8 mm refined hull
+            bo.exercise.alternations = 1;
+            bo.exercise.base_points = 400;
+            bo.exercise.moving_points = 60;
+            bo.exercise.solver_iterations = 8;
+            bo.turntable.refined_voxel_m = 0.008;
+          }
+          const model::KinematicModel km = model::BuildKinematicModel(cap, bo, model_of(s));
+          model::WriteKinematicModel(km, model_of(s));
+          model_ms[s] = ts.ElapsedMs();
+          model_acc[s] = eval::EvaluateKinematicModel(cap, km);
+          std::printf("demo: model of %s: joint error %.1f mm mean, %.0f s\n", scene.subjects[s].name.c_str(), model_acc[s].joint_err_mm_mean,
+                      model_ms[s] / 1000);
+          std::fflush(stdout);
+        } catch (...) {
+          errors[s] = std::current_exception();
+        }
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int w = 0; w < workers; ++w) pool.emplace_back(work);
+    for (auto& th : pool) th.join();
+    for (const auto& e : errors)
+      if (e) std::rethrow_exception(e);
+    rep.SetTiming("models", t.ElapsedMs());
+    for (int s : todo) {
+      rep.SetTiming("model." + scene.subjects[s].name, model_ms[s]);
+      rep.SetMetric("joint_err_mm." + scene.subjects[s].name, model_acc[s].joint_err_mm_mean);
+      rep.SetMetric("label_accuracy." + scene.subjects[s].name, model_acc[s].label_accuracy);
+      files.push_back("model/" + scene.subjects[s].name + "/");
     }
   }
+  std::vector<mesh::SurfaceReport> mesh_rep(ns);
+  for (int s = 0; s < ns; ++s) {
+    if (!need_mesh[s]) continue;
+    t.Reset();
+    mesh_rep[s] = MeshModelFolder(model_of(s), mesh::SurfaceOptions{});
+    rep.SetTiming("mesh." + scene.subjects[s].name, t.ElapsedMs());
+  }
+  // Each performer's motion, tracked with its own estimated model from no guess.
+  struct Tracked {
+    fs::path bvh;
+    track::TrackAccuracy acc;
+    bool has_truth = false;
+    double ms_per_frame = 0;
+    int lost = 0;
+  };
+  std::vector<Tracked> tracked(pairs.size());
+  double mpjpe_sum = 0;
+  int mpjpe_n = 0;
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    const Pair& p = pairs[i];
+    t.Reset();
+    const std::string& who = scene.subjects[p.performer].name;
+    const capture::CaptureFolder cap(capture_of(p.performer));
+    const track::TrackModel tm = track::LoadModelFolder(model_of(p.performer));
+    track::TrackOptions to;
+    to.threads = o.threads;
+    std::printf("demo: tracking %s's %s\n", who.c_str(), p.motion->name.c_str());
+    std::fflush(stdout);
+    const track::TrackSummary sum = track::TrackSequence(tm, cap, p.motion->name, to);
+    Tracked& tr = tracked[i];
+    tr.bvh = o.out_dir / "track" / (who + "_" + p.motion->name + ".bvh");
+    fs::create_directories(tr.bvh.parent_path());
+    track::WriteTrackResult(tm, sum, 1.0 / cap.fps(), tr.bvh);
+    tr.has_truth = track::EvaluateAgainstTruth(tm, sum, capture_of(p.performer), p.motion->name, &tr.acc);
+    tr.ms_per_frame = sum.MsPerFrame();
+    tr.lost = sum.lost_frames;
+    if (tr.has_truth) {
+      rep.SetMetric("mpjpe_mm." + who + "_" + p.motion->name, tr.acc.mpjpe_mm);
+      mpjpe_sum += tr.acc.mpjpe_mm;
+      ++mpjpe_n;
+    }
+    rep.SetTiming("track." + who + "_" + p.motion->name, t.ElapsedMs());
+    files.push_back("track/" + who + "_" + p.motion->name + ".bvh");
+  }
+  // The transfers: the target subject performing the performer's tracked motion.
+  std::vector<TransferResult> transfers;
+  double psnr_sum = 0, skate_sum = 0, skate_rt_sum = 0;
+  int psnr_n = 0;
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    const Pair& p = pairs[i];
+    t.Reset();
+    const std::string name = scene.subjects[p.target].name + "_" + p.motion->name;
+    TransferOptions to;
+    to.model_dir = model_of(p.target);
+    to.capture = capture_of(p.target);
+    to.motion = tracked[i].bvh;
+    to.performer_model = model_of(p.performer);
+    to.performance = capture_of(p.performer);
+    to.performance_sequence = p.motion->name;
+    to.cameras = {"rig:0", "orbit"};
+    to.render.threads = o.threads;
+    to.charts = o.render;
+    to.out = o.out_dir / "transfer" / name;
+    std::printf("demo: %s performs %s's %s\n", scene.subjects[p.target].name.c_str(), scene.subjects[p.performer].name.c_str(), p.motion->name.c_str());
+    std::fflush(stdout);
+    transfers.push_back(RunTransfer(to));
+    const BenchReport& tr = transfers.back().report;
+    rep.SetMetric("psnr_db." + name, tr.Metric("psnr_db"));
+    rep.SetMetric("foot_skate_mm_s." + name, tr.Metric("foot_skate_mm_s"));
+    rep.SetMetric("foot_skate_mm_s_retargeted." + name, tr.Metric("foot_skate_mm_s_retargeted"));
+    if (!std::isnan(tr.Metric("psnr_db"))) {
+      psnr_sum += tr.Metric("psnr_db");
+      ++psnr_n;
+    }
+    skate_sum += tr.Metric("foot_skate_mm_s");
+    skate_rt_sum += tr.Metric("foot_skate_mm_s_retargeted");
+    rep.SetTiming("transfer." + name, t.ElapsedMs());
+    files.push_back("transfer/" + name + "/");
+  }
+  if (mpjpe_n) rep.SetMetric("mpjpe_mm", mpjpe_sum / mpjpe_n);
+  if (psnr_n) rep.SetMetric("psnr_db", psnr_sum / psnr_n);
+  if (!pairs.empty()) {
+    rep.SetMetric("foot_skate_mm_s", skate_sum / pairs.size());
+    rep.SetMetric("foot_skate_mm_s_retargeted", skate_rt_sum / pairs.size());
+  }
 
-  // 7. Throughput of the synthetic world on this scene (a short run of the bench).
+  // 7. Throughput of the synthetic world on this scene (a short run of the bench; not in the quick preset).
   t.Reset();
-  BenchSynthOptions bo;
-  bo.scene = o.scene;
-  bo.frames = o.quick ? 2 : 5;
-  bo.repeats = o.quick ? 1 : 3;
-  bo.threads = o.threads;
-  const BenchReport bench = BenchSynth(bo);
-  rep.SetMetric("synth_frames_per_s", bench.Metric("frames_per_s"));
-  rep.SetMetric("effects_unnamed_overhead", bench.Metric("effects_unnamed_overhead"));
-  rep.SetTiming("bench_synth", t.ElapsedMs());
+  if (!o.quick) {
+    BenchSynthOptions bo;
+    bo.scene = o.scene;
+    bo.frames = 2;
+    bo.repeats = 1;
+    bo.threads = o.threads;
+    const BenchReport bench = BenchSynth(bo);
+    rep.SetMetric("synth_frames_per_s", bench.Metric("frames_per_s"));
+    rep.SetMetric("effects_unnamed_overhead", bench.Metric("effects_unnamed_overhead"));
+    rep.SetTiming("bench_synth", t.ElapsedMs());
+  }
 
   rep.SetTiming("total", total.ElapsedMs());
+  rep.SetMetric("minutes_total", total.ElapsedMs() / 60000.0);
   rep.SetMetric("ok", 1.0);
   files.push_back("demo.json");
   files.push_back("report.md");
 
-  std::string md = "# mmt demo\n\n";
-  md += "The built-in synthetic default, as far as the pipeline exists today (" + VersionString() + ").\n\n";
+  std::string md = "# mmt demo: markerless human motion transfer\n\n";
+  md += "The built-in synthetic default end to end (" + VersionString() + "): every subject captured, modelled and meshed, the "
+        "performers' motions tracked, and each target subject rendered performing them from its own source images (the paper's "
+        "figure 6). Reproduce: `" + std::string("mmt demo --scene scene.yaml") + "` from this folder's scene.yaml (config.json).\n\n";
   md += "Scene `" + o.scene.string() + "`: " + std::to_string(st.subjects) + " subjects, " + std::to_string(scene.rig.num_cameras) +
-        " cameras at " + std::to_string(scene.rig.width) + "x" + std::to_string(scene.rig.height) + ", " +
-        std::to_string(scene.sequences.size()) + " sequences each, " + std::to_string(st.frames) + " frames, " +
-        std::to_string(st.views + st.views_skipped) + " views (" + std::to_string(st.views_skipped) +
-        " already complete from an earlier run).\n\n";
+        " cameras at " + std::to_string(scene.rig.width) + "x" + std::to_string(scene.rig.height) + ", " + std::to_string(st.sequences) +
+        " sequences, " + std::to_string(st.frames) + " frames, " + std::to_string(st.views + st.views_skipped) + " views (" +
+        std::to_string(st.views_skipped) + " already complete from an earlier run).";
+  if (o.quick) md += " The quick preset: a handful of frames at 160x120, so every stage runs but no figure means much.";
+  md += "\n\n";
   if (o.render) md += "![the first subject's capture in VTK](snapshot.png)\n\n";
-  md += "![every subject from two cameras](subjects.png)\n\nVideo: `" + shown.name + "_cam00.mp4`.\n\n";
-  md += "| figure | value |\n|---|---|\n";
-  md += "| synthetic world, frames per second (" + std::to_string(scene.rig.num_cameras) +
-        " views, colour+mask+depth+labels, in memory) | " +
-        Fmt("%.1f", rep.Metric("synth_frames_per_s")) + " |\n";
-  md += "| cost of effects the scene does not name (pipeline / bare renderer) | " +
-        Fmt("%.3f", rep.Metric("effects_unnamed_overhead")) + " |\n";
-  md += "| true motion, BVH round trip, max joint/site error | " + Fmt("%.3g", rep.Metric("bvh_roundtrip_err_m")) + " m |\n";
-  if (turntable && o.quick) {
-    md += "| (the quick scene's turntable: 4 cameras at 160x120 and 60 degrees a frame, far too coarse for alignment; these figures only show "
-          "that the stage runs) | |\n";
+  md += "![every subject from two cameras](subjects.png)\n\n";
+  md += "## Headline figures\n\n| figure | value |\n|---|---|\n";
+  md += "| tracking, MPJPE against the truth (mean over the tracked motions) | " + Fmt("%.1f", rep.Metric("mpjpe_mm")) + " mm |\n";
+  md += "| rendering, PSNR inside the true body mask (mean over transfers and cameras) | " + Fmt("%.2f", rep.Metric("psnr_db")) + " dB |\n";
+  md += "| foot skate as captured (the paper's transfer) | " + Fmt("%.1f", rep.Metric("foot_skate_mm_s")) + " mm/s |\n";
+  md += "| foot skate retargeted (planted feet kept planted) | " + Fmt("%.1f", rep.Metric("foot_skate_mm_s_retargeted")) + " mm/s |\n";
+  md += "| total | " + Fmt("%.2f", rep.Metric("minutes_total")) + " min |\n\n";
+  md += "## Models (shape from silhouette across time, joints from the exercises)\n\n| subject | joint error mean / max | hinge axis error | labels right | time |\n|---|---|---|---|---|\n";
+  for (int s = 0; s < ns; ++s) {
+    if (!need_model[s]) continue;
+    const auto& a = model_acc[s];
+    md += "| " + scene.subjects[s].name + " | " + Fmt("%.1f", a.joint_err_mm_mean) + " / " + Fmt("%.1f", a.joint_err_mm_max) + " mm | " +
+          Fmt("%.2f", a.hinge_err_deg_mean) + " deg | " + Fmt("%.4f", a.label_accuracy) + " | " + Fmt("%.0f", model_ms[s] / 1000) + " s |\n";
   }
-  if (turntable) {
-    md += "| turntable (" + scene.subjects.front().name + ", csp, loop closure): rotation error per frame, mean | " +
-          Fmt("%.3f", acc.rot_err_deg_mean) + " deg |\n";
-    md += "| turntable: drift over the revolution before loop closure | " + Fmt("%.3f", acc.loop_drift_deg) + " deg |\n";
-    md += "| IoU with the true volume: one frame's hull / the refined hull | " + Fmt("%.3f", acc.hull_iou) + " / " +
-          Fmt("%.3f", acc.refined_iou) + " |\n";
-    md += "| refined hull to the true surface (the part silhouettes see), mean / 95th percentile | " +
-          Fmt("%.2f", acc.refined_dist_visible.mean * 1e3) + " / " + Fmt("%.2f", acc.refined_dist_visible.p95 * 1e3) + " mm |\n";
+  md += "\n| mesh | vertices | faces | closed 2-manifold | self-intersections | ms |\n|---|---|---|---|---|---|\n";
+  for (int s = 0; s < ns; ++s) {
+    if (!need_mesh[s]) continue;
+    const auto& m = mesh_rep[s];
+    md += "| " + scene.subjects[s].name + " | " + std::to_string(m.vertices) + " | " + std::to_string(m.faces) + " | " + (m.closed_manifold ? "yes" : "no") +
+          " | " + std::to_string(m.self_intersections) + " | " + Fmt("%.0f", m.MsTotal()) + " |\n";
   }
-  md += "\n";
-  if (turntable && o.render) md += "![the refined hull of the first subject, from all turntable views](refined_hull.png)\n\n";
-  md += "| step | ms |\n|---|---|\n";
+  md += "\n## Tracking (the performers, with their own estimated models, first frame from no guess)\n\n| motion | frames | MPJPE mean / worst frame | joint angles | lost | ms a frame |\n|---|---|---|---|---|---|\n";
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    const Tracked& tr = tracked[i];
+    md += "| " + scene.subjects[pairs[i].performer].name + " " + pairs[i].motion->name + " | " + std::to_string(tr.acc.frames) + " | " +
+          Fmt("%.1f", tr.acc.mpjpe_mm) + " / " + Fmt("%.1f", tr.acc.mpjpe_mm_max) + " mm | " + Fmt("%.2f", tr.acc.angle_err_deg) + " deg | " +
+          std::to_string(tr.lost) + " | " + Fmt("%.0f", tr.ms_per_frame) + " |\n";
+  }
+  md += "\n## Transfers (figure 6)\n\n";
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    const BenchReport& tr = transfers[i].report;
+    const std::string name = scene.subjects[pairs[i].target].name + "_" + pairs[i].motion->name;
+    md += "### " + scene.subjects[pairs[i].target].name + " performing " + scene.subjects[pairs[i].performer].name + "'s " + pairs[i].motion->name +
+          "\n\n";
+    md += "Videos (performer | rendering): `transfer/" + name + "/transfer_rig0.mp4` (rig camera 0), `transfer/" + name +
+          "/transfer_orbit.mp4` (a viewpoint circling the subject).\n\n";
+    md += "![figure 6: performer (top), rendered from rig camera 0 and the orbiting camera](transfer/" + name + "/figure6.png)\n\n";
+    md += "| figure | value |\n|---|---|\n";
+    md += "| PSNR / SSIM, rig camera 0 | " + Fmt("%.2f", tr.Metric("psnr_db.rig0")) + " dB / " + Fmt("%.3f", tr.Metric("ssim.rig0")) + " |\n";
+    md += "| PSNR / SSIM, orbit | " + Fmt("%.2f", tr.Metric("psnr_db.orbit")) + " dB / " + Fmt("%.3f", tr.Metric("ssim.orbit")) + " |\n";
+    md += "| holes (body pixels no source saw), rig 0 / orbit | " + Fmt("%.4f", tr.Metric("hole_fraction.rig0")) + " / " +
+          Fmt("%.4f", tr.Metric("hole_fraction.orbit")) + " |\n";
+    md += "| rendering, ms a frame (median), rig 0 / orbit | " + Fmt("%.1f", tr.Metric("ms_per_frame.rig0")) + " / " +
+          Fmt("%.1f", tr.Metric("ms_per_frame.orbit")) + " |\n";
+    md += "| planted time | " + Fmt("%.2f", tr.Metric("planted_s")) + " s |\n";
+    md += "| foot skate as captured / retargeted | " + Fmt("%.1f", tr.Metric("foot_skate_mm_s")) + " / " +
+          Fmt("%.1f", tr.Metric("foot_skate_mm_s_retargeted")) + " mm/s |\n\n";
+    if (o.render) md += "![planted-foot travel](transfer/" + name + "/skate.png)\n\n";
+  }
+  md += "## Timings\n\n| step | ms |\n|---|---|\n";
   for (const auto& [k, v] : rep.timings_ms) md += "| " + k + " | " + Fmt("%.1f", v) + " |\n";
+  md += "\n| other figure | value |\n|---|---|\n";
+  md += "| synthetic world, frames per second (" + std::to_string(scene.rig.num_cameras) + " views, in memory) | " +
+        Fmt("%.1f", rep.Metric("synth_frames_per_s")) + " |\n";
+  md += "| cost of effects the scene does not name (pipeline / bare renderer) | " + Fmt("%.3f", rep.Metric("effects_unnamed_overhead")) + " |\n";
+  md += "| true motion, BVH round trip, max joint/site error | " + Fmt("%.3g", rep.Metric("bvh_roundtrip_err_m")) + " m |\n";
   md += "\nFiles:";
   for (const auto& f : files) md += " `" + f + "`";
   md += "\n";

@@ -67,7 +67,7 @@ TransferResult RunTransfer(const TransferOptions& in) {
   TransferOptions o = in;
   if (o.out.empty()) throw Error("transfer: --out is needed");
   if (o.cameras.empty()) throw Error("transfer: --camera: at least one virtual camera");
-  if (o.model_dir.empty()) throw Error("transfer: --model MODELDIR is needed");
+  if (o.model_dir.empty() && !o.truth) throw Error("transfer: --model MODELDIR or --truth is needed");
   if (o.motion.empty()) throw Error("transfer: --motion is needed");
   if (!fs::exists(o.motion)) throw InputError(o.motion.string(), 0, "", "missing");
   if (o.performance_sequence.empty()) o.performance_sequence = o.motion.stem().string();
@@ -77,7 +77,7 @@ TransferResult RunTransfer(const TransferOptions& in) {
   BenchReport& rep = res.report;
   rep.stage = "transfer";
   rep.scene = o.capture.string() + "/" + o.sequence;
-  rep.SetConfig("model", o.model_dir.string());
+  rep.SetConfig("model", o.truth ? std::string("truth") : o.model_dir.string());
   rep.SetConfig("motion", o.motion.string());
   rep.SetConfig("performer_model", o.performer_model.string());
   rep.SetConfig("performance", o.performance.string());
@@ -86,7 +86,7 @@ TransferResult RunTransfer(const TransferOptions& in) {
 
   // 1. The performer's angles on the target's bones (root scaled by the leg lengths): the paper's
   //    transfer, feet sliding; then the same with planted feet kept planted.
-  const body::BodyModel target = body::ReadBodyModel(o.model_dir / "model.yaml");
+  const body::BodyModel target = body::ReadBodyModel(o.truth ? capture::TruthDir(o.capture) / "model.yaml" : o.model_dir / "model.yaml");
   const motion::MotionClip clip = motion::LoadMotion(o.motion);
   const double dt = clip.frame_time_s > 0 ? clip.frame_time_s : 1.0 / 30;
   std::vector<body::Pose> direct = motion::RetargetToModel(clip, target);
@@ -182,6 +182,7 @@ TransferResult RunTransfer(const TransferOptions& in) {
     const std::string name = CameraName(spec);
     RenderJobOptions ro;
     ro.model_dir = o.model_dir;
+    ro.truth = o.truth;
     ro.capture = o.capture;
     ro.sequence = o.sequence;
     ro.motion = o.retarget ? retargeted_bvh : direct_bvh;

@@ -1,11 +1,14 @@
 #pragma once
-// The main job on the built-in synthetic default. It grows with the pipeline; today it generates
-// the paper-setting scene (three subjects, eight cameras at 640x480, turntable, exercises, throw,
-// kung fu), renders a VTK snapshot of a capture folder, puts the subjects side by side from two
-// cameras, writes a video of one sequence, checks the true motion's BVH round trip, models the
-// first subject's turntable (SFSAT, loop closure, refined hull, accuracy against truth), and writes a
-// report (report.md, demo.json) with every figure and timing. Every file lands in one run folder
-// with the configuration that produced it (config.json).
+// The main job on the built-in synthetic default (mmt demo): the paper-setting scene (three
+// subjects, eight cameras at 640x480; turntable, an exercise per joint, throw, kung fu) generated;
+// a kinematic model of every subject (shape from silhouette across time, joints from the
+// exercises) with its accuracy against the truth; meshes of the subjects rendered; subject 2's
+// throw and subject 3's kung fu tracked with their own models; subject 1 rendered throwing and
+// subject 2 doing kung fu (mmt transfer: foot skate measured and removed, rig camera 0 and an
+// orbiting camera, videos beside the performer); report.md and demo.json with every stage's
+// figures and timings. Every file lands in one run folder with the configuration that produced
+// it (config.json, scene.yaml). The quick preset (demo_quick.yaml, one subject) transfers the subject's
+// own motions onto itself, for tests.
 
 #include <filesystem>
 #include <string>
@@ -16,7 +19,7 @@ namespace mmt::pipeline {
 
 struct DemoOptions {
   std::filesystem::path out_dir = "runs/demo";
-  std::filesystem::path scene;   // default: datasets_synthetic/scenes/paper.yaml (quick: quick.yaml)
+  std::filesystem::path scene;   // default: datasets_synthetic/scenes/demo.yaml (quick: demo_quick.yaml)
   bool quick = false;            // the quick scene, for tests
   bool render = true;            // VTK snapshot (needs an X display: xvfb-run -a)
   int threads = 0;
@@ -25,7 +28,8 @@ struct DemoOptions {
 };
 
 struct DemoResult {
-  BenchReport report;            // stage "demo"; metrics include ok, views, bvh_roundtrip_err_m
+  BenchReport report;            // stage "demo"; metrics: ok, minutes_total, mpjpe_mm, psnr_db, foot_skate_mm_s,
+                                 // foot_skate_mm_s_retargeted, per-stage figures
   std::filesystem::path report_md;
 };
 

@@ -22,6 +22,7 @@ namespace mmt::pipeline {
 
 struct TransferOptions {
   std::filesystem::path model_dir;        // target subject: model.yaml, mesh.ply, turntable/
+  bool truth = false;                     // instead: the capture's true model, mesh and source poses (synthetic)
   std::filesystem::path capture;          // target subject's capture (source images)
   std::string sequence = "turntable";     // ... and its sequence
   std::filesystem::path motion;           // the performer's motion (BVH or ASF/AMC)

@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "mmt/core/report.h"
 #include "mmt/pipeline/bench_align.h"
+#include "mmt/pipeline/bench_all.h"
 #include "mmt/pipeline/bench_hull.h"
 #include "mmt/pipeline/bench_mesh.h"
 #include "mmt/pipeline/bench_render.h"
@@ -263,6 +264,30 @@ void AddBenchCommands(CLI::App& app) {
       WriteJson(r, al->json);
       Wrote(al->json);
     }
+  });
+
+  struct AllArgs {
+    pipeline::BenchAllOptions options;
+    std::string out_dir = "docs", benchmarks_md = "docs/benchmarks.md", cache = "runs/cache", model_dir = "runs/bench_model";
+  };
+  auto ba = std::make_shared<AllArgs>();
+  auto* all = bench->add_subcommand("all", "Every stage's bench and sweep: a CSV per stage, VTK charts of accuracy against time, the alignment "
+                                           "strategies side by side, and a summary table in docs/benchmarks.md");
+  all->add_flag("--quick", ba->options.quick, "small scenes and sweeps (for tests)");
+  all->add_option("--stages", ba->options.stages, "stages, comma-separated (default: motion,synth,hull,align,model,track,mesh,render)")->delimiter(',');
+  all->add_option("--out-dir", ba->out_dir, "sweeps (CSV), charts (images/), per-stage JSON")->capture_default_str();
+  all->add_option("--benchmarks-md", ba->benchmarks_md, "the Markdown file whose bench-all block receives the summary")->capture_default_str();
+  all->add_option("--cache", ba->cache, "where synthesised captures are kept between runs")->capture_default_str();
+  all->add_option("--model-dir", ba->model_dir, "estimated models, <dir>/<scene>/<subject> (built when missing)")->capture_default_str();
+  all->add_option("--threads", ba->options.threads, "worker threads (0: all)")->capture_default_str();
+  all->callback([ba] {
+    ba->options.out_dir = ba->out_dir;
+    ba->options.benchmarks_md = ba->benchmarks_md;
+    ba->options.cache = ba->cache;
+    ba->options.model_dir = ba->model_dir;
+    const pipeline::BenchAllResult r = pipeline::BenchAll(ba->options);
+    std::printf("%s", r.summary_md.c_str());
+    for (const auto& w : r.written) Wrote(w.string());
   });
 }
 

@@ -1,0 +1,36 @@
+#pragma once
+// `mmt bench all`: every stage's bench with its sweep, one CSV per stage and VTK charts (PNG) of
+// accuracy against time (strategies as curves where a stage has strategies), the alignment
+// strategies side by side, and a summary table of every stage's headline figures written into
+// docs/benchmarks.md between the markers "<!-- bench all: begin -->" and "<!-- bench all: end -->".
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "mmt/core/report.h"
+
+namespace mmt::pipeline {
+
+struct BenchAllOptions {
+  bool quick = false;                             // small scenes and sweeps (for tests)
+  std::filesystem::path out_dir = "docs";         // <stage>_sweep.csv, images/<stage>_sweep.png, alignment_table.md
+  std::filesystem::path benchmarks_md = "docs/benchmarks.md";  // the summary goes in here
+  std::filesystem::path cache = "runs/cache";
+  std::filesystem::path model_dir = "runs/bench_model";
+  std::vector<std::string> stages;                // empty: motion synth hull align model track mesh render
+  int threads = 0;
+};
+
+struct BenchAllResult {
+  std::vector<BenchReport> reports;   // one per stage run, in order
+  std::string summary_md;             // the table written into benchmarks_md
+  std::vector<std::filesystem::path> written;
+};
+
+BenchAllResult BenchAll(const BenchAllOptions& options);
+
+// Replaces the text between the bench-all markers of `md` (appends the block when absent).
+std::string ReplaceBenchAllBlock(const std::string& md, const std::string& block);
+
+}  // namespace mmt::pipeline

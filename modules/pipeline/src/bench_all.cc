@@ -1,0 +1,241 @@
+#include "mmt/pipeline/bench_all.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "mmt/core/atomic_file.h"
+#include "mmt/core/error.h"
+#include "mmt/core/text.h"
+#include "mmt/core/timer.h"
+#include "mmt/pipeline/bench_align.h"
+#include "mmt/pipeline/bench_hull.h"
+#include "mmt/pipeline/bench_mesh.h"
+#include "mmt/pipeline/bench_model.h"
+#include "mmt/pipeline/bench_motion.h"
+#include "mmt/pipeline/bench_render.h"
+#include "mmt/pipeline/bench_synth.h"
+#include "mmt/pipeline/bench_track.h"
+#include "mmt/synth/scene.h"
+
+namespace mmt::pipeline {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kBegin = "<!-- bench all: begin -->";
+constexpr const char* kEnd = "<!-- bench all: end -->";
+
+std::string Fmt(double v) {
+  if (std::isnan(v)) return "-";
+  char b[64];
+  std::snprintf(b, sizeof(b), std::abs(v) >= 1000 ? "%.0f" : "%.3g", v);
+  return b;
+}
+
+// The headline figures of each stage: (key, what it is).
+struct Headline {
+  const char* stage;
+  std::vector<std::pair<const char*, const char*>> accuracy, time;
+  const char* sweep;  // its sweep's CSV (none: "")
+};
+
+const std::vector<Headline>& Headlines() {
+  static const std::vector<Headline> h = {
+      {"motion", {{"hinge_residual_deg_mean", "hinge residual, deg"}}, {{"read_mb_per_s", "read MB/s"}, {"retarget_us_per_frame", "retarget us/frame"}}, ""},
+      {"synth", {{"effects_unnamed_overhead", "unnamed effects' cost (ratio)"}}, {{"frames_per_s", "frames/s"}}, ""},
+      {"hull", {{"hull_iou", "one frame's IoU"}, {"refined_iou", "refined IoU"}, {"rot_err_deg_mean", "turntable rotation error, deg"}},
+       {{"hull_ms", "one hull, ms"}}, "hull_voxel_sweep.csv"},
+      {"align", {{"csp.rot_err_deg_mean", "CSP rotation error, deg"}, {"icp_plane.rot_err_deg_mean", "ICP point-to-plane, deg"}},
+       {{"csp.ms_per_pair", "CSP ms/pair"}, {"icp_plane.ms_per_pair", "ICP ms/pair"}}, "alignment_table.csv"},
+      {"model", {{"joint_err_mm_mean", "joint error, mm"}, {"hinge_err_deg_mean", "hinge axis, deg"}, {"label_accuracy", "labels right"}},
+       {{"ms_total", "model, ms"}}, "model_sweep.csv"},
+      {"track", {{"mpjpe_mm", "MPJPE, mm"}, {"angle_err_deg", "joint angles, deg"}}, {{"ms_per_frame", "ms/frame"}}, "track_sweep.csv"},
+      {"mesh", {{"dist_mm_mean", "distance mean, mm"}, {"dist_mm_max", "distance max, mm"}}, {{"ms_total", "mesh, ms"}}, "mesh_sweep.csv"},
+      {"render", {{"psnr_db", "PSNR, dB"}, {"ssim", "SSIM"}, {"psnr_voxel_db", "voxel baseline, dB"}},
+       {{"ms_per_frame", "ms/frame"}, {"reference_ms_per_frame", "reference ms/frame"}}, ""},
+  };
+  return h;
+}
+
+}  // namespace
+
+std::string ReplaceBenchAllBlock(const std::string& md, const std::string& block) {
+  const std::string full = std::string(kBegin) + "\n" + block + kEnd;
+  const size_t a = md.find(kBegin), b = md.find(kEnd);
+  if (a == std::string::npos || b == std::string::npos || b < a) return md + (md.empty() || md.back() == '\n' ? "" : "\n") + "\n" + full + "\n";
+  return md.substr(0, a) + full + md.substr(b + std::string(kEnd).size());
+}
+
+BenchAllResult BenchAll(const BenchAllOptions& o) {
+  std::vector<std::string> stages = o.stages;
+  if (stages.empty()) stages = {"motion", "synth", "hull", "align", "model", "track", "mesh", "render"};
+  for (const auto& s : stages) {
+    bool known = false;
+    for (const auto& h : Headlines()) known = known || s == h.stage;
+    if (!known) throw Error("bench all: unknown stage '" + s + "' (motion, synth, hull, align, model, track, mesh, render)");
+  }
+  const fs::path scene = synth::DefaultScenePath(o.quick ? "quick" : "paper");
+  // The quick model scene has exercises the joint search can follow (12 frames, 80 degrees).
+  const fs::path model_scene = synth::DefaultScenePath(o.quick ? "demo_quick" : "paper");
+  fs::create_directories(o.out_dir);
+  BenchAllResult res;
+  std::vector<double> stage_ms;
+  for (const auto& s : stages) {
+    std::printf("bench all: %s\n", s.c_str());
+    std::fflush(stdout);
+    Timer t;
+    BenchReport r;
+    if (s == "motion") {
+      BenchMotionOptions b;
+      b.scene = scene;
+      b.repeats = o.quick ? 1 : 5;
+      r = BenchMotion(b);
+    } else if (s == "synth") {
+      BenchSynthOptions b;
+      b.scene = scene;
+      b.frames = o.quick ? 2 : 10;
+      b.repeats = o.quick ? 1 : 5;
+      b.threads = o.threads;
+      r = BenchSynth(b);
+    } else if (s == "hull") {
+      BenchHullOptions b;
+      b.scene = scene;
+      b.cache = o.cache;
+      b.sweep_dir = o.out_dir;
+      b.threads = o.threads;
+      b.progress = false;
+      if (o.quick) {
+        b.sweep_voxels_m = {0.04, 0.02};
+        b.sweep_pairs = 2;
+        b.repeats = 1;
+      }
+      r = BenchHull(b);
+    } else if (s == "align") {
+      BenchAlignOptions b;
+      b.scene = scene;
+      b.cache = o.cache;
+      b.pairs = o.quick ? 2 : 10;
+      b.table = o.out_dir / "alignment_table.md";
+      b.threads = o.threads;
+      b.progress = false;
+      r = BenchAlign(b);
+    } else if (s == "model") {
+      BenchModelOptions b;
+      b.scene = model_scene;
+      b.cache = o.cache;
+      b.model_dir = o.model_dir;
+      b.sweep_dir = o.out_dir;
+      b.threads = o.threads;
+      b.progress = false;
+      if (o.quick) {
+        b.effects_scene = "none";
+        b.subjects = {"subject1"};
+        b.build.exercise.search_deg = 80;
+        b.build.exercise.alternations = 1;
+        b.build.exercise.base_points = 400;
+        b.build.exercise.moving_points = 60;
+        b.build.exercise.solver_iterations = 8;
+        b.build.turntable.refined_voxel_m = 0.008;
+        b.sweep_voxels_m = {0.01};
+        b.sweep_points = {};
+        b.sweep_iterations = {};
+      }
+      r = BenchModel(b);
+    } else if (s == "track") {
+      BenchTrackOptions b;
+      b.scene = scene;
+      b.cache = o.cache;
+      b.model_dir = o.model_dir;
+      b.sweep_dir = o.out_dir;
+      b.threads = o.threads;
+      b.progress = false;
+      if (o.quick) {
+        b.effects_scene = "none";
+        b.estimated = false;
+        b.subjects = {"subject1"};
+        b.motions = {"throw"};
+        b.sweep_strategies = {"hierarchical", "all_at_once"};
+        b.sweep_iterations = {2};
+        b.sweep_points = {300};
+        b.sweep_scales = {0.5};
+        b.sweep_frames = 4;
+      }
+      r = BenchTrack(b);
+    } else if (s == "mesh") {
+      BenchMeshOptions b;
+      b.scene = scene;
+      b.cache = o.cache;
+      b.model_dir = o.model_dir;
+      b.sweep_dir = o.out_dir;
+      b.threads = o.threads;
+      b.progress = false;
+      if (o.quick) {
+        b.voxel_m = 0.01;
+        b.surface.target_edge_m = 0.02;
+        b.sweep_edges_m = {0.03};
+        b.sweep_smoothing = {};
+        b.sweep_angle_area = {};
+        b.sweep_remesh = {};
+        b.sweep_pre_collapse = {};
+        b.sweep_blur = {};
+      }
+      r = BenchMesh(b);
+    } else if (s == "render") {
+      BenchRenderOptions b;
+      b.scene = scene;
+      b.cache = o.cache;
+      b.model_dir = o.model_dir;
+      b.frames = o.quick ? 2 : 4;
+      b.source_frames = o.quick ? 6 : 30;
+      b.figure_dir = o.out_dir;
+      b.threads = o.threads;
+      r = BenchRender(b);
+    }
+    if (r.stage.empty()) r.stage = s;
+    stage_ms.push_back(t.ElapsedMs());
+    const fs::path json = o.out_dir / ("bench_" + s + ".json");
+    WriteJson(r, json);
+    res.written.push_back(json);
+    res.reports.push_back(std::move(r));
+  }
+
+  // The summary: a row per stage, its headline accuracy and time, its sweep.
+  std::ostringstream md, csv;
+  md << "Summary of `mmt bench all" << (o.quick ? " --quick" : "") << "` (scenes " << scene.filename().string()
+     << (model_scene != scene ? " and " + model_scene.filename().string() + " for the models" : std::string()) << "; one run, figures as measured):\n\n";
+  md << "| stage | accuracy | time | sweep | bench time |\n|---|---|---|---|---|\n";
+  csv << "stage,key,value\n";
+  for (size_t i = 0; i < stages.size(); ++i) {
+    const BenchReport& r = res.reports[i];
+    const Headline* h = nullptr;
+    for (const auto& x : Headlines())
+      if (stages[i] == x.stage) h = &x;
+    std::string acc, tim;
+    for (const auto& [k, what] : h->accuracy) {
+      acc += (acc.empty() ? "" : "; ") + std::string(what) + " " + Fmt(r.Metric(k));
+      csv << stages[i] << "," << k << "," << r.Metric(k) << "\n";
+    }
+    for (const auto& [k, what] : h->time) {
+      tim += (tim.empty() ? "" : "; ") + std::string(what) + " " + Fmt(r.Metric(k));
+      csv << stages[i] << "," << k << "," << r.Metric(k) << "\n";
+    }
+    std::string sweep = "-";
+    if (*h->sweep && fs::exists(o.out_dir / h->sweep)) {
+      sweep = std::string("`") + h->sweep + "`";
+      const std::string png = fs::path(h->sweep).stem().string() + ".png";
+      if (fs::exists(o.out_dir / "images" / png)) sweep += ", `images/" + png + "`";
+    }
+    md << "| " << stages[i] << " | " << acc << " | " << tim << " | " << sweep << " | " << Fmt(stage_ms[i] / 1000) << " s |\n";
+  }
+  res.summary_md = md.str();
+  WriteFileAtomic(o.out_dir / "bench_all_summary.csv", csv.str());
+  res.written.push_back(o.out_dir / "bench_all_summary.csv");
+  const std::string old = fs::exists(o.benchmarks_md) ? ReadTextFile(o.benchmarks_md) : std::string();
+  WriteFileAtomic(o.benchmarks_md, ReplaceBenchAllBlock(old, res.summary_md));
+  res.written.push_back(o.benchmarks_md);
+  return res;
+}
+
+}  // namespace mmt::pipeline

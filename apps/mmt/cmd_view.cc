@@ -225,6 +225,18 @@ viz::ViewCamera RenderGridCamera() {
 
 }  // namespace
 
+viz::HullView MeshViewOfFrame(const fs::path& mesh, const std::string& motion, int frame, std::string* title) {
+  MeshViewArgs m;
+  m.mesh = mesh;
+  m.motion = motion;
+  m.motion_frame = frame;
+  return BuildMeshViewFromFiles(m, title);
+}
+
+// A run folder of mmt demo (cmd_view_run.cc).
+bool IsRunFolder(const fs::path& dir);
+void ViewRunFolder(const fs::path& dir, const std::string& transfer, int frame, const std::string& snapshot, int width, int height);
+
 void AddViewCommand(CLI::App& app) {
   struct Args {
     viz::CaptureViewOptions options;
@@ -234,8 +246,9 @@ void AddViewCommand(CLI::App& app) {
     MeshViewArgs mesh_args;
   };
   auto a = std::make_shared<Args>();
-  auto* c = app.add_subcommand("view", "Inspect a capture folder (rig, surface, skeleton, images) or a model folder (parts, joints, hinge axes) in VTK");
-  c->add_option("DIR", a->dir, "capture folder, model folder (model.yaml, parts.ply: mmt model build), a mesh.ply (mmt mesh), or a render folder (mmt render)")->required();
+  auto* c = app.add_subcommand("view", "Inspect a capture, model, mesh, render or run folder in VTK");
+  c->add_option("DIR", a->dir, "capture folder, model folder (model.yaml, parts.ply: mmt model build), a mesh.ply (mmt mesh), a render folder (mmt render), "
+                           "or a run folder (mmt demo: --sequence picks the transfer, e.g. subject1_throw)")->required();
   c->add_option("--sequence", a->options.sequence, "sequence to show (default: the turntable, else the first)");
   c->add_option("--frame", a->options.frame, "frame to show (of the sequence, or of --motion)")->capture_default_str();
   c->add_flag("--no-images", a->no_images, "leave out the images on the camera frusta");
@@ -248,6 +261,10 @@ void AddViewCommand(CLI::App& app) {
   c->callback([a] {
     const int h = a->width * 7 / 10;
     const fs::path dir(a->dir);
+    if (IsRunFolder(dir)) {
+      ViewRunFolder(dir, a->options.sequence, a->options.frame, a->snapshot, a->width, h);
+      return;
+    }
     if (fs::exists(dir / "render.json")) {
       const RenderFolder rf = OpenRenderFolder(dir);
       if (rf.frames <= 0) throw InputError((dir / "render.json").string(), 0, "metrics.frames", "no frames");

@@ -1,0 +1,61 @@
+// 004 - Joints from the exercise sequences.
+//
+// With the turntable's refined shape in hand, the subject moves one joint at a time. Shape from
+// silhouette across time for articulated objects (the paper's [5]) aligns the still rest of the
+// body and the moving part separately in every frame, segments the surface points between them
+// by which motion explains each point's silhouettes and colours better, and solves for the joint
+// centre the two motions share (for elbows and knees also the hinge axis). Alternating
+// segmentation and alignment converges in a few rounds. The eight joints and the labelled shape
+// make the 9-part, 22-DOF kinematic model.
+//
+// It runs `pipeline::BenchModel` (`mmt bench model`) on the scene's first subject: every joint's
+// centre against the truth, hinge axes, labels, and the time; with the sweep (full size) of voxel
+// size, points and iterations written here as model_sweep.csv and images/model_sweep.png.
+//
+// Usage: notebook_004_joint_estimation --out DIR [--quick]
+
+#include "../common/notebook.h"
+#include "mmt/pipeline/bench_model.h"
+
+using namespace mmt;
+
+int main(int argc, char** argv) {
+  const nb::Args a = nb::Parse(argc, argv, "runs/notebooks/004_joint_estimation");
+  try {
+    pipeline::BenchModelOptions o;
+    o.effects_scene = "none";
+    o.subjects = {"subject1"};
+    o.model_dir = a.out / "models";
+    o.progress = false;
+    if (a.quick) {
+      // The main job's quick scene: 12-frame exercises (so the search spans 80 degrees a frame),
+      // one segmentation round, fewer points and iterations, an 8 mm refined hull.
+      o.scene = nb::Scene("demo_quick");
+      o.build.exercise.search_deg = 80;
+      o.build.exercise.alternations = 1;
+      o.build.exercise.base_points = 400;
+      o.build.exercise.moving_points = 60;
+      o.build.exercise.solver_iterations = 8;
+      o.build.turntable.refined_voxel_m = 0.008;
+    } else {
+      o.scene = nb::Scene("paper");
+      o.sweep_dir = a.out;
+    }
+    const BenchReport r = pipeline::BenchModel(o);
+    std::string md = "# 004 Joints from the exercise sequences\n\n";
+    md += "Scene `" + o.scene.string() + "`, subject1: the turntable's shape, then each of the eight exercises.\n\n";
+    md += "| figure | value |\n|---|---|\n";
+    md += "| joint centre error, mean / max | " + nb::Fmt("%.1f", r.Metric("joint_err_mm_mean")) + " / " + nb::Fmt("%.1f", r.Metric("joint_err_mm_max")) + " mm |\n";
+    md += "| hinge axis error, mean | " + nb::Fmt("%.2f", r.Metric("hinge_err_deg_mean")) + " deg |\n";
+    md += "| surface points labelled as the truth | " + nb::Fmt("%.4f", r.Metric("label_accuracy")) + " |\n";
+    md += "| time (turntable and eight exercises) | " + nb::Fmt("%.0f", r.Metric("ms_total") / 1000) + " s |\n\n";
+    md += "Per joint:\n\n" + nb::MetricsTable(r, "subject1.joint_err_mm.") + "\n" + nb::MetricsTable(r, "subject1.hinge_err_deg.") + "\n";
+    if (!a.quick) md += "![accuracy against time](images/model_sweep.png)\n\n" + nb::CsvTable(a.out / "model_sweep.csv") + "\n";
+    md += "The model folder: `models/" + o.scene.stem().string() + "/subject1/` (open it with `mmt view`).\n";
+    nb::WriteReport(a, md);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "notebook 004: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -15,6 +15,7 @@
 #include "../support/realdata.h"
 #include "../support/temp_dir.h"
 #include "mmt/body/exercise.h"
+#include "mmt/body/model_io.h"
 #include "mmt/capture/rig.h"
 #include "mmt/model/kinematic.h"
 #include "mmt/hull/hull_io.h"
@@ -504,6 +505,112 @@ TEST(Cli, RenderAndBenchRender) {
                                    " --out " + (dir / "bad2").string());
   EXPECT_EQ(nomesh.code, 1);
   EXPECT_NE(nomesh.out.find("model.yaml"), std::string::npos) << nomesh.out;
+}
+
+// The main job's quick preset end to end: every stage runs and writes its files, demo.json has the
+// issue's keys; mmt view opens the run folder; mmt transfer on the run's model measures the foot
+// skate of a motion whose feet slide by a known amount, and retargeting removes it.
+TEST(Cli, DemoQuickTransferAndRunView) {
+  testing::TempDir dir;
+  const auto run = dir / "run";
+  const CommandResult d = Mmt("demo --quick --out " + run.string() + " --json " + (dir / "d.json").string());
+  ASSERT_EQ(d.code, 0) << d.out;
+  const auto j = nlohmann::json::parse(ReadTextFile(dir / "d.json"));
+  ASSERT_TRUE(HasNumericMetrics(j, {"ok", "minutes_total", "mpjpe_mm", "psnr_db", "foot_skate_mm_s", "foot_skate_mm_s_retargeted"}));
+  EXPECT_EQ(j["metrics"]["ok"].get<double>(), 1.0);
+  EXPECT_LT(j["metrics"]["mpjpe_mm"].get<double>(), 150.0);  // 8 cameras at 256x192: coarse, but tracked
+  EXPECT_GT(j["metrics"]["psnr_db"].get<double>(), 15.0);
+  for (const char* f : {"config.json", "scene.yaml", "report.md", "demo.json", "subjects.png", "model/subject1/model.yaml", "model/subject1/mesh.ply",
+                        "track/subject1_throw.bvh", "track/subject1_kungfu.bvh", "transfer/subject1_throw/transfer_rig0.mp4",
+                        "transfer/subject1_throw/transfer_orbit.mp4", "transfer/subject1_throw/figure6.png", "transfer/subject1_kungfu/motion_retargeted.bvh",
+                        "transfer/subject1_kungfu/render_orbit/render.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(run / f)) << f;
+  }
+  EXPECT_GT(std::filesystem::file_size(run / "transfer/subject1_throw/transfer_rig0.mp4"), 0u);
+  const auto cfg = nlohmann::json::parse(ReadTextFile(run / "config.json"));
+  EXPECT_TRUE(cfg.contains("reproduce"));
+  EXPECT_NE(ReadTextFile(run / "report.md").find("figure6.png"), std::string::npos);
+
+  // mmt view of the run folder, headless; a transfer it does not have is refused by name.
+  const auto snap = dir / "run.png";
+  const CommandResult v = Mmt("view " + run.string() + " --sequence subject1_throw --frame 2 --snapshot " + snap.string() + " --size 900");
+  ASSERT_EQ(v.code, 0) << v.out;
+  const cv::Mat img = cv::imread(snap.string());
+  ASSERT_FALSE(img.empty());
+  EXPECT_EQ(img.cols, 900);
+  const CommandResult bad = Mmt("view " + run.string() + " --sequence subject9_walk --snapshot " + (dir / "x.png").string());
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.out.find("subject9_walk"), std::string::npos) << bad.out;
+
+  // A performer swaying sideways on rigid legs: its feet slide with the root, 3 cm either way at
+  // 0.5 Hz, while low and slow (planted by the contact test). Played on the run's estimated model of
+  // the same subject (proportions within a few cm) the feet slide at about the root's mean speed,
+  // 4 A f = 60 mm/s; retargeted, they must stay put.
+  const auto truth = run / "captures" / "subject1" / "truth";
+  const body::BodyModel performer = body::ReadBodyModel(truth / "model.yaml");
+  std::vector<body::Pose> sway;
+  const double fps = 30, amp = 0.03, hz = 0.5;
+  for (int f = 0; f < 60; ++f) {
+    body::Pose p = body::RestPose(performer);
+    p[0] += amp * std::sin(2 * M_PI * hz * f / fps);
+    sway.push_back(p);
+  }
+  const auto bvh = dir / "sway.bvh";
+  motion::WriteBvh(motion::ModelMotionToClip(performer, sway, 1.0 / fps), bvh);
+  const auto tout = dir / "transfer";
+  const CommandResult t = Mmt("transfer --model " + (run / "model" / "subject1").string() + " --source " + (run / "captures" / "subject1" / "turntable").string() +
+                              " --motion " + bvh.string() + " --performer-model " + truth.string() + " --camera rig:0 --frames 60 --no-charts --out " + tout.string());
+  ASSERT_EQ(t.code, 0) << t.out;
+  const auto tj = nlohmann::json::parse(ReadTextFile(tout / "transfer.json"));
+  ASSERT_TRUE(HasNumericMetrics(tj, {"foot_skate_mm_s", "foot_skate_mm_s_retargeted", "planted_s"}));
+  EXPECT_GT(tj["metrics"]["planted_s"].get<double>(), 3.0);  // both feet, nearly the whole 2 s
+  EXPECT_NEAR(tj["metrics"]["foot_skate_mm_s"].get<double>(), 4 * amp * hz * 1000, 15.0);
+  EXPECT_LT(tj["metrics"]["foot_skate_mm_s_retargeted"].get<double>(), 0.5 * tj["metrics"]["foot_skate_mm_s"].get<double>());
+  EXPECT_LT(tj["metrics"]["foot_skate_mm_s_retargeted"].get<double>(), 10.0);
+  EXPECT_TRUE(std::filesystem::exists(tout / "render_rig0" / "video.mp4"));
+  const CommandResult missing = Mmt("transfer --model " + (dir / "none").string() + " --source " + (run / "captures" / "subject1" / "turntable").string() +
+                                    " --motion " + bvh.string() + " --out " + (dir / "t2").string());
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_NE(missing.out.find("model.yaml"), std::string::npos) << missing.out;
+}
+
+// mmt bench all at its quick size: every stage's JSON, the sweeps' CSVs and charts, the alignment
+// table, and the summary block in the Markdown file (replaced, not appended, on a second run).
+TEST(Cli, BenchAllQuick) {
+  testing::TempDir dir;
+  const auto docs = dir / "docs";
+  const auto md = dir / "benchmarks.md";
+  WriteFileAtomic(md, "# Benchmarks\n\nText before.\n");
+  const std::string common = " --out-dir " + docs.string() + " --benchmarks-md " + md.string() + " --cache " + (dir / "cache").string() +
+                             " --model-dir " + (dir / "models").string();
+  const CommandResult r = Mmt("bench all --quick" + common);
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* stage : {"motion", "synth", "hull", "align", "model", "track", "mesh", "render"}) {
+    const auto j = nlohmann::json::parse(ReadTextFile(docs / ("bench_" + std::string(stage) + ".json")));
+    EXPECT_FALSE(j["metrics"].empty()) << stage;
+  }
+  for (const char* f : {"hull_voxel_sweep.csv", "model_sweep.csv", "track_sweep.csv", "mesh_sweep.csv", "alignment_table.md", "bench_all_summary.csv",
+                        "images/hull_voxel_sweep.png", "images/track_sweep.png", "images/render_fig5.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(docs / f)) << f;
+  }
+  const auto render = nlohmann::json::parse(ReadTextFile(docs / "bench_render.json"));
+  EXPECT_GT(render["metrics"]["psnr_db"].get<double>(), render["metrics"]["psnr_voxel_db"].get<double>());
+  const std::string text = ReadTextFile(md);
+  EXPECT_EQ(text.rfind("# Benchmarks\n\nText before.\n", 0), 0u);
+  EXPECT_NE(text.find("| track |"), std::string::npos) << text;
+  // Again, one stage: the block is replaced, the rest of the file kept.
+  const CommandResult again = Mmt("bench all --quick --stages synth" + common);
+  ASSERT_EQ(again.code, 0) << again.out;
+  const std::string text2 = ReadTextFile(md);
+  size_t blocks = 0;
+  for (size_t p = text2.find("<!-- bench all: begin -->"); p != std::string::npos; p = text2.find("<!-- bench all: begin -->", p + 1)) ++blocks;
+  EXPECT_EQ(blocks, 1u);
+  EXPECT_EQ(text2.find("| track |"), std::string::npos);
+  EXPECT_NE(text2.find("| synth |"), std::string::npos);
+  EXPECT_NE(text2.find("Text before."), std::string::npos);
+  const CommandResult bad = Mmt("bench all --stages hull,warp" + common);
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.out.find("warp"), std::string::npos) << bad.out;
 }
 
 }  // namespace

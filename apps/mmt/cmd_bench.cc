@@ -268,7 +268,7 @@ void AddBenchCommands(CLI::App& app) {
 
   struct AllArgs {
     pipeline::BenchAllOptions options;
-    std::string out_dir = "docs", benchmarks_md = "docs/benchmarks.md", cache = "runs/cache", model_dir = "runs/bench_model";
+    std::string out_dir = "docs/bench_all", benchmarks_md = "docs/benchmarks.md", cache = "runs/cache", model_dir = "runs/bench_model";
   };
   auto ba = std::make_shared<AllArgs>();
   auto* all = bench->add_subcommand("all", "Every stage's bench and sweep: a CSV per stage, VTK charts of accuracy against time, the alignment "

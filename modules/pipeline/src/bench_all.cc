@@ -124,6 +124,7 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
     } else if (s == "model") {
       BenchModelOptions b;
       b.scene = model_scene;
+      b.effects_scene = "none";
       b.cache = o.cache;
       b.model_dir = o.model_dir;
       b.sweep_dir = o.out_dir;
@@ -146,6 +147,7 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
     } else if (s == "track") {
       BenchTrackOptions b;
       b.scene = scene;
+      b.effects_scene = "none";
       b.cache = o.cache;
       b.model_dir = o.model_dir;
       b.sweep_dir = o.out_dir;
@@ -223,9 +225,13 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
     }
     std::string sweep = "-";
     if (*h->sweep && fs::exists(o.out_dir / h->sweep)) {
-      sweep = std::string("`") + h->sweep + "`";
+      // Paths as the Markdown file sees them.
+      std::error_code ec;
+      fs::path rel = fs::relative(o.out_dir, o.benchmarks_md.parent_path().empty() ? fs::path(".") : o.benchmarks_md.parent_path(), ec);
+      if (ec || rel.empty()) rel = o.out_dir;
+      sweep = "`" + (rel / h->sweep).string() + "`";
       const std::string png = fs::path(h->sweep).stem().string() + ".png";
-      if (fs::exists(o.out_dir / "images" / png)) sweep += ", `images/" + png + "`";
+      if (fs::exists(o.out_dir / "images" / png)) sweep += ", ![" + std::string(h->stage) + " sweep](" + (rel / "images" / png).string() + ")";
     }
     md << "| " << stages[i] << " | " << acc << " | " << tim << " | " << sweep << " | " << Fmt(stage_ms[i] / 1000) << " s |\n";
   }

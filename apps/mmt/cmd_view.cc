@@ -144,6 +144,45 @@ bool MeshFromVirtualCamera(const RenderFolder& rf, int frame, Image8* out) {
   return true;
 }
 
+}  // namespace
+
+// Six images of one size in a 2 x 3 grid (seen by GridCamera), a title and a legend line below.
+viz::Scene ImageGridScene(const std::vector<const Image8*>& tiles, const std::string& title, const std::string& legend) {
+  viz::Scene s;
+  s.background = Eigen::Vector3d(0.15, 0.15, 0.17);
+  const double tw = 1.0, th = tw * tiles.front()->height / tiles.front()->width, gap = 0.05;
+  for (size_t t = 0; t < tiles.size(); ++t) {
+    const double x0 = (t % 3) * (tw + gap), z0 = -static_cast<double>(t / 3) * (th + gap);
+    viz::ImageQuad q;
+    q.corners = {Eigen::Vector3d(x0, 0, z0), Eigen::Vector3d(x0 + tw, 0, z0), Eigen::Vector3d(x0 + tw, 0, z0 - th), Eigen::Vector3d(x0, 0, z0 - th)};
+    q.width = tiles[t]->width;
+    q.height = tiles[t]->height;
+    q.rgb = tiles[t]->data;
+    s.images.push_back(std::move(q));
+  }
+  viz::TextLabel l;
+  l.color = Eigen::Vector3d(0.95, 0.95, 0.95);
+  l.size_pt = 14;
+  l.text = title;
+  l.y_px = 34;
+  s.labels.push_back(l);
+  l.text = legend;
+  l.y_px = 10;
+  s.labels.push_back(l);
+  return s;
+}
+
+viz::ViewCamera GridCamera() {
+  viz::ViewCamera c;
+  c.target = Eigen::Vector3d(1.55, 0, -0.80);
+  c.eye = c.target + Eigen::Vector3d(0, -3.3, 0);
+  c.up = Eigen::Vector3d::UnitZ();
+  c.view_angle_deg = 40;
+  return c;
+}
+
+namespace {
+
 // `mesh_tiles` (optional): the VTK mesh tiles made beforehand (an interactive window is open while
 // frames play, so no offscreen window is made then).
 viz::Scene RenderFrameScene(const RenderFolder& rf, int frame, const std::vector<Image8>* mesh_tiles = nullptr) {
@@ -179,49 +218,20 @@ viz::Scene RenderFrameScene(const RenderFolder& rf, int frame, const std::vector
     if (holes.data[p]) hole_rgb.data[3 * p + 0] = 255;
     else if (on_body) for (int c = 0; c < 3; ++c) hole_rgb.data[3 * p + c] = 90;
   }
-  viz::Scene s;
-  s.background = Eigen::Vector3d(0.15, 0.15, 0.17);
-  const double tw = 1.0, th = tw * h / w, gap = 0.05;
-  const Image8* tiles[6] = {&render, &truth, &error, &prov_rgb, vtk_mesh ? &mesh_tile : &parts, &hole_rgb};
-  for (int t = 0; t < 6; ++t) {
-    const double x0 = (t % 3) * (tw + gap), z0 = -(t / 3) * (th + gap);
-    viz::ImageQuad q;
-    q.corners = {Eigen::Vector3d(x0, 0, z0), Eigen::Vector3d(x0 + tw, 0, z0), Eigen::Vector3d(x0 + tw, 0, z0 - th), Eigen::Vector3d(x0, 0, z0 - th)};
-    q.width = w;
-    q.height = h;
-    q.rgb = tiles[t]->data;
-    s.images.push_back(std::move(q));
-  }
-  viz::TextLabel l;
-  l.color = Eigen::Vector3d(0.95, 0.95, 0.95);
-  l.size_pt = 14;
-  char line[256];
   std::string psnr;
   if (rf.metrics.contains("psnr_db.frame" + std::to_string(frame))) {
     char b[48];
     std::snprintf(b, sizeof(b), ", PSNR %.2f dB", rf.metrics["psnr_db.frame" + std::to_string(frame)].get<double>());
     psnr = b;
   }
+  char line[256];
   std::snprintf(line, sizeof(line), "%s frame %d of %d%s", rf.dir.filename().string().c_str(), frame, rf.frames, psnr.c_str());
-  l.text = line;
-  l.y_px = 34;
-  s.labels.push_back(l);
-  l.text = std::string("top: render | truth") + (has_truth ? "" : " (none: not a synthetic capture)") +
-           " | error x4 on the body (viridis);  bottom: provenance (camera colour, darker = earlier frame) | mesh by part" +
-           (vtk_mesh ? std::string(" (VTK, from the virtual camera)") : std::string(" (item buffer)")) + " | holes (red)";
-  l.y_px = 10;
-  s.labels.push_back(l);
-  return s;
+  const std::string legend = std::string("top: render | truth") + (has_truth ? "" : " (none: not a synthetic capture)") +
+                             " | error x4 on the body (viridis);  bottom: provenance (camera colour, darker = earlier frame) | mesh by part" +
+                             (vtk_mesh ? std::string(" (VTK, from the virtual camera)") : std::string(" (item buffer)")) + " | holes (red)";
+  return ImageGridScene({&render, &truth, &error, &prov_rgb, vtk_mesh ? &mesh_tile : &parts, &hole_rgb}, line, legend);
 }
 
-viz::ViewCamera RenderGridCamera() {
-  viz::ViewCamera c;
-  c.target = Eigen::Vector3d(1.55, 0, -0.80);
-  c.eye = c.target + Eigen::Vector3d(0, -3.3, 0);
-  c.up = Eigen::Vector3d::UnitZ();
-  c.view_angle_deg = 40;
-  return c;
-}
 
 }  // namespace
 
@@ -272,7 +282,7 @@ void AddViewCommand(CLI::App& app) {
         if (a->options.frame < 0 || a->options.frame >= rf.frames) {
           throw InputError((dir / "render.json").string(), 0, "--frame", std::to_string(a->options.frame) + " is outside its " + std::to_string(rf.frames) + " frames");
         }
-        viz::RenderSnapshot(RenderFrameScene(rf, a->options.frame), RenderGridCamera(), a->width, h, a->snapshot);
+        viz::RenderSnapshot(RenderFrameScene(rf, a->options.frame), GridCamera(), a->width, h, a->snapshot);
         Wrote(a->snapshot);
       } else {
         std::vector<Image8> tiles(rf.frames);
@@ -282,7 +292,7 @@ void AddViewCommand(CLI::App& app) {
           progress.Advance();
         }
         progress.Finish();
-        viz::PlayInteractive([&rf, &tiles](int i) { return RenderFrameScene(rf, i, &tiles); }, rf.frames, 10.0, RenderGridCamera(), a->width, h,
+        viz::PlayInteractive([&rf, &tiles](int i) { return RenderFrameScene(rf, i, &tiles); }, rf.frames, 10.0, GridCamera(), a->width, h,
                              "mmt view: " + dir.string());
       }
       return;

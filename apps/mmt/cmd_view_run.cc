@@ -22,6 +22,8 @@ namespace mmt::cli {
 namespace fs = std::filesystem;
 
 viz::HullView MeshViewOfFrame(const fs::path& mesh, const std::string& motion, int frame, std::string* title);
+viz::Scene ImageGridScene(const std::vector<const Image8*>& tiles, const std::string& title, const std::string& legend);
+viz::ViewCamera GridCamera();
 
 bool IsRunFolder(const fs::path& dir) {
   return fs::exists(dir / "config.json") && fs::exists(dir / "captures") && (fs::exists(dir / "model") || fs::exists(dir / "transfer"));
@@ -138,43 +140,14 @@ viz::Scene RunScene(const RunFolder& r, const StaticTiles& st, const Image8& mes
   const Image8 perf = r.performance.empty() ? Image8(kTileW, kTileH, 3, 30)
                                             : FitTile(capture::ColorPath(r.performance, r.performance_sequence, r.performance_camera, frame));
   const Image8 rig0 = FitTile(r.transfer / "render_rig0" / "frames" / f), orbit = FitTile(r.transfer / "render_orbit" / "frames" / f);
-  const Image8* tiles[6] = {&st.rig, &st.model, &mesh, &perf, &rig0, &orbit};
-  viz::Scene s;
-  s.background = Eigen::Vector3d(0.15, 0.15, 0.17);
-  const double tw = 1.0, th = tw * kTileH / kTileW, gap = 0.05;
-  for (int t = 0; t < 6; ++t) {
-    const double x0 = (t % 3) * (tw + gap), z0 = -(t / 3) * (th + gap);
-    viz::ImageQuad q;
-    q.corners = {Eigen::Vector3d(x0, 0, z0), Eigen::Vector3d(x0 + tw, 0, z0), Eigen::Vector3d(x0 + tw, 0, z0 - th), Eigen::Vector3d(x0, 0, z0 - th)};
-    q.width = tiles[t]->width;
-    q.height = tiles[t]->height;
-    q.rgb = tiles[t]->data;
-    s.images.push_back(std::move(q));
-  }
-  viz::TextLabel l;
-  l.color = Eigen::Vector3d(0.95, 0.95, 0.95);
-  l.size_pt = 14;
   char line[512];
   std::snprintf(line, sizeof(line), "run %s, transfer %s, frame %d of %d", r.dir.filename().string().c_str(),
                 r.transfer_name.empty() ? "(none)" : r.transfer_name.c_str(), frame, r.frames);
-  l.text = line;
-  l.y_px = 34;
-  s.labels.push_back(l);
-  l.text = "top: rig and " + r.capture.filename().string() + "'s capture | model (parts, joints) | mesh playing the retargeted motion;  "
-           "bottom: performer | rendered from rig camera 0 | rendered from the orbiting camera";
-  l.y_px = 10;
-  s.labels.push_back(l);
-  return s;
+  return ImageGridScene({&st.rig, &st.model, &mesh, &perf, &rig0, &orbit}, line,
+                        "top: rig and " + r.capture.filename().string() + "'s capture | model (parts, joints) | mesh playing the retargeted motion;  "
+                        "bottom: performer | rendered from rig camera 0 | rendered from the orbiting camera");
 }
 
-viz::ViewCamera GridCamera() {
-  viz::ViewCamera c;
-  c.target = Eigen::Vector3d(1.55, 0, -0.80);
-  c.eye = c.target + Eigen::Vector3d(0, -3.3, 0);
-  c.up = Eigen::Vector3d::UnitZ();
-  c.view_angle_deg = 40;
-  return c;
-}
 
 }  // namespace
 

@@ -19,8 +19,7 @@
 using namespace mmt;
 
 int main(int argc, char** argv) {
-  const nb::Args a = nb::Parse(argc, argv, "runs/notebooks/002_hull_resolution");
-  try {
+  return nb::Main(argc, argv, "runs/notebooks/002_hull_resolution", [](const nb::Args& a) {
     pipeline::BenchHullOptions o;
     o.scene = nb::Scene(a.quick ? "quick" : "paper");
     o.sweep_dir = a.out;
@@ -41,9 +40,5 @@ int main(int argc, char** argv) {
           nb::CsvTable(a.out / "csp_count_sweep.csv") + "\n";
     md += "Headline figures of the same run:\n\n" + nb::MetricsTable(r) + "\n";
     nb::WriteReport(a, md);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "notebook 002: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+  });
 }

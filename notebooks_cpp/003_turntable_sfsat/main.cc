@@ -18,8 +18,7 @@
 using namespace mmt;
 
 int main(int argc, char** argv) {
-  const nb::Args a = nb::Parse(argc, argv, "runs/notebooks/003_turntable_sfsat");
-  try {
+  return nb::Main(argc, argv, "runs/notebooks/003_turntable_sfsat", [](const nb::Args& a) {
     pipeline::BenchAlignOptions o;
     o.scene = nb::Scene(a.quick ? "quick" : "paper");
     o.pairs = a.quick ? 2 : 10;
@@ -32,9 +31,5 @@ int main(int argc, char** argv) {
     md += mmt::ReadTextFile(o.table) + "\n";
     md += "Every figure of the run:\n\n" + nb::MetricsTable(r, "", 80) + "\n";
     nb::WriteReport(a, md);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "notebook 003: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+  });
 }

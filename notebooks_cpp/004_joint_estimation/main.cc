@@ -16,27 +16,22 @@
 
 #include "../common/notebook.h"
 #include "mmt/pipeline/bench_model.h"
+#include "mmt/pipeline/demo.h"
 
 using namespace mmt;
 
 int main(int argc, char** argv) {
-  const nb::Args a = nb::Parse(argc, argv, "runs/notebooks/004_joint_estimation");
-  try {
+  return nb::Main(argc, argv, "runs/notebooks/004_joint_estimation", [](const nb::Args& a) {
     pipeline::BenchModelOptions o;
     o.effects_scene = "none";
     o.subjects = {"subject1"};
     o.model_dir = a.out / "models";
     o.progress = false;
     if (a.quick) {
-      // The main job's quick scene: 12-frame exercises (so the search spans 80 degrees a frame),
-      // one segmentation round, fewer points and iterations, an 8 mm refined hull.
+      // The main job's quick scene and model build: 12-frame exercises searched 80 degrees a
+      // frame, one segmentation round, fewer points and iterations, an 8 mm refined hull.
       o.scene = nb::Scene("demo_quick");
-      o.build.exercise.search_deg = 80;
-      o.build.exercise.alternations = 1;
-      o.build.exercise.base_points = 400;
-      o.build.exercise.moving_points = 60;
-      o.build.exercise.solver_iterations = 8;
-      o.build.turntable.refined_voxel_m = 0.008;
+      o.build = pipeline::QuickModelOptions();
     } else {
       o.scene = nb::Scene("paper");
       o.sweep_dir = a.out;
@@ -53,9 +48,5 @@ int main(int argc, char** argv) {
     if (!a.quick) md += "![accuracy against time](images/model_sweep.png)\n\n" + nb::CsvTable(a.out / "model_sweep.csv") + "\n";
     md += "The model folder: `models/" + o.scene.stem().string() + "/subject1/` (open it with `mmt view`).\n";
     nb::WriteReport(a, md);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "notebook 004: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+  });
 }

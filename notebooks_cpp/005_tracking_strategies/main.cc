@@ -20,8 +20,7 @@
 using namespace mmt;
 
 int main(int argc, char** argv) {
-  const nb::Args a = nb::Parse(argc, argv, "runs/notebooks/005_tracking_strategies");
-  try {
+  return nb::Main(argc, argv, "runs/notebooks/005_tracking_strategies", [](const nb::Args& a) {
     pipeline::BenchTrackOptions o;
     o.effects_scene = "none";
     o.estimated = false;
@@ -51,9 +50,5 @@ int main(int argc, char** argv) {
     md += "\nEvery figure of the run:\n\n" + nb::MetricsTable(r, "", 80) + "\n";
     if (!a.quick) md += "![accuracy against time, a curve per strategy](images/track_sweep.png)\n\n" + nb::CsvTable(a.out / "track_sweep.csv") + "\n";
     nb::WriteReport(a, md);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "notebook 005: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+  });
 }

@@ -22,8 +22,7 @@
 using namespace mmt;
 
 int main(int argc, char** argv) {
-  const nb::Args a = nb::Parse(argc, argv, "runs/notebooks/006_rendering_baselines");
-  try {
+  return nb::Main(argc, argv, "runs/notebooks/006_rendering_baselines", [](const nb::Args& a) {
     pipeline::BenchRenderOptions o;
     o.scene = nb::Scene(a.quick ? "quick" : "paper");
     o.frames = a.quick ? 2 : 4;
@@ -47,9 +46,5 @@ int main(int argc, char** argv) {
     md += "The ceiling: the true images (4 samples a pixel) against the same views' pixel integral (64 samples) score " +
           nb::Fmt("%.2f", r.Metric("psnr_truth_sampling_db")) + " dB.\n\nFigure 5's table:\n\n" + nb::CsvTable(a.out / "render_fig5.csv") + "\n";
     nb::WriteReport(a, md);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "notebook 006: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+  });
 }

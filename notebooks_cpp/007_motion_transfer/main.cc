@@ -23,8 +23,7 @@
 using namespace mmt;
 
 int main(int argc, char** argv) {
-  const nb::Args a = nb::Parse(argc, argv, "runs/notebooks/007_motion_transfer");
-  try {
+  return nb::Main(argc, argv, "runs/notebooks/007_motion_transfer", [](const nb::Args& a) {
     const synth::Scene scene = synth::LoadScene(nb::Scene("paper"));
     const auto target = pipeline::SyntheticCapture(scene, "subject1", {"turntable"}, "runs/cache", 0, false);
     const auto performer = pipeline::SyntheticCapture(scene, "subject2", {"throw"}, "runs/cache", 0, false);
@@ -56,9 +55,5 @@ int main(int argc, char** argv) {
     md += "\n![planted-foot travel before and after](transfer/skate.png)\n\nVideos: `transfer/transfer_rig0.mp4`" +
           std::string(a.quick ? "" : ", `transfer/transfer_orbit.mp4`") + " (performer | rendering); per frame `transfer/contacts.csv`.\n";
     nb::WriteReport(a, md);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "notebook 007: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+  });
 }

@@ -20,8 +20,7 @@
 using namespace mmt;
 
 int main(int argc, char** argv) {
-  const nb::Args a = nb::Parse(argc, argv, "runs/notebooks/008_timing_table");
-  try {
+  return nb::Main(argc, argv, "runs/notebooks/008_timing_table", [](const nb::Args& a) {
     const auto scene = nb::Scene(a.quick ? "quick" : "paper");
     pipeline::BenchHullOptions ho;
     ho.scene = scene;
@@ -66,9 +65,5 @@ int main(int argc, char** argv) {
           nb::Fmt("%.1f", render.Metric("reference_speedup")) + "x the fast one) |\n\n";
     md += "Rendering's source images: " + std::to_string(ro.source_frames) + " frames x the rig's cameras; loading them is in no figure.\n";
     nb::WriteReport(a, md);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "notebook 008: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+  });
 }

@@ -77,6 +77,19 @@ inline std::string CsvTable(const std::filesystem::path& path) {
   return md;
 }
 
+// main() of a notebook: its arguments parsed, `body` run, any error printed as one line (exit 1).
+template <typename Body>
+int Main(int argc, char** argv, const char* default_out, Body body) {
+  const Args a = Parse(argc, argv, default_out);
+  try {
+    body(a);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
+    return 1;
+  }
+  return 0;
+}
+
 inline void WriteReport(const Args& a, const std::string& md) {
   mmt::WriteFileAtomic(a.out / "report.md", md);
   std::printf("wrote %s\n", (a.out / "report.md").string().c_str());

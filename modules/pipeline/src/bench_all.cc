@@ -10,6 +10,7 @@
 #include "mmt/core/text.h"
 #include "mmt/core/timer.h"
 #include "mmt/pipeline/bench_align.h"
+#include "mmt/pipeline/demo.h"
 #include "mmt/pipeline/bench_hull.h"
 #include "mmt/pipeline/bench_mesh.h"
 #include "mmt/pipeline/bench_model.h"
@@ -133,12 +134,7 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
       if (o.quick) {
         b.effects_scene = "none";
         b.subjects = {"subject1"};
-        b.build.exercise.search_deg = 80;
-        b.build.exercise.alternations = 1;
-        b.build.exercise.base_points = 400;
-        b.build.exercise.moving_points = 60;
-        b.build.exercise.solver_iterations = 8;
-        b.build.turntable.refined_voxel_m = 0.008;
+        b.build = QuickModelOptions();
         b.sweep_voxels_m = {0.01};
         b.sweep_points = {};
         b.sweep_iterations = {};

@@ -55,6 +55,17 @@ void WritePngAtomic(const fs::path& path, const cv::Mat& bgr) {
 
 }  // namespace
 
+model::BuildOptions QuickModelOptions() {
+  model::BuildOptions b;
+  b.exercise.search_deg = 80;
+  b.exercise.alternations = 1;
+  b.exercise.base_points = 400;
+  b.exercise.moving_points = 60;
+  b.exercise.solver_iterations = 8;
+  b.turntable.refined_voxel_m = 0.008;
+  return b;
+}
+
 DemoResult RunDemo(const DemoOptions& in) {
   DemoOptions o = in;
   o.Check();
@@ -75,7 +86,8 @@ DemoResult RunDemo(const DemoOptions& in) {
     cfg["command"] = "mmt demo";
     cfg["scene"] = o.scene.string();
     // The folder alone reproduces the run: its scene.yaml and these settings.
-    cfg["reproduce"] = std::string("mmt demo --scene <this folder>/scene.yaml --out <new folder>") + (o.threads ? " --threads " + std::to_string(o.threads) : "") +
+    cfg["reproduce"] = std::string("mmt demo --scene <this folder>/scene.yaml --out <new folder>") + (o.quick ? " --quick" : "") +
+                       (o.threads ? " --threads " + std::to_string(o.threads) : "") +
                        (o.render ? "" : " --no-render");
     for (const auto& [k, v] : rep.config) std::visit([&](const auto& x) { cfg[k] = x; }, v);
     WriteFileAtomic(o.out_dir / "config.json", cfg.dump(2) + "\n");
@@ -227,18 +239,11 @@ DemoResult RunDemo(const DemoOptions& in) {
         try {
           Timer ts;
           const capture::CaptureFolder cap(capture_of(s));
-          model::BuildOptions bo;
+          model::BuildOptions bo = o.quick ? QuickModelOptions() : model::BuildOptions{};
+          bo.exercise.search_deg = 80;  // 12 frames an exercise: up to ~70 degrees between frames
           // The last of more jobs than workers runs while the others finish: all the cores.
           const bool last = todo.size() > static_cast<size_t>(workers) && k + 1 == todo.size();
           bo.turntable.threads = bo.exercise.threads = last ? cores : std::max(1, cores / workers);
-          bo.exercise.search_deg = 80;  // 12 frames an exercise: up to ~70 degrees between frames
-          if (o.quick) {                // one segmentation round, fewer points and iterations, an 8 mm refined hull
-            bo.exercise.alternations = 1;
-            bo.exercise.base_points = 400;
-            bo.exercise.moving_points = 60;
-            bo.exercise.solver_iterations = 8;
-            bo.turntable.refined_voxel_m = 0.008;
-          }
           const model::KinematicModel km = model::BuildKinematicModel(cap, bo, model_of(s));
           model::WriteKinematicModel(km, model_of(s));
           model_ms[s] = ts.ElapsedMs();

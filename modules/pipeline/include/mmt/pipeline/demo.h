@@ -14,8 +14,14 @@
 #include <string>
 
 #include "mmt/core/report.h"
+#include "mmt/model/kinematic.h"
 
 namespace mmt::pipeline {
+
+// The model build of the quick presets (mmt demo --quick, bench all --quick, notebook 004):
+// 12-frame exercises searched 80 degrees a frame, one segmentation round, fewer points and solver
+// iterations, an 8 mm refined hull.
+model::BuildOptions QuickModelOptions();
 
 struct DemoOptions {
   std::filesystem::path out_dir = "runs/demo";

@@ -2,7 +2,7 @@
 # Tests assert against ground truth with stated tolerances; speed is measured in tests/bench/.
 
 mmt_add_test(NAME core
-  SOURCES core/rotation_test.cc core/text_test.cc core/atomic_file_test.cc core/progress_test.cc
+  SOURCES core/rotation_test.cc core/text_test.cc core/atomic_file_test.cc core/progress_test.cc core/finite_test.cc
           core/report_test.cc
   DEPS mmt::core nlohmann_json::nlohmann_json)
 

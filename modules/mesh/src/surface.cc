@@ -8,6 +8,8 @@
 #include "mmt/core/timer.h"
 #include "mmt/mesh/surface.h"
 
+#include "mmt/core/finite.h"
+
 namespace mmt::mesh {
 
 double MinAngleOkFraction(const raster::TriangleMesh& mesh, double degrees) {
@@ -182,7 +184,9 @@ raster::TriangleMesh SurfaceFromOccupancy(const hull::OccupancyGrid& grid, const
     mc = CollapseShortEdges(mc, o.pre_collapse * o.target_edge_m, 4.0 / 3.0 * o.target_edge_m);
     r.ms_collapse = t.ElapsedMs();
   }
-  return RemeshAndSmooth(mc, grid.voxel, o, &r);
+  raster::TriangleMesh out = RemeshAndSmooth(mc, grid.voxel, o, &r);
+  CheckAllFinite(out.vertices, "mesh", "vertex");
+  return out;
 }
 
 }  // namespace mmt::mesh

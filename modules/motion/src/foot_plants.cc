@@ -6,6 +6,7 @@
 #include <string>
 
 #include "mmt/core/error.h"
+#include "mmt/core/finite.h"
 
 namespace mmt::motion {
 namespace {
@@ -238,6 +239,7 @@ std::vector<body::Pose> RetargetFootPlants(const body::BodyModel& model, const s
     body::ClampToLimits(model, &out[f]);
   }
   if (report) *report = rep;
+  CheckAllFinite(out, "foot plants", "frame");
   return out;
 }
 

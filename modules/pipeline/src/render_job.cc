@@ -10,6 +10,7 @@
 #include "mmt/capture/capture_folder.h"
 #include "mmt/capture/layout.h"
 #include "mmt/core/error.h"
+#include "mmt/core/finite.h"
 #include "mmt/core/progress.h"
 #include "mmt/core/report.h"
 #include "mmt/core/stats.h"
@@ -176,6 +177,7 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   const ibr::ArticulatedMesh mesh = LoadArticulatedMesh(mesh_ply);
   const std::vector<body::Pose> target = motion::RetargetToModel(motion::LoadMotion(o.motion), model);
   if (target.empty()) throw InputError(o.motion.string(), 0, "", "no frames");
+  CheckAllFinite(target, "render: " + o.motion.string(), "frame");
   const int frames = o.max_frames > 0 ? std::min<int>(o.max_frames, static_cast<int>(target.size())) : static_cast<int>(target.size());
   const ibr::SourceSet sources = LoadSources(o.capture, o.sequence, model, o.truth, o.model_dir, o.source_motion, o.source_frames);
   std::printf("render: %d source images (%d frames x %d cameras), %d faces, %d target frames\n", sources.num_frames() * sources.num_cameras(),

@@ -12,6 +12,7 @@
 #include "mmt/capture/layout.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
+#include "mmt/core/finite.h"
 #include "mmt/core/timer.h"
 #include "mmt/motion/bvh.h"
 #include "mmt/motion/foot_plants.h"
@@ -92,6 +93,7 @@ TransferResult RunTransfer(const TransferOptions& in) {
   std::vector<body::Pose> direct = motion::RetargetToModel(clip, target);
   if (o.max_frames > 0 && static_cast<int>(direct.size()) > o.max_frames) direct.resize(o.max_frames);
   if (direct.empty()) throw InputError(o.motion.string(), 0, "", "no frames");
+  CheckAllFinite(direct, "transfer: " + o.motion.string(), "frame");
   motion::FootContacts contacts;
   if (!o.performer_model.empty()) {
     const body::BodyModel performer = body::ReadBodyModel(o.performer_model / "model.yaml");

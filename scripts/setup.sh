@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what is missing (Debian packages, idempotent), then configures and builds mmt.
 #   scripts/setup.sh [build-type]     build-type: Release (default) | Debug | RelWithDebInfo
+#   scripts/setup.sh --deps-only      the packages only (scripts/fuzz.sh)
 # Environment: MMT_BUILD_DIR (default build/<build-type, lower case>), MMT_JOBS (default: nproc).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,6 +12,7 @@ packages=(
   libeigen3-dev libpcl-dev libcgal-dev libflann-dev libopencv-dev libceres-dev libvtk9-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
   xvfb xauth ffmpeg
+  clang libclang-rt-14-dev
 )
 
 missing=()
@@ -29,6 +31,8 @@ if ((${#missing[@]})); then
 else
   echo "setup: all ${#packages[@]} packages present"
 fi
+
+if [[ "${1:-}" == "--deps-only" ]]; then exit 0; fi
 
 build_type=${1:-Release}
 build_dir=${MMT_BUILD_DIR:-build/${build_type,,}}

@@ -72,3 +72,8 @@ add_dependencies(test_cli mmt)
 if(MMT_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# The inputs the fuzz harnesses once crashed on (tests/fuzz/regressions/), replayed by the same code.
+mmt_add_test(NAME fuzz_regressions
+  SOURCES fuzz/regressions_test.cc
+  DEPS mmt::motion mmt::capture mmt::synth mmt::raster mmt::body)

@@ -65,7 +65,7 @@ std::string FormatBodyModel(const BodyModel& m) {
 
 void WriteBodyModel(const BodyModel& m, const std::filesystem::path& path) { WriteFileAtomic(path, FormatBodyModel(m)); }
 
-BodyModel ParseBodyModel(const std::string& text, const std::string& file) {
+static BodyModel ParseBodyModelYaml(const std::string& text, const std::string& file) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -161,6 +161,16 @@ bool ReadPoseRow(const std::filesystem::path& csv, int frame, Pose* pose) {
     return true;
   }
   return false;
+}
+
+BodyModel ParseBodyModel(const std::string& text, const std::string& file) {
+  // yaml-cpp throws its own exceptions for values of the wrong kind (a map where a string is
+  // expected, ...): one line naming the file and the line, as every other bad input.
+  try {
+    return ParseBodyModelYaml(text, file);
+  } catch (const YAML::Exception& e) {
+    ThrowInputError(file, e.mark.is_null() ? 0 : e.mark.line + 1, "", "unexpected value: " + e.msg);
+  }
 }
 
 }  // namespace mmt::body

@@ -45,6 +45,12 @@ int LocateLine(std::string_view text, int index, const std::string& key) {
   return item == index ? item_line : 0;
 }
 
+int LineOf(std::string_view text, size_t pos) {
+  int line = 1;
+  for (size_t i = 0; i < pos && i < text.size(); ++i) line += text[i] == '\n';
+  return line;
+}
+
 class RigReader {
  public:
   RigReader(std::string_view text, std::string file) : text_(text), file_(std::move(file)) {}
@@ -53,10 +59,30 @@ class RigReader {
     cv::FileStorage fs;
     try {
       if (text_.find_first_not_of(" \t\r\n") == std::string_view::npos) Fail(-1, "", 1, "empty rig file");
+      // A rig file is text: control characters mean a damaged or binary file, which OpenCV 4.6's
+      // parser can loop on for ever (found by fuzz_rig).
+      for (size_t i = 0; i < text_.size(); ++i) {
+        const unsigned char ch = static_cast<unsigned char>(text_[i]);
+        if ((ch < 0x20 && ch != '\t' && ch != '\n' && ch != '\r') || ch == 0x7f) {
+          Fail(-1, "", LineOf(text_, i), "control character " + std::to_string(ch) + " (not a text file)");
+        }
+        // ... and so can bytes that are not UTF-8: a lead byte must be followed by its continuation bytes.
+        if (ch >= 0x80) {
+          const int more = ch >= 0xf0 && ch < 0xf5 ? 3 : ch >= 0xe0 ? 2 : ch >= 0xc2 && ch < 0xe0 ? 1 : -1;
+          bool ok = more > 0 && i + more < text_.size() + 0;
+          for (int m = 1; ok && m <= more; ++m) ok = (static_cast<unsigned char>(text_[i + m]) & 0xc0) == 0x80;
+          if (!ok || ch >= 0xf5) Fail(-1, "", LineOf(text_, i), "not UTF-8 text (byte " + std::to_string(ch) + ")");
+          i += more;
+        }
+      }
       fs.open(std::string(text_), cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     } catch (const cv::Exception& e) {
       // OpenCV's parser message carries the line as "(N)"; keep its own wording.
       Fail(-1, "", 0, "malformed YAML: " + std::string(e.err));
+    } catch (const Error&) {
+      throw;
+    } catch (const std::exception& e) {  // e.g. std::length_error from inside the parser (found by fuzz_rig)
+      Fail(-1, "", 0, "malformed YAML (" + std::string(e.what()) + ")");
     }
     if (!fs.isOpened()) Fail(-1, "", 0, "cannot be parsed as OpenCV FileStorage YAML");
     const cv::FileNode cams = fs["cameras"];
@@ -94,6 +120,12 @@ class RigReader {
     if (n.empty() || n.isNone()) Fail(k, key, 0, "missing");
     cv::Mat m;
     try {
+      // A rig's matrices are at most 3 x 3 (or 8 coefficients): refuse a header claiming more
+      // before OpenCV allocates it (found by fuzz_rig: rows and cols in the billions).
+      if (n.isMap() && !n["rows"].empty() && !n["cols"].empty()) {
+        const long long r = static_cast<int>(n["rows"]), cc = static_cast<int>(n["cols"]);
+        if (r < 0 || cc < 0 || r * cc > 64) Fail(k, key, 0, "a " + std::to_string(r) + " x " + std::to_string(cc) + " matrix (at most 3 x 3)");
+      }
       n >> m;
     } catch (const cv::Exception& e) {
       Fail(k, key, 0, "not an OpenCV matrix: " + std::string(e.err));
@@ -188,7 +220,13 @@ cv::Mat ToMat(const Eigen::MatrixXd& m) {
 }  // namespace
 
 Rig ParseRig(std::string_view yaml_text, const std::string& file_name) {
-  return RigReader(yaml_text, file_name).Read();
+  try {
+    return RigReader(yaml_text, file_name).Read();
+  } catch (const cv::Exception& e) {
+    // FileStorage asserts on documents of the wrong shape (e.g. a root that is not a map; found by
+    // fuzz_rig): one line naming the file, as every other bad input.
+    ThrowInputError(file_name, 0, "", "not a rig (" + std::string(e.err) + ")");
+  }
 }
 
 Rig ReadRig(const std::filesystem::path& path) {

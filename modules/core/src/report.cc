@@ -44,7 +44,8 @@ std::string ToJson(const BenchReport& report) {
   j["scene"] = report.scene;
   j["config"] = nlohmann::ordered_json::object();
   for (const auto& [k, v] : report.config) {
-    std::visit([&](const auto& x) { j["config"][k] = x; }, v);
+    const std::string& key = k;  // clang 14 cannot capture a structured binding
+    std::visit([&](const auto& x) { j["config"][key] = x; }, v);
   }
   j["metrics"] = nlohmann::ordered_json::object();
   for (const auto& [k, v] : report.metrics) j["metrics"][k] = Number(v);

@@ -1,5 +1,6 @@
 #include "mmt/raster/mesh_io.h"
 
+#include <cmath>
 #include <cstring>
 #include <sstream>
 
@@ -91,8 +92,27 @@ void WritePly(const std::filesystem::path& path, const TriangleMesh& mesh, const
 }
 
 TriangleMesh ReadPly(const std::filesystem::path& path, MeshAttributes* attributes) {
-  const std::string file = path.string();
-  const std::string data = ReadTextFile(path);
+  return ParsePly(ReadTextFile(path), path.string(), attributes);
+}
+
+namespace {
+
+// A property's value as what it is stored into, refused (not cast) when it does not fit (found by
+// fuzz_ply: 7.8e7 as a colour byte).
+uint8_t AsByte(double v, const std::string& file, const std::string& field) {
+  if (!(v >= 0 && v <= 255)) ThrowInputError(file, 0, field, "value " + std::to_string(v) + " is not a byte (0-255)");
+  return static_cast<uint8_t>(v);
+}
+
+float AsFloat(double v, const std::string& file, const std::string& field) {
+  if (!(std::abs(v) <= 3.4e38)) ThrowInputError(file, 0, field, "value " + std::to_string(v) + " is not a finite float");
+  return static_cast<float>(v);
+}
+
+}  // namespace
+
+TriangleMesh ParsePly(std::string_view bytes, const std::string& file, MeshAttributes* attributes) {
+  const std::string data(bytes);
   const size_t end = data.find("end_header");
   if (data.rfind("ply", 0) != 0 || end == std::string::npos) ThrowInputError(file, 1, "header", "not a PLY file (no 'ply' ... 'end_header')");
   const size_t body = data.find('\n', end) + 1;
@@ -109,6 +129,9 @@ TriangleMesh ReadPly(const std::filesystem::path& path, MeshAttributes* attribut
     if (t[0] == "element" && t.size() == 3) {
       long long n = 0;
       if (!ParseInteger(t[2], &n) || n < 0) ThrowInputError(file, lineno, "element", "bad count");
+      // Every element takes at least a byte: a larger count is a damaged header, not a reason to
+      // allocate (or loop) that much.
+      if (static_cast<unsigned long long>(n) > data.size()) ThrowInputError(file, lineno, "element " + std::string(t[1]), "count larger than the file");
       elements.emplace_back(std::string(t[1]), static_cast<size_t>(n));
     }
     if (t[0] == "property") {
@@ -158,15 +181,16 @@ TriangleMesh ReadPly(const std::filesystem::path& path, MeshAttributes* attribut
         for (const auto& p : ps) {
           if (p.list) ThrowInputError(file, 0, "vertex." + p.name, "list properties on vertices are not supported");
           const double v = read(p.type, "vertex." + p.name);
-          if (p.name == "x") mesh.vertices[i].x() = static_cast<float>(v);
-          else if (p.name == "y") mesh.vertices[i].y() = static_cast<float>(v);
-          else if (p.name == "z") mesh.vertices[i].z() = static_cast<float>(v);
-          else if (p.name == "nx" || p.name == "ny" || p.name == "nz") n[p.name[1] - 'x'] = static_cast<float>(v), has_n = true;
-          else if (p.name == "red") c[0] = static_cast<uint8_t>(v), has_c = true;
-          else if (p.name == "green") c[1] = static_cast<uint8_t>(v);
-          else if (p.name == "blue") c[2] = static_cast<uint8_t>(v);
-          else if (p.type == "uchar" || p.type == "uint8") a.vertex_uchar[p.name].push_back(static_cast<uint8_t>(v));
-          else a.vertex_float[p.name].push_back(static_cast<float>(v));
+          const std::string field = "vertex " + std::to_string(i) + " " + p.name;
+          if (p.name == "x") mesh.vertices[i].x() = AsFloat(v, file, field);
+          else if (p.name == "y") mesh.vertices[i].y() = AsFloat(v, file, field);
+          else if (p.name == "z") mesh.vertices[i].z() = AsFloat(v, file, field);
+          else if (p.name == "nx" || p.name == "ny" || p.name == "nz") n[p.name[1] - 'x'] = AsFloat(v, file, field), has_n = true;
+          else if (p.name == "red") c[0] = AsByte(v, file, field), has_c = true;
+          else if (p.name == "green") c[1] = AsByte(v, file, field);
+          else if (p.name == "blue") c[2] = AsByte(v, file, field);
+          else if (p.type == "uchar" || p.type == "uint8") a.vertex_uchar[p.name].push_back(AsByte(v, file, field));
+          else a.vertex_float[p.name].push_back(AsFloat(v, file, field));
         }
         if (has_n) a.normals.push_back(n);
         if (has_c) a.colors.push_back(c);
@@ -176,7 +200,7 @@ TriangleMesh ReadPly(const std::filesystem::path& path, MeshAttributes* attribut
       for (size_t i = 0; i < count; ++i) {
         for (const auto& p : ps) {
           if (p.list) {
-            const int n = static_cast<int>(read(p.count_type, "face." + p.name));
+            const double n = read(p.count_type, "face." + p.name);
             if (n != 3) ThrowInputError(file, 0, "face " + std::to_string(i), "has " + std::to_string(n) + " vertices; only triangles are read");
             for (int k = 0; k < 3; ++k) {
               const double idx = read(p.type, "face." + p.name);
@@ -185,19 +209,37 @@ TriangleMesh ReadPly(const std::filesystem::path& path, MeshAttributes* attribut
             }
           } else {
             const double v = read(p.type, "face." + p.name);
-            a.face_uchar[p.name].push_back(static_cast<uint8_t>(v));
+            a.face_uchar[p.name].push_back(AsByte(v, file, "face " + std::to_string(i) + " " + p.name));
           }
         }
       }
     } else {
       for (size_t i = 0; i < count; ++i) {
         for (const auto& p : ps) {
-          const int n = p.list ? static_cast<int>(read(p.count_type, name)) : 1;
-          for (int k = 0; k < n; ++k) read(p.type, name);
+          const double n = p.list ? read(p.count_type, name) : 1;
+          if (!(n >= 0 && n <= 1e6)) ThrowInputError(file, 0, name + "." + p.name, "list length " + std::to_string(n));
+          for (int k = 0; k < static_cast<int>(n); ++k) read(p.type, name);
         }
       }
     }
   }
+  // Faces must be triangles of vertices the file has, whatever the order of its elements (found by
+  // fuzz_ply: a face element without vertex indices, or a second vertex element, left faces
+  // naming vertices that do not exist).
+  size_t face_elements = 0, vertex_elements = 0;
+  bool face_indices = false;
+  for (const auto& [name, count] : elements) {
+    face_elements += name == "face";
+    vertex_elements += name == "vertex";
+  }
+  for (const auto& p : props["face"]) face_indices = face_indices || p.list;
+  if (face_elements > 1 || vertex_elements > 1) ThrowInputError(file, 0, "element", "vertex or face appears twice");
+  if (!mesh.faces.empty() && !face_indices) ThrowInputError(file, 0, "face", "no vertex index list");
+  for (size_t i = 0; i < mesh.faces.size(); ++i)
+    for (int k = 0; k < 3; ++k)
+      if (mesh.faces[i][k] < 0 || mesh.faces[i][k] >= static_cast<int>(mesh.vertices.size())) {
+        ThrowInputError(file, 0, "face " + std::to_string(i), "vertex index out of range");
+      }
   if (attributes) *attributes = std::move(a);
   return mesh;
 }

@@ -117,7 +117,7 @@ bool Scene::HasSequenceForSubject(const SequenceSpec& s, const std::string& subj
   return std::find(s.subjects.begin(), s.subjects.end(), subject) != s.subjects.end();
 }
 
-Scene ParseScene(const std::string& text, const std::filesystem::path& file) {
+static Scene ParseSceneYaml(const std::string& text, const std::filesystem::path& file) {
   const std::string fname = file.string();
   Reader r(fname);
   YAML::Node root;
@@ -357,6 +357,16 @@ std::filesystem::path DefaultScenePath(const std::string& name) {
   if (std::filesystem::exists(src, ec)) return src;
 #endif
   return rel;
+}
+
+Scene ParseScene(const std::string& text, const std::filesystem::path& file) {
+  // yaml-cpp throws its own exceptions for values of the wrong kind (a map where a string is
+  // expected, ...): one line naming the file and the line, as every other bad input.
+  try {
+    return ParseSceneYaml(text, file);
+  } catch (const YAML::Exception& e) {
+    ThrowInputError(file.string(), e.mark.is_null() ? 0 : e.mark.line + 1, "", "unexpected value: " + e.msg);
+  }
 }
 
 }  // namespace mmt::synth

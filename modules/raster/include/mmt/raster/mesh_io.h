@@ -4,6 +4,8 @@
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <string>
+#include <string_view>
 #include <map>
 #include <string>
 #include <vector>
@@ -26,5 +28,7 @@ void WritePly(const std::filesystem::path& path, const TriangleMesh& mesh, const
 // Reads what WritePly writes (and any binary little-endian or ASCII PLY with float/double/uchar/
 // int vertex properties and triangle faces). Throws InputError naming the file and field.
 TriangleMesh ReadPly(const std::filesystem::path& path, MeshAttributes* attributes = nullptr);
+// The same from the file's bytes; `file` names it in errors.
+TriangleMesh ParsePly(std::string_view bytes, const std::string& file, MeshAttributes* attributes = nullptr);
 
 }  // namespace mmt::raster

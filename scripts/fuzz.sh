@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# libFuzzer on every reader of outside input: BVH, ASF/AMC, rig YAML, scene YAML, PLY, model.yaml.
+#   scripts/fuzz.sh [seconds per harness, default 60] [harness ...]
+# Builds build/fuzz with clang (-DMMT_FUZZ=ON: coverage, AddressSanitizer, UBSan), seeds each
+# corpus from tests/fuzz/corpus/<harness>/, the project's scenes and ../shared/realdata (when
+# present), runs each harness for the given time and stops at the first crash, hang (10 s an input)
+# or leak, leaving the input in build/fuzz/artifacts/<harness>/. Every crash found becomes a
+# regression test (tests/fuzz/regressions/, replayed by ctest's fuzz_regressions test).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-60}
+shift || true
+harnesses=("$@")
+if [[ ${#harnesses[@]} -eq 0 ]]; then harnesses=(bvh asf_amc rig scene ply model_yaml); fi
+scripts/setup.sh --deps-only
+build=build/fuzz
+launcher=()
+if command -v ccache > /dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache); fi
+CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMMT_FUZZ=ON \
+  -DMMT_BUILD_TESTS=OFF -DMMT_BUILD_BENCHMARKS=OFF -DMMT_BUILD_NOTEBOOKS=OFF "${launcher[@]}" > "$build.configure.log" 2>&1 \
+  || { cat "$build.configure.log"; exit 1; }
+targets=()
+for h in "${harnesses[@]}"; do targets+=("fuzz_$h"); done
+cmake --build "$build" --target "${targets[@]}"
+realdata=${MMT_REALDATA:-../shared/realdata}
+status=0
+for h in "${harnesses[@]}"; do
+  corpus="$build/corpus/$h"
+  mkdir -p "$corpus" "$build/artifacts/$h"
+  cp tests/fuzz/corpus/"$h"/* "$corpus"/ 2> /dev/null || true
+  case $h in
+    scene) cp datasets_synthetic/scenes/*.yaml "$corpus"/ ;;
+    bvh) [[ -f $realdata/cmu-mocap/01_01.bvh ]] && head -c 60000 "$realdata/cmu-mocap/01_01.bvh" > "$corpus/cmu_01_01_head.bvh" ;;
+    asf_amc) if [[ -f $realdata/cmu-mocap/01.asf ]]; then
+        { cat "$realdata/cmu-mocap/01.asf"; printf '\0'; head -n 120 "$realdata/cmu-mocap/01_01.amc"; } > "$corpus/cmu_01_01_head.asfamc"
+      fi ;;
+  esac
+  echo "fuzz_$h: $(ls "$corpus" | wc -l) seeds, ${seconds} s"
+  if ! "$build/tests/fuzz/fuzz_$h" "$corpus" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 -max_len=262144 \
+       -artifact_prefix="$build/artifacts/$h/" -print_final_stats=1 > "$build/fuzz_$h.log" 2>&1; then
+    echo "fuzz_$h: FAILED (log $build/fuzz_$h.log, input in $build/artifacts/$h/)"
+    tail -n 40 "$build/fuzz_$h.log"
+    status=1
+  fi
+  grep -E "stat::number_of_executed_units|stat::peak_rss_mb" "$build/fuzz_$h.log" | sed "s/^/fuzz_$h: /" || true
+done
+exit $status

@@ -1,0 +1,95 @@
+#pragma once
+// What each fuzz harness does with one input, shared by the libFuzzer entry points (fuzz_*.cc)
+// and the regression test that replays every input a fuzzer once crashed on (regressions_test.cc).
+// Bad input must end in mmt::Error (one clear line), never a crash, a hang or undefined behaviour.
+// Each returns whether the input was read (false: refused with mmt::Error).
+
+#include <string>
+#include <string_view>
+
+#include "mmt/body/model_io.h"
+#include "mmt/capture/rig.h"
+#include "mmt/core/error.h"
+#include "mmt/motion/asf_amc.h"
+#include "mmt/motion/bvh.h"
+#include "mmt/motion/retarget.h"
+#include "mmt/raster/mesh_io.h"
+#include "mmt/synth/scene.h"
+
+namespace mmt::fuzz {
+
+// The BVH reader, then retargeting what it read onto the default subject.
+inline bool Bvh(std::string_view in) {
+  try {
+    const motion::MotionClip clip = motion::ParseBvh(in, "fuzz.bvh");
+    if (clip.num_frames() <= 2000) motion::RetargetToModel(clip, body::DefaultBodyModel());
+    return true;
+  } catch (const Error&) {
+    return false;  // refused with one clear line
+  }
+}
+
+// The ASF, a NUL byte, then the AMC (no NUL: an empty AMC); what parses is retargeted.
+inline bool AsfAmc(std::string_view in) {
+  const size_t nul = in.find('\0');
+  const std::string_view asf = in.substr(0, nul), amc = nul == std::string_view::npos ? std::string_view() : in.substr(nul + 1);
+  try {
+    const motion::MotionClip clip = motion::ParseAsfAmc(asf, "fuzz.asf", amc, "fuzz.amc");
+    if (clip.num_frames() <= 2000) motion::RetargetToModel(clip, body::DefaultBodyModel());
+    return true;
+  } catch (const Error&) {
+    return false;  // refused with one clear line
+  }
+}
+
+// The rig YAML reader (OpenCV's FileStorage underneath), then each camera's projection and ray.
+inline bool Rig(std::string_view in) {
+  try {
+    const capture::Rig rig = capture::ParseRig(in, "fuzz.yaml");
+    for (const auto& c : rig.cameras) {
+      Eigen::Vector2d px;
+      c.Project(Eigen::Vector3d(0.1, 0.2, 1.0), &px);
+      c.RayThrough(Eigen::Vector2d(c.cx, c.cy));
+    }
+    return true;
+  } catch (const Error&) {
+    return false;  // refused with one clear line
+  }
+}
+
+// The synthetic world's scene YAML reader (yaml-cpp underneath).
+inline bool Scene(std::string_view in) {
+  try {
+    synth::ParseScene(std::string(in), "fuzz.yaml");
+    return true;
+  } catch (const Error&) {
+    return false;  // refused with one clear line
+  }
+}
+
+// The PLY reader (ASCII and binary little-endian); every face it returns must index a vertex.
+inline bool Ply(std::string_view in) {
+  try {
+    raster::MeshAttributes a;
+    const raster::TriangleMesh m = raster::ParsePly(in, "fuzz.ply", &a);
+    for (const auto& f : m.faces)
+      for (int k = 0; k < 3; ++k)
+        if (f[k] < 0 || f[k] >= static_cast<int>(m.vertices.size())) __builtin_trap();
+    return true;
+  } catch (const Error&) {
+    return false;  // refused with one clear line
+  }
+}
+
+// The body model reader (model.yaml), then forward kinematics of the rest pose.
+inline bool ModelYaml(std::string_view in) {
+  try {
+    const body::BodyModel m = body::ParseBodyModel(std::string(in), "fuzz.yaml");
+    body::SitePositions(m, body::RestPose(m));
+    return true;
+  } catch (const Error&) {
+    return false;  // refused with one clear line
+  }
+}
+
+}  // namespace mmt::fuzz

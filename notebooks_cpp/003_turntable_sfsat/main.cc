@@ -13,6 +13,7 @@
 // Usage: notebook_003_turntable_sfsat --out DIR [--quick]
 
 #include "../common/notebook.h"
+#include "mmt/align/strategy.h"
 #include "mmt/pipeline/bench_align.h"
 
 using namespace mmt;
@@ -29,6 +30,10 @@ int main(int argc, char** argv) {
     md += "Scene `" + o.scene.string() + "`, " + std::to_string(o.pairs) + " consecutive turntable pairs from frame 0, every strategy on the same pairs, "
           "against the true platform rotation." + (a.quick ? " The quick scene turns 60 degrees a frame at 160x120: far too coarse, so only the table's form matters." : "") + "\n\n";
     md += mmt::ReadTextFile(o.table) + "\n";
+    std::vector<std::pair<std::string, std::pair<double, double>>> pts;
+    for (const auto& [name, what] : align::ListStrategies())
+      if (!std::isnan(r.Metric(name + ".rot_err_deg_mean"))) pts.push_back({name, {r.Metric(name + ".ms_per_pair"), r.Metric(name + ".rot_err_deg_mean")}});
+    md += nb::Chart(a, "alignment_strategies", nb::Scatter("turntable alignment: accuracy against time", "ms a pair", "rotation error, mean (deg)", pts));
     md += "Every figure of the run:\n\n" + nb::MetricsTable(r, "", 80) + "\n";
     nb::WriteReport(a, md);
   });

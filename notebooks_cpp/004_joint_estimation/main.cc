@@ -15,6 +15,7 @@
 // Usage: notebook_004_joint_estimation --out DIR [--quick]
 
 #include "../common/notebook.h"
+#include "mmt/body/body_model.h"
 #include "mmt/pipeline/bench_model.h"
 #include "mmt/pipeline/demo.h"
 
@@ -45,6 +46,18 @@ int main(int argc, char** argv) {
     md += "| surface points labelled as the truth | " + nb::Fmt("%.4f", r.Metric("label_accuracy")) + " |\n";
     md += "| time (turntable and eight exercises) | " + nb::Fmt("%.0f", r.Metric("ms_total") / 1000) + " s |\n\n";
     md += "Per joint:\n\n" + nb::MetricsTable(r, "subject1.joint_err_mm.") + "\n" + nb::MetricsTable(r, "subject1.hinge_err_deg.") + "\n";
+    viz::ChartSpec c;
+    c.title = "joint centre error, subject1";
+    c.x_label = "joint (shoulder l, elbow l, shoulder r, elbow r, hip l, knee l, hip r, knee r)";
+    c.y_label = "error (mm)";
+    viz::ChartSeries s;
+    s.name = "estimated against true centre";
+    for (int j = 0; j < body::kNumJoints; ++j) {
+      s.x.push_back(j);
+      s.y.push_back(r.Metric(std::string("subject1.joint_err_mm.") + body::JointTable(j).name));
+    }
+    c.series.push_back(s);
+    md += nb::Chart(a, "joint_errors", c);
     if (!a.quick) md += "![accuracy against time](images/model_sweep.png)\n\n" + nb::CsvTable(a.out / "model_sweep.csv") + "\n";
     md += "The model folder: `models/" + o.scene.stem().string() + "/subject1/` (open it with `mmt view`).\n";
     nb::WriteReport(a, md);

@@ -47,7 +47,11 @@ int main(int argc, char** argv) {
       md += "| " + name + " | " + nb::Fmt("%.1f", r.Metric(p + "mpjpe_mm")) + " mm | " + nb::Fmt("%.2f", r.Metric(p + "angle_err_deg")) + " deg | " +
             nb::Fmt("%.0f", r.Metric(p + "lost_frames")) + " | " + nb::Fmt("%.1f", r.Metric(p + "ms_per_frame")) + " |\n";
     }
-    md += "\nEvery figure of the run:\n\n" + nb::MetricsTable(r, "", 80) + "\n";
+    std::vector<std::pair<std::string, std::pair<double, double>>> pts;
+    for (const auto& [name, description] : track::ListTrackStrategies())
+      if (!std::isnan(r.Metric("strategy." + name + ".mpjpe_mm"))) pts.push_back({name, {r.Metric("strategy." + name + ".ms_per_frame"), r.Metric("strategy." + name + ".mpjpe_mm")}});
+    md += "\n" + nb::Chart(a, "tracking_strategies", nb::Scatter("tracking: accuracy against time", "ms a frame", "MPJPE (mm)", pts));
+    md += "Every figure of the run:\n\n" + nb::MetricsTable(r, "", 80) + "\n";
     if (!a.quick) md += "![accuracy against time, a curve per strategy](images/track_sweep.png)\n\n" + nb::CsvTable(a.out / "track_sweep.csv") + "\n";
     nb::WriteReport(a, md);
   });

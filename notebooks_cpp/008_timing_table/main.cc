@@ -63,6 +63,24 @@ int main(int argc, char** argv) {
     md += "| rendering, a frame (fast) | about 8 min | " + ms(render.Metric("ms_per_frame")) + " |\n";
     md += "| rendering, a frame (the straightforward per-pixel reference) | | " + ms(render.Metric("reference_ms_per_frame")) + " (" +
           nb::Fmt("%.1f", render.Metric("reference_speedup")) + "x the fast one) |\n\n";
+    viz::ChartSpec c;
+    c.title = "rendering a 640 x 480 frame, step by step";
+    c.x_label = "step";
+    c.y_label = "ms (log)";
+    c.log_y = true;
+    viz::ChartSeries paper, ours;
+    paper.name = "paper (750 MHz)";
+    ours.name = "mmt (this machine)";
+    ours.color = Eigen::Vector3d(0.84, 0.15, 0.16);
+    const double paper_ms[4] = {2000, 9000, 240000, 240000};
+    for (int k = 0; k < 4; ++k) {
+      paper.x.push_back(k + 1);
+      paper.y.push_back(paper_ms[k]);
+      ours.x.push_back(k + 1);
+      ours.y.push_back(std::max(1e-3, render.Metric("ms_step" + std::to_string(k + 1))));
+    }
+    c.series = {paper, ours};
+    md += nb::Chart(a, "render_steps", c);
     md += "Rendering's source images: " + std::to_string(ro.source_frames) + " frames x the rig's cameras; loading them is in no figure.\n";
     nb::WriteReport(a, md);
   });

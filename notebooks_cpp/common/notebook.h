@@ -98,6 +98,7 @@ inline void WriteReport(const Args& a, const std::string& md) {
 }  // namespace nb
 
 #include "mmt/core/report.h"
+#include "mmt/viz/chart.h"
 
 namespace nb {
 
@@ -117,6 +118,32 @@ inline std::string TimingsTable(const mmt::BenchReport& r) {
   std::string md = "| step | ms |\n|---|---|\n";
   for (const auto& [k, v] : r.timings_ms) md += "| " + k + " | " + Fmt("%.1f", v) + " |\n";
   return md;
+}
+
+// A VTK chart into <out>/images/<name>.png (needs an X display: ctest runs notebooks under xvfb-run);
+// returns the Markdown that shows it.
+inline std::string Chart(const Args& a, const std::string& name, const mmt::viz::ChartSpec& spec) {
+  mmt::viz::RenderChart(spec, 900, 560, a.out / "images" / (name + ".png"));
+  return "![" + spec.title + "](images/" + name + ".png)\n\n";
+}
+
+// One point per name (each its own curve, so the legend names it): accuracy against time.
+inline mmt::viz::ChartSpec Scatter(const std::string& title, const std::string& x, const std::string& y,
+                                   const std::vector<std::pair<std::string, std::pair<double, double>>>& points) {
+  mmt::viz::ChartSpec c;
+  c.title = title;
+  c.x_label = x;
+  c.y_label = y;
+  for (size_t i = 0; i < points.size(); ++i) {
+    mmt::viz::ChartSeries s;
+    s.name = points[i].first;
+    s.x = {points[i].second.first};
+    s.y = {points[i].second.second};
+    const double h = static_cast<double>(i) / std::max<size_t>(1, points.size());
+    s.color = Eigen::Vector3d(0.5 + 0.5 * std::cos(6.283 * h), 0.5 + 0.5 * std::cos(6.283 * (h - 0.333)), 0.5 + 0.5 * std::cos(6.283 * (h - 0.667))) * 0.85;
+    c.series.push_back(s);
+  }
+  return c;
 }
 
 // A scene of the project's datasets_synthetic/scenes (run from the source tree, as ctest does).

@@ -91,26 +91,31 @@ FootContacts DetectFootContacts(const body::BodyModel& model, const std::vector<
   return c;
 }
 
+std::array<std::vector<Eigen::Vector3d>, 2> FootCentres(const body::BodyModel& model, const std::vector<body::Pose>& poses) {
+  const auto sites = FindFootSites(model);
+  std::array<std::vector<Eigen::Vector3d>, 2> c;
+  for (const body::Pose& p : poses) {
+    const auto parts = body::WorldFromParts(model, p);
+    for (int k = 0; k < 2; ++k) c[k].push_back(0.5 * (SitePosition(parts, model.sites[sites[k].heel]) + SitePosition(parts, model.sites[sites[k].toe])));
+  }
+  return c;
+}
+
 FootSkate MeasureFootSkate(const body::BodyModel& model, const std::vector<body::Pose>& poses, double frame_time_s,
                            const FootContacts& contacts) {
-  const auto sites = FindFootSites(model);
-  const int n = static_cast<int>(poses.size());
+  const auto centre = FootCentres(model, poses);
   FootSkate s;
   std::array<double, 2> travel{}, time{};
-  std::array<Eigen::Vector3d, 2> prev;
-  for (int f = 0; f < n; ++f) {
-    const auto parts = body::WorldFromParts(model, poses[f]);
-    for (int k = 0; k < 2; ++k) {
-      if (f >= static_cast<int>(contacts[k].size())) continue;
-      const Eigen::Vector3d c = 0.5 * (SitePosition(parts, model.sites[sites[k].heel]) + SitePosition(parts, model.sites[sites[k].toe]));
-      if (contacts[k][f]) {
-        ++s.planted_frames;
-        if (f > 0 && contacts[k][f - 1]) {
-          travel[k] += std::hypot(c.x() - prev[k].x(), c.y() - prev[k].y());
-          time[k] += frame_time_s;
-        }
+  for (int k = 0; k < 2; ++k) {
+    const int n = static_cast<int>(std::min(poses.size(), contacts[k].size()));
+    for (int f = 0; f < n; ++f) {
+      if (!contacts[k][f]) continue;
+      ++s.planted_frames;
+      if (f > 0 && contacts[k][f - 1]) {
+        const Eigen::Vector3d d = centre[k][f] - centre[k][f - 1];
+        travel[k] += std::hypot(d.x(), d.y());
+        time[k] += frame_time_s;
       }
-      prev[k] = c;
     }
   }
   for (int k = 0; k < 2; ++k) s.foot_mm_per_s[k] = time[k] > 0 ? 1e3 * travel[k] / time[k] : 0.0;

@@ -83,6 +83,17 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
   fs::create_directories(o.out_dir);
   BenchAllResult res;
   std::vector<double> stage_ms;
+  // What the stages' options share, each set where a stage has it: the scene, the caches, the
+  // sweeps' folder, the threads, no progress bars, the clean scene only.
+  auto common = [&](auto& b) {
+    b.scene = scene;
+    if constexpr (requires { b.cache; }) b.cache = o.cache;
+    if constexpr (requires { b.model_dir; }) b.model_dir = o.model_dir;
+    if constexpr (requires { b.sweep_dir; }) b.sweep_dir = o.out_dir;
+    if constexpr (requires { b.threads; }) b.threads = o.threads;
+    if constexpr (requires { b.progress; }) b.progress = false;
+    if constexpr (requires { b.effects_scene; }) b.effects_scene = "none";
+  };
   for (const auto& s : stages) {
     std::printf("bench all: %s\n", s.c_str());
     std::fflush(stdout);
@@ -90,23 +101,18 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
     BenchReport r;
     if (s == "motion") {
       BenchMotionOptions b;
-      b.scene = scene;
+      common(b);
       b.repeats = o.quick ? 1 : 5;
       r = BenchMotion(b);
     } else if (s == "synth") {
       BenchSynthOptions b;
-      b.scene = scene;
+      common(b);
       b.frames = o.quick ? 2 : 10;
       b.repeats = o.quick ? 1 : 5;
-      b.threads = o.threads;
       r = BenchSynth(b);
     } else if (s == "hull") {
       BenchHullOptions b;
-      b.scene = scene;
-      b.cache = o.cache;
-      b.sweep_dir = o.out_dir;
-      b.threads = o.threads;
-      b.progress = false;
+      common(b);
       if (o.quick) {
         b.sweep_voxels_m = {0.04, 0.02};
         b.sweep_pairs = 2;
@@ -115,24 +121,15 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
       r = BenchHull(b);
     } else if (s == "align") {
       BenchAlignOptions b;
-      b.scene = scene;
-      b.cache = o.cache;
+      common(b);
       b.pairs = o.quick ? 2 : 10;
       b.table = o.out_dir / "alignment_table.md";
-      b.threads = o.threads;
-      b.progress = false;
       r = BenchAlign(b);
     } else if (s == "model") {
       BenchModelOptions b;
+      common(b);
       b.scene = model_scene;
-      b.effects_scene = "none";
-      b.cache = o.cache;
-      b.model_dir = o.model_dir;
-      b.sweep_dir = o.out_dir;
-      b.threads = o.threads;
-      b.progress = false;
       if (o.quick) {
-        b.effects_scene = "none";
         b.subjects = {"subject1"};
         b.build = QuickModelOptions();
         b.sweep_voxels_m = {0.01};
@@ -142,15 +139,8 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
       r = BenchModel(b);
     } else if (s == "track") {
       BenchTrackOptions b;
-      b.scene = scene;
-      b.effects_scene = "none";
-      b.cache = o.cache;
-      b.model_dir = o.model_dir;
-      b.sweep_dir = o.out_dir;
-      b.threads = o.threads;
-      b.progress = false;
+      common(b);
       if (o.quick) {
-        b.effects_scene = "none";
         b.estimated = false;
         b.subjects = {"subject1"};
         b.motions = {"throw"};
@@ -163,12 +153,7 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
       r = BenchTrack(b);
     } else if (s == "mesh") {
       BenchMeshOptions b;
-      b.scene = scene;
-      b.cache = o.cache;
-      b.model_dir = o.model_dir;
-      b.sweep_dir = o.out_dir;
-      b.threads = o.threads;
-      b.progress = false;
+      common(b);
       if (o.quick) {
         b.voxel_m = 0.01;
         b.surface.target_edge_m = 0.02;
@@ -182,13 +167,10 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
       r = BenchMesh(b);
     } else if (s == "render") {
       BenchRenderOptions b;
-      b.scene = scene;
-      b.cache = o.cache;
-      b.model_dir = o.model_dir;
+      common(b);
       b.frames = o.quick ? 2 : 4;
       b.source_frames = o.quick ? 6 : 30;
       b.figure_dir = o.out_dir;
-      b.threads = o.threads;
       r = BenchRender(b);
     }
     if (r.stage.empty()) r.stage = s;

@@ -26,6 +26,7 @@
 #include "mmt/pipeline/transfer.h"
 #include "mmt/track/track.h"
 #include "mmt/pipeline/bench_synth.h"
+#include "pictures.h"
 #include "mmt/synth/synthesize.h"
 #include "mmt/viz/capture_view.h"
 #include "mmt/viz/hull_view.h"
@@ -45,12 +46,6 @@ std::string Fmt(const char* f, double v) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), f, v);
   return buf;
-}
-
-void WritePngAtomic(const fs::path& path, const cv::Mat& bgr) {
-  AtomicOutputFile out(path);
-  if (!cv::imwrite(out.temp_path().string(), bgr)) throw Error(path.string() + ": cannot write");
-  out.Commit();
 }
 
 }  // namespace
@@ -127,7 +122,7 @@ DemoResult RunDemo(const DemoOptions& in) {
       std::snprintf(cam, sizeof(cam), "cam%02d", k);
       cv::Mat img = cv::imread(capture::ColorPath(so.out / s.name, first.name, cam, 0).string());
       if (img.empty()) throw Error("demo: missing rendered image of " + s.name);
-      img = img(cv::Rect(img.cols / 4, 0, img.cols / 2, img.rows)).clone();
+      img = MiddleHalf(img);
       cv::putText(img, s.name + " " + cam, cv::Point(6, 18), cv::FONT_HERSHEY_SIMPLEX, 0.25 + 0.35 * img.cols / 320.0,
                   cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
       tiles.push_back(img);
@@ -224,25 +219,25 @@ DemoResult RunDemo(const DemoOptions& in) {
   {
     // Two subjects at a time, one thread each: a build keeps about 1.6 of two cores busy alone.
     t.Reset();
-    std::vector<int> todo;
+    std::vector<int> jobs;
     for (int s = 0; s < ns; ++s)
-      if (need_model[s]) todo.push_back(s);
+      if (need_model[s]) jobs.push_back(s);
     const int cores = o.threads > 0 ? o.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-    const int workers = std::max(1, std::min<int>(static_cast<int>(todo.size()), cores));
-    std::printf("demo: models of %zu subjects (turntable, %d exercises each), %d at a time\n", todo.size(), body::kNumJoints, workers);
+    const int workers = std::max(1, std::min<int>(static_cast<int>(jobs.size()), cores));
+    std::printf("demo: models of %zu subjects (turntable, %d exercises each), %d at a time\n", jobs.size(), body::kNumJoints, workers);
     std::fflush(stdout);
     std::atomic<size_t> next{0};
     std::vector<std::exception_ptr> errors(ns);
     auto work = [&] {
-      for (size_t k; (k = next++) < todo.size();) {
-        const int s = todo[k];
+      for (size_t k; (k = next++) < jobs.size();) {
+        const int s = jobs[k];
         try {
           Timer ts;
           const capture::CaptureFolder cap(capture_of(s));
           model::BuildOptions bo = o.quick ? QuickModelOptions() : model::BuildOptions{};
           bo.exercise.search_deg = 80;  // 12 frames an exercise: up to ~70 degrees between frames
           // The last of more jobs than workers runs while the others finish: all the cores.
-          const bool last = todo.size() > static_cast<size_t>(workers) && k + 1 == todo.size();
+          const bool last = jobs.size() > static_cast<size_t>(workers) && k + 1 == jobs.size();
           bo.turntable.threads = bo.exercise.threads = last ? cores : std::max(1, cores / workers);
           const model::KinematicModel km = model::BuildKinematicModel(cap, bo, model_of(s));
           model::WriteKinematicModel(km, model_of(s));
@@ -262,7 +257,7 @@ DemoResult RunDemo(const DemoOptions& in) {
     for (const auto& e : errors)
       if (e) std::rethrow_exception(e);
     rep.SetTiming("models", t.ElapsedMs());
-    for (int s : todo) {
+    for (int s : jobs) {
       rep.SetTiming("model." + scene.subjects[s].name, model_ms[s]);
       rep.SetMetric("joint_err_mm." + scene.subjects[s].name, model_acc[s].joint_err_mm_mean);
       rep.SetMetric("label_accuracy." + scene.subjects[s].name, model_acc[s].label_accuracy);

@@ -22,6 +22,7 @@
 #include "mmt/pipeline/render_job.h"
 #include "mmt/viz/chart.h"
 #include "mmt/viz/video.h"
+#include "pictures.h"
 
 namespace mmt::pipeline {
 namespace fs = std::filesystem;
@@ -40,25 +41,12 @@ cv::Mat Label(cv::Mat img, const std::string& text) {
   return img;
 }
 
-void WritePng(const fs::path& path, const cv::Mat& bgr) {
-  AtomicOutputFile out(path);
-  if (!cv::imwrite(out.temp_path().string(), bgr)) throw Error(path.string() + ": cannot write");
-  out.Commit();
-}
-
 // Horizontal travel of each foot's centre (mean of heel and toe) from the previous frame, mm.
 std::array<std::vector<double>, 2> FootTravel(const body::BodyModel& m, const std::vector<body::Pose>& poses) {
+  const auto c = motion::FootCentres(m, poses);
   std::array<std::vector<double>, 2> t;
-  const int heel[2] = {m.FindSite("heel_l"), m.FindSite("heel_r")}, toe[2] = {m.FindSite("toe_l"), m.FindSite("toe_r")};
-  std::array<Eigen::Vector3d, 2> prev;
-  for (size_t f = 0; f < poses.size(); ++f) {
-    const auto s = body::SitePositions(m, poses[f]);
-    for (int k = 0; k < 2; ++k) {
-      const Eigen::Vector3d c = 0.5 * (s[heel[k]] + s[toe[k]]);
-      t[k].push_back(f == 0 ? 0.0 : 1e3 * std::hypot(c.x() - prev[k].x(), c.y() - prev[k].y()));
-      prev[k] = c;
-    }
-  }
+  for (int k = 0; k < 2; ++k)
+    for (size_t f = 0; f < poses.size(); ++f) t[k].push_back(f == 0 ? 0.0 : 1e3 * std::hypot(c[k][f].x() - c[k][f - 1].x(), c[k][f].y() - c[k][f - 1].y()));
   return t;
 }
 
@@ -236,7 +224,7 @@ TransferResult RunTransfer(const TransferOptions& in) {
     for (auto& row : stills) {
       if (row.size() != static_cast<size_t>(n_stills)) continue;
       std::vector<cv::Mat> tiles;
-      for (cv::Mat& m : row) tiles.push_back(m(cv::Rect(m.cols / 4, 0, m.cols / 2, m.rows)).clone());
+      for (cv::Mat& m : row) tiles.push_back(MiddleHalf(m));
       cv::Mat r;
       cv::hconcat(tiles, r);
       if (!rows.empty() && r.cols != rows.front().cols) continue;
@@ -245,7 +233,7 @@ TransferResult RunTransfer(const TransferOptions& in) {
     if (!rows.empty()) {
       cv::Mat fig;
       cv::vconcat(rows, fig);
-      WritePng(o.out / "figure6.png", fig);
+      WritePngAtomic(o.out / "figure6.png", fig);
       res.written.push_back(o.out / "figure6.png");
     }
   }

@@ -38,6 +38,9 @@ using FootContacts = std::array<std::vector<bool>, 2>;
 FootContacts DetectFootContacts(const body::BodyModel& model, const std::vector<body::Pose>& poses, double frame_time_s,
                                 const FootContactOptions& options = {});
 
+// Per foot (0 left, 1 right) and frame: the foot's centre, the mean of its heel and toe sites.
+std::array<std::vector<Eigen::Vector3d>, 2> FootCentres(const body::BodyModel& model, const std::vector<body::Pose>& poses);
+
 struct FootSkate {
   double mm_per_s = 0;          // both feet: planted travel over planted time
   std::array<double, 2> foot_mm_per_s{};

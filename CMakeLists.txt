@@ -26,7 +26,10 @@ if(MMT_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(MMT_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  # -g1: line tables for the reports' stack traces, at a fraction of full debug information's size.
+  # GCC's -Wmaybe-uninitialized turns into false alarms under the sanitizers' instrumentation.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g1
+                      $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

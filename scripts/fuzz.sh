@@ -15,13 +15,16 @@ if [[ ${#harnesses[@]} -eq 0 ]]; then harnesses=(bvh asf_amc rig scene ply model
 scripts/setup.sh --deps-only
 build=build/fuzz
 launcher=()
-if command -v ccache > /dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache); fi
+if command -v ccache > /dev/null; then
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+  export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
+fi
 CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMMT_FUZZ=ON \
   -DMMT_BUILD_TESTS=OFF -DMMT_BUILD_BENCHMARKS=OFF -DMMT_BUILD_NOTEBOOKS=OFF "${launcher[@]}" > "$build.configure.log" 2>&1 \
   || { cat "$build.configure.log"; exit 1; }
 targets=()
 for h in "${harnesses[@]}"; do targets+=("fuzz_$h"); done
-cmake --build "$build" --target "${targets[@]}"
+cmake --build "$build" -j "${MMT_JOBS:-$(nproc)}" --target "${targets[@]}"
 realdata=${MMT_REALDATA:-../shared/realdata}
 status=0
 for h in "${harnesses[@]}"; do

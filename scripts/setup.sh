@@ -2,7 +2,8 @@
 # Installs what is missing (Debian packages, idempotent), then configures and builds mmt.
 #   scripts/setup.sh [build-type]     build-type: Release (default) | Debug | RelWithDebInfo
 #   scripts/setup.sh --deps-only      the packages only (scripts/fuzz.sh)
-# Environment: MMT_BUILD_DIR (default build/<build-type, lower case>), MMT_JOBS (default: nproc).
+# Environment: MMT_BUILD_DIR (default build/<build-type, lower case>), MMT_JOBS (default: nproc),
+#   MMT_CMAKE_ARGS (more configure options, e.g. "-DMMT_SANITIZE=ON", as scripts/test.sh does).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -38,7 +39,14 @@ build_type=${1:-Release}
 build_dir=${MMT_BUILD_DIR:-build/${build_type,,}}
 jobs=${MMT_JOBS:-$(nproc)}
 launcher=()
-if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache); fi
+if command -v ccache >/dev/null; then
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+  # Paths relative to the checkout, so a second clone (CI's) reuses what this one compiled.
+  export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
+  # Three builds (Release, sanitizers, fuzzing) outgrow ccache's default 5 GB.
+  if [[ $(ccache -k max_size 2>/dev/null) == 5.0G ]]; then ccache -M 20G > /dev/null; fi
+fi
+read -r -a extra <<< "${MMT_CMAKE_ARGS:-}"
 
-cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="$build_type" "${launcher[@]}"
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="$build_type" "${launcher[@]}" "${extra[@]}"
 cmake --build "$build_dir" -j "$jobs"

@@ -69,6 +69,13 @@ mmt_add_test(NAME cli XVFB
 target_compile_definitions(test_cli PRIVATE MMT_EXECUTABLE="$<TARGET_FILE:mmt>")
 add_dependencies(test_cli mmt)
 
+# Kill tests and bad input across the command line.
+mmt_add_test(NAME robustness
+  SOURCES cli/robustness_test.cc cli/bad_input_test.cc
+  DEPS mmt::motion mmt::capture mmt::core nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_videoio)
+target_compile_definitions(test_robustness PRIVATE MMT_EXECUTABLE="$<TARGET_FILE:mmt>")
+add_dependencies(test_robustness mmt)
+
 if(MMT_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

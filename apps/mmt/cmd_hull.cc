@@ -86,7 +86,14 @@ void AddHullCommand(CLI::App& app) {
     const hull::OccupancyGrid grid = hull::CarveHull(cap.rig().cameras, masks, o, &st);
     for (const auto& n : st.notes) std::printf("note: %s\n", n.c_str());
     t.Reset();
-    const hull::SurfaceCloud surface = hull::ExtractSurface(grid, cap.rig().cameras, colors, a->threads, masks);
+    hull::SurfaceCloud surface;
+    try {
+      surface = hull::ExtractSurface(grid, cap.rig().cameras, colors, a->threads, masks);
+    } catch (const InputError&) {
+      throw;
+    } catch (const Error& e) {  // which frame failed
+      throw Error(std::string(e.what()) + " (frame " + std::to_string(a->frame) + " of " + a->sequence + ")");
+    }
     const double surface_ms = t.ElapsedMs();
     hull::WriteSurfacePly(surface, a->out);
     std::printf("hull: %zu voxels (%.4f m^3), %zu on the surface, %.1f ms carving (%lld cells)\n", grid.Count(), grid.Volume(),

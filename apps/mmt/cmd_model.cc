@@ -159,7 +159,9 @@ void AddModelCommands(CLI::App& app) {
   ev->add_option("--model", ea->model_dir, "model folder (mmt model build)")->required();
   ev->callback([ea] {
     const capture::CaptureFolder cap(ea->capture);
-    PrintAccuracy(eval::EvaluateKinematicModel(cap, model::ReadKinematicModel(ea->model_dir)));
+    const model::KinematicModel m = model::ReadKinematicModel(ea->model_dir);
+    capture::CheckModelSubject(m.body.name, std::filesystem::path(ea->model_dir) / "model.yaml", cap);
+    PrintAccuracy(eval::EvaluateKinematicModel(cap, m));
   });
 
   struct JointArgs {

@@ -1,6 +1,7 @@
 // mmt track: markerless motion capture of a capture's sequence into a BVH.
 
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include "commands.h"
@@ -29,13 +30,17 @@ void RunTrack(const TrackArgs& a) {
   track::CheckTrackStrategy(a.options.strategy);
   const capture::CaptureFolder capture(a.capture);
   const track::TrackModel model = a.truth == "model" ? track::LoadTrueModel(a.capture) : track::LoadModelFolder(a.model);
+  if (a.truth != "model") capture::CheckModelSubject(model.body.name, std::filesystem::path(a.model) / "model.yaml", capture);
   body::Pose start;
   if (a.initial == "truth") {
     const auto poses = capture::TruthDir(a.capture) / a.sequence / "poses.csv";
     if (!body::ReadPoseRow(poses, a.first, &start)) ThrowInputError(poses.string(), 0, "frame", "--initial truth: no row for frame " + std::to_string(a.first));
     body::ClampToLimits(model.body, &start);
   }
-  const track::TrackSummary s = track::TrackSequence(model, capture, a.sequence, a.options, a.first, a.count, a.initial == "truth" ? &start : nullptr);
+  // Each frame is recorded as it completes: a rerun after a kill resumes from the complete frames.
+  track::TrackOptions options = a.options;
+  options.record_dir = std::filesystem::path(a.out).replace_extension().string() + ".frames";
+  const track::TrackSummary s = track::TrackSequence(model, capture, a.sequence, options, a.first, a.count, a.initial == "truth" ? &start : nullptr);
   std::printf("%s\n", s.BriefReport().c_str());
   track::TrackAccuracy acc;
   if (track::EvaluateAgainstTruth(model, s, a.capture, a.sequence, &acc)) {
@@ -59,7 +64,7 @@ void AddTrackCommand(CLI::App& app) {
   c->add_option("--sequence", a->sequence, "sequence to track");
   c->add_option("--model", a->model, "model folder (mmt model build)");
   c->add_option("--truth", a->truth, "'model': the synthetic world's true model instead of --model")->check(CLI::IsMember({"model"}));
-  c->add_option("--out", a->out, "BVH to write; <stem>.residuals.csv and <stem>.json beside it")->capture_default_str();
+  c->add_option("--out", a->out, "BVH to write; <stem>.residuals.csv, <stem>.poses.csv, <stem>.json and the per-frame record <stem>.frames/ (a rerun resumes from it) beside it")->capture_default_str();
   c->add_option("--strategy", a->options.strategy, "see --list")->capture_default_str();
   c->add_option("--initial", a->initial, "first frame: 'search' (headings and strides around the hull) or 'truth' (a synthetic capture's true pose)")
       ->check(CLI::IsMember({"search", "truth"}))->capture_default_str();

@@ -33,7 +33,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // A usage error, like bad input, is one line; exit status 2 (1 is for bad input files).
+    std::fprintf(stderr, "mmt: error: %s (mmt --help, mmt SUBCOMMAND --help)\n", e.what());
+    return 2;
   } catch (const mmt::Error& e) {
     std::fprintf(stderr, "mmt: error: %s\n", e.what());
     return 1;

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../support/analytic_scene.h"
+#include "../support/mmt_command.h"
 #include "../support/realdata.h"
 #include "../support/temp_dir.h"
 #include "mmt/body/exercise.h"
@@ -28,23 +29,8 @@
 namespace mmt {
 namespace {
 
-struct CommandResult {
-  int code;
-  std::string out;  // stdout and stderr
-};
-
-CommandResult Mmt(const std::string& args) {
-  const std::string cmd = std::string(MMT_EXECUTABLE) + " " + args + " 2>&1";
-  CommandResult r{-1, ""};
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using testing::CommandResult;
+using testing::Mmt;
 
 // Whether the record's metrics hold every key, each a number (failures name the key).
 bool HasNumericMetrics(const nlohmann::json& record, std::initializer_list<const char*> keys) {

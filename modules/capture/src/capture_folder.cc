@@ -4,6 +4,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cstring>
 
 #include "mmt/capture/layout.h"
@@ -53,7 +54,40 @@ Image8 ReadMaskImage(const fs::path& path) {
   return img;
 }
 
-CaptureFolder::CaptureFolder(const fs::path& dir) : dir_(dir), rig_(ReadRig(RigPath(dir))) {
+namespace {
+
+// The rig of a capture folder; a folder that is not there is named as such, not as its missing rig.
+Rig ReadCaptureRig(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) ThrowInputError(dir.string(), 0, "", fs::exists(dir, ec) ? "not a folder" : "no such capture folder");
+  return ReadRig(RigPath(dir));
+}
+
+// Every camera folder of a sequence is one of the rig's, and every camera of the rig has one: a rig
+// with fewer cameras than the images (or more) is a contradiction, not something to guess around.
+void CheckCameraFolders(const fs::path& dir, const Rig& rig, const std::string& sequence) {
+  const fs::path seq = SequenceDir(dir, sequence);
+  std::error_code ec;
+  if (!fs::is_directory(seq, ec)) return;  // named when one of its frames is asked for
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(seq, ec)) {
+    if (e.is_directory()) names.push_back(e.path().filename().string());
+  }
+  std::sort(names.begin(), names.end());
+  const std::string rig_says = "the rig " + RigPath(dir).string() + " has " + std::to_string(rig.size()) + " cameras";
+  for (const std::string& n : names) {
+    bool known = false;
+    for (const Camera& c : rig.cameras) known = known || c.name == n;
+    if (!known) ThrowInputError((seq / n).string(), 0, "", "a camera folder of no camera of the rig (" + rig_says + ", " + std::to_string(names.size()) + " camera folders are here)");
+  }
+  for (const Camera& c : rig.cameras) {
+    if (!std::binary_search(names.begin(), names.end(), c.name)) ThrowInputError((seq / c.name).string(), 0, "", "no images of rig camera '" + c.name + "' (" + rig_says + ")");
+  }
+}
+
+}  // namespace
+
+CaptureFolder::CaptureFolder(const fs::path& dir) : dir_(dir), rig_(ReadCaptureRig(dir)) {
   std::error_code ec;
   const fs::path info = dir / "capture.json";
   if (fs::exists(info, ec)) {
@@ -66,6 +100,10 @@ CaptureFolder::CaptureFolder(const fs::path& dir) : dir_(dir), rig_(ReadRig(RigP
         ThrowInputError(info.string(), 0, "sequences", "each entry needs a name and a frame count");
       }
       sequences_.push_back({s["name"].get<std::string>(), s["frames"].get<int>()});
+    }
+    if (j.contains("subject")) {
+      if (!j["subject"].is_string() || j["subject"].get<std::string>().empty()) ThrowInputError(info.string(), 0, "subject", "must be a non-empty string");
+      subject_ = j["subject"].get<std::string>();
     }
     if (j.contains("fps")) {
       if (!j["fps"].is_number() || !(j["fps"].get<double>() > 0)) ThrowInputError(info.string(), 0, "fps", "must be a positive number");
@@ -101,6 +139,14 @@ CaptureFolder::CaptureFolder(const fs::path& dir) : dir_(dir), rig_(ReadRig(RigP
     }
     std::sort(sequences_.begin(), sequences_.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
   }
+  if (subject_.empty()) subject_ = fs::absolute(dir_).lexically_normal().filename().string();
+  if (subject_.empty()) subject_ = fs::absolute(dir_).lexically_normal().parent_path().filename().string();
+  for (const SequenceInfo& s : sequences_) CheckCameraFolders(dir_, rig_, s.name);
+}
+
+void CheckModelSubject(const std::string& model_name, const fs::path& model_file, const CaptureFolder& capture) {
+  if (model_name.empty() || model_name == "unnamed" || model_name == capture.subject()) return;
+  ThrowInputError(model_file.string(), 0, "name", "a model of '" + model_name + "', but the capture " + capture.dir().string() + " is of '" + capture.subject() + "'");
 }
 
 const SequenceInfo& CaptureFolder::Sequence(const std::string& name) const {

@@ -3,6 +3,7 @@
 #include <limits>
 
 #include "mmt/core/error.h"
+#include "mmt/core/finite.h"
 #include "mmt/core/parallel.h"
 #include "mmt/hull/visual_hull.h"
 
@@ -151,6 +152,8 @@ SurfaceCloud ExtractSurface(const OccupancyGrid& g, const std::vector<capture::C
     }, threads);
   }
   if (depth_out) *depth_out = std::move(own_depth);
+  CheckAllFinite(s.points, "hull", "surface point");  // a grid with a NaN origin or voxel would get this far
+  CheckAllFinite(s.normals, "hull", "surface normal");
   return s;
 }
 

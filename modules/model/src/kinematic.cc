@@ -10,6 +10,7 @@
 #include "mmt/body/model_io.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
+#include "mmt/core/finite.h"
 #include "mmt/core/progress.h"
 #include "mmt/core/rotation.h"
 #include "mmt/core/text.h"
@@ -290,14 +291,17 @@ KinematicModel BuildKinematicModel(const capture::CaptureFolder& cap, const Buil
   t.Reset();
   for (int j = 0; j < body::kNumJoints; ++j) {
     ex[j] = EstimateJoint(cap, seqs[j], j, ms, eo);
+    const std::string stage = std::string("model: joint ") + body::JointTable(j).name + " from " + seqs[j];
+    CheckFinite(ex[j].centre, stage, "centre");
+    CheckFinite(ex[j].axis, stage, "axis");
+    for (size_t f = 0; f < ex[j].moving_motions.size(); ++f) CheckFinite(ex[j].moving_motions[f], stage, "motion of the part in frame", static_cast<long long>(f));
+    for (size_t f = 0; f < ex[j].angle_deg.size(); ++f) CheckFinite(ex[j].angle_deg[f], stage, "angle in frame", static_cast<long long>(f));
     if (o.progress) progress.Advance();
   }
   progress.Finish();
   const double ms_ex = t.ElapsedMs();
   t.Reset();
-  std::string name = cap.dir().filename().string();
-  if (name.empty()) name = cap.dir().parent_path().filename().string();
-  KinematicModel m = AssembleModel(surface, refined, ex, name);
+  KinematicModel m = AssembleModel(surface, refined, ex, cap.subject());
   m.timings_ms = {{"turntable", ms_turntable}, {"exercises", ms_ex}, {"assemble", t.ElapsedMs()}, {"total", total.ElapsedMs()}};
   return m;
 }

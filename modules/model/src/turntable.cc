@@ -10,6 +10,7 @@
 
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
+#include "mmt/core/finite.h"
 #include "mmt/core/progress.h"
 #include "mmt/core/rotation.h"
 #include "mmt/core/text.h"
@@ -180,6 +181,8 @@ TurntableResult BuildTurntableModel(const capture::CaptureFolder& cap, const Tur
   } else {
     r.poses = r.chain_poses;
   }
+  for (size_t p = 0; p < r.pair_motions.size(); ++p) CheckFinite(r.pair_motions[p], "model turntable: " + o.sequence, "motion from frame", static_cast<long long>(p));
+  for (int f = 0; f < J; ++f) CheckFinite(r.poses[f], "model turntable: " + o.sequence, "pose of frame", f);
 
   // The refined hull: every camera of every frame, looking at frame 0's coordinates.
   t.Reset();

@@ -12,7 +12,11 @@ MotionClip LoadMotion(const std::filesystem::path& path, const LoadMotionOptions
   const std::string ext = ToLower(path.extension().string());
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) ThrowInputError(path.string(), 0, "", "no such file");
-  if (ext == ".bvh") return ReadBvh(path);
+  if (ext == ".bvh") {
+    MotionClip clip = ReadBvh(path);
+    clip.source = path.string();
+    return clip;
+  }
   if (ext == ".amc") {
     std::filesystem::path asf = options.asf.empty() ? FindAsfForAmc(path) : options.asf;
     if (asf.empty()) {
@@ -20,7 +24,9 @@ MotionClip LoadMotion(const std::filesystem::path& path, const LoadMotionOptions
     }
     AmcOptions o;
     o.fps = options.amc_fps;
-    return ReadAsfAmc(asf, path, o);
+    MotionClip clip = ReadAsfAmc(asf, path, o);
+    clip.source = path.string();
+    return clip;
   }
   if (ext == ".asf") ThrowInputError(path.string(), 0, "", "an ASF file is a skeleton without motion: give the .amc file (and --asf)");
   ThrowInputError(path.string(), 0, "", "unknown motion format '" + ext + "' (supported: .bvh, .amc with .asf)");

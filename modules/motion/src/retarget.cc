@@ -206,6 +206,7 @@ std::vector<Pose> RetargetToModel(const MotionClip& clip, const BodyModel& model
     msg += "; joints in the file:";
     for (const auto& j : clip.joints) msg += " " + j.name;
     msg += ". Give the mapping with --map key=JointName.";
+    if (!clip.source.empty()) ThrowInputError(clip.source, 0, "skeleton", msg.substr(std::string("retarget: ").size()));
     throw Error(msg);
   }
   for (const auto& [key, l] : lm) rep.mapping[key] = clip.joints[l.joint].name + (l.end_site ? "/End Site" : "");

@@ -75,7 +75,7 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
   for (const auto& s : stages) {
     bool known = false;
     for (const auto& h : Headlines()) known = known || s == h.stage;
-    if (!known) throw Error("bench all: unknown stage '" + s + "' (motion, synth, hull, align, model, track, mesh, render)");
+    if (!known) throw Error("bench all: --stages: unknown stage '" + s + "' (motion, synth, hull, align, model, track, mesh, render)");
   }
   const fs::path scene = synth::DefaultScenePath(o.quick ? "quick" : "paper");
   // The quick model scene has exercises the joint search can follow (12 frames, 80 degrees).

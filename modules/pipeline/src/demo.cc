@@ -65,9 +65,9 @@ DemoResult RunDemo(const DemoOptions& in) {
   DemoOptions o = in;
   o.Check();
   if (o.scene.empty()) o.scene = synth::DefaultScenePath(o.quick ? "demo_quick" : "demo");
-  fs::create_directories(o.out_dir);
   Timer total;
-  const synth::Scene scene = synth::LoadScene(o.scene);
+  const synth::Scene scene = synth::LoadScene(o.scene);  // before the run folder is made: bad input leaves none
+  fs::create_directories(o.out_dir);
 
   BenchReport rep;
   rep.stage = "demo";

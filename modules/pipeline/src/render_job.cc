@@ -4,14 +4,17 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "mmt/body/model_io.h"
 #include "mmt/capture/capture_folder.h"
 #include "mmt/capture/layout.h"
+#include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
 #include "mmt/core/finite.h"
 #include "mmt/core/progress.h"
+#include "mmt/core/resume.h"
 #include "mmt/core/report.h"
 #include "mmt/core/stats.h"
 #include "mmt/core/text.h"
@@ -99,6 +102,75 @@ std::string Frame6(int i) {
   return b;
 }
 
+// What a rendered frame contributed to the job's figures, recorded once its images are in place
+// (OUT/record/NNNNNN.json): a rerun takes complete frames from it instead of rendering them again.
+struct FrameRecord {
+  ibr::StepTimes t;
+  long long hole_pixels = 0, body_pixels = 0;
+  double psnr = -1, ssim = -1;  // -1: no truth
+};
+
+nlohmann::json ToJson(const FrameRecord& r) {
+  return {{"ms_total", r.t.ms_total}, {"ms_step1", r.t.ms_step1}, {"ms_step2", r.t.ms_step2}, {"ms_step3", r.t.ms_step3},
+          {"ms_step4", r.t.ms_step4}, {"hole_pixels", r.hole_pixels}, {"body_pixels", r.body_pixels}, {"psnr_db", r.psnr},
+          {"ssim", r.ssim}};
+}
+
+bool ReadFrameRecord(const fs::path& file, FrameRecord* r) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return false;
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) return false;
+  try {
+    r->t.ms_total = j.at("ms_total").get<double>();
+    r->t.ms_step1 = j.at("ms_step1").get<double>();
+    r->t.ms_step2 = j.at("ms_step2").get<double>();
+    r->t.ms_step3 = j.at("ms_step3").get<double>();
+    r->t.ms_step4 = j.at("ms_step4").get<double>();
+    r->hole_pixels = j.at("hole_pixels").get<long long>();
+    r->body_pixels = j.at("body_pixels").get<long long>();
+    r->psnr = j.at("psnr_db").get<double>();
+    r->ssim = j.at("ssim").get<double>();
+  } catch (const nlohmann::json::exception&) {
+    return false;
+  }
+  return true;
+}
+
+// Every setting and input that changes a rendered frame.
+ResumeStamp RenderStamp(const RenderJobOptions& o, const fs::path& mesh_ply, const fs::path& model_yaml, int frames) {
+  ResumeStamp st;
+  st.Add("stage", "render");
+  st.AddFile("mesh", mesh_ply);
+  st.AddFile("model", model_yaml);
+  st.AddFile("rig", capture::RigPath(o.capture));
+  st.AddFile("capture.json", o.capture / "capture.json");
+  if (!o.truth && o.source_motion.empty()) st.AddFile("turntable", o.model_dir / "turntable" / "poses.csv");
+  if (o.truth) st.AddFile("source_poses", capture::TruthDir(o.capture) / o.sequence / "poses.csv");
+  if (!o.source_motion.empty()) st.AddFile("source_motion", o.source_motion);
+  st.AddFile("motion", o.motion);
+  st.Add("sequence", o.sequence);
+  st.Add("camera", o.camera);
+  if (o.camera.rfind("rig:", 0) != 0 && o.camera != "orbit") st.AddFile("camera_file", o.camera);
+  st.Add("source_frames", std::to_string(o.source_frames));
+  st.Add("frames", std::to_string(frames));  // the orbit goes once around over them
+  const ibr::RenderOptions& r = o.render;
+  st.Add("n", std::to_string(r.n));
+  st.Add("weighting", ibr::WeightingName(r.weighting));
+  st.Add("depth_tolerance_m", r.depth_tolerance_m);
+  st.Add("fill_holes", r.fill_holes ? "1" : "0");
+  st.Add("shadows", r.shadows ? "1" : "0");
+  for (int a = 0; a < 3; ++a) {
+    st.Add("light_direction", r.light_direction[a]);
+    st.Add("background", r.background[a]);
+  }
+  st.Add("shadow_darkening", r.shadow_darkening);
+  st.Add("background_image", r.background_image ? "yes" : "no");
+  st.Add("supersample", r.supersample ? "1" : "0");
+  st.Add("video", o.video ? "1" : "0");
+  return st;
+}
+
 }  // namespace
 
 ibr::SourceSet LoadSources(const fs::path& capture, const std::string& sequence, const body::BodyModel& model, bool truth,
@@ -173,16 +245,44 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   if (o.out.empty()) throw Error("render: --out is needed");
   const fs::path mesh_ply = o.truth ? capture::TruthDir(o.capture) / "subject.ply" : o.model_dir / "mesh.ply";
   const fs::path model_yaml = o.truth ? capture::TruthDir(o.capture) / "model.yaml" : o.model_dir / "model.yaml";
+  const capture::CaptureFolder source_capture(o.capture);
+  const int source_total = source_capture.Sequence(o.sequence).frames;  // named before anything is written
   const body::BodyModel model = body::ReadBodyModel(model_yaml);
+  if (!o.truth) capture::CheckModelSubject(model.name, model_yaml, source_capture);  // the model must be of whom the source images show
   const ibr::ArticulatedMesh mesh = LoadArticulatedMesh(mesh_ply);
   const std::vector<body::Pose> target = motion::RetargetToModel(motion::LoadMotion(o.motion), model);
   if (target.empty()) throw InputError(o.motion.string(), 0, "", "no frames");
   CheckAllFinite(target, "render: " + o.motion.string(), "frame");
   const int frames = o.max_frames > 0 ? std::min<int>(o.max_frames, static_cast<int>(target.size())) : static_cast<int>(target.size());
-  const ibr::SourceSet sources = LoadSources(o.capture, o.sequence, model, o.truth, o.model_dir, o.source_motion, o.source_frames);
-  std::printf("render: %d source images (%d frames x %d cameras), %d faces, %d target frames\n", sources.num_frames() * sources.num_cameras(),
-              sources.num_frames(), sources.num_cameras(), mesh.rest.num_faces(), frames);
-  const ibr::Renderer renderer(mesh, sources, o.render);
+  VirtualCamera(o.camera, source_capture.rig(), Eigen::Vector3d::Zero(), 0, frames);  // a bad --camera is named before anything is written
+  // Frames a killed (or earlier) run of the same settings completed are kept; the sources and the
+  // renderer's depth maps are made only when a frame is left to render.
+  const fs::path record = o.out / "record";
+  RemoveStaleTemporaries(o.out);
+  const std::vector<fs::path> outputs = {o.out / "frames", o.out / "holes", o.out / "provenance", o.out / "parts", o.out / "truth",
+                                         o.out / "video.mp4", o.out / "render.json", o.out / "cameras.yaml", record};
+  ResumeOrStartOver(o.out / "resume.txt", RenderStamp(o, mesh_ply, model_yaml, frames), outputs);
+  auto complete = [&](int i, FrameRecord* rec) {
+    if (!ReadFrameRecord(record / (Frame6(i) + ".json"), rec)) return false;
+    for (const char* sub : {"frames", "holes", "provenance", "parts"})
+      if (!fs::exists(o.out / sub / (Frame6(i) + ".png"))) return false;
+    return rec->psnr < 0 || fs::exists(o.out / "truth" / (Frame6(i) + ".png"));
+  };
+  std::vector<FrameRecord> records(frames);
+  std::vector<bool> done(frames);
+  int resumed = 0;
+  for (int i = 0; i < frames; ++i) resumed += done[i] = complete(i, &records[i]);
+  const capture::Rig rig = source_capture.rig();
+  const int source_frames = o.source_frames <= 0 || o.source_frames > source_total ? source_total : o.source_frames;
+  std::optional<ibr::SourceSet> sources;
+  std::optional<ibr::Renderer> renderer;
+  if (resumed < frames) {
+    sources.emplace(LoadSources(o.capture, o.sequence, model, o.truth, o.model_dir, o.source_motion, o.source_frames));
+    std::printf("render: %d source images (%d frames x %d cameras), %d faces, %d target frames\n", sources->num_frames() * sources->num_cameras(),
+                sources->num_frames(), sources->num_cameras(), mesh.rest.num_faces(), frames);
+    renderer.emplace(mesh, *sources, o.render);
+  }
+  if (resumed > 0) std::printf("render: %d of %d frames complete in %s, %d to render\n", resumed, frames, o.out.c_str(), frames - resumed);
   // A synthetic capture knows its world (truth/scene.yaml and the subject): the exact image of the
   // subject in each target pose from the same camera goes beside each frame, with PSNR and SSIM.
   std::unique_ptr<synth::Scene> world_scene;
@@ -216,29 +316,32 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
       }
     }
   }
-  std::vector<double> psnr, ssim;
   capture::Rig virtual_cameras;
   RenderJobResult res;
-  res.ms_setup = renderer.ms_setup();
+  res.ms_setup = renderer ? renderer->ms_setup() : 0.0;
   fs::create_directories(o.out);
   std::unique_ptr<viz::VideoWriter> video;
-  std::vector<double> total, s1, s2, s3, s4;
-  long long holes = 0, body_px = 0;
-  Progress progress("render", frames);
+  std::optional<Progress> progress;
+  if (resumed < frames) progress.emplace("render", frames - resumed);
+  const int num_cameras = rig.size();
   for (int i = 0; i < frames; ++i) {
     const Eigen::Vector3d root(target[i][0], target[i][1], target[i][2]);
-    capture::Camera cam = VirtualCamera(o.camera, sources.rig, root, i, frames);
+    capture::Camera cam = VirtualCamera(o.camera, rig, root, i, frames);
     cam.name = "frame" + Frame6(i);
     virtual_cameras.cameras.push_back(cam);
-    ibr::StepTimes t;
-    const ibr::RenderedFrame f = renderer.Render(cam, PartsFromPose(model, target[i]), &t);
-    total.push_back(t.ms_total);
-    s1.push_back(t.ms_step1);
-    s2.push_back(t.ms_step2);
-    s3.push_back(t.ms_step3);
-    s4.push_back(t.ms_step4);
-    holes += f.hole_pixels;
-    body_px += f.body_pixels;
+    if (done[i]) {
+      if (o.video) {
+        const Image8 frame = capture::ReadColorImage(o.out / "frames" / (Frame6(i) + ".png"));
+        if (!video) video = std::make_unique<viz::VideoWriter>(o.out / "video.mp4", frame.width, frame.height, 30.0);
+        video->Add(viz::RgbImage{frame.width, frame.height, frame.data});
+      }
+      continue;
+    }
+    FrameRecord& rec = records[i];
+    CheckFinite(cam.cam_from_world, "render", "virtual camera of frame", i);
+    const ibr::RenderedFrame f = renderer->Render(cam, PartsFromPose(model, target[i]), &rec.t);
+    rec.hole_pixels = f.hole_pixels;
+    rec.body_pixels = f.body_pixels;
     capture::WriteImagePng(f.color, o.out / "frames" / (Frame6(i) + ".png"));
     capture::WriteImagePng(f.hole, o.out / "holes" / (Frame6(i) + ".png"));
     // Provenance, exactly decodable: red = source camera + 1, green = source frame (of the J
@@ -246,8 +349,8 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
     Image8 prov(f.color.width, f.color.height, 3);
     for (size_t p = 0; p < f.provenance.size(); ++p) {
       if (f.provenance[p] < 0) continue;
-      prov.data[3 * p + 0] = static_cast<uint8_t>(f.provenance[p] % sources.num_cameras() + 1);
-      prov.data[3 * p + 1] = static_cast<uint8_t>(f.provenance[p] / sources.num_cameras());
+      prov.data[3 * p + 0] = static_cast<uint8_t>(f.provenance[p] % num_cameras + 1);
+      prov.data[3 * p + 1] = static_cast<uint8_t>(f.provenance[p] / num_cameras);
       prov.data[3 * p + 2] = 255;
     }
     capture::WriteImagePng(prov, o.out / "provenance" / (Frame6(i) + ".png"));
@@ -271,18 +374,36 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
       truth.data = im.color;
       mask.data = im.mask;
       capture::WriteImagePng(truth, o.out / "truth" / (Frame6(i) + ".png"));
-      psnr.push_back(ibr::MaskedPsnr(f.color, truth, mask));
-      ssim.push_back(MaskedSsim(f.color, truth, mask));
+      rec.psnr = ibr::MaskedPsnr(f.color, truth, mask);
+      rec.ssim = MaskedSsim(f.color, truth, mask);
     }
+    for (const double v : {rec.t.ms_total, rec.t.ms_step1, rec.t.ms_step2, rec.t.ms_step3, rec.t.ms_step4, rec.psnr, rec.ssim}) CheckFinite(v, "render", "measure of frame", i);
+    // The frame is complete once its record is in place.
+    WriteFileAtomic(record / (Frame6(i) + ".json"), ToJson(rec).dump() + "\n");
     if (o.video) {
       if (!video) video = std::make_unique<viz::VideoWriter>(o.out / "video.mp4", f.color.width, f.color.height, 30.0);
       viz::RgbImage rgb{f.color.width, f.color.height, f.color.data};
       video->Add(rgb);
     }
-    progress.Advance();
+    if (progress) progress->Advance();
   }
-  progress.Finish();
+  if (progress) progress->Finish();
   if (video) video->Close();
+  std::vector<double> psnr, ssim, total, s1, s2, s3, s4;
+  long long holes = 0, body_px = 0;
+  for (const FrameRecord& rec : records) {
+    total.push_back(rec.t.ms_total);
+    s1.push_back(rec.t.ms_step1);
+    s2.push_back(rec.t.ms_step2);
+    s3.push_back(rec.t.ms_step3);
+    s4.push_back(rec.t.ms_step4);
+    holes += rec.hole_pixels;
+    body_px += rec.body_pixels;
+    if (rec.psnr >= 0) {
+      psnr.push_back(rec.psnr);
+      ssim.push_back(rec.ssim);
+    }
+  }
   res.frames = frames;
   res.hole_fraction = body_px ? static_cast<double>(holes) / body_px : 0.0;
   res.ms_per_frame = Median(total);
@@ -298,8 +419,9 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   r.SetConfig("camera", o.camera);
   r.SetConfig("n", static_cast<int64_t>(o.render.n));
   r.SetConfig("weighting", std::string(ibr::WeightingName(o.render.weighting)));
-  r.SetConfig("source_frames", static_cast<int64_t>(sources.num_frames()));
+  r.SetConfig("source_frames", static_cast<int64_t>(source_frames));
   r.SetMetric("frames", frames);
+  r.SetMetric("resumed_frames", resumed);
   r.SetMetric("hole_fraction", res.hole_fraction);
   r.SetMetric("ms_per_frame", res.ms_per_frame);
   if (!psnr.empty()) {

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "mmt/body/model_io.h"
+#include "mmt/capture/capture_folder.h"
 #include "mmt/capture/layout.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
@@ -61,7 +62,6 @@ TransferResult RunTransfer(const TransferOptions& in) {
   if (!fs::exists(o.motion)) throw InputError(o.motion.string(), 0, "", "missing");
   if (o.performance_sequence.empty()) o.performance_sequence = o.motion.stem().string();
   Timer total, t;
-  fs::create_directories(o.out);
   TransferResult res;
   BenchReport& rep = res.report;
   rep.stage = "transfer";
@@ -76,12 +76,14 @@ TransferResult RunTransfer(const TransferOptions& in) {
   // 1. The performer's angles on the target's bones (root scaled by the leg lengths): the paper's
   //    transfer, feet sliding; then the same with planted feet kept planted.
   const body::BodyModel target = body::ReadBodyModel(o.truth ? capture::TruthDir(o.capture) / "model.yaml" : o.model_dir / "model.yaml");
+  if (!o.truth) capture::CheckModelSubject(target.name, o.model_dir / "model.yaml", capture::CaptureFolder(o.capture));
   const motion::MotionClip clip = motion::LoadMotion(o.motion);
   const double dt = clip.frame_time_s > 0 ? clip.frame_time_s : 1.0 / 30;
   std::vector<body::Pose> direct = motion::RetargetToModel(clip, target);
   if (o.max_frames > 0 && static_cast<int>(direct.size()) > o.max_frames) direct.resize(o.max_frames);
   if (direct.empty()) throw InputError(o.motion.string(), 0, "", "no frames");
   CheckAllFinite(direct, "transfer: " + o.motion.string(), "frame");
+  fs::create_directories(o.out);  // only once the inputs have been read: bad input leaves no folder behind
   motion::FootContacts contacts;
   if (!o.performer_model.empty()) {
     const body::BodyModel performer = body::ReadBodyModel(o.performer_model / "model.yaml");

@@ -9,6 +9,7 @@
 #include "mmt/body/model_io.h"
 #include "mmt/capture/layout.h"
 #include "mmt/core/atomic_file.h"
+#include "mmt/core/resume.h"
 #include "mmt/core/error.h"
 #include "mmt/core/parallel.h"
 #include "mmt/core/progress.h"
@@ -380,14 +381,7 @@ SynthStats Synthesize(const Scene& scene, const SynthOptions& o) {
     }
     // Temporary files of a run that was killed before it could rename them are not frames:
     // remove them (complete files are only ever renamed into place).
-    if (fs::exists(cap, ec)) {
-      std::vector<fs::path> stale;
-      for (auto it = fs::recursive_directory_iterator(cap, ec); it != fs::recursive_directory_iterator(); it.increment(ec)) {
-        const std::string n = it->path().filename().string();
-        if (!n.empty() && n[0] == '.' && n.find(".tmp-") != std::string::npos) stale.push_back(it->path());
-      }
-      for (const auto& p : stale) fs::remove(p, ec);
-    }
+    RemoveStaleTemporaries(cap);
     Timer t;
     SubjectWorld world(scene, spec, o.threads);
     stats.ms_subjects += t.ElapsedMs();

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
+#include <fstream>
 #include <optional>
 #include <sstream>
 
@@ -12,6 +13,7 @@
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
 #include "mmt/core/progress.h"
+#include "mmt/core/resume.h"
 #include "mmt/core/stats.h"
 #include "mmt/core/text.h"
 #include "mmt/core/timer.h"
@@ -85,6 +87,109 @@ std::string TrackSummary::BriefReport() const {
   return buf;
 }
 
+namespace {
+
+std::string Frame6(int f) {
+  char b[16];
+  std::snprintf(b, sizeof(b), "%06d", f);
+  return b;
+}
+
+// Every setting that changes a fitted frame (not the threads: the fit does not depend on them).
+ResumeStamp TrackStamp(const TrackModel& model, const capture::CaptureFolder& capture, const std::string& sequence, const TrackOptions& o,
+                       const std::vector<std::pair<std::string, std::string>>& used, int first, const body::Pose* initial) {
+  ResumeStamp st;
+  st.Add("stage", "track");
+  st.AddFile("capture", capture::RigPath(capture.dir()));
+  st.AddFile("capture.json", capture.dir() / "capture.json");
+  st.Add("sequence", sequence);
+  st.Add("frames", std::to_string(capture.Sequence(sequence).frames));
+  st.Add("model.body", body::FormatBodyModel(model.body));
+  auto bytes = [](const auto& v) { return std::string_view(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(v[0])); };
+  st.AddContent("model.points", bytes(model.points));
+  st.AddContent("model.normals", bytes(model.normals));
+  st.AddContent("model.colors", bytes(model.colors));
+  st.AddContent("model.parts", bytes(model.parts));
+  for (const auto& [k, v] : used) st.Add("used." + k, v);
+  st.Add("schedule", o.schedule);
+  st.Add("solver", o.solver);
+  st.Add("correspondence", o.correspondence);
+  st.Add("use_color", std::to_string(o.use_color));
+  for (const auto& [k, v] : {std::pair<const char*, double>{"silhouette_weight", o.silhouette_weight}, {"hull_weight", o.hull_weight},
+                             {"color_weight", o.color_weight}, {"color_sigma", o.color_sigma}, {"hull_trim_m", o.hull_trim_m},
+                             {"prior_weight", o.prior_weight}, {"twist_prior_weight", o.twist_prior_weight},
+                             {"prediction_damping", o.prediction_damping}, {"fail_silhouette_px", o.fail_silhouette_px},
+                             {"fail_unexplained", o.fail_unexplained}, {"recover", o.recover ? 1.0 : 0.0}})
+    st.Add(k, v);
+  for (int a = 0; a < 3; ++a) {
+    st.Add("volume.min", o.volume.min[a]);
+    st.Add("volume.max", o.volume.max[a]);
+  }
+  st.Add("first", std::to_string(first));
+  if (initial) {
+    for (int d = 0; d < body::kNumDof; ++d) st.Add("initial", (*initial)[d]);
+  } else {
+    st.Add("initial", "search");
+  }
+  return st;
+}
+
+nlohmann::json FrameToJson(const FrameFit& f) {
+  nlohmann::json j;
+  j["frame"] = f.frame;
+  j["pose"] = std::vector<double>(f.pose.data(), f.pose.data() + f.pose.size());
+  j["silhouette_px"] = f.silhouette_px;
+  j["hull_rms_m"] = f.hull_rms_m;
+  j["unexplained"] = f.unexplained;
+  j["color_rms"] = f.color_rms;
+  j["color_agree"] = f.color_agree;
+  j["cost"] = f.cost;
+  j["failed"] = f.failed;
+  j["recovered"] = f.recovered;
+  j["lost"] = f.lost;
+  j["starts"] = f.starts;
+  j["iterations"] = f.iterations;
+  j["confidence"] = std::vector<double>(f.confidence.begin(), f.confidence.end());
+  j["ms_prepare"] = f.ms_prepare;
+  j["ms_fit"] = f.ms_fit;
+  return j;
+}
+
+// False when the file is not a complete record of frame `frame` (then it is fitted again).
+bool ReadFrameRecord(const fs::path& file, int frame, FrameFit* f) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return false;
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) return false;
+  try {
+    if (j.at("frame").get<int>() != frame) return false;
+    const auto pose = j.at("pose").get<std::vector<double>>();
+    const auto conf = j.at("confidence").get<std::vector<double>>();
+    if (pose.size() != static_cast<size_t>(body::kNumDof) || conf.size() != f->confidence.size()) return false;
+    f->frame = frame;
+    for (int d = 0; d < body::kNumDof; ++d) f->pose[d] = pose[d];
+    for (size_t p = 0; p < conf.size(); ++p) f->confidence[p] = conf[p];
+    f->silhouette_px = j.at("silhouette_px").get<double>();
+    f->hull_rms_m = j.at("hull_rms_m").get<double>();
+    f->unexplained = j.at("unexplained").get<double>();
+    f->color_rms = j.at("color_rms").get<double>();
+    f->color_agree = j.at("color_agree").get<double>();
+    f->cost = j.at("cost").get<double>();
+    f->failed = j.at("failed").get<bool>();
+    f->recovered = j.at("recovered").get<bool>();
+    f->lost = j.at("lost").get<bool>();
+    f->starts = j.at("starts").get<int>();
+    f->iterations = j.at("iterations").get<int>();
+    f->ms_prepare = j.at("ms_prepare").get<double>();
+    f->ms_fit = j.at("ms_fit").get<double>();
+  } catch (const nlohmann::json::exception&) {
+    return false;
+  }
+  return f->pose.allFinite();
+}
+
+}  // namespace
+
 TrackSummary TrackSequence(const TrackModel& model, const capture::CaptureFolder& capture, const std::string& sequence,
                            const TrackOptions& options, int first, int count, const body::Pose* initial) {
   const capture::SequenceInfo& seq = capture.Sequence(sequence);
@@ -99,10 +204,36 @@ TrackSummary TrackSequence(const TrackModel& model, const capture::CaptureFolder
   TrackSummary summary;
   summary.strategy = o.strategy;
   summary.used = tracker.Used();
+  // Frames a killed (or shorter) run of the same settings completed are read back, not fitted.
+  int start = first;
+  if (!o.record_dir.empty()) {
+    RemoveStaleTemporaries(o.record_dir);
+    const ResumeStamp stamp = TrackStamp(model, capture, sequence, o, summary.used, first, initial);
+    if (ResumeOrStartOver(o.record_dir / "stamp.txt", stamp, {o.record_dir})) {
+      std::vector<body::Pose> fitted;
+      FrameFit fit;
+      while (start < last && ReadFrameRecord(o.record_dir / (Frame6(start) + ".json"), start, &fit)) {
+        summary.ms_prepare += fit.ms_prepare;
+        summary.ms_fit += fit.ms_fit;
+        summary.lost_frames += fit.lost;
+        summary.recovered_frames += fit.recovered;
+        summary.frames.push_back(fit);
+        fitted.push_back(fit.pose);
+        ++start;
+      }
+      summary.resumed_frames = start - first;
+      if (!fitted.empty()) {
+        tracker.Continue(fitted);
+        if (o.progress) {
+          std::printf("track %s: resuming at frame %d (%d frames complete in %s)\n", sequence.c_str(), start, start - first, o.record_dir.c_str());
+        }
+      }
+    }
+  }
   std::optional<Progress> progress;
-  if (o.progress) progress.emplace("track " + sequence, last - first);
+  if (o.progress && start < last) progress.emplace("track " + sequence, last - start);
   const bool color = tracker.uses_color();
-  for (int f = first; f < last; ++f) {
+  for (int f = start; f < last; ++f) {
     Timer t;
     const capture::FrameImages images = capture.LoadFrame(sequence, f, color);
     summary.ms_load += t.ElapsedMs();
@@ -115,6 +246,7 @@ TrackSummary TrackSequence(const TrackModel& model, const capture::CaptureFolder
     summary.lost_frames += fit.lost;
     summary.recovered_frames += fit.recovered;
     if (!fit.pose.allFinite()) throw Error("track: frame " + std::to_string(f) + " of " + sequence + ": the pose is not finite");
+    if (!o.record_dir.empty()) WriteFileAtomic(o.record_dir / (Frame6(f) + ".json"), FrameToJson(fit).dump() + "\n");
     summary.frames.push_back(fit);
     if (progress) progress->Advance();
   }
@@ -155,6 +287,7 @@ void WriteTrackResult(const TrackModel& model, const TrackSummary& summary, doub
   j["frames"] = summary.frames.size();
   j["lost_frames"] = summary.lost_frames;
   j["recovered_frames"] = summary.recovered_frames;
+  j["resumed_frames"] = summary.resumed_frames;
   j["ms_per_frame"] = summary.MsPerFrame();
   j["ms_per_frame_mean"] = summary.MeanMsPerFrame();
   j["ms_load_per_frame"] = summary.frames.empty() ? 0.0 : summary.ms_load / summary.frames.size();

@@ -1084,6 +1084,7 @@ struct Tracker::Impl {
 Tracker::Tracker(TrackModel model, TrackOptions options) : impl_(std::make_unique<Impl>(std::move(model), std::move(options))) {}
 Tracker::~Tracker() = default;
 FrameFit Tracker::Track(const FrameCues& cues, int frame, const body::Pose* initial) { return impl_->Track(cues, frame, initial); }
+void Tracker::Continue(const std::vector<body::Pose>& fitted) { impl_->history = fitted; }
 const TrackOptions& Tracker::options() const { return impl_->o; }
 bool Tracker::uses_color() const { return impl_->s.color; }
 std::vector<std::pair<std::string, std::string>> Tracker::Used() const { return impl_->Used(); }

@@ -36,6 +36,9 @@ class CaptureFolder {
   bool has_volume() const { return has_volume_; }
   const Eigen::Vector3d& volume_min() const { return volume_min_; }
   const Eigen::Vector3d& volume_max() const { return volume_max_; }
+  // Who was captured: capture.json "subject", or the folder's name when it does not say. Models
+  // built from the capture carry this name (model.yaml "name"), so a model can be matched to it.
+  const std::string& subject() const { return subject_; }
   // Frame rate (capture.json "fps"; 30 when it does not say).
   double fps() const { return fps_; }
   // Throws InputError listing the sequences there are when `name` is not one of them.
@@ -51,8 +54,13 @@ class CaptureFolder {
   std::vector<SequenceInfo> sequences_;
   bool has_volume_ = false;
   double fps_ = 30.0;
+  std::string subject_;
   Eigen::Vector3d volume_min_ = Eigen::Vector3d::Zero(), volume_max_ = Eigen::Vector3d::Zero();
 };
+
+// A model (its name, from `model_file`'s "name") must be of the subject the capture holds: throws an
+// InputError naming model_file and the field otherwise. An empty name or "unnamed" (a hand-made model) passes.
+void CheckModelSubject(const std::string& model_name, const std::filesystem::path& model_file, const CaptureFolder& capture);
 
 // Reads an 8-bit image: RGB for colour images, single-channel for masks (values > 127 -> 255).
 Image8 ReadColorImage(const std::filesystem::path& path);

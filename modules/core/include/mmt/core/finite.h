@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "mmt/core/error.h"
+#include "mmt/core/rigid.h"
 
 namespace mmt {
 
@@ -23,6 +24,18 @@ void CheckFinite(const Eigen::MatrixBase<Derived>& m, const std::string& stage, 
                   " is " + std::to_string(v) + ")");
     }
   }
+}
+
+// A rigid motion: its rotation, then its translation.
+template <typename Scalar>
+void CheckFinite(const Rigid3<Scalar>& m, const std::string& stage, const std::string& what, long long index = -1) {
+  CheckFinite(m.rotation, stage, what, index);
+  CheckFinite(m.translation, stage, what, index);
+}
+
+// A number.
+inline void CheckFinite(double v, const std::string& stage, const std::string& what, long long index = -1) {
+  if (!std::isfinite(v)) throw Error(stage + ": " + what + (index >= 0 ? " " + std::to_string(index) : std::string()) + ": not finite (" + std::to_string(v) + ")");
 }
 
 // Every element of a sequence (poses per frame, vertices per index).

@@ -38,6 +38,7 @@ struct MotionClip {
   std::vector<std::vector<double>> frames;  // frames[f].size() == num_channels
   double metres_per_unit = 0.0;  // 0 when the file does not say (BVH)
   std::string format;            // "BVH", "ASF/AMC", "mmt" (our model's skeleton)
+  std::string source;            // the file it was read from (LoadMotion), for errors; may be empty
 
   int num_frames() const { return static_cast<int>(frames.size()); }
   double fps() const { return frame_time_s > 0 ? 1.0 / frame_time_s : 0.0; }

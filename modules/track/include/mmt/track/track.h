@@ -83,6 +83,11 @@ struct TrackOptions {
   bool recover = true;
   int threads = 0;
   bool progress = true;
+  // The per-frame record (TrackSequence): each fitted frame is written here as it completes
+  // (NNNNNN.json, renamed into place) beside the settings' stamp (stamp.txt); a rerun with the same
+  // settings resumes after the complete frames (the predictions continue from their poses, so the
+  // result is the uninterrupted run's), other settings start over. Empty: no record.
+  std::filesystem::path record_dir;
 };
 
 // One frame's cues, prepared once (distance transforms, colour and its gradients, hull voxels).
@@ -117,6 +122,7 @@ struct TrackSummary {
   std::vector<FrameFit> frames;
   int lost_frames = 0, recovered_frames = 0;
   double ms_load = 0, ms_prepare = 0, ms_fit = 0;  // totals
+  int resumed_frames = 0;  // read back from the record (options.record_dir), not fitted again
   // Cues and fit of a frame (loading images excluded): the median over frames (the first frame's
   // search and retries are the outliers), and the mean.
   double MsPerFrame() const;
@@ -132,6 +138,8 @@ class Tracker {
   // Fits the next frame (frames are fed in order). The first frame starts from `initial` when
   // given, else from a search over the torso's heading around the hull's centre.
   FrameFit Track(const FrameCues& cues, int frame, const body::Pose* initial = nullptr);
+  // Continues after frames fitted before (a resumed run): the next prediction starts from them.
+  void Continue(const std::vector<body::Pose>& fitted);
   const TrackOptions& options() const;
   // Whether its strategy fits colour (so frames need their colour images).
   bool uses_color() const;

@@ -28,8 +28,14 @@ endif()
 if(MMT_SANITIZE)
   # -g1: line tables for the reports' stack traces, at a fraction of full debug information's size.
   # GCC's -Wmaybe-uninitialized turns into false alarms under the sanitizers' instrumentation.
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g1
-                      $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+  # Without stack use-after-scope checks: they made the suite's rasteriser 3x slower than ASan's
+  # other checks together (measured, docs/reliability.md); heap, stack and global overflows, heap
+  # use-after-free, leaks and undefined behaviour are still caught.
+  # -O2 rather than Release's -O3: the instrumented build compiles faster and runs about as fast.
+  set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+  set(CMAKE_C_FLAGS_RELEASE "-O2 -DNDEBUG")
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-sanitize-address-use-after-scope
+                      -fno-omit-frame-pointer -g1 $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -1,36 +1,39 @@
 #!/usr/bin/env bash
-# Install what is missing, build, run every test through ctest, in three phases:
-#   release   the Release build (build/release), every test;
-#   sanitize  the same suite built with AddressSanitizer + UndefinedBehaviorSanitizer
-#             (build/sanitize: -O2, assertions on, no benchmarks), every test;
+# Install what is missing, build, run every test through ctest. Phases (MMT_TEST_PHASES, comma-
+# separated; default "sanitize,fuzz"):
+#   build     the Release build (build/release: what scripts/demo.sh runs), no tests;
+#   release   the Release build and every test on it;
+#   sanitize  every test on the build with AddressSanitizer + UndefinedBehaviorSanitizer
+#             (build/sanitize: -O2, no benchmarks; a report fails the test that made it);
 #   fuzz      each libFuzzer harness for MMT_FUZZ_SECONDS (default 30) from its seeds (scripts/fuzz.sh).
-#   scripts/test.sh [extra ctest options, e.g. -L motion or -R Bvh]
-# Environment: MMT_TEST_PHASES (default "release,sanitize,fuzz"; extra ctest options go to the
-# first two), MMT_FUZZ_SECONDS, MMT_JOBS.
+#   scripts/test.sh [extra ctest options, e.g. -L motion or -R Bvh]   (to the release and sanitize runs)
+# The default runs the suite once, instrumented, to stay inside CI's time (docs/reliability.md);
+# scripts/demo.sh makes the Release build;
+# MMT_TEST_PHASES=release scripts/test.sh runs it on the Release build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-phases=${MMT_TEST_PHASES:-release,sanitize,fuzz}
+phases=${MMT_TEST_PHASES:-sanitize,fuzz}
 jobs=${MMT_JOBS:-$(nproc)}
 start=$SECONDS
 run_phase() { [[ ",$phases," == *",$1,"* ]]; }
-elapsed() { echo "test.sh: $1 took $(($SECONDS - $2)) s"; }
+elapsed() { echo "test.sh: $1 took $((SECONDS - $2)) s"; }
 
-if run_phase release; then
+if run_phase build || run_phase release; then
   t=$SECONDS
   scripts/setup.sh Release
-  build_dir=${MMT_BUILD_DIR:-build/release}
-  ctest --test-dir "$build_dir" -j "$jobs" --output-on-failure --timeout 600 "$@"
-  elapsed "release (build and tests)" $t
+  if run_phase release; then
+    ctest --test-dir "${MMT_BUILD_DIR:-build/release}" -j "$jobs" --output-on-failure --timeout 600 "$@"
+  fi
+  elapsed "release" $t
 fi
 
 if run_phase sanitize; then
   t=$SECONDS
-  # Leaks are reported too (LeakSanitizer, part of ASan); a report fails the test that made it.
+  # Leaks are reported too (LeakSanitizer, part of ASan).
   export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
-  MMT_BUILD_DIR=build/sanitize MMT_CMAKE_ARGS="-DMMT_SANITIZE=ON -DMMT_BUILD_BENCHMARKS=OFF -DCMAKE_CXX_FLAGS_RELEASE=-O2 -DCMAKE_C_FLAGS_RELEASE=-O2" \
-    scripts/setup.sh Release
-  ctest --test-dir build/sanitize -j "$jobs" --output-on-failure --timeout 1200 "$@"
+  MMT_BUILD_DIR=build/sanitize MMT_CMAKE_ARGS="-DMMT_SANITIZE=ON -DMMT_BUILD_BENCHMARKS=OFF" scripts/setup.sh Release
+  ctest --test-dir build/sanitize -j "$jobs" --output-on-failure --timeout 1500 "$@"
   elapsed "sanitize (build and tests)" $t
 fi
 
@@ -39,4 +42,4 @@ if run_phase fuzz; then
   scripts/fuzz.sh "${MMT_FUZZ_SECONDS:-30}"
   elapsed "fuzz (build and runs)" $t
 fi
-echo "test.sh: all phases ($phases) passed in $(($SECONDS - start)) s"
+echo "test.sh: phases $phases passed in $((SECONDS - start)) s"

@@ -60,7 +60,7 @@ mmt_add_test(NAME deps_flann SOURCES deps/flann_test.cc DEPS flann::flann_cpp)
 mmt_add_test(NAME deps_opencv SOURCES deps/opencv_test.cc DEPS opencv_core opencv_imgcodecs)
 mmt_add_test(NAME deps_ceres SOURCES deps/ceres_test.cc DEPS Ceres::ceres)
 mmt_add_test(NAME deps_vtk XVFB SOURCES deps/vtk_test.cc
-  DEPS VTK::RenderingCore VTK::RenderingOpenGL2 VTK::FiltersSources VTK::IOImage VTK::CommonDataModel)
+  DEPS VTK::RenderingCore VTK::RenderingOpenGL2 VTK::FiltersSources VTK::IOImage VTK::CommonDataModel mmt::core)
 vtk_module_autoinit(TARGETS test_deps_vtk MODULES VTK::RenderingOpenGL2 VTK::RenderingCore)
 
 mmt_add_test(NAME cli XVFB

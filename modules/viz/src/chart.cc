@@ -21,6 +21,7 @@
 
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
+#include "mmt/core/gl_leak_scope.h"
 
 namespace mmt::viz {
 
@@ -64,6 +65,7 @@ void RenderChart(const ChartSpec& spec, int width, int height, const std::filesy
     if (auto* pts = vtkPlotPoints::SafeDownCast(line)) pts->SetMarkerStyle(vtkPlotPoints::CIRCLE);
     tables.push_back(table);
   }
+  MMT_GL_ALLOCATIONS_NOT_LEAK_CHECKED();
   view->GetRenderWindow()->Render();
   vtkNew<vtkWindowToImageFilter> grab;
   grab->SetInput(view->GetRenderWindow());

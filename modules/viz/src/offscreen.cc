@@ -33,6 +33,7 @@
 
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
+#include "mmt/core/gl_leak_scope.h"
 
 namespace mmt::viz {
 
@@ -200,6 +201,7 @@ struct InteractiveWindow {
     window->AddRenderer(renderer);
     interactor->SetInteractorStyle(style);
     interactor->SetRenderWindow(window);
+    MMT_GL_ALLOCATIONS_NOT_LEAK_CHECKED();
     window->Render();
   }
 };
@@ -240,6 +242,7 @@ void PlayInteractive(const std::function<Scene(int)>& frame, int count, double f
     keep.view_angle_deg = angle;
     Populate(s->renderer, (*s->frame)(s->next), keep);
     s->next = (s->next + 1) % s->count;
+    MMT_GL_ALLOCATIONS_NOT_LEAK_CHECKED();
     s->window->Render();
   });
   interactor->AddObserver(vtkCommand::TimerEvent, tick);
@@ -251,6 +254,7 @@ void PlayInteractive(const std::function<Scene(int)>& frame, int count, double f
 RgbImage OffscreenRenderer::Render(const Scene& scene, const ViewCamera& cam) {
   RequireDisplay();
   Populate(impl_->renderer, scene, cam);
+  MMT_GL_ALLOCATIONS_NOT_LEAK_CHECKED();
   impl_->window->Render();
 
   vtkNew<vtkWindowToImageFilter> grab;

@@ -162,8 +162,14 @@ int KillSeries(const char* what, const Args& args, const fs::path& dir, const st
   for (int k = 0; k < 6; ++k) {
     const fs::path out = dir / ("kill" + std::to_string(k));
     const bool after_first = k % 2;
-    const double delay = after_first ? during(clock) : before(clock);
-    const KillOutcome o = KillAt(args(out), delay, after_first, out, out / record_subdir);
+    double delay = after_first ? during(clock) : before(clock);
+    KillOutcome o = KillAt(args(out), delay, after_first, out, out / record_subdir);
+    // A busy machine can make a run finish before its moment: try again sooner, twice at most.
+    for (int retry = 0; retry < 2 && !o.killed; ++retry) {
+      fs::remove_all(out);
+      delay *= 0.5;
+      o = KillAt(args(out), delay, after_first, out, out / record_subdir);
+    }
     killed += o.killed;
     mid_run += o.killed && o.records > 0 && o.records < 20;
     log += " " + std::to_string(o.records);

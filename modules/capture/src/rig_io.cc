@@ -1,3 +1,5 @@
+#include <yaml-cpp/yaml.h>
+
 #include <opencv2/core.hpp>
 #include <regex>
 
@@ -73,6 +75,18 @@ class RigReader {
           for (int m = 1; ok && m <= more; ++m) ok = (static_cast<unsigned char>(text_[i + m]) & 0xc0) == 0x80;
           if (!ok || ch >= 0xf5) Fail(-1, "", LineOf(text_, i), "not UTF-8 text (byte " + std::to_string(ch) + ")");
           i += more;
+        }
+      }
+      // ... and so can some indentation mistakes (a less indented scalar line between keys; found
+      // by fuzz_rig): the text must first be YAML to yaml-cpp, whose parser ends on any input.
+      // OpenCV's "%YAML:1.0" header is not a YAML 1.2 directive, so it is left out of that check.
+      {
+        std::string plain(text_);
+        if (plain.rfind("%YAML:", 0) == 0) plain.replace(0, plain.find('\n') == std::string::npos ? plain.size() : plain.find('\n'), "");
+        try {
+          (void)YAML::Load(plain);  // one document (LoadAll can loop on a bad directive: found by fuzz_rig)
+        } catch (const YAML::Exception& e) {
+          Fail(-1, "", e.mark.line >= 0 ? e.mark.line + 1 : 0, "malformed YAML: " + e.msg);
         }
       }
       fs.open(std::string(text_), cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);

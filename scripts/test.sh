@@ -5,7 +5,7 @@
 #   release   the Release build and every test on it;
 #   sanitize  every test on the build with AddressSanitizer + UndefinedBehaviorSanitizer
 #             (build/sanitize: -O2, no benchmarks; a report fails the test that made it);
-#   fuzz      each libFuzzer harness but the rig's for MMT_FUZZ_SECONDS (default 30) from its seeds (scripts/fuzz.sh).
+#   fuzz      each libFuzzer harness for MMT_FUZZ_SECONDS (default 30) from its seeds (scripts/fuzz.sh).
 #   scripts/test.sh [extra ctest options, e.g. -L motion or -R Bvh]   (to the release and sanitize runs)
 # The default runs the suite once, instrumented, to stay inside CI's time (docs/reliability.md;
 # scripts/demo.sh makes the Release build); MMT_TEST_PHASES=release scripts/test.sh runs it there.
@@ -38,9 +38,7 @@ fi
 
 if run_phase fuzz; then
   t=$SECONDS
-  # Not fuzz_rig: OpenCV 4.6's FileStorage parser, under the rig reader, still has inputs it loops
-  # on (docs/reliability.md), which would fail every run; `scripts/fuzz.sh 30 rig` runs it.
-  scripts/fuzz.sh "${MMT_FUZZ_SECONDS:-30}" bvh asf_amc scene ply model_yaml
+  scripts/fuzz.sh "${MMT_FUZZ_SECONDS:-30}" bvh asf_amc rig scene ply model_yaml
   elapsed "fuzz (build and runs)" $t
 fi
 echo "test.sh: phases $phases passed in $((SECONDS - start)) s"

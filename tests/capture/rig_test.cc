@@ -13,6 +13,8 @@
 namespace mmt::capture {
 namespace {
 
+using testing::Replace;
+
 TEST(RigGenerator, CamerasEvenlySpacedOnThePerimeterLookingInward) {
   RigGeneratorOptions o;
   o.num_cameras = 8;
@@ -161,8 +163,7 @@ TEST(RigFile, ReadsAHandWrittenRigWithoutDistortion) {
   EXPECT_LT((rig[0].CenterInWorld() - Eigen::Vector3d(0, -3.5, 1.3)).norm(), 1e-12);
 }
 
-// Bad rigs: one clear error naming the file, the line and the field.
-std::string ErrorOf(const std::string& text) {
+std::string ErrorOfText(const std::string& text) {
   try {
     ParseRig(text, "bad.yaml");
   } catch (const InputError& e) {
@@ -171,7 +172,28 @@ std::string ErrorOf(const std::string& text) {
   return "(no error)";
 }
 
-using testing::Replace;
+// Any one-channel element type OpenCV writes (dt), read as OpenCV stores it, and flow style.
+TEST(RigFile, ReadsOtherElementTypesAndFlowStyle) {
+  std::string text = Replace(kHandWritten, "dt: d\n         data: [ 600., 0., 319.5", "dt: f\n         data: [ 600.1, 0., 319.5");
+  text = Replace(text, "dt: d\n         data: [ 0., 1.3, 3.5 ]", "dt: i\n         data: [ 0, 1, 3 ]");
+  const Rig rig = ParseRig(text, "types.yaml");
+  EXPECT_EQ(rig[0].fx, static_cast<double>(600.1f));
+  EXPECT_EQ(rig[0].cam_from_world.translation, Eigen::Vector3d(0, 1, 3));
+  const Rig flow = ParseRig(
+      "%YAML:1.0\n---\ncameras: [ { name: a, image_width: 64, image_height: 48,\n"
+      "  K: !!opencv-matrix { rows: 3, cols: 3, dt: d, data: [ 60., 0., 31.5, 0., 60., 23.5, 0., 0., 1. ] },\n"
+      "  R: !!opencv-matrix { rows: 3, cols: 3, dt: d, data: [ 1., 0., 0., 0., 1., 0., 0., 0., 1. ] },\n"
+      "  t: !!opencv-matrix { rows: 1, cols: 3, dt: d, data: [ 0., 0., 2. ] } } ]\n",
+      "flow.yaml");
+  ASSERT_EQ(flow.size(), 1);
+  EXPECT_EQ(flow[0].width, 64);
+  EXPECT_EQ(flow[0].cam_from_world.translation, Eigen::Vector3d(0, 0, 2));
+  EXPECT_NE(ErrorOfText(Replace(text, "dt: i", "dt: 3d")).find("cameras[0].t: not an OpenCV matrix: dt '3d'"), std::string::npos);
+}
+
+// Bad rigs: one clear error naming the file, the line and the field.
+std::string ErrorOf(const std::string& text) { return ErrorOfText(text); }
+
 
 TEST(RigFileErrors, MalformedYaml) {
   const std::string e = ErrorOf(Replace(kHandWritten, "image_width: 640", "image_width: [640"));

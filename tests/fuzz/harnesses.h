@@ -42,7 +42,7 @@ inline bool AsfAmc(std::string_view in) {
   }
 }
 
-// The rig YAML reader (OpenCV's FileStorage underneath), then each camera's projection and ray.
+// The rig YAML reader (OpenCV FileStorage's format, yaml-cpp underneath), then each camera's projection and ray.
 inline bool Rig(std::string_view in) {
   try {
     const capture::Rig rig = capture::ParseRig(in, "fuzz.yaml");

@@ -29,7 +29,7 @@ TEST(FuzzRegressions, EveryCrashFoundIsFixed) {
       ++replayed;
     }
   }
-  EXPECT_GE(replayed, 9);  // rig (3 crashes, 2 hangs), scene, ply (2), model_yaml
+  EXPECT_GE(replayed, 12);  // rig (3 crashes, 4 hangs), scene, ply (2), model_yaml
 }
 
 }  // namespace

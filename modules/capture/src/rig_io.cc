@@ -1,6 +1,10 @@
 #include <yaml-cpp/yaml.h>
 
 #include <opencv2/core.hpp>
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <limits>
 #include <regex>
 
 #include "mmt/capture/rig.h"
@@ -11,9 +15,9 @@
 namespace mmt::capture {
 namespace {
 
-// cv::FileStorage does not report where a node is. For error messages, find the line of key `key`
-// in camera item `index` of the "cameras:" sequence by scanning the text (block or flow style as
-// FileStorage writes them); 0 when it cannot be told.
+// The line of key `key` in camera item `index` of the "cameras:" sequence (or of the item itself),
+// by scanning the text (block or flow style as FileStorage writes them), for fields that are
+// missing and so have no mark of their own; 0 when it cannot be told.
 int LocateLine(std::string_view text, int index, const std::string& key) {
   const auto lines = SplitLines(text);
   if (index < 0) {
@@ -53,63 +57,37 @@ int LineOf(std::string_view text, size_t pos) {
   return line;
 }
 
+// The rig reader: OpenCV FileStorage's YAML (a "%YAML:1.0" header, !!opencv-matrix maps of rows,
+// cols, dt and data), parsed by yaml-cpp alone. OpenCV 4.6's own parser loops for ever on some
+// damaged files (four such inputs found by fuzz_rig, tests/fuzz/regressions/rig/); yaml-cpp ends on
+// every input and tells where each node is. Files are still written by cv::FileStorage (FormatRig),
+// so what OpenCV reads and writes is the format.
 class RigReader {
  public:
   RigReader(std::string_view text, std::string file) : text_(text), file_(std::move(file)) {}
 
   Rig Read() {
-    cv::FileStorage fs;
+    if (text_.find_first_not_of(" \t\r\n") == std::string_view::npos) Fail(-1, "", 1, "empty rig file");
+    CheckText();
+    YAML::Node root;
     try {
-      if (text_.find_first_not_of(" \t\r\n") == std::string_view::npos) Fail(-1, "", 1, "empty rig file");
-      // A rig file is text: control characters mean a damaged or binary file, which OpenCV 4.6's
-      // parser can loop on for ever (found by fuzz_rig).
-      for (size_t i = 0; i < text_.size(); ++i) {
-        const unsigned char ch = static_cast<unsigned char>(text_[i]);
-        if ((ch < 0x20 && ch != '\t' && ch != '\n' && ch != '\r') || ch == 0x7f) {
-          Fail(-1, "", LineOf(text_, i), "control character " + std::to_string(ch) + " (not a text file)");
-        }
-        // ... and so can bytes that are not UTF-8: a lead byte must be followed by its continuation bytes.
-        if (ch >= 0x80) {
-          const int more = ch >= 0xf0 && ch < 0xf5 ? 3 : ch >= 0xe0 ? 2 : ch >= 0xc2 && ch < 0xe0 ? 1 : -1;
-          bool ok = more > 0 && i + more < text_.size() + 0;
-          for (int m = 1; ok && m <= more; ++m) ok = (static_cast<unsigned char>(text_[i + m]) & 0xc0) == 0x80;
-          if (!ok || ch >= 0xf5) Fail(-1, "", LineOf(text_, i), "not UTF-8 text (byte " + std::to_string(ch) + ")");
-          i += more;
-        }
-      }
-      // ... and so can some indentation mistakes (a less indented scalar line between keys; found
-      // by fuzz_rig): the text must first be YAML to yaml-cpp, whose parser ends on any input.
-      // OpenCV's "%YAML:1.0" header is not a YAML 1.2 directive, so it is left out of that check.
-      {
-        std::string plain(text_);
-        if (plain.rfind("%YAML:", 0) == 0) plain.replace(0, plain.find('\n') == std::string::npos ? plain.size() : plain.find('\n'), "");
-        try {
-          (void)YAML::Load(plain);  // one document (LoadAll can loop on a bad directive: found by fuzz_rig)
-        } catch (const YAML::Exception& e) {
-          Fail(-1, "", e.mark.line >= 0 ? e.mark.line + 1 : 0, "malformed YAML: " + e.msg);
-        }
-      }
-      fs.open(std::string(text_), cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-    } catch (const cv::Exception& e) {
-      // OpenCV's parser message carries the line as "(N)"; keep its own wording.
-      Fail(-1, "", 0, "malformed YAML: " + std::string(e.err));
-    } catch (const Error&) {
-      throw;
-    } catch (const std::exception& e) {  // e.g. std::length_error from inside the parser (found by fuzz_rig)
-      Fail(-1, "", 0, "malformed YAML (" + std::string(e.what()) + ")");
+      root = YAML::Load(WithoutOpenCVHeader());  // one document (LoadAll can loop on a bad directive: found by fuzz_rig)
+    } catch (const YAML::Exception& e) {
+      Fail(-1, "", e.mark.line >= 0 ? e.mark.line + 1 : 0, "malformed YAML: " + e.msg);
     }
-    if (!fs.isOpened()) Fail(-1, "", 0, "cannot be parsed as OpenCV FileStorage YAML");
-    const cv::FileNode cams = fs["cameras"];
-    if (cams.empty() || cams.isNone()) Fail(-1, "cameras", 0, "missing");
-    if (!cams.isSeq()) Fail(-1, "cameras", 0, "must be a sequence of cameras");
-    const cv::FileNode count = fs["num_cameras"];
+    if (!root.IsMap()) Fail(-1, "", 0, "not a rig (a map of num_cameras and cameras)");
+    const YAML::Node cams = root["cameras"];
+    if (!cams || cams.IsNull()) Fail(-1, "cameras", 0, "missing");
+    if (!cams.IsSequence()) Fail(-1, "cameras", LineOfKey(root, "cameras"), "must be a sequence of cameras");
     Rig rig;
     for (int k = 0; k < static_cast<int>(cams.size()); ++k) rig.cameras.push_back(ReadCamera(cams[k], k));
-    if (!count.empty() && !count.isNone()) {
-      if (!count.isInt()) Fail(-1, "num_cameras", 0, "must be an integer");
-      if (static_cast<int>(count) != rig.size()) {
-        Fail(-1, "num_cameras", 0, "says " + std::to_string(static_cast<int>(count)) + " but the file lists " +
-                                       std::to_string(rig.size()) + " cameras");
+    const YAML::Node count = root["num_cameras"];
+    if (count && !count.IsNull()) {
+      const int line = LineOfKey(root, "num_cameras");
+      int n = 0;
+      if (!IntegerOf(count, &n)) Fail(-1, "num_cameras", line, "must be an integer");
+      if (n != rig.size()) {
+        Fail(-1, "num_cameras", line, "says " + std::to_string(n) + " but the file lists " + std::to_string(rig.size()) + " cameras");
       }
     }
     if (rig.cameras.empty()) Fail(-1, "cameras", 0, "no cameras");
@@ -122,99 +100,168 @@ class RigReader {
   }
 
  private:
+  // A rig file is text: control characters mean a damaged or binary file, and bytes that are not
+  // UTF-8 (a lead byte without its continuation bytes) a file in another encoding.
+  void CheckText() const {
+    for (size_t i = 0; i < text_.size(); ++i) {
+      const unsigned char ch = static_cast<unsigned char>(text_[i]);
+      if ((ch < 0x20 && ch != '\t' && ch != '\n' && ch != '\r') || ch == 0x7f) {
+        Fail(-1, "", LineOf(text_, i), "control character " + std::to_string(ch) + " (not a text file)");
+      }
+      if (ch >= 0x80) {
+        const int more = ch >= 0xf0 && ch < 0xf5 ? 3 : ch >= 0xe0 && ch < 0xf0 ? 2 : ch >= 0xc2 && ch < 0xe0 ? 1 : -1;
+        bool ok = more > 0 && i + more < text_.size();
+        for (int m = 1; ok && m <= more; ++m) ok = (static_cast<unsigned char>(text_[i + m]) & 0xc0) == 0x80;
+        if (!ok) Fail(-1, "", LineOf(text_, i), "not UTF-8 text (byte " + std::to_string(ch) + ")");
+        i += more;
+      }
+    }
+  }
+
+  // OpenCV's "%YAML:1.0" is not a YAML 1.2 directive: blank that line (keeping the line count).
+  std::string WithoutOpenCVHeader() const {
+    std::string plain(text_);
+    if (plain.rfind("%YAML:", 0) == 0) plain.replace(0, std::min(plain.find('\n'), plain.size()), "");
+    return plain;
+  }
+
   [[noreturn]] void Fail(int cam, const std::string& key, int line, const std::string& msg) const {
     std::string field = cam >= 0 ? "cameras[" + std::to_string(cam) + "]" : "";
     if (!key.empty()) field += (field.empty() ? "" : ".") + key;
-    if (line == 0) line = LocateLine(text_, cam, key.empty() ? "" : key);
+    if (line == 0) line = LocateLine(text_, cam, key);
     ThrowInputError(file_, line, field, msg);
   }
 
-  cv::Mat Matrix(const cv::FileNode& c, int k, const std::string& key, int rows, const std::vector<int>& cols) const {
-    const cv::FileNode n = c[key];
-    if (n.empty() || n.isNone()) Fail(k, key, 0, "missing");
-    cv::Mat m;
-    try {
-      // A rig's matrices are at most 3 x 3 (or 8 coefficients): refuse a header claiming more
-      // before OpenCV allocates it (found by fuzz_rig: rows and cols in the billions).
-      if (n.isMap() && !n["rows"].empty() && !n["cols"].empty()) {
-        const long long r = static_cast<int>(n["rows"]), cc = static_cast<int>(n["cols"]);
-        if (r < 0 || cc < 0 || r * cc > 64) Fail(k, key, 0, "a " + std::to_string(r) + " x " + std::to_string(cc) + " matrix (at most 3 x 3)");
-      }
-      n >> m;
-    } catch (const cv::Exception& e) {
-      Fail(k, key, 0, "not an OpenCV matrix: " + std::string(e.err));
+  // The line of `key` in `map` (1-based), from yaml-cpp's mark of the key; 0 when absent.
+  static int LineOfKey(const YAML::Node& map, const std::string& key) {
+    if (!map.IsMap()) return 0;
+    for (const auto& kv : map) {
+      if (kv.first.IsScalar() && kv.first.Scalar() == key) return kv.first.Mark().line >= 0 ? kv.first.Mark().line + 1 : 0;
     }
-    if (m.empty()) Fail(k, key, 0, "not an OpenCV matrix (!!opencv-matrix with rows, cols, dt, data)");
-    m.convertTo(m, CV_64F);
+    return 0;
+  }
+
+  // An integer scalar, as OpenCV reads one: digits with an optional sign, within int's range.
+  static bool IntegerOf(const YAML::Node& n, int* value) {
+    if (!n.IsScalar()) return false;
+    const std::string& s = n.Scalar();
+    static const std::regex integer("[-+]?[0-9]{1,10}");
+    if (!std::regex_match(s, integer)) return false;
+    const long long v = std::stoll(s);
+    if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) return false;
+    *value = static_cast<int>(v);
+    return true;
+  }
+
+  // A real number as OpenCV writes one ("600.", "5.95e+01", ".nan", ".Inf", "-.Inf") or an integer.
+  static bool RealOf(const YAML::Node& n, double* value) {
+    if (!n.IsScalar()) return false;
+    std::string s = n.Scalar();
+    std::string lower = s;
+    for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (lower == ".nan") return *value = std::numeric_limits<double>::quiet_NaN(), true;
+    if (lower == ".inf" || lower == "+.inf") return *value = std::numeric_limits<double>::infinity(), true;
+    if (lower == "-.inf") return *value = -std::numeric_limits<double>::infinity(), true;
+    static const std::regex real("[-+]?([0-9]+\\.?[0-9]*|\\.[0-9]+)([eE][-+]?[0-9]+)?");
+    if (s.size() > 64 || !std::regex_match(s, real)) return false;
+    *value = std::strtod(s.c_str(), nullptr);
+    return true;
+  }
+
+  // An !!opencv-matrix (rows, cols, dt, data) as a rows x cols matrix of doubles. Its elements are
+  // read as OpenCV would store them for its dt (float data rounded to float), then widened.
+  Eigen::MatrixXd Matrix(const YAML::Node& c, int k, const std::string& key, int rows, const std::vector<int>& cols) const {
+    const YAML::Node n = c[key];
+    if (!n || n.IsNull()) Fail(k, key, 0, "missing");
+    const int line = LineOfKey(c, key);
+    const auto bad = [&](const std::string& why) { Fail(k, key, line, "not an OpenCV matrix: " + why); };
+    if (!n.IsMap()) Fail(k, key, line, "not an OpenCV matrix (!!opencv-matrix with rows, cols, dt, data)");
+    int r = 0, cc = 0;
+    if (!n["rows"] || !IntegerOf(n["rows"], &r) || r < 0) bad("rows must be a non-negative integer");
+    if (!n["cols"] || !IntegerOf(n["cols"], &cc) || cc < 0) bad("cols must be a non-negative integer");
+    // A rig's matrices are at most 3 x 3 (or 8 coefficients); found by fuzz_rig: rows and cols in the billions.
+    if (static_cast<long long>(r) * cc > 64) Fail(k, key, line, "a " + std::to_string(r) + " x " + std::to_string(cc) + " matrix (at most 3 x 3)");
+    const YAML::Node dt = n["dt"];
+    if (!dt || !dt.IsScalar()) bad("dt missing (one of u c w s i f d)");
+    std::string type = dt.Scalar();
+    if (type.size() == 2 && type[0] == '1') type = type.substr(1);
+    if (type.size() != 1 || std::string("ucwsifd").find(type[0]) == std::string::npos) {
+      bad("dt '" + dt.Scalar() + "' is not a one-channel OpenCV type (u c w s i f d)");
+    }
+    const YAML::Node data = n["data"];
+    if (!data || !data.IsSequence()) bad("data must be a sequence of numbers");
+    if (static_cast<long long>(data.size()) != static_cast<long long>(r) * cc) {
+      bad("data has " + std::to_string(data.size()) + " values, rows x cols is " + std::to_string(r * cc));
+    }
+    if (r * cc == 0) Fail(k, key, line, "not an OpenCV matrix (!!opencv-matrix with rows, cols, dt, data)");
+    Eigen::MatrixXd m(r, cc);
+    for (int i = 0; i < r * cc; ++i) {
+      double v = 0;
+      if (!RealOf(data[i], &v)) bad("data[" + std::to_string(i) + "] is not a number");
+      if (type[0] == 'f') v = static_cast<float>(v);
+      if (type[0] != 'f' && type[0] != 'd' && std::isfinite(v)) v = std::nearbyint(v);  // OpenCV rounds into integer types
+      m(i / cc, i % cc) = v;
+    }
     // Vectors (distortion, t) may be written as a row or a column.
     const bool vector = rows == 1 || (cols.size() == 1 && cols[0] == 1);
     bool shape_ok = false;
-    for (int cc : cols) {
-      const int n = rows * cc;
-      shape_ok |= vector ? (static_cast<int>(m.total()) == n && (m.rows == 1 || m.cols == 1))
-                         : (m.rows == rows && m.cols == cc);
+    for (int want : cols) {
+      shape_ok |= vector ? (m.size() == rows * want && (m.rows() == 1 || m.cols() == 1)) : (m.rows() == rows && m.cols() == want);
     }
     if (!shape_ok) {
       std::string want;
-      for (int cc : cols) want += (want.empty() ? "" : " or ") + std::to_string(rows) + "x" + std::to_string(cc);
-      Fail(k, key, 0, "is " + std::to_string(m.rows) + "x" + std::to_string(m.cols) + ", expected " + want);
+      for (int w : cols) want += (want.empty() ? "" : " or ") + std::to_string(rows) + "x" + std::to_string(w);
+      Fail(k, key, line, "is " + std::to_string(m.rows()) + "x" + std::to_string(m.cols()) + ", expected " + want);
     }
-    for (int i = 0; i < m.rows; ++i) {
-      for (int j = 0; j < m.cols; ++j) {
-        if (!std::isfinite(m.at<double>(i, j))) Fail(k, key, 0, "has a value that is not finite");
-      }
-    }
+    if (!m.allFinite()) Fail(k, key, line, "has a value that is not finite");
+    if (vector && m.rows() == 1) m.transposeInPlace();  // a column, read in order
     return m;
   }
 
-  int Int(const cv::FileNode& c, int k, const std::string& key) const {
-    const cv::FileNode n = c[key];
-    if (n.empty() || n.isNone()) Fail(k, key, 0, "missing");
-    if (!n.isInt()) Fail(k, key, 0, "must be an integer");
-    const int v = static_cast<int>(n);
-    if (v <= 0) Fail(k, key, 0, "must be positive");
+  int Int(const YAML::Node& c, int k, const std::string& key) const {
+    const YAML::Node n = c[key];
+    if (!n || n.IsNull()) Fail(k, key, 0, "missing");
+    int v = 0;
+    if (!IntegerOf(n, &v)) Fail(k, key, LineOfKey(c, key), "must be an integer");
+    if (v <= 0) Fail(k, key, LineOfKey(c, key), "must be positive");
     return v;
   }
 
-  Camera ReadCamera(const cv::FileNode& c, int k) const {
-    if (!c.isMap()) Fail(k, "", 0, "must be a map of camera fields");
+  Camera ReadCamera(const YAML::Node& c, int k) const {
+    if (!c.IsMap()) Fail(k, "", c.Mark().line >= 0 ? c.Mark().line + 1 : 0, "must be a map of camera fields");
     Camera cam;
-    const cv::FileNode name = c["name"];
-    if (name.empty() || name.isNone()) {
+    const YAML::Node name = c["name"];
+    if (!name || name.IsNull()) {
       char buf[16];
       std::snprintf(buf, sizeof(buf), "cam%02d", k);
       cam.name = buf;
     } else {
-      if (!name.isString()) Fail(k, "name", 0, "must be a string");
-      cam.name = static_cast<std::string>(name);
+      if (!name.IsScalar()) Fail(k, "name", LineOfKey(c, "name"), "must be a string");
+      cam.name = name.Scalar();
     }
     cam.width = Int(c, k, "image_width");
     cam.height = Int(c, k, "image_height");
-    const cv::Mat kmat = Matrix(c, k, "K", 3, {3});
-    if (kmat.at<double>(1, 0) != 0 || kmat.at<double>(2, 0) != 0 || kmat.at<double>(2, 1) != 0 ||
-        kmat.at<double>(2, 2) != 1) {
-      Fail(k, "K", 0, "must be [fx s cx; 0 fy cy; 0 0 1]");
+    const Eigen::MatrixXd kmat = Matrix(c, k, "K", 3, {3});
+    const int kline = LineOfKey(c, "K");
+    if (kmat(1, 0) != 0 || kmat(2, 0) != 0 || kmat(2, 1) != 0 || kmat(2, 2) != 1) Fail(k, "K", kline, "must be [fx s cx; 0 fy cy; 0 0 1]");
+    if (kmat(0, 1) != 0) Fail(k, "K", kline, "skew is not supported (K(0,1) must be 0)");
+    cam.fx = kmat(0, 0);
+    cam.fy = kmat(1, 1);
+    cam.cx = kmat(0, 2);
+    cam.cy = kmat(1, 2);
+    if (!(cam.fx > 0) || !(cam.fy > 0)) Fail(k, "K", kline, "focal lengths must be positive");
+    const YAML::Node dn = c["distortion"];
+    if (dn && !dn.IsNull()) {
+      const Eigen::MatrixXd d = Matrix(c, k, "distortion", 1, {4, 5, 8});
+      for (int i = 0; i < static_cast<int>(d.size()); ++i) cam.distortion[i] = d(i);
     }
-    if (kmat.at<double>(0, 1) != 0) Fail(k, "K", 0, "skew is not supported (K(0,1) must be 0)");
-    cam.fx = kmat.at<double>(0, 0);
-    cam.fy = kmat.at<double>(1, 1);
-    cam.cx = kmat.at<double>(0, 2);
-    cam.cy = kmat.at<double>(1, 2);
-    if (!(cam.fx > 0) || !(cam.fy > 0)) Fail(k, "K", 0, "focal lengths must be positive");
-    const cv::FileNode dn = c["distortion"];
-    if (!dn.empty() && !dn.isNone()) {
-      const cv::Mat d = Matrix(c, k, "distortion", 1, {4, 5, 8});
-      for (int i = 0; i < static_cast<int>(d.total()); ++i) cam.distortion[i] = d.at<double>(i);
-    }
-    const cv::Mat r = Matrix(c, k, "R", 3, {3});
-    const cv::Mat t = Matrix(c, k, "t", 3, {1});
-    for (int i = 0; i < 3; ++i) {
-      for (int j = 0; j < 3; ++j) cam.cam_from_world.rotation(i, j) = r.at<double>(i, j);
-      cam.cam_from_world.translation[i] = t.at<double>(i);
-    }
+    const Eigen::MatrixXd r = Matrix(c, k, "R", 3, {3});
+    const Eigen::MatrixXd t = Matrix(c, k, "t", 3, {1});
+    cam.cam_from_world.rotation = r;
+    cam.cam_from_world.translation = t.col(0);
     const Eigen::Matrix3d& rr = cam.cam_from_world.rotation;
     if ((rr.transpose() * rr - Eigen::Matrix3d::Identity()).norm() > 1e-6 || rr.determinant() < 0) {
-      Fail(k, "R", 0, "not a rotation matrix (orthonormal with determinant +1, to 1e-6)");
+      Fail(k, "R", LineOfKey(c, "R"), "not a rotation matrix (orthonormal with determinant +1, to 1e-6)");
     }
     return cam;
   }
@@ -236,10 +283,10 @@ cv::Mat ToMat(const Eigen::MatrixXd& m) {
 Rig ParseRig(std::string_view yaml_text, const std::string& file_name) {
   try {
     return RigReader(yaml_text, file_name).Read();
-  } catch (const cv::Exception& e) {
-    // FileStorage asserts on documents of the wrong shape (e.g. a root that is not a map; found by
-    // fuzz_rig): one line naming the file, as every other bad input.
-    ThrowInputError(file_name, 0, "", "not a rig (" + std::string(e.err) + ")");
+  } catch (const YAML::Exception& e) {
+    // A node of the wrong kind where the reader did not expect one: one line naming the file, as
+    // every other bad input.
+    ThrowInputError(file_name, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", "not a rig (" + e.msg + ")");
   }
 }
 

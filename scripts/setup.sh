@@ -43,6 +43,9 @@ if command -v ccache >/dev/null; then
   launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
   # Paths relative to the checkout, so a second clone (CI's) reuses what this one compiled.
   export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
+  # Debug info (the sanitizer and fuzz builds' -g) would otherwise put the checkout's path in
+  # every object's hash, and a second clone would hit nothing.
+  export CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-1}
   # Three builds (Release, sanitizers, fuzzing) outgrow ccache's default 5 GB.
   if [[ $(ccache -k max_size 2>/dev/null) == 5.0G ]]; then ccache -M 20G > /dev/null; fi
 fi

@@ -32,6 +32,11 @@ if run_phase sanitize; then
   export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
   MMT_BUILD_DIR=build/sanitize MMT_CMAKE_ARGS="-DMMT_SANITIZE=ON -DMMT_BUILD_BENCHMARKS=OFF" scripts/setup.sh Release
+  # A new build folder has no timings for ctest to start the longest tests first by: seed them
+  # with the seconds the long ones took here (tests/sanitize_costs.txt, ctest's cost-data format),
+  # or a 14-minute test started last would finish long after the rest.
+  costs=build/sanitize/Testing/Temporary/CTestCostData.txt
+  if [[ ! -s $costs ]]; then mkdir -p "$(dirname "$costs")" && cp tests/sanitize_costs.txt "$costs"; fi
   ctest --test-dir build/sanitize -j "$jobs" --output-on-failure --timeout 1500 "$@"
   elapsed "sanitize (build and tests)" $t
 fi

@@ -265,9 +265,9 @@ TEST(Cli, HullAndTurntableModel) {
   EXPECT_FALSE(std::filesystem::exists(dir / "m2" / "turntable"));
 }
 
-// mmt model build on a small scene (8 cameras at 256x192, a 15-frame turntable, 24-frame
-// exercises, so the shoulders' swings stay within the 40-degree search a frame): a model folder
-// that reads back, every part has points, and mmt view renders it.
+// mmt model build on a small scene (8 cameras at 256x192, a 15-frame turntable, 12-frame
+// exercises, whose swings of up to ~70 degrees a frame the 80-degree search follows, as in the
+// quick demo): a model folder that reads back, every part has points, and mmt view renders it.
 TEST(Cli, ModelBuildWritesAModelFolder) {
   testing::TempDir dir;
   const auto scene = dir / "small.yaml";
@@ -275,7 +275,7 @@ TEST(Cli, ModelBuildWritesAModelFolder) {
                   "name: small_model\nseed: 5\nfps: 30\n"
                   "rig: {cameras: 8, radius_m: 3.5, height_m: 1.3, look_at: [0.0, 0.0, 0.95], focal_px: 240, width: 256, height: 192}\n"
                   "subjects:\n  - {name: subject1, base: subject1, cell_m: 0.012, target_edge_m: 0.02}\n"
-                  "sequences:\n  - {name: turntable, type: turntable, frames: 15}\n  - {name: exercise, type: exercises, frames: 24}\n"
+                  "sequences:\n  - {name: turntable, type: turntable, frames: 15}\n  - {name: exercise, type: exercises, frames: 12}\n"
                   "  - {name: throw, type: throw, frames: 8}\n");
   // Laid out as mmt bench track expects its cache and model folders, so it reuses both below.
   const CommandResult s = Mmt("synth --scene " + scene.string() + " --out " + (dir / "cache" / "small_model").string());
@@ -283,7 +283,7 @@ TEST(Cli, ModelBuildWritesAModelFolder) {
   const auto cap = dir / "cache" / "small_model" / "subject1";
   const auto out = dir / "models" / "small_model" / "subject1";
   const CommandResult m = Mmt("model build --capture " + cap.string() + " --out " + out.string() +
-                              " --alternations 1 --moving-points 100 --evaluate --json " + (dir / "m.json").string());
+                              " --alternations 1 --moving-points 100 --search 80 --evaluate --json " + (dir / "m.json").string());
   ASSERT_EQ(m.code, 0) << m.out;
   const model::KinematicModel km = model::ReadKinematicModel(out);
   km.body.Check();

@@ -34,7 +34,8 @@ struct SubjectFigures {
   int ill_conditioned = 0;
 };
 
-SubjectFigures RunSubject(const synth::Scene& scene, const std::string& subject, const BenchModelOptions& o, fs::path* capture_dir) {
+SubjectFigures RunSubject(const synth::Scene& scene, const std::string& subject, const BenchModelOptions& o, fs::path* capture_dir,
+                          model::KinematicModel* built = nullptr) {
   const std::vector<std::string> seqs = ModelSequences(scene);
   const fs::path dir = SyntheticCapture(scene, subject, seqs, o.cache, o.threads, o.progress);
   *capture_dir = dir;
@@ -51,6 +52,7 @@ SubjectFigures RunSubject(const synth::Scene& scene, const std::string& subject,
   model::WriteKinematicModel(m, out);
   f.accuracy = eval::EvaluateKinematicModel(cap, m, seqs.front());
   for (const auto& j : m.joints) f.ill_conditioned += j.ill_conditioned;
+  if (built) *built = m;
   std::printf("%s %s: joint error mean %.1f mm, max %.1f mm; hinge axis %.2f deg; labels %.4f; %.0f s\n", scene.name.c_str(),
               subject.c_str(), f.accuracy.joint_err_mm_mean, f.accuracy.joint_err_mm_max, f.accuracy.hinge_err_deg_mean,
               f.accuracy.label_accuracy, f.ms_total / 1000);
@@ -92,7 +94,10 @@ void Report(const std::vector<std::string>& subjects, const std::vector<SubjectF
 }
 
 // The sweep: the left joints of one subject under different settings, against truth.
-void Sweep(const fs::path& capture_dir, const BenchModelOptions& o, const std::string& turntable, std::vector<std::string>* wrote) {
+// `built` is the model the bench built of that capture with the default settings: the sweep's
+// default point is that build's joints and times rather than the same work done again.
+void Sweep(const fs::path& capture_dir, const BenchModelOptions& o, const std::string& turntable, const model::KinematicModel* built,
+           std::vector<std::string>* wrote) {
   const capture::CaptureFolder cap(capture_dir);
   std::array<Eigen::Vector3d, body::kNumJoints> centres, axes;
   eval::TrueJoints(cap, turntable, &centres, &axes);
@@ -120,8 +125,15 @@ void Sweep(const fs::path& capture_dir, const BenchModelOptions& o, const std::s
     double err_mean, err_max, hinge, ms, tt_ms;
   };
   std::vector<Row> rows;
+  double built_turntable_ms = -1;
+  if (built && !o.build.reuse_turntable) {
+    for (const auto& [k, v] : built->timings_ms) {
+      if (k == "turntable") built_turntable_ms = v;
+    }
+  }
   for (const Point& p : points) {
-    if (!surfaces.count(p.voxel)) {
+    const bool from_build = p.sweep == "default" && built_turntable_ms >= 0;
+    if (!from_build && !surfaces.count(p.voxel)) {
       model::TurntableOptions to = o.build.turntable;
       to.sequence = turntable;
       to.refined_voxel_m = p.voxel;
@@ -131,23 +143,33 @@ void Sweep(const fs::path& capture_dir, const BenchModelOptions& o, const std::s
       const model::TurntableResult r = model::BuildTurntableModel(cap, to);
       surfaces[p.voxel] = {r.refined_surface, t.ElapsedMs()};
     }
-    const auto& [surface, tt_ms] = surfaces[p.voxel];
-    const model::ModelSurface ms = model::ToModelSurface(surface, p.voxel);
+    const double tt_ms = from_build ? built_turntable_ms : surfaces[p.voxel].second;
     model::ExerciseOptions eo = d;
     eo.moving_points = p.points;
     eo.solver_iterations = p.iterations;
     eo.threads = o.threads;
+    model::ModelSurface ms;
+    if (!from_build) ms = model::ToModelSurface(surfaces[p.voxel].first, p.voxel);
     double sum = 0, mx = 0, hinge = 0, ms_sum = 0;
     int hinges = 0;
     for (int j : joints) {
-      Timer t;
-      const model::ExerciseResult r = model::EstimateJoint(cap, std::string("exercise_") + body::JointTable(j).name, j, ms, eo);
-      ms_sum += t.ElapsedMs();
-      const double e = (r.centre - centres[j]).norm() * 1000;
+      Eigen::Vector3d centre, axis;
+      if (from_build) {
+        centre = built->joints[j].centre;
+        axis = built->joints[j].axis;
+        ms_sum += built->joints[j].ms;
+      } else {
+        Timer t;
+        const model::ExerciseResult r = model::EstimateJoint(cap, o.build.exercise_prefix + body::JointTable(j).name, j, ms, eo);
+        ms_sum += t.ElapsedMs();
+        centre = r.centre;
+        axis = r.axis;
+      }
+      const double e = (centre - centres[j]).norm() * 1000;
       sum += e;
       mx = std::max(mx, e);
       if (body::JointTable(j).dof == 1) {
-        Eigen::Vector3d a = r.axis.normalized();
+        Eigen::Vector3d a = axis.normalized();
         hinge += std::acos(std::clamp(a.dot(axes[j].normalized()), -1.0, 1.0)) * 180 / M_PI;
         ++hinges;
       }
@@ -207,10 +229,12 @@ BenchReport BenchModel(const BenchModelOptions& o) {
 
   std::vector<SubjectFigures> clean;
   fs::path first_capture;
+  model::KinematicModel first_model;
   for (const auto& s : subjects) {
     fs::path dir;
-    clean.push_back(RunSubject(scene, s, o, &dir));
-    if (first_capture.empty()) first_capture = dir;
+    const bool first = first_capture.empty();
+    clean.push_back(RunSubject(scene, s, o, &dir, first ? &first_model : nullptr));
+    if (first) first_capture = dir;
   }
   Report(subjects, clean, "", "", &rep);
   if (effects) {
@@ -223,7 +247,7 @@ BenchReport BenchModel(const BenchModelOptions& o) {
     Report(subjects, figs, "_effects", "effects.", &rep);
   }
   std::vector<std::string> wrote;
-  if (!o.sweep_dir.empty()) Sweep(first_capture, o, TurntableSequences(scene).front(), &wrote);
+  if (!o.sweep_dir.empty()) Sweep(first_capture, o, TurntableSequences(scene).front(), &first_model, &wrote);
   for (const auto& w : wrote) std::printf("wrote %s\n", w.c_str());
   return rep;
 }

@@ -50,6 +50,16 @@ execute_process(COMMAND git describe --always --dirty --tags
 if(NOT MMT_GIT_DESCRIBE)
   set(MMT_GIT_DESCRIBE "unknown")
 endif()
+# A new commit (HEAD or its branch moved) configures again, so the string names the commit built.
+set(git_dir ${CMAKE_CURRENT_SOURCE_DIR}/.git)
+if(EXISTS ${git_dir}/HEAD)
+  set(git_deps ${git_dir}/HEAD)
+  file(READ ${git_dir}/HEAD git_head)
+  if(git_head MATCHES "^ref: ([^\n]+)" AND EXISTS ${git_dir}/${CMAKE_MATCH_1})
+    list(APPEND git_deps ${git_dir}/${CMAKE_MATCH_1})
+  endif()
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${git_deps})
+endif()
 
 if(MMT_BUILD_TESTS)
   enable_testing()

@@ -378,7 +378,7 @@ DemoResult RunDemo(const DemoOptions& in) {
         " cameras at " + std::to_string(scene.rig.width) + "x" + std::to_string(scene.rig.height) + ", " + std::to_string(st.sequences) +
         " sequences, " + std::to_string(st.frames) + " frames, " + std::to_string(st.views + st.views_skipped) + " views (" +
         std::to_string(st.views_skipped) + " already complete from an earlier run).";
-  if (o.quick) md += " The quick preset: a handful of frames at 160x120, so every stage runs but no figure means much.";
+  if (o.quick) md += " The quick preset: one small subject and a handful of frames, so every stage runs but no figure means much.";
   md += "\n\n";
   if (o.render) md += "![the first subject's capture in VTK](snapshot.png)\n\n";
   md += "![every subject from two cameras](subjects.png)\n\n";
@@ -433,9 +433,11 @@ DemoResult RunDemo(const DemoOptions& in) {
   md += "## Timings\n\n| step | ms |\n|---|---|\n";
   for (const auto& [k, v] : rep.timings_ms) md += "| " + k + " | " + Fmt("%.1f", v) + " |\n";
   md += "\n| other figure | value |\n|---|---|\n";
+  const bool benched = !std::isnan(rep.Metric("synth_frames_per_s"));  // not in the quick preset
   md += "| synthetic world, frames per second (" + std::to_string(scene.rig.num_cameras) + " views, in memory) | " +
-        Fmt("%.1f", rep.Metric("synth_frames_per_s")) + " |\n";
-  md += "| cost of effects the scene does not name (pipeline / bare renderer) | " + Fmt("%.3f", rep.Metric("effects_unnamed_overhead")) + " |\n";
+        (benched ? Fmt("%.1f", rep.Metric("synth_frames_per_s")) : std::string("not run (quick preset)")) + " |\n";
+  md += "| cost of effects the scene does not name (pipeline / bare renderer) | " +
+        (benched ? Fmt("%.3f", rep.Metric("effects_unnamed_overhead")) : std::string("not run (quick preset)")) + " |\n";
   md += "| true motion, BVH round trip, max joint/site error | " + Fmt("%.3g", rep.Metric("bvh_roundtrip_err_m")) + " m |\n";
   md += "\nFiles:";
   for (const auto& f : files) md += " `" + f + "`";

@@ -43,7 +43,7 @@ fi
 
 if run_phase fuzz; then
   t=$SECONDS
-  scripts/fuzz.sh "${MMT_FUZZ_SECONDS:-30}" bvh asf_amc rig scene ply model_yaml
+  scripts/fuzz.sh "${MMT_FUZZ_SECONDS:-30}"  # every harness
   elapsed "fuzz (build and runs)" $t
 fi
 echo "test.sh: phases $phases passed in $((SECONDS - start)) s"

@@ -163,7 +163,8 @@ TEST(RigFile, ReadsAHandWrittenRigWithoutDistortion) {
   EXPECT_LT((rig[0].CenterInWorld() - Eigen::Vector3d(0, -3.5, 1.3)).norm(), 1e-12);
 }
 
-std::string ErrorOfText(const std::string& text) {
+// Bad rigs: one clear error naming the file, the line and the field.
+std::string ErrorOf(const std::string& text) {
   try {
     ParseRig(text, "bad.yaml");
   } catch (const InputError& e) {
@@ -188,11 +189,8 @@ TEST(RigFile, ReadsOtherElementTypesAndFlowStyle) {
   ASSERT_EQ(flow.size(), 1);
   EXPECT_EQ(flow[0].width, 64);
   EXPECT_EQ(flow[0].cam_from_world.translation, Eigen::Vector3d(0, 0, 2));
-  EXPECT_NE(ErrorOfText(Replace(text, "dt: i", "dt: 3d")).find("cameras[0].t: not an OpenCV matrix: dt '3d'"), std::string::npos);
+  EXPECT_NE(ErrorOf(Replace(text, "dt: i", "dt: 3d")).find("cameras[0].t: not an OpenCV matrix: dt '3d'"), std::string::npos);
 }
-
-// Bad rigs: one clear error naming the file, the line and the field.
-std::string ErrorOf(const std::string& text) { return ErrorOfText(text); }
 
 
 TEST(RigFileErrors, MalformedYaml) {

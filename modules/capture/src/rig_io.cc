@@ -57,6 +57,9 @@ int LineOf(std::string_view text, size_t pos) {
   return line;
 }
 
+// yaml-cpp's 0-based mark as a 1-based line; 0 when the mark is unknown.
+int LineOf(const YAML::Mark& mark) { return mark.line >= 0 ? mark.line + 1 : 0; }
+
 // The rig reader: OpenCV FileStorage's YAML (a "%YAML:1.0" header, !!opencv-matrix maps of rows,
 // cols, dt and data), parsed by yaml-cpp alone. OpenCV 4.6's own parser loops for ever on some
 // damaged files (four such inputs found by fuzz_rig, tests/fuzz/regressions/rig/); yaml-cpp ends on
@@ -73,7 +76,7 @@ class RigReader {
     try {
       root = YAML::Load(WithoutOpenCVHeader());  // one document (LoadAll can loop on a bad directive: found by fuzz_rig)
     } catch (const YAML::Exception& e) {
-      Fail(-1, "", e.mark.line >= 0 ? e.mark.line + 1 : 0, "malformed YAML: " + e.msg);
+      Fail(-1, "", LineOf(e.mark), "malformed YAML: " + e.msg);
     }
     if (!root.IsMap()) Fail(-1, "", 0, "not a rig (a map of num_cameras and cameras)");
     const YAML::Node cams = root["cameras"];
@@ -136,7 +139,7 @@ class RigReader {
   static int LineOfKey(const YAML::Node& map, const std::string& key) {
     if (!map.IsMap()) return 0;
     for (const auto& kv : map) {
-      if (kv.first.IsScalar() && kv.first.Scalar() == key) return kv.first.Mark().line >= 0 ? kv.first.Mark().line + 1 : 0;
+      if (kv.first.IsScalar() && kv.first.Scalar() == key) return LineOf(kv.first.Mark());
     }
     return 0;
   }
@@ -228,7 +231,7 @@ class RigReader {
   }
 
   Camera ReadCamera(const YAML::Node& c, int k) const {
-    if (!c.IsMap()) Fail(k, "", c.Mark().line >= 0 ? c.Mark().line + 1 : 0, "must be a map of camera fields");
+    if (!c.IsMap()) Fail(k, "", LineOf(c.Mark()), "must be a map of camera fields");
     Camera cam;
     const YAML::Node name = c["name"];
     if (!name || name.IsNull()) {
@@ -286,7 +289,7 @@ Rig ParseRig(std::string_view yaml_text, const std::string& file_name) {
   } catch (const YAML::Exception& e) {
     // A node of the wrong kind where the reader did not expect one: one line naming the file, as
     // every other bad input.
-    ThrowInputError(file_name, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", "not a rig (" + e.msg + ")");
+    ThrowInputError(file_name, LineOf(e.mark), "", "not a rig (" + e.msg + ")");
   }
 }
 

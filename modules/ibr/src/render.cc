@@ -59,38 +59,88 @@ Eigen::Vector3f SampleCubic(const Image8& im, const Eigen::Vector2d& p) {
   return c.cast<float>();
 }
 
+// The six weights of the Lanczos kernel with a = 3, L(t) = sinc(t) sinc(t / 3), at taps t = i - 2 - f
+// (i = 0..5) for a fraction f in [0, 1), normalised to sum to one. Three trigonometric calls: with
+// s = sin(pi f), sin(pi t) = -(-1)^i' s for the tap's integer part i' = i - 2, and sin(pi t / 3) is a
+// rotation of sin(-pi f / 3) by multiples of pi / 3.
+void LanczosWeights(double f, double* k) {
+  constexpr double kPi = 3.14159265358979323846;
+  if (f < 1e-9) {  // on a pixel centre: that pixel alone
+    for (int i = 0; i < 6; ++i) k[i] = i == 2 ? 1.0 : 0.0;
+    return;
+  }
+  const double s = std::sin(kPi * f), x = -kPi * f / 3, sx = std::sin(x), cx = std::cos(x);
+  double sum = 0;
+  for (int i = 0; i < 6; ++i) {
+    const int m = i - 2;
+    const double t = m - f;
+    const double sin_pt = (m % 2 == 0 ? -s : s);                                           // sin(pi (m - f))
+    const double sin_pt3 = sx * std::cos(kPi * m / 3) + cx * std::sin(kPi * m / 3);       // sin(pi (m - f) / 3)
+    k[i] = 3 * sin_pt * sin_pt3 / (kPi * kPi * t * t);
+    sum += k[i];
+  }
+  for (int i = 0; i < 6; ++i) k[i] /= sum;
+}
+
+// Lanczos-3 colour (6 x 6 taps) at pixel coordinates (centres at integers), edges clamped: its
+// response stays flatter than Catmull-Rom's up to the sources' Nyquist frequency, where the
+// subjects' stripes sit (bench render: +0.33 dB for n = 5; docs/rendering.md).
+Eigen::Vector3f SampleLanczos(const Image8& im, const Eigen::Vector2d& p) {
+  const int x1 = static_cast<int>(std::floor(p.x())), y1 = static_cast<int>(std::floor(p.y()));
+  double kx[6], ky[6];
+  LanczosWeights(p.x() - x1, kx);
+  LanczosWeights(p.y() - y1, ky);
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int j = 0; j < 6; ++j) {
+    const int y = std::clamp(y1 - 2 + j, 0, im.height - 1);
+    Eigen::Vector3d row = Eigen::Vector3d::Zero();
+    for (int i = 0; i < 6; ++i) {
+      const int x = std::clamp(x1 - 2 + i, 0, im.width - 1);
+      for (int ch = 0; ch < 3; ++ch) row[ch] += kx[i] * im.at(x, y, ch);
+    }
+    c += ky[j] * row;
+  }
+  return c.cast<float>();
+}
+
+// The source's colour at `px` by the widest kernel whose taps all show the same surface: Lanczos-3
+// (6 x 6), else Catmull-Rom (4 x 4), else bilinear (2 x 2), else the nearest pixel (at silhouette
+// edges, so the colour never mixes in what lies behind). `on_surface(x, y)` tells whether pixel
+// (x, y) of the source shows the surface point.
+template <typename OnSurface>
+Eigen::Vector3f SampleOnSurface(const Image8& image, const Eigen::Vector2d& px, OnSurface on_surface) {
+  const int x0 = static_cast<int>(std::floor(px.x())), y0 = static_cast<int>(std::floor(px.y()));
+  auto all_on_surface = [&](int from, int to) {
+    for (int dy = from; dy <= to; ++dy)
+      for (int dx = from; dx <= to; ++dx)
+        if (!on_surface(x0 + dx, y0 + dy)) return false;
+    return true;
+  };
+  if (all_on_surface(0, 1)) {
+    if (all_on_surface(-1, 2)) return all_on_surface(-2, 3) ? SampleLanczos(image, px) : SampleCubic(image, px);
+    return Sample(image, px);
+  }
+  const int x = std::clamp(static_cast<int>(std::lround(px.x())), 0, image.width - 1);
+  const int y = std::clamp(static_cast<int>(std::lround(px.y())), 0, image.height - 1);
+  return Eigen::Vector3f(image.at(x, y, 0), image.at(x, y, 1), image.at(x, y, 2));
+}
+
 // Step 3 for one source: the colour where `point` projects, when that view's depth map shows the
 // point itself there (within `tol` either way: a point in front of the map would be off the
-// silhouette, one behind it hidden). Bilinear when the four pixels around all show it, else the
-// nearest pixel's colour (at silhouette edges, so the colour never mixes in what lies behind);
-// bicubic where the 4 x 4 pixels around all show it.
+// silhouette, one behind it hidden), sampled by SampleOnSurface (its taps: the same surface within
+// 3 tol, allowing for its slope).
 bool VisibleColor(const capture::Camera& cam, const std::vector<float>& depth, const Image8& image, const Eigen::Vector3d& point, double tol,
                   Eigen::Vector3f* color) {
   Eigen::Vector2d px;
   double d;
   if (!cam.Project(point, &px, &d) || !cam.InImage(px)) return false;
   const int w = cam.width, h = cam.height;
-  const int ix = static_cast<int>(std::lround(px.x())), iy = static_cast<int>(std::lround(px.y()));
   auto on_surface = [&](int x, int y, double t) {
     const float z = depth[static_cast<size_t>(std::clamp(y, 0, h - 1)) * w + std::clamp(x, 0, w - 1)];
     return std::isfinite(z) && std::abs(d - z) <= t;
   };
-  if (!on_surface(ix, iy, tol)) return false;
-  const int x0 = static_cast<int>(std::floor(px.x())), y0 = static_cast<int>(std::floor(px.y()));
-  auto all_on_surface = [&](int from, int to) {
-    for (int dy = from; dy <= to; ++dy)
-      for (int dx = from; dx <= to; ++dx)
-        if (!on_surface(x0 + dx, y0 + dy, 3 * tol)) return false;  // the taps: the same surface, allowing for its slope
-    return true;
-  };
-  if (all_on_surface(-1, 2)) {
-    *color = SampleCubic(image, px);
-  } else if (all_on_surface(0, 1)) {
-    *color = Sample(image, px);
-  } else {
-    const int x = std::clamp(ix, 0, w - 1), y = std::clamp(iy, 0, h - 1);
-    *color = Eigen::Vector3f(image.at(x, y, 0), image.at(x, y, 1), image.at(x, y, 2));
-  }
+  if (!on_surface(static_cast<int>(std::lround(px.x())), static_cast<int>(std::lround(px.y())), tol)) return false;
+  *color = SampleOnSurface(image, px, [&](int x, int y) { return on_surface(x, y, 3 * tol); });
   return true;
 }
 
@@ -469,7 +519,7 @@ RenderedFrame Renderer::RenderTextured(const capture::Camera& camera, const Part
     const int k = texture_camera_[face];
     Eigen::Vector2d px;
     if (k >= 0 && sources_.rig.cameras[k].Project(p1, &px) && sources_.rig.cameras[k].InImage(px)) {
-      r.color = SampleCubic(sources_.images[0][k], px);  // the renderer's sampling, for a fair comparison
+      r.color = SampleLanczos(sources_.images[0][k], px);  // the renderer's sampling, for a fair comparison
       r.provenance = k;
       r.hole = false;
     }

@@ -59,6 +59,7 @@ void AddModelCommands(CLI::App& app) {
   tt->add_option("--voxel", a->voxel, "per-frame hull voxel")->capture_default_str();
   tt->add_option("--refined-voxel", a->refined, "refined hull voxel")->capture_default_str();
   tt->add_option("--frames", a->options.frames, "use the first N frames (0: all)")->capture_default_str();
+  tt->add_option("--points", a->options.align.max_points, "points (CSPs or voxels) each pair's alignment uses per direction")->capture_default_str();
   tt->add_option("--refined-miss-fraction", a->options.refined_miss_fraction,
                  "the refined hull keeps voxels outside at most this share of the J x K silhouettes (0: strict; ~0.02 against "
                  "silhouette and calibration errors)")->capture_default_str();
@@ -101,7 +102,7 @@ void AddModelCommands(CLI::App& app) {
 
   struct BuildArgs {
     model::BuildOptions options;
-    std::string capture, out, json;
+    std::string capture, out, json, refined = "5mm";
     bool evaluate = false;
   };
   auto b = std::make_shared<BuildArgs>();
@@ -110,14 +111,20 @@ void AddModelCommands(CLI::App& app) {
   bd->add_option("--out", b->out, "model folder")->required();
   bd->add_option("--exercise-prefix", b->options.exercise_prefix, "joint j's exercise is <prefix><joint name>")->capture_default_str();
   bd->add_option("--refined-miss-fraction", b->options.turntable.refined_miss_fraction, "see mmt model turntable")->capture_default_str();
+  bd->add_option("--refined-voxel", b->refined, "refined hull voxel (see mmt model turntable)")->capture_default_str();
+  bd->add_option("--turntable-points", b->options.turntable.align.max_points, "points each turntable pair's alignment uses (mmt model turntable --points)")
+      ->capture_default_str();
   bd->add_option("--alternations", b->options.exercise.alternations, "segmentation / alignment rounds at most")->capture_default_str();
+  bd->add_option("--base-points", b->options.exercise.base_points, "points aligned per frame for the motion of the rest")->capture_default_str();
   bd->add_option("--moving-points", b->options.exercise.moving_points, "points aligned per frame for the moving part")->capture_default_str();
+  bd->add_option("--solver-iterations", b->options.exercise.solver_iterations, "solver iterations per alignment")->capture_default_str();
   bd->add_option("--search", b->options.exercise.search_deg, "exercises: rotations searched up to this far a frame (degrees)")->capture_default_str();
   bd->add_flag("--reuse-turntable", b->options.reuse_turntable, "take <out>/turntable/ when it is there");
   bd->add_flag("--evaluate", b->evaluate, "compare with the capture's truth/ (synthetic captures) and print the errors");
   bd->add_option("--threads", b->options.threads, "worker threads (0: all)")->capture_default_str();
   bd->add_option("--json", b->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   bd->callback([b] {
+    b->options.turntable.refined_voxel_m = ParseLength(b->refined);
     const capture::CaptureFolder cap(b->capture);
     const model::KinematicModel m = model::BuildKinematicModel(cap, b->options, b->out);
     model::WriteKinematicModel(m, b->out);
@@ -132,7 +139,11 @@ void AddModelCommands(CLI::App& app) {
     rep.stage = "model_build";
     rep.scene = b->capture;
     rep.SetConfig("alternations", b->options.exercise.alternations);
+    rep.SetConfig("base_points", b->options.exercise.base_points);
     rep.SetConfig("moving_points", b->options.exercise.moving_points);
+    rep.SetConfig("solver_iterations", b->options.exercise.solver_iterations);
+    rep.SetConfig("refined_voxel_m", b->options.turntable.refined_voxel_m);
+    rep.SetConfig("turntable_points", b->options.turntable.align.max_points);
     rep.SetMetric("height_m", m.height_m);
     if (b->evaluate) {
       const eval::ModelAccuracy a = eval::EvaluateKinematicModel(cap, m);

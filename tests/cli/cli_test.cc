@@ -282,8 +282,10 @@ TEST(Cli, ModelBuildWritesAModelFolder) {
   ASSERT_EQ(s.code, 0) << s.out;
   const auto cap = dir / "cache" / "small_model" / "subject1";
   const auto out = dir / "models" / "small_model" / "subject1";
+  // The quick demo's model settings (QuickModelOptions): one round, 400 + 60 points, 8 iterations,
+  // an 8 mm refined hull, 400 points in each turntable pair's alignment.
   const CommandResult m = Mmt("model build --capture " + cap.string() + " --out " + out.string() +
-                              " --alternations 1 --moving-points 100 --search 80 --evaluate --json " + (dir / "m.json").string());
+                              " --alternations 1 --base-points 400 --moving-points 60 --solver-iterations 8 --refined-voxel 8mm --turntable-points 400 --search 80 --evaluate --json " + (dir / "m.json").string());
   ASSERT_EQ(m.code, 0) << m.out;
   const model::KinematicModel km = model::ReadKinematicModel(out);
   km.body.Check();
@@ -299,7 +301,7 @@ TEST(Cli, ModelBuildWritesAModelFolder) {
     ASSERT_TRUE(mj["metrics"].contains(k)) << k;
     EXPECT_TRUE(std::isfinite(mj["metrics"][k].get<double>())) << k;
   }
-  // At 1.5 cm a pixel, one round and 100 points a frame the model is coarse, but joints and parts
+  // At 1.5 cm a pixel, one round and 60 points a frame the model is coarse, but joints and parts
   // are where they belong.
   EXPECT_GT(mj["metrics"]["label_accuracy"].get<double>(), 0.85);
   EXPECT_LT(mj["metrics"]["joint_err_mm_mean"].get<double>(), 40.0);

@@ -132,7 +132,10 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
       if (o.quick) {
         b.subjects = {"subject1"};
         b.build = QuickModelOptions();
-        b.sweep_voxels_m = {0.01};
+        // The sweep's default point alone, taken from the model just built: the sweep's table and
+        // chart are written, and no second model is built (under the sanitizers, CI's run, that
+        // second model took longer than the rest of the quick bench's model stage).
+        b.sweep_voxels_m = {};
         b.sweep_points = {};
         b.sweep_iterations = {};
       }

@@ -20,7 +20,7 @@ namespace mmt::pipeline {
 
 // The model build of the quick presets (mmt demo --quick, bench all --quick, notebook 004):
 // 12-frame exercises searched 80 degrees a frame, one segmentation round, fewer points and solver
-// iterations, an 8 mm refined hull.
+// iterations, an 8 mm refined hull, 400 points (not 800) in each turntable pair's alignment.
 model::BuildOptions QuickModelOptions();
 
 struct DemoOptions {

@@ -3,9 +3,10 @@
 #   scripts/fuzz.sh [seconds per harness, default 60] [harness ...]
 # Builds build/fuzz with clang (-DMMT_FUZZ=ON: coverage, AddressSanitizer, UBSan), seeds each
 # corpus from tests/fuzz/corpus/<harness>/, the project's scenes and ../shared/realdata (when
-# present), runs each harness for the given time and stops at the first crash, hang (10 s an input)
-# or leak, leaving the input in build/fuzz/artifacts/<harness>/. Every crash found becomes a
-# regression test (tests/fuzz/regressions/, replayed by ctest's fuzz_regressions test).
+# present), runs each harness for the given time (one a core, side by side) and stops it at its
+# first crash, hang (10 s an input) or leak, leaving the input in build/fuzz/artifacts/<harness>/.
+# Every crash found becomes a regression test (tests/fuzz/regressions/, replayed by ctest's
+# fuzz_regressions test).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
@@ -27,9 +28,9 @@ targets=()
 for h in "${harnesses[@]}"; do targets+=("fuzz_$h"); done
 cmake --build "$build" -j "${MMT_JOBS:-$(nproc)}" --target "${targets[@]}"
 realdata=${MMT_REALDATA:-../shared/realdata}
-status=0
-for h in "${harnesses[@]}"; do
-  corpus="$build/corpus/$h"
+# One harness: its corpus seeded, run for the given time; prints a summary, returns 1 on a finding.
+run_one() {
+  local h=$1 corpus="$build/corpus/$1"
   mkdir -p "$corpus" "$build/artifacts/$h"
   cp tests/fuzz/corpus/"$h"/* "$corpus"/ 2> /dev/null || true
   case $h in
@@ -40,12 +41,28 @@ for h in "${harnesses[@]}"; do
       fi ;;
   esac
   echo "fuzz_$h: $(ls "$corpus" | wc -l) seeds, ${seconds} s"
+  local rc=0
   if ! "$build/tests/fuzz/fuzz_$h" "$corpus" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 -max_len=262144 \
        -artifact_prefix="$build/artifacts/$h/" -print_final_stats=1 > "$build/fuzz_$h.log" 2>&1; then
     echo "fuzz_$h: FAILED (log $build/fuzz_$h.log, input in $build/artifacts/$h/)"
     tail -n 40 "$build/fuzz_$h.log"
-    status=1
+    rc=1
   fi
   grep -E "stat::number_of_executed_units|stat::peak_rss_mb" "$build/fuzz_$h.log" | sed "s/^/fuzz_$h: /" || true
+  return $rc
+}
+# Each harness is single-threaded: as many run at once as there are jobs (MMT_JOBS, default every
+# core), so each still gets a core for its whole time. Summaries print in harness order.
+parallel=${MMT_JOBS:-$(nproc)}
+for h in "${harnesses[@]}"; do
+  while (( $(jobs -rp | wc -l) >= parallel )); do wait -n || true; done
+  rm -f "$build/fuzz_$h.rc"
+  { if run_one "$h" > "$build/fuzz_$h.summary" 2>&1; then echo 0; else echo 1; fi > "$build/fuzz_$h.rc"; } &
+done
+wait
+status=0
+for h in "${harnesses[@]}"; do
+  cat "$build/fuzz_$h.summary"
+  [[ $(cat "$build/fuzz_$h.rc" 2> /dev/null) == 0 ]] || status=1
 done
 exit $status

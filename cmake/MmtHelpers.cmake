@@ -13,24 +13,6 @@ function(mmt_add_module)
   set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endfunction()
 
-# mmt_uninstrumented_third_party([TARGET <target>] [SOURCES <file> ...]): with MMT_SANITIZE,
-#   compile the target or the sources (of the calling directory) without the sanitizers. For the
-#   thin translation units that wrap header-only third-party algorithms (CGAL's edge collapse and
-#   remeshing): they then run uninstrumented, as the precompiled Debian libraries we link (Ceres,
-#   VTK, OpenCV) do; our own code stays instrumented (docs/reliability.md).
-function(mmt_uninstrumented_third_party)
-  cmake_parse_arguments(ARG "" "TARGET" "SOURCES" ${ARGN})
-  if(NOT MMT_SANITIZE)
-    return()
-  endif()
-  if(ARG_TARGET)
-    target_compile_options(${ARG_TARGET} PRIVATE -fno-sanitize=all)
-  endif()
-  if(ARG_SOURCES)
-    set_source_files_properties(${ARG_SOURCES} PROPERTIES COMPILE_OPTIONS -fno-sanitize=all)
-  endif()
-endfunction()
-
 # mmt_add_test(NAME <name> SOURCES ... [DEPS ...] [XVFB] [LABELS ...])
 #   One GoogleTest executable; every test case becomes one ctest entry. XVFB runs the
 #   executable under `xvfb-run -a` (VTK renders through X, see docs/dependencies.md).

@@ -6,7 +6,6 @@ target_include_directories(mmt_mesh_cgal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/inc
   ${PROJECT_SOURCE_DIR}/modules/hull/include ${PROJECT_SOURCE_DIR}/modules/capture/include)
 target_link_libraries(mmt_mesh_cgal PRIVATE CGAL::CGAL CGAL::Eigen3_support CGAL::Ceres_support Eigen3::Eigen)
 set_target_properties(mmt_mesh_cgal PROPERTIES POSITION_INDEPENDENT_CODE ON)
-mmt_uninstrumented_third_party(TARGET mmt_mesh_cgal)
 
 mmt_add_module(NAME mesh
   SOURCES src/marching.cc src/surface.cc src/skinning.cc src/measure.cc $<TARGET_OBJECTS:mmt_mesh_cgal>

@@ -4,7 +4,6 @@ target_include_directories(mmt_synth_cgal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/in
   ${PROJECT_SOURCE_DIR}/modules/raster/include ${PROJECT_SOURCE_DIR}/modules/core/include)
 target_link_libraries(mmt_synth_cgal PRIVATE CGAL::CGAL Eigen3::Eigen)
 set_target_properties(mmt_synth_cgal PROPERTIES POSITION_INDEPENDENT_CODE ON)
-mmt_uninstrumented_third_party(TARGET mmt_synth_cgal)
 
 mmt_add_module(NAME synth
   SOURCES src/subject.cc src/studio.cc src/motions.cc src/scene.cc src/effects.cc src/synthesize.cc $<TARGET_OBJECTS:mmt_synth_cgal>

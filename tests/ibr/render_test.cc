@@ -140,6 +140,31 @@ capture::Camera Novel(const World& w, double azimuth_deg, double height) {
 // A novel viewpoint between the cameras, the subject turned as in no source frame: inside the true
 // mask the render is within 24 dB PSNR of the truth (the sources are 160 x 120 point samples of a
 // striped albedo, resampled bilinearly), holes below 1 %, every body pixel has a provenance.
+// The kernel against its definition: sinc(t) sinc(t / 3) at t = m - f, normalised; the pixel
+// itself at f = 0, mirror images at f and 1 - f.
+TEST(Ibr, LanczosWeightsAreTheKernel) {
+  auto sinc = [](double x) { return std::abs(x) < 1e-12 ? 1.0 : std::sin(M_PI * x) / (M_PI * x); };
+  for (double f : {0.0, 1e-6, 0.1, 0.25, 0.5, 0.7, 0.999}) {
+    double k[6], want[6], sum = 0;
+    ibr::LanczosWeights(f, k);
+    for (int i = 0; i < 6; ++i) sum += want[i] = sinc(i - 2 - f) * sinc((i - 2 - f) / 3);
+    double total = 0;
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_NEAR(k[i], want[i] / sum, 1e-12) << "f " << f << " tap " << i;
+      total += k[i];
+    }
+    EXPECT_NEAR(total, 1.0, 1e-12);
+    if (f > 0) {
+      double mirror[6];
+      ibr::LanczosWeights(1 - f, mirror);
+      for (int i = 0; i < 6; ++i) EXPECT_NEAR(k[i], mirror[5 - i], 1e-9) << "f " << f << " tap " << i;  // L(m - f) = L((1 - m) - (1 - f))
+    }
+  }
+  double k[6];
+  ibr::LanczosWeights(0.0, k);
+  EXPECT_EQ(k[2], 1.0);
+}
+
 TEST(Ibr, NovelViewMatchesTheTruth) {
   const World w = MakeWorld(12, 8);
   ibr::RenderOptions o;

@@ -59,12 +59,16 @@ Eigen::Vector3f SampleCubic(const Image8& im, const Eigen::Vector2d& p) {
   return c.cast<float>();
 }
 
-// The six weights of the Lanczos kernel with a = 3, L(t) = sinc(t) sinc(t / 3), at taps t = i - 2 - f
-// (i = 0..5) for a fraction f in [0, 1), normalised to sum to one. Three trigonometric calls: with
-// s = sin(pi f), sin(pi t) = -(-1)^i' s for the tap's integer part i' = i - 2, and sin(pi t / 3) is a
-// rotation of sin(-pi f / 3) by multiples of pi / 3.
+}  // namespace
+
+// The six weights of the Lanczos kernel with a = 3, L(t) = sinc(t) sinc(t / 3), at taps t = m - f
+// (m = -2..3, weight m + 2) for a fraction f in [0, 1), normalised to sum to one. Three trigonometric
+// calls: sin(pi (m - f)) = -(-1)^m sin(pi f), and sin(pi (m - f) / 3) is sin(-pi f / 3) rotated by
+// pi m / 3, whose sines and cosines are constants.
 void LanczosWeights(double f, double* k) {
-  constexpr double kPi = 3.14159265358979323846;
+  constexpr double kPi = 3.14159265358979323846, kH = 0.86602540378443864676;  // sqrt(3) / 2
+  constexpr double kCos[6] = {-0.5, 0.5, 1.0, 0.5, -0.5, -1.0};                // cos(pi m / 3), m = -2..3
+  constexpr double kSin[6] = {-kH, -kH, 0.0, kH, kH, 0.0};                     // sin(pi m / 3)
   if (f < 1e-9) {  // on a pixel centre: that pixel alone
     for (int i = 0; i < 6; ++i) k[i] = i == 2 ? 1.0 : 0.0;
     return;
@@ -74,13 +78,15 @@ void LanczosWeights(double f, double* k) {
   for (int i = 0; i < 6; ++i) {
     const int m = i - 2;
     const double t = m - f;
-    const double sin_pt = (m % 2 == 0 ? -s : s);                                           // sin(pi (m - f))
-    const double sin_pt3 = sx * std::cos(kPi * m / 3) + cx * std::sin(kPi * m / 3);       // sin(pi (m - f) / 3)
+    const double sin_pt = (m % 2 == 0 ? -s : s);         // sin(pi (m - f))
+    const double sin_pt3 = sx * kCos[i] + cx * kSin[i];  // sin(pi (m - f) / 3)
     k[i] = 3 * sin_pt * sin_pt3 / (kPi * kPi * t * t);
     sum += k[i];
   }
   for (int i = 0; i < 6; ++i) k[i] /= sum;
 }
+
+namespace {
 
 // Lanczos-3 colour (6 x 6 taps) at pixel coordinates (centres at integers), edges clamped: its
 // response stays flatter than Catmull-Rom's up to the sources' Nyquist frequency, where the

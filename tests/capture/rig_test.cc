@@ -192,7 +192,6 @@ TEST(RigFile, ReadsOtherElementTypesAndFlowStyle) {
   EXPECT_NE(ErrorOf(Replace(text, "dt: i", "dt: 3d")).find("cameras[0].t: not an OpenCV matrix: dt '3d'"), std::string::npos);
 }
 
-
 TEST(RigFileErrors, MalformedYaml) {
   const std::string e = ErrorOf(Replace(kHandWritten, "image_width: 640", "image_width: [640"));
   EXPECT_EQ(e.rfind("bad.yaml", 0), 0u) << e;

@@ -116,14 +116,18 @@ Eigen::Vector3f SampleLanczos(const Image8& im, const Eigen::Vector2d& p) {
 template <typename OnSurface>
 Eigen::Vector3f SampleOnSurface(const Image8& image, const Eigen::Vector2d& px, OnSurface on_surface) {
   const int x0 = static_cast<int>(std::floor(px.x())), y0 = static_cast<int>(std::floor(px.y()));
-  auto all_on_surface = [&](int from, int to) {
-    for (int dy = from; dy <= to; ++dy)
-      for (int dx = from; dx <= to; ++dx)
+  // The taps of the square [from, to]^2 around (x0, y0) on its border: the squares grow by one
+  // pixel each side, so each tap is looked up once.
+  auto border_on_surface = [&](int from, int to) {
+    for (int dy = from; dy <= to; ++dy) {
+      const int step = dy == from || dy == to ? 1 : to - from;
+      for (int dx = from; dx <= to; dx += step)
         if (!on_surface(x0 + dx, y0 + dy)) return false;
+    }
     return true;
   };
-  if (all_on_surface(0, 1)) {
-    if (all_on_surface(-1, 2)) return all_on_surface(-2, 3) ? SampleLanczos(image, px) : SampleCubic(image, px);
+  if (border_on_surface(0, 1)) {
+    if (border_on_surface(-1, 2)) return border_on_surface(-2, 3) ? SampleLanczos(image, px) : SampleCubic(image, px);
     return Sample(image, px);
   }
   const int x = std::clamp(static_cast<int>(std::lround(px.x())), 0, image.width - 1);

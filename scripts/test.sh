@@ -28,8 +28,12 @@ fi
 
 if run_phase sanitize; then
   t=$SECONDS
-  # Leaks are reported too (LeakSanitizer, part of ASan).
-  export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0}
+  # Leaks are reported too (LeakSanitizer, part of ASan). intercept_tls_get_addr=0: GCC 12's runtime
+  # still finds dynamic TLS blocks by a header heuristic of glibc before 2.25 (fixed upstream in
+  # 2023), which now and then takes a malloc'd block for one and reads a wrong range, and the
+  # leak check's tracer dies at exit ("Tracer caught signal 11", notebook 001 in a CI run).
+  # Without the interceptor the blocks stay reachable from the scanned thread control blocks.
+  export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0:intercept_tls_get_addr=0}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
   MMT_BUILD_DIR=build/sanitize MMT_CMAKE_ARGS="-DMMT_SANITIZE=ON -DMMT_BUILD_BENCHMARKS=OFF" scripts/setup.sh Release
   # A new build folder has no timings for ctest to start the longest tests first by: seed them

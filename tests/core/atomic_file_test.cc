@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <fstream>
 
 #include "../support/temp_dir.h"
@@ -25,6 +26,21 @@ TEST(AtomicFile, WritesCompleteFilesAndLeavesNoTemporary) {
   WriteFileAtomic(dir / "sub/out.txt", "replaced");
   EXPECT_EQ(ReadTextFile(dir / "sub/out.txt"), "replaced");
   EXPECT_EQ(CountFiles(dir / "sub"), 1);
+}
+
+TEST(AtomicFile, SameBytesLeaveTheFileAndItsTimeAlone) {
+  testing::TempDir dir;
+  const auto file = dir / "stamp.txt";
+  WriteFileAtomic(file, "same content");
+  const auto earlier = std::filesystem::file_time_type::clock::now() - std::chrono::hours(1);
+  std::filesystem::last_write_time(file, earlier);
+  WriteFileAtomic(file, "same content");
+  EXPECT_EQ(std::filesystem::last_write_time(file), earlier) << "an unchanged rewrite keeps the time later stages' stamps name";
+  EXPECT_EQ(CountFiles(dir.path()), 1) << "and leaves no temporary";
+  WriteFileAtomic(file, "same contenT");  // same size, other bytes
+  EXPECT_EQ(ReadTextFile(file), "same contenT");
+  EXPECT_NE(std::filesystem::last_write_time(file), earlier);
+  EXPECT_EQ(CountFiles(dir.path()), 1);
 }
 
 TEST(AtomicFile, UncommittedOutputVanishes) {

@@ -2,7 +2,10 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cstdint>
+#include <cstring>
 #include <fstream>
 
 #include "mmt/core/error.h"
@@ -25,6 +28,23 @@ void EnsureParent(const std::filesystem::path& path) {
   if (ec) throw Error(parent.string() + ": cannot create directory: " + ec.message());
 }
 
+// Whether two regular files hold the same bytes (false when either cannot be read).
+bool SameBytes(const std::filesystem::path& a, const std::filesystem::path& b) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(b, ec)) return false;
+  const auto size = std::filesystem::file_size(a, ec);
+  if (ec || std::filesystem::file_size(b, ec) != size || ec) return false;
+  std::ifstream fa(a, std::ios::binary), fb(b, std::ios::binary);
+  if (!fa || !fb) return false;
+  char ba[1 << 14], bb[1 << 14];
+  for (std::uintmax_t left = size; left > 0;) {
+    const std::streamsize n = static_cast<std::streamsize>(std::min<std::uintmax_t>(left, sizeof(ba)));
+    if (!fa.read(ba, n) || !fb.read(bb, n) || std::memcmp(ba, bb, static_cast<size_t>(n)) != 0) return false;
+    left -= static_cast<std::uintmax_t>(n);
+  }
+  return true;
+}
+
 }  // namespace
 
 AtomicOutputFile::AtomicOutputFile(const std::filesystem::path& path)
@@ -43,6 +63,14 @@ void AtomicOutputFile::Commit() {
   std::error_code ec;
   if (!std::filesystem::exists(temp_, ec)) {
     throw Error(path_.string() + ": nothing was written");
+  }
+  // The same bytes again leave the file as it was, its modification time too: the resume stamps
+  // of later stages (which name their inputs by size and time) stay valid when a rerun rewrites
+  // an input unchanged, even while another process reads it.
+  if (SameBytes(temp_, path_)) {
+    std::filesystem::remove(temp_, ec);
+    committed_ = true;
+    return;
   }
   std::filesystem::rename(temp_, path_, ec);
   if (ec) throw Error(path_.string() + ": cannot move into place: " + ec.message());

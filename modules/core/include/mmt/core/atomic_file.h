@@ -1,6 +1,7 @@
 #pragma once
 // Every output is written to a temporary name beside its destination and renamed into place,
-// so a reader (or a rerun after a crash) never sees a half-written file.
+// so a reader (or a rerun after a crash) never sees a half-written file. Rewriting a file with the
+// bytes it already holds leaves it untouched (its modification time too).
 
 #include <filesystem>
 #include <string_view>
@@ -23,7 +24,8 @@ class AtomicOutputFile {
   // format by it).
   const std::filesystem::path& temp_path() const { return temp_; }
   const std::filesystem::path& path() const { return path_; }
-  // Renames the temporary file onto the destination; throws when it does not exist.
+  // Renames the temporary file onto the destination (or drops it when the destination already
+  // holds the same bytes); throws when it does not exist.
   void Commit();
 
  private:

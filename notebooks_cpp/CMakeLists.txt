@@ -15,7 +15,8 @@ mmt_add_notebook(NAME 003_turntable_sfsat XVFB
 mmt_add_notebook(NAME 004_joint_estimation XVFB
   SOURCES 004_joint_estimation/main.cc
   DEPS mmt::pipeline
-  QUICK_ARGS --quick)
+  QUICK_ARGS --quick
+  LABELS e2e)  # a quick model build: on the Release build in scripts/test.sh
 mmt_add_notebook(NAME 005_tracking_strategies XVFB
   SOURCES 005_tracking_strategies/main.cc
   DEPS mmt::pipeline mmt::track

@@ -1,17 +1,21 @@
 #!/usr/bin/env bash
 # Install what is missing, build, run every test through ctest. Phases (MMT_TEST_PHASES, comma-
-# separated; default "sanitize,fuzz"):
+# separated; default "sanitize,e2e,fuzz"):
 #   build     the Release build (build/release: what scripts/demo.sh runs), no tests;
 #   release   the Release build and every test on it;
-#   sanitize  every test on the build with AddressSanitizer + UndefinedBehaviorSanitizer
-#             (build/sanitize: -O2, no benchmarks; a report fails the test that made it);
+#   sanitize  every test but the long end-to-end runs (label e2e) on the build with AddressSanitizer
+#             + UndefinedBehaviorSanitizer (build/sanitize: -O2, no benchmarks; a report fails the
+#             test that made it);
+#   e2e       the Release build and the long end-to-end runs (label e2e: mmt model build, the quick
+#             demo, mmt bench all --quick, notebook 004) on it;
 #   fuzz      each libFuzzer harness for MMT_FUZZ_SECONDS (default 30) from its seeds (scripts/fuzz.sh).
-#   scripts/test.sh [extra ctest options, e.g. -L motion or -R Bvh]   (to the release and sanitize runs)
-# The default runs the suite once, instrumented, to stay inside CI's time (docs/reliability.md;
-# scripts/demo.sh makes the Release build); MMT_TEST_PHASES=release scripts/test.sh runs it there.
+#   scripts/test.sh [extra ctest options, e.g. -L motion or -R Bvh]   (to every ctest run)
+# The default runs each test once, to stay inside CI's time (docs/reliability.md): instrumented,
+# except the four long end-to-end runs, whose instrumented Ceres and Eigen took half the suite's
+# time; MMT_TEST_PHASES=release scripts/test.sh runs the whole suite on the Release build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-phases=${MMT_TEST_PHASES:-sanitize,fuzz}
+phases=${MMT_TEST_PHASES:-sanitize,e2e,fuzz}
 jobs=${MMT_JOBS:-$(nproc)}
 start=$SECONDS
 run_phase() { [[ ",$phases," == *",$1,"* ]]; }
@@ -41,8 +45,17 @@ if run_phase sanitize; then
   # or a 14-minute test started last would finish long after the rest.
   costs=build/sanitize/Testing/Temporary/CTestCostData.txt
   if [[ ! -s $costs ]]; then mkdir -p "$(dirname "$costs")" && cp tests/sanitize_costs.txt "$costs"; fi
-  ctest --test-dir build/sanitize -j "$jobs" --output-on-failure --timeout 1500 "$@"
+  ctest --test-dir build/sanitize -j "$jobs" --output-on-failure --timeout 1500 -LE e2e "$@"
   elapsed "sanitize (build and tests)" $t
+fi
+
+if run_phase e2e && ! run_phase release; then
+  t=$SECONDS
+  scripts/setup.sh Release
+  costs=build/release/Testing/Temporary/CTestCostData.txt  # longest first, as above
+  if [[ ! -s $costs ]]; then mkdir -p "$(dirname "$costs")" && cp tests/e2e_costs.txt "$costs"; fi
+  ctest --test-dir build/release -j "$jobs" --output-on-failure --timeout 900 -L e2e "$@"
+  elapsed "e2e (Release build and tests)" $t
 fi
 
 if run_phase fuzz; then

@@ -69,6 +69,13 @@ mmt_add_test(NAME cli XVFB
 target_compile_definitions(test_cli PRIVATE MMT_EXECUTABLE="$<TARGET_FILE:mmt>")
 add_dependencies(test_cli mmt)
 
+# The long end-to-end runs (label e2e: scripts/test.sh runs them on the Release build).
+mmt_add_test(NAME e2e XVFB
+  SOURCES cli/end_to_end_test.cc
+  DEPS mmt::motion mmt::hull mmt::model mmt::raster nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
+target_compile_definitions(test_e2e PRIVATE MMT_EXECUTABLE="$<TARGET_FILE:mmt>")
+add_dependencies(test_e2e mmt)
+
 # Kill tests and bad input across the command line.
 mmt_add_test(NAME robustness
   SOURCES cli/robustness_test.cc cli/bad_input_test.cc

@@ -16,14 +16,13 @@ endfunction()
 # mmt_add_test(NAME <name> SOURCES ... [DEPS ...] [XVFB] [LABELS ...])
 #   One GoogleTest executable; every test case becomes one ctest entry. XVFB runs the
 #   executable under `xvfb-run -a` (VTK renders through X, see docs/dependencies.md).
-#   Tests find the project through MMT_SOURCE_DIR and ../shared/realdata through MMT_REALDATA.
+#   Tests find the project, the build and mmt through tests/support/paths.h, ../shared/realdata
+#   through MMT_REALDATA.
 function(mmt_add_test)
   cmake_parse_arguments(ARG "XVFB" "NAME" "SOURCES;DEPS;LABELS" ${ARGN})
   set(target test_${ARG_NAME})
   add_executable(${target} ${ARG_SOURCES})
-  target_link_libraries(${target} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main Threads::Threads)
-  target_compile_definitions(${target} PRIVATE
-    MMT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MMT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  target_link_libraries(${target} PRIVATE ${ARG_DEPS} mmt_test_paths GTest::gtest GTest::gtest_main Threads::Threads)
   if(ARG_XVFB)
     if(NOT MMT_XVFB_RUN)
       message(FATAL_ERROR "xvfb-run is needed for ${target}: install xvfb (scripts/setup.sh does)")

@@ -1,6 +1,12 @@
 # GoogleTest suites, one executable per module; every test case is one ctest entry.
 # Tests assert against ground truth with stated tolerances; speed is measured in tests/bench/.
 
+# The paths the tests need (tests/support/paths.h), in one unit: every other test unit stays
+# independent of where the checkout is, so ccache serves it to a fresh clone.
+add_library(mmt_test_paths STATIC support/paths.cc)
+target_compile_definitions(mmt_test_paths PRIVATE
+  MMT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MMT_BINARY_DIR="${PROJECT_BINARY_DIR}" MMT_EXECUTABLE="$<TARGET_FILE:mmt>")
+
 mmt_add_test(NAME core
   SOURCES core/rotation_test.cc core/text_test.cc core/atomic_file_test.cc core/progress_test.cc core/finite_test.cc
           core/report_test.cc
@@ -66,21 +72,18 @@ vtk_module_autoinit(TARGETS test_deps_vtk MODULES VTK::RenderingOpenGL2 VTK::Ren
 mmt_add_test(NAME cli XVFB
   SOURCES cli/cli_test.cc
   DEPS mmt::motion mmt::hull mmt::model mmt::raster nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
-target_compile_definitions(test_cli PRIVATE MMT_EXECUTABLE="$<TARGET_FILE:mmt>")
 add_dependencies(test_cli mmt)
 
 # The long end-to-end runs (label e2e: scripts/test.sh runs them on the Release build).
 mmt_add_test(NAME e2e XVFB
   SOURCES cli/end_to_end_test.cc
   DEPS mmt::motion mmt::hull mmt::model mmt::raster nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
-target_compile_definitions(test_e2e PRIVATE MMT_EXECUTABLE="$<TARGET_FILE:mmt>")
 add_dependencies(test_e2e mmt)
 
 # Kill tests and bad input across the command line.
 mmt_add_test(NAME robustness
   SOURCES cli/robustness_test.cc cli/bad_input_test.cc
   DEPS mmt::motion mmt::capture mmt::core nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_videoio)
-target_compile_definitions(test_robustness PRIVATE MMT_EXECUTABLE="$<TARGET_FILE:mmt>")
 add_dependencies(test_robustness mmt)
 
 if(MMT_BUILD_BENCHMARKS)

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "../support/mmt_command.h"
+#include "../support/paths.h"
 #include "../support/small_capture.h"
 #include "../support/temp_dir.h"
 #include "mmt/capture/rig.h"
@@ -63,7 +64,7 @@ TEST(Robustness, BadInputAcrossTheCommandLine) {
   WriteFileAtomic(d / "empty.yaml", "");
   WriteFileAtomic(d / "empty.bvh", "");
   WriteFileAtomic(d / "trunc.bvh", FirstHalf(motion));
-  WriteFileAtomic(d / "trunc_scene.yaml", FirstHalf(fs::path(MMT_SOURCE_DIR) / "datasets_synthetic/scenes/quick.yaml"));
+  WriteFileAtomic(d / "trunc_scene.yaml", FirstHalf(fs::path(::mmt::testing::SourceDir()) / "datasets_synthetic/scenes/quick.yaml"));
   WriteFileAtomic(d / "trunc_rig.yaml", FirstHalf(cap / "rig.yaml"));
   // A well-formed BVH whose skeleton is not a human's: nothing maps onto the body model.
   WriteFileAtomic(d / "unmapped.bvh",

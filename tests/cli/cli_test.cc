@@ -14,6 +14,7 @@
 #include "../support/analytic_scene.h"
 #include "../support/json_metrics.h"
 #include "../support/mmt_command.h"
+#include "../support/paths.h"
 #include "../support/realdata.h"
 #include "../support/temp_dir.h"
 #include "mmt/body/exercise.h"
@@ -143,7 +144,7 @@ TEST(Cli, BadInputGetsOneClearLine) {
 
 TEST(Cli, SynthWritesCaptureFolders) {
   testing::TempDir dir;
-  const std::string scene = std::string(MMT_SOURCE_DIR) + "/datasets_synthetic/scenes/quick.yaml";
+  const std::string scene = std::string(::mmt::testing::SourceDir()) + "/datasets_synthetic/scenes/quick.yaml";
   const CommandResult r = Mmt("synth --scene " + scene + " --out " + dir.path().string() + " --threads 2");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("views rendered"), std::string::npos) << r.out;
@@ -159,13 +160,13 @@ TEST(Cli, SynthWritesCaptureFolders) {
 // A run killed at any moment leaves complete files only, and the rerun finishes the job.
 TEST(Cli, KilledSynthLeavesOnlyCompleteFilesAndResumes) {
   testing::TempDir dir;
-  const std::string scene = std::string(MMT_SOURCE_DIR) + "/datasets_synthetic/scenes/quick.yaml";
+  const std::string scene = std::string(::mmt::testing::SourceDir()) + "/datasets_synthetic/scenes/quick.yaml";
   int kills = 0;
   for (int delay_ms : {300, 700, 1100}) {
     const pid_t pid = fork();
     ASSERT_GE(pid, 0);
     if (pid == 0) {
-      execl(MMT_EXECUTABLE, MMT_EXECUTABLE, "synth", "--scene", scene.c_str(), "--out", dir.path().c_str(), "--threads", "1",
+      execl(::mmt::testing::MmtExecutable(), ::mmt::testing::MmtExecutable(), "synth", "--scene", scene.c_str(), "--out", dir.path().c_str(), "--threads", "1",
             static_cast<char*>(nullptr));
       _exit(127);
     }
@@ -256,10 +257,44 @@ TEST(Cli, HullAndTurntableModel) {
   EXPECT_FALSE(std::filesystem::exists(dir / "m2" / "turntable"));
 }
 
+// mmt model build end to end on the smallest capture it is made for, so that the whole build
+// (turntable, every exercise, the assembled model, its labels and skin) runs under the sanitizers
+// too (the quick-size build, Cli.ModelBuildWritesAModelFolder, runs on the Release build). Eight
+// cameras at 160x120 (about 2.3 cm a pixel at the subject), a 12-frame turntable and 12-frame
+// exercises: with six cameras, or 8-frame sequences, the joints land 13-15 cm off.
+TEST(Cli, ModelBuildOnATinyCapture) {
+  testing::TempDir dir;
+  const auto scene = dir / "tiny.yaml";
+  WriteFileAtomic(scene,
+                  "name: tiny_model\nseed: 11\nfps: 30\n"
+                  "rig: {cameras: 8, radius_m: 3.5, height_m: 1.3, look_at: [0.0, 0.0, 0.95], focal_px: 150, width: 160, height: 120}\n"
+                  "subjects:\n  - {name: subject1, base: subject1, cell_m: 0.015, target_edge_m: 0.025}\n"
+                  "sequences:\n  - {name: turntable, type: turntable, frames: 12}\n  - {name: exercise, type: exercises, frames: 12}\n");
+  const CommandResult s = Mmt("synth --scene " + scene.string() + " --out " + (dir / "cap").string());
+  ASSERT_EQ(s.code, 0) << s.out;
+  const auto cap = dir / "cap" / "subject1";
+  const auto out = dir / "model";
+  const CommandResult m = Mmt("model build --capture " + cap.string() + " --out " + out.string() +
+                              " --alternations 1 --base-points 200 --moving-points 40 --solver-iterations 6 --refined-voxel 12mm"
+                              " --turntable-points 200 --search 80 --evaluate --json " + (dir / "m.json").string());
+  ASSERT_EQ(m.code, 0) << m.out;
+  const model::KinematicModel km = model::ReadKinematicModel(out);
+  km.body.Check();
+  std::array<int, body::kNumParts> count{};
+  for (uint8_t l : km.labels) ++count[l];
+  for (int p = 0; p < body::kNumParts; ++p) EXPECT_GT(count[p], 0) << body::PartName(p);
+  const auto mj = nlohmann::json::parse(ReadTextFile(dir / "m.json"));
+  ASSERT_TRUE(HasNumericMetrics(mj, {"joint_err_mm_mean", "joint_err_mm_max", "label_accuracy"}));
+  // Against the truth, at 2.3 cm a pixel: joints within about 2.5 pixels on average, most points
+  // on their true part.
+  EXPECT_LT(mj["metrics"]["joint_err_mm_mean"].get<double>(), 60.0);
+  EXPECT_GT(mj["metrics"]["label_accuracy"].get<double>(), 0.85);
+}
+
 // mmt bench hull writes the keys issue 4 names (on the small scene, no sweeps).
 TEST(Cli, BenchHullWritesItsKeys) {
   testing::TempDir dir;
-  const std::string scene = std::string(MMT_SOURCE_DIR) + "/datasets_synthetic/scenes/quick.yaml";
+  const std::string scene = std::string(::mmt::testing::SourceDir()) + "/datasets_synthetic/scenes/quick.yaml";
   const CommandResult r = Mmt("bench hull --scene " + scene + " --no-sweep --repeats 1 --cache " + (dir / "cache").string() + " --json " +
                               (dir / "b.json").string());
   ASSERT_EQ(r.code, 0) << r.out;
@@ -276,7 +311,7 @@ TEST(Cli, BenchHullWritesItsKeys) {
 // mesh of the true surface meets the topology goals.
 TEST(Cli, BenchMeshWritesItsKeys) {
   testing::TempDir dir;
-  const std::string scene = std::string(MMT_SOURCE_DIR) + "/datasets_synthetic/scenes/quick.yaml";
+  const std::string scene = std::string(::mmt::testing::SourceDir()) + "/datasets_synthetic/scenes/quick.yaml";
   const CommandResult r = Mmt("bench mesh --scene " + scene + " --no-sweep --cache " + (dir / "cache").string() + " --model-dir " +
                               (dir / "none").string() + " --json " + (dir / "b.json").string());
   ASSERT_EQ(r.code, 0) << r.out;
@@ -297,7 +332,7 @@ TEST(Cli, BenchMeshWritesItsKeys) {
 // and bad input is one line naming the option.
 TEST(Cli, RenderAndBenchRender) {
   testing::TempDir dir;
-  const std::string scene = std::string(MMT_SOURCE_DIR) + "/datasets_synthetic/scenes/quick.yaml";
+  const std::string scene = std::string(::mmt::testing::SourceDir()) + "/datasets_synthetic/scenes/quick.yaml";
   const CommandResult b = Mmt("bench render --scene " + scene + " --frames 2 --source-frames 6 --no-figure --cache " + (dir / "cache").string() +
                               " --model-dir " + (dir / "none").string() + " --json " + (dir / "r.json").string());
   ASSERT_EQ(b.code, 0) << b.out;

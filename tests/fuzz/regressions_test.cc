@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 
+#include "../support/paths.h"
 #include "harnesses.h"
 #include "mmt/core/text.h"
 
@@ -16,7 +17,7 @@ namespace {
 TEST(FuzzRegressions, EveryCrashFoundIsFixed) {
   const std::map<std::string, std::function<bool(std::string_view)>> harness = {
       {"bvh", fuzz::Bvh}, {"asf_amc", fuzz::AsfAmc}, {"rig", fuzz::Rig}, {"scene", fuzz::Scene}, {"ply", fuzz::Ply}, {"model_yaml", fuzz::ModelYaml}};
-  const std::filesystem::path dir = std::filesystem::path(MMT_SOURCE_DIR) / "tests/fuzz/regressions";
+  const std::filesystem::path dir = std::filesystem::path(::mmt::testing::SourceDir()) / "tests/fuzz/regressions";
   int replayed = 0;
   for (const auto& [name, run] : harness) {
     if (!std::filesystem::exists(dir / name)) continue;

@@ -1,5 +1,5 @@
 #pragma once
-// The mmt executable from a test (MMT_EXECUTABLE): run to completion, or spawn and kill.
+// The mmt executable from a test (MmtExecutable()): run to completion, or spawn and kill.
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "paths.h"
+
 namespace mmt::testing {
 
 struct CommandResult {
@@ -19,7 +21,7 @@ struct CommandResult {
 
 // `mmt ARGS` through the shell, stdout and stderr captured.
 inline CommandResult Mmt(const std::string& args) {
-  const std::string cmd = std::string(MMT_EXECUTABLE) + " " + args + " 2>&1";
+  const std::string cmd = std::string(::mmt::testing::MmtExecutable()) + " " + args + " 2>&1";
   CommandResult r{-1, ""};
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -37,12 +39,12 @@ inline pid_t SpawnMmt(const std::vector<std::string>& args) {
   const pid_t pid = fork();
   if (pid != 0) return pid;
   std::vector<char*> argv;
-  argv.push_back(const_cast<char*>(MMT_EXECUTABLE));
+  argv.push_back(const_cast<char*>(::mmt::testing::MmtExecutable()));
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   if (FILE* null = std::freopen("/dev/null", "w", stdout)) (void)null;
   if (FILE* null = std::freopen("/dev/null", "w", stderr)) (void)null;
-  execv(MMT_EXECUTABLE, argv.data());
+  execv(::mmt::testing::MmtExecutable(), argv.data());
   _exit(127);
 }
 

@@ -8,11 +8,13 @@
 #include <filesystem>
 #include <string>
 
+#include "paths.h"
+
 namespace mmt::testing {
 
 inline std::filesystem::path RealDataDir() {
   if (const char* env = std::getenv("MMT_REALDATA")) return env;
-  return std::filesystem::path(MMT_SOURCE_DIR) / ".." / "shared" / "realdata";
+  return std::filesystem::path(::mmt::testing::SourceDir()) / ".." / "shared" / "realdata";
 }
 
 // Path of a real-data file, or empty when it is not there.

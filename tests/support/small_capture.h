@@ -13,7 +13,7 @@
 namespace mmt::testing {
 
 inline std::filesystem::path SmallCapture() {
-  const std::filesystem::path dir = std::filesystem::path(MMT_BINARY_DIR) / "test_cache" / "robustness";
+  const std::filesystem::path dir = std::filesystem::path(::mmt::testing::BinaryDir()) / "test_cache" / "robustness";
   const std::filesystem::path scene = dir / "robust.yaml";
   WriteFileAtomic(scene,
                   "name: robust\nseed: 7\nfps: 30\n"

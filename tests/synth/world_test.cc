@@ -6,6 +6,7 @@
 #include <numeric>
 #include <opencv2/imgcodecs.hpp>
 
+#include "../support/paths.h"
 #include "../support/raycast.h"
 #include "../support/temp_dir.h"
 #include "mmt/capture/layout.h"
@@ -271,10 +272,10 @@ TEST(SynthEffects, SyncJitterShiftsEachCamerasTime) {
 
 TEST(SynthScene, TheShippedScenesParse) {
   for (const char* name : {"paper", "quick", "paper_effects", "studio_effects"}) {
-    const Scene s = LoadScene(std::filesystem::path(MMT_SOURCE_DIR) / "datasets_synthetic/scenes" / (std::string(name) + ".yaml"));
+    const Scene s = LoadScene(std::filesystem::path(::mmt::testing::SourceDir()) / "datasets_synthetic/scenes" / (std::string(name) + ".yaml"));
     EXPECT_FALSE(s.sequences.empty()) << name;
   }
-  const Scene paper = LoadScene(std::filesystem::path(MMT_SOURCE_DIR) / "datasets_synthetic/scenes/paper.yaml");
+  const Scene paper = LoadScene(std::filesystem::path(::mmt::testing::SourceDir()) / "datasets_synthetic/scenes/paper.yaml");
   EXPECT_EQ(paper.rig.num_cameras, 8);
   EXPECT_EQ(paper.rig.width, 640);
   EXPECT_EQ(paper.rig.height, 480);

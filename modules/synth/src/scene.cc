@@ -9,6 +9,7 @@
 #include "mmt/core/error.h"
 #include "mmt/core/text.h"
 #include "mmt/synth/motions.h"
+#include "source_dir.h"
 
 namespace mmt::synth {
 namespace {
@@ -352,10 +353,8 @@ std::filesystem::path DefaultScenePath(const std::string& name) {
   const std::filesystem::path rel = std::filesystem::path("datasets_synthetic") / "scenes" / (name + ".yaml");
   std::error_code ec;
   if (std::filesystem::exists(rel, ec)) return rel;
-#ifdef MMT_SOURCE_DIR
-  const std::filesystem::path src = std::filesystem::path(MMT_SOURCE_DIR) / rel;
+  const std::filesystem::path src = std::filesystem::path(BuiltInSourceDir()) / rel;
   if (std::filesystem::exists(src, ec)) return src;
-#endif
   return rel;
 }
 

@@ -14,6 +14,7 @@
 #include "../support/analytic_scene.h"
 #include "../support/json_metrics.h"
 #include "../support/mmt_command.h"
+#include "../support/model_checks.h"
 #include "../support/paths.h"
 #include "../support/realdata.h"
 #include "../support/temp_dir.h"
@@ -278,11 +279,7 @@ TEST(Cli, ModelBuildOnATinyCapture) {
                               " --alternations 1 --base-points 200 --moving-points 40 --solver-iterations 6 --refined-voxel 12mm"
                               " --turntable-points 200 --search 80 --evaluate --json " + (dir / "m.json").string());
   ASSERT_EQ(m.code, 0) << m.out;
-  const model::KinematicModel km = model::ReadKinematicModel(out);
-  km.body.Check();
-  std::array<int, body::kNumParts> count{};
-  for (uint8_t l : km.labels) ++count[l];
-  for (int p = 0; p < body::kNumParts; ++p) EXPECT_GT(count[p], 0) << body::PartName(p);
+  testing::ExpectModelFolderReadsBack(out);
   const auto mj = nlohmann::json::parse(ReadTextFile(dir / "m.json"));
   ASSERT_TRUE(HasNumericMetrics(mj, {"joint_err_mm_mean", "joint_err_mm_max", "label_accuracy"}));
   // Against the truth, at 2.3 cm a pixel: joints within about 2.5 pixels on average, most points

@@ -15,6 +15,7 @@
 
 #include "../support/json_metrics.h"
 #include "../support/mmt_command.h"
+#include "../support/model_checks.h"
 #include "../support/temp_dir.h"
 #include "mmt/body/model_io.h"
 #include "mmt/core/atomic_file.h"
@@ -54,11 +55,7 @@ TEST(Cli, ModelBuildWritesAModelFolder) {
   const CommandResult m = Mmt("model build --capture " + cap.string() + " --out " + out.string() +
                               " --alternations 1 --base-points 400 --moving-points 60 --solver-iterations 8 --refined-voxel 8mm --turntable-points 400 --search 80 --evaluate --json " + (dir / "m.json").string());
   ASSERT_EQ(m.code, 0) << m.out;
-  const model::KinematicModel km = model::ReadKinematicModel(out);
-  km.body.Check();
-  std::array<int, body::kNumParts> count{};
-  for (uint8_t l : km.labels) ++count[l];
-  for (int p = 0; p < body::kNumParts; ++p) EXPECT_GT(count[p], 0) << body::PartName(p);
+  const model::KinematicModel km = testing::ExpectModelFolderReadsBack(out);
   EXPECT_EQ(km.voxels.Count(), hull::ReadOccupancy(out / "turntable" / "refined_hull.occ").Count());
   EXPECT_TRUE(std::filesystem::exists(out / "turntable" / "refined_hull.ply"));
   const auto jj = nlohmann::json::parse(ReadTextFile(out / "joints.json"));

@@ -17,9 +17,7 @@ scripts/setup.sh --deps-only
 build=build/fuzz
 launcher=()
 if command -v ccache > /dev/null; then
-  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
-  export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
-  export CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-1}  # as scripts/setup.sh: a second clone's -g objects hit
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER="$PWD/scripts/ccache-launcher" -DCMAKE_C_COMPILER_LAUNCHER="$PWD/scripts/ccache-launcher")  # as scripts/setup.sh
 fi
 CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMMT_FUZZ=ON \
   -DMMT_BUILD_TESTS=OFF -DMMT_BUILD_BENCHMARKS=OFF -DMMT_BUILD_NOTEBOOKS=OFF "${launcher[@]}" > "$build.configure.log" 2>&1 \

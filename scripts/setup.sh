@@ -40,12 +40,11 @@ build_dir=${MMT_BUILD_DIR:-build/${build_type,,}}
 jobs=${MMT_JOBS:-$(nproc)}
 launcher=()
 if command -v ccache >/dev/null; then
-  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
-  # Paths relative to the checkout, so a second clone (CI's) reuses what this one compiled.
-  export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
-  # Debug info (the sanitizer and fuzz builds' -g) would otherwise put the checkout's path in
-  # every object's hash, and a second clone would hit nothing.
-  export CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-1}
+  # scripts/ccache-launcher: paths relative to the checkout (CCACHE_BASEDIR) and no working
+  # directory in the hash (CCACHE_NOHASHDIR; debug info, the sanitizer and fuzz builds' -g, would
+  # put the checkout's path in every object's), so a second clone (CI's) reuses what this one
+  # compiled, also when a build folder is rebuilt with a plain `ninja`.
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER="$PWD/scripts/ccache-launcher" -DCMAKE_C_COMPILER_LAUNCHER="$PWD/scripts/ccache-launcher")
   # Three builds (Release, sanitizers, fuzzing) outgrow ccache's default 5 GB.
   if [[ $(ccache -k max_size 2>/dev/null) == 5.0G ]]; then ccache -M 20G > /dev/null; fi
 fi

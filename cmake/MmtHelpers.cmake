@@ -13,13 +13,13 @@ function(mmt_add_module)
   set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endfunction()
 
-# mmt_add_test(NAME <name> SOURCES ... [DEPS ...] [XVFB] [LABELS ...])
-#   One GoogleTest executable; every test case becomes one ctest entry. XVFB runs the
-#   executable under `xvfb-run -a` (VTK renders through X, see docs/dependencies.md).
+# mmt_add_test(NAME <name> SOURCES ... [DEPS ...] [XVFB])
+#   One GoogleTest executable; every test case becomes one ctest entry, labelled <name>. XVFB
+#   runs the executable under `xvfb-run -a` (VTK renders through X, see docs/dependencies.md).
 #   Tests find the project, the build and mmt through tests/support/paths.h, ../shared/realdata
 #   through MMT_REALDATA.
 function(mmt_add_test)
-  cmake_parse_arguments(ARG "XVFB" "NAME" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "XVFB" "NAME" "SOURCES;DEPS" ${ARGN})
   set(target test_${ARG_NAME})
   add_executable(${target} ${ARG_SOURCES})
   target_link_libraries(${target} PRIVATE ${ARG_DEPS} mmt_test_paths GTest::gtest GTest::gtest_main Threads::Threads)
@@ -31,7 +31,7 @@ function(mmt_add_test)
   endif()
   gtest_discover_tests(${target}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    PROPERTIES LABELS "${ARG_NAME};${ARG_LABELS}"
+    PROPERTIES LABELS ${ARG_NAME}
     DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -139,11 +139,11 @@ class Renderer {
 RenderedFrame RenderFlat(const capture::Camera& camera, const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& faces,
                          const std::vector<Eigen::Matrix<uint8_t, 3, 1>>& face_colors, const RenderOptions& options);
 
-// PSNR (dB) of two RGB images over the pixels where `mask` is set (0 when none is).
 // The source images' reconstruction kernel: the six weights of Lanczos-3, sinc(t) sinc(t / 3), at
 // taps t = m - f (m = -2..3, k[m + 2]) for a fraction f in [0, 1), normalised to sum to one.
 void LanczosWeights(double f, double* k);
 
+// PSNR (dB) of two RGB images over the pixels where `mask` is set (0 when none is).
 double MaskedPsnr(const Image8& a, const Image8& b, const Image8& mask);
 
 // Weight of a source seen at angle cos_theta from the virtual camera (paper): 1 / (1 - cos theta),

@@ -28,7 +28,7 @@ void AddRenderCommand(CLI::App& app) {
   c->add_option("--n", a->options.render.n, "source pixels averaged per target pixel")->capture_default_str();
   c->add_option("--weighting", a->weighting, "paper (1 / (1 - cos theta), n largest) or ulr (unstructured lumigraph)")->capture_default_str();
   c->add_option("--frames", a->options.max_frames, "render at most this many frames of the motion (0: all)")->capture_default_str();
-  c->add_flag("--supersample", a->options.render.supersample, "steps 2-4 at four samples a pixel, averaged (about 4x their time)");
+  c->add_flag("--supersample", a->options.render.supersample, "four samples a pixel, averaged, each from its pixel centre's sources (about twice the frame's time)");
   c->add_flag("--no-fill", a->no_fill, "leave holes unfilled");
   c->add_flag("--no-shadows", a->no_shadows, "no planar shadow on the floor");
   c->add_flag("--no-video", a->no_video, "PNG frames only");

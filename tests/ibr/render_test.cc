@@ -176,19 +176,22 @@ TEST(Ibr, NovelViewMatchesTheTruth) {
   const ibr::RenderedFrame f = r.Render(cam, pose, &t);
   Image8 truth, mask;
   TrueImage(w, cam, pose, &truth, &mask);
-  EXPECT_GT(ibr::MaskedPsnr(f.color, truth, mask), 24.0);
+  const double psnr = ibr::MaskedPsnr(f.color, truth, mask);
+  EXPECT_GT(psnr, 24.0);
   EXPECT_LT(static_cast<double>(f.hole_pixels) / f.body_pixels, 0.01);
   for (int p = 0; p < cam.width * cam.height; ++p)
     if (f.body.data[p] && !f.hole.data[p]) ASSERT_GE(f.provenance[p], 0);
   EXPECT_GT(t.ms_step1 + t.ms_step2 + t.ms_step3 + t.ms_step4, 0.0);
   // Supersampled: the same body and holes (the centre sample decides them), still close to the
-  // truth (these true images are point samples, so no gain is expected here).
+  // truth (these true images are point samples, so no gain is expected here, and the samples'
+  // averaging may cost a little), whether the four samples reuse the centre's sources or not.
   o.supersample = true;
   const ibr::Renderer rs(w.mesh, w.sources, o);
   const ibr::RenderedFrame fs = rs.Render(cam, pose);
   EXPECT_EQ(fs.body.data, f.body.data);
   EXPECT_EQ(fs.hole.data, f.hole.data);
-  EXPECT_GT(ibr::MaskedPsnr(fs.color, truth, mask), 22.0);
+  const double psnr_super = ibr::MaskedPsnr(fs.color, truth, mask);
+  EXPECT_GT(psnr_super, psnr - 1.0);
 }
 
 // The fast renderer and the straightforward reference give the same image: every pixel within one

@@ -584,7 +584,8 @@ RenderedFrame Renderer::Render(const capture::Camera& camera, const PartTransfor
     std::vector<std::pair<double, int>> order(S);
     std::vector<double> cosv, wv;
     std::vector<Eigen::Vector3f> colors;
-    std::vector<int> used;
+    std::vector<int> used, chosen;
+    std::vector<double> chosen_w;
     std::vector<Eigen::Vector3d> pj(J);
     // Steps 2-4 for the surface point at barycentrics `a` on `face`.
     auto shade = [&](int face, const Eigen::Vector3f& a) {
@@ -637,13 +638,43 @@ RenderedFrame Renderer::Render(const capture::Camera& camera, const PartTransfor
       PixelResult r = shade(face, ib.bary[p]);
       if (options_.supersample && !r.hole) {
         // The four anti-aliasing samples averaged (the background's colour where a sample misses
-        // the body), as the true images are made; the centre decides the hole and provenance.
+        // the body), as the true images are made; the centre decides the hole and provenance. A
+        // sample takes the centre's sources and weights (steps 2 and 3 at the sample's own point);
+        // only one that none of them sees chooses its own.
+        chosen.assign(used.begin(), used.end());
+        chosen_w.assign(wv.begin(), wv.end());
         const Eigen::Vector3f bg = BackgroundColor(options_, p);
         Eigen::Vector3f sum = Eigen::Vector3f::Zero();
         int seen = 0;
         for (int k = 0; k < raster::kColorSamples; ++k) {
           const size_t i = static_cast<size_t>(p) * raster::kColorSamples + k;
-          const PixelResult sub = ib.sub_face[i] >= 0 ? shade(ib.sub_face[i], ib.sub_bary[i]) : PixelResult{bg, -1, false};
+          const int sub_face = ib.sub_face[i];
+          if (sub_face < 0) {
+            sum += bg;
+            ++seen;
+            continue;
+          }
+          const auto c0 = Clock::now();
+          const Eigen::Vector3i& tri = mesh_.rest.faces[sub_face];
+          const Eigen::Vector3f& a = ib.sub_bary[i];
+          Eigen::Vector3d c = Eigen::Vector3d::Zero();
+          double wsum = 0;
+          for (size_t q = 0; q < chosen.size(); ++q) {
+            const int s = chosen[q], j = s / K, kk = s % K;
+            const auto& V = source_vertices_[j];
+            const Eigen::Vector3d point = (a[0] * V[tri[0]] + a[1] * V[tri[1]] + a[2] * V[tri[2]]).cast<double>();
+            Eigen::Vector3f sc;
+            if (!VisibleColor(sources_.rig.cameras[kk], depth_[j][kk].z, sources_.images[j][kk], point, tol, &sc)) continue;
+            c += chosen_w[q] * sc.cast<double>();
+            wsum += chosen_w[q];
+          }
+          s3 += Seconds(c0, Clock::now());
+          if (wsum > 0) {
+            sum += (c / wsum).cast<float>();
+            ++seen;
+            continue;
+          }
+          const PixelResult sub = shade(sub_face, a);
           if (sub.hole) continue;
           sum += sub.color;
           ++seen;

@@ -72,8 +72,10 @@ struct RenderOptions {
   Eigen::Vector3d background = Eigen::Vector3d(0.55, 0.55, 0.58);    // RGB in [0, 1] when no image
   const Image8* background_image = nullptr;  // RGB of the target camera's size, or null
   int threads = 0;                    // 0: every core
-  // Fast renderer only: steps 2-4 also at the rasteriser's four anti-aliasing samples of each body
-  // pixel, averaged as the true images are (about 4x the time of steps 2-4).
+  // Fast renderer only: the rasteriser's four anti-aliasing samples of each body pixel, averaged as
+  // the true images are. Each sample blends the pixel centre's n sources with their weights (steps
+  // 2 and 3 at the sample's point; steps 2-4 of its own only when none of them sees it): about
+  // twice the frame's time.
   bool supersample = false;
 };
 

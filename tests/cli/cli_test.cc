@@ -261,8 +261,10 @@ TEST(Cli, HullAndTurntableModel) {
 // mmt model build end to end on the smallest capture it is made for, so that the whole build
 // (turntable, every exercise, the assembled model, its labels and skin) runs under the sanitizers
 // too (the quick-size build, Cli.ModelBuildWritesAModelFolder, runs on the Release build). Eight
-// cameras at 160x120 (about 2.3 cm a pixel at the subject), a 12-frame turntable and 12-frame
-// exercises: with six cameras, or 8-frame sequences, the joints land 13-15 cm off.
+// cameras at 160x120 (about 2.3 cm a pixel at the subject), an 8-frame turntable and 8-frame
+// exercises, so an exercise turns its joint by up to about 90 degrees between frames (the default
+// search; at 40 degrees the joints landed 21 cm off on average). With six cameras the joints land
+// 13 cm off at this size.
 TEST(Cli, ModelBuildOnATinyCapture) {
   testing::TempDir dir;
   const auto scene = dir / "tiny.yaml";
@@ -270,14 +272,14 @@ TEST(Cli, ModelBuildOnATinyCapture) {
                   "name: tiny_model\nseed: 11\nfps: 30\n"
                   "rig: {cameras: 8, radius_m: 3.5, height_m: 1.3, look_at: [0.0, 0.0, 0.95], focal_px: 150, width: 160, height: 120}\n"
                   "subjects:\n  - {name: subject1, base: subject1, cell_m: 0.015, target_edge_m: 0.025}\n"
-                  "sequences:\n  - {name: turntable, type: turntable, frames: 12}\n  - {name: exercise, type: exercises, frames: 12}\n");
+                  "sequences:\n  - {name: turntable, type: turntable, frames: 8}\n  - {name: exercise, type: exercises, frames: 8}\n");
   const CommandResult s = Mmt("synth --scene " + scene.string() + " --out " + (dir / "cap").string());
   ASSERT_EQ(s.code, 0) << s.out;
   const auto cap = dir / "cap" / "subject1";
   const auto out = dir / "model";
   const CommandResult m = Mmt("model build --capture " + cap.string() + " --out " + out.string() +
                               " --alternations 1 --base-points 200 --moving-points 40 --solver-iterations 6 --refined-voxel 12mm"
-                              " --turntable-points 200 --search 80 --evaluate --json " + (dir / "m.json").string());
+                              " --turntable-points 200 --evaluate --json " + (dir / "m.json").string());
   ASSERT_EQ(m.code, 0) << m.out;
   testing::ExpectModelFolderReadsBack(out);
   const auto mj = nlohmann::json::parse(ReadTextFile(dir / "m.json"));

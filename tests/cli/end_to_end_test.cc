@@ -53,7 +53,7 @@ TEST(Cli, ModelBuildWritesAModelFolder) {
   // The quick demo's model settings (QuickModelOptions): one round, 400 + 60 points, 8 iterations,
   // an 8 mm refined hull, 400 points in each turntable pair's alignment.
   const CommandResult m = Mmt("model build --capture " + cap.string() + " --out " + out.string() +
-                              " --alternations 1 --base-points 400 --moving-points 60 --solver-iterations 8 --refined-voxel 8mm --turntable-points 400 --search 80 --evaluate --json " + (dir / "m.json").string());
+                              " --alternations 1 --base-points 400 --moving-points 60 --solver-iterations 8 --refined-voxel 8mm --turntable-points 400 --evaluate --json " + (dir / "m.json").string());
   ASSERT_EQ(m.code, 0) << m.out;
   const model::KinematicModel km = testing::ExpectModelFolderReadsBack(out);
   EXPECT_EQ(km.voxels.Count(), hull::ReadOccupancy(out / "turntable" / "refined_hull.occ").Count());

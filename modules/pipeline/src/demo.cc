@@ -52,7 +52,6 @@ std::string Fmt(const char* f, double v) {
 
 model::BuildOptions QuickModelOptions() {
   model::BuildOptions b;
-  b.exercise.search_deg = 80;
   b.exercise.alternations = 1;
   b.exercise.base_points = 400;
   b.exercise.moving_points = 60;
@@ -236,7 +235,6 @@ DemoResult RunDemo(const DemoOptions& in) {
           Timer ts;
           const capture::CaptureFolder cap(capture_of(s));
           model::BuildOptions bo = o.quick ? QuickModelOptions() : model::BuildOptions{};
-          bo.exercise.search_deg = 80;  // 12 frames an exercise: up to ~70 degrees between frames
           // The last of more jobs than workers runs while the others finish: all the cores.
           const bool last = jobs.size() > static_cast<size_t>(workers) && k + 1 == jobs.size();
           bo.turntable.threads = bo.exercise.threads = last ? cores : std::max(1, cores / workers);

@@ -78,8 +78,10 @@ struct ExerciseOptions {
   double prior_sigma_m = 0.04;
   double ill_conditioned_mm = 10.0;  // a centre with a larger standard deviation is flagged
   // The first round's search spans rotations up to this far (10-degree steps, 40 axes) about the
-  // last frame's motion: an exercise filmed with fewer frames moves farther between them.
-  double search_deg = 40.0;
+  // last frame's motion: an exercise filmed with fewer frames moves farther between them. At 40
+  // degrees the shoulders of 8-frame exercises came out 32-45 cm off; 90 found them within 4 mm
+  // and took no longer on the paper's 24-frame ones (docs/kinematic_model.md).
+  double search_deg = 90.0;
   int solver_iterations = 25;   // the sweep (docs/model_sweep.csv): 12 -> 25 took the joint error from 6.6 to 2.7 mm
   int threads = 0;
   // Diagnostics only (printed under MMT_DEBUG=1): the true motions of the moving part and of the

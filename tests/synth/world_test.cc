@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
 #include <numeric>
 #include <opencv2/imgcodecs.hpp>
 
@@ -380,14 +381,20 @@ TEST(SynthMotions, TurntableTurnsOnceAboutItsAxis) {
   EXPECT_NEAR(LowestSoleZ(m, a), o.platform_height_m, 1e-9) << "standing on the platform";
 }
 
+// Into `out`, two threads, no progress bar.
+SynthOptions QuietOptions(const std::filesystem::path& out) {
+  SynthOptions o;
+  o.out = out;
+  o.threads = 2;
+  o.progress = false;
+  return o;
+}
+
 // Capture folders: written atomically, rerun idempotently, regenerated when the scene changes.
 TEST(Synthesize, WritesACompleteCaptureFolderIdempotently) {
   testing::TempDir dir;
   const Scene scene = SmallScene("{silhouette: {holes: 1}}");
-  SynthOptions o;
-  o.out = dir.path();
-  o.threads = 2;
-  o.progress = false;
+  SynthOptions o = QuietOptions(dir.path());
   const SynthStats first = Synthesize(scene, o);
   EXPECT_EQ(first.views, 3 * (4 + 5));
   const std::filesystem::path cap = dir / "s1";
@@ -428,6 +435,33 @@ TEST(Synthesize, WritesACompleteCaptureFolderIdempotently) {
   const SynthStats other = Synthesize(SmallScene("{}"), o);
   EXPECT_EQ(other.views, first.views);
   EXPECT_FALSE(std::filesystem::exists(cap / "truth/exercise_elbow_r/cam02/mask/000004.png"));
+}
+
+// Runs that share a capture folder but ask for different sequences keep each other's in
+// capture.json: it lists what this run made and every other sequence of the scene whole on disk.
+TEST(Synthesize, CaptureInfoKeepsTheSequencesOfEarlierRuns) {
+  testing::TempDir dir;
+  const Scene scene = SmallScene("{}");
+  SynthOptions o = QuietOptions(dir.path());
+  auto listed = [&]() {
+    const auto j = nlohmann::json::parse(ReadTextFile(dir / "s1" / "capture.json"));
+    std::vector<std::string> names;
+    for (const auto& s : j["sequences"]) names.push_back(s["name"]);
+    return names;
+  };
+  o.sequences = {"exercise_elbow_r"};
+  EXPECT_EQ(Synthesize(scene, o).views, 3 * 5);
+  EXPECT_EQ(listed(), std::vector<std::string>({"exercise_elbow_r"})) << "the turntable is not on disk yet";
+  o.sequences = {"turntable"};
+  EXPECT_EQ(Synthesize(scene, o).views, 3 * 4);
+  EXPECT_EQ(listed(), std::vector<std::string>({"turntable", "exercise_elbow_r"})) << "in the scene's order";
+  // A sequence with a view missing is not whole: a run asking for another one leaves it out.
+  std::filesystem::remove(capture::ColorPath(dir / "s1", "exercise_elbow_r", "cam01", 3));
+  EXPECT_EQ(Synthesize(scene, o).views, 0);
+  EXPECT_EQ(listed(), std::vector<std::string>({"turntable"}));
+  o.sequences.clear();
+  EXPECT_EQ(Synthesize(scene, o).views, 3);
+  EXPECT_EQ(listed(), std::vector<std::string>({"turntable", "exercise_elbow_r"}));
 }
 
 }  // namespace

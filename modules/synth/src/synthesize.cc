@@ -1,5 +1,11 @@
 #include "mmt/synth/synthesize.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -357,6 +363,49 @@ bool ViewComplete(const Scene& scene, const fs::path& cap, const SequenceSpec& s
   return true;
 }
 
+// Whether a sequence is on disk whole: every view of every frame and its truth files.
+bool SequenceComplete(const Scene& scene, const fs::path& cap, const SequenceSpec& seq, const capture::Rig& rig) {
+  std::error_code ec;
+  const fs::path dir = TruthSequenceDir(cap, seq.name);
+  for (const char* f : {"poses.csv", "joints.csv", "world_from_part.csv", "motion.bvh"})
+    if (!fs::exists(dir / f, ec)) return false;
+  for (int f = 0; f < seq.frames; ++f)
+    for (int k = 0; k < rig.size(); ++k)
+      if (!ViewComplete(scene, cap, seq, rig[k].name, f)) return false;
+  return true;
+}
+
+// capture.json, what the algorithms may read about the capture (no speeds, no poses), written once
+// the frames are: it lists the sequences made now and every other one of the scene already whole in
+// the folder, so runs that share a folder but ask for different sequences (tests, notebooks and
+// benches share a cache) never drop each other's. A lock makes the look and the write one step.
+void WriteCaptureInfo(const Scene& scene, const SubjectSpec& spec, const SubjectWorld& world, const std::vector<const SequenceSpec*>& made,
+                      const fs::path& cap) {
+  const int fd = ::open((cap / ".capture.json.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw Error((cap / ".capture.json.lock").string() + ": cannot open: " + std::strerror(errno));
+  struct Unlock {
+    int fd;
+    ~Unlock() { ::close(fd); }  // closing releases the lock
+  } unlock{fd};
+  while (::flock(fd, LOCK_EX) != 0) {
+    if (errno != EINTR) throw Error((cap / ".capture.json.lock").string() + ": cannot lock: " + std::strerror(errno));
+  }
+  nlohmann::ordered_json info;
+  info["subject"] = spec.name;
+  info["fps"] = scene.fps;
+  info["cameras"] = world.true_rig().size();
+  info["image_width"] = scene.rig.width;
+  info["image_height"] = scene.rig.height;
+  info["sequences"] = nlohmann::ordered_json::array();
+  for (const SequenceSpec& s : scene.sequences) {
+    if (!scene.HasSequenceForSubject(s, spec.name)) continue;
+    const bool now = std::find(made.begin(), made.end(), &s) != made.end();
+    if (now || SequenceComplete(scene, cap, s, world.true_rig())) info["sequences"].push_back({{"name", s.name}, {"frames", s.frames}});
+  }
+  info["generated_by"] = "mmt synth " + VersionString();
+  WriteFileAtomic(cap / "capture.json", info.dump(2) + "\n");
+}
+
 }  // namespace
 
 SynthStats Synthesize(const Scene& scene, const SynthOptions& o) {
@@ -400,17 +449,6 @@ SynthStats Synthesize(const Scene& scene, const SynthOptions& o) {
       seqs.push_back(&s);
       total_views += static_cast<int64_t>(s.frames) * world.true_rig().size();
     }
-    // What the algorithms may read about the capture: no speeds, no poses.
-    nlohmann::ordered_json info;
-    info["subject"] = spec.name;
-    info["fps"] = scene.fps;
-    info["cameras"] = world.true_rig().size();
-    info["image_width"] = scene.rig.width;
-    info["image_height"] = scene.rig.height;
-    info["sequences"] = nlohmann::ordered_json::array();
-    for (const SequenceSpec* s : seqs) info["sequences"].push_back({{"name", s->name}, {"frames", s->frames}});
-    info["generated_by"] = "mmt synth " + VersionString();
-    WriteFileAtomic(cap / "capture.json", info.dump(2) + "\n");
     Progress progress("synth " + spec.name, total_views, nullptr);
     for (const SequenceSpec* seq : seqs) {
       const auto motion = world.Motion(*seq);
@@ -459,6 +497,7 @@ SynthStats Synthesize(const Scene& scene, const SynthOptions& o) {
         }
       }
     }
+    WriteCaptureInfo(scene, spec, world, seqs, cap);
     nlohmann::ordered_json done;
     done["scene"] = scene.path.string();
     done["scene_hash"] = hash_hex;

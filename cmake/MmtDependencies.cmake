@@ -29,6 +29,8 @@ if(NOT CLI11_FOUND)
   target_include_directories(CLI11::CLI11 INTERFACE ${CLI11_INCLUDE_DIR})
 endif()
 find_package(Threads REQUIRED)
+find_package(PNG REQUIRED)                # libpng: PNG reading with errors in our own words (capture/png.h)
+find_package(X11 REQUIRED)                # whether the X display answers before VTK renders (viz/display.h)
 
 if(MMT_BUILD_TESTS)
   find_package(GTest REQUIRED)

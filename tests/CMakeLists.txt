@@ -21,7 +21,7 @@ mmt_add_test(NAME capture
   DEPS mmt::capture opencv_core opencv_calib3d)
 
 mmt_add_test(NAME motion
-  SOURCES motion/bvh_test.cc motion/asf_amc_test.cc motion/retarget_test.cc motion/cmu_realdata_test.cc motion/foot_plants_test.cc
+  SOURCES motion/bvh_test.cc motion/blender_import_test.cc motion/asf_amc_test.cc motion/retarget_test.cc motion/cmu_realdata_test.cc motion/foot_plants_test.cc
   DEPS mmt::motion)
 
 mmt_add_test(NAME raster
@@ -82,7 +82,7 @@ add_dependencies(test_e2e mmt)
 
 # Kill tests and bad input across the command line.
 mmt_add_test(NAME robustness
-  SOURCES cli/robustness_test.cc cli/bad_input_test.cc
+  SOURCES cli/robustness_test.cc cli/bad_input_test.cc cli/new_user_test.cc
   DEPS mmt::motion mmt::capture mmt::core nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_videoio)
 add_dependencies(test_robustness mmt)
 

@@ -40,7 +40,7 @@ void AddBenchCommands(CLI::App& app) {
   auto* motion = bench->add_subcommand("motion", "Reading, retargeting and forward kinematics of a motion file");
   motion->add_option("--file", m->file, "BVH or AMC file (default: the built-in exercise motion)");
   motion->add_option("--asf", m->asf, "ASF skeleton for an AMC file");
-  motion->add_option("--repeats", m->options.repeats, "repetitions; timings are medians")->capture_default_str();
+  motion->add_option("--repeats", m->options.repeats, "repetitions; timings are medians")->check(Bounded(1, 1000))->capture_default_str();
   motion->add_option("--json", m->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   motion->add_option("--scene", m->scene, "scene whose first subject's model receives the motion (default: paper.yaml)");
   motion->callback([m] {
@@ -62,9 +62,9 @@ void AddBenchCommands(CLI::App& app) {
   auto s = std::make_shared<SynthArgs>();
   auto* synth = bench->add_subcommand("synth", "Synthetic world: frames per second, cost of unnamed effects");
   synth->add_option("--scene", s->scene, "scene file (default: datasets_synthetic/scenes/paper.yaml)");
-  synth->add_option("--frames", s->options.frames, "frames of the first sequence")->capture_default_str();
-  synth->add_option("--repeats", s->options.repeats, "repetitions; timings are medians")->capture_default_str();
-  synth->add_option("--threads", s->options.threads, "worker threads (0: all)")->capture_default_str();
+  synth->add_option("--frames", s->options.frames, "frames of the first sequence")->check(Bounded(1, 100000))->capture_default_str();
+  synth->add_option("--repeats", s->options.repeats, "repetitions; timings are medians")->check(Bounded(1, 1000))->capture_default_str();
+  synth->add_option("--threads", s->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
   synth->add_option("--json", s->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   synth->callback([s] {
     s->options.scene = s->scene;
@@ -86,13 +86,13 @@ void AddBenchCommands(CLI::App& app) {
   hull->add_option("--scene", h->scene, "scene file (default: datasets_synthetic/scenes/paper.yaml)");
   hull->add_option("--subjects", h->subjects, "subjects, comma-separated, or 'all' (default: the scene's first)")->delimiter(',');
   hull->add_option("--strategy", h->options.strategy, "alignment strategy of the turntable")->capture_default_str();
-  hull->add_option("--refined-miss-fraction", h->options.refined_miss_fraction, "see mmt model turntable")->capture_default_str();
-  hull->add_option("--repeats", h->options.repeats, "hull timings: medians of this many runs")->capture_default_str();
+  hull->add_option("--refined-miss-fraction", h->options.refined_miss_fraction, "see mmt model turntable")->check(Bounded(0, 0.99))->capture_default_str();
+  hull->add_option("--repeats", h->options.repeats, "hull timings: medians of this many runs")->check(Bounded(1, 1000))->capture_default_str();
   hull->add_option("--cache", h->cache, "where synthesised captures are kept between runs")->capture_default_str();
   hull->add_option("--sweep-dir", h->sweep_dir, "where the sweeps' CSV (and charts under images/) go")->capture_default_str();
   hull->add_flag("--no-sweep", h->no_sweep, "skip the voxel-size and CSP-count sweeps");
-  hull->add_option("--sweep-pairs", h->options.sweep_pairs, "turntable pairs aligned per CSP setting")->capture_default_str();
-  hull->add_option("--threads", h->options.threads, "worker threads (0: all)")->capture_default_str();
+  hull->add_option("--sweep-pairs", h->options.sweep_pairs, "turntable pairs aligned per CSP setting")->check(Bounded(1, 10000))->capture_default_str();
+  hull->add_option("--threads", h->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
   hull->add_option("--json", h->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   hull->callback([h] {
     h->options.scene = h->scene;
@@ -122,7 +122,7 @@ void AddBenchCommands(CLI::App& app) {
   model->add_option("--model-dir", mo->options.model_dir, "where the models built go")->capture_default_str();
   model->add_option("--sweep-dir", mo->sweep_dir, "where the sweep's CSV (and chart under images/) go")->capture_default_str();
   model->add_flag("--no-sweep", mo->no_sweep, "skip the sweep");
-  model->add_option("--threads", mo->options.threads, "worker threads (0: all)")->capture_default_str();
+  model->add_option("--threads", mo->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
   model->add_option("--json", mo->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   model->callback([mo] {
     mo->options.scene = mo->scene;
@@ -156,12 +156,12 @@ void AddBenchCommands(CLI::App& app) {
   trk->add_option("--strategy", tr->options.track.strategy, "strategy of the main runs (mmt track --list)")->capture_default_str();
   trk->add_option("--compare", tr->options.compare_strategies, "strategies compared (default: all)")->delimiter(',');
   trk->add_option("--compare-motions", tr->options.compare_motions, "motions the strategies are compared on")->delimiter(',')->capture_default_str();
-  trk->add_option("--max-frames", tr->options.max_frames, "frames per motion (-1: all)")->capture_default_str();
+  trk->add_option("--max-frames", tr->options.max_frames, "frames per motion (-1: all)")->check(Bounded(-1, 10000000))->capture_default_str();
   trk->add_option("--sweep-dir", tr->sweep_dir, "where the sweep's CSV (and chart under images/) go")->capture_default_str();
-  trk->add_option("--sweep-frames", tr->options.sweep_frames, "frames of the first motion each sweep point tracks")->capture_default_str();
+  trk->add_option("--sweep-frames", tr->options.sweep_frames, "frames of the first motion each sweep point tracks")->check(Bounded(1, 1000000))->capture_default_str();
   trk->add_option("--sweep-strategies", tr->options.sweep_strategies, "strategies swept (one curve each)")->delimiter(',')->capture_default_str();
   trk->add_flag("--no-sweep", tr->no_sweep, "skip the sweep");
-  trk->add_option("--threads", tr->options.threads, "worker threads (0: all)")->capture_default_str();
+  trk->add_option("--threads", tr->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
   trk->add_option("--json", tr->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   trk->callback([tr] {
     tr->options.scene = tr->scene;
@@ -187,8 +187,8 @@ void AddBenchCommands(CLI::App& app) {
   rnd->add_option("--scene", re->scene, "scene file (default: datasets_synthetic/scenes/paper.yaml)");
   rnd->add_option("--subject", re->options.subject, "the subject rendered (default: the scene's first)");
   rnd->add_option("--motion", re->options.motion, "the scene sequence whose motion the subject performs")->capture_default_str();
-  rnd->add_option("--frames", re->options.frames, "target frames spread over the motion")->capture_default_str();
-  rnd->add_option("--source-frames", re->options.source_frames, "source frames J of the turntable (x the rig's cameras)")->capture_default_str();
+  rnd->add_option("--frames", re->options.frames, "target frames spread over the motion")->check(Bounded(1, 10000))->capture_default_str();
+  rnd->add_option("--source-frames", re->options.source_frames, "source frames J of the turntable (x the rig's cameras)")->check(Bounded(0, 100000))->capture_default_str();
   rnd->add_option("--cache", re->options.cache, "where synthesised captures are kept between runs")->capture_default_str();
   rnd->add_option("--model-dir", re->options.model_dir, "estimated models, <dir>/<scene>/<subject> (skipped when missing)")->capture_default_str();
   rnd->add_option("--figure-dir", re->figure_dir, "where figure 5 (images/render_fig5.png) and its table (render_fig5.csv) go")->capture_default_str();
@@ -216,14 +216,14 @@ void AddBenchCommands(CLI::App& app) {
   msh->add_option("--subjects", me->options.subjects, "subjects, comma-separated, or 'all'")->delimiter(',')->capture_default_str();
   msh->add_option("--cache", me->options.cache, "where synthesised captures are kept between runs")->capture_default_str();
   msh->add_option("--model-dir", me->options.model_dir, "estimated models, <dir>/<scene>/<subject> (skipped when missing)")->capture_default_str();
-  msh->add_option("--voxel", me->options.voxel_m, "the true occupancy's voxel (metres)")->capture_default_str();
-  msh->add_option("--target-edge", me->options.surface.target_edge_m, "remeshing edge length (metres)")->capture_default_str();
-  msh->add_option("--remesh-iterations", me->options.surface.remesh_iterations, "isotropic remeshing iterations")->capture_default_str();
-  msh->add_option("--relaxation-iterations", me->options.surface.relaxation_iterations, "tangential relaxation iterations")->capture_default_str();
+  msh->add_option("--voxel", me->options.voxel_m, "the true occupancy's voxel (metres)")->check(Bounded(0.001, 0.1))->capture_default_str();
+  msh->add_option("--target-edge", me->options.surface.target_edge_m, "remeshing edge length (metres)")->check(Bounded(0.0005, 1))->capture_default_str();
+  msh->add_option("--remesh-iterations", me->options.surface.remesh_iterations, "isotropic remeshing iterations")->check(Bounded(0, 100))->capture_default_str();
+  msh->add_option("--relaxation-iterations", me->options.surface.relaxation_iterations, "tangential relaxation iterations")->check(Bounded(0, 1000))->capture_default_str();
   msh->add_option("--angle-area-smoothing", me->options.surface.angle_area_smoothing_iterations,
-                  "CGAL angle and area smoothing iterations (Ceres)")->capture_default_str();
-  msh->add_option("--pre-collapse", me->options.surface.pre_collapse, "collapse edges shorter than this x target edge before remeshing (0: off)")->capture_default_str();
-  msh->add_option("--blur", me->options.surface.blur_voxels, "occupancy blur before the iso-surface (voxels)")->capture_default_str();
+                  "CGAL angle and area smoothing iterations (Ceres)")->check(Bounded(0, 1000))->capture_default_str();
+  msh->add_option("--pre-collapse", me->options.surface.pre_collapse, "collapse edges shorter than this x target edge before remeshing (0: off)")->check(Bounded(0, 1))->capture_default_str();
+  msh->add_option("--blur", me->options.surface.blur_voxels, "occupancy blur before the iso-surface (voxels)")->check(Bounded(0, 10))->capture_default_str();
   msh->add_option("--iso-method", me->iso_method, "iso-surface: flying_edges, marching_cubes or tetrahedra")->capture_default_str();
   msh->add_option("--sweep-dir", me->sweep_dir, "where the sweep's CSV (and chart under images/) go")->capture_default_str();
   msh->add_flag("--no-sweep", me->no_sweep, "skip the sweep");
@@ -249,10 +249,10 @@ void AddBenchCommands(CLI::App& app) {
   align->add_option("--scene", al->scene, "scene file (default: datasets_synthetic/scenes/paper.yaml)");
   align->add_option("--subject", al->options.subject, "subject (default: the scene's first)");
   align->add_option("--strategies", al->options.strategies, "strategies, comma-separated (default: all)")->delimiter(',');
-  align->add_option("--pairs", al->options.pairs, "turntable pairs from frame 0")->capture_default_str();
+  align->add_option("--pairs", al->options.pairs, "turntable pairs from frame 0")->check(Bounded(1, 10000))->capture_default_str();
   align->add_option("--cache", al->cache, "where synthesised captures are kept between runs")->capture_default_str();
   align->add_option("--table", al->table, "markdown table to write (a per-pair CSV goes beside it); '' for none")->capture_default_str();
-  align->add_option("--threads", al->options.threads, "worker threads (0: all)")->capture_default_str();
+  align->add_option("--threads", al->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
   align->add_option("--json", al->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   align->callback([al] {
     al->options.scene = al->scene;
@@ -279,7 +279,7 @@ void AddBenchCommands(CLI::App& app) {
   all->add_option("--benchmarks-md", ba->benchmarks_md, "the Markdown file whose bench-all block receives the summary")->capture_default_str();
   all->add_option("--cache", ba->cache, "where synthesised captures are kept between runs")->capture_default_str();
   all->add_option("--model-dir", ba->model_dir, "estimated models, <dir>/<scene>/<subject> (built when missing)")->capture_default_str();
-  all->add_option("--threads", ba->options.threads, "worker threads (0: all)")->capture_default_str();
+  all->add_option("--threads", ba->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
   all->callback([ba] {
     ba->options.out_dir = ba->out_dir;
     ba->options.benchmarks_md = ba->benchmarks_md;

@@ -22,7 +22,7 @@ void AddDemoCommand(CLI::App& app) {
   demo->add_flag("--quick", a->options.quick, "small preset (for tests)");
   demo->add_flag("--no-render", a->no_render, "skip the VTK snapshot (no X display needed)");
   demo->add_option("--scene", a->scene, "scene file (default: datasets_synthetic/scenes/demo.yaml, demo_quick.yaml with --quick)");
-  demo->add_option("--threads", a->options.threads, "worker threads (0: all)");
+  demo->add_option("--threads", a->options.threads, "worker threads (0: all)")->check(Bounded(0, 256));
   demo->add_option("--json", a->json, "also write the demo's {stage, scene, config, metrics, timings_ms} here");
   demo->callback([a] {
     a->options.out_dir = a->out;

@@ -48,12 +48,12 @@ void AddHullCommand(CLI::App& app) {
   auto* c = app.add_subcommand("hull", "Visual hull of one frame: surface voxels (PLY), occupancy grid, CSPs");
   c->add_option("--capture", a->capture, "capture folder")->required();
   c->add_option("--sequence", a->sequence, "sequence")->required();
-  c->add_option("--frame", a->frame, "frame")->capture_default_str();
-  c->add_option("--voxel", a->voxel, "voxel size, e.g. 5mm")->capture_default_str();
+  c->add_option("--frame", a->frame, "frame")->check(Bounded(0, 10000000))->capture_default_str();
+  c->add_option("--voxel", a->voxel, "voxel size, e.g. 5mm")->check(BoundedLength(0.0005, 0.5))->capture_default_str();
   c->add_option("--out", a->out, "surface voxels with colour and normals (PLY)")->required();
   c->add_option("--grid", a->grid, "also write the occupancy grid (.occ)");
   c->add_option("--csp", a->csp, "also compute Colored Surface Points and write them (PLY)");
-  c->add_option("--csp-stride", a->csp_stride, "every n-th silhouette boundary pixel")->capture_default_str();
+  c->add_option("--csp-stride", a->csp_stride, "every n-th silhouette boundary pixel")->check(Bounded(1, 1000))->capture_default_str();
   c->add_option("--volume", a->volume,
                 "box to carve, metres: xmin,ymin,zmin,xmax,ymax,zmax (default: capture.json's volume, else the 2 m cube "
                 "-1,-1,0,1,1,2)");
@@ -61,9 +61,9 @@ void AddHullCommand(CLI::App& app) {
   auto* coverage = c->get_option("--coverage");
   c->add_option("--coverage-png", a->coverage_png, "with --coverage: every view with the reprojected hull over it (PNG mosaic)")->needs(coverage);
   c->add_option("--snapshot", a->snapshot, "render the hull headless to this PNG (needs xvfb-run -a)");
-  c->add_option("--snapshot-camera", a->snapshot_camera, "the snapshot looks from this camera's side")->capture_default_str();
+  c->add_option("--snapshot-camera", a->snapshot_camera, "the snapshot looks from this camera's side")->check(Bounded(0, 1000))->capture_default_str();
   c->add_flag("--snapshot-colors", a->snapshot_colors, "colour the snapshot's voxels from the images (default: plain, to show the shape)");
-  c->add_option("--threads", a->threads, "worker threads (0: all)")->capture_default_str();
+  c->add_option("--threads", a->threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
   c->add_option("--json", a->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   c->callback([a] {
     const capture::CaptureFolder cap(a->capture);
@@ -83,7 +83,15 @@ void AddHullCommand(CLI::App& app) {
       o.volume.max = cap.volume_max();
     }
     hull::HullStats st;
-    const hull::OccupancyGrid grid = hull::CarveHull(cap.rig().cameras, masks, o, &st);
+    auto in_frame = [&](const Error& e) { return Error(std::string(e.what()) + " (frame " + std::to_string(a->frame) + " of " + a->sequence + ")"); };
+    hull::OccupancyGrid grid;
+    try {
+      grid = hull::CarveHull(cap.rig().cameras, masks, o, &st);
+    } catch (const InputError&) {
+      throw;
+    } catch (const Error& e) {
+      throw in_frame(e);
+    }
     for (const auto& n : st.notes) std::printf("note: %s\n", n.c_str());
     t.Reset();
     hull::SurfaceCloud surface;
@@ -92,7 +100,7 @@ void AddHullCommand(CLI::App& app) {
     } catch (const InputError&) {
       throw;
     } catch (const Error& e) {  // which frame failed
-      throw Error(std::string(e.what()) + " (frame " + std::to_string(a->frame) + " of " + a->sequence + ")");
+      throw in_frame(e);
     }
     const double surface_ms = t.ElapsedMs();
     hull::WriteSurfacePly(surface, a->out);

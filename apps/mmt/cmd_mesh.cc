@@ -56,13 +56,13 @@ void AddMeshCommand(CLI::App& app) {
   auto* c = app.add_subcommand("mesh", "Surface mesh of a model folder: marching cubes, CGAL remeshing and smoothing, part labels, skinning weights -> mesh.ply");
   c->add_option("--model", a->model, "model folder (mmt model build)")->required();
   c->add_option("--out", a->out, "mesh to write (default: MODELDIR/mesh.ply)");
-  c->add_option("--target-edge", a->options.target_edge_m, "remeshing edge length (metres)")->capture_default_str();
-  c->add_option("--blur", a->options.blur_voxels, "occupancy blur before marching cubes (voxels)")->capture_default_str();
-  c->add_option("--remesh-iterations", a->options.remesh_iterations, "isotropic remeshing iterations")->capture_default_str();
-  c->add_option("--smooth-iterations", a->options.shape_smoothing_iterations, "shape smoothing iterations")->capture_default_str();
-  c->add_option("--angle-area-smoothing", a->options.angle_area_smoothing_iterations, "CGAL angle and area smoothing iterations (Ceres)")
+  c->add_option("--target-edge", a->options.target_edge_m, "remeshing edge length (metres)")->check(Bounded(0.0005, 1))->capture_default_str();
+  c->add_option("--blur", a->options.blur_voxels, "occupancy blur before marching cubes (voxels)")->check(Bounded(0, 10))->capture_default_str();
+  c->add_option("--remesh-iterations", a->options.remesh_iterations, "isotropic remeshing iterations")->check(Bounded(0, 100))->capture_default_str();
+  c->add_option("--smooth-iterations", a->options.shape_smoothing_iterations, "shape smoothing iterations")->check(Bounded(0, 1000))->capture_default_str();
+  c->add_option("--angle-area-smoothing", a->options.angle_area_smoothing_iterations, "CGAL angle and area smoothing iterations (Ceres)")->check(Bounded(0, 1000))
       ->capture_default_str();
-  c->add_option("--pre-collapse", a->options.pre_collapse, "collapse edges shorter than this x target edge before remeshing (0: off)")
+  c->add_option("--pre-collapse", a->options.pre_collapse, "collapse edges shorter than this x target edge before remeshing (0: off)")->check(Bounded(0, 1))
       ->capture_default_str();
   c->add_option("--iso-method", a->iso_method, "iso-surface: flying_edges, marching_cubes or tetrahedra")->capture_default_str();
   c->add_option("--json", a->json, "write {stage, scene, config, metrics, timings_ms} to this file");

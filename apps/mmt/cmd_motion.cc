@@ -22,13 +22,13 @@ struct MotionArgs {
   double fps = 120.0;
   bool to_model = false;
   bool z_up = false;
-  double units_per_metre = 100.0;
+  double units_per_metre = 1.0;
   std::vector<std::string> map;
 };
 
 void AddLoadOptions(CLI::App* c, MotionArgs* a) {
   c->add_option("--asf", a->asf, "ASF skeleton of an AMC file (default: <subject>.asf beside it)");
-  c->add_option("--fps", a->fps, "frame rate of an AMC file (AMC does not store one)")->capture_default_str();
+  c->add_option("--fps", a->fps, "frame rate of an AMC file (AMC does not store one)")->capture_default_str()->check(Bounded(1, 10000));
 }
 
 motion::LoadMotionOptions LoadOptions(const MotionArgs& a) {
@@ -139,13 +139,17 @@ void AddMotionCommands(CLI::App& app) {
   convert->add_option("IN", args->input, "motion file (.bvh, or .amc with its .asf)")->required();
   convert->add_option("OUT", args->output, "BVH file to write")->required();
   AddLoadOptions(convert, args.get());
-  convert->add_flag("--to-model", args->to_model,
-                    "retarget onto the default 22-DOF body model (docs/formats.md, joint mapping)");
-  convert->add_option("--up", args->up, "up axis of the input skeleton: auto, x, y, z, -x, -y, -z")->capture_default_str();
-  convert->add_option("--map", args->map, "landmark mapping override key=JointName, e.g. upper_arm_l=LeftArm (repeatable)");
-  convert->add_option("--units-per-metre", args->units_per_metre, "length unit of the written model BVH (100 = cm)")
-      ->capture_default_str();
-  convert->add_flag("--z-up", args->z_up, "write the model BVH in our Z-up world axes instead of BVH's Y-up");
+  auto* to_model = convert->add_flag("--to-model", args->to_model, "retarget onto the default 22-DOF body model (docs/formats.md, joint mapping)");
+  // The model BVH's options mean nothing without --to-model: refused rather than ignored.
+  convert->add_option("--up", args->up, "with --to-model: up axis of the input skeleton: auto, x, y, z, -x, -y, -z")->capture_default_str()->needs(to_model);
+  convert->add_option("--map", args->map, "with --to-model: landmark mapping override key=JointName, e.g. upper_arm_l=LeftArm (repeatable)")->needs(to_model);
+  convert->add_option("--units-per-metre", args->units_per_metre,
+                      "with --to-model: length unit of the written model BVH (1 = metres, as Blender's BVH import reads it by default; 100 = cm)")
+      ->capture_default_str()->check(Bounded(0.001, 10000))->needs(to_model);
+  convert->add_flag("--z-up", args->z_up,
+                    "with --to-model: write the model BVH in our Z-up world axes instead of BVH's Y-up (Blender's default import, Y up, "
+                    "then lays the armature on its back: choose Z up in its import settings)")
+      ->needs(to_model);
   convert->add_option("--json", args->json, "write a report of the conversion to this file");
   convert->callback([args] { RunConvert(*args); });
 }

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "mmt/capture/capture_folder.h"
 #include "mmt/core/error.h"
 #include "mmt/pipeline/render_job.h"
 
@@ -22,22 +23,21 @@ void AddRenderCommand(CLI::App& app) {
   c->add_flag("--truth", a->options.truth, "use the source capture's true mesh, model and source poses (synthetic captures)");
   c->add_option("--source", a->source, "source images: CAPTURE/SEQ (a capture folder and one of its sequences)")->required();
   c->add_option("--source-motion", a->options.source_motion, "BVH of the source sequence (default: the model's turntable motion)");
-  c->add_option("--source-frames", a->options.source_frames, "source frames J, spread over the sequence (0: all)")->capture_default_str();
+  c->add_option("--source-frames", a->options.source_frames, "source frames J, spread over the sequence (0: all)")->check(Bounded(0, 100000))->capture_default_str();
   c->add_option("--motion", a->options.motion, "target motion (BVH or ASF/AMC, retargeted onto the model)")->required();
   c->add_option("--camera", a->options.camera, "virtual camera: rig:K, orbit, or a rig YAML file (its first camera)")->capture_default_str();
-  c->add_option("--n", a->options.render.n, "source pixels averaged per target pixel")->capture_default_str();
+  c->add_option("--n", a->options.render.n, "source pixels averaged per target pixel")->check(Bounded(1, 256))->capture_default_str();
   c->add_option("--weighting", a->weighting, "paper (1 / (1 - cos theta), n largest) or ulr (unstructured lumigraph)")->capture_default_str();
-  c->add_option("--frames", a->options.max_frames, "render at most this many frames of the motion (0: all)")->capture_default_str();
+  c->add_option("--frames", a->options.max_frames, "render at most this many frames of the motion (0: all)")->check(Bounded(0, 1000000))->capture_default_str();
   c->add_flag("--supersample", a->options.render.supersample, "four samples a pixel, averaged, each from its pixel centre's sources (about twice the frame's time)");
   c->add_flag("--no-fill", a->no_fill, "leave holes unfilled");
   c->add_flag("--no-shadows", a->no_shadows, "no planar shadow on the floor");
   c->add_flag("--no-video", a->no_video, "PNG frames only");
   c->add_option("--out", a->options.out, "output folder")->required();
   c->callback([a] {
-    const std::filesystem::path src(a->source);
-    a->options.capture = src.parent_path();
-    a->options.sequence = src.filename().string();
-    if (a->options.capture.empty() || a->options.sequence.empty()) throw Error("--source " + a->source + ": expected CAPTURE/SEQ");
+    const capture::CaptureSequence src = capture::ParseCaptureSequence(a->source, "--source");
+    a->options.capture = src.capture;
+    a->options.sequence = src.sequence;
     if (!a->options.truth && a->options.model_dir.empty()) throw Error("render: --model MODELDIR or --truth is needed");
     a->options.render.weighting = ibr::ParseWeighting(a->weighting);
     a->options.render.fill_holes = !a->no_fill;

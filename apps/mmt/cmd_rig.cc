@@ -57,14 +57,14 @@ void AddRigCommands(CLI::App& app) {
   auto a = std::make_shared<RigArgs>();
   auto* gen = rig->add_subcommand("generate", "K cameras evenly spaced on the perimeter of the capture area");
   gen->add_option("--out", a->out, "rig file to write (OpenCV FileStorage YAML)")->required();
-  gen->add_option("--cameras", a->gen.num_cameras, "number of cameras K")->capture_default_str();
-  gen->add_option("--radius", a->gen.radius_m, "radius of the camera circle, m")->capture_default_str();
-  gen->add_option("--height", a->gen.height_m, "height of the camera centres, m")->capture_default_str();
-  gen->add_option("--look-at", a->look_at, "point every camera looks at, m (x y z)")->expected(3);
-  gen->add_option("--focal", a->gen.focal_px, "focal length, pixels")->capture_default_str();
-  gen->add_option("--width", a->gen.width, "image width, pixels")->capture_default_str();
-  gen->add_option("--image-height", a->gen.height, "image height, pixels")->capture_default_str();
-  gen->add_option("--first-azimuth", a->gen.first_azimuth_deg, "azimuth of camera 0, degrees")->capture_default_str();
+  gen->add_option("--cameras", a->gen.num_cameras, "number of cameras K")->check(Bounded(1, 1000))->capture_default_str();
+  gen->add_option("--radius", a->gen.radius_m, "radius of the camera circle, m")->check(Bounded(0.01, 1000))->capture_default_str();
+  gen->add_option("--height", a->gen.height_m, "height of the camera centres, m")->check(Bounded(-1000, 1000))->capture_default_str();
+  gen->add_option("--look-at", a->look_at, "point every camera looks at, m (x y z)")->check(Bounded(-10000, 10000))->expected(3);
+  gen->add_option("--focal", a->gen.focal_px, "focal length, pixels")->check(Bounded(1, 1000000))->capture_default_str();
+  gen->add_option("--width", a->gen.width, "image width, pixels")->check(Bounded(16, 16384))->capture_default_str();
+  gen->add_option("--image-height", a->gen.height, "image height, pixels")->check(Bounded(16, 16384))->capture_default_str();
+  gen->add_option("--first-azimuth", a->gen.first_azimuth_deg, "azimuth of camera 0, degrees")->check(Bounded(-360, 360))->capture_default_str();
   gen->callback([a] { RunGenerate(*a); });
 
   auto* info = rig->add_subcommand("info", "Print the cameras of a rig file");

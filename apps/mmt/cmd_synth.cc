@@ -20,7 +20,7 @@ void AddSynthCommand(CLI::App& app) {
   c->add_option("--out", a->out, "output folder: one capture folder per subject")->required();
   c->add_option("--subjects", a->subjects, "only these subjects")->delimiter(',');
   c->add_option("--sequences", a->sequences, "only these sequences")->delimiter(',');
-  c->add_option("--threads", a->threads, "worker threads (0: all)")->capture_default_str();
+  c->add_option("--threads", a->threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
   c->callback([a] {
     const synth::Scene scene = synth::LoadScene(a->scene);
     synth::SynthOptions o;

@@ -71,17 +71,17 @@ void AddTrackCommand(CLI::App& app) {
   c->add_flag("--list", a->list, "list the strategies");
   c->add_option("--solver", a->options.solver, "override the strategy's solver: lm | ceres");
   c->add_option("--correspondence", a->options.correspondence, "override: plane | point");
-  c->add_option("--color", a->options.use_color, "override: 0 | 1");
-  c->add_option("--iterations", a->options.iterations, "solver iterations per stage")->capture_default_str();
-  c->add_option("--model-points", a->options.model_points, "model surface points used")->capture_default_str();
-  c->add_option("--hull-points", a->options.hull_points, "frame hull voxels used")->capture_default_str();
-  c->add_option("--image-scale", a->options.image_scale, "images scaled by this before the cues")->capture_default_str();
-  c->add_option("--fail-silhouette", a->options.fail_silhouette_px, "a frame failed when its mean silhouette residual (pixels) exceeds this")->capture_default_str();
-  c->add_option("--fail-unexplained", a->options.fail_unexplained, "... or the share of silhouette the model leaves unexplained exceeds this")->capture_default_str();
-  c->add_option("--twist-prior", a->options.twist_prior_weight, "weight of the pull of a shoulder's or hip's twist to its prediction")->capture_default_str();
-  c->add_option("--first", a->first, "first frame")->capture_default_str();
-  c->add_option("--count", a->count, "frames to track (-1: to the end)")->capture_default_str();
-  c->add_option("--threads", a->options.threads, "worker threads (0: all)")->capture_default_str();
+  c->add_option("--color", a->options.use_color, "override: 0 | 1")->check(Bounded(0, 1));
+  c->add_option("--iterations", a->options.iterations, "solver iterations per stage")->check(Bounded(1, 10000))->capture_default_str();
+  c->add_option("--model-points", a->options.model_points, "model surface points used")->check(Bounded(10, 1000000))->capture_default_str();
+  c->add_option("--hull-points", a->options.hull_points, "frame hull voxels used")->check(Bounded(10, 1000000))->capture_default_str();
+  c->add_option("--image-scale", a->options.image_scale, "images scaled by this before the cues")->check(Bounded(0.05, 4))->capture_default_str();
+  c->add_option("--fail-silhouette", a->options.fail_silhouette_px, "a frame failed when its mean silhouette residual (pixels) exceeds this")->check(Bounded(0, 10000))->capture_default_str();
+  c->add_option("--fail-unexplained", a->options.fail_unexplained, "... or the share of silhouette the model leaves unexplained exceeds this")->check(Bounded(0, 1))->capture_default_str();
+  c->add_option("--twist-prior", a->options.twist_prior_weight, "weight of the pull of a shoulder's or hip's twist to its prediction")->check(Bounded(0, 1000000))->capture_default_str();
+  c->add_option("--first", a->first, "first frame")->check(Bounded(0, 10000000))->capture_default_str();
+  c->add_option("--count", a->count, "frames to track (-1: to the end)")->check(Bounded(-1, 10000000))->capture_default_str();
+  c->add_option("--threads", a->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
   c->callback([a] { RunTrack(*a); });
 }
 

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "mmt/capture/capture_folder.h"
 #include "mmt/core/error.h"
 #include "mmt/pipeline/transfer.h"
 
@@ -29,21 +30,21 @@ void AddTransferCommand(CLI::App& app) {
   c->add_option("--performance-camera", a->options.performance_camera, "which of its cameras")->capture_default_str();
   c->add_option("--camera", a->cameras, "virtual cameras (rig:K, orbit, a rig YAML), repeatable (default: rig:0 and orbit)");
   c->add_flag("--direct", a->direct, "render the motion as captured (feet sliding) instead of the retargeted one");
-  c->add_option("--n", a->options.render.n, "source pixels averaged per target pixel")->capture_default_str();
+  c->add_option("--n", a->options.render.n, "source pixels averaged per target pixel")->check(Bounded(1, 256))->capture_default_str();
   c->add_option("--weighting", a->weighting, "paper or ulr")->capture_default_str();
-  c->add_option("--source-frames", a->options.source_frames, "source frames J, spread over the sequence")->capture_default_str();
-  c->add_option("--frames", a->options.max_frames, "at most this many frames of the motion (0: all)")->capture_default_str();
+  c->add_option("--source-frames", a->options.source_frames, "source frames J, spread over the sequence")->check(Bounded(0, 100000))->capture_default_str();
+  c->add_option("--frames", a->options.max_frames, "at most this many frames of the motion (0: all)")->check(Bounded(0, 1000000))->capture_default_str();
   c->add_flag("--no-charts", a->no_charts, "skip skate.png (no X display needed)");
   c->add_option("--out", a->options.out, "output folder")->required();
   c->callback([a] {
-    auto split = [](const std::string& spec, const char* flag, std::filesystem::path* cap, std::string* seq) {
-      const std::filesystem::path p(spec);
-      *cap = p.parent_path();
-      *seq = p.filename().string();
-      if (cap->empty() || seq->empty()) throw Error(std::string(flag) + " " + spec + ": expected CAPTURE/SEQ");
-    };
-    split(a->source, "--source", &a->options.capture, &a->options.sequence);
-    if (!a->performance.empty()) split(a->performance, "--performance", &a->options.performance, &a->options.performance_sequence);
+    const capture::CaptureSequence source = capture::ParseCaptureSequence(a->source, "--source");
+    a->options.capture = source.capture;
+    a->options.sequence = source.sequence;
+    if (!a->performance.empty()) {
+      const capture::CaptureSequence perf = capture::ParseCaptureSequence(a->performance, "--performance");
+      a->options.performance = perf.capture;
+      a->options.performance_sequence = perf.sequence;
+    }
     if (!a->cameras.empty()) a->options.cameras = a->cameras;
     a->options.retarget = !a->direct;
     a->options.charts = !a->no_charts;

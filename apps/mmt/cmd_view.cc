@@ -260,10 +260,10 @@ void AddViewCommand(CLI::App& app) {
   c->add_option("DIR", a->dir, "capture folder, model folder (model.yaml, parts.ply: mmt model build), a mesh.ply (mmt mesh), a render folder (mmt render), "
                            "or a run folder (mmt demo: --sequence picks the transfer, e.g. subject1_throw)")->required();
   c->add_option("--sequence", a->options.sequence, "sequence to show (default: the turntable, else the first)");
-  c->add_option("--frame", a->options.frame, "frame to show (of the sequence, or of --motion)")->capture_default_str();
+  c->add_option("--frame", a->options.frame, "frame to show (of the sequence, or of --motion)")->check(Bounded(0, 10000000))->capture_default_str();
   c->add_flag("--no-images", a->no_images, "leave out the images on the camera frusta");
   c->add_option("--snapshot", a->snapshot, "render headless to this PNG instead of opening a window");
-  c->add_option("--size", a->width, "snapshot width in pixels (height follows at 10:7)")->capture_default_str();
+  c->add_option("--size", a->width, "snapshot width in pixels (height follows at 10:7)")->check(Bounded(64, 8192))->capture_default_str();
   c->add_flag("--mesh", a->mesh, "a model folder's mesh.ply (mmt mesh) instead of its voxels; also when DIR is a .ply file");
   c->add_option("--color", a->mesh_args.color, "mesh colours: part, or weight (of --joint)")->capture_default_str();
   c->add_option("--joint", a->mesh_args.joint, "the joint whose skinning weight --color weight shows")->capture_default_str();
@@ -271,6 +271,8 @@ void AddViewCommand(CLI::App& app) {
   c->callback([a] {
     const int h = a->width * 7 / 10;
     const fs::path dir(a->dir);
+    std::error_code ec;
+    if (!fs::exists(dir, ec)) ThrowInputError(a->dir, 0, "", "no such file or folder (mmt view shows a capture, model, mesh, render or run folder)");
     if (IsRunFolder(dir)) {
       ViewRunFolder(dir, a->options.sequence, a->options.frame, a->snapshot, a->width, h);
       return;
@@ -326,6 +328,10 @@ void AddViewCommand(CLI::App& app) {
         viz::ShowInteractive(v.scene, v.camera, a->width, h, "mmt view: model " + m.body.name);
       }
       return;
+    }
+    if (!fs::exists(capture::RigPath(dir), ec)) {
+      ThrowInputError(a->dir, 0, "", "not a capture, model, mesh, render or run folder (none of rig.yaml, model.yaml with parts.ply, "
+                                     "mesh.ply, render.json, config.json with captures/ is here)");
     }
     a->options.capture = a->dir;
     a->options.images = !a->no_images;

@@ -20,6 +20,12 @@ void AddMeshCommand(CLI::App& app);
 void AddRenderCommand(CLI::App& app);
 void AddTransferCommand(CLI::App& app);
 
+// Every number a user types gets a sane bound (docs/reliability.md): a value that is not a finite
+// number or lies outside [lo, hi] is refused in one line naming the option (exit status 2) before
+// any work starts. BoundedLength is the same for lengths with a unit ("5mm"), bounds in metres.
+CLI::Validator Bounded(double lo, double hi);
+CLI::Validator BoundedLength(double lo_m, double hi_m);
+
 // Prints "wrote FILE" to stdout (so scripts can follow what a command produced).
 void Wrote(const std::string& path);
 

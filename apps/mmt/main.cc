@@ -1,13 +1,56 @@
 // mmt: one executable, one subcommand per pipeline stage (`mmt --help`).
 
 #include <cstdio>
+#include <filesystem>
+#include <new>
+#include <string>
 
 #include "commands.h"
+#include "mmt/align/library_logs.h"
+#include "mmt/capture/library_logs.h"
 #include "mmt/core/error.h"
+#include "mmt/core/text.h"
 #include "mmt/core/version.h"
+#include "mmt/viz/display.h"
 
 namespace mmt::cli {
 void Wrote(const std::string& path) { std::printf("wrote %s\n", path.c_str()); }
+
+namespace {
+
+// The words of the command line that name subcommands, followed down from `app`: when one is not a
+// subcommand where one is required ("mmt frobnicate", "mmt model bild"), the line that says so and
+// lists what there is; empty otherwise.
+std::string UnknownSubcommand(CLI::App& app, int argc, char** argv) {
+  CLI::App* at = &app;
+  std::string path = "mmt";
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (word.empty() || word[0] == '-') return "";
+    CLI::App* sub = nullptr;
+    for (CLI::App* s : at->get_subcommands({}))
+      if (s->check_name(word)) sub = s;
+    if (sub) {
+      at = sub;
+      path += " " + word;
+      continue;
+    }
+    if (at->get_require_subcommand_min() == 0) return "";
+    std::string known;
+    for (const CLI::App* s : at->get_subcommands({})) known += (known.empty() ? "" : ", ") + s->get_name();
+    return "'" + Excerpt(word) + "' is not a command of " + path + "; there are: " + known + " (" + path + " --help)";
+  }
+  return "";
+}
+
+// An error is one line: what the library said, without line breaks.
+std::string OneLine(const char* what) {
+  std::string s;
+  for (const char* c = what; *c; ++c) s += *c == '\n' || *c == '\r' ? ' ' : *c;
+  return s;
+}
+
+}  // namespace
 }  // namespace mmt::cli
 
 int main(int argc, char** argv) {
@@ -17,6 +60,17 @@ int main(int argc, char** argv) {
       "of one person performing another's motion. See README.md and docs/."};
   app.set_version_flag("--version", "mmt " + mmt::VersionString());
   app.require_subcommand(1);
+  app.fallthrough();  // --verbose after the subcommand too
+  bool verbose = false;
+  app.add_flag("-v,--verbose", verbose, "show the libraries' own log lines on stderr (OpenCV, PCL, VTK), which are hidden by default");
+  // The libraries' logging is set before any subcommand runs (their callbacks come after this one).
+  auto set_logs = [&verbose] {
+    mmt::capture::ShowOpenCvLogs(verbose);
+    mmt::align::ShowPclLogs(verbose);
+    mmt::viz::ShowVtkLogs(verbose);
+  };
+  set_logs();
+  app.parse_complete_callback(set_logs);
   mmt::cli::AddDemoCommand(app);
   mmt::cli::AddSynthCommand(app);
   mmt::cli::AddViewCommand(app);
@@ -30,18 +84,35 @@ int main(int argc, char** argv) {
   mmt::cli::AddMotionCommands(app);
   mmt::cli::AddRigCommands(app);
   mmt::cli::AddBenchCommands(app);
+  // Exit status: 0 done, 1 bad input or an output that cannot be written, 2 a usage error, 3 a
+  // fault of mmt's own.
+  // What a command printed before it failed goes out before its error line.
+  auto error_line = [](const char* kind, const std::string& text) {
+    std::fflush(stdout);
+    std::fprintf(stderr, "mmt: %s: %s\n", kind, text.c_str());
+  };
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
-    // A usage error, like bad input, is one line; exit status 2 (1 is for bad input files).
-    std::fprintf(stderr, "mmt: error: %s (mmt --help, mmt SUBCOMMAND --help)\n", e.what());
+    const std::string unknown = mmt::cli::UnknownSubcommand(app, argc, argv);
+    error_line("error", unknown.empty() ? std::string(e.what()) + " (mmt --help, mmt SUBCOMMAND --help)" : unknown);
     return 2;
   } catch (const mmt::Error& e) {
-    std::fprintf(stderr, "mmt: error: %s\n", e.what());
+    error_line("error", mmt::cli::OneLine(e.what()));
+    return 1;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A folder that cannot be made or a file that cannot be moved (a read-only or full disk): the
+    // user's to fix, like bad input.
+    std::string where = e.path1().string();
+    if (!e.path2().empty()) where += " -> " + e.path2().string();
+    error_line("error", where + ": " + e.code().message());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    error_line("error", "out of memory (a smaller size, resolution or frame count?)");
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "mmt: internal error: %s\n", e.what());
+    error_line("internal error", mmt::cli::OneLine(e.what()));
     return 3;
   }
   return 0;

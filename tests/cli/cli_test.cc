@@ -74,11 +74,11 @@ TEST(Cli, MotionInfoPrintsAndWritesJson) {
   EXPECT_NE(r.out.find("frames:     80"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("fps:        25"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("duration:   3.200 s"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("joints:     9"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("joints:     10"), std::string::npos) << r.out;  // nine parts and the neck
   const auto j = nlohmann::json::parse(ReadTextFile(dir / "info.json"));
   for (const char* k : {"stage", "scene", "config", "metrics", "timings_ms"}) EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_EQ(j["metrics"]["frames"], 80);
-  EXPECT_EQ(j["metrics"]["joints"], 9);
+  EXPECT_EQ(j["metrics"]["joints"], 10);
   EXPECT_DOUBLE_EQ(j["metrics"]["fps"].get<double>(), 25.0);
 }
 

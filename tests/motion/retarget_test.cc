@@ -59,27 +59,33 @@ double MaxPositionError(const BodyModel& m, const std::vector<Pose>& a, const st
   return e;
 }
 
-TEST(ModelClip, SkeletonIsOurModelInYUpCentimetres) {
+TEST(ModelClip, SkeletonIsOurModelInYUpMetres) {
   const BodyModel m = body::DefaultBodyModel();
   Pose p = body::RestPose(m);
   p.head<3>() = Eigen::Vector3d(0.5, -0.25, 1.0);
   const MotionClip c = ModelMotionToClip(m, {p}, 1.0 / 30);
-  ASSERT_EQ(c.joints.size(), 9u);
-  EXPECT_EQ(c.num_channels, 6 + 8 * 3);
+  ASSERT_EQ(c.joints.size(), 10u) << "nine parts and the neck";
+  EXPECT_EQ(c.num_channels, 6 + 9 * 3);
   EXPECT_EQ(c.joints[0].name, "torso");
   EXPECT_EQ(c.joints[body::kLowerLegR].name, "lower_leg_r");
   EXPECT_TRUE(c.joints[body::kLowerArmL].has_end_site);
-  // World (x, y, z) Z-up is (x, z, -y) in the Y-up file, times 100.
-  EXPECT_NEAR(c.frames[0][0], 50.0, 1e-12);
-  EXPECT_NEAR(c.frames[0][1], 100.0, 1e-12);
-  EXPECT_NEAR(c.frames[0][2], 25.0, 1e-12);
-  EXPECT_NEAR(c.joints[0].offset.y(), 100.0 * m.root_in_rest.z(), 1e-9);
-  // The file's skeleton in its rest pose is our model's, scaled and turned.
+  // World (x, y, z) Z-up is (x, z, -y) in the Y-up file, in metres.
+  EXPECT_NEAR(c.frames[0][0], 0.5, 1e-12);
+  EXPECT_NEAR(c.frames[0][1], 1.0, 1e-12);
+  EXPECT_NEAR(c.frames[0][2], 0.25, 1e-12);
+  EXPECT_NEAR(c.joints[0].offset.y(), m.root_in_rest.z(), 1e-12);
+  // The file's skeleton in its rest pose is our model's, turned.
   const auto rest = JointPositions(c, -1);
   for (int j = 0; j < body::kNumJoints; ++j) {
     const Eigen::Vector3d w = m.joint_in_rest[j];
-    EXPECT_LT((rest[j + 1] - 100.0 * Eigen::Vector3d(w.x(), w.z(), -w.y())).norm(), 1e-9);
+    EXPECT_LT((rest[j + 1] - Eigen::Vector3d(w.x(), w.z(), -w.y())).norm(), 1e-12);
   }
+  // The neck ends at the top of the head.
+  const int neck = c.FindJoint(kNeckJointName);
+  ASSERT_GE(neck, 0);
+  ASSERT_TRUE(c.joints[neck].has_end_site);
+  const Eigen::Vector3d top = m.sites[m.FindSite("head_top")].point_in_rest;
+  EXPECT_LT((GlobalTransforms(c, -1)[neck] * c.joints[neck].end_site - Eigen::Vector3d(top.x(), top.z(), -top.y())).norm(), 1e-12);
 }
 
 // The foundation's round trip: poses -> BVH text -> poses returns every joint to 1e-6 m, also
@@ -116,7 +122,7 @@ TEST(Retarget, OtherProportionsAndATPoseSource) {
   const MotionClip clip = ParseBvh(FormatBvh(ModelMotionToClip(source, poses, 1.0 / 30)), "tall.bvh");
   RetargetReport rep;
   const std::vector<Pose> out = RetargetToModel(clip, target, {}, &rep);
-  EXPECT_NEAR(rep.scale, 0.01 * 1.75 / 1.92 / 1.1, 1e-9);
+  EXPECT_NEAR(rep.scale, 1.75 / 1.92 / 1.1, 1e-9);
   for (int h = 0; h < 4; ++h) {
     EXPECT_TRUE(rep.hinge_axis_measured[h]);
     EXPECT_LT(rep.hinge_residual_deg_max[h], 1e-6);

@@ -19,9 +19,10 @@ struct CommandResult {
   std::string out;  // stdout and stderr
 };
 
-// `mmt ARGS` through the shell, stdout and stderr captured.
-inline CommandResult Mmt(const std::string& args) {
-  const std::string cmd = std::string(::mmt::testing::MmtExecutable()) + " " + args + " 2>&1";
+// `mmt ARGS` through the shell, stdout and stderr captured; `prefix` goes before the executable
+// (an environment change such as "env -u DISPLAY").
+inline CommandResult Mmt(const std::string& args, const std::string& prefix = "") {
+  const std::string cmd = prefix + (prefix.empty() ? "" : " ") + std::string(::mmt::testing::MmtExecutable()) + " " + args + " 2>&1";
   CommandResult r{-1, ""};
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;

@@ -344,7 +344,7 @@ TEST(Track, BvhRoundTripAndConventions) {
   const motion::MotionClip clip = motion::ReadBvh(bvh);
   ASSERT_EQ(clip.num_frames(), 10);
   EXPECT_NEAR(clip.frame_time_s, 1.0 / 30, 1e-9);
-  auto to_world = [](const Eigen::Vector3d& p) -> Eigen::Vector3d { return Eigen::Vector3d(p.x(), -p.z(), p.y()) / 100.0; };
+  auto to_world = [](const Eigen::Vector3d& p) -> Eigen::Vector3d { return Eigen::Vector3d(p.x(), -p.z(), p.y()); };  // Y-up metres
   double worst = 0;
   for (int f = 0; f < 10; ++f) {
     const auto file = motion::JointPositions(clip, f);
@@ -361,8 +361,8 @@ TEST(Track, BvhRoundTripAndConventions) {
   // Rest pose (every channel zero): upright in Y.
   const auto rest = motion::JointPositions(clip, -1);
   const double root_y = rest[clip.FindJoint("torso")].y();
-  EXPECT_GT(rest[clip.FindJoint("upper_arm_l")].y(), root_y + 20);   // shoulders above the pelvis (cm)
-  EXPECT_LT(rest[clip.FindJoint("lower_leg_l")].y(), root_y - 20);   // knees below
+  EXPECT_GT(rest[clip.FindJoint("upper_arm_l")].y(), root_y + 0.2);   // shoulders above the pelvis (m)
+  EXPECT_LT(rest[clip.FindJoint("lower_leg_l")].y(), root_y - 0.2);   // knees below
 }
 
 }  // namespace

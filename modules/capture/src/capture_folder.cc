@@ -5,19 +5,24 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "mmt/capture/layout.h"
-#include "mmt/core/atomic_file.h"
+#include "mmt/capture/png.h"
 #include "mmt/core/error.h"
 #include "mmt/core/text.h"
 
 namespace mmt::capture {
 namespace fs = std::filesystem;
 
+// PNG (every capture folder's format) through libpng, so a damaged file is one error line; other
+// formats through OpenCV.
 Image8 ReadColorImage(const fs::path& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) ThrowInputError(path.string(), 0, "", "no such image");
+  if (fs::is_directory(path, ec)) ThrowInputError(path.string(), 0, "", "is a folder, not an image");
+  if (LooksLikePng(path)) return ReadPng(path, 3);
   cv::Mat bgr = cv::imread(path.string(), cv::IMREAD_COLOR);
   if (bgr.empty()) ThrowInputError(path.string(), 0, "", "cannot be decoded as an image");
   cv::Mat rgb;
@@ -28,29 +33,24 @@ Image8 ReadColorImage(const fs::path& path) {
 }
 
 void WriteImagePng(const Image8& image, const fs::path& path) {
-  if (image.channels != 1 && image.channels != 3) throw Error(path.string() + ": only 1- or 3-channel images are written");
-  cv::Mat m(image.height, image.width, image.channels == 3 ? CV_8UC3 : CV_8UC1, const_cast<uint8_t*>(image.data.data()));
-  cv::Mat out;
-  if (image.channels == 3) {
-    cv::cvtColor(m, out, cv::COLOR_RGB2BGR);
-  } else {
-    out = m;
-  }
-  AtomicOutputFile file(path);
-  if (!cv::imwrite(file.temp_path().string(), out)) throw Error(path.string() + ": PNG write failed");
-  file.Commit();
+  if (image.data.size() != static_cast<size_t>(image.width) * image.height * image.channels) throw Error(path.string() + ": image to write has an inconsistent size");
+  WritePng(path, image.width, image.height, image.channels, image.data.data());
 }
 
 Image8 ReadMaskImage(const fs::path& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) ThrowInputError(path.string(), 0, "", "no such mask");
-  cv::Mat m = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
-  if (m.empty()) ThrowInputError(path.string(), 0, "", "cannot be decoded as an image");
-  Image8 img(m.cols, m.rows, 1);
-  for (int y = 0; y < m.rows; ++y) {
-    const uint8_t* row = m.ptr<uint8_t>(y);
-    for (int x = 0; x < m.cols; ++x) img.at(x, y) = row[x] > 127 ? 255 : 0;
+  if (fs::is_directory(path, ec)) ThrowInputError(path.string(), 0, "", "is a folder, not a mask");
+  Image8 img;
+  if (LooksLikePng(path)) {
+    img = ReadPng(path, 1);
+  } else {
+    const cv::Mat m = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
+    if (m.empty()) ThrowInputError(path.string(), 0, "", "cannot be decoded as an image");
+    img = Image8(m.cols, m.rows, 1);
+    for (int y = 0; y < m.rows; ++y) std::memcpy(&img.data[static_cast<size_t>(y) * m.cols], m.ptr<uint8_t>(y), static_cast<size_t>(m.cols));
   }
+  for (uint8_t& v : img.data) v = v > 127 ? 255 : 0;
   return img;
 }
 
@@ -87,47 +87,83 @@ void CheckCameraFolders(const fs::path& dir, const Rig& rig, const std::string& 
 
 }  // namespace
 
+CaptureInfo ParseCaptureInfo(std::string_view text, const std::string& file) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    // The line of the byte where parsing stopped: a truncated file stops at its end.
+    const size_t at = std::min<size_t>(e.byte, text.size());
+    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at ? at - 1 : 0), '\n'));
+    ThrowInputError(file, line, "", std::string(at >= text.size() ? "not valid JSON: it ends too early (truncated?)" : "not valid JSON") +
+                                        "; write it again with the tool that made it (mmt synth, mmt import)");
+  }
+  if (!j.is_object()) ThrowInputError(file, 0, "", "not a JSON object of the capture's subject, cameras and sequences (docs/formats.md)");
+  CaptureInfo info;
+  if (!j.contains("sequences") || !j["sequences"].is_array()) ThrowInputError(file, 0, "sequences", "missing or not a list of {name, frames}");
+  for (const auto& s : j["sequences"]) {
+    if (!s.is_object() || !s.contains("name") || !s.contains("frames") || !s["name"].is_string() || !s["frames"].is_number_integer()) {
+      ThrowInputError(file, 0, "sequences", "each entry needs a name and a frame count");
+    }
+    const std::string name = s["name"].get<std::string>();
+    const long long frames = s["frames"].get<long long>();
+    if (name.empty() || name.find('/') != std::string::npos || name == "." || name == "..") {
+      ThrowInputError(file, 0, "sequences", "'" + Excerpt(name) + "' is not a sequence folder's name");
+    }
+    if (frames < 0 || frames > 100000000) ThrowInputError(file, 0, "sequences", Excerpt(name) + ": " + std::to_string(frames) + " frames");
+    for (const SequenceInfo& other : info.sequences)
+      if (other.name == name) ThrowInputError(file, 0, "sequences", "'" + Excerpt(name) + "' listed twice");
+    info.sequences.push_back({name, static_cast<int>(frames)});
+  }
+  if (j.contains("subject")) {
+    if (!j["subject"].is_string() || j["subject"].get<std::string>().empty()) ThrowInputError(file, 0, "subject", "must be a non-empty string");
+    info.subject = j["subject"].get<std::string>();
+  }
+  if (j.contains("fps")) {
+    if (!j["fps"].is_number() || !(j["fps"].get<double>() > 0) || !std::isfinite(j["fps"].get<double>())) {
+      ThrowInputError(file, 0, "fps", "must be a positive number");
+    }
+    info.fps = j["fps"].get<double>();
+  }
+  if (j.contains("volume")) {
+    const auto& v = j["volume"];
+    auto corner = [&](const char* key, Eigen::Vector3d* out) {
+      if (!v.is_object() || !v.contains(key) || !v[key].is_array() || v[key].size() != 3) {
+        ThrowInputError(file, 0, std::string("volume.") + key, "needs three numbers (metres)");
+      }
+      for (int k = 0; k < 3; ++k) {
+        if (!v[key][k].is_number() || !std::isfinite(v[key][k].get<double>())) ThrowInputError(file, 0, std::string("volume.") + key, "needs three numbers (metres)");
+        (*out)[k] = v[key][k].get<double>();
+      }
+    };
+    corner("min", &info.volume_min);
+    corner("max", &info.volume_max);
+    if (!(info.volume_max.array() > info.volume_min.array()).all()) ThrowInputError(file, 0, "volume", "max must exceed min on every axis");
+    info.has_volume = true;
+  }
+  if (j.contains("cameras")) {
+    if (!j["cameras"].is_number_integer() || j["cameras"].get<long long>() < 1 || j["cameras"].get<long long>() > 100000) {
+      ThrowInputError(file, 0, "cameras", "must be a number of cameras");
+    }
+    info.cameras = static_cast<int>(j["cameras"].get<long long>());
+  }
+  return info;
+}
+
 CaptureFolder::CaptureFolder(const fs::path& dir) : dir_(dir), rig_(ReadCaptureRig(dir)) {
   std::error_code ec;
-  const fs::path info = dir / "capture.json";
-  if (fs::exists(info, ec)) {
-    const auto j = nlohmann::json::parse(ReadTextFile(info), nullptr, false);
-    if (j.is_discarded() || !j.contains("sequences") || !j["sequences"].is_array()) {
-      ThrowInputError(info.string(), 0, "sequences", "not a list of {name, frames}");
-    }
-    for (const auto& s : j["sequences"]) {
-      if (!s.contains("name") || !s.contains("frames") || !s["name"].is_string() || !s["frames"].is_number_integer()) {
-        ThrowInputError(info.string(), 0, "sequences", "each entry needs a name and a frame count");
-      }
-      sequences_.push_back({s["name"].get<std::string>(), s["frames"].get<int>()});
-    }
-    if (j.contains("subject")) {
-      if (!j["subject"].is_string() || j["subject"].get<std::string>().empty()) ThrowInputError(info.string(), 0, "subject", "must be a non-empty string");
-      subject_ = j["subject"].get<std::string>();
-    }
-    if (j.contains("fps")) {
-      if (!j["fps"].is_number() || !(j["fps"].get<double>() > 0)) ThrowInputError(info.string(), 0, "fps", "must be a positive number");
-      fps_ = j["fps"].get<double>();
-    }
-    if (j.contains("volume")) {
-      const auto& v = j["volume"];
-      auto corner = [&](const char* key, Eigen::Vector3d* out) {
-        if (!v.is_object() || !v.contains(key) || !v[key].is_array() || v[key].size() != 3) {
-          ThrowInputError(info.string(), 0, std::string("volume.") + key, "needs three numbers (metres)");
-        }
-        for (int k = 0; k < 3; ++k) {
-          if (!v[key][k].is_number()) ThrowInputError(info.string(), 0, std::string("volume.") + key, "needs three numbers (metres)");
-          (*out)[k] = v[key][k].get<double>();
-        }
-      };
-      corner("min", &volume_min_);
-      corner("max", &volume_max_);
-      if (!(volume_max_.array() > volume_min_.array()).all()) ThrowInputError(info.string(), 0, "volume", "max must exceed min on every axis");
-      has_volume_ = true;
-    }
-    if (j.contains("cameras") && j["cameras"].is_number_integer() && j["cameras"].get<int>() != rig_.size()) {
-      ThrowInputError(info.string(), 0, "cameras", "says " + std::to_string(j["cameras"].get<int>()) + " cameras, the rig " +
-                                                      RigPath(dir).string() + " has " + std::to_string(rig_.size()));
+  const fs::path info_file = dir / "capture.json";
+  if (fs::exists(info_file, ec)) {
+    const CaptureInfo info = ParseCaptureInfo(ReadTextFile(info_file), info_file.string());
+    sequences_ = info.sequences;
+    subject_ = info.subject;
+    fps_ = info.fps;
+    has_volume_ = info.has_volume;
+    volume_min_ = info.volume_min;
+    volume_max_ = info.volume_max;
+    if (info.cameras > 0 && info.cameras != rig_.size()) {
+      ThrowInputError(info_file.string(), 0, "cameras", "says " + std::to_string(info.cameras) + " cameras, the rig " +
+                                                           RigPath(dir).string() + " has " + std::to_string(rig_.size()));
     }
   } else {
     // Without capture.json: every folder under sequences/, frames counted on the first camera.
@@ -142,6 +178,25 @@ CaptureFolder::CaptureFolder(const fs::path& dir) : dir_(dir), rig_(ReadCaptureR
   if (subject_.empty()) subject_ = fs::absolute(dir_).lexically_normal().filename().string();
   if (subject_.empty()) subject_ = fs::absolute(dir_).lexically_normal().parent_path().filename().string();
   for (const SequenceInfo& s : sequences_) CheckCameraFolders(dir_, rig_, s.name);
+}
+
+CaptureSequence ParseCaptureSequence(const std::string& spec, const std::string& option) {
+  fs::path p(spec);
+  while (!p.empty() && p.filename().empty()) p = p.parent_path();  // "CAPTURE/SEQ/"
+  std::error_code ec;
+  if (fs::exists(RigPath(p), ec)) {
+    const CaptureFolder folder(p);
+    std::string list;
+    for (const SequenceInfo& s : folder.sequences()) list += (list.empty() ? "" : ", ") + s.name;
+    ThrowInputError(spec, 0, option, "a capture folder; give one of its sequences too, as " + option + " " + (p / "SEQ").string() +
+                                         " (its sequences: " + (list.empty() ? std::string("none") : list) + ")");
+  }
+  CaptureSequence cs{p.parent_path(), p.filename().string()};
+  if (cs.capture.empty() || cs.sequence.empty()) ThrowInputError(spec, 0, option, "expected CAPTURE/SEQ (a capture folder and one of its sequences)");
+  if (!fs::exists(RigPath(cs.capture), ec)) {
+    ThrowInputError(spec, 0, option, "expected CAPTURE/SEQ, but " + cs.capture.string() + (fs::is_directory(cs.capture, ec) ? " is not a capture folder (no rig.yaml)" : " does not exist"));
+  }
+  return cs;
 }
 
 void CheckModelSubject(const std::string& model_name, const fs::path& model_file, const CaptureFolder& capture) {

@@ -1,9 +1,11 @@
 #include "mmt/core/atomic_file.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -79,13 +81,23 @@ void AtomicOutputFile::Commit() {
 
 void WriteFileAtomic(const std::filesystem::path& path, std::string_view content) {
   AtomicOutputFile out(path);
-  {
-    std::ofstream f(out.temp_path(), std::ios::binary | std::ios::trunc);
-    if (!f) throw Error(path.string() + ": cannot open for writing");
-    f.write(content.data(), static_cast<std::streamsize>(content.size()));
-    f.flush();
-    if (!f) throw Error(path.string() + ": write failed");
+  // POSIX calls rather than a stream, so a full disk names itself (ENOSPC) and close() is checked:
+  // some file systems (NFS, quotas) report a failed write only there.
+  const int fd = ::open(out.temp_path().c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw Error(path.string() + ": cannot open for writing: " + std::strerror(errno));
+  size_t written = 0;
+  while (written < content.size()) {
+    const ssize_t n = ::write(fd, content.data() + written, content.size() - written);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : EIO;
+      ::close(fd);
+      throw Error(path.string() + ": write failed after " + std::to_string(written) + " of " + std::to_string(content.size()) +
+                  " bytes: " + std::strerror(err));
+    }
+    written += static_cast<size_t>(n);
   }
+  if (::close(fd) != 0) throw Error(path.string() + ": write failed on closing: " + std::strerror(errno));
   out.Commit();
 }
 

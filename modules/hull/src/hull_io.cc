@@ -1,81 +1,52 @@
 #include "mmt/hull/hull_io.h"
 
-#include <pcl/console/print.h>
-#include <pcl/io/ply_io.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-
 #include <cstring>
 #include <nlohmann/json.hpp>
 
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
 #include "mmt/core/text.h"
+#include "mmt/raster/mesh_io.h"
 
 namespace mmt::hull {
 
+// Hull clouds are PLY point clouds of raster::WritePly (the one PLY writer: x y z, nx ny nz, red
+// green blue, as MeshLab, CloudCompare, Open3D and PCL read them; docs/formats.md).
 void WriteSurfacePly(const SurfaceCloud& s, const std::filesystem::path& path) {
-  pcl::PointCloud<pcl::PointXYZRGBNormal> cloud;
-  cloud.resize(s.points.size());
+  if (s.normals.size() != s.points.size() || (!s.colors.empty() && s.colors.size() != s.points.size())) {
+    throw Error(path.string() + ": the surface to write has " + std::to_string(s.points.size()) + " points but " + std::to_string(s.normals.size()) +
+                " normals and " + std::to_string(s.colors.size()) + " colours");
+  }
+  raster::TriangleMesh cloud;
+  raster::MeshAttributes a;
   for (size_t i = 0; i < s.points.size(); ++i) {
-    auto& p = cloud[i];
-    p.x = s.points[i].x();
-    p.y = s.points[i].y();
-    p.z = s.points[i].z();
-    p.normal_x = s.normals[i].x();
-    p.normal_y = s.normals[i].y();
-    p.normal_z = s.normals[i].z();
-    if (!s.colors.empty()) {
-      p.r = s.colors[i][0];
-      p.g = s.colors[i][1];
-      p.b = s.colors[i][2];
-    }
+    cloud.vertices.push_back(s.points[i]);
+    a.normals.push_back(s.normals[i]);
+    if (!s.colors.empty()) a.colors.emplace_back(s.colors[i][0], s.colors[i][1], s.colors[i][2]);
   }
-  AtomicOutputFile out(path);
-  if (cloud.empty()) {
-    // PCL refuses to write an empty cloud; an empty PLY is still a valid answer.
-    WriteFileAtomic(out.temp_path(), "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nend_header\n");
-  } else if (pcl::io::savePLYFileBinary(out.temp_path().string(), cloud) != 0) {
-    throw Error(path.string() + ": PLY write failed");
-  }
-  out.Commit();
+  raster::WritePly(path, cloud, a);
 }
 
 void WriteCspPly(const std::vector<Csp>& csps, const std::filesystem::path& path) {
-  pcl::PointCloud<pcl::PointXYZRGB> cloud;
-  cloud.resize(csps.size());
-  for (size_t i = 0; i < csps.size(); ++i) {
-    cloud[i].x = csps[i].point.x();
-    cloud[i].y = csps[i].point.y();
-    cloud[i].z = csps[i].point.z();
-    cloud[i].r = csps[i].color[0];
-    cloud[i].g = csps[i].color[1];
-    cloud[i].b = csps[i].color[2];
+  raster::TriangleMesh cloud;
+  raster::MeshAttributes a;
+  for (const Csp& c : csps) {
+    cloud.vertices.push_back(c.point);
+    a.colors.push_back(c.color);
   }
-  AtomicOutputFile out(path);
-  if (cloud.empty()) {
-    WriteFileAtomic(out.temp_path(), "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nend_header\n");
-  } else if (pcl::io::savePLYFileBinary(out.temp_path().string(), cloud) != 0) {
-    throw Error(path.string() + ": PLY write failed");
-  }
-  out.Commit();
+  raster::WritePly(path, cloud, a);
 }
 
 SurfaceCloud ReadSurfacePly(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) ThrowInputError(path.string(), 0, "", "no such file");
-  pcl::PointCloud<pcl::PointXYZRGBNormal> cloud;
-  // PCL's reader warns about the camera element its own writer adds; errors still show.
-  const pcl::console::VERBOSITY_LEVEL level = pcl::console::getVerbosityLevel();
-  pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
-  const int read = pcl::io::loadPLYFile(path.string(), cloud);
-  pcl::console::setVerbosityLevel(level);
-  if (read != 0) ThrowInputError(path.string(), 0, "", "cannot be read as a PLY point cloud");
+  raster::MeshAttributes a;
+  const raster::TriangleMesh cloud = raster::ReadPly(path, &a);
   SurfaceCloud s;
-  for (const auto& p : cloud) {
-    s.points.emplace_back(p.x, p.y, p.z);
-    s.normals.emplace_back(p.normal_x, p.normal_y, p.normal_z);
-    s.colors.emplace_back(p.r, p.g, p.b);
+  for (size_t i = 0; i < cloud.vertices.size(); ++i) {
+    s.points.push_back(cloud.vertices[i]);
+    s.normals.push_back(a.normals.empty() ? Eigen::Vector3f::Zero() : a.normals[i]);
+    s.colors.push_back(a.colors.empty() ? Eigen::Matrix<uint8_t, 3, 1>::Zero() : a.colors[i]);
   }
   return s;
 }

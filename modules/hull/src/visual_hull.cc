@@ -170,6 +170,15 @@ struct Carver {
   }
 };
 
+// "cam00, cam01 and cam02", at most eight names and a count of the rest.
+std::string NameList(const std::vector<std::string>& names) {
+  std::string out;
+  const size_t shown = std::min<size_t>(names.size(), 8);
+  for (size_t i = 0; i < shown; ++i) out += (i == 0 ? "" : i + 1 == names.size() ? " and " : ", ") + names[i];
+  if (shown < names.size()) out += " and " + std::to_string(names.size() - shown) + " more";
+  return out;
+}
+
 std::vector<CameraSilhouette> MakeTests(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks,
                                       const HullOptions& o, HullStats* stats) {
   if (cameras.size() != masks.size()) throw Error("visual hull: " + std::to_string(cameras.size()) + " cameras but " + std::to_string(masks.size()) + " silhouettes");
@@ -177,11 +186,15 @@ std::vector<CameraSilhouette> MakeTests(const std::vector<capture::Camera>& came
   if (!(o.volume.max.array() > o.volume.min.array()).all()) throw Error("visual hull: empty volume");
   std::vector<CameraSilhouette> tests;
   tests.reserve(cameras.size());
+  std::vector<std::string> empty, full;
   for (size_t k = 0; k < cameras.size(); ++k) {
     if (!masks[k] || masks[k]->width != cameras[k].width || masks[k]->height != cameras[k].height || masks[k]->channels != 1) {
       throw Error("visual hull: silhouette " + std::to_string(k) + " does not match camera " + cameras[k].name + "'s image size");
     }
     CameraSilhouette t(cameras[k], *masks[k], o.test);
+    const uint32_t pixels = static_cast<uint32_t>(masks[k]->width) * static_cast<uint32_t>(masks[k]->height);
+    if (t.Foreground() == pixels) full.push_back(cameras[k].name);
+    if (t.Foreground() == 0) empty.push_back(cameras[k].name);
     if (t.Foreground() == 0 && o.ignore_empty_silhouettes) {
       if (stats) {
         stats->cameras_ignored.push_back(static_cast<int>(k));
@@ -190,6 +203,13 @@ std::vector<CameraSilhouette> MakeTests(const std::vector<capture::Camera>& came
       continue;
     }
     tests.push_back(std::move(t));
+  }
+  // Silhouettes that say nothing would carve nothing away: a hull filling the whole box, silently.
+  if (!full.empty()) {
+    throw Error("visual hull: the silhouette of " + NameList(full) + " covers the whole image (a mask with no background is no silhouette)");
+  }
+  if (tests.empty() && !cameras.empty()) {
+    throw Error("visual hull: the silhouettes of every camera (" + NameList(empty) + ") are empty: no subject to carve (masks all background?)");
   }
   return tests;
 }
@@ -245,7 +265,12 @@ bool SilhouetteProbe::Inside(const Eigen::Vector3d& p) const {
 
 OccupancyGrid::OccupancyGrid(const Eigen::Vector3d& o, double v, int x, int y, int z) : origin(o), voxel(v), nx(x), ny(y), nz(z) {
   const size_t n = static_cast<size_t>(x) * y * z;
-  if (n > (size_t{1} << 34)) throw Error("occupancy grid: too many voxels");
+  // 2^32 voxels (512 MB of bits; a 2 m box at 1.3 mm) is far beyond what a hull needs and what a
+  // carve finishes in minutes: more is a voxel size or volume typed wrong.
+  if (x < 1 || y < 1 || z < 1 || n > (size_t{1} << 32)) {
+    throw Error("occupancy grid of " + std::to_string(x) + " x " + std::to_string(y) + " x " + std::to_string(z) +
+                " voxels: more than 2^32 (a larger voxel or a smaller volume)");
+  }
   bits.assign((n + 63) / 64, 0);
 }
 

@@ -8,6 +8,7 @@
 #include <mutex>
 
 #include "mmt/core/error.h"
+#include "mmt/core/text.h"
 #include "mmt/core/parallel.h"
 #include "mmt/core/timer.h"
 #include "mmt/raster/rasterizer.h"
@@ -451,6 +452,20 @@ Renderer::Depth Renderer::DepthMap(const capture::Camera& camera, const std::vec
   return d;
 }
 
+void RenderOptions::Check() const {
+  auto range = [](const char* what, double v, double lo, double hi) {
+    if (!(v >= lo && v <= hi)) throw Error(std::string("render: ") + what + " is " + FormatDouble(v) + ", outside [" + FormatDouble(lo) + ", " + FormatDouble(hi) + "]");
+  };
+  range("n (source pixels averaged per target pixel, --n)", n, 1, 256);
+  range("depth_tolerance_m", depth_tolerance_m, 1e-6, 1);
+  range("shadow_darkening", shadow_darkening, 0, 1);
+  range("threads", threads, 0, 256);
+  for (int c = 0; c < 3; ++c) {
+    range("background", background[c], 0, 1);
+    range("light_direction", light_direction[c], -1e6, 1e6);
+  }
+}
+
 Renderer::Renderer(const ArticulatedMesh& mesh, const SourceSet& sources, const RenderOptions& options)
     : mesh_(mesh), sources_(sources), options_(options) {
   if (mesh.rest.faces.empty()) throw Error("render: the mesh has no faces");
@@ -466,7 +481,7 @@ Renderer::Renderer(const ArticulatedMesh& mesh, const SourceSet& sources, const 
       }
     }
   }
-  if (options.n < 1) throw Error("render: n must be at least 1");
+  options.Check();
   Timer t;
   const int J = sources.num_frames(), K = sources.num_cameras();
   source_vertices_.resize(J);

@@ -1,7 +1,6 @@
 #include "mmt/motion/asf_amc.h"
 
 #include <cmath>
-#include <functional>
 #include <map>
 
 #include "mmt/core/error.h"
@@ -70,10 +69,10 @@ double Num(std::string_view s, const std::string& file, int line, const std::str
   double v = 0;
   switch (ParseNumber(s, &v)) {
     case NumberStatus::kOk: return v;
-    case NumberStatus::kNotFinite: Fail(file, line, field, "'" + std::string(s) + "' is not a finite number");
+    case NumberStatus::kNotFinite: Fail(file, line, field, "'" + Excerpt(s) + "' is not a finite number");
     case NumberStatus::kSyntax: break;
   }
-  Fail(file, line, field, "expected a number, found '" + std::string(s) + "'");
+  Fail(file, line, field, "expected a number, found '" + Excerpt(s) + "'");
 }
 
 bool ParseDof(std::string_view name, Dof* d) {
@@ -92,7 +91,7 @@ Eigen::Matrix3d AxisFrame(const std::vector<std::string_view>& t, size_t first, 
   Eigen::Vector3d a;
   for (int k = 0; k < 3; ++k) a[k] = Num(t[first + k], file, line, field) * (degrees ? kDeg : 1.0);
   const std::string order = ToLower(t[first + 3]);
-  if (!IsTaitBryanOrder(order)) Fail(file, line, field, "axis order must be three distinct axes, found '" + std::string(t[first + 3]) + "'");
+  if (!IsTaitBryanOrder(order)) Fail(file, line, field, "axis order must be three distinct axes, found '" + Excerpt(t[first + 3]) + "'");
   Eigen::Matrix3d c = Eigen::Matrix3d::Identity();
   for (char axis : order) c = AxisRotation(axis - 'x', a[axis - 'x']) * c;
   return c;
@@ -121,7 +120,7 @@ AsfSkeleton ParseAsf(std::string_view text, const std::string& file) {
       } else if (key == "angle") {
         if (t.size() < 2) Fail(file, line, "units.angle", "missing value");
         const std::string u = ToLower(t[1]);
-        if (u != "deg" && u != "rad") Fail(file, line, "units.angle", "must be deg or rad, found '" + std::string(t[1]) + "'");
+        if (u != "deg" && u != "rad") Fail(file, line, "units.angle", "must be deg or rad, found '" + Excerpt(t[1]) + "'");
         s.degrees = u == "deg";
       }
     } else if (section == "root") {
@@ -129,7 +128,7 @@ AsfSkeleton ParseAsf(std::string_view text, const std::string& file) {
         s.root_order.clear();
         for (size_t k = 1; k < t.size(); ++k) {
           Dof d;
-          if (!ParseDof(t[k], &d)) Fail(file, line, "root.order", "unknown channel '" + std::string(t[k]) + "'");
+          if (!ParseDof(t[k], &d)) Fail(file, line, "root.order", "unknown channel '" + Excerpt(t[k]) + "'");
           s.root_order.push_back(d);
         }
       } else if (key == "axis") {
@@ -146,14 +145,14 @@ AsfSkeleton ParseAsf(std::string_view text, const std::string& file) {
         }
       }
     } else if (section == "bonedata") {
-      if (key != "begin") Fail(file, line, "bonedata", "expected 'begin', found '" + std::string(t[0]) + "'");
+      if (key != "begin") Fail(file, line, "bonedata", "expected 'begin', found '" + Excerpt(t[0]) + "'");
       AsfBone b;
       b.line = line;
       bool have_dir = false, have_len = false;
       while (true) {
         if (!r.Next(&t, &line)) Fail(file, line, "bonedata", "unexpected end of file inside a bone (truncated?)");
         const std::string k = ToLower(t[0]);
-        const std::string field = "bonedata." + (b.name.empty() ? std::string("?") : b.name);
+        const std::string field = "bonedata." + (b.name.empty() ? std::string("?") : Excerpt(b.name));
         if (k == "end") break;
         if (k == "name") {
           if (t.size() != 2) Fail(file, line, field + ".name", "expected one name");
@@ -172,8 +171,8 @@ AsfSkeleton ParseAsf(std::string_view text, const std::string& file) {
         } else if (k == "dof") {
           for (size_t a = 1; a < t.size(); ++a) {
             Dof d;
-            if (!ParseDof(t[a], &d)) Fail(file, line, field + ".dof", "unknown or unsupported dof '" + std::string(t[a]) + "'");
-            if (!d.rotation) Fail(file, line, field + ".dof", "bone translation dof '" + std::string(t[a]) + "' is not supported");
+            if (!ParseDof(t[a], &d)) Fail(file, line, field + ".dof", "unknown or unsupported dof '" + Excerpt(t[a]) + "'");
+            if (!d.rotation) Fail(file, line, field + ".dof", "bone translation dof '" + Excerpt(t[a]) + "' is not supported");
             b.dofs.push_back(d);
           }
         } else if (k == "limits") {
@@ -188,11 +187,11 @@ AsfSkeleton ParseAsf(std::string_view text, const std::string& file) {
         // id, bodymass, cofmass and other keys carry nothing the skeleton needs.
       }
       if (b.name.empty()) Fail(file, b.line, "bonedata", "bone without a name");
-      if (!have_dir || !have_len) Fail(file, b.line, "bonedata." + b.name, "needs direction and length");
+      if (!have_dir || !have_len) Fail(file, b.line, "bonedata." + Excerpt(b.name), "needs direction and length");
       const double n = b.direction.norm();
-      if (n < 1e-12) Fail(file, b.line, "bonedata." + b.name + ".direction", "zero vector");
+      if (n < 1e-12) Fail(file, b.line, "bonedata." + Excerpt(b.name) + ".direction", "zero vector");
       b.direction /= n;
-      if (s.index.count(b.name) || b.name == "root") Fail(file, b.line, "bonedata." + b.name, "bone name used twice");
+      if (s.index.count(b.name) || b.name == "root") Fail(file, b.line, "bonedata." + Excerpt(b.name), "bone name used twice");
       s.index[b.name] = static_cast<int>(s.bones.size());
       s.bones.push_back(std::move(b));
     } else if (section == "hierarchy") {
@@ -201,12 +200,12 @@ AsfSkeleton ParseAsf(std::string_view text, const std::string& file) {
       int p = -1;
       if (parent != "root") {
         auto it = s.index.find(parent);
-        if (it == s.index.end()) Fail(file, line, "hierarchy", "unknown bone '" + parent + "'");
+        if (it == s.index.end()) Fail(file, line, "hierarchy", "unknown bone '" + Excerpt(parent) + "'");
         p = it->second;
       }
       for (size_t k = 1; k < t.size(); ++k) {
         auto it = s.index.find(std::string(t[k]));
-        if (it == s.index.end()) Fail(file, line, "hierarchy", "unknown bone '" + std::string(t[k]) + "'");
+        if (it == s.index.end()) Fail(file, line, "hierarchy", "unknown bone '" + Excerpt(t[k]) + "'");
         s.bones[it->second].parent = p;
       }
     }
@@ -248,26 +247,40 @@ MotionClip ParseAsfAmc(std::string_view asf_text, const std::string& asf_name, s
   }
   for (Channel c : {Channel::kZrotation, Channel::kYrotation, Channel::kXrotation}) root.channels.push_back(c);
   clip.AddJoint(root);
+  // Bones in depth-first order from the root, with an explicit stack (an ASF hierarchy can be
+  // nested far deeper than the call stack could follow), each child list in file order.
+  std::vector<std::vector<int>> children(s.bones.size() + 1);  // [0]: the root's, [b + 1]: bone b's
+  for (size_t b = 0; b < s.bones.size(); ++b) children[s.bones[b].parent + 1].push_back(static_cast<int>(b));
   std::vector<int> joint_of_bone(s.bones.size(), -1);
   std::vector<int> order;
-  std::function<void(int, int)> visit = [&](int parent_bone, int parent_joint) {
-    for (size_t b = 0; b < s.bones.size(); ++b) {
-      if (s.bones[b].parent != parent_bone) continue;
-      SkeletonJoint j;
-      j.name = s.bones[b].name;
-      j.parent = parent_joint;
-      j.offset = parent_bone < 0 ? Eigen::Vector3d::Zero()
-                                 : Eigen::Vector3d(s.bones[parent_bone].direction * s.bones[parent_bone].length);
-      j.channels = {Channel::kZrotation, Channel::kYrotation, Channel::kXrotation};
-      joint_of_bone[b] = clip.AddJoint(j);
-      order.push_back(static_cast<int>(b));
-      visit(static_cast<int>(b), joint_of_bone[b]);
-    }
+  struct Visit {
+    int bone, depth;  // bone -1: the root
   };
-  visit(-1, 0);
+  std::vector<Visit> stack = {{-1, 1}};
+  while (!stack.empty()) {
+    const Visit v = stack.back();
+    stack.pop_back();
+    const std::vector<int>& kids = children[v.bone + 1];
+    for (auto it = kids.rbegin(); it != kids.rend(); ++it) stack.push_back({*it, v.depth + 1});
+    if (v.bone < 0) continue;
+    const AsfBone& bone = s.bones[v.bone];
+    if (v.depth > kMaxJointDepth) {
+      Fail(asf_name, bone.line, "hierarchy", "bones nested more than " + std::to_string(kMaxJointDepth) + " deep (no skeleton of a body is; a damaged file?)");
+    }
+    SkeletonJoint j;
+    j.name = bone.name;
+    j.parent = bone.parent < 0 ? 0 : joint_of_bone[bone.parent];
+    j.offset = bone.parent < 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(s.bones[bone.parent].direction * s.bones[bone.parent].length);
+    j.channels = {Channel::kZrotation, Channel::kYrotation, Channel::kXrotation};
+    joint_of_bone[v.bone] = clip.AddJoint(j);
+    order.push_back(v.bone);
+  }
+  std::vector<bool> has_child(clip.joints.size(), false);
+  for (const SkeletonJoint& j : clip.joints)
+    if (j.parent >= 0) has_child[j.parent] = true;
   for (size_t b = 0; b < s.bones.size(); ++b) {
-    if (joint_of_bone[b] < 0) Fail(asf_name, s.bones[b].line, "hierarchy", "bone '" + s.bones[b].name + "' is not connected to the root");
-    if (clip.Children(joint_of_bone[b]).empty()) {
+    if (joint_of_bone[b] < 0) Fail(asf_name, s.bones[b].line, "hierarchy", "bone '" + Excerpt(s.bones[b].name) + "' is not connected to the root");
+    if (!has_child[joint_of_bone[b]]) {
       clip.joints[joint_of_bone[b]].has_end_site = true;
       clip.joints[joint_of_bone[b]].end_site = s.bones[b].direction * s.bones[b].length;
     }
@@ -314,7 +327,7 @@ MotionClip ParseAsfAmc(std::string_view asf_text, const std::string& asf_name, s
     }
     if (frame.empty()) Fail(amc_name, line, "frame number", "bone values before the first frame number");
     const std::string bone(t[0]);
-    const std::string field = "frame " + std::to_string(expected_number) + "." + bone;
+    const std::string field = "frame " + std::to_string(expected_number) + "." + Excerpt(bone);
     std::vector<double> v;
     for (size_t k = 1; k < t.size(); ++k) v.push_back(Num(t[k], amc_name, line, field));
     if (bone == "root") {

@@ -23,7 +23,7 @@ class BvhParser {
     while (true) {
       if (!tok_.Next(&t)) Fail(tok_.last_token_line(), "MOTION", "unexpected end of file: no MOTION section (truncated?)");
       if (EqualsIgnoreCase(t.text, "ROOT")) {
-        ParseJoint(-1, t.line);
+        ParseJoint(-1, t.line, 1);
         seen_root = true;
       } else if (EqualsIgnoreCase(t.text, "MOTION")) {
         if (!seen_root) Fail(t.line, "ROOT", "no ROOT joint before MOTION");
@@ -37,7 +37,8 @@ class BvhParser {
   }
 
  private:
-  static std::string S(const Token& t) { return std::string(t.text); }
+  // A token as an error quotes it (a damaged file's "token" can be megabytes long).
+  static std::string S(const Token& t) { return Excerpt(t.text); }
 
   [[noreturn]] void Fail(int line, const std::string& field, const std::string& msg) const {
     ThrowInputError(file_, line, field, msg);
@@ -61,14 +62,18 @@ class BvhParser {
     if (t.text != word) Fail(t.line, field, "expected '" + std::string(word) + "', found '" + S(t) + "'");
   }
 
-  // After ROOT or JOINT: the name is the rest of the line (names may contain spaces).
-  void ParseJoint(int parent, int line) {
+  // After ROOT or JOINT: the name is the rest of the line (names may contain spaces). `depth` is
+  // the joint's nesting (a root is 1), bounded so that the recursion is.
+  void ParseJoint(int parent, int line, int depth) {
     SkeletonJoint joint;
     joint.parent = parent;
     joint.name = std::string(tok_.RestOfLine());
     if (joint.name.empty()) Fail(line, "JOINT", "joint without a name");
-    if (clip_.FindJoint(joint.name) >= 0) Fail(line, joint.name, "joint name used twice");
-    const std::string field = joint.name;
+    if (depth > kMaxJointDepth) {
+      Fail(line, Excerpt(joint.name), "joints nested more than " + std::to_string(kMaxJointDepth) + " deep (no skeleton of a body is; a damaged file?)");
+    }
+    if (clip_.FindJoint(joint.name) >= 0) Fail(line, Excerpt(joint.name), "joint name used twice");
+    const std::string field = Excerpt(joint.name);
     Expect("{", field);
     const int index = clip_.AddJoint(joint);
     bool seen_offset = false, seen_channels = false;
@@ -87,7 +92,7 @@ class BvhParser {
         seen_channels = true;
         ParseChannels(index, field);
       } else if (EqualsIgnoreCase(t.text, "JOINT")) {
-        ParseJoint(index, t.line);
+        ParseJoint(index, t.line, depth + 1);
       } else if (EqualsIgnoreCase(t.text, "End")) {
         Token site;
         if (!tok_.Next(&site) || !EqualsIgnoreCase(site.text, "Site")) Fail(t.line, field, "expected 'End Site'");
@@ -172,10 +177,10 @@ class BvhParser {
         const NumberStatus st = ParseNumber(values[c], &frame[c]);
         if (st != NumberStatus::kOk) {
           const auto [jn, ci] = owner[c];
-          const std::string ch = clip_.joints[jn].name + "." + ChannelName(clip_.joints[jn].channels[ci]);
+          const std::string ch = Excerpt(clip_.joints[jn].name) + "." + ChannelName(clip_.joints[jn].channels[ci]);
           Fail(this_line, "frame " + std::to_string(f) + ", channel " + ch,
-               st == NumberStatus::kNotFinite ? "'" + std::string(values[c]) + "' is not a finite number"
-                                              : "expected a number, found '" + std::string(values[c]) + "'");
+               st == NumberStatus::kNotFinite ? "'" + Excerpt(values[c]) + "' is not a finite number"
+                                              : "expected a number, found '" + Excerpt(values[c]) + "'");
         }
       }
       clip_.frames.push_back(std::move(frame));

@@ -1,6 +1,9 @@
 #include "mmt/motion/model_clip.h"
 
+#include <cmath>
+
 #include "mmt/core/error.h"
+#include "mmt/core/text.h"
 
 namespace mmt::motion {
 namespace {
@@ -21,8 +24,10 @@ const char* ModelJointName(int part) { return body::PartName(part); }
 MotionClip ModelMotionToClip(const body::BodyModel& model, const std::vector<body::Pose>& poses,
                              double frame_time_s, const ModelClipOptions& options) {
   using namespace body;
-  if (!(options.units_per_metre > 0)) throw Error("ModelMotionToClip: units_per_metre must be positive");
-  if (!(frame_time_s > 0)) throw Error("ModelMotionToClip: frame time must be positive");
+  if (!(options.units_per_metre > 0) || !std::isfinite(options.units_per_metre)) {
+    throw Error("the BVH's length unit (units per metre) must be a positive number, not " + FormatDouble(options.units_per_metre));
+  }
+  if (!(frame_time_s > 0) || !std::isfinite(frame_time_s)) throw Error("the BVH's frame time must be a positive number of seconds, not " + FormatDouble(frame_time_s));
   const Eigen::Matrix3d s = FileFromWorld(options);
   const double u = options.units_per_metre;
 
@@ -60,6 +65,19 @@ MotionClip ModelMotionToClip(const body::BodyModel& model, const std::vector<bod
       sj.end_site = u * (s * (model.sites[end_site].point_in_rest - model.joint_in_rest[j]));
     }
     joint_of_part[p] = clip.AddJoint(sj);
+  }
+  // The head, rigid with the torso: a neck joint that never turns, its End Site at the top of the
+  // head, so that the armature reads as a person (and measures the subject's height) in Blender.
+  const int neck = model.FindSite("neck"), head_top = model.FindSite("head_top");
+  if (neck >= 0 && head_top >= 0) {
+    SkeletonJoint sj;
+    sj.name = kNeckJointName;
+    sj.parent = joint_of_part[kTorso];
+    sj.offset = u * (s * (model.sites[neck].point_in_rest - model.root_in_rest));
+    sj.channels = {Channel::kZrotation, Channel::kXrotation, Channel::kYrotation};
+    sj.has_end_site = true;
+    sj.end_site = u * (s * (model.sites[head_top].point_in_rest - model.sites[neck].point_in_rest));
+    clip.AddJoint(sj);
   }
 
   clip.frames.reserve(poses.size());

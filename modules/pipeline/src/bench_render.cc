@@ -41,9 +41,16 @@ double MaskedSsim(const Image8& a, const Image8& b, const Image8& mask) {
   };
   const cv::Mat mx = blur(x), my = blur(y);
   const cv::Mat sxx = blur(x.mul(x)) - mx.mul(mx), syy = blur(y.mul(y)) - my.mul(my), sxy = blur(x.mul(y)) - mx.mul(my);
-  cv::Mat num = (2 * mx.mul(my) + c1).mul(2 * sxy + c2), den = (mx.mul(mx) + my.mul(my) + c1).mul(sxx + syy + c2);
+  // The constants go into every channel (cv::Scalar::all): OpenCV adds a plain number to the first
+  // channel only (and warns that this may change), which left green and blue without them.
+  const cv::Scalar C1 = cv::Scalar::all(c1), C2 = cv::Scalar::all(c2);
+  cv::Mat a1, a2, b1, b2;
+  cv::add(cv::Mat(2 * mx.mul(my)), C1, a1);
+  cv::add(cv::Mat(2 * sxy), C2, a2);
+  cv::add(cv::Mat(mx.mul(mx) + my.mul(my)), C1, b1);
+  cv::add(cv::Mat(sxx + syy), C2, b2);
   cv::Mat s;
-  cv::divide(num, den, s);
+  cv::divide(a1.mul(a2), b1.mul(b2), s);
   double sum = 0;
   long long n = 0;
   for (int yy = 0; yy < mask.height; ++yy)

@@ -120,9 +120,7 @@ DemoResult RunDemo(const DemoOptions& in) {
     for (const synth::SubjectSpec& s : scene.subjects) {
       char cam[16];
       std::snprintf(cam, sizeof(cam), "cam%02d", k);
-      cv::Mat img = cv::imread(capture::ColorPath(so.out / s.name, first.name, cam, 0).string());
-      if (img.empty()) throw Error("demo: missing rendered image of " + s.name);
-      img = MiddleHalf(img);
+      cv::Mat img = MiddleHalf(ReadBgr(capture::ColorPath(so.out / s.name, first.name, cam, 0)));
       cv::putText(img, s.name + " " + cam, cv::Point(6, 18), cv::FONT_HERSHEY_SIMPLEX, 0.25 + 0.35 * img.cols / 320.0,
                   cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
       tiles.push_back(img);
@@ -145,10 +143,8 @@ DemoResult RunDemo(const DemoOptions& in) {
   {
     viz::VideoWriter video(o.out_dir / (shown.name + "_cam00.mp4"), scene.rig.width, scene.rig.height, scene.fps);
     for (int f = 0; f < shown.frames; ++f) {
-      cv::Mat bgr = cv::imread(capture::ColorPath(cap0, shown.name, "cam00", f).string()), rgb;
-      cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-      viz::RgbImage frame{rgb.cols, rgb.rows, std::vector<uint8_t>(rgb.data, rgb.data + rgb.total() * 3)};
-      video.Add(frame);
+      const Image8 rgb = capture::ReadColorImage(capture::ColorPath(cap0, shown.name, "cam00", f));
+      video.Add(viz::RgbImage{rgb.width, rgb.height, rgb.data});
     }
     video.Close();
     rep.SetConfig("video_codec", std::string(video.codec()));

@@ -10,6 +10,7 @@
 #include "mmt/body/model_io.h"
 #include "mmt/capture/capture_folder.h"
 #include "mmt/capture/layout.h"
+#include "mmt/capture/png.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
 #include "mmt/core/finite.h"
@@ -243,6 +244,7 @@ capture::Camera VirtualCamera(const std::string& spec, const capture::Rig& rig, 
 
 RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   if (o.out.empty()) throw Error("render: --out is needed");
+  o.render.Check();
   const fs::path mesh_ply = o.truth ? capture::TruthDir(o.capture) / "subject.ply" : o.model_dir / "mesh.ply";
   const fs::path model_yaml = o.truth ? capture::TruthDir(o.capture) / "model.yaml" : o.model_dir / "model.yaml";
   const capture::CaptureFolder source_capture(o.capture);
@@ -254,7 +256,8 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   if (target.empty()) throw InputError(o.motion.string(), 0, "", "no frames");
   CheckAllFinite(target, "render: " + o.motion.string(), "frame");
   const int frames = o.max_frames > 0 ? std::min<int>(o.max_frames, static_cast<int>(target.size())) : static_cast<int>(target.size());
-  VirtualCamera(o.camera, source_capture.rig(), Eigen::Vector3d::Zero(), 0, frames);  // a bad --camera is named before anything is written
+  // A bad --camera is named before anything is written; its size is the frames'.
+  const capture::Camera first_camera = VirtualCamera(o.camera, source_capture.rig(), Eigen::Vector3d::Zero(), 0, frames);
   // Frames a killed (or earlier) run of the same settings completed are kept; the sources and the
   // renderer's depth maps are made only when a frame is left to render.
   const fs::path record = o.out / "record";
@@ -262,11 +265,13 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   const std::vector<fs::path> outputs = {o.out / "frames", o.out / "holes", o.out / "provenance", o.out / "parts", o.out / "truth",
                                          o.out / "video.mp4", o.out / "render.json", o.out / "cameras.yaml", record};
   ResumeOrStartOver(o.out / "resume.txt", RenderStamp(o, mesh_ply, model_yaml, frames), outputs);
+  // A frame is kept when its record and every image of it are there whole (capture/png.h).
   auto complete = [&](int i, FrameRecord* rec) {
     if (!ReadFrameRecord(record / (Frame6(i) + ".json"), rec)) return false;
+    auto whole = [&](const char* sub) { return capture::PngIsComplete(o.out / sub / (Frame6(i) + ".png"), first_camera.width, first_camera.height); };
     for (const char* sub : {"frames", "holes", "provenance", "parts"})
-      if (!fs::exists(o.out / sub / (Frame6(i) + ".png"))) return false;
-    return rec->psnr < 0 || fs::exists(o.out / "truth" / (Frame6(i) + ".png"));
+      if (!whole(sub)) return false;
+    return rec->psnr < 0 || whole("truth");
   };
   std::vector<FrameRecord> records(frames);
   std::vector<bool> done(frames);

@@ -22,6 +22,7 @@
 #include "mmt/motion/retarget.h"
 #include "mmt/pipeline/render_job.h"
 #include "mmt/viz/chart.h"
+#include "mmt/viz/display.h"
 #include "mmt/viz/video.h"
 #include "pictures.h"
 
@@ -53,6 +54,34 @@ std::array<std::vector<double>, 2> FootTravel(const body::BodyModel& m, const st
 
 }  // namespace
 
+// Every input and option a transfer uses, read or checked before it writes anything: a bad camera,
+// a performer's capture that is not there, a missing X display end the run with nothing written.
+void CheckTransferInputs(const TransferOptions& o, int frames) {
+  o.render.Check();
+  const capture::CaptureFolder source(o.capture);
+  const int source_total = source.Sequence(o.sequence).frames;
+  if (source_total < 1) ThrowInputError(o.capture.string(), 0, "sequence", "'" + o.sequence + "' has no frames");
+  LoadArticulatedMesh(o.truth ? capture::TruthDir(o.capture) / "subject.ply" : o.model_dir / "mesh.ply");
+  for (const std::string& spec : o.cameras) VirtualCamera(spec, source.rig(), Eigen::Vector3d::Zero(), 0, frames);
+  if (!o.performer_model.empty()) body::ReadBodyModel(o.performer_model / "model.yaml");
+  if (!o.performance.empty()) {
+    const capture::CaptureFolder perf(o.performance);
+    const int perf_frames = perf.Sequence(o.performance_sequence).frames;
+    bool known = false;
+    std::string names;
+    for (const capture::Camera& c : perf.rig().cameras) {
+      known = known || c.name == o.performance_camera;
+      names += (names.empty() ? "" : ", ") + c.name;
+    }
+    if (!known) ThrowInputError(capture::RigPath(o.performance).string(), 0, "--performance-camera", "no camera '" + o.performance_camera + "' (there are: " + names + ")");
+    if (perf_frames < frames) {
+      ThrowInputError(o.performance.string(), 0, "--performance", "sequence '" + o.performance_sequence + "' has " + std::to_string(perf_frames) +
+                                                                     " frames, the motion " + std::to_string(frames) + " (--frames to render fewer)");
+    }
+  }
+  if (o.charts) viz::RequireDisplay();  // skate.png (or --no-charts)
+}
+
 TransferResult RunTransfer(const TransferOptions& in) {
   TransferOptions o = in;
   if (o.out.empty()) throw Error("transfer: --out is needed");
@@ -60,6 +89,7 @@ TransferResult RunTransfer(const TransferOptions& in) {
   if (o.model_dir.empty() && !o.truth) throw Error("transfer: --model MODELDIR or --truth is needed");
   if (o.motion.empty()) throw Error("transfer: --motion is needed");
   if (!fs::exists(o.motion)) throw InputError(o.motion.string(), 0, "", "missing");
+  if (o.max_frames < 0) throw Error("transfer: --frames must be 0 (all) or more");
   if (o.performance_sequence.empty()) o.performance_sequence = o.motion.stem().string();
   Timer total, t;
   TransferResult res;
@@ -83,6 +113,7 @@ TransferResult RunTransfer(const TransferOptions& in) {
   if (o.max_frames > 0 && static_cast<int>(direct.size()) > o.max_frames) direct.resize(o.max_frames);
   if (direct.empty()) throw InputError(o.motion.string(), 0, "", "no frames");
   CheckAllFinite(direct, "transfer: " + o.motion.string(), "frame");
+  CheckTransferInputs(o, static_cast<int>(direct.size()));
   fs::create_directories(o.out);  // only once the inputs have been read: bad input leaves no folder behind
   motion::FootContacts contacts;
   if (!o.performer_model.empty()) {
@@ -154,18 +185,12 @@ TransferResult RunTransfer(const TransferOptions& in) {
   const int n_stills = 4;
   const int frames = static_cast<int>(direct.size());
   auto still_frame = [&](int i) { return static_cast<int>(std::lround((frames - 1) * (i + 0.5) / n_stills)); };
-  bool have_performance = !o.performance.empty();
+  const bool have_performance = !o.performance.empty();  // checked above: its sequence has every frame
+  auto performance_frame = [&](int f) { return ReadBgr(capture::ColorPath(o.performance, o.performance_sequence, o.performance_camera, f)); };
   if (have_performance) {
     std::vector<cv::Mat> row;
-    for (int i = 0; i < n_stills; ++i) {
-      cv::Mat img = cv::imread(capture::ColorPath(o.performance, o.performance_sequence, o.performance_camera, still_frame(i)).string());
-      if (img.empty()) {
-        have_performance = false;
-        break;
-      }
-      row.push_back(img);
-    }
-    if (have_performance) stills.push_back(row);
+    for (int i = 0; i < n_stills; ++i) row.push_back(performance_frame(still_frame(i)));
+    stills.push_back(row);
   }
   double psnr_sum = 0;
   int psnr_n = 0;
@@ -197,12 +222,11 @@ TransferResult RunTransfer(const TransferOptions& in) {
     std::unique_ptr<viz::VideoWriter> video;
     std::vector<cv::Mat> row;
     for (int f = 0; f < rr.frames; ++f) {
-      cv::Mat render = cv::imread((ro.out / "frames" / (capture::FrameName(f) + ".png")).string());
-      if (render.empty()) throw Error(ro.out.string() + ": frame " + std::to_string(f) + " missing");
+      cv::Mat render = ReadBgr(ro.out / "frames" / (capture::FrameName(f) + ".png"));
       cv::Mat tile = Label(render.clone(), target.name + " (" + name + ")");
       if (have_performance) {
-        cv::Mat perf = cv::imread(capture::ColorPath(o.performance, o.performance_sequence, o.performance_camera, f).string());
-        if (perf.empty() || perf.size() != render.size()) perf = cv::Mat::zeros(render.size(), render.type());
+        cv::Mat perf = performance_frame(f);
+        if (perf.size() != render.size()) cv::resize(perf, perf, render.size(), 0, 0, cv::INTER_AREA);
         cv::hconcat(Label(perf, "performer " + o.performance_camera), tile, tile);
       }
       if (!video) video = std::make_unique<viz::VideoWriter>(mp4, tile.cols, tile.rows, 1.0 / dt);

@@ -68,7 +68,9 @@ void WritePly(const std::filesystem::path& path, const TriangleMesh& mesh, const
   if (!a.colors.empty()) out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   for (const auto& [k, v] : a.vertex_float) out += "property float " + k + "\n";
   for (const auto& [k, v] : a.vertex_uchar) out += "property uchar " + k + "\n";
-  out += "element face " + std::to_string(nf) + "\nproperty list uchar int vertex_indices\n";
+  // A point cloud (no faces, no face properties) has no face element.
+  const bool faces = nf > 0 || !a.face_uchar.empty();
+  if (faces) out += "element face " + std::to_string(nf) + "\nproperty list uchar int vertex_indices\n";
   for (const auto& [k, v] : a.face_uchar) out += "property uchar " + k + "\n";
   out += "end_header\n";
   out.reserve(out.size() + nv * 40 + nf * 16);

@@ -6,14 +6,11 @@
 
 #include <cerrno>
 #include <cstring>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "mmt/body/model_io.h"
 #include "mmt/capture/layout.h"
+#include "mmt/capture/png.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/resume.h"
 #include "mmt/core/error.h"
@@ -33,33 +30,22 @@ namespace {
 
 enum StreamKey : uint64_t { kKeyNoise = 1, kKeySilhouette, kKeyImbalance, kKeyCalibration, kKeyJitter };
 
-// Fast zlib level; run-length strategy for the mostly flat masks, labels and depth maps.
-void WritePng(const fs::path& path, const cv::Mat& img) {
-  AtomicOutputFile out(path);
-  const std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY,
-                                   img.channels() == 3 ? cv::IMWRITE_PNG_STRATEGY_DEFAULT : cv::IMWRITE_PNG_STRATEGY_RLE};
-  if (!cv::imwrite(out.temp_path().string(), img, params)) throw Error(path.string() + ": PNG write failed");
-  out.Commit();
-}
-
+// The colour images with zlib's default strategy, the mostly flat masks, labels and depth maps
+// with its run-length one (capture/png.h).
 void WriteRgb(const fs::path& path, int w, int h, const std::vector<uint8_t>& rgb) {
-  cv::Mat m(h, w, CV_8UC3, const_cast<uint8_t*>(rgb.data())), bgr;
-  cv::cvtColor(m, bgr, cv::COLOR_RGB2BGR);
-  WritePng(path, bgr);
+  capture::WritePng(path, w, h, 3, rgb.data(), {.run_length = false});
 }
 
-void WriteGray(const fs::path& path, int w, int h, const std::vector<uint8_t>& g) {
-  WritePng(path, cv::Mat(h, w, CV_8UC1, const_cast<uint8_t*>(g.data())));
-}
+void WriteGray(const fs::path& path, int w, int h, const std::vector<uint8_t>& g) { capture::WritePng(path, w, h, 1, g.data()); }
 
 // Depth as 16-bit millimetres, 0 where nothing is seen.
 void WriteDepth(const fs::path& path, int w, int h, const std::vector<float>& depth) {
-  cv::Mat m(h, w, CV_16UC1);
-  for (int i = 0; i < w * h; ++i) {
+  std::vector<uint16_t> mm(depth.size());
+  for (size_t i = 0; i < depth.size(); ++i) {
     const float d = depth[i];
-    m.at<uint16_t>(i / w, i % w) = d > 0 ? static_cast<uint16_t>(std::clamp(std::lround(d * 1000.0f), 1L, 65535L)) : 0;
+    mm[i] = d > 0 ? static_cast<uint16_t>(std::clamp(std::lround(d * 1000.0f), 1L, 65535L)) : 0;
   }
-  WritePng(path, m);
+  capture::WritePng16(path, w, h, mm.data());
 }
 
 fs::path TruthViewPath(const fs::path& capture, const std::string& seq, const std::string& cam, const char* kind, int frame) {
@@ -352,14 +338,17 @@ void WriteSequenceTruth(const SubjectWorld& world, const Scene& scene, const Seq
   }
 }
 
+// Whether every file of a view is on disk whole (a full disk or a kill can leave none cut short
+// under its final name since writes are atomic and checked, but a resumed run verifies what it keeps
+// rather than trusting a name: capture/png.h).
 bool ViewComplete(const Scene& scene, const fs::path& cap, const SequenceSpec& seq, const std::string& cam, int f) {
-  std::error_code ec;
-  auto exists = [&](const fs::path& p) { return fs::exists(p, ec); };
-  if (!exists(capture::ColorPath(cap, seq.name, cam, f)) || !exists(capture::MaskPath(cap, seq.name, cam, f))) return false;
-  if (scene.truth.depth && !exists(TruthViewPath(cap, seq.name, cam, "depth", f))) return false;
-  if (scene.truth.labels && !exists(TruthViewPath(cap, seq.name, cam, "labels", f))) return false;
+  const int w = scene.rig.width, h = scene.rig.height;
+  auto whole = [&](const fs::path& p) { return capture::PngIsComplete(p, w, h); };
+  if (!whole(capture::ColorPath(cap, seq.name, cam, f)) || !whole(capture::MaskPath(cap, seq.name, cam, f))) return false;
+  if (scene.truth.depth && !whole(TruthViewPath(cap, seq.name, cam, "depth", f))) return false;
+  if (scene.truth.labels && !whole(TruthViewPath(cap, seq.name, cam, "labels", f))) return false;
   const bool mask_effects = scene.effects.background || scene.effects.silhouette;
-  if (mask_effects && !exists(TruthViewPath(cap, seq.name, cam, "mask", f))) return false;
+  if (mask_effects && !whole(TruthViewPath(cap, seq.name, cam, "mask", f))) return false;
   return true;
 }
 
@@ -406,10 +395,32 @@ void WriteCaptureInfo(const Scene& scene, const SubjectSpec& spec, const Subject
   WriteFileAtomic(cap / "capture.json", info.dump(2) + "\n");
 }
 
+// Every subject and sequence asked for is one of the scene's: a name typed wrong is an error, not a
+// run that writes nothing and says "wrote".
+void CheckRequested(const Scene& scene, const SynthOptions& o) {
+  auto listed = [](const std::vector<std::string>& names) {
+    std::string s;
+    for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+    return s;
+  };
+  std::vector<std::string> subjects, sequences;
+  for (const SubjectSpec& s : scene.subjects) subjects.push_back(s.name);
+  for (const SequenceSpec& s : scene.sequences) sequences.push_back(s.name);
+  for (const std::string& n : o.subjects)
+    if (std::find(subjects.begin(), subjects.end(), n) == subjects.end()) {
+      ThrowInputError(scene.path.string(), 0, "subjects", "no subject '" + Excerpt(n) + "' (there are: " + listed(subjects) + ")");
+    }
+  for (const std::string& n : o.sequences)
+    if (std::find(sequences.begin(), sequences.end(), n) == sequences.end()) {
+      ThrowInputError(scene.path.string(), 0, "sequences", "no sequence '" + Excerpt(n) + "' (there are: " + listed(sequences) + ")");
+    }
+}
+
 }  // namespace
 
 SynthStats Synthesize(const Scene& scene, const SynthOptions& o) {
   if (o.out.empty()) throw Error("synth: no output folder");
+  CheckRequested(scene, o);
   Timer total;
   SynthStats stats;
   const uint64_t scene_hash = HashString(scene.text);

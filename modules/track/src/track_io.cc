@@ -194,6 +194,7 @@ TrackSummary TrackSequence(const TrackModel& model, const capture::CaptureFolder
                            const TrackOptions& options, int first, int count, const body::Pose* initial) {
   const capture::SequenceInfo& seq = capture.Sequence(sequence);
   if (first < 0 || first >= seq.frames) throw Error("track: first frame " + std::to_string(first) + " is not in " + sequence + " (" + std::to_string(seq.frames) + " frames)");
+  if (count == 0 || count < -1) throw Error("track: --count " + std::to_string(count) + ": no frames to track (a number of frames, or -1: to the end)");
   const int last = count < 0 ? seq.frames : std::min(seq.frames, first + count);
   TrackOptions o = options;
   if (capture.has_volume()) {
@@ -238,7 +239,14 @@ TrackSummary TrackSequence(const TrackModel& model, const capture::CaptureFolder
     const capture::FrameImages images = capture.LoadFrame(sequence, f, color);
     summary.ms_load += t.ElapsedMs();
     double ms_prepare = 0;
-    const auto cues = PrepareCues(capture.rig().cameras, images, o, &ms_prepare);
+    std::shared_ptr<const FrameCues> cues;
+    try {
+      cues = PrepareCues(capture.rig().cameras, images, o, &ms_prepare);
+    } catch (const InputError&) {
+      throw;
+    } catch (const Error& e) {  // which frame's images
+      throw Error(std::string(e.what()) + " (frame " + std::to_string(f) + " of " + sequence + ", " + capture.dir().string() + ")");
+    }
     FrameFit fit = tracker.Track(*cues, f, f == first ? initial : nullptr);
     fit.ms_prepare = ms_prepare;
     summary.ms_prepare += ms_prepare;
@@ -249,6 +257,11 @@ TrackSummary TrackSequence(const TrackModel& model, const capture::CaptureFolder
     if (!o.record_dir.empty()) WriteFileAtomic(o.record_dir / (Frame6(f) + ".json"), FrameToJson(fit).dump() + "\n");
     summary.frames.push_back(fit);
     if (progress) progress->Advance();
+  }
+  // A model that never fit is no motion capture: an error, not a BVH of a metre's error.
+  if (!summary.frames.empty() && summary.lost_frames == static_cast<int>(summary.frames.size())) {
+    throw Error("track: every one of the " + std::to_string(summary.frames.size()) + " frames of " + sequence +
+                " was lost (the model never fit the silhouettes: are the masks, the rig and the model of this capture?)");
   }
   return summary;
 }

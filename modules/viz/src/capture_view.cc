@@ -1,10 +1,7 @@
 #include "mmt/viz/capture_view.h"
 
-#include <fstream>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include "mmt/body/model_io.h"
+#include "mmt/capture/capture_folder.h"
 #include "mmt/capture/layout.h"
 #include "mmt/capture/rig.h"
 #include "mmt/core/error.h"
@@ -14,43 +11,34 @@
 namespace mmt::viz {
 namespace fs = std::filesystem;
 
-namespace {
-
-std::string FirstSequence(const fs::path& capture) {
-  std::vector<std::string> names;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(capture / "sequences", ec)) {
-    if (e.is_directory()) names.push_back(e.path().filename().string());
-  }
-  std::sort(names.begin(), names.end());
-  // Prefer the turntable, which shows the subject standing.
-  for (const auto& n : names) {
-    if (n == "turntable") return n;
-  }
-  return names.empty() ? std::string() : names.front();
-}
-
-}  // namespace
-
 CaptureView BuildCaptureView(const CaptureViewOptions& o) {
   CaptureView v;
-  const capture::Rig rig = capture::ReadRig(capture::RigPath(o.capture));
-  const std::string seq = o.sequence.empty() ? FirstSequence(o.capture) : o.sequence;
+  // The capture folder read as every stage reads it: a sequence or frame it does not have is an
+  // error naming what there is, not an empty view.
+  const capture::CaptureFolder cap(o.capture);
+  const capture::Rig& rig = cap.rig();
+  std::string seq = o.sequence;
+  if (seq.empty() && !cap.sequences().empty()) {
+    seq = cap.sequences().front().name;
+    for (const auto& s : cap.sequences())
+      if (s.name == "turntable") seq = s.name;  // the subject standing
+  }
+  if (!seq.empty()) {
+    const int frames = cap.Sequence(seq).frames;
+    if (o.frame < 0 || o.frame >= frames) {
+      ThrowInputError(o.capture.string(), 0, "--frame", std::to_string(o.frame) + " is not a frame of '" + seq + "', which has " + std::to_string(frames));
+    }
+  } else if (o.frame != 0) {
+    ThrowInputError(o.capture.string(), 0, "--frame", "the capture has no sequences");
+  }
   v.title = o.capture.filename().string() + (seq.empty() ? "" : " " + seq) + " frame " + std::to_string(o.frame);
   AddFloorGrid(4.0, 0.5, &v.scene);
   AddRig(rig, o.image_depth_m, &v.scene);
 
   if (o.images && !seq.empty()) {
     for (const capture::Camera& cam : rig.cameras) {
-      const fs::path p = capture::ColorPath(o.capture, seq, cam.name, o.frame);
-      std::error_code ec;
-      if (!fs::exists(p, ec)) continue;
-      cv::Mat bgr = cv::imread(p.string(), cv::IMREAD_COLOR);
-      if (bgr.empty()) ThrowInputError(p.string(), 0, "", "cannot be read as an image");
-      cv::Mat rgb;
-      cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-      std::vector<uint8_t> px(rgb.data, rgb.data + rgb.total() * 3);
-      v.scene.images.push_back(CameraImageQuad(cam, o.image_depth_m, rgb.cols, rgb.rows, std::move(px)));
+      Image8 rgb = capture::ReadColorImage(capture::ColorPath(o.capture, seq, cam.name, o.frame));
+      v.scene.images.push_back(CameraImageQuad(cam, o.image_depth_m, rgb.width, rgb.height, std::move(rgb.data)));
     }
   }
 

@@ -7,7 +7,6 @@
 #include <vtkContextView.h>
 #include <vtkDoubleArray.h>
 #include <vtkNew.h>
-#include <vtkPNGWriter.h>
 #include <vtkPen.h>
 #include <vtkPlot.h>
 #include <vtkPlotPoints.h>
@@ -15,19 +14,16 @@
 #include <vtkRenderer.h>
 #include <vtkTable.h>
 #include <vtkTextProperty.h>
-#include <vtkWindowToImageFilter.h>
 
-#include <cstdlib>
-
-#include "mmt/core/atomic_file.h"
+#include "grab.h"
+#include "mmt/viz/display.h"
 #include "mmt/core/error.h"
 #include "mmt/core/gl_leak_scope.h"
 
 namespace mmt::viz {
 
 void RenderChart(const ChartSpec& spec, int width, int height, const std::filesystem::path& png) {
-  const char* display = std::getenv("DISPLAY");
-  if (!display || !*display) throw Error("VTK charts need an X display: run under `xvfb-run -a` (package xvfb)");
+  RequireDisplay();
   vtkNew<vtkContextView> view;
   view->GetRenderer()->SetBackground(1, 1, 1);
   view->GetRenderWindow()->SetOffScreenRendering(1);
@@ -67,15 +63,7 @@ void RenderChart(const ChartSpec& spec, int width, int height, const std::filesy
   }
   MMT_GL_ALLOCATIONS_NOT_LEAK_CHECKED();
   view->GetRenderWindow()->Render();
-  vtkNew<vtkWindowToImageFilter> grab;
-  grab->SetInput(view->GetRenderWindow());
-  grab->Update();
-  AtomicOutputFile out(png);
-  vtkNew<vtkPNGWriter> writer;
-  writer->SetFileName(out.temp_path().c_str());
-  writer->SetInputConnection(grab->GetOutputPort());
-  writer->Write();
-  out.Commit();
+  WritePng(GrabWindow(view->GetRenderWindow()), png);
 }
 
 }  // namespace mmt::viz

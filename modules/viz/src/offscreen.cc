@@ -8,7 +8,6 @@
 #include <vtkGlyph3D.h>
 #include <vtkImageData.h>
 #include <vtkNew.h>
-#include <vtkPNGWriter.h>
 #include <vtkPlaneSource.h>
 #include <vtkRenderWindowInteractor.h>
 #include <vtkInteractorStyleTrackballCamera.h>
@@ -31,7 +30,9 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "mmt/core/atomic_file.h"
+#include "grab.h"
+#include "mmt/viz/display.h"
+#include "mmt/capture/png.h"
 #include "mmt/core/error.h"
 #include "mmt/core/gl_leak_scope.h"
 
@@ -178,13 +179,6 @@ void Populate(vtkRenderer* r, const Scene& scene, const ViewCamera& cam) {
   r->ResetCameraClippingRange();
 }
 
-void RequireDisplay() {
-  const char* display = std::getenv("DISPLAY");
-  if (!display || !*display) {
-    throw Error("VTK rendering needs an X display: run under `xvfb-run -a` (package xvfb)");
-  }
-}
-
 }  // namespace
 
 // A window with a trackball interactor showing `scene`.
@@ -257,8 +251,12 @@ RgbImage OffscreenRenderer::Render(const Scene& scene, const ViewCamera& cam) {
   MMT_GL_ALLOCATIONS_NOT_LEAK_CHECKED();
   impl_->window->Render();
 
+  return GrabWindow(impl_->window);
+}
+
+RgbImage GrabWindow(vtkRenderWindow* window) {
   vtkNew<vtkWindowToImageFilter> grab;
-  grab->SetInput(impl_->window);
+  grab->SetInput(window);
   grab->SetInputBufferTypeToRGB();
   grab->ReadFrontBufferOff();
   grab->Update();
@@ -284,21 +282,7 @@ void WritePng(const RgbImage& image, const std::filesystem::path& path) {
   if (image.width < 1 || image.height < 1 || image.pixels.size() != static_cast<size_t>(image.width) * image.height * 3) {
     throw Error(path.string() + ": image to write has an inconsistent size");
   }
-  vtkNew<vtkImageData> img;
-  img->SetDimensions(image.width, image.height, 1);
-  img->AllocateScalars(VTK_UNSIGNED_CHAR, 3);
-  auto* dst = static_cast<unsigned char*>(img->GetScalarPointer());
-  const size_t row = static_cast<size_t>(image.width) * 3;
-  for (int y = 0; y < image.height; ++y) {
-    std::memcpy(dst + y * row, image.pixels.data() + (image.height - 1 - y) * row, row);
-  }
-  AtomicOutputFile out(path);
-  vtkNew<vtkPNGWriter> writer;
-  writer->SetFileName(out.temp_path().c_str());
-  writer->SetInputData(img);
-  writer->Write();
-  if (writer->GetErrorCode() != 0) throw Error(path.string() + ": PNG write failed");
-  out.Commit();
+  capture::WritePng(path, image.width, image.height, 3, image.pixels.data());
 }
 
 void RenderSnapshot(const Scene& scene, const ViewCamera& camera, int width, int height,

@@ -50,6 +50,17 @@ void VideoWriter::Close() {
   if (impl_->closed) return;
   impl_->writer.release();
   impl_->closed = true;
+  // FFmpeg reports a failed write (a full disk) only in its log, and OpenCV not at all: the file is
+  // whole when it opens and its container counts every frame (the index is written last).
+  const std::string& temp = impl_->out->temp_path().string();
+  cv::VideoCapture check(temp, cv::CAP_FFMPEG);
+  const double counted = check.isOpened() ? check.get(cv::CAP_PROP_FRAME_COUNT) : -1.0;
+  check.release();
+  if (counted != impl_->frames) {
+    throw Error(impl_->out->path().string() + ": the video was not written whole (" + std::to_string(impl_->frames) + " frames given, " +
+                (counted < 0 ? std::string("the file does not open") : std::to_string(static_cast<long long>(counted)) + " in the file") +
+                "; is the disk full?)");
+  }
   impl_->out->Commit();
 }
 

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mmt/capture/rig.h"
@@ -15,6 +16,21 @@ struct SequenceInfo {
   std::string name;
   int frames = 0;
 };
+
+// What capture.json says (docs/formats.md): the sequences and their frame counts, and optionally
+// who was captured, the frame rate, the box the subject stays in and the number of cameras.
+struct CaptureInfo {
+  std::vector<SequenceInfo> sequences;
+  std::string subject;  // empty when not given
+  double fps = 30.0;
+  bool has_volume = false;
+  Eigen::Vector3d volume_min = Eigen::Vector3d::Zero(), volume_max = Eigen::Vector3d::Zero();
+  int cameras = 0;  // 0 when not given
+};
+
+// Parses capture.json's text; throws InputError naming `file`, the line (for text that is not
+// JSON: a truncated file is named as such) and the field.
+CaptureInfo ParseCaptureInfo(std::string_view text, const std::string& file);
 
 // One frame seen by every camera.
 struct FrameImages {
@@ -57,6 +73,15 @@ class CaptureFolder {
   std::string subject_;
   Eigen::Vector3d volume_min_ = Eigen::Vector3d::Zero(), volume_max_ = Eigen::Vector3d::Zero();
 };
+
+// "CAPTURE/SEQ", as --source and --performance take a capture folder and one of its sequences.
+// Throws InputError in the user's terms: a capture folder given without a sequence (its sequences
+// listed), a path whose folder holds no capture.
+struct CaptureSequence {
+  std::filesystem::path capture;
+  std::string sequence;
+};
+CaptureSequence ParseCaptureSequence(const std::string& spec, const std::string& option);
 
 // A model (its name, from `model_file`'s "name") must be of the subject the capture holds: throws an
 // InputError naming model_file and the field otherwise. An empty name or "unnamed" (a hand-made model) passes.

@@ -61,6 +61,11 @@ std::vector<std::string_view> SplitLines(std::string_view text);
 bool EqualsIgnoreCase(std::string_view a, std::string_view b);
 std::string ToLower(std::string_view s);
 
+// Outside text as an error message quotes it: at most `max_chars` characters of it ("..." and the
+// full length after a longer one), bytes that are not printable ASCII as \xNN, so that a 10 MB
+// line or a binary file gives a one-line message.
+std::string Excerpt(std::string_view text, size_t max_chars = 40);
+
 // Shortest decimal text that reads back as exactly the same double.
 std::string FormatDouble(double value);
 

@@ -1,5 +1,6 @@
 #pragma once
-// Hull outputs as PCL clouds in PLY: surface voxels (x y z, rgb, normals) and CSPs (x y z, rgb).
+// Hull outputs as PLY point clouds (raster::WritePly): surface voxels (x y z, nx ny nz, red green
+// blue) and CSPs (x y z, red green blue).
 
 #include <filesystem>
 #include <vector>

@@ -77,6 +77,10 @@ struct RenderOptions {
   // 2 and 3 at the sample's point; steps 2-4 of its own only when none of them sees it): about
   // twice the frame's time.
   bool supersample = false;
+
+  // Throws mmt::Error naming the first setting out of its range (n at least 1, ...): called
+  // before a job writes anything.
+  void Check() const;
 };
 
 struct StepTimes {

@@ -20,6 +20,11 @@ bool ParseChannelName(std::string_view name, Channel* c);
 inline bool IsRotation(Channel c) { return c >= Channel::kXrotation; }
 inline int ChannelAxis(Channel c) { return static_cast<int>(c) % 3; }
 
+// The deepest joint nesting a motion file may have (a root is at depth 1). Human skeletons are a few
+// dozen joints deep at most (CMU's are 9): the readers refuse deeper files in one line, so nothing
+// that walks a skeleton can run out of stack.
+constexpr int kMaxJointDepth = 256;
+
 struct SkeletonJoint {
   std::string name;
   int parent = -1;  // index into MotionClip::joints; -1 for a root

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# libFuzzer on every reader of outside input: BVH, ASF/AMC, rig YAML, scene YAML, PLY, model.yaml.
+# libFuzzer on every reader of outside input: BVH, ASF/AMC, rig YAML, scene YAML, PLY, model.yaml,
+# capture.json, PNG masks (as the hull reads them), bench records (render.json, transfer.json).
 #   scripts/fuzz.sh [seconds per harness, default 60] [harness ...]
 # Builds build/fuzz with clang (-DMMT_FUZZ=ON: coverage, AddressSanitizer, UBSan), seeds each
 # corpus from tests/fuzz/corpus/<harness>/, the project's scenes and ../shared/realdata (when
@@ -12,7 +13,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
 harnesses=("$@")
-if [[ ${#harnesses[@]} -eq 0 ]]; then harnesses=(bvh asf_amc rig scene ply model_yaml); fi
+if [[ ${#harnesses[@]} -eq 0 ]]; then harnesses=(bvh asf_amc rig scene ply model_yaml capture_json png_mask report); fi
 scripts/setup.sh --deps-only
 build=build/fuzz
 launcher=()

@@ -93,4 +93,4 @@ endif()
 # The inputs the fuzz harnesses once crashed on (tests/fuzz/regressions/), replayed by the same code.
 mmt_add_test(NAME fuzz_regressions
   SOURCES fuzz/regressions_test.cc
-  DEPS mmt::motion mmt::capture mmt::synth mmt::raster mmt::body)
+  DEPS mmt::motion mmt::capture mmt::synth mmt::raster mmt::body mmt::hull)

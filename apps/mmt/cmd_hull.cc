@@ -14,6 +14,7 @@
 #include "mmt/hull/coverage.h"
 #include "mmt/hull/csp.h"
 #include "mmt/hull/hull_io.h"
+#include "mmt/viz/display.h"
 #include "mmt/viz/hull_view.h"
 #include "mmt/viz/offscreen.h"
 
@@ -67,6 +68,13 @@ void AddHullCommand(CLI::App& app) {
   c->add_option("--json", a->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   c->callback([a] {
     const capture::CaptureFolder cap(a->capture);
+    // Every option checked before anything is written.
+    if (!a->snapshot.empty()) {
+      if (a->snapshot_camera < 0 || a->snapshot_camera >= cap.rig().size()) {
+        throw Error("--snapshot-camera: " + std::to_string(a->snapshot_camera) + " is not a camera of the rig (0.." + std::to_string(cap.rig().size() - 1) + ")");
+      }
+      viz::RequireDisplay();
+    }
     Timer t;
     const capture::FrameImages frame = cap.LoadFrame(a->sequence, a->frame, true);
     const double load_ms = t.ElapsedMs();
@@ -144,9 +152,6 @@ void AddHullCommand(CLI::App& app) {
       Wrote(a->coverage);
     }
     if (!a->snapshot.empty()) {
-      if (a->snapshot_camera < 0 || a->snapshot_camera >= cap.rig().size()) {
-        throw Error("--snapshot-camera: " + std::to_string(a->snapshot_camera) + " is not a camera of the rig (0.." + std::to_string(cap.rig().size() - 1) + ")");
-      }
       const viz::HullView view = viz::BuildHullView(grid, a->snapshot_colors ? &surface : nullptr, cap.rig(), a->snapshot_camera);
       viz::RenderSnapshot(view.scene, view.camera, 900, 700, a->snapshot);
       Wrote(a->snapshot);

@@ -22,9 +22,9 @@ struct MeshArgs {
 void RunMesh(const MeshArgs& a) {
   const std::string out = a.out.empty() ? (std::filesystem::path(a.model) / "mesh.ply").string() : a.out;
   const mesh::SurfaceReport rep = pipeline::MeshModelFolder(a.model, a.options, out);
-  std::printf("mesh: %d vertices, %d faces (marching cubes %d faces); closed 2-manifold %s, self-intersections %d, "
+  std::printf("mesh: %d vertices, %d faces (marching cubes %d faces, %d specks dropped); closed 2-manifold %s, self-intersections %d, "
               "triangles with angles >= 20 deg %.3f; %.0f ms (marching %.0f, collapse %.0f, remesh %.0f, smooth %.0f, checks %.0f)\n",
-              rep.vertices, rep.faces, rep.mc_faces, rep.closed_manifold ? "yes" : "NO", rep.self_intersections,
+              rep.vertices, rep.faces, rep.mc_faces, rep.components_removed, rep.closed_manifold ? "yes" : "NO", rep.self_intersections,
               rep.min_angle_ok_fraction, rep.MsTotal(), rep.ms_marching, rep.ms_collapse, rep.ms_remesh, rep.ms_smooth, rep.ms_checks);
   Wrote(out);
   if (!a.json.empty()) {
@@ -38,6 +38,7 @@ void RunMesh(const MeshArgs& a) {
     r.SetMetric("self_intersections", rep.self_intersections);
     r.SetMetric("min_angle_ok_fraction", rep.min_angle_ok_fraction);
     r.SetMetric("faces", rep.faces);
+    r.SetMetric("components_removed", rep.components_removed);
     r.SetMetric("ms_total", rep.MsTotal());
     r.SetTiming("marching", rep.ms_marching);
     r.SetTiming("collapse", rep.ms_collapse);

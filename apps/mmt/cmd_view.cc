@@ -18,7 +18,7 @@
 #include "mmt/core/progress.h"
 #include "mmt/core/text.h"
 #include "mmt/raster/mesh_io.h"
-#include <nlohmann/json.hpp>
+#include "mmt/core/report.h"
 #include "mmt/viz/capture_view.h"
 #include "mmt/viz/hull_view.h"
 #include "mmt/viz/offscreen.h"
@@ -83,7 +83,7 @@ viz::HullView BuildMeshViewFromFiles(const MeshViewArgs& a, std::string* title) 
 struct RenderFolder {
   fs::path dir;
   int frames = 0, source_frames = 1;
-  nlohmann::json metrics;
+  BenchReport report;  // render.json
   // For the mesh from each frame's virtual camera (when cameras.yaml and the inputs are there).
   capture::Rig cameras;
   std::optional<ibr::ArticulatedMesh> mesh;
@@ -94,24 +94,25 @@ struct RenderFolder {
 RenderFolder OpenRenderFolder(const fs::path& dir) {
   RenderFolder rf;
   rf.dir = dir;
-  const auto j = nlohmann::json::parse(ReadTextFile(dir / "render.json"));
-  if (!j.contains("metrics") || !j["metrics"].contains("frames")) throw InputError((dir / "render.json").string(), 0, "metrics.frames", "missing");
-  rf.frames = static_cast<int>(j["metrics"]["frames"].get<double>());
-  rf.source_frames = j.contains("config") && j["config"].contains("source_frames") ? std::max(1, j["config"]["source_frames"].get<int>()) : 1;
-  rf.metrics = j["metrics"];
+  rf.report = ReadReport(dir / "render.json");
+  const double frames = rf.report.Metric("frames");
+  if (!(frames >= 1 && frames <= 1e7)) throw InputError((dir / "render.json").string(), 0, "metrics.frames", "missing, or not a number of frames");
+  rf.frames = static_cast<int>(frames);
+  if (const ConfigValue* j = rf.report.Config("source_frames"); j && std::holds_alternative<int64_t>(*j)) {
+    rf.source_frames = static_cast<int>(std::clamp<int64_t>(std::get<int64_t>(*j), 1, 100000));
+  }
   // The mesh in each frame's pose: render.json names the model ("truth": the capture's) and the
   // motion, cameras.yaml the virtual cameras.
-  const auto& cfg = j.contains("config") ? j["config"] : nlohmann::json::object();
-  if (fs::exists(dir / "cameras.yaml") && cfg.contains("model") && cfg.contains("motion")) {
-    const std::string model = cfg["model"].get<std::string>();
-    const fs::path capture = fs::path(j.value("scene", std::string())).parent_path();
+  const std::string model = rf.report.ConfigText("model"), motion = rf.report.ConfigText("motion");
+  if (fs::exists(dir / "cameras.yaml") && !model.empty() && !motion.empty()) {
+    const fs::path capture = fs::path(rf.report.scene).parent_path();
     const fs::path mdir = model == "truth" ? capture::TruthDir(capture) : fs::path(model);
     const fs::path ply = model == "truth" ? mdir / "subject.ply" : mdir / "mesh.ply";
-    if (fs::exists(ply) && fs::exists(mdir / "model.yaml") && fs::exists(cfg["motion"].get<std::string>())) {
+    if (fs::exists(ply) && fs::exists(mdir / "model.yaml") && fs::exists(motion)) {
       rf.cameras = capture::ReadRig(dir / "cameras.yaml");
       rf.model = body::ReadBodyModel(mdir / "model.yaml");
       rf.mesh = pipeline::LoadArticulatedMesh(ply);
-      rf.poses = motion::RetargetToModel(motion::LoadMotion(cfg["motion"].get<std::string>()), rf.model);
+      rf.poses = motion::RetargetToModel(motion::LoadMotion(motion), rf.model);
     }
   }
   return rf;
@@ -219,9 +220,9 @@ viz::Scene RenderFrameScene(const RenderFolder& rf, int frame, const std::vector
     else if (on_body) for (int c = 0; c < 3; ++c) hole_rgb.data[3 * p + c] = 90;
   }
   std::string psnr;
-  if (rf.metrics.contains("psnr_db.frame" + std::to_string(frame))) {
+  if (const double db = rf.report.Metric("psnr_db.frame" + std::to_string(frame)); !std::isnan(db)) {
     char b[48];
-    std::snprintf(b, sizeof(b), ", PSNR %.2f dB", rf.metrics["psnr_db.frame" + std::to_string(frame)].get<double>());
+    std::snprintf(b, sizeof(b), ", PSNR %.2f dB", db);
     psnr = b;
   }
   char line[256];

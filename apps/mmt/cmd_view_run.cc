@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "mmt/core/report.h"
 #include "mmt/capture/capture_folder.h"
 #include "mmt/capture/layout.h"
 #include "mmt/core/error.h"
@@ -87,13 +87,14 @@ RunFolder OpenRun(const fs::path& dir, const std::string& wanted) {
   }
   if (!r.transfer.empty()) {
     r.transfer_name = r.transfer.filename().string();
-    const auto j = nlohmann::json::parse(ReadTextFile(r.transfer / "transfer.json"));
-    const auto& cfg = j.at("config");
-    r.model_dir = cfg.value("model", std::string());
-    r.performance = cfg.value("performance", std::string());
-    r.frames = static_cast<int>(j.at("metrics").value("frames", 0.0));
+    const BenchReport t = ReadReport(r.transfer / "transfer.json");
+    r.model_dir = t.ConfigText("model");
+    r.performance = t.ConfigText("performance");
+    const double frames = t.Metric("frames");
+    if (!(frames >= 0 && frames <= 1e7)) throw InputError((r.transfer / "transfer.json").string(), 0, "metrics.frames", "missing, or not a number of frames");
+    r.frames = static_cast<int>(frames);
     // The performance sequence is the tracked motion's: <performer>_<sequence>.bvh.
-    const std::string motion = fs::path(cfg.value("motion", std::string())).stem().string();
+    const std::string motion = fs::path(t.ConfigText("motion")).stem().string();
     const size_t us = motion.find('_');
     r.performance_sequence = us == std::string::npos ? motion : motion.substr(us + 1);
   } else if (fs::exists(dir / "model")) {

@@ -1,7 +1,8 @@
 # The main job's quick preset (mmt demo --quick, for tests): one subject, eight cameras at 256x192,
-# a 12-frame turntable and 12-frame exercises (the joint search spans 80 degrees a frame), a
-# few frames of throw and kung fu. The subject performs its own
-# tracked motions.
+# a 12-frame turntable and 12-frame exercises, 30 frames (a second) of throw and kung fu: small,
+# but every figure means something (8 frames of each had tracked at 71 mm with no planted foot;
+# 30 frames track at 13 mm, and the throw plants its feet). The subject performs its own tracked
+# motions.
 name: demo_quick
 seed: 5
 fps: 30
@@ -14,8 +15,8 @@ subjects:
 sequences:
   - {name: turntable, type: turntable, frames: 12}
   - {name: exercise, type: exercises, frames: 12}
-  - {name: throw, type: throw, frames: 8}
-  - {name: kungfu, type: kungfu, frames: 8}
+  - {name: throw, type: throw, frames: 30}
+  - {name: kungfu, type: kungfu, frames: 30}
 truth:
   depth: true
   labels: true

@@ -1,5 +1,6 @@
 # Small and fast, for tests: one subject, four cameras at 160x120, a few frames of each kind
-# (every joint's exercise, so `mmt model build` runs on it).
+# (every joint's exercise, each in 6 frames: enough for the exercise readers' tests, too few for
+# `mmt model build`, which refuses it; demo_quick.yaml is the smallest scene it builds a model of).
 name: quick
 seed: 3
 fps: 30

@@ -162,8 +162,13 @@ TEST(Cli, DemoQuickTransferAndRunView) {
   const auto j = nlohmann::json::parse(ReadTextFile(dir / "d.json"));
   ASSERT_TRUE(HasNumericMetrics(j, {"ok", "minutes_total", "mpjpe_mm", "psnr_db", "foot_skate_mm_s", "foot_skate_mm_s_retargeted"}));
   EXPECT_EQ(j["metrics"]["ok"].get<double>(), 1.0);
-  EXPECT_LT(j["metrics"]["mpjpe_mm"].get<double>(), 150.0);  // 8 cameras at 256x192: coarse, but tracked
+  // Small but meaningful (issue 22): 8 cameras at 256x192 track a second of each motion within a
+  // few centimetres (12.8 mm measured), and the throw plants its feet, so the foot skate is measured
+  // (104 mm/s as captured, 0.3 mm/s retargeted) and its ratio formed.
+  EXPECT_LT(j["metrics"]["mpjpe_mm"].get<double>(), 40.0);
   EXPECT_GT(j["metrics"]["psnr_db"].get<double>(), 15.0);
+  EXPECT_GT(j["metrics"]["foot_skate_mm_s"].get<double>(), 10.0) << "planted frames, and the transfer's feet slide on them";
+  EXPECT_LT(j["metrics"]["foot_skate_mm_s_retargeted"].get<double>(), 0.5 * j["metrics"]["foot_skate_mm_s"].get<double>());
   for (const char* f : {"config.json", "scene.yaml", "report.md", "demo.json", "subjects.png", "model/subject1/model.yaml", "model/subject1/mesh.ply",
                         "track/subject1_throw.bvh", "track/subject1_kungfu.bvh", "transfer/subject1_throw/transfer_rig0.mp4",
                         "transfer/subject1_throw/transfer_orbit.mp4", "transfer/subject1_throw/figure6.png", "transfer/subject1_kungfu/motion_retargeted.bvh",

@@ -430,5 +430,34 @@ TEST(NewUser, OnlyMmtsOwnLinesOnTheTerminal) {
   EXPECT_EQ(v.code, 0) << v.out;
 }
 
+// 14. The hull's PLY holds the fields docs/formats.md names, under the names other tools read
+// (MeshLab, CloudCompare, Open3D: nx ny nz, red green blue), and nothing else.
+TEST(NewUser, HullPlyHoldsTheDocumentedFields) {
+  const fs::path cap = testing::SmallCapture();
+  testing::TempDir tmp;
+  ASSERT_EQ(Mmt("hull --capture " + cap.string() + " --sequence throw --out " + (tmp / "h.ply").string() + " --csp " + (tmp / "c.ply").string()).code, 0);
+  auto header = [](const fs::path& ply) {
+    const std::string text = ReadTextFile(ply);
+    std::vector<std::string> lines;
+    std::istringstream in(text.substr(0, text.find("end_header")));
+    for (std::string line; std::getline(in, line);)
+      if (line.rfind("element", 0) == 0 || line.rfind("property", 0) == 0) lines.push_back(line);
+    return lines;
+  };
+  const std::vector<std::string> hull = header(tmp / "h.ply"), csp = header(tmp / "c.ply");
+  ASSERT_FALSE(hull.empty());
+  EXPECT_EQ(hull[0].rfind("element vertex ", 0), 0u);
+  EXPECT_EQ(std::vector<std::string>(hull.begin() + 1, hull.end()),
+            (std::vector<std::string>{"property float x", "property float y", "property float z", "property float nx", "property float ny", "property float nz",
+                                      "property uchar red", "property uchar green", "property uchar blue"}));
+  EXPECT_EQ(std::vector<std::string>(csp.begin() + 1, csp.end()),
+            (std::vector<std::string>{"property float x", "property float y", "property float z", "property uchar red", "property uchar green",
+                                      "property uchar blue"}));
+  const std::string formats = ReadTextFile(fs::path(::mmt::testing::SourceDir()) / "docs/formats.md");
+  const std::string hull_doc = formats.substr(formats.find("- `hull.ply`"), 600);
+  for (const char* name : {"`x y z`", "`nx ny nz`", "`red green blue`"}) EXPECT_NE(hull_doc.find(name), std::string::npos) << name;
+  EXPECT_EQ(formats.find("normal_x"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace mmt

@@ -8,8 +8,12 @@
 #include <string_view>
 
 #include "mmt/body/model_io.h"
+#include "mmt/capture/capture_folder.h"
+#include "mmt/capture/png.h"
 #include "mmt/capture/rig.h"
 #include "mmt/core/error.h"
+#include "mmt/core/report.h"
+#include "mmt/hull/visual_hull.h"
 #include "mmt/motion/asf_amc.h"
 #include "mmt/motion/bvh.h"
 #include "mmt/motion/retarget.h"
@@ -86,6 +90,52 @@ inline bool ModelYaml(std::string_view in) {
   try {
     const body::BodyModel m = body::ParseBodyModel(std::string(in), "fuzz.yaml");
     body::SitePositions(m, body::RestPose(m));
+    return true;
+  } catch (const Error&) {
+    return false;  // refused with one clear line
+  }
+}
+
+// capture.json, what every stage reads of a capture folder besides its rig.
+inline bool CaptureJson(std::string_view in) {
+  try {
+    capture::ParseCaptureInfo(in, "capture.json");
+    return true;
+  } catch (const Error&) {
+    return false;  // refused with one clear line
+  }
+}
+
+// A PNG silhouette as the hull reads it: decoded and thresholded, then (up to 256 pixels a side) one
+// camera looking at it carves a coarse hull, which refuses masks without a silhouette.
+inline bool PngMask(std::string_view in) {
+  try {
+    const Image8 mask = capture::DecodeMaskPng(in, "mask.png");
+    if (mask.width <= 256 && mask.height <= 256) {
+      capture::Camera cam;
+      cam.width = mask.width;
+      cam.height = mask.height;
+      cam.fx = cam.fy = mask.width;
+      cam.cx = 0.5 * (mask.width - 1);
+      cam.cy = 0.5 * (mask.height - 1);
+      cam.cam_from_world = capture::LookAt(Eigen::Vector3d(0, -3, 1), Eigen::Vector3d(0, 0, 1));
+      hull::HullOptions o;
+      o.voxel_m = 0.1;
+      o.threads = 1;
+      hull::CarveHull({cam}, {&mask}, o);
+    }
+    return true;
+  } catch (const Error&) {
+    return false;  // refused with one clear line
+  }
+}
+
+// The bench record mmt view reads back (render.json, transfer.json).
+inline bool Report(std::string_view in) {
+  try {
+    const BenchReport r = ParseReport(in, "render.json");
+    r.Metric("frames");
+    r.ConfigText("model");
     return true;
   } catch (const Error&) {
     return false;  // refused with one clear line

@@ -87,6 +87,31 @@ TEST(Surface, SpuriousBlobAndEmptyModel) {
   EXPECT_THROW(mesh::SurfaceFromOccupancy(empty, mesh::SurfaceOptions{}, nullptr), Error);
 }
 
+// Specks (a stray voxel, a pair of them) apart from the body are dropped, where remeshing would
+// leave a few triangles of half a millimetre; the body and a real blob stay.
+TEST(Surface, SpecksAreDropped) {
+  auto grid = Spheres({{Eigen::Vector3d::Zero(), 0.08}, {Eigen::Vector3d(0.14, 0, 0), 0.015}}, 0.005);
+  const auto voxel = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d q = (p - grid.origin) / grid.voxel;
+    grid.Set(static_cast<int>(q.x()), static_cast<int>(q.y()), static_cast<int>(q.z()));
+  };
+  voxel(Eigen::Vector3d(0, 0.15, 0));
+  voxel(Eigen::Vector3d(0, -0.15, 0.1));
+  voxel(Eigen::Vector3d(0.005, -0.15, 0.1));
+  mesh::SurfaceReport rep;
+  const raster::TriangleMesh m = CheckedSurface(grid, &rep);
+  EXPECT_EQ(rep.components_removed, 2);
+  EXPECT_EQ(raster::CheckManifold(m).components, 2) << "the body and the blob";
+  for (const auto& v : m.vertices) EXPECT_LT(std::abs(v.y()), 0.1) << "no vertex of a speck";
+  // Off, they are kept.
+  mesh::SurfaceOptions o;
+  o.target_edge_m = 0.008;
+  o.min_component_area = 0;
+  mesh::SurfaceReport kept;
+  EXPECT_EQ(raster::CheckManifold(mesh::SurfaceFromOccupancy(grid, o, &kept)).components, 4);
+  EXPECT_EQ(kept.components_removed, 0);
+}
+
 }  // namespace
 }  // namespace mmt
 

@@ -48,14 +48,14 @@ TEST(CaptureView, ShowsRigSurfaceSkeletonAndImages) {
   // Something other than the white background is drawn in the middle of the view.
   const cv::Mat centre = img(cv::Rect(110, 50, 100, 120));
   EXPECT_LT(cv::mean(centre)[0], 240.0);
-  // A folder that is not a capture is a clear error naming the rig file.
+  // A folder that is not there is a clear error naming it (not its missing rig file).
   CaptureViewOptions bad;
   bad.capture = dir / "nothing";
   try {
     BuildCaptureView(bad);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("nothing/rig.yaml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("nothing: no such capture folder"), std::string::npos) << e.what();
   }
 }
 

@@ -41,16 +41,14 @@ Image8 ReadMaskImage(const fs::path& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) ThrowInputError(path.string(), 0, "", "no such mask");
   if (fs::is_directory(path, ec)) ThrowInputError(path.string(), 0, "", "is a folder, not a mask");
-  Image8 img;
-  if (LooksLikePng(path)) {
-    img = ReadPng(path, 1);
-  } else {
-    const cv::Mat m = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
-    if (m.empty()) ThrowInputError(path.string(), 0, "", "cannot be decoded as an image");
-    img = Image8(m.cols, m.rows, 1);
-    for (int y = 0; y < m.rows; ++y) std::memcpy(&img.data[static_cast<size_t>(y) * m.cols], m.ptr<uint8_t>(y), static_cast<size_t>(m.cols));
+  if (LooksLikePng(path)) return DecodeMaskPng(ReadTextFile(path), path.string());
+  const cv::Mat m = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
+  if (m.empty()) ThrowInputError(path.string(), 0, "", "cannot be decoded as an image");
+  Image8 img(m.cols, m.rows, 1);
+  for (int y = 0; y < m.rows; ++y) {
+    const uint8_t* row = m.ptr<uint8_t>(y);
+    for (int x = 0; x < m.cols; ++x) img.at(x, y) = row[x] > 127 ? 255 : 0;
   }
-  for (uint8_t& v : img.data) v = v > 127 ? 255 : 0;
   return img;
 }
 
@@ -97,6 +95,8 @@ CaptureInfo ParseCaptureInfo(std::string_view text, const std::string& file) {
     const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at ? at - 1 : 0), '\n'));
     ThrowInputError(file, line, "", std::string(at >= text.size() ? "not valid JSON: it ends too early (truncated?)" : "not valid JSON") +
                                         "; write it again with the tool that made it (mmt synth, mmt import)");
+  } catch (const nlohmann::json::exception& e) {  // a number beyond double's range (found by fuzz_capture_json)
+    ThrowInputError(file, 0, "", std::string("not valid JSON: ") + (e.id == 406 ? "a number too large" : "a malformed value"));
   }
   if (!j.is_object()) ThrowInputError(file, 0, "", "not a JSON object of the capture's subject, cameras and sequences (docs/formats.md)");
   CaptureInfo info;

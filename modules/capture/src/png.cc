@@ -13,6 +13,7 @@
 
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
+#include "mmt/capture/rig.h"
 #include "mmt/core/text.h"
 
 namespace mmt::capture {
@@ -51,14 +52,21 @@ void WritePng16(const std::filesystem::path& path, int width, int height, const 
   EncodeAndWrite(path, cv::Mat(height, width, CV_16UC1, const_cast<uint16_t*>(pixels)), encoding);
 }
 
-Image8 ReadPng(const std::filesystem::path& path, int channels) {
-  if (channels != 1 && channels != 3) throw Error(path.string() + ": only 1- or 3-channel images are read");
-  const std::string bytes = ReadTextFile(path);
+Image8 DecodePng(std::string_view bytes, int channels, const std::string& file) {
+  if (channels != 1 && channels != 3) throw Error(file + ": only 1- or 3-channel images are read");
   png_image image;
   std::memset(&image, 0, sizeof(image));
   image.version = PNG_IMAGE_VERSION;
   if (!png_image_begin_read_from_memory(&image, bytes.data(), bytes.size())) {
-    ThrowInputError(path.string(), 0, "", std::string("cannot be decoded as a PNG (libpng: ") + image.message + ")");
+    ThrowInputError(file, 0, "", std::string("cannot be decoded as a PNG (libpng: ") + image.message + ")");
+  }
+  // A header's size is allocated before the data is read: a damaged one must not ask for gigabytes.
+  constexpr uint64_t kMaxPixels = uint64_t{1} << 27;  // 134 million: twice a 60-megapixel sensor
+  if (image.width > static_cast<png_uint_32>(kMaxImageSide) || image.height > static_cast<png_uint_32>(kMaxImageSide) ||
+      uint64_t{image.width} * image.height > kMaxPixels) {
+    const std::string size = std::to_string(image.width) + "x" + std::to_string(image.height);
+    png_image_free(&image);
+    ThrowInputError(file, 0, "", "a PNG of " + size + " pixels: more than " + std::to_string(kMaxImageSide) + " a side or 2^27 in all");
   }
   const bool sixteen = (image.format & PNG_FORMAT_FLAG_LINEAR) != 0;
   image.format = (channels == 3 ? PNG_FORMAT_RGB : PNG_FORMAT_GRAY) | (sixteen ? PNG_FORMAT_FLAG_LINEAR : 0);
@@ -66,10 +74,18 @@ Image8 ReadPng(const std::filesystem::path& path, int channels) {
   std::vector<uint16_t> wide(sixteen ? out.data.size() : 0);
   void* buffer = sixteen ? static_cast<void*>(wide.data()) : static_cast<void*>(out.data.data());
   if (!png_image_finish_read(&image, nullptr, buffer, 0, nullptr)) {
-    ThrowInputError(path.string(), 0, "", std::string("cannot be decoded as a PNG (libpng: ") + image.message + ")");
+    ThrowInputError(file, 0, "", std::string("cannot be decoded as a PNG (libpng: ") + image.message + ")");
   }
   for (size_t i = 0; i < wide.size(); ++i) out.data[i] = static_cast<uint8_t>(wide[i] >> 8);
   return out;
+}
+
+Image8 ReadPng(const std::filesystem::path& path, int channels) { return DecodePng(ReadTextFile(path), channels, path.string()); }
+
+Image8 DecodeMaskPng(std::string_view bytes, const std::string& file) {
+  Image8 m = DecodePng(bytes, 1, file);
+  for (uint8_t& v : m.data) v = v > 127 ? 255 : 0;
+  return m;
 }
 
 bool LooksLikePng(const std::filesystem::path& path) {

@@ -227,6 +227,9 @@ class RigReader {
     int v = 0;
     if (!IntegerOf(n, &v)) Fail(k, key, LineOfKey(c, key), "must be an integer");
     if (v <= 0) Fail(k, key, LineOfKey(c, key), "must be positive");
+    // Image sides: the largest sensors are about 15,000 pixels wide; more is a damaged file, and
+    // would be allocated by every stage that reads the images.
+    if (v > kMaxImageSide) Fail(k, key, LineOfKey(c, key), std::to_string(v) + " pixels, more than " + std::to_string(kMaxImageSide));
     return v;
   }
 

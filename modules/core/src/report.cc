@@ -1,10 +1,13 @@
 #include "mmt/core/report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
 
 #include "mmt/core/atomic_file.h"
+#include "mmt/core/error.h"
+#include "mmt/core/text.h"
 
 namespace mmt {
 namespace {
@@ -38,6 +41,18 @@ double BenchReport::Metric(const std::string& key) const {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
+const ConfigValue* BenchReport::Config(const std::string& key) const {
+  for (const auto& [k, v] : config) {
+    if (k == key) return &v;
+  }
+  return nullptr;
+}
+
+std::string BenchReport::ConfigText(const std::string& key, const std::string& otherwise) const {
+  const ConfigValue* v = Config(key);
+  return v && std::holds_alternative<std::string>(*v) ? std::get<std::string>(*v) : otherwise;
+}
+
 std::string ToJson(const BenchReport& report) {
   nlohmann::ordered_json j;
   j["stage"] = report.stage;
@@ -57,5 +72,52 @@ std::string ToJson(const BenchReport& report) {
 void WriteJson(const BenchReport& report, const std::filesystem::path& path) {
   WriteFileAtomic(path, ToJson(report));
 }
+
+BenchReport ParseReport(std::string_view text, const std::string& file) {
+  nlohmann::ordered_json j;
+  try {
+    j = nlohmann::ordered_json::parse(text);
+  } catch (const nlohmann::ordered_json::parse_error& e) {
+    const size_t at = std::min<size_t>(e.byte, text.size());
+    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at ? at - 1 : 0), '\n'));
+    ThrowInputError(file, line, "", at >= text.size() ? "not valid JSON: it ends too early (truncated?)" : "not valid JSON");
+  } catch (const nlohmann::ordered_json::exception& e) {  // a number beyond double's range (found by fuzz_report)
+    ThrowInputError(file, 0, "", std::string("not valid JSON: ") + (e.id == 406 ? "a number too large" : "a malformed value"));
+  }
+  if (!j.is_object()) ThrowInputError(file, 0, "", "not a JSON object {stage, scene, config, metrics, timings_ms}");
+  BenchReport r;
+  auto text_of = [&](const char* key) {
+    if (!j.contains(key)) return std::string();
+    if (!j[key].is_string()) ThrowInputError(file, 0, key, "must be text");
+    return j[key].get<std::string>();
+  };
+  r.stage = text_of("stage");
+  r.scene = text_of("scene");
+  auto object = [&](const char* key) -> const nlohmann::ordered_json& {
+    static const nlohmann::ordered_json empty = nlohmann::ordered_json::object();
+    if (!j.contains(key)) return empty;
+    if (!j[key].is_object()) ThrowInputError(file, 0, key, "must be an object");
+    return j[key];
+  };
+  for (const auto& [k, v] : object("config").items()) {
+    if (v.is_boolean()) r.config.emplace_back(k, v.get<bool>());
+    else if (v.is_number_integer()) r.config.emplace_back(k, v.get<int64_t>());
+    else if (v.is_number()) r.config.emplace_back(k, v.get<double>());
+    else if (v.is_string()) r.config.emplace_back(k, v.get<std::string>());
+    else ThrowInputError(file, 0, "config." + Excerpt(k), "must be a bool, a number or text");
+  }
+  auto numbers = [&](const char* key, std::vector<std::pair<std::string, double>>* out) {
+    for (const auto& [k, v] : object(key).items()) {
+      if (v.is_null()) out->emplace_back(k, std::numeric_limits<double>::quiet_NaN());
+      else if (v.is_number()) out->emplace_back(k, v.get<double>());
+      else ThrowInputError(file, 0, std::string(key) + "." + Excerpt(k), "must be a number");
+    }
+  };
+  numbers("metrics", &r.metrics);
+  numbers("timings_ms", &r.timings_ms);
+  return r;
+}
+
+BenchReport ReadReport(const std::filesystem::path& path) { return ParseReport(ReadTextFile(path), path.string()); }
 
 }  // namespace mmt

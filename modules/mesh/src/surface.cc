@@ -1,14 +1,15 @@
 // The surface mesh from a voxel model: marching cubes, then remeshing and smoothing.
 
+#include "mmt/mesh/surface.h"
+
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "mmt/align/nearest.h"
 #include "mmt/core/error.h"
-#include "mmt/core/timer.h"
-#include "mmt/mesh/surface.h"
-
 #include "mmt/core/finite.h"
+#include "mmt/core/timer.h"
 
 namespace mmt::mesh {
 
@@ -171,6 +172,45 @@ raster::TriangleMesh CollapseShortEdges(const raster::TriangleMesh& in, double m
   return out;
 }
 
+raster::TriangleMesh RemoveSmallComponents(const raster::TriangleMesh& mesh, double min_area_m2, int* removed) {
+  // Union-find over vertices joined by faces; each face belongs to its first vertex's piece.
+  const int nv = mesh.num_vertices();
+  std::vector<int> parent(nv);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  for (const Eigen::Vector3i& f : mesh.faces)
+    for (int k = 1; k < 3; ++k) parent[find(f[k])] = find(f[0]);
+  std::vector<double> area(nv, 0.0);
+  for (const Eigen::Vector3i& f : mesh.faces) {
+    const Eigen::Vector3f a = mesh.vertices[f[1]] - mesh.vertices[f[0]], b = mesh.vertices[f[2]] - mesh.vertices[f[0]];
+    area[find(f[0])] += 0.5 * static_cast<double>(a.cross(b).norm());
+  }
+  const int largest = nv ? static_cast<int>(std::max_element(area.begin(), area.end()) - area.begin()) : -1;
+  int count = 0;
+  for (int v = 0; v < nv; ++v) count += find(v) == v && area[v] > 0 && v != largest && area[v] < min_area_m2;
+  if (removed) *removed = count;
+  if (count == 0) return mesh;
+  raster::TriangleMesh out;
+  std::vector<int> index(nv, -1);
+  for (const Eigen::Vector3i& f : mesh.faces) {
+    const int root = find(f[0]);
+    if (root != largest && area[root] < min_area_m2) continue;
+    Eigen::Vector3i g;
+    for (int k = 0; k < 3; ++k) {
+      if (index[f[k]] < 0) {
+        index[f[k]] = out.num_vertices();
+        out.vertices.push_back(mesh.vertices[f[k]]);
+      }
+      g[k] = index[f[k]];
+    }
+    out.faces.push_back(g);
+  }
+  return out;
+}
+
 raster::TriangleMesh SurfaceFromOccupancy(const hull::OccupancyGrid& grid, const SurfaceOptions& o, SurfaceReport* report) {
   SurfaceReport local;
   SurfaceReport& r = report ? *report : local;
@@ -179,6 +219,7 @@ raster::TriangleMesh SurfaceFromOccupancy(const hull::OccupancyGrid& grid, const
   r.ms_marching = t.ElapsedMs();
   r.mc_vertices = mc.num_vertices();
   r.mc_faces = mc.num_faces();
+  if (o.min_component_area > 0) mc = RemoveSmallComponents(mc, o.min_component_area * o.target_edge_m * o.target_edge_m, &r.components_removed);
   if (o.pre_collapse > 0) {
     t.Reset();
     mc = CollapseShortEdges(mc, o.pre_collapse * o.target_edge_m, 4.0 / 3.0 * o.target_edge_m);

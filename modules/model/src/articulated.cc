@@ -1240,8 +1240,9 @@ void Estimator::InitialSegmentation() {
   int count = 0;
   for (uint8_t m : moving_) count += m;
   if (count < std::max(20, N / 500)) {
-    throw Error("exercise: no part of the body moves out of the first frame's silhouettes (" + std::to_string(count) +
-                " of " + std::to_string(N) + " points)");
+    throw Error("exercise: no part of the body moves out of the first frame's silhouettes (" + std::to_string(count) + " of " +
+                std::to_string(N) + " points; " + std::to_string(cams_.size()) + " cameras, " + std::to_string(frames_.size()) +
+                " frames: too few to see the limb move? the quick demo's 8 cameras and 12 frames an exercise suffice)");
   }
   c0_ = prior_ = centre_ = ProximalEnd();
 }

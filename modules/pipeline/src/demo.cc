@@ -31,6 +31,7 @@
 #include "mmt/viz/capture_view.h"
 #include "mmt/viz/hull_view.h"
 #include "mmt/viz/offscreen.h"
+#include "mmt/viz/display.h"
 #include "mmt/viz/video.h"
 
 namespace mmt::pipeline {
@@ -67,6 +68,7 @@ DemoResult RunDemo(const DemoOptions& in) {
   if (o.scene.empty()) o.scene = synth::DefaultScenePath(o.quick ? "demo_quick" : "demo");
   Timer total;
   const synth::Scene scene = synth::LoadScene(o.scene);  // before the run folder is made: bad input leaves none
+  if (o.render) viz::RequireDisplay();  // the snapshot and charts, at the end: said now, not after minutes
   fs::create_directories(o.out_dir);
 
   BenchReport rep;

@@ -72,26 +72,28 @@ ibr::PartTransforms PartsFromPose(const body::BodyModel& model, const body::Pose
 
 namespace {
 
-// MODELDIR/turntable/poses.csv: frame, r00..r22, tx, ty, tz (x_t = pose_t x_0).
+// MODELDIR/turntable/poses.csv: a header line, then frame, r00..r22, tx, ty, tz (x_t = pose_t x_0),
+// frames from 0 in order, every value a finite number and every rotation a rotation.
 std::vector<Rigid3d> ReadTurntablePoses(const fs::path& csv) {
-  std::ifstream in(csv);
-  if (!in) throw InputError(csv.string(), 0, "", "missing (the turntable motion of mmt model build)");
-  std::string line;
-  std::getline(in, line);
+  std::error_code ec;
+  if (!fs::exists(csv, ec)) throw InputError(csv.string(), 0, "", "missing (the turntable motion of mmt model build)");
+  const std::string text = ReadTextFile(csv);
   std::vector<Rigid3d> poses;
-  int row = 1;
-  while (std::getline(in, line)) {
-    ++row;
-    if (line.empty()) continue;
-    std::stringstream ss(line);
-    std::string cell;
-    std::vector<double> v;
-    while (std::getline(ss, cell, ',')) v.push_back(std::strtod(cell.c_str(), nullptr));
-    if (v.size() != 13 || static_cast<int>(v[0]) != static_cast<int>(poses.size())) throw InputError(csv.string(), row, "frame", "expected 13 numbers, frames in order");
+  int row = 0;
+  for (std::string_view line : SplitLines(text)) {
+    if (++row == 1 || line.empty()) continue;
+    const auto cells = SplitFields(line);
+    double v[13];
+    bool numbers = cells.size() == 13;
+    for (size_t i = 0; numbers && i < 13; ++i) numbers = ParseNumber(cells[i], &v[i]) == NumberStatus::kOk;
+    if (!numbers || v[0] != static_cast<double>(poses.size())) throw InputError(csv.string(), row, "frame", "expected 13 numbers, frames in order from 0");
     Rigid3d t;
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) t.rotation(i, j) = v[1 + 3 * i + j];
     t.translation = Eigen::Vector3d(v[10], v[11], v[12]);
+    if (!((t.rotation.transpose() * t.rotation - Eigen::Matrix3d::Identity()).norm() < 1e-6) || !(t.rotation.determinant() > 0)) {
+      throw InputError(csv.string(), row, "r00..r22", "not a rotation");
+    }
     poses.push_back(t);
   }
   return poses;
@@ -294,9 +296,8 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   std::unique_ptr<synth::SubjectWorld> world;
   std::vector<body::Pose> true_poses;
   const fs::path truth_scene = capture::TruthDir(o.capture) / "scene.yaml";
-  if (fs::exists(truth_scene) && fs::exists(o.capture / "capture.json")) {
-    const auto cj = nlohmann::json::parse(ReadTextFile(o.capture / "capture.json"));
-    const std::string subject = cj.value("subject", std::string());
+  if (fs::exists(truth_scene)) {
+    const std::string& subject = source_capture.subject();
     world_scene = std::make_unique<synth::Scene>(synth::LoadScene(truth_scene));
     for (const auto& spec : world_scene->subjects)
       if (spec.name == subject) world = std::make_unique<synth::SubjectWorld>(*world_scene, spec, o.render.threads);

@@ -6,6 +6,8 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <string>
+#include <string_view>
 
 #include "mmt/core/image.h"
 
@@ -27,6 +29,11 @@ void WritePng16(const std::filesystem::path& path, int width, int height, const 
 // what libpng found. Colour files read as grey are converted by libpng, grey read as RGB
 // replicated, alpha dropped by compositing on black; 16-bit samples keep their high byte.
 Image8 ReadPng(const std::filesystem::path& path, int channels);
+// The same from the file's bytes; `file` names it in errors.
+Image8 DecodePng(std::string_view bytes, int channels, const std::string& file);
+// A silhouette as every stage reads one (capture::ReadMaskImage): grey, values above 127 -> 255,
+// the rest 0.
+Image8 DecodeMaskPng(std::string_view bytes, const std::string& file);
 // Whether the bytes start with PNG's signature.
 bool LooksLikePng(const std::filesystem::path& path);
 

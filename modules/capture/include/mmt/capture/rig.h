@@ -11,6 +11,9 @@
 
 namespace mmt::capture {
 
+// The longest image side a rig file may give (pixels): the largest sensors are about 15,000 wide.
+inline constexpr int kMaxImageSide = 32768;
+
 struct Rig {
   std::vector<Camera> cameras;
 

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <variant>
 #include <vector>
@@ -28,6 +29,10 @@ struct BenchReport {
 
   // Value of a metric, NaN when absent.
   double Metric(const std::string& key) const;
+  // A setting, or null when absent.
+  const ConfigValue* Config(const std::string& key) const;
+  // A setting that is text, or `otherwise` when absent or not text.
+  std::string ConfigText(const std::string& key, const std::string& otherwise = "") const;
 };
 
 // Pretty-printed JSON text of the report.
@@ -35,5 +40,11 @@ std::string ToJson(const BenchReport& report);
 
 // Writes ToJson(report) atomically to `path`.
 void WriteJson(const BenchReport& report, const std::filesystem::path& path);
+
+// Reads what ToJson writes (mmt view reads render.json and transfer.json so). Throws InputError
+// naming `file`, the line for text that is not JSON, and the field: a config value that is not a
+// bool, integer, number or text, a metric or timing that is not a number (null reads as NaN).
+BenchReport ParseReport(std::string_view text, const std::string& file);
+BenchReport ReadReport(const std::filesystem::path& path);
 
 }  // namespace mmt

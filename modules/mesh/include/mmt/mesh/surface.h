@@ -49,6 +49,10 @@ struct SurfaceOptions {
   // Edges shorter than pre_collapse x target_edge_m collapsed before CGAL remeshes (0: off): the
   // iso-surface has ~4x the faces of a 1 cm mesh, and CGAL's own collapses cost most of its time.
   double pre_collapse = 0.5;
+  // Pieces of surface apart from the rest whose area is below this x target_edge_m^2 are dropped
+  // (0: kept): specks of one or two stray voxels, which remeshing shrinks to a few triangles of
+  // half a millimetre. The largest piece is always kept.
+  double min_component_area = 4.0;
   int remesh_iterations = 1;
   // CGAL smooth_shape (mean curvature flow). Off by default: on the subjects it shrank thin parts
   // (3 iterations: 0.50 -> 3.1 mm mean distance, 5.5 -> 31 mm worst; bench mesh sweep).
@@ -63,6 +67,7 @@ struct SurfaceOptions {
 
 struct SurfaceReport {
   int mc_vertices = 0, mc_faces = 0;
+  int components_removed = 0;           // specks dropped (SurfaceOptions::min_component_area)
   int vertices = 0, faces = 0;
   bool closed_manifold = false;
   int self_intersections = -1;          // intersecting face pairs (-1: not checked)
@@ -75,6 +80,10 @@ struct SurfaceReport {
 // a closed, outward-oriented triangle mesh in world coordinates.
 raster::TriangleMesh MarchingCubes(const hull::OccupancyGrid& grid, double blur_voxels, IsoMethod method = IsoMethod::kFlyingEdges,
                                    bool keep_voxel_topology = true);
+
+// The mesh without its connected pieces (faces sharing vertices) of less than `min_area_m2`,
+// keeping the largest whatever its area; unused vertices dropped. `removed`: how many pieces went.
+raster::TriangleMesh RemoveSmallComponents(const raster::TriangleMesh& mesh, double min_area_m2, int* removed = nullptr);
 
 // CGAL isotropic remeshing and smoothing of a closed 2-manifold, then the checks. Throws
 // mmt::Error naming target_edge_m when it is outside [voxel / 4, 20 voxel] of `voxel_m` (a target

@@ -7,11 +7,11 @@
 #             + UndefinedBehaviorSanitizer (build/sanitize: -O2, no benchmarks; a report fails the
 #             test that made it);
 #   e2e       the Release build and the long end-to-end runs (label e2e: mmt model build, the quick
-#             demo, mmt bench all --quick, notebook 004) on it;
+#             demo, mmt bench all --quick, notebook 004, mmt started once per numeric option) on it;
 #   fuzz      each libFuzzer harness for MMT_FUZZ_SECONDS (default 30) from its seeds (scripts/fuzz.sh).
 #   scripts/test.sh [extra ctest options, e.g. -L motion or -R Bvh]   (to every ctest run)
 # The default runs each test once, to stay inside CI's time (docs/reliability.md): instrumented,
-# except the four long end-to-end runs, whose instrumented Ceres and Eigen took half the suite's
+# except the long end-to-end runs, whose instrumented Ceres and Eigen took half the suite's
 # time; MMT_TEST_PHASES=release scripts/test.sh runs the whole suite on the Release build.
 set -euo pipefail
 cd "$(dirname "$0")/.."

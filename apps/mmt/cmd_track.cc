@@ -42,6 +42,12 @@ void RunTrack(const TrackArgs& a) {
   options.record_dir = std::filesystem::path(a.out).replace_extension().string() + ".frames";
   const track::TrackSummary s = track::TrackSequence(model, capture, a.sequence, options, a.first, a.count, a.initial == "truth" ? &start : nullptr);
   std::printf("%s\n", s.BriefReport().c_str());
+  // A model that never fit is no motion capture: an error, not a BVH a metre off (the benches,
+  // which sweep settings, record such points instead).
+  if (!s.frames.empty() && s.lost_frames == static_cast<int>(s.frames.size())) {
+    throw Error("track: every one of the " + std::to_string(s.frames.size()) + " frames of " + a.sequence +
+                " was lost (the model never fit the silhouettes: are the masks, the rig and the model of this capture?); nothing written");
+  }
   track::TrackAccuracy acc;
   if (track::EvaluateAgainstTruth(model, s, a.capture, a.sequence, &acc)) {
     std::printf("against truth: MPJPE %.1f mm (worst frame %.1f), joint angles %.2f deg\n", acc.mpjpe_mm, acc.mpjpe_mm_max, acc.angle_err_deg);

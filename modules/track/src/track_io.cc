@@ -258,11 +258,6 @@ TrackSummary TrackSequence(const TrackModel& model, const capture::CaptureFolder
     summary.frames.push_back(fit);
     if (progress) progress->Advance();
   }
-  // A model that never fit is no motion capture: an error, not a BVH of a metre's error.
-  if (!summary.frames.empty() && summary.lost_frames == static_cast<int>(summary.frames.size())) {
-    throw Error("track: every one of the " + std::to_string(summary.frames.size()) + " frames of " + sequence +
-                " was lost (the model never fit the silhouettes: are the masks, the rig and the model of this capture?)");
-  }
   return summary;
 }
 

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/error_line.h"
 #include "../support/mmt_command.h"
 #include "../support/paths.h"
 #include "../support/small_capture.h"
@@ -28,16 +29,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using testing::CommandResult;
+using testing::ExpectOneErrorLine;
 using testing::Mmt;
 using testing::SmallDisk;
-
-// One line, "mmt: error: ...", exit status `code`, holding every one of `expected`.
-void ExpectOneErrorLine(const CommandResult& r, int code, const std::vector<std::string>& expected, const std::string& what) {
-  EXPECT_EQ(r.code, code) << what << "\n" << r.out;
-  EXPECT_EQ(r.out.rfind("mmt: error: ", 0), 0u) << what << "\n" << r.out;
-  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << "one line: " << what << "\n" << r.out;
-  for (const std::string& e : expected) EXPECT_NE(r.out.find(e), std::string::npos) << "'" << e << "' in: " << r.out << "(" << what << ")";
-}
 
 // A run that failed part of the way: its last line is "mmt: error: ..." holding every one of
 // `expected`, exit status 1 (what it reported before failing may come first).

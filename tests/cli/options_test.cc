@@ -13,21 +13,15 @@
 #include <string>
 #include <vector>
 
+#include "../support/error_line.h"
 #include "../support/mmt_command.h"
 
 namespace mmt {
 namespace {
 
 using testing::CommandResult;
+using testing::ExpectOneErrorLine;
 using testing::Mmt;
-
-// One line, "mmt: error: ...", exit status `code`, holding every one of `expected`.
-void ExpectOneErrorLine(const CommandResult& r, int code, const std::vector<std::string>& expected, const std::string& what) {
-  EXPECT_EQ(r.code, code) << what << "\n" << r.out;
-  EXPECT_EQ(r.out.rfind("mmt: error: ", 0), 0u) << what << "\n" << r.out;
-  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << "one line: " << what << "\n" << r.out;
-  for (const std::string& e : expected) EXPECT_NE(r.out.find(e), std::string::npos) << "'" << e << "' in: " << r.out << "(" << what << ")";
-}
 
 // The commands of `mmt` down to the leaves ("model build", "bench hull", ...), from --help.
 std::vector<std::string> Subcommands(const std::string& path) {

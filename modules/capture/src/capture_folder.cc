@@ -90,11 +90,11 @@ CaptureInfo ParseCaptureInfo(std::string_view text, const std::string& file) {
   try {
     j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
-    // The line of the byte where parsing stopped: a truncated file stops at its end.
-    const size_t at = std::min<size_t>(e.byte, text.size());
-    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at ? at - 1 : 0), '\n'));
-    ThrowInputError(file, line, "", std::string(at >= text.size() ? "not valid JSON: it ends too early (truncated?)" : "not valid JSON") +
-                                        "; write it again with the tool that made it (mmt synth, mmt import)");
+    // e.byte is 1-based, where parsing stopped: a truncated file stops past its end.
+    const bool cut = e.byte >= text.size();
+    ThrowInputError(file, LineOfOffset(text, e.byte ? e.byte - 1 : 0), "",
+                    std::string(cut ? "not valid JSON: it ends too early (truncated?)" : "not valid JSON") +
+                        "; write it again with the tool that made it (mmt synth, mmt import)");
   } catch (const nlohmann::json::exception& e) {  // a number beyond double's range (found by fuzz_capture_json)
     ThrowInputError(file, 0, "", std::string("not valid JSON: ") + (e.id == 406 ? "a number too large" : "a malformed value"));
   }

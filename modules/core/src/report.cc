@@ -78,9 +78,9 @@ BenchReport ParseReport(std::string_view text, const std::string& file) {
   try {
     j = nlohmann::ordered_json::parse(text);
   } catch (const nlohmann::ordered_json::parse_error& e) {
-    const size_t at = std::min<size_t>(e.byte, text.size());
-    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at ? at - 1 : 0), '\n'));
-    ThrowInputError(file, line, "", at >= text.size() ? "not valid JSON: it ends too early (truncated?)" : "not valid JSON");
+    // e.byte is 1-based, where parsing stopped: a truncated file stops past its end.
+    ThrowInputError(file, LineOfOffset(text, e.byte ? e.byte - 1 : 0), "",
+                    e.byte >= text.size() ? "not valid JSON: it ends too early (truncated?)" : "not valid JSON");
   } catch (const nlohmann::ordered_json::exception& e) {  // a number beyond double's range (found by fuzz_report)
     ThrowInputError(file, 0, "", std::string("not valid JSON: ") + (e.id == 406 ? "a number too large" : "a malformed value"));
   }

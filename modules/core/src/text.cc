@@ -1,5 +1,6 @@
 #include "mmt/core/text.h"
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -147,6 +148,11 @@ std::string ReadTextFile(const std::filesystem::path& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+int LineOfOffset(std::string_view text, size_t offset) {
+  const size_t end = std::min(offset, text.size());
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(end), '\n'));
 }
 
 std::string Excerpt(std::string_view text, size_t max_chars) {

@@ -61,6 +61,10 @@ std::vector<std::string_view> SplitLines(std::string_view text);
 bool EqualsIgnoreCase(std::string_view a, std::string_view b);
 std::string ToLower(std::string_view s);
 
+// The 1-based line of the byte at `offset` (past the end: the last line), for errors of parsers
+// that report a byte position (nlohmann's JSON).
+int LineOfOffset(std::string_view text, size_t offset);
+
 // Outside text as an error message quotes it: at most `max_chars` characters of it ("..." and the
 // full length after a longer one), bytes that are not printable ASCII as \xNN, so that a 10 MB
 // line or a binary file gives a one-line message.

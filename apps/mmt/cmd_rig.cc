@@ -31,6 +31,7 @@ void RunGenerate(RigArgs& a) {
 void RunInfo(const RigArgs& a) {
   const capture::Rig rig = capture::ReadRig(a.input);
   std::printf("%s: %d cameras\n", a.input.c_str(), rig.size());
+  for (const std::string& n : rig.notes) std::printf("note: %s\n", n.c_str());
   std::printf("%-8s %9s %9s %9s %9s %9s %9s %7s %s\n", "name", "x", "y", "z", "fx", "fy", "hfov_deg", "distort", "size");
   for (const auto& c : rig.cameras) {
     const Eigen::Vector3d o = c.CenterInWorld();

@@ -148,5 +148,57 @@ TEST(Camera, CheckRejectsBadCameras) {
   EXPECT_THROW(c.Check(), Error);
 }
 
+// Skew (K(0,1), as real calibrations give it): the pixel is K times the distorted point, exactly,
+// in Project, in the Ceres template and back through Unproject and RayThrough.
+TEST(Camera, SkewIsKTimesTheDistortedPoint) {
+  std::mt19937 rng(11);
+  for (bool distorted : {false, true}) {
+    Camera c = TestCamera(distorted);
+    c.skew = 4.75;
+    for (const Eigen::Vector3d& x : PointsInView(c, 100, rng)) {
+      const Eigen::Vector3d p = c.cam_from_world * x;
+      const Eigen::Vector2d xd = c.Distort(Eigen::Vector2d(p.x() / p.z(), p.y() / p.z()));
+      const Eigen::Vector3d k = c.K() * Eigen::Vector3d(xd.x(), xd.y(), 1.0);
+      Eigen::Vector2d px;
+      ASSERT_TRUE(c.Project(x, &px));
+      EXPECT_NEAR(px.x(), k.x(), 1e-9);
+      EXPECT_NEAR(px.y(), k.y(), 1e-9);
+      EXPECT_NEAR(px.x() - c.skew * xd.y(), c.fx * xd.x() + c.cx, 1e-9) << "the skew term is there";
+      const Eigen::Vector2d templ = ProjectToPixel<double>(c, x);
+      EXPECT_LT((templ - px).norm(), 1e-9);
+      EXPECT_LT((c.Unproject(px, p.z()) - x).norm(), 1e-8);
+      const Ray ray = c.RayThrough(px);
+      EXPECT_LT((ray.origin + ray.direction * (x - ray.origin).norm() - x).norm(), 1e-8);
+    }
+  }
+}
+
+// The analytic Jacobian of the pixel (through skew and the rational distortion model) against
+// central differences of Project, to 1e-6 of its size.
+TEST(Camera, ProjectionJacobianMatchesFiniteDifferences) {
+  std::mt19937 rng(12);
+  for (int model = 0; model < 3; ++model) {
+    Camera c = TestCamera(model > 0);
+    c.skew = model == 0 ? 0.0 : -2.5;
+    if (model == 2) c.distortion = {0.4, -0.3, 0.001, -0.002, 0.05, 0.3, -0.2, 0.04};
+    for (const Eigen::Vector3d& x : PointsInView(c, 50, rng)) {
+      Eigen::Vector2d px;
+      Eigen::Matrix<double, 2, 3> j;
+      ASSERT_TRUE(c.ProjectWithJacobian(x, &px, &j));
+      Eigen::Vector2d ref;
+      ASSERT_TRUE(c.Project(x, &ref));
+      EXPECT_LT((px - ref).norm(), 1e-10);
+      constexpr double h = 1e-6;
+      for (int k = 0; k < 3; ++k) {
+        Eigen::Vector2d a, b;
+        ASSERT_TRUE(c.Project(x + h * Eigen::Vector3d::Unit(k), &a));
+        ASSERT_TRUE(c.Project(x - h * Eigen::Vector3d::Unit(k), &b));
+        const Eigen::Vector2d fd = (a - b) / (2 * h);
+        EXPECT_LT((j.col(k) - fd).norm(), 1e-6 * std::max(1.0, fd.norm())) << "model " << model << ", column " << k;
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace mmt::capture

@@ -230,6 +230,39 @@ TEST(RigFileErrors, NotARotation) {
   EXPECT_NE(e.find("cameras[0].R: not a rotation"), std::string::npos) << e;
 }
 
+// What real calibrations contain (issue 23): skew, rotations rounded to a few digits, the
+// distortion models of OpenCV's calibration. Anything else is refused naming the camera and field.
+TEST(RigFile, ReadsSkewRoundedRotationsAndEveryOpenCVDistortionModel) {
+  // Skew: K(0,1) is the camera's skew, written back in K.
+  const Rig skewed = ParseRig(Replace(kHandWritten, "data: [ 600., 0., 319.5", "data: [ 600., 1.25, 319.5"), "skew.yaml");
+  EXPECT_EQ(skewed[0].skew, 1.25);
+  EXPECT_EQ(ParseRig(FormatRig(skewed), "again.yaml")[0].skew, 1.25);
+  // A rotation rounded to 7 digits (|R^T R - I| about 1e-7): the nearest rotation, noted.
+  const std::string rounded = Replace(kHandWritten, "data: [ 1., 0., 0., 0., 0., -1., 0., 1., 0. ]",
+                                      "data: [ 0.8660254, 0., 0.5, -0.3535534, 0.7071068, 0.6123724, -0.3535534, -0.7071068, 0.6123724 ]");
+  const Rig r = ParseRig(rounded, "rounded.yaml");
+  const Eigen::Matrix3d& R = r[0].cam_from_world.rotation;
+  EXPECT_LT((R.transpose() * R - Eigen::Matrix3d::Identity()).norm(), 1e-14);
+  ASSERT_EQ(r.notes.size(), 1u);
+  EXPECT_NE(r.notes[0].find("rounded.yaml: front: R orthonormalised"), std::string::npos) << r.notes[0];
+  EXPECT_TRUE(ParseRig(kHandWritten, "exact.yaml").notes.empty());
+  // 1e-4 off: not a rotation, with the deviation named.
+  const std::string e = ErrorOf(Replace(kHandWritten, "data: [ 1., 0., 0., 0., 0., -1.", "data: [ 1.0001, 0., 0., 0., 0., -1."));
+  EXPECT_NE(e.find("cameras[0].R: not a rotation matrix (orthonormal with determinant +1, to 1e-5"), std::string::npos) << e;
+  // Distortion: 2 (k1 k2), 4, 5 and 8 coefficients; 12 (thin prism) refused.
+  auto with_distortion = [&](const std::string& values, int n) {
+    return Replace(kHandWritten, "      R: !!opencv-matrix", "      distortion: !!opencv-matrix\n         rows: 1\n         cols: " + std::to_string(n) +
+                                                             "\n         dt: d\n         data: [ " + values + " ]\n      R: !!opencv-matrix");
+  };
+  const Rig two = ParseRig(with_distortion("-0.2, 0.05", 2), "k1k2.yaml");
+  EXPECT_EQ(two[0].distortion, (Distortion{-0.2, 0.05, 0, 0, 0, 0, 0, 0}));
+  const Rig eight = ParseRig(with_distortion("0.1, -0.01, 0.001, 0.002, 0.001, 0.02, -0.003, 0.0004", 8), "rational.yaml");
+  EXPECT_EQ(eight[0].distortion[7], 0.0004);
+  const std::string twelve = ErrorOf(with_distortion("0, 0, 0, 0, 0, 0, 0, 0, 0.01, 0, 0, 0", 12));
+  EXPECT_NE(twelve.find("cameras[0].distortion"), std::string::npos) << twelve;
+  EXPECT_NE(twelve.find("1x2 or 1x4 or 1x5 or 1x8"), std::string::npos) << twelve;
+}
+
 TEST(RigFileErrors, NotFiniteTranslation) {
   const std::string e = ErrorOf(Replace(kHandWritten, "data: [ 0., 1.3, 3.5 ]", "data: [ 0., .nan, 3.5 ]"));
   EXPECT_NE(e.find("cameras[0].t: has a value that is not finite"), std::string::npos) << e;

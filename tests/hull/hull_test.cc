@@ -121,6 +121,42 @@ TEST(VisualHull, AgreesWithIndependentProjection) {
   EXPECT_GT(occupied, 1000);
 }
 
+// Cameras with skew (K(0,1), as real calibrations have): the hull agrees with the projection
+// u = (fx x + s y) / z + cx, v = fy y / z + cy written out here, the masks rendered through the same
+// skewed cameras.
+TEST(VisualHull, AgreesWithTheProjectionOfSkewedCameras) {
+  auto cams = RingCameras();
+  for (auto& c : cams) c.skew = 6.0;
+  const auto frame = testing::RenderFrame(testing::Figure(), cams);
+  hull::HullOptions o;
+  o.voxel_m = 0.01;
+  o.test = hull::SilhouetteTest::kPixel;
+  const auto g = hull::CarveHull(cams, Ptrs(frame.mask), o);
+  std::mt19937 rng(6);
+  std::uniform_int_distribution<int> di(60, 140), dj(60, 140), dk(0, 170);
+  int checked = 0, occupied = 0;
+  for (int n = 0; n < 20000; ++n) {
+    const int i = di(rng), j = dj(rng), k = dk(rng);
+    const Eigen::Vector3d c = g.Center(i, j, k);
+    bool inside = true, ambiguous = false;
+    for (size_t q = 0; q < cams.size() && inside; ++q) {
+      const auto& cam = cams[q];
+      const Eigen::Vector3d pc = cam.cam_from_world * c;
+      if (pc.z() <= 0) continue;
+      const double u = (cam.fx * pc.x() + cam.skew * pc.y()) / pc.z() + cam.cx, v = cam.fy * pc.y() / pc.z() + cam.cy;
+      if (u < -0.5 || v < -0.5 || u >= cam.width - 0.5 || v >= cam.height - 0.5) continue;
+      if (std::abs(u - std::floor(u) - 0.5) < 1e-6 || std::abs(v - std::floor(v) - 0.5) < 1e-6) ambiguous = true;
+      inside = frame.mask[q].at(static_cast<int>(std::floor(u + 0.5)), static_cast<int>(std::floor(v + 0.5))) != 0;
+    }
+    if (ambiguous) continue;
+    ++checked;
+    occupied += inside;
+    EXPECT_EQ(g.Get(i, j, k), inside) << "voxel " << i << " " << j << " " << k;
+  }
+  EXPECT_GT(checked, 19000);
+  EXPECT_GT(occupied, 1000);
+}
+
 // A visual hull contains the shape: the conservative test keeps every voxel whose centre is inside
 // the body by 0.5 mm (a tenth of a pixel here); the plain pixel test loses some of them.
 TEST(VisualHull, ConservativeHullContainsTheTrueShape) {
@@ -164,6 +200,24 @@ TEST(VisualHullHardCases, EmptySilhouetteIsIgnoredAndReported) {
   // Asked not to ignore it, the empty silhouette carves everything, as the definition says.
   o.ignore_empty_silhouettes = false;
   EXPECT_EQ(hull::CarveHull(cams, Ptrs(frame.mask), o).Count(), 0u);
+  // Every silhouette empty (ignored, nothing would be carved: the whole box) or one covering its
+  // whole image: refused, naming the cameras.
+  o.ignore_empty_silhouettes = true;
+  for (auto& m : frame.mask) std::fill(m.data.begin(), m.data.end(), 0);
+  try {
+    hull::CarveHull(cams, Ptrs(frame.mask), o);
+    ADD_FAILURE() << "no error for empty silhouettes";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("every camera"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(cams.back().name), std::string::npos) << e.what();
+  }
+  frame.mask[1].data.assign(frame.mask[1].data.size(), 255);
+  try {
+    hull::CarveHull(cams, Ptrs(frame.mask), o);
+    ADD_FAILURE() << "no error for a silhouette with no background";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(cams[1].name + " covers the whole image"), std::string::npos) << e.what();
+  }
 }
 
 // A camera that sees nothing of the volume (looking away from it) constrains nothing, whatever its

@@ -91,6 +91,29 @@ TEST(Rasterizer, CentreSamplesAreExactlyTheRayCastCoverage) {
   }
 }
 
+// The same through a skewed lens (K(0,1) = 9.5 px): the rasteriser projects with the skew, the ray
+// cast goes back through it (Camera::RayThrough).
+TEST(Rasterizer, CentreSamplesMatchTheRayCastThroughASkewedLens) {
+  capture::Camera cam = TestCamera();
+  cam.skew = 9.5;
+  const TriangleMesh mesh = Subdivide(Octahedron(0.8, 2), 3);
+  Rasterizer r;
+  r.Reset(cam.width, cam.height);
+  r.Draw(cam, mesh.vertices, mesh.faces);
+  std::vector<int> all(mesh.faces.size());
+  std::iota(all.begin(), all.end(), 0);
+  int mismatches = 0, covered = 0;
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x) {
+      const testing::RayHit hit = testing::CastPixel(cam, mesh.vertices, mesh.faces, x, y, all);
+      const int face = r.Face(y * cam.width + x, 0);
+      covered += face >= 0;
+      mismatches += (hit.face >= 0) != (face >= 0);
+    }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(covered, 500);
+}
+
 TEST(Rasterizer, SharedEdgesCoverEachSampleOnce) {
   // A flat square split into many triangles: every sample inside covered exactly once.
   const capture::Camera cam = TestCamera(64, 64);

@@ -9,7 +9,7 @@ namespace mmt::capture {
 
 Eigen::Matrix3d Camera::K() const {
   Eigen::Matrix3d k;
-  k << fx, 0, cx, 0, fy, cy, 0, 0, 1;
+  k << fx, skew, cx, 0, fy, cy, 0, 0, 1;
   return k;
 }
 
@@ -49,20 +49,48 @@ bool Camera::Project(const Eigen::Vector3d& point_in_world, Eigen::Vector2d* pix
   if (depth) *depth = p.z();
   if (!(p.z() > 0)) return false;
   const Eigen::Vector2d xd = Distort(Eigen::Vector2d(p.x() / p.z(), p.y() / p.z()));
-  *pixel = {fx * xd.x() + cx, fy * xd.y() + cy};
+  *pixel = PixelOf(xd);
+  return true;
+}
+
+bool Camera::ProjectWithJacobian(const Eigen::Vector3d& point_in_world, Eigen::Vector2d* pixel, Eigen::Matrix<double, 2, 3>* jacobian) const {
+  const Eigen::Vector3d p = cam_from_world * point_in_world;
+  if (p.z() < 1e-3) return false;
+  const double iz = 1.0 / p.z(), x = p.x() * iz, y = p.y() * iz;
+  // d(x, y)/d(p): the perspective division.
+  Eigen::Matrix<double, 2, 3> dn;
+  dn << iz, 0, -x * iz, 0, iz, -y * iz;
+  // d(xd, yd)/d(x, y) of D (camera.h): with r2 = x^2 + y^2 and c = num(r2) / den(r2),
+  //   dxd/dx = c + 2 x^2 c' + 2 p1 y + 6 p2 x    dxd/dy = 2 x y c' + 2 p1 x + 2 p2 y
+  //   dyd/dx = 2 x y c' + 2 p1 x + 2 p2 y        dyd/dy = c + 2 y^2 c' + 6 p1 y + 2 p2 x
+  Eigen::Matrix2d dd = Eigen::Matrix2d::Identity();
+  Eigen::Vector2d xd(x, y);
+  if (HasDistortion()) {
+    const Distortion& k = distortion;
+    const double r2 = x * x + y * y;
+    const double num = 1 + r2 * (k[0] + r2 * (k[1] + r2 * k[4])), den = 1 + r2 * (k[5] + r2 * (k[6] + r2 * k[7]));
+    const double dnum = k[0] + r2 * (2 * k[1] + 3 * r2 * k[4]), dden = k[5] + r2 * (2 * k[6] + 3 * r2 * k[7]);
+    const double c = num / den, dc = (dnum * den - num * dden) / (den * den);
+    const double p1 = k[2], p2 = k[3];
+    xd = DistortNormalized<double>(k, x, y);
+    const double cross = 2 * x * y * dc + 2 * p1 * x + 2 * p2 * y;
+    dd << c + 2 * x * x * dc + 2 * p1 * y + 6 * p2 * x, cross, cross, c + 2 * y * y * dc + 6 * p1 * y + 2 * p2 * x;
+  }
+  *pixel = PixelOf(xd);
+  Eigen::Matrix2d a;  // d(u, v)/d(xd, yd)
+  a << fx, skew, 0, fy;
+  *jacobian = a * dd * dn * cam_from_world.rotation;
   return true;
 }
 
 Eigen::Vector3d Camera::Unproject(const Eigen::Vector2d& pixel, double depth) const {
-  const Eigen::Vector2d xd((pixel.x() - cx) / fx, (pixel.y() - cy) / fy);
-  const Eigen::Vector2d xn = Undistort(xd);
+  const Eigen::Vector2d xn = Undistort(DistortedOf(pixel));
   const Eigen::Vector3d p_cam(xn.x() * depth, xn.y() * depth, depth);
   return cam_from_world.Inverse() * p_cam;
 }
 
 Ray Camera::RayThrough(const Eigen::Vector2d& pixel) const {
-  const Eigen::Vector2d xd((pixel.x() - cx) / fx, (pixel.y() - cy) / fy);
-  const Eigen::Vector2d xn = Undistort(xd);
+  const Eigen::Vector2d xn = Undistort(DistortedOf(pixel));
   const Eigen::Vector3d d_cam = Eigen::Vector3d(xn.x(), xn.y(), 1.0).normalized();
   return {CenterInWorld(), cam_from_world.rotation.transpose() * d_cam};
 }
@@ -74,13 +102,14 @@ void Camera::Check() const {
   if (width <= 0 || height <= 0) fail("image size", "must be positive");
   if (!(fx > 0) || !(fy > 0) || !std::isfinite(fx) || !std::isfinite(fy)) fail("K", "focal lengths must be positive and finite");
   if (!std::isfinite(cx) || !std::isfinite(cy)) fail("K", "principal point not finite");
+  if (!std::isfinite(skew)) fail("K", "skew not finite");
   for (double c : distortion) {
     if (!std::isfinite(c)) fail("distortion", "not finite");
   }
   const Eigen::Matrix3d& r = cam_from_world.rotation;
   if (!r.allFinite() || !cam_from_world.translation.allFinite()) fail("R/t", "not finite");
-  if ((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-6 || r.determinant() < 0) {
-    fail("R", "not a rotation (orthonormal, determinant +1)");
+  if ((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-5 || r.determinant() < 0) {
+    fail("R", "not a rotation (orthonormal to 1e-5, determinant +1)");
   }
 }
 

@@ -117,10 +117,11 @@ MiddleburyImport ImportMiddlebury(const fs::path& dir, const fs::path& out, cons
       }
     }
     if (!o.all_views && std::find(good.begin(), good.end(), image) == good.end()) continue;
-    if (v[1] != 0 || v[3] != 0 || v[6] != 0 || v[7] != 0 || v[8] != 1) ThrowInputError(par.string(), line_no, image + ".K", "skew or a non-standard last row");
+    if (v[3] != 0 || v[6] != 0 || v[7] != 0 || v[8] != 1) ThrowInputError(par.string(), line_no, image + ".K", "not upper triangular with K(2,2) = 1");
     Camera c;
     c.name = fs::path(image).stem().string();
     c.fx = v[0];
+    c.skew = v[1];
     c.cx = v[2];
     c.fy = v[4];
     c.cy = v[5];

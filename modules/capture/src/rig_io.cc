@@ -10,6 +10,7 @@
 #include "mmt/capture/rig.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
+#include "mmt/core/rotation.h"
 #include "mmt/core/text.h"
 
 namespace mmt::capture {
@@ -83,6 +84,7 @@ class RigReader {
     if (!cams || cams.IsNull()) Fail(-1, "cameras", 0, "missing");
     if (!cams.IsSequence()) Fail(-1, "cameras", LineOfKey(root, "cameras"), "must be a sequence of cameras");
     Rig rig;
+    notes_ = &rig.notes;
     for (int k = 0; k < static_cast<int>(cams.size()); ++k) rig.cameras.push_back(ReadCamera(cams[k], k));
     const YAML::Node count = root["num_cameras"];
     if (count && !count.IsNull()) {
@@ -250,7 +252,7 @@ class RigReader {
     const Eigen::MatrixXd kmat = Matrix(c, k, "K", 3, {3});
     const int kline = LineOfKey(c, "K");
     if (kmat(1, 0) != 0 || kmat(2, 0) != 0 || kmat(2, 1) != 0 || kmat(2, 2) != 1) Fail(k, "K", kline, "must be [fx s cx; 0 fy cy; 0 0 1]");
-    if (kmat(0, 1) != 0) Fail(k, "K", kline, "skew is not supported (K(0,1) must be 0)");
+    cam.skew = kmat(0, 1);
     cam.fx = kmat(0, 0);
     cam.fy = kmat(1, 1);
     cam.cx = kmat(0, 2);
@@ -258,22 +260,34 @@ class RigReader {
     if (!(cam.fx > 0) || !(cam.fy > 0)) Fail(k, "K", kline, "focal lengths must be positive");
     const YAML::Node dn = c["distortion"];
     if (dn && !dn.IsNull()) {
-      const Eigen::MatrixXd d = Matrix(c, k, "distortion", 1, {4, 5, 8});
+      // OpenCV's models as calibrateCamera returns them: k1 k2 (p1 p2 zero), k1 k2 p1 p2,
+      // k1 k2 p1 p2 k3, and the rational k1 k2 p1 p2 k3 k4 k5 k6. Thin-prism (12) and tilted (14)
+      // models are refused by the shape check.
+      const Eigen::MatrixXd d = Matrix(c, k, "distortion", 1, {2, 4, 5, 8});
       for (int i = 0; i < static_cast<int>(d.size()); ++i) cam.distortion[i] = d(i);
     }
     const Eigen::MatrixXd r = Matrix(c, k, "R", 3, {3});
     const Eigen::MatrixXd t = Matrix(c, k, "t", 3, {1});
     cam.cam_from_world.rotation = r;
     cam.cam_from_world.translation = t.col(0);
+    // Real calibrations store rotations rounded to a few digits: orthonormal to 1e-5 is a rotation,
+    // replaced by the nearest one (the deviation noted); beyond that, or a reflection, it is not.
     const Eigen::Matrix3d& rr = cam.cam_from_world.rotation;
-    if ((rr.transpose() * rr - Eigen::Matrix3d::Identity()).norm() > 1e-6 || rr.determinant() < 0) {
-      Fail(k, "R", LineOfKey(c, "R"), "not a rotation matrix (orthonormal with determinant +1, to 1e-6)");
+    const double deviation = (rr.transpose() * rr - Eigen::Matrix3d::Identity()).norm();
+    if (!(deviation <= kRotationTolerance) || rr.determinant() < 0) {
+      Fail(k, "R", LineOfKey(c, "R"), "not a rotation matrix (orthonormal with determinant +1, to 1e-5: |R^T R - I| is " +
+                                          FormatDouble(deviation) + (rr.determinant() < 0 ? ", a reflection" : "") + ")");
+    }
+    if (deviation > 1e-12) {
+      cam.cam_from_world.rotation = ProjectToRotation(rr);
+      notes_->push_back(file_ + ": " + cam.name + ": R orthonormalised (|R^T R - I| was " + FormatDouble(deviation) + ")");
     }
     return cam;
   }
 
   std::string_view text_;
   std::string file_;
+  std::vector<std::string>* notes_ = nullptr;  // the rig being read's
 };
 
 cv::Mat ToMat(const Eigen::MatrixXd& m) {

@@ -136,6 +136,7 @@ Image8 PixelIntegral(const capture::Camera& camera, const synth::Studio& studio,
   fine.height *= factor;
   fine.fx *= factor;
   fine.fy *= factor;
+  fine.skew *= factor;
   fine.cx = factor * (camera.cx + 0.5) - 0.5;  // pixel centres at integers in both
   fine.cy = factor * (camera.cy + 0.5) - 0.5;
   synth::ViewRenderer vr(fine, studio);

@@ -92,7 +92,7 @@ RasterStats Rasterizer::Draw(const capture::Camera& camera, const std::vector<Ei
       xn = d.x();
       yn = d.y();
     }
-    projected_[v] = Eigen::Vector3d(camera.fx * xn + camera.cx, camera.fy * yn + camera.cy, iz);
+    projected_[v] = Eigen::Vector3d(camera.fx * xn + camera.skew * yn + camera.cx, camera.fy * yn + camera.cy, iz);
   }
 
   const double max_coord = 1e6;  // pixels; beyond this a vertex is treated as clipped

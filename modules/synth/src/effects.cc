@@ -130,6 +130,7 @@ capture::Rig PerturbRig(const capture::Rig& rig, const CalibrationErrorEffect& e
     const double scale = 1.0 + e.focal_percent / 100.0 * n(rng);
     c.fx *= scale;
     c.fy *= scale;
+    c.skew *= scale;
   }
   return out;
 }

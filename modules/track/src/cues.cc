@@ -23,6 +23,7 @@ capture::Camera ScaleCamera(const capture::Camera& c, double s) {
   const double sx = static_cast<double>(out.width) / c.width, sy = static_cast<double>(out.height) / c.height;
   out.fx = c.fx * sx;
   out.fy = c.fy * sy;
+  out.skew = c.skew * sx;
   // Pixel centres at integers: the continuous coordinate u + 0.5 scales.
   out.cx = (c.cx + 0.5) * sx - 0.5;
   out.cy = (c.cy + 0.5) * sy - 0.5;

@@ -3,7 +3,6 @@
 // exact Jacobians (module header; docs/tracking.md).
 
 #include <ceres/ceres.h>
-#include <ceres/jet.h>
 
 #include <Eigen/Cholesky>
 #include <algorithm>
@@ -78,27 +77,6 @@ void PoseModel(const body::BodyModel& m, const body::Pose& q, Posed* out) {
   }
 }
 
-// Pixel of a world point and its 2x3 Jacobian (pinhole with OpenCV's distortion).
-bool ProjectWithJacobian(const capture::Camera& cam, const Vec3& x, Eigen::Vector2d* uv, Eigen::Matrix<double, 2, 3>* J) {
-  using Jet = ceres::Jet<double, 3>;
-  const Vec3 pc = cam.cam_from_world * x;
-  if (pc.z() < 1e-3) return false;
-  if (!cam.HasDistortion()) {
-    const double iz = 1.0 / pc.z();
-    (*uv) << cam.fx * pc.x() * iz + cam.cx, cam.fy * pc.y() * iz + cam.cy;
-    const Eigen::Matrix3d& R = cam.cam_from_world.rotation;
-    Eigen::Matrix<double, 2, 3> d;
-    d << cam.fx * iz, 0, -cam.fx * pc.x() * iz * iz, 0, cam.fy * iz, -cam.fy * pc.y() * iz * iz;
-    *J = d * R;
-    return true;
-  }
-  const Eigen::Matrix<Jet, 3, 1> xj(Jet(x.x(), 0), Jet(x.y(), 1), Jet(x.z(), 2));
-  const Eigen::Matrix<Jet, 2, 1> p = capture::ProjectToPixel<Jet>(cam, xj);
-  (*uv) << p.x().a, p.y().a;
-  J->row(0) = p.x().v.transpose();
-  J->row(1) = p.y().v.transpose();
-  return true;
-}
 
 struct Settings {
   bool hierarchical = true;
@@ -408,7 +386,7 @@ struct Tracker::Impl {
             const CameraCue& cc = cues->cams[k];
             Eigen::Vector2d uv;
             Eigen::Matrix<double, 2, 3> Ju;
-            if (!ProjectWithJacobian(cc.cam, x, &uv, &Ju)) continue;
+            if (!cc.cam.ProjectWithJacobian(x, &uv, &Ju)) continue;
             double v, dx, dy;
             if (!SampleBilinear(cc.dist, uv.x(), uv.y(), 0, &v, &dx, &dy)) continue;
             const double a = c.norm.sil;  // per full-resolution pixel
@@ -637,7 +615,7 @@ struct Tracker::Impl {
       const CameraCue& cc = impl_->cues->cams[b_];
       Eigen::Vector2d uv;
       Eigen::Matrix<double, 2, 3> Ju;
-      if (!ProjectWithJacobian(cc.cam, x, &uv, &Ju)) return true;
+      if (!cc.cam.ProjectWithJacobian(x, &uv, &Ju)) return true;
       const double inv_s = 1.0 / impl_->cues->scale;
       if (kind_ == 0) {
         double v, dx, dy;

@@ -14,8 +14,15 @@ namespace mmt::capture {
 // The longest image side a rig file may give (pixels): the largest sensors are about 15,000 wide.
 inline constexpr int kMaxImageSide = 32768;
 
+// How far from orthonormal a rotation in a rig file may be (|R^T R - I|, Frobenius): real
+// calibrations store rotations to a few digits. The reader uses the nearest rotation.
+inline constexpr double kRotationTolerance = 1e-5;
+
 struct Rig {
   std::vector<Camera> cameras;
+  // What the reader corrected, one line each ("rig.yaml: cam02: R orthonormalised (|R^T R - I|
+  // was 3.2e-06)"), for the commands to report.
+  std::vector<std::string> notes;
 
   int size() const { return static_cast<int>(cameras.size()); }
   const Camera& operator[](int k) const { return cameras.at(k); }

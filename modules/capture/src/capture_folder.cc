@@ -150,6 +150,18 @@ CaptureInfo ParseCaptureInfo(std::string_view text, const std::string& file) {
   return info;
 }
 
+void CaptureFolder::ReplaceRig(const Rig& rig) {
+  if (rig.size() != rig_.size())
+    throw Error(dir_.string() + ": a rig of " + std::to_string(rig.size()) + " cameras for a capture of " + std::to_string(rig_.size()));
+  for (int k = 0; k < rig.size(); ++k) {
+    if (rig[k].name != rig_[k].name || rig[k].width != rig_[k].width || rig[k].height != rig_[k].height)
+      throw Error(dir_.string() + ": camera " + std::to_string(k) + " of the replacement rig is " + rig[k].name + " " + std::to_string(rig[k].width) + "x" +
+                  std::to_string(rig[k].height) + ", the capture's " + rig_[k].name + " " + std::to_string(rig_[k].width) + "x" + std::to_string(rig_[k].height));
+  }
+  rig.Check();
+  rig_ = rig;
+}
+
 CaptureFolder::CaptureFolder(const fs::path& dir) : dir_(dir), rig_(ReadCaptureRig(dir)) {
   std::error_code ec;
   const fs::path info_file = dir / "capture.json";

@@ -5,8 +5,16 @@
 #include <set>
 
 #include "mmt/core/error.h"
+#include "mmt/core/rotation.h"
 
 namespace mmt::capture {
+
+std::optional<Eigen::Matrix3d> AcceptRotation(const Eigen::Matrix3d& r, double* deviation) {
+  const double dev = (r.transpose() * r - Eigen::Matrix3d::Identity()).norm();
+  if (deviation) *deviation = dev;
+  if (!(dev <= kRotationTolerance) || r.determinant() < 0) return std::nullopt;
+  return dev > 1e-12 ? ProjectToRotation(r) : r;
+}
 
 void Rig::Check() const {
   if (cameras.empty()) throw Error("rig: no cameras");

@@ -273,13 +273,14 @@ class RigReader {
     // Real calibrations store rotations rounded to a few digits: orthonormal to 1e-5 is a rotation,
     // replaced by the nearest one (the deviation noted); beyond that, or a reflection, it is not.
     const Eigen::Matrix3d& rr = cam.cam_from_world.rotation;
-    const double deviation = (rr.transpose() * rr - Eigen::Matrix3d::Identity()).norm();
-    if (!(deviation <= kRotationTolerance) || rr.determinant() < 0) {
+    double deviation = 0;
+    const std::optional<Eigen::Matrix3d> accepted = AcceptRotation(rr, &deviation);
+    if (!accepted) {
       Fail(k, "R", LineOfKey(c, "R"), "not a rotation matrix (orthonormal with determinant +1, to 1e-5: |R^T R - I| is " +
                                           FormatDouble(deviation) + (rr.determinant() < 0 ? ", a reflection" : "") + ")");
     }
     if (deviation > 1e-12) {
-      cam.cam_from_world.rotation = ProjectToRotation(rr);
+      cam.cam_from_world.rotation = *accepted;
       notes_->push_back(file_ + ": " + cam.name + ": R orthonormalised (|R^T R - I| was " + FormatDouble(deviation) + ")");
     }
     return cam;

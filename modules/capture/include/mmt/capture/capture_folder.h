@@ -46,6 +46,9 @@ class CaptureFolder {
 
   const std::filesystem::path& dir() const { return dir_; }
   const Rig& rig() const { return rig_; }
+  // The same images seen through another calibration of the same cameras (names and image sizes
+  // as rig.yaml's, else an Error naming the camera): what a bench runs on a calibrated rig.
+  void ReplaceRig(const Rig& rig);
   const std::vector<SequenceInfo>& sequences() const { return sequences_; }
   // The box the subject stays in, when capture.json gives one ("volume": {"min": [x, y, z],
   // "max": [x, y, z]}, metres, world frame): hulls carve it instead of the default 2 m cube.

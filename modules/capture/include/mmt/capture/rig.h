@@ -3,6 +3,7 @@
 // paper's studio: K cameras evenly spaced on the perimeter of a circular capture area.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -17,6 +18,12 @@ inline constexpr int kMaxImageSide = 32768;
 // How far from orthonormal a rotation in a rig file may be (|R^T R - I|, Frobenius): real
 // calibrations store rotations to a few digits. The reader uses the nearest rotation.
 inline constexpr double kRotationTolerance = 1e-5;
+
+// A rotation as a calibration file stores it, as mmt takes it: `r` itself when orthonormal to
+// 1e-12, the nearest rotation when |R^T R - I| is within kRotationTolerance, nothing beyond that or
+// for a reflection. `deviation` receives |R^T R - I| (NaN when `r` is not finite), for the note or
+// the error each reader words for its own format.
+std::optional<Eigen::Matrix3d> AcceptRotation(const Eigen::Matrix3d& r, double* deviation);
 
 struct Rig {
   std::vector<Camera> cameras;

@@ -3,7 +3,7 @@
 # header of the module names their types (none does: public headers are std + Eigen + mmt).
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d aruco)  # aruco: Debian's libopencv-contrib-dev
 find_package(Ceres 2.1 REQUIRED)
 find_package(flann 1.9 REQUIRED)          # link flann::flann_cpp; pkg-config flags break the link (hdf5)
 find_package(CGAL 5.5 REQUIRED)
@@ -21,6 +21,8 @@ find_package(VTK 9.1 REQUIRED COMPONENTS
 find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search features registration filters)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(pugixml REQUIRED)            # Qualisys .qca calibrations (calib)
+find_package(tomlplusplus REQUIRED)       # Pose2Sim and Anipose calibrations (calib)
 find_package(CLI11 QUIET CONFIG)
 if(NOT CLI11_FOUND)
   # Debian's libcli11-dev ships the header; its CMake package is not always installed.

@@ -2,6 +2,7 @@
 add_subdirectory(core)
 add_subdirectory(body)
 add_subdirectory(capture)
+add_subdirectory(calib)
 add_subdirectory(motion)
 add_subdirectory(raster)
 add_subdirectory(synth)

@@ -11,7 +11,7 @@ cd "$(dirname "$0")/.."
 packages=(
   build-essential cmake ninja-build ccache git pkg-config
   libeigen3-dev libpcl-dev libcgal-dev libflann-dev libopencv-dev libceres-dev libvtk9-dev
-  libpng-dev libx11-dev
+  libpng-dev libx11-dev libopencv-contrib-dev libtomlplusplus-dev libpugixml-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
   xvfb xauth ffmpeg
   clang libclang-rt-14-dev

@@ -20,6 +20,10 @@ mmt_add_test(NAME capture
   SOURCES capture/camera_test.cc capture/rig_test.cc
   DEPS mmt::capture opencv_core opencv_calib3d)
 
+mmt_add_test(NAME calib
+  SOURCES calib/intrinsics_test.cc calib/rig_import_test.cc calib/rig_calibration_test.cc
+  DEPS mmt::calib)
+
 mmt_add_test(NAME motion
   SOURCES motion/bvh_test.cc motion/blender_import_test.cc motion/asf_amc_test.cc motion/retarget_test.cc motion/cmu_realdata_test.cc motion/foot_plants_test.cc
   DEPS mmt::motion)

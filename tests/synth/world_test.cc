@@ -308,7 +308,11 @@ TEST(SynthScene, BadScenesNameFileLineAndField) {
   EXPECT_EQ(SceneError("subjects: [subject9]\nsequences:\n  - {type: turntable}\n"),
             "bad.yaml:1: subjects[0]: unknown built-in subject 'subject9' (known: subject1, subject2, subject3)");
   EXPECT_EQ(SceneError("subjects: [subject1]\nsequences:\n  - {type: dance}\n"),
-            "bad.yaml:3: sequences[0].type: unknown sequence type 'dance' (turntable, exercises, throw, kungfu, walk, file)");
+            "bad.yaml:3: sequences[0].type: unknown sequence type 'dance' (turntable, exercises, throw, kungfu, walk, file, board)");
+  EXPECT_EQ(SceneError("subjects: [subject1]\nsequences:\n  - {type: board}\n"),
+            "bad.yaml:3: sequences[0].board: missing: the board, e.g. checkerboard:9x6:100mm (as mmt calibrate --board takes it)");
+  EXPECT_EQ(SceneError("subjects: [subject1]\nsequences:\n  - {type: walk, board: \"checkerboard:9x6:100mm\"}\n"),
+            "bad.yaml:3: sequences[0].board: only a sequence of type board has a board");
   EXPECT_EQ(SceneError("subjects: [subject1]\nsequences: [{type: turntable, frames: 1}]\n"),
             "bad.yaml:2: sequences[0].frames: must be in [2, 100000]");
   EXPECT_EQ(SceneError("sequences: [{type: turntable}]\n"), "bad.yaml: subjects: missing: list the subjects (e.g. [subject1, subject2, subject3])");

@@ -113,7 +113,17 @@ std::vector<std::string> Effects::Names() const {
   return n;
 }
 
+capture::Rig TrueRig(const Scene& scene) {
+  capture::Rig rig = capture::GenerateRig(scene.rig);
+  if (scene.effects.lens_distortion) {
+    const auto& k = scene.effects.lens_distortion->coefficients;
+    for (auto& c : rig.cameras) c.distortion = {k[0], k[1], k[2], k[3], k[4], 0, 0, 0};
+  }
+  return rig;
+}
+
 bool Scene::HasSequenceForSubject(const SequenceSpec& s, const std::string& subject) const {
+  if (s.type == "board") return false;  // a calibration board moving through the studio, no subject
   if (s.subjects.empty()) return true;
   return std::find(s.subjects.begin(), s.subjects.end(), subject) != s.subjects.end();
 }
@@ -192,10 +202,10 @@ static Scene ParseSceneYaml(const std::string& text, const std::filesystem::path
   for (size_t i = 0; i < seqs.size(); ++i) {
     const YAML::Node n = seqs[i];
     const std::string f = "sequences[" + std::to_string(i) + "]";
-    r.Keys(n, f, {"name", "type", "frames", "revolutions", "speed_wobble", "joints", "file", "start_s", "subjects"});
+    r.Keys(n, f, {"name", "type", "frames", "revolutions", "speed_wobble", "joints", "file", "start_s", "subjects", "board"});
     SequenceSpec q;
     q.type = r.Str(n, "type", f, "");
-    if (q.type.empty()) r.Fail(n, f + ".type", "missing (turntable, exercises, throw, kungfu, walk, file)");
+    if (q.type.empty()) r.Fail(n, f + ".type", "missing (turntable, exercises, throw, kungfu, walk, file, board)");
     q.name = r.Str(n, "name", f, q.type);
     q.frames = r.Int(n, "frames", f, 30, 2, 100000);
     q.revolutions = r.Num(n, "revolutions", f, 1.0, -10, 10);
@@ -208,9 +218,15 @@ static Scene ParseSceneYaml(const std::string& text, const std::filesystem::path
         q.subjects.push_back(x.as<std::string>());
       }
     }
-    const bool known = q.type == "turntable" || q.type == "exercises" || q.type == "file" ||
+    const bool known = q.type == "turntable" || q.type == "exercises" || q.type == "file" || q.type == "board" ||
                        std::find(ProceduralMotionNames().begin(), ProceduralMotionNames().end(), q.type) != ProceduralMotionNames().end();
-    if (!known) r.Fail(n["type"], f + ".type", "unknown sequence type '" + q.type + "' (turntable, exercises, throw, kungfu, walk, file)");
+    if (!known) r.Fail(n["type"], f + ".type", "unknown sequence type '" + q.type + "' (turntable, exercises, throw, kungfu, walk, file, board)");
+    if (q.type == "board") {
+      q.board = r.Str(n, "board", f, "");
+      if (q.board.empty()) r.Fail(n, f + ".board", "missing: the board, e.g. checkerboard:9x6:100mm (as mmt calibrate --board takes it)");
+    } else if (n["board"]) {
+      r.Fail(n["board"], f + ".board", "only a sequence of type board has a board");
+    }
     if (q.type == "file") {
       const std::string p = r.Str(n, "file", f, "");
       if (p.empty()) r.Fail(n, f + ".file", "missing: a BVH or AMC file");

@@ -73,13 +73,7 @@ struct SubjectWorld::CameraState {
 
 SubjectWorld::SubjectWorld(const Scene& scene, const SubjectSpec& spec, int threads)
     : scene_(scene), subject_(MakeSubject(spec)), threads_(ThreadCount(threads)) {
-  true_rig_ = capture::GenerateRig(scene.rig);
-  if (scene.effects.lens_distortion) {
-    for (auto& c : true_rig_.cameras) {
-      const auto& k = scene.effects.lens_distortion->coefficients;
-      c.distortion = {k[0], k[1], k[2], k[3], k[4], 0, 0, 0};
-    }
-  }
+  true_rig_ = TrueRig(scene);
   written_rig_ = true_rig_;
   if (scene.effects.calibration_error) {
     auto rng = Stream(scene.seed, {HashString(spec.name), kKeyCalibration});

@@ -84,6 +84,7 @@ struct SequenceSpec {
   double speed_wobble = 0.03;
   int joint = -1;            // exercise: the joint
   std::string file;          // file: BVH or AMC path (relative to the scene file)
+  std::string board;         // board: the calibration board moved through the studio (mmt bench calibrate), e.g. checkerboard:9x6:100mm
   double start_s = 0.0;      // file: where to start
   std::vector<std::string> subjects;  // empty: every subject of the scene
 };
@@ -113,6 +114,10 @@ struct Scene {
 // Parses a scene; errors name the file, the line and the field.
 Scene ParseScene(const std::string& yaml_text, const std::filesystem::path& file);
 Scene LoadScene(const std::filesystem::path& file);
+
+// The scene's cameras as they are: its rig generator's, with the lens of its lens_distortion effect
+// (the rig a capture's images are rendered through, before any calibration_error).
+capture::Rig TrueRig(const Scene& scene);
 
 // The scene bench commands use when none is given: datasets_synthetic/scenes/paper.yaml,
 // found from the working directory or next to the executable's source tree.

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/calib3d.hpp>
+#include <functional>
 #include <random>
 
 #include "../support/analytic_scene.h"
@@ -78,17 +79,17 @@ TEST(VisualHull, OctreeEqualsDenseWithDistortionForBothTests) {
   }
 }
 
-// Each voxel's occupancy is the definition: its centre projects (cv::projectPoints, distortion
-// included) into the silhouette of every camera that sees it.
-TEST(VisualHull, AgreesWithIndependentProjection) {
-  const auto cams = DistortedRing();
+// Each voxel's occupancy is the definition: its centre projects into the silhouette of every camera
+// that sees it, by `project` (camera frame point to pixel), written out by the test. 20,000 voxels
+// sampled near the body, where the answer varies.
+void ExpectHullIsTheDefinition(const std::vector<capture::Camera>& cams, unsigned seed,
+                               const std::function<Eigen::Vector2d(const capture::Camera&, const Eigen::Vector3d&)>& project) {
   const auto frame = testing::RenderFrame(testing::Figure(), cams);
   hull::HullOptions o;
   o.voxel_m = 0.01;
   o.test = hull::SilhouetteTest::kPixel;
   const auto g = hull::CarveHull(cams, Ptrs(frame.mask), o);
-  std::mt19937 rng(5);
-  // Samples near the body, where the answer varies.
+  std::mt19937 rng(seed);
   std::uniform_int_distribution<int> di(60, 140), dj(60, 140), dk(0, 170);
   int checked = 0, occupied = 0;
   for (int n = 0; n < 20000; ++n) {
@@ -99,52 +100,10 @@ TEST(VisualHull, AgreesWithIndependentProjection) {
       const auto& cam = cams[q];
       const Eigen::Vector3d pc = cam.cam_from_world * c;
       if (pc.z() <= 0) continue;
-      cv::Mat K = (cv::Mat_<double>(3, 3) << cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1);
-      cv::Mat D(1, 8, CV_64F);
-      for (int d = 0; d < 8; ++d) D.at<double>(d) = cam.distortion[d];
-      std::vector<cv::Point3d> obj{{pc.x(), pc.y(), pc.z()}};
-      std::vector<cv::Point2d> img;
-      cv::projectPoints(obj, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, D, img);
-      const double u = img[0].x, v = img[0].y;
+      const Eigen::Vector2d px = project(cam, pc);
+      const double u = px.x(), v = px.y();
       if (u < -0.5 || v < -0.5 || u >= cam.width - 0.5 || v >= cam.height - 0.5) continue;
       // Points within 1e-6 px of a pixel boundary could go either way in rounding.
-      if (std::abs(u - std::floor(u) - 0.5) < 1e-6 || std::abs(v - std::floor(v) - 0.5) < 1e-6) ambiguous = true;
-      const int x = static_cast<int>(std::floor(u + 0.5)), y = static_cast<int>(std::floor(v + 0.5));
-      inside = frame.mask[q].at(x, y) != 0;
-    }
-    if (ambiguous) continue;
-    ++checked;
-    occupied += inside;
-    EXPECT_EQ(g.Get(i, j, k), inside) << "voxel " << i << " " << j << " " << k;
-  }
-  EXPECT_GT(checked, 19000);
-  EXPECT_GT(occupied, 1000);
-}
-
-// Cameras with skew (K(0,1), as real calibrations have): the hull agrees with the projection
-// u = (fx x + s y) / z + cx, v = fy y / z + cy written out here, the masks rendered through the same
-// skewed cameras.
-TEST(VisualHull, AgreesWithTheProjectionOfSkewedCameras) {
-  auto cams = RingCameras();
-  for (auto& c : cams) c.skew = 6.0;
-  const auto frame = testing::RenderFrame(testing::Figure(), cams);
-  hull::HullOptions o;
-  o.voxel_m = 0.01;
-  o.test = hull::SilhouetteTest::kPixel;
-  const auto g = hull::CarveHull(cams, Ptrs(frame.mask), o);
-  std::mt19937 rng(6);
-  std::uniform_int_distribution<int> di(60, 140), dj(60, 140), dk(0, 170);
-  int checked = 0, occupied = 0;
-  for (int n = 0; n < 20000; ++n) {
-    const int i = di(rng), j = dj(rng), k = dk(rng);
-    const Eigen::Vector3d c = g.Center(i, j, k);
-    bool inside = true, ambiguous = false;
-    for (size_t q = 0; q < cams.size() && inside; ++q) {
-      const auto& cam = cams[q];
-      const Eigen::Vector3d pc = cam.cam_from_world * c;
-      if (pc.z() <= 0) continue;
-      const double u = (cam.fx * pc.x() + cam.skew * pc.y()) / pc.z() + cam.cx, v = cam.fy * pc.y() / pc.z() + cam.cy;
-      if (u < -0.5 || v < -0.5 || u >= cam.width - 0.5 || v >= cam.height - 0.5) continue;
       if (std::abs(u - std::floor(u) - 0.5) < 1e-6 || std::abs(v - std::floor(v) - 0.5) < 1e-6) ambiguous = true;
       inside = frame.mask[q].at(static_cast<int>(std::floor(u + 0.5)), static_cast<int>(std::floor(v + 0.5))) != 0;
     }
@@ -155,6 +114,29 @@ TEST(VisualHull, AgreesWithTheProjectionOfSkewedCameras) {
   }
   EXPECT_GT(checked, 19000);
   EXPECT_GT(occupied, 1000);
+}
+
+// The projection as cv::projectPoints computes it, distortion included.
+TEST(VisualHull, AgreesWithIndependentProjection) {
+  ExpectHullIsTheDefinition(DistortedRing(), 5, [](const capture::Camera& cam, const Eigen::Vector3d& pc) {
+    cv::Mat K = (cv::Mat_<double>(3, 3) << cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1);
+    cv::Mat D(1, 8, CV_64F);
+    for (int d = 0; d < 8; ++d) D.at<double>(d) = cam.distortion[d];
+    std::vector<cv::Point3d> obj{{pc.x(), pc.y(), pc.z()}};
+    std::vector<cv::Point2d> img;
+    cv::projectPoints(obj, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, D, img);
+    return Eigen::Vector2d(img[0].x, img[0].y);
+  });
+}
+
+// Cameras with skew (K(0,1), as real calibrations have): the projection u = (fx x + s y) / z + cx,
+// v = fy y / z + cy, the masks rendered through the same skewed cameras.
+TEST(VisualHull, AgreesWithTheProjectionOfSkewedCameras) {
+  auto cams = RingCameras();
+  for (auto& c : cams) c.skew = 6.0;
+  ExpectHullIsTheDefinition(cams, 6, [](const capture::Camera& cam, const Eigen::Vector3d& pc) {
+    return Eigen::Vector2d((cam.fx * pc.x() + cam.skew * pc.y()) / pc.z() + cam.cx, cam.fy * pc.y() / pc.z() + cam.cy);
+  });
 }
 
 // A visual hull contains the shape: the conservative test keeps every voxel whose centre is inside

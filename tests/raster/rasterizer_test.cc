@@ -58,36 +58,46 @@ TriangleMesh Subdivide(TriangleMesh m, int levels) {
   return m;
 }
 
+// Every pixel centre of the rasterised mesh against a ray cast through it: how many disagree on
+// coverage, and how many are covered; with `depths`, equal depth where both see the mesh.
+struct RayCastAgreement {
+  int mismatches = 0, covered = 0;
+};
+RayCastAgreement CompareWithRayCast(const capture::Camera& cam, const TriangleMesh& mesh, bool depths) {
+  Rasterizer r;
+  r.Reset(cam.width, cam.height);
+  r.Draw(cam, mesh.vertices, mesh.faces);
+  std::vector<int> all(mesh.faces.size());
+  std::iota(all.begin(), all.end(), 0);
+  RayCastAgreement a;
+  for (int y = 0; y < cam.height; ++y) {
+    for (int x = 0; x < cam.width; ++x) {
+      const testing::RayHit hit = testing::CastPixel(cam, mesh.vertices, mesh.faces, x, y, all);
+      const int face = r.Face(y * cam.width + x, 0);
+      a.covered += face >= 0;
+      if ((hit.face >= 0) != (face >= 0)) {
+        ++a.mismatches;
+      } else if (face >= 0 && depths) {
+        // Same surface point: equal depth (camera z), to what snapping vertices to 1/1024 px moves
+        // a slanted surface (1e-4 relative at this camera's 80 px focal length).
+        const capture::Ray ray = cam.RayThrough(Eigen::Vector2d(x, y));
+        const double z = (cam.cam_from_world * (ray.origin + hit.t * ray.direction)).z();
+        EXPECT_NEAR(r.Depth(y * cam.width + x, 0), z, 1e-4 * z);
+      }
+    }
+  }
+  return a;
+}
+
 TEST(Rasterizer, CentreSamplesAreExactlyTheRayCastCoverage) {
   const capture::Camera cam = TestCamera();
   for (unsigned seed = 1; seed <= 5; ++seed) {
     const TriangleMesh mesh = Subdivide(Octahedron(0.8, seed), 3);  // 512 faces sharing edges
-    Rasterizer r;
-    r.Reset(cam.width, cam.height);
-    r.Draw(cam, mesh.vertices, mesh.faces);
-    std::vector<int> all(mesh.faces.size());
-    std::iota(all.begin(), all.end(), 0);
-    int mismatches = 0, covered = 0;
-    for (int y = 0; y < cam.height; ++y) {
-      for (int x = 0; x < cam.width; ++x) {
-        const testing::RayHit hit = testing::CastPixel(cam, mesh.vertices, mesh.faces, x, y, all);
-        const int face = r.Face(y * cam.width + x, 0);
-        covered += face >= 0;
-        if ((hit.face >= 0) != (face >= 0)) {
-          ++mismatches;
-        } else if (face >= 0) {
-          // Same surface point: equal depth (camera z), to what snapping vertices to 1/1024 px moves
-          // a slanted surface (1e-4 relative at this camera's 80 px focal length).
-          const capture::Ray ray = cam.RayThrough(Eigen::Vector2d(x, y));
-          const double z = (cam.cam_from_world * (ray.origin + hit.t * ray.direction)).z();
-          EXPECT_NEAR(r.Depth(y * cam.width + x, 0), z, 1e-4 * z);
-        }
-      }
-    }
+    const RayCastAgreement a = CompareWithRayCast(cam, mesh, true);
     // Disagreement is possible only for a centre within 1/1024 px of an edge (vertex snapping);
     // with random shapes that does not happen.
-    EXPECT_EQ(mismatches, 0) << "seed " << seed;
-    EXPECT_GT(covered, 500);
+    EXPECT_EQ(a.mismatches, 0) << "seed " << seed;
+    EXPECT_GT(a.covered, 500);
   }
 }
 
@@ -96,22 +106,9 @@ TEST(Rasterizer, CentreSamplesAreExactlyTheRayCastCoverage) {
 TEST(Rasterizer, CentreSamplesMatchTheRayCastThroughASkewedLens) {
   capture::Camera cam = TestCamera();
   cam.skew = 9.5;
-  const TriangleMesh mesh = Subdivide(Octahedron(0.8, 2), 3);
-  Rasterizer r;
-  r.Reset(cam.width, cam.height);
-  r.Draw(cam, mesh.vertices, mesh.faces);
-  std::vector<int> all(mesh.faces.size());
-  std::iota(all.begin(), all.end(), 0);
-  int mismatches = 0, covered = 0;
-  for (int y = 0; y < cam.height; ++y)
-    for (int x = 0; x < cam.width; ++x) {
-      const testing::RayHit hit = testing::CastPixel(cam, mesh.vertices, mesh.faces, x, y, all);
-      const int face = r.Face(y * cam.width + x, 0);
-      covered += face >= 0;
-      mismatches += (hit.face >= 0) != (face >= 0);
-    }
-  EXPECT_EQ(mismatches, 0);
-  EXPECT_GT(covered, 500);
+  const RayCastAgreement a = CompareWithRayCast(cam, Subdivide(Octahedron(0.8, 2), 3), false);
+  EXPECT_EQ(a.mismatches, 0);
+  EXPECT_GT(a.covered, 500);
 }
 
 TEST(Rasterizer, SharedEdgesCoverEachSampleOnce) {

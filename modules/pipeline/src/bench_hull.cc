@@ -1,10 +1,13 @@
 #include "mmt/pipeline/bench_hull.h"
 
 #include <cstdio>
+#include <map>
+#include <optional>
 #include <sstream>
 
 #include "mmt/align/strategy.h"
 #include "mmt/capture/capture_folder.h"
+#include "mmt/pipeline/bench_calibrate.h"
 #include "mmt/capture/layout.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
@@ -254,17 +257,39 @@ BenchReport BenchHull(const BenchHullOptions& o) {
   rep.SetConfig("repeats", static_cast<int64_t>(o.repeats));
   rep.SetConfig("threads", static_cast<int64_t>(o.threads));
 
+  if (o.rig != "true" && o.rig != "calibrated") throw Error("bench hull: --rig '" + o.rig + "' is not true or calibrated");
+  rep.SetConfig("rig", o.rig);
+  std::optional<capture::Rig> calibrated;
+  if (o.rig == "calibrated") {
+    CalibrationTrial trial;
+    calibrated = CalibratedRigFor(scene, o.calibration_scene, o.threads, o.progress, &trial);
+    rep.SetMetric("calibration.rot_err_deg", trial.world.max_rot_err_deg);
+    rep.SetMetric("calibration.pos_err_mm", trial.world.max_pos_err_mm);
+    rep.SetMetric("calibration.focal_err_pct", trial.world.max_focal_err_pct);
+    rep.SetMetric("calibration.principal_err_px", trial.world.max_principal_err_px);
+    rep.SetMetric("calibration.rms_px", trial.rms_px);
+  }
+
   std::vector<std::string> wrote;
   for (size_t n = 0; n < subjects.size(); ++n) {
     const std::string& subject = subjects[n];
     const fs::path dir = SyntheticCapture(scene, subject, {seq}, o.cache, o.threads, o.progress);
-    const capture::CaptureFolder cap(dir);
+    capture::CaptureFolder cap(dir);
     model::TurntableOptions to;
     to.sequence = seq;
     to.strategy = o.strategy;
     to.refined_miss_fraction = o.refined_miss_fraction;
     to.threads = o.threads;
     to.progress = o.progress;
+    std::map<std::string, double> on_true_rig;
+    if (calibrated) {
+      const model::TurntableResult r = model::BuildTurntableModel(cap, to);
+      const eval::TurntableAccuracy a = eval::EvaluateTurntable(cap, r, to);
+      on_true_rig = {{"rot_err_deg_mean", a.rot_err_deg_mean}, {"trans_err_mm_mean", a.trans_err_mm_mean}, {"hull_iou", a.hull_iou},
+                     {"refined_iou", a.refined_iou}, {"refined_dist_mm_mean", a.refined_dist_visible.mean * 1e3},
+                     {"refined_dist_mm_p95", a.refined_dist_visible.p95 * 1e3}, {"loop_drift_deg", a.loop_drift_deg}};
+      cap.ReplaceRig(*calibrated);
+    }
     Timer t;
     const model::TurntableResult r = model::BuildTurntableModel(cap, to);
     const double ms_model = t.ElapsedMs();
@@ -304,6 +329,11 @@ BenchReport BenchHull(const BenchHullOptions& o) {
     for (const auto& [k, v] : m) {
       if (n == 0) rep.SetMetric(k, v);
       if (subjects.size() > 1) rep.SetMetric(subject + "." + k, v);
+      if (const auto it = on_true_rig.find(k); it != on_true_rig.end()) {
+        const std::string prefix = subjects.size() > 1 ? subject + "." : "";
+        rep.SetMetric(prefix + "true_rig." + k, it->second);
+        rep.SetMetric(prefix + "moved." + k, v - it->second);
+      }
     }
     const std::string prefix = subjects.size() > 1 ? subject + "." : "";
     for (const auto& [k, v] : r.timings_ms) rep.SetTiming(prefix + "model_" + k, v);

@@ -23,6 +23,12 @@ struct BenchHullOptions {
   std::filesystem::path sweep_dir;
   std::vector<double> sweep_voxels_m = {0.020, 0.010, 0.0078125, 0.005, 0.0025};
   int sweep_pairs = 8;
+  // "true": the capture's rig. "calibrated": first the turntable figures on the capture's rig, then
+  // on the rig mmt calibrates for the same cameras from calibration_scene's board sequence (mmt bench
+  // calibrate's, default calibration.yaml); the metrics are the calibrated rig's, with true_rig.<key>
+  // and moved.<key> (calibrated minus true) beside them, and the calibration's own errors.
+  std::string rig = "true";
+  std::filesystem::path calibration_scene;
   int threads = 0;
   bool progress = true;
 };

@@ -1,0 +1,74 @@
+#pragma once
+// `mmt bench calibrate`: the synthetic world's calibration board (a scene's `board` sequence) seen
+// by the scene's cameras through their true lenses, with the scene's noise, lens distortion and
+// motion blur; the corners found in the rendered images (plus Gaussian corner noise of a stated
+// sigma), each camera's intrinsics calibrated (OpenCV), the rig by mmt calibrate rig's PnP and bundle
+// adjustment, and the result measured against the true rig.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "mmt/calib/intrinsics.h"
+#include "mmt/calib/rig_calibration.h"
+#include "mmt/core/report.h"
+#include "mmt/synth/scene.h"
+
+namespace mmt::pipeline {
+
+// A scene's board sequence rendered through its true rig, and what was found in the images.
+struct BoardSequenceCapture {
+  capture::Rig truth;  // the scene's rig with its lens distortion
+  calib::BoardObservations observations;  // detections[camera][view]
+  std::vector<Rigid3d> world_from_board;  // per view; view 0 lies on the floor, its first corner at the origin
+  double ms_render = 0, ms_detect = 0;
+  double detection_rms_px = 0;  // found corners against their exact projections, all views
+};
+
+// The scene's first `board` sequence (views: its frames, or fewer when given). With `write_images`,
+// the rendered images are written there as <camera>/<view>.png beside the true rig (rig.yaml) and the
+// cameras' true intrinsics (<camera>.yaml), for mmt calibrate to run on.
+BoardSequenceCapture RenderBoardSequence(const synth::Scene& scene, int views = 0, int threads = 0, bool progress = true,
+                                         const std::filesystem::path& write_images = {});
+
+struct CalibrationTrial {
+  capture::Rig rig;
+  calib::RigErrors relative;  // aligned to the truth by the camera centres
+  calib::RigErrors world;     // in the world the floor board fixes, as calibrated
+  double rms_px = 0;
+  double ms_intrinsics = 0, ms_rig = 0, ms_total = 0;
+};
+
+struct CalibrationTrialOptions {
+  int views = 0;                  // the first views of the sequence (0: all)
+  double corner_noise_px = 0.2;   // N(0, sigma) added to every found corner's u and v
+  bool refine_intrinsics = true;  // in the bundle adjustment
+  calib::DistortionModel model = calib::DistortionModel::kK1K2P1P2;
+  uint64_t seed = 1;
+};
+// Intrinsics per camera from its views (OpenCV), then the rig; measured against the truth.
+CalibrationTrial RunCalibrationTrial(const BoardSequenceCapture& capture, const CalibrationTrialOptions& options);
+
+struct BenchCalibrateOptions {
+  std::filesystem::path scene;  // default: datasets_synthetic/scenes/calibration.yaml
+  CalibrationTrialOptions trial;
+  // A sweep over the number of board poses and the corner noise: CSV and a VTK chart of accuracy
+  // against time in sweep_dir (and sweep_dir/images). Empty: no sweep.
+  std::filesystem::path sweep_dir;
+  std::vector<int> sweep_views = {40, 80, 160, 320};
+  std::vector<double> sweep_noise_px = {0.1, 0.2, 0.5, 1.0};
+  std::filesystem::path write_images;
+  int threads = 0;
+  bool progress = true;
+};
+// Metrics: focal_err_pct, principal_err_px, rot_err_deg, pos_err_mm (worst camera, relative),
+// world_rot_err_deg, world_pos_err_mm (in the floor board's world), rms_px, detection_rms_px,
+// views, cameras, ms_total.
+BenchReport BenchCalibrate(const BenchCalibrateOptions& options);
+
+// The rig calibrated from `calibration_scene`'s board sequence (default calibration.yaml) for the
+// cameras of `scene` (their generator and lens): what mmt bench hull --rig calibrated runs on.
+capture::Rig CalibratedRigFor(const synth::Scene& scene, const std::filesystem::path& calibration_scene, int threads, bool progress,
+                              CalibrationTrial* trial = nullptr);
+
+}  // namespace mmt::pipeline

@@ -80,7 +80,7 @@ add_dependencies(test_cli mmt)
 
 # The long end-to-end runs (label e2e: scripts/test.sh runs them on the Release build).
 mmt_add_test(NAME e2e XVFB
-  SOURCES cli/end_to_end_test.cc cli/options_test.cc
+  SOURCES cli/end_to_end_test.cc cli/options_test.cc cli/calibrate_test.cc
   DEPS mmt::motion mmt::hull mmt::model mmt::raster nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
 add_dependencies(test_e2e mmt)
 

@@ -9,6 +9,7 @@
 #include "mmt/core/report.h"
 #include "mmt/pipeline/bench_align.h"
 #include "mmt/pipeline/bench_all.h"
+#include "mmt/pipeline/bench_calibrate.h"
 #include "mmt/pipeline/bench_hull.h"
 #include "mmt/pipeline/bench_mesh.h"
 #include "mmt/pipeline/bench_render.h"
@@ -75,6 +76,40 @@ void AddBenchCommands(CLI::App& app) {
       Wrote(s->json);
     }
   });
+  struct CalibrateArgs {
+    pipeline::BenchCalibrateOptions options;
+    std::string scene, json, sweep_dir = "docs", write_images, distortion = "k1k2p1p2";
+    bool no_sweep = false, hold_intrinsics = false;
+  };
+  auto ca = std::make_shared<CalibrateArgs>();
+  auto* cal = bench->add_subcommand("calibrate", "Camera calibration against the true rig: a board moved through the synthetic studio, intrinsics and rig "
+                                                 "calibrated from its rendered images; a sweep over board poses and corner noise");
+  cal->add_option("--scene", ca->scene, "scene with a board sequence (default: datasets_synthetic/scenes/calibration.yaml)");
+  cal->add_option("--corner-noise", ca->options.trial.corner_noise_px, "Gaussian noise added to every corner found, pixels (sigma)")
+      ->check(Bounded(0, 100))
+      ->capture_default_str();
+  cal->add_option("--views", ca->options.trial.views, "board poses used (0: the whole sequence)")->check(Bounded(0, 100000))->capture_default_str();
+  cal->add_option("--distortion", ca->distortion, "distortion model calibrated: k1k2, k1k2p1p2 or k1k2p1p2k3")->capture_default_str();
+  cal->add_flag("--hold-intrinsics", ca->hold_intrinsics, "keep each camera's OpenCV intrinsics in the bundle adjustment (default: refined)");
+  cal->add_option("--write-images", ca->write_images, "also write the rendered board images (<camera>/<view>.png), the true rig and cameras here");
+  cal->add_option("--sweep-dir", ca->sweep_dir, "where the sweep's CSV (and chart under images/) go")->capture_default_str();
+  cal->add_flag("--no-sweep", ca->no_sweep, "skip the sweep over board poses and corner noise");
+  cal->add_option("--threads", ca->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
+  cal->add_option("--json", ca->json, "write {stage, scene, config, metrics, timings_ms} to this file");
+  cal->callback([ca] {
+    ca->options.scene = ca->scene;
+    ca->options.sweep_dir = ca->no_sweep ? std::string() : ca->sweep_dir;
+    ca->options.write_images = ca->write_images;
+    ca->options.trial.refine_intrinsics = !ca->hold_intrinsics;
+    ca->options.trial.model = calib::ParseDistortionModel(ca->distortion);
+    const BenchReport r = pipeline::BenchCalibrate(ca->options);
+    Print(r);
+    if (!ca->json.empty()) {
+      WriteJson(r, ca->json);
+      Wrote(ca->json);
+    }
+  });
+
   struct HullArgs {
     pipeline::BenchHullOptions options;
     std::string scene, json, cache = "runs/cache", sweep_dir = "docs";
@@ -92,6 +127,10 @@ void AddBenchCommands(CLI::App& app) {
   hull->add_option("--sweep-dir", h->sweep_dir, "where the sweeps' CSV (and charts under images/) go")->capture_default_str();
   hull->add_flag("--no-sweep", h->no_sweep, "skip the voxel-size and CSP-count sweeps");
   hull->add_option("--sweep-pairs", h->options.sweep_pairs, "turntable pairs aligned per CSP setting")->check(Bounded(1, 10000))->capture_default_str();
+  hull->add_option("--rig", h->options.rig, "true: the capture's rig; calibrated: also on the rig mmt calibrates from a board sequence, "
+                                            "with how far each figure moves (moved.<key>)")
+      ->capture_default_str();
+  hull->add_option("--calibration-scene", h->options.calibration_scene, "the board sequence --rig calibrated calibrates from (default: calibration.yaml)");
   hull->add_option("--threads", h->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
   hull->add_option("--json", h->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   hull->callback([h] {

@@ -1,11 +1,14 @@
 // mmt view: the VTK viewer; --snapshot renders the same view headless.
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 
 #include "commands.h"
 #include "mmt/body/model_io.h"
+#include "mmt/calib/rig_import.h"
 #include "mmt/core/error.h"
 #include "mmt/mesh/skinning.h"
 #include "mmt/model/kinematic.h"
@@ -244,6 +247,58 @@ viz::HullView MeshViewOfFrame(const fs::path& mesh, const std::string& motion, i
   return BuildMeshViewFromFiles(m, title);
 }
 
+// A rig file: the cameras' frusta over the floor grid, with what posed them (mmt calibrate rig's
+// <stem>_targets.yaml beside it: the points red, each board view's corners in a colour of its own).
+void ViewRigFile(const fs::path& file, const std::string& snapshot, int width, int height) {
+  const capture::Rig rig = capture::ReadRig(file);
+  viz::Scene scene;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+  for (const capture::Camera& c : rig.cameras) {
+    lo = lo.cwiseMin(c.CenterInWorld());
+    hi = hi.cwiseMax(c.CenterInWorld());
+  }
+  const double extent = std::max(1.0, 0.5 * (hi - lo).head<2>().maxCoeff());
+  viz::AddFloorGrid(std::ceil(extent + 0.5), 0.5, &scene);
+  viz::AddRig(rig, 0.25 * extent, &scene);
+  const fs::path targets = file.parent_path() / (file.stem().string() + "_targets.yaml");
+  int views = 0, points = 0;
+  if (fs::exists(targets)) {
+    const calib::PointObservations t = calib::ReadPointObservations(targets);
+    std::map<std::string, viz::SphereSet> sets;
+    for (const auto& [name, x] : t.points) {
+      const size_t dot = name.find('.');
+      const bool board = name.rfind("board", 0) == 0 && dot != std::string::npos;
+      viz::SphereSet& s = sets[board ? name.substr(0, dot) : std::string("points")];
+      s.centers.push_back(x);
+      if (board) {
+        s.radius_m = 0.008 * extent;
+      } else {
+        s.radius_m = 0.02 * extent;
+        ++points;
+      }
+    }
+    for (auto& [key, set] : sets) {
+      if (key == "points") set.color = Eigen::Vector3d(0.85, 0.1, 0.1);
+      else set.color = viz::CategoryColor(views++ + 3);
+      scene.spheres.push_back(set);
+    }
+  }
+  char line[256];
+  std::snprintf(line, sizeof line, "%s: %d cameras%s", file.filename().string().c_str(), rig.size(),
+                fs::exists(targets) ? (", " + std::to_string(points) + " points, " + std::to_string(views) + " board views").c_str() : "");
+  scene.labels.push_back({line, 10, 10, 16});
+  viz::ViewCamera cam;
+  const Eigen::Vector3d centre = 0.5 * (lo + hi);
+  cam.target = Eigen::Vector3d(centre.x(), centre.y(), 0.3 * hi.z());
+  cam.eye = cam.target + Eigen::Vector3d(1.2, -1.6, 1.1) * (extent + 1.0) * 1.6;
+  if (!snapshot.empty()) {
+    viz::RenderSnapshot(scene, cam, width, height, snapshot);
+    Wrote(snapshot);
+  } else {
+    viz::ShowInteractive(scene, cam, width, height, "mmt view: " + file.string());
+  }
+}
+
 // A run folder of mmt demo (cmd_view_run.cc).
 bool IsRunFolder(const fs::path& dir);
 void ViewRunFolder(const fs::path& dir, const std::string& transfer, int frame, const std::string& snapshot, int width, int height);
@@ -258,7 +313,7 @@ void AddViewCommand(CLI::App& app) {
   };
   auto a = std::make_shared<Args>();
   auto* c = app.add_subcommand("view", "Inspect a capture, model, mesh, render or run folder in VTK");
-  c->add_option("DIR", a->dir, "capture folder, model folder (model.yaml, parts.ply: mmt model build), a mesh.ply (mmt mesh), a render folder (mmt render), "
+  c->add_option("DIR", a->dir, "a rig file (rig.yaml: the cameras, and the targets of mmt calibrate rig), capture folder, model folder (model.yaml, parts.ply: mmt model build), a mesh.ply (mmt mesh), a render folder (mmt render), "
                            "or a run folder (mmt demo: --sequence picks the transfer, e.g. subject1_throw)")->required();
   c->add_option("--sequence", a->options.sequence, "sequence to show (default: the turntable, else the first)");
   c->add_option("--frame", a->options.frame, "frame to show (of the sequence, or of --motion)")->check(Bounded(0, 10000000))->capture_default_str();
@@ -274,6 +329,10 @@ void AddViewCommand(CLI::App& app) {
     const fs::path dir(a->dir);
     std::error_code ec;
     if (!fs::exists(dir, ec)) ThrowInputError(a->dir, 0, "", "no such file or folder (mmt view shows a capture, model, mesh, render or run folder)");
+    if (fs::is_regular_file(dir, ec) && (dir.extension() == ".yaml" || dir.extension() == ".yml")) {
+      ViewRigFile(dir, a->snapshot, a->width, h);
+      return;
+    }
     if (IsRunFolder(dir)) {
       ViewRunFolder(dir, a->options.sequence, a->options.frame, a->snapshot, a->width, h);
       return;

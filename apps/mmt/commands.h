@@ -3,11 +3,17 @@
 
 #include <CLI/CLI.hpp>
 #include <string>
+#include <vector>
+
+namespace mmt::capture {
+struct Rig;
+}
 
 namespace mmt::cli {
 
 void AddMotionCommands(CLI::App& app);
 void AddRigCommands(CLI::App& app);
+void AddCalibrateCommands(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
 void AddBenchCommands(CLI::App& app);
 void AddSynthCommand(CLI::App& app);
@@ -25,6 +31,10 @@ void AddTransferCommand(CLI::App& app);
 // any work starts. BoundedLength is the same for lengths with a unit ("5mm"), bounds in metres.
 CLI::Validator Bounded(double lo, double hi);
 CLI::Validator BoundedLength(double lo_m, double hi_m);
+
+// The cameras of several rig files (a camera each from mmt calibrate intrinsics, or whole rigs),
+// in order, their readers' notes printed; names must not repeat.
+capture::Rig ReadCameraFiles(const std::vector<std::string>& files);
 
 // Prints "wrote FILE" to stdout (so scripts can follow what a command produced).
 void Wrote(const std::string& path);

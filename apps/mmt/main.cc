@@ -83,6 +83,7 @@ int main(int argc, char** argv) {
   mmt::cli::AddTransferCommand(app);
   mmt::cli::AddMotionCommands(app);
   mmt::cli::AddRigCommands(app);
+  mmt::cli::AddCalibrateCommands(app);
   mmt::cli::AddBenchCommands(app);
   // Exit status: 0 done, 1 bad input or an output that cannot be written, 2 a usage error, 3 a
   // fault of mmt's own.

@@ -88,9 +88,12 @@ void AddBenchCommands(CLI::App& app) {
   cal->add_option("--corner-noise", ca->options.trial.corner_noise_px, "Gaussian noise added to every corner found, pixels (sigma)")
       ->check(Bounded(0, 100))
       ->capture_default_str();
+  cal->add_option("--seed", ca->options.trial.seed, "seed of the corner noise")->capture_default_str();
   cal->add_option("--views", ca->options.trial.views, "board poses used (0: the whole sequence)")->check(Bounded(0, 100000))->capture_default_str();
   cal->add_option("--distortion", ca->distortion, "distortion model calibrated: k1k2, k1k2p1p2 or k1k2p1p2k3")->capture_default_str();
   cal->add_flag("--hold-intrinsics", ca->hold_intrinsics, "keep each camera's OpenCV intrinsics in the bundle adjustment (default: refined)");
+  cal->add_flag("--projected-corners", ca->options.projected_corners,
+                "the corners' exact projections (plus --corner-noise) instead of rendered images and the detector: the calibration alone");
   cal->add_option("--write-images", ca->write_images, "also write the rendered board images (<camera>/<view>.png), the true rig and cameras here");
   cal->add_option("--sweep-dir", ca->sweep_dir, "where the sweep's CSV (and chart under images/) go")->capture_default_str();
   cal->add_flag("--no-sweep", ca->no_sweep, "skip the sweep over board poses and corner noise");

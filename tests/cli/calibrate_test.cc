@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -90,6 +91,34 @@ TEST(CalibrateCli, BoardImagesOfTheBenchCalibratedAgainByTheCommands) {
   const auto view = Mmt("view " + out.string() + " --snapshot " + (dir.path() / "rig.png").string() + " --size 640");
   ASSERT_EQ(view.code, 0) << view.out;
   EXPECT_GT(fs::file_size(dir.path() / "rig.png"), 10000u);
+}
+
+// Without the detector and without noise (the corners' exact projections), the
+// intrinsics and the adjustment give back the true rig: what is left is the
+// solver's tolerance, not the method's.
+TEST(CalibrateCli, ExactCornersGiveBackTheTrueRig) {
+  ::mmt::testing::TempDir dir;
+  const auto bench = Mmt("bench calibrate --projected-corners --corner-noise 0 --distortion k1k2 --views 40 --no-sweep --json " + (dir.path() / "bench.json").string());
+  ASSERT_EQ(bench.code, 0) << bench.out;
+  const nlohmann::json m = Metrics(dir.path() / "bench.json");
+  EXPECT_LT(m["rot_err_deg"].get<double>(), 1e-4);
+  EXPECT_LT(m["world_rot_err_deg"].get<double>(), 1e-4);
+  EXPECT_LT(m["pos_err_mm"].get<double>(), 1e-3);
+  EXPECT_LT(m["focal_err_pct"].get<double>(), 1e-5);
+  EXPECT_LT(m["principal_err_px"].get<double>(), 1e-3);
+  EXPECT_LT(m["rms_px"].get<double>(), 1e-4);
+  EXPECT_EQ(m["detection_rms_px"].get<double>(), 0.0);
+  // Every camera saw boards (the floor view, its own ten, its neighbours').
+  EXPECT_GE(m["boards_found"].get<double>(), 8 * 6);
+  // With 0.2 px of noise the same poses give errors of the size the covariance
+  // predicts, not a bias: the worst camera's rotation under 3 standard
+  // deviations of the worst one's (in the floor board's world).
+  const auto noisy = Mmt("bench calibrate --projected-corners --distortion k1k2 --views 40 --no-sweep --json " + (dir.path() / "noisy.json").string());
+  ASSERT_EQ(noisy.code, 0) << noisy.out;
+  const nlohmann::json n = Metrics(dir.path() / "noisy.json");
+  EXPECT_GT(n["world_rot_err_deg"].get<double>(), 0.0);
+  EXPECT_LT(n["world_rot_err_deg"].get<double>(), 3 * n["world_rot_std_deg"].get<double>());
+  EXPECT_NEAR(n["rms_px"].get<double>(), 0.2 * std::sqrt(2.0), 0.03);
 }
 
 // A calibration whose transforms are the inverse of what the format says is

@@ -80,13 +80,15 @@ bool Faces(const Camera& c, const Rigid3d& world_from_board) {
 
 }  // namespace
 
-BoardSequenceCapture RenderBoardSequence(const synth::Scene& scene, int views, int threads, bool progress, const fs::path& write_images) {
+BoardSequenceCapture RenderBoardSequence(const synth::Scene& scene, const BoardRenderOptions& o) {
+  const fs::path& write_images = o.write_images;
+  if (o.projected_corners && !write_images.empty()) throw Error("bench calibrate: projected corners have no images to write");
   const synth::SequenceSpec& seq = BoardSequence(scene);
   BoardSequenceCapture cap;
   cap.truth = synth::TrueRig(scene);
   cap.observations.board = calib::ParseBoardSpec(seq.board);
   const calib::BoardSpec& board = cap.observations.board;
-  const int nv = views > 0 ? std::min(views, seq.frames) : seq.frames;
+  const int nv = o.views > 0 ? std::min(o.views, seq.frames) : seq.frames;
   cap.world_from_board = BoardPoses(scene, cap.truth, board, nv);
   const int nc = cap.truth.size();
   cap.observations.detections.assign(nc, std::vector<calib::BoardDetection>(nv));
@@ -112,11 +114,25 @@ BoardSequenceCapture RenderBoardSequence(const synth::Scene& scene, int views, i
   const double exposure_s = scene.effects.motion_blur ? scene.effects.motion_blur->shutter / scene.fps : 0.0;
   const std::vector<Eigen::Vector3d> corners = board.Corners();
   std::optional<Progress> bar;
-  if (progress) bar.emplace("board views", static_cast<int64_t>(nc) * nv);
+  if (o.progress && !o.projected_corners) bar.emplace("board views", static_cast<int64_t>(nc) * nv);
   double err2 = 0;
   int err_n = 0;
   for (int k = 0; k < nc; ++k) {
     const Camera& cam = cap.truth[k];
+    if (o.projected_corners) {
+      for (int v = 0; v < nv; ++v) {
+        if (!Faces(cam, cap.world_from_board[v])) continue;
+        calib::BoardDetection d;
+        for (size_t i = 0; i < corners.size(); ++i) {
+          Eigen::Vector2d p;
+          if (!cam.Project(cap.world_from_board[v] * corners[i], &p) || !cam.InImage(p)) break;
+          d.ids.push_back(static_cast<int>(i));
+          d.pixels.push_back(p);
+        }
+        if (d.ids.size() == corners.size()) cap.observations.detections[k][v] = d;
+      }
+      continue;
+    }
     const calib::BoardViewRenderer renderer(cam);
     std::vector<Image8> images(nv);
     Timer t;
@@ -151,7 +167,7 @@ BoardSequenceCapture RenderBoardSequence(const synth::Scene& scene, int views, i
     ParallelFor(nv, [&](int v) {
       if (!images[v].data.empty()) cap.observations.detections[k][v] = calib::DetectBoard(images[v], board, 6);
       if (bar) bar->Advance();
-    }, threads);
+    }, o.threads);
     cap.ms_detect += t.ElapsedMs();
     for (int v = 0; v < nv; ++v) {
       const calib::BoardDetection& d = cap.observations.detections[k][v];
@@ -221,6 +237,7 @@ CalibrationTrial RunCalibrationTrial(const BoardSequenceCapture& cap, const Cali
   trial.ms_total = total.ElapsedMs();
   trial.rig = r.rig;
   trial.rms_px = r.rms_all_px;
+  trial.uncertainty = r.uncertainty;
   trial.relative = calib::CompareRigs(r.rig, cap.truth, true);
   trial.world = calib::CompareRigs(r.rig, cap.truth, false);
   return trial;
@@ -233,7 +250,13 @@ BenchReport BenchCalibrate(const BenchCalibrateOptions& o) {
   int max_views = o.trial.views;
   if (max_views > 0 && !o.sweep_dir.empty())
     for (int v : o.sweep_views) max_views = std::max(max_views, v);
-  const BoardSequenceCapture cap = RenderBoardSequence(scene, max_views, o.threads, o.progress, o.write_images);
+  BoardRenderOptions ro;
+  ro.views = max_views;
+  ro.threads = o.threads;
+  ro.progress = o.progress;
+  ro.projected_corners = o.projected_corners;
+  ro.write_images = o.write_images;
+  const BoardSequenceCapture cap = RenderBoardSequence(scene, ro);
   const CalibrationTrial trial = RunCalibrationTrial(cap, o.trial);
 
   BenchReport rep;
@@ -243,6 +266,7 @@ BenchReport BenchCalibrate(const BenchCalibrateOptions& o) {
   rep.SetConfig("corner_noise_px", o.trial.corner_noise_px);
   rep.SetConfig("refine_intrinsics", o.trial.refine_intrinsics ? std::string("yes") : std::string("no"));
   rep.SetConfig("distortion", std::string(calib::DistortionModelName(o.trial.model)));
+  rep.SetConfig("corners", o.projected_corners ? std::string("projected") : std::string("detected"));
   std::string effects;
   for (const auto& n : scene.effects.Names()) effects += (effects.empty() ? "" : ",") + n;
   rep.SetConfig("effects", effects.empty() ? std::string("none") : effects);
@@ -258,6 +282,16 @@ BenchReport BenchCalibrate(const BenchCalibrateOptions& o) {
   rep.SetMetric("pos_err_mm_median", trial.relative.median_pos_err_mm);
   rep.SetMetric("world_rot_err_deg", trial.world.max_rot_err_deg);
   rep.SetMetric("world_pos_err_mm", trial.world.max_pos_err_mm);
+  // What the adjustment's covariance predicts (one standard deviation, worst camera), in the world
+  // the floor board fixes (so with the floor board's own uncertainty, which the relative errors
+  // leave out): errors far beyond it would be a bias, not the noise.
+  double rot_std = 0, principal_std = 0;
+  for (const calib::CameraUncertainty& u : trial.uncertainty) {
+    rot_std = std::max(rot_std, u.rotation_deg.norm());
+    principal_std = std::max(principal_std, std::hypot(u.intrinsics_px(2), u.intrinsics_px(3)));
+  }
+  rep.SetMetric("world_rot_std_deg", rot_std);
+  rep.SetMetric("principal_std_px", principal_std);
   rep.SetMetric("rms_px", trial.rms_px);
   rep.SetMetric("detection_rms_px", cap.detection_rms_px);
   rep.SetMetric("views", views);
@@ -270,6 +304,7 @@ BenchReport BenchCalibrate(const BenchCalibrateOptions& o) {
     rep.SetMetric("pos_err_mm." + n, trial.relative.pos_err_mm[k]);
     rep.SetMetric("focal_err_pct." + n, trial.relative.focal_err_pct[k]);
     rep.SetMetric("principal_err_px." + n, trial.relative.principal_err_px[k]);
+    if (k < static_cast<int>(trial.uncertainty.size())) rep.SetMetric("world_rot_std_deg." + n, trial.uncertainty[k].rotation_deg.norm());
   }
   rep.SetTiming("render", cap.ms_render);
   rep.SetTiming("detect", cap.ms_detect);
@@ -329,7 +364,10 @@ capture::Rig CalibratedRigFor(const synth::Scene& scene, const fs::path& calibra
   synth::Scene cal = synth::LoadScene(calibration_scene.empty() ? synth::DefaultScenePath("calibration") : calibration_scene);
   cal.rig = scene.rig;  // the cameras of `scene`, with its lens
   cal.effects.lens_distortion = scene.effects.lens_distortion;
-  const BoardSequenceCapture cap = RenderBoardSequence(cal, 0, threads, progress);
+  BoardRenderOptions ro;
+  ro.threads = threads;
+  ro.progress = progress;
+  const BoardSequenceCapture cap = RenderBoardSequence(cal, ro);
   CalibrationTrialOptions o;
   const CalibrationTrial trial = RunCalibrationTrial(cap, o);
   if (out) *out = trial;

@@ -25,16 +25,25 @@ struct BoardSequenceCapture {
   double detection_rms_px = 0;  // found corners against their exact projections, all views
 };
 
-// The scene's first `board` sequence (views: its frames, or fewer when given). With `write_images`,
-// the rendered images are written there as <camera>/<view>.png beside the true rig (rig.yaml) and the
-// cameras' true intrinsics (<camera>.yaml), for mmt calibrate to run on.
-BoardSequenceCapture RenderBoardSequence(const synth::Scene& scene, int views = 0, int threads = 0, bool progress = true,
-                                         const std::filesystem::path& write_images = {});
+struct BoardRenderOptions {
+  int views = 0;  // the sequence's first views (0: all its frames)
+  int threads = 0;
+  bool progress = true;
+  // The corners' exact projections instead of rendered images and the detector (every corner of a
+  // board wholly in the image and facing the camera within 75 degrees): the calibration alone.
+  bool projected_corners = false;
+  // The rendered images are also written here as <camera>/<view>.png beside the true rig (rig.yaml)
+  // and the cameras' true intrinsics (<camera>.yaml), for mmt calibrate to run on. Empty: not written.
+  std::filesystem::path write_images;
+};
+// The scene's first `board` sequence rendered through its true rig (or projected), and the corners found.
+BoardSequenceCapture RenderBoardSequence(const synth::Scene& scene, const BoardRenderOptions& options = {});
 
 struct CalibrationTrial {
   capture::Rig rig;
   calib::RigErrors relative;  // aligned to the truth by the camera centres
   calib::RigErrors world;     // in the world the floor board fixes, as calibrated
+  std::vector<calib::CameraUncertainty> uncertainty;  // per camera, the adjustment's covariance (floor board's world)
   double rms_px = 0;
   double ms_intrinsics = 0, ms_rig = 0, ms_total = 0;
 };
@@ -58,6 +67,7 @@ struct BenchCalibrateOptions {
   std::vector<int> sweep_views = {40, 80, 160, 320};
   std::vector<double> sweep_noise_px = {0.1, 0.2, 0.5, 1.0};
   std::filesystem::path write_images;
+  bool projected_corners = false;  // BoardRenderOptions::projected_corners
   int threads = 0;
   bool progress = true;
 };

@@ -78,7 +78,7 @@ void AddBenchCommands(CLI::App& app) {
   });
   struct CalibrateArgs {
     pipeline::BenchCalibrateOptions options;
-    std::string scene, json, sweep_dir = "docs", write_images, distortion = "k1k2p1p2";
+    std::string scene, json, sweep_dir = "docs", write_images, distortion = "lens";
     bool no_sweep = false, hold_intrinsics = false;
   };
   auto ca = std::make_shared<CalibrateArgs>();
@@ -90,7 +90,8 @@ void AddBenchCommands(CLI::App& app) {
       ->capture_default_str();
   cal->add_option("--seed", ca->options.trial.seed, "seed of the corner noise")->capture_default_str();
   cal->add_option("--views", ca->options.trial.views, "board poses used (0: the whole sequence)")->check(Bounded(0, 100000))->capture_default_str();
-  cal->add_option("--distortion", ca->distortion, "distortion model calibrated: k1k2, k1k2p1p2 or k1k2p1p2k3")->capture_default_str();
+  cal->add_option("--distortion", ca->distortion,
+                  "distortion model calibrated: k1k2, k1k2p1p2, k1k2p1p2k3, or lens: the smallest of them that holds the scene's lens")->capture_default_str();
   cal->add_flag("--hold-intrinsics", ca->hold_intrinsics, "keep each camera's OpenCV intrinsics in the bundle adjustment (default: refined)");
   cal->add_flag("--projected-corners", ca->options.projected_corners,
                 "the corners' exact projections (plus --corner-noise) instead of rendered images and the detector: the calibration alone");
@@ -104,7 +105,8 @@ void AddBenchCommands(CLI::App& app) {
     ca->options.sweep_dir = ca->no_sweep ? std::string() : ca->sweep_dir;
     ca->options.write_images = ca->write_images;
     ca->options.trial.refine_intrinsics = !ca->hold_intrinsics;
-    ca->options.trial.model = calib::ParseDistortionModel(ca->distortion);
+    ca->options.model_from_lens = ca->distortion == "lens";
+    if (!ca->options.model_from_lens) ca->options.trial.model = calib::ParseDistortionModel(ca->distortion);
     const BenchReport r = pipeline::BenchCalibrate(ca->options);
     Print(r);
     if (!ca->json.empty()) {

@@ -96,6 +96,37 @@ Synthetic MakeBoardViews(const Rig& rig, const BoardSpec& board, int views, doub
 double RotErrDeg(const Camera& a, const Camera& b) { return RotationAngleBetween(a.cam_from_world.rotation, b.cam_from_world.rotation) * 180 / M_PI; }
 double PosErrMm(const Camera& a, const Camera& b) { return 1000 * (a.CenterInWorld() - b.CenterInWorld()).norm(); }
 
+// The comparison's figures on rigs changed by known amounts: a camera turned 0.1 degrees about its
+// y axis, and the same camera with its principal point moved by f x 0.1 degrees in u as well, which
+// the images hardly tell apart (the ray error falls to what the turn changes towards the image's
+// edges).
+TEST(RigCalibration, CompareRigsMeasuresRotationAndRays) {
+  const Rig truth = StudioRig();
+  const RigErrors same = CompareRigs(truth, truth, true);
+  EXPECT_LT(same.max_rot_err_deg, 1e-9);
+  EXPECT_LT(same.max_ray_err_deg, 1e-9);
+  EXPECT_LT(same.max_pos_err_mm, 1e-9);
+  const double turn = 0.1 * M_PI / 180;
+  Rig turned = truth;
+  Camera& c = turned.cameras[3];
+  const Eigen::Vector3d centre = c.CenterInWorld();
+  c.cam_from_world.rotation = AngleAxisToRotation<double>(Eigen::Vector3d(0, turn, 0)) * c.cam_from_world.rotation;
+  c.cam_from_world.translation = -c.cam_from_world.rotation * centre;
+  const RigErrors e = CompareRigs(turned, truth, false);
+  EXPECT_NEAR(e.rot_err_deg[3], 0.1, 1e-9);
+  EXPECT_NEAR(e.ray_err_deg[3], 0.1, 1e-6);  // every ray turns with the camera
+  EXPECT_LT(e.pos_err_mm[3], 1e-9);
+  EXPECT_LT(e.rot_err_deg[2], 1e-9);
+  // Turning about y moves the image by about f x turn in u: the principal point moved with it.
+  Rig both = turned;
+  both.cameras[3].cx -= both.cameras[3].fx * std::tan(turn);
+  const RigErrors b = CompareRigs(both, truth, false);
+  EXPECT_NEAR(b.rot_err_deg[3], 0.1, 1e-9);
+  EXPECT_NEAR(b.principal_err_px[3], truth.cameras[3].fx * std::tan(turn), 1e-9);
+  EXPECT_LT(b.ray_err_deg[3], 0.03);  // what is left (0.022): the turn's change of scale towards the edges
+  EXPECT_GT(b.ray_err_deg[3], 1e-4);
+}
+
 TEST(RigCalibration, BoardSeenBySeveralCamerasRecoversThePaperRig) {
   const Rig truth = StudioRig();
   const BoardSpec board = ParseBoardSpec("checkerboard:7x5:60mm");

@@ -193,12 +193,24 @@ RigErrors CompareRigs(const Rig& estimate, const Rig& truth, bool align) {
     e.pos_err_mm.push_back(1000.0 * ((truth_from_estimate * a.CenterInWorld()) - t.CenterInWorld()).norm());
     e.focal_err_pct.push_back(100.0 * std::max(std::abs(a.fx / t.fx - 1), std::abs(a.fy / t.fy - 1)));
     e.principal_err_px.push_back(std::hypot(a.cx - t.cx, a.cy - t.cy));
+    double ray = 0;
+    const Eigen::Matrix3d truthworld_from_cam = cam_from_truthworld.rotation.transpose();
+    for (int j = 0; j < 7; ++j)
+      for (int i = 0; i < 9; ++i) {
+        const Eigen::Vector2d px(i * (t.width - 1) / 8.0, j * (t.height - 1) / 6.0);
+        // The estimate's ray in its camera's frame, turned into the truth's world (aligned).
+        const Eigen::Vector3d de = truthworld_from_cam * (a.cam_from_world.rotation * a.RayThrough(px).direction);
+        const Eigen::Vector3d dt = t.RayThrough(px).direction;
+        ray = std::max(ray, std::atan2(de.cross(dt).norm(), de.dot(dt)) * 180.0 / M_PI);
+      }
+    e.ray_err_deg.push_back(ray);
   }
   auto max_of = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
   e.max_rot_err_deg = max_of(e.rot_err_deg);
   e.max_pos_err_mm = max_of(e.pos_err_mm);
   e.max_focal_err_pct = max_of(e.focal_err_pct);
   e.max_principal_err_px = max_of(e.principal_err_px);
+  e.max_ray_err_deg = max_of(e.ray_err_deg);
   e.median_rot_err_deg = Median(e.rot_err_deg);
   e.median_pos_err_mm = Median(e.pos_err_mm);
   return e;

@@ -243,9 +243,18 @@ CalibrationTrial RunCalibrationTrial(const BoardSequenceCapture& cap, const Cali
   return trial;
 }
 
-BenchReport BenchCalibrate(const BenchCalibrateOptions& o) {
-  const fs::path scene_path = o.scene.empty() ? synth::DefaultScenePath("calibration") : o.scene;
+calib::DistortionModel LensModelOf(const synth::Scene& scene) {
+  if (!scene.effects.lens_distortion) return calib::DistortionModel::kK1K2;
+  const auto& d = scene.effects.lens_distortion->coefficients;
+  if (d[4] != 0) return calib::DistortionModel::kK1K2P1P2K3;
+  return d[2] != 0 || d[3] != 0 ? calib::DistortionModel::kK1K2P1P2 : calib::DistortionModel::kK1K2;
+}
+
+BenchReport BenchCalibrate(const BenchCalibrateOptions& options) {
+  const fs::path scene_path = options.scene.empty() ? synth::DefaultScenePath("calibration") : options.scene;
   const synth::Scene scene = synth::LoadScene(scene_path);
+  BenchCalibrateOptions o = options;
+  if (o.model_from_lens) o.trial.model = LensModelOf(scene);
   // The whole sequence (0), or as many poses as the run and its sweep use.
   int max_views = o.trial.views;
   if (max_views > 0 && !o.sweep_dir.empty())
@@ -279,6 +288,7 @@ BenchReport BenchCalibrate(const BenchCalibrateOptions& o) {
   rep.SetMetric("rot_err_deg", trial.relative.max_rot_err_deg);
   rep.SetMetric("pos_err_mm", trial.relative.max_pos_err_mm);
   rep.SetMetric("rot_err_deg_median", trial.relative.median_rot_err_deg);
+  rep.SetMetric("ray_err_deg", trial.relative.max_ray_err_deg);
   rep.SetMetric("pos_err_mm_median", trial.relative.median_pos_err_mm);
   rep.SetMetric("world_rot_err_deg", trial.world.max_rot_err_deg);
   rep.SetMetric("world_pos_err_mm", trial.world.max_pos_err_mm);
@@ -304,6 +314,7 @@ BenchReport BenchCalibrate(const BenchCalibrateOptions& o) {
     rep.SetMetric("pos_err_mm." + n, trial.relative.pos_err_mm[k]);
     rep.SetMetric("focal_err_pct." + n, trial.relative.focal_err_pct[k]);
     rep.SetMetric("principal_err_px." + n, trial.relative.principal_err_px[k]);
+    rep.SetMetric("ray_err_deg." + n, trial.relative.ray_err_deg[k]);
     if (k < static_cast<int>(trial.uncertainty.size())) rep.SetMetric("world_rot_std_deg." + n, trial.uncertainty[k].rotation_deg.norm());
   }
   rep.SetTiming("render", cap.ms_render);

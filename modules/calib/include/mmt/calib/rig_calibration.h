@@ -56,9 +56,13 @@ struct RigCalibrationResult {
 // How far a calibrated rig is from the true one, per camera and worst. With `align`, the estimate is
 // first moved by the rigid transform that best maps its camera centres onto the truth's (Kabsch):
 // the errors of the cameras relative to one another, free of how the world was fixed.
+// ray_err_deg: the largest angle between the estimate's and the truth's rays through the same pixel
+// (a 9 x 7 grid over the image, the corners included): rotation, focal length, principal point and
+// distortion together, as the images see them. A principal point off by d pixels and a rotation
+// off by d / f radians nearly cancel there.
 struct RigErrors {
-  std::vector<double> rot_err_deg, pos_err_mm, focal_err_pct, principal_err_px;  // per camera
-  double max_rot_err_deg = 0, max_pos_err_mm = 0, max_focal_err_pct = 0, max_principal_err_px = 0;
+  std::vector<double> rot_err_deg, pos_err_mm, focal_err_pct, principal_err_px, ray_err_deg;  // per camera
+  double max_rot_err_deg = 0, max_pos_err_mm = 0, max_focal_err_pct = 0, max_principal_err_px = 0, max_ray_err_deg = 0;
   double median_rot_err_deg = 0, median_pos_err_mm = 0;
 };
 RigErrors CompareRigs(const capture::Rig& estimate, const capture::Rig& truth, bool align);

@@ -55,12 +55,19 @@ struct CalibrationTrialOptions {
   calib::DistortionModel model = calib::DistortionModel::kK1K2P1P2;
   uint64_t seed = 1;
 };
+// The smallest distortion model of mmt calibrate intrinsics that holds the scene's lens (its
+// lens_distortion effect): k1k2 for a radial lens (or none), k1k2p1p2 with tangential terms,
+// k1k2p1p2k3 with k3. Fewer coefficients than a lens needs bias the calibration; more trade off
+// against the principal point (and with it the rotation).
+calib::DistortionModel LensModelOf(const synth::Scene& scene);
+
 // Intrinsics per camera from its views (OpenCV), then the rig; measured against the truth.
 CalibrationTrial RunCalibrationTrial(const BoardSequenceCapture& capture, const CalibrationTrialOptions& options);
 
 struct BenchCalibrateOptions {
   std::filesystem::path scene;  // default: datasets_synthetic/scenes/calibration.yaml
   CalibrationTrialOptions trial;
+  bool model_from_lens = true;  // trial.model = LensModelOf(the scene)
   // A sweep over the number of board poses and the corner noise: CSV and a VTK chart of accuracy
   // against time in sweep_dir (and sweep_dir/images). Empty: no sweep.
   std::filesystem::path sweep_dir;

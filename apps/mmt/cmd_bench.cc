@@ -93,17 +93,17 @@ void AddBenchCommands(CLI::App& app) {
   cal->add_option("--distortion", ca->distortion,
                   "distortion model calibrated: k1k2, k1k2p1p2, k1k2p1p2k3, or lens: the smallest of them that holds the scene's lens")->capture_default_str();
   cal->add_flag("--hold-intrinsics", ca->hold_intrinsics, "keep each camera's OpenCV intrinsics in the bundle adjustment (default: refined)");
-  cal->add_flag("--projected-corners", ca->options.projected_corners,
+  cal->add_flag("--projected-corners", ca->options.render.projected_corners,
                 "the corners' exact projections (plus --corner-noise) instead of rendered images and the detector: the calibration alone");
   cal->add_option("--write-images", ca->write_images, "also write the rendered board images (<camera>/<view>.png), the true rig and cameras here");
   cal->add_option("--sweep-dir", ca->sweep_dir, "where the sweep's CSV (and chart under images/) go")->capture_default_str();
   cal->add_flag("--no-sweep", ca->no_sweep, "skip the sweep over board poses and corner noise");
-  cal->add_option("--threads", ca->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
+  cal->add_option("--threads", ca->options.render.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
   cal->add_option("--json", ca->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   cal->callback([ca] {
     ca->options.scene = ca->scene;
     ca->options.sweep_dir = ca->no_sweep ? std::string() : ca->sweep_dir;
-    ca->options.write_images = ca->write_images;
+    ca->options.render.write_images = ca->write_images;
     ca->options.trial.refine_intrinsics = !ca->hold_intrinsics;
     ca->options.model_from_lens = ca->distortion == "lens";
     if (!ca->options.model_from_lens) ca->options.trial.model = calib::ParseDistortionModel(ca->distortion);

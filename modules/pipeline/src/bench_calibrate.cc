@@ -259,13 +259,8 @@ BenchReport BenchCalibrate(const BenchCalibrateOptions& options) {
   int max_views = o.trial.views;
   if (max_views > 0 && !o.sweep_dir.empty())
     for (int v : o.sweep_views) max_views = std::max(max_views, v);
-  BoardRenderOptions ro;
-  ro.views = max_views;
-  ro.threads = o.threads;
-  ro.progress = o.progress;
-  ro.projected_corners = o.projected_corners;
-  ro.write_images = o.write_images;
-  const BoardSequenceCapture cap = RenderBoardSequence(scene, ro);
+  o.render.views = max_views;
+  const BoardSequenceCapture cap = RenderBoardSequence(scene, o.render);
   const CalibrationTrial trial = RunCalibrationTrial(cap, o.trial);
 
   BenchReport rep;
@@ -275,7 +270,7 @@ BenchReport BenchCalibrate(const BenchCalibrateOptions& options) {
   rep.SetConfig("corner_noise_px", o.trial.corner_noise_px);
   rep.SetConfig("refine_intrinsics", o.trial.refine_intrinsics ? std::string("yes") : std::string("no"));
   rep.SetConfig("distortion", std::string(calib::DistortionModelName(o.trial.model)));
-  rep.SetConfig("corners", o.projected_corners ? std::string("projected") : std::string("detected"));
+  rep.SetConfig("corners", o.render.projected_corners ? std::string("projected") : std::string("detected"));
   std::string effects;
   for (const auto& n : scene.effects.Names()) effects += (effects.empty() ? "" : ",") + n;
   rep.SetConfig("effects", effects.empty() ? std::string("none") : effects);
@@ -333,7 +328,7 @@ BenchReport BenchCalibrate(const BenchCalibrateOptions& options) {
     chart.log_x = true;
     chart.log_y = true;
     std::optional<Progress> bar;
-    if (o.progress) bar.emplace("calibration sweep", static_cast<int64_t>(o.sweep_views.size() * o.sweep_noise_px.size()));
+    if (o.render.progress) bar.emplace("calibration sweep", static_cast<int64_t>(o.sweep_views.size() * o.sweep_noise_px.size()));
     int colour = 0;
     for (double sigma : o.sweep_noise_px) {
       viz::ChartSeries series;

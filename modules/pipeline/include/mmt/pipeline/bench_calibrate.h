@@ -73,10 +73,8 @@ struct BenchCalibrateOptions {
   std::filesystem::path sweep_dir;
   std::vector<int> sweep_views = {40, 80, 160, 320};
   std::vector<double> sweep_noise_px = {0.1, 0.2, 0.5, 1.0};
-  std::filesystem::path write_images;
-  bool projected_corners = false;  // BoardRenderOptions::projected_corners
-  int threads = 0;
-  bool progress = true;
+  // The board sequence's rendering (its views: as many as the trial and the sweep use).
+  BoardRenderOptions render;
 };
 // Metrics: focal_err_pct, principal_err_px, rot_err_deg, pos_err_mm (worst camera, relative),
 // world_rot_err_deg, world_pos_err_mm (in the floor board's world), rms_px, detection_rms_px,

@@ -88,7 +88,7 @@ void AddBenchCommands(CLI::App& app) {
   cal->add_option("--corner-noise", ca->options.trial.corner_noise_px, "Gaussian noise added to every corner found, pixels (sigma)")
       ->check(Bounded(0, 100))
       ->capture_default_str();
-  cal->add_option("--seed", ca->options.trial.seed, "seed of the corner noise")->capture_default_str();
+  cal->add_option("--seed", ca->options.trial.seed, "seed of the corner noise")->check(Bounded(0, 99999999))->capture_default_str();
   cal->add_option("--views", ca->options.trial.views, "board poses used (0: the whole sequence)")->check(Bounded(0, 100000))->capture_default_str();
   cal->add_option("--distortion", ca->distortion,
                   "distortion model calibrated: k1k2, k1k2p1p2, k1k2p1p2k3, or lens: the smallest of them that holds the scene's lens")->capture_default_str();

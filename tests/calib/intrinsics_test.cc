@@ -108,6 +108,27 @@ TEST(Intrinsics, CheckerboardRecoversTheLens) {
   EXPECT_EQ(pic.channels, 3);
 }
 
+// At most max_images of the usable images, evenly spaced, are calibrated from (the start of a rig
+// adjustment that refines the intrinsics over every view); the others say why they were left out.
+// 6 of the 14 views still give the lens, to looser tolerances than all 14.
+TEST(Intrinsics, AtMostMaxImagesAreCalibratedFrom) {
+  const capture::Camera truth = TrueCamera();
+  const BoardSpec board = ParseBoardSpec("checkerboard:9x6:30mm");
+  const Views v = Render(truth, board, Poses(truth, board, 14, 1));
+  IntrinsicsOptions o;
+  o.board = board;
+  o.max_images = 6;
+  const IntrinsicsResult r = CalibrateIntrinsics(v.images, v.names, o);
+  ASSERT_EQ(r.images_used, 6);
+  int left_out = 0;
+  for (const CalibrationImage& ci : r.images) left_out += !ci.used && ci.reason.find("not used: at most 6 images") == 0;
+  EXPECT_EQ(left_out, 8);
+  EXPECT_TRUE(r.images.front().used);  // evenly spaced from the first
+  EXPECT_NEAR(r.camera.fx / truth.fx, 1.0, 6e-3);
+  EXPECT_NEAR(r.camera.cx, truth.cx, 4.0);
+  EXPECT_NEAR(r.camera.cy, truth.cy, 4.0);
+}
+
 // The corners' order follows the board, not the image: a board turned half round in the image
 // gives the same corner ids at the same board points (its recovered pose is the true one).
 TEST(Intrinsics, CornerOrderFollowsTheBoardTurnedHalfRound) {

@@ -94,6 +94,14 @@ IntrinsicsResult CalibrateIntrinsicsFromDetections(const std::vector<BoardDetect
     }
     candidates.push_back(static_cast<int>(i));
   }
+  if (o.max_images > 0 && static_cast<int>(candidates.size()) > o.max_images) {
+    std::vector<int> subset;
+    for (int j = 0; j < o.max_images; ++j) subset.push_back(candidates[j * candidates.size() / o.max_images]);
+    for (int i : candidates)
+      if (!std::binary_search(subset.begin(), subset.end(), i))
+        res.images[i].reason = "not used: at most " + std::to_string(o.max_images) + " images are calibrated from, evenly spaced";
+    candidates = subset;
+  }
   // Calibrate; drop the images whose error stands out; again, until none does.
   t.Reset();
   cv::Mat K, D, std_intr, std_extr, per_view;

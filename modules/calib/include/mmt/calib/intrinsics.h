@@ -26,6 +26,10 @@ struct IntrinsicsOptions {
   // is dropped as an outlier (a blurred or mis-detected board), and the rest calibrated again.
   double outlier_factor = 3.0;
   int min_images = 3;  // fewer usable images is an error
+  // Calibrate from at most this many of the usable images, evenly spaced through them (0: all).
+  // OpenCV's adjustment grows with the cube of the images (12 s for 70 images a camera, 160 s for
+  // 140), so a rig calibration that refines the intrinsics over every view starts from a subset.
+  int max_images = 0;
   int threads = 0;     // detection in parallel (0: all)
 };
 

@@ -89,9 +89,17 @@ void AddBenchCommands(CLI::App& app) {
       ->check(Bounded(0, 100))
       ->capture_default_str();
   cal->add_option("--seed", ca->options.trial.seed, "seed of the corner noise")->check(Bounded(0, 99999999))->capture_default_str();
+  cal->add_option("--trials", ca->options.trials,
+                  "draws of the corner noise over the same images: their median and worst as <key>_trials_median, <key>_trials_worst")
+      ->check(Bounded(1, 1000))
+      ->capture_default_str();
   cal->add_option("--views", ca->options.trial.views, "board poses used (0: the whole sequence)")->check(Bounded(0, 100000))->capture_default_str();
   cal->add_option("--distortion", ca->distortion,
                   "distortion model calibrated: k1k2, k1k2p1p2, k1k2p1p2k3, or lens: the smallest of them that holds the scene's lens")->capture_default_str();
+  cal->add_option("--intrinsics-views", ca->options.trial.intrinsics_views,
+                  "OpenCV's intrinsics, the bundle adjustment's start, from at most this many views a camera (0: all)")
+      ->check(Bounded(0, 100000))
+      ->capture_default_str();
   cal->add_flag("--hold-intrinsics", ca->hold_intrinsics, "keep each camera's OpenCV intrinsics in the bundle adjustment (default: refined)");
   cal->add_flag("--projected-corners", ca->options.render.projected_corners,
                 "the corners' exact projections (plus --corner-noise) instead of rendered images and the detector: the calibration alone");

@@ -88,7 +88,7 @@ void RunIntrinsics(IntrinsicsArgs& a) {
 
 struct RigArgs {
   std::vector<std::string> cameras;
-  std::string out, board, board_images, points, json;
+  std::string out, board, board_images, points, floor_board, json;
   calib::RigCalibrationOptions options;
   int threads = 0;
 };
@@ -133,6 +133,32 @@ void RunRig(RigArgs& a) {
     }
   }
   if (!a.points.empty()) points = calib::ReadPointObservations(a.points);
+  if (!a.floor_board.empty()) {
+    // The floor view shows another board: found again as that board, its corners become points
+    // of known world coordinates, and the view leaves the carried board's observations.
+    if (!boards) throw Error("--floor-board: needs --board-images");
+    const int fv = a.options.floor_view;
+    if (fv < 0 || fv >= static_cast<int>(boards->view_names.size()))
+      throw Error("--floor-board: needs --floor-view, the image (0 to " + std::to_string(boards->view_names.size() - 1) + ") where it lies on the floor");
+    const calib::BoardSpec floor_board = calib::ParseBoardSpec(a.floor_board);
+    std::vector<std::string> names;
+    std::vector<calib::BoardDetection> found(cams.size());
+    for (int k = 0; k < cams.size(); ++k) {
+      names.push_back(cams[k].name);
+      const fs::path file = calib::GlobFiles(calib::CameraPattern(a.board_images, cams[k].name, k))[fv];
+      found[k] = calib::DetectBoard(capture::ReadColorImage(file), floor_board);
+      std::printf("%s: floor board %s in %s\n", cams[k].name.c_str(), found[k].found() ? "found" : ("not found (" + found[k].reason + ")").c_str(),
+                  file.string().c_str());
+      boards->detections[k][fv] = calib::BoardDetection();
+      boards->detections[k][fv].reason = "the floor board's view";
+    }
+    const calib::PointObservations floor = calib::FloorBoardPoints(floor_board, names, found);
+    if (floor.pixels.empty()) throw Error("--floor-board: " + floor_board.Text() + " found by no camera in view " + std::to_string(fv));
+    if (!points) points.emplace();
+    for (const auto& [name, x] : floor.points) points->points[name] = x;
+    for (const auto& [camera, pixels] : floor.pixels)
+      for (const auto& [name, uv] : pixels) points->pixels[camera][name] = uv;
+  }
   const calib::RigCalibrationResult r = calib::CalibrateRig(cams, boards ? &*boards : nullptr, points ? &*points : nullptr, a.options);
   for (const std::string& n : r.notes) std::printf("note: %s\n", n.c_str());
   std::printf("%-10s %6s %9s %9s %10s %10s %10s %10s %10s %10s\n", "camera", "obs", "PnP px", "BA px", "rx_std_deg", "ry_std_deg", "rz_std_deg", "x_std_mm",
@@ -146,7 +172,9 @@ void RunRig(RigArgs& a) {
   std::printf("all cameras: %.3f px RMS after the bundle adjustment%s\n", r.rms_all_px, a.options.refine_intrinsics ? " (intrinsics refined)" : "");
   if (points) {
     const calib::ReprojectionCheck check = calib::CheckReprojection(r.rig, *points);
-    for (const calib::PointResidual& p : check.residuals) std::printf("  %s %s: %.2f px\n", p.camera.c_str(), p.point.c_str(), p.error_px);
+    if (check.residuals.size() <= 60)
+      for (const calib::PointResidual& p : check.residuals) std::printf("  %s %s: %.2f px\n", p.camera.c_str(), p.point.c_str(), p.error_px);
+    for (const auto& [camera, rms] : check.rms_px) std::printf("  %s: the points %.3f px RMS\n", camera.c_str(), rms);
   }
   capture::WriteRig(r.rig, a.out);
   Wrote(a.out);
@@ -223,6 +251,9 @@ void AddCalibrateCommands(CLI::App& app) {
                   "synchronised board images, a quoted pattern with {camera} (the camera's name) or NN (its number, 01...): 'camNN/*.png'; "
                   "the i-th image of every camera is one moment");
   rig->add_option("--board", r->board, "the board in --board-images (as for calibrate intrinsics)");
+  rig->add_option("--floor-board", r->floor_board,
+                  "another board, lying on the floor in --floor-view's images, that fixes the world (a coarse one where --board is too fine to "
+                  "be found lying there); its corners become known points");
   rig->add_option("--points", r->points, "points of known world coordinates and their pixels per camera (points.yaml: docs/formats.md)");
   rig->add_flag("--refine-intrinsics", r->options.refine_intrinsics, "refine fx fy cx cy and the distortion with the poses");
   rig->add_option("--floor-view", r->options.floor_view, "board only: the view (0-based) whose board lies on the floor and fixes the world (default: the one most cameras saw)")

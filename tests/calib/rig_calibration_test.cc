@@ -155,6 +155,52 @@ TEST(RigCalibration, BoardSeenBySeveralCamerasRecoversThePaperRig) {
   EXPECT_NEAR(r.rms_all_px, std::sqrt(2.0) * 0.2, 0.03);
 }
 
+// A second board lying on the floor (a coarse one, where the carried board is too fine to be found
+// lying there) fixes the world as points: its corners at their places on the floor (z = 0, the
+// first at the origin), the carried board's views pose the cameras to one another, and the rig
+// comes out in the true world, not the carried board's.
+TEST(RigCalibration, AFloorBoardFixesTheWorldAsKnownPoints) {
+  const Rig truth = StudioRig();
+  Synthetic s = MakeBoardViews(truth, ParseBoardSpec("checkerboard:7x5:60mm"), 40, 0.2, 7);
+  for (int k = 0; k < truth.size(); ++k) s.obs.detections[k][0] = BoardDetection();  // view 0 shows the floor board instead
+  const BoardSpec floor_board = ParseBoardSpec("checkerboard:6x4:150mm");
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  std::vector<std::string> names;
+  std::vector<BoardDetection> found(truth.size());
+  int seen = 0;
+  for (int k = 0; k < truth.size(); ++k) {
+    names.push_back(truth[k].name);
+    const std::vector<Eigen::Vector3d> corners = floor_board.Corners();
+    for (size_t i = 0; i < corners.size(); ++i) {
+      Eigen::Vector2d p;
+      if (!truth[k].Project(WorldFromFloorBoard() * corners[i], &p) || !truth[k].InImage(p)) continue;
+      found[k].ids.push_back(static_cast<int>(i));
+      found[k].pixels.push_back(p + Eigen::Vector2d(noise(rng), noise(rng)));
+    }
+    seen += found[k].found();
+  }
+  ASSERT_GE(seen, 3);
+  const PointObservations floor = FloorBoardPoints(floor_board, names, found);
+  ASSERT_EQ(floor.points.size(), 24u);
+  EXPECT_EQ(floor.points.at("floor000"), Eigen::Vector3d::Zero());
+  EXPECT_LT((floor.points.at("floor001") - Eigen::Vector3d(0.15, 0, 0)).norm(), 1e-12);  // along the columns
+  EXPECT_LT((floor.points.at(FloorPointName(6)) - Eigen::Vector3d(0, -0.15, 0)).norm(), 1e-12);  // against the rows
+  for (const auto& [name, x] : floor.points) EXPECT_EQ(x.z(), 0.0) << name;
+  EXPECT_EQ(static_cast<int>(floor.pixels.size()), seen);
+
+  const RigCalibrationResult r = CalibrateRig(truth, &s.obs, &floor);
+  EXPECT_FALSE(r.view_used[0]);
+  const RigErrors world = CompareRigs(r.rig, truth, false), relative = CompareRigs(r.rig, truth, true);
+  std::printf("floor board seen by %d cameras; world: %.4f deg %.2f mm; relative: %.4f deg %.2f mm (worst camera)\n", seen, world.max_rot_err_deg,
+              world.max_pos_err_mm, relative.max_rot_err_deg, relative.max_pos_err_mm);
+  // As the floor view of the same board fixes it (BoardSeenBySeveralCamerasRecoversThePaperRig).
+  EXPECT_LT(world.max_rot_err_deg, 0.15) << "degrees, sigma 0.2 px";
+  EXPECT_LT(world.max_pos_err_mm, 10.0) << "mm, sigma 0.2 px";
+  EXPECT_LT(relative.max_rot_err_deg, 0.05) << "degrees, sigma 0.2 px";
+  EXPECT_LT(relative.max_pos_err_mm, 3.0) << "mm, sigma 0.2 px";
+}
+
 TEST(RigCalibration, RefinedIntrinsicsComeBack) {
   const Rig truth = StudioRig();
   const Synthetic s = MakeBoardViews(truth, ParseBoardSpec("checkerboard:7x5:60mm"), 40, 0.1, 11);

@@ -27,18 +27,21 @@ using testing::Mmt;
 nlohmann::json Metrics(const fs::path &json) { return nlohmann::json::parse(std::ifstream(json))["metrics"]; }
 
 // One rendering for the three steps (ctest runs every test case in a process of
-// its own): 80 board poses, the floor view and then ten shown to each camera.
+// its own): 80 board poses, the coarse floor board's view and then the fine
+// carried board shown ten times to each camera.
 TEST(CalibrateCli, BoardImagesOfTheBenchCalibratedAgainByTheCommands) {
   ::mmt::testing::TempDir dir;
   const fs::path images = dir.path() / "images";
   const auto bench = Mmt("bench calibrate --views 80 --no-sweep --write-images " + images.string() + " --json " + (dir.path() / "bench.json").string());
   ASSERT_EQ(bench.code, 0) << bench.out;
   const nlohmann::json m = Metrics(dir.path() / "bench.json");
-  for (const char *key : {"focal_err_pct", "principal_err_px", "rot_err_deg", "pos_err_mm", "rms_px", "ms_total"}) ASSERT_TRUE(m.contains(key)) << key;
+  for (const char *key : {"focal_err_pct", "principal_err_px", "rot_err_deg", "pos_err_mm", "rms_px", "ms_total", "floor_board_cameras"}) ASSERT_TRUE(m.contains(key)) << key;
+  EXPECT_GE(m["floor_board_cameras"].get<double>(), 2.0);  // the world needs the floor board seen
+  EXPECT_TRUE(fs::exists(images / "floor_points.yaml"));
   // 80 poses and 0.2 px of corner noise: the worst camera within about twice
-  // what the sweep of docs/calibration.md measured there (0.32 degrees, 3.3 mm,
-  // 0.09 %, 3.1 px); the residuals at the noise's size (a corner's error is
-  // 2-D: sqrt(2) x 0.2 px, and the detector's own).
+  // what the sweep of docs/calibration.md measured with the coarse board alone
+  // there (0.32 degrees, 3.3 mm, 0.09 %, 3.1 px); the residuals at the noise's
+  // size (a corner's error is 2-D: sqrt(2) x 0.2 px, and the detector's own).
   EXPECT_LT(m["rot_err_deg"].get<double>(), 0.6);
   EXPECT_LT(m["pos_err_mm"].get<double>(), 7.0);
   EXPECT_LT(m["focal_err_pct"].get<double>(), 0.3);
@@ -49,12 +52,12 @@ TEST(CalibrateCli, BoardImagesOfTheBenchCalibratedAgainByTheCommands) {
   {
     SCOPED_TRACE("mmt calibrate intrinsics");
     const fs::path out = dir.path() / "cam00_est.yaml";
-    const auto r = Mmt("calibrate intrinsics --images '" + (images / "cam00" / "*.png").string() + "' --board checkerboard:9x6:100mm --distortion k1k2 --out " +
+    const auto r = Mmt("calibrate intrinsics --images '" + (images / "cam00" / "*.png").string() + "' --board checkerboard:17x12:55mm --distortion k1k2 --out " +
                        out.string() + " --json " + (dir.path() / "cam00.json").string());
     ASSERT_EQ(r.code, 0) << r.out;
-    // Views shown to other cameras are grey frames here: dropped, with the
-    // reason.
-    EXPECT_NE(r.out.find("dropped: no 9 x 6 checkerboard found"), std::string::npos) << r.out;
+    // Views shown to other cameras are grey frames here, and the first holds
+    // the floor board: dropped, with the reason.
+    EXPECT_NE(r.out.find("dropped: no 17 x 12 checkerboard found"), std::string::npos) << r.out;
     const capture::Camera truth = capture::ReadRig(images / "cam00.yaml")[0];
     const capture::Camera est = capture::ReadRig(out)[0];
     EXPECT_NEAR(est.fx / truth.fx, 1.0, 0.01);
@@ -73,10 +76,11 @@ TEST(CalibrateCli, BoardImagesOfTheBenchCalibratedAgainByTheCommands) {
   for (const capture::Camera &c : truth.cameras) cameras += (cameras.empty() ? "" : ",") + (images / (c.name + ".yaml")).string();
   const fs::path out = dir.path() / "rig_est.yaml";
   const auto r = Mmt("calibrate rig --cameras " + cameras + " --board-images '" + (images / "{camera}" / "*.png").string() +
-                     "' --board checkerboard:9x6:100mm --floor-view 0 --out " + out.string() + " --json " + (dir.path() / "rig.json").string());
+                     "' --board checkerboard:17x12:55mm --floor-board checkerboard:9x6:100mm --floor-view 0 --out " + out.string() + " --json " + (dir.path() / "rig.json").string());
   ASSERT_EQ(r.code, 0) << r.out;
-  // The floor view's board lies at the world's origin (its first corner), so
-  // the calibrated world is the true one: each camera within 0.3 degrees and 10
+  EXPECT_NE(r.out.find(": floor board found in"), std::string::npos) << r.out;
+  // The floor board lies at the world's origin (its first corner), so the
+  // calibrated world is the true one: each camera within 0.3 degrees and 10
   // mm of the truth, true intrinsics held.
   const capture::Rig est = capture::ReadRig(out);
   ASSERT_EQ(est.size(), truth.size());

@@ -313,6 +313,8 @@ TEST(SynthScene, BadScenesNameFileLineAndField) {
             "bad.yaml:3: sequences[0].board: missing: the board, e.g. checkerboard:9x6:100mm (as mmt calibrate --board takes it)");
   EXPECT_EQ(SceneError("subjects: [subject1]\nsequences:\n  - {type: walk, board: \"checkerboard:9x6:100mm\"}\n"),
             "bad.yaml:3: sequences[0].board: only a sequence of type board has a board");
+  EXPECT_EQ(SceneError("subjects: [subject1]\nsequences:\n  - {type: walk, floor_board: \"checkerboard:9x6:100mm\"}\n"),
+            "bad.yaml:3: sequences[0].floor_board: only a sequence of type board has a floor_board");
   EXPECT_EQ(SceneError("subjects: [subject1]\nsequences: [{type: turntable, frames: 1}]\n"),
             "bad.yaml:2: sequences[0].frames: must be in [2, 100000]");
   EXPECT_EQ(SceneError("sequences: [{type: turntable}]\n"), "bad.yaml: subjects: missing: list the subjects (e.g. [subject1, subject2, subject3])");

@@ -9,6 +9,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -24,9 +25,7 @@ namespace {
 using capture::Camera;
 using capture::Rig;
 
-// The board frame turned 180 degrees about x: the floor board's z (into the board, away from the
-// camera above it) becomes up.
-const Rigid3d kWorldFromFloorBoard(Eigen::Vector3d(1, -1, -1).asDiagonal().toDenseMatrix(), Eigen::Vector3d::Zero());
+const Rigid3d kWorldFromFloorBoard = WorldFromFloorBoard();
 
 // Normalised, undistorted coordinates of a pixel (skew and lens removed).
 Eigen::Vector2d Normalised(const Camera& c, const Eigen::Vector2d& px) { return c.Undistort(c.DistortedOf(px)); }
@@ -214,6 +213,26 @@ RigErrors CompareRigs(const Rig& estimate, const Rig& truth, bool align) {
   e.median_rot_err_deg = Median(e.rot_err_deg);
   e.median_pos_err_mm = Median(e.pos_err_mm);
   return e;
+}
+
+// The board frame turned 180 degrees about x: the floor board's z (into the board, away from the
+// camera above it) becomes up.
+Rigid3d WorldFromFloorBoard() { return Rigid3d(Eigen::Vector3d(1, -1, -1).asDiagonal().toDenseMatrix(), Eigen::Vector3d::Zero()); }
+
+std::string FloorPointName(int corner) {
+  char name[16];
+  std::snprintf(name, sizeof name, "floor%03d", corner);
+  return name;
+}
+
+PointObservations FloorBoardPoints(const BoardSpec& board, const std::vector<std::string>& camera_names, const std::vector<BoardDetection>& found) {
+  if (camera_names.size() != found.size()) throw Error("floor board: one detection per camera is needed");
+  PointObservations out;
+  const std::vector<Eigen::Vector3d> corners = board.Corners();
+  for (size_t i = 0; i < corners.size(); ++i) out.points[FloorPointName(static_cast<int>(i))] = WorldFromFloorBoard() * corners[i];
+  for (size_t k = 0; k < found.size(); ++k)
+    for (size_t i = 0; i < found[k].ids.size(); ++i) out.pixels[camera_names[k]][FloorPointName(found[k].ids[i])] = found[k].pixels[i];
+  return out;
 }
 
 RigCalibrationResult CalibrateRig(const Rig& cameras, const BoardObservations* boards, const PointObservations* points, const RigCalibrationOptions& o) {

@@ -9,11 +9,13 @@
 
 #include "mmt/calib/board.h"
 #include "mmt/calib/intrinsics.h"
+#include "mmt/calib/rig_calibration.h"
 #include "mmt/capture/png.h"
 #include "mmt/core/error.h"
 #include "mmt/core/parallel.h"
 #include "mmt/core/progress.h"
 #include "mmt/core/rotation.h"
+#include "mmt/core/stats.h"
 #include "mmt/core/timer.h"
 #include "mmt/pipeline/bench_common.h"
 #include "mmt/synth/effects.h"
@@ -40,7 +42,7 @@ std::vector<Rigid3d> BoardPoses(const synth::Scene& scene, const capture::Rig& r
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const Eigen::Vector3d half(0.5 * (board.cols - 1) * board.square_m, 0.5 * (board.rows - 1) * board.square_m, 0);
   std::vector<Rigid3d> poses;
-  poses.emplace_back(Eigen::Vector3d(1, -1, -1).asDiagonal().toDenseMatrix(), Eigen::Vector3d::Zero());
+  poses.push_back(calib::WorldFromFloorBoard());
   const std::vector<Eigen::Vector3d> corners = board.Corners();
   for (int v = 1; v < views; ++v) {
     const Camera& cam = rig[(v - 1) % rig.size()];
@@ -88,6 +90,9 @@ BoardSequenceCapture RenderBoardSequence(const synth::Scene& scene, const BoardR
   cap.truth = synth::TrueRig(scene);
   cap.observations.board = calib::ParseBoardSpec(seq.board);
   const calib::BoardSpec& board = cap.observations.board;
+  if (!seq.floor_board.empty()) cap.floor_board = calib::ParseBoardSpec(seq.floor_board);
+  // View 0 lies on the floor: the floor board if the scene has one, else the carried board.
+  const auto board_of = [&](int v) -> const calib::BoardSpec& { return v == 0 && cap.floor_board ? *cap.floor_board : board; };
   const int nv = o.views > 0 ? std::min(o.views, seq.frames) : seq.frames;
   cap.world_from_board = BoardPoses(scene, cap.truth, board, nv);
   const int nc = cap.truth.size();
@@ -122,14 +127,15 @@ BoardSequenceCapture RenderBoardSequence(const synth::Scene& scene, const BoardR
     if (o.projected_corners) {
       for (int v = 0; v < nv; ++v) {
         if (!Faces(cam, cap.world_from_board[v])) continue;
+        const std::vector<Eigen::Vector3d> view_corners = board_of(v).Corners();
         calib::BoardDetection d;
-        for (size_t i = 0; i < corners.size(); ++i) {
+        for (size_t i = 0; i < view_corners.size(); ++i) {
           Eigen::Vector2d p;
-          if (!cam.Project(cap.world_from_board[v] * corners[i], &p) || !cam.InImage(p)) break;
+          if (!cam.Project(cap.world_from_board[v] * view_corners[i], &p) || !cam.InImage(p)) break;
           d.ids.push_back(static_cast<int>(i));
           d.pixels.push_back(p);
         }
-        if (d.ids.size() == corners.size()) cap.observations.detections[k][v] = d;
+        if (d.ids.size() == view_corners.size()) cap.observations.detections[k][v] = d;
       }
       continue;
     }
@@ -141,7 +147,7 @@ BoardSequenceCapture RenderBoardSequence(const synth::Scene& scene, const BoardR
       if (!Faces(cam, pose)) continue;
       std::mt19937_64 rng = synth::Stream(scene.seed, {synth::HashString("calibration board"), static_cast<uint64_t>(k), static_cast<uint64_t>(v)});
       if (blur_samples == 1 || v == 0) {
-        images[v] = renderer.Render(board, pose);
+        images[v] = renderer.Render(board_of(v), pose);
       } else {
         std::normal_distribution<double> g(0.0, 1.0);
         Eigen::Vector3d vel(g(rng), g(rng), g(rng)), omega(g(rng), g(rng), g(rng));
@@ -165,15 +171,16 @@ BoardSequenceCapture RenderBoardSequence(const synth::Scene& scene, const BoardR
     cap.ms_render += t.ElapsedMs();
     t.Reset();
     ParallelFor(nv, [&](int v) {
-      if (!images[v].data.empty()) cap.observations.detections[k][v] = calib::DetectBoard(images[v], board, 6);
+      if (!images[v].data.empty()) cap.observations.detections[k][v] = calib::DetectBoard(images[v], board_of(v), 6);
       if (bar) bar->Advance();
     }, o.threads);
     cap.ms_detect += t.ElapsedMs();
     for (int v = 0; v < nv; ++v) {
       const calib::BoardDetection& d = cap.observations.detections[k][v];
+      const std::vector<Eigen::Vector3d> view_corners = board_of(v).Corners();
       for (size_t i = 0; i < d.ids.size(); ++i) {
         Eigen::Vector2d p;
-        if (cam.Project(cap.world_from_board[v] * corners[d.ids[i]], &p)) {
+        if (cam.Project(cap.world_from_board[v] * view_corners[d.ids[i]], &p)) {
           err2 += (p - d.pixels[i]).squaredNorm();
           ++err_n;
         }
@@ -186,6 +193,19 @@ BoardSequenceCapture RenderBoardSequence(const synth::Scene& scene, const BoardR
   }
   if (bar) bar->Finish();
   cap.detection_rms_px = err_n ? std::sqrt(err2 / err_n) : 0;
+  // A floor board's corners found in view 0 become points of known world coordinates (the points
+  // of mmt calibrate rig --points), and view 0 leaves the carried board's observations.
+  if (cap.floor_board) {
+    std::vector<std::string> names;
+    std::vector<calib::BoardDetection> floor(nc);
+    for (int k = 0; k < nc; ++k) {
+      names.push_back(cap.truth[k].name);
+      std::swap(floor[k], cap.observations.detections[k][0]);
+      cap.observations.detections[k][0].reason = "the floor board's view";
+    }
+    cap.floor_points = calib::FloorBoardPoints(*cap.floor_board, names, floor);
+    if (!write_images.empty()) calib::WritePointObservations(cap.floor_points, write_images / "floor_points.yaml");
+  }
   return cap;
 }
 
@@ -206,6 +226,10 @@ CalibrationTrial RunCalibrationTrial(const BoardSequenceCapture& cap, const Cali
         for (Eigen::Vector2d& p : d.pixels) p += Eigen::Vector2d(noise(rng), noise(rng));
       obs.detections[k].push_back(d);
     }
+  calib::PointObservations floor = cap.floor_points;
+  if (o.corner_noise_px > 0)
+    for (auto& [camera, pixels] : floor.pixels)
+      for (auto& [name, p] : pixels) p += Eigen::Vector2d(noise(rng), noise(rng));
   CalibrationTrial trial;
   Timer total;
   // Each camera's intrinsics from the views it saw.
@@ -214,6 +238,7 @@ CalibrationTrial RunCalibrationTrial(const BoardSequenceCapture& cap, const Cali
   io.board = obs.board;
   io.model = o.model;
   io.min_images = 3;
+  if (o.refine_intrinsics) io.max_images = o.intrinsics_views;
   Timer t;
   for (int k = 0; k < nc; ++k) {
     const Camera& c = cap.truth[k];
@@ -231,8 +256,8 @@ CalibrationTrial RunCalibrationTrial(const BoardSequenceCapture& cap, const Cali
   t.Reset();
   calib::RigCalibrationOptions ro;
   ro.refine_intrinsics = o.refine_intrinsics;
-  ro.floor_view = 0;
-  const calib::RigCalibrationResult r = calib::CalibrateRig(intrinsics, &obs, nullptr, ro);
+  ro.floor_view = 0;  // without a floor board; with one, its points fix the world
+  const calib::RigCalibrationResult r = calib::CalibrateRig(intrinsics, &obs, cap.floor_board ? &floor : nullptr, ro);
   trial.ms_rig = t.ElapsedMs();
   trial.ms_total = total.ElapsedMs();
   trial.rig = r.rig;
@@ -267,6 +292,7 @@ BenchReport BenchCalibrate(const BenchCalibrateOptions& options) {
   rep.stage = "calibrate";
   rep.scene = scene_path.string();
   rep.SetConfig("board", cap.observations.board.Text());
+  rep.SetConfig("floor_board", cap.floor_board ? cap.floor_board->Text() : std::string("none (the board itself, view 0)"));
   rep.SetConfig("corner_noise_px", o.trial.corner_noise_px);
   rep.SetConfig("refine_intrinsics", o.trial.refine_intrinsics ? std::string("yes") : std::string("no"));
   rep.SetConfig("distortion", std::string(calib::DistortionModelName(o.trial.model)));
@@ -302,7 +328,28 @@ BenchReport BenchCalibrate(const BenchCalibrateOptions& options) {
   rep.SetMetric("views", views);
   rep.SetMetric("cameras", cap.truth.size());
   rep.SetMetric("boards_found", seen);
+  if (cap.floor_board) rep.SetMetric("floor_board_cameras", static_cast<double>(cap.floor_points.pixels.size()));
   rep.SetMetric("ms_total", trial.ms_total);
+  // Other draws of the corner noise over the same images: the worst camera's figures vary by up
+  // to a factor of two between draws, so one run says little below that.
+  if (o.trials > 1) {
+    std::vector<CalibrationTrial> trials = {trial};
+    for (int t = 1; t < o.trials; ++t) {
+      CalibrationTrialOptions to = o.trial;
+      to.seed = o.trial.seed + t;
+      trials.push_back(RunCalibrationTrial(cap, to));
+    }
+    const auto spread = [&](const std::string& key, double calib::RigErrors::*field) {
+      std::vector<double> v;
+      for (const CalibrationTrial& t : trials) v.push_back(t.relative.*field);
+      rep.SetMetric(key + "_trials_median", Median(v));
+      rep.SetMetric(key + "_trials_worst", *std::max_element(v.begin(), v.end()));
+    };
+    spread("focal_err_pct", &calib::RigErrors::max_focal_err_pct);
+    spread("rot_err_deg", &calib::RigErrors::max_rot_err_deg);
+    spread("pos_err_mm", &calib::RigErrors::max_pos_err_mm);
+    rep.SetMetric("trials", o.trials);
+  }
   for (int k = 0; k < cap.truth.size(); ++k) {
     const std::string& n = cap.truth[k].name;
     rep.SetMetric("rot_err_deg." + n, trial.relative.rot_err_deg[k]);
@@ -375,6 +422,7 @@ capture::Rig CalibratedRigFor(const synth::Scene& scene, const fs::path& calibra
   ro.progress = progress;
   const BoardSequenceCapture cap = RenderBoardSequence(cal, ro);
   CalibrationTrialOptions o;
+  o.model = LensModelOf(cal);  // as bench calibrate's --distortion lens
   const CalibrationTrial trial = RunCalibrationTrial(cap, o);
   if (out) *out = trial;
   return trial.rig;

@@ -202,7 +202,7 @@ static Scene ParseSceneYaml(const std::string& text, const std::filesystem::path
   for (size_t i = 0; i < seqs.size(); ++i) {
     const YAML::Node n = seqs[i];
     const std::string f = "sequences[" + std::to_string(i) + "]";
-    r.Keys(n, f, {"name", "type", "frames", "revolutions", "speed_wobble", "joints", "file", "start_s", "subjects", "board"});
+    r.Keys(n, f, {"name", "type", "frames", "revolutions", "speed_wobble", "joints", "file", "start_s", "subjects", "board", "floor_board"});
     SequenceSpec q;
     q.type = r.Str(n, "type", f, "");
     if (q.type.empty()) r.Fail(n, f + ".type", "missing (turntable, exercises, throw, kungfu, walk, file, board)");
@@ -224,8 +224,10 @@ static Scene ParseSceneYaml(const std::string& text, const std::filesystem::path
     if (q.type == "board") {
       q.board = r.Str(n, "board", f, "");
       if (q.board.empty()) r.Fail(n, f + ".board", "missing: the board, e.g. checkerboard:9x6:100mm (as mmt calibrate --board takes it)");
-    } else if (n["board"]) {
-      r.Fail(n["board"], f + ".board", "only a sequence of type board has a board");
+      q.floor_board = r.Str(n, "floor_board", f, "");
+    } else if (n["board"] || n["floor_board"]) {
+      const char* key = n["board"] ? "board" : "floor_board";
+      r.Fail(n[key], f + "." + key, "only a sequence of type board has a " + std::string(key));
     }
     if (q.type == "file") {
       const std::string p = r.Str(n, "file", f, "");

@@ -67,6 +67,16 @@ struct RigErrors {
 };
 RigErrors CompareRigs(const capture::Rig& estimate, const capture::Rig& truth, bool align);
 
+// The floor view's board as the world sees it: world_from_board (the board frame turned 180
+// degrees about x, its first inner corner the origin).
+Rigid3d WorldFromFloorBoard();
+// A board lying on the floor (at WorldFromFloorBoard) as points of known world coordinates: its
+// corners, named floor000, floor001, ..., with the pixels found[k] in camera camera_names[k]
+// (cameras that did not find it have none). For a floor board other than the one carried about
+// (one too fine to be found lying there): calibrate with these as `points`.
+PointObservations FloorBoardPoints(const BoardSpec& board, const std::vector<std::string>& camera_names, const std::vector<BoardDetection>& found);
+std::string FloorPointName(int corner);
+
 // `cameras`: every camera's intrinsics (poses ignored); `boards` and `points` may be null, not both.
 // Throws mmt::Error naming a camera that sees nothing it could be posed by.
 RigCalibrationResult CalibrateRig(const capture::Rig& cameras, const BoardObservations* boards, const PointObservations* points,

@@ -6,6 +6,7 @@
 // adjustment, and the result measured against the true rig.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,11 @@ struct BoardSequenceCapture {
   capture::Rig truth;  // the scene's rig with its lens distortion
   calib::BoardObservations observations;  // detections[camera][view]
   std::vector<Rigid3d> world_from_board;  // per view; view 0 lies on the floor, its first corner at the origin
+  // With the scene's floor_board: that board (view 0, lying on the floor), its corners as points of
+  // known world coordinates with the pixels found in each camera (written as floor_points.yaml
+  // beside the images), and view 0 left out of `observations`. Without: the carried board lies there.
+  std::optional<calib::BoardSpec> floor_board;
+  calib::PointObservations floor_points;
   double ms_render = 0, ms_detect = 0;
   double detection_rms_px = 0;  // found corners against their exact projections, all views
 };
@@ -52,6 +58,9 @@ struct CalibrationTrialOptions {
   int views = 0;                  // the first views of the sequence (0: all)
   double corner_noise_px = 0.2;   // N(0, sigma) added to every found corner's u and v
   bool refine_intrinsics = true;  // in the bundle adjustment
+  // With refine_intrinsics, OpenCV's intrinsics (the adjustment's start) from at most this many
+  // views a camera (calib::IntrinsicsOptions::max_images; 0: all).
+  int intrinsics_views = 40;
   calib::DistortionModel model = calib::DistortionModel::kK1K2P1P2;
   uint64_t seed = 1;
 };
@@ -68,10 +77,14 @@ struct BenchCalibrateOptions {
   std::filesystem::path scene;  // default: datasets_synthetic/scenes/calibration.yaml
   CalibrationTrialOptions trial;
   bool model_from_lens = true;  // trial.model = LensModelOf(the scene)
+  // With more than 1: as many draws of the corner noise (seeds trial.seed, trial.seed + 1, ...) over
+  // the same images, their median and worst as <key>_trials_median and <key>_trials_worst for
+  // focal_err_pct, rot_err_deg and pos_err_mm; every other key is the first draw's.
+  int trials = 1;
   // A sweep over the number of board poses and the corner noise: CSV and a VTK chart of accuracy
   // against time in sweep_dir (and sweep_dir/images). Empty: no sweep.
   std::filesystem::path sweep_dir;
-  std::vector<int> sweep_views = {40, 80, 160, 320};
+  std::vector<int> sweep_views = {40, 80, 160, 320, 640, 960};
   std::vector<double> sweep_noise_px = {0.1, 0.2, 0.5, 1.0};
   // The board sequence's rendering (its views: as many as the trial and the sweep use).
   BoardRenderOptions render;

@@ -85,6 +85,9 @@ struct SequenceSpec {
   int joint = -1;            // exercise: the joint
   std::string file;          // file: BVH or AMC path (relative to the scene file)
   std::string board;         // board: the calibration board moved through the studio (mmt bench calibrate), e.g. checkerboard:9x6:100mm
+  // board: a second board that lies on the floor in the first frame and fixes the world, where the
+  // carried board is too fine to be found lying there (empty: the carried board lies there first).
+  std::string floor_board;
   double start_s = 0.0;      // file: where to start
   std::vector<std::string> subjects;  // empty: every subject of the scene
 };

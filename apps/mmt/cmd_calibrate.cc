@@ -98,6 +98,10 @@ void RunRig(RigArgs& a) {
   std::optional<calib::BoardObservations> boards;
   std::optional<calib::PointObservations> points;
   if (a.board_images.empty() && a.points.empty()) throw Error("calibrate rig: give --board-images (with --board) and/or --points");
+  if (!a.floor_board.empty() && a.board_images.empty()) throw Error("--floor-board: needs --board-images");
+  if (!a.floor_board.empty() && a.options.floor_view < 0) throw Error("--floor-board: needs --floor-view, the image (0-based) where it lies on the floor");
+  std::optional<calib::BoardSpec> floor_board;
+  if (!a.floor_board.empty()) floor_board = calib::ParseBoardSpec(a.floor_board);
   if (!a.board_images.empty()) {
     if (a.board.empty()) throw Error("--board-images: needs --board (the board in the images)");
     boards.emplace();
@@ -133,27 +137,25 @@ void RunRig(RigArgs& a) {
     }
   }
   if (!a.points.empty()) points = calib::ReadPointObservations(a.points);
-  if (!a.floor_board.empty()) {
+  if (floor_board) {
     // The floor view shows another board: found again as that board, its corners become points
     // of known world coordinates, and the view leaves the carried board's observations.
-    if (!boards) throw Error("--floor-board: needs --board-images");
     const int fv = a.options.floor_view;
-    if (fv < 0 || fv >= static_cast<int>(boards->view_names.size()))
-      throw Error("--floor-board: needs --floor-view, the image (0 to " + std::to_string(boards->view_names.size() - 1) + ") where it lies on the floor");
-    const calib::BoardSpec floor_board = calib::ParseBoardSpec(a.floor_board);
+    if (fv >= static_cast<int>(boards->view_names.size()))
+      throw Error("--floor-view: " + std::to_string(fv) + ", but there are " + std::to_string(boards->view_names.size()) + " images a camera");
     std::vector<std::string> names;
     std::vector<calib::BoardDetection> found(cams.size());
     for (int k = 0; k < cams.size(); ++k) {
       names.push_back(cams[k].name);
       const fs::path file = calib::GlobFiles(calib::CameraPattern(a.board_images, cams[k].name, k))[fv];
-      found[k] = calib::DetectBoard(capture::ReadColorImage(file), floor_board);
+      found[k] = calib::DetectBoard(capture::ReadColorImage(file), *floor_board);
       std::printf("%s: floor board %s in %s\n", cams[k].name.c_str(), found[k].found() ? "found" : ("not found (" + found[k].reason + ")").c_str(),
                   file.string().c_str());
       boards->detections[k][fv] = calib::BoardDetection();
       boards->detections[k][fv].reason = "the floor board's view";
     }
-    const calib::PointObservations floor = calib::FloorBoardPoints(floor_board, names, found);
-    if (floor.pixels.empty()) throw Error("--floor-board: " + floor_board.Text() + " found by no camera in view " + std::to_string(fv));
+    const calib::PointObservations floor = calib::FloorBoardPoints(*floor_board, names, found);
+    if (floor.pixels.empty()) throw Error("--floor-board: " + floor_board->Text() + " found by no camera in view " + std::to_string(fv));
     if (!points) points.emplace();
     for (const auto& [name, x] : floor.points) points->points[name] = x;
     for (const auto& [camera, pixels] : floor.pixels)

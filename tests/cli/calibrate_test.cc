@@ -79,6 +79,13 @@ TEST(CalibrateCli, BoardImagesOfTheBenchCalibratedAgainByTheCommands) {
                      "' --board checkerboard:17x12:55mm --floor-board checkerboard:9x6:100mm --floor-view 0 --out " + out.string() + " --json " + (dir.path() / "rig.json").string());
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find(": floor board found in"), std::string::npos) << r.out;
+  // Without the view it lies in: refused before any image is read, nothing written.
+  const fs::path refused = dir.path() / "refused.yaml";
+  const auto no_view = Mmt("calibrate rig --cameras " + cameras + " --board-images '" + (images / "{camera}" / "*.png").string() +
+                           "' --board checkerboard:17x12:55mm --floor-board checkerboard:9x6:100mm --out " + refused.string());
+  EXPECT_EQ(no_view.code, 1) << no_view.out;
+  EXPECT_NE(no_view.out.find("--floor-board: needs --floor-view"), std::string::npos) << no_view.out;
+  EXPECT_FALSE(fs::exists(refused));
   // The floor board lies at the world's origin (its first corner), so the
   // calibrated world is the true one: each camera within 0.3 degrees and 10
   // mm of the truth, true intrinsics held.

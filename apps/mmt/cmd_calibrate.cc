@@ -102,6 +102,7 @@ void RunRig(RigArgs& a) {
   if (!a.floor_board.empty() && a.options.floor_view < 0) throw Error("--floor-board: needs --floor-view, the image (0-based) where it lies on the floor");
   std::optional<calib::BoardSpec> floor_board;
   if (!a.floor_board.empty()) floor_board = calib::ParseBoardSpec(a.floor_board);
+  std::vector<calib::BoardDetection> floor_found(cams.size());  // --floor-board in the floor view, per camera
   if (!a.board_images.empty()) {
     if (a.board.empty()) throw Error("--board-images: needs --board (the board in the images)");
     boards.emplace();
@@ -117,6 +118,8 @@ void RunRig(RigArgs& a) {
                     cams[0].name + ": synchronised views are matched by their order, so every camera needs as many");
     }
     const int nv = static_cast<int>(files[0].size());
+    const int floor_view = floor_board ? a.options.floor_view : -1;
+    if (floor_view >= nv) throw Error("--floor-view: " + std::to_string(floor_view) + ", but there are " + std::to_string(nv) + " images a camera");
     for (const fs::path& f : files[0]) boards->view_names.push_back(f.stem().string());
     boards->detections.assign(cams.size(), std::vector<calib::BoardDetection>(nv));
     Progress progress("board detection", cams.size() * nv);
@@ -126,7 +129,13 @@ void RunRig(RigArgs& a) {
       if (im.width != cams[k].width || im.height != cams[k].height)
         throw InputError(files[k][v].string(), 0, "", "is " + std::to_string(im.width) + "x" + std::to_string(im.height) + ", camera " + cams[k].name + " " +
                                                           std::to_string(cams[k].width) + "x" + std::to_string(cams[k].height));
-      boards->detections[k][v] = calib::DetectBoard(im, boards->board);
+      // The floor view of a --floor-board shows that board instead: it leaves the carried board's views.
+      if (v == floor_view) {
+        floor_found[k] = calib::DetectBoard(im, *floor_board);
+        boards->detections[k][v].reason = "the floor board's view";
+      } else {
+        boards->detections[k][v] = calib::DetectBoard(im, boards->board);
+      }
       progress.Advance();
     }, a.threads);
     progress.Finish();
@@ -134,28 +143,19 @@ void RunRig(RigArgs& a) {
       int n = 0;
       for (int v = 0; v < nv; ++v) n += boards->detections[k][v].found();
       std::printf("%s: board found in %d of %d images\n", cams[k].name.c_str(), n, nv);
+      if (floor_board)
+        std::printf("%s: floor board %s in %s\n", cams[k].name.c_str(), floor_found[k].found() ? "found" : ("not found (" + floor_found[k].reason + ")").c_str(),
+                    files[k][floor_view].string().c_str());
     }
   }
   if (!a.points.empty()) points = calib::ReadPointObservations(a.points);
   if (floor_board) {
-    // The floor view shows another board: found again as that board, its corners become points
-    // of known world coordinates, and the view leaves the carried board's observations.
-    const int fv = a.options.floor_view;
-    if (fv >= static_cast<int>(boards->view_names.size()))
-      throw Error("--floor-view: " + std::to_string(fv) + ", but there are " + std::to_string(boards->view_names.size()) + " images a camera");
+    // Its corners become points of known world coordinates, beside any --points.
     std::vector<std::string> names;
-    std::vector<calib::BoardDetection> found(cams.size());
-    for (int k = 0; k < cams.size(); ++k) {
-      names.push_back(cams[k].name);
-      const fs::path file = calib::GlobFiles(calib::CameraPattern(a.board_images, cams[k].name, k))[fv];
-      found[k] = calib::DetectBoard(capture::ReadColorImage(file), *floor_board);
-      std::printf("%s: floor board %s in %s\n", cams[k].name.c_str(), found[k].found() ? "found" : ("not found (" + found[k].reason + ")").c_str(),
-                  file.string().c_str());
-      boards->detections[k][fv] = calib::BoardDetection();
-      boards->detections[k][fv].reason = "the floor board's view";
-    }
-    const calib::PointObservations floor = calib::FloorBoardPoints(*floor_board, names, found);
-    if (floor.pixels.empty()) throw Error("--floor-board: " + floor_board->Text() + " found by no camera in view " + std::to_string(fv));
+    for (const capture::Camera& c : cams.cameras) names.push_back(c.name);
+    const calib::PointObservations floor = calib::FloorBoardPoints(*floor_board, names, floor_found);
+    if (floor.pixels.empty())
+      throw Error("--floor-board: " + floor_board->Text() + " found by no camera in view " + std::to_string(a.options.floor_view));
     if (!points) points.emplace();
     for (const auto& [name, x] : floor.points) points->points[name] = x;
     for (const auto& [camera, pixels] : floor.pixels)

@@ -25,8 +25,6 @@ namespace {
 using capture::Camera;
 using capture::Rig;
 
-const Rigid3d kWorldFromFloorBoard = WorldFromFloorBoard();
-
 // Normalised, undistorted coordinates of a pixel (skew and lens removed).
 Eigen::Vector2d Normalised(const Camera& c, const Eigen::Vector2d& px) { return c.Undistort(c.DistortedOf(px)); }
 
@@ -321,7 +319,7 @@ RigCalibrationResult CalibrateRig(const Rig& cameras, const BoardObservations* b
     for (int k = 0; k < nc; ++k) seen_f += seen[k][f];
     if (seen_f == 0) throw Error("calibrate rig: the floor view " + std::to_string(f) + " shows the board to no camera");
     res.floor_view = f;
-    world_from_board[f] = kWorldFromFloorBoard;
+    world_from_board[f] = WorldFromFloorBoard();
     view_known[f] = true;
   }
   // Chain: cameras through known views, views through known cameras, until nothing changes.

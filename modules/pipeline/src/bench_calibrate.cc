@@ -118,6 +118,8 @@ BoardSequenceCapture RenderBoardSequence(const synth::Scene& scene, const BoardR
   const int blur_samples = scene.effects.motion_blur ? std::max(1, scene.effects.motion_blur->samples) : 1;
   const double exposure_s = scene.effects.motion_blur ? scene.effects.motion_blur->shutter / scene.fps : 0.0;
   const std::vector<Eigen::Vector3d> corners = board.Corners();
+  const std::vector<Eigen::Vector3d> floor_corners = cap.floor_board ? cap.floor_board->Corners() : corners;
+  const auto corners_of = [&](int v) -> const std::vector<Eigen::Vector3d>& { return v == 0 ? floor_corners : corners; };
   std::optional<Progress> bar;
   if (o.progress && !o.projected_corners) bar.emplace("board views", static_cast<int64_t>(nc) * nv);
   double err2 = 0;
@@ -127,7 +129,7 @@ BoardSequenceCapture RenderBoardSequence(const synth::Scene& scene, const BoardR
     if (o.projected_corners) {
       for (int v = 0; v < nv; ++v) {
         if (!Faces(cam, cap.world_from_board[v])) continue;
-        const std::vector<Eigen::Vector3d> view_corners = board_of(v).Corners();
+        const std::vector<Eigen::Vector3d>& view_corners = corners_of(v);
         calib::BoardDetection d;
         for (size_t i = 0; i < view_corners.size(); ++i) {
           Eigen::Vector2d p;
@@ -177,7 +179,7 @@ BoardSequenceCapture RenderBoardSequence(const synth::Scene& scene, const BoardR
     cap.ms_detect += t.ElapsedMs();
     for (int v = 0; v < nv; ++v) {
       const calib::BoardDetection& d = cap.observations.detections[k][v];
-      const std::vector<Eigen::Vector3d> view_corners = board_of(v).Corners();
+      const std::vector<Eigen::Vector3d>& view_corners = corners_of(v);
       for (size_t i = 0; i < d.ids.size(); ++i) {
         Eigen::Vector2d p;
         if (cam.Project(cap.world_from_board[v] * view_corners[d.ids[i]], &p)) {

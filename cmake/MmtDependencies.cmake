@@ -3,7 +3,7 @@
 # header of the module names their types (none does: public headers are std + Eigen + mmt).
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d aruco)  # aruco: Debian's libopencv-contrib-dev
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs video videoio calib3d aruco)  # aruco: Debian's libopencv-contrib-dev
 find_package(Ceres 2.1 REQUIRED)
 find_package(flann 1.9 REQUIRED)          # link flann::flann_cpp; pkg-config flags break the link (hdf5)
 find_package(CGAL 5.5 REQUIRED)

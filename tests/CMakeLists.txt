@@ -24,6 +24,10 @@ mmt_add_test(NAME calib
   SOURCES calib/intrinsics_test.cc calib/rig_import_test.cc calib/rig_calibration_test.cc
   DEPS mmt::calib)
 
+mmt_add_test(NAME ingest
+  SOURCES ingest/segment_test.cc ingest/video_import_test.cc
+  DEPS mmt::ingest opencv_core opencv_imgproc opencv_videoio nlohmann_json::nlohmann_json)
+
 mmt_add_test(NAME motion
   SOURCES motion/bvh_test.cc motion/blender_import_test.cc motion/asf_amc_test.cc motion/retarget_test.cc motion/cmu_realdata_test.cc motion/foot_plants_test.cc
   DEPS mmt::motion)

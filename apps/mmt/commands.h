@@ -21,6 +21,7 @@ void AddViewCommand(CLI::App& app);
 void AddHullCommand(CLI::App& app);
 void AddModelCommands(CLI::App& app);
 void AddImportCommands(CLI::App& app);
+void AddSegmentCommand(CLI::App& app);
 void AddTrackCommand(CLI::App& app);
 void AddMeshCommand(CLI::App& app);
 void AddRenderCommand(CLI::App& app);

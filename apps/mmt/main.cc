@@ -77,6 +77,7 @@ int main(int argc, char** argv) {
   mmt::cli::AddHullCommand(app);
   mmt::cli::AddModelCommands(app);
   mmt::cli::AddImportCommands(app);
+  mmt::cli::AddSegmentCommand(app);
   mmt::cli::AddTrackCommand(app);
   mmt::cli::AddMeshCommand(app);
   mmt::cli::AddRenderCommand(app);

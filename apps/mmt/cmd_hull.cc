@@ -1,5 +1,7 @@
 // mmt hull: the visual hull (and CSPs) of one frame of a capture.
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 
@@ -37,12 +39,18 @@ hull::HullVolume ParseVolume(const std::string& text) {
   return vol;
 }
 
+std::string VolumeText(const hull::HullVolume& v) {
+  char b[160];
+  std::snprintf(b, sizeof b, "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f", v.min.x(), v.min.y(), v.min.z(), v.max.x(), v.max.y(), v.max.z());
+  return b;
+}
+
 }  // namespace
 
 void AddHullCommand(CLI::App& app) {
   struct Args {
     std::string capture, sequence, voxel = "7.8125mm", out, csp, grid, json, volume, coverage, coverage_png, snapshot;
-    int frame = 0, threads = 0, csp_stride = 1, snapshot_camera = 0;
+    int frame = 0, threads = 0, csp_stride = 1, snapshot_camera = 0, min_views = hull::HullOptions{}.min_views;
     bool snapshot_colors = false;
   };
   auto a = std::make_shared<Args>();
@@ -56,8 +64,9 @@ void AddHullCommand(CLI::App& app) {
   c->add_option("--csp", a->csp, "also compute Colored Surface Points and write them (PLY)");
   c->add_option("--csp-stride", a->csp_stride, "every n-th silhouette boundary pixel")->check(Bounded(1, 1000))->capture_default_str();
   c->add_option("--volume", a->volume,
-                "box to carve, metres: xmin,ymin,zmin,xmax,ymax,zmax (default: capture.json's volume, else the 2 m cube "
-                "-1,-1,0,1,1,2)");
+                "box to carve, metres: xmin,ymin,zmin,xmax,ymax,zmax (default: capture.json's volume, else the part of the cameras' "
+                "common field of view above the floor that --min-views of them see)");
+  c->add_option("--min-views", a->min_views, "a voxel fewer cameras than this see is empty")->check(Bounded(1, 1000))->capture_default_str();
   c->add_option("--coverage", a->coverage, "reproject the hull into every view and write how much of each silhouette it covers (CSV)");
   auto* coverage = c->get_option("--coverage");
   c->add_option("--coverage-png", a->coverage_png, "with --coverage: every view with the reprojected hull over it (PNG mosaic)")->needs(coverage);
@@ -84,11 +93,15 @@ void AddHullCommand(CLI::App& app) {
     hull::HullOptions o;
     o.voxel_m = ParseLength(a->voxel);
     o.threads = a->threads;
+    o.min_views = a->min_views;
     if (!a->volume.empty()) {
       o.volume = ParseVolume(a->volume);
     } else if (cap.has_volume()) {
       o.volume.min = cap.volume_min();
       o.volume.max = cap.volume_max();
+    } else {
+      o.volume = hull::CommonFieldOfView(cap.rig().cameras, o.min_views);
+      std::printf("volume: %s (the cameras' common field of view above the floor; capture.json names none)\n", VolumeText(o.volume).c_str());
     }
     hull::HullStats st;
     auto in_frame = [&](const Error& e) { return Error(std::string(e.what()) + " (frame " + std::to_string(a->frame) + " of " + a->sequence + ")"); };
@@ -163,9 +176,17 @@ void AddHullCommand(CLI::App& app) {
       r.SetConfig("sequence", a->sequence);
       r.SetConfig("frame", static_cast<int64_t>(a->frame));
       r.SetConfig("voxel_m", o.voxel_m);
+      r.SetConfig("min_views", static_cast<int64_t>(o.min_views));
+      r.SetConfig("volume", VolumeText(o.volume));
       r.SetMetric("voxels", static_cast<double>(grid.Count()));
       r.SetMetric("volume_m3", grid.Volume());
       r.SetMetric("surface_voxels", static_cast<double>(surface.points.size()));
+      double z0 = INFINITY, z1 = -INFINITY;
+      for (const auto& p : surface.points) {
+        z0 = std::min(z0, static_cast<double>(p.z()));
+        z1 = std::max(z1, static_cast<double>(p.z()));
+      }
+      r.SetMetric("height_m", surface.points.empty() ? NAN : z1 - z0 + o.voxel_m);  // voxel centres: half a voxel each end
       r.SetMetric("cameras_ignored", static_cast<double>(st.cameras_ignored.size()));
       if (!a->csp.empty()) r.SetMetric("csps", cs.csps);
       if (!cov.empty()) {

@@ -225,7 +225,11 @@ TEST(Cli, HullAndTurntableModel) {
   EXPECT_GT(s.points.size(), 1000u);
   const hull::OccupancyGrid g = hull::ReadOccupancy(dir / "h.occ");
   EXPECT_DOUBLE_EQ(g.voxel, 0.01);
-  EXPECT_EQ(g.nx, 200);
+  // The capture names no volume: the cameras' common field of view above the floor is carved.
+  const hull::HullVolume fov = hull::CommonFieldOfView(cams, 3);
+  EXPECT_EQ(g.nx, static_cast<int>(std::lround((fov.max.x() - fov.min.x()) / 0.01)));
+  EXPECT_DOUBLE_EQ(g.origin.z(), 0.0);
+  EXPECT_NE(h.out.find("common field of view"), std::string::npos) << h.out;
   // Every surface voxel of the PLY is an occupied voxel of the grid.
   for (size_t i = 0; i < s.points.size(); i += 13) {
     const Eigen::Vector3d q = (s.points[i].cast<double>() - g.origin) / g.voxel;

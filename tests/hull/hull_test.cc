@@ -439,3 +439,91 @@ TEST(VisualHull, ToleratedMissesCloseSingleViewHoles) {
 
 }  // namespace
 }  // namespace mmt
+
+namespace mmt {
+namespace {
+
+// A voxel fewer than min_views cameras see is empty, whatever the silhouettes say; the octree
+// agrees with the dense grid for every setting; a region no camera sees is never kept.
+TEST(VisualHullMinViews, VoxelsSeenByTooFewCamerasAreEmpty) {
+  const auto cams = RingCameras();
+  const auto frame = testing::RenderFrame(testing::Figure(), cams);
+  hull::HullOptions o;
+  o.voxel_m = 0.05;
+  o.volume.min = Eigen::Vector3d(-4, -4, 0);  // reaching beyond the cameras' fields of view
+  o.volume.max = Eigen::Vector3d(4, 4, 4);
+  std::vector<hull::SilhouetteProbe> probes;
+  for (size_t k = 0; k < cams.size(); ++k) probes.emplace_back(cams[k], frame.mask[k]);
+  size_t previous = SIZE_MAX;
+  for (int min_views : {1, 3, 5, 8}) {
+    o.min_views = min_views;
+    hull::HullStats st;
+    const auto g = hull::CarveHull(cams, Ptrs(frame.mask), o, &st);
+    EXPECT_EQ(CountDiff(g, hull::CarveHullDense(cams, Ptrs(frame.mask), o)), 0u) << min_views;
+    EXPECT_LE(g.Count(), previous);
+    previous = g.Count();
+    for (int k = 0; k < g.nz; ++k)
+      for (int j = 0; j < g.ny; ++j)
+        for (int i = 0; i < g.nx; ++i) {
+          if (!g.Get(i, j, k)) continue;
+          int seen = 0;
+          for (const auto& p : probes) {
+            const auto s = p.Test(g.Center(i, j, k));
+            seen += s != hull::SilhouetteProbe::Sight::kUnseen;
+            ASSERT_NE(s, hull::SilhouetteProbe::Sight::kOutside);
+          }
+          ASSERT_GE(seen, min_views) << i << " " << j << " " << k;
+        }
+  }
+  // The figure itself, seen by every camera, stays whole: all eight see its centre.
+  o.min_views = 8;
+  const auto g = hull::CarveHull(cams, Ptrs(frame.mask), o);
+  const Eigen::Vector3d c(0, 0, 1.0);
+  const Eigen::Vector3i v = ((c - g.origin) / g.voxel).cast<int>();
+  EXPECT_TRUE(g.Get(v.x(), v.y(), v.z()));
+  // More than the cameras: lowered to them, and said.
+  o.min_views = 20;
+  hull::HullStats st;
+  const auto all = hull::CarveHull(cams, Ptrs(frame.mask), o, &st);
+  EXPECT_EQ(CountDiff(all, g), 0u);
+  ASSERT_FALSE(st.notes.empty());
+  EXPECT_NE(st.notes.back().find("min_views 20"), std::string::npos);
+  // 0: the plain definition, space no camera sees kept (the box's far corners).
+  hull::HullOptions one = o;
+  one.min_views = 1;
+  o.min_views = 0;
+  EXPECT_GT(hull::CarveHull(cams, Ptrs(frame.mask), o).Count(), hull::CarveHull(cams, Ptrs(frame.mask), one).Count());
+  o.min_views = -1;
+  EXPECT_THROW(hull::CarveHull(cams, Ptrs(frame.mask), o), Error);
+}
+
+// The default volume of a capture that names none: the common field of view above the floor.
+TEST(VisualHullMinViews, CommonFieldOfViewHoldsTheCaptureAreaAndStandsOnTheFloor) {
+  const auto cams = RingCameras();
+  const hull::HullVolume v = hull::CommonFieldOfView(cams, 3);
+  EXPECT_EQ(v.min.z(), 0.0);
+  // The subject's place at the ring's centre, up to 1.9 m, is inside.
+  EXPECT_TRUE((v.min.array() < Eigen::Array3d(-0.4, -0.4, 0.01)).all()) << v.min.transpose();
+  EXPECT_TRUE((v.max.array() > Eigen::Array3d(0.4, 0.4, 1.9)).all()) << v.max.transpose();
+  // And it is bounded by the cameras: nothing far beyond the ring.
+  double ring = 0;
+  for (const auto& c : cams) ring = std::max(ring, c.CenterInWorld().head<2>().norm());
+  // (Cameras across the ring see past each other: the region 3 of them see reaches beyond the ring.)
+  EXPECT_LT(v.max.head<2>().cwiseAbs().maxCoeff(), 2 * ring);
+  EXPECT_LT(v.min.head<2>().cwiseAbs().maxCoeff(), 2 * ring);
+  EXPECT_LT(v.max.z(), 2 * ring);
+  // Every corner region kept is seen by 3 cameras: a point at its centre is.
+  int seen = 0;
+  for (const auto& c : cams) {
+    Eigen::Vector2d px;
+    if (c.Project(0.5 * (v.min + v.max), &px) && c.InImage(px)) ++seen;
+  }
+  EXPECT_GE(seen, 3);
+  // Cameras looking straight down at their own feet share no view: refused, not a box of nothing.
+  std::vector<capture::Camera> up = cams;
+  for (auto& c : up) c.cam_from_world = capture::LookAt(c.CenterInWorld(), c.CenterInWorld() + Eigen::Vector3d(0.01, 0, -10), Eigen::Vector3d::UnitY());
+  EXPECT_THROW(hull::CommonFieldOfView(up, 3), Error);
+}
+
+}  // namespace
+}  // namespace mmt

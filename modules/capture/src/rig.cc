@@ -1,5 +1,9 @@
 #include "mmt/capture/rig.h"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -29,6 +33,22 @@ void Rig::Check() const {
       throw Error("rig: cameras[" + std::to_string(k) + "].name: '" + cameras[k].name + "' used twice");
     }
   }
+}
+
+bool WhereAxesMeet(const std::vector<Camera>& cameras, Eigen::Vector3d* point) {
+  // Sum over cameras of the projectors orthogonal to each axis d: (I - d d^T) (x - c) = 0.
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (const Camera& c : cameras) {
+    const Eigen::Vector3d d = c.cam_from_world.rotation.row(2).transpose();
+    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - d * d.transpose();
+    A += P;
+    b += P * c.CenterInWorld();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(A);
+  if (cameras.size() < 2 || eig.eigenvalues().minCoeff() < 1e-6 * std::max(1.0, eig.eigenvalues().maxCoeff())) return false;
+  *point = A.ldlt().solve(b);
+  return point->allFinite();
 }
 
 void RigGeneratorOptions::Check() const {

@@ -46,13 +46,16 @@ struct CameraSilhouette {
            sat[static_cast<size_t>(y1 + 1) * w + x0] + sat[static_cast<size_t>(y0) * w + x0];
   }
   bool PointInside(const Eigen::Vector3d& p) const { return probe.Inside(p); }
+  SilhouetteProbe::Sight PointSight(const Eigen::Vector3d& p) const { return probe.Test(p); }
 
   // Every point of the box looks up a pixel of the range its projection spans. Without lens
   // distortion that is the range of the projected corners (a box projects to the convex hull of
   // its corners); with it, the outline is the distorted image of the box's edges, so the edges'
   // midpoints are projected too and the range grows by twice the largest bend of an edge (how far
   // its projected midpoint lies from the middle of its projected ends).
-  Verdict Classify(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int64_t* projections) const {
+  // `whole` is set when every point of the box lies in front of the camera and inside its image.
+  Verdict Classify(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int64_t* projections, bool* whole) const {
+    *whole = false;
     double u0 = 1e300, v0 = 1e300, u1 = -1e300, v1 = -1e300;
     int behind = 0;
     Eigen::Vector2d corner[8];
@@ -95,6 +98,7 @@ struct CameraSilhouette {
     const int x0 = probe.PixelOf(u0 - pad), x1 = probe.PixelOf(u1 + pad), y0 = probe.PixelOf(v0 - pad), y1 = probe.PixelOf(v1 + pad);
     if (x1 < 0 || y1 < 0 || x0 >= w || y0 >= h) return Verdict::kNoInfo;
     const bool partial = x0 < 0 || y0 < 0 || x1 >= w || y1 >= h;
+    *whole = !partial;
     const int cx0 = std::max(x0, 0), cy0 = std::max(y0, 0), cx1 = std::min(x1, w - 1), cy1 = std::min(y1, h - 1);
     const uint32_t fg = Sum(cx0, cy0, cx1, cy1);
     if (fg == 0) return partial ? Verdict::kMixed : Verdict::kEmpty;
@@ -104,10 +108,14 @@ struct CameraSilhouette {
   }
 };
 
+// Cameras in a cell's active list carry this flag once counted among the cameras that see it.
+constexpr int kSeen = 1 << 30;
+
 struct Carver {
   OccupancyGrid* grid;
   const std::vector<CameraSilhouette>* tests;
-  int allowed = 0;  // silhouettes a voxel may be outside of (HullOptions::max_miss_fraction)
+  int allowed = 0;    // silhouettes a voxel may be outside of (HullOptions::max_miss_fraction)
+  int min_views = 1;  // cameras that must see a voxel (HullOptions::min_views, at most the cameras used)
   std::atomic<int64_t> cells{0}, projections{0};
 
   void Fill(int i0, int j0, int k0, int size) {
@@ -119,26 +127,30 @@ struct Carver {
     }
   }
 
-  void Leaf(int i, int j, int k, const int* active, int n, int misses, int64_t* proj) {
+  void Leaf(int i, int j, int k, const int* active, int n, int misses, int seen, int64_t* proj) {
     if (i >= grid->nx || j >= grid->ny || k >= grid->nz) return;
     const Eigen::Vector3d c = grid->Center(i, j, k);
     for (int a = 0; a < n; ++a) {
       ++*proj;
-      if (!(*tests)[active[a]].PointInside(c) && ++misses > allowed) return;
+      const SilhouetteProbe::Sight s = (*tests)[active[a] & ~kSeen].PointSight(c);
+      if (s == SilhouetteProbe::Sight::kUnseen) continue;
+      if (!(active[a] & kSeen)) ++seen;
+      if (s == SilhouetteProbe::Sight::kOutside && ++misses > allowed) return;
     }
-    AtomicSet(grid->bits, grid->Index(i, j, k));
+    if (seen >= min_views) AtomicSet(grid->bits, grid->Index(i, j, k));
   }
 
-  // `active` holds the n cameras that may still carve inside this cell, `misses` the cameras whose
-  // silhouette the whole cell is outside of; `scratch` has room for the active lists of every
-  // deeper level (no allocation per cell).
-  void Process(int i0, int j0, int k0, int size, const int* active, int n, int misses, int* scratch) {
+  // `active` holds the n cameras that may still carve inside this cell or whose sight of it is
+  // undecided, `misses` the cameras whose silhouette the whole cell is outside of, `seen` the
+  // cameras known to see all of it (those in `active` among them carry kSeen); `scratch` has room
+  // for the active lists of every deeper level (no allocation per cell).
+  void Process(int i0, int j0, int k0, int size, const int* active, int n, int misses, int seen, int* scratch) {
     if (i0 >= grid->nx || j0 >= grid->ny || k0 >= grid->nz) return;
     int64_t proj = 0;
     ++cells;
     if (size <= 2) {
       // Testing the (up to) eight voxel centres costs what classifying the cell would.
-      for (int c = 0; c < (size == 2 ? 8 : 1); ++c) Leaf(i0 + (c & 1), j0 + ((c >> 1) & 1), k0 + ((c >> 2) & 1), active, n, misses, &proj);
+      for (int c = 0; c < (size == 2 ? 8 : 1); ++c) Leaf(i0 + (c & 1), j0 + ((c >> 1) & 1), k0 + ((c >> 2) & 1), active, n, misses, seen, &proj);
       projections += proj;
       return;
     }
@@ -149,23 +161,30 @@ struct Carver {
     const Eigen::Vector3d clo = lo + Eigen::Vector3d::Constant(0.5 * grid->voxel);
     const Eigen::Vector3d chi = hi - Eigen::Vector3d::Constant(0.5 * grid->voxel);
     int* still = scratch;
-    int m = 0;
+    int m = 0, undecided = 0;  // undecided: cameras in `still` not yet known to see the whole cell
     for (int a = 0; a < n; ++a) {
-      const Verdict v = (*tests)[active[a]].Classify(clo, chi, &proj);
+      const int cam = active[a] & ~kSeen;
+      bool whole = false;
+      const Verdict v = (*tests)[cam].Classify(clo, chi, &proj, &whole);
+      if (whole && !(active[a] & kSeen)) ++seen;
       if (v == Verdict::kEmpty && ++misses > allowed) {
         projections += proj;
         return;
       }
-      if (v == Verdict::kMixed) still[m++] = active[a];
+      if (v == Verdict::kMixed) {
+        still[m++] = whole ? (cam | kSeen) : active[a];
+        if (!whole && !(active[a] & kSeen)) ++undecided;
+      }
     }
     projections += proj;
+    if (seen + undecided < min_views) return;  // no voxel here is seen by enough cameras
     if (m == 0) {
       Fill(i0, j0, k0, size);
       return;
     }
     const int h = size / 2;
     for (int c = 0; c < 8; ++c) {
-      Process(i0 + ((c & 1) ? h : 0), j0 + ((c & 2) ? h : 0), k0 + ((c & 4) ? h : 0), h, still, m, misses, scratch + m);
+      Process(i0 + ((c & 1) ? h : 0), j0 + ((c & 2) ? h : 0), k0 + ((c & 4) ? h : 0), h, still, m, misses, seen, scratch + m);
     }
   }
 };
@@ -219,6 +238,18 @@ int AllowedMisses(const HullOptions& o, size_t cameras) {
   return static_cast<int>(std::floor(o.max_miss_fraction * static_cast<double>(cameras)));
 }
 
+// HullOptions::min_views for the cameras used: at most their number (said in the notes when that
+// lowers it).
+int MinViews(const HullOptions& o, size_t cameras, HullStats* stats) {
+  if (o.min_views < 0) throw Error("visual hull: min_views must not be negative");
+  const int used = static_cast<int>(cameras);
+  if (o.min_views > used && used > 0) {
+    if (stats) stats->notes.push_back("min_views " + std::to_string(o.min_views) + " but " + std::to_string(used) + " cameras used: a voxel needs all of them");
+    return used;
+  }
+  return o.min_views;
+}
+
 OccupancyGrid EmptyGrid(const HullOptions& o) {
   const Eigen::Vector3d size = o.volume.max - o.volume.min;
   const int nx = std::max(1, static_cast<int>(std::lround(size.x() / o.voxel_m)));
@@ -254,6 +285,15 @@ bool SilhouetteProbe::Project(const Eigen::Vector3d& p, Eigen::Vector2d* px) con
   return true;
 }
 
+SilhouetteProbe::Sight SilhouetteProbe::Test(const Eigen::Vector3d& p) const {
+  Eigen::Vector2d px;
+  if (!Project(p, &px)) return Sight::kUnseen;
+  const int x = PixelOf(px.x()), y = PixelOf(px.y());
+  const Image8& m = mask();
+  if (x < 0 || y < 0 || x >= m.width || y >= m.height) return Sight::kUnseen;
+  return m.at(x, y) > 0 ? Sight::kInside : Sight::kOutside;
+}
+
 bool SilhouetteProbe::Inside(const Eigen::Vector3d& p) const {
   Eigen::Vector2d px;
   if (!Project(p, &px)) return true;  // behind the camera: unconstrained
@@ -287,7 +327,7 @@ OccupancyGrid CarveHull(const std::vector<capture::Camera>& cameras, const std::
   HullStats& st = stats ? *stats : local;
   const std::vector<CameraSilhouette> tests = MakeTests(cameras, masks, o, &st);
   OccupancyGrid grid = EmptyGrid(o);
-  Carver carver{&grid, &tests, AllowedMisses(o, tests.size())};
+  Carver carver{&grid, &tests, AllowedMisses(o, tests.size()), MinViews(o, tests.size(), &st)};
   std::vector<int> all(tests.size());
   std::iota(all.begin(), all.end(), 0);
   int size = 1;
@@ -312,7 +352,7 @@ OccupancyGrid CarveHull(const std::vector<capture::Camera>& cameras, const std::
   for (int sz = size; sz > 1; sz /= 2) ++depth;
   ParallelFor(static_cast<int>(cells.size()), [&](int n) {
     std::vector<int> scratch(all.size() * (depth + 1));
-    carver.Process(cells[n].i, cells[n].j, cells[n].k, cells[n].size, all.data(), static_cast<int>(all.size()), 0, scratch.data());
+    carver.Process(cells[n].i, cells[n].j, cells[n].k, cells[n].size, all.data(), static_cast<int>(all.size()), 0, 0, scratch.data());
   }, o.threads);
   st.cells_visited = carver.cells;
   st.projections = carver.projections;
@@ -329,21 +369,25 @@ OccupancyGrid CarveHullDense(const std::vector<capture::Camera>& cameras, const 
   OccupancyGrid grid = EmptyGrid(o);
   std::atomic<int64_t> projections{0};
   const int allowed = AllowedMisses(o, tests.size());
+  const int min_views = MinViews(o, tests.size(), &st);
   ParallelFor(grid.nz, [&](int k) {
     int64_t proj = 0;
     for (int j = 0; j < grid.ny; ++j) {
       for (int i = 0; i < grid.nx; ++i) {
         const Eigen::Vector3d c = grid.Center(i, j, k);
         bool inside = true;
-        int misses = 0;
+        int misses = 0, seen = 0;
         for (const CameraSilhouette& t : tests) {
           ++proj;
-          if (!t.PointInside(c) && ++misses > allowed) {
+          const SilhouetteProbe::Sight s = t.PointSight(c);
+          if (s == SilhouetteProbe::Sight::kUnseen) continue;
+          ++seen;
+          if (s == SilhouetteProbe::Sight::kOutside && ++misses > allowed) {
             inside = false;
             break;
           }
         }
-        if (inside) AtomicSet(grid.bits, grid.Index(i, j, k));
+        if (inside && seen >= min_views) AtomicSet(grid.bits, grid.Index(i, j, k));
       }
     }
     projections += proj;
@@ -352,6 +396,75 @@ OccupancyGrid CarveHullDense(const std::vector<capture::Camera>& cameras, const 
   st.projections = projections;
   st.ms = timer.ElapsedMs();
   return grid;
+}
+
+HullVolume CommonFieldOfView(const std::vector<capture::Camera>& cameras, int min_views) {
+  if (cameras.empty()) throw Error("common field of view: no cameras");
+  const int need = std::clamp(min_views, 1, static_cast<int>(cameras.size()));
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
+  for (const auto& c : cameras) {
+    lo = lo.cwiseMin(c.CenterInWorld());
+    hi = hi.cwiseMax(c.CenterInWorld());
+  }
+  const double margin = std::max(2.0, (hi - lo).norm());
+  Eigen::Vector3d box_lo = lo - Eigen::Vector3d::Constant(margin), box_hi = hi + Eigen::Vector3d::Constant(margin);
+  box_lo.z() = 0.0;
+  box_hi.z() = std::max(hi.z(), 0.0) + margin;
+  // A lens's polynomial folds back far outside the image: a point counts as seen only within the
+  // largest normalised radius of the image's border (plus a tenth).
+  std::vector<double> r2_max(cameras.size(), 1e300);
+  for (size_t k = 0; k < cameras.size(); ++k) {
+    const auto& c = cameras[k];
+    if (!c.HasDistortion()) continue;
+    double r2 = 0;
+    for (int s = 0; s <= 16; ++s) {
+      const double f = s / 16.0;
+      for (const Eigen::Vector2d px : {Eigen::Vector2d(f * (c.width - 1), 0), Eigen::Vector2d(f * (c.width - 1), c.height - 1),
+                                       Eigen::Vector2d(0, f * (c.height - 1)), Eigen::Vector2d(c.width - 1, f * (c.height - 1))}) {
+        r2 = std::max(r2, c.Undistort(c.DistortedOf(px)).squaredNorm());
+      }
+    }
+    r2_max[k] = 1.21 * r2;
+  }
+  auto seen_by = [&](const Eigen::Vector3d& p) {
+    int n = 0;
+    for (size_t k = 0; k < cameras.size(); ++k) {
+      const auto& c = cameras[k];
+      const Eigen::Vector3d q = c.cam_from_world.rotation * p + c.cam_from_world.translation;
+      if (!(q.z() > 1e-6)) continue;
+      if (q.head<2>().squaredNorm() / (q.z() * q.z()) > r2_max[k]) continue;
+      Eigen::Vector2d px;
+      if (c.Project(p, &px) && c.InImage(px)) ++n;
+    }
+    return n;
+  };
+  constexpr int kSamples = 48;
+  const Eigen::Vector3d step = (box_hi - box_lo) / kSamples;
+  std::vector<Eigen::Vector3d> found_lo(kSamples, Eigen::Vector3d::Constant(1e300)), found_hi(kSamples, Eigen::Vector3d::Constant(-1e300));
+  ParallelFor(kSamples, [&](int k) {
+    for (int j = 0; j < kSamples; ++j) {
+      for (int i = 0; i < kSamples; ++i) {
+        const Eigen::Vector3d p = box_lo + step.cwiseProduct(Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5));
+        if (seen_by(p) < need) continue;
+        found_lo[k] = found_lo[k].cwiseMin(p);
+        found_hi[k] = found_hi[k].cwiseMax(p);
+      }
+    }
+  });
+  Eigen::Vector3d flo = Eigen::Vector3d::Constant(1e300), fhi = Eigen::Vector3d::Constant(-1e300);
+  for (int k = 0; k < kSamples; ++k) {
+    flo = flo.cwiseMin(found_lo[k]);
+    fhi = fhi.cwiseMax(found_hi[k]);
+  }
+  if (!(fhi.array() >= flo.array()).all()) {
+    throw Error("common field of view: no point above the floor near the cameras is seen by " + std::to_string(need) + " of the " +
+                std::to_string(cameras.size()) + " cameras (do they look at one place? is the world Z up with the floor at z = 0?)");
+  }
+  HullVolume v;
+  v.min = (flo - step).cwiseMax(box_lo);
+  v.max = (fhi + step).cwiseMin(box_hi);
+  v.min.z() = 0.0;
+  return v;
 }
 
 double Iou(const OccupancyGrid& a, const OccupancyGrid& b) {

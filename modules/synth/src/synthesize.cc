@@ -379,6 +379,10 @@ void WriteCaptureInfo(const Scene& scene, const SubjectSpec& spec, const Subject
   info["cameras"] = world.true_rig().size();
   info["image_width"] = scene.rig.width;
   info["image_height"] = scene.rig.height;
+  // The capture area the subjects stay in: 2 m across, centred under the point the rig looks at,
+  // 2 m high from the floor (the paper's setting; hulls carve it).
+  const Eigen::Vector3d centre(scene.rig.look_at.x(), scene.rig.look_at.y(), 0.0);
+  info["volume"] = {{"min", {centre.x() - 1.0, centre.y() - 1.0, 0.0}}, {"max", {centre.x() + 1.0, centre.y() + 1.0, 2.0}}};
   info["sequences"] = nlohmann::ordered_json::array();
   for (const SequenceSpec& s : scene.sequences) {
     if (!scene.HasSequenceForSubject(s, spec.name)) continue;

@@ -88,6 +88,9 @@ std::shared_ptr<const FrameCues> PrepareCues(const std::vector<capture::Camera>&
   ho.volume = o.volume;
   ho.voxel_m = o.hull_voxel_m;
   ho.threads = o.threads;
+  // Space no camera sees stays unconstrained here: a limb outside every image keeps hull points
+  // where it may be, rather than the points of the seen volume pulling it in.
+  ho.min_views = 0;
   const hull::OccupancyGrid grid = hull::CarveHull(cameras, masks, ho);
   const hull::SurfaceCloud surface = hull::ExtractSurface(grid, {}, {}, o.threads);
   const size_t n = surface.points.size();

@@ -37,6 +37,10 @@ struct Rig {
   void Check() const;
 };
 
+// The point nearest every camera's optical axis (least squares): where a rig looks. False when
+// the axes are (nearly) parallel and no such point is determined.
+bool WhereAxesMeet(const std::vector<Camera>& cameras, Eigen::Vector3d* point);
+
 struct RigGeneratorOptions {
   int num_cameras = 8;       // evenly spaced in azimuth
   double radius_m = 3.5;     // of the circle the cameras stand on, around the capture area's centre

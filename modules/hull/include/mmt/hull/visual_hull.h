@@ -72,6 +72,13 @@ struct HullOptions {
   // hull carved from many views with silhouette holes or calibration error keeps what single bad
   // views would cut away. 0: the strict intersection.
   double max_miss_fraction = 0.0;
+  // A voxel fewer cameras than this see (its centre in front of them and inside their image) is
+  // empty, whatever the silhouettes say: without it a hull keeps every region beside or above the
+  // cameras' fields of view that the few cameras seeing it cannot carve. Lowered to the number of
+  // cameras used when it exceeds it (said in HullStats::notes). 0: the plain definition, where a
+  // voxel no camera sees is unconstrained and kept (the tracker's cue hull: a limb outside every
+  // image keeps hull points where it may be); commands take at least 1.
+  int min_views = 3;
 };
 
 struct HullStats {
@@ -89,6 +96,10 @@ class SilhouetteProbe {
  public:
   SilhouetteProbe(const capture::Camera& camera, const Image8& mask, SilhouetteTest test = SilhouetteTest::kConservative);
   bool Inside(const Eigen::Vector3d& point) const;
+  // Whether the camera sees the point (in front of it, inside its image) and on which side of the
+  // silhouette it falls.
+  enum class Sight { kUnseen, kOutside, kInside };
+  Sight Test(const Eigen::Vector3d& point) const;
   // Image point of a world point (with lens distortion); false when it is behind the camera.
   bool Project(const Eigen::Vector3d& point, Eigen::Vector2d* pixel) const;
   // The pixel a point at image position u falls in, for this test.
@@ -106,6 +117,13 @@ class SilhouetteProbe {
   Image8 dilated_;                  // conservative: max over the 2x2 box from (x, y) to (x+1, y+1)
   const Image8* mask_;              // the silhouette given (not owned)
 };
+
+// The part of the cameras' common field of view above the floor: the box around the points at z >= 0
+// that at least `min_views` of the cameras see (clamped to their number), sampled on a grid over
+// the cameras' surroundings (their centres' box grown by its diagonal, at least 2 m, on every side;
+// up to the highest camera plus that margin), grown by one sample. Throws Error when no point is
+// seen by that many cameras.
+HullVolume CommonFieldOfView(const std::vector<capture::Camera>& cameras, int min_views = 3);
 
 // Octree carving. `masks[k]` is camera k's silhouette (0 / 255).
 OccupancyGrid CarveHull(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks,

@@ -1,5 +1,6 @@
-// The Middlebury dino (real images, real calibration): imported by the data set's silhouette
-// recipe, carved, and reprojected into every good view. Skipped when ../shared/realdata is absent.
+// The Middlebury dino (real images, real calibration): imported (Otsu's level per image with
+// hysteresis, the largest component, the data set's dilation and erosion; the world turned Z up),
+// carved, and reprojected into every good view. Skipped when ../shared/realdata is absent.
 
 #include <gtest/gtest.h>
 
@@ -25,6 +26,17 @@ TEST(MiddleburyDino, HullCoversEveryGoodSilhouette) {
   EXPECT_TRUE(imp.volume);
   const capture::CaptureFolder cap(dir / "dino");
   ASSERT_TRUE(cap.has_volume());
+  // mmt's world: Z up along the ring's axis, the cameras at one height looking down at the box,
+  // which stands on z = 0.
+  double z_min = 1e9, z_max = -1e9;
+  for (const auto& c : cap.rig().cameras) {
+    z_min = std::min(z_min, c.CenterInWorld().z());
+    z_max = std::max(z_max, c.CenterInWorld().z());
+    EXPECT_LT(c.cam_from_world.rotation(2, 2), 0.0) << c.name;  // the optical axis points down
+  }
+  EXPECT_GT(z_min, cap.volume_max().z());
+  EXPECT_LT(z_max - z_min, 0.01);
+  EXPECT_EQ(cap.volume_min().z(), 0.0);
   const auto frame = cap.LoadFrame("object", 0, false);
   std::vector<const Image8*> masks;
   for (const auto& m : frame.mask) masks.push_back(&m);
@@ -35,6 +47,16 @@ TEST(MiddleburyDino, HullCoversEveryGoodSilhouette) {
   hull::HullStats st;
   const hull::OccupancyGrid g = hull::CarveHull(cap.rig().cameras, masks, o, &st);
   EXPECT_TRUE(st.cameras_ignored.empty());
+  // It stands on the floor: its lowest voxels within the box's 5 mm margin (and 1 mm) of z = 0.
+  int lowest = g.nz;
+  for (int k = 0; k < g.nz && lowest == g.nz; ++k)
+    for (int j = 0; j < g.ny && lowest == g.nz; ++j)
+      for (int i = 0; i < g.nx; ++i)
+        if (g.Get(i, j, k)) {
+          lowest = k;
+          break;
+        }
+  EXPECT_LE(lowest * o.voxel_m, 0.006);
   // The dino is about 7 x 9 x 7 cm: its hull fills a good part of the tight box, none of the margin.
   EXPECT_GT(g.Volume(), 5e-5);
   EXPECT_LT(g.Volume(), 0.073 * 0.087 * 0.073);

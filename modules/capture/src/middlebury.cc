@@ -1,9 +1,11 @@
 #include "mmt/capture/middlebury.h"
 
+#include <Eigen/Eigenvalues>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <regex>
 
 #include "mmt/capture/capture_folder.h"
@@ -16,14 +18,43 @@
 namespace mmt::capture {
 namespace fs = std::filesystem;
 
-std::vector<uint8_t> MiddleburySilhouette(const std::vector<uint8_t>& rgb, int width, int height, const MiddleburyOptions& o) {
-  cv::Mat m(height, width, CV_8UC1);
-  const double level = o.threshold * 255.0;
+std::vector<uint8_t> MiddleburySilhouette(const std::vector<uint8_t>& rgb, int width, int height, const MiddleburyOptions& o,
+                                          double* level_used) {
+  cv::Mat largest(height, width, CV_8UC1);
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       const uint8_t* p = &rgb[(static_cast<size_t>(y) * width + x) * 3];
-      m.at<uint8_t>(y, x) = std::max({p[0], p[1], p[2]}) > level ? 255 : 0;
+      largest.at<uint8_t>(y, x) = std::max({p[0], p[1], p[2]});
     }
+  }
+  cv::Mat m;
+  double level = o.threshold * 255.0;
+  if (o.threshold > 0) {
+    cv::threshold(largest, m, level, 255, cv::THRESH_BINARY);
+  } else {
+    // Otsu's level splits the dark background from the lit object; the object's shaded side is
+    // darker than that level but joined to the lit side: pixels above half the level that are
+    // connected to pixels above it are foreground too (hysteresis).
+    level = cv::threshold(largest, m, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+    cv::Mat weak, labels;
+    cv::threshold(largest, weak, 0.5 * level, 255, cv::THRESH_BINARY);
+    const int n = cv::connectedComponents(weak, labels, 8, CV_32S);
+    std::vector<uint8_t> joined(n, 0);
+    for (int y = 0; y < height; ++y)
+      for (int x = 0; x < width; ++x)
+        if (m.at<uint8_t>(y, x)) joined[labels.at<int>(y, x)] = 1;
+    for (int y = 0; y < height; ++y)
+      for (int x = 0; x < width; ++x) m.at<uint8_t>(y, x) = joined[labels.at<int>(y, x)] && labels.at<int>(y, x) > 0 ? 255 : 0;
+  }
+  if (level_used) *level_used = level / 255.0;
+  // The object is the largest component; specks of the background above the level are not.
+  {
+    cv::Mat labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(m, labels, stats, centroids, 8, CV_32S);
+    int best = 0;
+    for (int l = 1; l < n; ++l)
+      if (best == 0 || stats.at<int>(l, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) best = l;
+    m = (labels == best) & (best > 0 ? 255 : 0);
   }
   auto disc = [](int r) { return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1)); };
   // Beyond the border is background for the dilation and foreground for the erosion, so that a
@@ -87,7 +118,7 @@ MiddleburyImport ImportMiddlebury(const fs::path& dir, const fs::path& out, cons
       for (const auto tok : SplitWhitespace(line)) good.emplace_back(tok);
     }
   } else if (!o.all_views) {
-    ThrowInputError(good_path.string(), 0, "", "no list of good silhouettes (use all views to import without it)");
+    ThrowInputError(good_path.string(), 0, "", "no list of good silhouettes (--all-views imports every view without it)");
   }
 
   const std::string text = ReadTextFile(par);
@@ -153,12 +184,72 @@ MiddleburyImport ImportMiddlebury(const fs::path& dir, const fs::path& out, cons
   }
   rig.Check();
 
+  // The data set's world into mmt's (docs/formats.md): Z up, the floor z = 0. The views are a ring
+  // around an object on a turntable: up is the ring's axis (the normal of the plane the camera
+  // centres fit best), on the side the cameras look down from (else that of their mean image up);
+  // the floor is the bounding box's lowest point along it, the box centred on the origin across.
+  Eigen::Vector3d up;
+  {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero(), image_up = Eigen::Vector3d::Zero(), gaze = Eigen::Vector3d::Zero();
+    for (const Camera& c : rig.cameras) {
+      mean += c.CenterInWorld() / static_cast<double>(rig.size());
+      image_up -= c.cam_from_world.rotation.row(1).transpose();
+      gaze += c.cam_from_world.rotation.row(2).transpose();
+    }
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    for (const Camera& c : rig.cameras) scatter += (c.CenterInWorld() - mean) * (c.CenterInWorld() - mean).transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
+    const bool ring = rig.size() >= 3 && eig.eigenvalues()(0) < 0.05 * eig.eigenvalues()(1);
+    up = ring ? Eigen::Vector3d(eig.eigenvectors().col(0)) : image_up;
+    if (!(up.norm() > 1e-9)) ThrowInputError(par.string(), 0, "", "neither a ring of cameras nor upright images: no up to make the world's z");
+    up.normalize();
+    // Cameras looking down have gazes against up; level ones leave it to their images' up.
+    const double down = -gaze.dot(up) / rig.size();
+    if (ring && (std::abs(down) > 0.05 ? down < 0 : image_up.dot(up) < 0)) up = -up;
+  }
+  const Eigen::Vector3d any = std::abs(up.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d ex = (any - any.dot(up) * up).normalized();
+  Eigen::Matrix3d turn;  // new_from_old rotation: rows are the new axes in the old frame
+  turn.row(0) = ex.transpose();
+  turn.row(1) = up.cross(ex).transpose();
+  turn.row(2) = up.transpose();
+  Eigen::Vector3d lo, hi;
+  const bool have_box = ReadBoundingBox(dir / "README.txt", &lo, &hi);
+  Eigen::Vector3d origin_old;  // the old point that becomes the world's origin
+  Eigen::Vector3d box_lo = Eigen::Vector3d::Zero(), box_hi = Eigen::Vector3d::Zero();
+  if (have_box) {
+    lo.array() -= o.volume_margin_m;
+    hi.array() += o.volume_margin_m;
+    Eigen::Vector3d tlo = Eigen::Vector3d::Constant(1e300), thi = Eigen::Vector3d::Constant(-1e300);
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d p = turn * Eigen::Vector3d((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
+      tlo = tlo.cwiseMin(p);
+      thi = thi.cwiseMax(p);
+    }
+    const Eigen::Vector3d base(0.5 * (tlo.x() + thi.x()), 0.5 * (tlo.y() + thi.y()), tlo.z());
+    origin_old = turn.transpose() * base;
+    box_lo = tlo - base;
+    box_hi = thi - base;
+  } else {
+    // Without a box: the point nearest every optical axis, on the floor.
+    if (!WhereAxesMeet(rig.cameras, &origin_old)) ThrowInputError(par.string(), 0, "", "the cameras' axes meet nowhere: no centre for the world");
+  }
+  for (Camera& c : rig.cameras) {
+    // x_cam = R x_old + t, x_old = turn^T x_new + origin_old.
+    const Eigen::Matrix3d R = c.cam_from_world.rotation * turn.transpose();
+    const Eigen::Vector3d t = c.cam_from_world.rotation * origin_old + c.cam_from_world.translation;
+    c.cam_from_world = Rigid3d(R, t);
+  }
+
   WriteRig(rig, RigPath(out));
+  std::vector<double> levels;
   for (size_t k = 0; k < rig.cameras.size(); ++k) {
     const Camera& c = rig.cameras[k];
     const Image8& rgb = images[k];
     Image8 mask(c.width, c.height, 1);
-    mask.data = MiddleburySilhouette(rgb.data, c.width, c.height, o);
+    double level = 0;
+    mask.data = MiddleburySilhouette(rgb.data, c.width, c.height, o, &level);
+    levels.push_back(level);
     WriteImagePng(rgb, ColorPath(out, o.sequence, c.name, 0));
     WriteImagePng(mask, MaskPath(out, o.sequence, c.name, 0));
     result.cameras.push_back(c.name);
@@ -169,12 +260,15 @@ MiddleburyImport ImportMiddlebury(const fs::path& dir, const fs::path& out, cons
   info["image_width"] = rig.cameras[0].width;
   info["image_height"] = rig.cameras[0].height;
   info["sequences"] = nlohmann::ordered_json::array({{{"name", o.sequence}, {"frames", 1}}});
-  info["silhouettes"] = {{"threshold", o.threshold}, {"dilate_px", o.dilate_px}, {"erode_px", o.erode_px}};
-  Eigen::Vector3d lo, hi;
-  if (ReadBoundingBox(dir / "README.txt", &lo, &hi)) {
-    lo.array() -= o.volume_margin_m;
-    hi.array() += o.volume_margin_m;
-    info["volume"] = {{"min", {lo.x(), lo.y(), lo.z()}}, {"max", {hi.x(), hi.y(), hi.z()}}};
+  info["silhouettes"] = {{"threshold", o.threshold > 0 ? nlohmann::ordered_json(o.threshold) : nlohmann::ordered_json("otsu")},
+                         {"levels", levels}, {"largest_component", true}, {"dilate_px", o.dilate_px}, {"erode_px", o.erode_px}};
+  nlohmann::ordered_json world;
+  world["up_in_source"] = {up.x(), up.y(), up.z()};
+  world["origin_in_source"] = {origin_old.x(), origin_old.y(), origin_old.z()};
+  world["note"] = "x_world = R (x_source - origin_in_source), R's last row up_in_source: Z up, the floor z = 0";
+  info["world"] = world;
+  if (have_box) {
+    info["volume"] = {{"min", {box_lo.x(), box_lo.y(), box_lo.z()}}, {"max", {box_hi.x(), box_hi.y(), box_hi.z()}}};
     result.volume = true;
   }
   WriteFileAtomic(out / "capture.json", info.dump(2) + "\n");

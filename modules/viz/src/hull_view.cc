@@ -94,7 +94,8 @@ RgbImage CoverageMosaic(const std::vector<Image8>& colors, const std::vector<Ima
         const uint8_t* p = &c.data[(static_cast<size_t>(y) * c.width + x) * 3];
         switch (l.at(x, y)) {
           case hull::kCovered: o = cv::Vec3b(p[0], p[1], p[2]); break;
-          case hull::kUncovered: o = cv::Vec3b(230, 20, 20); break;
+          // Stripes of two complementary colours: no image hides both (a red shirt hides red).
+          case hull::kUncovered: o = ((x + y) / 3) % 2 ? cv::Vec3b(255, 0, 255) : cv::Vec3b(0, 255, 0); break;
           case hull::kSpill: o = cv::Vec3b(30, 90, 240); break;
           default: o = cv::Vec3b(p[0] * 0.3, p[1] * 0.3, p[2] * 0.3);
         }

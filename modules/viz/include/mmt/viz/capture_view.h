@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <string>
 
+#include "mmt/capture/rig.h"
 #include "mmt/viz/scene.h"
 
 namespace mmt::viz {
@@ -14,7 +15,8 @@ struct CaptureViewOptions {
   std::string sequence;           // empty: the first in capture.json (or sequences/)
   int frame = 0;
   bool images = true;             // the frame's colour images as textured planes
-  double image_depth_m = 0.9;     // where the image planes stand in front of each camera
+  bool masks = true;              // ... with their masks over them (background dimmed, outline magenta)
+  double image_depth_m = 0;       // where the image planes stand in front of each camera (0: a quarter of the rig's size)
   bool truth = true;              // surface and skeleton from truth/ when present
 };
 
@@ -23,6 +25,14 @@ struct CaptureView {
   ViewCamera camera;       // looking at the capture area from outside the rig
   std::string title;       // "subject1 turntable frame 0"
 };
+
+// How to look at a rig of any scale: the point nearest its optical axes, how far its cameras stand
+// from it, an eye outside and above the rig, frusta and a floor grid in proportion.
+struct RigFraming {
+  Eigen::Vector3d target = Eigen::Vector3d(0, 0, 0.9), eye = Eigen::Vector3d(4.6, -6.4, 3.0);
+  double extent = 3.5, frustum_depth = 0.9, grid_size = 8.0, grid_step = 1.0;
+};
+RigFraming FrameRig(const capture::Rig& rig);
 
 // Throws InputError naming the file when the folder is not a capture folder.
 CaptureView BuildCaptureView(const CaptureViewOptions& options);

@@ -29,7 +29,8 @@ HullView BuildHullView(const hull::OccupancyGrid& grid, const hull::SurfaceCloud
                        int from_camera = 0, double frusta_depth_m = 0.0);
 
 // Every camera's image with the hull's reprojection over it (hull/coverage.h labels): covered
-// silhouette in its own colours, uncovered silhouette red, spill blue, background dimmed; tiles of
+// silhouette in its own colours, uncovered silhouette in magenta and green stripes (they stand out
+// on any image), spill blue, background dimmed; tiles of
 // `tile_width` pixels in `columns` columns, each named.
 RgbImage CoverageMosaic(const std::vector<Image8>& colors, const std::vector<Image8>& labels, const std::vector<std::string>& names,
                         int columns = 4, int tile_width = 320);

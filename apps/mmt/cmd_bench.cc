@@ -7,12 +7,14 @@
 
 #include "commands.h"
 #include "mmt/core/report.h"
+#include "mmt/ingest/segment.h"
 #include "mmt/pipeline/bench_align.h"
 #include "mmt/pipeline/bench_all.h"
 #include "mmt/pipeline/bench_calibrate.h"
 #include "mmt/pipeline/bench_hull.h"
 #include "mmt/pipeline/bench_mesh.h"
 #include "mmt/pipeline/bench_render.h"
+#include "mmt/pipeline/bench_segment.h"
 #include "mmt/pipeline/bench_model.h"
 #include "mmt/pipeline/bench_track.h"
 #include "mmt/pipeline/bench_motion.h"
@@ -74,6 +76,28 @@ void AddBenchCommands(CLI::App& app) {
     if (!s->json.empty()) {
       WriteJson(r, s->json);
       Wrote(s->json);
+    }
+  });
+  struct SegmentArgs {
+    pipeline::BenchSegmentOptions options;
+    std::string scene, json, cache = "runs/cache";
+  };
+  auto sg = std::make_shared<SegmentArgs>();
+  auto* seg = bench->add_subcommand("segment", "Silhouettes from the background (mmt segment's methods) against the exact masks of the synthetic busy studio");
+  seg->add_option("--scene", sg->scene, "scene with the background effect (default: datasets_synthetic/scenes/segment.yaml)");
+  seg->add_option("--methods", sg->options.methods, "methods to score (default: all: " + ingest::SegmentMethodList() + ")")->delimiter(',');
+  seg->add_option("--frames", sg->options.frames, "frames scored (0: all)")->check(Bounded(0, 100000))->capture_default_str();
+  seg->add_option("--cache", sg->cache, "where synthesised captures are kept between runs")->capture_default_str();
+  seg->add_option("--threads", sg->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
+  seg->add_option("--json", sg->json, "write {stage, scene, config, metrics, timings_ms} to this file");
+  seg->callback([sg] {
+    sg->options.scene = sg->scene;
+    sg->options.cache = sg->cache;
+    const BenchReport r = pipeline::BenchSegment(sg->options);
+    Print(r);
+    if (!sg->json.empty()) {
+      WriteJson(r, sg->json);
+      Wrote(sg->json);
     }
   });
   struct CalibrateArgs {

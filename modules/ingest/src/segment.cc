@@ -140,7 +140,26 @@ Image8 CleanMask(const Image8& mask, const SegmentOptions& o, const Image8* roi)
   if (open_r > 0) cv::morphologyEx(m, m, cv::MORPH_OPEN, Disc(open_r));
   if (close_r > 0) cv::morphologyEx(m, m, cv::MORPH_CLOSE, Disc(close_r));
   cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(m, labels, stats, centroids, 8, CV_32S);
+  // Specks first: components under `speck_share` of the image (what survives the opening of noise
+  // and texture), which grouping would otherwise join into blobs.
+  {
+    const int n = cv::connectedComponentsWithStats(m, labels, stats, centroids, 8, CV_32S);
+    const double speck = o.speck_share * static_cast<double>(mask.width) * mask.height;
+    std::vector<uint8_t> drop(n, 0);
+    for (int l = 1; l < n; ++l) drop[l] = stats.at<int>(l, cv::CC_STAT_AREA) < speck;
+    for (size_t p = 0; p < m.total(); ++p)
+      if (drop[reinterpret_cast<const int*>(labels.data)[p]]) m.data[p] = 0;
+  }
+  // Components of the mask dilated by the grouping radius: a forearm cut from the torso by a
+  // stripe of the shirt that matches the wall is one body with it.
+  const int group_r = static_cast<int>(std::lround(o.group_px * scale));
+  cv::Mat grouped;  // its own buffer: m stays as it is
+  if (group_r > 0) {
+    cv::dilate(m, grouped, Disc(group_r));
+  } else {
+    grouped = m;
+  }
+  const int n = cv::connectedComponentsWithStats(grouped, labels, stats, centroids, 8, CV_32S);
   std::vector<std::pair<int, int>> areas;  // (area, label)
   for (int l = 1; l < n; ++l) areas.emplace_back(stats.at<int>(l, cv::CC_STAT_AREA), l);
   std::sort(areas.begin(), areas.end(), std::greater<>());
@@ -150,7 +169,7 @@ Image8 CleanMask(const Image8& mask, const SegmentOptions& o, const Image8* roi)
     keep[areas[r].second] = 1;
   }
   Image8 out(mask.width, mask.height, 1, 0);
-  for (size_t p = 0; p < out.data.size(); ++p) out.data[p] = keep[reinterpret_cast<const int*>(labels.data)[p]] ? 255 : 0;
+  for (size_t p = 0; p < out.data.size(); ++p) out.data[p] = m.data[p] && keep[reinterpret_cast<const int*>(labels.data)[p]] ? 255 : 0;
   return out;
 }
 

@@ -11,7 +11,7 @@
 // pixel whose difference from B lies within the noise is background, whatever its ratios.
 // Foreground is decided with two thresholds (hysteresis): pixels above the high one, and those
 // above the low one connected to them. Then morphology (an opening against specks, a closing of
-// small gaps) and the largest connected components.
+// small gaps) and the largest connected components, parts a few pixels apart taken as one.
 
 #include <filesystem>
 #include <string>
@@ -39,19 +39,23 @@ std::string SegmentMethodList();
 
 struct ColorDistanceOptions {
   double noise_sigma = 2.5;     // the sensor's noise, levels of 255 per channel (sigma)
-  double gain_share = 0.03;     // the chromaticity's tolerance grows by this share of |B| (gain, compression)
-  double low = 3.5, high = 7.0;  // hysteresis thresholds on the distance, in noise units
+  double gain_share = 0.005;    // the chromaticity's tolerance grows by this share of |B| (gain, compression)
+  double low = 2.0, high = 7.0;  // hysteresis thresholds on the distance, in noise units
   double shadow_min = 0.45;     // a pixel as dark as this share of its background, same colour: a shadow
-  double highlight_max = 1.25;  // ... as bright as this share: more light, still background
+  double highlight_max = 1.05;  // ... as bright as this share: more light, still background
 };
 
 struct SegmentOptions {
   SegmentMethod method = SegmentMethod::kCleanPlate;
   ColorDistanceOptions distance;
   // Radii of the opening and the closing, pixels at 640 px of image width (scaled with it).
-  double open_px = 1.0, close_px = 2.0;
+  double open_px = 0.0, close_px = 1.0;
   // The largest connected components kept: at most this many, each at least `min_component_share`
   // of the largest's area (a person is one component; a second one beside it is kept when large).
+  // Parts closer than `group_px` (at 640 px of width) are one component, once the specks (parts
+  // under `speck_share` of the image's area) are gone.
+  double group_px = 6.0;
+  double speck_share = 2e-4;
   int max_components = 2;
   double min_component_share = 0.15;
   int median_frames = 41;       // median: frames sampled evenly over the sequence

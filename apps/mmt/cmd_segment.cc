@@ -28,6 +28,10 @@ void AddSegmentCommand(CLI::App& app) {
   c->add_option("--low", s.distance.low, "hysteresis: the low threshold, noise units")->check(Bounded(0, 1000))->capture_default_str();
   c->add_option("--high", s.distance.high, "hysteresis: the high threshold, noise units")->check(Bounded(0, 1000))->capture_default_str();
   c->add_option("--shadow-min", s.distance.shadow_min, "a shadow darkens its background to no less than this share")->check(Bounded(0, 1))->capture_default_str();
+  c->add_option("--close", s.close_px, "radius of the closing, px at 640 px of width")->check(Bounded(0, 100))->capture_default_str();
+  c->add_option("--fill-holes", s.fill_holes_share, "fill holes under this share of the image's area (0: none; real footage ~0.002)")
+      ->check(Bounded(0, 0.5))
+      ->capture_default_str();
   c->add_option("--components", s.max_components, "connected components kept, largest first")->check(Bounded(1, 1000))->capture_default_str();
   c->add_option("--median-frames", s.median_frames, "median: frames sampled over the sequence")->check(Bounded(1, 100000))->capture_default_str();
   c->add_option("--threads", a->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();

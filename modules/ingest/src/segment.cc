@@ -170,6 +170,21 @@ Image8 CleanMask(const Image8& mask, const SegmentOptions& o, const Image8* roi)
   }
   Image8 out(mask.width, mask.height, 1, 0);
   for (size_t p = 0; p < out.data.size(); ++p) out.data[p] = m.data[p] && keep[reinterpret_cast<const int*>(labels.data)[p]] ? 255 : 0;
+  if (o.fill_holes_share > 0) {
+    // Holes: background components that do not touch the image's border.
+    cv::Mat bg = Wrap(out) == 0, hl, hs, hc;
+    const int nh = cv::connectedComponentsWithStats(bg, hl, hs, hc, 4, CV_32S);
+    const double limit = o.fill_holes_share * static_cast<double>(mask.width) * mask.height;
+    std::vector<uint8_t> fill(nh, 0);
+    for (int l = 1; l < nh; ++l) {
+      const int x = hs.at<int>(l, cv::CC_STAT_LEFT), y = hs.at<int>(l, cv::CC_STAT_TOP);
+      const int w = hs.at<int>(l, cv::CC_STAT_WIDTH), h = hs.at<int>(l, cv::CC_STAT_HEIGHT);
+      const bool border = x == 0 || y == 0 || x + w == mask.width || y + h == mask.height;
+      fill[l] = !border && hs.at<int>(l, cv::CC_STAT_AREA) < limit;
+    }
+    for (size_t p = 0; p < out.data.size(); ++p)
+      if (fill[reinterpret_cast<const int*>(hl.data)[p]]) out.data[p] = 255;
+  }
   return out;
 }
 
@@ -378,7 +393,8 @@ SegmentSequenceResult SegmentSequence(const fs::path& capture_dir, const std::st
   const SegmentOptions& s = o.segment;
   rec["settings"] = {{"noise_sigma", s.distance.noise_sigma}, {"gain_share", s.distance.gain_share}, {"low", s.distance.low},
                      {"high", s.distance.high}, {"shadow_min", s.distance.shadow_min}, {"highlight_max", s.distance.highlight_max},
-                     {"open_px", s.open_px}, {"close_px", s.close_px}, {"max_components", s.max_components},
+                     {"open_px", s.open_px}, {"close_px", s.close_px}, {"fill_holes_share", s.fill_holes_share},
+                     {"group_px", s.group_px}, {"speck_share", s.speck_share}, {"max_components", s.max_components},
                      {"min_component_share", s.min_component_share}, {"median_frames", s.median_frames},
                      {"learned_threshold", s.learned_threshold}};
   if (!o.roi.empty()) rec["roi"] = o.roi.string();

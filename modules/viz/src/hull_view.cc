@@ -88,6 +88,8 @@ RgbImage CoverageMosaic(const std::vector<Image8>& colors, const std::vector<Ima
     const Image8& l = labels[k];
     if (c.width != l.width || c.height != l.height || c.channels != 3) throw Error("coverage mosaic: image " + std::to_string(k) + " does not match its labels");
     cv::Mat tile(c.height, c.width, CV_8UC3);
+    // Stripes 3 px wide in the tile, whatever the image's size (finer ones would average to grey).
+    const int period = std::max(2, static_cast<int>(std::lround(3.0 * c.width / tile_width)));
     for (int y = 0; y < c.height; ++y) {
       for (int x = 0; x < c.width; ++x) {
         cv::Vec3b& o = tile.at<cv::Vec3b>(y, x);
@@ -95,7 +97,7 @@ RgbImage CoverageMosaic(const std::vector<Image8>& colors, const std::vector<Ima
         switch (l.at(x, y)) {
           case hull::kCovered: o = cv::Vec3b(p[0], p[1], p[2]); break;
           // Stripes of two complementary colours: no image hides both (a red shirt hides red).
-          case hull::kUncovered: o = ((x + y) / 3) % 2 ? cv::Vec3b(255, 0, 255) : cv::Vec3b(0, 255, 0); break;
+          case hull::kUncovered: o = ((x + y) / period) % 2 ? cv::Vec3b(255, 0, 255) : cv::Vec3b(0, 255, 0); break;
           case hull::kSpill: o = cv::Vec3b(30, 90, 240); break;
           default: o = cv::Vec3b(p[0] * 0.3, p[1] * 0.3, p[2] * 0.3);
         }

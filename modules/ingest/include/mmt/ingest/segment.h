@@ -50,6 +50,10 @@ struct SegmentOptions {
   ColorDistanceOptions distance;
   // Radii of the opening and the closing, pixels at 640 px of image width (scaled with it).
   double open_px = 0.0, close_px = 1.0;
+  // Holes of a kept component under this share of the image's area are filled (0: none). A
+  // subject's true holes (between an arm and the torso) are larger than the ones a shirt matching
+  // the wall leaves; real footage with compression noise wants about 0.002.
+  double fill_holes_share = 0.0;
   // The largest connected components kept: at most this many, each at least `min_component_share`
   // of the largest's area (a person is one component; a second one beside it is kept when large).
   // Parts closer than `group_px` (at 640 px of width) are one component, once the specks (parts

@@ -51,6 +51,7 @@ void AddHullCommand(CLI::App& app) {
   struct Args {
     std::string capture, sequence, voxel = "7.8125mm", out, csp, grid, json, volume, coverage, coverage_png, snapshot;
     int frame = 0, threads = 0, csp_stride = 1, snapshot_camera = 0, min_views = hull::HullOptions{}.min_views;
+    double miss_fraction = 0;
     bool snapshot_colors = false;
   };
   auto a = std::make_shared<Args>();
@@ -67,6 +68,10 @@ void AddHullCommand(CLI::App& app) {
                 "box to carve, metres: xmin,ymin,zmin,xmax,ymax,zmax (default: capture.json's volume, else the part of the cameras' "
                 "common field of view above the floor that --min-views of them see)");
   c->add_option("--min-views", a->min_views, "a voxel fewer cameras than this see is empty")->check(Bounded(1, 1000))->capture_default_str();
+  c->add_option("--miss-fraction", a->miss_fraction,
+                "a voxel may lie outside this share of the silhouettes (rounded down) and stay: 0.25 of 4 cameras forgives one bad mask")
+      ->check(Bounded(0, 0.99))
+      ->capture_default_str();
   c->add_option("--coverage", a->coverage, "reproject the hull into every view and write how much of each silhouette it covers (CSV)");
   auto* coverage = c->get_option("--coverage");
   c->add_option("--coverage-png", a->coverage_png, "with --coverage: every view with the reprojected hull over it (PNG mosaic)")->needs(coverage);
@@ -94,6 +99,7 @@ void AddHullCommand(CLI::App& app) {
     o.voxel_m = ParseLength(a->voxel);
     o.threads = a->threads;
     o.min_views = a->min_views;
+    o.max_miss_fraction = a->miss_fraction;
     if (!a->volume.empty()) {
       o.volume = ParseVolume(a->volume);
     } else if (cap.has_volume()) {
@@ -177,6 +183,7 @@ void AddHullCommand(CLI::App& app) {
       r.SetConfig("frame", static_cast<int64_t>(a->frame));
       r.SetConfig("voxel_m", o.voxel_m);
       r.SetConfig("min_views", static_cast<int64_t>(o.min_views));
+      r.SetConfig("miss_fraction", o.max_miss_fraction);
       r.SetConfig("volume", VolumeText(o.volume));
       r.SetMetric("voxels", static_cast<double>(grid.Count()));
       r.SetMetric("volume_m3", grid.Volume());

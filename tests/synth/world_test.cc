@@ -11,6 +11,8 @@
 #include "../support/raycast.h"
 #include "../support/temp_dir.h"
 #include "mmt/capture/layout.h"
+#include "mmt/capture/rig.h"
+#include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
 #include "mmt/core/text.h"
 #include "mmt/body/exercise.h"
@@ -272,7 +274,7 @@ TEST(SynthEffects, SyncJitterShiftsEachCamerasTime) {
 }
 
 TEST(SynthScene, TheShippedScenesParse) {
-  for (const char* name : {"paper", "quick", "paper_effects", "studio_effects"}) {
+  for (const char* name : {"paper", "quick", "paper_effects", "studio_effects", "segment", "pose2sim_rig"}) {
     const Scene s = LoadScene(std::filesystem::path(::mmt::testing::SourceDir()) / "datasets_synthetic/scenes" / (std::string(name) + ".yaml"));
     EXPECT_FALSE(s.sequences.empty()) << name;
   }
@@ -286,6 +288,46 @@ TEST(SynthScene, TheShippedScenesParse) {
   for (const auto& q : paper.sequences) exercises += q.type == "exercise";
   EXPECT_EQ(exercises, 8);
   EXPECT_EQ(Seq(paper, "turntable").frames, 30);
+}
+
+// A scene's cameras from a rig file: its poses as they are, the images scaled (the pixel grid's
+// centres kept), no lens unless the scene names one, the capture area where their axes meet.
+TEST(SynthScene, ARigFileGivesTheCamerasScaled) {
+  testing::TempDir dir;
+  capture::RigGeneratorOptions g;
+  g.num_cameras = 4;
+  g.look_at = Eigen::Vector3d(0.5, -0.2, 0.9);
+  capture::Rig rig = capture::GenerateRig(g);
+  rig.cameras[2].distortion[0] = -0.1;
+  capture::WriteRig(rig, dir / "rigs" / "lab.yaml");
+  WriteFileAtomic(dir / "scene.yaml", "rig: {file: rigs/lab.yaml, scale: 0.5}\nsubjects: [subject1]\nsequences:\n  - {name: t, type: turntable, frames: 2}\n");
+  const Scene s = LoadScene(dir / "scene.yaml");
+  ASSERT_EQ(s.rig.num_cameras, 4);
+  EXPECT_EQ(s.rig.width, 320);
+  EXPECT_EQ(s.rig.height, 240);
+  EXPECT_LT((s.rig.look_at - g.look_at).norm(), 1e-6);
+  const capture::Rig r = TrueRig(s);
+  ASSERT_EQ(r.size(), 4);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(r[k].name, rig[k].name);
+    EXPECT_LT((r[k].CenterInWorld() - rig[k].CenterInWorld()).norm(), 1e-12);
+    EXPECT_FALSE(r[k].HasDistortion());
+    // A world point lands on the scaled pixel of the lens-free camera: (u + 0.5) / 2 - 0.5.
+    capture::Camera pinhole = rig[k];
+    pinhole.distortion = {};
+    Eigen::Vector2d full, half;
+    ASSERT_TRUE(pinhole.Project(g.look_at + Eigen::Vector3d(0.1, 0.2, 0.3), &full));
+    ASSERT_TRUE(r[k].Project(g.look_at + Eigen::Vector3d(0.1, 0.2, 0.3), &half));
+    EXPECT_LT((half - ((full.array() + 0.5) * 0.5 - 0.5).matrix()).norm(), 1e-9);
+  }
+  // The generator's keys beside a file: refused, naming the field.
+  WriteFileAtomic(dir / "both.yaml", "rig: {file: rigs/lab.yaml, cameras: 8}\nsubjects: [subject1]\n");
+  try {
+    LoadScene(dir / "both.yaml");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("rig.cameras"), std::string::npos) << e.what();
+  }
 }
 
 std::string SceneError(const std::string& text) {

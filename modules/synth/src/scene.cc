@@ -114,7 +114,12 @@ std::vector<std::string> Effects::Names() const {
 }
 
 capture::Rig TrueRig(const Scene& scene) {
-  capture::Rig rig = capture::GenerateRig(scene.rig);
+  capture::Rig rig;
+  if (scene.rig_cameras.empty()) {
+    rig = capture::GenerateRig(scene.rig);
+  } else {
+    rig.cameras = scene.rig_cameras;
+  }
   if (scene.effects.lens_distortion) {
     const auto& k = scene.effects.lens_distortion->coefficients;
     for (auto& c : rig.cameras) c.distortion = {k[0], k[1], k[2], k[3], k[4], 0, 0, 0};
@@ -148,7 +153,40 @@ static Scene ParseSceneYaml(const std::string& text, const std::filesystem::path
   s.fps = r.Num(root, "fps", "", 30.0, 1.0, 1000.0);
 
   if (const YAML::Node rig = root["rig"]) {
-    r.Keys(rig, "rig", {"cameras", "radius_m", "height_m", "look_at", "focal_px", "width", "height", "first_azimuth_deg"});
+    r.Keys(rig, "rig", {"cameras", "radius_m", "height_m", "look_at", "focal_px", "width", "height", "first_azimuth_deg", "file", "scale"});
+    if (rig["file"]) {
+      for (const char* other : {"cameras", "radius_m", "height_m", "look_at", "focal_px", "width", "height", "first_azimuth_deg"}) {
+        if (rig[other]) ThrowInputError(fname, rig[other].Mark().line + 1, std::string("rig.") + other, "not with rig.file: the file gives the cameras");
+      }
+      const std::string name = r.Str(rig, "file", "rig", "");
+      const std::filesystem::path rig_path = std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : file.parent_path() / name;
+      const double scale = r.Num(rig, "scale", "rig", 1.0, 0.01, 1.0);
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(rig_path, ec)) ThrowInputError(fname, rig["file"].Mark().line + 1, "rig.file", rig_path.string() + ": no such rig file");
+      const capture::Rig from = capture::ReadRig(rig_path);
+      if (from.cameras.empty()) ThrowInputError(fname, rig["file"].Mark().line + 1, "rig.file", rig_path.string() + " has no cameras");
+      for (capture::Camera c : from.cameras) {
+        if (c.width != from.cameras[0].width || c.height != from.cameras[0].height) {
+          ThrowInputError(fname, rig["file"].Mark().line + 1, "rig.file", rig_path.string() + ": the synthetic world renders one image size; " + c.name +
+                                                                            " is " + std::to_string(c.width) + "x" + std::to_string(c.height));
+        }
+        // Pixel centres at integers: the scaled image's pixel (u + 0.5) s - 0.5.
+        c.width = std::max(8, static_cast<int>(std::lround(c.width * scale)));
+        c.height = std::max(8, static_cast<int>(std::lround(c.height * scale)));
+        c.fx *= scale, c.fy *= scale, c.skew *= scale;
+        c.cx = (c.cx + 0.5) * scale - 0.5, c.cy = (c.cy + 0.5) * scale - 0.5;
+        c.distortion = {};
+        s.rig_cameras.push_back(c);
+      }
+      s.rig.num_cameras = static_cast<int>(s.rig_cameras.size());
+      s.rig.width = s.rig_cameras[0].width;
+      s.rig.height = s.rig_cameras[0].height;
+      s.rig.focal_px = s.rig_cameras[0].fx;
+      if (!capture::WhereAxesMeet(s.rig_cameras, &s.rig.look_at)) {
+        ThrowInputError(fname, rig["file"].Mark().line + 1, "rig.file", rig_path.string() + ": the cameras' axes meet nowhere (no capture area)");
+      }
+      s.text += "\n# rig.file " + rig_path.string() + "\n" + ReadTextFile(rig_path);  // a changed rig file is a changed scene
+    }
     s.rig.num_cameras = r.Int(rig, "cameras", "rig", s.rig.num_cameras, 1, 256);
     s.rig.radius_m = r.Num(rig, "radius_m", "rig", s.rig.radius_m, 0.1, 100);
     s.rig.height_m = r.Num(rig, "height_m", "rig", s.rig.height_m, -10, 100);

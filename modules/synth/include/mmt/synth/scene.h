@@ -105,6 +105,11 @@ struct Scene {
   uint64_t seed = 1;
   double fps = 30.0;
   capture::RigGeneratorOptions rig;
+  // rig: {file: rig.yaml, scale: s}: the cameras of a rig file (relative to the scene's folder)
+  // instead of the generator's, their images scaled by s (one size for all of them); without
+  // distortion unless the scene names lens_distortion. rig.num_cameras, width, height and look_at
+  // (where their axes meet) are set from them.
+  std::vector<capture::Camera> rig_cameras;
   Studio studio;
   std::vector<SubjectSpec> subjects;
   std::vector<SequenceSpec> sequences;  // "exercises" expanded into one per joint

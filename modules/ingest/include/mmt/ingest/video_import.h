@@ -30,7 +30,8 @@ struct VideoInfo {
   std::vector<double> motion_energy;  // per frame: mean |difference| from the previous (grey, ~96 px wide), 0 for the first
 };
 
-// Decodes every frame once (`keep` is called with each frame's index and RGB image when given).
+// Decodes every frame once: its size, timestamps and motion energy. Throws InputError naming the
+// video when it cannot be opened, has no frames or changes size.
 VideoInfo ProbeVideo(const std::filesystem::path& path);
 
 // The lag L (frames) that best aligns b to a: b's frame j + L shows a's frame j, by the normalised

@@ -4,7 +4,7 @@
 # (the sequence's median), and every frame's visual hull carved and reprojected: strict, and with
 # one bad mask of four forgiven. Writes runs/pose2sim/ and the figures of docs/realdata.md:
 # docs/realdata/pose2sim_hulls.csv (per frame and setting: height, volume, coverage and spill per
-# camera) and docs/images/pose2sim_*.png.
+# camera) and the coverage pictures of frame 50, runs/pose2sim/coverage_frame50_miss*.png.
 #   scripts/pose2sim_hulls.sh [voxel, default 2cm]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,7 +23,7 @@ mkdir -p "$cap/hulls"
 for miss in 0 0.25; do
   for ((f = 0; f < frames; f++)); do
     extra=()
-    if ((f == 50)); then extra=(--coverage-png "docs/images/pose2sim_coverage_miss$miss.png"); fi
+    if ((f == 50)); then extra=(--coverage-png "$cap/coverage_frame50_miss$miss.png"); fi
     "$mmt" hull --capture "$cap" --sequence walk --frame "$f" --voxel "$voxel" --miss-fraction "$miss" --out "$cap/hulls/$miss-$f.ply" \
       --coverage "$cap/hulls/$miss-$f.csv" --json "$cap/hulls/$miss-$f.json" "${extra[@]}" > /dev/null
   done

@@ -45,7 +45,6 @@ struct CameraSilhouette {
     return sat[static_cast<size_t>(y1 + 1) * w + x1 + 1] - sat[static_cast<size_t>(y0) * w + x1 + 1] -
            sat[static_cast<size_t>(y1 + 1) * w + x0] + sat[static_cast<size_t>(y0) * w + x0];
   }
-  bool PointInside(const Eigen::Vector3d& p) const { return probe.Inside(p); }
   SilhouetteProbe::Sight PointSight(const Eigen::Vector3d& p) const { return probe.Test(p); }
 
   // Every point of the box looks up a pixel of the range its projection spans. Without lens
@@ -294,14 +293,8 @@ SilhouetteProbe::Sight SilhouetteProbe::Test(const Eigen::Vector3d& p) const {
   return m.at(x, y) > 0 ? Sight::kInside : Sight::kOutside;
 }
 
-bool SilhouetteProbe::Inside(const Eigen::Vector3d& p) const {
-  Eigen::Vector2d px;
-  if (!Project(p, &px)) return true;  // behind the camera: unconstrained
-  const int x = PixelOf(px.x()), y = PixelOf(px.y());
-  const Image8& m = mask();
-  if (x < 0 || y < 0 || x >= m.width || y >= m.height) return true;  // beyond the image: unconstrained
-  return m.at(x, y) > 0;
-}
+// Behind the camera or beyond its image: unconstrained.
+bool SilhouetteProbe::Inside(const Eigen::Vector3d& p) const { return Test(p) != Sight::kOutside; }
 
 OccupancyGrid::OccupancyGrid(const Eigen::Vector3d& o, double v, int x, int y, int z) : origin(o), voxel(v), nx(x), ny(y), nz(z) {
   const size_t n = static_cast<size_t>(x) * y * z;
@@ -419,7 +412,7 @@ HullVolume CommonFieldOfView(const std::vector<capture::Camera>& cameras, int mi
     double r2 = 0;
     for (int s = 0; s <= 16; ++s) {
       const double f = s / 16.0;
-      for (const Eigen::Vector2d px : {Eigen::Vector2d(f * (c.width - 1), 0), Eigen::Vector2d(f * (c.width - 1), c.height - 1),
+      for (const Eigen::Vector2d& px : {Eigen::Vector2d(f * (c.width - 1), 0), Eigen::Vector2d(f * (c.width - 1), c.height - 1),
                                        Eigen::Vector2d(0, f * (c.height - 1)), Eigen::Vector2d(c.width - 1, f * (c.height - 1))}) {
         r2 = std::max(r2, c.Undistort(c.DistortedOf(px)).squaredNorm());
       }

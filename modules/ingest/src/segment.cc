@@ -268,6 +268,39 @@ double MaskIou(const Image8& a, const Image8& b) {
   return uni == 0 ? 1.0 : static_cast<double>(inter) / static_cast<double>(uni);
 }
 
+std::vector<int> EvenlySpaced(int frames, int count) {
+  const int m = std::clamp(count, 1, std::max(frames, 1));
+  std::vector<int> out;
+  for (int i = 0; i < m; ++i) out.push_back(m == 1 ? 0 : static_cast<int>(std::lround(i * (frames - 1.0) / (m - 1.0))));
+  return out;
+}
+
+void SegmentCamera(int frames, int classified, const std::function<const Image8&(int)>& frame, const Image8* plate,
+                   const SegmentOptions& o, const Image8* roi, const std::function<void(int, const Image8&)>& emit,
+                   const std::function<void()>& learned) {
+  if (o.method == SegmentMethod::kMog2 || o.method == SegmentMethod::kKnn) {
+    LearnedBackground model(o.method, frames, o);
+    for (int f = 0; f < frames; ++f) {
+      model.Learn(frame(f));
+      if (learned) learned();
+    }
+    for (int f = 0; f < classified; ++f) emit(f, model.Classify(frame(f), roi));
+    return;
+  }
+  Image8 background;
+  if (o.method == SegmentMethod::kMedian) {
+    std::vector<Image8> samples;
+    for (int f : EvenlySpaced(frames, o.median_frames)) samples.push_back(frame(f));
+    std::vector<const Image8*> ptr;
+    for (const auto& s : samples) ptr.push_back(&s);
+    background = MedianBackground(ptr, 1);  // callers run cameras in parallel
+  } else if (!plate || plate->empty()) {
+    throw Error("segmentation: clean_plate needs a clean plate");
+  }
+  const Image8& against = o.method == SegmentMethod::kMedian ? background : *plate;
+  for (int f = 0; f < classified; ++f) emit(f, SegmentAgainst(frame(f), against, o, roi));
+}
+
 fs::path DefaultPlatesDir(const fs::path& capture, const std::string& sequence) {
   const fs::path own = capture / "background" / sequence;
   if (fs::is_directory(own)) return own;
@@ -344,7 +377,7 @@ SegmentSequenceResult SegmentSequence(const fs::path& capture_dir, const std::st
       }
     }
   }
-  const bool learned = method == SegmentMethod::kMog2 || method == SegmentMethod::kKnn;
+  const bool learned = method == SegmentMethod::kMog2 || method == SegmentMethod::kKnn;  // frames read twice
   Progress progress("segment " + sequence + " (" + res.method + ")", static_cast<int64_t>(names.size()) * seq.frames * (learned ? 2 : 1));
   if (!o.progress) progress.Finish();
   res.cameras = names;
@@ -361,25 +394,11 @@ SegmentSequenceResult SegmentSequence(const fs::path& capture_dir, const std::st
       share += static_cast<double>(fg) / static_cast<double>(mask.data.size());
       if (o.progress) progress.Advance();
     };
-    if (learned) {
-      LearnedBackground model(method, seq.frames, o.segment);
-      for (int f = 0; f < seq.frames; ++f) {
-        model.Learn(load(k, f));
-        if (o.progress) progress.Advance();
-      }
-      for (int f = 0; f < seq.frames; ++f) emit(f, model.Classify(load(k, f), r));
-    } else {
-      Image8 background = plates[k];
-      if (method == SegmentMethod::kMedian) {
-        const int m = std::min(seq.frames, std::max(1, o.segment.median_frames));
-        std::vector<Image8> samples;
-        for (int i = 0; i < m; ++i) samples.push_back(load(k, m == 1 ? 0 : static_cast<int>(std::lround(i * (seq.frames - 1.0) / (m - 1.0)))));
-        std::vector<const Image8*> ptr;
-        for (const auto& s : samples) ptr.push_back(&s);
-        background = MedianBackground(ptr, 1);  // cameras run in parallel already
-      }
-      for (int f = 0; f < seq.frames; ++f) emit(f, SegmentAgainst(load(k, f), background, o.segment, r));
-    }
+    Image8 current;
+    auto frame = [&](int f) -> const Image8& { return current = load(k, f); };
+    SegmentCamera(seq.frames, seq.frames, frame, &plates[k], o.segment, r, emit, [&] {
+      if (o.progress) progress.Advance();
+    });
     res.foreground_share[k] = share / seq.frames;
   }, o.threads);
   progress.Finish();

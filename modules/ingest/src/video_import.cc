@@ -60,8 +60,7 @@ Image8 FindPlate(const fs::path& dir, const std::string& name, const fs::path& v
       while (cap.read(bgr)) frames.push_back(RgbOf(bgr));
       if (frames.empty()) throw InputError(f.string(), 0, "", "the clean plate's video has no frames");
       std::vector<const Image8*> sample;
-      const size_t m = std::min<size_t>(frames.size(), 41);
-      for (size_t i = 0; i < m; ++i) sample.push_back(&frames[m == 1 ? 0 : i * (frames.size() - 1) / (m - 1)]);
+      for (int i : EvenlySpaced(static_cast<int>(frames.size()), SegmentOptions{}.median_frames)) sample.push_back(&frames[i]);
       return MedianBackground(sample);
     }
   }

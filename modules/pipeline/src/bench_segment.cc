@@ -59,20 +59,8 @@ BenchReport BenchSegment(const BenchSegmentOptions& o) {
       so.method = methods[m];
       Timer t;
       std::vector<Image8> masks;
-      if (so.method == ingest::SegmentMethod::kMog2 || so.method == ingest::SegmentMethod::kKnn) {
-        ingest::LearnedBackground model(so.method, seq.frames, so);
-        for (const auto& c : color) model.Learn(c);
-        for (int f = 0; f < frames; ++f) masks.push_back(model.Classify(color[f]));
-      } else {
-        Image8 background = plate;
-        if (so.method == ingest::SegmentMethod::kMedian) {
-          const int n = std::min(seq.frames, so.median_frames);
-          std::vector<const Image8*> sample;
-          for (int i = 0; i < n; ++i) sample.push_back(&color[n == 1 ? 0 : static_cast<size_t>(i * (seq.frames - 1) / (n - 1))]);
-          background = ingest::MedianBackground(sample, 1);
-        }
-        for (int f = 0; f < frames; ++f) masks.push_back(ingest::SegmentAgainst(color[f], background, so));
-      }
+      ingest::SegmentCamera(seq.frames, frames, [&](int f) -> const Image8& { return color[f]; }, &plate, so, nullptr,
+                            [&](int, const Image8& mask) { masks.push_back(mask); });
       scores[m].ms_per_cam[k] = t.ElapsedMs() / frames;
       double iou = 0;
       for (int f = 0; f < frames; ++f) iou += ingest::MaskIou(masks[f], truth[f]);

@@ -14,6 +14,7 @@
 // small gaps) and the largest connected components, parts a few pixels apart taken as one.
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -92,6 +93,19 @@ class LearnedBackground {
   struct Impl;
   Impl* impl_;
 };
+
+// `count` of `frames` frame indices spread evenly, the first and the last among them (all of them
+// when count >= frames).
+std::vector<int> EvenlySpaced(int frames, int count);
+
+// One camera's frames segmented by options.method: frame(i) gives frame i (RGB; the learned models
+// read every frame twice, to learn and then to classify; the reference need only last until the
+// next call), emit(i, mask) takes the masks of the first `classified` frames. `plate` is the clean
+// plate (clean_plate only); `learned`, when given, is told of each frame a learned model has seen.
+// The median and the learned models learn from all `frames`.
+void SegmentCamera(int frames, int classified, const std::function<const Image8&(int)>& frame, const Image8* plate,
+                   const SegmentOptions& options, const Image8* roi, const std::function<void(int, const Image8&)>& emit,
+                   const std::function<void()>& learned = {});
 
 // A sequence of a capture folder segmented: every camera's masks (sequences/S/<cam>/mask/)
 // rewritten, and sequences/S/segment.json with the method, its settings and per camera the mean

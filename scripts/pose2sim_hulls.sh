@@ -4,7 +4,8 @@
 # (the sequence's median), and every frame's visual hull carved and reprojected: strict, and with
 # one bad mask of four forgiven. Writes runs/pose2sim/ and the figures of docs/realdata.md:
 # docs/realdata/pose2sim_hulls.csv (per frame and setting: height, volume, coverage and spill per
-# camera) and the coverage pictures of frame 50, runs/pose2sim/coverage_frame50_miss*.png.
+# camera) and the coverage pictures of frame 50, runs/pose2sim/coverage_frame50_miss*.png (the strict
+# one scaled to 800 pixels wide as docs/images/pose2sim_coverage_frame50.png).
 #   scripts/pose2sim_hulls.sh [voxel, default 2cm]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -44,3 +45,4 @@ for miss in ("0", "0.25"):
         print(",".join([miss, str(f), f"{m['height_m']:.3f}", f"{m['volume_m3']:.4f}"] + [f"{x:.4f}" for x in cov] + [f"{x:.4f}" for x in spill]))
 PY
 echo "wrote docs/realdata/pose2sim_hulls.csv"
+ffmpeg -loglevel error -y -i "$cap/coverage_frame50_miss0.png" -vf scale=800:-1 docs/images/pose2sim_coverage_frame50.png

@@ -63,6 +63,10 @@ mmt_add_test(NAME ibr
   SOURCES ibr/render_test.cc
   DEPS mmt::ibr)
 
+mmt_add_test(NAME pipeline
+  SOURCES pipeline/novel_view_test.cc
+  DEPS mmt::pipeline mmt::raster)
+
 mmt_add_test(NAME viz XVFB
   SOURCES viz/offscreen_test.cc viz/capture_view_test.cc
   DEPS mmt::viz mmt::synth opencv_core opencv_imgcodecs opencv_videoio)
@@ -84,7 +88,7 @@ add_dependencies(test_cli mmt)
 
 # The long end-to-end runs (label e2e: scripts/test.sh runs them on the Release build).
 mmt_add_test(NAME e2e XVFB
-  SOURCES cli/end_to_end_test.cc cli/options_test.cc cli/calibrate_test.cc
+  SOURCES cli/end_to_end_test.cc cli/options_test.cc cli/calibrate_test.cc cli/novel_test.cc
   DEPS mmt::motion mmt::hull mmt::model mmt::raster nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
 add_dependencies(test_e2e mmt)
 

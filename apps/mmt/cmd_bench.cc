@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "mmt/core/report.h"
+#include "mmt/core/units.h"
 #include "mmt/ingest/segment.h"
 #include "mmt/pipeline/bench_align.h"
 #include "mmt/pipeline/bench_all.h"
@@ -19,6 +20,7 @@
 #include "mmt/pipeline/bench_track.h"
 #include "mmt/pipeline/bench_motion.h"
 #include "mmt/pipeline/bench_synth.h"
+#include "mmt/pipeline/novel_view.h"
 
 namespace mmt::cli {
 namespace {
@@ -98,6 +100,39 @@ void AddBenchCommands(CLI::App& app) {
     if (!sg->json.empty()) {
       WriteJson(r, sg->json);
       Wrote(sg->json);
+    }
+  });
+  struct NovelArgs {
+    pipeline::BenchNovelOptions options;
+    std::string capture, json, figure, voxel, weighting = "paper";
+  };
+  auto nv = std::make_shared<NovelArgs>();
+  auto* novel = bench->add_subcommand("novel", "Novel views of a real (or synthetic) capture: every camera rendered from the others (their visual "
+                                               "hull, meshed; the paper's weights and the textured mesh) against its image inside its silhouette");
+  novel->add_option("--capture", nv->capture, "capture folder")->required();
+  novel->add_option("--sequence", nv->options.sequence, "sequence (default: the first)");
+  novel->add_option("--frame", nv->options.frame, "frame")->check(Bounded(0, 10000000))->capture_default_str();
+  novel->add_option("--voxel", nv->voxel, "the hull's voxel, e.g. 2mm (default: the carving volume's longest side / 200)")->check(BoundedLength(0.0001, 0.5));
+  novel->add_option("--min-views", nv->options.view.min_views, "a voxel fewer cameras than this see is empty")->check(Bounded(1, 1000))->capture_default_str();
+  novel->add_option("--miss-fraction", nv->options.view.miss_fraction, "a voxel may lie outside this share of the silhouettes and stay")
+      ->check(Bounded(0, 0.99))
+      ->capture_default_str();
+  novel->add_option("--n", nv->options.view.render.n, "source pixels averaged per target pixel")->check(Bounded(1, 256))->capture_default_str();
+  novel->add_option("--weighting", nv->weighting, "paper or ulr")->capture_default_str();
+  novel->add_option("--threads", nv->options.view.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
+  novel->add_option("--figure", nv->figure, "every camera's real image, render and textured baseline in one PNG");
+  novel->add_option("--json", nv->json, "write {stage, scene, config, metrics, timings_ms} to this file");
+  novel->callback([nv] {
+    nv->options.capture = nv->capture;
+    nv->options.figure = nv->figure;
+    nv->options.view.render.weighting = ibr::ParseWeighting(nv->weighting);
+    if (!nv->voxel.empty()) nv->options.view.voxel_m = ParseLength(nv->voxel);
+    const BenchReport r = pipeline::BenchNovel(nv->options);
+    Print(r);
+    if (!nv->figure.empty()) Wrote(nv->figure);
+    if (!nv->json.empty()) {
+      WriteJson(r, nv->json);
+      Wrote(nv->json);
     }
   });
   struct CalibrateArgs {

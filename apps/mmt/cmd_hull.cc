@@ -102,12 +102,10 @@ void AddHullCommand(CLI::App& app) {
     o.max_miss_fraction = a->miss_fraction;
     if (!a->volume.empty()) {
       o.volume = ParseVolume(a->volume);
-    } else if (cap.has_volume()) {
-      o.volume.min = cap.volume_min();
-      o.volume.max = cap.volume_max();
     } else {
-      o.volume = hull::CommonFieldOfView(cap.rig().cameras, o.min_views);
-      std::printf("volume: %s (the cameras' common field of view above the floor; capture.json names none)\n", VolumeText(o.volume).c_str());
+      bool field_of_view = false;
+      o.volume = hull::CaptureVolume(cap, o.min_views, &field_of_view);
+      if (field_of_view) std::printf("volume: %s (the cameras' common field of view above the floor; capture.json names none)\n", VolumeText(o.volume).c_str());
     }
     hull::HullStats st;
     auto in_frame = [&](const Error& e) { return Error(std::string(e.what()) + " (frame " + std::to_string(a->frame) + " of " + a->sequence + ")"); };

@@ -1,4 +1,5 @@
-// mmt render: a subject performing a motion by image-based rendering (the paper's section 5).
+// mmt render: a subject performing a motion by image-based rendering (the paper's section 5), or
+// with --capture a novel view of one frame of a capture (its visual hull, meshed and rendered).
 
 #include <cstdio>
 #include <memory>
@@ -6,26 +7,60 @@
 #include "commands.h"
 #include "mmt/capture/capture_folder.h"
 #include "mmt/core/error.h"
+#include "mmt/core/units.h"
+#include "mmt/pipeline/novel_view.h"
 #include "mmt/pipeline/render_job.h"
 
 namespace mmt::cli {
+namespace {
+
+struct RenderArgs {
+  pipeline::RenderJobOptions options;
+  pipeline::NovelRenderOptions novel;
+  std::string source, weighting = "paper", voxel;
+  bool no_fill = false, no_shadows = false, no_video = false;
+};
+
+// mmt render --capture: the shared options into the novel view's, then pipeline::RunNovelRender.
+void RunNovel(RenderArgs& a, bool camera_given) {
+  pipeline::NovelRenderOptions& o = a.novel;
+  if (!a.options.model_dir.empty() || a.options.truth) throw Error("render: --capture renders the capture's own frame; --model and --truth are for a motion");
+  o.camera = camera_given ? a.options.camera : "";
+  o.out = a.options.out;
+  o.view.render = a.options.render;
+  o.view.render.weighting = ibr::ParseWeighting(a.weighting);
+  o.view.render.fill_holes = !a.no_fill;
+  if (!a.voxel.empty()) o.view.voxel_m = ParseLength(a.voxel);
+  const pipeline::NovelRenderResult r = pipeline::RunNovelRender(o);
+  for (const auto& n : r.view.notes) std::printf("note: %s\n", n.c_str());
+  std::printf("render: %s from %d cameras: hull %lld voxels of %.2f mm, mesh %zu faces; holes %.4f of %d body pixels; "
+              "%.0f ms hull, %.0f ms mesh, %.0f ms render, %.0f ms textured\n",
+              r.camera.c_str(), r.sources, static_cast<long long>(r.view.voxels), 1000 * r.view.voxel_m, r.view.mesh.faces.size(),
+              r.view.HoleFraction(), r.view.blended.body_pixels, r.view.ms_hull, r.view.ms_mesh, r.view.ms_setup + r.view.ms_render, r.view.ms_textured);
+  if (r.scored) {
+    std::printf("  against its image inside its silhouette: paper %.2f dB (SSIM %.3f), textured %.2f dB (SSIM %.3f); the hull covers %.1f %%\n",
+                r.score.psnr_db, r.score.ssim, r.score.psnr_mesh_db, r.score.ssim_mesh, 100 * r.score.coverage);
+  } else if (!o.leave_out.empty()) {
+    std::printf("  %s's silhouette is empty: nothing to compare\n", r.camera.c_str());
+  }
+  for (const auto& w : r.written) Wrote(w.string());
+}
+
+}  // namespace
 
 void AddRenderCommand(CLI::App& app) {
-  struct Args {
-    pipeline::RenderJobOptions options;
-    std::string source, weighting = "paper";
-    bool no_fill = false, no_shadows = false, no_video = false;
-  };
-  auto a = std::make_shared<Args>();
+  auto a = std::make_shared<RenderArgs>();
   auto* c = app.add_subcommand("render", "Render a subject performing a motion from its source images (item buffer, stretch compensation, "
-                                         "z-buffer visibility, viewing-angle weights) -> frames/, video.mp4, provenance/, holes/, render.json");
+                                         "z-buffer visibility, viewing-angle weights) -> frames/, video.mp4, provenance/, holes/, render.json; or, with --capture, "
+                                         "one frame of a capture from a novel or left-out camera -> render.png, textured.png, compare.png, "
+                                         "mesh.ply, novel.json");
   c->add_option("--model", a->options.model_dir, "model folder with mesh.ply (mmt mesh) and model.yaml");
   c->add_flag("--truth", a->options.truth, "use the source capture's true mesh, model and source poses (synthetic captures)");
-  c->add_option("--source", a->source, "source images: CAPTURE/SEQ (a capture folder and one of its sequences)")->required();
+  auto* source = c->add_option("--source", a->source, "source images: CAPTURE/SEQ (a capture folder and one of its sequences)");
   c->add_option("--source-motion", a->options.source_motion, "BVH of the source sequence (default: the model's turntable motion)");
   c->add_option("--source-frames", a->options.source_frames, "source frames J, spread over the sequence (0: all)")->check(Bounded(0, 100000))->capture_default_str();
-  c->add_option("--motion", a->options.motion, "target motion (BVH or ASF/AMC, retargeted onto the model)")->required();
-  c->add_option("--camera", a->options.camera, "virtual camera: rig:K, orbit, or a rig YAML file (its first camera)")->capture_default_str();
+  auto* motion = c->add_option("--motion", a->options.motion, "target motion (BVH or ASF/AMC, retargeted onto the model)");
+  auto* camera = c->add_option("--camera", a->options.camera, "virtual camera: rig:K, orbit, or a rig YAML file (its first camera)")->capture_default_str();
   c->add_option("--n", a->options.render.n, "source pixels averaged per target pixel")->check(Bounded(1, 256))->capture_default_str();
   c->add_option("--weighting", a->weighting, "paper (1 / (1 - cos theta), n largest) or ulr (unstructured lumigraph)")->capture_default_str();
   c->add_option("--frames", a->options.max_frames, "render at most this many frames of the motion (0: all)")->check(Bounded(0, 1000000))->capture_default_str();
@@ -34,7 +69,37 @@ void AddRenderCommand(CLI::App& app) {
   c->add_flag("--no-shadows", a->no_shadows, "no planar shadow on the floor");
   c->add_flag("--no-video", a->no_video, "PNG frames only");
   c->add_option("--out", a->options.out, "output folder")->required();
-  c->callback([a] {
+  // A novel view of one frame of a capture (pipeline/novel_view.h).
+  auto* capture = c->add_option("--capture", a->novel.capture, "novel view of one frame of this capture folder (its visual hull, meshed, rendered "
+                                                               "from the cameras that see each point); with --camera FILE or --leave-out CAMERA");
+  capture->excludes(source)->excludes(motion);
+  c->add_option("--sequence", a->novel.sequence, "with --capture: the sequence (default: the first)")->needs(capture);
+  c->add_option("--frame", a->novel.frame, "with --capture: the frame")->check(Bounded(0, 10000000))->needs(capture)->capture_default_str();
+  c->add_option("--leave-out", a->novel.leave_out, "with --capture: render this camera from the others and compare with its image")
+      ->needs(capture)
+      ->excludes(camera);
+  c->add_option("--voxel", a->voxel, "with --capture: the hull's voxel, e.g. 2mm (default: the carving volume's longest side / 200)")
+      ->check(BoundedLength(0.0001, 0.5))
+      ->needs(capture);
+  c->add_option("--min-views", a->novel.view.min_views, "with --capture: a voxel fewer cameras than this see is empty")
+      ->check(Bounded(1, 1000))
+      ->needs(capture)
+      ->capture_default_str();
+  c->add_option("--miss-fraction", a->novel.view.miss_fraction, "with --capture: a voxel may lie outside this share of the silhouettes and stay")
+      ->check(Bounded(0, 0.99))
+      ->needs(capture)
+      ->capture_default_str();
+  c->add_option("--target-edge", a->novel.view.target_edge_voxels, "with --capture: the mesh's edge length, in voxels")
+      ->check(Bounded(0.25, 20))
+      ->needs(capture)
+      ->capture_default_str();
+  c->add_option("--threads", a->novel.view.threads, "with --capture: worker threads (0: all)")->check(Bounded(0, 256))->needs(capture)->capture_default_str();
+  c->callback([a, capture, camera] {
+    if (capture->count() > 0) {
+      RunNovel(*a, camera->count() > 0);
+      return;
+    }
+    if (a->source.empty() || a->options.motion.empty()) throw Error("render: --source CAPTURE/SEQ and --motion FILE are needed (or --capture DIR for a novel view)");
     const capture::CaptureSequence src = capture::ParseCaptureSequence(a->source, "--source");
     a->options.capture = src.capture;
     a->options.sequence = src.sequence;

@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "../support/box_mesh.h"
 #include "mmt/capture/camera.h"
 #include "mmt/ibr/render.h"
 #include "mmt/raster/rasterizer.h"
@@ -20,38 +21,12 @@ Eigen::Vector3f Albedo(const Eigen::Vector3f& x) {
   return Eigen::Vector3f(128 + 90 * s, 128 + 60 * std::sin(35.0f * x.z()), 128 - 80 * s);
 }
 
-// A box subdivided into n x n quads a side, faces outward.
+// A box of one part: its vertices and faces labelled `part`.
 void AddBox(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, int n, uint8_t part, raster::TriangleMesh* m, std::vector<uint8_t>* vpart,
             std::vector<uint8_t>* fpart) {
-  for (int axis = 0; axis < 3; ++axis) {
-    for (int side = 0; side < 2; ++side) {
-      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
-      const int base = m->num_vertices();
-      for (int b = 0; b <= n; ++b)
-        for (int a = 0; a <= n; ++a) {
-          Eigen::Vector3f p;
-          p[axis] = side ? hi[axis] : lo[axis];
-          p[u] = lo[u] + (hi[u] - lo[u]) * a / n;
-          p[v] = lo[v] + (hi[v] - lo[v]) * b / n;
-          m->vertices.push_back(p);
-          vpart->push_back(part);
-        }
-      for (int b = 0; b < n; ++b)
-        for (int a = 0; a < n; ++a) {
-          const int i00 = base + b * (n + 1) + a, i10 = i00 + 1, i01 = i00 + n + 1, i11 = i01 + 1;
-          // (u, v, axis) is right-handed: counter-clockwise in (u, v) faces +axis.
-          if (side) {
-            m->faces.emplace_back(i00, i10, i11);
-            m->faces.emplace_back(i00, i11, i01);
-          } else {
-            m->faces.emplace_back(i00, i11, i10);
-            m->faces.emplace_back(i00, i01, i11);
-          }
-          fpart->push_back(part);
-          fpart->push_back(part);
-        }
-    }
-  }
+  const size_t faces = m->faces.size();
+  vpart->insert(vpart->end(), testing::AddBox(lo, hi, n, m), part);
+  fpart->insert(fpart->end(), m->faces.size() - faces, part);
 }
 
 struct World {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "mmt/capture/capture_folder.h"
 #include "mmt/core/error.h"
 #include "mmt/core/parallel.h"
 #include "mmt/core/timer.h"
@@ -468,6 +469,15 @@ double Iou(const OccupancyGrid& a, const OccupancyGrid& b) {
     uni += std::popcount(a.bits[w] | b.bits[w]);
   }
   return uni ? static_cast<double>(inter) / uni : 1.0;
+}
+
+HullVolume CaptureVolume(const capture::CaptureFolder& capture, int min_views, bool* from_field_of_view) {
+  if (from_field_of_view) *from_field_of_view = !capture.has_volume();
+  if (!capture.has_volume()) return CommonFieldOfView(capture.rig().cameras, min_views);
+  HullVolume v;
+  v.min = capture.volume_min();
+  v.max = capture.volume_max();
+  return v;
 }
 
 }  // namespace mmt::hull

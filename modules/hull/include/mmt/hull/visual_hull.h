@@ -22,6 +22,10 @@
 #include "mmt/capture/camera.h"
 #include "mmt/core/image.h"
 
+namespace mmt::capture {
+class CaptureFolder;
+}
+
 namespace mmt::hull {
 
 // An axis-aligned box of voxels: voxel (i, j, k) spans origin + voxel * [i, i+1) x [j, j+1) x [k, k+1).
@@ -124,6 +128,10 @@ class SilhouetteProbe {
 // up to the highest camera plus that margin), grown by one sample. Throws Error when no point is
 // seen by that many cameras.
 HullVolume CommonFieldOfView(const std::vector<capture::Camera>& cameras, int min_views = 3);
+
+// The box a capture's hulls are carved in: the volume capture.json names, else the common field of
+// view of its rig's cameras (`from_field_of_view`, when given, says which).
+HullVolume CaptureVolume(const capture::CaptureFolder& capture, int min_views, bool* from_field_of_view = nullptr);
 
 // Octree carving. `masks[k]` is camera k's silhouette (0 / 255).
 OccupancyGrid CarveHull(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks,

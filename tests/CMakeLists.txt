@@ -37,7 +37,7 @@ mmt_add_test(NAME raster
   DEPS mmt::raster)
 
 mmt_add_test(NAME synth
-  SOURCES synth/subject_test.cc synth/world_test.cc
+  SOURCES synth/subject_test.cc synth/world_test.cc synth/sensor_test.cc
   DEPS mmt::synth opencv_core opencv_imgcodecs)
 
 mmt_add_test(NAME hull

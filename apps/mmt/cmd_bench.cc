@@ -70,6 +70,9 @@ void AddBenchCommands(CLI::App& app) {
   synth->add_option("--frames", s->options.frames, "frames of the first sequence")->check(Bounded(1, 100000))->capture_default_str();
   synth->add_option("--repeats", s->options.repeats, "repetitions; timings are medians")->check(Bounded(1, 1000))->capture_default_str();
   synth->add_option("--threads", s->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
+  synth->add_option("--sensor-cameras", s->options.sensor_cameras, "views of the sensor sweep (point4, area at supersample 1-8 against 16; 0: none)")
+      ->check(Bounded(0, 256))
+      ->capture_default_str();
   synth->add_option("--json", s->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   synth->callback([s] {
     s->options.scene = s->scene;

@@ -72,6 +72,42 @@ double Iou(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {
   return u ? static_cast<double>(i) / u : 1.0;
 }
 
+// PSNR (dB) of two RGB8 images over the pixels where `mask` is set.
+double MaskedPsnr(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, const std::vector<uint8_t>& mask) {
+  double se = 0;
+  long n = 0;
+  for (size_t p = 0; p < mask.size(); ++p) {
+    if (!mask[p]) continue;
+    for (int c = 0; c < 3; ++c) se += std::pow(double(a[3 * p + c]) - b[3 * p + c], 2);
+    n += 3;
+  }
+  return 10 * std::log10(255.0 * 255.0 / std::max(se / std::max(n, 1L), 1e-10));
+}
+
+// The area sensor takes the colour from its sub-pixels and leaves the silhouette, labels and depth
+// to the pixel centres, as the point-sample camera does; at supersample 4 it is close to 12 (144
+// sub-pixels a pixel) inside the body, where the point-sample camera is far from both. Measured
+// (3 views at 128x96, the subject 330 pixels): supersample 4 against 12 44.50-45.85 dB, the
+// point-sample camera 22.36-22.44 dB.
+TEST(SynthWorld, AreaSensorKeepsTheMasksAndConverges) {
+  const Scene point = SmallScene();
+  Scene area = point, fine = point;
+  area.sensor.model = fine.sensor.model = Sensor::Model::kArea;
+  fine.sensor.supersample = 12;
+  const Rendered p = Render(point, "turntable", 1), a = Render(area, "turntable", 1), f = Render(fine, "turntable", 1);
+  ASSERT_EQ(p.views.size(), 3u);
+  for (size_t k = 0; k < p.views.size(); ++k) {
+    const ViewImages &pi = p.views[k].images, &ai = a.views[k].images, &fi = f.views[k].images;
+    EXPECT_EQ(ai.mask, pi.mask) << k;
+    EXPECT_EQ(ai.label, pi.label) << k;
+    EXPECT_EQ(ai.depth, pi.depth) << k;
+    ASSERT_GT(std::accumulate(ai.mask.begin(), ai.mask.end(), 0L), 255L * 200) << k;  // about 330 body pixels a view
+    const double converged = MaskedPsnr(ai.color, fi.color, ai.mask), old = MaskedPsnr(pi.color, fi.color, ai.mask);
+    EXPECT_GT(converged, 42.0) << k;
+    EXPECT_LT(old, converged - 15) << k;
+  }
+}
+
 // A scene that names no effect gives exact images: every mask pixel is 255 exactly when the ray
 // through its centre meets the posed surface, the label is that face's part and the depth its z.
 TEST(SynthWorld, CleanImagesAreTheExactProjection) {

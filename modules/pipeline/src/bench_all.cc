@@ -109,6 +109,7 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
       common(b);
       b.frames = o.quick ? 2 : 10;
       b.repeats = o.quick ? 1 : 5;
+      b.sensor_cameras = o.quick ? 1 : 2;
       r = BenchSynth(b);
     } else if (s == "hull") {
       BenchHullOptions b;

@@ -216,7 +216,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     std::vector<Eigen::Vector3f> v;
     synth::PoseSurface(world.subject(), poses[i], &v);
     for (size_t vi = 0; vi < views.size(); ++vi) {
-      synth::ViewRenderer vr(views[vi], studio);
+      synth::ViewRenderer vr(views[vi], studio, scene.sensor);  // the true image through the scene's camera
       synth::ViewImages im;
       vr.Render(world.subject(), v, nullptr, nullptr, nullptr, &im);
       Shot s;

@@ -1,6 +1,7 @@
 #include "mmt/pipeline/bench_synth.h"
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <unistd.h>
 
@@ -10,6 +11,73 @@
 #include "mmt/synth/synthesize.h"
 
 namespace mmt::pipeline {
+namespace {
+
+double BodyPsnr(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, const std::vector<uint8_t>& mask) {
+  double se = 0;
+  int64_t n = 0;
+  for (size_t p = 0; p < mask.size(); ++p) {
+    if (!mask[p]) continue;
+    for (int c = 0; c < 3; ++c) se += std::pow(static_cast<double>(a[3 * p + c]) - b[3 * p + c], 2);
+    n += 3;
+  }
+  return n ? 10 * std::log10(255.0 * 255.0 / std::max(se / n, 1e-10)) : 0.0;
+}
+
+// The sensor's convergence and cost: frame 0 of the sequence from `cameras` of the rig (spread
+// over it) through the point-sample camera and the area sensor at supersample 1, 2, 4, 8, each
+// against supersample 16 inside the body; the render's time a view (the plate made beforehand).
+void SensorSweep(const synth::SubjectWorld& world, const synth::Scene& scene, const synth::SequenceSpec& seq, int cameras, BenchReport* rep) {
+  const auto motion = world.Motion(seq);
+  std::vector<Eigen::Vector3f> v;
+  synth::PoseSurface(world.subject(), motion->At(world.FrameTime(0)), &v);
+  const synth::Studio studio = world.studio(seq);
+  const int K = world.true_rig().size(), n = std::min(cameras, K);
+  synth::Sensor area = scene.sensor;
+  area.model = synth::Sensor::Model::kArea;
+  auto render = [&](int k, const synth::Sensor& sensor, double* ms) {
+    synth::ViewRenderer r(world.true_rig()[k], studio, sensor);
+    synth::ViewImages im;
+    Timer t;
+    r.Render(world.subject(), v, nullptr, nullptr, nullptr, &im);
+    *ms = t.ElapsedMs();
+    return im;
+  };
+  std::vector<std::pair<std::string, synth::Sensor>> settings;
+  synth::Sensor point;
+  point.model = synth::Sensor::Model::kPoint4;
+  settings.emplace_back("point4", point);
+  for (int F : {1, 2, 4, 8}) {
+    synth::Sensor s = area;
+    s.supersample = F;
+    settings.emplace_back("ss" + std::to_string(F), s);
+  }
+  std::vector<std::vector<double>> psnr(settings.size()), ms(settings.size());
+  for (int i = 0; i < n; ++i) {
+    const int k = i * K / n;
+    synth::Sensor ref = area;
+    ref.supersample = 16;
+    double unused;
+    const synth::ViewImages truth = render(k, ref, &unused);
+    for (size_t s = 0; s < settings.size(); ++s) {
+      double t;
+      const synth::ViewImages im = render(k, settings[s].second, &t);
+      psnr[s].push_back(BodyPsnr(im.color, truth.color, truth.mask));
+      ms[s].push_back(t);
+    }
+  }
+  rep->SetConfig("sensor_psf_sigma_px", area.psf_sigma_px);
+  rep->SetConfig("sensor_cameras", static_cast<int64_t>(n));
+  for (size_t s = 0; s < settings.size(); ++s) {
+    double mean = 0;
+    for (double p : psnr[s]) mean += p / psnr[s].size();
+    rep->SetMetric("sensor_psnr_db_" + settings[s].first, mean);
+    rep->SetMetric("sensor_ms_per_view_" + settings[s].first, Median(ms[s]));
+  }
+}
+
+}  // namespace
+
 BenchReport BenchSynth(const BenchSynthOptions& o) {
   if (o.frames < 1 || o.repeats < 1) throw Error("bench synth: frames and repeats must be at least 1");
   const std::filesystem::path scene_path = o.scene.empty() ? synth::DefaultScenePath("paper") : o.scene;
@@ -93,6 +161,7 @@ BenchReport BenchSynth(const BenchSynthOptions& o) {
   rep.SetMetric("height", scene.rig.height);
   rep.SetMetric("faces", world.subject().rest.num_faces());
   rep.SetMetric("write_ms_per_frame", st.frames > 0 ? st.ms_write / st.frames : 0.0);
+  if (o.sensor_cameras > 0) SensorSweep(clean_world, scene, seq, o.sensor_cameras, &rep);
   rep.SetTiming("setup", ms_setup);
   rep.SetTiming("frame_with_effects", Median(with_effects));
   rep.SetTiming("frame_clean_pipeline", Median(pipeline));

@@ -373,7 +373,7 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
       synth::PoseSurface(world->subject(), true_poses[i], &v);
       synth::SequenceSpec plain;  // a studio without the turntable's platform
       plain.type = "file";
-      synth::ViewRenderer vr(cam, world->studio(plain));
+      synth::ViewRenderer vr(cam, world->studio(plain), world_scene->sensor);
       synth::ViewImages im;
       vr.Render(world->subject(), v, nullptr, nullptr, nullptr, &im);
       Image8 truth(im.width, im.height, 3), mask(im.width, im.height, 1);

@@ -144,7 +144,7 @@ static Scene ParseSceneYaml(const std::string& text, const std::filesystem::path
   }
   if (!root || root.IsNull()) ThrowInputError(fname, 1, "", "empty scene file");
   if (!root.IsMap()) r.Fail(root, "", "a scene is a map of name, rig, subjects, sequences, effects, ...");
-  r.Keys(root, "", {"name", "seed", "fps", "rig", "studio", "subjects", "sequences", "effects", "truth"});
+  r.Keys(root, "", {"name", "seed", "fps", "rig", "sensor", "studio", "subjects", "sequences", "effects", "truth"});
   Scene s;
   s.path = file;
   s.text = text;
@@ -388,6 +388,17 @@ static Scene ParseSceneYaml(const std::string& text, const std::filesystem::path
         r.Keys(b, e + "sync_jitter", {"sigma_ms"});
         s.effects.sync_jitter = SyncJitterEffect{r.Num(b, "sigma_ms", e + "sync_jitter", 4, 0, 1000)};
       }
+    }
+  }
+  if (const YAML::Node n = root["sensor"]) {
+    r.Keys(n, "sensor", {"model", "psf_sigma_px", "supersample"});
+    const std::string model = r.Str(n, "model", "sensor", "area");  // naming a sensor names the new one
+    if (model != "area" && model != "point4") r.Fail(n["model"], "sensor.model", "must be area or point4");
+    s.sensor.model = ParseSensorModel(model);
+    s.sensor.psf_sigma_px = r.Num(n, "psf_sigma_px", "sensor", s.sensor.psf_sigma_px, 0.0, 5.0);
+    s.sensor.supersample = r.Int(n, "supersample", "sensor", s.sensor.supersample, 1, 32);
+    if (s.sensor.model == Sensor::Model::kPoint4 && (n["psf_sigma_px"] || n["supersample"])) {
+      r.Fail(n["psf_sigma_px"] ? n["psf_sigma_px"] : n["supersample"], "sensor", "the point4 camera takes four point samples a pixel: no psf_sigma_px or supersample");
     }
   }
   if (const YAML::Node t = root["truth"]) {

@@ -50,6 +50,22 @@ Eigen::Vector3f WallColor(const Studio& st, double along, double z, int wall) {
   return c;
 }
 
+// The light the subject sends towards sample (x, y) of `r`'s last draw, which saw `face` there: the
+// albedo at its rest point, lit when `light` is given.
+Eigen::Vector3f ShadeSample(const Subject& subject, const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3f>* normals,
+                            const SurfaceLight* light, const raster::Rasterizer& r, int face, double x, double y) {
+  const Eigen::Vector3f b = r.Barycentric(face, x, y);
+  const Eigen::Vector3i& t = subject.rest.faces[face];
+  const Eigen::Vector3f rest = b[0] * subject.rest.vertices[t[0]] + b[1] * subject.rest.vertices[t[1]] + b[2] * subject.rest.vertices[t[2]];
+  Eigen::Vector3f c = subject.Albedo(rest, subject.face_part[face]);
+  if (light) {
+    const Eigen::Vector3f world = b[0] * vertices[t[0]] + b[1] * vertices[t[1]] + b[2] * vertices[t[2]];
+    const Eigen::Vector3f nrm = (b[0] * (*normals)[t[0]] + b[1] * (*normals)[t[1]] + b[2] * (*normals)[t[2]]).normalized();
+    c *= light->At(world, nrm);
+  }
+  return c;
+}
+
 }  // namespace
 
 Eigen::Vector3f StudioColor(const Studio& st, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
@@ -106,9 +122,21 @@ Eigen::Vector3f StudioColor(const Studio& st, const Eigen::Vector3d& o, const Ei
   return color;
 }
 
-std::vector<uint8_t> RenderStudio(const capture::Camera& cam, const Studio& studio) {
+std::vector<uint8_t> RenderStudio(const capture::Camera& cam, const Studio& studio, const Sensor& sensor) {
+  sensor.Check();
   std::vector<uint8_t> plate(static_cast<size_t>(cam.width) * cam.height * 3);
   const auto& offsets = raster::SampleOffsets();
+  if (sensor.model == Sensor::Model::kArea) {
+    const std::vector<float> image = IntegrateImage(cam, sensor, [&](const Eigen::Vector2d& x) {
+      const capture::Ray ray = cam.RayThrough(x);
+      Eigen::Vector4f c;
+      c << StudioColor(studio, ray.origin, ray.direction), 1.0f;
+      return c;
+    });
+    for (size_t p = 0; p < plate.size() / 3; ++p)
+      for (int k = 0; k < 3; ++k) plate[3 * p + k] = ToByte(image[4 * p + k]);
+    return plate;
+  }
   for (int y = 0; y < cam.height; ++y) {
     for (int x = 0; x < cam.width; ++x) {
       Eigen::Vector3f c = Eigen::Vector3f::Zero();
@@ -124,9 +152,73 @@ std::vector<uint8_t> RenderStudio(const capture::Camera& cam, const Studio& stud
   return plate;
 }
 
-ViewRenderer::ViewRenderer(const capture::Camera& camera, const Studio& studio)
-    : camera_(camera), plate_(RenderStudio(camera, studio)) {
+ViewRenderer::ViewRenderer(const capture::Camera& camera, const Studio& studio, const Sensor& sensor)
+    : camera_(camera), sensor_(sensor), plate_(RenderStudio(camera, studio, sensor)) {
   raster_.Reset(camera.width, camera.height);
+}
+
+void ViewRenderer::AreaColor(const Subject& subject, const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3f>* normals,
+                             const SurfaceLight* light, const std::vector<uint8_t>& background, ViewImages* out) {
+  const int W = camera_.width, H = camera_.height;
+  SensorFilter filter(camera_, sensor_);
+  const int F = filter.supersample(), R = filter.radius();
+  // Where the subject can change a pixel: its projected box (from the pixel-centre draw of Render)
+  // grown by the filter's reach; elsewhere the image is the background as it is. A vertex behind
+  // the camera makes it the whole image.
+  double u0 = 1e300, v0 = 1e300, u1 = -1e300, v1 = -1e300;
+  bool behind = false;
+  for (const Eigen::Vector3d& p : raster_.projected()) {
+    if (p.z() <= 0) {
+      behind = true;
+      break;
+    }
+    u0 = std::min(u0, p.x()), u1 = std::max(u1, p.x()), v0 = std::min(v0, p.y()), v1 = std::max(v1, p.y());
+  }
+  int x0 = 0, x1 = W, y_lo = 0, y_hi = H;
+  if (!behind) {
+    x0 = static_cast<int>(std::max(0.0, std::floor(u0) - R - 1));
+    x1 = static_cast<int>(std::min<double>(W, std::ceil(u1) + R + 2));
+    y_lo = static_cast<int>(std::max(0.0, std::floor(v0) - R - 1));
+    y_hi = static_cast<int>(std::min<double>(H, std::ceil(v1) + R + 2));
+  }
+  for (size_t i = 0; i < out->color.size(); ++i) out->color[i] = background[i];
+  if (x1 <= x0 || y_hi <= y_lo) return;
+  const int fw = filter.fine_width(), fh = filter.fine_height();
+  if (fine_raster_.width() != fw || fine_raster_.height() != fh) fine_raster_.Reset(fw, fh);
+  fine_.resize(static_cast<size_t>(fw) * fh * 4);
+  std::vector<float> rows(static_cast<size_t>(W) * SensorFilter::kStripRows * 4);
+  const auto& offsets = raster::SampleOffsets();
+  // The sub-pixel columns pixels [x0, x1) read: those of pixels x0 - R to x1 + R.
+  const int i0 = x0 * F, i1 = std::min(fw, (x1 + 2 * R) * F);
+  for (int y0 = 0; y0 < H; y0 += SensorFilter::kStripRows) {
+    const int n = std::min(SensorFilter::kStripRows, H - y0);
+    if (y0 + n <= y_lo || y0 >= y_hi) continue;
+    const capture::Camera sc = filter.StripCamera(y0);
+    fine_raster_.Clear();
+    fine_raster_.Draw(sc, vertices, subject.rest.faces, true);
+    for (int y = 0; y < fh; ++y)
+      for (int x = i0; x < i1; ++x) {
+        const int p = y * fw + x;
+        float* f = &fine_[static_cast<size_t>(p) * 4];
+        f[0] = f[1] = f[2] = f[3] = 0.0f;
+        for (int s = 1; s <= raster::kColorSamples; ++s) {
+          const int face = fine_raster_.Face(p, s);
+          if (face < 0) continue;
+          const Eigen::Vector3f c = ShadeSample(subject, vertices, normals, light, fine_raster_, face, x + offsets[s].x(), y + offsets[s].y());
+          for (int k = 0; k < 3; ++k) f[k] += c[k];
+          f[3] += 1.0f;
+        }
+        for (int k = 0; k < 4; ++k) f[k] /= raster::kColorSamples;
+      }
+    filter.Apply(fine_, n, x0, x1, rows.data());
+    // Premultiplied subject over the background, which went through the same sensor.
+    for (int y = 0; y < n; ++y)
+      for (int x = x0; x < x1; ++x) {
+        const float* r = &rows[(static_cast<size_t>(y) * W + x) * 4];
+        const size_t q = (static_cast<size_t>(y0 + y) * W + x) * 3;
+        for (int k = 0; k < 3; ++k) out->color[q + k] = ToByte(r[k] + (1.0f - r[3]) * background[q + k] / 255.0f);
+      }
+  }
 }
 
 void ViewRenderer::Render(const Subject& subject, const std::vector<Eigen::Vector3f>& vertices,
@@ -146,7 +238,7 @@ void ViewRenderer::Render(const Subject& subject, const std::vector<Eigen::Vecto
   raster_.Clear();
   raster_.Draw(camera_, vertices, subject.rest.faces, true);
   const auto& offsets = raster::SampleOffsets();
-  const auto& faces = subject.rest.faces;
+  const bool area = sensor_.model == Sensor::Model::kArea;
   for (size_t p = 0; p < n; ++p) {
     const int x = static_cast<int>(p % w), y = static_cast<int>(p / w);
     const int f0 = raster_.Face(static_cast<int>(p), 0);
@@ -155,6 +247,7 @@ void ViewRenderer::Render(const Subject& subject, const std::vector<Eigen::Vecto
       out->label[p] = static_cast<uint8_t>(subject.face_part[f0] + 1);
       out->depth[p] = raster_.Depth(static_cast<int>(p), 0);
     }
+    if (area) continue;  // the colour comes from the sub-pixels below
     bool any = f0 >= 0;
     for (int s = 1; s <= raster::kColorSamples && !any; ++s) any = raster_.Face(static_cast<int>(p), s) >= 0;
     uint8_t* px = &out->color[p * 3];
@@ -172,22 +265,12 @@ void ViewRenderer::Render(const Subject& subject, const std::vector<Eigen::Vecto
         sum += Eigen::Vector3f(bp[0], bp[1], bp[2]) / 255.0f;
         continue;
       }
-      const Eigen::Vector3f b = raster_.Barycentric(f, x + offsets[s].x(), y + offsets[s].y());
-      const Eigen::Vector3i& t = faces[f];
-      const Eigen::Vector3f rest =
-          b[0] * subject.rest.vertices[t[0]] + b[1] * subject.rest.vertices[t[1]] + b[2] * subject.rest.vertices[t[2]];
-      Eigen::Vector3f c = subject.Albedo(rest, subject.face_part[f]);
-      if (light) {
-        const Eigen::Vector3f world = b[0] * vertices[t[0]] + b[1] * vertices[t[1]] + b[2] * vertices[t[2]];
-        const Eigen::Vector3f nrm =
-            (b[0] * (*normals)[t[0]] + b[1] * (*normals)[t[1]] + b[2] * (*normals)[t[2]]).normalized();
-        c *= light->At(world, nrm);
-      }
-      sum += c;
+      sum += ShadeSample(subject, vertices, normals, light, raster_, f, x + offsets[s].x(), y + offsets[s].y());
     }
     sum /= static_cast<float>(raster::kColorSamples);
     for (int k = 0; k < 3; ++k) px[k] = ToByte(sum[k]);
   }
+  if (area) AreaColor(subject, vertices, normals, light, bg, out);
 }
 
 }  // namespace mmt::synth

@@ -97,7 +97,7 @@ void SubjectWorld::EnsureCameras(bool platform) {
       st->studio.textured = true;
       st->studio.walls = true;
     }
-    st->renderer = std::make_unique<ViewRenderer>(st->camera, st->studio);
+    st->renderer = std::make_unique<ViewRenderer>(st->camera, st->studio, scene.sensor);
     st->plate = st->renderer->clean_plate();
     if (scene.effects.lighting) {
       st->lights = std::make_unique<CeilingLights>(*scene.effects.lighting, centre);

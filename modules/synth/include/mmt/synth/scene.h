@@ -110,6 +110,9 @@ struct Scene {
   // distortion unless the scene names lens_distortion. rig.num_cameras, width, height and look_at
   // (where their axes meet) are set from them.
   std::vector<capture::Camera> rig_cameras;
+  // sensor: {model: area | point4, psf_sigma_px: 0.5, supersample: 4}: how every image's pixels
+  // integrate the light (studio.h).
+  Sensor sensor;
   Studio studio;
   std::vector<SubjectSpec> subjects;
   std::vector<SequenceSpec> sequences;  // "exercises" expanded into one per joint

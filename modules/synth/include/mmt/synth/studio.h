@@ -9,6 +9,7 @@
 
 #include "mmt/capture/camera.h"
 #include "mmt/raster/rasterizer.h"
+#include "mmt/synth/sensor.h"
 #include "mmt/synth/subject.h"
 
 namespace mmt::synth {
@@ -49,7 +50,7 @@ class SurfaceLight {
 // Renders views of a subject for one camera; keeps the camera's clean plate (the studio alone).
 class ViewRenderer {
  public:
-  ViewRenderer(const capture::Camera& camera, const Studio& studio);
+  ViewRenderer(const capture::Camera& camera, const Studio& studio, const Sensor& sensor = {});
 
   const capture::Camera& camera() const { return camera_; }
   // The studio alone, anti-aliased like the views: the clean plate (RGB8).
@@ -63,14 +64,23 @@ class ViewRenderer {
               const std::vector<uint8_t>* background, ViewImages* out);
 
   const raster::Rasterizer& rasterizer() const { return raster_; }
+  const Sensor& sensor() const { return sensor_; }
 
  private:
+  // The area sensor's colour: the subject drawn strip by strip on the sub-pixel grid, filtered,
+  // over `background`.
+  void AreaColor(const Subject& subject, const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3f>* normals,
+                 const SurfaceLight* light, const std::vector<uint8_t>& background, ViewImages* out);
+
   capture::Camera camera_;
+  Sensor sensor_;
   raster::Rasterizer raster_;
+  raster::Rasterizer fine_raster_;  // the area sensor's strip of sub-pixels
+  std::vector<float> fine_;         // its premultiplied RGBA
   std::vector<uint8_t> plate_;
 };
 
-// Renders the clean plate of a studio for a camera (anti-aliased, RGB8).
-std::vector<uint8_t> RenderStudio(const capture::Camera& camera, const Studio& studio);
+// Renders the clean plate of a studio for a camera through `sensor` (RGB8).
+std::vector<uint8_t> RenderStudio(const capture::Camera& camera, const Studio& studio, const Sensor& sensor = {});
 
 }  // namespace mmt::synth

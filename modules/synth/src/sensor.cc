@@ -1,0 +1,105 @@
+#include "mmt/synth/sensor.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mmt/core/error.h"
+#include "mmt/raster/rasterizer.h"
+
+namespace mmt::synth {
+
+void Sensor::Check() const {
+  if (!(psf_sigma_px >= 0 && psf_sigma_px <= 5)) throw Error("sensor: psf_sigma_px must be in [0, 5] pixels");
+  if (supersample < 1 || supersample > 32) throw Error("sensor: supersample must be 1 to 32");
+}
+
+const char* SensorModelName(Sensor::Model model) { return model == Sensor::Model::kArea ? "area" : "point4"; }
+
+Sensor::Model ParseSensorModel(const std::string& name) {
+  if (name == "area") return Sensor::Model::kArea;
+  if (name == "point4") return Sensor::Model::kPoint4;
+  throw Error("sensor: model '" + name + "' is not one of area, point4");
+}
+
+SensorFilter::SensorFilter(const capture::Camera& camera, const Sensor& sensor) : camera_(camera), F_(sensor.supersample) {
+  sensor.Check();
+  const double sigma = sensor.psf_sigma_px;
+  R_ = sigma > 0 ? static_cast<int>(std::ceil(3 * sigma)) : 0;
+  k_.resize(static_cast<size_t>(2 * R_ + 1) * F_);
+  double sum = 0;
+  for (size_t j = 0; j < k_.size(); ++j) {
+    const double u = (j + 0.5) / F_ - R_ - 0.5;
+    const double s2 = sigma * std::sqrt(2.0);
+    const double w = sigma > 0 ? 0.5 * (std::erf((u + 0.5) / s2) - std::erf((u - 0.5) / s2)) : (std::abs(u) < 0.5 ? 1.0 : 0.0);
+    k_[j] = static_cast<float>(w);
+    sum += w;
+  }
+  for (float& w : k_) w = static_cast<float>(w / sum);
+}
+
+Eigen::Vector2d SensorFilter::SubPixelCentre(int y0, int i, int j) const {
+  return Eigen::Vector2d((i + 0.5) / F_ - R_ - 0.5, y0 + (j + 0.5) / F_ - R_ - 0.5);
+}
+
+capture::Camera SensorFilter::StripCamera(int y0) const {
+  // Image point u is sub-pixel coordinate F (u + 0.5 + R) - 0.5 across, F (v - y0 + 0.5 + R) - 0.5 down.
+  capture::Camera c = camera_;
+  c.width = fine_width();
+  c.height = fine_height();
+  c.fx *= F_;
+  c.fy *= F_;
+  c.skew *= F_;
+  c.cx = F_ * (camera_.cx + 0.5 + R_) - 0.5;
+  c.cy = F_ * (camera_.cy + 0.5 + R_ - y0) - 0.5;
+  return c;
+}
+
+void SensorFilter::Apply(const std::vector<float>& fine, int rows, int x0, int x1, float* out) {
+  const int W = camera_.width, fw = fine_width(), taps = static_cast<int>(k_.size());
+  x0 = std::max(x0, 0);
+  x1 = std::min(x1, W);
+  if (x1 <= x0) return;
+  across_.resize(static_cast<size_t>(fine_height()) * W * 4);
+  for (int r = 0; r < fine_height(); ++r) {
+    const float* in = &fine[static_cast<size_t>(r) * fw * 4];
+    float* o = &across_[static_cast<size_t>(r) * W * 4];
+    for (int x = x0; x < x1; ++x) {
+      float acc[4] = {0, 0, 0, 0};
+      const float* p = in + static_cast<size_t>(x) * F_ * 4;
+      for (int j = 0; j < taps; ++j)
+        for (int c = 0; c < 4; ++c) acc[c] += k_[j] * p[4 * j + c];
+      for (int c = 0; c < 4; ++c) o[4 * x + c] = acc[c];
+    }
+  }
+  for (int y = 0; y < rows; ++y) {
+    float* o = out + (static_cast<size_t>(y) * W + x0) * 4;
+    std::fill(o, o + static_cast<size_t>(x1 - x0) * 4, 0.0f);
+    for (int j = 0; j < taps; ++j) {
+      const float* in = &across_[((static_cast<size_t>(y) * F_ + j) * W + x0) * 4];
+      for (int i = 0; i < (x1 - x0) * 4; ++i) o[i] += k_[j] * in[i];
+    }
+  }
+}
+
+std::vector<float> IntegrateImage(const capture::Camera& camera, const Sensor& sensor,
+                                  const std::function<Eigen::Vector4f(const Eigen::Vector2d&)>& radiance) {
+  SensorFilter filter(camera, sensor);
+  const int W = camera.width, H = camera.height, F = filter.supersample();
+  std::vector<float> image(static_cast<size_t>(W) * H * 4), fine(static_cast<size_t>(filter.fine_width()) * filter.fine_height() * 4);
+  const auto& offsets = raster::SampleOffsets();
+  for (int y0 = 0; y0 < H; y0 += SensorFilter::kStripRows) {
+    for (int j = 0; j < filter.fine_height(); ++j)
+      for (int i = 0; i < filter.fine_width(); ++i) {
+        const Eigen::Vector2d centre = filter.SubPixelCentre(y0, i, j);
+        Eigen::Vector4f sum = Eigen::Vector4f::Zero();
+        for (int s = 1; s <= raster::kColorSamples; ++s) sum += radiance(centre + offsets[s] / static_cast<double>(F));
+        float* f = &fine[(static_cast<size_t>(j) * filter.fine_width() + i) * 4];
+        for (int c = 0; c < 4; ++c) f[c] = sum[c] / raster::kColorSamples;
+      }
+    const int rows = std::min(SensorFilter::kStripRows, H - y0);
+    filter.Apply(fine, rows, &image[static_cast<size_t>(y0) * W * 4]);
+  }
+  return image;
+}
+
+}  // namespace mmt::synth

@@ -117,6 +117,19 @@ void BM_RenderView640x480(benchmark::State& state) {
 }
 BENCHMARK(BM_RenderView640x480)->Unit(benchmark::kMillisecond);
 
+// The same view through the area sensor (point spread 0.5 px) at supersample state.range(0).
+void BM_RenderViewArea640x480(benchmark::State& state) {
+  ViewFixture& f = Fixture();
+  synth::Sensor sensor;
+  sensor.model = synth::Sensor::Model::kArea;
+  sensor.supersample = static_cast<int>(state.range(0));
+  synth::ViewRenderer renderer(capture::GenerateRig()[0], synth::Studio{}, sensor);
+  synth::ViewImages img;
+  for (auto _ : state) renderer.Render(f.subject, f.vertices, nullptr, nullptr, nullptr, &img);
+  state.counters["samples_per_pixel"] = 4.0 * sensor.supersample * sensor.supersample;
+}
+BENCHMARK(BM_RenderViewArea640x480)->Arg(1)->Arg(2)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond);
+
 void BM_SkinSubject(benchmark::State& state) {
   ViewFixture& f = Fixture();
   body::Pose p = body::RestPose(f.subject.model);

@@ -310,10 +310,17 @@ TEST(SynthEffects, SyncJitterShiftsEachCamerasTime) {
 }
 
 TEST(SynthScene, TheShippedScenesParse) {
-  for (const char* name : {"paper", "quick", "paper_effects", "studio_effects", "segment", "pose2sim_rig"}) {
-    const Scene s = LoadScene(std::filesystem::path(::mmt::testing::SourceDir()) / "datasets_synthetic/scenes" / (std::string(name) + ".yaml"));
-    EXPECT_FALSE(s.sequences.empty()) << name;
+  int scenes = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(::mmt::testing::SourceDir()) / "datasets_synthetic/scenes")) {
+    if (e.path().extension() != ".yaml") continue;
+    const Scene s = LoadScene(e.path());
+    EXPECT_FALSE(s.sequences.empty()) << e.path();
+    ++scenes;
   }
+  EXPECT_GE(scenes, 12);
+  const Scene area = LoadScene(std::filesystem::path(::mmt::testing::SourceDir()) / "datasets_synthetic/scenes/paper_area.yaml");
+  EXPECT_EQ(area.sensor.model, Sensor::Model::kArea);
+  EXPECT_EQ(area.sensor.supersample, 4);
   const Scene paper = LoadScene(std::filesystem::path(::mmt::testing::SourceDir()) / "datasets_synthetic/scenes/paper.yaml");
   EXPECT_EQ(paper.rig.num_cameras, 8);
   EXPECT_EQ(paper.rig.width, 640);

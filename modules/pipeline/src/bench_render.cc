@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <sstream>
@@ -127,34 +128,6 @@ VoxelModel MakeVoxelModel(const ibr::ArticulatedMesh& mesh, const ibr::Renderer&
   return vm;
 }
 
-// The camera's pixel integral, as against the true images' four anti-aliasing samples: the view
-// rendered at `factor` times the resolution (factor^2 x 4 samples a pixel) and box-averaged.
-Image8 PixelIntegral(const capture::Camera& camera, const synth::Studio& studio, const synth::Subject& subject,
-                     const std::vector<Eigen::Vector3f>& vertices, int factor) {
-  capture::Camera fine = camera;
-  fine.width *= factor;
-  fine.height *= factor;
-  fine.fx *= factor;
-  fine.fy *= factor;
-  fine.skew *= factor;
-  fine.cx = factor * (camera.cx + 0.5) - 0.5;  // pixel centres at integers in both
-  fine.cy = factor * (camera.cy + 0.5) - 0.5;
-  synth::ViewRenderer vr(fine, studio);
-  synth::ViewImages im;
-  vr.Render(subject, vertices, nullptr, nullptr, nullptr, &im);
-  Image8 out(camera.width, camera.height, 3);
-  const int n = factor * factor;
-  for (int y = 0; y < camera.height; ++y)
-    for (int x = 0; x < camera.width; ++x)
-      for (int k = 0; k < 3; ++k) {
-        int sum = 0;
-        for (int dy = 0; dy < factor; ++dy)
-          for (int dx = 0; dx < factor; ++dx) sum += im.color[(static_cast<size_t>(y * factor + dy) * fine.width + x * factor + dx) * 3 + k];
-        out.data[(static_cast<size_t>(y) * camera.width + x) * 3 + k] = static_cast<uint8_t>((sum + n / 2) / n);
-      }
-  return out;
-}
-
 struct Variant {
   std::string key;
   std::vector<double> psnr, ssim;
@@ -207,18 +180,30 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   }
   struct Shot {
     Image8 truth, mask, interior;  // interior: the mask eroded by 2 pixels (no anti-aliased edge)
-    Image8 integral;               // the same view's pixel integral (64 samples a pixel)
+    Image8 integral;               // the same view converged (ConvergedSensor)
     ibr::PartTransforms target;
     int view, frame;
   };
   std::vector<Shot> shots;
+  // Per view, the scene's camera (the true images) and the same camera converged: the area sensor
+  // at supersample 8 (256 samples a pixel, 55.8 dB from 16 on this scene, docs/synthetic_world.md)
+  // with the scene's point spread, none for the point-sample camera (its pixel's box integral).
+  synth::Sensor converged;
+  converged.model = synth::Sensor::Model::kArea;
+  converged.psf_sigma_px = scene.sensor.model == synth::Sensor::Model::kArea ? scene.sensor.psf_sigma_px : 0.0;
+  converged.supersample = 8;
+  std::vector<std::unique_ptr<synth::ViewRenderer>> truth_renderers, converged_renderers;
+  for (const auto& view : views) {
+    truth_renderers.push_back(std::make_unique<synth::ViewRenderer>(view, studio, scene.sensor));
+    converged_renderers.push_back(std::make_unique<synth::ViewRenderer>(view, studio, converged));
+  }
   for (int i = 0; i < o.frames; ++i) {
     std::vector<Eigen::Vector3f> v;
     synth::PoseSurface(world.subject(), poses[i], &v);
     for (size_t vi = 0; vi < views.size(); ++vi) {
-      synth::ViewRenderer vr(views[vi], studio, scene.sensor);  // the true image through the scene's camera
-      synth::ViewImages im;
-      vr.Render(world.subject(), v, nullptr, nullptr, nullptr, &im);
+      synth::ViewImages im, fine;
+      truth_renderers[vi]->Render(world.subject(), v, nullptr, nullptr, nullptr, &im);
+      converged_renderers[vi]->Render(world.subject(), v, nullptr, nullptr, nullptr, &fine);
       Shot s;
       s.truth = Image8(im.width, im.height, 3);
       s.truth.data = im.color;
@@ -228,7 +213,8 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
       const cv::Mat m(im.height, im.width, CV_8UC1, s.mask.data.data());
       cv::Mat e(im.height, im.width, CV_8UC1, s.interior.data.data());
       cv::erode(m, e, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
-      s.integral = PixelIntegral(views[vi], studio, world.subject(), v, 4);
+      s.integral = Image8(fine.width, fine.height, 3);
+      s.integral.data = fine.color;
       s.target = PartsFromPose(model, poses[i]);
       s.view = static_cast<int>(vi);
       s.frame = i;
@@ -336,8 +322,8 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   rep.SetMetric("psnr_db", mean(n5.psnr));
   rep.SetMetric("ssim", mean(n5.ssim));
   rep.SetMetric("psnr_db_interior", mean(interior));
-  // How far the true images' own sampling (4 samples a pixel) is from the camera's pixel integral:
-  // the PSNR a renderer that reproduced the integral exactly would score against them.
+  // How far the true images' own sampling is from the same camera converged: the PSNR a renderer
+  // that reproduced the converged image exactly would score against them.
   std::vector<double> sampling;
   for (const Shot& s : shots) sampling.push_back(ibr::MaskedPsnr(s.truth, s.integral, s.mask));
   rep.SetMetric("psnr_truth_sampling_db", mean(sampling));

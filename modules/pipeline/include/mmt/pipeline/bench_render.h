@@ -31,7 +31,10 @@ struct BenchRenderOptions {
 // baselines), psnr_db_estimated (the estimated model and its motion tracked by mmt track's default
 // strategy; psnr_db_estimated_true_motion with the true motion), hole_fraction (body pixels no source saw,
 // before filling), ms_per_frame and ms_step1..4 (medians), reference_ms_per_frame,
-// reference_speedup, reference_max_diff (grey levels between the two renderers' images).
+// reference_speedup, reference_max_diff (grey levels between the two renderers' images);
+// psnr_truth_sampling_db (the true images against the same views converged: the scene's camera at
+// 256 samples a pixel, the pixel's box alone for the point-sample camera) and psnr_db_vs_integral
+// (n = 5 against those).
 BenchReport BenchRender(const BenchRenderOptions& options);
 
 // SSIM (Wang et al. 2004: 11 x 11 Gaussian window, sigma 1.5) of two RGB images, averaged over

@@ -28,7 +28,6 @@ struct Sensor {
   int supersample = 4;
 
   void Check() const;  // throws Error naming the field out of range
-  bool operator==(const Sensor&) const = default;
 };
 const char* SensorModelName(Sensor::Model model);  // "area", "point4"
 // Throws Error naming the value and the choices.
@@ -50,7 +49,6 @@ class SensorFilter {
 
   int supersample() const { return F_; }
   int radius() const { return R_; }
-  const std::vector<float>& kernel() const { return k_; }
   int fine_width() const { return (camera_.width + 2 * R_) * F_; }
   int fine_height() const { return (kStripRows + 2 * R_) * F_; }
   // The image point of sub-pixel (i, j)'s centre in the strip starting at image row y0.

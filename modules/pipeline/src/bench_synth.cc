@@ -1,27 +1,25 @@
 #include "mmt/pipeline/bench_synth.h"
 
 #include <algorithm>
-#include <cmath>
 #include <memory>
 #include <unistd.h>
 
 #include "mmt/core/error.h"
 #include "mmt/core/stats.h"
 #include "mmt/core/timer.h"
+#include "mmt/ibr/render.h"
 #include "mmt/synth/synthesize.h"
 
 namespace mmt::pipeline {
 namespace {
 
-double BodyPsnr(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, const std::vector<uint8_t>& mask) {
-  double se = 0;
-  int64_t n = 0;
-  for (size_t p = 0; p < mask.size(); ++p) {
-    if (!mask[p]) continue;
-    for (int c = 0; c < 3; ++c) se += std::pow(static_cast<double>(a[3 * p + c]) - b[3 * p + c], 2);
-    n += 3;
-  }
-  return n ? 10 * std::log10(255.0 * 255.0 / std::max(se / n, 1e-10)) : 0.0;
+// PSNR inside the body (ibr::MaskedPsnr) of two views' colour.
+double BodyPsnr(const synth::ViewImages& a, const synth::ViewImages& truth) {
+  Image8 x(a.width, a.height, 3), y(truth.width, truth.height, 3), mask(truth.width, truth.height, 1);
+  x.data = a.color;
+  y.data = truth.color;
+  mask.data = truth.mask;
+  return ibr::MaskedPsnr(x, y, mask);
 }
 
 // The sensor's convergence and cost: frame 0 of the sequence from `cameras` of the rig (spread
@@ -62,7 +60,7 @@ void SensorSweep(const synth::SubjectWorld& world, const synth::Scene& scene, co
     for (size_t s = 0; s < settings.size(); ++s) {
       double t;
       const synth::ViewImages im = render(k, settings[s].second, &t);
-      psnr[s].push_back(BodyPsnr(im.color, truth.color, truth.mask));
+      psnr[s].push_back(BodyPsnr(im, truth));
       ms[s].push_back(t);
     }
   }

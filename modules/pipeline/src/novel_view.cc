@@ -8,6 +8,7 @@
 
 #include "mmt/core/error.h"
 #include "mmt/core/progress.h"
+#include "mmt/core/stats.h"
 #include "mmt/core/timer.h"
 #include "mmt/pipeline/bench_render.h"
 #include "mmt/pipeline/render_job.h"
@@ -16,13 +17,6 @@
 
 namespace mmt::pipeline {
 namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 // The static mesh as the renderer takes a subject: every vertex rigid with part 0, which stays
 // where it is (identity transforms in the one source frame and the target).
@@ -203,8 +197,6 @@ void SetScore(const NovelScore& s, const std::string& suffix, BenchReport* r) {
   r->SetMetric("psnr_covered_db" + suffix, s.psnr_covered_db);
 }
 
-void WriteRgbPng(const std::filesystem::path& path, const Image8& im) { capture::WritePng(path, im.width, im.height, 3, im.data.data()); }
-
 }  // namespace
 
 NovelRenderResult RunNovelRender(const NovelRenderOptions& o) {
@@ -250,8 +242,8 @@ NovelRenderResult RunNovelRender(const NovelRenderOptions& o) {
   fs::create_directories(o.out);
   const fs::path render_png = o.out / "render.png", textured_png = o.out / "textured.png", compare_png = o.out / "compare.png",
                  mesh_ply = o.out / "mesh.ply", json = o.out / "novel.json";
-  WriteRgbPng(render_png, res.view.blended.color);
-  WriteRgbPng(textured_png, res.view.textured.color);
+  capture::WriteImagePng(res.view.blended.color, render_png);
+  capture::WriteImagePng(res.view.textured.color, textured_png);
   const bool real = left_out >= 0;
   char label[200];
   if (res.scored) {
@@ -259,7 +251,7 @@ NovelRenderResult RunNovelRender(const NovelRenderOptions& o) {
   } else {
     std::snprintf(label, sizeof label, "%s: %spaper | textured", res.camera.c_str(), real ? "real | " : "");
   }
-  WriteRgbPng(compare_png, NovelTile(res.view, real ? &frame.color[left_out] : nullptr, real ? &frame.mask[left_out] : nullptr, label, 360));
+  capture::WriteImagePng(NovelTile(res.view, real ? &frame.color[left_out] : nullptr, real ? &frame.mask[left_out] : nullptr, label, 360), compare_png);
   raster::MeshAttributes attr;
   attr.normals = raster::VertexNormals(res.view.mesh);
   raster::WritePly(mesh_ply, res.view.mesh, attr);

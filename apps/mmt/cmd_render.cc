@@ -18,7 +18,7 @@ struct RenderArgs {
   pipeline::RenderJobOptions options;
   pipeline::NovelRenderOptions novel;
   std::string source, weighting = "paper", voxel;
-  bool no_fill = false, no_shadows = false, no_video = false;
+  bool no_fill = false, no_shadows = false, no_video = false, hard_silhouette = false, edge_sources = false;
 };
 
 // mmt render --capture: the shared options into the novel view's, then pipeline::RunNovelRender.
@@ -30,6 +30,8 @@ void RunNovel(RenderArgs& a, bool camera_given) {
   o.view.render = a.options.render;
   o.view.render.weighting = ibr::ParseWeighting(a.weighting);
   o.view.render.fill_holes = !a.no_fill;
+  o.view.render.antialias_edges = !a.hard_silhouette;
+  o.view.render.avoid_source_edges = !a.edge_sources;
   if (!a.voxel.empty()) o.view.voxel_m = ParseLength(a.voxel);
   const pipeline::NovelRenderResult r = pipeline::RunNovelRender(o);
   for (const auto& n : r.view.notes) std::printf("note: %s\n", n.c_str());
@@ -65,6 +67,14 @@ void AddRenderCommand(CLI::App& app) {
   c->add_option("--weighting", a->weighting, "paper (1 / (1 - cos theta), n largest) or ulr (unstructured lumigraph)")->capture_default_str();
   c->add_option("--frames", a->options.max_frames, "render at most this many frames of the motion (0: all)")->check(Bounded(0, 1000000))->capture_default_str();
   c->add_flag("--supersample", a->options.render.supersample, "four samples a pixel, averaged, each from its pixel centre's sources (about twice the frame's time)");
+  c->add_option("--psf-sigma-px", a->options.render.psf_sigma_px,
+                "the virtual camera's point spread (Gaussian sigma, pixels) its silhouette is drawn through, as the synthetic area sensor's; 0: "
+                "the pixel's box alone")
+      ->check(Bounded(0, 4))
+      ->capture_default_str();
+  c->add_flag("--hard-silhouette", a->hard_silhouette, "every pixel wholly body or background (the paper's), not blended at the silhouette");
+  c->add_flag("--edge-sources", a->edge_sources,
+              "take sources that see a point at their own silhouette's edge like any other (the paper's), not after those that see it clear");
   c->add_flag("--no-fill", a->no_fill, "leave holes unfilled");
   c->add_flag("--no-shadows", a->no_shadows, "no planar shadow on the floor");
   c->add_flag("--no-video", a->no_video, "PNG frames only");
@@ -107,6 +117,8 @@ void AddRenderCommand(CLI::App& app) {
     a->options.render.weighting = ibr::ParseWeighting(a->weighting);
     a->options.render.fill_holes = !a->no_fill;
     a->options.render.shadows = !a->no_shadows;
+    a->options.render.antialias_edges = !a->hard_silhouette;
+    a->options.render.avoid_source_edges = !a->edge_sources;
     a->options.video = !a->no_video;
     const pipeline::RenderJobResult r = pipeline::RunRenderJob(a->options);
     std::printf("render: %d frames, holes %.4f of the body pixels, %.1f ms a frame (median; step 1 %.1f, 2 %.1f, 3 %.1f, 4 %.1f), "

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 
 #include "../support/error_line.h"
@@ -88,8 +89,10 @@ TEST(Novel, RenderLeaveOutAndBenchNovelAgree) {
 
 // --camera FILE with every camera a source: the file's first camera is cam00, whose own image the
 // render then reproduces where the hull covers its silhouette (each pixel's most frontal source is
-// itself). Measured: every pixel inside the silhouette equal to the image's (the four cameras'
-// hull is fat enough to cover it whole).
+// itself), away from the silhouette's edge: there the sensor's blend of body and background is
+// made again and sources clear of their own edge are taken (ibr::RenderOptions), so the pixels
+// three or more inside it are compared exactly (the four cameras' hull is fat enough to cover
+// the silhouette whole), the whole silhouette within 30 dB.
 TEST(Novel, RenderFromACameraFileReproducesThatCamerasImage) {
   const fs::path cap = testing::SmallCapture();
   testing::TempDir tmp;
@@ -99,7 +102,11 @@ TEST(Novel, RenderFromACameraFileReproducesThatCamerasImage) {
   const cv::Mat real = cv::imread((cap / "sequences/turntable/cam00/color/000000.png").string());
   const cv::Mat mask = cv::imread((cap / "sequences/turntable/cam00/mask/000000.png").string(), cv::IMREAD_GRAYSCALE);
   ASSERT_FALSE(render.empty() || real.empty() || mask.empty());
-  EXPECT_GT(Psnr(render, real, mask), 60.0);
+  cv::Mat inner;
+  cv::erode(mask, inner, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(7, 7)));
+  ASSERT_GT(cv::countNonZero(inner), 80);  // 111 pixels of the small capture's silhouette
+  EXPECT_GT(Psnr(render, real, inner), 60.0);
+  EXPECT_GT(Psnr(render, real, mask), 30.0);
   const nlohmann::json view = ReadJson(tmp / "novel.json");
   EXPECT_EQ(view["config"]["sources"], 4);
   EXPECT_FALSE(view["metrics"].contains("psnr_db"));  // nothing to compare with

@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "../support/box_mesh.h"
 #include "mmt/capture/camera.h"
@@ -66,9 +68,39 @@ void TrueImage(const World& w, const capture::Camera& cam, const ibr::PartTransf
   }
 }
 
+// The image a camera integrating over each pixel's area would take (a box sensor, no lens blur):
+// TrueImage on F x F sub-pixels over the renderer's default background, averaged; the mask is
+// the pixel centres' (TrueImage's).
+void AreaImage(const World& w, const capture::Camera& cam, const ibr::PartTransforms& pose, int F, Image8* color, Image8* mask) {
+  capture::Camera fine = cam;
+  fine.width *= F;
+  fine.height *= F;
+  fine.fx *= F;
+  fine.fy *= F;
+  fine.cx = (cam.cx + 0.5) * F - 0.5;
+  fine.cy = (cam.cy + 0.5) * F - 0.5;
+  Image8 fc, fm, unused;
+  TrueImage(w, fine, pose, &fc, &fm);
+  TrueImage(w, cam, pose, &unused, mask);
+  const Eigen::Vector3d bg = 255.0 * ibr::RenderOptions{}.background;
+  *color = Image8(cam.width, cam.height, 3);
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        double sum = 0;
+        for (int v = 0; v < F; ++v)
+          for (int u = 0; u < F; ++u) {
+            const int q = (y * F + v) * fine.width + x * F + u;
+            sum += fm.data[q] ? fc.data[3 * q + c] : bg[c];
+          }
+        color->data[3 * (y * cam.width + x) + c] = static_cast<uint8_t>(std::lround(sum / (F * F)));
+      }
+}
+
 // Torso 30 x 20 x 60 cm and an arm 8 x 8 x 40 cm beside it, 160 x 120 cameras on a 2.5 m ring,
 // `frames` turntable frames over a full turn. `cameras_from`: the azimuths the ring covers.
-World MakeWorld(int frames, int cameras, const Eigen::Vector3d& offset = Eigen::Vector3d::Zero(), double ring_deg = 360.0) {
+// `area` > 0: the sources are AreaImage's at that many sub-pixels a side, else point samples.
+World MakeWorld(int frames, int cameras, const Eigen::Vector3d& offset = Eigen::Vector3d::Zero(), double ring_deg = 360.0, int area = 0) {
   World w;
   w.offset = offset;
   std::vector<uint8_t> vpart;
@@ -96,7 +128,11 @@ World MakeWorld(int frames, int cameras, const Eigen::Vector3d& offset = Eigen::
     std::vector<Image8> views;
     for (int k = 0; k < cameras; ++k) {
       Image8 color, mask;
-      TrueImage(w, w.sources.rig.cameras[k], w.sources.frames[j], &color, &mask);
+      if (area > 0) {
+        AreaImage(w, w.sources.rig.cameras[k], w.sources.frames[j], area, &color, &mask);
+      } else {
+        TrueImage(w, w.sources.rig.cameras[k], w.sources.frames[j], &color, &mask);
+      }
       views.push_back(color);
     }
     w.sources.images.push_back(views);
@@ -169,6 +205,55 @@ TEST(Ibr, NovelViewMatchesTheTruth) {
   EXPECT_GT(psnr_super, psnr - 1.0);
 }
 
+// Sources and truth from a camera that integrates over each pixel's area (a box sensor, 4 x 4
+// sub-pixels): the silhouette's pixels hold the background's colour in part. The renderer's edge
+// options (the silhouette through the same box, psf_sigma_px 0; sources clear of their own edge)
+// bring the render closer to the truth than the paper's blend at the silhouette's band, change
+// nothing three pixels inside it, and leave the body as it was. Measured: 37.97 dB against 34.38
+// (band 34.96 against 31.34, inside 53.89 both).
+TEST(Ibr, EdgeOptionsFollowAnAreaSensor) {
+  const World w = MakeWorld(12, 8, Eigen::Vector3d::Zero(), 360.0, 4);
+  const capture::Camera cam = Novel(w, -70, 1.25);
+  const ibr::PartTransforms pose = Uniform(Turn(0.33, w.offset));
+  Image8 truth, mask;
+  AreaImage(w, cam, pose, 4, &truth, &mask);
+  // Inside: the mask eroded by 3 pixels (beyond the edge options' reach); the band: the rest of it.
+  Image8 inner = mask, band = mask;
+  for (int y = 0; y < mask.height; ++y)
+    for (int x = 0; x < mask.width; ++x) {
+      bool all = true;
+      for (int dy = -3; dy <= 3; ++dy)
+        for (int dx = -3; dx <= 3; ++dx) {
+          const int xx = std::clamp(x + dx, 0, mask.width - 1), yy = std::clamp(y + dy, 0, mask.height - 1);
+          all = all && mask.data[yy * mask.width + xx];
+        }
+      const int p = y * mask.width + x;
+      inner.data[p] = all ? 255 : 0;
+      band.data[p] = mask.data[p] && !all ? 255 : 0;
+    }
+  ibr::RenderOptions edges;
+  edges.shadows = false;
+  edges.psf_sigma_px = 0;
+  ibr::RenderOptions paper = edges;
+  paper.antialias_edges = false;
+  paper.avoid_source_edges = false;
+  const ibr::RenderedFrame a = ibr::Renderer(w.mesh, w.sources, edges).Render(cam, pose);
+  const ibr::RenderedFrame b = ibr::Renderer(w.mesh, w.sources, paper).Render(cam, pose);
+  const double all_a = ibr::MaskedPsnr(a.color, truth, mask), all_b = ibr::MaskedPsnr(b.color, truth, mask);
+  const double band_a = ibr::MaskedPsnr(a.color, truth, band), band_b = ibr::MaskedPsnr(b.color, truth, band);
+  const double in_a = ibr::MaskedPsnr(a.color, truth, inner), in_b = ibr::MaskedPsnr(b.color, truth, inner);
+  std::printf("edge options %.2f dB (band %.2f, inside %.2f), paper %.2f dB (band %.2f, inside %.2f)\n", all_a, band_a, in_a, all_b, band_b, in_b);
+  EXPECT_GT(all_a, all_b + 1.0);
+  EXPECT_GT(band_a, band_b + 2.0);
+  EXPECT_NEAR(in_a, in_b, 0.1);
+  EXPECT_EQ(a.body.data, b.body.data);
+  // The fast renderer and the reference agree with the options on too.
+  const ibr::RenderedFrame ref = ibr::Renderer(w.mesh, w.sources, edges).RenderReference(cam, pose);
+  int worst = 0;
+  for (size_t i = 0; i < a.color.data.size(); ++i) worst = std::max(worst, std::abs(a.color.data[i] - ref.color.data[i]));
+  EXPECT_LE(worst, 1);
+}
+
 // The fast renderer and the straightforward reference give the same image: every pixel within one
 // grey level, the same holes and, but for ties, the same provenance - for the paper's weights and
 // for ULR's.
@@ -198,14 +283,16 @@ TEST(Ibr, FastRendererMatchesTheReference) {
 }
 
 // The virtual camera exactly at source camera 0 with the subject in the reference pose: cos theta
-// is 1 for that source, its weight stays finite, and the render reproduces that source image
-// (PSNR > 40 dB inside the mask).
+// is 1 for that source, its weight stays finite, and the paper's blend (neither of the edge options
+// beyond it) reproduces that source image (PSNR > 40 dB inside the mask).
 TEST(Ibr, VirtualCameraAtASourceCamera) {
   const World w = MakeWorld(4, 8);
   EXPECT_TRUE(std::isfinite(ibr::PaperWeight(1.0)));
   EXPECT_GT(ibr::PaperWeight(1.0), 1e8);
   ibr::RenderOptions o;
   o.shadows = false;
+  o.antialias_edges = false;
+  o.avoid_source_edges = false;
   const ibr::Renderer r(w.mesh, w.sources, o);
   const capture::Camera& cam = w.sources.rig.cameras[0];
   const ibr::RenderedFrame f = r.Render(cam, w.sources.frames[0]);
@@ -262,6 +349,7 @@ TEST(Ibr, HolesAreFilledFromTheirOwnPart) {
   }
   ibr::RenderOptions o;
   o.shadows = false;
+  o.antialias_edges = false;  // the silhouette's pixels blend with the background otherwise
   const ibr::Renderer r(w.mesh, w.sources, o);
   const capture::Camera cam = Novel(w, 40, 1.3);  // the back (unseen) beside the +x sides (seen)
   const ibr::RenderedFrame f = r.Render(cam, w.sources.frames[0]);

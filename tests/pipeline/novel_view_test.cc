@@ -118,14 +118,24 @@ TEST(NovelView, LeftOutCameraMatchesItsImage) {
 // 1 / (1 - cos 0)), sampled at its own pixel centres, so the colours are exact where the hull's
 // mesh covers the silhouette (measured 148 dB: rounding only); the mesh, blurred and remeshed,
 // misses a few boundary pixels (coverage 0.9979), which bring the whole to 41.4 dB.
+// That holds for the paper's blend as published; the renderer's two edge options beyond it (the
+// silhouette through the sensor, sources clear of their own silhouette's edge) change the edge's
+// pixels only: the same view with them is 34.5 dB where covered (measured; bound 33).
 TEST(NovelView, ASourceCameraReproducesItsOwnImage) {
   const World w = MakeWorld();
   const int k = 3;
-  const pipeline::NovelView v = pipeline::RenderNovelView(w.rig, w.frame, AllBut(-1, 16), w.rig.cameras[k], w.volume, Options());
+  pipeline::NovelViewOptions paper = Options();
+  paper.render.antialias_edges = false;
+  paper.render.avoid_source_edges = false;
+  const pipeline::NovelView v = pipeline::RenderNovelView(w.rig, w.frame, AllBut(-1, 16), w.rig.cameras[k], w.volume, paper);
   const pipeline::NovelScore s = pipeline::ScoreNovelView(v, w.frame.color[k], w.frame.mask[k]);
   EXPECT_GT(s.psnr_covered_db, 60.0);
   EXPECT_GT(s.psnr_db, 38.0);
   EXPECT_GT(s.coverage, 0.995);
+  const pipeline::NovelView d = pipeline::RenderNovelView(w.rig, w.frame, AllBut(-1, 16), w.rig.cameras[k], w.volume, Options());
+  const pipeline::NovelScore sd = pipeline::ScoreNovelView(d, w.frame.color[k], w.frame.mask[k]);
+  EXPECT_GT(sd.psnr_covered_db, 33.0);
+  EXPECT_NEAR(sd.coverage, s.coverage, 1e-12);
 }
 
 // Hard cases: too few sources and indices outside the rig are refused by name; a target whose

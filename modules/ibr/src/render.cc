@@ -7,6 +7,10 @@
 #include <limits>
 #include <mutex>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "mmt/core/error.h"
 #include "mmt/core/text.h"
 #include "mmt/core/parallel.h"
@@ -92,11 +96,32 @@ namespace {
 // Lanczos-3 colour (6 x 6 taps) at pixel coordinates (centres at integers), edges clamped: its
 // response stays flatter than Catmull-Rom's up to the sources' Nyquist frequency, where the
 // subjects' stripes sit (bench render: +0.33 dB for n = 5; docs/rendering.md).
+// LanczosWeights at fractions i / kLanczosSteps, interpolated linearly between them (within 2e-6 of
+// the kernel, far below a grey level): three sines per axis per sample were a third of step 3.
+constexpr int kLanczosSteps = 256;
+const std::array<std::array<double, 6>, kLanczosSteps + 1>& LanczosTable() {
+  static const auto table = [] {
+    std::array<std::array<double, 6>, kLanczosSteps + 1> t{};
+    for (int i = 0; i < kLanczosSteps; ++i) LanczosWeights(static_cast<double>(i) / kLanczosSteps, t[i].data());
+    t[kLanczosSteps] = {0, 0, 0, 1, 0, 0};  // f = 1: the next pixel alone
+    return t;
+  }();
+  return table;
+}
+
+void TableLanczosWeights(double f, double* k) {
+  const auto& t = LanczosTable();
+  const double u = std::clamp(f, 0.0, 1.0) * kLanczosSteps;
+  const int i = std::min(static_cast<int>(u), kLanczosSteps - 1);
+  const double b = u - i, a = 1 - b;
+  for (int m = 0; m < 6; ++m) k[m] = a * t[i][m] + b * t[i + 1][m];
+}
+
 Eigen::Vector3f SampleLanczos(const Image8& im, const Eigen::Vector2d& p) {
   const int x1 = static_cast<int>(std::floor(p.x())), y1 = static_cast<int>(std::floor(p.y()));
   double kx[6], ky[6];
-  LanczosWeights(p.x() - x1, kx);
-  LanczosWeights(p.y() - y1, ky);
+  TableLanczosWeights(p.x() - x1, kx);
+  TableLanczosWeights(p.y() - y1, ky);
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (int j = 0; j < 6; ++j) {
     const int y = std::clamp(y1 - 2 + j, 0, im.height - 1);
@@ -136,43 +161,113 @@ Eigen::Vector3f SampleOnSurface(const Image8& image, const Eigen::Vector2d& px, 
   return Eigen::Vector3f(image.at(x, y, 0), image.at(x, y, 1), image.at(x, y, 2));
 }
 
+// How a source view shows a surface point.
+enum class Seen {
+  kNo,     // outside the image, hidden, or off the silhouette
+  kEdge,   // visible, within two pixels of the surface's edge in the view (its colour may hold the background's)
+  kClean,  // visible, its every Lanczos tap on the same surface
+};
+
 // Step 3 for one source: the colour where `point` projects, when that view's depth map shows the
 // point itself there (within `tol` either way: a point in front of the map would be off the
-// silhouette, one behind it hidden), sampled by SampleOnSurface (its taps: the same surface within
-// 3 tol, allowing for its slope).
-bool VisibleColor(const capture::Camera& cam, const std::vector<float>& depth, const Image8& image, const Eigen::Vector3d& point, double tol,
-                  Eigen::Vector3f* color) {
+// silhouette, one behind it hidden). kClean when every Lanczos tap shows the same surface (within
+// 3 tol, allowing for its slope): the depth map's sign (MarkInside) says whether they all lie on
+// the silhouette, then their depths are checked. Otherwise kEdge, sampled by SampleOnSurface, unless
+// `clean_only` asks for clean points alone (then an edge point's colour is not taken).
+Seen VisibleColor(const capture::Camera& cam, const std::vector<float>& depth, const Image8& image, const Eigen::Vector3d& point, double tol,
+                  Eigen::Vector3f* color, bool clean_only = false) {
   Eigen::Vector2d px;
   double d;
-  if (!cam.Project(point, &px, &d) || !cam.InImage(px)) return false;
+  if (!cam.Project(point, &px, &d) || !cam.InImage(px)) return Seen::kNo;
   const int w = cam.width, h = cam.height;
   auto on_surface = [&](int x, int y, double t) {
-    const float z = depth[static_cast<size_t>(std::clamp(y, 0, h - 1)) * w + std::clamp(x, 0, w - 1)];
+    const float z = std::abs(depth[static_cast<size_t>(std::clamp(y, 0, h - 1)) * w + std::clamp(x, 0, w - 1)]);
     return std::isfinite(z) && std::abs(d - z) <= t;
   };
-  if (!on_surface(static_cast<int>(std::lround(px.x())), static_cast<int>(std::lround(px.y())), tol)) return false;
-  *color = SampleOnSurface(image, px, [&](int x, int y) { return on_surface(x, y, 3 * tol); });
-  return true;
+  if (!on_surface(static_cast<int>(std::lround(px.x())), static_cast<int>(std::lround(px.y())), tol)) return Seen::kNo;
+  const int x0 = static_cast<int>(std::lround(px.x())), y0 = static_cast<int>(std::lround(px.y()));
+  if (x0 >= 0 && y0 >= 0 && x0 < w && y0 < h && depth[static_cast<size_t>(y0) * w + x0] < 0) {  // MarkInside: every tap on the silhouette
+    bool same = true;
+    for (int y = y0 - 1; y <= y0 + 1 && same; ++y) {
+      const float* row = &depth[static_cast<size_t>(y) * w];
+      for (int x = x0 - 1; x <= x0 + 1; ++x) same &= std::abs(d - std::abs(row[x])) <= 3 * tol;
+    }
+    if (same) {
+      *color = SampleOnSurface(image, px, [&](int x, int y) { return on_surface(x, y, 3 * tol); });
+      return Seen::kClean;
+    }
+  }
+  if (!clean_only) *color = SampleOnSurface(image, px, [&](int x, int y) { return on_surface(x, y, 3 * tol); });
+  return Seen::kEdge;
+}
+
+// Negates the depth of every pixel (x0, y0) whose Lanczos-3 taps of every point in the pixel's
+// square [x0, x0 + 1)^2, pixels x0 - 2 .. x0 + 3 and y0 - 2 .. y0 + 3, all lie inside the image on
+// the silhouette: at least two pixels inside its edge, beyond the reach of the sensor's blur of
+// what lies behind. The sign rides in the depth map, so step 3 finds both in one memory access.
+// Computed separably, within the silhouette's bounding box only.
+void MarkInside(std::vector<float>* depth, int w, int h) {
+  const std::vector<float>& z = *depth;
+  std::vector<uint8_t> inside(z.size(), 0);
+  int x_lo = w, x_hi = -1, y_lo = h, y_hi = -1;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      if (std::isfinite(z[static_cast<size_t>(y) * w + x])) {
+        x_lo = std::min(x_lo, x), x_hi = std::max(x_hi, x);
+        y_lo = std::min(y_lo, y), y_hi = std::max(y_hi, y);
+      }
+  // Along rows: the window x0 - 2 .. x0 + 3 all finite; then the same down the columns.
+  std::vector<uint8_t> rows(z.size(), 0);
+  for (int y = y_lo; y <= y_hi; ++y)
+    for (int x = std::max(x_lo, 1); x <= std::min(x_hi, w - 2); ++x) {
+      bool all = true;
+      for (int dx = -1; dx <= 1 && all; ++dx) all = std::isfinite(z[static_cast<size_t>(y) * w + x + dx]);
+      rows[static_cast<size_t>(y) * w + x] = all;
+    }
+  for (int y = std::max(y_lo, 1); y <= std::min(y_hi, h - 2); ++y)
+    for (int x = x_lo; x <= x_hi; ++x) {
+      bool all = true;
+      for (int dy = -1; dy <= 1 && all; ++dy) all = rows[static_cast<size_t>(y + dy) * w + x];
+      inside[static_cast<size_t>(y) * w + x] = all;
+    }
+  for (size_t p = 0; p < inside.size(); ++p)
+    if (inside[p]) (*depth)[p] = -(*depth)[p];
 }
 
 // Per pixel of the item buffer: the face its centre sees and the point's barycentrics; with
 // `samples` > 1 also those of the rasteriser's anti-aliasing samples 1..4 ([p * 4 + s - 1]).
+// Bit s set: the rasteriser's sample s of the pixel (0 the centre, 1-4 the colour samples) lies on
+// the mesh.
+std::vector<uint8_t> CoverageBits(const raster::Rasterizer& r, int pixels) {
+  std::vector<uint8_t> bits(pixels, 0);
+  for (int p = 0; p < pixels; ++p)
+    for (int s = 0; s < raster::kSamples; ++s) bits[p] |= static_cast<uint8_t>((r.Face(p, s) >= 0) << s);
+  return bits;
+}
+
 struct ItemBuffer {
   std::vector<int32_t> face;
   std::vector<Eigen::Vector3f> bary;
   std::vector<int32_t> sub_face;
   std::vector<Eigen::Vector3f> sub_bary;
+  std::vector<uint8_t> coverage;  // CoverageBits
 };
 
 ItemBuffer Step1(const capture::Camera& camera, const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& faces,
                  bool supersample = false) {
-  raster::Rasterizer r;
-  r.Reset(camera.width, camera.height);
+  // One rasteriser a thread, cleared where it was drawn: a fresh one memsets 12 MB a 640 x 480 frame.
+  thread_local raster::Rasterizer r;
+  if (r.width() != camera.width || r.height() != camera.height) {
+    r.Reset(camera.width, camera.height);
+  } else {
+    r.Clear();
+  }
   r.Draw(camera, vertices, faces, /*cull_back_faces=*/true);
   ItemBuffer ib;
   const int n = camera.width * camera.height;
   ib.face.resize(n);
   ib.bary.resize(n);
+  ib.coverage = CoverageBits(r, n);
   if (supersample) {
     ib.sub_face.assign(static_cast<size_t>(n) * raster::kColorSamples, -1);
     ib.sub_bary.resize(static_cast<size_t>(n) * raster::kColorSamples);
@@ -199,7 +294,57 @@ ItemBuffer Step1(const capture::Camera& camera, const std::vector<Eigen::Vector3
 struct ReferenceCameras {
   std::array<std::vector<Eigen::Vector3d>, body::kNumParts> source;  // [Z][j * K + k]
   std::array<Eigen::Vector3d, body::kNumParts> virtual_camera;
+  // The same source centres in float, x, y, z apart ([Z][3 * padded + ...]), padded to a multiple
+  // of four with copies of the last, for AngleKeys.
+  std::array<std::vector<float>, body::kNumParts> soa;
+  int padded = 0;
 };
+
+// Key of a source that sees the back of the point's face (AngleKeys): after every other.
+constexpr float kBehind = 2.0f;
+
+// The order of the sources by their angle at P_1 from the virtual camera's direction `dv` (unit):
+// keys[s] = -cos theta in float, ascending = most frontal first; kBehind for a source on the back
+// side of the face (normal `nf` in the reference frame), which cannot see it (the depth maps cull
+// back faces). Float, four sources at a time, because every body pixel ranks every source; the same
+// arithmetic in the same order on every path, so the fast and the reference renderers rank alike.
+// (The weights take cos theta again in double for the sources chosen.)
+void AngleKeys(const ReferenceCameras& rc, int z, const Eigen::Vector3d& p1, const Eigen::Vector3d& dv, const Eigen::Vector3f& nf, float* keys) {
+  const int P = rc.padded;
+  const float* sx = rc.soa[z].data();
+  const float* sy = sx + P;
+  const float* sz = sy + P;
+  const float px = static_cast<float>(p1.x()), py = static_cast<float>(p1.y()), pz = static_cast<float>(p1.z());
+  const float vx = static_cast<float>(dv.x()), vy = static_cast<float>(dv.y()), vz = static_cast<float>(dv.z());
+#if defined(__SSE2__)
+  const __m128 Px = _mm_set1_ps(px), Py = _mm_set1_ps(py), Pz = _mm_set1_ps(pz);
+  const __m128 Vx = _mm_set1_ps(vx), Vy = _mm_set1_ps(vy), Vz = _mm_set1_ps(vz), zero = _mm_setzero_ps();
+  const __m128 Nx = _mm_set1_ps(nf.x()), Ny = _mm_set1_ps(nf.y()), Nz = _mm_set1_ps(nf.z()), behind = _mm_set1_ps(kBehind);
+  for (int s = 0; s < P; s += 4) {
+    const __m128 dx = _mm_sub_ps(_mm_loadu_ps(sx + s), Px), dy = _mm_sub_ps(_mm_loadu_ps(sy + s), Py), dz = _mm_sub_ps(_mm_loadu_ps(sz + s), Pz);
+    const __m128 dot = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, Vx), _mm_mul_ps(dy, Vy)), _mm_mul_ps(dz, Vz));
+    const __m128 n2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+    const __m128 facing = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, Nx), _mm_mul_ps(dy, Ny)), _mm_mul_ps(dz, Nz));
+    const __m128 key = _mm_sub_ps(zero, _mm_div_ps(dot, _mm_sqrt_ps(n2)));
+    const __m128 front = _mm_cmpgt_ps(facing, zero);
+    _mm_storeu_ps(keys + s, _mm_or_ps(_mm_and_ps(front, key), _mm_andnot_ps(front, behind)));
+  }
+#else
+  for (int s = 0; s < P; ++s) {
+    const float dx = sx[s] - px, dy = sy[s] - py, dz = sz[s] - pz;
+    const float dot = (dx * vx + dy * vy) + dz * vz;
+    const float n2 = (dx * dx + dy * dy) + dz * dz;
+    const float facing = (dx * nf.x() + dy * nf.y()) + dz * nf.z();
+    keys[s] = facing > 0.0f ? 0.0f - dot / std::sqrt(n2) : kBehind;
+  }
+#endif
+}
+
+// cos theta of source s at P_1 in double, for its weight.
+double SourceCos(const ReferenceCameras& rc, int z, int s, const Eigen::Vector3d& p1, const Eigen::Vector3d& dv) {
+  const Eigen::Vector3d ds = rc.source[z][s] - p1;
+  return ds.dot(dv) / ds.norm();
+}
 
 ReferenceCameras MoveCameras(const SourceSet& s, const PartTransforms& target, const Eigen::Vector3d& virtual_centre) {
   ReferenceCameras rc;
@@ -212,6 +357,13 @@ ReferenceCameras MoveCameras(const SourceSet& s, const PartTransforms& target, c
       const Rigid3d to_ref = ref * s.frames[j][z].Inverse();
       for (int k = 0; k < K; ++k) rc.source[z][j * K + k] = to_ref * s.rig.cameras[k].CenterInWorld();
     }
+  }
+  const int S = J * K;
+  rc.padded = (S + 3) / 4 * 4;
+  for (int z = 0; z < body::kNumParts; ++z) {
+    rc.soa[z].resize(3 * static_cast<size_t>(rc.padded));
+    for (int q = 0; q < rc.padded; ++q)
+      for (int c = 0; c < 3; ++c) rc.soa[z][c * rc.padded + q] = static_cast<float>(rc.source[z][std::min(q, S - 1)][c]);
   }
   return rc;
 }
@@ -301,8 +453,89 @@ Eigen::Vector3f BackgroundColor(const RenderOptions& o, int p) {
   return (255.0 * o.background).cast<float>();
 }
 
+// The silhouette through the target camera's sensor (synth::Sensor's area model): a pixel within
+// reach of the silhouette is alpha F + (1 - alpha) B, alpha the body's coverage under the pixel's
+// box convolved with the Gaussian point spread, taken on the five rasteriser samples of the pixels
+// around it; F the pixel's body colour (off the body: its body neighbours' mean), B its
+// background. Pixels wholly on or off the body are left as they are.
+void AntialiasEdges(int w, int h, const std::vector<uint8_t>& bits, const std::vector<uint8_t>& background, double sigma, RenderedFrame* f) {
+  const int R = 1 + static_cast<int>(std::ceil(2 * sigma));
+  const auto& off = raster::SampleOffsets();
+  auto g = [&](double u) {
+    if (sigma <= 0) return std::abs(u) < 0.5 ? 1.0 : 0.0;
+    const double s = std::sqrt(2.0) * sigma;
+    return 0.5 * (std::erf((u + 0.5) / s) - std::erf((u - 0.5) / s));
+  };
+  const int side = 2 * R + 1;
+  std::vector<float> weight(static_cast<size_t>(side) * side * raster::kSamples);
+  double total = 0;
+  for (int dy = -R; dy <= R; ++dy)
+    for (int dx = -R; dx <= R; ++dx)
+      for (int s = 0; s < raster::kSamples; ++s) {
+        const double v = g(dx + off[s].x()) * g(dy + off[s].y());
+        weight[((dy + R) * side + dx + R) * raster::kSamples + s] = static_cast<float>(v);
+        total += v;
+      }
+  for (float& v : weight) v = static_cast<float>(v / total);
+  constexpr uint8_t kAll = (1 << raster::kSamples) - 1;
+  // Pixels within R of a sample boundary: a pixel partly covered, or beside one in another state.
+  std::vector<uint8_t> edge(static_cast<size_t>(w) * h, 0), band(edge.size(), 0);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const int p = y * w + x;
+      const uint8_t b = bits[p];
+      edge[p] = (b != 0 && b != kAll) || (x + 1 < w && bits[p + 1] != b) || (y + 1 < h && bits[p + w] != b);
+    }
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      if (!edge[y * w + x]) continue;
+      for (int yy = std::max(0, y - R); yy <= std::min(h - 1, y + R + 1); ++yy)
+        for (int xx = std::max(0, x - R); xx <= std::min(w - 1, x + R + 1); ++xx) band[yy * w + xx] = 1;
+    }
+  const std::vector<uint8_t> color = f->color.data;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const int p = y * w + x;
+      if (!band[p]) continue;
+      double alpha = 0;
+      for (int dy = -R; dy <= R; ++dy) {
+        const int yy = std::clamp(y + dy, 0, h - 1);
+        for (int dx = -R; dx <= R; ++dx) {
+          const uint8_t b = bits[yy * w + std::clamp(x + dx, 0, w - 1)];
+          if (!b) continue;
+          const float* wt = &weight[((dy + R) * side + dx + R) * raster::kSamples];
+          for (int s = 0; s < raster::kSamples; ++s)
+            if (b & (1 << s)) alpha += wt[s];
+        }
+      }
+      alpha = std::clamp(alpha, 0.0, 1.0);
+      Eigen::Vector3d fg = Eigen::Vector3d::Zero();
+      if (f->body.data[p]) {
+        fg = Eigen::Vector3d(color[3 * p], color[3 * p + 1], color[3 * p + 2]);
+      } else {
+        int count = 0;
+        for (int r = 1; r <= R && count == 0; ++r)
+          for (int yy = std::max(0, y - r); yy <= std::min(h - 1, y + r); ++yy)
+            for (int xx = std::max(0, x - r); xx <= std::min(w - 1, x + r); ++xx) {
+              const int q = yy * w + xx;
+              if (!f->body.data[q]) continue;
+              fg += Eigen::Vector3d(color[3 * q], color[3 * q + 1], color[3 * q + 2]);
+              ++count;
+            }
+        if (count == 0) continue;
+        fg /= count;
+      }
+      for (int c = 0; c < 3; ++c) {
+        const double v = alpha * fg[c] + (1 - alpha) * background[3 * p + c];
+        f->color.data[3 * p + c] = static_cast<uint8_t>(std::lround(std::clamp(v, 0.0, 255.0)));
+      }
+    }
+}
+
+// The background (with the planar shadow, when asked) where the body is not, then the silhouette's
+// edges through the sensor when `coverage` (CoverageBits) is given and the options ask for it.
 void Background(const capture::Camera& camera, const std::vector<Eigen::Vector3i>& faces, const std::vector<Eigen::Vector3f>& target_vertices,
-                const RenderOptions& o, RenderedFrame* f, double* ms_shadow) {
+                const RenderOptions& o, const std::vector<uint8_t>* coverage, RenderedFrame* f, double* ms_shadow) {
   const int w = camera.width, h = camera.height;
   Timer t;
   std::vector<uint8_t> shadow(static_cast<size_t>(w) * h, 0);
@@ -322,13 +555,16 @@ void Background(const capture::Camera& camera, const std::vector<Eigen::Vector3i
   }
   *ms_shadow = t.ElapsedMs();
   const bool image = o.background_image && o.background_image->width == w && o.background_image->height == h && o.background_image->channels == 3;
+  std::vector<uint8_t> background(static_cast<size_t>(w) * h * 3);
   for (int p = 0; p < w * h; ++p) {
-    if (f->body.data[p]) continue;
     for (int c = 0; c < 3; ++c) {
       const double b = image ? o.background_image->data[3 * p + c] : 255.0 * o.background[c];
-      f->color.data[3 * p + c] = static_cast<uint8_t>(std::lround(std::clamp(b * (shadow[p] ? o.shadow_darkening : 1.0), 0.0, 255.0)));
+      background[3 * p + c] = static_cast<uint8_t>(std::lround(std::clamp(b * (shadow[p] ? o.shadow_darkening : 1.0), 0.0, 255.0)));
     }
+    if (!f->body.data[p]) std::copy_n(&background[3 * p], 3, &f->color.data[3 * p]);
   }
+  // (Supersampling blends the edge's pixels with the background already.)
+  if (coverage && o.antialias_edges && !o.supersample) AntialiasEdges(w, h, *coverage, background, o.psf_sigma_px, f);
 }
 
 RenderedFrame EmptyFrame(const capture::Camera& camera) {
@@ -385,7 +621,7 @@ PixelResult Average(Weighting weighting, int want, std::vector<double>* cosv, st
 
 // The frame's counts, then hole filling (when asked), the shadow and the background.
 void Finish(const capture::Camera& camera, const std::vector<Eigen::Vector3i>& faces, const std::vector<Eigen::Vector3f>& target_vertices,
-            const RenderOptions& o, bool fill, RenderedFrame* f, StepTimes* tm) {
+            const RenderOptions& o, bool fill, const std::vector<uint8_t>& coverage, RenderedFrame* f, StepTimes* tm) {
   for (size_t p = 0; p < f->body.data.size(); ++p) {
     f->body_pixels += f->body.data[p] != 0;
     f->hole_pixels += f->hole.data[p] != 0;
@@ -393,7 +629,7 @@ void Finish(const capture::Camera& camera, const std::vector<Eigen::Vector3i>& f
   Timer t;
   if (fill) FillHoles(f);
   tm->ms_holes = t.ElapsedMs();
-  Background(camera, faces, target_vertices, o, f, &tm->ms_shadow);
+  Background(camera, faces, target_vertices, o, &coverage, f, &tm->ms_shadow);
 }
 
 }  // namespace
@@ -449,6 +685,7 @@ Renderer::Depth Renderer::DepthMap(const capture::Camera& camera, const std::vec
   d.height = camera.height;
   d.z.resize(static_cast<size_t>(d.width) * d.height);
   for (int p = 0; p < d.width * d.height; ++p) d.z[p] = r.Depth(p, 0);
+  MarkInside(&d.z, d.width, d.height);
   return d;
 }
 
@@ -460,6 +697,7 @@ void RenderOptions::Check() const {
   range("depth_tolerance_m", depth_tolerance_m, 1e-6, 1);
   range("shadow_darkening", shadow_darkening, 0, 1);
   range("threads", threads, 0, 256);
+  range("psf_sigma_px", psf_sigma_px, 0, 4);
   for (int c = 0; c < 3; ++c) {
     range("background", background[c], 0, 1);
     range("light_direction", light_direction[c], -1e6, 1e6);
@@ -493,6 +731,11 @@ Renderer::Renderer(const ArticulatedMesh& mesh, const SourceSet& sources, const 
   }, options.threads);
   // The texture baseline's camera per face: the most frontal reference view that sees its centroid.
   const std::vector<Eigen::Vector3f>& v0 = source_vertices_[0];
+  face_normal_.resize(mesh.rest.faces.size());
+  for (size_t f = 0; f < mesh.rest.faces.size(); ++f) {
+    const Eigen::Vector3i& t = mesh.rest.faces[f];
+    face_normal_[f] = (v0[t[1]] - v0[t[0]]).cross(v0[t[2]] - v0[t[0]]);
+  }
   texture_camera_.assign(mesh.rest.faces.size(), -1);
   for (size_t f = 0; f < mesh.rest.faces.size(); ++f) {
     const Eigen::Vector3i& t = mesh.rest.faces[f];
@@ -503,7 +746,7 @@ Renderer::Renderer(const ArticulatedMesh& mesh, const SourceSet& sources, const 
       const Eigen::Vector3d to_cam = (sources.rig.cameras[k].CenterInWorld() - centroid).normalized();
       const double facing = normal.dot(to_cam);
       Eigen::Vector3f unused;
-      if (facing > best && VisibleColor(sources.rig.cameras[k], depth_[0][k].z, sources.images[0][k], centroid, options.depth_tolerance_m, &unused)) {
+      if (facing > best && VisibleColor(sources.rig.cameras[k], depth_[0][k].z, sources.images[0][k], centroid, options.depth_tolerance_m, &unused) != Seen::kNo) {
         best = facing;
         texture_camera_[f] = k;
       }
@@ -518,7 +761,7 @@ bool Renderer::ReferenceColor(const Eigen::Vector3d& point, const Eigen::Vector3
   for (int k = 0; k < sources_.num_cameras(); ++k) {
     const double facing = normal.dot((sources_.rig.cameras[k].CenterInWorld() - point).normalized());
     Eigen::Vector3f c;
-    if (facing > best && VisibleColor(sources_.rig.cameras[k], depth_[0][k].z, sources_.images[0][k], point, tol, &c)) {
+    if (facing > best && VisibleColor(sources_.rig.cameras[k], depth_[0][k].z, sources_.images[0][k], point, tol, &c) != Seen::kNo) {
       best = facing;
       *color = c;
       found = true;
@@ -551,7 +794,7 @@ RenderedFrame Renderer::RenderTextured(const capture::Camera& camera, const Part
     Store(r, p, mesh_.face_part[face], &f);
   }
   StepTimes unused;
-  Finish(camera, mesh_.rest.faces, tv, options_, /*fill=*/false, &f, &unused);
+  Finish(camera, mesh_.rest.faces, tv, options_, /*fill=*/false, ib.coverage, &f, &unused);
   return f;
 }
 
@@ -572,7 +815,8 @@ RenderedFrame RenderFlat(const capture::Camera& camera, const std::vector<Eigen:
     ++f.body_pixels;
   }
   double ms_shadow = 0;
-  Background(camera, faces, vertices, options, &f, &ms_shadow);
+  const std::vector<uint8_t> coverage = CoverageBits(r, w * h);
+  Background(camera, faces, vertices, options, &coverage, &f, &ms_shadow);
   return f;
 }
 
@@ -596,7 +840,8 @@ RenderedFrame Renderer::Render(const capture::Camera& camera, const PartTransfor
   double cpu2 = 0, cpu3 = 0, cpu4 = 0;
   ParallelFor(h, [&](int y) {
     double s2 = 0, s3 = 0, s4 = 0;
-    std::vector<std::pair<double, int>> order(S);
+    std::vector<std::pair<float, int>> order(S);
+    std::vector<float> keys((S + 3) / 4 * 4);
     std::vector<double> cosv, wv;
     std::vector<Eigen::Vector3f> colors;
     std::vector<int> used, chosen;
@@ -616,27 +861,44 @@ RenderedFrame Renderer::Render(const capture::Camera& camera, const PartTransfor
       const auto c1 = Clock::now();
       // Step 4, first half: every source's angle at P_1 (eq. 4), best first.
       const Eigen::Vector3d dv = (rc.virtual_camera[z] - p1).normalized();
-      for (int s = 0; s < S; ++s) {
-        const Eigen::Vector3d ds = rc.source[z][s] - p1;
-        order[s] = {-(ds.dot(dv) / ds.norm()), s};  // ascending = largest cos first
-      }
-      const int head = std::min(S, 4 * (n + 1));
-      std::partial_sort(order.begin(), order.begin() + head, order.end());
+      AngleKeys(rc, z, p1, dv, face_normal_[face], keys.data());
+      for (int s = 0; s < S; ++s) order[s] = {keys[s], s};  // ascending = largest cos first
+      // The order is made a chunk at a time, as far as step 3 reads it: order[0, sorted) ascending
+      // and no greater than any later entry. Keys tie-break on the source index, so the order is
+      // the reference renderer's.
+      const int chunk = 4 * (n + 1);
+      int sorted = 0;
+      auto sort_to = [&](int i) {
+        while (sorted <= i) {
+          const int end = std::min(S, sorted + chunk);
+          if (end < S) std::nth_element(order.begin() + sorted, order.begin() + end, order.end());
+          std::sort(order.begin() + sorted, order.begin() + end);
+          sorted = end;
+        }
+      };
       const auto c2 = Clock::now();
       // Step 3: visibility of the best sources until n (ULR: n + 1) are found.
       const int want = options_.weighting == Weighting::kUlr ? n + 1 : n;
-      cosv.clear();
-      colors.clear();
-      used.clear();
-      for (int i = 0; i < S && static_cast<int>(used.size()) < want; ++i) {
-        if (i == head) std::sort(order.begin() + head, order.end());
-        const int s = order[i].second, j = s / K, k = s % K;
-        Eigen::Vector3f c;
-        if (!VisibleColor(sources_.rig.cameras[k], depth_[j][k].z, sources_.images[j][k], pj[j], tol, &c)) continue;
-        cosv.push_back(-order[i].first);
-        colors.push_back(c);
-        used.push_back(s);
-      }
+      // With avoid_source_edges, the sources that see the point clear of their silhouette's edge
+      // first; those at an edge only when no source sees it clear.
+      auto pick = [&](bool clean_only) {
+        cosv.clear();
+        colors.clear();
+        used.clear();
+        for (int i = 0; i < S && static_cast<int>(used.size()) < want; ++i) {
+          sort_to(i);
+          if (order[i].first >= kBehind) break;  // the rest see the face's back
+          const int s = order[i].second, j = s / K, k = s % K;
+          Eigen::Vector3f c;
+          const Seen seen = VisibleColor(sources_.rig.cameras[k], depth_[j][k].z, sources_.images[j][k], pj[j], tol, &c, clean_only);
+          if (seen == Seen::kNo || (clean_only && seen != Seen::kClean)) continue;
+          cosv.push_back(SourceCos(rc, z, s, p1, dv));
+          colors.push_back(c);
+          used.push_back(s);
+        }
+      };
+      pick(options_.avoid_source_edges);
+      if (used.empty() && options_.avoid_source_edges) pick(false);
       const auto c3 = Clock::now();
       // Step 4, second half: the weighted average of the n best.
       const PixelResult r = Average(options_.weighting, want, &cosv, &colors, &used, &wv);
@@ -679,7 +941,7 @@ RenderedFrame Renderer::Render(const capture::Camera& camera, const PartTransfor
             const auto& V = source_vertices_[j];
             const Eigen::Vector3d point = (a[0] * V[tri[0]] + a[1] * V[tri[1]] + a[2] * V[tri[2]]).cast<double>();
             Eigen::Vector3f sc;
-            if (!VisibleColor(sources_.rig.cameras[kk], depth_[j][kk].z, sources_.images[j][kk], point, tol, &sc)) continue;
+            if (VisibleColor(sources_.rig.cameras[kk], depth_[j][kk].z, sources_.images[j][kk], point, tol, &sc) == Seen::kNo) continue;
             c += chosen_w[q] * sc.cast<double>();
             wsum += chosen_w[q];
           }
@@ -707,7 +969,7 @@ RenderedFrame Renderer::Render(const capture::Camera& camera, const PartTransfor
   tm.ms_step2 = cpu > 0 ? wall * cpu2 / cpu : 0;
   tm.ms_step3 = cpu > 0 ? wall * cpu3 / cpu : 0;
   tm.ms_step4 = cpu > 0 ? wall * cpu4 / cpu : 0;
-  Finish(camera, mesh_.rest.faces, tv, options_, options_.fill_holes, &f, &tm);
+  Finish(camera, mesh_.rest.faces, tv, options_, options_.fill_holes, ib.coverage, &f, &tm);
   tm.ms_total = total.ElapsedMs();
   return f;
 }
@@ -745,30 +1007,38 @@ RenderedFrame Renderer::RenderReference(const capture::Camera& camera, const Par
   struct Candidate {
     int source;
     Eigen::Vector3f color;
+    bool clean;  // Seen::kClean
   };
   std::vector<std::vector<Candidate>> visible(pixels.size());
   for (size_t i = 0; i < pixels.size(); ++i) {
     for (int s = 0; s < S; ++s) {
       const int j = s / K, k = s % K;
       Eigen::Vector3f c;
-      if (!VisibleColor(sources_.rig.cameras[k], depth[s].z, sources_.images[j][k], points[i * J + j], options_.depth_tolerance_m, &c)) continue;
-      visible[i].push_back({s, c});
+      const Seen seen = VisibleColor(sources_.rig.cameras[k], depth[s].z, sources_.images[j][k], points[i * J + j], options_.depth_tolerance_m, &c);
+      if (seen != Seen::kNo) visible[i].push_back({s, c, seen == Seen::kClean});
     }
   }
   tm.ms_step3 = t.ElapsedMs();
-  // Step 4: viewing angles in the reference frame (eq. 4), sorted, the n best averaged.
+  // Step 4: viewing angles in the reference frame (eq. 4), sorted, the n best averaged; sources on
+  // the back side of the face left out, and with avoid_source_edges those that see the point at their
+  // silhouette's edge too, unless no source sees it clear.
   t.Reset();
   const ReferenceCameras rc = MoveCameras(sources_, target, camera.CenterInWorld());
   const int want = options_.weighting == Weighting::kUlr ? options_.n + 1 : options_.n;
   std::vector<double> wv;
+  std::vector<float> keys(rc.padded);
   for (size_t i = 0; i < pixels.size(); ++i) {
     const int p = pixels[i], face = ib.face[p], z = mesh_.face_part[face];
     const Eigen::Vector3d& p1 = points[i * J];
     const Eigen::Vector3d dv = (rc.virtual_camera[z] - p1).normalized();
-    std::vector<std::pair<double, int>> ranked;  // (-cos, index into visible)
+    AngleKeys(rc, z, p1, dv, face_normal_[face], keys.data());
+    std::vector<std::pair<float, int>> ranked;  // (-cos, index into visible)
+    bool any_clean = false;
+    for (const Candidate& c : visible[i]) any_clean |= c.clean && keys[c.source] < kBehind;
     for (size_t c = 0; c < visible[i].size(); ++c) {
-      const Eigen::Vector3d ds = rc.source[z][visible[i][c].source] - p1;
-      ranked.emplace_back(-(ds.dot(dv) / ds.norm()), static_cast<int>(c));
+      const Candidate& cand = visible[i][c];
+      if (keys[cand.source] >= kBehind || (options_.avoid_source_edges && any_clean && !cand.clean)) continue;
+      ranked.emplace_back(keys[cand.source], static_cast<int>(c));
     }
     // Ties in the angle fall to the lower source index, as in the fast renderer's sort.
     std::sort(ranked.begin(), ranked.end(), [&](const auto& a, const auto& b) {
@@ -778,14 +1048,14 @@ RenderedFrame Renderer::RenderReference(const capture::Camera& camera, const Par
     std::vector<Eigen::Vector3f> colors;
     std::vector<int> used;
     for (int c = 0; c < std::min<int>(want, static_cast<int>(ranked.size())); ++c) {
-      cosv.push_back(-ranked[c].first);
+      cosv.push_back(SourceCos(rc, z, visible[i][ranked[c].second].source, p1, dv));
       colors.push_back(visible[i][ranked[c].second].color);
       used.push_back(visible[i][ranked[c].second].source);
     }
     Store(Average(options_.weighting, want, &cosv, &colors, &used, &wv), p, z, &f);
   }
   tm.ms_step4 = t.ElapsedMs();
-  Finish(camera, mesh_.rest.faces, tv, options_, options_.fill_holes, &f, &tm);
+  Finish(camera, mesh_.rest.faces, tv, options_, options_.fill_holes, ib.coverage, &f, &tm);
   tm.ms_total = total.ElapsedMs();
   return f;
 }

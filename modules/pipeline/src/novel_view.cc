@@ -186,6 +186,9 @@ void SetViewConfig(const NovelViewOptions& o, double voxel_m, BenchReport* r) {
   r->SetConfig("target_edge_voxels", o.target_edge_voxels);
   r->SetConfig("n", static_cast<int64_t>(o.render.n));
   r->SetConfig("weighting", std::string(ibr::WeightingName(o.render.weighting)));
+  r->SetConfig("antialias_edges", static_cast<int64_t>(o.render.antialias_edges));
+  r->SetConfig("psf_sigma_px", o.render.psf_sigma_px);
+  r->SetConfig("avoid_source_edges", static_cast<int64_t>(o.render.avoid_source_edges));
 }
 
 void SetScore(const NovelScore& s, const std::string& suffix, BenchReport* r) {

@@ -170,6 +170,9 @@ ResumeStamp RenderStamp(const RenderJobOptions& o, const fs::path& mesh_ply, con
   st.Add("shadow_darkening", r.shadow_darkening);
   st.Add("background_image", r.background_image ? "yes" : "no");
   st.Add("supersample", r.supersample ? "1" : "0");
+  st.Add("antialias_edges", r.antialias_edges ? "1" : "0");
+  st.Add("psf_sigma_px", r.psf_sigma_px);
+  st.Add("avoid_source_edges", r.avoid_source_edges ? "1" : "0");
   st.Add("video", o.video ? "1" : "0");
   return st;
 }

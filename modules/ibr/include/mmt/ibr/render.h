@@ -77,6 +77,17 @@ struct RenderOptions {
   // 2 and 3 at the sample's point; steps 2-4 of its own only when none of them sees it): about
   // twice the frame's time.
   bool supersample = false;
+  // The silhouette as the target camera's sensor sees it (synth::Sensor's area model): pixels at
+  // the body's edge blend body and background by the body's coverage under the pixel's box
+  // convolved with a Gaussian point spread of psf_sigma_px (0: the box alone), on the
+  // rasteriser's five samples of each pixel around. Off: every pixel wholly body or background.
+  // Not with supersample, whose samples blend the edge already.
+  bool antialias_edges = true;
+  // Step 3 takes the sources that see the point at least two pixels inside their own silhouette
+  // (where a real camera's pixels hold none of the background) before any at the edge: those only
+  // when no source sees it clear.
+  bool avoid_source_edges = true;
+  double psf_sigma_px = 0.5;
 
   // Throws mmt::Error naming the first setting out of its range (n at least 1, ...): called
   // before a job writes anything.
@@ -127,7 +138,9 @@ class Renderer {
 
  private:
   struct Depth {
-    std::vector<float> z;  // camera z at pixel centres, +inf where empty
+    // Camera z at pixel centres, +inf where empty; negated where Lanczos-3's taps at the pixel all
+    // lie on the silhouette (MarkInside, render.cc).
+    std::vector<float> z;
     int width = 0, height = 0;
   };
   const ArticulatedMesh& mesh_;
@@ -136,6 +149,7 @@ class Renderer {
   std::vector<std::vector<Eigen::Vector3f>> source_vertices_;  // [j]
   std::vector<std::vector<Depth>> depth_;                      // [j][k]
   std::vector<int> texture_camera_;                            // per face: the reference camera, -1 none
+  std::vector<Eigen::Vector3f> face_normal_;                   // per face in the reference frame, unnormalised
   double ms_setup_ = 0;
   static Depth DepthMap(const capture::Camera& camera, const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& faces);
 };

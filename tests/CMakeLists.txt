@@ -86,15 +86,18 @@ mmt_add_test(NAME cli XVFB
   DEPS mmt::motion mmt::hull mmt::model mmt::raster nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
 add_dependencies(test_cli mmt)
 
-# The long end-to-end runs (label e2e: scripts/test.sh runs them on the Release build).
+# The long end-to-end runs (label e2e: scripts/test.sh runs them on the Release build). The kill
+# tests are here too: under the sanitizers they took 167 and 111 s (30 and 21 s in Release), the
+# two longest of that run, which kept CI over its time.
 mmt_add_test(NAME e2e XVFB
-  SOURCES cli/end_to_end_test.cc cli/options_test.cc cli/calibrate_test.cc cli/novel_test.cc
-  DEPS mmt::motion mmt::hull mmt::model mmt::raster nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
+  SOURCES cli/end_to_end_test.cc cli/options_test.cc cli/calibrate_test.cc cli/novel_test.cc cli/robustness_test.cc
+  DEPS mmt::motion mmt::hull mmt::model mmt::raster mmt::capture mmt::core nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs
+       opencv_videoio)
 add_dependencies(test_e2e mmt)
 
-# Kill tests and bad input across the command line.
+# Bad input across the command line and what a new user ran into.
 mmt_add_test(NAME robustness
-  SOURCES cli/robustness_test.cc cli/bad_input_test.cc cli/new_user_test.cc
+  SOURCES cli/bad_input_test.cc cli/new_user_test.cc
   DEPS mmt::motion mmt::capture mmt::core nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_videoio)
 add_dependencies(test_robustness mmt)
 

@@ -412,5 +412,46 @@ TEST(Ibr, GrazingFaces) {
   EXPECT_GT(ibr::MaskedPsnr(f.color, truth, mask), 20.0);
 }
 
+// One source camera whose colour gain differs from the others' (the effects scene's
+// color_imbalance: gain 1.25 on camera 2, clamped at 255): the render stays finite with the same
+// body and holes, the pixels camera 2 feeds most are brighter, by less than the gain (it is one of
+// n = 5 in the blend), and the whole stays within 6 dB of the render from balanced sources.
+// Measured: 30.67 dB against 34.69: beside camera 2, the paper's 1 / (1 - cos theta) gives it
+// most of the weight, so its gain shows nearly whole (the renderer does not balance the sources'
+// colours).
+TEST(Ibr, ASourceWhoseGainDiffers) {
+  const World w = MakeWorld(8, 8);
+  World g = w;
+  for (auto& frame : g.sources.images)
+    for (uint8_t& v : frame[2].data) v = static_cast<uint8_t>(std::min(255.0, std::round(1.25 * v)));
+  ibr::RenderOptions o;
+  o.shadows = false;
+  const capture::Camera cam = Novel(w, 5, 1.25);  // camera 2 sits at azimuth 0
+  const ibr::PartTransforms pose = Uniform(Turn(0.2, w.offset));
+  const ibr::RenderedFrame a = ibr::Renderer(w.mesh, w.sources, o).Render(cam, pose);
+  const ibr::RenderedFrame b = ibr::Renderer(g.mesh, g.sources, o).Render(cam, pose);
+  EXPECT_EQ(a.body.data, b.body.data);
+  EXPECT_EQ(a.hole.data, b.hole.data);
+  Image8 truth, mask;
+  TrueImage(w, cam, pose, &truth, &mask);
+  const double balanced = ibr::MaskedPsnr(a.color, truth, mask), imbalanced = ibr::MaskedPsnr(b.color, truth, mask);
+  std::printf("balanced %.2f dB, camera 2 at gain 1.25 %.2f dB\n", balanced, imbalanced);
+  EXPECT_TRUE(std::isfinite(imbalanced));
+  EXPECT_LT(imbalanced, balanced);
+  EXPECT_GT(imbalanced, balanced - 6.0);
+  // Where camera 2 is the best source the render is brighter by the gain's share of the blend.
+  double sum_a = 0, sum_b = 0;
+  int fed = 0;
+  const int K = w.sources.num_cameras();
+  for (size_t p = 0; p < a.provenance.size(); ++p) {
+    if (!a.body.data[p] || a.provenance[p] < 0 || a.provenance[p] % K != 2) continue;
+    ++fed;
+    for (int c = 0; c < 3; ++c) sum_a += a.color.data[3 * p + c], sum_b += b.color.data[3 * p + c];
+  }
+  ASSERT_GT(fed, 100);
+  EXPECT_GT(sum_b / sum_a, 1.02);
+  EXPECT_LT(sum_b / sum_a, 1.25);
+}
+
 }  // namespace
 }  // namespace mmt

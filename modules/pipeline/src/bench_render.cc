@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -133,6 +134,15 @@ struct Variant {
   std::vector<double> psnr, ssim;
 };
 
+// Rows of 8-bit BGR tiles of one width, one above the other, as a PNG.
+void WriteStackedPng(const std::vector<cv::Mat>& rows, const fs::path& path) {
+  cv::Mat all;
+  cv::vconcat(rows, all);
+  Image8 out(all.cols, all.rows, 3);
+  std::copy(all.data, all.data + out.data.size(), out.data.begin());
+  capture::WriteImagePng(out, path);
+}
+
 }  // namespace
 
 BenchReport BenchRender(const BenchRenderOptions& o) {
@@ -181,6 +191,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   struct Shot {
     Image8 truth, mask, interior;  // interior: the mask eroded by 2 pixels (no anti-aliased edge)
     Image8 integral;               // the same view converged (ConvergedSensor)
+    Image8 label;                  // part + 1 of each pixel centre, 0 off the body
     ibr::PartTransforms target;
     int view, frame;
   };
@@ -215,6 +226,8 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
       cv::erode(m, e, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
       s.integral = Image8(fine.width, fine.height, 3);
       s.integral.data = fine.color;
+      s.label = Image8(im.width, im.height, 1);
+      s.label.data = im.label;
       s.target = PartsFromPose(model, poses[i]);
       s.view = static_cast<int>(vi);
       s.frame = i;
@@ -354,6 +367,8 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   // The estimated model (mmt bench model's), meshed here, with its own turntable motion and
   // source images; the target motion once the true one, once tracked by mmt track's default
   // strategy from the true first-frame pose (bench track's protocol) on the synthesised motion.
+  // On the way, the decomposition (docs/rendering.md): from the true pipeline one change a row,
+  // each row keeping the changes above it, every row scored overall and per part.
   const fs::path est_dir = o.model_dir / scene.name / subject;
   if (fs::exists(est_dir / "model.yaml")) {
     const model::KinematicModel km = model::ReadKinematicModel(est_dir);
@@ -363,20 +378,102 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     const mesh::PartLabels labels = mesh::LabelParts(em.rest, km.surface.points, km.labels);
     em.skin = mesh::ComputeSkinWeights(em.rest, labels.vertex, km.body);
     em.face_part = labels.face;
+    em.vertex_part = labels.vertex;
     const ibr::SourceSet es = LoadSources(cap, turntable, km.body, false, est_dir, {}, o.source_frames);
     // The estimated model lives in the turntable's frame 0, as the true source frame 0 does: each
     // part moves by the true part's motion from there to the target pose.
-    ibr::RenderOptions ro = base;
-    const ibr::Renderer r(em, es, ro);
-    Variant est;
-    for (const Shot& s : shots) {
-      ibr::PartTransforms t;
-      for (int p = 0; p < body::kNumParts; ++p) t[p] = s.target[p] * sources.frames[0][p].Inverse();
-      measure("psnr_db_estimated", r.Render(views[s.view], t).color, s, &est);
+    auto relative_to_frame0 = [&](const ibr::PartTransforms& t) {
+      ibr::PartTransforms r;
+      for (int p = 0; p < body::kNumParts; ++p) r[p] = t[p] * sources.frames[0][p].Inverse();
+      return r;
+    };
+    // The estimated surface carried into the true model's rest frame, vertex by vertex with the
+    // frame-0 motion of the part `part_of` gives it.
+    auto into_true_rest = [&](const std::vector<uint8_t>& part_of) {
+      ibr::ArticulatedMesh m;
+      m.rest.faces = em.rest.faces;
+      m.rest.vertices.resize(em.rest.vertices.size());
+      for (size_t v = 0; v < em.rest.vertices.size(); ++v)
+        m.rest.vertices[v] = (sources.frames[0][part_of[v]].Inverse() * em.rest.vertices[v].cast<double>()).cast<float>();
+      m.vertex_part = part_of;
+      return m;
+    };
+    struct DecompRow {
+      std::string key, what;
+      Variant v;
+      std::vector<std::array<double, body::kNumParts>> part;  // per shot
+      Image8 figure;                                          // the figure's shot
+      double PartMean(int p) const {
+        double sum = 0;
+        for (const auto& a : part) sum += a[p] / part.size();
+        return sum;
+      }
+    };
+    std::vector<DecompRow> rows;
+    const int figure_shot = static_cast<int>(std::min<size_t>(shots.size() - 1, 2 * static_cast<size_t>(o.frames / 2)));  // rig cam00, middle frame
+    auto score = [&](const std::string& key, const std::string& what, const ibr::ArticulatedMesh& m, const ibr::SourceSet& src,
+                     const std::function<ibr::PartTransforms(const Shot&)>& target) {
+      DecompRow row;
+      row.key = key;
+      row.what = what;
+      const ibr::Renderer r(m, src, base);
+      for (size_t si = 0; si < shots.size(); ++si) {
+        const Shot& s = shots[si];
+        const Image8 img = r.Render(views[s.view], target(s)).color;
+        measure(key, img, s, &row.v);
+        std::array<double, body::kNumParts> part{};
+        for (int p = 0; p < body::kNumParts; ++p) {
+          Image8 pm = s.label;
+          for (uint8_t& l : pm.data) l = l == p + 1 ? 255 : 0;
+          part[p] = ibr::MaskedPsnr(img, s.truth, pm);
+        }
+        row.part.push_back(part);
+        if (static_cast<int>(si) == figure_shot) row.figure = img;
+      }
+      std::printf("  decomposition: %-28s %.2f dB\n", key.c_str(), mean(row.v.psnr));
+      std::fflush(stdout);
+      rows.push_back(std::move(row));
+    };
+    score("true", "the true mesh, parts, skinning, joints, source and target motion", mesh, sources, [](const Shot& s) { return s.target; });
+    // 1. The estimated surface; parts and skinning weights of the nearest true vertex (in frame 0).
+    {
+      const std::vector<Eigen::Vector3f> truth0 = mesh.Posed(sources.frames[0]);
+      std::vector<uint8_t> truth_part(truth0.size());
+      for (size_t v = 0; v < truth0.size(); ++v)
+        truth_part[v] = mesh.skin.weight[v][0] >= mesh.skin.weight[v][1] ? mesh.skin.part[v][0] : mesh.skin.part[v][1];
+      const mesh::PartLabels tl = mesh::LabelParts(em.rest, truth0, truth_part);
+      ibr::ArticulatedMesh m = into_true_rest(tl.vertex);
+      m.face_part = tl.face;
+      align::NearestIndex index(truth0);
+      std::vector<int> nn;
+      std::vector<float> d2;
+      index.Nearest(em.rest.vertices, &nn, &d2);
+      for (int q : nn) {
+        m.skin.part.push_back(mesh.skin.part[q]);
+        m.skin.weight.push_back(mesh.skin.weight[q]);
+      }
+      score("estimated_mesh", "the estimated surface; the true parts and skinning weights of the nearest true vertex", m, sources,
+            [](const Shot& s) { return s.target; });
     }
-    rep.SetMetric("psnr_db_estimated_true_motion", mean(est.psnr));
-    rep.SetMetric("ssim_estimated_true_motion", mean(est.ssim));
-    // Tracked: the motion's capture, the estimated model tracked through it.
+    // 2. The estimated part labels (mmt model's), weights computed from them with the true joints.
+    {
+      ibr::ArticulatedMesh m = into_true_rest(labels.vertex);
+      m.face_part = labels.face;
+      m.skin = mesh::ComputeSkinWeights(m.rest, labels.vertex, model);
+      score("estimated_parts", "+ the estimated part labels, skinning weights from them with the true joints", m, sources,
+            [](const Shot& s) { return s.target; });
+    }
+    // 3. The estimated joints: the weights from them (the estimated model as mmt mesh makes it),
+    //    moved by the true motion relative to frame 0.
+    ibr::SourceSet true_motion = es;
+    for (int j = 0; j < true_motion.num_frames() && j < sources.num_frames(); ++j) true_motion.frames[j] = relative_to_frame0(sources.frames[j]);
+    score("estimated_joints", "+ the estimated joints (skinning weights from them), the true motion", em, true_motion,
+          [&](const Shot& s) { return relative_to_frame0(s.target); });
+    // 4. The estimated turntable motion of the sources.
+    score("estimated_source_motion", "+ the estimated turntable motion of the sources", em, es, [&](const Shot& s) { return relative_to_frame0(s.target); });
+    rep.SetMetric("psnr_db_estimated_true_motion", mean(rows.back().v.psnr));
+    rep.SetMetric("ssim_estimated_true_motion", mean(rows.back().v.ssim));
+    // 5. Tracked: the motion's capture, the estimated model tracked through it.
     const fs::path motion_cap = SyntheticCapture(scene, subject, {turntable, o.motion}, o.cache, o.threads, true);
     const track::TrackModel tm = track::LoadModelFolder(est_dir);
     body::Pose first;
@@ -386,14 +483,51 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     to.progress = false;
     const track::TrackSummary ts =
         track::TrackSequence(tm, capture::CaptureFolder(motion_cap), o.motion, to, 0, target_frames.back() + 1, &first);
-    Variant tracked;
-    for (const Shot& s : shots) {
-      measure("psnr_db_estimated", r.Render(views[s.view], PartsFromPose(km.body, ts.frames[target_frames[s.frame]].pose)).color, s, &tracked);
+    score("tracked_motion", "+ the tracked motion (the estimated pipeline)", em, es,
+          [&](const Shot& s) { return PartsFromPose(km.body, ts.frames[target_frames[s.frame]].pose); });
+    rep.SetMetric("psnr_db_estimated", mean(rows.back().v.psnr));
+    rep.SetMetric("ssim_estimated", mean(rows.back().v.ssim));
+    for (const DecompRow& row : rows) {
+      rep.SetMetric("psnr_decomp_" + row.key + "_db", mean(row.v.psnr));
+      rep.SetMetric("ssim_decomp_" + row.key, mean(row.v.ssim));
+      for (int p = 0; p < body::kNumParts; ++p) rep.SetMetric("psnr_decomp_" + row.key + "_db." + body::PartName(p), row.PartMean(p));
     }
-    rep.SetMetric("psnr_db_estimated", mean(tracked.psnr));
-    rep.SetMetric("ssim_estimated", mean(tracked.ssim));
-    std::printf("  estimated model: %.2f dB with the true motion, %.2f dB tracked (%d frames tracked, %.0f ms a frame)\n", mean(est.psnr),
-                mean(tracked.psnr), static_cast<int>(ts.frames.size()), ts.MsPerFrame());
+    std::printf("  estimated model: %.2f dB with the true motion, %.2f dB tracked (%d frames tracked, %.0f ms a frame)\n",
+                mean(rows[rows.size() - 2].v.psnr), mean(rows.back().v.psnr), static_cast<int>(ts.frames.size()), ts.MsPerFrame());
+    if (!o.figure_dir.empty()) {
+      // Per row: the render of rig camera 0's middle frame and its error against the truth (x4).
+      std::vector<cv::Mat> tiles;
+      const Shot& fs0 = shots[figure_shot];
+      for (const DecompRow& row : rows) {
+        cv::Mat m(row.figure.height, row.figure.width, CV_8UC3, const_cast<uint8_t*>(row.figure.data.data()));
+        cv::Mat t(fs0.truth.height, fs0.truth.width, CV_8UC3, const_cast<uint8_t*>(fs0.truth.data.data()));
+        cv::Mat err;
+        cv::absdiff(m, t, err);
+        err.convertTo(err, CV_8UC3, 4.0);
+        cv::Mat pair;
+        cv::hconcat(std::vector<cv::Mat>{m, err}, pair);
+        cv::Mat small;
+        cv::resize(pair, small, cv::Size(640, 240), 0, 0, cv::INTER_AREA);
+        char title[96];
+        std::snprintf(title, sizeof(title), "%s  %.2f dB", row.key.c_str(), row.v.psnr[figure_shot]);
+        cv::putText(small, title, cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+        cv::putText(small, "|error| x4", cv::Point(326, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+        tiles.push_back(small);
+      }
+      WriteStackedPng(tiles, o.figure_dir / "images" / "render_decomposition.png");
+      std::ostringstream csv;
+      csv << "row,change,psnr_db,ssim";
+      for (int p = 0; p < body::kNumParts; ++p) csv << ",psnr_db." << body::PartName(p);
+      csv << "\n";
+      for (const DecompRow& row : rows) {
+        csv << row.key << ",\"" << row.what << "\"," << mean(row.v.psnr) << "," << mean(row.v.ssim);
+        for (int p = 0; p < body::kNumParts; ++p) csv << "," << row.PartMean(p);
+        csv << "\n";
+      }
+      WriteFileAtomic(o.figure_dir / "render_decomposition.csv", csv.str());
+      std::printf("wrote %s\nwrote %s\n", (o.figure_dir / "images" / "render_decomposition.png").string().c_str(),
+                  (o.figure_dir / "render_decomposition.csv").string().c_str());
+    }
   } else {
     std::printf("  no estimated model at %s (mmt bench model): psnr_db_estimated skipped\n", est_dir.string().c_str());
   }
@@ -447,11 +581,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
         rows.push_back(fr);
       }
     }
-    cv::Mat all;
-    cv::vconcat(rows, all);
-    Image8 out(all.cols, all.rows, 3);
-    std::copy(all.data, all.data + out.data.size(), out.data.begin());
-    capture::WriteImagePng(out, o.figure_dir / "images" / "render_fig5.png");
+    WriteStackedPng(rows, o.figure_dir / "images" / "render_fig5.png");
     std::ostringstream csv;
     csv << "method,viewpoint,frame,psnr_db,ssim\n";
     const std::vector<std::pair<std::string, const Variant*>> methods = {

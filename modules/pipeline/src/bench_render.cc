@@ -31,10 +31,19 @@ namespace mmt::pipeline {
 namespace fs = std::filesystem;
 
 double MaskedSsim(const Image8& a, const Image8& b, const Image8& mask) {
+  // Only the mask's box grown by the window's radius (5) is filtered: a masked pixel's window lies
+  // inside it, or meets the image's border as the whole image's would, so the values are the same
+  // (a frame's SSIM took 190 ms on the whole 640 x 480 image).
+  int x0 = mask.width, x1 = -1, y0 = mask.height, y1 = -1;
+  for (int yy = 0; yy < mask.height; ++yy)
+    for (int xx = 0; xx < mask.width; ++xx)
+      if (mask.at(xx, yy)) x0 = std::min(x0, xx), x1 = std::max(x1, xx), y0 = std::min(y0, yy), y1 = std::max(y1, yy);
+  if (x1 < 0) return 0;
+  const cv::Rect box(cv::Point(std::max(0, x0 - 5), std::max(0, y0 - 5)), cv::Point(std::min(mask.width, x1 + 6), std::min(mask.height, y1 + 6)));
   const cv::Mat A(a.height, a.width, CV_8UC3, const_cast<uint8_t*>(a.data.data())), B(b.height, b.width, CV_8UC3, const_cast<uint8_t*>(b.data.data()));
   cv::Mat x, y;
-  A.convertTo(x, CV_64F);
-  B.convertTo(y, CV_64F);
+  A(box).convertTo(x, CV_64F);
+  B(box).convertTo(y, CV_64F);
   const double c1 = std::pow(0.01 * 255, 2), c2 = std::pow(0.03 * 255, 2);
   auto blur = [](const cv::Mat& m) {
     cv::Mat o;
@@ -55,10 +64,10 @@ double MaskedSsim(const Image8& a, const Image8& b, const Image8& mask) {
   cv::divide(a1.mul(a2), b1.mul(b2), s);
   double sum = 0;
   long long n = 0;
-  for (int yy = 0; yy < mask.height; ++yy)
-    for (int xx = 0; xx < mask.width; ++xx) {
+  for (int yy = box.y; yy < box.y + box.height; ++yy)
+    for (int xx = box.x; xx < box.x + box.width; ++xx) {
       if (!mask.at(xx, yy)) continue;
-      const cv::Vec3d v = s.at<cv::Vec3d>(yy, xx);
+      const cv::Vec3d v = s.at<cv::Vec3d>(yy - box.y, xx - box.x);
       sum += (v[0] + v[1] + v[2]) / 3;
       ++n;
     }
@@ -454,8 +463,12 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
       }
       score("estimated_mesh", "the estimated surface; the true parts and skinning weights of the nearest true vertex", m, sources,
             [](const Shot& s) { return s.target; });
+      // 2. The same parts, skinned as mmt mesh skins (mesh::ComputeSkinWeights) with the true joints.
+      m.skin = mesh::ComputeSkinWeights(m.rest, tl.vertex, model);
+      score("computed_weights", "+ skinning weights computed from those parts with the true joints (mmt mesh's scheme)", m, sources,
+            [](const Shot& s) { return s.target; });
     }
-    // 2. The estimated part labels (mmt model's), weights computed from them with the true joints.
+    // 3. The estimated part labels (mmt model's), weights computed from them with the true joints.
     {
       ibr::ArticulatedMesh m = into_true_rest(labels.vertex);
       m.face_part = labels.face;
@@ -463,17 +476,17 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
       score("estimated_parts", "+ the estimated part labels, skinning weights from them with the true joints", m, sources,
             [](const Shot& s) { return s.target; });
     }
-    // 3. The estimated joints: the weights from them (the estimated model as mmt mesh makes it),
+    // 4. The estimated joints: the weights from them (the estimated model as mmt mesh makes it),
     //    moved by the true motion relative to frame 0.
     ibr::SourceSet true_motion = es;
     for (int j = 0; j < true_motion.num_frames() && j < sources.num_frames(); ++j) true_motion.frames[j] = relative_to_frame0(sources.frames[j]);
     score("estimated_joints", "+ the estimated joints (skinning weights from them), the true motion", em, true_motion,
           [&](const Shot& s) { return relative_to_frame0(s.target); });
-    // 4. The estimated turntable motion of the sources.
+    // 5. The estimated turntable motion of the sources.
     score("estimated_source_motion", "+ the estimated turntable motion of the sources", em, es, [&](const Shot& s) { return relative_to_frame0(s.target); });
     rep.SetMetric("psnr_db_estimated_true_motion", mean(rows.back().v.psnr));
     rep.SetMetric("ssim_estimated_true_motion", mean(rows.back().v.ssim));
-    // 5. Tracked: the motion's capture, the estimated model tracked through it.
+    // 6. Tracked: the motion's capture, the estimated model tracked through it.
     const fs::path motion_cap = SyntheticCapture(scene, subject, {turntable, o.motion}, o.cache, o.threads, true);
     const track::TrackModel tm = track::LoadModelFolder(est_dir);
     body::Pose first;
@@ -495,15 +508,17 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     std::printf("  estimated model: %.2f dB with the true motion, %.2f dB tracked (%d frames tracked, %.0f ms a frame)\n",
                 mean(rows[rows.size() - 2].v.psnr), mean(rows.back().v.psnr), static_cast<int>(ts.frames.size()), ts.MsPerFrame());
     if (!o.figure_dir.empty()) {
-      // Per row: the render of rig camera 0's middle frame and its error against the truth (x4).
+      // Per row: the render of rig camera 0's middle frame and its error against the truth (x4)
+      // inside the true body's mask.
       std::vector<cv::Mat> tiles;
       const Shot& fs0 = shots[figure_shot];
       for (const DecompRow& row : rows) {
         cv::Mat m(row.figure.height, row.figure.width, CV_8UC3, const_cast<uint8_t*>(row.figure.data.data()));
         cv::Mat t(fs0.truth.height, fs0.truth.width, CV_8UC3, const_cast<uint8_t*>(fs0.truth.data.data()));
-        cv::Mat err;
-        cv::absdiff(m, t, err);
-        err.convertTo(err, CV_8UC3, 4.0);
+        cv::Mat diff, err = cv::Mat::zeros(m.size(), CV_8UC3);
+        cv::absdiff(m, t, diff);
+        diff.convertTo(diff, CV_8UC3, 4.0);
+        diff.copyTo(err, cv::Mat(fs0.mask.height, fs0.mask.width, CV_8UC1, const_cast<uint8_t*>(fs0.mask.data.data())));  // the body only
         cv::Mat pair;
         cv::hconcat(std::vector<cv::Mat>{m, err}, pair);
         cv::Mat small;
@@ -511,7 +526,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
         char title[96];
         std::snprintf(title, sizeof(title), "%s  %.2f dB", row.key.c_str(), row.v.psnr[figure_shot]);
         cv::putText(small, title, cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-        cv::putText(small, "|error| x4", cv::Point(326, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+        cv::putText(small, "|error| x4 on the true body", cv::Point(326, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
         tiles.push_back(small);
       }
       WriteStackedPng(tiles, o.figure_dir / "images" / "render_decomposition.png");

@@ -14,6 +14,7 @@
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
 #include "mmt/core/finite.h"
+#include "mmt/core/parallel.h"
 #include "mmt/core/progress.h"
 #include "mmt/core/resume.h"
 #include "mmt/core/report.h"
@@ -99,6 +100,13 @@ std::vector<Rigid3d> ReadTurntablePoses(const fs::path& csv) {
   return poses;
 }
 
+// Whether two cameras see the same: pose, intrinsics, distortion and size.
+bool SameCamera(const capture::Camera& a, const capture::Camera& b) {
+  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy && a.cx == b.cx && a.cy == b.cy && a.skew == b.skew &&
+         a.distortion == b.distortion && a.cam_from_world.rotation == b.cam_from_world.rotation &&
+         a.cam_from_world.translation == b.cam_from_world.translation;
+}
+
 std::string Frame6(int i) {
   char b[16];
   std::snprintf(b, sizeof(b), "%06d", i);
@@ -111,12 +119,15 @@ struct FrameRecord {
   ibr::StepTimes t;
   long long hole_pixels = 0, body_pixels = 0;
   double psnr = -1, ssim = -1;  // -1: no truth
+  // Around the render: the frame's images written, its true image made and scored (synthetic
+  // captures), its video frame encoded, and the whole frame's wall time (0 in older records).
+  double ms_write = 0, ms_truth = 0, ms_video = 0, ms_wall = 0;
 };
 
 nlohmann::json ToJson(const FrameRecord& r) {
   return {{"ms_total", r.t.ms_total}, {"ms_step1", r.t.ms_step1}, {"ms_step2", r.t.ms_step2}, {"ms_step3", r.t.ms_step3},
           {"ms_step4", r.t.ms_step4}, {"hole_pixels", r.hole_pixels}, {"body_pixels", r.body_pixels}, {"psnr_db", r.psnr},
-          {"ssim", r.ssim}};
+          {"ssim", r.ssim}, {"ms_write", r.ms_write}, {"ms_truth", r.ms_truth}, {"ms_video", r.ms_video}, {"ms_wall", r.ms_wall}};
 }
 
 bool ReadFrameRecord(const fs::path& file, FrameRecord* r) {
@@ -134,6 +145,10 @@ bool ReadFrameRecord(const fs::path& file, FrameRecord* r) {
     r->body_pixels = j.at("body_pixels").get<long long>();
     r->psnr = j.at("psnr_db").get<double>();
     r->ssim = j.at("ssim").get<double>();
+    r->ms_write = j.value("ms_write", 0.0);
+    r->ms_truth = j.value("ms_truth", 0.0);
+    r->ms_video = j.value("ms_video", 0.0);
+    r->ms_wall = j.value("ms_wall", 0.0);
   } catch (const nlohmann::json::exception&) {
     return false;
   }
@@ -330,6 +345,7 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   res.ms_setup = renderer ? renderer->ms_setup() : 0.0;
   fs::create_directories(o.out);
   std::unique_ptr<viz::VideoWriter> video;
+  std::unique_ptr<synth::ViewRenderer> truth_renderer;
   std::optional<Progress> progress;
   if (resumed < frames) progress.emplace("render", frames - resumed);
   const int num_cameras = rig.size();
@@ -347,61 +363,82 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
       continue;
     }
     FrameRecord& rec = records[i];
+    Timer wall;
     CheckFinite(cam.cam_from_world, "render", "virtual camera of frame", i);
     const ibr::RenderedFrame f = renderer->Render(cam, PartsFromPose(model, target[i]), &rec.t);
     rec.hole_pixels = f.hole_pixels;
     rec.body_pixels = f.body_pixels;
-    capture::WriteImagePng(f.color, o.out / "frames" / (Frame6(i) + ".png"));
-    capture::WriteImagePng(f.hole, o.out / "holes" / (Frame6(i) + ".png"));
+    Timer phase;
     // Provenance, exactly decodable: red = source camera + 1, green = source frame (of the J
-    // chosen), blue = 255 where a source fed the pixel.
-    Image8 prov(f.color.width, f.color.height, 3);
+    // chosen), blue = 255 where a source fed the pixel; and the mesh in the target pose from the
+    // same camera, by part.
+    Image8 prov(f.color.width, f.color.height, 3), parts(f.color.width, f.color.height, 3);
     for (size_t p = 0; p < f.provenance.size(); ++p) {
-      if (f.provenance[p] < 0) continue;
-      prov.data[3 * p + 0] = static_cast<uint8_t>(f.provenance[p] % num_cameras + 1);
-      prov.data[3 * p + 1] = static_cast<uint8_t>(f.provenance[p] / num_cameras);
-      prov.data[3 * p + 2] = 255;
+      if (f.provenance[p] >= 0) {
+        prov.data[3 * p + 0] = static_cast<uint8_t>(f.provenance[p] % num_cameras + 1);
+        prov.data[3 * p + 1] = static_cast<uint8_t>(f.provenance[p] / num_cameras);
+        prov.data[3 * p + 2] = 255;
+      }
+      if (f.part.data[p]) {
+        const auto c = model::PartColor(f.part.data[p] - 1);
+        for (int ch = 0; ch < 3; ++ch) parts.data[3 * p + ch] = c[ch];
+      }
     }
-    capture::WriteImagePng(prov, o.out / "provenance" / (Frame6(i) + ".png"));
-    // The mesh in the target pose from the same camera, by part.
-    Image8 parts(f.color.width, f.color.height, 3);
-    for (size_t p = 0; p < f.provenance.size(); ++p) {
-      if (!f.part.data[p]) continue;
-      const auto c = model::PartColor(f.part.data[p] - 1);
-      for (int ch = 0; ch < 3; ++ch) parts.data[3 * p + ch] = c[ch];
-    }
-    capture::WriteImagePng(parts, o.out / "parts" / (Frame6(i) + ".png"));
+    rec.ms_write = phase.ElapsedMs();
+    phase.Reset();
+    Image8 truth;
     if (world && i < static_cast<int>(true_poses.size())) {
       std::vector<Eigen::Vector3f> v;
       synth::PoseSurface(world->subject(), true_poses[i], &v);
-      synth::SequenceSpec plain;  // a studio without the turntable's platform
-      plain.type = "file";
-      synth::ViewRenderer vr(cam, world->studio(plain), world_scene->sensor);
+      // The true camera's studio plate is made once while the camera stays where it is (rig:K).
+      if (!truth_renderer || !SameCamera(truth_renderer->camera(), cam)) {
+        synth::SequenceSpec plain;  // a studio without the turntable's platform
+        plain.type = "file";
+        truth_renderer = std::make_unique<synth::ViewRenderer>(cam, world->studio(plain), world_scene->sensor, o.render.threads);
+      }
       synth::ViewImages im;
-      vr.Render(world->subject(), v, nullptr, nullptr, nullptr, &im);
-      Image8 truth(im.width, im.height, 3), mask(im.width, im.height, 1);
+      truth_renderer->Render(world->subject(), v, nullptr, nullptr, nullptr, &im);
+      truth = Image8(im.width, im.height, 3);
+      Image8 mask(im.width, im.height, 1);
       truth.data = im.color;
       mask.data = im.mask;
-      capture::WriteImagePng(truth, o.out / "truth" / (Frame6(i) + ".png"));
       rec.psnr = ibr::MaskedPsnr(f.color, truth, mask);
       rec.ssim = MaskedSsim(f.color, truth, mask);
     }
-    for (const double v : {rec.t.ms_total, rec.t.ms_step1, rec.t.ms_step2, rec.t.ms_step3, rec.t.ms_step4, rec.psnr, rec.ssim}) CheckFinite(v, "render", "measure of frame", i);
-    // The frame is complete once its record is in place.
-    WriteFileAtomic(record / (Frame6(i) + ".json"), ToJson(rec).dump() + "\n");
+    rec.ms_truth = phase.ElapsedMs();
+    phase.Reset();
+    // The images encoded side by side (PNG encoding is most of the writing).
+    std::vector<std::pair<const Image8*, const char*>> images = {{&f.color, "frames"}, {&f.hole, "holes"}, {&prov, "provenance"}, {&parts, "parts"}};
+    if (!truth.data.empty()) images.emplace_back(&truth, "truth");
+    ParallelFor(static_cast<int>(images.size()), [&](int k) {
+      capture::WriteImagePng(*images[k].first, o.out / images[k].second / (Frame6(i) + ".png"));
+    }, o.render.threads);
+    rec.ms_write += phase.ElapsedMs();
+    phase.Reset();
     if (o.video) {
       if (!video) video = std::make_unique<viz::VideoWriter>(o.out / "video.mp4", f.color.width, f.color.height, 30.0);
       viz::RgbImage rgb{f.color.width, f.color.height, f.color.data};
       video->Add(rgb);
     }
+    rec.ms_video = phase.ElapsedMs();
+    rec.ms_wall = wall.ElapsedMs();
+    for (const double v : {rec.t.ms_total, rec.t.ms_step1, rec.t.ms_step2, rec.t.ms_step3, rec.t.ms_step4, rec.psnr, rec.ssim}) CheckFinite(v, "render", "measure of frame", i);
+    // The frame is complete once its record is in place.
+    WriteFileAtomic(record / (Frame6(i) + ".json"), ToJson(rec).dump() + "\n");
     if (progress) progress->Advance();
   }
   if (progress) progress->Finish();
   if (video) video->Close();
-  std::vector<double> psnr, ssim, total, s1, s2, s3, s4;
+  std::vector<double> psnr, ssim, total, s1, s2, s3, s4, write, truth_ms, video_ms, wall;
   long long holes = 0, body_px = 0;
   for (const FrameRecord& rec : records) {
     total.push_back(rec.t.ms_total);
+    if (rec.ms_wall > 0) {
+      write.push_back(rec.ms_write);
+      truth_ms.push_back(rec.ms_truth);
+      video_ms.push_back(rec.ms_video);
+      wall.push_back(rec.ms_wall);
+    }
     s1.push_back(rec.t.ms_step1);
     s2.push_back(rec.t.ms_step2);
     s3.push_back(rec.t.ms_step3);
@@ -420,6 +457,10 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   res.median.ms_step2 = Median(s2);
   res.median.ms_step3 = Median(s3);
   res.median.ms_step4 = Median(s4);
+  res.ms_write_per_frame = Median(write);
+  res.ms_truth_per_frame = Median(truth_ms);
+  res.ms_video_per_frame = Median(video_ms);
+  res.ms_wall_per_frame = Median(wall);
   BenchReport r;
   r.stage = "render";
   r.scene = o.capture.string() + "/" + o.sequence;
@@ -449,6 +490,12 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   r.SetMetric("ms_step2", res.median.ms_step2);
   r.SetMetric("ms_step3", res.median.ms_step3);
   r.SetMetric("ms_step4", res.median.ms_step4);
+  // Around the render, medians over the frames rendered in this run (the render's own time is
+  // ms_per_frame): PNG writing, the true image, the video frame, and the frame's whole wall time.
+  r.SetMetric("ms_write_per_frame", res.ms_write_per_frame);
+  r.SetMetric("ms_truth_per_frame", res.ms_truth_per_frame);
+  r.SetMetric("ms_video_per_frame", res.ms_video_per_frame);
+  r.SetMetric("ms_wall_per_frame", res.ms_wall_per_frame);
   r.SetTiming("setup", res.ms_setup);
   capture::WriteRig(virtual_cameras, o.out / "cameras.yaml");  // the virtual camera of every frame
   WriteJson(r, o.out / "render.json");

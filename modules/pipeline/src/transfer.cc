@@ -210,6 +210,11 @@ TransferResult RunTransfer(const TransferOptions& in) {
     const RenderJobResult rr = RunRenderJob(ro);
     rep.SetMetric("hole_fraction." + name, rr.hole_fraction);
     rep.SetMetric("ms_per_frame." + name, rr.ms_per_frame);
+    // What the render job spent around the render, a frame (medians; docs/rendering.md, "Speed").
+    rep.SetMetric("ms_wall_per_frame." + name, rr.ms_wall_per_frame);
+    rep.SetMetric("ms_write_per_frame." + name, rr.ms_write_per_frame);
+    rep.SetMetric("ms_truth_per_frame." + name, rr.ms_truth_per_frame);
+    rep.SetMetric("ms_video_per_frame." + name, rr.ms_video_per_frame);
     if (rr.psnr_db >= 0) {
       rep.SetMetric("psnr_db." + name, rr.psnr_db);
       rep.SetMetric("ssim." + name, rr.ssim);
@@ -218,6 +223,7 @@ TransferResult RunTransfer(const TransferOptions& in) {
     }
     res.written.push_back(ro.out);
     // Figure 6 as a video: the performer (its camera) | the rendering.
+    Timer tv;
     const fs::path mp4 = o.out / ("transfer_" + name + ".mp4");
     std::unique_ptr<viz::VideoWriter> video;
     std::vector<cv::Mat> row;
@@ -237,6 +243,7 @@ TransferResult RunTransfer(const TransferOptions& in) {
         if (still_frame(i) == f) row.push_back(render.clone());
     }
     if (video) video->Close();
+    if (rr.frames > 0) rep.SetMetric("ms_figure_video_per_frame." + name, tv.ElapsedMs() / rr.frames);
     res.written.push_back(mp4);
     stills.push_back(row);
     rep.SetTiming("render_" + name, t.ElapsedMs());

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "mmt/core/error.h"
+#include "mmt/core/parallel.h"
 
 namespace mmt::synth {
 namespace {
@@ -122,7 +123,7 @@ Eigen::Vector3f StudioColor(const Studio& st, const Eigen::Vector3d& o, const Ei
   return color;
 }
 
-std::vector<uint8_t> RenderStudio(const capture::Camera& cam, const Studio& studio, const Sensor& sensor) {
+std::vector<uint8_t> RenderStudio(const capture::Camera& cam, const Studio& studio, const Sensor& sensor, int threads) {
   sensor.Check();
   std::vector<uint8_t> plate(static_cast<size_t>(cam.width) * cam.height * 3);
   const auto& offsets = raster::SampleOffsets();
@@ -137,7 +138,7 @@ std::vector<uint8_t> RenderStudio(const capture::Camera& cam, const Studio& stud
       for (int k = 0; k < 3; ++k) plate[3 * p + k] = ToByte(image[4 * p + k]);
     return plate;
   }
-  for (int y = 0; y < cam.height; ++y) {
+  ParallelFor(cam.height, [&](int y) {
     for (int x = 0; x < cam.width; ++x) {
       Eigen::Vector3f c = Eigen::Vector3f::Zero();
       for (int s = 1; s <= raster::kColorSamples; ++s) {
@@ -148,12 +149,12 @@ std::vector<uint8_t> RenderStudio(const capture::Camera& cam, const Studio& stud
       uint8_t* px = &plate[(static_cast<size_t>(y) * cam.width + x) * 3];
       for (int k = 0; k < 3; ++k) px[k] = ToByte(c[k]);
     }
-  }
+  }, threads);
   return plate;
 }
 
-ViewRenderer::ViewRenderer(const capture::Camera& camera, const Studio& studio, const Sensor& sensor)
-    : camera_(camera), sensor_(sensor), plate_(RenderStudio(camera, studio, sensor)) {
+ViewRenderer::ViewRenderer(const capture::Camera& camera, const Studio& studio, const Sensor& sensor, int threads)
+    : camera_(camera), sensor_(sensor), plate_(RenderStudio(camera, studio, sensor, threads)) {
   raster_.Reset(camera.width, camera.height);
 }
 

@@ -50,7 +50,8 @@ class SurfaceLight {
 // Renders views of a subject for one camera; keeps the camera's clean plate (the studio alone).
 class ViewRenderer {
  public:
-  ViewRenderer(const capture::Camera& camera, const Studio& studio, const Sensor& sensor = {});
+  // `threads`: for the clean plate (RenderStudio); the views themselves are drawn on one.
+  ViewRenderer(const capture::Camera& camera, const Studio& studio, const Sensor& sensor = {}, int threads = 1);
 
   const capture::Camera& camera() const { return camera_; }
   // The studio alone, anti-aliased like the views: the clean plate (RGB8).
@@ -80,7 +81,8 @@ class ViewRenderer {
   std::vector<uint8_t> plate_;
 };
 
-// Renders the clean plate of a studio for a camera through `sensor` (RGB8).
-std::vector<uint8_t> RenderStudio(const capture::Camera& camera, const Studio& studio, const Sensor& sensor = {});
+// Renders the clean plate of a studio for a camera through `sensor` (RGB8). `threads`: the
+// point-sample camera's rows over that many threads (0: every core); the area sensor's on one.
+std::vector<uint8_t> RenderStudio(const capture::Camera& camera, const Studio& studio, const Sensor& sensor = {}, int threads = 1);
 
 }  // namespace mmt::synth

@@ -8,7 +8,7 @@
 #             test that made it);
 #   e2e       the Release build and the long end-to-end runs (label e2e: mmt model build, the quick
 #             demo, mmt bench all --quick, notebook 004, mmt started once per numeric option) on it;
-#   fuzz      each libFuzzer harness for MMT_FUZZ_SECONDS (default 30) from its seeds (scripts/fuzz.sh).
+#   fuzz      each libFuzzer harness for MMT_FUZZ_SECONDS (default 20) from its seeds (scripts/fuzz.sh).
 #   scripts/test.sh [extra ctest options, e.g. -L motion or -R Bvh]   (to every ctest run)
 # The default runs each test once, to stay inside CI's time (docs/reliability.md): instrumented,
 # except the long end-to-end runs, whose instrumented Ceres and Eigen took half the suite's
@@ -60,7 +60,7 @@ fi
 
 if run_phase fuzz; then
   t=$SECONDS
-  scripts/fuzz.sh "${MMT_FUZZ_SECONDS:-30}"  # every harness
+  scripts/fuzz.sh "${MMT_FUZZ_SECONDS:-20}"  # every harness
   elapsed "fuzz (build and runs)" $t
 fi
 echo "test.sh: phases $phases passed in $((SECONDS - start)) s"

@@ -164,16 +164,17 @@ Eigen::Vector3f SampleOnSurface(const Image8& image, const Eigen::Vector2d& px, 
 // How a source view shows a surface point.
 enum class Seen {
   kNo,     // outside the image, hidden, or off the silhouette
-  kEdge,   // visible, within two pixels of the surface's edge in the view (its colour may hold the background's)
-  kClean,  // visible, its every Lanczos tap on the same surface
+  kEdge,   // visible, within a pixel of the surface's edge in the view (its colour may hold the background's)
+  kClean,  // visible, the 3 x 3 pixels around the nearest all on the same surface
 };
 
 // Step 3 for one source: the colour where `point` projects, when that view's depth map shows the
 // point itself there (within `tol` either way: a point in front of the map would be off the
-// silhouette, one behind it hidden). kClean when every Lanczos tap shows the same surface (within
-// 3 tol, allowing for its slope): the depth map's sign (MarkInside) says whether they all lie on
-// the silhouette, then their depths are checked. Otherwise kEdge, sampled by SampleOnSurface, unless
-// `clean_only` asks for clean points alone (then an edge point's colour is not taken).
+// silhouette, one behind it hidden). kClean when the 3 x 3 pixels around the nearest show the same
+// surface (within 3 tol, allowing for its slope): the depth map's sign (MarkInside) says whether
+// they all lie on the silhouette, then their depths are checked (bench render on paper_area.yaml:
+// 2 x 2 31.69 dB, 3 x 3 32.71, 4 x 4 32.77, 6 x 6 32.13). Otherwise kEdge. Either is sampled by
+// SampleOnSurface, an edge point not at all when `clean_only` asks for clean points alone.
 Seen VisibleColor(const capture::Camera& cam, const std::vector<float>& depth, const Image8& image, const Eigen::Vector3d& point, double tol,
                   Eigen::Vector3f* color, bool clean_only = false) {
   Eigen::Vector2d px;
@@ -184,9 +185,9 @@ Seen VisibleColor(const capture::Camera& cam, const std::vector<float>& depth, c
     const float z = std::abs(depth[static_cast<size_t>(std::clamp(y, 0, h - 1)) * w + std::clamp(x, 0, w - 1)]);
     return std::isfinite(z) && std::abs(d - z) <= t;
   };
-  if (!on_surface(static_cast<int>(std::lround(px.x())), static_cast<int>(std::lround(px.y())), tol)) return Seen::kNo;
   const int x0 = static_cast<int>(std::lround(px.x())), y0 = static_cast<int>(std::lround(px.y()));
-  if (x0 >= 0 && y0 >= 0 && x0 < w && y0 < h && depth[static_cast<size_t>(y0) * w + x0] < 0) {  // MarkInside: every tap on the silhouette
+  if (!on_surface(x0, y0, tol)) return Seen::kNo;
+  if (x0 >= 0 && y0 >= 0 && x0 < w && y0 < h && depth[static_cast<size_t>(y0) * w + x0] < 0) {  // MarkInside: the 3 x 3 on the silhouette
     bool same = true;
     for (int y = y0 - 1; y <= y0 + 1 && same; ++y) {
       const float* row = &depth[static_cast<size_t>(y) * w];
@@ -201,11 +202,10 @@ Seen VisibleColor(const capture::Camera& cam, const std::vector<float>& depth, c
   return Seen::kEdge;
 }
 
-// Negates the depth of every pixel (x0, y0) whose Lanczos-3 taps of every point in the pixel's
-// square [x0, x0 + 1)^2, pixels x0 - 2 .. x0 + 3 and y0 - 2 .. y0 + 3, all lie inside the image on
-// the silhouette: at least two pixels inside its edge, beyond the reach of the sensor's blur of
-// what lies behind. The sign rides in the depth map, so step 3 finds both in one memory access.
-// Computed separably, within the silhouette's bounding box only.
+// Negates the depth of every pixel whose 3 x 3 pixels around all lie inside the image on the
+// silhouette: a point whose nearest pixel it is lies at least a pixel inside the edge, beyond most
+// of the sensor's blur of what lies behind. The sign rides in the depth map, so step 3 finds both
+// in one memory access. Computed separably, within the silhouette's bounding box only.
 void MarkInside(std::vector<float>* depth, int w, int h) {
   const std::vector<float>& z = *depth;
   std::vector<uint8_t> inside(z.size(), 0);

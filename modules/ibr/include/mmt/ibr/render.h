@@ -83,9 +83,9 @@ struct RenderOptions {
   // rasteriser's five samples of each pixel around. Off: every pixel wholly body or background.
   // Not with supersample, whose samples blend the edge already.
   bool antialias_edges = true;
-  // Step 3 takes the sources that see the point at least two pixels inside their own silhouette
-  // (where a real camera's pixels hold none of the background) before any at the edge: those only
-  // when no source sees it clear.
+  // Step 3 takes the sources that see the point with the 3 x 3 pixels around it all on the same
+  // surface (a pixel inside their own silhouette, where a real camera's pixels hold little of the
+  // background) before any at the edge: those only when no source sees it clear.
   bool avoid_source_edges = true;
   double psf_sigma_px = 0.5;
 
@@ -138,8 +138,8 @@ class Renderer {
 
  private:
   struct Depth {
-    // Camera z at pixel centres, +inf where empty; negated where Lanczos-3's taps at the pixel all
-    // lie on the silhouette (MarkInside, render.cc).
+    // Camera z at pixel centres, +inf where empty; negated where the 3 x 3 pixels around all lie
+    // on the silhouette (MarkInside, render.cc).
     std::vector<float> z;
     int width = 0, height = 0;
   };

@@ -93,9 +93,6 @@ void LanczosWeights(double f, double* k) {
 
 namespace {
 
-// Lanczos-3 colour (6 x 6 taps) at pixel coordinates (centres at integers), edges clamped: its
-// response stays flatter than Catmull-Rom's up to the sources' Nyquist frequency, where the
-// subjects' stripes sit (bench render: +0.33 dB for n = 5; docs/rendering.md).
 // LanczosWeights at fractions i / kLanczosSteps, interpolated linearly between them (within 2e-6 of
 // the kernel, far below a grey level): three sines per axis per sample were a third of step 3.
 constexpr int kLanczosSteps = 256;
@@ -117,6 +114,9 @@ void TableLanczosWeights(double f, double* k) {
   for (int m = 0; m < 6; ++m) k[m] = a * t[i][m] + b * t[i + 1][m];
 }
 
+// Lanczos-3 colour (6 x 6 taps) at pixel coordinates (centres at integers), edges clamped: its
+// response stays flatter than Catmull-Rom's up to the sources' Nyquist frequency, where the
+// subjects' stripes sit (bench render: +0.33 dB for n = 5; docs/rendering.md).
 Eigen::Vector3f SampleLanczos(const Image8& im, const Eigen::Vector2d& p) {
   const int x1 = static_cast<int>(std::floor(p.x())), y1 = static_cast<int>(std::floor(p.y()));
   double kx[6], ky[6];
@@ -216,7 +216,7 @@ void MarkInside(std::vector<float>* depth, int w, int h) {
         x_lo = std::min(x_lo, x), x_hi = std::max(x_hi, x);
         y_lo = std::min(y_lo, y), y_hi = std::max(y_hi, y);
       }
-  // Along rows: the window x0 - 2 .. x0 + 3 all finite; then the same down the columns.
+  // Along rows: the pixel and its two neighbours all finite; then the same down the columns.
   std::vector<uint8_t> rows(z.size(), 0);
   for (int y = y_lo; y <= y_hi; ++y)
     for (int x = std::max(x_lo, 1); x <= std::min(x_hi, w - 2); ++x) {
@@ -234,8 +234,6 @@ void MarkInside(std::vector<float>* depth, int w, int h) {
     if (inside[p]) (*depth)[p] = -(*depth)[p];
 }
 
-// Per pixel of the item buffer: the face its centre sees and the point's barycentrics; with
-// `samples` > 1 also those of the rasteriser's anti-aliasing samples 1..4 ([p * 4 + s - 1]).
 // Bit s set: the rasteriser's sample s of the pixel (0 the centre, 1-4 the colour samples) lies on
 // the mesh.
 std::vector<uint8_t> CoverageBits(const raster::Rasterizer& r, int pixels) {
@@ -245,16 +243,23 @@ std::vector<uint8_t> CoverageBits(const raster::Rasterizer& r, int pixels) {
   return bits;
 }
 
+// Whether the frame's silhouette goes through the sensor (AntialiasEdges), so needs CoverageBits:
+// supersampling blends the edge's pixels with the background already.
+bool DrawsEdgesThroughSensor(const RenderOptions& o) { return o.antialias_edges && !o.supersample; }
+
+
+// Per pixel of the item buffer: the face its centre sees and the point's barycentrics; with
+// `samples` > 1 also those of the rasteriser's anti-aliasing samples 1..4 ([p * 4 + s - 1]).
 struct ItemBuffer {
   std::vector<int32_t> face;
   std::vector<Eigen::Vector3f> bary;
   std::vector<int32_t> sub_face;
   std::vector<Eigen::Vector3f> sub_bary;
-  std::vector<uint8_t> coverage;  // CoverageBits
+  std::vector<uint8_t> coverage;  // CoverageBits, when asked for (else empty)
 };
 
 ItemBuffer Step1(const capture::Camera& camera, const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& faces,
-                 bool supersample = false) {
+                 bool supersample, bool coverage) {
   // One rasteriser a thread, cleared where it was drawn: a fresh one memsets 12 MB a 640 x 480 frame.
   thread_local raster::Rasterizer r;
   if (r.width() != camera.width || r.height() != camera.height) {
@@ -267,7 +272,7 @@ ItemBuffer Step1(const capture::Camera& camera, const std::vector<Eigen::Vector3
   const int n = camera.width * camera.height;
   ib.face.resize(n);
   ib.bary.resize(n);
-  ib.coverage = CoverageBits(r, n);
+  if (coverage) ib.coverage = CoverageBits(r, n);
   if (supersample) {
     ib.sub_face.assign(static_cast<size_t>(n) * raster::kColorSamples, -1);
     ib.sub_bary.resize(static_cast<size_t>(n) * raster::kColorSamples);
@@ -461,18 +466,13 @@ Eigen::Vector3f BackgroundColor(const RenderOptions& o, int p) {
 void AntialiasEdges(int w, int h, const std::vector<uint8_t>& bits, const std::vector<uint8_t>& background, double sigma, RenderedFrame* f) {
   const int R = 1 + static_cast<int>(std::ceil(2 * sigma));
   const auto& off = raster::SampleOffsets();
-  auto g = [&](double u) {
-    if (sigma <= 0) return std::abs(u) < 0.5 ? 1.0 : 0.0;
-    const double s = std::sqrt(2.0) * sigma;
-    return 0.5 * (std::erf((u + 0.5) / s) - std::erf((u - 0.5) / s));
-  };
   const int side = 2 * R + 1;
   std::vector<float> weight(static_cast<size_t>(side) * side * raster::kSamples);
   double total = 0;
   for (int dy = -R; dy <= R; ++dy)
     for (int dx = -R; dx <= R; ++dx)
       for (int s = 0; s < raster::kSamples; ++s) {
-        const double v = g(dx + off[s].x()) * g(dy + off[s].y());
+        const double v = raster::PixelResponse(dx + off[s].x(), sigma) * raster::PixelResponse(dy + off[s].y(), sigma);
         weight[((dy + R) * side + dx + R) * raster::kSamples + s] = static_cast<float>(v);
         total += v;
       }
@@ -533,9 +533,9 @@ void AntialiasEdges(int w, int h, const std::vector<uint8_t>& bits, const std::v
 }
 
 // The background (with the planar shadow, when asked) where the body is not, then the silhouette's
-// edges through the sensor when `coverage` (CoverageBits) is given and the options ask for it.
+// edges through the sensor when `coverage` (CoverageBits) is given (not empty).
 void Background(const capture::Camera& camera, const std::vector<Eigen::Vector3i>& faces, const std::vector<Eigen::Vector3f>& target_vertices,
-                const RenderOptions& o, const std::vector<uint8_t>* coverage, RenderedFrame* f, double* ms_shadow) {
+                const RenderOptions& o, const std::vector<uint8_t>& coverage, RenderedFrame* f, double* ms_shadow) {
   const int w = camera.width, h = camera.height;
   Timer t;
   std::vector<uint8_t> shadow(static_cast<size_t>(w) * h, 0);
@@ -563,8 +563,7 @@ void Background(const capture::Camera& camera, const std::vector<Eigen::Vector3i
     }
     if (!f->body.data[p]) std::copy_n(&background[3 * p], 3, &f->color.data[3 * p]);
   }
-  // (Supersampling blends the edge's pixels with the background already.)
-  if (coverage && o.antialias_edges && !o.supersample) AntialiasEdges(w, h, *coverage, background, o.psf_sigma_px, f);
+  if (!coverage.empty()) AntialiasEdges(w, h, coverage, background, o.psf_sigma_px, f);
 }
 
 RenderedFrame EmptyFrame(const capture::Camera& camera) {
@@ -629,7 +628,7 @@ void Finish(const capture::Camera& camera, const std::vector<Eigen::Vector3i>& f
   Timer t;
   if (fill) FillHoles(f);
   tm->ms_holes = t.ElapsedMs();
-  Background(camera, faces, target_vertices, o, &coverage, f, &tm->ms_shadow);
+  Background(camera, faces, target_vertices, o, coverage, f, &tm->ms_shadow);
 }
 
 }  // namespace
@@ -774,7 +773,7 @@ RenderedFrame Renderer::RenderTextured(const capture::Camera& camera, const Part
   const int w = camera.width, h = camera.height;
   RenderedFrame f = EmptyFrame(camera);
   const std::vector<Eigen::Vector3f> tv = mesh_.Posed(target);
-  const ItemBuffer ib = Step1(camera, tv, mesh_.rest.faces);
+  const ItemBuffer ib = Step1(camera, tv, mesh_.rest.faces, /*supersample=*/false, DrawsEdgesThroughSensor(options_));
   const std::vector<Eigen::Vector3f>& v0 = source_vertices_[0];
   for (int p = 0; p < w * h; ++p) {
     const int face = ib.face[p];
@@ -815,8 +814,8 @@ RenderedFrame RenderFlat(const capture::Camera& camera, const std::vector<Eigen:
     ++f.body_pixels;
   }
   double ms_shadow = 0;
-  const std::vector<uint8_t> coverage = CoverageBits(r, w * h);
-  Background(camera, faces, vertices, options, &coverage, &f, &ms_shadow);
+  const std::vector<uint8_t> coverage = DrawsEdgesThroughSensor(options) ? CoverageBits(r, w * h) : std::vector<uint8_t>{};
+  Background(camera, faces, vertices, options, coverage, &f, &ms_shadow);
   return f;
 }
 
@@ -829,7 +828,7 @@ RenderedFrame Renderer::Render(const capture::Camera& camera, const PartTransfor
   RenderedFrame f = EmptyFrame(camera);
   Timer t;
   const std::vector<Eigen::Vector3f> tv = mesh_.Posed(target);
-  const ItemBuffer ib = Step1(camera, tv, mesh_.rest.faces, options_.supersample);
+  const ItemBuffer ib = Step1(camera, tv, mesh_.rest.faces, options_.supersample, DrawsEdgesThroughSensor(options_));
   tm.ms_step1 = t.ElapsedMs();
   t.Reset();
   const ReferenceCameras rc = MoveCameras(sources_, target, camera.CenterInWorld());
@@ -841,7 +840,7 @@ RenderedFrame Renderer::Render(const capture::Camera& camera, const PartTransfor
   ParallelFor(h, [&](int y) {
     double s2 = 0, s3 = 0, s4 = 0;
     std::vector<std::pair<float, int>> order(S);
-    std::vector<float> keys((S + 3) / 4 * 4);
+    std::vector<float> keys(rc.padded);
     std::vector<double> cosv, wv;
     std::vector<Eigen::Vector3f> colors;
     std::vector<int> used, chosen;
@@ -984,7 +983,7 @@ RenderedFrame Renderer::RenderReference(const capture::Camera& camera, const Par
   // Step 1: the item buffer.
   Timer t;
   const std::vector<Eigen::Vector3f> tv = mesh_.Posed(target);
-  const ItemBuffer ib = Step1(camera, tv, mesh_.rest.faces);
+  const ItemBuffer ib = Step1(camera, tv, mesh_.rest.faces, /*supersample=*/false, DrawsEdgesThroughSensor(options_));
   tm.ms_step1 = t.ElapsedMs();
   // Step 2: P_1 and every P_j of every body pixel.
   t.Reset();

@@ -1,6 +1,7 @@
 #include "mmt/pipeline/bench_render.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -199,8 +200,8 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   }
   struct Shot {
     Image8 truth, mask, interior;  // interior: the mask eroded by 2 pixels (no anti-aliased edge)
-    Image8 integral;               // the same view converged (ConvergedSensor)
-    Image8 label;                  // part + 1 of each pixel centre, 0 off the body
+    Image8 integral;               // the same view converged (`converged` below)
+    std::array<Image8, body::kNumParts> part_mask;  // 255 where the pixel centre sees that part
     ibr::PartTransforms target;
     int view, frame;
   };
@@ -235,8 +236,10 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
       cv::erode(m, e, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
       s.integral = Image8(fine.width, fine.height, 3);
       s.integral.data = fine.color;
-      s.label = Image8(im.width, im.height, 1);
-      s.label.data = im.label;
+      for (int p = 0; p < body::kNumParts; ++p) {
+        s.part_mask[p] = Image8(im.width, im.height, 1);
+        for (size_t q = 0; q < im.label.size(); ++q) s.part_mask[p].data[q] = im.label[q] == p + 1 ? 255 : 0;
+      }
       s.target = PartsFromPose(model, poses[i]);
       s.view = static_cast<int>(vi);
       s.frame = i;
@@ -431,11 +434,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
         const Image8 img = r.Render(views[s.view], target(s)).color;
         measure(key, img, s, &row.v);
         std::array<double, body::kNumParts> part{};
-        for (int p = 0; p < body::kNumParts; ++p) {
-          Image8 pm = s.label;
-          for (uint8_t& l : pm.data) l = l == p + 1 ? 255 : 0;
-          part[p] = ibr::MaskedPsnr(img, s.truth, pm);
-        }
+        for (int p = 0; p < body::kNumParts; ++p) part[p] = ibr::MaskedPsnr(img, s.truth, s.part_mask[p]);
         row.part.push_back(part);
         if (static_cast<int>(si) == figure_shot) row.figure = img;
       }

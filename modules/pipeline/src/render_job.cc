@@ -490,7 +490,7 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   r.SetMetric("ms_step2", res.median.ms_step2);
   r.SetMetric("ms_step3", res.median.ms_step3);
   r.SetMetric("ms_step4", res.median.ms_step4);
-  // Around the render, medians over the frames rendered in this run (the render's own time is
+  // Around the render, medians over the frames whose records hold them (the render's own time is
   // ms_per_frame): PNG writing, the true image, the video frame, and the frame's whole wall time.
   r.SetMetric("ms_write_per_frame", res.ms_write_per_frame);
   r.SetMetric("ms_truth_per_frame", res.ms_truth_per_frame);

@@ -39,6 +39,12 @@ Edge MakeEdge(int64_t px, int64_t py, int64_t qx, int64_t qy) {
 
 }  // namespace
 
+double PixelResponse(double u, double sigma) {
+  if (sigma <= 0) return std::abs(u) < 0.5 ? 1.0 : 0.0;
+  const double s = std::sqrt(2.0) * sigma;
+  return 0.5 * (std::erf((u + 0.5) / s) - std::erf((u - 0.5) / s));
+}
+
 const std::array<Eigen::Vector2d, kSamples>& SampleOffsets() {
   static const std::array<Eigen::Vector2d, kSamples> offsets = [] {
     std::array<Eigen::Vector2d, kSamples> o;

@@ -28,9 +28,7 @@ SensorFilter::SensorFilter(const capture::Camera& camera, const Sensor& sensor) 
   k_.resize(static_cast<size_t>(2 * R_ + 1) * F_);
   double sum = 0;
   for (size_t j = 0; j < k_.size(); ++j) {
-    const double u = (j + 0.5) / F_ - R_ - 0.5;
-    const double s2 = sigma * std::sqrt(2.0);
-    const double w = sigma > 0 ? 0.5 * (std::erf((u + 0.5) / s2) - std::erf((u - 0.5) / s2)) : (std::abs(u) < 0.5 ? 1.0 : 0.0);
+    const double w = raster::PixelResponse((j + 0.5) / F_ - R_ - 0.5, sigma);
     k_[j] = static_cast<float>(w);
     sum += w;
   }

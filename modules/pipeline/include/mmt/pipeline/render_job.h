@@ -45,8 +45,8 @@ struct RenderJobResult {
   double ms_per_frame = 0;            // median
   ibr::StepTimes median;              // per step, medians over the frames
   double psnr_db = -1, ssim = -1;     // against the exact images (synthetic captures), else -1
-  // Medians over the frames rendered in this run: PNG writing, the true image made and scored,
-  // the video frame, the frame's whole wall time (0 when every frame was resumed).
+  // Medians over the frames whose records hold them (records before these timings do not): PNG
+  // writing, the true image made and scored, the video frame, the frame's whole wall time.
   double ms_write_per_frame = 0, ms_truth_per_frame = 0, ms_video_per_frame = 0, ms_wall_per_frame = 0;
   std::vector<std::filesystem::path> written;
 };

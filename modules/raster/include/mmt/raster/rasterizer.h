@@ -29,6 +29,12 @@ inline constexpr int kColorSamples = 4;  // samples 1..4
 // Offsets of the samples from the pixel centre, pixels.
 const std::array<Eigen::Vector2d, kSamples>& SampleOffsets();
 
+// A camera pixel's response along one axis to light at offset u (pixels) from its centre: its box
+// convolved with a Gaussian point spread of sigma pixels, Phi((u + 1/2) / sigma) - Phi((u - 1/2) /
+// sigma); the box alone (1 inside, 0 outside) for sigma 0. The synthetic area sensor and the
+// renderer's silhouette both filter with it.
+double PixelResponse(double u, double sigma);
+
 struct RasterStats {
   int faces_drawn = 0;
   int faces_culled = 0;   // back-facing or degenerate

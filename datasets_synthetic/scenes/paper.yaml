@@ -1,6 +1,7 @@
 # The paper's setting: eight cameras at 640x480 evenly spaced around the capture area, three
 # subjects, each on the turntable (one revolution over 30 frames), exercising every joint, throwing,
-# doing kung fu and walking. Clean: no effect is named, so images are exact.
+# doing kung fu and walking. Clean: no effect is named, so images are exact: the light each pixel
+# integrates through the default area sensor (point spread 0.5 px, supersample 4: 64 samples a pixel).
 name: paper
 seed: 7
 fps: 30

@@ -1,4 +1,4 @@
-// The image-based renderer's frame (docs/rendering.md, "Speed"): paper_area.yaml's subject1 from
+// The image-based renderer's frame (docs/rendering.md, "Speed"): paper.yaml's subject1 from
 // its 240 turntable source images (30 frames x 8 cameras), rendered into rig camera 0 in a pose of
 // the kungfu motion, the way bench render does. Run the Release build from the checkout's root
 // (the capture is synthesised into runs/cache on the first run):
@@ -20,7 +20,7 @@ using namespace mmt;
 
 struct IbrFixture {
   IbrFixture() {
-    const synth::Scene scene = synth::LoadScene(synth::DefaultScenePath("paper_area"));
+    const synth::Scene scene = synth::LoadScene(synth::DefaultScenePath("paper"));
     const std::string subject = scene.subjects.front().name;
     const std::string turntable = pipeline::TurntableSequences(scene).front();
     const auto cap = pipeline::SyntheticCapture(scene, subject, {turntable}, "runs/cache", 0, true);

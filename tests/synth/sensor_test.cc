@@ -83,7 +83,7 @@ TEST(Sensor, LinearRampIsKept) {
 
 TEST(Sensor, SceneBlockAndItsErrors) {
   const std::string head = "name: t\nsubjects: [subject1]\nsequences:\n  - {name: turntable, type: turntable, frames: 2}\n";
-  EXPECT_EQ(synth::ParseScene(head, "t.yaml").sensor.model, synth::Sensor::Model::kPoint4);  // the default, for now
+  EXPECT_EQ(synth::ParseScene(head, "t.yaml").sensor.model, synth::Sensor::Model::kArea);  // every scene's default
   const synth::Scene area = synth::ParseScene(head + "sensor: {psf_sigma_px: 0.7, supersample: 6}\n", "t.yaml");
   EXPECT_EQ(area.sensor.model, synth::Sensor::Model::kArea);
   EXPECT_DOUBLE_EQ(area.sensor.psf_sigma_px, 0.7);

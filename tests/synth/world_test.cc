@@ -90,7 +90,8 @@ double MaskedPsnr(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, 
 // views at 128x96, the subject 330 pixels): supersample 4 against 8 42.10-45.53 dB, the
 // point-sample camera 22.35-22.41 dB.
 TEST(SynthWorld, AreaSensorKeepsTheMasksAndConverges) {
-  const Scene point = SmallScene();
+  Scene point = SmallScene();
+  point.sensor.model = Sensor::Model::kPoint4;
   Scene area = point, fine = point;
   area.sensor.model = fine.sensor.model = Sensor::Model::kArea;
   fine.sensor.supersample = 8;
@@ -269,7 +270,9 @@ TEST_F(EffectTest, BackgroundSubtractionRecoversTheSilhouette) {
   for (size_t k = 0; k < r.views.size(); ++k) {
     EXPECT_EQ(r.views[k].exact_mask(), Clean(k).mask);
     const double iou = Iou(r.views[k].images.mask, Clean(k).mask);
-    EXPECT_GT(iou, 0.85) << "camera " << k;
+    // Measured 0.847-0.864: the subject is about 330 pixels here, a good part of them at its edge,
+    // where the sensor's blur mixes in enough background to fall under the threshold.
+    EXPECT_GT(iou, 0.8) << "camera " << k;
     EXPECT_LT(iou, 1.0) << "a subtracted silhouette is not the exact one";
     EXPECT_GT(MeanAbsDiff(r.views[k].images.color, Clean(k).color), 5.0) << "a busy studio behind the subject";
   }
@@ -318,10 +321,12 @@ TEST(SynthScene, TheShippedScenesParse) {
     ++scenes;
   }
   EXPECT_GE(scenes, 12);
-  const Scene area = LoadScene(std::filesystem::path(::mmt::testing::SourceDir()) / "datasets_synthetic/scenes/paper_area.yaml");
-  EXPECT_EQ(area.sensor.model, Sensor::Model::kArea);
-  EXPECT_EQ(area.sensor.supersample, 4);
+  const Scene point4 = LoadScene(std::filesystem::path(::mmt::testing::SourceDir()) / "datasets_synthetic/scenes/paper_point4.yaml");
+  EXPECT_EQ(point4.sensor.model, Sensor::Model::kPoint4);
   const Scene paper = LoadScene(std::filesystem::path(::mmt::testing::SourceDir()) / "datasets_synthetic/scenes/paper.yaml");
+  EXPECT_EQ(paper.sensor.model, Sensor::Model::kArea);  // every scene's default
+  EXPECT_EQ(paper.sensor.supersample, 4);
+  EXPECT_DOUBLE_EQ(paper.sensor.psf_sigma_px, 0.5);
   EXPECT_EQ(paper.rig.num_cameras, 8);
   EXPECT_EQ(paper.rig.width, 640);
   EXPECT_EQ(paper.rig.height, 480);

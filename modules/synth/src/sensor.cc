@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "mmt/core/error.h"
+#include "mmt/core/parallel.h"
 #include "mmt/raster/rasterizer.h"
 
 namespace mmt::synth {
@@ -80,12 +81,16 @@ void SensorFilter::Apply(const std::vector<float>& fine, int rows, int x0, int x
 }
 
 std::vector<float> IntegrateImage(const capture::Camera& camera, const Sensor& sensor,
-                                  const std::function<Eigen::Vector4f(const Eigen::Vector2d&)>& radiance) {
-  SensorFilter filter(camera, sensor);
-  const int W = camera.width, H = camera.height, F = filter.supersample();
-  std::vector<float> image(static_cast<size_t>(W) * H * 4), fine(static_cast<size_t>(filter.fine_width()) * filter.fine_height() * 4);
+                                  const std::function<Eigen::Vector4f(const Eigen::Vector2d&)>& radiance, int threads) {
+  sensor.Check();
+  const int W = camera.width, H = camera.height;
+  std::vector<float> image(static_cast<size_t>(W) * H * 4);
   const auto& offsets = raster::SampleOffsets();
-  for (int y0 = 0; y0 < H; y0 += SensorFilter::kStripRows) {
+  const int strips = (H + SensorFilter::kStripRows - 1) / SensorFilter::kStripRows;
+  ParallelFor(strips, [&](int strip) {
+    SensorFilter filter(camera, sensor);  // its row buffer is the strip's own
+    const int F = filter.supersample(), y0 = strip * SensorFilter::kStripRows;
+    std::vector<float> fine(static_cast<size_t>(filter.fine_width()) * filter.fine_height() * 4);
     for (int j = 0; j < filter.fine_height(); ++j)
       for (int i = 0; i < filter.fine_width(); ++i) {
         const Eigen::Vector2d centre = filter.SubPixelCentre(y0, i, j);
@@ -94,9 +99,8 @@ std::vector<float> IntegrateImage(const capture::Camera& camera, const Sensor& s
         float* f = &fine[(static_cast<size_t>(j) * filter.fine_width() + i) * 4];
         for (int c = 0; c < 4; ++c) f[c] = sum[c] / raster::kColorSamples;
       }
-    const int rows = std::min(SensorFilter::kStripRows, H - y0);
-    filter.Apply(fine, rows, &image[static_cast<size_t>(y0) * W * 4]);
-  }
+    filter.Apply(fine, std::min(SensorFilter::kStripRows, H - y0), &image[static_cast<size_t>(y0) * W * 4]);
+  }, threads);
   return image;
 }
 

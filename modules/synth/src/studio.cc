@@ -133,7 +133,7 @@ std::vector<uint8_t> RenderStudio(const capture::Camera& cam, const Studio& stud
       Eigen::Vector4f c;
       c << StudioColor(studio, ray.origin, ray.direction), 1.0f;
       return c;
-    });
+    }, threads);
     for (size_t p = 0; p < plate.size() / 3; ++p)
       for (int k = 0; k < 3; ++k) plate[3 * p + k] = ToByte(image[4 * p + k]);
     return plate;

@@ -518,9 +518,13 @@ void PoseSurface(const Subject& subject, const body::Pose& pose, std::vector<Eig
 Eigen::Vector3f Subject::Albedo(const Eigen::Vector3f& p, int part) const {
   const Clothing& c = spec.clothing;
   const float s = static_cast<float>(spec.dims.height_m / 1.75);
-  const float grain = ValueNoise(p, 0.006f * s);           // fine texture, a few pixels across
-  const float blotch = ValueNoise(p + Eigen::Vector3f(7.1f, 3.3f, 1.7f), 0.03f * s);
-  auto skin = [&]() -> Eigen::Vector3f { return c.skin * (0.92f + 0.10f * grain + 0.06f * blotch); };
+  // The noises are made only where a branch below reads them (the blotches only on skin): they are
+  // most of what an image of the subject costs.
+  auto grain_at = [&] { return ValueNoise(p, 0.006f * s); };  // fine texture, a few pixels across
+  auto skin = [&]() -> Eigen::Vector3f {
+    const float blotch = ValueNoise(p + Eigen::Vector3f(7.1f, 3.3f, 1.7f), 0.03f * s);
+    return c.skin * (0.92f + 0.10f * grain_at() + 0.06f * blotch);
+  };
   auto shirt = [&]() -> Eigen::Vector3f {
     const float period = static_cast<float>(c.pattern_period_m);
     bool second = false;
@@ -531,7 +535,7 @@ Eigen::Vector3f Subject::Albedo(const Eigen::Vector3f& p, int part) const {
         const int parity = static_cast<int>(std::floor(p.x() / period) + std::floor(p.y() / period) + std::floor(p.z() / period));
         second = (parity & 1) != 0;
         // A thin crossing line every period, as a tartan has.
-        if (Fract(p.z() / period) < 0.12f) return Eigen::Vector3f(0.85f, 0.80f, 0.70f) * (0.9f + 0.1f * grain);
+        if (Fract(p.z() / period) < 0.12f) return Eigen::Vector3f(0.85f, 0.80f, 0.70f) * (0.9f + 0.1f * grain_at());
         break;
       }
       case Pattern::kLogo: {
@@ -545,10 +549,10 @@ Eigen::Vector3f Subject::Albedo(const Eigen::Vector3f& p, int part) const {
         break;
       }
     }
-    return (second ? c.shirt_second : c.shirt) * (0.88f + 0.18f * grain);
+    return (second ? c.shirt_second : c.shirt) * (0.88f + 0.18f * grain_at());
   };
   auto trousers = [&]() -> Eigen::Vector3f {
-    float k = 0.85f + 0.2f * grain;
+    float k = 0.85f + 0.2f * grain_at();
     if (c.denim) k *= 0.85f + 0.3f * (Fract((p.x() + p.y() + p.z()) / (0.007f * s)) < 0.5f ? 1.0f : 0.0f);
     return c.trousers * k;
   };
@@ -563,7 +567,7 @@ Eigen::Vector3f Subject::Albedo(const Eigen::Vector3f& p, int part) const {
   switch (part) {
     case kTorso: {
       if (p.z() < lm.belt_z) {
-        if (p.z() > lm.belt_z - 0.035f * s) return Eigen::Vector3f(0.12f, 0.08f, 0.05f) * (0.9f + 0.2f * grain);  // belt
+        if (p.z() > lm.belt_z - 0.035f * s) return Eigen::Vector3f(0.12f, 0.08f, 0.05f) * (0.9f + 0.2f * grain_at());  // belt
         return trousers();
       }
       if (p.z() < lm.neck_z - 0.03f * s) {
@@ -579,7 +583,7 @@ Eigen::Vector3f Subject::Albedo(const Eigen::Vector3f& p, int part) const {
       if (q.z() > c.hair_line * hh && (q.y() > -0.06f * s || q.z() > (c.hair_line + 0.25f) * hh)) {
         return c.hair * (0.8f + 0.4f * Fract((q.x() * 0.3f + q.z()) / (0.004f * s)));
       }
-      if (q.y() > 0.0f && q.z() > -c.hair_length * hh) return c.hair * (0.8f + 0.4f * grain);
+      if (q.y() > 0.0f && q.z() > -c.hair_length * hh) return c.hair * (0.8f + 0.4f * grain_at());
       if (front) {
         const float x = std::abs(q.x()), z = q.z();
         auto ell = [&](float cx, float cz, float rx, float rz) {
@@ -605,7 +609,7 @@ Eigen::Vector3f Subject::Albedo(const Eigen::Vector3f& p, int part) const {
     default: {
       if (p.z() < lm.ankle_z + 0.012f * s) {
         const float sole = p.z() < 0.012f * s ? 0.5f : 1.0f;
-        return c.shoes * sole * (0.9f + 0.2f * grain);
+        return c.shoes * sole * (0.9f + 0.2f * grain_at());
       }
       return along(part) < c.trouser_length ? trousers() : skin();
     }

@@ -421,7 +421,10 @@ SynthStats Synthesize(const Scene& scene, const SynthOptions& o) {
   CheckRequested(scene, o);
   Timer total;
   SynthStats stats;
-  const uint64_t scene_hash = HashString(scene.text);
+  // The images a scene's text makes changed when the area sensor became the default: folders made
+  // before are made again.
+  constexpr const char* kImagesVersion = "\nimages: 2 (area sensor by default)";
+  const uint64_t scene_hash = HashString(scene.text + kImagesVersion);
   char hash_hex[32];
   std::snprintf(hash_hex, sizeof(hash_hex), "%016llx", static_cast<unsigned long long>(scene_hash));
   for (const SubjectSpec& spec : scene.subjects) {

@@ -19,9 +19,8 @@ struct Sensor {
     kArea,    // the irradiance after a Gaussian point spread, integrated over each pixel's area
     kPoint4,  // the earlier camera: four point samples a pixel (a rotated grid), averaged
   };
-  // The scenes' default stays the earlier camera until every bench is re-run on the area sensor
-  // (issue 25); a scene names `sensor: {model: area}` for the new one.
-  Model model = Model::kPoint4;
+  // Every scene's default; `sensor: {model: point4}` names the earlier camera (paper_point4.yaml).
+  Model model = Model::kArea;
   double psf_sigma_px = 0.5;  // the lens's point spread (Gaussian sigma, pixels); 0: none, the box alone
   // Area: each pixel's integral taken on supersample x supersample sub-pixels of the rasteriser's
   // four samples each (4 supersample^2 samples a pixel, docs/synthetic_world.md says what converges).
@@ -70,8 +69,9 @@ class SensorFilter {
 
 // The image of `radiance` (premultiplied RGBA at an image point, pixels) through the area sensor:
 // radiance taken at the rasteriser's four sample positions of every sub-pixel, filtered. Returns
-// width x height x 4 floats, row-major.
+// width x height x 4 floats, row-major. Strips are integrated on `threads` threads (0: all cores), so
+// `radiance` must be safe to call from several at once.
 std::vector<float> IntegrateImage(const capture::Camera& camera, const Sensor& sensor,
-                                  const std::function<Eigen::Vector4f(const Eigen::Vector2d&)>& radiance);
+                                  const std::function<Eigen::Vector4f(const Eigen::Vector2d&)>& radiance, int threads = 0);
 
 }  // namespace mmt::synth

@@ -1,9 +1,9 @@
-# paper.yaml through the area sensor (point spread 0.5 px, supersample 4: 64 samples a pixel):
-# what the renderer scores against a camera that integrates like a real one (issue 25).
-name: paper_area
+# paper.yaml through the earlier camera, four point samples a pixel averaged (aliased wherever the
+# albedo has edges of a pixel or two), for comparison with every scene's area sensor (issue 25).
+name: paper_point4
 seed: 7
 fps: 30
-sensor: {model: area, psf_sigma_px: 0.5, supersample: 4}
+sensor: {model: point4}
 rig:
   cameras: 8
   radius_m: 3.5

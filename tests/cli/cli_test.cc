@@ -342,7 +342,8 @@ TEST(Cli, RenderAndBenchRender) {
   const auto j = nlohmann::json::parse(ReadTextFile(dir / "r.json"));
   EXPECT_EQ(j["stage"], "render");
   ASSERT_TRUE(HasNumericMetrics(j, {"psnr_db", "ssim", "psnr_voxel_db", "psnr_mesh_db", "psnr_ulr_db", "hole_fraction", "ms_per_frame", "ms_step1",
-                                    "ms_step2", "ms_step3", "ms_step4", "reference_ms_per_frame"}));
+                                    "ms_step2", "ms_step3", "ms_step4", "reference_ms_per_frame", "psnr_superres_db", "ms_superres_solve",
+                                    "ms_per_frame_superres", "superres_observed_fraction"}));
   EXPECT_LE(j["metrics"]["reference_max_diff"].get<double>(), 1.0);
   EXPECT_GT(j["metrics"]["psnr_db"].get<double>(), j["metrics"]["psnr_voxel_db"].get<double>());
   EXPECT_GT(j["metrics"]["psnr_db"].get<double>(), 18.0);

@@ -344,6 +344,55 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     for (double x : v) s += x / v.size();
     return v.empty() ? 0.0 : s;
   };
+  // Beyond the paper: the albedo super-resolved from the same sources, rendered through the
+  // scene's sensor; the paper's blend where the texture has unobserved texels.
+  ibr::SuperResOptions sro = o.superres_options;
+  sro.psf_sigma_px = scene.sensor.model == synth::Sensor::Model::kArea ? scene.sensor.psf_sigma_px : 0.0;
+  sro.threads = o.threads;
+  auto superres_scores = [&](const ibr::ArticulatedMesh& m, const ibr::SourceSet& src, const std::function<ibr::PartTransforms(const Shot&)>& target,
+                             const std::string& key, Variant* v, std::vector<double>* ms_frame, std::vector<double>* ms_texture,
+                             std::vector<double>* fallback) {
+    const ibr::SuperResTexture tex(m, src, sro);
+    const ibr::SuperResStats& st = tex.stats();
+    std::printf("  super-resolved albedo (%s): lattice n = %d, %d texels (%.1f%% observed), %lld source pixels; set-up %.0f ms, %d iterations %.0f ms, "
+                "residual %.2f -> %.2f grey levels\n",
+                key.c_str(), st.lattice_n, st.texels, 100.0 * st.observed_texels / std::max(1, st.texels), static_cast<long long>(st.pixels_used),
+                st.ms_setup, st.iterations, st.ms_solve, st.rms_start, st.rms_end);
+    std::fflush(stdout);
+    const ibr::Renderer r(m, src, base);
+    for (const Shot& s : shots) {
+      ibr::StepTimes t;
+      const ibr::RenderedFrame blend = r.Render(views[s.view], target(s), &t);
+      const ibr::SuperResFrame f = tex.Render(views[s.view], target(s), blend, base);
+      measure(key, f.color, s, v);
+      if (ms_frame) ms_frame->push_back(t.ms_total + f.ms);
+      if (ms_texture) ms_texture->push_back(f.ms);
+      if (fallback) {
+        int body = 0, fell = 0;
+        for (size_t q = 0; q < s.mask.data.size(); ++q) body += s.mask.data[q] != 0, fell += s.mask.data[q] && f.fallback.data[q];
+        fallback->push_back(body ? static_cast<double>(fell) / body : 0.0);
+      }
+    }
+    return st;
+  };
+  if (o.superres) {
+    Variant sr;
+    std::vector<double> sr_ms, sr_texture_ms, sr_fallback;
+    const ibr::SuperResStats st =
+        superres_scores(mesh, sources, [](const Shot& s) { return s.target; }, "psnr_superres_db", &sr, &sr_ms, &sr_texture_ms, &sr_fallback);
+    rep.SetMetric("psnr_superres_db", mean(sr.psnr));
+    rep.SetMetric("ssim_superres", mean(sr.ssim));
+    rep.SetMetric("ms_per_frame_superres", Median(sr_ms));
+    rep.SetMetric("ms_per_frame_superres_texture", Median(sr_texture_ms));
+    rep.SetMetric("ms_superres_setup", st.ms_setup);
+    rep.SetMetric("ms_superres_solve", st.ms_solve);
+    rep.SetMetric("superres_texels", st.texels);
+    rep.SetMetric("superres_observed_fraction", static_cast<double>(st.observed_texels) / std::max(1, st.texels));
+    rep.SetMetric("superres_fallback_fraction", mean(sr_fallback));
+    rep.SetMetric("superres_rms_start", st.rms_start);
+    rep.SetMetric("superres_rms_end", st.rms_end);
+    std::printf("  super-resolved albedo: %.2f dB (the paper's blend %.2f), %.1f ms a frame with its blend\n", mean(sr.psnr), mean(n5.psnr), Median(sr_ms));
+  }
   rep.SetMetric("psnr_db", mean(n5.psnr));
   rep.SetMetric("ssim", mean(n5.ssim));
   rep.SetMetric("psnr_db_interior", mean(interior));
@@ -499,6 +548,13 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
           [&](const Shot& s) { return PartsFromPose(km.body, ts.frames[target_frames[s.frame]].pose); });
     rep.SetMetric("psnr_db_estimated", mean(rows.back().v.psnr));
     rep.SetMetric("ssim_estimated", mean(rows.back().v.ssim));
+    if (o.superres) {
+      Variant sr;
+      superres_scores(em, es, [&](const Shot& s) { return PartsFromPose(km.body, ts.frames[target_frames[s.frame]].pose); }, "psnr_superres_db_estimated",
+                      &sr, nullptr, nullptr, nullptr);
+      rep.SetMetric("psnr_superres_db_estimated", mean(sr.psnr));
+      std::printf("  super-resolved albedo on the estimated pipeline: %.2f dB (the paper's blend %.2f)\n", mean(sr.psnr), mean(rows.back().v.psnr));
+    }
     for (const DecompRow& row : rows) {
       rep.SetMetric("psnr_decomp_" + row.key + "_db", mean(row.v.psnr));
       rep.SetMetric("ssim_decomp_" + row.key, mean(row.v.ssim));

@@ -9,6 +9,7 @@
 
 #include "mmt/core/image.h"
 #include "mmt/core/report.h"
+#include "mmt/ibr/superres.h"
 
 namespace mmt::pipeline {
 
@@ -22,6 +23,10 @@ struct BenchRenderOptions {
   std::filesystem::path model_dir = "runs/bench_model";  // estimated models, <dir>/<scene>/<subject> (skipped when missing)
   std::filesystem::path figure_dir;       // figure 5 grid and table (docs/); empty: none
   int threads = 0;
+  // The super-resolved albedo beside the paper's blend (psnr_superres_db; its psf_sigma_px is the
+  // scene's sensor's, its threads these).
+  bool superres = true;
+  ibr::SuperResOptions superres_options;
 };
 
 // Metrics (mean over target frames and the two viewpoints, a rig camera and a novel one between
@@ -34,7 +39,11 @@ struct BenchRenderOptions {
 // reference_speedup, reference_max_diff (grey levels between the two renderers' images);
 // psnr_truth_sampling_db (the true images against the same views converged: the scene's camera at
 // 256 samples a pixel, the pixel's box alone for the point-sample camera) and psnr_db_vs_integral
-// (n = 5 against those).
+// (n = 5 against those); psnr_superres_db (ibr::SuperResTexture from the same sources, the true
+// mesh and motion) with ms_superres_setup / ms_superres_solve (once a subject), ms_per_frame_superres
+// (its render with the blend it falls back on; _texture: the texture's render alone), superres_texels, superres_observed_fraction,
+// superres_fallback_fraction (body pixels that took the blend), superres_rms_start / _end (the
+// solve's residual, grey levels), and psnr_superres_db_estimated on the estimated pipeline.
 BenchReport BenchRender(const BenchRenderOptions& options);
 
 // SSIM (Wang et al. 2004: 11 x 11 Gaussian window, sigma 1.5) of two RGB images, averaged over

@@ -56,8 +56,8 @@ ibr::RenderOptions BlendOptions() {
 
 // From 12 turntable frames of 8 cameras, stripes at 1.5-1.8 source pixels are recovered and shown
 // in a view with pixels half the sources' size: against that view's own box-sensor image, the
-// super-resolved albedo scores far above the paper's blend of the same sources. Measured: 28.24 and
-// 32.13 dB against 18.68 and 19.87 (137 and 32 pixels left to the blend: the boxes' tops and
+// super-resolved albedo scores far above the paper's blend of the same sources. Measured: 32.92 and
+// 36.01 dB against 18.68 and 19.87 (137 and 32 pixels left to the blend: the boxes' tops and
 // bottoms, which no camera of the ring sees).
 TEST(SuperRes, RecoversDetailFinerThanASourcePixel) {
   const World w = MakeWorld(12, 8, Eigen::Vector3d::Zero(), 360.0, 4, FineAlbedo);
@@ -76,8 +76,8 @@ TEST(SuperRes, RecoversDetailFinerThanASourcePixel) {
     const ibr::SuperResFrame s = tex.Render(cam, pose, b, BlendOptions());
     const double psnr_blend = ibr::MaskedPsnr(b.color, truth, mask), psnr_super = ibr::MaskedPsnr(s.color, truth, mask);
     std::printf("azimuth %.0f: super-resolved %.2f dB, blend %.2f dB, %d fallback pixels\n", az, psnr_super, psnr_blend, s.fallback_pixels);
-    EXPECT_GT(psnr_super, psnr_blend + 8.0) << az;
-    EXPECT_GT(psnr_super, 26.0) << az;
+    EXPECT_GT(psnr_super, psnr_blend + 10.0) << az;
+    EXPECT_GT(psnr_super, 30.0) << az;
   }
 }
 

@@ -351,7 +351,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   sro.threads = o.threads;
   auto superres_scores = [&](const ibr::ArticulatedMesh& m, const ibr::SourceSet& src, const std::function<ibr::PartTransforms(const Shot&)>& target,
                              const std::string& key, Variant* v, std::vector<double>* ms_frame, std::vector<double>* ms_texture,
-                             std::vector<double>* fallback) {
+                             std::vector<double>* fallback, std::array<double, body::kNumParts>* part_psnr = nullptr) {
     const ibr::SuperResTexture tex(m, src, sro);
     const ibr::SuperResStats& st = tex.stats();
     std::printf("  super-resolved albedo (%s): lattice n = %d, %d texels (%.1f%% observed), %lld source pixels; set-up %.0f ms, %d iterations %.0f ms, "
@@ -365,6 +365,8 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
       const ibr::RenderedFrame blend = r.Render(views[s.view], target(s), &t);
       const ibr::SuperResFrame f = tex.Render(views[s.view], target(s), blend, base);
       measure(key, f.color, s, v);
+      if (part_psnr)
+        for (int p = 0; p < body::kNumParts; ++p) (*part_psnr)[p] += ibr::MaskedPsnr(f.color, s.truth, s.part_mask[p]) / shots.size();
       if (ms_frame) ms_frame->push_back(t.ms_total + f.ms);
       if (ms_texture) ms_texture->push_back(f.ms);
       if (fallback) {
@@ -378,8 +380,10 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   if (o.superres) {
     Variant sr;
     std::vector<double> sr_ms, sr_texture_ms, sr_fallback;
-    const ibr::SuperResStats st =
-        superres_scores(mesh, sources, [](const Shot& s) { return s.target; }, "psnr_superres_db", &sr, &sr_ms, &sr_texture_ms, &sr_fallback);
+    std::array<double, body::kNumParts> sr_part{};
+    const ibr::SuperResStats st = superres_scores(mesh, sources, [](const Shot& s) { return s.target; }, "psnr_superres_db", &sr, &sr_ms,
+                                                  &sr_texture_ms, &sr_fallback, &sr_part);
+    for (int p = 0; p < body::kNumParts; ++p) rep.SetMetric("psnr_superres_db." + std::string(body::PartName(p)), sr_part[p]);
     rep.SetMetric("psnr_superres_db", mean(sr.psnr));
     rep.SetMetric("ssim_superres", mean(sr.ssim));
     rep.SetMetric("ms_per_frame_superres", Median(sr_ms));

@@ -27,7 +27,9 @@ struct SuperResOptions {
   double texel_m = 0.0025;     // lattice spacing asked for on the rest surface, metres
   int supersample = 2;         // sub-pixels a pixel along each axis, in the solve and the render
   double psf_sigma_px = 0.5;   // the sources' and the target's point spread (Gaussian sigma, pixels)
-  double smoothness = 0.02;    // lambda, relative to the data term's mean diagonal
+  // lambda, relative to the texels' mean support. bench render (paper_area.yaml, subject 1): 0.05 /
+  // 0.02 / 0.005 gave 34.86 / 35.95 / 36.42 dB; subject 2, held out, 36.50 / 37.21 at 0.02 / 0.005.
+  double smoothness = 0.005;
   int iterations = 40;         // conjugate-gradient iterations
   double min_cos = 0.25;       // a source pixel whose surface is seen more obliquely is left out
   double min_support = 0.05;   // a texel with less than this sum of weights is unobserved

@@ -40,7 +40,7 @@ struct BenchRenderOptions {
 // psnr_truth_sampling_db (the true images against the same views converged: the scene's camera at
 // 256 samples a pixel, the pixel's box alone for the point-sample camera) and psnr_db_vs_integral
 // (n = 5 against those); psnr_superres_db (ibr::SuperResTexture from the same sources, the true
-// mesh and motion) with ms_superres_setup / ms_superres_solve (once a subject), ms_per_frame_superres
+// mesh and motion; psnr_superres_db.<part> per body part) with ms_superres_setup / ms_superres_solve (once a subject), ms_per_frame_superres
 // (its render with the blend it falls back on; _texture: the texture's render alone), superres_texels, superres_observed_fraction,
 // superres_fallback_fraction (body pixels that took the blend), superres_rms_start / _end (the
 // solve's residual, grey levels), and psnr_superres_db_estimated on the estimated pipeline.

@@ -309,9 +309,9 @@ void AddBenchCommands(CLI::App& app) {
   rnd->add_flag("--no-figure", re->no_figure, "skip figure 5");
   rnd->add_flag("!--no-superres", re->options.superres, "skip the super-resolved albedo (psnr_superres_db)");
   auto& sro = re->options.superres_options;
-  rnd->add_option("--superres-texel-m", sro.texel_m, "super-resolved albedo: texel spacing on the rest surface, metres")->check(CLI::Range(1e-4, 1.0))->capture_default_str();
+  rnd->add_option("--superres-texel-m", sro.texel_m, "super-resolved albedo: texel spacing on the rest surface, metres")->check(Bounded(1e-4, 1.0))->capture_default_str();
   rnd->add_option("--superres-supersample", sro.supersample, "super-resolved albedo: sub-pixels a pixel along each axis")->check(Bounded(1, 8))->capture_default_str();
-  rnd->add_option("--superres-smoothness", sro.smoothness, "super-resolved albedo: smoothness weight (relative to the texels' mean support)")->check(CLI::Range(0.0, 1e6))->capture_default_str();
+  rnd->add_option("--superres-smoothness", sro.smoothness, "super-resolved albedo: smoothness weight (relative to the texels' mean support)")->check(Bounded(0.0, 1e6))->capture_default_str();
   rnd->add_option("--superres-iterations", sro.iterations, "super-resolved albedo: conjugate-gradient iterations")->check(Bounded(0, 10000))->capture_default_str();
   rnd->add_option("--json", re->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   rnd->callback([re] {

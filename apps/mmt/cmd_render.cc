@@ -78,6 +78,10 @@ void AddRenderCommand(CLI::App& app) {
   c->add_flag("--no-fill", a->no_fill, "leave holes unfilled");
   c->add_flag("--no-shadows", a->no_shadows, "no planar shadow on the floor");
   c->add_flag("--no-video", a->no_video, "PNG frames only");
+  c->add_option("--truth-supersample", a->options.truth_supersample,
+                "synthetic captures: the true images' area sensor, sub-pixels a pixel along each axis (0: the scene's own)")
+      ->check(Bounded(0, 32))
+      ->capture_default_str();
   c->add_option("--out", a->options.out, "output folder")->required();
   // A novel view of one frame of a capture (pipeline/novel_view.h).
   auto* capture = c->add_option("--capture", a->novel.capture, "novel view of one frame of this capture folder (its visual hull, meshed, rendered "

@@ -183,6 +183,7 @@ ResumeStamp RenderStamp(const RenderJobOptions& o, const fs::path& mesh_ply, con
     st.Add("background", r.background[a]);
   }
   st.Add("shadow_darkening", r.shadow_darkening);
+  st.Add("truth_supersample", std::to_string(o.truth_supersample));
   st.Add("background_image", r.background_image ? "yes" : "no");
   st.Add("supersample", r.supersample ? "1" : "0");
   st.Add("antialias_edges", r.antialias_edges ? "1" : "0");
@@ -265,6 +266,7 @@ capture::Camera VirtualCamera(const std::string& spec, const capture::Rig& rig, 
 RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   if (o.out.empty()) throw Error("render: --out is needed");
   o.render.Check();
+  if (o.truth_supersample < 0 || o.truth_supersample > 32) throw Error("render: truth_supersample must be 0 to 32");
   const fs::path mesh_ply = o.truth ? capture::TruthDir(o.capture) / "subject.ply" : o.model_dir / "mesh.ply";
   const fs::path model_yaml = o.truth ? capture::TruthDir(o.capture) / "model.yaml" : o.model_dir / "model.yaml";
   const capture::CaptureFolder source_capture(o.capture);
@@ -394,7 +396,9 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
       if (!truth_renderer || !SameCamera(truth_renderer->camera(), cam)) {
         synth::SequenceSpec plain;  // a studio without the turntable's platform
         plain.type = "file";
-        truth_renderer = std::make_unique<synth::ViewRenderer>(cam, world->studio(plain), world_scene->sensor, o.render.threads);
+        synth::Sensor sensor = world_scene->sensor;
+        if (o.truth_supersample > 0) sensor.supersample = o.truth_supersample;
+        truth_renderer = std::make_unique<synth::ViewRenderer>(cam, world->studio(plain), sensor, o.render.threads);
       }
       synth::ViewImages im;
       truth_renderer->Render(world->subject(), v, nullptr, nullptr, nullptr, &im);

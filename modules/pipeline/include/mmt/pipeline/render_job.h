@@ -36,6 +36,12 @@ struct RenderJobOptions {
   ibr::RenderOptions render;
   std::filesystem::path out;
   bool video = true;
+  // The true images' area sensor (synthetic captures): sub-pixels a pixel along each axis, the
+  // scene's point spread; 0: the scene's own. Fewer is faster but moves the scores: a 30-frame CMU
+  // transfer with the true model, 2 against paper.yaml's 4: rig:0 27.56 -> 27.09 dB, orbit 30.15
+  // -> 30.19, the true image 65 -> 25 ms (rig:0) and 667 -> 192 ms (orbit, its plate made for
+  // every position) a frame.
+  int truth_supersample = 0;
 };
 
 struct RenderJobResult {

@@ -423,7 +423,7 @@ SynthStats Synthesize(const Scene& scene, const SynthOptions& o) {
   SynthStats stats;
   // The images a scene's text makes changed when the area sensor became the default: folders made
   // before are made again.
-  constexpr const char* kImagesVersion = "\nimages: 2 (area sensor by default)";
+  constexpr const char* kImagesVersion = "\nimages: 3 (area sensor by default, plates sampled where they bend)";
   const uint64_t scene_hash = HashString(scene.text + kImagesVersion);
   char hash_hex[32];
   std::snprintf(hash_hex, sizeof(hash_hex), "%016llx", static_cast<unsigned long long>(scene_hash));

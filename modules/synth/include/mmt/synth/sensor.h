@@ -68,7 +68,9 @@ class SensorFilter {
 };
 
 // The image of `radiance` (premultiplied RGBA at an image point, pixels) through the area sensor:
-// radiance taken at the rasteriser's four sample positions of every sub-pixel, filtered. Returns
+// radiance taken at the rasteriser's four sample positions of every sub-pixel where it bends
+// across the sub-pixel (second differences of the sub-pixels' centres above 0.25 / 255), at the
+// centre alone where it is linear there (the same value), filtered. Returns
 // width x height x 4 floats, row-major. Strips are integrated on `threads` threads (0: all cores), so
 // `radiance` must be safe to call from several at once.
 std::vector<float> IntegrateImage(const capture::Camera& camera, const Sensor& sensor,

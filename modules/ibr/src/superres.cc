@@ -10,28 +10,16 @@
 #include "mmt/core/parallel.h"
 #include "mmt/core/timer.h"
 #include "mmt/raster/rasterizer.h"
+#include "mmt/raster/subpixel.h"
 
 namespace mmt::ibr {
 namespace {
 
-// A region of whole pixels [x0, x0 + w) x [y0, y0 + h) (possibly reaching beyond the image) and
-// the camera whose pixels are its sub-pixels, F a pixel: sub-pixel i's centre is at image
-// coordinate x0 + (i + 0.5) / F - 0.5.
+// A region of whole pixels [x0, x0 + w) x [y0, y0 + h) (possibly reaching beyond the image), drawn
+// on its sub-pixels by raster::SubPixelCamera.
 struct Region {
   int x0 = 0, y0 = 0, w = 0, h = 0;
 };
-
-capture::Camera SubPixelCamera(const capture::Camera& c, const Region& r, int F) {
-  capture::Camera f = c;
-  f.width = r.w * F;
-  f.height = r.h * F;
-  f.fx *= F;
-  f.fy *= F;
-  f.skew *= F;
-  f.cx = F * (c.cx - r.x0 + 0.5) - 0.5;
-  f.cy = F * (c.cy - r.y0 + 0.5) - 0.5;
-  return f;
-}
 
 // The pixels the posed surface can reach in `camera`, grown by `grow` pixels and kept within the
 // image grown by `grow`; empty when a vertex is behind the camera or nothing projects inside.
@@ -87,17 +75,6 @@ class Pool {
   std::mutex m_;
   std::vector<std::unique_ptr<T>> free_;
 };
-
-// The filter along one axis: the pixel's box convolved with the Gaussian, at the (2R + 1) F
-// sub-pixel centres of a pixel's window, normalised to sum to one.
-std::vector<float> FilterTaps(double sigma, int F, int* radius) {
-  *radius = sigma > 0 ? static_cast<int>(std::ceil(3 * sigma)) : 0;
-  std::vector<float> k(static_cast<size_t>(2 * *radius + 1) * F);
-  double sum = 0;
-  for (size_t j = 0; j < k.size(); ++j) sum += raster::PixelResponse((j + 0.5) / F - *radius - 0.5, sigma);
-  for (size_t j = 0; j < k.size(); ++j) k[j] = static_cast<float>(raster::PixelResponse((j + 0.5) / F - *radius - 0.5, sigma) / sum);
-  return k;
-}
 
 }  // namespace
 
@@ -177,7 +154,7 @@ SuperResTexture::SuperResTexture(const ArticulatedMesh& mesh, const SourceSet& s
   }
   stats_.lattice_n = n;
   stats_.texels = static_cast<int>(T);
-  kernel_ = FilterTaps(options_.psf_sigma_px, options_.supersample, &radius_);
+  kernel_ = raster::PixelFilterTaps(options_.psf_sigma_px, options_.supersample, &radius_);
   const int F = options_.supersample, R = radius_, taps = static_cast<int>(kernel_.size());
 
   // Every source view sampled once: the posed surface drawn on the region's sub-pixels.
@@ -198,7 +175,7 @@ SuperResTexture::SuperResTexture(const ArticulatedMesh& mesh, const SourceSet& s
     const int fw = rg.w * F, fh = rg.h * F;
     auto r = rasters.Take();
     if (r->width() < fw || r->height() < fh) r->Reset(std::max(r->width(), fw), std::max(r->height(), fh));
-    capture::Camera sc = SubPixelCamera(cam, rg, F);
+    capture::Camera sc = raster::SubPixelCamera(cam, rg.x0, rg.y0, rg.w, rg.h, F);
     sc.width = r->width(), sc.height = r->height();  // the buffer may be larger: only the region is read
     r->Clear();
     r->Draw(sc, posed[j], faces, true);
@@ -243,9 +220,9 @@ SuperResTexture::SuperResTexture(const ArticulatedMesh& mesh, const SourceSet& s
   }, options_.threads);
   for (const ViewSamples& vs : views) stats_.pixels_used += static_cast<int64_t>(vs.pixel.size());
 
-  // y = A^T (A x) (or A^T b when x is null: the pixels' own values), one view at a time.
+  // y = A^T (A x); with x null A^T b (the pixels' own values), or A^T 1 with `ones`; a view at a time.
   Pool<std::vector<double>> accumulators(threads, [T] { return std::make_unique<std::vector<double>>(3 * T); });
-  auto normal_apply = [&](const std::vector<float>* x, const std::vector<float>* ones, std::vector<double>* y) {
+  auto normal_apply = [&](const std::vector<float>* x, bool ones, std::vector<double>* y) {
     for (auto& a : accumulators.all()) std::fill(a->begin(), a->end(), 0.0);
     ParallelFor(static_cast<int>(views.size()), [&](int vi) {
       const ViewSamples& vs = views[vi];
@@ -320,9 +297,8 @@ SuperResTexture::SuperResTexture(const ArticulatedMesh& mesh, const SourceSet& s
       for (int64_t i = 0; i < 3 * T; ++i) (*y)[i] += (*a)[i];
   };
   std::vector<double> support, atb;
-  const std::vector<float> unit(3 * T, 1.0f);
-  normal_apply(nullptr, &unit, &support);  // A^T 1: how much of the pixels used each texel makes
-  normal_apply(nullptr, nullptr, &atb);
+  normal_apply(nullptr, true, &support);  // A^T 1: how much of the pixels used each texel makes
+  normal_apply(nullptr, false, &atb);
   observed_.assign(T, 0);
   x_.assign(3 * T, 0.0f);
   double mean_support = 0;
@@ -354,8 +330,8 @@ SuperResTexture::SuperResTexture(const ArticulatedMesh& mesh, const SourceSet& s
   // Conjugate gradients on (A^T A + lambda L) x = A^T b over the observed texels.
   Timer solve;
   std::vector<double> ax;
-  auto apply = [&](const std::vector<float>& x, std::vector<double>* y) {
-    normal_apply(&x, nullptr, y);
+  // y += lambda L x, then zero at the unobserved texels: A^T A x in y becomes the system's product.
+  auto add_smoothness = [&](const std::vector<float>& x, std::vector<double>* y) {
     for (auto [u, w] : links)
       for (int c = 0; c < 3; ++c) {
         const double d = lambda * (static_cast<double>(x[3 * u + c]) - x[3 * w + c]);
@@ -365,21 +341,25 @@ SuperResTexture::SuperResTexture(const ArticulatedMesh& mesh, const SourceSet& s
     for (int64_t t = 0; t < T; ++t)
       if (!observed_[t]) (*y)[3 * t] = (*y)[3 * t + 1] = (*y)[3 * t + 2] = 0.0;
   };
-  // The data residual's RMS (0-255) over the pixels used: |A x - b|^2 = x^T A^T A x - 2 x^T A^T b + b^T b.
+  auto apply = [&](const std::vector<float>& x, std::vector<double>* y) {
+    normal_apply(&x, false, y);
+    add_smoothness(x, y);
+  };
+  // The data residual's RMS (0-255) over the pixels used from y = A^T A x: |A x - b|^2 = x^T A^T A x
+  // - 2 x^T A^T b + b^T b.
   double btb = 0;
   for (const ViewSamples& vs : views)
     for (float b : vs.value) btb += static_cast<double>(b) * b;
   const double count = std::max<double>(1, 3.0 * stats_.pixels_used);
-  auto rms = [&](const std::vector<float>& x) {
-    std::vector<double> y;
-    normal_apply(&x, nullptr, &y);
+  auto rms = [&](const std::vector<float>& x, const std::vector<double>& y) {
     double xtax = 0, xtb = 0;
     for (int64_t i = 0; i < 3 * T; ++i) xtax += x[i] * y[i], xtb += x[i] * atb[i];
     return std::sqrt(std::max(0.0, (xtax - 2 * xtb + btb) / count));
   };
-  stats_.rms_start = rms(x_);
+  normal_apply(&x_, false, &ax);
+  stats_.rms_start = rms(x_, ax);
+  add_smoothness(x_, &ax);
   std::vector<double> r(3 * T), p(3 * T);
-  apply(x_, &ax);
   double rr = 0;
   for (int64_t i = 0; i < 3 * T; ++i) {
     r[i] = observed_[i / 3] ? atb[i] - ax[i] : 0.0;
@@ -409,7 +389,8 @@ SuperResTexture::SuperResTexture(const ArticulatedMesh& mesh, const SourceSet& s
   }
   for (int64_t i = 0; i < 3 * T; ++i) x_[i] = observed_[i / 3] ? static_cast<float>(x[i]) : 0.0f;
   stats_.ms_solve = solve.ElapsedMs();
-  stats_.rms_end = rms(x_);
+  normal_apply(&x_, false, &ax);
+  stats_.rms_end = rms(x_, ax);
 }
 
 SuperResFrame SuperResTexture::Render(const capture::Camera& camera, const PartTransforms& target, const RenderedFrame& blend,
@@ -428,7 +409,7 @@ SuperResFrame SuperResTexture::Render(const capture::Camera& camera, const PartT
   const int fw = rg.w * F, fh = rg.h * F;
   raster::Rasterizer r;
   r.Reset(fw, fh);
-  r.Draw(SubPixelCamera(camera, rg, F), posed, mesh_.rest.faces, true);
+  r.Draw(raster::SubPixelCamera(camera, rg.x0, rg.y0, rg.w, rg.h, F), posed, mesh_.rest.faces, true);
   // Premultiplied colour, coverage and "reaches an unobserved texel" per sub-pixel.
   std::vector<float> v(static_cast<size_t>(fw) * fh * 5, 0.0f);
   ParallelFor(fh, [&](int y) {

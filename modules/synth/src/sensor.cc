@@ -6,6 +6,7 @@
 #include "mmt/core/error.h"
 #include "mmt/core/parallel.h"
 #include "mmt/raster/rasterizer.h"
+#include "mmt/raster/subpixel.h"
 
 namespace mmt::synth {
 
@@ -24,16 +25,7 @@ Sensor::Model ParseSensorModel(const std::string& name) {
 
 SensorFilter::SensorFilter(const capture::Camera& camera, const Sensor& sensor) : camera_(camera), F_(sensor.supersample) {
   sensor.Check();
-  const double sigma = sensor.psf_sigma_px;
-  R_ = sigma > 0 ? static_cast<int>(std::ceil(3 * sigma)) : 0;
-  k_.resize(static_cast<size_t>(2 * R_ + 1) * F_);
-  double sum = 0;
-  for (size_t j = 0; j < k_.size(); ++j) {
-    const double w = raster::PixelResponse((j + 0.5) / F_ - R_ - 0.5, sigma);
-    k_[j] = static_cast<float>(w);
-    sum += w;
-  }
-  for (float& w : k_) w = static_cast<float>(w / sum);
+  k_ = raster::PixelFilterTaps(sensor.psf_sigma_px, F_, &R_);
 }
 
 Eigen::Vector2d SensorFilter::SubPixelCentre(int y0, int i, int j) const {
@@ -41,16 +33,7 @@ Eigen::Vector2d SensorFilter::SubPixelCentre(int y0, int i, int j) const {
 }
 
 capture::Camera SensorFilter::StripCamera(int y0) const {
-  // Image point u is sub-pixel coordinate F (u + 0.5 + R) - 0.5 across, F (v - y0 + 0.5 + R) - 0.5 down.
-  capture::Camera c = camera_;
-  c.width = fine_width();
-  c.height = fine_height();
-  c.fx *= F_;
-  c.fy *= F_;
-  c.skew *= F_;
-  c.cx = F_ * (camera_.cx + 0.5 + R_) - 0.5;
-  c.cy = F_ * (camera_.cy + 0.5 + R_ - y0) - 0.5;
-  return c;
+  return raster::SubPixelCamera(camera_, -R_, y0 - R_, camera_.width + 2 * R_, kStripRows + 2 * R_, F_);
 }
 
 void SensorFilter::Apply(const std::vector<float>& fine, int rows, int x0, int x1, float* out) {

@@ -81,8 +81,8 @@ class ViewRenderer {
   std::vector<uint8_t> plate_;
 };
 
-// Renders the clean plate of a studio for a camera through `sensor` (RGB8). `threads`: the
-// point-sample camera's rows over that many threads (0: every core); the area sensor's on one.
+// Renders the clean plate of a studio for a camera through `sensor` (RGB8), on `threads` threads
+// (0: every core): the point-sample camera's rows, the area sensor's strips.
 std::vector<uint8_t> RenderStudio(const capture::Camera& camera, const Studio& studio, const Sensor& sensor = {}, int threads = 1);
 
 }  // namespace mmt::synth

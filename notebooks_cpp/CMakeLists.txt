@@ -28,7 +28,8 @@ mmt_add_notebook(NAME 006_rendering_baselines XVFB
 mmt_add_notebook(NAME 007_motion_transfer XVFB
   SOURCES 007_motion_transfer/main.cc
   DEPS mmt::pipeline
-  QUICK_ARGS --quick)
+  QUICK_ARGS --quick
+  LABELS e2e)  # synthesises paper.yaml through the area sensor: 312 s instrumented, 32 s in Release
 mmt_add_notebook(NAME 008_timing_table XVFB
   SOURCES 008_timing_table/main.cc
   DEPS mmt::pipeline

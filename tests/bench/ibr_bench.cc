@@ -52,8 +52,21 @@ void BM_IbrRender640x480(benchmark::State& state) {
   o.antialias_edges = state.range(1) != 0;
   const ibr::Renderer r(f.mesh, f.sources, o);
   int body = 0;
-  for (auto _ : state) body = r.Render(f.sources.rig.cameras[0], f.target).body_pixels;
+  ibr::StepTimes sum;
+  for (auto _ : state) {
+    ibr::StepTimes t;
+    body = r.Render(f.sources.rig.cameras[0], f.target, &t).body_pixels;
+    sum.ms_step1 += t.ms_step1, sum.ms_step2 += t.ms_step2, sum.ms_step3 += t.ms_step3, sum.ms_step4 += t.ms_step4;
+    sum.ms_holes += t.ms_holes, sum.ms_shadow += t.ms_shadow;
+  }
   state.counters["body_pixels"] = body;
+  // Each step's mean milliseconds a frame (steps 2-4 apportioned, as Render measures them).
+  const double frames = static_cast<double>(state.iterations());
+  state.counters["ms_step1"] = sum.ms_step1 / frames;
+  state.counters["ms_step2"] = sum.ms_step2 / frames;
+  state.counters["ms_step3"] = sum.ms_step3 / frames;
+  state.counters["ms_step4"] = sum.ms_step4 / frames;
+  state.counters["ms_finish"] = (sum.ms_holes + sum.ms_shadow) / frames;
 }
 BENCHMARK(BM_IbrRender640x480)->Args({0, 0})->Args({0, 1})->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -52,6 +52,10 @@ mmt_add_test(NAME model
   SOURCES model/turntable_test.cc model/articulated_test.cc
   DEPS mmt::model mmt::eval opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 
+mmt_add_test(NAME eval
+  SOURCES eval/exercise_eval_test.cc
+  DEPS mmt::eval mmt::synth mmt::raster)
+
 mmt_add_test(NAME track
   SOURCES track/track_test.cc
   DEPS mmt::track mmt::synth mmt::raster mmt::motion)

@@ -1,18 +1,19 @@
 // mmt model turntable: shape from silhouette across time on the turntable.
 // mmt model build: the turntable and every joint exercise, merged into the 9-part kinematic model.
+// mmt model evaluate / joint: a model against a synthetic capture's truth; one joint's exercise.
 
+#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <memory>
+#include <optional>
 
 #include "commands.h"
-#include "mmt/core/report.h"
-#include "mmt/core/units.h"
-#include <cmath>
-
 #include "mmt/body/model_io.h"
 #include "mmt/core/error.h"
+#include "mmt/core/report.h"
 #include "mmt/core/rotation.h"
+#include "mmt/core/units.h"
+#include "mmt/eval/exercise_eval.h"
 #include "mmt/eval/model_eval.h"
 #include "mmt/hull/hull_io.h"
 #include "mmt/model/kinematic.h"
@@ -21,6 +22,49 @@
 namespace mmt::cli {
 
 namespace {
+
+// One exercise's estimate: its motions per frame, centre, axis and segmentation; beside them,
+// when `a` is given (a synthetic capture), the truth's angle and the centre's and axis's errors,
+// and with `diagnostics` each frame's motion errors, the moving set and the evidence by true part.
+void PrintExercise(const model::ExerciseResult& r, const eval::ExerciseAccuracy* a, bool diagnostics) {
+  const bool more = a && diagnostics;
+  std::printf("frame  angle_deg  true_deg  base_deg  base_mm%s\n", more ? "  rel_err_deg  base_err_deg  centre_moved_mm" : "");
+  for (int f = 0; f < r.frames; ++f) {
+    const Rigid3d& b = r.base_motions[f];
+    const double true_deg = a && f < static_cast<int>(a->frames.size()) ? a->frames[f].true_angle_deg : NAN;
+    std::printf("%5d  %9.2f  %8.2f  %8.3f  %7.2f", f, r.angle_deg[f], true_deg, RotationToAngleAxis(b.rotation).norm() * 180 / M_PI,
+                b.translation.norm() * 1000);
+    if (more) std::printf("  %11.2f  %12.2f  %15.1f", a->frames[f].relative_err_deg, a->frames[f].base_err_deg, a->frames[f].centre_moved_mm);
+    std::printf("\n");
+  }
+  int moving = 0;
+  for (uint8_t v : r.moving) moving += v;
+  std::printf("centre (%.4f, %.4f, %.4f) m, std %.1f mm; axis (%.3f, %.3f, %.3f); %d of %zu points moving; placement %.2f px; rounds %d;",
+              r.centre.x(), r.centre.y(), r.centre.z(), r.centre_std_mm, r.axis.x(), r.axis.y(), r.axis.z(), moving, r.moving.size(),
+              r.placement_cost_px, r.alternations);
+  for (int c : r.label_changes) std::printf(" %d", c);
+  std::printf("\n");
+  for (const auto& [k, v] : r.timings_ms) std::printf("  %s %.0f ms\n", k.c_str(), v);
+  if (!a) return;
+  std::printf("true centre (%.4f, %.4f, %.4f): error %.1f mm", a->true_centre.x(), a->true_centre.y(), a->true_centre.z(), a->centre_err_mm);
+  if (std::isfinite(a->axis_err_deg)) std::printf("; axis error %.2f deg", a->axis_err_deg);
+  std::printf("\n");
+  if (!diagnostics) return;
+  std::printf("moving set: %d right, %d wrongly moving, %d wrongly still\n", a->moving_right, a->moving_wrong, a->still_wrong);
+  std::printf("unclear near the joint: %d points, label right %d, evidence sign right %d (%d at zero)\n", a->unclear, a->unclear_label_right,
+              a->unclear_sign_right, a->unclear_zero);
+  if (a->still_wrong > 0) {
+    const Eigen::Vector3d& c = a->still_wrong_centroid;
+    std::printf("wrongly still centroid (%.3f %.3f %.3f)\n", c.x(), c.y(), c.z());
+  }
+  std::printf("moving points by true part:");
+  for (int p = 0; p < body::kNumParts; ++p) std::printf(" %s %d", body::PartName(p), a->moving_by_true_part[p]);
+  const Eigen::Vector3d& cm = a->moving_centroid;
+  std::printf("\nmoving centroid (%.3f, %.3f, %.3f)\nmean evidence by true part (points beyond +1 / -1 px):", cm.x(), cm.y(), cm.z());
+  for (int p = 0; p < body::kNumParts; ++p)
+    std::printf(" %s %.2f (%d+ %d-)", body::PartName(p), a->evidence_mean[p], a->evidence_moves[p], a->evidence_stays[p]);
+  std::printf("\n");
+}
 
 // Joint, hinge and label errors against a synthetic capture's truth, per joint and part.
 void PrintAccuracy(const eval::ModelAccuracy& a) {
@@ -178,6 +222,7 @@ void AddModelCommands(CLI::App& app) {
   struct JointArgs {
     model::ExerciseOptions options;
     std::string capture, model_dir, sequence, joint;
+    bool truth_diagnostics = false;
   };
   auto ja = std::make_shared<JointArgs>();
   auto* jt = model->add_subcommand("joint", "One joint from its exercise against a turntable model: per-frame motions, centre, axis");
@@ -197,6 +242,8 @@ void AddModelCommands(CLI::App& app) {
   jt->add_option("--smooth", ja->options.smooth_px_per_deg, "pixels per degree of change from the previous frame")->check(Bounded(0, 1000))->capture_default_str();
   jt->add_option("--search", ja->options.search_deg, "the first round searches rotations up to this far (degrees) about the last frame's")->check(Bounded(0, 180))->capture_default_str();
   jt->add_option("--threads", ja->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
+  jt->add_flag("--truth-diagnostics", ja->truth_diagnostics,
+               "with a synthetic capture's truth: each frame's motion errors, the moving set and the evidence by true part");
   jt->callback([ja] {
     const int j = body::JointFromName(ja->joint);
     if (j < 0) throw Error("--joint: unknown joint '" + ja->joint + "'");
@@ -205,109 +252,11 @@ void AddModelCommands(CLI::App& app) {
     const auto tt = std::filesystem::path(ja->model_dir) / "turntable";
     const hull::SurfaceCloud s = hull::ReadSurfacePly(tt / "refined_hull.ply");
     const model::ModelSurface ms = model::ToModelSurface(s, hull::ReadOccupancy(tt / "refined_hull.occ").voxel);
-    // Truth, when the capture has it: the joint's DOF per frame.
-    const auto truth = cap.dir() / "truth" / seq / "poses.csv";
-    model::ExerciseOptions options = ja->options;
-    if (std::getenv("MMT_DEBUG") && std::filesystem::exists(cap.dir() / "truth" / "model.yaml")) {
-      // The true motions of the part and of the rest, for the estimator's diagnostics.
-      const body::BodyModel bm = body::ReadBodyModel(cap.dir() / "truth" / "model.yaml");
-      const body::JointInfo& info = body::JointTable(j);
-      body::Pose p0, p;
-      if (body::ReadPoseRow(truth, 0, &p0)) {
-        const auto w0 = body::WorldFromParts(bm, p0);
-        for (int f = 0; body::ReadPoseRow(truth, f, &p); ++f) {
-          const auto w = body::WorldFromParts(bm, p);
-          options.truth_base.push_back(w[info.parent_part] * w0[info.parent_part].Inverse());
-          options.truth_moving.push_back(w[info.child_part] * w0[info.child_part].Inverse());
-        }
-      }
-    }
-    const model::ExerciseResult r = model::EstimateJoint(cap, seq, j, ms, options);
-    std::printf("frame  angle_deg  true_deg  base_deg  base_mm\n");
-    for (int f = 0; f < r.frames; ++f) {
-      body::Pose p;
-      double true_deg = NAN;
-      if (body::ReadPoseRow(truth, f, &p)) {
-        const body::JointInfo& info = body::JointTable(j);
-        true_deg = (info.dof == 1 ? p[info.pose_offset] : p.segment<3>(info.pose_offset).norm()) * 180 / M_PI;
-      }
-      const Rigid3d& b = r.base_motions[f];
-      std::printf("%5d  %9.2f  %8.2f  %8.3f  %7.2f\n", f, r.angle_deg[f], true_deg, RotationToAngleAxis(b.rotation).norm() * 180 / M_PI,
-                  b.translation.norm() * 1000);
-    }
-    int moving = 0;
-    for (uint8_t v : r.moving) moving += v;
-    std::printf("centre (%.4f, %.4f, %.4f) m, std %.1f mm; axis (%.3f, %.3f, %.3f); %d of %zu points moving; placement %.2f px; rounds %d;",
-                r.centre.x(), r.centre.y(), r.centre.z(), r.centre_std_mm, r.axis.x(), r.axis.y(), r.axis.z(), moving, r.moving.size(),
-                r.placement_cost_px, r.alternations);
-    for (int c : r.label_changes) std::printf(" %d", c);
-    std::printf("\n");
-    for (const auto& [k, v] : r.timings_ms) std::printf("  %s %.0f ms\n", k.c_str(), v);
-    if (std::filesystem::exists(cap.dir() / "truth" / "model.yaml")) {
-      std::array<Eigen::Vector3d, body::kNumJoints> c, a;
-      eval::TrueJoints(cap, "turntable", &c, &a);
-      std::printf("true centre (%.4f, %.4f, %.4f): error %.1f mm", c[j].x(), c[j].y(), c[j].z(), (c[j] - r.centre).norm() * 1000);
-      if (body::JointTable(j).dof == 1) std::printf("; axis error %.2f deg", std::acos(std::clamp(a[j].dot(r.axis), -1.0, 1.0)) * 180 / M_PI);
-      std::printf("\n");
-      // The moving set against the true subtree of the joint.
-      const std::vector<int> truth = eval::TrueLabels(cap, "turntable", ms.points);
-      int tp = 0, fp = 0, fn = 0;
-      for (size_t i = 0; i < truth.size(); ++i) {
-        bool in = false;
-        for (int q = truth[i]; q > 0; q = body::PartParent(q)) in = in || q == body::JointTable(j).child_part;
-        tp += in && r.moving[i];
-        fp += !in && r.moving[i];
-        fn += in && !r.moving[i];
-      }
-      std::printf("moving set: %d right, %d wrongly moving, %d wrongly still\n", tp, fp, fn);
-      {
-        // Points without clear evidence near the joint: their label, and the evidence's sign, against the truth.
-        int n = 0, label_ok = 0, sign_ok = 0, zero = 0;
-        for (size_t i = 0; i < truth.size(); ++i) {
-          if (std::abs(r.evidence[i]) > ja->options.segment_px || (ms.points[i].cast<double>() - r.centre).norm() > ja->options.joint_plane_radius_m) continue;
-          bool in = false;
-          for (int q = truth[i]; q > 0; q = body::PartParent(q)) in = in || q == body::JointTable(j).child_part;
-          ++n;
-          label_ok += (r.moving[i] != 0) == in;
-          sign_ok += (r.evidence[i] > 0) == in;
-          zero += r.evidence[i] == 0;
-        }
-        std::printf("unclear near the joint: %d points, label right %d, evidence sign right %d (%d at zero)\n", n, label_ok, sign_ok, zero);
-      }
-      {
-        Eigen::Vector3d cs = Eigen::Vector3d::Zero();
-        int ns = 0;
-        for (size_t i = 0; i < truth.size(); ++i) {
-          bool in = false;
-          for (int q = truth[i]; q > 0; q = body::PartParent(q)) in = in || q == body::JointTable(j).child_part;
-          if (in && !r.moving[i]) cs += ms.points[i].cast<double>(), ++ns;
-        }
-        if (ns) std::printf("wrongly still centroid (%.3f %.3f %.3f)\n", cs.x() / ns, cs.y() / ns, cs.z() / ns);
-      }
-      std::array<int, body::kNumParts> hist{};
-      for (size_t i = 0; i < truth.size(); ++i) {
-        if (r.moving[i] && truth[i] >= 0) ++hist[truth[i]];
-      }
-      for (int p = 0; p < body::kNumParts; ++p) std::printf(" %s %d", body::PartName(p), hist[p]);
-      Eigen::Vector3d cm = Eigen::Vector3d::Zero();
-      int nm = 0;
-      for (size_t i = 0; i < truth.size(); ++i) {
-        if (r.moving[i]) cm += ms.points[i].cast<double>(), ++nm;
-      }
-      cm /= std::max(nm, 1);
-      std::printf("\nmoving centroid (%.3f, %.3f, %.3f)\n", cm.x(), cm.y(), cm.z());
-      std::array<double, body::kNumParts> ev{};
-      std::array<int, body::kNumParts> en{}, pos{}, neg{};
-      for (size_t i = 0; i < truth.size(); ++i) {
-        if (truth[i] < 0) continue;
-        ev[truth[i]] += r.evidence[i];
-        ++en[truth[i]];
-        pos[truth[i]] += r.evidence[i] > 1;
-        neg[truth[i]] += r.evidence[i] < -1;
-      }
-      for (int p = 0; p < body::kNumParts; ++p) std::printf(" %s %.2f (%d+ %d-)", body::PartName(p), ev[p] / std::max(1, en[p]), pos[p], neg[p]);
-      std::printf("\n");
-    }
+    const model::ExerciseResult r = model::EstimateJoint(cap, seq, j, ms, ja->options);
+    const bool truth = std::filesystem::exists(cap.dir() / "truth" / "model.yaml");
+    std::optional<eval::ExerciseAccuracy> acc;
+    if (truth) acc = eval::EvaluateExercise(cap, seq, j, ms, r, ja->options);
+    PrintExercise(r, acc ? &*acc : nullptr, ja->truth_diagnostics);
   });
 }
 

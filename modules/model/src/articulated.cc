@@ -9,8 +9,6 @@
 #include <cmath>
 #include <deque>
 #include <functional>
-#include <cstdio>
-#include <cstdlib>
 #include <numeric>
 
 #include "mmt/align/nearest.h"
@@ -291,7 +289,6 @@ class Estimator {
   void SolveCentre();
   void Bundle();
   void CentreOnAxis();
-  void PrintTruthDiagnostics() const;
   Vec3 LongAxisOf(const std::vector<int>& pts) const;
   std::vector<int> FitPoints() const;
   Vec3 ProximalEnd() const;
@@ -451,10 +448,6 @@ Rigid3d Estimator::Place() {
   int best = 0;
   for (int s = 1; s < 12; ++s) {
     if (starts[s].second < starts[best].second) best = s;
-  }
-  if (std::getenv("MMT_DEBUG")) {
-    for (int s = 0; s < 12; ++s) std::fprintf(stderr, " start %d: %.3f", s * 30, starts[s].second);
-    std::fprintf(stderr, "\n");
   }
   const auto [m, cost] = solve(starts[best].first, 3, o_.solver_iterations);
   r_.placement_cost_px = cost;
@@ -832,18 +825,9 @@ Rigid3d Estimator::AlignMoving(int t, const std::vector<Rigid3d>& candidates, co
     if (vs[vb] >= bar) break;
     const Rigid3d g = refine_one(var[vb]);
     const double gs = ScoreMoving(t, g, fwd, un, fwd, csp) + smooth(g);
-    if (std::getenv("MMT_DEBUG")) std::fprintf(stderr, "frame %d: variation %d %.3f -> refined %.3f (best %.3f)\n", t, vb, vs[vb], gs, final_score[best]);
     if (gs >= bar) break;
     refined[best] = g;
     final_score[best] = gs;
-  }
-  if (std::getenv("MMT_DEBUG")) {
-    std::fprintf(stderr, "frame %d: identity score %.3f (fwd %.3f); top:", t, ScoreMoving(t, candidates[0], fwd_small, un_small, fwd_small),
-                 ScoreMoving(t, candidates[0], fwd_small, {}, fwd_small));
-    for (int s = 0; s < refine; ++s)
-      std::fprintf(stderr, " [%d: %.3f -> %.1f deg %.3f]", order[s], score[order[s]], RotationToAngleAxis(refined[s].rotation).norm() * 57.3,
-                   final_score[s]);
-    std::fprintf(stderr, "\n");
   }
   return refined[best];
 }
@@ -877,15 +861,6 @@ void Estimator::SolveCentre() {
   }
   floor_cov_ = std::pow(0.25 * px_m_, 2) * (AtA + std::pow(0.25 * px_m_ / o_.prior_sigma_m, 2) * Eigen::Matrix3d::Identity()).inverse();
   centre_ = c;
-  if (std::getenv("MMT_DEBUG")) {
-    std::fprintf(stderr, "LS centre (%.4f %.4f %.4f) sigma %.2f mm prior (%.4f %.4f %.4f)\n", c.x(), c.y(), c.z(), sigma * 1000, prior_.x(),
-                 prior_.y(), prior_.z());
-    for (size_t t = 1; t < rel_.size(); ++t) {
-      const Vec3 w = RotationToAngleAxis(rel_[t].rotation);
-      std::fprintf(stderr, "free %zu: %.1f deg axis (%.3f %.3f %.3f) shift %.1f mm\n", t, w.norm() * 57.3, w.x() / w.norm(), w.y() / w.norm(),
-                   w.z() / w.norm(), ((Eigen::Matrix3d::Identity() - rel_[t].rotation) * centre_ - rel_[t].translation).norm() * 1000);
-    }
-  }
   if (hinge_) {
     // The axis: the dominant direction of the frames' rotation vectors, signed so the exercise is
     // positive (flexion).
@@ -966,7 +941,6 @@ void Estimator::Bundle() {
   ceres::Solve(so, &problem, &s);
 
   centre_ = Vec3(c[0], c[1], c[2]);
-  if (std::getenv("MMT_DEBUG")) std::fprintf(stderr, "bundle centre (%.4f %.4f %.4f)\n", c[0], c[1], c[2]);
   if (hinge_) {
     axis_ = (std::cos(phi) * e1 + std::sin(phi) * e2).normalized();
     double sum = 0;
@@ -1038,85 +1012,7 @@ void Estimator::CentreOnAxis() {
     plus = std::max(plus, s);
     minus = std::min(minus, s);
   }
-  if (std::getenv("MMT_DEBUG")) std::fprintf(stderr, "on axis: plus %.4f minus %.4f\n", plus, minus);
   if (plus - minus > 0.03 && plus - minus < 2 * reach) centre_ += 0.5 * (plus + minus) * axis_;
-}
-
-// Diagnostics against the true motions (when the options carry them): the error of each frame's
-// free motion (angle, axis against the limb's long axis, slide along it, how far it moves the true
-// centre), where along the limb the true motion leaves points outside the silhouettes, and the
-// score of the true motion beside the estimate's, term by term: a biased cost or a missed minimum.
-void Estimator::PrintTruthDiagnostics() const {
-  const int F = static_cast<int>(frames_.size());
-  if (o_.truth_moving.size() != static_cast<size_t>(F) || o_.truth_base.size() != static_cast<size_t>(F)) return;
-  std::vector<Rigid3d> gt(F);  // the true motion of the part relative to the rest
-  Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
-  Vec3 Atb = Vec3::Zero();
-  for (int f = 0; f < F; ++f) {
-    gt[f] = o_.truth_base[f].Inverse() * o_.truth_moving[f];
-    const Eigen::Matrix3d A = Eigen::Matrix3d::Identity() - gt[f].rotation;
-    AtA += A.transpose() * A;
-    Atb += A.transpose() * gt[f].translation;
-  }
-  const Vec3 ct = AtA.ldlt().solve(Atb);
-  const std::vector<int> fit = FitPoints();
-  const std::vector<int> fwd = Spread(fit, o_.moving_points);
-  const Vec3 bone = LongAxisOf(fit);
-  std::fprintf(stderr, "truth centre (exercise) (%.4f %.4f %.4f), estimate (%.4f %.4f %.4f); bone (%.3f %.3f %.3f)\n", ct.x(), ct.y(), ct.z(),
-               centre_.x(), centre_.y(), centre_.z(), bone.x(), bone.y(), bone.z());
-  std::fprintf(stderr, "  (free motions, before the joint constraint)\n");
-  for (int f = 1; f < F; ++f) {
-    // The error as a motion of frame 0's points: E = G_true^-1 G_est.
-    const Rigid3d e = gt[f].Inverse() * free_rel_[f];
-    const Vec3 w = RotationToAngleAxis(e.rotation);
-    const Vec3 ah = w / (w.norm() + 1e-12);
-    std::fprintf(stderr, "  err %d: %.1f deg about (%.2f %.2f %.2f), |bone.axis| %.2f, moves true centre %.1f mm (along axis %.1f), slide %.1f mm\n", f,
-                 w.norm() * 57.3, ah.x(), ah.y(), ah.z(), std::abs(bone.dot(ah)), (e * ct - ct).norm() * 1000, (e * ct - ct).dot(ah) * 1000,
-                 e.translation.dot(ah) * 1000);
-  }
-  {
-    // Where the true motion leaves moving points outside the silhouettes: by distance along the bone.
-    std::array<double, 16> sum{}, sum_est{};
-    std::array<int, 16> cnt{};
-    for (int f = 1; f < F; ++f) {
-      const Rigid3d truth = base_[f] * gt[f], est = base_[f] * rel_[f];
-      for (size_t i = 0; i < y_.size(); ++i) {
-        if (!moving_[i]) continue;
-        const int b = std::clamp(static_cast<int>((y_[i] - ct).dot(bone) / 0.05 + 2), 0, 15);
-        sum[b] += PointCost(cams_, frames_[f], truth * y_[i], cap_);
-        sum_est[b] += PointCost(cams_, frames_[f], est * y_[i], cap_);
-        ++cnt[b];
-      }
-    }
-    for (int b = 0; b < 16; ++b) {
-      if (cnt[b]) {
-        std::fprintf(stderr, "  along bone %+.2f m: %d points, truth %.3f px, estimate %.3f px\n", (b - 2) * 0.05, cnt[b] / (F - 1),
-                     sum[b] / cnt[b], sum_est[b] / cnt[b]);
-      }
-    }
-  }
-  for (int f = 1; f < F; ++f) {
-    const Pixels un = Unexplained(f, 60);
-    const std::vector<Vec3> csp = UnexplainedCsps(f, 400), all_csp = UnexplainedCsps(f, 1 << 30);
-    const Rigid3d truth = base_[f].Inverse() * o_.truth_moving[f];
-    auto parts = [&](const Rigid3d& g) {
-      const double all = ScoreMoving(f, g, fwd, un, fwd), nocov = ScoreMoving(f, g, fwd, {}, fwd);
-      const double col = o_.color_weight * ColorScore(f, g, fwd);
-      std::vector<int> nn;
-      std::vector<float> d2;
-      if (!all_csp.empty()) NearestMoving(g, all_csp, &nn, &d2);
-      int h[4] = {0, 0, 0, 0};
-      for (float d : d2) h[d < 1e-4 ? 0 : d < 9e-4 ? 1 : d < 0.0025 ? 2 : 3]++;
-      std::fprintf(stderr, "  csp %d: %zu of %zu unexplained, %.3f px; <1cm %d, 1-3 %d, 3-5 %d, >5 %d\n", f, all_csp.size(), frames_[f].csp.size(),
-                   CspScore(g, csp), h[0], h[1], h[2], h[3]);
-      return Vec3(nocov - col, col, all - nocov);
-    };
-    const Vec3 a = parts(truth), b = parts(rel_[f]);
-    const double err = RotationToAngleAxis(truth.rotation * rel_[f].rotation.transpose()).norm() * 180 / M_PI;
-    const double base_err = RotationToAngleAxis(o_.truth_base[f].rotation * base_[f].rotation.transpose()).norm() * 180 / M_PI;
-    std::fprintf(stderr, "truth %d: rot err %.2f deg (base %.2f); true fwd %.3f col %.3f cov %.3f = %.3f; est fwd %.3f col %.3f cov %.3f = %.3f\n", f,
-                 err, base_err, a[0], a[1], a[2], a.sum(), b[0], b[1], b[2], b.sum());
-  }
 }
 
 // Evidence per point: its silhouette cost when it stays with the rest minus when it moves with
@@ -1229,13 +1125,6 @@ void Estimator::InitialSegmentation() {
       o_.threads);
   std::vector<uint8_t> keep = moving_;
   KeepLargestComponents(graph_, &keep);
-  if (std::getenv("MMT_DEBUG")) {
-    int a = 0, b = 0;
-    Vec3 ca = Vec3::Zero();
-    for (int i = 0; i < N; ++i) a += moving_[i], b += keep[i], ca += keep[i] ? y_[i] : Vec3::Zero();
-    std::fprintf(stderr, "initial moving %d, kept %d, centroid (%.3f %.3f %.3f)\n", a, b, ca.x() / std::max(b, 1), ca.y() / std::max(b, 1),
-                 ca.z() / std::max(b, 1));
-  }
   moving_ = keep;
   int count = 0;
   for (uint8_t m : moving_) count += m;
@@ -1292,10 +1181,6 @@ ExerciseResult Estimator::Run(const std::vector<capture::FrameImages>& images, c
   index_all_ = std::make_unique<align::NearestIndex>(model_.points);
   const Rigid3d P = Place();
   r_.exercise_from_model = P;
-  if (std::getenv("MMT_DEBUG")) {
-    std::fprintf(stderr, "placement: %.2f deg, (%.4f %.4f %.4f), cost %.3f px, px %.4f m\n", RotationToAngleAxis(P.rotation).norm() * 57.3,
-                 P.translation.x(), P.translation.y(), P.translation.z(), r_.placement_cost_px, px_m_);
-  }
   y_.resize(model_.points.size());
   n_.resize(model_.points.size());
   for (size_t i = 0; i < y_.size(); ++i) {
@@ -1353,7 +1238,6 @@ ExerciseResult Estimator::Run(const std::vector<capture::FrameImages>& images, c
     r_.alternations = round + 1;
     if (changes <= o_.stable_fraction * y_.size()) break;
   }
-  if (std::getenv("MMT_DEBUG")) PrintTruthDiagnostics();
   r_.timings_ms.emplace_back("align", ms_align);
   r_.timings_ms.emplace_back("joint", ms_joint);
   r_.timings_ms.emplace_back("segment", ms_segment);

@@ -244,7 +244,7 @@ KinematicModel AssembleModel(const hull::SurfaceCloud& surface, const hull::Occu
   std::vector<float> d2;
   index.Nearest(centres, &nn, &d2);
   m.voxel_labels.resize(centres.size());
-  for (size_t v = 0; v < centres.size(); ++v) m.voxel_labels[v] = nn[v] >= 0 ? m.labels[nn[v]] : body::kTorso;
+  for (size_t v = 0; v < centres.size(); ++v) m.voxel_labels[v] = nn[v] >= 0 ? m.labels[nn[v]] : static_cast<uint8_t>(body::kTorso);
   return m;
 }
 

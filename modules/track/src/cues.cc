@@ -3,8 +3,6 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include <cstdio>
-#include <cstdlib>
 #include <cstring>
 
 #include "cues_internal.h"
@@ -80,7 +78,6 @@ std::shared_ptr<const FrameCues> PrepareCues(const std::vector<capture::Camera>&
     }
   }, o.threads);
 
-  const double ms_images = timer.ElapsedMs();
   // The frame's visual hull at a coarse voxel: its surface voxels are where the body is.
   std::vector<const Image8*> masks;
   for (const auto& m : images.mask) masks.push_back(&m);
@@ -110,7 +107,6 @@ std::shared_ptr<const FrameCues> PrepareCues(const std::vector<capture::Camera>&
   cues->hull_centre = n ? Eigen::Vector3d(sum / static_cast<double>(n)) : Eigen::Vector3d::Zero();
   cues->hull_min_z = n ? zmin - 0.5 * o.hull_voxel_m : 0.0;
   if (ms_prepare) *ms_prepare = timer.ElapsedMs();
-  if (std::getenv("MMT_DEBUG")) std::fprintf(stderr, "cues: images %.1f ms, hull %.1f ms (%zu voxels)\n", ms_images, timer.ElapsedMs() - ms_images, n);
   return cues;
 }
 

@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
@@ -169,7 +168,6 @@ struct Tracker::Impl {
   // The hull term's reach, in hull_trim_m: wider on the first frame and on retries, where a limb
   // may start far from its silhouette.
   double trim_scale = 1.0;
-  const bool debug_ = std::getenv("MMT_DEBUG") != nullptr;
   // Twice the iterations (and the wider hull reach) for each of them, then as much again for the
   // best four.
   static constexpr int kFirstFrameScale = 2;
@@ -997,11 +995,6 @@ struct Tracker::Impl {
       std::vector<FrameFit> first;
       for (const body::Pose& q0 : starts) {
         first.push_back(attempt(q0, kFirstFrameScale, nullptr));
-        if (debug_) {
-          const FrameFit& f = first.back();
-          std::fprintf(stderr, "track: first frame, start heading %.0f deg, hips %.2f: silhouette %.3f px, unexplained %.4f, colour %.1f (agree %.3f), cost %.3f\n",
-                       q0[5] * 180 / M_PI, q0[body::JointTable(body::kHipL).pose_offset], f.silhouette_px, f.unexplained, f.color_rms, f.color_agree, f.cost);
-        }
       }
       std::sort(first.begin(), first.end(), [](const FrameFit& a, const FrameFit& b) { return a.cost < b.cost; });
       first.resize(std::min<size_t>(first.size(), kFirstFrameKeep));
@@ -1011,12 +1004,6 @@ struct Tracker::Impl {
     for (size_t i = 0; i < starts.size(); ++i) {
       const body::Pose& q0 = starts[i];
       FrameFit f = attempt(q0, search ? kFirstFrameScale : 1, i == 0 && !predicted_visible.empty() ? &predicted_visible : nullptr);
-      if (debug_ && history.empty()) {
-        std::fprintf(stderr, "track: frame %d start heading %.0f deg: silhouette %.3f px, unexplained %.4f, colour %.1f, cost %.3f\n", frame,
-                     q0[5] * 180 / M_PI, f.silhouette_px, f.unexplained, f.color_rms, f.cost);
-        for (int d = 0; d < kNumDof; ++d) std::fprintf(stderr, " %s=%.2f", body::DofName(d), f.pose[d]);
-        std::fprintf(stderr, "\n");
-      }
       if (!have || Better(f, best)) {
         f.frame = frame;
         best = f;

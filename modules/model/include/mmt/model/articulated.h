@@ -84,9 +84,6 @@ struct ExerciseOptions {
   double search_deg = 90.0;
   int solver_iterations = 25;   // the sweep (docs/model_sweep.csv): 12 -> 25 took the joint error from 6.6 to 2.7 mm
   int threads = 0;
-  // Diagnostics only (printed under MMT_DEBUG=1): the true motions of the moving part and of the
-  // rest per frame, exercise coordinates (mmt model joint fills them from a synthetic capture).
-  std::vector<Rigid3d> truth_moving, truth_base;
 };
 
 struct ExerciseResult {

@@ -38,7 +38,7 @@ mmt_add_test(NAME raster
 
 mmt_add_test(NAME synth
   SOURCES synth/subject_test.cc synth/world_test.cc synth/sensor_test.cc
-  DEPS mmt::synth opencv_core opencv_imgcodecs)
+  DEPS mmt::synth mmt::eval opencv_core opencv_imgcodecs)
 
 mmt_add_test(NAME hull
   SOURCES hull/hull_test.cc hull/dino_realdata_test.cc
@@ -53,7 +53,7 @@ mmt_add_test(NAME model
   DEPS mmt::model mmt::eval opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 
 mmt_add_test(NAME eval
-  SOURCES eval/exercise_eval_test.cc
+  SOURCES eval/exercise_eval_test.cc eval/image_metrics_test.cc
   DEPS mmt::eval mmt::synth mmt::raster)
 
 mmt_add_test(NAME track
@@ -65,7 +65,7 @@ mmt_add_test(NAME mesh
   DEPS mmt::mesh mmt::synth)
 mmt_add_test(NAME ibr
   SOURCES ibr/render_test.cc ibr/superres_test.cc
-  DEPS mmt::ibr)
+  DEPS mmt::ibr mmt::eval)
 
 mmt_add_test(NAME pipeline
   SOURCES pipeline/novel_view_test.cc

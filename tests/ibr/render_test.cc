@@ -9,6 +9,7 @@
 
 #include "../support/ibr_world.h"
 #include "mmt/capture/camera.h"
+#include "mmt/eval/image_metrics.h"
 #include "mmt/ibr/render.h"
 #include "mmt/raster/rasterizer.h"
 
@@ -64,7 +65,7 @@ TEST(Ibr, NovelViewMatchesTheTruth) {
   const ibr::RenderedFrame f = r.Render(cam, pose, &t);
   Image8 truth, mask;
   TrueImage(w, cam, pose, &truth, &mask);
-  const double psnr = ibr::MaskedPsnr(f.color, truth, mask);
+  const double psnr = eval::MaskedPsnr(f.color, truth, mask);
   EXPECT_GT(psnr, 24.0);
   EXPECT_LT(static_cast<double>(f.hole_pixels) / f.body_pixels, 0.01);
   for (int p = 0; p < cam.width * cam.height; ++p)
@@ -78,7 +79,7 @@ TEST(Ibr, NovelViewMatchesTheTruth) {
   const ibr::RenderedFrame fs = rs.Render(cam, pose);
   EXPECT_EQ(fs.body.data, f.body.data);
   EXPECT_EQ(fs.hole.data, f.hole.data);
-  const double psnr_super = ibr::MaskedPsnr(fs.color, truth, mask);
+  const double psnr_super = eval::MaskedPsnr(fs.color, truth, mask);
   EXPECT_GT(psnr_super, psnr - 1.0);
 }
 
@@ -116,9 +117,9 @@ TEST(Ibr, EdgeOptionsFollowAnAreaSensor) {
   paper.avoid_source_edges = false;
   const ibr::RenderedFrame a = ibr::Renderer(w.mesh, w.sources, edges).Render(cam, pose);
   const ibr::RenderedFrame b = ibr::Renderer(w.mesh, w.sources, paper).Render(cam, pose);
-  const double all_a = ibr::MaskedPsnr(a.color, truth, mask), all_b = ibr::MaskedPsnr(b.color, truth, mask);
-  const double band_a = ibr::MaskedPsnr(a.color, truth, band), band_b = ibr::MaskedPsnr(b.color, truth, band);
-  const double in_a = ibr::MaskedPsnr(a.color, truth, inner), in_b = ibr::MaskedPsnr(b.color, truth, inner);
+  const double all_a = eval::MaskedPsnr(a.color, truth, mask), all_b = eval::MaskedPsnr(b.color, truth, mask);
+  const double band_a = eval::MaskedPsnr(a.color, truth, band), band_b = eval::MaskedPsnr(b.color, truth, band);
+  const double in_a = eval::MaskedPsnr(a.color, truth, inner), in_b = eval::MaskedPsnr(b.color, truth, inner);
   std::printf("edge options %.2f dB (band %.2f, inside %.2f), paper %.2f dB (band %.2f, inside %.2f)\n", all_a, band_a, in_a, all_b, band_b, in_b);
   EXPECT_GT(all_a, all_b + 1.0);
   EXPECT_GT(band_a, band_b + 2.0);
@@ -175,7 +176,7 @@ TEST(Ibr, VirtualCameraAtASourceCamera) {
   const ibr::RenderedFrame f = r.Render(cam, w.sources.frames[0]);
   Image8 truth, mask;
   TrueImage(w, cam, w.sources.frames[0], &truth, &mask);
-  EXPECT_GT(ibr::MaskedPsnr(f.color, truth, mask), 40.0);
+  EXPECT_GT(eval::MaskedPsnr(f.color, truth, mask), 40.0);
   int from_self = 0;
   for (int p = 0; p < cam.width * cam.height; ++p) from_self += f.body.data[p] && f.provenance[p] == 0;
   EXPECT_GT(from_self, 0.95 * f.body_pixels);
@@ -200,7 +201,7 @@ TEST(Ibr, FacePlaneThroughTheOrigin) {
   const ibr::RenderedFrame f = r.Render(cam, w.sources.frames[0]);
   Image8 truth, mask;
   TrueImage(w, cam, w.sources.frames[0], &truth, &mask);
-  EXPECT_GT(ibr::MaskedPsnr(f.color, truth, mask), 24.0);
+  EXPECT_GT(eval::MaskedPsnr(f.color, truth, mask), 24.0);
 }
 
 // Sources from a third of the ring only (the front and the +x side) and no turntable motion: the
@@ -286,7 +287,7 @@ TEST(Ibr, GrazingFaces) {
   Image8 truth, mask;
   TrueImage(w, cam, w.sources.frames[0], &truth, &mask);
   EXPECT_EQ(f.body.data, mask.data);
-  EXPECT_GT(ibr::MaskedPsnr(f.color, truth, mask), 20.0);
+  EXPECT_GT(eval::MaskedPsnr(f.color, truth, mask), 20.0);
 }
 
 // One source camera whose colour gain differs from the others' (the effects scene's
@@ -311,7 +312,7 @@ TEST(Ibr, ASourceWhoseGainDiffers) {
   EXPECT_EQ(a.hole.data, b.hole.data);
   Image8 truth, mask;
   TrueImage(w, cam, pose, &truth, &mask);
-  const double balanced = ibr::MaskedPsnr(a.color, truth, mask), imbalanced = ibr::MaskedPsnr(b.color, truth, mask);
+  const double balanced = eval::MaskedPsnr(a.color, truth, mask), imbalanced = eval::MaskedPsnr(b.color, truth, mask);
   std::printf("balanced %.2f dB, camera 2 at gain 1.25 %.2f dB\n", balanced, imbalanced);
   EXPECT_TRUE(std::isfinite(imbalanced));
   EXPECT_LT(imbalanced, balanced);

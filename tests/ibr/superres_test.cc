@@ -8,6 +8,7 @@
 
 #include "../support/ibr_world.h"
 #include "mmt/core/error.h"
+#include "mmt/eval/image_metrics.h"
 #include "mmt/ibr/superres.h"
 
 namespace mmt {
@@ -74,7 +75,7 @@ TEST(SuperRes, RecoversDetailFinerThanASourcePixel) {
     AreaImage(w, cam, pose, 4, &truth, &mask);
     const ibr::RenderedFrame b = blend.Render(cam, pose);
     const ibr::SuperResFrame s = tex.Render(cam, pose, b, BlendOptions());
-    const double psnr_blend = ibr::MaskedPsnr(b.color, truth, mask), psnr_super = ibr::MaskedPsnr(s.color, truth, mask);
+    const double psnr_blend = eval::MaskedPsnr(b.color, truth, mask), psnr_super = eval::MaskedPsnr(s.color, truth, mask);
     std::printf("azimuth %.0f: super-resolved %.2f dB, blend %.2f dB, %d fallback pixels\n", az, psnr_super, psnr_blend, s.fallback_pixels);
     EXPECT_GT(psnr_super, psnr_blend + 10.0) << az;
     EXPECT_GT(psnr_super, 30.0) << az;

@@ -15,6 +15,7 @@
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
 #include "mmt/core/text.h"
+#include "mmt/eval/image_metrics.h"
 #include "mmt/body/exercise.h"
 #include "mmt/motion/bvh.h"
 #include "mmt/motion/model_clip.h"
@@ -72,18 +73,6 @@ double Iou(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {
   return u ? static_cast<double>(i) / u : 1.0;
 }
 
-// PSNR (dB) of two RGB8 images over the pixels where `mask` is set.
-double MaskedPsnr(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, const std::vector<uint8_t>& mask) {
-  double se = 0;
-  long n = 0;
-  for (size_t p = 0; p < mask.size(); ++p) {
-    if (!mask[p]) continue;
-    for (int c = 0; c < 3; ++c) se += std::pow(double(a[3 * p + c]) - b[3 * p + c], 2);
-    n += 3;
-  }
-  return 10 * std::log10(255.0 * 255.0 / std::max(se / std::max(n, 1L), 1e-10));
-}
-
 // The area sensor takes the colour from its sub-pixels and leaves the silhouette, labels and depth
 // to the pixel centres, as the point-sample camera does; at supersample 4 it is close to 8 (256
 // samples a pixel) inside the body, where the point-sample camera is far from both. Measured (3
@@ -103,7 +92,7 @@ TEST(SynthWorld, AreaSensorKeepsTheMasksAndConverges) {
     EXPECT_EQ(ai.label, pi.label) << k;
     EXPECT_EQ(ai.depth, pi.depth) << k;
     ASSERT_GT(std::accumulate(ai.mask.begin(), ai.mask.end(), 0L), 255L * 200) << k;  // about 330 body pixels a view
-    const double converged = MaskedPsnr(ai.color, fi.color, ai.mask), old = MaskedPsnr(pi.color, fi.color, ai.mask);
+    const double converged = eval::MaskedPsnr(ai.color, fi.color, ai.mask), old = eval::MaskedPsnr(pi.color, fi.color, ai.mask);
     EXPECT_GT(converged, 40.0) << k;
     EXPECT_LT(old, converged - 15) << k;
   }

@@ -633,21 +633,6 @@ void Finish(const capture::Camera& camera, const std::vector<Eigen::Vector3i>& f
 
 }  // namespace
 
-double MaskedPsnr(const Image8& a, const Image8& b, const Image8& mask) {
-  double se = 0;
-  long long n = 0;
-  for (int p = 0; p < mask.width * mask.height; ++p) {
-    if (!mask.data[p]) continue;
-    for (int c = 0; c < 3; ++c) {
-      const double d = static_cast<double>(a.data[3 * p + c]) - b.data[3 * p + c];
-      se += d * d;
-    }
-    n += 3;
-  }
-  if (n == 0) return 0;
-  return 10 * std::log10(255.0 * 255.0 / std::max(se / n, 1e-10));
-}
-
 double PaperWeight(double cos_theta) { return 1.0 / std::max(1.0 - cos_theta, 1e-9); }
 
 const char* WeightingName(Weighting w) { return w == Weighting::kPaper ? "paper" : "ulr"; }

@@ -18,6 +18,7 @@
 #include "mmt/core/error.h"
 #include "mmt/core/stats.h"
 #include "mmt/core/timer.h"
+#include "mmt/eval/image_metrics.h"
 #include "mmt/ibr/render.h"
 #include "mmt/mesh/skinning.h"
 #include "mmt/mesh/surface.h"
@@ -30,50 +31,6 @@
 
 namespace mmt::pipeline {
 namespace fs = std::filesystem;
-
-double MaskedSsim(const Image8& a, const Image8& b, const Image8& mask) {
-  // Only the mask's box grown by the window's radius (5) is filtered: a masked pixel's window lies
-  // inside it, or meets the image's border as the whole image's would, so the values are the same
-  // (a frame's SSIM took 190 ms on the whole 640 x 480 image).
-  int x0 = mask.width, x1 = -1, y0 = mask.height, y1 = -1;
-  for (int yy = 0; yy < mask.height; ++yy)
-    for (int xx = 0; xx < mask.width; ++xx)
-      if (mask.at(xx, yy)) x0 = std::min(x0, xx), x1 = std::max(x1, xx), y0 = std::min(y0, yy), y1 = std::max(y1, yy);
-  if (x1 < 0) return 0;
-  const cv::Rect box(cv::Point(std::max(0, x0 - 5), std::max(0, y0 - 5)), cv::Point(std::min(mask.width, x1 + 6), std::min(mask.height, y1 + 6)));
-  const cv::Mat A(a.height, a.width, CV_8UC3, const_cast<uint8_t*>(a.data.data())), B(b.height, b.width, CV_8UC3, const_cast<uint8_t*>(b.data.data()));
-  cv::Mat x, y;
-  A(box).convertTo(x, CV_64F);
-  B(box).convertTo(y, CV_64F);
-  const double c1 = std::pow(0.01 * 255, 2), c2 = std::pow(0.03 * 255, 2);
-  auto blur = [](const cv::Mat& m) {
-    cv::Mat o;
-    cv::GaussianBlur(m, o, cv::Size(11, 11), 1.5);
-    return o;
-  };
-  const cv::Mat mx = blur(x), my = blur(y);
-  const cv::Mat sxx = blur(x.mul(x)) - mx.mul(mx), syy = blur(y.mul(y)) - my.mul(my), sxy = blur(x.mul(y)) - mx.mul(my);
-  // The constants go into every channel (cv::Scalar::all): OpenCV adds a plain number to the first
-  // channel only (and warns that this may change), which left green and blue without them.
-  const cv::Scalar C1 = cv::Scalar::all(c1), C2 = cv::Scalar::all(c2);
-  cv::Mat a1, a2, b1, b2;
-  cv::add(cv::Mat(2 * mx.mul(my)), C1, a1);
-  cv::add(cv::Mat(2 * sxy), C2, a2);
-  cv::add(cv::Mat(mx.mul(mx) + my.mul(my)), C1, b1);
-  cv::add(cv::Mat(sxx + syy), C2, b2);
-  cv::Mat s;
-  cv::divide(a1.mul(a2), b1.mul(b2), s);
-  double sum = 0;
-  long long n = 0;
-  for (int yy = box.y; yy < box.y + box.height; ++yy)
-    for (int xx = box.x; xx < box.x + box.width; ++xx) {
-      if (!mask.at(xx, yy)) continue;
-      const cv::Vec3d v = s.at<cv::Vec3d>(yy - box.y, xx - box.x);
-      sum += (v[0] + v[1] + v[2]) / 3;
-      ++n;
-    }
-  return n ? sum / n : 0;
-}
 
 namespace {
 
@@ -263,8 +220,8 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   std::vector<std::vector<Image8>> grid(shots.size());  // per shot: voxel, mesh, n1, n5, n9 (figure 5)
   auto measure = [&](const std::string& key, const Image8& img, const Shot& s, Variant* v) {
     v->key = key;
-    v->psnr.push_back(ibr::MaskedPsnr(img, s.truth, s.mask));
-    v->ssim.push_back(MaskedSsim(img, s.truth, s.mask));
+    v->psnr.push_back(eval::MaskedPsnr(img, s.truth, s.mask));
+    v->ssim.push_back(eval::MaskedSsim(img, s.truth, s.mask));
   };
   Variant voxel, textured, n1, n5, n9, ulr;
   std::vector<double> interior, vs_integral;
@@ -282,8 +239,8 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
       const ibr::RenderedFrame f = r.Render(views[s.view], s.target, &t);
       Variant& v = n == 1 ? n1 : (n == 5 ? n5 : n9);
       measure(n == 1 ? "psnr_n1_db" : (n == 5 ? "psnr_db" : "psnr_n9_db"), f.color, s, &v);
-      if (n == 5) interior.push_back(ibr::MaskedPsnr(f.color, s.truth, s.interior));
-      if (n == 5) vs_integral.push_back(ibr::MaskedPsnr(f.color, s.integral, s.mask));
+      if (n == 5) interior.push_back(eval::MaskedPsnr(f.color, s.truth, s.interior));
+      if (n == 5) vs_integral.push_back(eval::MaskedPsnr(f.color, s.integral, s.mask));
       grid[si].push_back(f.color);
       if (n == 5) {
         ms.push_back(t.ms_total);
@@ -366,7 +323,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
       const ibr::SuperResFrame f = tex.Render(views[s.view], target(s), blend, base);
       measure(key, f.color, s, v);
       if (part_psnr)
-        for (int p = 0; p < body::kNumParts; ++p) (*part_psnr)[p] += ibr::MaskedPsnr(f.color, s.truth, s.part_mask[p]) / shots.size();
+        for (int p = 0; p < body::kNumParts; ++p) (*part_psnr)[p] += eval::MaskedPsnr(f.color, s.truth, s.part_mask[p]) / shots.size();
       if (ms_frame) ms_frame->push_back(t.ms_total + f.ms);
       if (ms_texture) ms_texture->push_back(f.ms);
       if (fallback) {
@@ -403,7 +360,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   // How far the true images' own sampling is from the same camera converged: the PSNR a renderer
   // that reproduced the converged image exactly would score against them.
   std::vector<double> sampling;
-  for (const Shot& s : shots) sampling.push_back(ibr::MaskedPsnr(s.truth, s.integral, s.mask));
+  for (const Shot& s : shots) sampling.push_back(eval::MaskedPsnr(s.truth, s.integral, s.mask));
   rep.SetMetric("psnr_truth_sampling_db", mean(sampling));
   rep.SetMetric("psnr_db_vs_integral", mean(vs_integral));
   rep.SetMetric("psnr_db_supersampled", mean(super.psnr));
@@ -487,7 +444,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
         const Image8 img = r.Render(views[s.view], target(s)).color;
         measure(key, img, s, &row.v);
         std::array<double, body::kNumParts> part{};
-        for (int p = 0; p < body::kNumParts; ++p) part[p] = ibr::MaskedPsnr(img, s.truth, s.part_mask[p]);
+        for (int p = 0; p < body::kNumParts; ++p) part[p] = eval::MaskedPsnr(img, s.truth, s.part_mask[p]);
         row.part.push_back(part);
         if (static_cast<int>(si) == figure_shot) row.figure = img;
       }

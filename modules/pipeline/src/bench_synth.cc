@@ -7,20 +7,11 @@
 #include "mmt/core/error.h"
 #include "mmt/core/stats.h"
 #include "mmt/core/timer.h"
-#include "mmt/ibr/render.h"
+#include "mmt/eval/image_metrics.h"
 #include "mmt/synth/synthesize.h"
 
 namespace mmt::pipeline {
 namespace {
-
-// PSNR inside the body (ibr::MaskedPsnr) of two views' colour.
-double BodyPsnr(const synth::ViewImages& a, const synth::ViewImages& truth) {
-  Image8 x(a.width, a.height, 3), y(truth.width, truth.height, 3), mask(truth.width, truth.height, 1);
-  x.data = a.color;
-  y.data = truth.color;
-  mask.data = truth.mask;
-  return ibr::MaskedPsnr(x, y, mask);
-}
 
 // The sensor's convergence and cost: frame 0 of the sequence from `cameras` of the rig (spread
 // over it) through the point-sample camera and the area sensor at supersample 1, 2, 4, 8, each
@@ -60,7 +51,7 @@ void SensorSweep(const synth::SubjectWorld& world, const synth::Scene& scene, co
     for (size_t s = 0; s < settings.size(); ++s) {
       double t;
       const synth::ViewImages im = render(k, settings[s].second, &t);
-      psnr[s].push_back(BodyPsnr(im, truth));
+      psnr[s].push_back(eval::MaskedPsnr(im.color, truth.color, truth.mask));
       ms[s].push_back(t);
     }
   }

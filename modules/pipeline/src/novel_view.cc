@@ -10,6 +10,7 @@
 #include "mmt/core/progress.h"
 #include "mmt/core/stats.h"
 #include "mmt/core/timer.h"
+#include "mmt/eval/image_metrics.h"
 #include "mmt/pipeline/bench_render.h"
 #include "mmt/pipeline/render_job.h"
 #include "mmt/raster/mesh_io.h"
@@ -129,11 +130,11 @@ NovelScore ScoreNovelView(const NovelView& view, const Image8& real, const Image
   }
   if (s.silhouette_pixels == 0) return s;
   s.coverage = static_cast<double>(covered) / s.silhouette_pixels;
-  s.psnr_covered_db = ibr::MaskedPsnr(b, real, both);
-  s.psnr_db = ibr::MaskedPsnr(b, real, silhouette);
-  s.ssim = MaskedSsim(b, real, silhouette);
-  s.psnr_mesh_db = ibr::MaskedPsnr(view.textured.color, real, silhouette);
-  s.ssim_mesh = MaskedSsim(view.textured.color, real, silhouette);
+  s.psnr_covered_db = eval::MaskedPsnr(b, real, both);
+  s.psnr_db = eval::MaskedPsnr(b, real, silhouette);
+  s.ssim = eval::MaskedSsim(b, real, silhouette);
+  s.psnr_mesh_db = eval::MaskedPsnr(view.textured.color, real, silhouette);
+  s.ssim_mesh = eval::MaskedSsim(view.textured.color, real, silhouette);
   return s;
 }
 

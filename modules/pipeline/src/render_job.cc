@@ -21,6 +21,7 @@
 #include "mmt/core/stats.h"
 #include "mmt/core/text.h"
 #include "mmt/core/timer.h"
+#include "mmt/eval/image_metrics.h"
 #include "mmt/motion/motion_io.h"
 #include "mmt/motion/retarget.h"
 #include "mmt/raster/mesh_io.h"
@@ -406,8 +407,8 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
       Image8 mask(im.width, im.height, 1);
       truth.data = im.color;
       mask.data = im.mask;
-      rec.psnr = ibr::MaskedPsnr(f.color, truth, mask);
-      rec.ssim = MaskedSsim(f.color, truth, mask);
+      rec.psnr = eval::MaskedPsnr(f.color, truth, mask);
+      rec.ssim = eval::MaskedSsim(f.color, truth, mask);
     }
     rec.ms_truth = phase.ElapsedMs();
     phase.Reset();

@@ -163,9 +163,6 @@ RenderedFrame RenderFlat(const capture::Camera& camera, const std::vector<Eigen:
 // taps t = m - f (m = -2..3, k[m + 2]) for a fraction f in [0, 1), normalised to sum to one.
 void LanczosWeights(double f, double* k);
 
-// PSNR (dB) of two RGB images over the pixels where `mask` is set (0 when none is).
-double MaskedPsnr(const Image8& a, const Image8& b, const Image8& mask);
-
 // Weight of a source seen at angle cos_theta from the virtual camera (paper): 1 / (1 - cos theta),
 // finite for cos theta = 1 (1 - cos theta held at >= 1e-9).
 double PaperWeight(double cos_theta);

@@ -48,6 +48,5 @@ BenchReport BenchRender(const BenchRenderOptions& options);
 
 // SSIM (Wang et al. 2004: 11 x 11 Gaussian window, sigma 1.5) of two RGB images, averaged over
 // the channels and the pixels where `mask` is set.
-double MaskedSsim(const Image8& a, const Image8& b, const Image8& mask);  // PSNR: ibr::MaskedPsnr
 
 }  // namespace mmt::pipeline

@@ -43,9 +43,8 @@ viz::HullView BuildMeshViewFromFiles(const MeshViewArgs& a, std::string* title) 
   const fs::path model_file = a.mesh.parent_path() / "model.yaml";
   if (!fs::exists(model_file)) throw InputError(model_file.string(), 0, "", "missing (the body model beside the mesh)");
   const body::BodyModel model = body::ReadBodyModel(model_file);
-  const ibr::ArticulatedMesh skinned = pipeline::LoadArticulatedMesh(a.mesh);
+  const raster::SkinnedMesh skinned = raster::ReadSkinnedMesh(a.mesh, "make it with mmt mesh --model DIR");
   if (skinned.vertex_part.size() != skinned.rest.vertices.size()) throw InputError(a.mesh.string(), 0, "part", "vertex property missing (write the mesh with mmt mesh)");
-  const mesh::SkinWeights& w = skinned.skin;
   const raster::TriangleMesh& rest = skinned.rest;
   body::Pose pose = body::RestPose(model);
   std::string where = "rest pose";
@@ -69,7 +68,7 @@ viz::HullView BuildMeshViewFromFiles(const MeshViewArgs& a, std::string* title) 
     const int child = body::JointTable(joint).child_part;
     for (size_t v = 0; v < colors.size(); ++v) {
       double share = 0;
-      for (int k = 0; k < 2; ++k) share += w.part[v][k] == child ? w.weight[v][k] : 0.0;
+      for (int k = 0; k < 2; ++k) share += skinned.skin[v].part[k] == child ? skinned.skin[v].weight[k] : 0.0;
       colors[v] = viz::WeightColor(share);
     }
     legend = "skinning weight of " + a.joint + " (its " + body::PartName(child) + "): 0 dark blue ... 1 yellow";
@@ -89,7 +88,7 @@ struct RenderFolder {
   BenchReport report;  // render.json
   // For the mesh from each frame's virtual camera (when cameras.yaml and the inputs are there).
   capture::Rig cameras;
-  std::optional<ibr::ArticulatedMesh> mesh;
+  std::optional<raster::SkinnedMesh> mesh;
   body::BodyModel model;
   std::vector<body::Pose> poses;
 };
@@ -114,7 +113,7 @@ RenderFolder OpenRenderFolder(const fs::path& dir) {
     if (fs::exists(ply) && fs::exists(mdir / "model.yaml") && fs::exists(motion)) {
       rf.cameras = capture::ReadRig(dir / "cameras.yaml");
       rf.model = body::ReadBodyModel(mdir / "model.yaml");
-      rf.mesh = pipeline::LoadArticulatedMesh(ply);
+      rf.mesh = raster::ReadSkinnedMesh(ply, "make it with mmt mesh --model DIR");
       rf.poses = motion::RetargetToModel(motion::LoadMotion(motion), rf.model);
     }
   }
@@ -131,8 +130,7 @@ bool MeshFromVirtualCamera(const RenderFolder& rf, int frame, Image8* out) {
   m.vertices = rf.mesh->Posed(pipeline::PartsFromPose(rf.model, rf.poses[frame]));
   m.faces = rf.mesh->rest.faces;
   for (size_t v = 0; v < m.vertices.size(); ++v) {
-    const auto& w = rf.mesh->skin.weight[v];
-    m.colors.push_back(model::PartColor(rf.mesh->skin.part[v][w[0] >= w[1] ? 0 : 1]));
+    m.colors.push_back(model::PartColor(rf.mesh->skin[v].Dominant()));
   }
   s.meshes.push_back(std::move(m));
   const Eigen::Matrix3d Rt = cam.cam_from_world.rotation.transpose();

@@ -26,14 +26,14 @@ struct IbrFixture {
     const auto cap = pipeline::SyntheticCapture(scene, subject, {turntable}, "runs/cache", 0, true);
     const auto truth = capture::TruthDir(cap);
     model = body::ReadBodyModel(truth / "model.yaml");
-    mesh = pipeline::LoadArticulatedMesh(truth / "subject.ply");
+    mesh = raster::ReadSkinnedMesh(truth / "subject.ply");
     sources = pipeline::LoadSources(cap, turntable, model, true, {}, {}, 30);
     synth::SubjectWorld world(scene, scene.subjects.front(), 0);
     for (const auto& seq : scene.sequences)
       if (seq.name == "kungfu") target = pipeline::PartsFromPose(model, world.Motion(seq)->At(world.FrameTime(seq.frames / 2)));
   }
   body::BodyModel model;
-  ibr::ArticulatedMesh mesh;
+  raster::SkinnedMesh mesh;
   ibr::SourceSet sources;
   ibr::PartTransforms target;
 };

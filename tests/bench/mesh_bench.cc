@@ -9,12 +9,12 @@ namespace {
 
 void BM_SkinOnePose(benchmark::State& state) {
   static const mmt::synth::Subject s = mmt::synth::MakeSubject(mmt::synth::BuiltinSubject("subject1"));
-  const mmt::mesh::SkinWeights w = mmt::mesh::ComputeSkinWeights(s.rest, s.vertex_part, s.model);
+  const std::vector<mmt::raster::SkinInfluence> w = mmt::mesh::ComputeSkinWeights(s.rest, s.vertex_part, s.model);
   mmt::body::Pose q = mmt::body::RestPose(s.model);
   q[mmt::body::JointTable(mmt::body::kElbowL).pose_offset] = 1.2;
   std::vector<Eigen::Vector3f> out;
   for (auto _ : state) {
-    mmt::mesh::SkinMesh(s.rest, w, s.model, q, &out);
+    mmt::raster::Skin(s.rest.vertices, w, mmt::body::WorldFromParts(s.model, q), &out);
     benchmark::DoNotOptimize(out.data());
   }
   state.counters["vertices"] = static_cast<double>(s.rest.vertices.size());

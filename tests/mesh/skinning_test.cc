@@ -18,30 +18,30 @@ const synth::Subject& TestSubject() { return testing::CoarseSubject(0.015); }
 TEST(Skinning, WeightsSumToOneAndAreRigidAwayFromJoints) {
   const synth::Subject& s = TestSubject();
   const mesh::SkinOptions o;
-  const mesh::SkinWeights w = mesh::ComputeSkinWeights(s.rest, s.vertex_part, s.model, o);
-  ASSERT_EQ(w.part.size(), s.rest.vertices.size());
+  const std::vector<raster::SkinInfluence> w = mesh::ComputeSkinWeights(s.rest, s.vertex_part, s.model, o);
+  ASSERT_EQ(w.size(), s.rest.vertices.size());
   int rigid_far = 0;
-  for (size_t v = 0; v < w.part.size(); ++v) {
-    EXPECT_NEAR(w.weight[v][0] + w.weight[v][1], 1.0f, 1e-6f);
-    EXPECT_GE(w.weight[v][0], 0.0f);
-    EXPECT_GE(w.weight[v][1], 0.0f);
+  for (size_t v = 0; v < w.size(); ++v) {
+    EXPECT_NEAR(w[v].weight[0] + w[v].weight[1], 1.0f, 1e-6f);
+    EXPECT_GE(w[v].weight[0], 0.0f);
+    EXPECT_GE(w[v].weight[1], 0.0f);
     double nearest = 1e9;
     for (const auto& c : s.model.joint_in_rest) nearest = std::min(nearest, (s.rest.vertices[v].cast<double>() - c).norm());
     if (nearest > o.reach_m) {
       // Rigid with its own part.
-      const float own = (w.part[v][0] == s.vertex_part[v] ? w.weight[v][0] : 0.0f) + (w.part[v][1] == s.vertex_part[v] ? w.weight[v][1] : 0.0f);
+      const float own = (w[v].part[0] == s.vertex_part[v] ? w[v].weight[0] : 0.0f) + (w[v].part[1] == s.vertex_part[v] ? w[v].weight[1] : 0.0f);
       EXPECT_NEAR(own, 1.0f, 1e-6f) << "vertex " << v;
       ++rigid_far;
     }
   }
-  EXPECT_GT(rigid_far, static_cast<int>(w.part.size() / 4));
+  EXPECT_GT(rigid_far, static_cast<int>(w.size() / 4));
 }
 
 TEST(Skinning, RestPoseIsTheRestMesh) {
   const synth::Subject& s = TestSubject();
-  const mesh::SkinWeights w = mesh::ComputeSkinWeights(s.rest, s.vertex_part, s.model);
+  const std::vector<raster::SkinInfluence> w = mesh::ComputeSkinWeights(s.rest, s.vertex_part, s.model);
   std::vector<Eigen::Vector3f> posed;
-  mesh::SkinMesh(s.rest, w, s.model, body::RestPose(s.model), &posed);
+  raster::Skin(s.rest.vertices, w, body::WorldFromParts(s.model, body::RestPose(s.model)), &posed);
   double worst = 0;
   for (size_t v = 0; v < posed.size(); ++v) worst = std::max(worst, static_cast<double>((posed[v] - s.rest.vertices[v]).norm()));
   EXPECT_LT(worst, 1e-5);
@@ -51,13 +51,13 @@ TEST(Skinning, RestPoseIsTheRestMesh) {
 // and the far parts move rigidly (the wrist's vertices keep their distances to each other).
 TEST(Skinning, BentLimbsKeepTheirVolume) {
   const synth::Subject& s = TestSubject();
-  const mesh::SkinWeights w = mesh::ComputeSkinWeights(s.rest, s.vertex_part, s.model);
+  const std::vector<raster::SkinInfluence> w = mesh::ComputeSkinWeights(s.rest, s.vertex_part, s.model);
   for (int joint : {body::kElbowL, body::kKneeR}) {
     const body::JointInfo& info = body::JointTable(joint);
     body::Pose bent = body::RestPose(s.model);
     bent[info.pose_offset] = M_PI / 2;
     std::vector<Eigen::Vector3f> posed;
-    mesh::SkinMesh(s.rest, w, s.model, bent, &posed);
+    raster::Skin(s.rest.vertices, w, body::WorldFromParts(s.model, bent), &posed);
     raster::TriangleMesh m = s.rest;
     const double v0 = raster::SignedVolume(m);
     m.vertices = posed;

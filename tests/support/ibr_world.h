@@ -33,7 +33,7 @@ inline void AddPartBox(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, int
 
 struct World {
   std::function<Eigen::Vector3f(const Eigen::Vector3f&)> albedo = Albedo;  // of the rest point less `offset`
-  ibr::ArticulatedMesh mesh;
+  raster::SkinnedMesh mesh;
   ibr::SourceSet sources;
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
 };
@@ -112,8 +112,7 @@ inline World MakeWorld(int frames, int cameras, const Eigen::Vector3d& offset = 
   AddPartBox(o + Eigen::Vector3f(-0.15f, -0.1f, 0.7f), o + Eigen::Vector3f(0.15f, 0.1f, 1.3f), 8, 0, &w.mesh.rest, &vpart, &w.mesh.face_part);
   AddPartBox(o + Eigen::Vector3f(0.19f, -0.04f, 0.8f), o + Eigen::Vector3f(0.27f, 0.04f, 1.2f), 6, 2, &w.mesh.rest, &vpart, &w.mesh.face_part);
   for (uint8_t p : vpart) {
-    w.mesh.skin.part.push_back({p, p});
-    w.mesh.skin.weight.push_back({1.0f, 0.0f});
+    w.mesh.skin.push_back({{p, p}, {1.0f, 0.0f}});
   }
   for (int k = 0; k < cameras; ++k) {
     capture::Camera c;

@@ -76,7 +76,7 @@ TEST_F(Subjects, SkinWeightsAreRigidAwayFromJointsAndBlendAcrossThem) {
     int blended = 0;
     std::array<int, body::kNumJoints> blended_at{};
     for (size_t v = 0; v < s->skin.size(); ++v) {
-      const SkinWeight& w = s->skin[v];
+      const raster::SkinInfluence& w = s->skin[v];
       EXPECT_NEAR(w.weight[0] + w.weight[1], 1.0f, 1e-6f);
       EXPECT_GE(w.weight[0], w.weight[1]);
       if (w.weight[1] > 0.1f) {

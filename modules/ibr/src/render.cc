@@ -643,22 +643,6 @@ Weighting ParseWeighting(const std::string& name) {
   throw Error("weighting '" + name + "' is not one of paper, ulr");
 }
 
-std::vector<Eigen::Vector3f> ArticulatedMesh::Posed(const PartTransforms& parts) const {
-  std::array<Eigen::Matrix3f, body::kNumParts> R;
-  std::array<Eigen::Vector3f, body::kNumParts> t;
-  for (int p = 0; p < body::kNumParts; ++p) {
-    R[p] = parts[p].rotation.cast<float>();
-    t[p] = parts[p].translation.cast<float>();
-  }
-  std::vector<Eigen::Vector3f> out(rest.vertices.size());
-  for (size_t v = 0; v < out.size(); ++v) {
-    const auto& pa = skin.part[v];
-    const auto& wa = skin.weight[v];
-    out[v] = wa[0] * (R[pa[0]] * rest.vertices[v] + t[pa[0]]) + wa[1] * (R[pa[1]] * rest.vertices[v] + t[pa[1]]);
-  }
-  return out;
-}
-
 Renderer::Depth Renderer::DepthMap(const capture::Camera& camera, const std::vector<Eigen::Vector3f>& vertices,
                                    const std::vector<Eigen::Vector3i>& faces) {
   raster::Rasterizer r;
@@ -688,11 +672,11 @@ void RenderOptions::Check() const {
   }
 }
 
-Renderer::Renderer(const ArticulatedMesh& mesh, const SourceSet& sources, const RenderOptions& options)
+Renderer::Renderer(const raster::SkinnedMesh& mesh, const SourceSet& sources, const RenderOptions& options)
     : mesh_(mesh), sources_(sources), options_(options) {
   if (mesh.rest.faces.empty()) throw Error("render: the mesh has no faces");
   if (mesh.face_part.size() != mesh.rest.faces.size()) throw Error("render: the mesh needs a part per face (mesh.ply face property 'part')");
-  if (mesh.skin.part.size() != mesh.rest.vertices.size()) throw Error("render: the mesh needs skinning weights per vertex");
+  if (mesh.skin.size() != mesh.rest.vertices.size()) throw Error("render: the mesh needs skinning weights per vertex");
   if (sources.num_frames() == 0 || sources.num_cameras() == 0) throw Error("render: no source images");
   if (static_cast<int>(sources.images.size()) != sources.num_frames()) throw Error("render: source images and source frames differ in number");
   for (const auto& frame : sources.images) {

@@ -109,7 +109,7 @@ void SuperResTexture::Lookup(int face, const Eigen::Vector3f& b, int texels[3], 
   weights[0] = w0 / s, weights[1] = w1 / s, weights[2] = w2 / s;
 }
 
-SuperResTexture::SuperResTexture(const ArticulatedMesh& mesh, const SourceSet& sources, const SuperResOptions& options)
+SuperResTexture::SuperResTexture(const raster::SkinnedMesh& mesh, const SourceSet& sources, const SuperResOptions& options)
     : mesh_(mesh), options_(options) {
   options_.Check();
   Timer setup;

@@ -34,7 +34,7 @@ struct MeshFigures {
 // faces' cones to the ball joint above it); the largest in size.
 double BendVolumeChange(const raster::TriangleMesh& m, const std::vector<uint8_t>& vertex_parts, const std::vector<uint8_t>& face_parts,
                         const body::BodyModel& model) {
-  const mesh::SkinWeights w = mesh::ComputeSkinWeights(m, vertex_parts, model);
+  const std::vector<raster::SkinInfluence> w = mesh::ComputeSkinWeights(m, vertex_parts, model);
   const double v0 = raster::SignedVolume(m);
   double worst = 0;
   for (int joint : {body::kElbowL, body::kElbowR, body::kKneeL, body::kKneeR}) {
@@ -42,7 +42,7 @@ double BendVolumeChange(const raster::TriangleMesh& m, const std::vector<uint8_t
     body::Pose bent = body::RestPose(model);
     bent[info.pose_offset] = M_PI / 2;
     raster::TriangleMesh posed = m;
-    mesh::SkinMesh(m, w, model, bent, &posed.vertices);
+    raster::Skin(m.vertices, w, body::WorldFromParts(model, bent), &posed.vertices);
     const Eigen::Vector3d apex = model.joint_in_rest[joint - 1];
     double limb = 0;
     for (size_t f = 0; f < m.faces.size(); ++f) {

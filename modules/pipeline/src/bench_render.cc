@@ -44,11 +44,11 @@ struct VoxelModel {
   std::vector<Eigen::Matrix<uint8_t, 3, 1>> face_colors;
 };
 
-VoxelModel MakeVoxelModel(const ibr::ArticulatedMesh& mesh, const ibr::Renderer& renderer, double voxel) {
+VoxelModel MakeVoxelModel(const raster::SkinnedMesh& mesh, const ibr::Renderer& renderer, double voxel) {
   raster::TriangleMesh ref{renderer.reference_vertices(), mesh.rest.faces};
   const hull::OccupancyGrid g = mesh::VoxelizeMesh(ref, voxel);
   std::vector<uint8_t> vpart(mesh.rest.vertices.size());
-  for (size_t v = 0; v < vpart.size(); ++v) vpart[v] = mesh.skin.weight[v][0] >= mesh.skin.weight[v][1] ? mesh.skin.part[v][0] : mesh.skin.part[v][1];
+  for (size_t v = 0; v < vpart.size(); ++v) vpart[v] = mesh.skin[v].Dominant();
   align::NearestIndex index(ref.vertices);
   VoxelModel vm;
   static const int kDir[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
@@ -127,7 +127,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   const fs::path cap = SyntheticCapture(scene, subject, {turntable}, o.cache, o.threads, true);
   const fs::path truth = capture::TruthDir(cap);
   const body::BodyModel model = body::ReadBodyModel(truth / "model.yaml");
-  const ibr::ArticulatedMesh mesh = LoadArticulatedMesh(truth / "subject.ply");
+  const raster::SkinnedMesh mesh = raster::ReadSkinnedMesh(truth / "subject.ply");
   const ibr::SourceSet sources = LoadSources(cap, turntable, model, true, {}, {}, o.source_frames);
   std::printf("bench render: %s, %d source images (%d frames x %d cameras), %d target frames of %s, 2 viewpoints\n", subject.c_str(),
               sources.num_frames() * sources.num_cameras(), sources.num_frames(), sources.num_cameras(), o.frames, o.motion.c_str());
@@ -306,7 +306,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   ibr::SuperResOptions sro = o.superres_options;
   sro.psf_sigma_px = scene.sensor.model == synth::Sensor::Model::kArea ? scene.sensor.psf_sigma_px : 0.0;
   sro.threads = o.threads;
-  auto superres_scores = [&](const ibr::ArticulatedMesh& m, const ibr::SourceSet& src, const std::function<ibr::PartTransforms(const Shot&)>& target,
+  auto superres_scores = [&](const raster::SkinnedMesh& m, const ibr::SourceSet& src, const std::function<ibr::PartTransforms(const Shot&)>& target,
                              const std::string& key, Variant* v, std::vector<double>* ms_frame, std::vector<double>* ms_texture,
                              std::vector<double>* fallback, std::array<double, body::kNumParts>* part_psnr = nullptr) {
     const ibr::SuperResTexture tex(m, src, sro);
@@ -394,7 +394,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   const fs::path est_dir = o.model_dir / scene.name / subject;
   if (fs::exists(est_dir / "model.yaml")) {
     const model::KinematicModel km = model::ReadKinematicModel(est_dir);
-    ibr::ArticulatedMesh em;
+    raster::SkinnedMesh em;
     mesh::SurfaceReport sr;
     em.rest = mesh::SurfaceFromOccupancy(km.voxels, mesh::SurfaceOptions{}, &sr);
     const mesh::PartLabels labels = mesh::LabelParts(em.rest, km.surface.points, km.labels);
@@ -412,7 +412,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     // The estimated surface carried into the true model's rest frame, vertex by vertex with the
     // frame-0 motion of the part `part_of` gives it.
     auto into_true_rest = [&](const std::vector<uint8_t>& part_of) {
-      ibr::ArticulatedMesh m;
+      raster::SkinnedMesh m;
       m.rest.faces = em.rest.faces;
       m.rest.vertices.resize(em.rest.vertices.size());
       for (size_t v = 0; v < em.rest.vertices.size(); ++v)
@@ -433,7 +433,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     };
     std::vector<DecompRow> rows;
     const int figure_shot = static_cast<int>(std::min<size_t>(shots.size() - 1, 2 * static_cast<size_t>(o.frames / 2)));  // rig cam00, middle frame
-    auto score = [&](const std::string& key, const std::string& what, const ibr::ArticulatedMesh& m, const ibr::SourceSet& src,
+    auto score = [&](const std::string& key, const std::string& what, const raster::SkinnedMesh& m, const ibr::SourceSet& src,
                      const std::function<ibr::PartTransforms(const Shot&)>& target) {
       DecompRow row;
       row.key = key;
@@ -458,18 +458,15 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
       const std::vector<Eigen::Vector3f> truth0 = mesh.Posed(sources.frames[0]);
       std::vector<uint8_t> truth_part(truth0.size());
       for (size_t v = 0; v < truth0.size(); ++v)
-        truth_part[v] = mesh.skin.weight[v][0] >= mesh.skin.weight[v][1] ? mesh.skin.part[v][0] : mesh.skin.part[v][1];
+        truth_part[v] = mesh.skin[v].Dominant();
       const mesh::PartLabels tl = mesh::LabelParts(em.rest, truth0, truth_part);
-      ibr::ArticulatedMesh m = into_true_rest(tl.vertex);
+      raster::SkinnedMesh m = into_true_rest(tl.vertex);
       m.face_part = tl.face;
       align::NearestIndex index(truth0);
       std::vector<int> nn;
       std::vector<float> d2;
       index.Nearest(em.rest.vertices, &nn, &d2);
-      for (int q : nn) {
-        m.skin.part.push_back(mesh.skin.part[q]);
-        m.skin.weight.push_back(mesh.skin.weight[q]);
-      }
+      for (int q : nn) m.skin.push_back(mesh.skin[q]);
       score("estimated_mesh", "the estimated surface; the true parts and skinning weights of the nearest true vertex", m, sources,
             [](const Shot& s) { return s.target; });
       // 2. The same parts, skinned as mmt mesh skins (mesh::ComputeSkinWeights) with the true joints.
@@ -479,7 +476,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     }
     // 3. The estimated part labels (mmt model's), weights computed from them with the true joints.
     {
-      ibr::ArticulatedMesh m = into_true_rest(labels.vertex);
+      raster::SkinnedMesh m = into_true_rest(labels.vertex);
       m.face_part = labels.face;
       m.skin = mesh::ComputeSkinWeights(m.rest, labels.vertex, model);
       score("estimated_parts", "+ the estimated part labels, skinning weights from them with the true joints", m, sources,

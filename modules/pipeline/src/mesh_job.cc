@@ -2,7 +2,7 @@
 
 #include "mmt/mesh/skinning.h"
 #include "mmt/model/kinematic.h"
-#include "mmt/raster/mesh_io.h"
+#include "mmt/raster/skinned_mesh.h"
 
 namespace mmt::pipeline {
 
@@ -11,25 +11,14 @@ mesh::SurfaceReport MeshModelFolder(const std::filesystem::path& model_dir, cons
   mesh::SurfaceReport rep;
   const raster::TriangleMesh m = mesh::SurfaceFromOccupancy(km.voxels, options, &rep);
   const mesh::PartLabels labels = mesh::LabelParts(m, km.surface.points, km.labels);
-  raster::MeshAttributes attr;
-  attr.normals = raster::VertexNormals(m);
-  attr.vertex_uchar["part"] = labels.vertex;
-  attr.face_uchar["part"] = labels.face;
-  // Skinning weights, two influences a vertex (as the synthetic truth's subject.ply).
-  const mesh::SkinWeights skin = mesh::ComputeSkinWeights(m, labels.vertex, km.body);
-  std::vector<uint8_t> p0(m.vertices.size()), p1(m.vertices.size());
-  std::vector<float> w0(m.vertices.size()), w1(m.vertices.size());
-  for (size_t v = 0; v < m.vertices.size(); ++v) {
-    p0[v] = skin.part[v][0];
-    p1[v] = skin.part[v][1];
-    w0[v] = skin.weight[v][0];
-    w1[v] = skin.weight[v][1];
-  }
-  attr.vertex_float["skin_weight0"] = w0;
-  attr.vertex_float["skin_weight1"] = w1;
-  attr.vertex_uchar["skin_part0"] = p0;
-  attr.vertex_uchar["skin_part1"] = p1;
-  raster::WritePly(out.empty() ? model_dir / "mesh.ply" : out, m, attr);
+  // Its parts and skinning weights, two influences a vertex (the synthetic truth's subject.ply's format).
+  raster::SkinnedMesh skinned;
+  skinned.rest = m;
+  skinned.normals = raster::VertexNormals(m);
+  skinned.vertex_part = labels.vertex;
+  skinned.face_part = labels.face;
+  skinned.skin = mesh::ComputeSkinWeights(m, labels.vertex, km.body);
+  raster::WriteSkinnedMesh(out.empty() ? model_dir / "mesh.ply" : out, skinned);
   return rep;
 }
 

@@ -21,11 +21,10 @@ namespace {
 
 // The static mesh as the renderer takes a subject: every vertex rigid with part 0, which stays
 // where it is (identity transforms in the one source frame and the target).
-ibr::ArticulatedMesh StaticMesh(const raster::TriangleMesh& m) {
-  ibr::ArticulatedMesh a;
+raster::SkinnedMesh StaticMesh(const raster::TriangleMesh& m) {
+  raster::SkinnedMesh a;
   a.rest = m;
-  a.skin.part.assign(m.vertices.size(), {0, 0});
-  a.skin.weight.assign(m.vertices.size(), {1.0f, 0.0f});
+  a.skin.assign(m.vertices.size(), raster::SkinInfluence{});  // part 0, weight 1
   a.face_part.assign(m.faces.size(), 0);
   a.vertex_part.assign(m.vertices.size(), 0);
   return a;
@@ -101,7 +100,7 @@ NovelView RenderNovelView(const capture::Rig& rig, const capture::FrameImages& f
   ro.shadows = false;
   ro.depth_tolerance_m = options.depth_tolerance_voxels * v.voxel_m;
   ro.threads = options.threads;
-  const ibr::ArticulatedMesh articulated = StaticMesh(v.mesh);
+  const raster::SkinnedMesh articulated = StaticMesh(v.mesh);
   const ibr::Renderer renderer(articulated, set, ro);
   v.ms_setup = renderer.ms_setup();
   t.Reset();

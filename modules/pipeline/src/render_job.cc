@@ -36,35 +36,6 @@
 namespace mmt::pipeline {
 namespace fs = std::filesystem;
 
-ibr::ArticulatedMesh LoadArticulatedMesh(const fs::path& ply) {
-  if (!fs::exists(ply)) throw InputError(ply.string(), 0, "", "missing (make it with mmt mesh --model DIR)");
-  raster::MeshAttributes a;
-  ibr::ArticulatedMesh m;
-  m.rest = raster::ReadPly(ply, &a);
-  const size_t nv = m.rest.vertices.size(), nf = m.rest.faces.size();
-  for (const char* key : {"skin_part0", "skin_part1"})
-    if (a.vertex_uchar[key].size() != nv) throw InputError(ply.string(), 0, key, "vertex property missing");
-  for (const char* key : {"skin_weight0", "skin_weight1"})
-    if (a.vertex_float[key].size() != nv) throw InputError(ply.string(), 0, key, "vertex property missing");
-  if (a.face_uchar["part"].size() != nf) throw InputError(ply.string(), 0, "part", "face property missing");
-  m.face_part = a.face_uchar["part"];
-  if (a.vertex_uchar["part"].size() == nv) m.vertex_part = a.vertex_uchar["part"];
-  for (uint8_t p : m.face_part)
-    if (p >= body::kNumParts) throw InputError(ply.string(), 0, "part", "a face names part " + std::to_string(p) + " (there are 9)");
-  m.skin.part.resize(nv);
-  m.skin.weight.resize(nv);
-  for (size_t v = 0; v < nv; ++v) {
-    m.skin.part[v] = {a.vertex_uchar["skin_part0"][v], a.vertex_uchar["skin_part1"][v]};
-    m.skin.weight[v] = {a.vertex_float["skin_weight0"][v], a.vertex_float["skin_weight1"][v]};
-    if (m.skin.part[v][0] >= body::kNumParts || m.skin.part[v][1] >= body::kNumParts) {
-      throw InputError(ply.string(), 0, "skin_part0", "vertex " + std::to_string(v) + " names no part");
-    }
-    const float s = m.skin.weight[v][0] + m.skin.weight[v][1];
-    if (!(std::abs(s - 1.0f) < 1e-3f)) throw InputError(ply.string(), 0, "skin_weight0", "vertex " + std::to_string(v) + "'s weights do not sum to one");
-  }
-  return m;
-}
-
 ibr::PartTransforms PartsFromPose(const body::BodyModel& model, const body::Pose& pose) {
   const auto parts = body::WorldFromParts(model, pose);
   ibr::PartTransforms t;
@@ -274,7 +245,7 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   const int source_total = source_capture.Sequence(o.sequence).frames;  // named before anything is written
   const body::BodyModel model = body::ReadBodyModel(model_yaml);
   if (!o.truth) capture::CheckModelSubject(model.name, model_yaml, source_capture);  // the model must be of whom the source images show
-  const ibr::ArticulatedMesh mesh = LoadArticulatedMesh(mesh_ply);
+  const raster::SkinnedMesh mesh = raster::ReadSkinnedMesh(mesh_ply, "make it with mmt mesh --model DIR");
   const std::vector<body::Pose> target = motion::RetargetToModel(motion::LoadMotion(o.motion), model);
   if (target.empty()) throw InputError(o.motion.string(), 0, "", "no frames");
   CheckAllFinite(target, "render: " + o.motion.string(), "frame");

@@ -61,7 +61,7 @@ void CheckTransferInputs(const TransferOptions& o, int frames) {
   const capture::CaptureFolder source(o.capture);
   const int source_total = source.Sequence(o.sequence).frames;
   if (source_total < 1) ThrowInputError(o.capture.string(), 0, "sequence", "'" + o.sequence + "' has no frames");
-  LoadArticulatedMesh(o.truth ? capture::TruthDir(o.capture) / "subject.ply" : o.model_dir / "mesh.ply");
+  raster::ReadSkinnedMesh(o.truth ? capture::TruthDir(o.capture) / "subject.ply" : o.model_dir / "mesh.ply", "make it with mmt mesh --model DIR");
   for (const std::string& spec : o.cameras) VirtualCamera(spec, source.rig(), Eigen::Vector3d::Zero(), 0, frames);
   if (!o.performer_model.empty()) body::ReadBodyModel(o.performer_model / "model.yaml");
   if (!o.performance.empty()) {

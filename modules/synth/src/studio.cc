@@ -130,9 +130,8 @@ std::vector<uint8_t> RenderStudio(const capture::Camera& cam, const Studio& stud
   if (sensor.model == Sensor::Model::kArea) {
     const std::vector<float> image = IntegrateImage(cam, sensor, [&](const Eigen::Vector2d& x) {
       const capture::Ray ray = cam.RayThrough(x);
-      Eigen::Vector4f c;
-      c << StudioColor(studio, ray.origin, ray.direction), 1.0f;
-      return c;
+      const Eigen::Vector3f c = StudioColor(studio, ray.origin, ray.direction);
+      return Eigen::Vector4f(c.x(), c.y(), c.z(), 1.0f);
     }, threads);
     for (size_t p = 0; p < plate.size() / 3; ++p)
       for (int k = 0; k < 3; ++k) plate[3 * p + k] = ToByte(image[4 * p + k]);

@@ -463,7 +463,7 @@ Subject MakeSubject(const SubjectSpec& spec) {
     for (int k = 0; k < kNumParts; ++k) {
       if (k != k1 && Adjacent(k, k1) && (k2 < 0 || d[k] < d[k2])) k2 = k;
     }
-    SkinWeight w;
+    raster::SkinInfluence w;
     w.part = {static_cast<uint8_t>(k1), static_cast<uint8_t>(k2 < 0 ? k1 : k2)};
     w.weight = {1.0f, 0.0f};
     if (k2 >= 0) {
@@ -486,30 +486,7 @@ Subject MakeSubject(const SubjectSpec& spec) {
 
 void PoseSurface(const Subject& subject, const body::Pose& pose, std::vector<Eigen::Vector3f>* vertices,
                  std::vector<Eigen::Vector3f>* normals) {
-  const auto parts = body::WorldFromParts(subject.model, pose);
-  std::array<Eigen::Matrix3f, kNumParts> r;
-  std::array<Eigen::Vector3f, kNumParts> t;
-  for (int k = 0; k < kNumParts; ++k) {
-    r[k] = parts[k].rotation.cast<float>();
-    t[k] = parts[k].translation.cast<float>();
-  }
-  const size_t n = subject.rest.vertices.size();
-  vertices->resize(n);
-  if (normals) normals->resize(n);
-  for (size_t v = 0; v < n; ++v) {
-    const SkinWeight& w = subject.skin[v];
-    const Eigen::Vector3f& p = subject.rest.vertices[v];
-    const int a = w.part[0], b = w.part[1];
-    if (w.weight[1] == 0.0f) {
-      (*vertices)[v] = r[a] * p + t[a];
-      if (normals) (*normals)[v] = r[a] * subject.rest_normals[v];
-    } else {
-      (*vertices)[v] = w.weight[0] * (r[a] * p + t[a]) + w.weight[1] * (r[b] * p + t[b]);
-      if (normals) {
-        (*normals)[v] = (w.weight[0] * (r[a] * subject.rest_normals[v]) + w.weight[1] * (r[b] * subject.rest_normals[v])).normalized();
-      }
-    }
-  }
+  raster::Skin(subject.rest.vertices, subject.skin, body::WorldFromParts(subject.model, pose), vertices, &subject.rest_normals, normals);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -234,27 +234,18 @@ std::vector<ViewResult> SubjectWorld::RenderFrame(const SequenceSpec& seq, const
 namespace {
 
 void WriteSubjectTruth(const Subject& s, const fs::path& truth) {
-  raster::MeshAttributes a;
-  a.normals = s.rest_normals;
-  const size_t n = s.rest.vertices.size();
-  a.colors.resize(n);
-  std::vector<float> w0(n), w1(n);
-  std::vector<uint8_t> p0(n), p1(n);
-  for (size_t v = 0; v < n; ++v) {
+  raster::SkinnedMesh m;
+  m.rest = s.rest;
+  m.skin = s.skin;
+  m.face_part = s.face_part;
+  m.vertex_part = s.vertex_part;
+  m.normals = s.rest_normals;
+  m.colors.resize(s.rest.vertices.size());
+  for (size_t v = 0; v < m.colors.size(); ++v) {
     const Eigen::Vector3f c = s.Albedo(s.rest.vertices[v], s.vertex_part[v]) * 255.0f;
-    for (int k = 0; k < 3; ++k) a.colors[v][k] = static_cast<uint8_t>(std::clamp(c[k] + 0.5f, 0.0f, 255.0f));
-    p0[v] = s.skin[v].part[0];
-    p1[v] = s.skin[v].part[1];
-    w0[v] = s.skin[v].weight[0];
-    w1[v] = s.skin[v].weight[1];
+    for (int k = 0; k < 3; ++k) m.colors[v][k] = static_cast<uint8_t>(std::clamp(c[k] + 0.5f, 0.0f, 255.0f));
   }
-  a.vertex_uchar["part"] = s.vertex_part;
-  a.vertex_uchar["skin_part0"] = p0;
-  a.vertex_uchar["skin_part1"] = p1;
-  a.vertex_float["skin_weight0"] = w0;
-  a.vertex_float["skin_weight1"] = w1;
-  a.face_uchar["part"] = s.face_part;
-  raster::WritePly(truth / "subject.ply", s.rest, a);
+  raster::WriteSkinnedMesh(truth / "subject.ply", m);
   body::WriteBodyModel(s.model, truth / "model.yaml");
 }
 

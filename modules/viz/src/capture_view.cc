@@ -9,7 +9,7 @@
 #include "mmt/capture/rig.h"
 #include "mmt/core/error.h"
 #include "mmt/core/text.h"
-#include "mmt/raster/mesh_io.h"
+#include "mmt/raster/skinned_mesh.h"
 
 namespace mmt::viz {
 namespace fs = std::filesystem;
@@ -116,26 +116,11 @@ CaptureView BuildCaptureView(const CaptureViewOptions& o) {
   if (o.truth && !seq.empty() && fs::exists(truth / "model.yaml", ec) && fs::exists(truth / "subject.ply", ec) &&
       body::ReadPoseRow(truth / seq / "poses.csv", o.frame, &pose)) {
     const body::BodyModel model = body::ReadBodyModel(truth / "model.yaml");
-    raster::MeshAttributes a;
-    const raster::TriangleMesh rest = raster::ReadPly(truth / "subject.ply", &a);
-    const auto& p0 = a.vertex_uchar["skin_part0"];
-    const auto& p1 = a.vertex_uchar["skin_part1"];
-    const auto& w0 = a.vertex_float["skin_weight0"];
-    const auto& w1 = a.vertex_float["skin_weight1"];
-    if (p0.size() != rest.vertices.size() || w0.size() != rest.vertices.size() || p1.size() != p0.size() || w1.size() != w0.size()) {
-      ThrowInputError((truth / "subject.ply").string(), 0, "skin_part0", "missing skinning weights");
-    }
-    // Linear blend skinning with the file's two influences per vertex.
-    const auto parts = body::WorldFromParts(model, pose);
+    const raster::SkinnedMesh subject = raster::ReadSkinnedMesh(truth / "subject.ply");
     MeshSet mesh;
-    mesh.faces = rest.faces;
-    mesh.colors = a.colors;
-    mesh.vertices.resize(rest.vertices.size());
-    for (size_t i = 0; i < rest.vertices.size(); ++i) {
-      if (p0[i] >= body::kNumParts || p1[i] >= body::kNumParts) ThrowInputError((truth / "subject.ply").string(), 0, "skin_part0", "part index out of range");
-      const Eigen::Vector3d x = rest.vertices[i].cast<double>();
-      mesh.vertices[i] = (w0[i] * (parts[p0[i]] * x) + w1[i] * (parts[p1[i]] * x)).cast<float>();
-    }
+    mesh.faces = subject.rest.faces;
+    mesh.colors = subject.colors;
+    mesh.vertices = subject.Posed(body::WorldFromParts(model, pose));
     mesh.opacity = 0.6;  // see the skeleton through the surface
     v.scene.meshes.push_back(std::move(mesh));
     AddSkeleton(model, pose, Eigen::Vector3d(0.85, 0.15, 0.15), &v.scene);

@@ -25,24 +25,14 @@
 #include "mmt/capture/rig.h"
 #include "mmt/core/image.h"
 #include "mmt/core/rigid.h"
-#include "mmt/mesh/skinning.h"
 #include "mmt/raster/mesh.h"
+#include "mmt/raster/skinned_mesh.h"
 
 namespace mmt::ibr {
 
 // world_from_rest of every part: a pose of the model (body::WorldFromParts), or a rigid motion of
 // the whole subject (the turntable).
-using PartTransforms = std::array<Rigid3d, body::kNumParts>;
-
-// The skinned mesh of `mmt mesh` (or the synthetic truth's subject.ply) with its per-face parts.
-struct ArticulatedMesh {
-  raster::TriangleMesh rest;
-  mesh::SkinWeights skin;
-  std::vector<uint8_t> face_part;
-  std::vector<uint8_t> vertex_part;  // the vertex's own part label (mesh.ply's vertex 'part'), when the file has it
-  // Vertices skinned by per-part transforms (linear blend, two influences).
-  std::vector<Eigen::Vector3f> Posed(const PartTransforms& parts) const;
-};
+using PartTransforms = raster::PartTransforms;
 
 // The source images: frames j = 0..J-1 (frame 0 is the reference frame) of K cameras, with the
 // subject's part transforms in each.
@@ -111,7 +101,7 @@ struct RenderedFrame {
 class Renderer {
  public:
   // Skins the mesh into every source frame and rasterises each source view's depth map once.
-  Renderer(const ArticulatedMesh& mesh, const SourceSet& sources, const RenderOptions& options);
+  Renderer(const raster::SkinnedMesh& mesh, const SourceSet& sources, const RenderOptions& options);
 
   // The fast renderer: both cores over rows, sources ordered by weight per pixel and tested for
   // visibility only until n are found.
@@ -143,7 +133,7 @@ class Renderer {
     std::vector<float> z;
     int width = 0, height = 0;
   };
-  const ArticulatedMesh& mesh_;
+  const raster::SkinnedMesh& mesh_;
   const SourceSet& sources_;
   RenderOptions options_;
   std::vector<std::vector<Eigen::Vector3f>> source_vertices_;  // [j]

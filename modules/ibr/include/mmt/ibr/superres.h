@@ -57,7 +57,7 @@ struct SuperResFrame {
 class SuperResTexture {
  public:
   // Solves the texture of `mesh` from every image of `sources` (posed by their part transforms).
-  SuperResTexture(const ArticulatedMesh& mesh, const SourceSet& sources, const SuperResOptions& options);
+  SuperResTexture(const raster::SkinnedMesh& mesh, const SourceSet& sources, const SuperResOptions& options);
 
   // The mesh posed by `target` seen by `camera` through the sensor, over the background of
   // `render_options` (its image or colour); pixels off the body's reach and those marked take
@@ -74,7 +74,7 @@ class SuperResTexture {
   void Lookup(int face, const Eigen::Vector3f& b, int texels[3], float weights[3]) const;
 
  private:
-  const ArticulatedMesh& mesh_;
+  const raster::SkinnedMesh& mesh_;
   SuperResOptions options_;
   int n_ = 1;
   std::vector<int32_t> lattice_;  // per face, (n + 1)(n + 2) / 2 texel ids, point (a, b) at a (n + 1) - a (a - 1) / 2 + b

@@ -1,6 +1,6 @@
 #pragma once
-// Skinning weights on the nine parts and linear blend skinning to any pose of the 22-DOF model
-// (docs/mesh.md).
+// Skinning weights on the nine parts (docs/mesh.md); the skinning itself, the type and the file are
+// raster/skinned_mesh.h's.
 //
 // A vertex labelled with part p is rigid with p away from its joints. Near a joint j between
 // parts a (parent) and b (child) (within `reach_m` of its centre, the nearest such joint), a
@@ -21,6 +21,7 @@
 
 #include "mmt/body/body_model.h"
 #include "mmt/raster/mesh.h"
+#include "mmt/raster/skinned_mesh.h"
 
 namespace mmt::mesh {
 
@@ -34,16 +35,8 @@ struct SkinOptions {
   double reach_m = 0.15;        // vertices farther than this from the joint centre stay rigid
 };
 
-struct SkinWeights {
-  std::vector<std::array<uint8_t, 2>> part;  // per vertex, two parts (equal when rigid)
-  std::vector<std::array<float, 2>> weight;  // summing to 1
-};
-
-SkinWeights ComputeSkinWeights(const raster::TriangleMesh& mesh, const std::vector<uint8_t>& vertex_parts,
-                               const body::BodyModel& model, const SkinOptions& options = {});
-
-// v = sum_k w_k world_from_part_k(pose) v_rest.
-void SkinMesh(const raster::TriangleMesh& rest, const SkinWeights& weights, const body::BodyModel& model,
-              const body::Pose& pose, std::vector<Eigen::Vector3f>* vertices);
+// Per vertex, its two influences (the same part twice where it is rigid).
+std::vector<raster::SkinInfluence> ComputeSkinWeights(const raster::TriangleMesh& mesh, const std::vector<uint8_t>& vertex_parts,
+                                                      const body::BodyModel& model, const SkinOptions& options = {});
 
 }  // namespace mmt::mesh

@@ -11,10 +11,6 @@
 
 namespace mmt::pipeline {
 
-// mesh.ply of `mmt mesh` (or a synthetic truth's subject.ply): positions, per-vertex skin_part0/1 and
-// skin_weight0/1, per-face part. Throws InputError naming the file and the missing property.
-ibr::ArticulatedMesh LoadArticulatedMesh(const std::filesystem::path& ply);
-
 // The source set: `frames` frames spread evenly over sequence `sequence` of the capture (all when
 // 0 or more than it has), every camera's colour image, and the subject's part transforms in each:
 // from truth/<sequence>/poses.csv with `truth`, else from MODELDIR/turntable/poses.csv (the rigid

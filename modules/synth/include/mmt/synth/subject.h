@@ -12,6 +12,7 @@
 
 #include "mmt/body/body_model.h"
 #include "mmt/raster/mesh.h"
+#include "mmt/raster/skinned_mesh.h"
 
 namespace mmt::synth {
 
@@ -67,13 +68,6 @@ struct SubjectSpec {
 SubjectSpec BuiltinSubject(const std::string& name);
 const std::vector<std::string>& BuiltinSubjectNames();
 
-// Up to two part influences per vertex: rigid (one part, weight 1) away from the joints, blended
-// across them.
-struct SkinWeight {
-  std::array<uint8_t, 2> part{0, 0};
-  std::array<float, 2> weight{1.0f, 0.0f};
-};
-
 struct BodySurface;  // the implicit function (src/subject.cc)
 
 // Places the albedo needs, precomputed from the model (rest frame).
@@ -93,7 +87,7 @@ struct Subject {
   body::BodyModel model;
   raster::TriangleMesh rest;               // the surface in the rest pose
   std::vector<Eigen::Vector3f> rest_normals;  // from the implicit function's gradient
-  std::vector<SkinWeight> skin;            // per vertex
+  std::vector<raster::SkinInfluence> skin;  // per vertex: rigid away from the joints, blended across them
   std::vector<uint8_t> vertex_part;        // per vertex: the part of largest weight
   std::vector<uint8_t> face_part;          // per face: the part of most of its vertices
 

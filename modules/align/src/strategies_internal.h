@@ -31,7 +31,10 @@ using SurfaceIndex = NearestIndex;
 // What every start of one Align call reuses: the nearest-neighbour index of each frame's surface
 // voxels, built on first use.
 struct Strategy::PairCache {
+  // It keeps references to both frames, which must outlive it (temporaries are refused).
   PairCache(const FrameObservation& from, const FrameObservation& to) : from_(from), to_(to) {}
+  PairCache(FrameObservation&&, const FrameObservation&) = delete;
+  PairCache(const FrameObservation&, FrameObservation&&) = delete;
   const SurfaceIndex& From() {
     if (!from_index_) from_index_ = std::make_unique<SurfaceIndex>(from_.surface.points);
     return *from_index_;

@@ -25,9 +25,9 @@
 #include "mmt/pipeline/mesh_job.h"
 #include "mmt/pipeline/transfer.h"
 #include "mmt/track/track.h"
-#include "mmt/pipeline/bench_synth.h"
 #include "pictures.h"
 #include "mmt/synth/synthesize.h"
+#include "mmt/synth/throughput.h"
 #include "mmt/viz/capture_view.h"
 #include "mmt/viz/hull_view.h"
 #include "mmt/viz/offscreen.h"
@@ -347,17 +347,17 @@ DemoResult RunDemo(const DemoOptions& in) {
     rep.SetMetric("foot_skate_mm_s_retargeted", skate_rt_sum / pairs.size());
   }
 
-  // 7. Throughput of the synthetic world on this scene (a short run of the bench; not in the quick preset).
+  // 7. Throughput of the synthetic world on this scene (as bench synth measures it, 2 frames once;
+  //    not in the quick preset).
   t.Reset();
   if (!o.quick) {
-    BenchSynthOptions bo;
-    bo.scene = o.scene;
-    bo.frames = 2;
-    bo.repeats = 1;
-    bo.threads = o.threads;
-    const BenchReport bench = BenchSynth(bo);
-    rep.SetMetric("synth_frames_per_s", bench.Metric("frames_per_s"));
-    rep.SetMetric("effects_unnamed_overhead", bench.Metric("effects_unnamed_overhead"));
+    synth::ThroughputOptions to;
+    to.frames = 2;
+    to.repeats = 1;
+    to.threads = o.threads;
+    const synth::Throughput tp = synth::MeasureThroughput(scene, to);
+    rep.SetMetric("synth_frames_per_s", tp.frames_per_s());
+    rep.SetMetric("effects_unnamed_overhead", tp.effects_unnamed_overhead);
     rep.SetTiming("bench_synth", t.ElapsedMs());
   }
 

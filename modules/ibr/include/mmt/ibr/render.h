@@ -100,8 +100,11 @@ struct RenderedFrame {
 
 class Renderer {
  public:
-  // Skins the mesh into every source frame and rasterises each source view's depth map once.
+  // Skins the mesh into every source frame and rasterises each source view's depth map once. It
+  // keeps references to the mesh and the sources, which must outlive it: temporaries are refused.
   Renderer(const raster::SkinnedMesh& mesh, const SourceSet& sources, const RenderOptions& options);
+  Renderer(raster::SkinnedMesh&&, const SourceSet&, const RenderOptions&) = delete;
+  Renderer(const raster::SkinnedMesh&, SourceSet&&, const RenderOptions&) = delete;
 
   // The fast renderer: both cores over rows, sources ordered by weight per pixel and tested for
   // visibility only until n are found.

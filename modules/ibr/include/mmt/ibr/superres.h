@@ -57,7 +57,9 @@ struct SuperResFrame {
 class SuperResTexture {
  public:
   // Solves the texture of `mesh` from every image of `sources` (posed by their part transforms).
+  // It keeps a reference to the mesh, which must outlive it (a temporary is refused).
   SuperResTexture(const raster::SkinnedMesh& mesh, const SourceSet& sources, const SuperResOptions& options);
+  SuperResTexture(raster::SkinnedMesh&&, const SourceSet&, const SuperResOptions&) = delete;
 
   // The mesh posed by `target` seen by `camera` through the sensor, over the background of
   // `render_options` (its image or colour); pixels off the body's reach and those marked take

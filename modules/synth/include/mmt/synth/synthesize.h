@@ -32,7 +32,9 @@ struct ViewResult {
 // Everything needed to render one subject of a scene.
 class SubjectWorld {
  public:
+  // It keeps a reference to the scene, which must outlive it (a temporary is refused).
   SubjectWorld(const Scene& scene, const SubjectSpec& spec, int threads = 0);
+  SubjectWorld(Scene&&, const SubjectSpec&, int = 0) = delete;
   ~SubjectWorld();
 
   const Subject& subject() const { return subject_; }

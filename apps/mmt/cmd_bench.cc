@@ -6,21 +6,21 @@
 #include <vector>
 
 #include "commands.h"
+#include "mmt/bench/align.h"
+#include "mmt/bench/all.h"
+#include "mmt/bench/calibrate.h"
+#include "mmt/bench/hull.h"
+#include "mmt/bench/mesh.h"
+#include "mmt/bench/model.h"
+#include "mmt/bench/motion.h"
+#include "mmt/bench/novel.h"
+#include "mmt/bench/render.h"
+#include "mmt/bench/segment.h"
+#include "mmt/bench/synth.h"
+#include "mmt/bench/track.h"
 #include "mmt/core/report.h"
 #include "mmt/core/units.h"
 #include "mmt/ingest/segment.h"
-#include "mmt/pipeline/bench_align.h"
-#include "mmt/pipeline/bench_all.h"
-#include "mmt/pipeline/bench_calibrate.h"
-#include "mmt/pipeline/bench_hull.h"
-#include "mmt/pipeline/bench_mesh.h"
-#include "mmt/pipeline/bench_render.h"
-#include "mmt/pipeline/bench_segment.h"
-#include "mmt/pipeline/bench_model.h"
-#include "mmt/pipeline/bench_track.h"
-#include "mmt/pipeline/bench_motion.h"
-#include "mmt/pipeline/bench_synth.h"
-#include "mmt/pipeline/novel_view.h"
 
 namespace mmt::cli {
 namespace {
@@ -38,7 +38,7 @@ void AddBenchCommands(CLI::App& app) {
   bench->require_subcommand(1);
 
   struct MotionArgs {
-    pipeline::BenchMotionOptions options;
+    bench::BenchMotionOptions options;
     std::string file, asf, json, scene;
   };
   auto m = std::make_shared<MotionArgs>();
@@ -52,7 +52,7 @@ void AddBenchCommands(CLI::App& app) {
     m->options.file = m->file;
     m->options.asf = m->asf;
     m->options.scene = m->scene;
-    const BenchReport r = pipeline::BenchMotion(m->options);
+    const BenchReport r = bench::BenchMotion(m->options);
     Print(r);
     if (!m->json.empty()) {
       WriteJson(r, m->json);
@@ -61,7 +61,7 @@ void AddBenchCommands(CLI::App& app) {
   });
 
   struct SynthArgs {
-    pipeline::BenchSynthOptions options;
+    bench::BenchSynthOptions options;
     std::string scene, json;
   };
   auto s = std::make_shared<SynthArgs>();
@@ -76,7 +76,7 @@ void AddBenchCommands(CLI::App& app) {
   synth->add_option("--json", s->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   synth->callback([s] {
     s->options.scene = s->scene;
-    const BenchReport r = pipeline::BenchSynth(s->options);
+    const BenchReport r = bench::BenchSynth(s->options);
     Print(r);
     if (!s->json.empty()) {
       WriteJson(r, s->json);
@@ -84,7 +84,7 @@ void AddBenchCommands(CLI::App& app) {
     }
   });
   struct SegmentArgs {
-    pipeline::BenchSegmentOptions options;
+    bench::BenchSegmentOptions options;
     std::string scene, json, cache = "runs/cache";
   };
   auto sg = std::make_shared<SegmentArgs>();
@@ -98,7 +98,7 @@ void AddBenchCommands(CLI::App& app) {
   seg->callback([sg] {
     sg->options.scene = sg->scene;
     sg->options.cache = sg->cache;
-    const BenchReport r = pipeline::BenchSegment(sg->options);
+    const BenchReport r = bench::BenchSegment(sg->options);
     Print(r);
     if (!sg->json.empty()) {
       WriteJson(r, sg->json);
@@ -106,7 +106,7 @@ void AddBenchCommands(CLI::App& app) {
     }
   });
   struct NovelArgs {
-    pipeline::BenchNovelOptions options;
+    bench::BenchNovelOptions options;
     std::string capture, json, figure, voxel, weighting = "paper";
   };
   auto nv = std::make_shared<NovelArgs>();
@@ -130,7 +130,7 @@ void AddBenchCommands(CLI::App& app) {
     nv->options.figure = nv->figure;
     nv->options.view.render.weighting = ibr::ParseWeighting(nv->weighting);
     if (!nv->voxel.empty()) nv->options.view.voxel_m = ParseLength(nv->voxel);
-    const BenchReport r = pipeline::BenchNovel(nv->options);
+    const BenchReport r = bench::BenchNovel(nv->options);
     Print(r);
     if (!nv->figure.empty()) Wrote(nv->figure);
     if (!nv->json.empty()) {
@@ -139,7 +139,7 @@ void AddBenchCommands(CLI::App& app) {
     }
   });
   struct CalibrateArgs {
-    pipeline::BenchCalibrateOptions options;
+    bench::BenchCalibrateOptions options;
     std::string scene, json, sweep_dir = "docs", write_images, distortion = "lens";
     bool no_sweep = false, hold_intrinsics = false;
   };
@@ -177,7 +177,7 @@ void AddBenchCommands(CLI::App& app) {
     ca->options.trial.refine_intrinsics = !ca->hold_intrinsics;
     ca->options.model_from_lens = ca->distortion == "lens";
     if (!ca->options.model_from_lens) ca->options.trial.model = calib::ParseDistortionModel(ca->distortion);
-    const BenchReport r = pipeline::BenchCalibrate(ca->options);
+    const BenchReport r = bench::BenchCalibrate(ca->options);
     Print(r);
     if (!ca->json.empty()) {
       WriteJson(r, ca->json);
@@ -186,7 +186,7 @@ void AddBenchCommands(CLI::App& app) {
   });
 
   struct HullArgs {
-    pipeline::BenchHullOptions options;
+    bench::BenchHullOptions options;
     std::string scene, json, cache = "runs/cache", sweep_dir = "docs";
     std::vector<std::string> subjects;
     bool no_sweep = false;
@@ -213,7 +213,7 @@ void AddBenchCommands(CLI::App& app) {
     h->options.subjects = h->subjects;
     h->options.cache = h->cache;
     h->options.sweep_dir = h->no_sweep ? std::string() : h->sweep_dir;
-    const BenchReport r = pipeline::BenchHull(h->options);
+    const BenchReport r = bench::BenchHull(h->options);
     Print(r);
     if (!h->json.empty()) {
       WriteJson(r, h->json);
@@ -222,7 +222,7 @@ void AddBenchCommands(CLI::App& app) {
   });
 
   struct ModelArgs {
-    pipeline::BenchModelOptions options;
+    bench::BenchModelOptions options;
     std::string scene, effects_scene, json, cache = "runs/cache", sweep_dir = "docs";
     std::vector<std::string> subjects = {"all"};
     bool no_sweep = false;
@@ -244,7 +244,7 @@ void AddBenchCommands(CLI::App& app) {
     mo->options.subjects = mo->subjects;
     mo->options.cache = mo->cache;
     mo->options.sweep_dir = mo->no_sweep ? std::string() : mo->sweep_dir;
-    const BenchReport r = pipeline::BenchModel(mo->options);
+    const BenchReport r = bench::BenchModel(mo->options);
     Print(r);
     if (!mo->json.empty()) {
       WriteJson(r, mo->json);
@@ -253,7 +253,7 @@ void AddBenchCommands(CLI::App& app) {
   });
 
   struct TrackArgs {
-    pipeline::BenchTrackOptions options;
+    bench::BenchTrackOptions options;
     std::string scene, effects_scene, json, sweep_dir = "docs";
     bool no_sweep = false, no_estimated = false;
   };
@@ -282,7 +282,7 @@ void AddBenchCommands(CLI::App& app) {
     tr->options.effects_scene = tr->effects_scene;
     tr->options.estimated = !tr->no_estimated;
     tr->options.sweep_dir = tr->no_sweep ? std::string() : tr->sweep_dir;
-    const BenchReport r = pipeline::BenchTrack(tr->options);
+    const BenchReport r = bench::BenchTrack(tr->options);
     Print(r);
     if (!tr->json.empty()) {
       WriteJson(r, tr->json);
@@ -291,7 +291,7 @@ void AddBenchCommands(CLI::App& app) {
   });
 
   struct RenderArgs {
-    pipeline::BenchRenderOptions options;
+    bench::BenchRenderOptions options;
     std::string scene, json, figure_dir = "docs";
     bool no_figure = false;
   };
@@ -317,7 +317,7 @@ void AddBenchCommands(CLI::App& app) {
   rnd->callback([re] {
     re->options.scene = re->scene;
     re->options.figure_dir = re->no_figure ? std::string() : re->figure_dir;
-    const BenchReport r = pipeline::BenchRender(re->options);
+    const BenchReport r = bench::BenchRender(re->options);
     Print(r);
     if (!re->json.empty()) {
       WriteJson(r, re->json);
@@ -326,7 +326,7 @@ void AddBenchCommands(CLI::App& app) {
   });
 
   struct MeshArgs {
-    pipeline::BenchMeshOptions options;
+    bench::BenchMeshOptions options;
     std::string scene, json, sweep_dir = "docs", iso_method = "flying_edges";
     bool no_sweep = false;
   };
@@ -352,7 +352,7 @@ void AddBenchCommands(CLI::App& app) {
     me->options.scene = me->scene;
     me->options.surface.iso_method = mesh::ParseIsoMethod(me->iso_method);
     me->options.sweep_dir = me->no_sweep ? std::string() : me->sweep_dir;
-    const BenchReport r = pipeline::BenchMesh(me->options);
+    const BenchReport r = bench::BenchMesh(me->options);
     Print(r);
     if (!me->json.empty()) {
       WriteJson(r, me->json);
@@ -361,7 +361,7 @@ void AddBenchCommands(CLI::App& app) {
   });
 
   struct AlignArgs {
-    pipeline::BenchAlignOptions options;
+    bench::BenchAlignOptions options;
     std::string scene, json, cache = "runs/cache", table = "docs/alignment_table.md";
   };
   auto al = std::make_shared<AlignArgs>();
@@ -378,7 +378,7 @@ void AddBenchCommands(CLI::App& app) {
     al->options.scene = al->scene;
     al->options.cache = al->cache;
     al->options.table = al->table;
-    const BenchReport r = pipeline::BenchAlign(al->options);
+    const BenchReport r = bench::BenchAlign(al->options);
     Print(r);
     if (!al->json.empty()) {
       WriteJson(r, al->json);
@@ -387,7 +387,7 @@ void AddBenchCommands(CLI::App& app) {
   });
 
   struct AllArgs {
-    pipeline::BenchAllOptions options;
+    bench::BenchAllOptions options;
     std::string out_dir = "docs/bench_all", benchmarks_md = "docs/benchmarks.md", cache = "runs/cache", model_dir = "runs/bench_model";
   };
   auto ba = std::make_shared<AllArgs>();
@@ -405,7 +405,7 @@ void AddBenchCommands(CLI::App& app) {
     ba->options.benchmarks_md = ba->benchmarks_md;
     ba->options.cache = ba->cache;
     ba->options.model_dir = ba->model_dir;
-    const pipeline::BenchAllResult r = pipeline::BenchAll(ba->options);
+    const bench::BenchAllResult r = bench::BenchAll(ba->options);
     std::printf("%s", r.summary_md.c_str());
     for (const auto& w : r.written) Wrote(w.string());
   });

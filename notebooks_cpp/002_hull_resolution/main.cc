@@ -8,19 +8,19 @@
 // union and the surface distance, and the time (median of repeats, octree and dense alternating),
 // then the CSP count's effect on aligning two frames (the turntable's SFSAT).
 //
-// It runs `pipeline::BenchHull` (the same code as `mmt bench hull`) with its sweep written here:
+// It runs `bench::BenchHull` (the same code as `mmt bench hull`) with its sweep written here:
 // hull_voxel_sweep.csv, csp_count_sweep.csv and their charts in images/.
 //
 // Usage: notebook_002_hull_resolution --out DIR [--quick]
 
 #include "../common/notebook.h"
-#include "mmt/pipeline/bench_hull.h"
+#include "mmt/bench/hull.h"
 
 using namespace mmt;
 
 int main(int argc, char** argv) {
   return nb::Main(argc, argv, "runs/notebooks/002_hull_resolution", [](const nb::Args& a) {
-    pipeline::BenchHullOptions o;
+    bench::BenchHullOptions o;
     o.scene = nb::Scene(a.quick ? "quick" : "paper");
     o.sweep_dir = a.out;
     o.cache = "runs/cache";
@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
       o.repeats = 1;
     }
     o.progress = false;
-    const BenchReport r = pipeline::BenchHull(o);
+    const BenchReport r = bench::BenchHull(o);
 
     std::string md = "# 002 Visual hull resolution against accuracy and time\n\n";
     md += "Scene `" + o.scene.string() + "`" + (a.quick ? " (the quick scene: 4 cameras at 160x120, so the figures only show the trend)" : "") +

@@ -8,24 +8,24 @@
 // hulls, GICP, silhouettes alone, and the paper's CSP alignment. This notebook aligns the same
 // consecutive pairs with every strategy and compares them against the true rotation.
 //
-// It runs `pipeline::BenchAlign` (`mmt bench align`), writing alignment_table.md/.csv here.
+// It runs `bench::BenchAlign` (`mmt bench align`), writing alignment_table.md/.csv here.
 //
 // Usage: notebook_003_turntable_sfsat --out DIR [--quick]
 
 #include "../common/notebook.h"
 #include "mmt/align/strategy.h"
-#include "mmt/pipeline/bench_align.h"
+#include "mmt/bench/align.h"
 
 using namespace mmt;
 
 int main(int argc, char** argv) {
   return nb::Main(argc, argv, "runs/notebooks/003_turntable_sfsat", [](const nb::Args& a) {
-    pipeline::BenchAlignOptions o;
+    bench::BenchAlignOptions o;
     o.scene = nb::Scene(a.quick ? "quick" : "paper");
     o.pairs = a.quick ? 2 : 10;
     o.table = a.out / "alignment_table.md";
     o.progress = false;
-    const BenchReport r = pipeline::BenchAlign(o);
+    const BenchReport r = bench::BenchAlign(o);
     std::string md = "# 003 Turntable: shape from silhouette across time, strategies side by side\n\n";
     md += "Scene `" + o.scene.string() + "`, " + std::to_string(o.pairs) + " consecutive turntable pairs from frame 0, every strategy on the same pairs, "
           "against the true platform rotation." + (a.quick ? " The quick scene turns 60 degrees a frame at 160x120: far too coarse, so only the table's form matters." : "") + "\n\n";

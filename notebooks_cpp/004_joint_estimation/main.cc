@@ -8,22 +8,22 @@
 // segmentation and alignment converges in a few rounds. The eight joints and the labelled shape
 // make the 9-part, 22-DOF kinematic model.
 //
-// It runs `pipeline::BenchModel` (`mmt bench model`) on the scene's first subject: every joint's
+// It runs `bench::BenchModel` (`mmt bench model`) on the scene's first subject: every joint's
 // centre against the truth, hinge axes, labels, and the time; with the sweep (full size) of voxel
 // size, points and iterations written here as model_sweep.csv and images/model_sweep.png.
 //
 // Usage: notebook_004_joint_estimation --out DIR [--quick]
 
 #include "../common/notebook.h"
+#include "mmt/bench/model.h"
 #include "mmt/body/body_model.h"
-#include "mmt/pipeline/bench_model.h"
 #include "mmt/pipeline/demo.h"
 
 using namespace mmt;
 
 int main(int argc, char** argv) {
   return nb::Main(argc, argv, "runs/notebooks/004_joint_estimation", [](const nb::Args& a) {
-    pipeline::BenchModelOptions o;
+    bench::BenchModelOptions o;
     o.effects_scene = "none";
     o.subjects = {"subject1"};
     o.model_dir = a.out / "models";
@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
       o.scene = nb::Scene("paper");
       o.sweep_dir = a.out;
     }
-    const BenchReport r = pipeline::BenchModel(o);
+    const BenchReport r = bench::BenchModel(o);
     std::string md = "# 004 Joints from the exercise sequences\n\n";
     md += "Scene `" + o.scene.string() + "`, subject1: the turntable's shape, then each of the eight exercises.\n\n";
     md += "| figure | value |\n|---|---|\n";

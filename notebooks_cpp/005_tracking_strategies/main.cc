@@ -9,19 +9,19 @@
 // positions (MPJPE) and angles, and the time a frame; at full size it also sweeps iterations,
 // model points and image scale per strategy (track_sweep.csv, images/track_sweep.png).
 //
-// It runs `pipeline::BenchTrack` (`mmt bench track`).
+// It runs `bench::BenchTrack` (`mmt bench track`).
 //
 // Usage: notebook_005_tracking_strategies --out DIR [--quick]
 
 #include "../common/notebook.h"
-#include "mmt/pipeline/bench_track.h"
+#include "mmt/bench/track.h"
 #include "mmt/track/track.h"
 
 using namespace mmt;
 
 int main(int argc, char** argv) {
   return nb::Main(argc, argv, "runs/notebooks/005_tracking_strategies", [](const nb::Args& a) {
-    pipeline::BenchTrackOptions o;
+    bench::BenchTrackOptions o;
     o.effects_scene = "none";
     o.estimated = false;
     o.progress = false;
@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
       o.motions = {"throw", "kungfu"};
       o.sweep_dir = a.out;
     }
-    const BenchReport r = pipeline::BenchTrack(o);
+    const BenchReport r = bench::BenchTrack(o);
     std::string md = "# 005 Tracking strategies side by side\n\n";
     md += "Scene `" + o.scene.string() + "`, " + o.subjects.front() + "'s " + o.compare_motions.front() +
           ", the true model, clean images; each strategy from the true first-frame pose.\n\n";

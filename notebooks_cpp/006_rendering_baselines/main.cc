@@ -10,26 +10,26 @@
 // The synthetic world renders the exact image of the subject in the same pose from the same
 // camera, so every variant is measured inside the true body mask (PSNR, SSIM).
 //
-// It runs `pipeline::BenchRender` (`mmt bench render`), which also draws figure 5 here:
+// It runs `bench::BenchRender` (`mmt bench render`), which also draws figure 5 here:
 // images/render_fig5.png (truth, voxels, textured mesh, n = 1, 5, 9, face enlarged) and
 // render_fig5.csv.
 //
 // Usage: notebook_006_rendering_baselines --out DIR [--quick]
 
 #include "../common/notebook.h"
-#include "mmt/pipeline/bench_render.h"
+#include "mmt/bench/render.h"
 
 using namespace mmt;
 
 int main(int argc, char** argv) {
   return nb::Main(argc, argv, "runs/notebooks/006_rendering_baselines", [](const nb::Args& a) {
-    pipeline::BenchRenderOptions o;
+    bench::BenchRenderOptions o;
     o.scene = nb::Scene(a.quick ? "quick" : "paper");
     o.frames = a.quick ? 2 : 4;
     o.source_frames = a.quick ? 6 : 30;
     o.figure_dir = a.out;
     o.model_dir = a.out / "no_estimated_model";  // the true mesh and motion only
-    const BenchReport r = pipeline::BenchRender(o);
+    const BenchReport r = bench::BenchRender(o);
     std::string md = "# 006 Image-based rendering against the baselines (figure 5)\n\n";
     md += "Scene `" + o.scene.string() + "`, subject1 doing kung fu from its turntable images (" + std::to_string(o.source_frames) +
           " frames x the rig's cameras), true mesh and motion, from rig camera 0 and a novel viewpoint.\n\n";

@@ -7,28 +7,28 @@
 // turntable's alignment and refined hull, tracking a frame, and the four rendering steps with the
 // straightforward per-pixel reference beside the fast renderer.
 //
-// It runs `pipeline::BenchHull` (no sweep), `pipeline::BenchTrack` (the paper's hierarchical
-// strategy, true model) and `pipeline::BenchRender`.
+// It runs `bench::BenchHull` (no sweep), `bench::BenchTrack` (the paper's hierarchical
+// strategy, true model) and `bench::BenchRender`.
 //
 // Usage: notebook_008_timing_table --out DIR [--quick]
 
 #include "../common/notebook.h"
-#include "mmt/pipeline/bench_hull.h"
-#include "mmt/pipeline/bench_render.h"
-#include "mmt/pipeline/bench_track.h"
+#include "mmt/bench/hull.h"
+#include "mmt/bench/render.h"
+#include "mmt/bench/track.h"
 
 using namespace mmt;
 
 int main(int argc, char** argv) {
   return nb::Main(argc, argv, "runs/notebooks/008_timing_table", [](const nb::Args& a) {
     const auto scene = nb::Scene(a.quick ? "quick" : "paper");
-    pipeline::BenchHullOptions ho;
+    bench::BenchHullOptions ho;
     ho.scene = scene;
     ho.repeats = a.quick ? 1 : 5;
     ho.progress = false;
-    const BenchReport hull = pipeline::BenchHull(ho);
+    const BenchReport hull = bench::BenchHull(ho);
 
-    pipeline::BenchTrackOptions to;
+    bench::BenchTrackOptions to;
     to.scene = scene;
     to.effects_scene = "none";
     to.estimated = false;
@@ -36,14 +36,14 @@ int main(int argc, char** argv) {
     to.motions = {"throw"};
     to.compare_strategies = {"hierarchical"};
     to.progress = false;
-    const BenchReport track = pipeline::BenchTrack(to);
+    const BenchReport track = bench::BenchTrack(to);
 
-    pipeline::BenchRenderOptions ro;
+    bench::BenchRenderOptions ro;
     ro.scene = scene;
     ro.frames = 2;
     ro.source_frames = a.quick ? 6 : 30;
     ro.model_dir = a.out / "no_estimated_model";
-    const BenchReport render = pipeline::BenchRender(ro);
+    const BenchReport render = bench::BenchRender(ro);
 
     auto ms = [](double v) { return nb::Fmt(v >= 1000 ? "%.0f" : "%.1f", v) + " ms"; };
     double turntable_ms = 0;

@@ -11,7 +11,6 @@
 #include "mmt/core/stats.h"
 #include "mmt/core/timer.h"
 #include "mmt/eval/image_metrics.h"
-#include "mmt/pipeline/bench_render.h"
 #include "mmt/pipeline/render_job.h"
 #include "mmt/raster/mesh_io.h"
 #include "pictures.h"
@@ -176,10 +175,7 @@ Image8 NovelTile(const NovelView& view, const Image8* real, const Image8* silhou
   return out;
 }
 
-namespace {
-
-// The report's settings of a novel view, shared by mmt render --capture and bench novel.
-void SetViewConfig(const NovelViewOptions& o, double voxel_m, BenchReport* r) {
+void AddNovelViewConfig(const NovelViewOptions& o, double voxel_m, BenchReport* r) {
   r->SetConfig("voxel_m", voxel_m);
   r->SetConfig("min_views", static_cast<int64_t>(o.min_views));
   r->SetConfig("miss_fraction", o.miss_fraction);
@@ -191,7 +187,7 @@ void SetViewConfig(const NovelViewOptions& o, double voxel_m, BenchReport* r) {
   r->SetConfig("avoid_source_edges", static_cast<int64_t>(o.render.avoid_source_edges));
 }
 
-void SetScore(const NovelScore& s, const std::string& suffix, BenchReport* r) {
+void AddNovelScore(const NovelScore& s, const std::string& suffix, BenchReport* r) {
   r->SetMetric("psnr_db" + suffix, s.psnr_db);
   r->SetMetric("ssim" + suffix, s.ssim);
   r->SetMetric("psnr_mesh_db" + suffix, s.psnr_mesh_db);
@@ -199,8 +195,6 @@ void SetScore(const NovelScore& s, const std::string& suffix, BenchReport* r) {
   r->SetMetric("coverage" + suffix, s.coverage);
   r->SetMetric("psnr_covered_db" + suffix, s.psnr_covered_db);
 }
-
-}  // namespace
 
 NovelRenderResult RunNovelRender(const NovelRenderOptions& o) {
   namespace fs = std::filesystem;
@@ -267,12 +261,12 @@ NovelRenderResult RunNovelRender(const NovelRenderOptions& o) {
   r.SetConfig("camera", res.camera);
   r.SetConfig("left_out", real);
   r.SetConfig("sources", static_cast<int64_t>(res.sources));
-  SetViewConfig(o.view, res.view.voxel_m, &r);
+  AddNovelViewConfig(o.view, res.view.voxel_m, &r);
   r.SetMetric("voxels", static_cast<double>(res.view.voxels));
   r.SetMetric("faces", static_cast<double>(res.view.mesh.faces.size()));
   r.SetMetric("body_pixels", res.view.blended.body_pixels);
   r.SetMetric("hole_fraction", res.view.HoleFraction());
-  if (res.scored) SetScore(res.score, "", &r);
+  if (res.scored) AddNovelScore(res.score, "", &r);
   r.SetTiming("hull", res.view.ms_hull);
   r.SetTiming("mesh", res.view.ms_mesh);
   r.SetTiming("setup", res.view.ms_setup);
@@ -281,103 +275,6 @@ NovelRenderResult RunNovelRender(const NovelRenderOptions& o) {
   WriteJson(r, json);
   res.written = {render_png, textured_png, compare_png, mesh_ply, json};
   return res;
-}
-
-BenchReport BenchNovel(const BenchNovelOptions& o) {
-  o.view.Check();
-  const capture::CaptureFolder cap(o.capture);
-  const capture::Rig& rig = cap.rig();
-  const int K = rig.size();
-  if (K < 3) throw Error("bench novel: " + o.capture.string() + " has " + std::to_string(K) + " cameras; leaving one out needs at least three");
-  const std::string sequence = o.sequence.empty() ? cap.sequences().front().name : o.sequence;
-  const capture::FrameImages frame = cap.LoadFrame(sequence, o.frame, true);
-  const hull::HullVolume volume = hull::CaptureVolume(cap, o.view.min_views);
-
-  BenchReport r;
-  r.stage = "novel";
-  r.scene = o.capture.string();
-  r.SetConfig("sequence", sequence);
-  r.SetConfig("frame", static_cast<int64_t>(o.frame));
-  SetViewConfig(o.view, NovelVoxel(volume, o.view), &r);
-
-  struct Row {
-    std::string camera;
-    NovelScore score;
-    bool ok = false;
-  };
-  std::vector<Row> rows(K);
-  std::vector<double> faces, ms_hull, ms_mesh, ms_render, ms_textured;
-  std::vector<Image8> tiles;
-  Progress progress("bench novel", K);
-  for (int k = 0; k < K; ++k) {
-    rows[k].camera = rig.cameras[k].name;
-    std::vector<int> sources;
-    for (int i = 0; i < K; ++i)
-      if (i != k) sources.push_back(i);
-    try {
-      const NovelView v = RenderNovelView(rig, frame, sources, rig.cameras[k], volume, o.view);
-      rows[k].score = ScoreNovelView(v, frame.color[k], frame.mask[k]);
-      rows[k].ok = rows[k].score.silhouette_pixels > 0;
-      faces.push_back(static_cast<double>(v.mesh.faces.size()));
-      ms_hull.push_back(v.ms_hull);
-      ms_mesh.push_back(v.ms_mesh);
-      ms_render.push_back(v.ms_setup + v.ms_render);
-      ms_textured.push_back(v.ms_textured);
-      if (!o.figure.empty()) {
-        char label[160];
-        std::snprintf(label, sizeof label, "%s: real | paper %.2f dB | textured %.2f dB", rows[k].camera.c_str(), rows[k].score.psnr_db,
-                      rows[k].score.psnr_mesh_db);
-        tiles.push_back(NovelTile(v, &frame.color[k], &frame.mask[k], label));
-      }
-      if (!rows[k].ok) std::printf("note: %s: empty silhouette, not scored\n", rows[k].camera.c_str());
-    } catch (const InputError&) {
-      throw;
-    } catch (const Error& e) {  // e.g. the others' hull empty: that camera is not scored
-      std::printf("note: %s left out: %s; not scored\n", rows[k].camera.c_str(), e.what());
-    }
-    progress.Advance();
-  }
-  progress.Finish();
-
-  int scored = 0;
-  NovelScore mean;
-  for (const Row& row : rows) {
-    if (!row.ok) continue;
-    ++scored;
-    mean.psnr_db += row.score.psnr_db;
-    mean.ssim += row.score.ssim;
-    mean.psnr_mesh_db += row.score.psnr_mesh_db;
-    mean.ssim_mesh += row.score.ssim_mesh;
-    mean.coverage += row.score.coverage;
-    mean.psnr_covered_db += row.score.psnr_covered_db;
-  }
-  if (scored == 0) throw Error("bench novel: no camera of " + o.capture.string() + " could be rendered from the others and scored");
-  for (double* m : {&mean.psnr_db, &mean.ssim, &mean.psnr_mesh_db, &mean.ssim_mesh, &mean.coverage, &mean.psnr_covered_db}) *m /= scored;
-  SetScore(mean, "", &r);
-  r.SetMetric("cameras_scored", scored);
-  r.SetMetric("faces", Median(faces));
-  NovelScore none;
-  none.psnr_db = none.ssim = none.psnr_mesh_db = none.ssim_mesh = none.coverage = none.psnr_covered_db = std::nan("");
-  for (const Row& row : rows) SetScore(row.ok ? row.score : none, "." + row.camera, &r);
-  r.SetTiming("hull", Median(ms_hull));
-  r.SetTiming("mesh", Median(ms_mesh));
-  r.SetTiming("render", Median(ms_render));
-  r.SetTiming("textured", Median(ms_textured));
-
-  if (!o.figure.empty() && !tiles.empty()) {
-    // Tiles in rows of three, on white.
-    const int per_row = std::min<int>(3, static_cast<int>(tiles.size()));
-    int tile_w = 0, tile_h = 0;
-    for (const auto& t : tiles) tile_w = std::max(tile_w, t.width), tile_h = std::max(tile_h, t.height);
-    const int rows_n = (static_cast<int>(tiles.size()) + per_row - 1) / per_row;
-    cv::Mat figure(rows_n * tile_h, per_row * tile_w, CV_8UC3, cv::Scalar(255, 255, 255));
-    for (size_t i = 0; i < tiles.size(); ++i) {
-      const cv::Mat t = AsMat(tiles[i]);
-      t.copyTo(figure(cv::Rect(static_cast<int>(i % per_row) * tile_w, static_cast<int>(i / per_row) * tile_h, t.cols, t.rows)));
-    }
-    capture::WritePng(o.figure, figure.cols, figure.rows, 3, figure.ptr<uint8_t>());
-  }
-  return r;
 }
 
 }  // namespace mmt::pipeline

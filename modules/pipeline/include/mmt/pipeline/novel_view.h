@@ -96,19 +96,11 @@ struct NovelRenderResult {
 };
 NovelRenderResult RunNovelRender(const NovelRenderOptions& options);
 
-struct BenchNovelOptions {
-  std::filesystem::path capture;
-  std::string sequence;           // default: the capture's first
-  int frame = 0;
-  NovelViewOptions view;
-  std::filesystem::path figure;   // every camera's tile in one PNG; empty: none
-};
-
-// Leave-one-camera-out over every camera of the rig: each camera rendered from the others (their
-// hull, their images) and compared with its real image inside its silhouette. Metrics: psnr_db,
-// ssim, psnr_mesh_db, ssim_mesh, coverage, psnr_covered_db, each per camera (<key>.<camera>) and as the mean over
-// the cameras whose silhouette is not empty (cameras_scored); faces (median of the meshes).
-// Timings: hull, mesh, render, textured (medians per camera). Needs at least three cameras.
-BenchReport BenchNovel(const BenchNovelOptions& options);
+// A novel view's settings and scores into a report (mmt render --capture, bench novel): settings
+// voxel_m, min_views, miss_fraction, target_edge_voxels, n, weighting, antialias_edges,
+// psf_sigma_px, avoid_source_edges; metrics psnr_db, ssim, psnr_mesh_db, ssim_mesh, coverage,
+// psnr_covered_db, each with `suffix`.
+void AddNovelViewConfig(const NovelViewOptions& options, double voxel_m, BenchReport* report);
+void AddNovelScore(const NovelScore& score, const std::string& suffix, BenchReport* report);
 
 }  // namespace mmt::pipeline

@@ -1,4 +1,4 @@
-#include "mmt/pipeline/bench_hull.h"
+#include "mmt/bench/hull.h"
 
 #include <cstdio>
 #include <map>
@@ -6,8 +6,8 @@
 #include <sstream>
 
 #include "mmt/align/strategy.h"
+#include "mmt/bench/calibrate.h"
 #include "mmt/capture/capture_folder.h"
-#include "mmt/pipeline/bench_calibrate.h"
 #include "mmt/capture/layout.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
@@ -21,7 +21,7 @@
 #include "mmt/synth/synthesize.h"
 #include "mmt/viz/chart.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 namespace fs = std::filesystem;
 namespace {
 
@@ -238,9 +238,9 @@ BenchReport BenchHull(const BenchHullOptions& o) {
   if (o.repeats < 1) throw Error("bench hull: repeats must be at least 1");
   const fs::path scene_path = o.scene.empty() ? synth::DefaultScenePath("paper") : o.scene;
   const synth::Scene scene = synth::LoadScene(scene_path);
-  const std::vector<std::string> seqs = TurntableSequences(scene);
+  const std::vector<std::string> seqs = pipeline::TurntableSequences(scene);
   const std::string seq = seqs.front();
-  const std::vector<std::string> subjects = ChooseSubjects(scene, o.subjects);
+  const std::vector<std::string> subjects = pipeline::ChooseSubjects(scene, o.subjects);
 
   BenchReport rep;
   rep.stage = "hull";
@@ -273,7 +273,7 @@ BenchReport BenchHull(const BenchHullOptions& o) {
   std::vector<std::string> wrote;
   for (size_t n = 0; n < subjects.size(); ++n) {
     const std::string& subject = subjects[n];
-    const fs::path dir = SyntheticCapture(scene, subject, {seq}, o.cache, o.threads, o.progress);
+    const fs::path dir = pipeline::SyntheticCapture(scene, subject, {seq}, o.cache, o.threads, o.progress);
     capture::CaptureFolder cap(dir);
     model::TurntableOptions to;
     to.sequence = seq;
@@ -349,4 +349,4 @@ BenchReport BenchHull(const BenchHullOptions& o) {
   return rep;
 }
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

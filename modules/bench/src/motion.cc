@@ -1,4 +1,4 @@
-#include "mmt/pipeline/bench_motion.h"
+#include "mmt/bench/motion.h"
 
 #include <algorithm>
 #include <unistd.h>
@@ -13,7 +13,7 @@
 #include "mmt/motion/retarget.h"
 #include "mmt/synth/scene.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 BenchReport BenchMotion(const BenchMotionOptions& o) {
   if (o.repeats < 1) throw Error("bench motion: repeats must be at least 1");
   namespace fs = std::filesystem;
@@ -76,4 +76,4 @@ BenchReport BenchMotion(const BenchMotionOptions& o) {
   return rep;
 }
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

@@ -11,7 +11,7 @@
 #include "mmt/core/report.h"
 #include "mmt/ibr/superres.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 
 struct BenchRenderOptions {
   std::filesystem::path scene;            // default: datasets_synthetic/scenes/paper.yaml
@@ -49,4 +49,4 @@ BenchReport BenchRender(const BenchRenderOptions& options);
 // SSIM (Wang et al. 2004: 11 x 11 Gaussian window, sigma 1.5) of two RGB images, averaged over
 // the channels and the pixels where `mask` is set.
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

@@ -8,7 +8,7 @@
 
 #include "mmt/core/report.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 
 struct BenchHullOptions {
   std::filesystem::path scene;           // default: datasets_synthetic/scenes/paper.yaml
@@ -42,4 +42,4 @@ struct BenchHullOptions {
 // repeated under "<subject>.<key>".
 BenchReport BenchHull(const BenchHullOptions& options);
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

@@ -15,7 +15,7 @@
 #include "mmt/core/report.h"
 #include "mmt/synth/scene.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 
 // A scene's board sequence rendered through its true rig, and what was found in the images.
 struct BoardSequenceCapture {
@@ -99,4 +99,4 @@ BenchReport BenchCalibrate(const BenchCalibrateOptions& options);
 capture::Rig CalibratedRigFor(const synth::Scene& scene, const std::filesystem::path& calibration_scene, int threads, bool progress,
                               CalibrationTrial* trial = nullptr);
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

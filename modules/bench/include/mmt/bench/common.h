@@ -8,7 +8,7 @@
 
 #include "mmt/viz/chart.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 
 // `given` when set, else <scene's folder>/<scene's stem>_effects.yaml ("none" stays "none").
 std::filesystem::path EffectsScenePath(const std::filesystem::path& scene, const std::filesystem::path& given);
@@ -22,4 +22,4 @@ void RenderChartOrSay(const viz::ChartSpec& chart, const std::filesystem::path& 
 void WriteSweep(const std::filesystem::path& dir, const std::string& name, const std::string& csv, const viz::ChartSpec& chart,
                 const std::string& stage, std::vector<std::string>* wrote);
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

@@ -10,7 +10,7 @@
 #include "mmt/core/report.h"
 #include "mmt/mesh/surface.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 
 struct BenchMeshOptions {
   std::filesystem::path scene;  // default: datasets_synthetic/scenes/paper.yaml
@@ -40,4 +40,4 @@ struct BenchMeshOptions {
 // iso.<method>.degenerate_faces (area below 1e-12 m^2).
 BenchReport BenchMesh(const BenchMeshOptions& options);
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

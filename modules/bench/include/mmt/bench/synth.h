@@ -6,7 +6,7 @@
 
 #include "mmt/core/report.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 
 struct BenchSynthOptions {
   std::filesystem::path scene;  // default: datasets_synthetic/scenes/paper.yaml
@@ -27,4 +27,4 @@ struct BenchSynthOptions {
 // (the render alone, median).
 BenchReport BenchSynth(const BenchSynthOptions& options);
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

@@ -1,4 +1,4 @@
-#include "mmt/pipeline/bench_segment.h"
+#include "mmt/bench/segment.h"
 
 #include <cstdio>
 
@@ -14,7 +14,7 @@
 #include "mmt/synth/scene.h"
 #include "mmt/synth/synthesize.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 namespace fs = std::filesystem;
 
 BenchReport BenchSegment(const BenchSegmentOptions& o) {
@@ -32,7 +32,7 @@ BenchReport BenchSegment(const BenchSegmentOptions& o) {
   } else {
     for (const auto& m : o.methods) methods.push_back(ingest::ParseSegmentMethod(m, "--methods"));
   }
-  const fs::path cap_dir = SyntheticCapture(scene, subject, {seq.name}, o.cache, o.threads, o.progress);
+  const fs::path cap_dir = pipeline::SyntheticCapture(scene, subject, {seq.name}, o.cache, o.threads, o.progress);
   const capture::CaptureFolder cap(cap_dir);
   const int frames = o.frames > 0 ? std::min(o.frames, seq.frames) : seq.frames;
   const int cams = cap.rig().size();
@@ -102,4 +102,4 @@ BenchReport BenchSegment(const BenchSegmentOptions& o) {
   return rep;
 }
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

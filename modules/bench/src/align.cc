@@ -1,4 +1,4 @@
-#include "mmt/pipeline/bench_align.h"
+#include "mmt/bench/align.h"
 
 #include <cstdio>
 #include <memory>
@@ -15,15 +15,15 @@
 #include "mmt/pipeline/synthetic_capture.h"
 #include "mmt/synth/synthesize.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 namespace fs = std::filesystem;
 
 BenchReport BenchAlign(const BenchAlignOptions& o) {
   if (o.pairs < 1) throw Error("bench align: pairs must be at least 1");
   const fs::path scene_path = o.scene.empty() ? synth::DefaultScenePath("paper") : o.scene;
   const synth::Scene scene = synth::LoadScene(scene_path);
-  const std::string seq = TurntableSequences(scene).front();
-  const std::string subject = ChooseSubjects(scene, o.subject.empty() ? std::vector<std::string>{} : std::vector<std::string>{o.subject}).front();
+  const std::string seq = pipeline::TurntableSequences(scene).front();
+  const std::string subject = pipeline::ChooseSubjects(scene, o.subject.empty() ? std::vector<std::string>{} : std::vector<std::string>{o.subject}).front();
   std::vector<std::string> names = o.strategies;
   if (names.empty()) {
     for (const auto& [n, d] : align::ListStrategies()) names.push_back(n);
@@ -31,7 +31,7 @@ BenchReport BenchAlign(const BenchAlignOptions& o) {
   std::vector<std::unique_ptr<align::Strategy>> strategies;
   for (const auto& n : names) strategies.push_back(align::MakeStrategy(n));
 
-  const capture::CaptureFolder cap(SyntheticCapture(scene, subject, {seq}, o.cache, o.threads, o.progress));
+  const capture::CaptureFolder cap(pipeline::SyntheticCapture(scene, subject, {seq}, o.cache, o.threads, o.progress));
   const std::vector<Rigid3d> truth = eval::TrueTurntablePoses(cap, seq);
   const int frames = std::min<int>(o.pairs + 1, static_cast<int>(truth.size()));
   if (frames < 2) throw Error("bench align: the turntable sequence has fewer than two frames");
@@ -140,4 +140,4 @@ BenchReport BenchAlign(const BenchAlignOptions& o) {
   return rep;
 }
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

@@ -8,7 +8,7 @@
 
 #include "mmt/core/report.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 
 struct BenchSegmentOptions {
   std::filesystem::path scene;  // default: datasets_synthetic/scenes/segment.yaml (needs the background effect)
@@ -25,4 +25,4 @@ struct BenchSegmentOptions {
 // own background subtraction (the masks it writes) for reference.
 BenchReport BenchSegment(const BenchSegmentOptions& options);
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

@@ -1,4 +1,4 @@
-#include "mmt/pipeline/bench_render.h"
+#include "mmt/bench/render.h"
 
 #include <algorithm>
 #include <array>
@@ -29,7 +29,7 @@
 #include "mmt/synth/synthesize.h"
 #include "mmt/track/track.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 namespace fs = std::filesystem;
 
 namespace {
@@ -115,8 +115,8 @@ void WriteStackedPng(const std::vector<cv::Mat>& rows, const fs::path& path) {
 BenchReport BenchRender(const BenchRenderOptions& o) {
   const fs::path scene_path = o.scene.empty() ? synth::DefaultScenePath("paper") : o.scene;
   const synth::Scene scene = synth::LoadScene(scene_path);
-  const std::string subject = ChooseSubjects(scene, o.subject.empty() ? std::vector<std::string>{} : std::vector<std::string>{o.subject}).front();
-  const std::string turntable = TurntableSequences(scene).front();
+  const std::string subject = pipeline::ChooseSubjects(scene, o.subject.empty() ? std::vector<std::string>{} : std::vector<std::string>{o.subject}).front();
+  const std::string turntable = pipeline::TurntableSequences(scene).front();
   const synth::SequenceSpec* target_seq = nullptr;
   for (const auto& s : scene.sequences)
     if (s.name == o.motion) target_seq = &s;
@@ -124,11 +124,11 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   const synth::SubjectSpec* spec = nullptr;
   for (const auto& s : scene.subjects)
     if (s.name == subject) spec = &s;
-  const fs::path cap = SyntheticCapture(scene, subject, {turntable}, o.cache, o.threads, true);
+  const fs::path cap = pipeline::SyntheticCapture(scene, subject, {turntable}, o.cache, o.threads, true);
   const fs::path truth = capture::TruthDir(cap);
   const body::BodyModel model = body::ReadBodyModel(truth / "model.yaml");
   const raster::SkinnedMesh mesh = raster::ReadSkinnedMesh(truth / "subject.ply");
-  const ibr::SourceSet sources = LoadSources(cap, turntable, model, true, {}, {}, o.source_frames);
+  const ibr::SourceSet sources = pipeline::LoadSources(cap, turntable, model, true, {}, {}, o.source_frames);
   std::printf("bench render: %s, %d source images (%d frames x %d cameras), %d target frames of %s, 2 viewpoints\n", subject.c_str(),
               sources.num_frames() * sources.num_cameras(), sources.num_frames(), sources.num_cameras(), o.frames, o.motion.c_str());
   std::fflush(stdout);
@@ -197,7 +197,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
         s.part_mask[p] = Image8(im.width, im.height, 1);
         for (size_t q = 0; q < im.label.size(); ++q) s.part_mask[p].data[q] = im.label[q] == p + 1 ? 255 : 0;
       }
-      s.target = PartsFromPose(model, poses[i]);
+      s.target = pipeline::PartsFromPose(model, poses[i]);
       s.view = static_cast<int>(vi);
       s.frame = i;
       shots.push_back(std::move(s));
@@ -401,7 +401,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     em.skin = mesh::ComputeSkinWeights(em.rest, labels.vertex, km.body);
     em.face_part = labels.face;
     em.vertex_part = labels.vertex;
-    const ibr::SourceSet es = LoadSources(cap, turntable, km.body, false, est_dir, {}, o.source_frames);
+    const ibr::SourceSet es = pipeline::LoadSources(cap, turntable, km.body, false, est_dir, {}, o.source_frames);
     // The estimated model lives in the turntable's frame 0, as the true source frame 0 does: each
     // part moves by the true part's motion from there to the target pose.
     auto relative_to_frame0 = [&](const ibr::PartTransforms& t) {
@@ -493,7 +493,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     rep.SetMetric("psnr_db_estimated_true_motion", mean(rows.back().v.psnr));
     rep.SetMetric("ssim_estimated_true_motion", mean(rows.back().v.ssim));
     // 6. Tracked: the motion's capture, the estimated model tracked through it.
-    const fs::path motion_cap = SyntheticCapture(scene, subject, {turntable, o.motion}, o.cache, o.threads, true);
+    const fs::path motion_cap = pipeline::SyntheticCapture(scene, subject, {turntable, o.motion}, o.cache, o.threads, true);
     const track::TrackModel tm = track::LoadModelFolder(est_dir);
     body::Pose first;
     if (!body::ReadPoseRow(capture::TruthDir(motion_cap) / o.motion / "poses.csv", 0, &first)) throw Error("bench render: no truth for " + o.motion);
@@ -503,12 +503,12 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     const track::TrackSummary ts =
         track::TrackSequence(tm, capture::CaptureFolder(motion_cap), o.motion, to, 0, target_frames.back() + 1, &first);
     score("tracked_motion", "+ the tracked motion (the estimated pipeline)", em, es,
-          [&](const Shot& s) { return PartsFromPose(km.body, ts.frames[target_frames[s.frame]].pose); });
+          [&](const Shot& s) { return pipeline::PartsFromPose(km.body, ts.frames[target_frames[s.frame]].pose); });
     rep.SetMetric("psnr_db_estimated", mean(rows.back().v.psnr));
     rep.SetMetric("ssim_estimated", mean(rows.back().v.ssim));
     if (o.superres) {
       Variant sr;
-      superres_scores(em, es, [&](const Shot& s) { return PartsFromPose(km.body, ts.frames[target_frames[s.frame]].pose); }, "psnr_superres_db_estimated",
+      superres_scores(em, es, [&](const Shot& s) { return pipeline::PartsFromPose(km.body, ts.frames[target_frames[s.frame]].pose); }, "psnr_superres_db_estimated",
                       &sr, nullptr, nullptr, nullptr);
       rep.SetMetric("psnr_superres_db_estimated", mean(sr.psnr));
       std::printf("  super-resolved albedo on the estimated pipeline: %.2f dB (the paper's blend %.2f)\n", mean(sr.psnr), mean(rows.back().v.psnr));
@@ -626,4 +626,4 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   return rep;
 }
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

@@ -5,7 +5,7 @@
 
 #include "mmt/core/report.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 
 struct BenchMotionOptions {
   std::filesystem::path file;  // BVH or AMC; empty = the built-in exercise motion (written to a temp BVH)
@@ -18,4 +18,4 @@ struct BenchMotionOptions {
 // hinge_residual_deg_mean; timings_ms: read, retarget, fk (medians).
 BenchReport BenchMotion(const BenchMotionOptions& options);
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

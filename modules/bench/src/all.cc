@@ -1,26 +1,26 @@
-#include "mmt/pipeline/bench_all.h"
+#include "mmt/bench/all.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
+#include "mmt/bench/align.h"
+#include "mmt/bench/hull.h"
+#include "mmt/bench/mesh.h"
+#include "mmt/bench/model.h"
+#include "mmt/bench/motion.h"
+#include "mmt/bench/render.h"
+#include "mmt/bench/synth.h"
+#include "mmt/bench/track.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
 #include "mmt/core/text.h"
 #include "mmt/core/timer.h"
-#include "mmt/pipeline/bench_align.h"
 #include "mmt/pipeline/demo.h"
-#include "mmt/pipeline/bench_hull.h"
-#include "mmt/pipeline/bench_mesh.h"
-#include "mmt/pipeline/bench_model.h"
-#include "mmt/pipeline/bench_motion.h"
-#include "mmt/pipeline/bench_render.h"
-#include "mmt/pipeline/bench_synth.h"
-#include "mmt/pipeline/bench_track.h"
 #include "mmt/synth/scene.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 namespace fs = std::filesystem;
 
 namespace {
@@ -132,7 +132,7 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
       b.scene = model_scene;
       if (o.quick) {
         b.subjects = {"subject1"};
-        b.build = QuickModelOptions();
+        b.build = pipeline::QuickModelOptions();
         // The sweep's default point alone, taken from the model just built: the sweep's table and
         // chart are written, and no second model is built (under the sanitizers, CI's run, that
         // second model took longer than the rest of the quick bench's model stage).
@@ -226,4 +226,4 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
   return res;
 }
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

@@ -8,7 +8,7 @@
 
 #include "mmt/core/report.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 
 struct BenchAlignOptions {
   std::filesystem::path scene;                 // default: datasets_synthetic/scenes/paper.yaml
@@ -26,4 +26,4 @@ struct BenchAlignOptions {
 // from no guess (identity) with the default starts, so the strategies see the same problem.
 BenchReport BenchAlign(const BenchAlignOptions& options);
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

@@ -1,4 +1,4 @@
-#include "mmt/pipeline/bench_synth.h"
+#include "mmt/bench/synth.h"
 
 #include <algorithm>
 #include <memory>
@@ -10,7 +10,7 @@
 #include "mmt/synth/synthesize.h"
 #include "mmt/synth/throughput.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 namespace {
 
 // The sensor's convergence and cost: frame 0 of the sequence from `cameras` of the rig (spread
@@ -117,4 +117,4 @@ BenchReport BenchSynth(const BenchSynthOptions& o) {
   return rep;
 }
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

@@ -1,4 +1,4 @@
-#include "mmt/pipeline/bench_model.h"
+#include "mmt/bench/model.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "mmt/bench/common.h"
 #include "mmt/body/body_model.h"
 #include "mmt/capture/capture_folder.h"
 #include "mmt/core/atomic_file.h"
@@ -13,12 +14,11 @@
 #include "mmt/core/timer.h"
 #include "mmt/eval/model_eval.h"
 #include "mmt/hull/hull_io.h"
-#include "mmt/pipeline/bench_common.h"
 #include "mmt/pipeline/synthetic_capture.h"
 #include "mmt/synth/scene.h"
 #include "mmt/viz/chart.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 namespace fs = std::filesystem;
 namespace {
 
@@ -36,8 +36,8 @@ struct SubjectFigures {
 
 SubjectFigures RunSubject(const synth::Scene& scene, const std::string& subject, const BenchModelOptions& o, fs::path* capture_dir,
                           model::KinematicModel* built = nullptr) {
-  const std::vector<std::string> seqs = ModelSequences(scene);
-  const fs::path dir = SyntheticCapture(scene, subject, seqs, o.cache, o.threads, o.progress);
+  const std::vector<std::string> seqs = pipeline::ModelSequences(scene);
+  const fs::path dir = pipeline::SyntheticCapture(scene, subject, seqs, o.cache, o.threads, o.progress);
   *capture_dir = dir;
   const capture::CaptureFolder cap(dir);
   model::BuildOptions b = o.build;
@@ -210,7 +210,7 @@ void Sweep(const fs::path& capture_dir, const BenchModelOptions& o, const std::s
 BenchReport BenchModel(const BenchModelOptions& o) {
   const fs::path scene_path = o.scene.empty() ? synth::DefaultScenePath("paper") : o.scene;
   const synth::Scene scene = synth::LoadScene(scene_path);
-  const std::vector<std::string> subjects = ChooseSubjects(scene, o.subjects);
+  const std::vector<std::string> subjects = pipeline::ChooseSubjects(scene, o.subjects);
   const fs::path effects_path = EffectsScenePath(scene_path, o.effects_scene);
   const bool effects = effects_path != "none";
 
@@ -247,9 +247,9 @@ BenchReport BenchModel(const BenchModelOptions& o) {
     Report(subjects, figs, "_effects", "effects.", &rep);
   }
   std::vector<std::string> wrote;
-  if (!o.sweep_dir.empty()) Sweep(first_capture, o, TurntableSequences(scene).front(), &first_model, &wrote);
+  if (!o.sweep_dir.empty()) Sweep(first_capture, o, pipeline::TurntableSequences(scene).front(), &first_model, &wrote);
   for (const auto& w : wrote) std::printf("wrote %s\n", w.c_str());
   return rep;
 }
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

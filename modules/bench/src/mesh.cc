@@ -1,4 +1,4 @@
-#include "mmt/pipeline/bench_mesh.h"
+#include "mmt/bench/mesh.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,6 +6,7 @@
 #include <functional>
 #include <sstream>
 
+#include "mmt/bench/common.h"
 #include "mmt/body/model_io.h"
 #include "mmt/capture/layout.h"
 #include "mmt/core/atomic_file.h"
@@ -13,13 +14,12 @@
 #include "mmt/core/timer.h"
 #include "mmt/mesh/skinning.h"
 #include "mmt/model/kinematic.h"
-#include "mmt/pipeline/bench_common.h"
 #include "mmt/pipeline/synthetic_capture.h"
 #include "mmt/raster/mesh.h"
 #include "mmt/raster/mesh_io.h"
 #include "mmt/synth/scene.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 namespace fs = std::filesystem;
 namespace {
 
@@ -119,8 +119,8 @@ void Say(const std::string& what, const MeshFigures& f) {
 BenchReport BenchMesh(const BenchMeshOptions& o) {
   const fs::path scene_path = o.scene.empty() ? synth::DefaultScenePath("paper") : o.scene;
   const synth::Scene scene = synth::LoadScene(scene_path);
-  const std::vector<std::string> subjects = ChooseSubjects(scene, o.subjects);
-  const std::string turntable = TurntableSequences(scene).front();
+  const std::vector<std::string> subjects = pipeline::ChooseSubjects(scene, o.subjects);
+  const std::string turntable = pipeline::TurntableSequences(scene).front();
   BenchReport rep;
   rep.stage = "mesh";
   rep.scene = scene_path.string();
@@ -142,7 +142,7 @@ BenchReport BenchMesh(const BenchMeshOptions& o) {
   body::BodyModel first_model;
   std::vector<uint8_t> first_parts;
   for (const auto& subject : subjects) {
-    const fs::path dir = SyntheticCapture(scene, subject, {turntable}, o.cache, o.threads, o.progress);
+    const fs::path dir = pipeline::SyntheticCapture(scene, subject, {turntable}, o.cache, o.threads, o.progress);
     const fs::path truth_dir = capture::TruthDir(dir);
     raster::MeshAttributes attr;
     const raster::TriangleMesh truth = raster::ReadPly(truth_dir / "subject.ply", &attr);
@@ -264,4 +264,4 @@ BenchReport BenchMesh(const BenchMeshOptions& o) {
   return rep;
 }
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

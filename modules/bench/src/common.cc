@@ -1,11 +1,11 @@
-#include "mmt/pipeline/bench_common.h"
+#include "mmt/bench/common.h"
 
 #include <cstdio>
 #include <exception>
 
 #include "mmt/core/atomic_file.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 
 std::filesystem::path EffectsScenePath(const std::filesystem::path& scene, const std::filesystem::path& given) {
   if (!given.empty()) return given;
@@ -30,4 +30,4 @@ void WriteSweep(const std::filesystem::path& dir, const std::string& name, const
   RenderChartOrSay(chart, dir / "images" / (name + ".png"), stage, wrote);
 }
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

@@ -1,4 +1,4 @@
-#include "mmt/pipeline/bench_calibrate.h"
+#include "mmt/bench/calibrate.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,6 +7,7 @@
 #include <random>
 #include <sstream>
 
+#include "mmt/bench/common.h"
 #include "mmt/calib/board.h"
 #include "mmt/calib/intrinsics.h"
 #include "mmt/calib/rig_calibration.h"
@@ -17,10 +18,9 @@
 #include "mmt/core/rotation.h"
 #include "mmt/core/stats.h"
 #include "mmt/core/timer.h"
-#include "mmt/pipeline/bench_common.h"
 #include "mmt/synth/effects.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 namespace {
 
 namespace fs = std::filesystem;
@@ -430,4 +430,4 @@ capture::Rig CalibratedRigFor(const synth::Scene& scene, const fs::path& calibra
   return trial.rig;
 }
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

@@ -10,7 +10,7 @@
 #include "mmt/core/report.h"
 #include "mmt/model/kinematic.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 
 struct BenchModelOptions {
   std::filesystem::path scene;           // default: datasets_synthetic/scenes/paper.yaml
@@ -35,4 +35,4 @@ struct BenchModelOptions {
 // "<subject>.joint_err_mm.<joint>", with effects under "<subject>.effects.".
 BenchReport BenchModel(const BenchModelOptions& options);
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

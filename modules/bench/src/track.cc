@@ -1,4 +1,4 @@
-#include "mmt/pipeline/bench_track.h"
+#include "mmt/bench/track.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "mmt/bench/common.h"
 #include "mmt/body/model_io.h"
 #include "mmt/capture/capture_folder.h"
 #include "mmt/capture/layout.h"
@@ -13,12 +14,11 @@
 #include "mmt/core/error.h"
 #include "mmt/core/stats.h"
 #include "mmt/core/timer.h"
-#include "mmt/pipeline/bench_common.h"
 #include "mmt/pipeline/synthetic_capture.h"
 #include "mmt/synth/scene.h"
 #include "mmt/viz/chart.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 namespace fs = std::filesystem;
 namespace {
 
@@ -68,8 +68,8 @@ double FirstFrameSearch(const track::TrackModel& model, const fs::path& capture_
 fs::path EstimatedModel(const synth::Scene& scene, const std::string& subject, const BenchTrackOptions& o) {
   const fs::path out = o.model_dir / scene.name / subject;
   if (!o.rebuild_models && fs::exists(out / "model.yaml") && fs::exists(out / "parts.ply")) return out;
-  const std::vector<std::string> seqs = ModelSequences(scene);
-  const fs::path dir = SyntheticCapture(scene, subject, seqs, o.cache, o.threads, o.progress);
+  const std::vector<std::string> seqs = pipeline::ModelSequences(scene);
+  const fs::path dir = pipeline::SyntheticCapture(scene, subject, seqs, o.cache, o.threads, o.progress);
   const capture::CaptureFolder cap(dir);
   model::BuildOptions b = o.build;
   b.threads = o.threads;
@@ -183,7 +183,7 @@ void Sweep(const track::TrackModel& model, const fs::path& capture_dir, const st
 BenchReport BenchTrack(const BenchTrackOptions& o) {
   const fs::path scene_path = o.scene.empty() ? synth::DefaultScenePath("paper") : o.scene;
   const synth::Scene scene = synth::LoadScene(scene_path);
-  const std::vector<std::string> subjects = ChooseSubjects(scene, o.subjects);
+  const std::vector<std::string> subjects = pipeline::ChooseSubjects(scene, o.subjects);
   const fs::path effects_path = EffectsScenePath(scene_path, o.effects_scene);
   const bool effects = effects_path != "none" && o.estimated;
   track::CheckTrackStrategy(o.track.strategy);
@@ -219,7 +219,7 @@ BenchReport BenchTrack(const BenchTrackOptions& o) {
     if (std::find(motion_names.begin(), motion_names.end(), m) == motion_names.end()) motion_names.push_back(m);
   std::vector<std::pair<fs::path, track::TrackModel>> true_models;
   for (const auto& subject : subjects) {
-    const fs::path dir = SyntheticCapture(scene, subject, motion_names, o.cache, o.threads, o.progress);
+    const fs::path dir = pipeline::SyntheticCapture(scene, subject, motion_names, o.cache, o.threads, o.progress);
     track::TrackModel truth = track::LoadTrueModel(dir);
     // Every motion of one model and capture: tracked from the true first pose, and the first
     // frame searched from no guess.
@@ -241,7 +241,7 @@ BenchReport BenchTrack(const BenchTrackOptions& o) {
     if (effects) {
       const synth::Scene fx = synth::LoadScene(effects_path);
       const track::TrackModel est = track::LoadModelFolder(EstimatedModel(fx, subject, o));
-      run_motions(est, SyntheticCapture(fx, subject, o.motions, o.cache, o.threads, o.progress), "effects", "estimated model, effects", &est_fx);
+      run_motions(est, pipeline::SyntheticCapture(fx, subject, o.motions, o.cache, o.threads, o.progress), "effects", "estimated model, effects", &est_fx);
     }
     if (first_capture.empty()) {
       first_capture = dir;
@@ -297,4 +297,4 @@ BenchReport BenchTrack(const BenchTrackOptions& o) {
   return rep;
 }
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

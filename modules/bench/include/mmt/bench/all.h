@@ -10,7 +10,7 @@
 
 #include "mmt/core/report.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 
 struct BenchAllOptions {
   bool quick = false;                             // small scenes and sweeps (for tests)
@@ -34,4 +34,4 @@ BenchAllResult BenchAll(const BenchAllOptions& options);
 // Replaces the text between the bench-all markers of `md` (appends the block when absent).
 std::string ReplaceBenchAllBlock(const std::string& md, const std::string& block);
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

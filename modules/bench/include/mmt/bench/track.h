@@ -12,7 +12,7 @@
 #include "mmt/model/kinematic.h"
 #include "mmt/track/track.h"
 
-namespace mmt::pipeline {
+namespace mmt::bench {
 
 struct BenchTrackOptions {
   std::filesystem::path scene;          // default: datasets_synthetic/scenes/paper.yaml
@@ -49,4 +49,4 @@ struct BenchTrackOptions {
 // per run "<subject>.<motion>.<run>.<key>"; per strategy "strategy.<name>.<key>".
 BenchReport BenchTrack(const BenchTrackOptions& options);
 
-}  // namespace mmt::pipeline
+}  // namespace mmt::bench

@@ -261,7 +261,10 @@ struct Tracker::Impl {
         double d;
         const int ci = cell_of(x, &d);
         if (ci < 0) continue;
-        if (d <= z[ci] + 0.04) visible[n] |= 1u << k;
+        // The cameras run on different threads and share each point's word: the bit is set
+        // atomically (a plain |= lost other cameras' bits now and then, so the same frame tracked
+        // twice could differ).
+        if (d <= z[ci] + 0.04) std::atomic_ref<uint32_t>(visible[n]).fetch_or(1u << k, std::memory_order_relaxed);
       }
     }, o.threads);
     return visible;

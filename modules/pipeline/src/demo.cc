@@ -41,6 +41,7 @@ void DemoOptions::Check() const {
   if (out_dir.empty()) throw Error("demo options: out_dir: empty");
 }
 
+
 namespace {
 
 std::string Fmt(const char* f, double v) {
@@ -49,58 +50,79 @@ std::string Fmt(const char* f, double v) {
   return buf;
 }
 
-}  // namespace
-
-model::BuildOptions QuickModelOptions() {
-  model::BuildOptions b;
-  b.exercise.alternations = 1;
-  b.exercise.base_points = 400;
-  b.exercise.moving_points = 60;
-  b.exercise.solver_iterations = 8;
-  b.turntable.refined_voxel_m = 0.008;
-  b.turntable.align.max_points = 400;  // half the default: 256 x 192 images, 30 degrees a frame
-  return b;
-}
-
-DemoResult RunDemo(const DemoOptions& in) {
-  DemoOptions o = in;
-  o.Check();
-  if (o.scene.empty()) o.scene = synth::DefaultScenePath(o.quick ? "demo_quick" : "demo");
-  Timer total;
-  const synth::Scene scene = synth::LoadScene(o.scene);  // before the run folder is made: bad input leaves none
-  if (o.render) viz::RequireDisplay();  // the snapshot and charts, at the end: said now, not after minutes
-  fs::create_directories(o.out_dir);
-
+// What the steps of one run share: its options and scene, the report and files it adds to, and
+// what each step hands on.
+struct Run {
+  Run(const DemoOptions& options, const synth::Scene& s) : o(options), scene(s) {}
+  const DemoOptions& o;
+  const synth::Scene& scene;
   BenchReport rep;
+  std::vector<std::string> files;   // written into o.out_dir, for the report's list
+  synth::SynthOptions synth;        // the captures: synth.out / <subject>
+  synth::SynthStats synth_stats;
+  const synth::SequenceSpec* shown = nullptr;  // the sequence of the video and the BVH round trip
+
+  fs::path CaptureOf(int s) const { return synth.out / scene.subjects[s].name; }
+  fs::path ModelOf(int s) const { return o.out_dir / "model" / scene.subjects[s].name; }
+};
+
+// A transfer: the target subject performs the performer's tracked motion.
+struct Pair {
+  int target, performer;
+  const synth::SequenceSpec* motion;
+};
+
+struct Models {
+  std::vector<bool> need_model, need_mesh;
+  std::vector<eval::ModelAccuracy> accuracy;
+  std::vector<double> ms;
+  std::vector<mesh::SurfaceReport> mesh;
+};
+
+// Each performer's motion, tracked with its own estimated model from no guess.
+struct Tracked {
+  fs::path bvh;
+  track::TrackAccuracy acc;
+  bool has_truth = false;
+  double ms_per_frame = 0;
+  int lost = 0;
+};
+
+// config.json (the settings and how to reproduce the run) and the scene beside it.
+void StartRunFolder(Run* run) {
+  const DemoOptions& o = run->o;
+  BenchReport& rep = run->rep;
   rep.stage = "demo";
   rep.scene = o.scene.string();
   rep.SetConfig("quick", o.quick);
   rep.SetConfig("render", o.render);
   rep.SetConfig("threads", static_cast<int64_t>(o.threads));
   rep.SetConfig("version", VersionString());
-  {
-    nlohmann::ordered_json cfg;
-    cfg["command"] = "mmt demo";
-    cfg["scene"] = o.scene.string();
-    // The folder alone reproduces the run: its scene.yaml and these settings.
-    cfg["reproduce"] = std::string("mmt demo --scene <this folder>/scene.yaml --out <new folder>") + (o.quick ? " --quick" : "") +
-                       (o.threads ? " --threads " + std::to_string(o.threads) : "") +
-                       (o.render ? "" : " --no-render");
-    for (const auto& [k, v] : rep.config) std::visit([&](const auto& x) { cfg[k] = x; }, v);
-    WriteFileAtomic(o.out_dir / "config.json", cfg.dump(2) + "\n");
-    WriteFileAtomic(o.out_dir / "scene.yaml", scene.text);
-  }
-  std::vector<std::string> files = {"config.json", "scene.yaml"};
+  nlohmann::ordered_json cfg;
+  cfg["command"] = "mmt demo";
+  cfg["scene"] = o.scene.string();
+  // The folder alone reproduces the run: its scene.yaml and these settings.
+  cfg["reproduce"] = std::string("mmt demo --scene <this folder>/scene.yaml --out <new folder>") + (o.quick ? " --quick" : "") +
+                     (o.threads ? " --threads " + std::to_string(o.threads) : "") +
+                     (o.render ? "" : " --no-render");
+  for (const auto& [k, v] : rep.config) std::visit([&](const auto& x) { cfg[k] = x; }, v);
+  WriteFileAtomic(o.out_dir / "config.json", cfg.dump(2) + "\n");
+  WriteFileAtomic(o.out_dir / "scene.yaml", run->scene.text);
+  run->files = {"config.json", "scene.yaml"};
+}
 
-  // 1. The synthetic capture: every subject, sequence and camera.
+// 1. The synthetic capture: every subject, sequence and camera.
+void SynthesizeCaptures(Run* run) {
+  const synth::Scene& scene = run->scene;
+  BenchReport& rep = run->rep;
   Timer t;
-  synth::SynthOptions so;
-  so.out = o.out_dir / "captures";
-  so.threads = o.threads;
+  synth::SynthOptions& so = run->synth;
+  so.out = run->o.out_dir / "captures";
+  so.threads = run->o.threads;
   // What the transfers need: turntables, exercises, throws and kung fu (not the walks).
   for (const auto& q : scene.sequences)
     if (q.type == "turntable" || q.type == "exercise" || q.type == "throw" || q.type == "kungfu") so.sequences.push_back(q.name);
-  const synth::SynthStats st = synth::Synthesize(scene, so);
+  const synth::SynthStats& st = run->synth_stats = synth::Synthesize(scene, so);
   rep.SetMetric("subjects", st.subjects);
   rep.SetMetric("sequences", st.sequences);
   rep.SetMetric("frames", st.frames);
@@ -109,11 +131,17 @@ DemoResult RunDemo(const DemoOptions& in) {
   rep.SetTiming("synth_subjects", st.ms_subjects);
   rep.SetTiming("synth_render", st.ms_render);
   rep.SetTiming("synth_write", st.ms_write);
-  files.push_back("captures/");
+  run->files.push_back("captures/");
+}
 
-  // 2. Each subject (columns) from two cameras (rows), turntable frame 0 or the first sequence's,
-  //    cropped to the middle half of the image where the subject stands.
-  t.Reset();
+// 2. Each subject (columns) from two cameras (rows), turntable frame 0 or the first sequence's,
+//    cropped to the middle half of the image where the subject stands; 3. a video of the last
+//    synthesised sequence (a motion, when there is one) from camera 0.
+void WritePictures(Run* run) {
+  const synth::Scene& scene = run->scene;
+  const DemoOptions& o = run->o;
+  const synth::SynthOptions& so = run->synth;
+  Timer t;
   const synth::SequenceSpec& first = scene.sequences.front();
   const int cam_b = scene.rig.num_cameras > 2 ? scene.rig.num_cameras / 4 : scene.rig.num_cameras - 1;
   std::vector<cv::Mat> rows;
@@ -134,14 +162,13 @@ DemoResult RunDemo(const DemoOptions& in) {
   cv::Mat subjects;
   cv::vconcat(rows, subjects);
   WritePngAtomic(o.out_dir / "subjects.png", subjects);
-  files.push_back("subjects.png");
+  run->files.push_back("subjects.png");
 
-  // 3. A video of the second sequence (a motion, when there is one) from camera 0.
-  const synth::SequenceSpec* shown_p = &first;
+  run->shown = &first;
   for (const auto& q : scene.sequences)
-    if (std::find(so.sequences.begin(), so.sequences.end(), q.name) != so.sequences.end()) shown_p = &q;
-  const synth::SequenceSpec& shown = *shown_p;
-  const fs::path cap0 = so.out / scene.subjects.front().name;
+    if (std::find(so.sequences.begin(), so.sequences.end(), q.name) != so.sequences.end()) run->shown = &q;
+  const synth::SequenceSpec& shown = *run->shown;
+  const fs::path cap0 = run->CaptureOf(0);
   {
     viz::VideoWriter video(o.out_dir / (shown.name + "_cam00.mp4"), scene.rig.width, scene.rig.height, scene.fps);
     for (int f = 0; f < shown.frames; ++f) {
@@ -149,56 +176,54 @@ DemoResult RunDemo(const DemoOptions& in) {
       video.Add(viz::RgbImage{rgb.width, rgb.height, rgb.data});
     }
     video.Close();
-    rep.SetConfig("video_codec", std::string(video.codec()));
+    run->rep.SetConfig("video_codec", std::string(video.codec()));
   }
-  files.push_back(shown.name + "_cam00.mp4");
-  rep.SetTiming("pictures", t.ElapsedMs());
+  run->files.push_back(shown.name + "_cam00.mp4");
+  run->rep.SetTiming("pictures", t.ElapsedMs());
+}
 
-  // 4. The true motion of that sequence read back from its BVH onto the subject's model.
-  t.Reset();
-  {
-    const fs::path truth = capture::TruthDir(cap0) / shown.name;
-    const body::BodyModel model = body::MakeBodyModel(scene.subjects.front().dims, scene.subjects.front().name);
-    const std::vector<body::Pose> back = motion::RetargetToModel(motion::ReadBvh(truth / "motion.bvh"), model);
-    std::vector<std::string> lines;
-    const std::string csv = ReadTextFile(truth / "poses.csv");  // SplitLines views into it
-    for (const auto l : SplitLines(csv)) lines.emplace_back(l);
-    double err = 0;
-    for (size_t f = 0; f + 1 < lines.size() && f < back.size(); ++f) {
-      body::Pose p;
-      size_t pos = 0;
-      const std::string& l = lines[f + 1];
-      for (int c = 0; c < 2 + body::kNumDof; ++c) {
-        const size_t comma = l.find(',', pos);
-        const std::string cell = l.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
-        if (c >= 2) p[c - 2] = std::stod(cell);
-        pos = comma + 1;
-      }
-      err = std::max(err, body::MaxJointSiteDistance(model, p, back[f]));
+// 4. The true motion of the shown sequence read back from its BVH onto the subject's model.
+void CheckMotionRoundTrip(Run* run) {
+  const synth::Scene& scene = run->scene;
+  Timer t;
+  const fs::path truth = capture::TruthDir(run->CaptureOf(0)) / run->shown->name;
+  const body::BodyModel model = body::MakeBodyModel(scene.subjects.front().dims, scene.subjects.front().name);
+  const std::vector<body::Pose> back = motion::RetargetToModel(motion::ReadBvh(truth / "motion.bvh"), model);
+  std::vector<std::string> lines;
+  const std::string csv = ReadTextFile(truth / "poses.csv");  // SplitLines views into it
+  for (const auto l : SplitLines(csv)) lines.emplace_back(l);
+  double err = 0;
+  for (size_t f = 0; f + 1 < lines.size() && f < back.size(); ++f) {
+    body::Pose p;
+    size_t pos = 0;
+    const std::string& l = lines[f + 1];
+    for (int c = 0; c < 2 + body::kNumDof; ++c) {
+      const size_t comma = l.find(',', pos);
+      const std::string cell = l.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
+      if (c >= 2) p[c - 2] = std::stod(cell);
+      pos = comma + 1;
     }
-    rep.SetMetric("bvh_roundtrip_err_m", err);
+    err = std::max(err, body::MaxJointSiteDistance(model, p, back[f]));
   }
-  rep.SetTiming("motion_roundtrip", t.ElapsedMs());
+  run->rep.SetMetric("bvh_roundtrip_err_m", err);
+  run->rep.SetTiming("motion_roundtrip", t.ElapsedMs());
+}
 
-  // 5. The VTK view of the first subject's capture.
-  if (o.render) {
-    t.Reset();
-    viz::CaptureViewOptions vo;
-    vo.capture = cap0;
-    vo.sequence = first.name;
-    const viz::CaptureView view = viz::BuildCaptureView(vo);
-    viz::RenderSnapshot(view.scene, view.camera, 1280, 896, o.out_dir / "snapshot.png");
-    files.push_back("snapshot.png");
-    rep.SetTiming("snapshot", t.ElapsedMs());
-  }
+// 5. The VTK view of the first subject's capture.
+void WriteSnapshot(Run* run) {
+  Timer t;
+  viz::CaptureViewOptions vo;
+  vo.capture = run->CaptureOf(0);
+  vo.sequence = run->scene.sequences.front().name;
+  const viz::CaptureView view = viz::BuildCaptureView(vo);
+  viz::RenderSnapshot(view.scene, view.camera, 1280, 896, run->o.out_dir / "snapshot.png");
+  run->files.push_back("snapshot.png");
+  run->rep.SetTiming("snapshot", t.ElapsedMs());
+}
 
-  // 6. Kinematic models (turntable shape, joints from the exercises) of every subject the transfers
-  //    need, against the truth; meshes of the subjects rendered; the performers' motions tracked;
-  //    the transfers rendered beside their performers.
-  struct Pair {
-    int target, performer;
-    const synth::SequenceSpec* motion;
-  };
+// The transfers of figure 6: the first subject performs the second's throw, the second the
+// first's kung fu (subjects taken in turn; one subject performs its own).
+std::vector<Pair> PlanTransfers(const synth::Scene& scene) {
   std::vector<Pair> pairs;
   const int ns = static_cast<int>(scene.subjects.size());
   for (int i = 0; i < 2; ++i) {
@@ -208,18 +233,28 @@ DemoResult RunDemo(const DemoOptions& in) {
       if (q.type == type && !m) m = &q;
     if (m) pairs.push_back({i % ns, (i + 1) % ns, m});
   }
-  std::vector<bool> need_model(ns, false), need_mesh(ns, false);
-  for (const Pair& p : pairs) need_model[p.target] = need_model[p.performer] = need_mesh[p.target] = true;
-  auto capture_of = [&](int s) { return so.out / scene.subjects[s].name; };
-  auto model_of = [&](int s) { return o.out_dir / "model" / scene.subjects[s].name; };
-  std::vector<eval::ModelAccuracy> model_acc(ns);
-  std::vector<double> model_ms(ns, 0);
+  return pairs;
+}
+
+// 6a. Kinematic models (turntable shape, joints from the exercises) of every subject the transfers
+//     need, against the truth; then the meshes of the targets.
+Models BuildModels(const std::vector<Pair>& pairs, Run* run) {
+  const synth::Scene& scene = run->scene;
+  const DemoOptions& o = run->o;
+  BenchReport& rep = run->rep;
+  const int ns = static_cast<int>(scene.subjects.size());
+  Models m;
+  m.need_model.assign(ns, false);
+  m.need_mesh.assign(ns, false);
+  for (const Pair& p : pairs) m.need_model[p.target] = m.need_model[p.performer] = m.need_mesh[p.target] = true;
+  m.accuracy.resize(ns);
+  m.ms.assign(ns, 0);
+  Timer t;
   {
     // Two subjects at a time, one thread each: a build keeps about 1.6 of two cores busy alone.
-    t.Reset();
     std::vector<int> jobs;
     for (int s = 0; s < ns; ++s)
-      if (need_model[s]) jobs.push_back(s);
+      if (m.need_model[s]) jobs.push_back(s);
     const int cores = o.threads > 0 ? o.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
     const int workers = std::max(1, std::min<int>(static_cast<int>(jobs.size()), cores));
     std::printf("demo: models of %zu subjects (turntable, %d exercises each), %d at a time\n", jobs.size(), body::kNumJoints, workers);
@@ -231,17 +266,17 @@ DemoResult RunDemo(const DemoOptions& in) {
         const int s = jobs[k];
         try {
           Timer ts;
-          const capture::CaptureFolder cap(capture_of(s));
+          const capture::CaptureFolder cap(run->CaptureOf(s));
           model::BuildOptions bo = o.quick ? QuickModelOptions() : model::BuildOptions{};
           // The last of more jobs than workers runs while the others finish: all the cores.
           const bool last = jobs.size() > static_cast<size_t>(workers) && k + 1 == jobs.size();
           bo.turntable.threads = bo.exercise.threads = last ? cores : std::max(1, cores / workers);
-          const model::KinematicModel km = model::BuildKinematicModel(cap, bo, model_of(s));
-          model::WriteKinematicModel(km, model_of(s));
-          model_ms[s] = ts.ElapsedMs();
-          model_acc[s] = eval::EvaluateKinematicModel(cap, km);
-          std::printf("demo: model of %s: joint error %.1f mm mean, %.0f s\n", scene.subjects[s].name.c_str(), model_acc[s].joint_err_mm_mean,
-                      model_ms[s] / 1000);
+          const model::KinematicModel km = model::BuildKinematicModel(cap, bo, run->ModelOf(s));
+          model::WriteKinematicModel(km, run->ModelOf(s));
+          m.ms[s] = ts.ElapsedMs();
+          m.accuracy[s] = eval::EvaluateKinematicModel(cap, km);
+          std::printf("demo: model of %s: joint error %.1f mm mean, %.0f s\n", scene.subjects[s].name.c_str(), m.accuracy[s].joint_err_mm_mean,
+                      m.ms[s] / 1000);
           std::fflush(stdout);
         } catch (...) {
           errors[s] = std::current_exception();
@@ -255,36 +290,35 @@ DemoResult RunDemo(const DemoOptions& in) {
       if (e) std::rethrow_exception(e);
     rep.SetTiming("models", t.ElapsedMs());
     for (int s : jobs) {
-      rep.SetTiming("model." + scene.subjects[s].name, model_ms[s]);
-      rep.SetMetric("joint_err_mm." + scene.subjects[s].name, model_acc[s].joint_err_mm_mean);
-      rep.SetMetric("label_accuracy." + scene.subjects[s].name, model_acc[s].label_accuracy);
-      files.push_back("model/" + scene.subjects[s].name + "/");
+      rep.SetTiming("model." + scene.subjects[s].name, m.ms[s]);
+      rep.SetMetric("joint_err_mm." + scene.subjects[s].name, m.accuracy[s].joint_err_mm_mean);
+      rep.SetMetric("label_accuracy." + scene.subjects[s].name, m.accuracy[s].label_accuracy);
+      run->files.push_back("model/" + scene.subjects[s].name + "/");
     }
   }
-  std::vector<mesh::SurfaceReport> mesh_rep(ns);
+  m.mesh.resize(ns);
   for (int s = 0; s < ns; ++s) {
-    if (!need_mesh[s]) continue;
+    if (!m.need_mesh[s]) continue;
     t.Reset();
-    mesh_rep[s] = MeshModelFolder(model_of(s), mesh::SurfaceOptions{});
+    m.mesh[s] = MeshModelFolder(run->ModelOf(s), mesh::SurfaceOptions{});
     rep.SetTiming("mesh." + scene.subjects[s].name, t.ElapsedMs());
   }
-  // Each performer's motion, tracked with its own estimated model from no guess.
-  struct Tracked {
-    fs::path bvh;
-    track::TrackAccuracy acc;
-    bool has_truth = false;
-    double ms_per_frame = 0;
-    int lost = 0;
-  };
+  return m;
+}
+
+// 6b. Each performer's motion, tracked with its own estimated model from no guess.
+std::vector<Tracked> TrackPerformers(const std::vector<Pair>& pairs, Run* run) {
+  const synth::Scene& scene = run->scene;
+  const DemoOptions& o = run->o;
+  BenchReport& rep = run->rep;
+  Timer t;
   std::vector<Tracked> tracked(pairs.size());
-  double mpjpe_sum = 0;
-  int mpjpe_n = 0;
   for (size_t i = 0; i < pairs.size(); ++i) {
     const Pair& p = pairs[i];
     t.Reset();
     const std::string& who = scene.subjects[p.performer].name;
-    const capture::CaptureFolder cap(capture_of(p.performer));
-    const track::TrackModel tm = track::LoadModelFolder(model_of(p.performer));
+    const capture::CaptureFolder cap(run->CaptureOf(p.performer));
+    const track::TrackModel tm = track::LoadModelFolder(run->ModelOf(p.performer));
     track::TrackOptions to;
     to.threads = o.threads;
     std::printf("demo: tracking %s's %s\n", who.c_str(), p.motion->name.c_str());
@@ -294,18 +328,22 @@ DemoResult RunDemo(const DemoOptions& in) {
     tr.bvh = o.out_dir / "track" / (who + "_" + p.motion->name + ".bvh");
     fs::create_directories(tr.bvh.parent_path());
     track::WriteTrackResult(tm, sum, 1.0 / cap.fps(), tr.bvh);
-    tr.has_truth = track::EvaluateAgainstTruth(tm, sum, capture_of(p.performer), p.motion->name, &tr.acc);
+    tr.has_truth = track::EvaluateAgainstTruth(tm, sum, run->CaptureOf(p.performer), p.motion->name, &tr.acc);
     tr.ms_per_frame = sum.MsPerFrame();
     tr.lost = sum.lost_frames;
-    if (tr.has_truth) {
-      rep.SetMetric("mpjpe_mm." + who + "_" + p.motion->name, tr.acc.mpjpe_mm);
-      mpjpe_sum += tr.acc.mpjpe_mm;
-      ++mpjpe_n;
-    }
+    if (tr.has_truth) rep.SetMetric("mpjpe_mm." + who + "_" + p.motion->name, tr.acc.mpjpe_mm);
     rep.SetTiming("track." + who + "_" + p.motion->name, t.ElapsedMs());
-    files.push_back("track/" + who + "_" + p.motion->name + ".bvh");
+    run->files.push_back("track/" + who + "_" + p.motion->name + ".bvh");
   }
-  // The transfers: the target subject performing the performer's tracked motion.
+  return tracked;
+}
+
+// 6c. The transfers rendered beside their performers.
+std::vector<TransferResult> RenderTransfers(const std::vector<Pair>& pairs, const std::vector<Tracked>& tracked, Run* run) {
+  const synth::Scene& scene = run->scene;
+  const DemoOptions& o = run->o;
+  BenchReport& rep = run->rep;
+  Timer t;
   std::vector<TransferResult> transfers;
   double psnr_sum = 0, skate_sum = 0, skate_rt_sum = 0;
   int psnr_n = 0;
@@ -314,11 +352,11 @@ DemoResult RunDemo(const DemoOptions& in) {
     t.Reset();
     const std::string name = scene.subjects[p.target].name + "_" + p.motion->name;
     TransferOptions to;
-    to.model_dir = model_of(p.target);
-    to.capture = capture_of(p.target);
+    to.model_dir = run->ModelOf(p.target);
+    to.capture = run->CaptureOf(p.target);
     to.motion = tracked[i].bvh;
-    to.performer_model = model_of(p.performer);
-    to.performance = capture_of(p.performer);
+    to.performer_model = run->ModelOf(p.performer);
+    to.performance = run->CaptureOf(p.performer);
     to.performance_sequence = p.motion->name;
     to.cameras = {"rig:0", "orbit"};
     to.render.threads = o.threads;
@@ -338,35 +376,44 @@ DemoResult RunDemo(const DemoOptions& in) {
     skate_sum += tr.Metric("foot_skate_mm_s");
     skate_rt_sum += tr.Metric("foot_skate_mm_s_retargeted");
     rep.SetTiming("transfer." + name, t.ElapsedMs());
-    files.push_back("transfer/" + name + "/");
+    run->files.push_back("transfer/" + name + "/");
   }
+  double mpjpe_sum = 0;
+  int mpjpe_n = 0;
+  for (const Tracked& tr : tracked)
+    if (tr.has_truth) mpjpe_sum += tr.acc.mpjpe_mm, ++mpjpe_n;
   if (mpjpe_n) rep.SetMetric("mpjpe_mm", mpjpe_sum / mpjpe_n);
   if (psnr_n) rep.SetMetric("psnr_db", psnr_sum / psnr_n);
   if (!pairs.empty()) {
     rep.SetMetric("foot_skate_mm_s", skate_sum / pairs.size());
     rep.SetMetric("foot_skate_mm_s_retargeted", skate_rt_sum / pairs.size());
   }
+  return transfers;
+}
 
-  // 7. Throughput of the synthetic world on this scene (as bench synth measures it, 2 frames once;
-  //    not in the quick preset).
-  t.Reset();
-  if (!o.quick) {
-    synth::ThroughputOptions to;
-    to.frames = 2;
-    to.repeats = 1;
-    to.threads = o.threads;
-    const synth::Throughput tp = synth::MeasureThroughput(scene, to);
-    rep.SetMetric("synth_frames_per_s", tp.frames_per_s());
-    rep.SetMetric("effects_unnamed_overhead", tp.effects_unnamed_overhead);
-    rep.SetTiming("bench_synth", t.ElapsedMs());
-  }
+// 7. Throughput of the synthetic world on this scene (as bench synth measures it, 2 frames once;
+//    not in the quick preset).
+void MeasureSynthesisThroughput(Run* run) {
+  Timer t;
+  synth::ThroughputOptions to;
+  to.frames = 2;
+  to.repeats = 1;
+  to.threads = run->o.threads;
+  const synth::Throughput tp = synth::MeasureThroughput(run->scene, to);
+  run->rep.SetMetric("synth_frames_per_s", tp.frames_per_s());
+  run->rep.SetMetric("effects_unnamed_overhead", tp.effects_unnamed_overhead);
+  run->rep.SetTiming("bench_synth", t.ElapsedMs());
+}
 
-  rep.SetTiming("total", total.ElapsedMs());
-  rep.SetMetric("minutes_total", total.ElapsedMs() / 60000.0);
-  rep.SetMetric("ok", 1.0);
-  files.push_back("demo.json");
-  files.push_back("report.md");
-
+// report.md: the headline figures, the models, meshes, tracked motions and transfers, the timings.
+std::string ReportMarkdown(const Run& run, const std::vector<Pair>& pairs, const Models& models, const std::vector<Tracked>& tracked,
+                           const std::vector<TransferResult>& transfers) {
+  const DemoOptions& o = run.o;
+  const synth::Scene& scene = run.scene;
+  const BenchReport& rep = run.rep;
+  const synth::SynthStats& st = run.synth_stats;
+  const std::vector<std::string>& files = run.files;
+  const int ns = static_cast<int>(scene.subjects.size());
   std::string md = "# mmt demo: markerless human motion transfer\n\n";
   md += "The built-in synthetic default end to end (" + VersionString() + "): every subject captured, modelled and meshed, the "
         "performers' motions tracked, and each target subject rendered performing them from its own source images (the paper's "
@@ -387,15 +434,15 @@ DemoResult RunDemo(const DemoOptions& in) {
   md += "| total | " + Fmt("%.2f", rep.Metric("minutes_total")) + " min |\n\n";
   md += "## Models (shape from silhouette across time, joints from the exercises)\n\n| subject | joint error mean / max | hinge axis error | labels right | time |\n|---|---|---|---|---|\n";
   for (int s = 0; s < ns; ++s) {
-    if (!need_model[s]) continue;
-    const auto& a = model_acc[s];
+    if (!models.need_model[s]) continue;
+    const auto& a = models.accuracy[s];
     md += "| " + scene.subjects[s].name + " | " + Fmt("%.1f", a.joint_err_mm_mean) + " / " + Fmt("%.1f", a.joint_err_mm_max) + " mm | " +
-          Fmt("%.2f", a.hinge_err_deg_mean) + " deg | " + Fmt("%.4f", a.label_accuracy) + " | " + Fmt("%.0f", model_ms[s] / 1000) + " s |\n";
+          Fmt("%.2f", a.hinge_err_deg_mean) + " deg | " + Fmt("%.4f", a.label_accuracy) + " | " + Fmt("%.0f", models.ms[s] / 1000) + " s |\n";
   }
   md += "\n| mesh | vertices | faces | closed 2-manifold | self-intersections | ms |\n|---|---|---|---|---|---|\n";
   for (int s = 0; s < ns; ++s) {
-    if (!need_mesh[s]) continue;
-    const auto& m = mesh_rep[s];
+    if (!models.need_mesh[s]) continue;
+    const auto& m = models.mesh[s];
     md += "| " + scene.subjects[s].name + " | " + std::to_string(m.vertices) + " | " + std::to_string(m.faces) + " | " + (m.closed_manifold ? "yes" : "no") +
           " | " + std::to_string(m.self_intersections) + " | " + Fmt("%.0f", m.MsTotal()) + " |\n";
   }
@@ -439,9 +486,52 @@ DemoResult RunDemo(const DemoOptions& in) {
   md += "\nFiles:";
   for (const auto& f : files) md += " `" + f + "`";
   md += "\n";
-  WriteJson(rep, o.out_dir / "demo.json");
+  return md;
+}
+
+}  // namespace
+
+model::BuildOptions QuickModelOptions() {
+  model::BuildOptions b;
+  b.exercise.alternations = 1;
+  b.exercise.base_points = 400;
+  b.exercise.moving_points = 60;
+  b.exercise.solver_iterations = 8;
+  b.turntable.refined_voxel_m = 0.008;
+  b.turntable.align.max_points = 400;  // half the default: 256 x 192 images, 30 degrees a frame
+  return b;
+}
+
+DemoResult RunDemo(const DemoOptions& in) {
+  DemoOptions o = in;
+  o.Check();
+  if (o.scene.empty()) o.scene = synth::DefaultScenePath(o.quick ? "demo_quick" : "demo");
+  Timer total;
+  const synth::Scene scene = synth::LoadScene(o.scene);  // before the run folder is made: bad input leaves none
+  if (o.render) viz::RequireDisplay();  // the snapshot and charts, at the end: said now, not after minutes
+  fs::create_directories(o.out_dir);
+
+  Run run{o, scene};
+  StartRunFolder(&run);
+  SynthesizeCaptures(&run);
+  WritePictures(&run);
+  CheckMotionRoundTrip(&run);
+  if (o.render) WriteSnapshot(&run);
+  const std::vector<Pair> pairs = PlanTransfers(scene);
+  const Models models = BuildModels(pairs, &run);
+  const std::vector<Tracked> tracked = TrackPerformers(pairs, &run);
+  const std::vector<TransferResult> transfers = RenderTransfers(pairs, tracked, &run);
+  if (!o.quick) MeasureSynthesisThroughput(&run);
+
+  run.rep.SetTiming("total", total.ElapsedMs());
+  run.rep.SetMetric("minutes_total", total.ElapsedMs() / 60000.0);
+  run.rep.SetMetric("ok", 1.0);
+  run.files.push_back("demo.json");
+  run.files.push_back("report.md");
+  const std::string md = ReportMarkdown(run, pairs, models, tracked, transfers);
+  WriteJson(run.rep, o.out_dir / "demo.json");
   WriteFileAtomic(o.out_dir / "report.md", md);
-  return {rep, o.out_dir / "report.md"};
+  return {run.rep, o.out_dir / "report.md"};
 }
 
 }  // namespace mmt::pipeline

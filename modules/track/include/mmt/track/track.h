@@ -155,7 +155,7 @@ TrackSummary TrackSequence(const TrackModel& model, const capture::CaptureFolder
                            const TrackOptions& options, int first = 0, int count = -1,
                            const body::Pose* initial = nullptr);
 
-// (name, description) of every strategy; MakeTrackOptions throws mmt::Error naming the known ones.
+// (name, description) of every strategy; CheckTrackStrategy throws mmt::Error naming the known ones.
 std::vector<std::pair<std::string, std::string>> ListTrackStrategies();
 void CheckTrackStrategy(const std::string& name);
 

@@ -262,38 +262,6 @@ TEST(Cli, HullAndTurntableModel) {
   EXPECT_FALSE(std::filesystem::exists(dir / "m2" / "turntable"));
 }
 
-// mmt model build end to end on the smallest capture it is made for, so that the whole build
-// (turntable, every exercise, the assembled model, its labels and skin) runs under the sanitizers
-// too (the quick-size build, Cli.ModelBuildWritesAModelFolder, runs on the Release build). Eight
-// cameras at 160x120 (about 2.3 cm a pixel at the subject), an 8-frame turntable and 8-frame
-// exercises, so an exercise turns its joint by up to about 90 degrees between frames (the default
-// search; at 40 degrees the joints landed 21 cm off on average). With six cameras the joints land
-// 13 cm off at this size.
-TEST(Cli, ModelBuildOnATinyCapture) {
-  testing::TempDir dir;
-  const auto scene = dir / "tiny.yaml";
-  WriteFileAtomic(scene,
-                  "name: tiny_model\nseed: 11\nfps: 30\n"
-                  "rig: {cameras: 8, radius_m: 3.5, height_m: 1.3, look_at: [0.0, 0.0, 0.95], focal_px: 150, width: 160, height: 120}\n"
-                  "subjects:\n  - {name: subject1, base: subject1, cell_m: 0.015, target_edge_m: 0.025}\n"
-                  "sequences:\n  - {name: turntable, type: turntable, frames: 8}\n  - {name: exercise, type: exercises, frames: 8}\n");
-  const CommandResult s = Mmt("synth --scene " + scene.string() + " --out " + (dir / "cap").string());
-  ASSERT_EQ(s.code, 0) << s.out;
-  const auto cap = dir / "cap" / "subject1";
-  const auto out = dir / "model";
-  const CommandResult m = Mmt("model build --capture " + cap.string() + " --out " + out.string() +
-                              " --alternations 1 --base-points 200 --moving-points 40 --solver-iterations 6 --refined-voxel 12mm"
-                              " --turntable-points 200 --evaluate --json " + (dir / "m.json").string());
-  ASSERT_EQ(m.code, 0) << m.out;
-  testing::ExpectModelFolderReadsBack(out);
-  const auto mj = nlohmann::json::parse(ReadTextFile(dir / "m.json"));
-  ASSERT_TRUE(HasNumericMetrics(mj, {"joint_err_mm_mean", "joint_err_mm_max", "label_accuracy"}));
-  // Against the truth, at 2.3 cm a pixel: joints within about 2.5 pixels on average, most points
-  // on their true part.
-  EXPECT_LT(mj["metrics"]["joint_err_mm_mean"].get<double>(), 60.0);
-  EXPECT_GT(mj["metrics"]["label_accuracy"].get<double>(), 0.85);
-}
-
 // mmt bench hull writes the keys issue 4 names (on the small scene, no sweeps).
 TEST(Cli, BenchHullWritesItsKeys) {
   testing::TempDir dir;

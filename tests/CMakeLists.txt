@@ -68,7 +68,7 @@ mmt_add_test(NAME ibr
   DEPS mmt::ibr mmt::eval)
 
 mmt_add_test(NAME pipeline
-  SOURCES pipeline/novel_view_test.cc
+  SOURCES pipeline/novel_view_test.cc pipeline/hull_job_test.cc
   DEPS mmt::pipeline mmt::raster)
 
 mmt_add_test(NAME viz XVFB

@@ -1,24 +1,16 @@
-// mmt hull: the visual hull (and CSPs) of one frame of a capture.
+// mmt hull: the visual hull (and CSPs) of one frame of a capture (pipeline/hull_job.h does the work).
 
-#include <algorithm>
-#include <cmath>
-#include <cstdio>
+#include <filesystem>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "commands.h"
-#include "mmt/capture/capture_folder.h"
 #include "mmt/core/error.h"
-#include "mmt/core/report.h"
-#include "mmt/core/timer.h"
-#include "mmt/core/units.h"
-#include "mmt/core/atomic_file.h"
 #include "mmt/core/text.h"
-#include "mmt/hull/coverage.h"
-#include "mmt/hull/csp.h"
-#include "mmt/hull/hull_io.h"
-#include "mmt/viz/display.h"
-#include "mmt/viz/hull_view.h"
-#include "mmt/viz/offscreen.h"
+#include "mmt/core/units.h"
+#include "mmt/hull/visual_hull.h"
+#include "mmt/pipeline/hull_job.h"
 
 namespace mmt::cli {
 namespace {
@@ -37,12 +29,6 @@ hull::HullVolume ParseVolume(const std::string& text) {
   vol.max = Eigen::Vector3d(v[3], v[4], v[5]);
   if (!(vol.max.array() > vol.min.array()).all()) throw Error("--volume: max must exceed min on every axis");
   return vol;
-}
-
-std::string VolumeText(const hull::HullVolume& v) {
-  char b[160];
-  std::snprintf(b, sizeof b, "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f", v.min.x(), v.min.y(), v.min.z(), v.max.x(), v.max.y(), v.max.z());
-  return b;
 }
 
 }  // namespace
@@ -81,140 +67,27 @@ void AddHullCommand(CLI::App& app) {
   c->add_option("--threads", a->threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
   c->add_option("--json", a->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   c->callback([a] {
-    const capture::CaptureFolder cap(a->capture);
-    // Every option checked before anything is written.
-    if (!a->snapshot.empty()) {
-      if (a->snapshot_camera < 0 || a->snapshot_camera >= cap.rig().size()) {
-        throw Error("--snapshot-camera: " + std::to_string(a->snapshot_camera) + " is not a camera of the rig (0.." + std::to_string(cap.rig().size() - 1) + ")");
-      }
-      viz::RequireDisplay();
-    }
-    Timer t;
-    const capture::FrameImages frame = cap.LoadFrame(a->sequence, a->frame, true);
-    const double load_ms = t.ElapsedMs();
-    std::vector<const Image8*> masks, colors;
-    for (const auto& m : frame.mask) masks.push_back(&m);
-    for (const auto& im : frame.color) colors.push_back(&im);
-    hull::HullOptions o;
-    o.voxel_m = ParseLength(a->voxel);
-    o.threads = a->threads;
-    o.min_views = a->min_views;
-    o.max_miss_fraction = a->miss_fraction;
-    if (!a->volume.empty()) {
-      o.volume = ParseVolume(a->volume);
-    } else {
-      bool field_of_view = false;
-      o.volume = hull::CaptureVolume(cap, o.min_views, &field_of_view);
-      if (field_of_view) std::printf("volume: %s (the cameras' common field of view above the floor; capture.json names none)\n", VolumeText(o.volume).c_str());
-    }
-    hull::HullStats st;
-    auto in_frame = [&](const Error& e) { return Error(std::string(e.what()) + " (frame " + std::to_string(a->frame) + " of " + a->sequence + ")"); };
-    hull::OccupancyGrid grid;
-    try {
-      grid = hull::CarveHull(cap.rig().cameras, masks, o, &st);
-    } catch (const InputError&) {
-      throw;
-    } catch (const Error& e) {
-      throw in_frame(e);
-    }
-    for (const auto& n : st.notes) std::printf("note: %s\n", n.c_str());
-    t.Reset();
-    hull::SurfaceCloud surface;
-    try {
-      surface = hull::ExtractSurface(grid, cap.rig().cameras, colors, a->threads, masks);
-    } catch (const InputError&) {
-      throw;
-    } catch (const Error& e) {  // which frame failed
-      throw in_frame(e);
-    }
-    const double surface_ms = t.ElapsedMs();
-    hull::WriteSurfacePly(surface, a->out);
-    std::printf("hull: %zu voxels (%.4f m^3), %zu on the surface, %.1f ms carving (%lld cells)\n", grid.Count(), grid.Volume(),
-                surface.points.size(), st.ms, static_cast<long long>(st.cells_visited));
-    Wrote(a->out);
-    if (!a->grid.empty()) {
-      hull::WriteOccupancy(grid, a->grid);
-      Wrote(a->grid);
-    }
-    hull::CspStats cs;
-    if (!a->csp.empty()) {
-      hull::CspOptions co;
-      co.pixel_stride = a->csp_stride;
-      co.threads = a->threads;
-      const auto csps = hull::ComputeCsps(cap.rig().cameras, masks, colors, grid, co, &cs);
-      hull::WriteCspPly(csps, a->csp);
-      std::printf("CSPs: %d from %d boundary pixels, %.1f ms\n", cs.csps, cs.boundary_pixels, cs.ms);
-      Wrote(a->csp);
-    }
-    std::vector<hull::SilhouetteCoverage> cov;
-    if (!a->coverage.empty()) {
-      std::vector<Image8> labels;
-      cov = hull::ReprojectionCoverage(grid, cap.rig().cameras, masks, a->threads, a->coverage_png.empty() ? nullptr : &labels);
-      if (!a->coverage_png.empty()) {
-        std::vector<std::string> names;
-        for (const auto& cam : cap.rig().cameras) names.push_back(cam.name);
-        viz::WritePng(viz::CoverageMosaic(frame.color, labels, names), a->coverage_png);
-        Wrote(a->coverage_png);
-      }
-      std::string csv = "camera,silhouette_pixels,covered,coverage,spill_pixels,spill_fraction\n";
-      for (const auto& c : cov) {
-        char line[256];
-        std::snprintf(line, sizeof(line), "%s,%lld,%lld,%.6f,%lld,%.6f\n", c.camera.c_str(), static_cast<long long>(c.silhouette_pixels),
-                      static_cast<long long>(c.covered), c.coverage(), static_cast<long long>(c.spill), c.spill_fraction());
-        csv += line;
-        std::printf("  %-12s silhouette %7lld px, covered %6.2f %%, spill %5.2f %%\n", c.camera.c_str(), static_cast<long long>(c.silhouette_pixels),
-                    100 * c.coverage(), 100 * c.spill_fraction());
-      }
-      WriteFileAtomic(a->coverage, csv);
-      Wrote(a->coverage);
-    }
-    if (!a->snapshot.empty()) {
-      const viz::HullView view = viz::BuildHullView(grid, a->snapshot_colors ? &surface : nullptr, cap.rig(), a->snapshot_camera);
-      viz::RenderSnapshot(view.scene, view.camera, 900, 700, a->snapshot);
-      Wrote(a->snapshot);
-    }
-    if (!a->json.empty()) {
-      BenchReport r;
-      r.stage = "hull";
-      r.scene = a->capture;
-      r.SetConfig("sequence", a->sequence);
-      r.SetConfig("frame", static_cast<int64_t>(a->frame));
-      r.SetConfig("voxel_m", o.voxel_m);
-      r.SetConfig("min_views", static_cast<int64_t>(o.min_views));
-      r.SetConfig("miss_fraction", o.max_miss_fraction);
-      r.SetConfig("volume", VolumeText(o.volume));
-      r.SetMetric("voxels", static_cast<double>(grid.Count()));
-      r.SetMetric("volume_m3", grid.Volume());
-      r.SetMetric("surface_voxels", static_cast<double>(surface.points.size()));
-      double z0 = INFINITY, z1 = -INFINITY;
-      for (const auto& p : surface.points) {
-        z0 = std::min(z0, static_cast<double>(p.z()));
-        z1 = std::max(z1, static_cast<double>(p.z()));
-      }
-      r.SetMetric("height_m", surface.points.empty() ? NAN : z1 - z0 + o.voxel_m);  // voxel centres: half a voxel each end
-      r.SetMetric("cameras_ignored", static_cast<double>(st.cameras_ignored.size()));
-      if (!a->csp.empty()) r.SetMetric("csps", cs.csps);
-      if (!cov.empty()) {
-        double lo = 1, mean = 0, spill = 0;
-        int n = 0;
-        for (const auto& c : cov) {
-          if (c.silhouette_pixels == 0) continue;
-          lo = std::min(lo, c.coverage());
-          mean += c.coverage();
-          spill += c.spill_fraction();
-          ++n;
-        }
-        r.SetMetric("coverage_min", n ? lo : NAN);
-        r.SetMetric("coverage_mean", n ? mean / n : NAN);
-        r.SetMetric("spill_fraction_mean", n ? spill / n : NAN);
-      }
-      r.SetTiming("load", load_ms);
-      r.SetTiming("hull", st.ms);
-      r.SetTiming("surface", surface_ms);
-      if (!a->csp.empty()) r.SetTiming("csp", cs.ms);
-      WriteJson(r, a->json);
-      Wrote(a->json);
-    }
+    pipeline::HullJobOptions o;
+    o.capture = a->capture;
+    o.sequence = a->sequence;
+    o.frame = a->frame;
+    o.hull.voxel_m = ParseLength(a->voxel);
+    o.hull.threads = a->threads;
+    o.hull.min_views = a->min_views;
+    o.hull.max_miss_fraction = a->miss_fraction;
+    if (!a->volume.empty()) o.volume = ParseVolume(a->volume);
+    o.out = a->out;
+    o.grid = a->grid;
+    o.csp = a->csp;
+    o.csp_stride = a->csp_stride;
+    o.coverage = a->coverage;
+    o.coverage_png = a->coverage_png;
+    o.snapshot = a->snapshot;
+    o.snapshot_camera = a->snapshot_camera;
+    o.snapshot_colors = a->snapshot_colors;
+    o.json = a->json;
+    o.on_written = [](const std::filesystem::path& p) { Wrote(p.string()); };
+    pipeline::RunHullJob(o);
   });
 }
 

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "view_scenes.h"
 #include "mmt/body/model_io.h"
 #include "mmt/calib/rig_import.h"
 #include "mmt/core/error.h"
@@ -296,10 +297,6 @@ void ViewRigFile(const fs::path& file, const std::string& snapshot, int width, i
     viz::ShowInteractive(scene, cam, width, height, "mmt view: " + file.string());
   }
 }
-
-// A run folder of mmt demo (cmd_view_run.cc).
-bool IsRunFolder(const fs::path& dir);
-void ViewRunFolder(const fs::path& dir, const std::string& transfer, int frame, const std::string& snapshot, int width, int height);
 
 void AddViewCommand(CLI::App& app) {
   struct Args {

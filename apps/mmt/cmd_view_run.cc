@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "commands.h"
+#include "view_scenes.h"
 #include "mmt/core/report.h"
 #include "mmt/capture/capture_folder.h"
 #include "mmt/capture/layout.h"
@@ -20,10 +21,6 @@
 
 namespace mmt::cli {
 namespace fs = std::filesystem;
-
-viz::HullView MeshViewOfFrame(const fs::path& mesh, const std::string& motion, int frame, std::string* title);
-viz::Scene ImageGridScene(const std::vector<const Image8*>& tiles, const std::string& title, const std::string& legend);
-viz::ViewCamera GridCamera();
 
 bool IsRunFolder(const fs::path& dir) {
   return fs::exists(dir / "config.json") && fs::exists(dir / "captures") && (fs::exists(dir / "model") || fs::exists(dir / "transfer"));

@@ -9,6 +9,7 @@
 
 #include "mmt/align/strategy.h"
 #include "mmt/core/error.h"
+#include "mmt/core/motion_about.h"
 #include "mmt/core/parallel.h"
 #include "mmt/core/rotation.h"
 #include "mmt/core/timer.h"
@@ -108,19 +109,9 @@ struct PointToPlaneResidual {
   bool inverse;
 };
 
-// M = (R, c + t - R c) for the parameters (w, t) about the centre c (Transform).
+// M = (R, c + t - R c) for the parameters (w, t) about the centre c (core/motion_about.h).
 Rigid3d FromParams(const double* w, const double* t, const Eigen::Vector3d& c) {
-  const Eigen::Matrix3d R = AngleAxisToRotation<double>(Eigen::Vector3d(w[0], w[1], w[2]));
-  return Rigid3d(R, c + Eigen::Vector3d(t[0], t[1], t[2]) - R * c);
-}
-
-void ToParams(const Rigid3d& m, const Eigen::Vector3d& c, double* w, double* t) {
-  const Eigen::Vector3d a = RotationToAngleAxis(m.rotation);
-  const Eigen::Vector3d local = m.translation - c + m.rotation * c;
-  for (int k = 0; k < 3; ++k) {
-    w[k] = a[k];
-    t[k] = local[k];
-  }
+  return MotionAbout(Eigen::Vector3d(w[0], w[1], w[2]), c, Eigen::Vector3d(t[0], t[1], t[2]));
 }
 
 ceres::Solver::Options SolverOptions(const AlignOptions& o) {
@@ -247,7 +238,7 @@ class IcpPlane : public Strategy {
     LocalResult r;
     const Eigen::Vector3d centre = hull::SurfaceCentroid(from.surface);
     double w[3], tr[3];
-    ToParams(start, centre, w, tr);
+    MotionAboutParams(start, centre, w, tr);
     const double scale = to.hull.voxel;
     std::vector<Eigen::Vector3f> q(sel.size());
     std::vector<int> idx;
@@ -320,7 +311,7 @@ class CspAlign : public Strategy {
     LocalResult r;
     const Eigen::Vector3d centre = hull::SurfaceCentroid(from.surface);
     double w[3], tr[3];
-    ToParams(start, centre, w, tr);
+    MotionAboutParams(start, centre, w, tr);
     const double tol = 2.0 * to.hull.voxel;
     for (int outer = 0; outer < std::max(1, o.outer_iterations); ++outer) {
       Timer tm;

@@ -15,6 +15,7 @@
 #include "mmt/align/observation.h"
 #include "mmt/body/body_model.h"
 #include "mmt/core/error.h"
+#include "mmt/core/motion_about.h"
 #include "mmt/core/parallel.h"
 #include "mmt/core/rotation.h"
 #include "mmt/core/timer.h"
@@ -183,21 +184,6 @@ struct CentrePrior {
   }
 };
 
-Rigid3d RotationAbout(const Vec3& w, const Vec3& c, const Vec3& t = Vec3::Zero()) {
-  const Eigen::Matrix3d R = AngleAxisToRotation<double>(w);
-  return Rigid3d(R, c + t - R * c);
-}
-
-// Parameters (w, t) of a motion about a centre: M y = R(w) (y - c) + c + t.
-void ToParams(const Rigid3d& m, const Vec3& c, double* w, double* t) {
-  const Vec3 a = RotationToAngleAxis(m.rotation);
-  const Vec3 tt = m.translation - c + m.rotation * c;
-  for (int k = 0; k < 3; ++k) {
-    w[k] = a[k];
-    t[k] = tt[k];
-  }
-}
-
 ceres::Solver::Options Solver(int iterations) {
   ceres::Solver::Options s;
   s.linear_solver_type = ceres::DENSE_QR;
@@ -260,7 +246,7 @@ std::vector<int> LargestComponent(const std::vector<std::vector<int>>& graph, co
 class Estimator {
  public:
   Estimator(const std::vector<capture::Camera>& cams, const ModelSurface& model, bool hinge, const ExerciseOptions& o)
-      : cams_(cams), model_(model), hinge_(hinge), o_(o), cap_(static_cast<float>(o.cap_px)) {}
+      : cams_(cams), model_(model), hinge_(hinge), options_(o), cap_px_(static_cast<float>(o.cap_px)) {}
 
   ExerciseResult Run(const std::vector<capture::FrameImages>& images, const hull::HullVolume& volume);
 
@@ -301,20 +287,19 @@ class Estimator {
   const std::vector<capture::Camera>& cams_;
   const ModelSurface& model_;
   const bool hinge_;
-  const ExerciseOptions& o_;
-  const float cap_;
-  double px_m_ = 0.006;  // metres per pixel at the subject
+  const ExerciseOptions& options_;
+  const float cap_px_;
+  double metres_per_px_ = 0.006;  // metres per pixel at the subject
 
   std::vector<Frame> frames_;
-  std::vector<Vec3> y_;           // model points placed into the exercise's frame 0
-  std::vector<Vec3> n_;           // ... and their normals
+  std::vector<Vec3> points_;     // model points placed into the exercise's frame 0
+  std::vector<Vec3> normals_;    // ... and their normals
   std::vector<uint8_t> moving_;
   std::vector<float> evidence_;
   std::vector<std::vector<int>> graph_;
-  std::vector<Rigid3d> base_;     // B_t
-  std::vector<Rigid3d> rel_;      // G_t: moving relative to the rest, y_t = B_t G_t y
-  std::vector<Rigid3d> free_rel_; // the same before the joint constraint (diagnostics)
-  Vec3 c0_ = Vec3::Zero();        // centre the free motions turn about (the boundary of the part)
+  std::vector<Rigid3d> base_motion_;  // B_t
+  std::vector<Rigid3d> relative_;     // G_t: moving relative to the rest, y_t = B_t G_t y
+  Vec3 turn_centre_ = Vec3::Zero();  // centre the free motions turn about (the boundary of the part)
   Vec3 centre_ = Vec3::Zero();    // joint centre (exercise coordinates)
   Vec3 prior_ = Vec3::Zero();
   Eigen::Matrix3d cov_ = Eigen::Matrix3d::Zero();
@@ -324,7 +309,7 @@ class Estimator {
   // The rest's and the moving part's points (exercise frame 0), for matching CSPs.
   std::unique_ptr<align::NearestIndex> base_index_, moving_index_;
   std::vector<int> base_ids_, moving_ids_;
-  ExerciseResult r_;
+  ExerciseResult result_;
 };
 
 void Estimator::Observe(const std::vector<capture::FrameImages>& images, const hull::HullVolume& volume) {
@@ -332,7 +317,7 @@ void Estimator::Observe(const std::vector<capture::FrameImages>& images, const h
   frames_.resize(F);
   hull::HullOptions ho;
   ho.volume = volume;
-  ho.voxel_m = o_.hull_voxel_m;
+  ho.voxel_m = options_.hull_voxel_m;
   ho.threads = 1;
   ParallelFor(
       F,
@@ -361,7 +346,7 @@ void Estimator::Observe(const std::vector<capture::FrameImages>& images, const h
           }
         }
         if (t == 0) f.hull = hull::ExtractSurface(hull::CarveHull(cams_, masks, ho), {}, {}, 1).points;
-        if (t > 0 && !f.colors.empty() && o_.csp_weight > 0) {
+        if (t > 0 && !f.colors.empty() && options_.csp_weight > 0) {
           hull::HullOptions ch;
           ch.volume = volume;
           ch.threads = 1;
@@ -370,11 +355,11 @@ void Estimator::Observe(const std::vector<capture::FrameImages>& images, const h
           hull::CspOptions co;
           co.threads = 1;
           for (const hull::Csp& c : hull::ComputeCsps(cams_, masks, colors, hull::CarveHull(cams_, masks, ch), co)) {
-            if (o_.csp_max_edge_m <= 0 || c.edge_length <= o_.csp_max_edge_m) f.csp.push_back(c.point.cast<double>());
+            if (options_.csp_max_edge_m <= 0 || c.edge_length <= options_.csp_max_edge_m) f.csp.push_back(c.point.cast<double>());
           }
         }
       },
-      o_.threads);
+      options_.threads);
 }
 
 // The rigid placement of the model into frame 0: starts every 30 degrees about the vertical
@@ -394,7 +379,7 @@ Rigid3d Estimator::Place() {
   auto solve = [&](Rigid3d m, int rounds, int iterations) {
     for (int round = 0; round < rounds; ++round) {
       double w[3], t[3];
-      ToParams(m, cm, w, t);
+      MotionAboutParams(m, cm, w, t);
       ceres::Problem problem;
       for (int i : sub) {
         for (size_t k = 0; k < cams_.size(); ++k) {
@@ -408,7 +393,7 @@ Rigid3d Estimator::Place() {
       }
       // The hull points must lie on the model: matches at the current placement (only when the
       // term has a weight; by default it has none).
-      const double wr = o_.placement_hull_weight * std::sqrt(static_cast<double>(cams_.size()) * sub.size() / hull_idx.size()) / px_m_;
+      const double wr = options_.placement_hull_weight * std::sqrt(static_cast<double>(cams_.size()) * sub.size() / hull_idx.size()) / metres_per_px_;
       std::vector<int> nn;
       std::vector<float> d2;
       if (wr > 0) {
@@ -430,10 +415,10 @@ Rigid3d Estimator::Place() {
       }
       ceres::Solver::Summary s;
       ceres::Solve(Solver(iterations), &problem, &s);
-      m = RotationAbout(Vec3(w[0], w[1], w[2]), cm, Vec3(t[0], t[1], t[2]));
+      m = MotionAbout(Vec3(w[0], w[1], w[2]), cm, Vec3(t[0], t[1], t[2]));
     }
     double cost = 0;
-    for (int i : sub) cost += PointCost(cams_, f0, m * model_.points[i].cast<double>(), cap_);
+    for (int i : sub) cost += PointCost(cams_, f0, m * model_.points[i].cast<double>(), cap_px_);
     return std::make_pair(m, cost / sub.size());
   };
 
@@ -441,40 +426,40 @@ Rigid3d Estimator::Place() {
   ParallelFor(
       12,
       [&](int s) {
-        const Rigid3d yaw = RotationAbout(Vec3(0, 0, s * M_PI / 6), cm, ch - cm);
+        const Rigid3d yaw = MotionAbout(Vec3(0, 0, s * M_PI / 6), cm, ch - cm);
         starts[s] = solve(yaw, 1, 8);
       },
-      o_.threads);
+      options_.threads);
   int best = 0;
   for (int s = 1; s < 12; ++s) {
     if (starts[s].second < starts[best].second) best = s;
   }
-  const auto [m, cost] = solve(starts[best].first, 3, o_.solver_iterations);
-  r_.placement_cost_px = cost;
+  const auto [m, cost] = solve(starts[best].first, 3, options_.solver_iterations);
+  result_.placement_cost_px = cost;
   return m;
 }
 
 Rigid3d Estimator::AlignBase(int t, const Rigid3d& start, const std::vector<int>& points) const {
   const Frame& f = frames_[t];
   Vec3 c = Vec3::Zero();
-  for (int i : points) c += y_[i];
+  for (int i : points) c += points_[i];
   c /= std::max<size_t>(points.size(), 1);
   double w[3], tt[3];
-  ToParams(start, c, w, tt);
+  MotionAboutParams(start, c, w, tt);
   ceres::Problem problem;
   for (int i : points) {
     for (size_t k = 0; k < cams_.size(); ++k) {
       auto* term = new FreeTerm;
       term->cam = &cams_[k];
       term->dt = f.interp[k].get();
-      term->y = y_[i];
+      term->y = points_[i];
       term->c0 = c;
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FreeTerm, 3, 3, 3>(term), new ceres::CauchyLoss(2.0), w, tt);
     }
   }
   ceres::Solver::Summary s;
-  ceres::Solve(Solver(o_.solver_iterations), &problem, &s);
-  return RotationAbout(Vec3(w[0], w[1], w[2]), c, Vec3(tt[0], tt[1], tt[2]));
+  ceres::Solve(Solver(options_.solver_iterations), &problem, &s);
+  return MotionAbout(Vec3(w[0], w[1], w[2]), c, Vec3(tt[0], tt[1], tt[2]));
 }
 
 // Silhouette pixels of frame t that the rest, moved by B_t, does not cover (each projected point
@@ -486,9 +471,9 @@ Estimator::Pixels Estimator::Unexplained(int t, int max_per_camera) const {
     const capture::Camera& cam = cams_[k];
     const Image8& mask = f.masks[k];
     Image8 cover(mask.width, mask.height, 1, 0);
-    for (size_t i = 0; i < y_.size(); ++i) {
+    for (size_t i = 0; i < points_.size(); ++i) {
       if (moving_[i]) continue;
-      const Vec3 p = base_[t] * y_[i];
+      const Vec3 p = base_motion_[t] * points_[i];
       Eigen::Vector2d px;
       double z = 0;
       if (!cam.Project(p, &px, &z) || z <= 0) continue;
@@ -521,13 +506,13 @@ Estimator::Pixels Estimator::Unexplained(int t, int max_per_camera) const {
 // Projections of the moving points (y_t = B_t G y) in every camera.
 std::vector<std::vector<Eigen::Vector2d>> Estimator::ProjectMoving(int t, const Rigid3d& g, const std::vector<int>& pts) const {
   std::vector<std::vector<Eigen::Vector2d>> out(cams_.size());
-  const Rigid3d m = base_[t] * g;
+  const Rigid3d m = base_motion_[t] * g;
   for (size_t k = 0; k < cams_.size(); ++k) {
     out[k].resize(pts.size(), Eigen::Vector2d(-1e9, -1e9));
     for (size_t i = 0; i < pts.size(); ++i) {
       Eigen::Vector2d px;
       double z = 0;
-      if (cams_[k].Project(m * y_[pts[i]], &px, &z) && z > 0) out[k][i] = px;
+      if (cams_[k].Project(m * points_[pts[i]], &px, &z) && z > 0) out[k][i] = px;
     }
   }
   return out;
@@ -554,9 +539,9 @@ void Estimator::MatchPixels(const Pixels& un, const std::vector<std::vector<Eige
 
 // Whether camera k faces the moving point y at the motion g (its normal towards the camera).
 bool Estimator::Faces(int t, const Rigid3d& g, int i, int k, Vec3* world) const {
-  const Rigid3d m = base_[t] * g;
-  *world = m * y_[i];
-  const Vec3 n = m.rotation * n_[i];
+  const Rigid3d m = base_motion_[t] * g;
+  *world = m * points_[i];
+  const Vec3 n = m.rotation * normals_[i];
   return n.dot(cams_[k].CenterInWorld() - *world) > 0.3 * (cams_[k].CenterInWorld() - *world).norm();
 }
 
@@ -578,7 +563,7 @@ double Estimator::ColorScore(int t, const Rigid3d& g, const std::vector<int>& pt
       if (x < 0 || y < 0 || x >= f.colors[k].width || y >= f.colors[k].height) continue;
       double d2 = 0;
       for (int c = 0; c < 3; ++c) d2 += std::pow(f.colors[k].at(x, y, c) - model_.colors[i][c], 2);
-      sum += std::min(std::sqrt(d2 / 3.0) / o_.color_sigma, 3.0);
+      sum += std::min(std::sqrt(d2 / 3.0) / options_.color_sigma, 3.0);
       ++n;
     }
   }
@@ -587,7 +572,7 @@ double Estimator::ColorScore(int t, const Rigid3d& g, const std::vector<int>& pt
 
 void Estimator::AddColorTerms(int t, const Rigid3d& g, const std::vector<int>& pts, int forward, const std::function<void(Term*)>& add) const {
   const Frame& f = frames_[t];
-  if (f.colors.empty() || model_.colors.empty() || o_.color_weight <= 0) return;
+  if (f.colors.empty() || model_.colors.empty() || options_.color_weight <= 0) return;
   std::vector<Term> terms;
   for (int i : pts) {
     if (!model_.seen[i]) continue;
@@ -599,13 +584,13 @@ void Estimator::AddColorTerms(int t, const Rigid3d& g, const std::vector<int>& p
       term.cam = &cams_[k];
       term.image = f.color[k].get();
       term.color = model_.colors[i].cast<double>();
-      term.post = base_[t];
-      term.y = y_[i];
+      term.post = base_motion_[t];
+      term.y = points_[i];
       terms.push_back(term);
     }
   }
   if (terms.empty()) return;
-  const double w = o_.color_weight / o_.color_sigma * std::sqrt(static_cast<double>(forward) / terms.size());
+  const double w = options_.color_weight / options_.color_sigma * std::sqrt(static_cast<double>(forward) / terms.size());
   for (Term& term : terms) {
     term.weight = w;
     add(&term);
@@ -615,9 +600,9 @@ void Estimator::AddColorTerms(int t, const Rigid3d& g, const std::vector<int>& p
 void Estimator::IndexParts() {
   base_ids_.clear();
   moving_ids_.clear();
-  for (size_t i = 0; i < y_.size(); ++i) (moving_[i] ? moving_ids_ : base_ids_).push_back(static_cast<int>(i));
-  base_index_ = std::make_unique<align::NearestIndex>(ToFloat(y_, base_ids_));
-  moving_index_ = std::make_unique<align::NearestIndex>(ToFloat(y_, moving_ids_));
+  for (size_t i = 0; i < points_.size(); ++i) (moving_[i] ? moving_ids_ : base_ids_).push_back(static_cast<int>(i));
+  base_index_ = std::make_unique<align::NearestIndex>(ToFloat(points_, base_ids_));
+  moving_index_ = std::make_unique<align::NearestIndex>(ToFloat(points_, moving_ids_));
 }
 
 // The CSPs of frame t that the rest, moved by B_t, does not explain (none of its points within
@@ -625,7 +610,7 @@ void Estimator::IndexParts() {
 std::vector<Vec3> Estimator::UnexplainedCsps(int t, int max) const {
   const Frame& f = frames_[t];
   if (f.csp.empty() || !base_index_) return {};
-  const Rigid3d inv = base_[t].Inverse();
+  const Rigid3d inv = base_motion_[t].Inverse();
   std::vector<Eigen::Vector3f> q;
   for (const Vec3& c : f.csp) q.push_back((inv * c).cast<float>());
   std::vector<int> nn;
@@ -658,26 +643,26 @@ double Estimator::CspScore(const Rigid3d& g, const std::vector<Vec3>& csp) const
   std::vector<float> d2;
   NearestMoving(g, csp, &nn, &d2);
   double sum = 0;
-  for (float d : d2) sum += std::min(std::sqrt(static_cast<double>(d)) / px_m_, static_cast<double>(cap_));
+  for (float d : d2) sum += std::min(std::sqrt(static_cast<double>(d)) / metres_per_px_, static_cast<double>(cap_px_));
   return sum / csp.size();
 }
 
 // Point-to-plane terms of the unexplained CSPs against their nearest moving points at g, in
 // pixels at the subject; their weight balances them against the `forward` silhouette terms.
 void Estimator::AddCspTerms(const Rigid3d& g, const std::vector<Vec3>& csp, int forward, const std::function<void(Term*)>& add) const {
-  if (csp.empty() || !moving_index_ || moving_ids_.empty() || o_.csp_weight <= 0) return;
+  if (csp.empty() || !moving_index_ || moving_ids_.empty() || options_.csp_weight <= 0) return;
   std::vector<int> nn;
   std::vector<float> d2;
   NearestMoving(g, csp, &nn, &d2);
-  const double w = o_.csp_weight * std::sqrt(static_cast<double>(forward) / csp.size()) / px_m_;
+  const double w = options_.csp_weight * std::sqrt(static_cast<double>(forward) / csp.size()) / metres_per_px_;
   for (size_t j = 0; j < csp.size(); ++j) {
     if (nn[j] < 0) continue;
     const int i = moving_ids_[nn[j]];
     Term term;
     term.kind = kHull;
     term.h0 = csp[j];
-    term.m = y_[i];
-    term.n = n_[i];
+    term.m = points_[i];
+    term.n = normals_[i];
     term.weight = w;
     add(&term);
   }
@@ -685,21 +670,21 @@ void Estimator::AddCspTerms(const Rigid3d& g, const std::vector<Vec3>& csp, int 
 
 double Estimator::ScoreMoving(int t, const Rigid3d& g, const std::vector<int>& fwd, const Pixels& un, const std::vector<int>& cover,
                               const std::vector<Vec3>& csp) const {
-  const Rigid3d m = base_[t] * g;
+  const Rigid3d m = base_motion_[t] * g;
   double f = 0;
-  for (int i : fwd) f += PointCost(cams_, frames_[t], m * y_[i], cap_);
+  for (int i : fwd) f += PointCost(cams_, frames_[t], m * points_[i], cap_px_);
   f /= std::max<size_t>(fwd.size(), 1);
-  f += o_.color_weight * ColorScore(t, g, fwd);
-  f += o_.csp_weight * CspScore(g, csp);
+  f += options_.color_weight * ColorScore(t, g, fwd);
+  f += options_.csp_weight * CspScore(g, csp);
   std::vector<std::vector<int>> match;
   std::vector<std::vector<double>> dist;
   MatchPixels(un, ProjectMoving(t, g, cover), &match, &dist);
   double rv = 0;
   int n = 0;
   for (const auto& dk : dist) {
-    for (double d : dk) rv += std::min(d, static_cast<double>(cap_)), ++n;
+    for (double d : dk) rv += std::min(d, static_cast<double>(cap_px_)), ++n;
   }
-  return n > 0 ? f + o_.reverse_weight * rv / n : f;
+  return n > 0 ? f + options_.reverse_weight * rv / n : f;
 }
 
 // Pixel terms of frame t at the motion g: each unexplained pixel with the moving point projecting
@@ -712,15 +697,15 @@ void Estimator::AddPixelTerms(int t, const Rigid3d& g, const Pixels& un, const s
   int n = 0;
   for (const auto& mk : match) n += static_cast<int>(mk.size());
   if (n == 0) return;
-  const double w = o_.reverse_weight * std::sqrt(static_cast<double>(forward) / n);
+  const double w = options_.reverse_weight * std::sqrt(static_cast<double>(forward) / n);
   for (size_t k = 0; k < un.size(); ++k) {
     for (size_t j = 0; j < un[k].size(); ++j) {
       if (match[k][j] < 0) continue;
       Term term;
       term.kind = kPixel;
       term.cam = &cams_[k];
-      term.post = base_[t];
-      term.y = y_[cover[match[k][j]]];
+      term.post = base_motion_[t];
+      term.y = points_[cover[match[k][j]]];
       term.u = un[k][j];
       term.weight = w;
       add(&term);
@@ -732,8 +717,8 @@ void Estimator::AddPixelTerms(int t, const Rigid3d& g, const Pixels& un, const s
 // refined in Ceres (silhouettes forward, unexplained silhouette pixels backward), the best kept.
 Rigid3d Estimator::AlignMoving(int t, const std::vector<Rigid3d>& candidates, const Rigid3d& previous, bool slides, bool twists) const {
   const std::vector<int> mov = FitPoints();
-  const std::vector<int> fwd = Spread(mov, o_.moving_points);
-  const std::vector<int> fwd_small = Spread(mov, std::max(50, o_.moving_points / 3));
+  const std::vector<int> fwd = Spread(mov, options_.moving_points);
+  const std::vector<int> fwd_small = Spread(mov, std::max(50, options_.moving_points / 3));
   const Pixels un = Unexplained(t, 60);
   Pixels un_small(un.size());
   for (size_t k = 0; k < un.size(); ++k) {
@@ -746,12 +731,12 @@ Rigid3d Estimator::AlignMoving(int t, const std::vector<Rigid3d>& candidates, co
   // Silhouettes of a limb tie between a swing and the same swing with a twist about the limb's
   // axis; exercises move smoothly, so among equals the motion nearest the previous frame's wins.
   auto smooth = [&](const Rigid3d& g) {
-    return o_.smooth_px_per_deg * RotationToAngleAxis(g.rotation * previous.rotation.transpose()).norm() * 180.0 / M_PI;
+    return options_.smooth_px_per_deg * RotationToAngleAxis(g.rotation * previous.rotation.transpose()).norm() * 180.0 / M_PI;
   };
   std::vector<double> score(candidates.size());
   ParallelFor(
       static_cast<int>(candidates.size()),
-      [&](int c) { score[c] = ScoreMoving(t, candidates[c], fwd_small, un_small, fwd_small, csp_small) + smooth(candidates[c]); }, o_.threads);
+      [&](int c) { score[c] = ScoreMoving(t, candidates[c], fwd_small, un_small, fwd_small, csp_small) + smooth(candidates[c]); }, options_.threads);
   std::vector<int> order = AllIndices(candidates.size());
   std::sort(order.begin(), order.end(), [&](int a, int b) { return score[a] < score[b]; });
   const int refine = std::min<int>(2, order.size());
@@ -760,12 +745,12 @@ Rigid3d Estimator::AlignMoving(int t, const std::vector<Rigid3d>& candidates, co
   auto refine_one = [&](Rigid3d g) {
     for (int round = 0; round < 2; ++round) {
       double w[3], tt[3];
-      ToParams(g, c0_, w, tt);
+      MotionAboutParams(g, turn_centre_, w, tt);
       ceres::Problem problem;
       auto add = [&](Term* base, ceres::LossFunction* loss) {
         auto* term = new FreeTerm;
         static_cast<Term&>(*term) = *base;
-        term->c0 = c0_;
+        term->c0 = turn_centre_;
         problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FreeTerm, 3, 3, 3>(term), loss, w, tt);
       };
       for (int i : fwd) {
@@ -773,8 +758,8 @@ Rigid3d Estimator::AlignMoving(int t, const std::vector<Rigid3d>& candidates, co
           Term term;
           term.cam = &cams_[k];
           term.dt = f.interp[k].get();
-          term.post = base_[t];
-          term.y = y_[i];
+          term.post = base_motion_[t];
+          term.y = points_[i];
           add(&term, new ceres::CauchyLoss(2.0));
         }
       }
@@ -782,8 +767,8 @@ Rigid3d Estimator::AlignMoving(int t, const std::vector<Rigid3d>& candidates, co
       AddColorTerms(t, g, fwd, static_cast<int>(fwd.size() * cams_.size()), [&](Term* term) { add(term, new ceres::CauchyLoss(1.0)); });
       AddCspTerms(g, csp, static_cast<int>(fwd.size() * cams_.size()), [&](Term* term) { add(term, new ceres::CauchyLoss(1.0)); });
       ceres::Solver::Summary s;
-      ceres::Solve(Solver(o_.solver_iterations), &problem, &s);
-      g = RotationAbout(Vec3(w[0], w[1], w[2]), c0_, Vec3(tt[0], tt[1], tt[2]));
+      ceres::Solve(Solver(options_.solver_iterations), &problem, &s);
+      g = MotionAbout(Vec3(w[0], w[1], w[2]), turn_centre_, Vec3(tt[0], tt[1], tt[2]));
     }
     return g;
   };
@@ -795,7 +780,7 @@ Rigid3d Estimator::AlignMoving(int t, const std::vector<Rigid3d>& candidates, co
         refined[s] = refine_one(candidates[order[s]]);
         final_score[s] = ScoreMoving(t, refined[s], fwd, un, fwd, csp) + smooth(refined[s]);
       },
-      o_.threads);
+      options_.threads);
   int best = 0;
   for (int s = 1; s < refine; ++s) {
     if (final_score[s] < final_score[best]) best = s;
@@ -806,7 +791,7 @@ Rigid3d Estimator::AlignMoving(int t, const std::vector<Rigid3d>& candidates, co
   // The limb's axis: the long axis of its points through their mean.
   const Vec3 bone = LongAxisOf(mov);
   Vec3 mean = Vec3::Zero();
-  for (int i : mov) mean += y_[i];
+  for (int i : mov) mean += points_[i];
   mean /= std::max<size_t>(mov.size(), 1);
   for (int pass = 0; pass < (slides || twists ? 2 : 0); ++pass) {
     std::vector<Rigid3d> var;
@@ -814,11 +799,11 @@ Rigid3d Estimator::AlignMoving(int t, const std::vector<Rigid3d>& candidates, co
       for (double d : {-0.04, -0.03, -0.02, -0.01, 0.01, 0.02, 0.03, 0.04}) var.push_back(refined[best] * Rigid3d(Eigen::Matrix3d::Identity(), d * bone));
     }
     if (twists) {
-      for (double a : {-30.0, -20.0, -10.0, -5.0, 5.0, 10.0, 20.0, 30.0}) var.push_back(refined[best] * RotationAbout(bone * a * M_PI / 180, mean));
+      for (double a : {-30.0, -20.0, -10.0, -5.0, 5.0, 10.0, 20.0, 30.0}) var.push_back(refined[best] * MotionAbout(bone * a * M_PI / 180, mean));
     }
     std::vector<double> vs(var.size());
     ParallelFor(
-        static_cast<int>(var.size()), [&](int v) { vs[v] = ScoreMoving(t, var[v], fwd, un, fwd, csp) + smooth(var[v]); }, o_.threads);
+        static_cast<int>(var.size()), [&](int v) { vs[v] = ScoreMoving(t, var[v], fwd, un, fwd, csp) + smooth(var[v]); }, options_.threads);
     const int vb = static_cast<int>(std::min_element(vs.begin(), vs.end()) - vs.begin());
     // Taken only when clearly better (1 %): where the score is flat, noise must not move the limb.
     const double bar = 0.99 * final_score[best];
@@ -838,41 +823,41 @@ void Estimator::SolveCentre() {
   Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
   Vec3 Atb = Vec3::Zero();
   int rows = 0;
-  for (size_t t = 1; t < rel_.size(); ++t) {
-    const Eigen::Matrix3d A = Eigen::Matrix3d::Identity() - rel_[t].rotation;
+  for (size_t t = 1; t < relative_.size(); ++t) {
+    const Eigen::Matrix3d A = Eigen::Matrix3d::Identity() - relative_[t].rotation;
     AtA += A.transpose() * A;
-    Atb += A.transpose() * rel_[t].translation;
+    Atb += A.transpose() * relative_[t].translation;
     rows += 3;
   }
   double sigma = 0.002;  // residual scale, re-estimated below
-  const double sp2 = o_.prior_sigma_m * o_.prior_sigma_m;
+  const double sp2 = options_.prior_sigma_m * options_.prior_sigma_m;
   Vec3 c = prior_;
   for (int it = 0; it < 3; ++it) {
     const double lambda = sigma * sigma / sp2;
     const Eigen::Matrix3d N = AtA + lambda * Eigen::Matrix3d::Identity();
     c = N.ldlt().solve(Atb + lambda * prior_);
     double ss = 0;
-    for (size_t t = 1; t < rel_.size(); ++t) {
-      ss += ((Eigen::Matrix3d::Identity() - rel_[t].rotation) * c - rel_[t].translation).squaredNorm();
+    for (size_t t = 1; t < relative_.size(); ++t) {
+      ss += ((Eigen::Matrix3d::Identity() - relative_[t].rotation) * c - relative_[t].translation).squaredNorm();
     }
     // Not below a quarter of a pixel: a part's motion is not known better than that at the joint.
-    sigma = std::max(0.25 * px_m_, std::sqrt(ss / std::max(1, rows - 3)));
+    sigma = std::max(0.25 * metres_per_px_, std::sqrt(ss / std::max(1, rows - 3)));
     cov_ = sigma * sigma * N.inverse();
   }
-  floor_cov_ = std::pow(0.25 * px_m_, 2) * (AtA + std::pow(0.25 * px_m_ / o_.prior_sigma_m, 2) * Eigen::Matrix3d::Identity()).inverse();
+  floor_cov_ = std::pow(0.25 * metres_per_px_, 2) * (AtA + std::pow(0.25 * metres_per_px_ / options_.prior_sigma_m, 2) * Eigen::Matrix3d::Identity()).inverse();
   centre_ = c;
   if (hinge_) {
     // The axis: the dominant direction of the frames' rotation vectors, signed so the exercise is
     // positive (flexion).
     Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
-    for (size_t t = 1; t < rel_.size(); ++t) {
-      const Vec3 w = RotationToAngleAxis(rel_[t].rotation);
+    for (size_t t = 1; t < relative_.size(); ++t) {
+      const Vec3 w = RotationToAngleAxis(relative_[t].rotation);
       S += w * w.transpose();
     }
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(S);
     Vec3 a = es.eigenvectors().col(2);
     double sum = 0;
-    for (size_t t = 1; t < rel_.size(); ++t) sum += RotationToAngleAxis(rel_[t].rotation).dot(a);
+    for (size_t t = 1; t < relative_.size(); ++t) sum += RotationToAngleAxis(relative_[t].rotation).dot(a);
     axis_ = sum < 0 ? Vec3(-a) : a;
   }
 }
@@ -883,7 +868,7 @@ void Estimator::SolveCentre() {
 void Estimator::Bundle() {
   const int F = static_cast<int>(frames_.size());
   const std::vector<int> mov = FitPoints();
-  const std::vector<int> fwd = Spread(mov, o_.moving_points);
+  const std::vector<int> fwd = Spread(mov, options_.moving_points);
   double c[3] = {centre_.x(), centre_.y(), centre_.z()};
   // The hinge axis in the plane normal to the part's long axis.
   const Vec3 bone = LongAxisOf(mov);
@@ -895,7 +880,7 @@ void Estimator::Bundle() {
   std::vector<std::array<double, 3>> w(F);
   std::vector<double> theta(F, 0.0);
   for (int t = 0; t < F; ++t) {
-    const Vec3 v = RotationToAngleAxis(rel_[t].rotation);
+    const Vec3 v = RotationToAngleAxis(relative_[t].rotation);
     w[t] = {v.x(), v.y(), v.z()};
     theta[t] = v.dot(axis_);
   }
@@ -919,24 +904,24 @@ void Estimator::Bundle() {
         Term term;
         term.cam = &cams_[k];
         term.dt = frames_[t].interp[k].get();
-        term.post = base_[t];
-        term.y = y_[i];
+        term.post = base_motion_[t];
+        term.y = points_[i];
         add(&term, t, new ceres::CauchyLoss(2.0));
       }
     }
     const Pixels un = Unexplained(t, 40);
-    AddPixelTerms(t, rel_[t], un, fwd, static_cast<int>(fwd.size() * cams_.size()), [&](Term* term) { add(term, t, new ceres::HuberLoss(3.0)); });
-    AddColorTerms(t, rel_[t], fwd, static_cast<int>(fwd.size() * cams_.size()), [&](Term* term) { add(term, t, new ceres::CauchyLoss(1.0)); });
-    AddCspTerms(rel_[t], UnexplainedCsps(t, 300), static_cast<int>(fwd.size() * cams_.size()),
+    AddPixelTerms(t, relative_[t], un, fwd, static_cast<int>(fwd.size() * cams_.size()), [&](Term* term) { add(term, t, new ceres::HuberLoss(3.0)); });
+    AddColorTerms(t, relative_[t], fwd, static_cast<int>(fwd.size() * cams_.size()), [&](Term* term) { add(term, t, new ceres::CauchyLoss(1.0)); });
+    AddCspTerms(relative_[t], UnexplainedCsps(t, 300), static_cast<int>(fwd.size() * cams_.size()),
                 [&](Term* term) { add(term, t, new ceres::CauchyLoss(1.0)); });
   }
-  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CentrePrior, 3, 3>(new CentrePrior{prior_, 1.0 / o_.prior_sigma_m}), nullptr, c);
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CentrePrior, 3, 3>(new CentrePrior{prior_, 1.0 / options_.prior_sigma_m}), nullptr, c);
   // A centre the motions do not pin down (ill-conditioned) stays where the least squares with its
   // prior put it; the bundle then only refines the motions.
-  if (ConditioningStdMm() > o_.ill_conditioned_mm) problem.SetParameterBlockConstant(c);
-  ceres::Solver::Options so = Solver(o_.solver_iterations);
+  if (ConditioningStdMm() > options_.ill_conditioned_mm) problem.SetParameterBlockConstant(c);
+  ceres::Solver::Options so = Solver(options_.solver_iterations);
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  so.num_threads = ThreadCount(o_.threads);
+  so.num_threads = ThreadCount(options_.threads);
   ceres::Solver::Summary s;
   ceres::Solve(so, &problem, &s);
 
@@ -949,22 +934,22 @@ void Estimator::Bundle() {
       axis_ = -axis_;
       for (double& th : theta) th = -th;
     }
-    for (int t = 0; t < F; ++t) rel_[t] = RotationAbout(axis_ * theta[t], centre_);
+    for (int t = 0; t < F; ++t) relative_[t] = MotionAbout(axis_ * theta[t], centre_);
   } else {
-    for (int t = 0; t < F; ++t) rel_[t] = RotationAbout(Vec3(w[t][0], w[t][1], w[t][2]), centre_);
+    for (int t = 0; t < F; ++t) relative_[t] = MotionAbout(Vec3(w[t][0], w[t][1], w[t][2]), centre_);
   }
-  rel_[0] = Rigid3d::Identity();
+  relative_[0] = Rigid3d::Identity();
 }
 
 // The moving points the part's motion is fitted to: those away from the joint, where the skin
 // moves rigidly with the part (near it, skin and muscle blend the motions of both sides).
 std::vector<int> Estimator::FitPoints() const {
   std::vector<int> mov, far;
-  const double r2 = o_.joint_exclusion_m * o_.joint_exclusion_m;
-  for (size_t i = 0; i < y_.size(); ++i) {
+  const double r2 = options_.joint_exclusion_m * options_.joint_exclusion_m;
+  for (size_t i = 0; i < points_.size(); ++i) {
     if (!moving_[i]) continue;
     mov.push_back(static_cast<int>(i));
-    if ((y_[i] - centre_).squaredNorm() > r2) far.push_back(static_cast<int>(i));
+    if ((points_[i] - centre_).squaredNorm() > r2) far.push_back(static_cast<int>(i));
   }
   return far.size() >= std::max<size_t>(50, mov.size() / 4) ? far : mov;
 }
@@ -986,10 +971,10 @@ double Estimator::StdMm(const Eigen::Matrix3d& cov) const {
 // The long axis of points (exercise coordinates), pointing away from the joint centre.
 Vec3 Estimator::LongAxisOf(const std::vector<int>& pts) const {
   Vec3 mean = Vec3::Zero();
-  for (int i : pts) mean += y_[i];
+  for (int i : pts) mean += points_[i];
   mean /= std::max<size_t>(pts.size(), 1);
   Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (int i : pts) C += (y_[i] - mean) * (y_[i] - mean).transpose();
+  for (int i : pts) C += (points_[i] - mean) * (points_[i] - mean).transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
   Vec3 a = es.eigenvectors().col(2);
   return a.dot(mean - centre_) < 0 ? Vec3(-a) : a;
@@ -1004,9 +989,9 @@ void Estimator::CentreOnAxis() {
   Vec3 bone = LongAxisOf(FitPoints());
   bone = (bone - bone.dot(axis_) * axis_).normalized();
   double plus = -1e9, minus = 1e9;
-  for (size_t i = 0; i < y_.size(); ++i) {
+  for (size_t i = 0; i < points_.size(); ++i) {
     if (!moving_[i]) continue;
-    const Vec3 d = y_[i] - centre_;
+    const Vec3 d = points_[i] - centre_;
     const double s = d.dot(axis_);
     if (std::abs(s) > reach || std::abs(d.dot(bone)) > slab) continue;
     plus = std::max(plus, s);
@@ -1018,7 +1003,7 @@ void Estimator::CentreOnAxis() {
 // Evidence per point: its silhouette cost when it stays with the rest minus when it moves with
 // the part, summed over frames; labels where it is clear, spread over the graph elsewhere.
 int Estimator::Segment() {
-  const int N = static_cast<int>(y_.size());
+  const int N = static_cast<int>(points_.size());
   const int F = static_cast<int>(frames_.size());
   evidence_.assign(N, 0.0f);
   ParallelFor(
@@ -1026,17 +1011,17 @@ int Estimator::Segment() {
       [&](int i) {
         double s = 0;
         for (int t = 1; t < F; ++t) {
-          s += PointCost(cams_, frames_[t], base_[t] * y_[i], cap_) - PointCost(cams_, frames_[t], base_[t] * (rel_[t] * y_[i]), cap_);
+          s += PointCost(cams_, frames_[t], base_motion_[t] * points_[i], cap_px_) - PointCost(cams_, frames_[t], base_motion_[t] * (relative_[t] * points_[i]), cap_px_);
         }
         evidence_[i] = static_cast<float>(s);
       },
-      o_.threads);
+      options_.threads);
   // Clear labels; of each, only its largest connected piece seeds the rest (a point near a hinge's
   // axis line does not move, so noise there must not start a second part).
   std::vector<int> label(N, -1);
   for (int i = 0; i < N; ++i) {
-    if (evidence_[i] > o_.segment_px) label[i] = 1;
-    else if (evidence_[i] < -o_.segment_px) label[i] = 0;
+    if (evidence_[i] > options_.segment_px) label[i] = 1;
+    else if (evidence_[i] < -options_.segment_px) label[i] = 0;
   }
   for (int value : {1}) {
     std::vector<uint8_t> in(N, 0);
@@ -1063,14 +1048,14 @@ int Estimator::Segment() {
   // Near the joint the motion shows little (skin there blends both sides' motions): points without
   // clear evidence go by the side of the joint's plane, normal to the part's long axis, they lie on.
   const Vec3 bone = LongAxisOf(FitPoints());
-  const double r2 = o_.joint_plane_radius_m * o_.joint_plane_radius_m;
+  const double r2 = options_.joint_plane_radius_m * options_.joint_plane_radius_m;
   // A limb at the trunk, as a capsule from the joint: the radius its points keep from its axis.
   double limb_radius = -1;
-  if (!hinge_ && o_.limb_capsule) {
+  if (!hinge_ && options_.limb_capsule) {
     std::vector<double> rad;
     for (int i = 0; i < N; ++i) {
       if (!moving_[i]) continue;
-      const Vec3 d = y_[i] - centre_;
+      const Vec3 d = points_[i] - centre_;
       const double s = d.dot(bone);
       if (s > 0.04 && s < 0.20) rad.push_back((d - s * bone).norm());
     }
@@ -1080,16 +1065,16 @@ int Estimator::Segment() {
     }
   }
   for (int i = 0; i < N; ++i) {
-    const Vec3 d = y_[i] - centre_;
+    const Vec3 d = points_[i] - centre_;
     if (d.squaredNorm() > r2) continue;
     const double s = d.dot(bone);
-    const bool clear = std::abs(evidence_[i]) > o_.segment_px;
+    const bool clear = std::abs(evidence_[i]) > options_.segment_px;
     // Across a hinge, in a thin ring about the joint, the plane decides even against the evidence:
     // the skin there folds and stretches (the back of a bent knee), and the two limbs meet in
     // that plane. Not at the trunk, whose surface, not a plane, bounds the limb.
-    const bool ring = hinge_ && std::abs(s) <= o_.joint_ring_m;
+    const bool ring = hinge_ && std::abs(s) <= options_.joint_ring_m;
     if (limb_radius > 0) {
-      if (!clear) label[i] = ((s < 0 ? d : Vec3(d - s * bone)).norm() <= o_.capsule_margin * limb_radius) ? 1 : 0;
+      if (!clear) label[i] = ((s < 0 ? d : Vec3(d - s * bone)).norm() <= options_.capsule_margin * limb_radius) ? 1 : 0;
     } else if (!clear || ring) {
       label[i] = s > 0 ? 1 : 0;
     }
@@ -1104,11 +1089,11 @@ int Estimator::Segment() {
 }
 
 void Estimator::InitialSegmentation() {
-  const int N = static_cast<int>(y_.size());
+  const int N = static_cast<int>(points_.size());
   const int F = static_cast<int>(frames_.size());
-  const std::vector<int> sub = Spread(AllIndices(N), o_.base_points);
-  base_.assign(F, Rigid3d::Identity());
-  ParallelFor(F - 1, [&](int t) { base_[t + 1] = AlignBase(t + 1, Rigid3d::Identity(), sub); }, o_.threads);
+  const std::vector<int> sub = Spread(AllIndices(N), options_.base_points);
+  base_motion_.assign(F, Rigid3d::Identity());
+  ParallelFor(F - 1, [&](int t) { base_motion_[t + 1] = AlignBase(t + 1, Rigid3d::Identity(), sub); }, options_.threads);
   // Points the rest's motion leaves outside the silhouettes.
   moving_.assign(N, 0);
   ParallelFor(
@@ -1116,13 +1101,13 @@ void Estimator::InitialSegmentation() {
       [&](int i) {
         double sum = 0, mx = 0;
         for (int t = 1; t < F; ++t) {
-          const double e = PointCost(cams_, frames_[t], base_[t] * y_[i], cap_);
+          const double e = PointCost(cams_, frames_[t], base_motion_[t] * points_[i], cap_px_);
           sum += e;
           mx = std::max(mx, e);
         }
-        moving_[i] = mx > 1.5 && sum > 2.0 * o_.segment_px;
+        moving_[i] = mx > 1.5 && sum > 2.0 * options_.segment_px;
       },
-      o_.threads);
+      options_.threads);
   std::vector<uint8_t> keep = moving_;
   KeepLargestComponents(graph_, &keep);
   moving_ = keep;
@@ -1133,28 +1118,28 @@ void Estimator::InitialSegmentation() {
                 std::to_string(N) + " points; " + std::to_string(cams_.size()) + " cameras, " + std::to_string(frames_.size()) +
                 " frames: too few to see the limb move? the quick demo's 8 cameras and 12 frames an exercise suffice)");
   }
-  c0_ = prior_ = centre_ = ProximalEnd();
+  turn_centre_ = prior_ = centre_ = ProximalEnd();
 }
 
 // Where the moving part meets the rest: the centroid of the moving points nearest to the rest
 // (the nearest 5 %). The joint's prior: it holds even where the surface graph does not join them.
 Vec3 Estimator::ProximalEnd() const {
   std::vector<int> base_idx, mov;
-  for (size_t i = 0; i < y_.size(); ++i) (moving_[i] ? mov : base_idx).push_back(static_cast<int>(i));
+  for (size_t i = 0; i < points_.size(); ++i) (moving_[i] ? mov : base_idx).push_back(static_cast<int>(i));
   Vec3 c = Vec3::Zero();
   if (mov.empty()) return c;
   if (base_idx.empty()) {
-    for (int i : mov) c += y_[i];
+    for (int i : mov) c += points_[i];
     return c / mov.size();
   }
-  const align::NearestIndex index(ToFloat(y_, base_idx));
+  const align::NearestIndex index(ToFloat(points_, base_idx));
   std::vector<int> nn;
   std::vector<float> d2;
-  index.Nearest(ToFloat(y_, mov), &nn, &d2);
+  index.Nearest(ToFloat(points_, mov), &nn, &d2);
   std::vector<int> order = AllIndices(mov.size());
   const size_t k = std::min(mov.size(), std::max<size_t>(10, mov.size() / 20));
   std::partial_sort(order.begin(), order.begin() + k, order.end(), [&](int a, int b) { return d2[a] < d2[b]; });
-  for (size_t j = 0; j < k; ++j) c += y_[mov[order[j]]];
+  for (size_t j = 0; j < k; ++j) c += points_[mov[order[j]]];
   return c / k;
 }
 
@@ -1165,8 +1150,8 @@ ExerciseResult Estimator::Run(const std::vector<capture::FrameImages>& images, c
   if (model_.points.size() < 100 || model_.normals.size() != model_.points.size()) {
     throw Error("exercise: the model surface needs at least 100 points with normals (has " + std::to_string(model_.points.size()) + ")");
   }
-  r_.hinge = hinge_;
-  r_.frames = F;
+  result_.hinge = hinge_;
+  result_.frames = F;
   Observe(images, volume);
   {
     Vec3 ch = Vec3::Zero();
@@ -1174,101 +1159,100 @@ ExerciseResult Estimator::Run(const std::vector<capture::FrameImages>& images, c
     if (!frames_[0].hull.empty()) ch /= frames_[0].hull.size();
     double s = 0;
     for (const auto& c : cams_) s += (c.CenterInWorld() - ch).norm() / c.fx;
-    px_m_ = s / cams_.size();
+    metres_per_px_ = s / cams_.size();
   }
-  r_.timings_ms.emplace_back("observe", t.ElapsedMs());
+  result_.timings_ms.emplace_back("observe", t.ElapsedMs());
   t.Reset();
   index_all_ = std::make_unique<align::NearestIndex>(model_.points);
   const Rigid3d P = Place();
-  r_.exercise_from_model = P;
-  y_.resize(model_.points.size());
-  n_.resize(model_.points.size());
-  for (size_t i = 0; i < y_.size(); ++i) {
-    y_[i] = P * model_.points[i].cast<double>();
-    n_[i] = P.rotation * model_.normals[i].cast<double>();
+  result_.exercise_from_model = P;
+  points_.resize(model_.points.size());
+  normals_.resize(model_.points.size());
+  for (size_t i = 0; i < points_.size(); ++i) {
+    points_[i] = P * model_.points[i].cast<double>();
+    normals_[i] = P.rotation * model_.normals[i].cast<double>();
   }
   graph_ = NeighbourGraph(model_.points, 1.9 * model_.voxel);
-  r_.timings_ms.emplace_back("place", t.ElapsedMs());
+  result_.timings_ms.emplace_back("place", t.ElapsedMs());
   t.Reset();
   InitialSegmentation();
-  rel_.assign(F, Rigid3d::Identity());
+  relative_.assign(F, Rigid3d::Identity());
   const std::vector<Vec3> axes = SphereDirections(40);
   double ms_align = 0, ms_joint = 0, ms_segment = 0;
-  for (int round = 0; round < std::max(1, o_.alternations); ++round) {
+  for (int round = 0; round < std::max(1, options_.alternations); ++round) {
     t.Reset();
     std::vector<int> base_idx;
-    for (size_t i = 0; i < y_.size(); ++i) {
+    for (size_t i = 0; i < points_.size(); ++i) {
       if (!moving_[i]) base_idx.push_back(static_cast<int>(i));
     }
-    const std::vector<int> sub = Spread(base_idx, o_.base_points);
-    const std::vector<Rigid3d> base_prev = base_;
-    ParallelFor(F - 1, [&](int k) { base_[k + 1] = AlignBase(k + 1, base_prev[k + 1], sub); }, o_.threads);
+    const std::vector<int> sub = Spread(base_idx, options_.base_points);
+    const std::vector<Rigid3d> base_prev = base_motion_;
+    ParallelFor(F - 1, [&](int k) { base_motion_[k + 1] = AlignBase(k + 1, base_prev[k + 1], sub); }, options_.threads);
     IndexParts();
-    const std::vector<Rigid3d> prev = rel_;
+    const std::vector<Rigid3d> prev = relative_;
     for (int f = 1; f < F; ++f) {
       // The first round searches; later ones refine the last round's motion under the new labels.
       std::vector<Rigid3d> cand;
       if (round > 0) {
         cand = {prev[f]};
       } else {
-        cand = {Rigid3d::Identity(), rel_[f - 1]};
-        if (f >= 2) cand.push_back(rel_[f - 1] * rel_[f - 2].Inverse() * rel_[f - 1]);
+        cand = {Rigid3d::Identity(), relative_[f - 1]};
+        if (f >= 2) cand.push_back(relative_[f - 1] * relative_[f - 2].Inverse() * relative_[f - 1]);
         // Exercises move smoothly: the search spans up to search_deg about the last frame's motion.
         for (const Vec3& ax : axes) {
-          for (double deg = 10; deg <= o_.search_deg + 1e-9; deg += 10) cand.push_back(RotationAbout(ax * deg * M_PI / 180, centre_) * rel_[f - 1]);
+          for (double deg = 10; deg <= options_.search_deg + 1e-9; deg += 10) cand.push_back(MotionAbout(ax * deg * M_PI / 180, centre_) * relative_[f - 1]);
         }
       }
       // Slides of the limb from the start, twists once the segmentation has had a round (the axis of
       // a part segmented in part is not the limb's).
-      rel_[f] = AlignMoving(f, cand, rel_[f - 1], o_.limb_moves, o_.limb_moves && round > 0);
+      relative_[f] = AlignMoving(f, cand, relative_[f - 1], options_.limb_moves, options_.limb_moves && round > 0);
     }
     ms_align += t.ElapsedMs();
-    free_rel_ = rel_;
     t.Reset();
     SolveCentre();
     Bundle();
     if (hinge_) CentreOnAxis();
-    c0_ = centre_;
+    turn_centre_ = centre_;
     ms_joint += t.ElapsedMs();
     t.Reset();
     const int changes = Segment();
     prior_ = ProximalEnd();
     ms_segment += t.ElapsedMs();
-    r_.label_changes.push_back(changes);
-    r_.alternations = round + 1;
-    if (changes <= o_.stable_fraction * y_.size()) break;
+    result_.label_changes.push_back(changes);
+    result_.alternations = round + 1;
+    if (changes <= options_.stable_fraction * points_.size()) break;
   }
-  r_.timings_ms.emplace_back("align", ms_align);
-  r_.timings_ms.emplace_back("joint", ms_joint);
-  r_.timings_ms.emplace_back("segment", ms_segment);
+  result_.timings_ms.emplace_back("align", ms_align);
+  result_.timings_ms.emplace_back("joint", ms_joint);
+  result_.timings_ms.emplace_back("segment", ms_segment);
 
   // Back to the model frame.
   const Rigid3d inv = P.Inverse();
-  r_.centre = inv * centre_;
-  r_.centre_cov = inv.rotation * cov_ * inv.rotation.transpose();
-  r_.centre_std_mm = CentreStdMm();
-  r_.ill_conditioned = r_.centre_std_mm > o_.ill_conditioned_mm;
-  r_.axis = inv.rotation * axis_;
-  r_.base_motions = base_;
-  r_.moving_motions.resize(F);
-  r_.angle_deg.resize(F);
+  result_.centre = inv * centre_;
+  result_.centre_cov = inv.rotation * cov_ * inv.rotation.transpose();
+  result_.centre_std_mm = CentreStdMm();
+  result_.ill_conditioned = result_.centre_std_mm > options_.ill_conditioned_mm;
+  result_.axis = inv.rotation * axis_;
+  result_.base_motions = base_motion_;
+  result_.moving_motions.resize(F);
+  result_.angle_deg.resize(F);
   double spread = 0;
   for (int f = 0; f < F; ++f) {
-    r_.moving_motions[f] = base_[f] * rel_[f];
-    const Vec3 w = RotationToAngleAxis(rel_[f].rotation);
-    r_.angle_deg[f] = (hinge_ ? w.dot(axis_) : w.norm()) * 180.0 / M_PI;
+    result_.moving_motions[f] = base_motion_[f] * relative_[f];
+    const Vec3 w = RotationToAngleAxis(relative_[f].rotation);
+    result_.angle_deg[f] = (hinge_ ? w.dot(axis_) : w.norm()) * 180.0 / M_PI;
     if (hinge_ && w.norm() > 1e-3) spread += std::pow(std::acos(std::clamp(std::abs(w.normalized().dot(axis_)), 0.0, 1.0)), 2);
   }
-  r_.axis_spread_deg = hinge_ ? std::sqrt(spread / std::max(1, F - 1)) * 180.0 / M_PI : 0.0;
-  r_.moving = moving_;
-  r_.evidence = evidence_;
-  if (r_.ill_conditioned) {
-    r_.message = "joint centre uncertain: standard deviation " + std::to_string(static_cast<int>(std::lround(r_.centre_std_mm))) +
+  result_.axis_spread_deg = hinge_ ? std::sqrt(spread / std::max(1, F - 1)) * 180.0 / M_PI : 0.0;
+  result_.moving = moving_;
+  result_.evidence = evidence_;
+  if (result_.ill_conditioned) {
+    result_.message = "joint centre uncertain: standard deviation " + std::to_string(static_cast<int>(std::lround(result_.centre_std_mm))) +
                  " mm (the exercise turns the part by at most " +
-                 std::to_string(static_cast<int>(std::lround(*std::max_element(r_.angle_deg.begin(), r_.angle_deg.end())))) + " deg)";
+                 std::to_string(static_cast<int>(std::lround(*std::max_element(result_.angle_deg.begin(), result_.angle_deg.end())))) + " deg)";
   }
-  r_.ms = total.ElapsedMs();
-  return r_;
+  result_.ms = total.ElapsedMs();
+  return result_;
 }
 
 }  // namespace

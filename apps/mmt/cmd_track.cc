@@ -23,6 +23,11 @@ struct TrackArgs {
 void RunTrack(const TrackArgs& a) {
   if (a.list) {
     for (const auto& [name, description] : track::ListTrackStrategies()) std::printf("%-22s %s\n", name.c_str(), description.c_str());
+    std::printf("\nsettings each strategy fixes (overridden by the option named):\n");
+    for (const auto& t : track::ListTrackSettings()) {
+      std::printf("%-16s %-20s %-18s %s\n", t.name.c_str(), t.values.c_str(), t.option.empty() ? "(strategy only)" : ("--" + (t.option == "use_color" ? std::string("color") : t.option)).c_str(),
+                  t.description.c_str());
+    }
     return;
   }
   if (a.capture.empty() || a.sequence.empty()) throw Error("track: --capture and --sequence are required");
@@ -71,13 +76,20 @@ void AddTrackCommand(CLI::App& app) {
   c->add_option("--model", a->model, "model folder (mmt model build)");
   c->add_option("--truth", a->truth, "'model': the synthetic world's true model instead of --model")->check(CLI::IsMember({"model"}));
   c->add_option("--out", a->out, "BVH to write; <stem>.residuals.csv, <stem>.poses.csv, <stem>.json and the per-frame record <stem>.frames/ (a rerun resumes from it) beside it")->capture_default_str();
-  c->add_option("--strategy", a->options.strategy, "see --list")->capture_default_str();
+  c->add_option("--strategy", a->options.strategy, track::TrackStrategyHelp())->capture_default_str();
   c->add_option("--initial", a->initial, "first frame: 'search' (headings and strides around the hull) or 'truth' (a synthetic capture's true pose)")
       ->check(CLI::IsMember({"search", "truth"}))->capture_default_str();
-  c->add_flag("--list", a->list, "list the strategies");
-  c->add_option("--solver", a->options.solver, "override the strategy's solver: lm | ceres");
-  c->add_option("--correspondence", a->options.correspondence, "override: plane | point");
-  c->add_option("--color", a->options.use_color, "override: 0 | 1")->check(Bounded(0, 1));
+  c->add_flag("--list", a->list, "list the strategies and the settings they fix");
+  // The strategy's overridable settings, their values and lines from the registry.
+  auto setting_help = [](const std::string& name) {
+    for (const auto& t : track::ListTrackSettings())
+      if (t.name == name) return "override the strategy's " + t.name + ": " + t.values + " (" + t.description + ")";
+    return std::string("override the strategy's ") + name;
+  };
+  c->add_option("--schedule", a->options.schedule, setting_help("schedule"));
+  c->add_option("--solver", a->options.solver, setting_help("solver"));
+  c->add_option("--correspondence", a->options.correspondence, setting_help("correspondence"));
+  c->add_option("--color", a->options.use_color, setting_help("color"))->check(Bounded(0, 1));
   c->add_option("--iterations", a->options.iterations, "solver iterations per stage")->check(Bounded(1, 10000))->capture_default_str();
   c->add_option("--model-points", a->options.model_points, "model surface points used")->check(Bounded(10, 1000000))->capture_default_str();
   c->add_option("--hull-points", a->options.hull_points, "frame hull voxels used")->check(Bounded(10, 1000000))->capture_default_str();

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <set>
 
 #include "mmt/body/body_model.h"
 #include "mmt/capture/camera.h"
@@ -152,6 +153,47 @@ TEST(Track, UnknownStrategyNamesTheKnownOnes) {
     EXPECT_NE(std::string(e.what()).find("hierarchical"), std::string::npos) << e.what();
   }
   EXPECT_GE(track::ListTrackStrategies().size(), 6u);
+}
+
+// The registry: every strategy named once with a line, the help text built from it, the settings
+// each fixes listed with their values, what was asked recorded, bad overrides refused by value.
+TEST(Track, RegistryListsStrategiesAndSettingsAndRecordsWhatWasAsked) {
+  const auto strategies = track::ListTrackStrategies();
+  const std::string help = track::TrackStrategyHelp();
+  std::set<std::string> names;
+  for (const auto& [name, description] : strategies) {
+    EXPECT_TRUE(names.insert(name).second) << name << " twice";
+    EXPECT_FALSE(description.empty()) << name;
+    EXPECT_NE(help.find(name), std::string::npos) << name << " missing from the help line: " << help;
+    EXPECT_NO_THROW(track::CheckTrackStrategy(name));
+  }
+  std::set<std::string> settings;
+  for (const auto& t : track::ListTrackSettings()) {
+    settings.insert(t.name);
+    EXPECT_FALSE(t.values.empty()) << t.name;
+    EXPECT_FALSE(t.description.empty()) << t.name;
+  }
+  EXPECT_EQ(settings, (std::set<std::string>{"schedule", "polish", "limb_refine", "solver", "correspondence", "color"}));
+  track::TrackOptions o;
+  o.strategy = "all_at_once";
+  o.solver = "ceres";
+  o.use_color = 0;
+  const auto asked = track::RequestedTrackSettings(o);
+  const std::vector<std::pair<std::string, std::string>> expected = {{"strategy", "all_at_once"}, {"solver", "ceres"}, {"color", "0"}};
+  EXPECT_EQ(asked, expected);
+  o.solver = "newton";
+  track::TrackModel m;
+  m.body = body::MakeBodyModel(body::BodyDimensions{});
+  m.points = {Eigen::Vector3f::Zero()};
+  m.normals = {Eigen::Vector3f::UnitZ()};
+  m.colors = {Eigen::Vector3f::Zero()};
+  m.parts = {0};
+  try {
+    track::Tracker t(m, o);
+    FAIL() << "an unknown solver was taken";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("newton"), std::string::npos) << e.what();
+  }
 }
 
 // The first frame from no guess at all: the subject standing turned by 120 degrees; the tracker

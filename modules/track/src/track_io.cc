@@ -204,6 +204,7 @@ TrackSummary TrackSequence(const TrackModel& model, const capture::CaptureFolder
   Tracker tracker(model, o);
   TrackSummary summary;
   summary.strategy = o.strategy;
+  summary.requested = RequestedTrackSettings(o);
   summary.used = tracker.Used();
   // Frames a killed (or shorter) run of the same settings completed are read back, not fitted.
   int start = first;
@@ -290,6 +291,7 @@ void WriteTrackResult(const TrackModel& model, const TrackSummary& summary, doub
   }
   nlohmann::json j;
   j["strategy"] = summary.strategy;
+  for (const auto& [k, v] : summary.requested) j["requested"][k] = v;
   for (const auto& [k, v] : summary.used) j["config"][k] = v;
   j["model"] = model.source;
   j["frames"] = summary.frames.size();

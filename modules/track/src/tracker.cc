@@ -14,6 +14,7 @@
 #include <mutex>
 
 #include "cues_internal.h"
+#include "strategies.h"
 #include "mmt/align/nearest.h"
 #include "mmt/core/error.h"
 #include "mmt/core/parallel.h"
@@ -77,43 +78,6 @@ void PoseModel(const body::BodyModel& m, const body::Pose& q, Posed* out) {
 }
 
 
-struct Settings {
-  bool hierarchical = true;
-  bool polish = true;
-  bool limb_refine = true;
-  bool ceres = false;
-  bool plane = true;
-  bool color = true;
-};
-
-struct StrategyInfo {
-  const char* name;
-  const char* description;
-  Settings settings;
-};
-
-const std::vector<StrategyInfo>& Strategies() {
-  static const std::vector<StrategyInfo> s = {
-      {"hierarchical", "the paper's order: torso base, then each limb (shoulder/hip from the upper part, elbow/knee from the lower, "
-                       "then both together), a short polish of all 22; "
-                       "silhouette + hull point-to-plane + colour; hand-written Levenberg-Marquardt",
-       {true, true, true, false, true, true}},
-      {"hierarchical_strict", "the paper's order only: torso, then per limb the ball joint from the upper part and the hinge from the lower part", {true, false, false, false, true, true}},
-      {"all_at_once", "all 22 DOFs together from the prediction; hand-written Levenberg-Marquardt", {false, false, false, false, true, true}},
-      {"hierarchical_nocolor", "hierarchical without the colour term", {true, true, true, false, true, false}},
-      {"hierarchical_point", "hierarchical with point-to-point hull correspondences", {true, true, true, false, false, true}},
-      {"hierarchical_ceres", "hierarchical, every stage solved by Ceres (trust region with bounds)", {true, true, true, true, true, true}},
-      {"all_at_once_ceres", "all 22 DOFs together, solved by Ceres", {false, false, false, true, true, true}},
-  };
-  return s;
-}
-
-const StrategyInfo* FindStrategy(const std::string& name) {
-  for (const auto& s : Strategies())
-    if (name == s.name) return &s;
-  return nullptr;
-}
-
 // Which DOFs a stage moves and which parts' points it looks at.
 struct Stage {
   std::vector<int> dofs;
@@ -139,19 +103,6 @@ struct Evaluation {
 
 }  // namespace
 
-std::vector<std::pair<std::string, std::string>> ListTrackStrategies() {
-  std::vector<std::pair<std::string, std::string>> out;
-  for (const auto& s : Strategies()) out.emplace_back(s.name, s.description);
-  return out;
-}
-
-void CheckTrackStrategy(const std::string& name) {
-  if (FindStrategy(name)) return;
-  std::string known;
-  for (const auto& s : Strategies()) known += std::string(known.empty() ? "" : ", ") + s.name;
-  throw Error("track: unknown strategy '" + name + "' (known: " + known + ")");
-}
-
 struct Tracker::Impl {
   TrackModel model;
   TrackOptions o;
@@ -174,21 +125,7 @@ struct Tracker::Impl {
   static constexpr int kFirstFrameKeep = 4;
 
   Impl(TrackModel m, TrackOptions opt) : model(std::move(m)), o(std::move(opt)) {
-    CheckTrackStrategy(o.strategy);
-    s = FindStrategy(o.strategy)->settings;
-    if (!o.solver.empty()) {
-      if (o.solver != "lm" && o.solver != "ceres") throw Error("track: solver must be lm or ceres, not '" + o.solver + "'");
-      s.ceres = o.solver == "ceres";
-    }
-    if (!o.schedule.empty()) {
-      if (o.schedule != "hierarchical" && o.schedule != "all") throw Error("track: schedule must be hierarchical or all, not '" + o.schedule + "'");
-      s.hierarchical = o.schedule == "hierarchical";
-    }
-    if (!o.correspondence.empty()) {
-      if (o.correspondence != "plane" && o.correspondence != "point") throw Error("track: correspondence must be plane or point, not '" + o.correspondence + "'");
-      s.plane = o.correspondence == "plane";
-    }
-    if (o.use_color >= 0) s.color = o.use_color != 0;
+    s = ResolveSettings(o);
     if (model.points.empty()) throw Error("track: the model " + model.source + " has no surface points");
     model.body.Check();
     // The sample: each part its share of model_points, at least 60 (spread by stride).

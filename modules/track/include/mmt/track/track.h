@@ -118,7 +118,8 @@ struct FrameFit {
 // One summary type for every strategy.
 struct TrackSummary {
   std::string strategy;
-  std::vector<std::pair<std::string, std::string>> used;  // settings as used
+  std::vector<std::pair<std::string, std::string>> requested;  // the strategy and overrides asked for
+  std::vector<std::pair<std::string, std::string>> used;       // settings as used
   std::vector<FrameFit> frames;
   int lost_frames = 0, recovered_frames = 0;
   double ms_load = 0, ms_prepare = 0, ms_fit = 0;  // totals
@@ -155,9 +156,23 @@ TrackSummary TrackSequence(const TrackModel& model, const capture::CaptureFolder
                            const TrackOptions& options, int first = 0, int count = -1,
                            const body::Pose* initial = nullptr);
 
-// (name, description) of every strategy; CheckTrackStrategy throws mmt::Error naming the known ones.
+// The registry (src/strategies.cc): (name, one-line description) of every strategy;
+// CheckTrackStrategy throws mmt::Error naming the known ones; TrackStrategyHelp is the CLI's help
+// line for a strategy option, built from the list.
 std::vector<std::pair<std::string, std::string>> ListTrackStrategies();
 void CheckTrackStrategy(const std::string& name);
+std::string TrackStrategyHelp();
+
+// A setting every strategy fixes: its name, the values it takes, the TrackOptions field that
+// overrides it (empty: none, the strategy's alone) and a line. TrackSummary::used reports the
+// schedule (polish folded in: "hierarchical+polish"), solver, correspondence and colour.
+struct TrackSettingInfo {
+  std::string name, values, option, description;
+};
+std::vector<TrackSettingInfo> ListTrackSettings();
+
+// What was asked: the strategy and the overrides that were given.
+std::vector<std::pair<std::string, std::string>> RequestedTrackSettings(const TrackOptions& options);
 
 // Writes the motion (BVH, docs/formats.md) and beside it <stem>.residuals.csv (per frame: the
 // residuals, failed/recovered/lost, confidence per part, timings), <stem>.poses.csv (the 22 DOFs

@@ -25,7 +25,7 @@ void RunTrack(const TrackArgs& a) {
     for (const auto& [name, description] : track::ListTrackStrategies()) std::printf("%-22s %s\n", name.c_str(), description.c_str());
     std::printf("\nsettings each strategy fixes (overridden by the option named):\n");
     for (const auto& t : track::ListTrackSettings()) {
-      std::printf("%-16s %-20s %-18s %s\n", t.name.c_str(), t.values.c_str(), t.option.empty() ? "(strategy only)" : ("--" + (t.option == "use_color" ? std::string("color") : t.option)).c_str(),
+      std::printf("%-16s %-20s %-18s %s\n", t.name.c_str(), t.values.c_str(), t.option.empty() ? "(strategy only)" : t.option.c_str(),
                   t.description.c_str());
     }
     return;

@@ -55,19 +55,16 @@ std::vector<std::pair<std::string, std::string>> ListTrackStrategies() {
 
 std::vector<TrackSettingInfo> ListTrackSettings() {
   return {
-      {"schedule", "hierarchical | all", "schedule", "torso first, then each limb, or all 22 DOFs at once"},
+      {"schedule", "hierarchical | all", "--schedule", "torso first, then each limb, or all 22 DOFs at once"},
       {"polish", "0 | 1", "", "a short joint polish of all 22 DOFs after the limbs (hierarchical only; fixed by the strategy)"},
       {"limb_refine", "0 | 1", "", "each limb's two joints refined together after one by one (fixed by the strategy)"},
-      {"solver", "lm | ceres", "solver", "hand-written Levenberg-Marquardt on the normal equations, or Ceres (trust region with bounds)"},
-      {"correspondence", "plane | point", "correspondence", "hull correspondences point-to-plane or point-to-point"},
-      {"color", "0 | 1", "use_color", "the colour term (model points' colours in the cameras that see them)"},
+      {"solver", "lm | ceres", "--solver", "hand-written Levenberg-Marquardt on the normal equations, or Ceres (trust region with bounds)"},
+      {"correspondence", "plane | point", "--correspondence", "hull correspondences point-to-plane or point-to-point"},
+      {"color", "0 | 1", "--color", "the colour term (model points' colours in the cameras that see them)"},
   };
 }
 
-std::string TrackStrategyHelp() {
-  std::string help = "strategy (" + StrategyNames() + "; --list describes them)";
-  return help;
-}
+std::string TrackStrategyHelp() { return "strategy (" + StrategyNames() + "; --list describes them)"; }
 
 void CheckTrackStrategy(const std::string& name) {
   if (!FindStrategy(name)) throw Error("track: unknown strategy '" + name + "' (known: " + StrategyNames() + ")");

@@ -163,8 +163,9 @@ std::vector<std::pair<std::string, std::string>> ListTrackStrategies();
 void CheckTrackStrategy(const std::string& name);
 std::string TrackStrategyHelp();
 
-// A setting every strategy fixes: its name, the values it takes, the TrackOptions field that
-// overrides it (empty: none, the strategy's alone) and a line. TrackSummary::used reports the
+// A setting every strategy fixes: its name, the values it takes, the `mmt track` option that
+// overrides it (TrackOptions' field of the same name; `use_color` for --color; empty: none, the
+// strategy's alone) and a line. TrackSummary::used reports the
 // schedule (polish folded in: "hierarchical+polish"), solver, correspondence and colour.
 struct TrackSettingInfo {
   std::string name, values, option, description;

@@ -105,7 +105,7 @@ void StartRunFolder(Run* run) {
   cfg["reproduce"] = std::string("mmt demo --scene <this folder>/scene.yaml --out <new folder>") + (o.quick ? " --quick" : "") +
                      (o.threads ? " --threads " + std::to_string(o.threads) : "") +
                      (o.render ? "" : " --no-render");
-  for (const auto& [k, v] : rep.config) std::visit([&](const auto& x) { cfg[k] = x; }, v);
+  for (const auto& kv : rep.config) std::visit([&](const auto& x) { cfg[kv.first] = x; }, kv.second);  // clang 14 captures no structured binding
   WriteFileAtomic(o.out_dir / "config.json", cfg.dump(2) + "\n");
   WriteFileAtomic(o.out_dir / "scene.yaml", run->scene.text);
   run->files = {"config.json", "scene.yaml"};

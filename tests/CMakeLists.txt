@@ -64,7 +64,7 @@ mmt_add_test(NAME mesh
   SOURCES mesh/surface_test.cc mesh/skinning_test.cc mesh/hard_cases_test.cc
   DEPS mmt::mesh mmt::synth)
 mmt_add_test(NAME ibr
-  SOURCES ibr/render_test.cc ibr/superres_test.cc
+  SOURCES ibr/render_test.cc ibr/settings_test.cc ibr/superres_test.cc
   DEPS mmt::ibr mmt::eval)
 
 mmt_add_test(NAME pipeline

@@ -20,6 +20,7 @@
 #include "mmt/bench/track.h"
 #include "mmt/core/report.h"
 #include "mmt/core/units.h"
+#include "mmt/ibr/settings.h"
 #include "mmt/ingest/segment.h"
 
 namespace mmt::cli {
@@ -120,8 +121,8 @@ void AddBenchCommands(CLI::App& app) {
   novel->add_option("--miss-fraction", nv->options.view.miss_fraction, "a voxel may lie outside this share of the silhouettes and stay")
       ->check(Bounded(0, 0.99))
       ->capture_default_str();
-  novel->add_option("--n", nv->options.view.render.n, "source pixels averaged per target pixel")->check(Bounded(1, 256))->capture_default_str();
-  novel->add_option("--weighting", nv->weighting, "paper or ulr")->capture_default_str();
+  novel->add_option("--n", nv->options.view.render.n, ibr::RenderSettingHelp("n"))->check(Bounded(1, 256))->capture_default_str();
+  novel->add_option("--weighting", nv->weighting, ibr::WeightingHelp())->capture_default_str();
   novel->add_option("--threads", nv->options.view.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
   novel->add_option("--figure", nv->figure, "every camera's real image, render and textured baseline in one PNG");
   novel->add_option("--json", nv->json, "write {stage, scene, config, metrics, timings_ms} to this file");

@@ -8,6 +8,7 @@
 #include "mmt/capture/capture_folder.h"
 #include "mmt/core/error.h"
 #include "mmt/core/units.h"
+#include "mmt/ibr/settings.h"
 #include "mmt/pipeline/novel_view.h"
 #include "mmt/pipeline/render_job.h"
 
@@ -18,7 +19,7 @@ struct RenderArgs {
   pipeline::RenderJobOptions options;
   pipeline::NovelRenderOptions novel;
   std::string source, weighting = "paper", voxel;
-  bool no_fill = false, no_shadows = false, no_video = false, hard_silhouette = false, edge_sources = false;
+  bool no_fill = false, no_shadows = false, no_video = false, hard_silhouette = false, edge_sources = false, list = false;
 };
 
 // mmt render --capture: the shared options into the novel view's, then pipeline::RunNovelRender.
@@ -48,6 +49,18 @@ void RunNovel(RenderArgs& a, bool camera_given) {
   for (const auto& w : r.written) Wrote(w.string());
 }
 
+// mmt render --list: the registry of ibr/settings.h.
+void PrintRenderSettings() {
+  std::printf("settings (the render JSON's \"config\" keys; \"requested\" holds those away from their defaults):\n");
+  for (const ibr::RenderSettingInfo& s : ibr::ListRenderSettings()) {
+    std::printf("  %-20s %-12s %-24s %s\n", s.name.c_str(), s.values.c_str(), s.option.empty() ? "(no option)" : s.option.c_str(), s.description.c_str());
+  }
+  std::printf("\nweightings (--weighting):\n");
+  for (const ibr::WeightingInfo& w : ibr::ListWeightings()) std::printf("  %-20s %s\n", w.name.c_str(), w.description.c_str());
+  std::printf("\nmethods mmt bench render compares:\n");
+  for (const ibr::RenderMethodInfo& m : ibr::ListRenderMethods()) std::printf("  %-20s %s\n", m.name.c_str(), m.description.c_str());
+}
+
 }  // namespace
 
 void AddRenderCommand(CLI::App& app) {
@@ -63,26 +76,25 @@ void AddRenderCommand(CLI::App& app) {
   c->add_option("--source-frames", a->options.source_frames, "source frames J, spread over the sequence (0: all)")->check(Bounded(0, 100000))->capture_default_str();
   auto* motion = c->add_option("--motion", a->options.motion, "target motion (BVH or ASF/AMC, retargeted onto the model)");
   auto* camera = c->add_option("--camera", a->options.camera, "virtual camera: rig:K, orbit, or a rig YAML file (its first camera)")->capture_default_str();
-  c->add_option("--n", a->options.render.n, "source pixels averaged per target pixel")->check(Bounded(1, 256))->capture_default_str();
-  c->add_option("--weighting", a->weighting, "paper (1 / (1 - cos theta), n largest) or ulr (unstructured lumigraph)")->capture_default_str();
+  c->add_option("--n", a->options.render.n, ibr::RenderSettingHelp("n"))->check(Bounded(1, 256))->capture_default_str();
+  c->add_option("--weighting", a->weighting, ibr::WeightingHelp())->capture_default_str();
   c->add_option("--frames", a->options.max_frames, "render at most this many frames of the motion (0: all)")->check(Bounded(0, 1000000))->capture_default_str();
-  c->add_flag("--supersample", a->options.render.supersample, "four samples a pixel, averaged, each from its pixel centre's sources (about twice the frame's time)");
-  c->add_option("--psf-sigma-px", a->options.render.psf_sigma_px,
-                "the virtual camera's point spread (Gaussian sigma, pixels) its silhouette is drawn through, as the synthetic area sensor's; 0: "
-                "the pixel's box alone")
-      ->check(Bounded(0, 4))
+  c->add_flag("--supersample", a->options.render.supersample, ibr::RenderSettingHelp("supersample"));
+  c->add_option("--psf-sigma-px", a->options.render.psf_sigma_px, ibr::RenderSettingHelp("psf_sigma_px"))->check(Bounded(0, 4))->capture_default_str();
+  c->add_option("--depth-tolerance-m", a->options.render.depth_tolerance_m, ibr::RenderSettingHelp("depth_tolerance_m"))
+      ->check(Bounded(1e-6, 1))
       ->capture_default_str();
-  c->add_flag("--hard-silhouette", a->hard_silhouette, "every pixel wholly body or background (the paper's), not blended at the silhouette");
-  c->add_flag("--edge-sources", a->edge_sources,
-              "take sources that see a point at their own silhouette's edge like any other (the paper's), not after those that see it clear");
-  c->add_flag("--no-fill", a->no_fill, "leave holes unfilled");
-  c->add_flag("--no-shadows", a->no_shadows, "no planar shadow on the floor");
+  c->add_flag("--hard-silhouette", a->hard_silhouette, "turns off: " + ibr::RenderSettingHelp("antialias_edges") + " (the paper's: every pixel wholly body or background)");
+  c->add_flag("--edge-sources", a->edge_sources, "turns off: " + ibr::RenderSettingHelp("avoid_source_edges") + " (the paper's: edge sources like any other)");
+  c->add_flag("--no-fill", a->no_fill, "turns off: " + ibr::RenderSettingHelp("fill_holes"));
+  c->add_flag("--no-shadows", a->no_shadows, "turns off: " + ibr::RenderSettingHelp("shadows"));
+  c->add_flag("--list", a->list, "list the renderer's settings (name, values, option, line), the weightings and the methods mmt bench render compares");
   c->add_flag("--no-video", a->no_video, "PNG frames only");
   c->add_option("--truth-supersample", a->options.truth_supersample,
                 "synthetic captures: the true images' area sensor, sub-pixels a pixel along each axis (0: the scene's own)")
       ->check(Bounded(0, 32))
       ->capture_default_str();
-  c->add_option("--out", a->options.out, "output folder")->required();
+  auto* out = c->add_option("--out", a->options.out, "output folder");
   // A novel view of one frame of a capture (pipeline/novel_view.h).
   auto* capture = c->add_option("--capture", a->novel.capture, "novel view of one frame of this capture folder (its visual hull, meshed, rendered "
                                                                "from the cameras that see each point); with --camera FILE or --leave-out CAMERA");
@@ -108,7 +120,12 @@ void AddRenderCommand(CLI::App& app) {
       ->needs(capture)
       ->capture_default_str();
   c->add_option("--threads", a->novel.view.threads, "with --capture: worker threads (0: all)")->check(Bounded(0, 256))->needs(capture)->capture_default_str();
-  c->callback([a, capture, camera] {
+  c->callback([a, capture, camera, out] {
+    if (a->list) {
+      PrintRenderSettings();
+      return;
+    }
+    if (out->count() == 0) throw Error("render: --out DIR is needed");
     if (capture->count() > 0) {
       RunNovel(*a, camera->count() > 0);
       return;

@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "mmt/capture/capture_folder.h"
 #include "mmt/core/error.h"
+#include "mmt/ibr/settings.h"
 #include "mmt/pipeline/transfer.h"
 
 namespace mmt::cli {
@@ -30,8 +31,8 @@ void AddTransferCommand(CLI::App& app) {
   c->add_option("--performance-camera", a->options.performance_camera, "which of its cameras")->capture_default_str();
   c->add_option("--camera", a->cameras, "virtual cameras (rig:K, orbit, a rig YAML), repeatable (default: rig:0 and orbit)");
   c->add_flag("--direct", a->direct, "render the motion as captured (feet sliding) instead of the retargeted one");
-  c->add_option("--n", a->options.render.n, "source pixels averaged per target pixel")->check(Bounded(1, 256))->capture_default_str();
-  c->add_option("--weighting", a->weighting, "paper or ulr")->capture_default_str();
+  c->add_option("--n", a->options.render.n, ibr::RenderSettingHelp("n"))->check(Bounded(1, 256))->capture_default_str();
+  c->add_option("--weighting", a->weighting, ibr::WeightingHelp())->capture_default_str();
   c->add_option("--source-frames", a->options.source_frames, "source frames J, spread over the sequence")->check(Bounded(0, 100000))->capture_default_str();
   c->add_option("--frames", a->options.max_frames, "at most this many frames of the motion (0: all)")->check(Bounded(0, 1000000))->capture_default_str();
   c->add_flag("--no-charts", a->no_charts, "skip skate.png (no X display needed)");

@@ -321,7 +321,7 @@ TEST(Cli, RenderAndBenchRender) {
   const auto cap = dir / "cache" / "quick" / "subject1";
   const std::string bvh = (cap / "truth" / "turntable" / "motion.bvh").string();
   const auto out = dir / "render";
-  const CommandResult r = Mmt("render --truth --source " + (cap / "turntable").string() + " --motion " + bvh + " --camera orbit --frames 3 --out " +
+  const CommandResult r = Mmt("render --truth --source " + (cap / "turntable").string() + " --motion " + bvh + " --camera orbit --frames 3 --n 4 --out " +
                               out.string());
   ASSERT_EQ(r.code, 0) << r.out;
   for (const char* sub : {"frames", "provenance", "holes"})
@@ -334,6 +334,19 @@ TEST(Cli, RenderAndBenchRender) {
   const auto rj = nlohmann::json::parse(ReadTextFile(out / "render.json"));
   EXPECT_EQ(rj["metrics"]["frames"], 3);
   ASSERT_TRUE(HasNumericMetrics(rj, {"hole_fraction", "ms_per_frame", "ms_step1", "ms_step2", "ms_step3", "ms_step4"}));
+  // What was asked (the settings away from their defaults) beside every setting as used, and the
+  // job's phases.
+  EXPECT_EQ(rj["requested"], nlohmann::json({{"n", "4"}}));
+  EXPECT_EQ(rj["config"]["n"], 4);
+  EXPECT_EQ(rj["config"]["weighting"], "paper");
+  EXPECT_EQ(rj["config"]["antialias_edges"], 1);
+  for (const char* phase : {"load", "sources", "setup", "frames"}) EXPECT_TRUE(rj["timings_ms"][phase].is_number()) << phase;
+  // mmt render --list prints the registry: every setting with the option that sets it.
+  const CommandResult list = Mmt("render --list");
+  ASSERT_EQ(list.code, 0) << list.out;
+  for (const char* s : {"weighting", "n", "antialias_edges", "--hard-silhouette", "psf_sigma_px", "depth_tolerance_m", "--depth-tolerance-m", "ulr",
+                        "textured_mesh"})
+    EXPECT_NE(list.out.find(s), std::string::npos) << s << " in\n" << list.out;
   // Provenance: every body pixel a source fed names a camera of the rig (red = camera + 1).
   const cv::Mat prov = cv::imread((out / "provenance" / "000001.png").string());
   int fed = 0;

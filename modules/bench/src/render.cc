@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <map>
 #include <memory>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -20,6 +21,7 @@
 #include "mmt/core/timer.h"
 #include "mmt/eval/image_metrics.h"
 #include "mmt/ibr/render.h"
+#include "mmt/ibr/settings.h"
 #include "mmt/mesh/skinning.h"
 #include "mmt/mesh/surface.h"
 #include "mmt/model/kinematic.h"
@@ -612,14 +614,20 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     WriteStackedPng(rows, o.figure_dir / "images" / "render_fig5.png");
     std::ostringstream csv;
     csv << "method,viewpoint,frame,psnr_db,ssim\n";
-    const std::vector<std::pair<std::string, const Variant*>> methods = {
-        {"voxel", &voxel}, {"textured_mesh", &textured}, {"n1", &n1}, {"n5", &n5}, {"n9", &n9}, {"ulr_n5", &ulr}};
-    for (const auto& [name, v] : methods)
+    // The methods in the registry's order (ibr/settings.h), those scored per shot here.
+    const std::map<std::string, const Variant*> scored = {{"voxel", &voxel}, {"textured_mesh", &textured}, {"n1", &n1},
+                                                          {"n5", &n5},       {"n9", &n9},                {"ulr_n5", &ulr}};
+    for (const ibr::RenderMethodInfo& method : ibr::ListRenderMethods()) {
+      const auto it = scored.find(method.name);
+      if (it == scored.end()) continue;
+      const std::string& name = method.name;
+      const Variant* v = it->second;
       for (size_t i = 0; i < v->psnr.size(); ++i) {
         char line[160];
         std::snprintf(line, sizeof(line), "%s,%s,%d,%.3f,%.4f\n", name.c_str(), views[shots[i].view].name.c_str(), shots[i].frame, v->psnr[i], v->ssim[i]);
         csv << line;
       }
+    }
     WriteFileAtomic(o.figure_dir / "render_fig5.csv", csv.str());
     std::printf("wrote %s\nwrote %s\n", (o.figure_dir / "images" / "render_fig5.png").string().c_str(), (o.figure_dir / "render_fig5.csv").string().c_str());
   }

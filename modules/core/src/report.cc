@@ -1,7 +1,9 @@
 #include "mmt/core/report.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <nlohmann/json.hpp>
 
@@ -53,10 +55,26 @@ std::string BenchReport::ConfigText(const std::string& key, const std::string& o
   return v && std::holds_alternative<std::string>(*v) ? std::get<std::string>(*v) : otherwise;
 }
 
+ConfigValue ConfigValueOfText(const std::string& text) {
+  if (text.empty()) return text;
+  char* end = nullptr;
+  errno = 0;
+  const long long i = std::strtoll(text.c_str(), &end, 10);
+  if (errno == 0 && *end == '\0') return static_cast<int64_t>(i);
+  errno = 0;
+  const double d = std::strtod(text.c_str(), &end);
+  if (errno == 0 && *end == '\0' && std::isfinite(d)) return d;
+  return text;
+}
+
 std::string ToJson(const BenchReport& report) {
   nlohmann::ordered_json j;
   j["stage"] = report.stage;
   j["scene"] = report.scene;
+  if (!report.requested.empty()) {
+    j["requested"] = nlohmann::ordered_json::object();
+    for (const auto& [k, v] : report.requested) j["requested"][k] = v;
+  }
   j["config"] = nlohmann::ordered_json::object();
   for (const auto& [k, v] : report.config) {
     const std::string& key = k;  // clang 14 cannot capture a structured binding
@@ -99,6 +117,10 @@ BenchReport ParseReport(std::string_view text, const std::string& file) {
     if (!j[key].is_object()) ThrowInputError(file, 0, key, "must be an object");
     return j[key];
   };
+  for (const auto& [k, v] : object("requested").items()) {
+    if (!v.is_string()) ThrowInputError(file, 0, "requested." + Excerpt(k), "must be text");
+    r.requested.emplace_back(k, v.get<std::string>());
+  }
   for (const auto& [k, v] : object("config").items()) {
     if (v.is_boolean()) r.config.emplace_back(k, v.get<bool>());
     else if (v.is_number_integer()) r.config.emplace_back(k, v.get<int64_t>());

@@ -635,14 +635,6 @@ void Finish(const capture::Camera& camera, const std::vector<Eigen::Vector3i>& f
 
 double PaperWeight(double cos_theta) { return 1.0 / std::max(1.0 - cos_theta, 1e-9); }
 
-const char* WeightingName(Weighting w) { return w == Weighting::kPaper ? "paper" : "ulr"; }
-
-Weighting ParseWeighting(const std::string& name) {
-  if (name == "paper") return Weighting::kPaper;
-  if (name == "ulr") return Weighting::kUlr;
-  throw Error("weighting '" + name + "' is not one of paper, ulr");
-}
-
 Renderer::Depth Renderer::DepthMap(const capture::Camera& camera, const std::vector<Eigen::Vector3f>& vertices,
                                    const std::vector<Eigen::Vector3i>& faces) {
   raster::Rasterizer r;

@@ -11,6 +11,7 @@
 #include "mmt/core/stats.h"
 #include "mmt/core/timer.h"
 #include "mmt/eval/image_metrics.h"
+#include "mmt/ibr/settings.h"
 #include "mmt/pipeline/render_job.h"
 #include "mmt/raster/mesh_io.h"
 #include "pictures.h"
@@ -180,11 +181,8 @@ void AddNovelViewConfig(const NovelViewOptions& o, double voxel_m, BenchReport* 
   r->SetConfig("min_views", static_cast<int64_t>(o.min_views));
   r->SetConfig("miss_fraction", o.miss_fraction);
   r->SetConfig("target_edge_voxels", o.target_edge_voxels);
-  r->SetConfig("n", static_cast<int64_t>(o.render.n));
-  r->SetConfig("weighting", std::string(ibr::WeightingName(o.render.weighting)));
-  r->SetConfig("antialias_edges", static_cast<int64_t>(o.render.antialias_edges));
-  r->SetConfig("psf_sigma_px", o.render.psf_sigma_px);
-  r->SetConfig("avoid_source_edges", static_cast<int64_t>(o.render.avoid_source_edges));
+  r->requested = ibr::RequestedRenderSettings(o.render);
+  for (const auto& [name, value] : ibr::UsedRenderSettings(o.render)) r->SetConfig(name, ConfigValueOfText(value));
 }
 
 void AddNovelScore(const NovelScore& s, const std::string& suffix, BenchReport* r) {

@@ -22,6 +22,7 @@
 #include "mmt/core/text.h"
 #include "mmt/core/timer.h"
 #include "mmt/eval/image_metrics.h"
+#include "mmt/ibr/settings.h"
 #include "mmt/model/kinematic.h"
 #include "mmt/motion/model_clip.h"
 #include "mmt/motion/motion_io.h"
@@ -144,22 +145,13 @@ ResumeStamp RenderStamp(const RenderJobOptions& o, const fs::path& mesh_ply, con
   st.Add("source_frames", std::to_string(o.source_frames));
   st.Add("frames", std::to_string(frames));  // the orbit goes once around over them
   const ibr::RenderOptions& r = o.render;
-  st.Add("n", std::to_string(r.n));
-  st.Add("weighting", ibr::WeightingName(r.weighting));
-  st.Add("depth_tolerance_m", r.depth_tolerance_m);
-  st.Add("fill_holes", r.fill_holes ? "1" : "0");
-  st.Add("shadows", r.shadows ? "1" : "0");
+  for (const auto& [name, value] : ibr::UsedRenderSettings(r)) st.Add(name, value);
   for (int a = 0; a < 3; ++a) {
     st.Add("light_direction", r.light_direction[a]);
     st.Add("background", r.background[a]);
   }
-  st.Add("shadow_darkening", r.shadow_darkening);
   st.Add("truth_supersample", std::to_string(o.truth_supersample));
   st.Add("background_image", r.background_image ? "yes" : "no");
-  st.Add("supersample", r.supersample ? "1" : "0");
-  st.Add("antialias_edges", r.antialias_edges ? "1" : "0");
-  st.Add("psf_sigma_px", r.psf_sigma_px);
-  st.Add("avoid_source_edges", r.avoid_source_edges ? "1" : "0");
   st.Add("video", o.video ? "1" : "0");
   return st;
 }
@@ -235,6 +227,7 @@ capture::Camera VirtualCamera(const std::string& spec, const capture::Rig& rig, 
 }
 
 RenderJobResult RunRenderJob(const RenderJobOptions& o) {
+  Timer phase_timer;
   if (o.out.empty()) throw Error("render: --out is needed");
   o.render.Check();
   if (o.truth_supersample < 0 || o.truth_supersample > 32) throw Error("render: truth_supersample must be 0 to 32");
@@ -274,11 +267,16 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   const int source_frames = o.source_frames <= 0 || o.source_frames > source_total ? source_total : o.source_frames;
   std::optional<ibr::SourceSet> sources;
   std::optional<ibr::Renderer> renderer;
+  RenderJobResult res;
+  res.phases_ms.emplace_back("load", phase_timer.ElapsedMs());
   if (resumed < frames) {
+    phase_timer.Reset();
     sources.emplace(LoadSources(o.capture, o.sequence, model, o.truth, o.model_dir, o.source_motion, o.source_frames));
     std::printf("render: %d source images (%d frames x %d cameras), %d faces, %d target frames\n", sources->num_frames() * sources->num_cameras(),
                 sources->num_frames(), sources->num_cameras(), mesh.rest.num_faces(), frames);
+    res.phases_ms.emplace_back("sources", phase_timer.ElapsedMs());
     renderer.emplace(mesh, *sources, o.render);
+    res.phases_ms.emplace_back("setup", renderer->ms_setup());
   }
   if (resumed > 0) std::printf("render: %d of %d frames complete in %s, %d to render\n", resumed, frames, o.out.c_str(), frames - resumed);
   // A synthetic capture knows its world (truth/scene.yaml and the subject): the exact image of the
@@ -314,8 +312,8 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
     }
   }
   capture::Rig virtual_cameras;
-  RenderJobResult res;
   res.ms_setup = renderer ? renderer->ms_setup() : 0.0;
+  phase_timer.Reset();
   fs::create_directories(o.out);
   std::unique_ptr<viz::VideoWriter> video;
   std::unique_ptr<synth::ViewRenderer> truth_renderer;
@@ -404,6 +402,7 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   }
   if (progress) progress->Finish();
   if (video) video->Close();
+  res.phases_ms.emplace_back("frames", phase_timer.ElapsedMs());
   std::vector<double> psnr, ssim, total, s1, s2, s3, s4, write, truth_ms, video_ms, wall;
   long long holes = 0, body_px = 0;
   for (const FrameRecord& rec : records) {
@@ -442,8 +441,10 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   r.SetConfig("model", o.truth ? std::string("truth") : o.model_dir.string());
   r.SetConfig("motion", o.motion.string());
   r.SetConfig("camera", o.camera);
-  r.SetConfig("n", static_cast<int64_t>(o.render.n));
-  r.SetConfig("weighting", std::string(ibr::WeightingName(o.render.weighting)));
+  res.requested = ibr::RequestedRenderSettings(o.render);
+  res.used = ibr::UsedRenderSettings(o.render);
+  r.requested = res.requested;
+  for (const auto& [name, value] : res.used) r.SetConfig(name, ConfigValueOfText(value));
   r.SetConfig("source_frames", static_cast<int64_t>(source_frames));
   r.SetMetric("frames", frames);
   r.SetMetric("resumed_frames", resumed);
@@ -471,7 +472,7 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   r.SetMetric("ms_truth_per_frame", res.ms_truth_per_frame);
   r.SetMetric("ms_video_per_frame", res.ms_video_per_frame);
   r.SetMetric("ms_wall_per_frame", res.ms_wall_per_frame);
-  r.SetTiming("setup", res.ms_setup);
+  for (const auto& [phase, ms] : res.phases_ms) r.SetTiming(phase, ms);
   capture::WriteRig(virtual_cameras, o.out / "cameras.yaml");  // the virtual camera of every frame
   WriteJson(r, o.out / "render.json");
   res.written = {o.out / "frames", o.out / "provenance", o.out / "holes", o.out / "parts", o.out / "cameras.yaml", o.out / "render.json"};

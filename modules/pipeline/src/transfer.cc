@@ -15,6 +15,7 @@
 #include "mmt/core/error.h"
 #include "mmt/core/finite.h"
 #include "mmt/core/timer.h"
+#include "mmt/ibr/settings.h"
 #include "mmt/motion/bvh.h"
 #include "mmt/motion/foot_plants.h"
 #include "mmt/motion/model_clip.h"
@@ -101,7 +102,8 @@ TransferResult RunTransfer(const TransferOptions& in) {
   rep.SetConfig("performer_model", o.performer_model.string());
   rep.SetConfig("performance", o.performance.string());
   rep.SetConfig("retarget", o.retarget);
-  rep.SetConfig("n", static_cast<int64_t>(o.render.n));
+  rep.requested = ibr::RequestedRenderSettings(o.render);
+  for (const auto& [name, value] : ibr::UsedRenderSettings(o.render)) rep.SetConfig(name, ConfigValueOfText(value));
 
   // 1. The performer's angles on the target's bones (root scaled by the leg lengths): the paper's
   //    transfer, feet sliding; then the same with planted feet kept planted.

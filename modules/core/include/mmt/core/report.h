@@ -1,6 +1,7 @@
 #pragma once
 // The record every bench-like command writes with --json FILE:
-//   {"stage": ..., "scene": ..., "config": {...}, "metrics": {...}, "timings_ms": {...}}
+//   {"stage": ..., "scene": ..., "requested": {...}, "config": {...}, "metrics": {...}, "timings_ms": {...}}
+// ("requested", the settings asked for, only when a stage records them apart from those used.)
 // Later issues name the metric keys each stage must report.
 
 #include <cstdint>
@@ -18,6 +19,7 @@ using ConfigValue = std::variant<bool, int64_t, double, std::string>;
 struct BenchReport {
   std::string stage;  // e.g. "motion", "hull", "track"
   std::string scene;  // scene file, capture folder or input file the figures come from
+  std::vector<std::pair<std::string, std::string>> requested;  // settings asked for (when recorded apart from config)
   std::vector<std::pair<std::string, ConfigValue>> config;  // settings that produced the figures
   std::vector<std::pair<std::string, double>> metrics;      // NaN is written as null
   std::vector<std::pair<std::string, double>> timings_ms;
@@ -34,6 +36,10 @@ struct BenchReport {
   // A setting that is text, or `otherwise` when absent or not text.
   std::string ConfigText(const std::string& key, const std::string& otherwise = "") const;
 };
+
+// A setting written as text (a registry's value) as the JSON type it reads as: an integer, a
+// number, else the text itself.
+ConfigValue ConfigValueOfText(const std::string& text);
 
 // Pretty-printed JSON text of the report.
 std::string ToJson(const BenchReport& report);

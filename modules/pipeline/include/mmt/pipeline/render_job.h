@@ -50,6 +50,12 @@ struct RenderJobResult {
   // Medians over the frames whose records hold them (records before these timings do not): PNG
   // writing, the true image made and scored, the video frame, the frame's whole wall time.
   double ms_write_per_frame = 0, ms_truth_per_frame = 0, ms_video_per_frame = 0, ms_wall_per_frame = 0;
+  // The renderer's settings asked for (those away from their defaults) and as used
+  // (ibr/settings.h), and the job's phases in order: load (capture, model, mesh, motion), sources
+  // (the source images and their poses), setup (skinning and depth maps), frames (every frame
+  // rendered, written and scored); the render.json's "requested", "config" and "timings_ms".
+  std::vector<std::pair<std::string, std::string>> requested, used;
+  std::vector<std::pair<std::string, double>> phases_ms;
   std::vector<std::filesystem::path> written;
 };
 

@@ -113,3 +113,7 @@ endif()
 mmt_add_test(NAME fuzz_regressions
   SOURCES fuzz/regressions_test.cc
   DEPS mmt::motion mmt::capture mmt::synth mmt::raster mmt::body mmt::hull)
+
+# The layout house rule (docs/architecture.md): every C++ source as .clang-format lays it out.
+add_test(NAME Style.ClangFormat COMMAND ${PROJECT_SOURCE_DIR}/scripts/format.sh --check)
+set_tests_properties(Style.ClangFormat PROPERTIES LABELS style)

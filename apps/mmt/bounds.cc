@@ -10,9 +10,7 @@
 namespace mmt::cli {
 namespace {
 
-std::string Range(double lo, double hi, const char* unit) {
-  return "[" + FormatDouble(lo) + unit + ", " + FormatDouble(hi) + unit + "]";
-}
+std::string Range(double lo, double hi, const char* unit) { return "[" + FormatDouble(lo) + unit + ", " + FormatDouble(hi) + unit + "]"; }
 
 }  // namespace
 

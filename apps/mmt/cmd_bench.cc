@@ -89,7 +89,8 @@ void AddBenchCommands(CLI::App& app) {
     std::string scene, json, cache = "runs/cache";
   };
   auto sg = std::make_shared<SegmentArgs>();
-  auto* seg = bench->add_subcommand("segment", "Silhouettes from the background (mmt segment's methods) against the exact masks of the synthetic busy studio");
+  auto* seg = bench->add_subcommand("segment",
+                                    "Silhouettes from the background (mmt segment's methods) against the exact masks of the synthetic busy studio");
   seg->add_option("--scene", sg->scene, "scene with the background effect (default: datasets_synthetic/scenes/segment.yaml)");
   seg->add_option("--methods", sg->options.methods, "methods to score (default: all: " + ingest::SegmentMethodList() + ")")->delimiter(',');
   seg->add_option("--frames", sg->options.frames, "frames scored (0: all)")->check(Bounded(0, 100000))->capture_default_str();
@@ -111,13 +112,17 @@ void AddBenchCommands(CLI::App& app) {
     std::string capture, json, figure, voxel, weighting = "paper";
   };
   auto nv = std::make_shared<NovelArgs>();
-  auto* novel = bench->add_subcommand("novel", "Novel views of a real (or synthetic) capture: every camera rendered from the others (their visual "
-                                               "hull, meshed; the paper's weights and the textured mesh) against its image inside its silhouette");
+  auto* novel = bench->add_subcommand("novel",
+                                      "Novel views of a real (or synthetic) capture: every camera rendered from the others (their visual "
+                                      "hull, meshed; the paper's weights and the textured mesh) against its image inside its silhouette");
   novel->add_option("--capture", nv->capture, "capture folder")->required();
   novel->add_option("--sequence", nv->options.sequence, "sequence (default: the first)");
   novel->add_option("--frame", nv->options.frame, "frame")->check(Bounded(0, 10000000))->capture_default_str();
-  novel->add_option("--voxel", nv->voxel, "the hull's voxel, e.g. 2mm (default: the carving volume's longest side / 200)")->check(BoundedLength(0.0001, 0.5));
-  novel->add_option("--min-views", nv->options.view.min_views, "a voxel fewer cameras than this see is empty")->check(Bounded(1, 1000))->capture_default_str();
+  novel->add_option("--voxel", nv->voxel, "the hull's voxel, e.g. 2mm (default: the carving volume's longest side / 200)")
+      ->check(BoundedLength(0.0001, 0.5));
+  novel->add_option("--min-views", nv->options.view.min_views, "a voxel fewer cameras than this see is empty")
+      ->check(Bounded(1, 1000))
+      ->capture_default_str();
   novel->add_option("--miss-fraction", nv->options.view.miss_fraction, "a voxel may lie outside this share of the silhouettes and stay")
       ->check(Bounded(0, 0.99))
       ->capture_default_str();
@@ -145,8 +150,9 @@ void AddBenchCommands(CLI::App& app) {
     bool no_sweep = false, hold_intrinsics = false;
   };
   auto ca = std::make_shared<CalibrateArgs>();
-  auto* cal = bench->add_subcommand("calibrate", "Camera calibration against the true rig: a board moved through the synthetic studio, intrinsics and rig "
-                                                 "calibrated from its rendered images; a sweep over board poses and corner noise");
+  auto* cal = bench->add_subcommand("calibrate",
+                                    "Camera calibration against the true rig: a board moved through the synthetic studio, intrinsics and rig "
+                                    "calibrated from its rendered images; a sweep over board poses and corner noise");
   cal->add_option("--scene", ca->scene, "scene with a board sequence (default: datasets_synthetic/scenes/calibration.yaml)");
   cal->add_option("--corner-noise", ca->options.trial.corner_noise_px, "Gaussian noise added to every corner found, pixels (sigma)")
       ->check(Bounded(0, 100))
@@ -158,7 +164,8 @@ void AddBenchCommands(CLI::App& app) {
       ->capture_default_str();
   cal->add_option("--views", ca->options.trial.views, "board poses used (0: the whole sequence)")->check(Bounded(0, 100000))->capture_default_str();
   cal->add_option("--distortion", ca->distortion,
-                  "distortion model calibrated: k1k2, k1k2p1p2, k1k2p1p2k3, or lens: the smallest of them that holds the scene's lens")->capture_default_str();
+                  "distortion model calibrated: k1k2, k1k2p1p2, k1k2p1p2k3, or lens: the smallest of them that holds the scene's lens")
+      ->capture_default_str();
   cal->add_option("--intrinsics-views", ca->options.trial.intrinsics_views,
                   "OpenCV's intrinsics, the bundle adjustment's start, from at most this many views a camera (0: all)")
       ->check(Bounded(0, 100000))
@@ -197,16 +204,22 @@ void AddBenchCommands(CLI::App& app) {
   hull->add_option("--scene", h->scene, "scene file (default: datasets_synthetic/scenes/paper.yaml)");
   hull->add_option("--subjects", h->subjects, "subjects, comma-separated, or 'all' (default: the scene's first)")->delimiter(',');
   hull->add_option("--strategy", h->options.strategy, "alignment strategy of the turntable")->capture_default_str();
-  hull->add_option("--refined-miss-fraction", h->options.refined_miss_fraction, "see mmt model turntable")->check(Bounded(0, 0.99))->capture_default_str();
+  hull->add_option("--refined-miss-fraction", h->options.refined_miss_fraction, "see mmt model turntable")
+      ->check(Bounded(0, 0.99))
+      ->capture_default_str();
   hull->add_option("--repeats", h->options.repeats, "hull timings: medians of this many runs")->check(Bounded(1, 1000))->capture_default_str();
   hull->add_option("--cache", h->cache, "where synthesised captures are kept between runs")->capture_default_str();
   hull->add_option("--sweep-dir", h->sweep_dir, "where the sweeps' CSV (and charts under images/) go")->capture_default_str();
   hull->add_flag("--no-sweep", h->no_sweep, "skip the voxel-size and CSP-count sweeps");
-  hull->add_option("--sweep-pairs", h->options.sweep_pairs, "turntable pairs aligned per CSP setting")->check(Bounded(1, 10000))->capture_default_str();
-  hull->add_option("--rig", h->options.rig, "true: the capture's rig; calibrated: also on the rig mmt calibrates from a board sequence, "
-                                            "with how far each figure moves (moved.<key>)")
+  hull->add_option("--sweep-pairs", h->options.sweep_pairs, "turntable pairs aligned per CSP setting")
+      ->check(Bounded(1, 10000))
       ->capture_default_str();
-  hull->add_option("--calibration-scene", h->options.calibration_scene, "the board sequence --rig calibrated calibrates from (default: calibration.yaml)");
+  hull->add_option("--rig", h->options.rig,
+                   "true: the capture's rig; calibrated: also on the rig mmt calibrates from a board sequence, "
+                   "with how far each figure moves (moved.<key>)")
+      ->capture_default_str();
+  hull->add_option("--calibration-scene", h->options.calibration_scene,
+                   "the board sequence --rig calibrated calibrates from (default: calibration.yaml)");
   hull->add_option("--threads", h->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
   hull->add_option("--json", h->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   hull->callback([h] {
@@ -259,7 +272,8 @@ void AddBenchCommands(CLI::App& app) {
     bool no_sweep = false, no_estimated = false;
   };
   auto tr = std::make_shared<TrackArgs>();
-  auto* trk = bench->add_subcommand("track", "Markerless motion capture against truth: true and estimated models, clean and with effects; strategies; sweeps");
+  auto* trk = bench->add_subcommand("track",
+                                    "Markerless motion capture against truth: true and estimated models, clean and with effects; strategies; sweeps");
   trk->add_option("--scene", tr->scene, "scene file (default: datasets_synthetic/scenes/paper.yaml)");
   trk->add_option("--effects-scene", tr->effects_scene, "the same with effects (default: <scene>_effects.yaml; 'none' to skip)");
   trk->add_option("--subjects", tr->options.subjects, "subjects, comma-separated, or 'all'")->delimiter(',')->capture_default_str();
@@ -273,7 +287,9 @@ void AddBenchCommands(CLI::App& app) {
   trk->add_option("--compare-motions", tr->options.compare_motions, "motions the strategies are compared on")->delimiter(',')->capture_default_str();
   trk->add_option("--max-frames", tr->options.max_frames, "frames per motion (-1: all)")->check(Bounded(-1, 10000000))->capture_default_str();
   trk->add_option("--sweep-dir", tr->sweep_dir, "where the sweep's CSV (and chart under images/) go")->capture_default_str();
-  trk->add_option("--sweep-frames", tr->options.sweep_frames, "frames of the first motion each sweep point tracks")->check(Bounded(1, 1000000))->capture_default_str();
+  trk->add_option("--sweep-frames", tr->options.sweep_frames, "frames of the first motion each sweep point tracks")
+      ->check(Bounded(1, 1000000))
+      ->capture_default_str();
   trk->add_option("--sweep-strategies", tr->options.sweep_strategies, "strategies swept (one curve each)")->delimiter(',')->capture_default_str();
   trk->add_flag("--no-sweep", tr->no_sweep, "skip the sweep");
   trk->add_option("--threads", tr->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
@@ -297,23 +313,35 @@ void AddBenchCommands(CLI::App& app) {
     bool no_figure = false;
   };
   auto re = std::make_shared<RenderArgs>();
-  auto* rnd = bench->add_subcommand("render", "Image-based rendering against the exact images: n = 1, 5, 9, ULR, figure 5's baselines, the estimated model; "
-                                              "per-step times and the reference renderer");
+  auto* rnd = bench->add_subcommand("render",
+                                    "Image-based rendering against the exact images: n = 1, 5, 9, ULR, figure 5's baselines, the estimated model; "
+                                    "per-step times and the reference renderer");
   rnd->add_option("--scene", re->scene, "scene file (default: datasets_synthetic/scenes/paper.yaml)");
   rnd->add_option("--subject", re->options.subject, "the subject rendered (default: the scene's first)");
   rnd->add_option("--motion", re->options.motion, "the scene sequence whose motion the subject performs")->capture_default_str();
   rnd->add_option("--frames", re->options.frames, "target frames spread over the motion")->check(Bounded(1, 10000))->capture_default_str();
-  rnd->add_option("--source-frames", re->options.source_frames, "source frames J of the turntable (x the rig's cameras)")->check(Bounded(0, 100000))->capture_default_str();
+  rnd->add_option("--source-frames", re->options.source_frames, "source frames J of the turntable (x the rig's cameras)")
+      ->check(Bounded(0, 100000))
+      ->capture_default_str();
   rnd->add_option("--cache", re->options.cache, "where synthesised captures are kept between runs")->capture_default_str();
   rnd->add_option("--model-dir", re->options.model_dir, "estimated models, <dir>/<scene>/<subject> (skipped when missing)")->capture_default_str();
-  rnd->add_option("--figure-dir", re->figure_dir, "where figure 5 (images/render_fig5.png) and its table (render_fig5.csv) go")->capture_default_str();
+  rnd->add_option("--figure-dir", re->figure_dir, "where figure 5 (images/render_fig5.png) and its table (render_fig5.csv) go")
+      ->capture_default_str();
   rnd->add_flag("--no-figure", re->no_figure, "skip figure 5");
   rnd->add_flag("!--no-superres", re->options.superres, "skip the super-resolved albedo (psnr_superres_db)");
   auto& sro = re->options.superres_options;
-  rnd->add_option("--superres-texel-m", sro.texel_m, "super-resolved albedo: texel spacing on the rest surface, metres")->check(Bounded(1e-4, 1.0))->capture_default_str();
-  rnd->add_option("--superres-supersample", sro.supersample, "super-resolved albedo: sub-pixels a pixel along each axis")->check(Bounded(1, 8))->capture_default_str();
-  rnd->add_option("--superres-smoothness", sro.smoothness, "super-resolved albedo: smoothness weight (relative to the texels' mean support)")->check(Bounded(0.0, 1e6))->capture_default_str();
-  rnd->add_option("--superres-iterations", sro.iterations, "super-resolved albedo: conjugate-gradient iterations")->check(Bounded(0, 10000))->capture_default_str();
+  rnd->add_option("--superres-texel-m", sro.texel_m, "super-resolved albedo: texel spacing on the rest surface, metres")
+      ->check(Bounded(1e-4, 1.0))
+      ->capture_default_str();
+  rnd->add_option("--superres-supersample", sro.supersample, "super-resolved albedo: sub-pixels a pixel along each axis")
+      ->check(Bounded(1, 8))
+      ->capture_default_str();
+  rnd->add_option("--superres-smoothness", sro.smoothness, "super-resolved albedo: smoothness weight (relative to the texels' mean support)")
+      ->check(Bounded(0.0, 1e6))
+      ->capture_default_str();
+  rnd->add_option("--superres-iterations", sro.iterations, "super-resolved albedo: conjugate-gradient iterations")
+      ->check(Bounded(0, 10000))
+      ->capture_default_str();
   rnd->add_option("--json", re->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   rnd->callback([re] {
     re->options.scene = re->scene;
@@ -332,19 +360,31 @@ void AddBenchCommands(CLI::App& app) {
     bool no_sweep = false;
   };
   auto me = std::make_shared<MeshArgs>();
-  auto* msh = bench->add_subcommand("mesh", "Surface meshes against the true surface: from the true occupancy and from the estimated models; a sweep");
+  auto* msh =
+      bench->add_subcommand("mesh", "Surface meshes against the true surface: from the true occupancy and from the estimated models; a sweep");
   msh->add_option("--scene", me->scene, "scene file (default: datasets_synthetic/scenes/paper.yaml)");
   msh->add_option("--subjects", me->options.subjects, "subjects, comma-separated, or 'all'")->delimiter(',')->capture_default_str();
   msh->add_option("--cache", me->options.cache, "where synthesised captures are kept between runs")->capture_default_str();
   msh->add_option("--model-dir", me->options.model_dir, "estimated models, <dir>/<scene>/<subject> (skipped when missing)")->capture_default_str();
   msh->add_option("--voxel", me->options.voxel_m, "the true occupancy's voxel (metres)")->check(Bounded(0.001, 0.1))->capture_default_str();
-  msh->add_option("--target-edge", me->options.surface.target_edge_m, "remeshing edge length (metres)")->check(Bounded(0.0005, 1))->capture_default_str();
-  msh->add_option("--remesh-iterations", me->options.surface.remesh_iterations, "isotropic remeshing iterations")->check(Bounded(0, 100))->capture_default_str();
-  msh->add_option("--relaxation-iterations", me->options.surface.relaxation_iterations, "tangential relaxation iterations")->check(Bounded(0, 1000))->capture_default_str();
-  msh->add_option("--angle-area-smoothing", me->options.surface.angle_area_smoothing_iterations,
-                  "CGAL angle and area smoothing iterations (Ceres)")->check(Bounded(0, 1000))->capture_default_str();
-  msh->add_option("--pre-collapse", me->options.surface.pre_collapse, "collapse edges shorter than this x target edge before remeshing (0: off)")->check(Bounded(0, 1))->capture_default_str();
-  msh->add_option("--blur", me->options.surface.blur_voxels, "occupancy blur before the iso-surface (voxels)")->check(Bounded(0, 10))->capture_default_str();
+  msh->add_option("--target-edge", me->options.surface.target_edge_m, "remeshing edge length (metres)")
+      ->check(Bounded(0.0005, 1))
+      ->capture_default_str();
+  msh->add_option("--remesh-iterations", me->options.surface.remesh_iterations, "isotropic remeshing iterations")
+      ->check(Bounded(0, 100))
+      ->capture_default_str();
+  msh->add_option("--relaxation-iterations", me->options.surface.relaxation_iterations, "tangential relaxation iterations")
+      ->check(Bounded(0, 1000))
+      ->capture_default_str();
+  msh->add_option("--angle-area-smoothing", me->options.surface.angle_area_smoothing_iterations, "CGAL angle and area smoothing iterations (Ceres)")
+      ->check(Bounded(0, 1000))
+      ->capture_default_str();
+  msh->add_option("--pre-collapse", me->options.surface.pre_collapse, "collapse edges shorter than this x target edge before remeshing (0: off)")
+      ->check(Bounded(0, 1))
+      ->capture_default_str();
+  msh->add_option("--blur", me->options.surface.blur_voxels, "occupancy blur before the iso-surface (voxels)")
+      ->check(Bounded(0, 10))
+      ->capture_default_str();
   msh->add_option("--iso-method", me->iso_method, "iso-surface: flying_edges, marching_cubes or tetrahedra")->capture_default_str();
   msh->add_option("--sweep-dir", me->sweep_dir, "where the sweep's CSV (and chart under images/) go")->capture_default_str();
   msh->add_flag("--no-sweep", me->no_sweep, "skip the sweep");
@@ -392,10 +432,12 @@ void AddBenchCommands(CLI::App& app) {
     std::string out_dir = "docs/bench_all", benchmarks_md = "docs/benchmarks.md", cache = "runs/cache", model_dir = "runs/bench_model";
   };
   auto ba = std::make_shared<AllArgs>();
-  auto* all = bench->add_subcommand("all", "Every stage's bench and sweep: a CSV per stage, VTK charts of accuracy against time, the alignment "
-                                           "strategies side by side, and a summary table in docs/benchmarks.md");
+  auto* all = bench->add_subcommand("all",
+                                    "Every stage's bench and sweep: a CSV per stage, VTK charts of accuracy against time, the alignment "
+                                    "strategies side by side, and a summary table in docs/benchmarks.md");
   all->add_flag("--quick", ba->options.quick, "small scenes and sweeps (for tests)");
-  all->add_option("--stages", ba->options.stages, "stages, comma-separated (default: motion,synth,hull,align,model,track,mesh,render)")->delimiter(',');
+  all->add_option("--stages", ba->options.stages, "stages, comma-separated (default: motion,synth,hull,align,model,track,mesh,render)")
+      ->delimiter(',');
   all->add_option("--out-dir", ba->out_dir, "sweeps (CSV), charts (images/), per-stage JSON")->capture_default_str();
   all->add_option("--benchmarks-md", ba->benchmarks_md, "the Markdown file whose bench-all block receives the summary")->capture_default_str();
   all->add_option("--cache", ba->cache, "where synthesised captures are kept between runs")->capture_default_str();

@@ -11,11 +11,11 @@
 #include "mmt/calib/rig_calibration.h"
 #include "mmt/calib/rig_import.h"
 #include "mmt/capture/capture_folder.h"
-#include "mmt/core/parallel.h"
-#include "mmt/core/progress.h"
 #include "mmt/capture/png.h"
 #include "mmt/capture/rig.h"
 #include "mmt/core/error.h"
+#include "mmt/core/parallel.h"
+#include "mmt/core/progress.h"
 #include "mmt/core/report.h"
 #include "mmt/core/text.h"
 
@@ -37,14 +37,16 @@ void RunIntrinsics(IntrinsicsArgs& a) {
   std::printf("%-40s %8s  %s\n", "image", "RMS px", "");
   for (const calib::CalibrationImage& im : r.images) {
     const std::string name = fs::path(im.name).filename().string();
-    if (im.used) std::printf("%-40s %8.3f  used, %zu corners\n", name.c_str(), im.rms_px, im.corners.size());
-    else std::printf("%-40s %8s  dropped: %s\n", name.c_str(), "", im.reason.c_str());
+    if (im.used)
+      std::printf("%-40s %8.3f  used, %zu corners\n", name.c_str(), im.rms_px, im.corners.size());
+    else
+      std::printf("%-40s %8s  dropped: %s\n", name.c_str(), "", im.reason.c_str());
   }
   const capture::Camera& c = r.camera;
-  std::printf("intrinsics (%s, %d of %zu images, %.3f px RMS, coverage %.0f %% of the view):\n", calib::DistortionModelName(a.options.model), r.images_used,
-              r.images.size(), r.rms_px, 100 * r.coverage);
-  std::printf("  fx %.3f +- %.3f  fy %.3f +- %.3f  cx %.3f +- %.3f  cy %.3f +- %.3f px\n", c.fx, r.std_dev[0], c.fy, r.std_dev[1], c.cx, r.std_dev[2], c.cy,
-              r.std_dev[3]);
+  std::printf("intrinsics (%s, %d of %zu images, %.3f px RMS, coverage %.0f %% of the view):\n", calib::DistortionModelName(a.options.model),
+              r.images_used, r.images.size(), r.rms_px, 100 * r.coverage);
+  std::printf("  fx %.3f +- %.3f  fy %.3f +- %.3f  cx %.3f +- %.3f  cy %.3f +- %.3f px\n", c.fx, r.std_dev[0], c.fy, r.std_dev[1], c.cx, r.std_dev[2],
+              c.cy, r.std_dev[3]);
   const char* names[] = {"k1", "k2", "p1", "p2", "k3"};
   std::printf("  distortion");
   for (size_t i = 4; i < r.std_dev.size(); ++i) std::printf("  %s %.5f +- %.5f", names[i - 4], c.distortion[i - 4], r.std_dev[i]);
@@ -99,7 +101,8 @@ void RunRig(RigArgs& a) {
   std::optional<calib::PointObservations> points;
   if (a.board_images.empty() && a.points.empty()) throw Error("calibrate rig: give --board-images (with --board) and/or --points");
   if (!a.floor_board.empty() && a.board_images.empty()) throw Error("--floor-board: needs --board-images");
-  if (!a.floor_board.empty() && a.options.floor_view < 0) throw Error("--floor-board: needs --floor-view, the image (0-based) where it lies on the floor");
+  if (!a.floor_board.empty() && a.options.floor_view < 0)
+    throw Error("--floor-board: needs --floor-view, the image (0-based) where it lies on the floor");
   std::optional<calib::BoardSpec> floor_board;
   if (!a.floor_board.empty()) floor_board = calib::ParseBoardSpec(a.floor_board);
   std::vector<calib::BoardDetection> floor_found(cams.size());  // --floor-board in the floor view, per camera
@@ -114,8 +117,8 @@ void RunRig(RigArgs& a) {
         throw Error("--board-images: '" + a.board_images + "' names the same images for every camera (put {camera} or NN in it)");
       files[k] = calib::GlobFiles(pattern);
       if (files[k].size() != files[0].size())
-        throw Error("--board-images: " + std::to_string(files[k].size()) + " images for " + cams[k].name + ", " + std::to_string(files[0].size()) + " for " +
-                    cams[0].name + ": synchronised views are matched by their order, so every camera needs as many");
+        throw Error("--board-images: " + std::to_string(files[k].size()) + " images for " + cams[k].name + ", " + std::to_string(files[0].size()) +
+                    " for " + cams[0].name + ": synchronised views are matched by their order, so every camera needs as many");
     }
     const int nv = static_cast<int>(files[0].size());
     const int floor_view = floor_board ? a.options.floor_view : -1;
@@ -123,29 +126,33 @@ void RunRig(RigArgs& a) {
     for (const fs::path& f : files[0]) boards->view_names.push_back(f.stem().string());
     boards->detections.assign(cams.size(), std::vector<calib::BoardDetection>(nv));
     Progress progress("board detection", cams.size() * nv);
-    ParallelFor(cams.size() * nv, [&](int i) {
-      const int k = i / nv, v = i % nv;
-      const Image8 im = capture::ReadColorImage(files[k][v]);
-      if (im.width != cams[k].width || im.height != cams[k].height)
-        throw InputError(files[k][v].string(), 0, "", "is " + std::to_string(im.width) + "x" + std::to_string(im.height) + ", camera " + cams[k].name + " " +
-                                                          std::to_string(cams[k].width) + "x" + std::to_string(cams[k].height));
-      // The floor view of a --floor-board shows that board instead: it leaves the carried board's views.
-      if (v == floor_view) {
-        floor_found[k] = calib::DetectBoard(im, *floor_board);
-        boards->detections[k][v].reason = "the floor board's view";
-      } else {
-        boards->detections[k][v] = calib::DetectBoard(im, boards->board);
-      }
-      progress.Advance();
-    }, a.threads);
+    ParallelFor(
+        cams.size() * nv,
+        [&](int i) {
+          const int k = i / nv, v = i % nv;
+          const Image8 im = capture::ReadColorImage(files[k][v]);
+          if (im.width != cams[k].width || im.height != cams[k].height)
+            throw InputError(files[k][v].string(), 0, "",
+                             "is " + std::to_string(im.width) + "x" + std::to_string(im.height) + ", camera " + cams[k].name + " " +
+                                 std::to_string(cams[k].width) + "x" + std::to_string(cams[k].height));
+          // The floor view of a --floor-board shows that board instead: it leaves the carried board's views.
+          if (v == floor_view) {
+            floor_found[k] = calib::DetectBoard(im, *floor_board);
+            boards->detections[k][v].reason = "the floor board's view";
+          } else {
+            boards->detections[k][v] = calib::DetectBoard(im, boards->board);
+          }
+          progress.Advance();
+        },
+        a.threads);
     progress.Finish();
     for (int k = 0; k < cams.size(); ++k) {
       int n = 0;
       for (int v = 0; v < nv; ++v) n += boards->detections[k][v].found();
       std::printf("%s: board found in %d of %d images\n", cams[k].name.c_str(), n, nv);
       if (floor_board)
-        std::printf("%s: floor board %s in %s\n", cams[k].name.c_str(), floor_found[k].found() ? "found" : ("not found (" + floor_found[k].reason + ")").c_str(),
-                    files[k][floor_view].string().c_str());
+        std::printf("%s: floor board %s in %s\n", cams[k].name.c_str(),
+                    floor_found[k].found() ? "found" : ("not found (" + floor_found[k].reason + ")").c_str(), files[k][floor_view].string().c_str());
     }
   }
   if (!a.points.empty()) points = calib::ReadPointObservations(a.points);
@@ -163,13 +170,13 @@ void RunRig(RigArgs& a) {
   }
   const calib::RigCalibrationResult r = calib::CalibrateRig(cams, boards ? &*boards : nullptr, points ? &*points : nullptr, a.options);
   for (const std::string& n : r.notes) std::printf("note: %s\n", n.c_str());
-  std::printf("%-10s %6s %9s %9s %10s %10s %10s %10s %10s %10s\n", "camera", "obs", "PnP px", "BA px", "rx_std_deg", "ry_std_deg", "rz_std_deg", "x_std_mm",
-              "y_std_mm", "z_std_mm");
+  std::printf("%-10s %6s %9s %9s %10s %10s %10s %10s %10s %10s\n", "camera", "obs", "PnP px", "BA px", "rx_std_deg", "ry_std_deg", "rz_std_deg",
+              "x_std_mm", "y_std_mm", "z_std_mm");
   for (int k = 0; k < cams.size(); ++k) {
     const std::string& n = cams[k].name;
     const calib::CameraUncertainty& u = r.uncertainty[k];
-    std::printf("%-10s %6d %9.3f %9.3f %10.4f %10.4f %10.4f %10.2f %10.2f %10.2f\n", n.c_str(), r.observations.at(n), r.rms_pnp_px.at(n), r.rms_px.at(n),
-                u.rotation_deg(0), u.rotation_deg(1), u.rotation_deg(2), u.centre_mm(0), u.centre_mm(1), u.centre_mm(2));
+    std::printf("%-10s %6d %9.3f %9.3f %10.4f %10.4f %10.4f %10.2f %10.2f %10.2f\n", n.c_str(), r.observations.at(n), r.rms_pnp_px.at(n),
+                r.rms_px.at(n), u.rotation_deg(0), u.rotation_deg(1), u.rotation_deg(2), u.centre_mm(0), u.centre_mm(1), u.centre_mm(2));
   }
   std::printf("all cameras: %.3f px RMS after the bundle adjustment%s\n", r.rms_all_px, a.options.refine_intrinsics ? " (intrinsics refined)" : "");
   if (points) {
@@ -187,7 +194,8 @@ void RunRig(RigArgs& a) {
     const std::vector<Eigen::Vector3d> corners = boards->board.Corners();
     for (size_t v = 0; v < r.view_used.size(); ++v)
       if (r.view_used[v])
-        for (size_t i = 0; i < corners.size(); ++i) targets.points["board" + std::to_string(v) + "." + std::to_string(i)] = r.world_from_board[v] * corners[i];
+        for (size_t i = 0; i < corners.size(); ++i)
+          targets.points["board" + std::to_string(v) + "." + std::to_string(i)] = r.world_from_board[v] * corners[i];
   }
   const fs::path targets_file = fs::path(a.out).replace_extension().string() + "_targets.yaml";
   calib::WritePointObservations(targets, targets_file);
@@ -223,10 +231,12 @@ void RunRig(RigArgs& a) {
 }  // namespace
 
 void AddCalibrateCommands(CLI::App& app) {
-  auto* cal = app.add_subcommand("calibrate", "Camera calibration: one camera's intrinsics from board images, a rig's poses from boards or known points");
+  auto* cal =
+      app.add_subcommand("calibrate", "Camera calibration: one camera's intrinsics from board images, a rig's poses from boards or known points");
   cal->require_subcommand(1);
   auto a = std::make_shared<IntrinsicsArgs>();
-  auto* in = cal->add_subcommand("intrinsics", "A camera's focal lengths, principal point and distortion from images of a checkerboard or ChArUco board");
+  auto* in =
+      cal->add_subcommand("intrinsics", "A camera's focal lengths, principal point and distortion from images of a checkerboard or ChArUco board");
   in->add_option("--images", a->images, "the board's images, a quoted shell pattern: 'DIR/*.jpg'")->required();
   in->add_option("--board", a->board,
                  "checkerboard:COLSxROWS:SQUARE (inner corners, e.g. checkerboard:4x7:60mm) or charuco:COLSxROWS:SQUARE:MARKER:DICT "
@@ -244,11 +254,13 @@ void AddCalibrateCommands(CLI::App& app) {
   in->callback([a] { RunIntrinsics(*a); });
 
   auto r = std::make_shared<RigArgs>();
-  auto* rig = cal->add_subcommand("rig", "The cameras' poses (and optionally their intrinsics) from a board seen by several cameras and/or points of known coordinates");
+  auto* rig = cal->add_subcommand(
+      "rig", "The cameras' poses (and optionally their intrinsics) from a board seen by several cameras and/or points of known coordinates");
   rig->add_option("--cameras", r->cameras, "the cameras' intrinsics, comma-separated rig files (mmt calibrate intrinsics writes one per camera)")
       ->required()
       ->delimiter(',');
-  rig->add_option("--out", r->out, "the rig file to write (and <stem>_targets.yaml: the points and board corners that posed it, for mmt view)")->required();
+  rig->add_option("--out", r->out, "the rig file to write (and <stem>_targets.yaml: the points and board corners that posed it, for mmt view)")
+      ->required();
   rig->add_option("--board-images", r->board_images,
                   "synchronised board images, a quoted pattern with {camera} (the camera's name) or NN (its number, 01...): 'camNN/*.png'; "
                   "the i-th image of every camera is one moment");
@@ -258,7 +270,8 @@ void AddCalibrateCommands(CLI::App& app) {
                   "be found lying there); its corners become known points");
   rig->add_option("--points", r->points, "points of known world coordinates and their pixels per camera (points.yaml: docs/formats.md)");
   rig->add_flag("--refine-intrinsics", r->options.refine_intrinsics, "refine fx fy cx cy and the distortion with the poses");
-  rig->add_option("--floor-view", r->options.floor_view, "board only: the view (0-based) whose board lies on the floor and fixes the world (default: the one most cameras saw)")
+  rig->add_option("--floor-view", r->options.floor_view,
+                  "board only: the view (0-based) whose board lies on the floor and fixes the world (default: the one most cameras saw)")
       ->check(Bounded(-1, 1000000));
   rig->add_option("--huber", r->options.huber_px, "robust loss scale, pixels (0: least squares)")->capture_default_str()->check(Bounded(0, 1000));
   rig->add_option("--threads", r->threads, "worker threads for detection (0: all)")->capture_default_str()->check(Bounded(0, 256));

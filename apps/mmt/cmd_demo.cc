@@ -17,7 +17,8 @@ void AddDemoCommand(CLI::App& app) {
     bool no_render = false;
   };
   auto a = std::make_shared<Args>();
-  auto* demo = app.add_subcommand("demo", "The main job on the built-in synthetic default: capture, models, meshes, tracking and motion transfer, with a report");
+  auto* demo = app.add_subcommand(
+      "demo", "The main job on the built-in synthetic default: capture, models, meshes, tracking and motion transfer, with a report");
   demo->add_option("--out", a->out, "run folder")->capture_default_str();
   demo->add_flag("--quick", a->options.quick, "small preset (for tests)");
   demo->add_flag("--no-render", a->no_render, "skip the VTK snapshot (no X display needed)");

@@ -23,7 +23,8 @@ hull::HullVolume ParseVolume(const std::string& text) {
     if (ParseNumber(cell, &x) != NumberStatus::kOk) break;
     v.push_back(x);
   }
-  if (v.size() != 6 || SplitFields(text).size() != 6) throw Error("--volume: '" + text + "' is not six numbers xmin,ymin,zmin,xmax,ymax,zmax (metres)");
+  if (v.size() != 6 || SplitFields(text).size() != 6)
+    throw Error("--volume: '" + text + "' is not six numbers xmin,ymin,zmin,xmax,ymax,zmax (metres)");
   hull::HullVolume vol;
   vol.min = Eigen::Vector3d(v[0], v[1], v[2]);
   vol.max = Eigen::Vector3d(v[3], v[4], v[5]);
@@ -62,7 +63,9 @@ void AddHullCommand(CLI::App& app) {
   auto* coverage = c->get_option("--coverage");
   c->add_option("--coverage-png", a->coverage_png, "with --coverage: every view with the reprojected hull over it (PNG mosaic)")->needs(coverage);
   c->add_option("--snapshot", a->snapshot, "render the hull headless to this PNG (needs xvfb-run -a)");
-  c->add_option("--snapshot-camera", a->snapshot_camera, "the snapshot looks from this camera's side")->check(Bounded(0, 1000))->capture_default_str();
+  c->add_option("--snapshot-camera", a->snapshot_camera, "the snapshot looks from this camera's side")
+      ->check(Bounded(0, 1000))
+      ->capture_default_str();
   c->add_flag("--snapshot-colors", a->snapshot_colors, "colour the snapshot's voxels from the images (default: plain, to show the shape)");
   c->add_option("--threads", a->threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
   c->add_option("--json", a->json, "write {stage, scene, config, metrics, timings_ms} to this file");

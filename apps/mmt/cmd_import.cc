@@ -23,7 +23,9 @@ void AddImportCommands(CLI::App& app) {
   auto* mb = imp->add_subcommand("middlebury", "A Middlebury multi-view data set (dino, temple): calibration, images, silhouettes by its recipe");
   mb->add_option("--dir", a->dir, "the data set's folder (with <name>_par.txt)")->required();
   mb->add_option("--out", a->out, "capture folder to write")->required();
-  mb->add_option("--threshold", a->options.threshold, "foreground: largest channel above this (0..1; 0: Otsu's level per image)")->check(Bounded(0, 1))->capture_default_str();
+  mb->add_option("--threshold", a->options.threshold, "foreground: largest channel above this (0..1; 0: Otsu's level per image)")
+      ->check(Bounded(0, 1))
+      ->capture_default_str();
   mb->add_option("--dilate", a->options.dilate_px, "then dilate by a disc of this radius (px)")->check(Bounded(0, 200))->capture_default_str();
   mb->add_option("--erode", a->options.erode_px, "then erode by a disc of this radius (px)")->check(Bounded(0, 200))->capture_default_str();
   mb->add_option("--sequence", a->options.sequence, "sequence name of the one frame")->capture_default_str();
@@ -49,11 +51,14 @@ void AddImportCommands(CLI::App& app) {
   vid->add_option("--offsets", v->offsets,
                   "per video, the frame that is the sequence's first, counted from --start (comma-separated), or 'auto': by cross-correlating "
                   "each camera's motion energy with the first camera's (default: all 0)");
-  vid->add_option("--max-offset", v->options.max_offset_frames, "with --offsets auto: the largest offset searched, frames (0: a quarter of the shortest video)")
+  vid->add_option("--max-offset", v->options.max_offset_frames,
+                  "with --offsets auto: the largest offset searched, frames (0: a quarter of the shortest video)")
       ->check(Bounded(0, 1000000))
       ->capture_default_str();
   vid->add_option("--start", v->options.start_s, "seconds skipped at the start")->check(Bounded(0, 1e6))->capture_default_str();
-  vid->add_option("--frames", v->options.frames, "frames to import (0: every frame all cameras have)")->check(Bounded(0, 10000000))->capture_default_str();
+  vid->add_option("--frames", v->options.frames, "frames to import (0: every frame all cameras have)")
+      ->check(Bounded(0, 10000000))
+      ->capture_default_str();
   vid->add_option("--clean-plate", v->clean_plate,
                   "folder of clean plates (the studio without the subject): per camera <camera>.png or <video stem>.png|.jpg, or a video of it; "
                   "masks then come from them, else from the sequence's median");

@@ -73,8 +73,8 @@ void PrintAccuracy(const eval::ModelAccuracy& a) {
     if (body::JointTable(j).dof == 1) std::printf("  hinge axis error %.2f deg", a.hinge_err_deg[j]);
     std::printf("\n");
   }
-  std::printf("joint error mean %.1f mm, max %.1f mm; hinge axis error mean %.2f deg; label accuracy %.4f\n", a.joint_err_mm_mean,
-              a.joint_err_mm_max, a.hinge_err_deg_mean, a.label_accuracy);
+  std::printf("joint error mean %.1f mm, max %.1f mm; hinge axis error mean %.2f deg; label accuracy %.4f\n", a.joint_err_mm_mean, a.joint_err_mm_max,
+              a.hinge_err_deg_mean, a.label_accuracy);
   for (int p = 0; p < body::kNumParts; ++p) {
     std::printf("  %-12s label accuracy %.4f; taken for", body::PartName(p), a.part_accuracy[p]);
     for (int q = 0; q < body::kNumParts; ++q) {
@@ -103,10 +103,14 @@ void AddModelCommands(CLI::App& app) {
   tt->add_option("--voxel", a->voxel, "per-frame hull voxel")->check(BoundedLength(0.0005, 0.5))->capture_default_str();
   tt->add_option("--refined-voxel", a->refined, "refined hull voxel")->check(BoundedLength(0.0005, 0.5))->capture_default_str();
   tt->add_option("--frames", a->options.frames, "use the first N frames (0: all)")->check(Bounded(0, 1000000))->capture_default_str();
-  tt->add_option("--points", a->options.align.max_points, "points (CSPs or voxels) each pair's alignment uses per direction")->check(Bounded(10, 1000000))->capture_default_str();
+  tt->add_option("--points", a->options.align.max_points, "points (CSPs or voxels) each pair's alignment uses per direction")
+      ->check(Bounded(10, 1000000))
+      ->capture_default_str();
   tt->add_option("--refined-miss-fraction", a->options.refined_miss_fraction,
                  "the refined hull keeps voxels outside at most this share of the J x K silhouettes (0: strict; ~0.02 against "
-                 "silhouette and calibration errors)")->check(Bounded(0, 0.99))->capture_default_str();
+                 "silhouette and calibration errors)")
+      ->check(Bounded(0, 0.99))
+      ->capture_default_str();
   tt->add_flag("--no-loop-closure", a->no_loop, "the sequence is not a full revolution");
   tt->add_option("--threads", a->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
   tt->add_option("--json", a->json, "write {stage, scene, config, metrics, timings_ms} to this file");
@@ -120,10 +124,10 @@ void AddModelCommands(CLI::App& app) {
     model::WriteTurntableModel(r, o, a->out);
     int ambiguous = 0;
     for (const auto& s : r.pair_summaries) ambiguous += s.ambiguous;
-    std::printf("turntable: %d frames, %zu pairs aligned with %s; loop drift %.3f deg / %.2f mm before closure; refined hull %zu voxels "
-                "(%.4f m^3); %d ambiguous pairs\n",
-                r.frames, r.pair_motions.size(), o.strategy.c_str(), r.loop_drift_deg, r.loop_drift_mm, r.refined.Count(), r.refined.Volume(),
-                ambiguous);
+    std::printf(
+        "turntable: %d frames, %zu pairs aligned with %s; loop drift %.3f deg / %.2f mm before closure; refined hull %zu voxels "
+        "(%.4f m^3); %d ambiguous pairs\n",
+        r.frames, r.pair_motions.size(), o.strategy.c_str(), r.loop_drift_deg, r.loop_drift_mm, r.refined.Count(), r.refined.Volume(), ambiguous);
     Wrote((std::filesystem::path(a->out) / "turntable").string());
     if (!a->json.empty()) {
       BenchReport rep;
@@ -154,15 +158,31 @@ void AddModelCommands(CLI::App& app) {
   bd->add_option("--capture", b->capture, "capture folder")->required();
   bd->add_option("--out", b->out, "model folder")->required();
   bd->add_option("--exercise-prefix", b->options.exercise_prefix, "joint j's exercise is <prefix><joint name>")->capture_default_str();
-  bd->add_option("--refined-miss-fraction", b->options.turntable.refined_miss_fraction, "see mmt model turntable")->check(Bounded(0, 0.99))->capture_default_str();
-  bd->add_option("--refined-voxel", b->refined, "refined hull voxel (see mmt model turntable)")->check(BoundedLength(0.0005, 0.5))->capture_default_str();
-  bd->add_option("--turntable-points", b->options.turntable.align.max_points, "points each turntable pair's alignment uses (mmt model turntable --points)")->check(Bounded(10, 1000000))
+  bd->add_option("--refined-miss-fraction", b->options.turntable.refined_miss_fraction, "see mmt model turntable")
+      ->check(Bounded(0, 0.99))
       ->capture_default_str();
-  bd->add_option("--alternations", b->options.exercise.alternations, "segmentation / alignment rounds at most")->check(Bounded(1, 100))->capture_default_str();
-  bd->add_option("--base-points", b->options.exercise.base_points, "points aligned per frame for the motion of the rest")->check(Bounded(10, 1000000))->capture_default_str();
-  bd->add_option("--moving-points", b->options.exercise.moving_points, "points aligned per frame for the moving part")->check(Bounded(10, 1000000))->capture_default_str();
-  bd->add_option("--solver-iterations", b->options.exercise.solver_iterations, "solver iterations per alignment")->check(Bounded(1, 10000))->capture_default_str();
-  bd->add_option("--search", b->options.exercise.search_deg, "exercises: rotations searched up to this far a frame (degrees)")->check(Bounded(0, 180))->capture_default_str();
+  bd->add_option("--refined-voxel", b->refined, "refined hull voxel (see mmt model turntable)")
+      ->check(BoundedLength(0.0005, 0.5))
+      ->capture_default_str();
+  bd->add_option("--turntable-points", b->options.turntable.align.max_points,
+                 "points each turntable pair's alignment uses (mmt model turntable --points)")
+      ->check(Bounded(10, 1000000))
+      ->capture_default_str();
+  bd->add_option("--alternations", b->options.exercise.alternations, "segmentation / alignment rounds at most")
+      ->check(Bounded(1, 100))
+      ->capture_default_str();
+  bd->add_option("--base-points", b->options.exercise.base_points, "points aligned per frame for the motion of the rest")
+      ->check(Bounded(10, 1000000))
+      ->capture_default_str();
+  bd->add_option("--moving-points", b->options.exercise.moving_points, "points aligned per frame for the moving part")
+      ->check(Bounded(10, 1000000))
+      ->capture_default_str();
+  bd->add_option("--solver-iterations", b->options.exercise.solver_iterations, "solver iterations per alignment")
+      ->check(Bounded(1, 10000))
+      ->capture_default_str();
+  bd->add_option("--search", b->options.exercise.search_deg, "exercises: rotations searched up to this far a frame (degrees)")
+      ->check(Bounded(0, 180))
+      ->capture_default_str();
   bd->add_flag("--reuse-turntable", b->options.reuse_turntable, "take <out>/turntable/ when it is there");
   bd->add_flag("--evaluate", b->evaluate, "compare with the capture's truth/ (synthetic captures) and print the errors");
   bd->add_option("--threads", b->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
@@ -230,17 +250,36 @@ void AddModelCommands(CLI::App& app) {
   jt->add_option("--model", ja->model_dir, "model folder with turntable/ (mmt model turntable)")->required();
   jt->add_option("--joint", ja->joint, "joint name (shoulder_l, elbow_l, ...)")->required();
   jt->add_option("--sequence", ja->sequence, "exercise sequence (default: exercise_<joint>)");
-  jt->add_option("--alternations", ja->options.alternations, "segmentation / alignment rounds at most")->check(Bounded(1, 100))->capture_default_str();
-  jt->add_option("--color-weight", ja->options.color_weight, "weight of colour constancy (0: silhouettes only)")->check(Bounded(0, 1000))->capture_default_str();
-  jt->add_option("--exclusion", ja->options.joint_exclusion_m, "fit the part to points farther than this from the joint (m)")->check(Bounded(0, 1))->capture_default_str();
-  jt->add_option("--csp-weight", ja->options.csp_weight, "weight of the frames' colored surface points on the part")->check(Bounded(0, 1000))->capture_default_str();
-  jt->add_option("--csp-max-edge", ja->options.csp_max_edge_m, "CSPs from bounding edges at most this long (m)")->check(Bounded(0, 10))->capture_default_str();
-  jt->add_option("--joint-ring", ja->options.joint_ring_m, "points within this of the joint's plane take its side (m)")->check(Bounded(0, 1))->capture_default_str();
-  jt->add_option("--limb-capsule", ja->options.limb_capsule, "ball joints: unclear points near the joint by the limb's capsule (0: by the plane)")->capture_default_str();
+  jt->add_option("--alternations", ja->options.alternations, "segmentation / alignment rounds at most")
+      ->check(Bounded(1, 100))
+      ->capture_default_str();
+  jt->add_option("--color-weight", ja->options.color_weight, "weight of colour constancy (0: silhouettes only)")
+      ->check(Bounded(0, 1000))
+      ->capture_default_str();
+  jt->add_option("--exclusion", ja->options.joint_exclusion_m, "fit the part to points farther than this from the joint (m)")
+      ->check(Bounded(0, 1))
+      ->capture_default_str();
+  jt->add_option("--csp-weight", ja->options.csp_weight, "weight of the frames' colored surface points on the part")
+      ->check(Bounded(0, 1000))
+      ->capture_default_str();
+  jt->add_option("--csp-max-edge", ja->options.csp_max_edge_m, "CSPs from bounding edges at most this long (m)")
+      ->check(Bounded(0, 10))
+      ->capture_default_str();
+  jt->add_option("--joint-ring", ja->options.joint_ring_m, "points within this of the joint's plane take its side (m)")
+      ->check(Bounded(0, 1))
+      ->capture_default_str();
+  jt->add_option("--limb-capsule", ja->options.limb_capsule, "ball joints: unclear points near the joint by the limb's capsule (0: by the plane)")
+      ->capture_default_str();
   jt->add_option("--capsule-margin", ja->options.capsule_margin, "... within this many limb radii")->check(Bounded(0, 10))->capture_default_str();
-  jt->add_option("--reverse-weight", ja->options.reverse_weight, "weight of the silhouette coverage term")->check(Bounded(0, 1000))->capture_default_str();
-  jt->add_option("--smooth", ja->options.smooth_px_per_deg, "pixels per degree of change from the previous frame")->check(Bounded(0, 1000))->capture_default_str();
-  jt->add_option("--search", ja->options.search_deg, "the first round searches rotations up to this far (degrees) about the last frame's")->check(Bounded(0, 180))->capture_default_str();
+  jt->add_option("--reverse-weight", ja->options.reverse_weight, "weight of the silhouette coverage term")
+      ->check(Bounded(0, 1000))
+      ->capture_default_str();
+  jt->add_option("--smooth", ja->options.smooth_px_per_deg, "pixels per degree of change from the previous frame")
+      ->check(Bounded(0, 1000))
+      ->capture_default_str();
+  jt->add_option("--search", ja->options.search_deg, "the first round searches rotations up to this far (degrees) about the last frame's")
+      ->check(Bounded(0, 180))
+      ->capture_default_str();
   jt->add_option("--threads", ja->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
   jt->add_flag("--truth-diagnostics", ja->truth_diagnostics,
                "with a synthetic capture's truth: each frame's motion errors, the moving set and the evidence by true part");

@@ -90,12 +90,11 @@ void RunConvert(const MotionArgs& a) {
     mo.units_per_metre = a.units_per_metre;
     mo.y_up = !a.z_up;
     motion::WriteBvh(motion::ModelMotionToClip(model, poses, clip.frame_time_s, mo), a.output);
-    std::printf("retargeted %d frames onto the 22-DOF model '%s': up axis %s, scale %.6g m per unit\n", rep.frames,
-                model.name.c_str(), rep.up_axis.c_str(), rep.scale);
+    std::printf("retargeted %d frames onto the 22-DOF model '%s': up axis %s, scale %.6g m per unit\n", rep.frames, model.name.c_str(),
+                rep.up_axis.c_str(), rep.scale);
     std::printf("hinge projection residual (deg), mean / max:");
     for (int h = 0; h < 4; ++h) {
-      std::printf("  %s %.2f / %.2f", motion::HingeNames()[h], rep.hinge_residual_deg_mean[h],
-                  rep.hinge_residual_deg_max[h]);
+      std::printf("  %s %.2f / %.2f", motion::HingeNames()[h], rep.hinge_residual_deg_mean[h], rep.hinge_residual_deg_max[h]);
       r.SetMetric(std::string("hinge_residual_deg_mean_") + motion::HingeNames()[h], rep.hinge_residual_deg_mean[h]);
       r.SetMetric(std::string("hinge_residual_deg_max_") + motion::HingeNames()[h], rep.hinge_residual_deg_max[h]);
     }
@@ -141,14 +140,21 @@ void AddMotionCommands(CLI::App& app) {
   AddLoadOptions(convert, args.get());
   auto* to_model = convert->add_flag("--to-model", args->to_model, "retarget onto the default 22-DOF body model (docs/formats.md, joint mapping)");
   // The model BVH's options mean nothing without --to-model: refused rather than ignored.
-  convert->add_option("--up", args->up, "with --to-model: up axis of the input skeleton: auto, x, y, z, -x, -y, -z")->capture_default_str()->needs(to_model);
-  convert->add_option("--map", args->map, "with --to-model: landmark mapping override key=JointName, e.g. upper_arm_l=LeftArm (repeatable)")->needs(to_model);
-  convert->add_option("--units-per-metre", args->units_per_metre,
-                      "with --to-model: length unit of the written model BVH (1 = metres, as Blender's BVH import reads it by default; 100 = cm)")
-      ->capture_default_str()->check(Bounded(0.001, 10000))->needs(to_model);
-  convert->add_flag("--z-up", args->z_up,
-                    "with --to-model: write the model BVH in our Z-up world axes instead of BVH's Y-up (Blender's default import, Y up, "
-                    "then lays the armature on its back: choose Z up in its import settings)")
+  convert->add_option("--up", args->up, "with --to-model: up axis of the input skeleton: auto, x, y, z, -x, -y, -z")
+      ->capture_default_str()
+      ->needs(to_model);
+  convert->add_option("--map", args->map, "with --to-model: landmark mapping override key=JointName, e.g. upper_arm_l=LeftArm (repeatable)")
+      ->needs(to_model);
+  convert
+      ->add_option("--units-per-metre", args->units_per_metre,
+                   "with --to-model: length unit of the written model BVH (1 = metres, as Blender's BVH import reads it by default; 100 = cm)")
+      ->capture_default_str()
+      ->check(Bounded(0.001, 10000))
+      ->needs(to_model);
+  convert
+      ->add_flag("--z-up", args->z_up,
+                 "with --to-model: write the model BVH in our Z-up world axes instead of BVH's Y-up (Blender's default import, Y up, "
+                 "then lays the armature on its back: choose Z up in its import settings)")
       ->needs(to_model);
   convert->add_option("--json", args->json, "write a report of the conversion to this file");
   convert->callback([args] { RunConvert(*args); });

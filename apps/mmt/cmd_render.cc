@@ -25,7 +25,8 @@ struct RenderArgs {
 // mmt render --capture: the shared options into the novel view's, then pipeline::RunNovelRender.
 void RunNovel(RenderArgs& a, bool camera_given) {
   pipeline::NovelRenderOptions& o = a.novel;
-  if (!a.options.model_dir.empty() || a.options.truth) throw Error("render: --capture renders the capture's own frame; --model and --truth are for a motion");
+  if (!a.options.model_dir.empty() || a.options.truth)
+    throw Error("render: --capture renders the capture's own frame; --model and --truth are for a motion");
   o.camera = camera_given ? a.options.camera : "";
   o.out = a.options.out;
   o.view.render = a.options.render;
@@ -36,10 +37,11 @@ void RunNovel(RenderArgs& a, bool camera_given) {
   if (!a.voxel.empty()) o.view.voxel_m = ParseLength(a.voxel);
   const pipeline::NovelRenderResult r = pipeline::RunNovelRender(o);
   for (const auto& n : r.view.notes) std::printf("note: %s\n", n.c_str());
-  std::printf("render: %s from %d cameras: hull %lld voxels of %.2f mm, mesh %zu faces; holes %.4f of %d body pixels; "
-              "%.0f ms hull, %.0f ms mesh, %.0f ms render, %.0f ms textured\n",
-              r.camera.c_str(), r.sources, static_cast<long long>(r.view.voxels), 1000 * r.view.voxel_m, r.view.mesh.faces.size(),
-              r.view.HoleFraction(), r.view.blended.body_pixels, r.view.ms_hull, r.view.ms_mesh, r.view.ms_setup + r.view.ms_render, r.view.ms_textured);
+  std::printf(
+      "render: %s from %d cameras: hull %lld voxels of %.2f mm, mesh %zu faces; holes %.4f of %d body pixels; "
+      "%.0f ms hull, %.0f ms mesh, %.0f ms render, %.0f ms textured\n",
+      r.camera.c_str(), r.sources, static_cast<long long>(r.view.voxels), 1000 * r.view.voxel_m, r.view.mesh.faces.size(), r.view.HoleFraction(),
+      r.view.blended.body_pixels, r.view.ms_hull, r.view.ms_mesh, r.view.ms_setup + r.view.ms_render, r.view.ms_textured);
   if (r.scored) {
     std::printf("  against its image inside its silhouette: paper %.2f dB (SSIM %.3f), textured %.2f dB (SSIM %.3f); the hull covers %.1f %%\n",
                 r.score.psnr_db, r.score.ssim, r.score.psnr_mesh_db, r.score.ssim_mesh, 100 * r.score.coverage);
@@ -53,7 +55,8 @@ void RunNovel(RenderArgs& a, bool camera_given) {
 void PrintRenderSettings() {
   std::printf("settings (the render JSON's \"config\" keys; \"requested\" holds those away from their defaults):\n");
   for (const ibr::RenderSettingInfo& s : ibr::ListRenderSettings()) {
-    std::printf("  %-20s %-12s %-24s %s\n", s.name.c_str(), s.values.c_str(), s.option.empty() ? "(no option)" : s.option.c_str(), s.description.c_str());
+    std::printf("  %-20s %-12s %-24s %s\n", s.name.c_str(), s.values.c_str(), s.option.empty() ? "(no option)" : s.option.c_str(),
+                s.description.c_str());
   }
   std::printf("\nweightings (--weighting):\n");
   for (const ibr::WeightingInfo& w : ibr::ListWeightings()) std::printf("  %-20s %s\n", w.name.c_str(), w.description.c_str());
@@ -65,30 +68,42 @@ void PrintRenderSettings() {
 
 void AddRenderCommand(CLI::App& app) {
   auto a = std::make_shared<RenderArgs>();
-  auto* c = app.add_subcommand("render", "Render a subject performing a motion from its source images (item buffer, stretch compensation, "
-                                         "z-buffer visibility, viewing-angle weights) -> frames/, video.mp4, provenance/, holes/, render.json; or, with --capture, "
-                                         "one frame of a capture from a novel or left-out camera -> render.png, textured.png, compare.png, "
-                                         "mesh.ply, novel.json");
+  auto* c =
+      app.add_subcommand("render",
+                         "Render a subject performing a motion from its source images (item buffer, stretch compensation, "
+                         "z-buffer visibility, viewing-angle weights) -> frames/, video.mp4, provenance/, holes/, render.json; or, with --capture, "
+                         "one frame of a capture from a novel or left-out camera -> render.png, textured.png, compare.png, "
+                         "mesh.ply, novel.json");
   c->add_option("--model", a->options.model_dir, "model folder with mesh.ply (mmt mesh) and model.yaml");
   c->add_flag("--truth", a->options.truth, "use the source capture's true mesh, model and source poses (synthetic captures)");
   auto* source = c->add_option("--source", a->source, "source images: CAPTURE/SEQ (a capture folder and one of its sequences)");
   c->add_option("--source-motion", a->options.source_motion, "BVH of the source sequence (default: the model's turntable motion)");
-  c->add_option("--source-frames", a->options.source_frames, "source frames J, spread over the sequence (0: all)")->check(Bounded(0, 100000))->capture_default_str();
+  c->add_option("--source-frames", a->options.source_frames, "source frames J, spread over the sequence (0: all)")
+      ->check(Bounded(0, 100000))
+      ->capture_default_str();
   auto* motion = c->add_option("--motion", a->options.motion, "target motion (BVH or ASF/AMC, retargeted onto the model)");
-  auto* camera = c->add_option("--camera", a->options.camera, "virtual camera: rig:K, orbit, or a rig YAML file (its first camera)")->capture_default_str();
+  auto* camera =
+      c->add_option("--camera", a->options.camera, "virtual camera: rig:K, orbit, or a rig YAML file (its first camera)")->capture_default_str();
   c->add_option("--n", a->options.render.n, ibr::RenderSettingHelp("n"))->check(Bounded(1, 256))->capture_default_str();
   c->add_option("--weighting", a->weighting, ibr::WeightingHelp())->capture_default_str();
-  c->add_option("--frames", a->options.max_frames, "render at most this many frames of the motion (0: all)")->check(Bounded(0, 1000000))->capture_default_str();
+  c->add_option("--frames", a->options.max_frames, "render at most this many frames of the motion (0: all)")
+      ->check(Bounded(0, 1000000))
+      ->capture_default_str();
   c->add_flag("--supersample", a->options.render.supersample, ibr::RenderSettingHelp("supersample"));
-  c->add_option("--psf-sigma-px", a->options.render.psf_sigma_px, ibr::RenderSettingHelp("psf_sigma_px"))->check(Bounded(0, 4))->capture_default_str();
+  c->add_option("--psf-sigma-px", a->options.render.psf_sigma_px, ibr::RenderSettingHelp("psf_sigma_px"))
+      ->check(Bounded(0, 4))
+      ->capture_default_str();
   c->add_option("--depth-tolerance-m", a->options.render.depth_tolerance_m, ibr::RenderSettingHelp("depth_tolerance_m"))
       ->check(Bounded(1e-6, 1))
       ->capture_default_str();
-  c->add_flag("--hard-silhouette", a->hard_silhouette, "turns off: " + ibr::RenderSettingHelp("antialias_edges") + " (the paper's: every pixel wholly body or background)");
-  c->add_flag("--edge-sources", a->edge_sources, "turns off: " + ibr::RenderSettingHelp("avoid_source_edges") + " (the paper's: edge sources like any other)");
+  c->add_flag("--hard-silhouette", a->hard_silhouette,
+              "turns off: " + ibr::RenderSettingHelp("antialias_edges") + " (the paper's: every pixel wholly body or background)");
+  c->add_flag("--edge-sources", a->edge_sources,
+              "turns off: " + ibr::RenderSettingHelp("avoid_source_edges") + " (the paper's: edge sources like any other)");
   c->add_flag("--no-fill", a->no_fill, "turns off: " + ibr::RenderSettingHelp("fill_holes"));
   c->add_flag("--no-shadows", a->no_shadows, "turns off: " + ibr::RenderSettingHelp("shadows"));
-  c->add_flag("--list", a->list, "list the renderer's settings (name, values, option, line), the weightings and the methods mmt bench render compares");
+  c->add_flag("--list", a->list,
+              "list the renderer's settings (name, values, option, line), the weightings and the methods mmt bench render compares");
   c->add_flag("--no-video", a->no_video, "PNG frames only");
   c->add_option("--truth-supersample", a->options.truth_supersample,
                 "synthetic captures: the true images' area sensor, sub-pixels a pixel along each axis (0: the scene's own)")
@@ -96,8 +111,9 @@ void AddRenderCommand(CLI::App& app) {
       ->capture_default_str();
   auto* out = c->add_option("--out", a->options.out, "output folder");
   // A novel view of one frame of a capture (pipeline/novel_view.h).
-  auto* capture = c->add_option("--capture", a->novel.capture, "novel view of one frame of this capture folder (its visual hull, meshed, rendered "
-                                                               "from the cameras that see each point); with --camera FILE or --leave-out CAMERA");
+  auto* capture = c->add_option("--capture", a->novel.capture,
+                                "novel view of one frame of this capture folder (its visual hull, meshed, rendered "
+                                "from the cameras that see each point); with --camera FILE or --leave-out CAMERA");
   capture->excludes(source)->excludes(motion);
   c->add_option("--sequence", a->novel.sequence, "with --capture: the sequence (default: the first)")->needs(capture);
   c->add_option("--frame", a->novel.frame, "with --capture: the frame")->check(Bounded(0, 10000000))->needs(capture)->capture_default_str();
@@ -119,7 +135,10 @@ void AddRenderCommand(CLI::App& app) {
       ->check(Bounded(0.25, 20))
       ->needs(capture)
       ->capture_default_str();
-  c->add_option("--threads", a->novel.view.threads, "with --capture: worker threads (0: all)")->check(Bounded(0, 256))->needs(capture)->capture_default_str();
+  c->add_option("--threads", a->novel.view.threads, "with --capture: worker threads (0: all)")
+      ->check(Bounded(0, 256))
+      ->needs(capture)
+      ->capture_default_str();
   c->callback([a, capture, camera, out] {
     if (a->list) {
       PrintRenderSettings();
@@ -130,7 +149,8 @@ void AddRenderCommand(CLI::App& app) {
       RunNovel(*a, camera->count() > 0);
       return;
     }
-    if (a->source.empty() || a->options.motion.empty()) throw Error("render: --source CAPTURE/SEQ and --motion FILE are needed (or --capture DIR for a novel view)");
+    if (a->source.empty() || a->options.motion.empty())
+      throw Error("render: --source CAPTURE/SEQ and --motion FILE are needed (or --capture DIR for a novel view)");
     const capture::CaptureSequence src = capture::ParseCaptureSequence(a->source, "--source");
     a->options.capture = src.capture;
     a->options.sequence = src.sequence;
@@ -142,9 +162,10 @@ void AddRenderCommand(CLI::App& app) {
     a->options.render.avoid_source_edges = !a->edge_sources;
     a->options.video = !a->no_video;
     const pipeline::RenderJobResult r = pipeline::RunRenderJob(a->options);
-    std::printf("render: %d frames, holes %.4f of the body pixels, %.1f ms a frame (median; step 1 %.1f, 2 %.1f, 3 %.1f, 4 %.1f), "
-                "set-up %.0f ms\n",
-                r.frames, r.hole_fraction, r.ms_per_frame, r.median.ms_step1, r.median.ms_step2, r.median.ms_step3, r.median.ms_step4, r.ms_setup);
+    std::printf(
+        "render: %d frames, holes %.4f of the body pixels, %.1f ms a frame (median; step 1 %.1f, 2 %.1f, 3 %.1f, 4 %.1f), "
+        "set-up %.0f ms\n",
+        r.frames, r.hole_fraction, r.ms_per_frame, r.median.ms_step1, r.median.ms_step2, r.median.ms_step3, r.median.ms_step4, r.ms_setup);
     for (const auto& w : r.written) Wrote(w.string());
   });
 }

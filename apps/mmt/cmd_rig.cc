@@ -117,7 +117,8 @@ void RunImport(RigArgs& a) {
   if (!a.image_size.empty()) {
     int w = 0, h = 0;
     char x = 0;
-    if (std::sscanf(a.image_size.c_str(), "%d%c%d", &w, &x, &h) != 3 || x != 'x' || w < 1 || h < 1 || w > capture::kMaxImageSide || h > capture::kMaxImageSide)
+    if (std::sscanf(a.image_size.c_str(), "%d%c%d", &w, &x, &h) != 3 || x != 'x' || w < 1 || h < 1 || w > capture::kMaxImageSide ||
+        h > capture::kMaxImageSide)
       throw Error("--image-size: \"" + a.image_size + "\" is not WIDTHxHEIGHT in pixels");
     options.image_width = w;
     options.image_height = h;
@@ -129,7 +130,8 @@ void RunImport(RigArgs& a) {
   std::printf("%s: %d cameras (%s)\n", a.files[0].c_str(), rig.size(), calib::RigFormatName(format));
   for (const auto& c : rig.cameras) {
     const Eigen::Vector3d o = c.CenterInWorld();
-    std::printf("  %-10s %dx%d  f %.2f %.2f  c %.2f %.2f  centre %.4f %.4f %.4f m\n", c.name.c_str(), c.width, c.height, c.fx, c.fy, c.cx, c.cy, o.x(), o.y(), o.z());
+    std::printf("  %-10s %dx%d  f %.2f %.2f  c %.2f %.2f  centre %.4f %.4f %.4f m\n", c.name.c_str(), c.width, c.height, c.fx, c.fy, c.cx, c.cy,
+                o.x(), o.y(), o.z());
   }
   CheckImported(rig, a);
   capture::WriteRig(rig, a.out);
@@ -148,20 +150,23 @@ void RunCompare(const RigArgs& a) {
   BenchReport rep;
   rep.stage = "rig_compare";
   rep.scene = a.input + " vs " + a.other;
-  std::printf("%-8s %8s %8s %8s %8s %10s %10s %10s %9s %9s\n", "camera", "dfx_px", "dfy_px", "dcx_px", "dcy_px", "lensA_px", "lensB_px", "corner_px", "rot_deg",
-              "centre_mm");
+  std::printf("%-8s %8s %8s %8s %8s %10s %10s %10s %9s %9s\n", "camera", "dfx_px", "dfy_px", "dcx_px", "dcy_px", "lensA_px", "lensB_px", "corner_px",
+              "rot_deg", "centre_mm");
   int matched = 0;
   for (const capture::Camera& ca : ra.cameras) {
     const capture::Camera* found = nullptr;
     for (const capture::Camera& c : rb.cameras) found = c.name == ca.name ? &c : found;
     if (!found) continue;
     const capture::Camera& cb = *found;
-    if (ca.width != cb.width || ca.height != cb.height) throw Error("rig compare: " + ca.name + " is " + std::to_string(ca.width) + "x" + std::to_string(ca.height) + " in one and " + std::to_string(cb.width) + "x" + std::to_string(cb.height) + " in the other");
+    if (ca.width != cb.width || ca.height != cb.height)
+      throw Error("rig compare: " + ca.name + " is " + std::to_string(ca.width) + "x" + std::to_string(ca.height) + " in one and " +
+                  std::to_string(cb.width) + "x" + std::to_string(cb.height) + " in the other");
     ++matched;
     // At each image corner: how far the lens moves it (undistorted against distorted), and how far B
     // puts the ray A sees there (intrinsics only: the pose left out).
     double lens_a = 0, lens_b = 0, corner = 0;
-    for (const Eigen::Vector2d& p : {Eigen::Vector2d(0, 0), Eigen::Vector2d(ca.width - 1, 0), Eigen::Vector2d(0, ca.height - 1), Eigen::Vector2d(ca.width - 1, ca.height - 1)}) {
+    for (const Eigen::Vector2d& p :
+         {Eigen::Vector2d(0, 0), Eigen::Vector2d(ca.width - 1, 0), Eigen::Vector2d(0, ca.height - 1), Eigen::Vector2d(ca.width - 1, ca.height - 1)}) {
       const Eigen::Vector2d na = ca.Undistort(ca.DistortedOf(p)), nb = cb.Undistort(cb.DistortedOf(p));
       lens_a = std::max(lens_a, (ca.PixelOf(na) - p).norm());
       lens_b = std::max(lens_b, (cb.PixelOf(nb) - p).norm());
@@ -172,8 +177,8 @@ void RunCompare(const RigArgs& a) {
     const bool both = posed(ca) && posed(cb);
     const double rot = both ? RotationAngleBetween(ca.cam_from_world.rotation, cb.cam_from_world.rotation) * 180 / M_PI : NAN;
     const double centre = both ? 1000 * (ca.CenterInWorld() - cb.CenterInWorld()).norm() : NAN;
-    std::printf("%-8s %8.2f %8.2f %8.2f %8.2f %10.2f %10.2f %10.2f %9.3f %9.1f\n", ca.name.c_str(), ca.fx - cb.fx, ca.fy - cb.fy, ca.cx - cb.cx, ca.cy - cb.cy, lens_a,
-                lens_b, corner, rot, centre);
+    std::printf("%-8s %8.2f %8.2f %8.2f %8.2f %10.2f %10.2f %10.2f %9.3f %9.1f\n", ca.name.c_str(), ca.fx - cb.fx, ca.fy - cb.fy, ca.cx - cb.cx,
+                ca.cy - cb.cy, lens_a, lens_b, corner, rot, centre);
     const std::string& n = ca.name;
     rep.SetMetric("dfx_px." + n, ca.fx - cb.fx);
     rep.SetMetric("dfy_px." + n, ca.fy - cb.fy);
@@ -205,8 +210,8 @@ void RunGenerate(RigArgs& a) {
   a.gen.look_at = Eigen::Vector3d(a.look_at[0], a.look_at[1], a.look_at[2]);
   const capture::Rig rig = capture::GenerateRig(a.gen);
   capture::WriteRig(rig, a.out);
-  std::printf("%d cameras at %dx%d on a %.3g m circle, %.3g m high, f = %.4g px\n", rig.size(), a.gen.width,
-              a.gen.height, a.gen.radius_m, a.gen.height_m, a.gen.focal_px);
+  std::printf("%d cameras at %dx%d on a %.3g m circle, %.3g m high, f = %.4g px\n", rig.size(), a.gen.width, a.gen.height, a.gen.radius_m,
+              a.gen.height_m, a.gen.focal_px);
   Wrote(a.out);
 }
 
@@ -218,8 +223,8 @@ void RunInfo(const RigArgs& a) {
   for (const auto& c : rig.cameras) {
     const Eigen::Vector3d o = c.CenterInWorld();
     const double hfov = 2.0 * std::atan(0.5 * c.width / c.fx) * 180.0 / M_PI;
-    std::printf("%-8s %9.4f %9.4f %9.4f %9.2f %9.2f %9.2f %7s %dx%d\n", c.name.c_str(), o.x(), o.y(), o.z(), c.fx, c.fy,
-                hfov, c.HasDistortion() ? "yes" : "no", c.width, c.height);
+    std::printf("%-8s %9.4f %9.4f %9.4f %9.2f %9.2f %9.2f %7s %dx%d\n", c.name.c_str(), o.x(), o.y(), o.z(), c.fx, c.fy, hfov,
+                c.HasDistortion() ? "yes" : "no", c.width, c.height);
   }
   if (!a.json.empty()) {
     BenchReport r;
@@ -267,8 +272,9 @@ void AddRigCommands(CLI::App& app) {
   info->callback([a] { RunInfo(*a); });
 
   auto* imp = rig->add_subcommand("import", "A calibration from another tool as an mmt rig, checked (conventions: docs/formats.md)");
-  imp->add_option("--from", a->format, "the tool: qualisys (.qca XML), pose2sim (Calib.toml), anipose (calibration.toml), colmap (cameras.txt images.txt), "
-                                      "easymocap (intri.yml extri.yml)")
+  imp->add_option("--from", a->format,
+                  "the tool: qualisys (.qca XML), pose2sim (Calib.toml), anipose (calibration.toml), colmap (cameras.txt images.txt), "
+                  "easymocap (intri.yml extri.yml)")
       ->required();
   imp->add_option("FILE", a->files, "the calibration's file(s), or for colmap and easymocap the folder holding them")->required();
   imp->add_option("--out", a->out, "rig file to write")->required();
@@ -285,11 +291,14 @@ void AddRigCommands(CLI::App& app) {
   chk->add_option("--images", a->images, "each camera's image, a pattern with {camera}: 'floor/{camera}_ext.png'");
   chk->add_option("--picture", a->picture, "PNG of every camera's image with its points observed (green) and projected (red)");
   chk->add_option("--compare", a->other, "another rig whose projections are drawn too (blue)");
-  chk->add_option("--tile-height", a->tile_height, "height of each camera's image in the picture, pixels")->capture_default_str()->check(Bounded(64, 4096));
+  chk->add_option("--tile-height", a->tile_height, "height of each camera's image in the picture, pixels")
+      ->capture_default_str()
+      ->check(Bounded(64, 4096));
   chk->add_option("--json", a->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   chk->callback([a] { RunCheck(*a); });
 
-  auto* cmp = rig->add_subcommand("compare", "Two calibrations of the same cameras side by side (matched by name): intrinsics, lens at the corners, poses");
+  auto* cmp =
+      rig->add_subcommand("compare", "Two calibrations of the same cameras side by side (matched by name): intrinsics, lens at the corners, poses");
   cmp->add_option("A", a->input, "rig file(s), comma-separated")->required();
   cmp->add_option("B", a->other, "rig file(s), comma-separated")->required();
   cmp->add_option("--json", a->json, "write {stage, scene, config, metrics, timings_ms} to this file");

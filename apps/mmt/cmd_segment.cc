@@ -27,7 +27,9 @@ void AddSegmentCommand(CLI::App& app) {
   c->add_option("--noise", s.distance.noise_sigma, "the sensor's noise, levels of 255 (sigma)")->check(Bounded(0.1, 100))->capture_default_str();
   c->add_option("--low", s.distance.low, "hysteresis: the low threshold, noise units")->check(Bounded(0, 1000))->capture_default_str();
   c->add_option("--high", s.distance.high, "hysteresis: the high threshold, noise units")->check(Bounded(0, 1000))->capture_default_str();
-  c->add_option("--shadow-min", s.distance.shadow_min, "a shadow darkens its background to no less than this share")->check(Bounded(0, 1))->capture_default_str();
+  c->add_option("--shadow-min", s.distance.shadow_min, "a shadow darkens its background to no less than this share")
+      ->check(Bounded(0, 1))
+      ->capture_default_str();
   c->add_option("--close", s.close_px, "radius of the closing, px at 640 px of width")->check(Bounded(0, 100))->capture_default_str();
   c->add_option("--fill-holes", s.fill_holes_share, "fill holes under this share of the image's area (0: none; real footage ~0.002)")
       ->check(Bounded(0, 0.5))
@@ -41,7 +43,8 @@ void AddSegmentCommand(CLI::App& app) {
     a->options.plates = a->plates;
     const ingest::SegmentSequenceResult r = ingest::SegmentSequence(a->capture, a->sequence, a->options);
     for (const auto& n : r.notes) std::printf("note: %s\n", n.c_str());
-    std::printf("segment: %d views of %s by %s in %.1f s; foreground share per camera:", r.views, a->sequence.c_str(), r.method.c_str(), r.ms / 1000.0);
+    std::printf("segment: %d views of %s by %s in %.1f s; foreground share per camera:", r.views, a->sequence.c_str(), r.method.c_str(),
+                r.ms / 1000.0);
     for (size_t k = 0; k < r.cameras.size(); ++k) std::printf(" %s %.3f", r.cameras[k].c_str(), r.foreground_share[k]);
     std::printf("\n");
     Wrote(a->capture + "/sequences/" + a->sequence);

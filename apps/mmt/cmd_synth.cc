@@ -29,10 +29,11 @@ void AddSynthCommand(CLI::App& app) {
     o.sequences = a->sequences;
     o.threads = a->threads;
     const synth::SynthStats s = synth::Synthesize(scene, o);
-    std::printf("%s: %d subject(s), %d sequence(s), %d frames; %d views rendered, %d already complete; %.1f s "
-                "(subjects %.1f s, render %.1f s, write %.1f s)\n",
-                scene.name.c_str(), s.subjects, s.sequences, s.frames, s.views, s.views_skipped, s.ms_total / 1e3,
-                s.ms_subjects / 1e3, s.ms_render / 1e3, s.ms_write / 1e3);
+    std::printf(
+        "%s: %d subject(s), %d sequence(s), %d frames; %d views rendered, %d already complete; %.1f s "
+        "(subjects %.1f s, render %.1f s, write %.1f s)\n",
+        scene.name.c_str(), s.subjects, s.sequences, s.frames, s.views, s.views_skipped, s.ms_total / 1e3, s.ms_subjects / 1e3, s.ms_render / 1e3,
+        s.ms_write / 1e3);
     Wrote(a->out);
   });
 }

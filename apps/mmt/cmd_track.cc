@@ -39,7 +39,8 @@ void RunTrack(const TrackArgs& a) {
   body::Pose start;
   if (a.initial == "truth") {
     const auto poses = capture::TruthDir(a.capture) / a.sequence / "poses.csv";
-    if (!body::ReadPoseRow(poses, a.first, &start)) ThrowInputError(poses.string(), 0, "frame", "--initial truth: no row for frame " + std::to_string(a.first));
+    if (!body::ReadPoseRow(poses, a.first, &start))
+      ThrowInputError(poses.string(), 0, "frame", "--initial truth: no row for frame " + std::to_string(a.first));
     body::ClampToLimits(model.body, &start);
   }
   // Each frame is recorded as it completes: a rerun after a kill resumes from the complete frames.
@@ -75,10 +76,14 @@ void AddTrackCommand(CLI::App& app) {
   c->add_option("--sequence", a->sequence, "sequence to track");
   c->add_option("--model", a->model, "model folder (mmt model build)");
   c->add_option("--truth", a->truth, "'model': the synthetic world's true model instead of --model")->check(CLI::IsMember({"model"}));
-  c->add_option("--out", a->out, "BVH to write; <stem>.residuals.csv, <stem>.poses.csv, <stem>.json and the per-frame record <stem>.frames/ (a rerun resumes from it) beside it")->capture_default_str();
+  c->add_option("--out", a->out,
+                "BVH to write; <stem>.residuals.csv, <stem>.poses.csv, <stem>.json and the per-frame record <stem>.frames/ (a rerun resumes from it) "
+                "beside it")
+      ->capture_default_str();
   c->add_option("--strategy", a->options.strategy, track::TrackStrategyHelp())->capture_default_str();
   c->add_option("--initial", a->initial, "first frame: 'search' (headings and strides around the hull) or 'truth' (a synthetic capture's true pose)")
-      ->check(CLI::IsMember({"search", "truth"}))->capture_default_str();
+      ->check(CLI::IsMember({"search", "truth"}))
+      ->capture_default_str();
   c->add_flag("--list", a->list, "list the strategies and the settings they fix");
   // The strategy's overridable settings, their values and lines from the registry.
   auto setting_help = [](const std::string& name) {
@@ -94,9 +99,15 @@ void AddTrackCommand(CLI::App& app) {
   c->add_option("--model-points", a->options.model_points, "model surface points used")->check(Bounded(10, 1000000))->capture_default_str();
   c->add_option("--hull-points", a->options.hull_points, "frame hull voxels used")->check(Bounded(10, 1000000))->capture_default_str();
   c->add_option("--image-scale", a->options.image_scale, "images scaled by this before the cues")->check(Bounded(0.05, 4))->capture_default_str();
-  c->add_option("--fail-silhouette", a->options.fail_silhouette_px, "a frame failed when its mean silhouette residual (pixels) exceeds this")->check(Bounded(0, 10000))->capture_default_str();
-  c->add_option("--fail-unexplained", a->options.fail_unexplained, "... or the share of silhouette the model leaves unexplained exceeds this")->check(Bounded(0, 1))->capture_default_str();
-  c->add_option("--twist-prior", a->options.twist_prior_weight, "weight of the pull of a shoulder's or hip's twist to its prediction")->check(Bounded(0, 1000000))->capture_default_str();
+  c->add_option("--fail-silhouette", a->options.fail_silhouette_px, "a frame failed when its mean silhouette residual (pixels) exceeds this")
+      ->check(Bounded(0, 10000))
+      ->capture_default_str();
+  c->add_option("--fail-unexplained", a->options.fail_unexplained, "... or the share of silhouette the model leaves unexplained exceeds this")
+      ->check(Bounded(0, 1))
+      ->capture_default_str();
+  c->add_option("--twist-prior", a->options.twist_prior_weight, "weight of the pull of a shoulder's or hip's twist to its prediction")
+      ->check(Bounded(0, 1000000))
+      ->capture_default_str();
   c->add_option("--first", a->first, "first frame")->check(Bounded(0, 10000000))->capture_default_str();
   c->add_option("--count", a->count, "frames to track (-1: to the end)")->check(Bounded(-1, 10000000))->capture_default_str();
   c->add_option("--threads", a->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();

@@ -20,8 +20,9 @@ void AddTransferCommand(CLI::App& app) {
     bool direct = false, no_charts = false;
   };
   auto a = std::make_shared<Args>();
-  auto* c = app.add_subcommand("transfer", "A subject performing another's motion: foot skate measured and removed by retargeting, "
-                                           "rendered from its source images beside the performer -> transfer_<camera>.mp4, figure6.png, transfer.json");
+  auto* c = app.add_subcommand("transfer",
+                               "A subject performing another's motion: foot skate measured and removed by retargeting, "
+                               "rendered from its source images beside the performer -> transfer_<camera>.mp4, figure6.png, transfer.json");
   c->add_option("--model", a->options.model_dir, "the target subject's model folder (model.yaml, mesh.ply of mmt mesh, turntable/)");
   c->add_flag("--truth", a->options.truth, "the source capture's true model, mesh and source poses instead of --model (synthetic captures)");
   c->add_option("--source", a->source, "the target subject's source images: CAPTURE/SEQ")->required();
@@ -33,8 +34,12 @@ void AddTransferCommand(CLI::App& app) {
   c->add_flag("--direct", a->direct, "render the motion as captured (feet sliding) instead of the retargeted one");
   c->add_option("--n", a->options.render.n, ibr::RenderSettingHelp("n"))->check(Bounded(1, 256))->capture_default_str();
   c->add_option("--weighting", a->weighting, ibr::WeightingHelp())->capture_default_str();
-  c->add_option("--source-frames", a->options.source_frames, "source frames J, spread over the sequence")->check(Bounded(0, 100000))->capture_default_str();
-  c->add_option("--frames", a->options.max_frames, "at most this many frames of the motion (0: all)")->check(Bounded(0, 1000000))->capture_default_str();
+  c->add_option("--source-frames", a->options.source_frames, "source frames J, spread over the sequence")
+      ->check(Bounded(0, 100000))
+      ->capture_default_str();
+  c->add_option("--frames", a->options.max_frames, "at most this many frames of the motion (0: all)")
+      ->check(Bounded(0, 1000000))
+      ->capture_default_str();
   c->add_flag("--no-charts", a->no_charts, "skip skate.png (no X display needed)");
   c->add_option("--out", a->options.out, "output folder")->required();
   c->callback([a] {

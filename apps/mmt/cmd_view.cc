@@ -6,26 +6,26 @@
 #include <map>
 #include <memory>
 
+#include <optional>
 #include "commands.h"
-#include "view_scenes.h"
 #include "mmt/body/model_io.h"
 #include "mmt/calib/rig_import.h"
+#include "mmt/capture/capture_folder.h"
+#include "mmt/capture/layout.h"
 #include "mmt/core/error.h"
+#include "mmt/core/progress.h"
+#include "mmt/core/report.h"
+#include "mmt/core/text.h"
 #include "mmt/mesh/skinning.h"
 #include "mmt/model/kinematic.h"
 #include "mmt/motion/motion_io.h"
 #include "mmt/motion/retarget.h"
-#include "mmt/capture/capture_folder.h"
-#include "mmt/capture/layout.h"
 #include "mmt/pipeline/render_job.h"
-#include <optional>
-#include "mmt/core/progress.h"
-#include "mmt/core/text.h"
 #include "mmt/raster/mesh_io.h"
-#include "mmt/core/report.h"
 #include "mmt/viz/capture_view.h"
 #include "mmt/viz/hull_view.h"
 #include "mmt/viz/offscreen.h"
+#include "view_scenes.h"
 
 namespace mmt::cli {
 namespace {
@@ -33,7 +33,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct MeshViewArgs {
-  fs::path mesh;           // mesh.ply (mmt mesh), model.yaml beside it
+  fs::path mesh;  // mesh.ply (mmt mesh), model.yaml beside it
   std::string color = "part", joint = "elbow_l", motion;
   int motion_frame = 0;
 };
@@ -45,7 +45,8 @@ viz::HullView BuildMeshViewFromFiles(const MeshViewArgs& a, std::string* title) 
   if (!fs::exists(model_file)) throw InputError(model_file.string(), 0, "", "missing (the body model beside the mesh)");
   const body::BodyModel model = body::ReadBodyModel(model_file);
   const raster::SkinnedMesh skinned = raster::ReadSkinnedMesh(a.mesh, "make it with mmt mesh --model DIR");
-  if (skinned.vertex_part.size() != skinned.rest.vertices.size()) throw InputError(a.mesh.string(), 0, "part", "vertex property missing (write the mesh with mmt mesh)");
+  if (skinned.vertex_part.size() != skinned.rest.vertices.size())
+    throw InputError(a.mesh.string(), 0, "part", "vertex property missing (write the mesh with mmt mesh)");
   const raster::TriangleMesh& rest = skinned.rest;
   body::Pose pose = body::RestPose(model);
   std::string where = "rest pose";
@@ -218,8 +219,10 @@ viz::Scene RenderFrameScene(const RenderFolder& rf, int frame, const std::vector
       const Eigen::Vector3d col = viz::CategoryColor(prov.data[3 * p] - 1) * (0.45 + 0.55 * prov.data[3 * p + 1] / std::max(1, rf.source_frames - 1));
       for (int c = 0; c < 3; ++c) prov_rgb.data[3 * p + c] = static_cast<uint8_t>(std::clamp(255.0 * col[c], 0.0, 255.0));
     }
-    if (holes.data[p]) hole_rgb.data[3 * p + 0] = 255;
-    else if (on_body) for (int c = 0; c < 3; ++c) hole_rgb.data[3 * p + c] = 90;
+    if (holes.data[p])
+      hole_rgb.data[3 * p + 0] = 255;
+    else if (on_body)
+      for (int c = 0; c < 3; ++c) hole_rgb.data[3 * p + c] = 90;
   }
   std::string psnr;
   if (const double db = rf.report.Metric("psnr_db.frame" + std::to_string(frame)); !std::isnan(db)) {
@@ -234,7 +237,6 @@ viz::Scene RenderFrameScene(const RenderFolder& rf, int frame, const std::vector
                              (vtk_mesh ? std::string(" (VTK, from the virtual camera)") : std::string(" (item buffer)")) + " | holes (red)";
   return ImageGridScene({&render, &truth, &error, &prov_rgb, vtk_mesh ? &mesh_tile : &parts, &hole_rgb}, line, legend);
 }
-
 
 }  // namespace
 
@@ -277,8 +279,10 @@ void ViewRigFile(const fs::path& file, const std::string& snapshot, int width, i
       }
     }
     for (auto& [key, set] : sets) {
-      if (key == "points") set.color = Eigen::Vector3d(0.85, 0.1, 0.1);
-      else set.color = viz::CategoryColor(views++ + 3);
+      if (key == "points")
+        set.color = Eigen::Vector3d(0.85, 0.1, 0.1);
+      else
+        set.color = viz::CategoryColor(views++ + 3);
       scene.spheres.push_back(set);
     }
   }
@@ -308,8 +312,11 @@ void AddViewCommand(CLI::App& app) {
   };
   auto a = std::make_shared<Args>();
   auto* c = app.add_subcommand("view", "Inspect a capture, model, mesh, render or run folder in VTK");
-  c->add_option("DIR", a->dir, "a rig file (rig.yaml: the cameras, and the targets of mmt calibrate rig), capture folder, model folder (model.yaml, parts.ply: mmt model build), a mesh.ply (mmt mesh), a render folder (mmt render), "
-                           "or a run folder (mmt demo: --sequence picks the transfer, e.g. subject1_throw)")->required();
+  c->add_option("DIR", a->dir,
+                "a rig file (rig.yaml: the cameras, and the targets of mmt calibrate rig), capture folder, model folder (model.yaml, parts.ply: mmt "
+                "model build), a mesh.ply (mmt mesh), a render folder (mmt render), "
+                "or a run folder (mmt demo: --sequence picks the transfer, e.g. subject1_throw)")
+      ->required();
   c->add_option("--sequence", a->options.sequence, "sequence to show (default: the turntable, else the first)");
   c->add_option("--frame", a->options.frame, "frame to show (of the sequence, or of --motion)")->check(Bounded(0, 10000000))->capture_default_str();
   c->add_flag("--no-images", a->no_images, "leave out the images on the camera frusta");
@@ -337,7 +344,8 @@ void AddViewCommand(CLI::App& app) {
       if (rf.frames <= 0) throw InputError((dir / "render.json").string(), 0, "metrics.frames", "no frames");
       if (!a->snapshot.empty()) {
         if (a->options.frame < 0 || a->options.frame >= rf.frames) {
-          throw InputError((dir / "render.json").string(), 0, "--frame", std::to_string(a->options.frame) + " is outside its " + std::to_string(rf.frames) + " frames");
+          throw InputError((dir / "render.json").string(), 0, "--frame",
+                           std::to_string(a->options.frame) + " is outside its " + std::to_string(rf.frames) + " frames");
         }
         viz::RenderSnapshot(RenderFrameScene(rf, a->options.frame), GridCamera(), a->width, h, a->snapshot);
         Wrote(a->snapshot);
@@ -385,8 +393,9 @@ void AddViewCommand(CLI::App& app) {
       return;
     }
     if (!fs::exists(capture::RigPath(dir), ec)) {
-      ThrowInputError(a->dir, 0, "", "not a capture, model, mesh, render or run folder (none of rig.yaml, model.yaml with parts.ply, "
-                                     "mesh.ply, render.json, config.json with captures/ is here)");
+      ThrowInputError(a->dir, 0, "",
+                      "not a capture, model, mesh, render or run folder (none of rig.yaml, model.yaml with parts.ply, "
+                      "mesh.ply, render.json, config.json with captures/ is here)");
     }
     a->options.capture = a->dir;
     a->options.images = !a->no_images;

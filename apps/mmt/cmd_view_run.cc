@@ -7,17 +7,17 @@
 #include <filesystem>
 
 #include "commands.h"
-#include "view_scenes.h"
-#include "mmt/core/report.h"
 #include "mmt/capture/capture_folder.h"
 #include "mmt/capture/layout.h"
 #include "mmt/core/error.h"
 #include "mmt/core/progress.h"
+#include "mmt/core/report.h"
 #include "mmt/core/text.h"
 #include "mmt/model/kinematic.h"
 #include "mmt/viz/capture_view.h"
 #include "mmt/viz/hull_view.h"
 #include "mmt/viz/offscreen.h"
+#include "view_scenes.h"
 
 namespace mmt::cli {
 namespace fs = std::filesystem;
@@ -44,7 +44,8 @@ Image8 FitTile(const fs::path& png) {
   for (int y = 0; y < kTileH; ++y)
     for (int x = 0; x < kTileW; ++x) {
       const int sx = std::min(im.width - 1, x * im.width / kTileW), sy = std::min(im.height - 1, y * im.height / kTileH);
-      for (int c = 0; c < 3; ++c) tile.data[(static_cast<size_t>(y) * kTileW + x) * 3 + c] = im.data[(static_cast<size_t>(sy) * im.width + sx) * 3 + c];
+      for (int c = 0; c < 3; ++c)
+        tile.data[(static_cast<size_t>(y) * kTileW + x) * 3 + c] = im.data[(static_cast<size_t>(sy) * im.width + sx) * 3 + c];
     }
   return tile;
 }
@@ -88,7 +89,8 @@ RunFolder OpenRun(const fs::path& dir, const std::string& wanted) {
     r.model_dir = t.ConfigText("model");
     r.performance = t.ConfigText("performance");
     const double frames = t.Metric("frames");
-    if (!(frames >= 0 && frames <= 1e7)) throw InputError((r.transfer / "transfer.json").string(), 0, "metrics.frames", "missing, or not a number of frames");
+    if (!(frames >= 0 && frames <= 1e7))
+      throw InputError((r.transfer / "transfer.json").string(), 0, "metrics.frames", "missing, or not a number of frames");
     r.frames = static_cast<int>(frames);
     // The performance sequence is the tracked motion's: <performer>_<sequence>.bvh.
     const std::string motion = fs::path(t.ConfigText("motion")).stem().string();
@@ -142,17 +144,18 @@ viz::Scene RunScene(const RunFolder& r, const StaticTiles& st, const Image8& mes
   std::snprintf(line, sizeof(line), "run %s, transfer %s, frame %d of %d", r.dir.filename().string().c_str(),
                 r.transfer_name.empty() ? "(none)" : r.transfer_name.c_str(), frame, r.frames);
   return ImageGridScene({&st.rig, &st.model, &mesh, &perf, &rig0, &orbit}, line,
-                        "top: rig and " + r.capture.filename().string() + "'s capture | model (parts, joints) | mesh playing the retargeted motion;  "
-                        "bottom: performer | rendered from rig camera 0 | rendered from the orbiting camera");
+                        "top: rig and " + r.capture.filename().string() +
+                            "'s capture | model (parts, joints) | mesh playing the retargeted motion;  "
+                            "bottom: performer | rendered from rig camera 0 | rendered from the orbiting camera");
 }
-
 
 }  // namespace
 
 void ViewRunFolder(const fs::path& dir, const std::string& transfer, int frame, const std::string& snapshot, int width, int height) {
   const RunFolder r = OpenRun(dir, transfer);
   if (r.frames > 0 && (frame < 0 || frame >= r.frames)) {
-    throw InputError((r.transfer / "transfer.json").string(), 0, "--frame", std::to_string(frame) + " is outside its " + std::to_string(r.frames) + " frames");
+    throw InputError((r.transfer / "transfer.json").string(), 0, "--frame",
+                     std::to_string(frame) + " is outside its " + std::to_string(r.frames) + " frames");
   }
   const StaticTiles st = MakeStaticTiles(r);
   if (!snapshot.empty()) {

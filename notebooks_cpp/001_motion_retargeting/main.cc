@@ -32,9 +32,12 @@ int main(int argc, char** argv) {
   std::filesystem::path file;
   bool quick = false;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
-    else if (!std::strcmp(argv[i], "--file") && i + 1 < argc) file = argv[++i];
-    else if (!std::strcmp(argv[i], "--quick")) quick = true;
+    if (!std::strcmp(argv[i], "--out") && i + 1 < argc)
+      out = argv[++i];
+    else if (!std::strcmp(argv[i], "--file") && i + 1 < argc)
+      file = argv[++i];
+    else if (!std::strcmp(argv[i], "--quick"))
+      quick = true;
     else {
       std::fprintf(stderr, "usage: %s --out DIR [--quick] [--file BVH_OR_AMC]\n", argv[0]);
       return 2;
@@ -100,19 +103,19 @@ int main(int argc, char** argv) {
     // 4. The report.
     char buf[256];
     std::string md = "# 001 Motion retargeting onto the 22-DOF model\n\n";
-    md += "Source: `" + source + "` (" + std::to_string(clip.num_frames()) + " frames, " +
-          std::to_string(clip.joints.size()) + " joints, " + clip.format + ").\n\n";
-    std::snprintf(buf, sizeof(buf), "Up axis %s, scale %.5g m per source unit, %.1f ms in all (%.2f us per frame).\n\n",
-                  rep.up_axis.c_str(), rep.scale, ms, 1e3 * ms / std::max(1, clip.num_frames()));
+    md += "Source: `" + source + "` (" + std::to_string(clip.num_frames()) + " frames, " + std::to_string(clip.joints.size()) + " joints, " +
+          clip.format + ").\n\n";
+    std::snprintf(buf, sizeof(buf), "Up axis %s, scale %.5g m per source unit, %.1f ms in all (%.2f us per frame).\n\n", rep.up_axis.c_str(),
+                  rep.scale, ms, 1e3 * ms / std::max(1, clip.num_frames()));
     md += buf;
     md += "| hinge | axis measured from the motion | residual mean (deg) | residual max (deg) |\n|---|---|---|---|\n";
     for (int k = 0; k < 4; ++k) {
-      std::snprintf(buf, sizeof(buf), "| %s | %s | %.4f | %.4f |\n", motion::HingeNames()[k],
-                    rep.hinge_axis_measured[k] ? "yes" : "no", rep.hinge_residual_deg_mean[k], rep.hinge_residual_deg_max[k]);
+      std::snprintf(buf, sizeof(buf), "| %s | %s | %.4f | %.4f |\n", motion::HingeNames()[k], rep.hinge_axis_measured[k] ? "yes" : "no",
+                    rep.hinge_residual_deg_mean[k], rep.hinge_residual_deg_max[k]);
       md += buf;
     }
-    md += "\nFrames with a DOF beyond the model's limits: " + std::to_string(rep.frames_outside_limits) + " of " +
-          std::to_string(rep.frames) + ".\n\n![the model at " + std::to_string(panels) + " frames](frames.png)\n";
+    md += "\nFrames with a DOF beyond the model's limits: " + std::to_string(rep.frames_outside_limits) + " of " + std::to_string(rep.frames) +
+          ".\n\n![the model at " + std::to_string(panels) + " frames](frames.png)\n";
     WriteFileAtomic(out / "report.md", md);
     std::printf("wrote %s\n", (out / "report.md").c_str());
   } catch (const std::exception& e) {

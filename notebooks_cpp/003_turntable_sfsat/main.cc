@@ -27,13 +27,17 @@ int main(int argc, char** argv) {
     o.progress = false;
     const BenchReport r = bench::BenchAlign(o);
     std::string md = "# 003 Turntable: shape from silhouette across time, strategies side by side\n\n";
-    md += "Scene `" + o.scene.string() + "`, " + std::to_string(o.pairs) + " consecutive turntable pairs from frame 0, every strategy on the same pairs, "
-          "against the true platform rotation." + (a.quick ? " The quick scene turns 60 degrees a frame at 160x120: far too coarse, so only the table's form matters." : "") + "\n\n";
+    md += "Scene `" + o.scene.string() + "`, " + std::to_string(o.pairs) +
+          " consecutive turntable pairs from frame 0, every strategy on the same pairs, "
+          "against the true platform rotation." +
+          (a.quick ? " The quick scene turns 60 degrees a frame at 160x120: far too coarse, so only the table's form matters." : "") + "\n\n";
     md += mmt::ReadTextFile(o.table) + "\n";
     std::vector<std::pair<std::string, std::pair<double, double>>> pts;
     for (const auto& [name, what] : align::ListStrategies())
-      if (!std::isnan(r.Metric(name + ".rot_err_deg_mean"))) pts.push_back({name, {r.Metric(name + ".ms_per_pair"), r.Metric(name + ".rot_err_deg_mean")}});
-    md += nb::Chart(a, "alignment_strategies", nb::Scatter("turntable alignment: accuracy against time", "ms a pair", "rotation error, mean (deg)", pts));
+      if (!std::isnan(r.Metric(name + ".rot_err_deg_mean")))
+        pts.push_back({name, {r.Metric(name + ".ms_per_pair"), r.Metric(name + ".rot_err_deg_mean")}});
+    md += nb::Chart(a, "alignment_strategies",
+                    nb::Scatter("turntable alignment: accuracy against time", "ms a pair", "rotation error, mean (deg)", pts));
     md += "Every figure of the run:\n\n" + nb::MetricsTable(r, "", 80) + "\n";
     nb::WriteReport(a, md);
   });

@@ -41,7 +41,8 @@ int main(int argc, char** argv) {
     std::string md = "# 004 Joints from the exercise sequences\n\n";
     md += "Scene `" + o.scene.string() + "`, subject1: the turntable's shape, then each of the eight exercises.\n\n";
     md += "| figure | value |\n|---|---|\n";
-    md += "| joint centre error, mean / max | " + nb::Fmt("%.1f", r.Metric("joint_err_mm_mean")) + " / " + nb::Fmt("%.1f", r.Metric("joint_err_mm_max")) + " mm |\n";
+    md += "| joint centre error, mean / max | " + nb::Fmt("%.1f", r.Metric("joint_err_mm_mean")) + " / " +
+          nb::Fmt("%.1f", r.Metric("joint_err_mm_max")) + " mm |\n";
     md += "| hinge axis error, mean | " + nb::Fmt("%.2f", r.Metric("hinge_err_deg_mean")) + " deg |\n";
     md += "| surface points labelled as the truth | " + nb::Fmt("%.4f", r.Metric("label_accuracy")) + " |\n";
     md += "| time (turntable and eight exercises) | " + nb::Fmt("%.0f", r.Metric("ms_total") / 1000) + " s |\n\n";

@@ -49,7 +49,8 @@ int main(int argc, char** argv) {
     }
     std::vector<std::pair<std::string, std::pair<double, double>>> pts;
     for (const auto& [name, description] : track::ListTrackStrategies())
-      if (!std::isnan(r.Metric("strategy." + name + ".mpjpe_mm"))) pts.push_back({name, {r.Metric("strategy." + name + ".ms_per_frame"), r.Metric("strategy." + name + ".mpjpe_mm")}});
+      if (!std::isnan(r.Metric("strategy." + name + ".mpjpe_mm")))
+        pts.push_back({name, {r.Metric("strategy." + name + ".ms_per_frame"), r.Metric("strategy." + name + ".mpjpe_mm")}});
     md += "\n" + nb::Chart(a, "tracking_strategies", nb::Scatter("tracking: accuracy against time", "ms a frame", "MPJPE (mm)", pts));
     md += "Every figure of the run:\n\n" + nb::MetricsTable(r, "", 80) + "\n";
     if (!a.quick) md += "![accuracy against time, a curve per strategy](images/track_sweep.png)\n\n" + nb::CsvTable(a.out / "track_sweep.csv") + "\n";

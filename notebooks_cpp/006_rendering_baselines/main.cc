@@ -35,10 +35,14 @@ int main(int argc, char** argv) {
           " frames x the rig's cameras), true mesh and motion, from rig camera 0 and a novel viewpoint.\n\n";
     md += "![figure 5](images/render_fig5.png)\n\n";
     md += "| rendering | PSNR | SSIM |\n|---|---|---|\n";
-    const char* rows[][3] = {{"(a) coloured voxels", "psnr_voxel_db", "ssim_voxel"}, {"(b) texture-mapped mesh", "psnr_mesh_db", "ssim_mesh"},
-                             {"paper, n = 1", "psnr_n1_db", "ssim_n1"}, {"paper, n = 5", "psnr_db", "ssim"},
-                             {"paper, n = 9", "psnr_n9_db", "ssim_n9"}, {"ULR blending, n = 5", "psnr_ulr_db", "ssim_ulr"}};
-    for (const auto& row : rows) md += std::string("| ") + row[0] + " | " + nb::Fmt("%.2f", r.Metric(row[1])) + " dB | " + nb::Fmt("%.3f", r.Metric(row[2])) + " |\n";
+    const char* rows[][3] = {{"(a) coloured voxels", "psnr_voxel_db", "ssim_voxel"},
+                             {"(b) texture-mapped mesh", "psnr_mesh_db", "ssim_mesh"},
+                             {"paper, n = 1", "psnr_n1_db", "ssim_n1"},
+                             {"paper, n = 5", "psnr_db", "ssim"},
+                             {"paper, n = 9", "psnr_n9_db", "ssim_n9"},
+                             {"ULR blending, n = 5", "psnr_ulr_db", "ssim_ulr"}};
+    for (const auto& row : rows)
+      md += std::string("| ") + row[0] + " | " + nb::Fmt("%.2f", r.Metric(row[1])) + " dB | " + nb::Fmt("%.3f", r.Metric(row[2])) + " |\n";
     md += "\nTime a frame: " + nb::Fmt("%.1f", r.Metric("ms_per_frame")) + " ms (steps " + nb::Fmt("%.1f", r.Metric("ms_step1")) + " / " +
           nb::Fmt("%.1f", r.Metric("ms_step2")) + " / " + nb::Fmt("%.1f", r.Metric("ms_step3")) + " / " + nb::Fmt("%.1f", r.Metric("ms_step4")) +
           "); the straightforward per-pixel reference " + nb::Fmt("%.0f", r.Metric("reference_ms_per_frame")) + " ms, largest difference " +

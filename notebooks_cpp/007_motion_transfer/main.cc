@@ -48,10 +48,14 @@ int main(int argc, char** argv) {
     md += "| figure | value |\n|---|---|\n";
     md += "| planted time (both feet) | " + nb::Fmt("%.2f", r.Metric("planted_s")) + " s |\n";
     md += "| foot skate as captured (the paper's transfer) | " + nb::Fmt("%.1f", r.Metric("foot_skate_mm_s")) + " mm/s |\n";
-    md += "| foot skate retargeted | " + nb::Fmt("%.1f", r.Metric("foot_skate_mm_s_retargeted")) + " mm/s (ratio " + nb::Fmt("%.3f", r.Metric("foot_skate_ratio")) + ") |\n";
+    md += "| foot skate retargeted | " + nb::Fmt("%.1f", r.Metric("foot_skate_mm_s_retargeted")) + " mm/s (ratio " +
+          nb::Fmt("%.3f", r.Metric("foot_skate_ratio")) + ") |\n";
     md += "| largest planted heel/toe distance from its target after the solve | " + nb::Fmt("%.2f", r.Metric("plant_residual_mm_max")) + " mm |\n";
-    md += "| PSNR / SSIM against the exact images, rig camera 0 | " + nb::Fmt("%.2f", r.Metric("psnr_db.rig0")) + " dB / " + nb::Fmt("%.3f", r.Metric("ssim.rig0")) + " |\n";
-    if (!a.quick) md += "| PSNR / SSIM, the orbiting camera | " + nb::Fmt("%.2f", r.Metric("psnr_db.orbit")) + " dB / " + nb::Fmt("%.3f", r.Metric("ssim.orbit")) + " |\n";
+    md += "| PSNR / SSIM against the exact images, rig camera 0 | " + nb::Fmt("%.2f", r.Metric("psnr_db.rig0")) + " dB / " +
+          nb::Fmt("%.3f", r.Metric("ssim.rig0")) + " |\n";
+    if (!a.quick)
+      md += "| PSNR / SSIM, the orbiting camera | " + nb::Fmt("%.2f", r.Metric("psnr_db.orbit")) + " dB / " +
+            nb::Fmt("%.3f", r.Metric("ssim.orbit")) + " |\n";
     md += "\n![planted-foot travel before and after](transfer/skate.png)\n\nVideos: `transfer/transfer_rig0.mp4`" +
           std::string(a.quick ? "" : ", `transfer/transfer_orbit.mp4`") + " (performer | rendering); per frame `transfer/contacts.csv`.\n";
     nb::WriteReport(a, md);

@@ -59,7 +59,8 @@ int main(int argc, char** argv) {
     md += "| rendering step 1 (item buffer) | about 2 s | " + ms(render.Metric("ms_step1")) + " |\n";
     md += "| rendering step 2 (stretch compensation) | about 9 s | " + ms(render.Metric("ms_step2")) + " |\n";
     md += "| rendering step 3 (visibility in the J x K sources) | about 4 min | " + ms(render.Metric("ms_step3")) + " |\n";
-    md += "| rendering step 4 (weights and blend; the paper's includes reading the sources) | about 4 min | " + ms(render.Metric("ms_step4")) + " |\n";
+    md +=
+        "| rendering step 4 (weights and blend; the paper's includes reading the sources) | about 4 min | " + ms(render.Metric("ms_step4")) + " |\n";
     md += "| rendering, a frame (fast) | about 8 min | " + ms(render.Metric("ms_per_frame")) + " |\n";
     md += "| rendering, a frame (the straightforward per-pixel reference) | | " + ms(render.Metric("reference_ms_per_frame")) + " (" +
           nb::Fmt("%.1f", render.Metric("reference_speedup")) + "x the fast one) |\n\n";

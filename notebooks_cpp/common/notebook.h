@@ -24,8 +24,10 @@ inline Args Parse(int argc, char** argv, const char* default_out) {
   Args a;
   a.out = default_out;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--out") && i + 1 < argc) a.out = argv[++i];
-    else if (!std::strcmp(argv[i], "--quick")) a.quick = true;
+    if (!std::strcmp(argv[i], "--out") && i + 1 < argc)
+      a.out = argv[++i];
+    else if (!std::strcmp(argv[i], "--quick"))
+      a.quick = true;
     else {
       std::fprintf(stderr, "usage: %s --out DIR [--quick]\n", argv[0]);
       std::exit(2);
@@ -140,7 +142,8 @@ inline mmt::viz::ChartSpec Scatter(const std::string& title, const std::string& 
     s.x = {points[i].second.first};
     s.y = {points[i].second.second};
     const double h = static_cast<double>(i) / std::max<size_t>(1, points.size());
-    s.color = Eigen::Vector3d(0.5 + 0.5 * std::cos(6.283 * h), 0.5 + 0.5 * std::cos(6.283 * (h - 0.333)), 0.5 + 0.5 * std::cos(6.283 * (h - 0.667))) * 0.85;
+    s.color =
+        Eigen::Vector3d(0.5 + 0.5 * std::cos(6.283 * h), 0.5 + 0.5 * std::cos(6.283 * (h - 0.333)), 0.5 + 0.5 * std::cos(6.283 * (h - 0.667))) * 0.85;
     c.series.push_back(s);
   }
   return c;

@@ -22,9 +22,7 @@ std::vector<const Image8*> Ptrs(const std::vector<Image8>& v) {
   return p;
 }
 
-double AngleDeg(const Rigid3d& a, const Rigid3d& b) {
-  return RotationToAngleAxis(a.rotation * b.rotation.transpose()).norm() * 180.0 / M_PI;
-}
+double AngleDeg(const Rigid3d& a, const Rigid3d& b) { return RotationToAngleAxis(a.rotation * b.rotation.transpose()).norm() * 180.0 / M_PI; }
 
 double Quantile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());

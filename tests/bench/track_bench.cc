@@ -53,5 +53,3 @@ void BM_ColorBlurToFloat(benchmark::State& state) {
 BENCHMARK(BM_ColorBlurToFloat)->Unit(benchmark::kMillisecond);
 
 }  // namespace
-
-

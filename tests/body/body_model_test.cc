@@ -189,7 +189,7 @@ TEST(BodyModel, ExactAtLimitsAndAtGimbalLockAngles) {
   for (int d = 6; d < kNumDof; ++d) at_limits[d] = (d % 2) ? m.limits[d].upper : m.limits[d].lower;
   poses.push_back(at_limits);
   for (const Eigen::Vector3d& w : std::vector<Eigen::Vector3d>{Eigen::Vector3d(0, M_PI / 2, 0), Eigen::Vector3d(M_PI / 2, 0, 0),
-                                   Eigen::Vector3d(0, 0, M_PI), Eigen::Vector3d(M_PI * (1 - 1e-12), 0, 0)}) {
+                                                               Eigen::Vector3d(0, 0, M_PI), Eigen::Vector3d(M_PI * (1 - 1e-12), 0, 0)}) {
     Pose p = RestPose(m);
     p.segment<3>(3) = w;
     p.segment<3>(JointTable(kShoulderL).pose_offset) = Eigen::Vector3d(M_PI / 2, 0, 0);
@@ -210,8 +210,8 @@ TEST(BodyModel, ExactAtLimitsAndAtGimbalLockAngles) {
 TEST(BodyModel, LimitsClampAndCount) {
   const BodyModel m = DefaultBodyModel();
   Pose p = RestPose(m);
-  p[JointTable(kElbowR).pose_offset] = 3.0;   // beyond 150 degrees
-  p[JointTable(kKneeL).pose_offset] = -1.0;   // hyperextended
+  p[JointTable(kElbowR).pose_offset] = 3.0;  // beyond 150 degrees
+  p[JointTable(kKneeL).pose_offset] = -1.0;  // hyperextended
   EXPECT_EQ(CountLimitViolations(m, p), 2);
   ClampToLimits(m, &p);
   EXPECT_EQ(CountLimitViolations(m, p), 0);

@@ -140,8 +140,8 @@ TEST(RigCalibration, BoardSeenBySeveralCamerasRecoversThePaperRig) {
   const RigErrors world = CompareRigs(r.rig, want, false);
   // The cameras relative to one another (the estimate aligned to the truth by their centres).
   const RigErrors relative = CompareRigs(r.rig, want, true);
-  std::printf("world: %.4f deg %.2f mm; relative: %.4f deg %.2f mm (worst camera)\n", world.max_rot_err_deg, world.max_pos_err_mm, relative.max_rot_err_deg,
-              relative.max_pos_err_mm);
+  std::printf("world: %.4f deg %.2f mm; relative: %.4f deg %.2f mm (worst camera)\n", world.max_rot_err_deg, world.max_pos_err_mm,
+              relative.max_rot_err_deg, relative.max_pos_err_mm);
   for (int k = 0; k < truth.size(); ++k) {
     // The covariance's standard deviations are of the size of the errors (within a factor of 5).
     EXPECT_LT(world.rot_err_deg[k], 5 * r.uncertainty[k].rotation_deg.norm() + 0.002) << truth[k].name;
@@ -225,7 +225,8 @@ TEST(RigCalibration, RefinedIntrinsicsComeBack) {
     EXPECT_LT(std::abs(r.rig[k].cy - truth[k].cy), 4 * sd(3)) << truth[k].name;
     EXPECT_LT(std::abs(r.rig[k].fx / truth[k].fx - 1), 3e-3) << truth[k].name;
     EXPECT_EQ(r.rig[k].distortion[4], 0.0) << "a coefficient the model holds at zero stays zero";
-    std::printf("%s: fx %+.2f (sd %.2f) cx %+.2f (sd %.2f) px\n", truth[k].name.c_str(), r.rig[k].fx - truth[k].fx, sd(0), r.rig[k].cx - truth[k].cx, sd(2));
+    std::printf("%s: fx %+.2f (sd %.2f) cx %+.2f (sd %.2f) px\n", truth[k].name.c_str(), r.rig[k].fx - truth[k].fx, sd(0), r.rig[k].cx - truth[k].cx,
+                sd(2));
   }
   EXPECT_NEAR(r.rms_all_px, std::sqrt(2.0) * 0.1, 0.02);
 }

@@ -109,9 +109,10 @@ error = 0.41
   // COLMAP's text model: quaternion (w x y z) of the same rotation, the principal point half a
   // pixel further (its pixel origin is the corner of the first pixel).
   const double h = std::sqrt(0.5);
-  Write(dir / "sparse/cameras.txt", "# Camera list with one line of data per camera:\n1 OPENCV 1088 1920 1681.5 1682.25 533.5 948.5 -0.046 0.14 0.0006 0.0007\n");
-  Write(dir / "sparse/images.txt", "# Image list\n3 " + std::to_string(h) + " 0 0 " + std::to_string(h) +
-                                       " 0.1 -0.2 2.0 1 cam_01.jpg\n100.5 200.25 -1 300 400 17\n");
+  Write(dir / "sparse/cameras.txt",
+        "# Camera list with one line of data per camera:\n1 OPENCV 1088 1920 1681.5 1682.25 533.5 948.5 -0.046 0.14 0.0006 0.0007\n");
+  Write(dir / "sparse/images.txt",
+        "# Image list\n3 " + std::to_string(h) + " 0 0 " + std::to_string(h) + " 0.1 -0.2 2.0 1 cam_01.jpg\n100.5 200.25 -1 300 400 17\n");
   ExpectSameCamera(ImportRig(RigFormat::kColmap, {dir / "sparse"})[0], want, 1e-6);  // the quaternion's 6 printed digits
 
   // EasyMocap's intri.yml / extri.yml (OpenCV FileStorage), Rodrigues and the matrix both given.
@@ -211,31 +212,38 @@ TEST(RigImport, RefusalsNameTheFileTheLineAndTheField) {
   std::string m = message([&] { ImportRig(RigFormat::kColmap, {dir / "c"}); });
   EXPECT_NE(m.find("cameras.txt:2: MODEL: \"OPENCV_FISHEYE\" is not read"), std::string::npos) << m;
 
-  Write(dir / "fish.toml", "[cam_01]\nname = \"a\"\nsize = [640, 480]\nmatrix = [[500, 0, 320], [0, 500, 240], [0, 0, 1]]\ndistortions = [0, 0, 0, 0]\n"
-                           "rotation = [0, 0, 0]\ntranslation = [0, 0, 0]\nfisheye = true\n");
+  Write(dir / "fish.toml",
+        "[cam_01]\nname = \"a\"\nsize = [640, 480]\nmatrix = [[500, 0, 320], [0, 500, 240], [0, 0, 1]]\ndistortions = [0, 0, 0, 0]\n"
+        "rotation = [0, 0, 0]\ntranslation = [0, 0, 0]\nfisheye = true\n");
   m = message([&] { ImportRig(RigFormat::kPose2Sim, {dir / "fish.toml"}); });
   EXPECT_NE(m.find("fish.toml:8: cam_01.fisheye"), std::string::npos) << m;
 
-  Write(dir / "short.toml", "[cam_01]\nsize = [640, 480]\nmatrix = [[500, 0, 320], [0, 500, 240], [0, 0, 1]]\ndistortions = [0, 0, 0, 0]\nrotation = [0, 0]\ntranslation = [0, 0, 0]\n");
+  Write(dir / "short.toml",
+        "[cam_01]\nsize = [640, 480]\nmatrix = [[500, 0, 320], [0, 500, 240], [0, 0, 1]]\ndistortions = [0, 0, 0, 0]\nrotation = [0, 0]\ntranslation "
+        "= [0, 0, 0]\n");
   m = message([&] { ImportRig(RigFormat::kPose2Sim, {dir / "short.toml"}); });
   EXPECT_NE(m.find("short.toml:5: cam_01.rotation: has 2 numbers; 3 expected"), std::string::npos) << m;
 
-  Write(dir / "q.qca", "<calibration><cameras>\n<camera serial=\"c7\">\n<fov_video left=\"0\" top=\"0\" right=\"639\" bottom=\"479\"/>\n"
-                       "<transform r11=\"1\" r12=\"0\" r13=\"0\" r21=\"0\" r22=\"1\" r23=\"0\" r31=\"0\" r32=\"0\" r33=\"1\" x=\"0\" y=\"0\"/>\n"
-                       "<intrinsic/></camera></cameras></calibration>\n");
+  Write(dir / "q.qca",
+        "<calibration><cameras>\n<camera serial=\"c7\">\n<fov_video left=\"0\" top=\"0\" right=\"639\" bottom=\"479\"/>\n"
+        "<transform r11=\"1\" r12=\"0\" r13=\"0\" r21=\"0\" r22=\"1\" r23=\"0\" r31=\"0\" r32=\"0\" r33=\"1\" x=\"0\" y=\"0\"/>\n"
+        "<intrinsic/></camera></cameras></calibration>\n");
   m = message([&] { ImportRig(RigFormat::kQualisys, {dir / "q.qca"}); });
   EXPECT_NE(m.find("q.qca:4: camera c7.transform.z: missing"), std::string::npos) << m;
 
   // A rotation 1e-3 from orthonormal: an error naming the camera's field (1e-5 is the limit).
-  Write(dir / "e/intri.yml", "%YAML:1.0\n---\nnames: [\"a\"]\nK_a: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\n"
-                             "dist_a: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [0, 0, 0, 0, 0]\nH_a: 480\nW_a: 640\n");
-  Write(dir / "e/extri.yml", "%YAML:1.0\n---\nnames: [\"a\"]\nRot_a: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [1.001, 0, 0, 0, 1, 0, 0, 0, 1]\n"
-                             "T_a: !!opencv-matrix\n   rows: 3\n   cols: 1\n   dt: d\n   data: [0, 0, 0]\n");
+  Write(dir / "e/intri.yml",
+        "%YAML:1.0\n---\nnames: [\"a\"]\nK_a: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\n"
+        "dist_a: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [0, 0, 0, 0, 0]\nH_a: 480\nW_a: 640\n");
+  Write(dir / "e/extri.yml",
+        "%YAML:1.0\n---\nnames: [\"a\"]\nRot_a: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [1.001, 0, 0, 0, 1, 0, 0, 0, 1]\n"
+        "T_a: !!opencv-matrix\n   rows: 3\n   cols: 1\n   dt: d\n   data: [0, 0, 0]\n");
   m = message([&] { ImportRig(RigFormat::kEasyMocap, {dir / "e"}); });
   EXPECT_NE(m.find("extri.yml: Rot_a: not a rotation"), std::string::npos) << m;
   // 2e-6 from orthonormal: replaced by the nearest rotation, and noted.
-  Write(dir / "e/extri.yml", "%YAML:1.0\n---\nnames: [\"a\"]\nRot_a: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [1.000001, 0, 0, 0, 1, 0, 0, 0, 1]\n"
-                             "T_a: !!opencv-matrix\n   rows: 3\n   cols: 1\n   dt: d\n   data: [0, 0, 0]\n");
+  Write(dir / "e/extri.yml",
+        "%YAML:1.0\n---\nnames: [\"a\"]\nRot_a: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [1.000001, 0, 0, 0, 1, 0, 0, 0, 1]\n"
+        "T_a: !!opencv-matrix\n   rows: 3\n   cols: 1\n   dt: d\n   data: [0, 0, 0]\n");
   const Rig near = ImportRig(RigFormat::kEasyMocap, {dir / "e"});
   ASSERT_EQ(near.notes.size(), 1u);
   EXPECT_NE(near.notes[0].find("Rot_a: orthonormalised"), std::string::npos) << near.notes[0];

@@ -77,8 +77,7 @@ TEST(Camera, UndistortMatchesOpenCVAndInvertsDistort) {
   }
   for (int i = 0; i < 5; ++i) d.at<double>(i) = c.distortion[i];
   std::vector<cv::Point2d> out;
-  cv::undistortPoints(in, out, k, d, cv::noArray(), cv::noArray(),
-                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-14));
+  cv::undistortPoints(in, out, k, d, cv::noArray(), cv::noArray(), cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-14));
   for (size_t i = 0; i < in.size(); ++i) {
     const Eigen::Vector2d xd((in[i].x - c.cx) / c.fx, (in[i].y - c.cy) / c.fy);
     const Eigen::Vector2d xn = c.Undistort(xd);

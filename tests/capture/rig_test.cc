@@ -111,7 +111,8 @@ TEST(RigFile, OpenCVReadsOurFile) {
 TEST(RigFile, WeReadOpenCVsFile) {
   const Rig rig = DistortedRig();
   cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-  fs << "num_cameras" << rig.size() << "cameras" << "[";
+  fs << "num_cameras" << rig.size() << "cameras"
+     << "[";
   for (const Camera& c : rig.cameras) {
     cv::Mat K(3, 3, CV_64F), R(3, 3, CV_64F), t(3, 1, CV_64F), d(1, 8, CV_64F);
     for (int i = 0; i < 3; ++i) {
@@ -122,8 +123,8 @@ TEST(RigFile, WeReadOpenCVsFile) {
       t.at<double>(i) = c.cam_from_world.translation[i];
     }
     for (int i = 0; i < 8; ++i) d.at<double>(i) = c.distortion[i];
-    fs << "{" << "name" << c.name << "image_width" << c.width << "image_height" << c.height << "K" << K
-       << "distortion" << d << "R" << R << "t" << t << "}";
+    fs << "{"
+       << "name" << c.name << "image_width" << c.width << "image_height" << c.height << "K" << K << "distortion" << d << "R" << R << "t" << t << "}";
   }
   fs << "]";
   ExpectSameRig(rig, ParseRig(fs.releaseAndGetString(), "opencv.yaml"));
@@ -209,8 +210,9 @@ TEST(RigFileErrors, MissingMatrixNamesCameraFieldAndLine) {
 }
 
 TEST(RigFileErrors, WrongMatrixShape) {
-  const std::string e = ErrorOf(Replace(kHandWritten, "rows: 3\n         cols: 3\n         dt: d\n         data: [ 1., 0., 0., 0., 0., -1., 0., 1., 0. ]",
-                                        "rows: 2\n         cols: 3\n         dt: d\n         data: [ 1., 0., 0., 0., 0., -1. ]"));
+  const std::string e =
+      ErrorOf(Replace(kHandWritten, "rows: 3\n         cols: 3\n         dt: d\n         data: [ 1., 0., 0., 0., 0., -1., 0., 1., 0. ]",
+                      "rows: 2\n         cols: 3\n         dt: d\n         data: [ 1., 0., 0., 0., 0., -1. ]"));
   EXPECT_EQ(e, "bad.yaml:14: cameras[0].R: is 2x3, expected 3x3");
 }
 
@@ -251,8 +253,9 @@ TEST(RigFile, ReadsSkewRoundedRotationsAndEveryOpenCVDistortionModel) {
   EXPECT_NE(e.find("cameras[0].R: not a rotation matrix (orthonormal with determinant +1, to 1e-5"), std::string::npos) << e;
   // Distortion: 2 (k1 k2), 4, 5 and 8 coefficients; 12 (thin prism) refused.
   auto with_distortion = [&](const std::string& values, int n) {
-    return Replace(kHandWritten, "      R: !!opencv-matrix", "      distortion: !!opencv-matrix\n         rows: 1\n         cols: " + std::to_string(n) +
-                                                             "\n         dt: d\n         data: [ " + values + " ]\n      R: !!opencv-matrix");
+    return Replace(kHandWritten, "      R: !!opencv-matrix",
+                   "      distortion: !!opencv-matrix\n         rows: 1\n         cols: " + std::to_string(n) +
+                       "\n         dt: d\n         data: [ " + values + " ]\n      R: !!opencv-matrix");
   };
   const Rig two = ParseRig(with_distortion("-0.2, 0.05", 2), "k1k2.yaml");
   EXPECT_EQ(two[0].distortion, (Distortion{-0.2, 0.05, 0, 0, 0, 0, 0, 0}));

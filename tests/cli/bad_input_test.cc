@@ -49,7 +49,7 @@ std::string RigWithoutLastCamera(const fs::path& rig, const fs::path& scratch) {
 }
 
 struct Case {
-  std::string args;                   // after "mmt "
+  std::string args;  // after "mmt "
   std::vector<std::string> expected;  // each must be in the error line (the file, the field, what is wrong)
   std::vector<fs::path> not_written;  // outputs that must not exist afterwards
 };
@@ -67,10 +67,11 @@ TEST(Robustness, BadInputAcrossTheCommandLine) {
   WriteFileAtomic(d / "trunc_scene.yaml", FirstHalf(fs::path(::mmt::testing::SourceDir()) / "datasets_synthetic/scenes/quick.yaml"));
   WriteFileAtomic(d / "trunc_rig.yaml", FirstHalf(cap / "rig.yaml"));
   // A well-formed BVH whose skeleton is not a human's: nothing maps onto the body model.
-  WriteFileAtomic(d / "unmapped.bvh",
-                  "HIERARCHY\nROOT Base\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
-                  "  JOINT Arm\n  {\n    OFFSET 0 10 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n    End Site\n    {\n      OFFSET 0 10 0\n    }\n  }\n}\n"
-                  "MOTION\nFrames: 2\nFrame Time: 0.033333\n0 0 0 0 0 0 0 0 0\n0 0 0 0 0 0 10 0 0\n");
+  WriteFileAtomic(
+      d / "unmapped.bvh",
+      "HIERARCHY\nROOT Base\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+      "  JOINT Arm\n  {\n    OFFSET 0 10 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n    End Site\n    {\n      OFFSET 0 10 0\n    }\n  }\n}\n"
+      "MOTION\nFrames: 2\nFrame Time: 0.033333\n0 0 0 0 0 0 0 0 0\n0 0 0 0 0 0 10 0 0\n");
   // An AMC without its ASF skeleton.
   WriteFileAtomic(d / "lonely" / "01_01.amc", ":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 0 0 0 0\n");
   // Captures contradicting themselves: a rig with one camera fewer than the sequences' camera
@@ -107,7 +108,8 @@ TEST(Robustness, BadInputAcrossTheCommandLine) {
   fs::create_directories(d / "not_middlebury");
 
   // The control: the subject's own model folder tracks (so the other subject's fails for its name only).
-  const CommandResult ok = Mmt("track --capture " + C + " --sequence throw --model " + own.string() + " --initial truth --count 2 --threads 1 --out " + D + "ok.bvh");
+  const CommandResult ok =
+      Mmt("track --capture " + C + " --sequence throw --model " + own.string() + " --initial truth --count 2 --threads 1 --out " + D + "ok.bvh");
   ASSERT_EQ(ok.code, 0) << ok.out;
 
   const std::string track = "track --sequence throw --initial truth --count 2 --threads 1 --out " + D + "t.bvh ";
@@ -130,7 +132,9 @@ TEST(Robustness, BadInputAcrossTheCommandLine) {
       {"hull --capture " + trunc_rig.string() + " --sequence throw --out " + D + "h.ply", {"trunc_rig/subject1/rig.yaml"}, {d / "h.ply"}},
       {"hull --capture " + fewer.string() + " --sequence throw --out " + D + "h.ply", {"cam03", "3 cameras"}, {d / "h.ply"}},
       {"hull --capture " + fewer_noinfo.string() + " --sequence throw --out " + D + "h.ply", {"cam03", "3 cameras"}, {d / "h.ply"}},
-      {"hull --capture " + disagree.string() + " --sequence throw --out " + D + "h.ply", {"disagree/subject1/capture.json", "cameras"}, {d / "h.ply"}},
+      {"hull --capture " + disagree.string() + " --sequence throw --out " + D + "h.ply",
+       {"disagree/subject1/capture.json", "cameras"},
+       {d / "h.ply"}},
       {"hull --capture " + C + " --sequence nosuch --out " + D + "h.ply", {"sequence", "no sequence 'nosuch'"}, {d / "h.ply"}},
       {"hull --capture " + C + " --sequence throw --frame 99 --out " + D + "h.ply", {"frame 99"}, {d / "h.ply"}},
       // model: capture and model folders missing, contradicting, of another subject.
@@ -158,14 +162,22 @@ TEST(Robustness, BadInputAcrossTheCommandLine) {
       // file; a source contradicting itself.
       {render + "--camera rig:0 --truth --source " + C + "/turntable --motion " + D + "trunc.bvh", {"trunc.bvh:"}, {d / "r"}},
       {render + "--camera rig:0 --truth --source " + C + "/turntable --motion " + D + "empty.bvh", {"empty.bvh"}, {d / "r"}},
-      {render + "--camera orbit --truth --source " + C + "/turntable --motion " + D + "unmapped.bvh", {"unmapped.bvh", "skeleton", "does not map"}, {d / "r"}},
-      {render + "--camera rig:0 --model " + other.string() + " --source " + C + "/turntable --motion " + motion, {"other/model.yaml", "name", "subject2"}, {d / "r"}},
-      {render + "--truth --source " + C + "/turntable --motion " + motion + " --camera " + D + "missing_camera.yaml", {"missing_camera.yaml"}, {d / "r"}},
+      {render + "--camera orbit --truth --source " + C + "/turntable --motion " + D + "unmapped.bvh",
+       {"unmapped.bvh", "skeleton", "does not map"},
+       {d / "r"}},
+      {render + "--camera rig:0 --model " + other.string() + " --source " + C + "/turntable --motion " + motion,
+       {"other/model.yaml", "name", "subject2"},
+       {d / "r"}},
+      {render + "--truth --source " + C + "/turntable --motion " + motion + " --camera " + D + "missing_camera.yaml",
+       {"missing_camera.yaml"},
+       {d / "r"}},
       {render + "--truth --source " + C + "/turntable --motion " + motion + " --camera " + D + "trunc_rig.yaml", {"trunc_rig.yaml"}, {d / "r"}},
       {render + "--camera rig:0 --truth --source " + fewer.string() + "/turntable --motion " + motion, {"cam03"}, {d / "r"}},
       {render + "--camera rig:0 --truth --source " + C + "/nosuch --motion " + motion, {"no sequence 'nosuch'"}, {d / "r"}},
       // transfer: the same inputs through the whole transfer.
-      {transfer + "--model " + other.string() + " --source " + C + "/turntable --motion " + motion, {"other/model.yaml", "name", "subject2"}, {d / "x"}},
+      {transfer + "--model " + other.string() + " --source " + C + "/turntable --motion " + motion,
+       {"other/model.yaml", "name", "subject2"},
+       {d / "x"}},
       {transfer + "--truth --source " + C + "/turntable --motion " + D + "unmapped.bvh", {"unmapped.bvh", "skeleton"}, {d / "x"}},
       {transfer + "--truth --source " + C + "/turntable --motion " + D + "empty.bvh", {"empty.bvh"}, {d / "x"}},
       // motion and rig files.
@@ -208,8 +220,8 @@ TEST(Robustness, BadInputAcrossTheCommandLine) {
     passed += good;
   }
   // Usage errors are one line too, with exit status 2.
-  for (const std::string args : {"frobnicate", "hull --sequence throw", "render --camera rig:0 --camera orbit --truth --source x/y --motion m.bvh --out o",
-                                 "track --first x"}) {
+  for (const std::string args : {"frobnicate", "hull --sequence throw",
+                                 "render --camera rig:0 --camera orbit --truth --source x/y --motion m.bvh --out o", "track --first x"}) {
     const CommandResult r = Mmt(args);
     EXPECT_EQ(r.code, 2) << "mmt " << args << "\n" << r.out;
     EXPECT_EQ(r.out.rfind("mmt: error: ", 0), 0u) << "mmt " << args << "\n" << r.out;

@@ -24,7 +24,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::Mmt;
 
-nlohmann::json Metrics(const fs::path &json) { return nlohmann::json::parse(std::ifstream(json))["metrics"]; }
+nlohmann::json Metrics(const fs::path& json) { return nlohmann::json::parse(std::ifstream(json))["metrics"]; }
 
 // One rendering for the three steps (ctest runs every test case in a process of
 // its own): 80 board poses, the coarse floor board's view and then the fine
@@ -32,10 +32,12 @@ nlohmann::json Metrics(const fs::path &json) { return nlohmann::json::parse(std:
 TEST(CalibrateCli, BoardImagesOfTheBenchCalibratedAgainByTheCommands) {
   ::mmt::testing::TempDir dir;
   const fs::path images = dir.path() / "images";
-  const auto bench = Mmt("bench calibrate --views 80 --no-sweep --write-images " + images.string() + " --json " + (dir.path() / "bench.json").string());
+  const auto bench =
+      Mmt("bench calibrate --views 80 --no-sweep --write-images " + images.string() + " --json " + (dir.path() / "bench.json").string());
   ASSERT_EQ(bench.code, 0) << bench.out;
   const nlohmann::json m = Metrics(dir.path() / "bench.json");
-  for (const char *key : {"focal_err_pct", "principal_err_px", "rot_err_deg", "pos_err_mm", "rms_px", "ms_total", "floor_board_cameras"}) ASSERT_TRUE(m.contains(key)) << key;
+  for (const char* key : {"focal_err_pct", "principal_err_px", "rot_err_deg", "pos_err_mm", "rms_px", "ms_total", "floor_board_cameras"})
+    ASSERT_TRUE(m.contains(key)) << key;
   EXPECT_GE(m["floor_board_cameras"].get<double>(), 2.0);  // the world needs the floor board seen
   EXPECT_TRUE(fs::exists(images / "floor_points.yaml"));
   // 80 poses and 0.2 px of corner noise: the worst camera within about twice
@@ -52,8 +54,9 @@ TEST(CalibrateCli, BoardImagesOfTheBenchCalibratedAgainByTheCommands) {
   {
     SCOPED_TRACE("mmt calibrate intrinsics");
     const fs::path out = dir.path() / "cam00_est.yaml";
-    const auto r = Mmt("calibrate intrinsics --images '" + (images / "cam00" / "*.png").string() + "' --board checkerboard:17x12:55mm --distortion k1k2 --out " +
-                       out.string() + " --json " + (dir.path() / "cam00.json").string());
+    const auto r =
+        Mmt("calibrate intrinsics --images '" + (images / "cam00" / "*.png").string() + "' --board checkerboard:17x12:55mm --distortion k1k2 --out " +
+            out.string() + " --json " + (dir.path() / "cam00.json").string());
     ASSERT_EQ(r.code, 0) << r.out;
     // Views shown to other cameras are grey frames here, and the first holds
     // the floor board: dropped, with the reason.
@@ -67,16 +70,17 @@ TEST(CalibrateCli, BoardImagesOfTheBenchCalibratedAgainByTheCommands) {
     EXPECT_NEAR(est.distortion[0], truth.distortion[0], 0.05);
     EXPECT_TRUE(fs::exists(dir.path() / "cam00_est_coverage.png"));
     const nlohmann::json mi = Metrics(dir.path() / "cam00.json");
-    for (const char *key : {"rms_px", "images_used", "fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3"}) EXPECT_TRUE(mi.contains(key)) << key;
+    for (const char* key : {"rms_px", "images_used", "fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3"}) EXPECT_TRUE(mi.contains(key)) << key;
   }
 
   SCOPED_TRACE("mmt calibrate rig");
   const capture::Rig truth = capture::ReadRig(images / "rig.yaml");
   std::string cameras;
-  for (const capture::Camera &c : truth.cameras) cameras += (cameras.empty() ? "" : ",") + (images / (c.name + ".yaml")).string();
+  for (const capture::Camera& c : truth.cameras) cameras += (cameras.empty() ? "" : ",") + (images / (c.name + ".yaml")).string();
   const fs::path out = dir.path() / "rig_est.yaml";
   const auto r = Mmt("calibrate rig --cameras " + cameras + " --board-images '" + (images / "{camera}" / "*.png").string() +
-                     "' --board checkerboard:17x12:55mm --floor-board checkerboard:9x6:100mm --floor-view 0 --out " + out.string() + " --json " + (dir.path() / "rig.json").string());
+                     "' --board checkerboard:17x12:55mm --floor-board checkerboard:9x6:100mm --floor-view 0 --out " + out.string() + " --json " +
+                     (dir.path() / "rig.json").string());
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find(": floor board found in"), std::string::npos) << r.out;
   // Without the view it lies in: refused before any image is read, nothing written.
@@ -109,7 +113,8 @@ TEST(CalibrateCli, BoardImagesOfTheBenchCalibratedAgainByTheCommands) {
 // solver's tolerance, not the method's.
 TEST(CalibrateCli, ExactCornersGiveBackTheTrueRig) {
   ::mmt::testing::TempDir dir;
-  const auto bench = Mmt("bench calibrate --projected-corners --corner-noise 0 --distortion k1k2 --views 40 --no-sweep --json " + (dir.path() / "bench.json").string());
+  const auto bench = Mmt("bench calibrate --projected-corners --corner-noise 0 --distortion k1k2 --views 40 --no-sweep --json " +
+                         (dir.path() / "bench.json").string());
   ASSERT_EQ(bench.code, 0) << bench.out;
   const nlohmann::json m = Metrics(dir.path() / "bench.json");
   EXPECT_LT(m["rot_err_deg"].get<double>(), 1e-4);
@@ -124,7 +129,8 @@ TEST(CalibrateCli, ExactCornersGiveBackTheTrueRig) {
   // With 0.2 px of noise the same poses give errors of the size the covariance
   // predicts, not a bias: the worst camera's rotation under 3 standard
   // deviations of the worst one's (in the floor board's world).
-  const auto noisy = Mmt("bench calibrate --projected-corners --distortion k1k2 --views 40 --no-sweep --json " + (dir.path() / "noisy.json").string());
+  const auto noisy =
+      Mmt("bench calibrate --projected-corners --distortion k1k2 --views 40 --no-sweep --json " + (dir.path() / "noisy.json").string());
   ASSERT_EQ(noisy.code, 0) << noisy.out;
   const nlohmann::json n = Metrics(dir.path() / "noisy.json");
   EXPECT_GT(n["world_rot_err_deg"].get<double>(), 0.0);
@@ -142,7 +148,7 @@ TEST(CalibrateCli, ImportRefusesAnInvertedCalibration) {
   // Points on the floor and at 1 m, and their exact pixels in every camera; a
   // grey image each.
   const capture::Rig truth = capture::ReadRig(dir.path() / "rig.yaml");
-  for (const capture::Camera &c : truth.cameras) {
+  for (const capture::Camera& c : truth.cameras) {
     const std::vector<uint8_t> grey(static_cast<size_t>(c.width) * c.height, 128);
     capture::WritePng(dir.path() / (c.name + ".png"), c.width, c.height, 1, grey.data());
   }
@@ -152,7 +158,7 @@ TEST(CalibrateCli, ImportRefusesAnInvertedCalibration) {
   const std::vector<Eigen::Vector3d> xs = {{-0.5, -0.5, 0}, {0.5, -0.5, 0}, {0.5, 0.5, 0}, {-0.5, 0.5, 0}, {0, 0, 1}, {0.3, -0.2, 1.5}};
   for (size_t i = 0; i < xs.size(); ++i) pts << "  p" << i << ": [" << xs[i].x() << ", " << xs[i].y() << ", " << xs[i].z() << "]\n";
   pts << "cameras:\n";
-  for (const capture::Camera &c : truth.cameras) {
+  for (const capture::Camera& c : truth.cameras) {
     pts << "  " << c.name << ":\n";
     for (size_t i = 0; i < xs.size(); ++i) {
       Eigen::Vector2d px;
@@ -168,13 +174,13 @@ TEST(CalibrateCli, ImportRefusesAnInvertedCalibration) {
   // image; and against the rig it came from (a round trip through Pose2Sim's
   // file: nothing moves).
   const auto check = Mmt("rig check " + (dir.path() / "good.yaml").string() + " --points " + (dir.path() / "points.yaml").string() + " --images '" +
-                         (dir.path() / "{camera}.png").string() + "' --picture " + (dir.path() / "check.png").string() + " --tile-height 120 --json " +
-                         (dir.path() / "check.json").string());
+                         (dir.path() / "{camera}.png").string() + "' --picture " + (dir.path() / "check.png").string() +
+                         " --tile-height 120 --json " + (dir.path() / "check.json").string());
   ASSERT_EQ(check.code, 0) << check.out;
   EXPECT_LT(Metrics(dir.path() / "check.json")["rms_px"].get<double>(), 1e-6);
   EXPECT_GT(fs::file_size(dir.path() / "check.png"), 1000u);
-  const auto cmp =
-      Mmt("rig compare " + (dir.path() / "good.yaml").string() + " " + (dir.path() / "rig.yaml").string() + " --json " + (dir.path() / "cmp.json").string());
+  const auto cmp = Mmt("rig compare " + (dir.path() / "good.yaml").string() + " " + (dir.path() / "rig.yaml").string() + " --json " +
+                       (dir.path() / "cmp.json").string());
   ASSERT_EQ(cmp.code, 0) << cmp.out;
   const nlohmann::json cm = Metrics(dir.path() / "cmp.json");
   EXPECT_LT(std::abs(cm["dfx_px.cam00"].get<double>()), 1e-9);
@@ -183,12 +189,13 @@ TEST(CalibrateCli, ImportRefusesAnInvertedCalibration) {
   // Every camera's transform inverted in the file (translation and rotation of
   // world_from_cam).
   capture::Rig inverted = truth;
-  for (capture::Camera &c : inverted.cameras) c.cam_from_world = c.cam_from_world.Inverse();
+  for (capture::Camera& c : inverted.cameras) c.cam_from_world = c.cam_from_world.Inverse();
   capture::WriteRig(inverted, dir.path() / "inverted.yaml");
   const fs::path bad_toml = dir.path() / "Calib_inverted.toml";
   ASSERT_EQ(Mmt("rig export " + (dir.path() / "inverted.yaml").string() + " --to pose2sim --out " + bad_toml.string()).code, 0);
   const fs::path bad_out = dir.path() / "bad.yaml";
-  const auto bad = Mmt("rig import --from pose2sim " + bad_toml.string() + " --points " + (dir.path() / "points.yaml").string() + " --out " + bad_out.string());
+  const auto bad =
+      Mmt("rig import --from pose2sim " + bad_toml.string() + " --points " + (dir.path() / "points.yaml").string() + " --out " + bad_out.string());
   EXPECT_NE(bad.code, 0) << bad.out;
   EXPECT_NE(bad.out.find("look inverted"), std::string::npos) << bad.out;
   EXPECT_FALSE(fs::exists(bad_out));

@@ -3,13 +3,13 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <unistd.h>
 #include <array>
 #include <csignal>
-#include <initializer_list>
-#include <opencv2/imgcodecs.hpp>
-#include <unistd.h>
 #include <cstdio>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "../support/analytic_scene.h"
 #include "../support/json_metrics.h"
@@ -21,10 +21,10 @@
 #include "mmt/body/exercise.h"
 #include "mmt/body/model_io.h"
 #include "mmt/capture/rig.h"
-#include "mmt/model/kinematic.h"
-#include "mmt/hull/hull_io.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/text.h"
+#include "mmt/hull/hull_io.h"
+#include "mmt/model/kinematic.h"
 #include "mmt/motion/bvh.h"
 #include "mmt/motion/model_clip.h"
 #include "mmt/raster/mesh_io.h"
@@ -167,8 +167,8 @@ TEST(Cli, KilledSynthLeavesOnlyCompleteFilesAndResumes) {
     const pid_t pid = fork();
     ASSERT_GE(pid, 0);
     if (pid == 0) {
-      execl(::mmt::testing::MmtExecutable(), ::mmt::testing::MmtExecutable(), "synth", "--scene", scene.c_str(), "--out", dir.path().c_str(), "--threads", "1",
-            static_cast<char*>(nullptr));
+      execl(::mmt::testing::MmtExecutable(), ::mmt::testing::MmtExecutable(), "synth", "--scene", scene.c_str(), "--out", dir.path().c_str(),
+            "--threads", "1", static_cast<char*>(nullptr));
       _exit(127);
     }
     usleep(delay_ms * 1000);
@@ -266,8 +266,8 @@ TEST(Cli, HullAndTurntableModel) {
 TEST(Cli, BenchHullWritesItsKeys) {
   testing::TempDir dir;
   const std::string scene = std::string(::mmt::testing::SourceDir()) + "/datasets_synthetic/scenes/quick.yaml";
-  const CommandResult r = Mmt("bench hull --scene " + scene + " --no-sweep --repeats 1 --cache " + (dir / "cache").string() + " --json " +
-                              (dir / "b.json").string());
+  const CommandResult r =
+      Mmt("bench hull --scene " + scene + " --no-sweep --repeats 1 --cache " + (dir / "cache").string() + " --json " + (dir / "b.json").string());
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(ReadTextFile(dir / "b.json"));
   EXPECT_EQ(j["stage"], "hull");
@@ -288,14 +288,13 @@ TEST(Cli, BenchMeshWritesItsKeys) {
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(ReadTextFile(dir / "b.json"));
   EXPECT_EQ(j["stage"], "mesh");
-  ASSERT_TRUE(HasNumericMetrics(j, {"dist_mm_mean", "dist_mm_max", "min_angle_ok_fraction", "closed_manifold", "self_intersections",
-                                    "bend_volume_change", "ms_total"}));
+  ASSERT_TRUE(HasNumericMetrics(
+      j, {"dist_mm_mean", "dist_mm_max", "min_angle_ok_fraction", "closed_manifold", "self_intersections", "bend_volume_change", "ms_total"}));
   EXPECT_EQ(j["metrics"]["closed_manifold"], 1);
   EXPECT_EQ(j["metrics"]["self_intersections"], 0);
   EXPECT_LT(j["metrics"]["dist_mm_mean"].get<double>(), 1.5);
   EXPECT_LT(std::abs(j["metrics"]["bend_volume_change"].get<double>()), 0.05);
 }
-
 
 // mmt bench render writes the keys issue 8 names (quick scene, true mesh and motion, no figure):
 // the fast renderer reproduces the reference, beats the voxel baseline and leaves few holes. Then
@@ -309,9 +308,9 @@ TEST(Cli, RenderAndBenchRender) {
   ASSERT_EQ(b.code, 0) << b.out;
   const auto j = nlohmann::json::parse(ReadTextFile(dir / "r.json"));
   EXPECT_EQ(j["stage"], "render");
-  ASSERT_TRUE(HasNumericMetrics(j, {"psnr_db", "ssim", "psnr_voxel_db", "psnr_mesh_db", "psnr_ulr_db", "hole_fraction", "ms_per_frame", "ms_step1",
-                                    "ms_step2", "ms_step3", "ms_step4", "reference_ms_per_frame", "psnr_superres_db", "ms_superres_solve",
-                                    "ms_per_frame_superres", "superres_observed_fraction"}));
+  ASSERT_TRUE(HasNumericMetrics(
+      j, {"psnr_db", "ssim", "psnr_voxel_db", "psnr_mesh_db", "psnr_ulr_db", "hole_fraction", "ms_per_frame", "ms_step1", "ms_step2", "ms_step3",
+          "ms_step4", "reference_ms_per_frame", "psnr_superres_db", "ms_superres_solve", "ms_per_frame_superres", "superres_observed_fraction"}));
   EXPECT_LE(j["metrics"]["reference_max_diff"].get<double>(), 1.0);
   EXPECT_GT(j["metrics"]["psnr_db"].get<double>(), j["metrics"]["psnr_voxel_db"].get<double>());
   EXPECT_GT(j["metrics"]["psnr_db"].get<double>(), 18.0);
@@ -321,8 +320,8 @@ TEST(Cli, RenderAndBenchRender) {
   const auto cap = dir / "cache" / "quick" / "subject1";
   const std::string bvh = (cap / "truth" / "turntable" / "motion.bvh").string();
   const auto out = dir / "render";
-  const CommandResult r = Mmt("render --truth --source " + (cap / "turntable").string() + " --motion " + bvh + " --camera orbit --frames 3 --n 4 --out " +
-                              out.string());
+  const CommandResult r =
+      Mmt("render --truth --source " + (cap / "turntable").string() + " --motion " + bvh + " --camera orbit --frames 3 --n 4 --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.out;
   for (const char* sub : {"frames", "provenance", "holes"})
     for (int i = 0; i < 3; ++i) {
@@ -344,8 +343,8 @@ TEST(Cli, RenderAndBenchRender) {
   // mmt render --list prints the registry: every setting with the option that sets it.
   const CommandResult list = Mmt("render --list");
   ASSERT_EQ(list.code, 0) << list.out;
-  for (const char* s : {"weighting", "n", "antialias_edges", "--hard-silhouette", "psf_sigma_px", "depth_tolerance_m", "--depth-tolerance-m", "ulr",
-                        "textured_mesh"})
+  for (const char* s :
+       {"weighting", "n", "antialias_edges", "--hard-silhouette", "psf_sigma_px", "depth_tolerance_m", "--depth-tolerance-m", "ulr", "textured_mesh"})
     EXPECT_NE(list.out.find(s), std::string::npos) << s << " in\n" << list.out;
   // Provenance: every body pixel a source fed names a camera of the rig (red = camera + 1).
   const cv::Mat prov = cv::imread((out / "provenance" / "000001.png").string());
@@ -373,8 +372,8 @@ TEST(Cli, RenderAndBenchRender) {
   EXPECT_EQ(v9.code, 1);
   EXPECT_NE(v9.out.find("--frame"), std::string::npos) << v9.out;
 
-  const CommandResult bad = Mmt("render --truth --source " + (cap / "turntable").string() + " --motion " + bvh + " --camera rig:9 --out " +
-                                (dir / "bad").string());
+  const CommandResult bad =
+      Mmt("render --truth --source " + (cap / "turntable").string() + " --motion " + bvh + " --camera rig:9 --out " + (dir / "bad").string());
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(bad.out.find("--camera rig:9"), std::string::npos) << bad.out;
   EXPECT_FALSE(std::filesystem::exists(dir / "bad" / "render.json"));

@@ -52,8 +52,10 @@ TEST(Cli, ModelBuildWritesAModelFolder) {
   const auto out = dir / "models" / "small_model" / "subject1";
   // The quick demo's model settings (QuickModelOptions): one round, 400 + 60 points, 8 iterations,
   // an 8 mm refined hull, 400 points in each turntable pair's alignment.
-  const CommandResult m = Mmt("model build --capture " + cap.string() + " --out " + out.string() +
-                              " --alternations 1 --base-points 400 --moving-points 60 --solver-iterations 8 --refined-voxel 8mm --turntable-points 400 --evaluate --json " + (dir / "m.json").string());
+  const CommandResult m = Mmt(
+      "model build --capture " + cap.string() + " --out " + out.string() +
+      " --alternations 1 --base-points 400 --moving-points 60 --solver-iterations 8 --refined-voxel 8mm --turntable-points 400 --evaluate --json " +
+      (dir / "m.json").string());
   ASSERT_EQ(m.code, 0) << m.out;
   const model::KinematicModel km = testing::ExpectModelFolderReadsBack(out);
   EXPECT_EQ(km.voxels.Count(), hull::ReadOccupancy(out / "turntable" / "refined_hull.occ").Count());
@@ -92,8 +94,10 @@ TEST(Cli, ModelBuildWritesAModelFolder) {
   const auto tj = nlohmann::json::parse(ReadTextFile(dir / "track" / "throw.json"));
   EXPECT_EQ(tj["frames"], 8);
   // mmt bench track on the same folders: the keys issue 6 names, against truth.
-  const CommandResult b = Mmt("bench track --scene " + scene.string() + " --effects-scene none --subjects subject1 --motions throw"
-                              " --cache " + (dir / "cache").string() + " --model-dir " + (dir / "models").string() +
+  const CommandResult b = Mmt("bench track --scene " + scene.string() +
+                              " --effects-scene none --subjects subject1 --motions throw"
+                              " --cache " +
+                              (dir / "cache").string() + " --model-dir " + (dir / "models").string() +
                               " --compare hierarchical,all_at_once --no-sweep --json " + (dir / "t.json").string());
   ASSERT_EQ(b.code, 0) << b.out;
   const auto bj = nlohmann::json::parse(ReadTextFile(dir / "t.json"));
@@ -171,8 +175,8 @@ TEST(Cli, DemoQuickTransferAndRunView) {
   EXPECT_LT(j["metrics"]["foot_skate_mm_s_retargeted"].get<double>(), 0.5 * j["metrics"]["foot_skate_mm_s"].get<double>());
   for (const char* f : {"config.json", "scene.yaml", "report.md", "demo.json", "subjects.png", "model/subject1/model.yaml", "model/subject1/mesh.ply",
                         "track/subject1_throw.bvh", "track/subject1_kungfu.bvh", "transfer/subject1_throw/transfer_rig0.mp4",
-                        "transfer/subject1_throw/transfer_orbit.mp4", "transfer/subject1_throw/figure6.png", "transfer/subject1_kungfu/motion_retargeted.bvh",
-                        "transfer/subject1_kungfu/render_orbit/render.json"}) {
+                        "transfer/subject1_throw/transfer_orbit.mp4", "transfer/subject1_throw/figure6.png",
+                        "transfer/subject1_kungfu/motion_retargeted.bvh", "transfer/subject1_kungfu/render_orbit/render.json"}) {
     EXPECT_TRUE(std::filesystem::exists(run / f)) << f;
   }
   EXPECT_GT(std::filesystem::file_size(run / "transfer/subject1_throw/transfer_rig0.mp4"), 0u);
@@ -207,8 +211,9 @@ TEST(Cli, DemoQuickTransferAndRunView) {
   const auto bvh = dir / "sway.bvh";
   motion::WriteBvh(motion::ModelMotionToClip(performer, sway, 1.0 / fps), bvh);
   const auto tout = dir / "transfer";
-  const CommandResult t = Mmt("transfer --model " + (run / "model" / "subject1").string() + " --source " + (run / "captures" / "subject1" / "turntable").string() +
-                              " --motion " + bvh.string() + " --performer-model " + truth.string() + " --camera rig:0 --frames 60 --no-charts --out " + tout.string());
+  const CommandResult t =
+      Mmt("transfer --model " + (run / "model" / "subject1").string() + " --source " + (run / "captures" / "subject1" / "turntable").string() +
+          " --motion " + bvh.string() + " --performer-model " + truth.string() + " --camera rig:0 --frames 60 --no-charts --out " + tout.string());
   ASSERT_EQ(t.code, 0) << t.out;
   const auto tj = nlohmann::json::parse(ReadTextFile(tout / "transfer.json"));
   ASSERT_TRUE(HasNumericMetrics(tj, {"foot_skate_mm_s", "foot_skate_mm_s_retargeted", "planted_s"}));
@@ -217,8 +222,9 @@ TEST(Cli, DemoQuickTransferAndRunView) {
   EXPECT_LT(tj["metrics"]["foot_skate_mm_s_retargeted"].get<double>(), 0.5 * tj["metrics"]["foot_skate_mm_s"].get<double>());
   EXPECT_LT(tj["metrics"]["foot_skate_mm_s_retargeted"].get<double>(), 10.0);
   EXPECT_TRUE(std::filesystem::exists(tout / "render_rig0" / "video.mp4"));
-  const CommandResult missing = Mmt("transfer --model " + (dir / "none").string() + " --source " + (run / "captures" / "subject1" / "turntable").string() +
-                                    " --motion " + bvh.string() + " --out " + (dir / "t2").string());
+  const CommandResult missing =
+      Mmt("transfer --model " + (dir / "none").string() + " --source " + (run / "captures" / "subject1" / "turntable").string() + " --motion " +
+          bvh.string() + " --out " + (dir / "t2").string());
   EXPECT_EQ(missing.code, 1);
   EXPECT_NE(missing.out.find("model.yaml"), std::string::npos) << missing.out;
 }
@@ -285,7 +291,8 @@ TEST(Cli, ModelBuildOnATinyCapture) {
   const auto out = dir / "model";
   const CommandResult m = Mmt("model build --capture " + cap.string() + " --out " + out.string() +
                               " --alternations 1 --base-points 200 --moving-points 40 --solver-iterations 6 --refined-voxel 12mm"
-                              " --turntable-points 200 --evaluate --json " + (dir / "m.json").string());
+                              " --turntable-points 200 --evaluate --json " +
+                              (dir / "m.json").string());
   ASSERT_EQ(m.code, 0) << m.out;
   testing::ExpectModelFolderReadsBack(out);
   const auto mj = nlohmann::json::parse(ReadTextFile(dir / "m.json"));

@@ -51,9 +51,12 @@ std::vector<std::string> IncompleteFiles(const fs::path& dir, int width, int hei
     if (!it->is_regular_file()) continue;
     const fs::path& p = it->path();
     const std::string name = p.filename().string();
-    if (IsTemporaryName(name)) bad.push_back(p.string() + " (a temporary)");
-    else if (fs::file_size(p) == 0 && name.rfind(".", 0) != 0) bad.push_back(p.string() + " (empty)");  // a lock file is empty
-    else if (p.extension() == ".png" && !capture::PngIsComplete(p, width, height)) bad.push_back(p.string() + " (not a whole PNG)");
+    if (IsTemporaryName(name))
+      bad.push_back(p.string() + " (a temporary)");
+    else if (fs::file_size(p) == 0 && name.rfind(".", 0) != 0)
+      bad.push_back(p.string() + " (empty)");  // a lock file is empty
+    else if (p.extension() == ".png" && !capture::PngIsComplete(p, width, height))
+      bad.push_back(p.string() + " (not a whole PNG)");
   }
   return bad;
 }
@@ -167,11 +170,13 @@ TEST(NewUser, DeepSkeletonsAreRefusedInOneLine) {
   testing::TempDir tmp;
   WriteFileAtomic(tmp / "deep.bvh", DeepBvh(12000));
   EXPECT_GT(fs::file_size(tmp / "deep.bvh"), 300000u);
-  std::string asf = ":version 1.10\n:units\n  mass 1.0\n  length 0.45\n  angle deg\n:root\n  order TX TY TZ RX RY RZ\n  axis XYZ\n"
-                    "  position 0 0 0\n  orientation 0 0 0\n:bonedata\n";
+  std::string asf =
+      ":version 1.10\n:units\n  mass 1.0\n  length 0.45\n  angle deg\n:root\n  order TX TY TZ RX RY RZ\n  axis XYZ\n"
+      "  position 0 0 0\n  orientation 0 0 0\n:bonedata\n";
   const int bones = 50000;
   for (int i = 0; i < bones; ++i) {
-    asf += "  begin\n    id " + std::to_string(i + 1) + "\n    name b" + std::to_string(i) + "\n    direction 0 1 0\n    length 1\n    axis 0 0 0 XYZ\n  end\n";
+    asf += "  begin\n    id " + std::to_string(i + 1) + "\n    name b" + std::to_string(i) +
+           "\n    direction 0 1 0\n    length 1\n    axis 0 0 0 XYZ\n  end\n";
   }
   asf += ":hierarchy\n  begin\n    root b0\n";
   for (int i = 0; i + 1 < bones; ++i) asf += "    b" + std::to_string(i) + " b" + std::to_string(i + 1) + "\n";
@@ -186,8 +191,8 @@ TEST(NewUser, DeepSkeletonsAreRefusedInOneLine) {
                                   "transfer --truth --source " + cap + "/turntable --motion " + bvh + " --out " + (tmp / "x").string()}) {
     ExpectOneErrorLine(Mmt(args), 1, {"deep.bvh", "nested more than 256"}, args);
   }
-  ExpectOneErrorLine(Mmt("motion info " + (tmp / "deep.amc").string() + " --asf " + (tmp / "deep.asf").string()), 1, {"deep.asf", "nested more than 256"},
-                     "a 50,000-deep ASF");
+  ExpectOneErrorLine(Mmt("motion info " + (tmp / "deep.amc").string() + " --asf " + (tmp / "deep.asf").string()), 1,
+                     {"deep.asf", "nested more than 256"}, "a 50,000-deep ASF");
   for (const char* out : {"o.bvh", "r", "x"}) EXPECT_FALSE(fs::exists(tmp / out)) << out;
   // At the limit itself a file still reads.
   WriteFileAtomic(tmp / "limit.bvh", DeepBvh(256));
@@ -202,7 +207,8 @@ TEST(NewUser, LongLinesAreQuotedShort) {
   const std::string junk(10 << 20, 'x');
   WriteFileAtomic(tmp / "line.bvh", junk);
   WriteFileAtomic(tmp / "name.bvh", "HIERARCHY\nROOT " + junk + "\n{\n");
-  WriteFileAtomic(tmp / "frame.bvh", "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xposition\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n" + junk + "\n");
+  WriteFileAtomic(tmp / "frame.bvh",
+                  "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xposition\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n" + junk + "\n");
   for (const char* f : {"line.bvh", "name.bvh", "frame.bvh"}) {
     const CommandResult r = Mmt("motion info " + (tmp / f).string());
     ExpectOneErrorLine(r, 1, {f}, f);
@@ -214,8 +220,10 @@ TEST(NewUser, LongLinesAreQuotedShort) {
 void LinkCopy(const fs::path& from, const fs::path& to) {
   for (const auto& e : fs::recursive_directory_iterator(from)) {
     const fs::path rel = fs::relative(e.path(), from);
-    if (e.is_directory()) fs::create_directories(to / rel);
-    else fs::create_symlink(fs::absolute(e.path()), to / rel);
+    if (e.is_directory())
+      fs::create_directories(to / rel);
+    else
+      fs::create_symlink(fs::absolute(e.path()), to / rel);
   }
 }
 
@@ -261,8 +269,8 @@ TEST(NewUser, SilentSuccessesAreErrors) {
   testing::TempDir tmp;
   const std::string C = cap.string(), D = tmp.path().string() + "/";
   const std::string motion = (cap / "truth/throw/motion.bvh").string();
-  const std::string transfer = "transfer --truth --no-charts --frames 2 --source-frames 2 --camera rig:0 --source " + C + "/turntable --motion " + motion +
-                               " --out " + D + "x ";
+  const std::string transfer = "transfer --truth --no-charts --frames 2 --source-frames 2 --camera rig:0 --source " + C + "/turntable --motion " +
+                               motion + " --out " + D + "x ";
   ExpectOneErrorLine(Mmt(transfer + "--performance " + C + "/nosuch"), 1, {"nosuch", "no sequence"}, "--performance CAPTURE/nosuch");
   ExpectOneErrorLine(Mmt(transfer + "--performance " + C + "/throw --performance-camera 17"), 1, {"--performance-camera", "'17'", "cam00"},
                      "--performance-camera 17");
@@ -274,9 +282,11 @@ TEST(NewUser, SilentSuccessesAreErrors) {
   ExpectOneErrorLine(Mmt("synth --scene " + quick + " --subjects nobody --out " + D + "s"), 1, {"nobody", "subject1"}, "synth --subjects nobody");
   ExpectOneErrorLine(Mmt("synth --scene " + quick + " --sequences nosuch --out " + D + "s"), 1, {"nosuch", "turntable"}, "synth --sequences nosuch");
   EXPECT_FALSE(fs::exists(tmp / "s"));
-  ExpectOneErrorLine(Mmt("track --capture " + C + " --sequence throw --truth model --count 0 --out " + D + "t.bvh"), 1, {"--count 0"}, "track --count 0");
+  ExpectOneErrorLine(Mmt("track --capture " + C + " --sequence throw --truth model --count 0 --out " + D + "t.bvh"), 1, {"--count 0"},
+                     "track --count 0");
   EXPECT_FALSE(fs::exists(tmp / "t.bvh"));
-  ExpectOneErrorLine(Mmt("track --capture " + C + " --sequence throw --truth model --image-scale 0 --out " + D + "t.bvh"), 2, {"--image-scale"}, "--image-scale 0");
+  ExpectOneErrorLine(Mmt("track --capture " + C + " --sequence throw --truth model --image-scale 0 --out " + D + "t.bvh"), 2, {"--image-scale"},
+                     "--image-scale 0");
   for (const char* opt : {"--units-per-metre 100", "--z-up", "--up y", "--map upper_arm_l=LeftArm"}) {
     ExpectOneErrorLine(Mmt("motion convert " + motion + " " + D + "o.bvh " + opt), 2, {"requires --to-model"}, opt);
   }
@@ -309,8 +319,8 @@ TEST(NewUser, UnwritableOutputIsAnOrdinaryError) {
   MMT_NEEDS_DISK(ro);
   const std::string motion = (cap / "truth/throw/motion.bvh").string();
   ExpectOneErrorLine(Mmt("demo --quick --no-render --out " + (ro / "demo").string()), 1, {(ro / "demo").string(), "Read-only file system"}, "demo");
-  ExpectOneErrorLine(Mmt("transfer --truth --no-charts --frames 2 --source-frames 2 --camera rig:0 --source " + cap.string() + "/turntable --motion " +
-                         motion + " --out " + (ro / "x").string()),
+  ExpectOneErrorLine(Mmt("transfer --truth --no-charts --frames 2 --source-frames 2 --camera rig:0 --source " + cap.string() +
+                         "/turntable --motion " + motion + " --out " + (ro / "x").string()),
                      1, {(ro / "x").string(), "Read-only file system"}, "transfer");
   ExpectOneErrorLine(Mmt("rig generate --out " + (ro / "rig.yaml").string()), 1, {"rig.yaml", "Read-only file system"}, "rig generate");
 }
@@ -375,7 +385,8 @@ TEST(NewUser, OnlyMmtsOwnLinesOnTheTerminal) {
 TEST(NewUser, HullPlyHoldsTheDocumentedFields) {
   const fs::path cap = testing::SmallCapture();
   testing::TempDir tmp;
-  ASSERT_EQ(Mmt("hull --capture " + cap.string() + " --sequence throw --out " + (tmp / "h.ply").string() + " --csp " + (tmp / "c.ply").string()).code, 0);
+  ASSERT_EQ(Mmt("hull --capture " + cap.string() + " --sequence throw --out " + (tmp / "h.ply").string() + " --csp " + (tmp / "c.ply").string()).code,
+            0);
   auto header = [](const fs::path& ply) {
     const std::string text = ReadTextFile(ply);
     std::vector<std::string> lines;
@@ -388,8 +399,8 @@ TEST(NewUser, HullPlyHoldsTheDocumentedFields) {
   ASSERT_FALSE(hull.empty());
   EXPECT_EQ(hull[0].rfind("element vertex ", 0), 0u);
   EXPECT_EQ(std::vector<std::string>(hull.begin() + 1, hull.end()),
-            (std::vector<std::string>{"property float x", "property float y", "property float z", "property float nx", "property float ny", "property float nz",
-                                      "property uchar red", "property uchar green", "property uchar blue"}));
+            (std::vector<std::string>{"property float x", "property float y", "property float z", "property float nx", "property float ny",
+                                      "property float nz", "property uchar red", "property uchar green", "property uchar blue"}));
   EXPECT_EQ(std::vector<std::string>(csp.begin() + 1, csp.end()),
             (std::vector<std::string>{"property float x", "property float y", "property float z", "property uchar red", "property uchar green",
                                       "property uchar blue"}));

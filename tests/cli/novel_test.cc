@@ -71,8 +71,8 @@ TEST(Novel, RenderLeaveOutAndBenchNovelAgree) {
   ASSERT_EQ(b.code, 0) << b.out;
   const nlohmann::json bench = ReadJson(tmp / "novel.json");
   EXPECT_EQ(bench["stage"], "novel");
-  ASSERT_TRUE(testing::HasNumericMetrics(bench, {"psnr_db", "ssim", "psnr_mesh_db", "cameras_scored", "psnr_db.cam00", "ssim.cam01",
-                                                 "psnr_mesh_db.cam02", "psnr_db.cam03"}));
+  ASSERT_TRUE(testing::HasNumericMetrics(
+      bench, {"psnr_db", "ssim", "psnr_mesh_db", "cameras_scored", "psnr_db.cam00", "ssim.cam01", "psnr_mesh_db.cam02", "psnr_db.cam03"}));
   EXPECT_EQ(bench["metrics"]["cameras_scored"], 4);
   EXPECT_NEAR(bench["metrics"]["psnr_db.cam02"].get<double>(), view["metrics"]["psnr_db"].get<double>(), 1e-9);
   EXPECT_NEAR(bench["metrics"]["psnr_mesh_db.cam02"].get<double>(), view["metrics"]["psnr_mesh_db"].get<double>(), 1e-9);
@@ -96,7 +96,8 @@ TEST(Novel, RenderLeaveOutAndBenchNovelAgree) {
 TEST(Novel, RenderFromACameraFileReproducesThatCamerasImage) {
   const fs::path cap = testing::SmallCapture();
   testing::TempDir tmp;
-  const testing::CommandResult r = Mmt("render --capture " + cap.string() + " --camera " + (cap / "rig.yaml").string() + " --out " + tmp.path().string());
+  const testing::CommandResult r =
+      Mmt("render --capture " + cap.string() + " --camera " + (cap / "rig.yaml").string() + " --out " + tmp.path().string());
   ASSERT_EQ(r.code, 0) << r.out;
   const cv::Mat render = cv::imread((tmp / "render.png").string());
   const cv::Mat real = cv::imread((cap / "sequences/turntable/cam00/color/000000.png").string());

@@ -68,7 +68,8 @@ TEST(NewUser, EveryNumberTypedIsBounded) {
   ExpectOneErrorLine(Mmt("rig generate --cameras 100000000 --out x.yaml"), 2, {"--cameras", "100000000", "outside"}, "rig generate");
   ExpectOneErrorLine(Mmt("rig generate --cameras -3 --out x.yaml"), 2, {"--cameras", "-3", "outside"}, "rig generate --cameras -3");
   ExpectOneErrorLine(Mmt("rig generate --radius nan --out x.yaml"), 2, {"--radius", "not a finite number"}, "rig generate --radius nan");
-  ExpectOneErrorLine(Mmt("track --capture c --sequence s --truth model --image-scale inf"), 2, {"--image-scale", "not a finite number"}, "--image-scale inf");
+  ExpectOneErrorLine(Mmt("track --capture c --sequence s --truth model --image-scale inf"), 2, {"--image-scale", "not a finite number"},
+                     "--image-scale inf");
   ExpectOneErrorLine(Mmt("view . --size 100000"), 2, {"--size", "outside"}, "view --size");
   ExpectOneErrorLine(Mmt("hull --capture c --sequence s --out h.ply --voxel 0.001mm"), 2, {"--voxel", "outside"}, "hull --voxel");
   ExpectOneErrorLine(Mmt("model turntable --capture c --out m --refined-voxel 20m"), 2, {"--refined-voxel", "outside"}, "--refined-voxel");

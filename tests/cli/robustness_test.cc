@@ -124,7 +124,7 @@ Timeline Watch(const std::vector<std::string>& args, const fs::path& record_dir)
 
 struct KillOutcome {
   bool killed = false;  // SIGKILL ended it (it had not finished)
-  int records = 0;      // frames complete when it died
+  int records = 0;  // frames complete when it died
 };
 
 // Spawns `args` and kills it `delay_s` after its start, or, with `after_first`, after its first
@@ -175,8 +175,10 @@ int KillSeries(const char* what, const Args& args, const fs::path& dir, const st
     log += " " + std::to_string(o.records);
     rerun(k, out, o);
   }
-  std::printf("%s: reference %.2f s (first frame complete at %.2f s); %d of 6 kills landed before the end (%d with some but not all frames complete); frames complete:%s\n",
-              what, ref.end_s, ref.first_s, killed, mid_run, log.c_str());
+  std::printf(
+      "%s: reference %.2f s (first frame complete at %.2f s); %d of 6 kills landed before the end (%d with some but not all frames complete); frames "
+      "complete:%s\n",
+      what, ref.end_s, ref.first_s, killed, mid_run, log.c_str());
   return killed;
 }
 
@@ -184,8 +186,8 @@ TEST(Robustness, KilledTrackLeavesCompleteFilesAndResumes) {
   const fs::path cap = SmallCapture();
   testing::TempDir dir;
   auto args = [&](const fs::path& out) {
-    return std::vector<std::string>{"track", "--capture", cap.string(), "--sequence", "throw", "--truth", "model", "--threads", "1", "--out",
-                                    (out / "motion.bvh").string()};
+    return std::vector<std::string>{
+        "track", "--capture", cap.string(), "--sequence", "throw", "--truth", "model", "--threads", "1", "--out", (out / "motion.bvh").string()};
   };
   const Timeline ref = Watch(args(dir / "ref"), dir / "ref" / "motion.frames");
   const std::string ref_poses = ReadTextFile(dir / "ref" / "motion.poses.csv");
@@ -215,8 +217,9 @@ TEST(Robustness, KilledRenderLeavesCompleteFilesAndResumes) {
   testing::TempDir dir;
   const std::string motion = (cap / "truth" / "throw" / "motion.bvh").string();
   auto args = [&](const fs::path& out) {
-    return std::vector<std::string>{"render", "--truth", "--source", (cap / "turntable").string(), "--motion", motion, "--camera", "orbit",
-                                    "--source-frames", "6", "--out", out.string()};
+    return std::vector<std::string>{"render",          "--truth", "--source", (cap / "turntable").string(),
+                                    "--motion",        motion,    "--camera", "orbit",
+                                    "--source-frames", "6",       "--out",    out.string()};
   };
   const Timeline ref = Watch(args(dir / "ref"), dir / "ref" / "record");
   const auto ref_json = nlohmann::json::parse(ReadTextFile(dir / "ref" / "render.json"));

@@ -26,8 +26,7 @@ TEST(Rotation, AngleAxisMatchesEigen) {
 TEST(Rotation, AngleAxisNearZeroIsExactToMachinePrecision) {
   for (double t : {0.0, 1e-12, 1e-9, 1.4e-8, 2e-8, 1e-6}) {
     const Eigen::Vector3d w = Eigen::Vector3d(1, -2, 0.5).normalized() * t;
-    const Eigen::Matrix3d expected = t > 0 ? Eigen::AngleAxisd(t, w.normalized()).toRotationMatrix()
-                                           : Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d expected = t > 0 ? Eigen::AngleAxisd(t, w.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
     EXPECT_LT((AngleAxisToRotation<double>(w) - expected).norm(), 1e-15) << t;
   }
 }
@@ -117,8 +116,8 @@ TEST(Rotation, InvalidEulerOrdersAreRejected) {
   EXPECT_THROW(EulerFromRotation("ZXZ", Eigen::Matrix3d::Identity()), std::invalid_argument);
   EXPECT_THROW(RotationFromEuler("ZQ", Eigen::Vector3d::Zero()), std::invalid_argument);
   // Proper Euler sequences still compose (BVH allows any channel order).
-  EXPECT_LT((RotationFromEuler("ZXZ", Eigen::Vector3d(0.1, 0.2, 0.3)) -
-             AxisRotation(2, 0.1) * AxisRotation(0, 0.2) * AxisRotation(2, 0.3)).norm(), 1e-15);
+  EXPECT_LT((RotationFromEuler("ZXZ", Eigen::Vector3d(0.1, 0.2, 0.3)) - AxisRotation(2, 0.1) * AxisRotation(0, 0.2) * AxisRotation(2, 0.3)).norm(),
+            1e-15);
 }
 
 }  // namespace

@@ -51,9 +51,8 @@ TEST(Text, TokenizerCountsLines) {
   Token k;
   std::vector<std::pair<std::string, int>> got;
   while (t.Next(&k)) got.emplace_back(std::string(k.text), k.line);
-  const std::vector<std::pair<std::string, int>> want = {{"HIERARCHY", 1}, {"ROOT", 2}, {"Hips", 2}, {"{", 3},
-                                                         {"OFFSET", 5},    {"1", 5},    {"2", 5},    {"3", 5},
-                                                         {"}", 6}};
+  const std::vector<std::pair<std::string, int>> want = {{"HIERARCHY", 1}, {"ROOT", 2}, {"Hips", 2}, {"{", 3}, {"OFFSET", 5},
+                                                         {"1", 5},         {"2", 5},    {"3", 5},    {"}", 6}};
   EXPECT_EQ(got, want);
 }
 

@@ -76,8 +76,7 @@ TEST_F(ExerciseEval, TheTruthItselfScoresNoError) {
   ASSERT_EQ(e.r.frames, 5);
   double largest = 0;
   for (double d : e.r.angle_deg) largest = std::max(largest, std::abs(d));
-  EXPECT_GT(largest, 5.0)
-      << "the exercise should bend the elbow";
+  EXPECT_GT(largest, 5.0) << "the exercise should bend the elbow";
   const eval::ExerciseAccuracy a = eval::EvaluateExercise(e.cap, "exercise_elbow_l", body::kElbowL, e.surface, e.r, model::ExerciseOptions{});
   ASSERT_EQ(a.frames.size(), 5u);
   for (const auto& f : a.frames) {
@@ -113,8 +112,10 @@ TEST_F(ExerciseEval, AKnownPerturbationIsMeasuredAsItself) {
   for (auto& m : e.r.moving_motions) m = m * turn;
   int still = 0, moved = 0;
   for (size_t i = 0; i < e.part.size(); ++i) {
-    if (e.r.moving[i] && still < 7) e.r.moving[i] = 0, ++still;
-    else if (!e.r.moving[i] && e.part[i] == body::kTorso && moved < 4) e.r.moving[i] = 1, ++moved;
+    if (e.r.moving[i] && still < 7)
+      e.r.moving[i] = 0, ++still;
+    else if (!e.r.moving[i] && e.part[i] == body::kTorso && moved < 4)
+      e.r.moving[i] = 1, ++moved;
   }
   e.r.centre += Eigen::Vector3d(0, 0.012, 0);
   const eval::ExerciseAccuracy a = eval::EvaluateExercise(e.cap, "exercise_elbow_l", body::kElbowL, e.surface, e.r, model::ExerciseOptions{});

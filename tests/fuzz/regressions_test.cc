@@ -15,9 +15,15 @@ namespace mmt {
 namespace {
 
 TEST(FuzzRegressions, EveryCrashFoundIsFixed) {
-  const std::map<std::string, std::function<bool(std::string_view)>> harness = {
-      {"bvh", fuzz::Bvh}, {"asf_amc", fuzz::AsfAmc}, {"rig", fuzz::Rig}, {"scene", fuzz::Scene}, {"ply", fuzz::Ply}, {"model_yaml", fuzz::ModelYaml},
-      {"capture_json", fuzz::CaptureJson}, {"png_mask", fuzz::PngMask}, {"report", fuzz::Report}};
+  const std::map<std::string, std::function<bool(std::string_view)>> harness = {{"bvh", fuzz::Bvh},
+                                                                                {"asf_amc", fuzz::AsfAmc},
+                                                                                {"rig", fuzz::Rig},
+                                                                                {"scene", fuzz::Scene},
+                                                                                {"ply", fuzz::Ply},
+                                                                                {"model_yaml", fuzz::ModelYaml},
+                                                                                {"capture_json", fuzz::CaptureJson},
+                                                                                {"png_mask", fuzz::PngMask},
+                                                                                {"report", fuzz::Report}};
   const std::filesystem::path dir = std::filesystem::path(::mmt::testing::SourceDir()) / "tests/fuzz/regressions";
   int replayed = 0;
   for (const auto& [name, run] : harness) {

@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include <opencv2/calib3d.hpp>
 #include <functional>
+#include <opencv2/calib3d.hpp>
 #include <random>
 
 #include "../support/analytic_scene.h"
@@ -521,7 +521,8 @@ TEST(VisualHullMinViews, CommonFieldOfViewHoldsTheCaptureAreaAndStandsOnTheFloor
   EXPECT_GE(seen, 3);
   // Cameras looking straight down at their own feet share no view: refused, not a box of nothing.
   std::vector<capture::Camera> up = cams;
-  for (auto& c : up) c.cam_from_world = capture::LookAt(c.CenterInWorld(), c.CenterInWorld() + Eigen::Vector3d(0.01, 0, -10), Eigen::Vector3d::UnitY());
+  for (auto& c : up)
+    c.cam_from_world = capture::LookAt(c.CenterInWorld(), c.CenterInWorld() + Eigen::Vector3d(0.01, 0, -10), Eigen::Vector3d::UnitY());
   EXPECT_THROW(hull::CommonFieldOfView(up, 3), Error);
 }
 

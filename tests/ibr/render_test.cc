@@ -25,7 +25,6 @@ using testing::Turn;
 using testing::Uniform;
 using testing::World;
 
-
 // A novel viewpoint between the cameras, the subject turned as in no source frame: inside the true
 // mask the render is within 24 dB PSNR of the truth (the sources are 160 x 120 point samples of a
 // striped albedo, resampled bilinearly), holes below 1 %, every body pixel has a provenance.

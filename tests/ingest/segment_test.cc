@@ -45,7 +45,7 @@ TEST(CleanMask, KeepsTheLargestComponentsAndDropsSpecks) {
     for (int x = 5; x < 25; ++x) m.at(x, y) = 255;  // 400 px
   for (int y = 10; y < 22; ++y)
     for (int x = 40; x < 52; ++x) m.at(x, y) = 255;  // 144 px: 36 % of the largest, kept
-  m.at(60, 40) = 255;                                // a speck
+  m.at(60, 40) = 255;  // a speck
   ingest::SegmentOptions o;
   o.open_px = 0;
   o.close_px = 0;

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "mmt/mesh/skinning.h"
 #include "../support/coarse_subject.h"
+#include "mmt/mesh/skinning.h"
 #include "mmt/synth/subject.h"
 
 namespace mmt {

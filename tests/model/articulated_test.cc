@@ -7,10 +7,10 @@
 #include <cmath>
 #include <filesystem>
 
+#include "../support/analytic_scene.h"
 #include "mmt/core/error.h"
 #include "mmt/model/articulated.h"
 #include "mmt/model/kinematic.h"
-#include "../support/analytic_scene.h"
 
 namespace mmt::model {
 namespace {
@@ -200,7 +200,8 @@ TEST(Articulated, HingeAxisAndCentreFromAFlexion) {
 TEST(Articulated, SmallRangeReportsItsUncertaintyInsteadOfAWildCentre) {
   // Six degrees of swing (the tip moves by four pixels): a pixel of silhouette error moves the
   // centre by tens of centimetres.
-  const Scene s = MakeScene(6, [](int f) -> Eigen::Matrix3d { return About(Vec3(0, 1, 0), 6.0 * f / 5.0); }, [](int) { return Rigid3d::Identity(); });
+  const Scene s = MakeScene(
+      6, [](int f) -> Eigen::Matrix3d { return About(Vec3(0, 1, 0), 6.0 * f / 5.0); }, [](int) { return Rigid3d::Identity(); });
   const ExerciseResult r = EstimateJoint(s.cams, s.frames, s.model, false, Volume(), Fast());
   EXPECT_TRUE(r.ill_conditioned);
   EXPECT_GT(r.centre_std_mm, 10.0);
@@ -214,7 +215,8 @@ TEST(Articulated, SmallRangeReportsItsUncertaintyInsteadOfAWildCentre) {
 }
 
 TEST(Articulated, NoMotionAtAllIsAClearError) {
-  const Scene s = MakeScene(4, [](int) -> Eigen::Matrix3d { return Eigen::Matrix3d::Identity(); }, [](int) { return Rigid3d::Identity(); });
+  const Scene s = MakeScene(
+      4, [](int) -> Eigen::Matrix3d { return Eigen::Matrix3d::Identity(); }, [](int) { return Rigid3d::Identity(); });
   try {
     EstimateJoint(s.cams, s.frames, s.model, false, Volume(), Fast());
     FAIL() << "no error";

@@ -3,8 +3,8 @@
 
 #include <gtest/gtest.h>
 
-#include <nlohmann/json.hpp>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "../support/analytic_scene.h"
@@ -18,9 +18,7 @@
 namespace mmt {
 namespace {
 
-double AngleDeg(const Rigid3d& a, const Rigid3d& b) {
-  return RotationToAngleAxis(a.rotation * b.rotation.transpose()).norm() * 180.0 / M_PI;
-}
+double AngleDeg(const Rigid3d& a, const Rigid3d& b) { return RotationToAngleAxis(a.rotation * b.rotation.transpose()).norm() * 180.0 / M_PI; }
 
 std::vector<Rigid3d> TruePoses(int frames, double step_deg, const Eigen::Vector2d& axis) {
   std::vector<Rigid3d> poses;

@@ -108,8 +108,7 @@ std::string ErrorOf(const std::string& asf, const std::string& amc) {
 }
 
 TEST(AsfAmcErrors, WrongValueCountForABone) {
-  EXPECT_EQ(ErrorOf(kAsf, Replace(kAmc, "upper 90 0 0", "upper 90 0")),
-            "bad.amc:9: frame 2.upper: expected 3 values (dof of the ASF), found 2");
+  EXPECT_EQ(ErrorOf(kAsf, Replace(kAmc, "upper 90 0 0", "upper 90 0")), "bad.amc:9: frame 2.upper: expected 3 values (dof of the ASF), found 2");
 }
 
 TEST(AsfAmcErrors, UnknownBoneInTheMotion) {

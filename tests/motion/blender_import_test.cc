@@ -48,7 +48,7 @@ TEST(BlenderImport, EveryJointLandsWhereOurWorldHasIt) {
   const body::BodyModel m = body::DefaultBodyModel();
   body::Pose p = body::RestPose(m);
   p.head<3>() += Eigen::Vector3d(0.4, -0.7, 0.05);
-  p[5] = 0.8;   // turned about Z
+  p[5] = 0.8;  // turned about Z
   p[6] = -0.6;  // shoulder_l
   p[17] = 1.1;  // knee_l
   const MotionClip clip = ParseBvh(FormatBvh(ModelMotionToClip(m, {p}, 1.0 / 30)), "pose.bvh");

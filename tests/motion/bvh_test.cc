@@ -88,7 +88,7 @@ TEST(Bvh, ForwardKinematicsFollowsTheBvhConventions) {
 
 TEST(Bvh, WriteThenReadIsBitExact) {
   MotionClip c = ParseBvh(kBvh, "t.bvh");
-  c.frames[1][3] = 0.1 + 0.2;       // values with long decimal expansions
+  c.frames[1][3] = 0.1 + 0.2;  // values with long decimal expansions
   c.frames[1][0] = -1.0 / 3.0;
   c.frame_time_s = 1.0 / 120.0;
   const MotionClip d = ParseBvh(FormatBvh(c), "again.bvh");
@@ -141,10 +141,8 @@ TEST(BvhErrors, MoreFramesThanTheHeaderSays) {
 }
 
 TEST(BvhErrors, NotANumberInAFrame) {
-  EXPECT_EQ(ErrorOf(Replace(kBvh, "1 2 3 90", "1 2 3 nan")),
-            "bad.bvh:38: frame 1, channel Hips.Zrotation: 'nan' is not a finite number");
-  EXPECT_EQ(ErrorOf(Replace(kBvh, "1 2 3 90", "1 2 x 90")),
-            "bad.bvh:38: frame 1, channel Hips.Zposition: expected a number, found 'x'");
+  EXPECT_EQ(ErrorOf(Replace(kBvh, "1 2 3 90", "1 2 3 nan")), "bad.bvh:38: frame 1, channel Hips.Zrotation: 'nan' is not a finite number");
+  EXPECT_EQ(ErrorOf(Replace(kBvh, "1 2 3 90", "1 2 x 90")), "bad.bvh:38: frame 1, channel Hips.Zposition: expected a number, found 'x'");
 }
 
 TEST(BvhErrors, UnknownChannelName) {
@@ -155,8 +153,7 @@ TEST(BvhErrors, UnknownChannelName) {
 TEST(BvhErrors, ChannelCountDisagreesWithTheNames) {
   EXPECT_EQ(ErrorOf(Replace(kBvh, "CHANNELS 3 Yrotation Xrotation Zrotation", "CHANNELS 4 Yrotation Xrotation Zrotation")),
             "bad.bvh:10: Chest.CHANNELS: unknown channel name 'End' (channel 4 of 4)");
-  EXPECT_EQ(ErrorOf(Replace(kBvh, "CHANNELS 1 Yrotation", "CHANNELS 9 Yrotation")),
-            "bad.bvh:28: Prop.CHANNELS: count must be 0..6, found '9'");
+  EXPECT_EQ(ErrorOf(Replace(kBvh, "CHANNELS 1 Yrotation", "CHANNELS 9 Yrotation")), "bad.bvh:28: Prop.CHANNELS: count must be 0..6, found '9'");
   EXPECT_EQ(ErrorOf(Replace(kBvh, "CHANNELS 1 Yrotation", "CHANNELS 2 Yrotation Yrotation")),
             "bad.bvh:28: Prop.CHANNELS: channel Yrotation repeated");
 }

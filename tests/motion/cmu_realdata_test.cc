@@ -16,10 +16,10 @@
 #include <map>
 
 #include "../support/realdata.h"
+#include "mmt/core/rotation.h"
 #include "mmt/motion/asf_amc.h"
 #include "mmt/motion/bvh.h"
 #include "mmt/motion/motion_io.h"
-#include "mmt/core/rotation.h"
 #include "mmt/motion/retarget.h"
 
 namespace mmt::motion {
@@ -27,16 +27,36 @@ namespace {
 
 // ASF bone (joint at the bone's start) -> BVH joint at the same place.
 const std::map<std::string, std::string> kAsfToBvh = {
-    {"root", "Hips"},           {"lhipjoint", "LHipJoint"},   {"lfemur", "LeftUpLeg"},
-    {"ltibia", "LeftLeg"},      {"lfoot", "LeftFoot"},        {"ltoes", "LeftToeBase"},
-    {"rhipjoint", "RHipJoint"}, {"rfemur", "RightUpLeg"},     {"rtibia", "RightLeg"},
-    {"rfoot", "RightFoot"},     {"rtoes", "RightToeBase"},    {"lowerback", "LowerBack"},
-    {"upperback", "Spine"},     {"thorax", "Spine1"},         {"lowerneck", "Neck"},
-    {"upperneck", "Neck1"},     {"head", "Head"},             {"lclavicle", "LeftShoulder"},
-    {"lhumerus", "LeftArm"},    {"lradius", "LeftForeArm"},   {"lwrist", "LeftHand"},
-    {"lhand", "LeftFingerBase"}, {"lfingers", "LFingers"}, {"lthumb", "LThumb"},
-    {"rclavicle", "RightShoulder"}, {"rhumerus", "RightArm"}, {"rradius", "RightForeArm"},
-    {"rwrist", "RightHand"},    {"rhand", "RightFingerBase"}, {"rfingers", "RFingers"},
+    {"root", "Hips"},
+    {"lhipjoint", "LHipJoint"},
+    {"lfemur", "LeftUpLeg"},
+    {"ltibia", "LeftLeg"},
+    {"lfoot", "LeftFoot"},
+    {"ltoes", "LeftToeBase"},
+    {"rhipjoint", "RHipJoint"},
+    {"rfemur", "RightUpLeg"},
+    {"rtibia", "RightLeg"},
+    {"rfoot", "RightFoot"},
+    {"rtoes", "RightToeBase"},
+    {"lowerback", "LowerBack"},
+    {"upperback", "Spine"},
+    {"thorax", "Spine1"},
+    {"lowerneck", "Neck"},
+    {"upperneck", "Neck1"},
+    {"head", "Head"},
+    {"lclavicle", "LeftShoulder"},
+    {"lhumerus", "LeftArm"},
+    {"lradius", "LeftForeArm"},
+    {"lwrist", "LeftHand"},
+    {"lhand", "LeftFingerBase"},
+    {"lfingers", "LFingers"},
+    {"lthumb", "LThumb"},
+    {"rclavicle", "RightShoulder"},
+    {"rhumerus", "RightArm"},
+    {"rradius", "RightForeArm"},
+    {"rwrist", "RightHand"},
+    {"rhand", "RightFingerBase"},
+    {"rfingers", "RFingers"},
     {"rthumb", "RThumb"},
 };
 
@@ -182,17 +202,17 @@ TEST_F(CmuTrial, RetargetedLimbsPointWhereTheSourceLimbsPoint) {
   const body::BodyModel model = body::DefaultBodyModel();
   const auto poses = RetargetToModel(*amc_, model);
   const Eigen::Matrix3d world_from_source = AxisRotation(0, M_PI / 2);  // Y-up to Z-up
-  const std::vector<std::pair<int, std::array<const char*, 2>>> bones = {
-      {body::kShoulderL, {"lhumerus", "lradius"}}, {body::kElbowL, {"lradius", "lwrist"}},
-      {body::kHipR, {"rfemur", "rtibia"}},         {body::kKneeR, {"rtibia", "rfoot"}}};
+  const std::vector<std::pair<int, std::array<const char*, 2>>> bones = {{body::kShoulderL, {"lhumerus", "lradius"}},
+                                                                         {body::kElbowL, {"lradius", "lwrist"}},
+                                                                         {body::kHipR, {"rfemur", "rtibia"}},
+                                                                         {body::kKneeR, {"rtibia", "rfoot"}}};
   double worst = 0;
   for (int f = 0; f < amc_->num_frames(); f += 13) {
     const auto src = JointPositions(*amc_, f);
     const auto joints = body::JointPositions(model, poses[f]);
     const auto sites = body::SitePositions(model, poses[f]);
     for (const auto& [j, names] : bones) {
-      const Eigen::Vector3d s =
-          world_from_source * (src[amc_->FindJoint(names[1])] - src[amc_->FindJoint(names[0])]);
+      const Eigen::Vector3d s = world_from_source * (src[amc_->FindJoint(names[1])] - src[amc_->FindJoint(names[0])]);
       const int child = j + 1;
       const Eigen::Vector3d to = (j == body::kElbowL)  ? sites[model.FindSite("wrist_l")]
                                  : (j == body::kKneeR) ? sites[model.FindSite("ankle_r")]

@@ -40,8 +40,7 @@ std::vector<Pose> HardPoses(const BodyModel& m) {
     p.segment<3>(3) = Eigen::Vector3d(pitch * kDeg, 0, 0);  // torso about world X
     // Shoulders and hips about world X too (their local rotation vector in rest axes is (+-90, 0, 0)).
     for (int j : {body::kShoulderL, body::kShoulderR, body::kHipL, body::kHipR}) {
-      p.segment<3>(body::JointTable(j).pose_offset) =
-          m.rest_from_joint[j].transpose() * Eigen::Vector3d(pitch * kDeg, 0, 0);
+      p.segment<3>(body::JointTable(j).pose_offset) = m.rest_from_joint[j].transpose() * Eigen::Vector3d(pitch * kDeg, 0, 0);
     }
     poses.push_back(p);
   }

@@ -21,10 +21,10 @@ namespace {
 
 // A two-frame turntable of subject 1 (named s) seen by `rig` (a scene's rig block), into `dir`.
 void SmallTurntable(const std::filesystem::path& dir, const std::string& rig, double cell_m) {
-  const synth::Scene scene = synth::ParseScene("rig: " + rig + "\nsubjects:\n  - {name: s, base: subject1, cell_m: " + std::to_string(cell_m) +
-                                                   ", target_edge_m: " + std::to_string(1.5 * cell_m) +
-                                                   "}\nsequences:\n  - {name: turntable, type: turntable, frames: 2}\n",
-                                               "hull_job.yaml");
+  const synth::Scene scene =
+      synth::ParseScene("rig: " + rig + "\nsubjects:\n  - {name: s, base: subject1, cell_m: " + std::to_string(cell_m) +
+                            ", target_edge_m: " + std::to_string(1.5 * cell_m) + "}\nsequences:\n  - {name: turntable, type: turntable, frames: 2}\n",
+                        "hull_job.yaml");
   synth::SynthOptions so;
   so.out = dir;
   so.progress = false;

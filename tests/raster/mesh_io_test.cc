@@ -34,15 +34,17 @@ TEST(MeshIo, PlyRoundTripKeepsGeometryAndAttributes) {
 
 TEST(MeshIo, ReadsAsciiAndRejectsBadFiles) {
   testing::TempDir dir;
-  WriteFileAtomic(dir / "a.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\n"
-                                 "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  WriteFileAtomic(dir / "a.ply",
+                  "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\n"
+                  "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
   const TriangleMesh m = ReadPly(dir / "a.ply");
   ASSERT_EQ(m.faces.size(), 1u);
   EXPECT_EQ(m.vertices[1], Eigen::Vector3f(1, 0, 0));
   WriteFileAtomic(dir / "b.ply", "not a ply");
   EXPECT_THROW(ReadPly(dir / "b.ply"), InputError);
-  WriteFileAtomic(dir / "c.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                                 "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n");
+  WriteFileAtomic(dir / "c.ply",
+                  "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                  "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n");
   try {
     ReadPly(dir / "c.ply");
     FAIL();

@@ -191,8 +191,7 @@ TEST(Rasterizer, BackFacesAreCulledOnlyWhenAsked) {
 
 TEST(Rasterizer, NearerSurfaceWins) {
   const capture::Camera cam = TestCamera();
-  const std::vector<Eigen::Vector3f> v = {{-0.5f, 0, -0.5f}, {0.5f, 0, -0.5f}, {0, 0, 0.5f},
-                                          {-0.5f, -1, -0.5f}, {0.5f, -1, -0.5f}, {0, -1, 0.5f}};
+  const std::vector<Eigen::Vector3f> v = {{-0.5f, 0, -0.5f}, {0.5f, 0, -0.5f}, {0, 0, 0.5f}, {-0.5f, -1, -0.5f}, {0.5f, -1, -0.5f}, {0, -1, 0.5f}};
   const std::vector<Eigen::Vector3i> f = {{0, 1, 2}, {3, 4, 5}};
   const int centre = (cam.height / 2) * cam.width + cam.width / 2;
   for (const auto& order : {f, std::vector<Eigen::Vector3i>{f[1], f[0]}}) {

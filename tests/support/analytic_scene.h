@@ -13,8 +13,8 @@
 
 #include "mmt/capture/camera.h"
 #include "mmt/capture/capture_folder.h"
-#include "mmt/capture/rig.h"
 #include "mmt/capture/layout.h"
+#include "mmt/capture/rig.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
 #include "mmt/core/rigid.h"
@@ -33,10 +33,10 @@ struct Cylinder {
 };
 
 struct AnalyticBody {
-  std::vector<Ball> balls;          // body coordinates
+  std::vector<Ball> balls;  // body coordinates
   std::vector<Cylinder> cylinders;  // body coordinates
   Rigid3d world_from_body;
-  bool textured = true;             // false: one flat colour (a textureless body)
+  bool textured = true;  // false: one flat colour (a textureless body)
   Eigen::Vector3d flat = Eigen::Vector3d(200, 100, 50);
 
   // Colour of a body point: smooth stripes of about 6 cm, so neighbouring CSPs differ.
@@ -155,8 +155,8 @@ inline std::vector<capture::Camera> RingCameras(int k = 8, int width = 320, int 
 // legs, one arm hanging and one held out forward, a bag at the hip.
 inline AnalyticBody Figure() {
   AnalyticBody b;
-  b.cylinders = {{{0.0, 0.0}, 0.16, 0.75, 1.35}, {{-0.08, 0.02}, 0.06, 0.0, 0.78}, {{0.09, -0.01}, 0.065, 0.0, 0.78},
-                 {{0.22, 0.03}, 0.045, 0.85, 1.35}};
+  b.cylinders = {
+      {{0.0, 0.0}, 0.16, 0.75, 1.35}, {{-0.08, 0.02}, 0.06, 0.0, 0.78}, {{0.09, -0.01}, 0.065, 0.0, 0.78}, {{0.22, 0.03}, 0.045, 0.85, 1.35}};
   b.balls = {{{0.0, 0.0, 1.48}, 0.11}, {{0.05, 0.17, 1.0}, 0.09}};
   for (int i = 0; i < 6; ++i) b.balls.push_back({{-0.2, -0.06 - 0.08 * i, 1.28}, 0.05});  // the arm held out
   return b;

@@ -24,8 +24,8 @@ inline Eigen::Vector3f Albedo(const Eigen::Vector3f& x) {
 }
 
 // A box of one part: its vertices and faces labelled `part`.
-inline void AddPartBox(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, int n, uint8_t part, raster::TriangleMesh* m, std::vector<uint8_t>* vpart,
-            std::vector<uint8_t>* fpart) {
+inline void AddPartBox(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, int n, uint8_t part, raster::TriangleMesh* m,
+                       std::vector<uint8_t>* vpart, std::vector<uint8_t>* fpart) {
   const size_t faces = m->faces.size();
   vpart->insert(vpart->end(), AddBox(lo, hi, n, m), part);
   fpart->insert(fpart->end(), m->faces.size() - faces, part);
@@ -147,7 +147,8 @@ inline capture::Camera Novel(const World& w, double azimuth_deg, double height) 
   capture::Camera c = w.sources.rig.cameras[0];
   const double az = azimuth_deg * M_PI / 180.0;
   c.name = "virtual";
-  c.cam_from_world = capture::LookAt(w.offset + Eigen::Vector3d(2.4 * std::cos(az), 2.4 * std::sin(az), height), w.offset + Eigen::Vector3d(0, 0, 1.0));
+  c.cam_from_world =
+      capture::LookAt(w.offset + Eigen::Vector3d(2.4 * std::cos(az), 2.4 * std::sin(az), height), w.offset + Eigen::Vector3d(0, 0, 1.0));
   return c;
 }
 

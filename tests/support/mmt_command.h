@@ -15,7 +15,7 @@
 namespace mmt::testing {
 
 struct CommandResult {
-  int code;         // exit status; -1 when it did not exit normally
+  int code;  // exit status; -1 when it did not exit normally
   std::string out;  // stdout and stderr
 };
 

@@ -5,8 +5,8 @@
 
 namespace mmt::testing {
 
-const char* SourceDir();      // the project's source folder
-const char* BinaryDir();      // the build folder
+const char* SourceDir();  // the project's source folder
+const char* BinaryDir();  // the build folder
 const char* MmtExecutable();  // the mmt executable of this build
 
 }  // namespace mmt::testing

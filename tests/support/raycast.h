@@ -16,8 +16,8 @@ struct RayHit {
   double t = std::numeric_limits<double>::infinity();  // distance along the unit ray
 };
 
-inline bool IntersectTriangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& a,
-                              const Eigen::Vector3d& b, const Eigen::Vector3d& c, double* t) {
+inline bool IntersectTriangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                              const Eigen::Vector3d& c, double* t) {
   const Eigen::Vector3d e1 = b - a, e2 = c - a;
   const Eigen::Vector3d p = d.cross(e2);
   const double det = e1.dot(p);
@@ -35,8 +35,8 @@ inline bool IntersectTriangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d
 
 // Nearest front-facing hit of the ray through pixel (x, y) of `cam` (no lens distortion).
 // `candidates` restricts the faces tried (e.g. those whose projection contains the pixel).
-inline RayHit CastPixel(const capture::Camera& cam, const std::vector<Eigen::Vector3f>& v,
-                        const std::vector<Eigen::Vector3i>& f, double x, double y, const std::vector<int>& candidates) {
+inline RayHit CastPixel(const capture::Camera& cam, const std::vector<Eigen::Vector3f>& v, const std::vector<Eigen::Vector3i>& f, double x, double y,
+                        const std::vector<int>& candidates) {
   const capture::Ray ray = cam.RayThrough(Eigen::Vector2d(x, y));
   RayHit hit;
   for (int i : candidates) {

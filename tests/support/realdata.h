@@ -27,9 +27,9 @@ inline std::filesystem::path RealDataFile(const std::string& relative) {
 }  // namespace mmt::testing
 
 // Skips the current test when a real-data file is missing, saying which.
-#define MMT_REQUIRE_REALDATA(var, relative)                                                         \
-  const std::filesystem::path var = ::mmt::testing::RealDataFile(relative);                         \
-  if (var.empty()) {                                                                                \
-    GTEST_SKIP() << "real data missing: " << (::mmt::testing::RealDataDir() / (relative)).string()  \
-                 << " (set MMT_REALDATA to the folder of ../shared/realdata)";                      \
+#define MMT_REQUIRE_REALDATA(var, relative)                                                        \
+  const std::filesystem::path var = ::mmt::testing::RealDataFile(relative);                        \
+  if (var.empty()) {                                                                               \
+    GTEST_SKIP() << "real data missing: " << (::mmt::testing::RealDataDir() / (relative)).string() \
+                 << " (set MMT_REALDATA to the folder of ../shared/realdata)";                     \
   }

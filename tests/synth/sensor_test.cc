@@ -68,8 +68,8 @@ TEST(Sensor, EdgeOnAPixelBoundary) {
 TEST(Sensor, LinearRampIsKept) {
   const capture::Camera cam = Pinhole(16, 40);  // two strips, the second cut short
   for (double sigma : {0.0, 0.5, 1.7}) {
-    const std::vector<float> im =
-        synth::IntegrateImage(cam, Area(sigma, 3), [](const Eigen::Vector2d& x) { return Eigen::Vector4f(0.02f * x.x(), 0.01f * x.y(), 0.5f, 1.0f); });
+    const std::vector<float> im = synth::IntegrateImage(
+        cam, Area(sigma, 3), [](const Eigen::Vector2d& x) { return Eigen::Vector4f(0.02f * x.x(), 0.01f * x.y(), 0.5f, 1.0f); });
     for (int y = 0; y < 40; ++y)
       for (int x = 0; x < 16; ++x) {
         const float* p = &im[(y * 16 + x) * 4];

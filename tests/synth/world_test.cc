@@ -10,13 +10,13 @@
 #include "../support/paths.h"
 #include "../support/raycast.h"
 #include "../support/temp_dir.h"
+#include "mmt/body/exercise.h"
 #include "mmt/capture/layout.h"
 #include "mmt/capture/rig.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
 #include "mmt/core/text.h"
 #include "mmt/eval/image_metrics.h"
-#include "mmt/body/exercise.h"
 #include "mmt/motion/bvh.h"
 #include "mmt/motion/model_clip.h"
 #include "mmt/motion/retarget.h"
@@ -27,15 +27,15 @@ namespace {
 
 // A small scene: 3 cameras at 128x96, one coarse subject; `effects` is YAML for the effects map.
 Scene SmallScene(const std::string& effects = "{}", const std::string& sequences = "") {
-  const std::string seqs = sequences.empty()
-                               ? "  - {name: turntable, type: turntable, frames: 4}\n"
-                                 "  - {name: exercise, type: exercises, frames: 5, joints: [elbow_r]}\n"
-                               : sequences;
+  const std::string seqs = sequences.empty() ? "  - {name: turntable, type: turntable, frames: 4}\n"
+                                               "  - {name: exercise, type: exercises, frames: 5, joints: [elbow_r]}\n"
+                                             : sequences;
   const std::string text =
       "name: small\nseed: 5\nfps: 30\n"
       "rig: {cameras: 3, width: 128, height: 96, focal_px: 120, radius_m: 3.5, height_m: 1.3}\n"
       "subjects:\n  - {name: s1, base: subject1, cell_m: 0.016, target_edge_m: 0.025}\n"
-      "sequences:\n" + seqs + "effects: " + effects + "\n";
+      "sequences:\n" +
+      seqs + "effects: " + effects + "\n";
   return ParseScene(text, "small.yaml");
 }
 
@@ -193,8 +193,8 @@ TEST_F(EffectTest, NoiseChangesOnlyColour) {
 }
 
 TEST_F(EffectTest, SilhouetteErrorsChangeOnlyTheWrittenMask) {
-  const Rendered r = Render(SmallScene("{silhouette: {erode_px: 1, holes: 2, hole_radius_px: 2, blobs: 2, blob_radius_px: 3}}"),
-                            "exercise_elbow_r", 2);
+  const Rendered r =
+      Render(SmallScene("{silhouette: {erode_px: 1, holes: 2, hole_radius_px: 2, blobs: 2, blob_radius_px: 3}}"), "exercise_elbow_r", 2);
   for (size_t k = 0; k < r.views.size(); ++k) {
     EXPECT_EQ(r.views[k].images.color, Clean(k).color);
     EXPECT_EQ(r.views[k].exact_mask(), Clean(k).mask);
@@ -217,8 +217,7 @@ TEST_F(EffectTest, ColourImbalanceChangesOnlyColourPerCamera) {
 }
 
 TEST_F(EffectTest, CalibrationErrorChangesOnlyTheWrittenRig) {
-  const Rendered r = Render(SmallScene("{calibration_error: {rotation_deg: 0.3, translation_mm: 8, focal_percent: 1}}"),
-                            "exercise_elbow_r", 2);
+  const Rendered r = Render(SmallScene("{calibration_error: {rotation_deg: 0.3, translation_mm: 8, focal_percent: 1}}"), "exercise_elbow_r", 2);
   for (size_t k = 0; k < r.views.size(); ++k) {
     EXPECT_EQ(r.views[k].images.color, Clean(k).color);
     EXPECT_EQ(r.views[k].images.mask, Clean(k).mask);
@@ -337,7 +336,8 @@ TEST(SynthScene, ARigFileGivesTheCamerasScaled) {
   capture::Rig rig = capture::GenerateRig(g);
   rig.cameras[2].distortion[0] = -0.1;
   capture::WriteRig(rig, dir / "rigs" / "lab.yaml");
-  WriteFileAtomic(dir / "scene.yaml", "rig: {file: rigs/lab.yaml, scale: 0.5}\nsubjects: [subject1]\nsequences:\n  - {name: t, type: turntable, frames: 2}\n");
+  WriteFileAtomic(dir / "scene.yaml",
+                  "rig: {file: rigs/lab.yaml, scale: 0.5}\nsubjects: [subject1]\nsequences:\n  - {name: t, type: turntable, frames: 2}\n");
   const Scene s = LoadScene(dir / "scene.yaml");
   ASSERT_EQ(s.rig.num_cameras, 4);
   EXPECT_EQ(s.rig.width, 320);
@@ -405,7 +405,8 @@ TEST(SynthScene, BadScenesNameFileLineAndField) {
 }
 
 TEST(SynthMotions, StayOnTheFloorContinuousAndFinite) {
-  const body::BodyModel m = BuiltinSubject("subject2").dims.height_m > 0 ? body::MakeBodyModel(BuiltinSubject("subject2").dims) : body::DefaultBodyModel();
+  const body::BodyModel m =
+      BuiltinSubject("subject2").dims.height_m > 0 ? body::MakeBodyModel(BuiltinSubject("subject2").dims) : body::DefaultBodyModel();
   for (const std::string& name : ProceduralMotionNames()) {
     const auto curve = MakeProceduralMotion(m, name, 3.0);
     body::Pose prev = curve->At(0);
@@ -435,9 +436,9 @@ TEST(SynthMotions, FileSequencesAreRetargetedOntoTheSubject) {
     for (const auto& p : body::ExerciseMotion(source, j, 15)) poses.push_back(p);
   }
   motion::WriteBvh(motion::ModelMotionToClip(source, poses, 1.0 / 30), dir / "other.bvh");
-  const Scene scene = ParseScene("subjects: [subject1]\nsequences:\n  - {name: played, type: file, file: " + (dir / "other.bvh").string() +
-                                     ", start_s: 0.1, frames: 20}\n",
-                                 dir / "scene.yaml");
+  const Scene scene = ParseScene(
+      "subjects: [subject1]\nsequences:\n  - {name: played, type: file, file: " + (dir / "other.bvh").string() + ", start_s: 0.1, frames: 20}\n",
+      dir / "scene.yaml");
   const body::BodyModel target = body::MakeBodyModel(BuiltinSubject("subject1").dims, "subject1");
   const auto curve = MakeFileMotion(target, scene.sequences[0].file, scene.sequences[0].start_s, 19 / 30.0);
   const std::vector<body::Pose> direct = motion::RetargetToModel(motion::ReadBvh(dir / "other.bvh"), target);
@@ -483,10 +484,10 @@ TEST(Synthesize, WritesACompleteCaptureFolderIdempotently) {
   const SynthStats first = Synthesize(scene, o);
   EXPECT_EQ(first.views, 3 * (4 + 5));
   const std::filesystem::path cap = dir / "s1";
-  for (const char* f : {"rig.yaml", "capture.json", "synth.json", "truth/rig.yaml", "truth/model.yaml", "truth/subject.ply",
-                        "truth/scene.yaml", "truth/turntable/poses.csv", "truth/turntable/platform.csv",
-                        "truth/turntable/joints.csv", "truth/turntable/world_from_part.csv", "truth/turntable/motion.bvh",
-                        "truth/turntable/surface_000000.ply", "truth/exercise_elbow_r/cam02/mask/000004.png"}) {
+  for (const char* f :
+       {"rig.yaml", "capture.json", "synth.json", "truth/rig.yaml", "truth/model.yaml", "truth/subject.ply", "truth/scene.yaml",
+        "truth/turntable/poses.csv", "truth/turntable/platform.csv", "truth/turntable/joints.csv", "truth/turntable/world_from_part.csv",
+        "truth/turntable/motion.bvh", "truth/turntable/surface_000000.ply", "truth/exercise_elbow_r/cam02/mask/000004.png"}) {
     EXPECT_TRUE(std::filesystem::exists(cap / f)) << f;
   }
   const cv::Mat color = cv::imread(capture::ColorPath(cap, "turntable", "cam01", 3).string());

@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <set>
 
+#include "../support/coarse_subject.h"
+#include "../support/temp_dir.h"
 #include "mmt/body/body_model.h"
 #include "mmt/capture/camera.h"
 #include "mmt/core/error.h"
@@ -16,8 +18,6 @@
 #include "mmt/synth/motions.h"
 #include "mmt/synth/subject.h"
 #include "mmt/track/track.h"
-#include "../support/coarse_subject.h"
-#include "../support/temp_dir.h"
 
 namespace mmt {
 namespace {
@@ -114,8 +114,7 @@ struct TrackedRun {
 };
 
 // Tracks the poses' renders in order; the first frame starts from its true pose when asked.
-TrackedRun TrackPoses(const std::vector<Pose>& poses, const std::vector<capture::Camera>& cams, track::TrackOptions o,
-               bool start_from_truth = true) {
+TrackedRun TrackPoses(const std::vector<Pose>& poses, const std::vector<capture::Camera>& cams, track::TrackOptions o, bool start_from_truth = true) {
   o.progress = false;
   track::Tracker tracker(TrueModel(), o);
   TrackedRun run;
@@ -403,8 +402,8 @@ TEST(Track, BvhRoundTripAndConventions) {
   // Rest pose (every channel zero): upright in Y.
   const auto rest = motion::JointPositions(clip, -1);
   const double root_y = rest[clip.FindJoint("torso")].y();
-  EXPECT_GT(rest[clip.FindJoint("upper_arm_l")].y(), root_y + 0.2);   // shoulders above the pelvis (m)
-  EXPECT_LT(rest[clip.FindJoint("lower_leg_l")].y(), root_y - 0.2);   // knees below
+  EXPECT_GT(rest[clip.FindJoint("upper_arm_l")].y(), root_y + 0.2);  // shoulders above the pelvis (m)
+  EXPECT_LT(rest[clip.FindJoint("lower_leg_l")].y(), root_y - 0.2);  // knees below
 }
 
 }  // namespace

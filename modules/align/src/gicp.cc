@@ -19,8 +19,8 @@ class Gicp : public Strategy {
   int points_per_budget() const override { return 8; }
 
  protected:
-  LocalResult Solve(const FrameObservation& from, const FrameObservation& to, const Rigid3d& start, const AlignOptions& o,
-                    PairCache&, std::vector<std::pair<std::string, double>>* ms) const override {
+  LocalResult Solve(const FrameObservation& from, const FrameObservation& to, const Rigid3d& start, const AlignOptions& o, PairCache&,
+                    std::vector<std::pair<std::string, double>>* ms) const override {
     Timer t;
     auto cloud = [&](const std::vector<Eigen::Vector3f>& pts) {
       pcl::PointCloud<pcl::PointXYZ>::Ptr c(new pcl::PointCloud<pcl::PointXYZ>);

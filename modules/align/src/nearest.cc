@@ -24,8 +24,8 @@ std::vector<float> Flatten(const std::vector<Eigen::Vector3f>& pts) {
 NearestIndex::NearestIndex(const std::vector<Eigen::Vector3f>& pts) : impl_(std::make_unique<Impl>()), size_(pts.size()) {
   impl_->data = Flatten(pts);
   if (pts.empty()) return;
-  impl_->index = std::make_unique<flann::Index<flann::L2_Simple<float>>>(
-      flann::Matrix<float>(impl_->data.data(), pts.size(), 3), flann::KDTreeSingleIndexParams(10));
+  impl_->index = std::make_unique<flann::Index<flann::L2_Simple<float>>>(flann::Matrix<float>(impl_->data.data(), pts.size(), 3),
+                                                                         flann::KDTreeSingleIndexParams(10));
   impl_->index->buildIndex();
 }
 

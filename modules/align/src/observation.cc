@@ -34,7 +34,8 @@ FrameObservation Observe(const std::vector<capture::Camera>& cameras, capture::F
   for (const auto& c : f.colors) colors.push_back(&c);
   Timer t;
   f.distance.resize(cameras.size());
-  ParallelFor(static_cast<int>(cameras.size()), [&](int k) { f.distance[k] = SilhouetteDistance(f.masks[k]); }, o.hull.threads);
+  ParallelFor(
+      static_cast<int>(cameras.size()), [&](int k) { f.distance[k] = SilhouetteDistance(f.masks[k]); }, o.hull.threads);
   f.ms_distance = t.ElapsedMs();
   t.Reset();
   f.hull = hull::CarveHull(cameras, masks, o.hull);

@@ -62,8 +62,8 @@ struct SilhouetteResidual {
 
 // r = (I(pi(M p)) - c) / sigma: colour constancy of a CSP in a camera that sees it.
 struct ColorResidual {
-  ColorResidual(const capture::Camera* cam, const ColorInterp* img, const Eigen::Vector3d& p, const Eigen::Vector3d& c,
-                double sigma, const Eigen::Vector3d& centre, bool inverse)
+  ColorResidual(const capture::Camera* cam, const ColorInterp* img, const Eigen::Vector3d& p, const Eigen::Vector3d& c, double sigma,
+                const Eigen::Vector3d& centre, bool inverse)
       : cam(cam), img(img), p(p), c(c), centre(centre), inv_sigma(1.0 / sigma), inverse(inverse) {}
   template <typename T>
   bool operator()(const T* w, const T* t, T* r) const {
@@ -76,8 +76,8 @@ struct ColorResidual {
     for (int k = 0; k < 3; ++k) r[k] = (v[k] - T(c[k])) * T(inv_sigma);
     return true;
   }
-  static ceres::CostFunction* Create(const capture::Camera* cam, const ColorInterp* img, const Eigen::Vector3d& p,
-                                     const Eigen::Vector3d& c, double sigma, const Eigen::Vector3d& centre, bool inverse) {
+  static ceres::CostFunction* Create(const capture::Camera* cam, const ColorInterp* img, const Eigen::Vector3d& p, const Eigen::Vector3d& c,
+                                     double sigma, const Eigen::Vector3d& centre, bool inverse) {
     return new ceres::AutoDiffCostFunction<ColorResidual, 3, 3, 3>(new ColorResidual(cam, img, p, c, sigma, centre, inverse));
   }
   const capture::Camera* cam;
@@ -163,8 +163,8 @@ class IcpPoint : public Strategy {
   std::string description() const override { return "ICP point-to-point on surface voxels (FLANN, Kabsch, trimmed)"; }
 
  protected:
-  LocalResult Solve(const FrameObservation& from, const FrameObservation& to, const Rigid3d& start, const AlignOptions& o,
-                    PairCache& cache, std::vector<std::pair<std::string, double>>* ms) const override {
+  LocalResult Solve(const FrameObservation& from, const FrameObservation& to, const Rigid3d& start, const AlignOptions& o, PairCache& cache,
+                    std::vector<std::pair<std::string, double>>* ms) const override {
     Timer t;
     const SurfaceIndex& index = cache.To();
     double build = t.ElapsedMs(), match = 0, solve = 0;
@@ -229,8 +229,8 @@ class IcpPlane : public Strategy {
   std::string description() const override { return "ICP point-to-plane on surface voxels, FLANN correspondences in Ceres (Huber)"; }
 
  protected:
-  LocalResult Solve(const FrameObservation& from, const FrameObservation& to, const Rigid3d& start, const AlignOptions& o,
-                    PairCache& cache, std::vector<std::pair<std::string, double>>* ms) const override {
+  LocalResult Solve(const FrameObservation& from, const FrameObservation& to, const Rigid3d& start, const AlignOptions& o, PairCache& cache,
+                    std::vector<std::pair<std::string, double>>* ms) const override {
     Timer t;
     const SurfaceIndex& index = cache.To();
     double build = t.ElapsedMs(), match = 0, solve = 0;
@@ -285,8 +285,8 @@ class CspAlign : public Strategy {
   bool uses_csps() const override { return true; }
 
  protected:
-  LocalResult Solve(const FrameObservation& from, const FrameObservation& to, const Rigid3d& start, const AlignOptions& o,
-                    PairCache& cache, std::vector<std::pair<std::string, double>>* ms) const override {
+  LocalResult Solve(const FrameObservation& from, const FrameObservation& to, const Rigid3d& start, const AlignOptions& o, PairCache& cache,
+                    std::vector<std::pair<std::string, double>>* ms) const override {
     if (from.csps.empty() || to.csps.empty()) throw Error(name() + " alignment needs the CSPs of both frames");
     Timer t;
     const FrameInterp fi(from), ti(to);
@@ -392,9 +392,8 @@ double AlignSummary::TotalMs() const {
 std::string AlignSummary::BriefReport() const {
   char buf[256];
   const Eigen::Vector3d w = RotationToAngleAxis(motion.rotation);
-  std::snprintf(buf, sizeof(buf), "%s: %d starts, best %d, %d iterations, cost %.4g -> %.4g, rotation %.3f deg, %.1f ms%s", strategy.c_str(),
-                starts, best_start, iterations, initial_cost, final_cost, w.norm() * 180 / M_PI, TotalMs(),
-                ambiguous ? " (AMBIGUOUS)" : "");
+  std::snprintf(buf, sizeof(buf), "%s: %d starts, best %d, %d iterations, cost %.4g -> %.4g, rotation %.3f deg, %.1f ms%s", strategy.c_str(), starts,
+                best_start, iterations, initial_cost, final_cost, w.norm() * 180 / M_PI, TotalMs(), ambiguous ? " (AMBIGUOUS)" : "");
   return buf;
 }
 

@@ -23,7 +23,8 @@ BenchReport BenchAlign(const BenchAlignOptions& o) {
   const fs::path scene_path = o.scene.empty() ? synth::DefaultScenePath("paper") : o.scene;
   const synth::Scene scene = synth::LoadScene(scene_path);
   const std::string seq = pipeline::TurntableSequences(scene).front();
-  const std::string subject = pipeline::ChooseSubjects(scene, o.subject.empty() ? std::vector<std::string>{} : std::vector<std::string>{o.subject}).front();
+  const std::string subject =
+      pipeline::ChooseSubjects(scene, o.subject.empty() ? std::vector<std::string>{} : std::vector<std::string>{o.subject}).front();
   std::vector<std::string> names = o.strategies;
   if (names.empty()) {
     for (const auto& [n, d] : align::ListStrategies()) names.push_back(n);
@@ -77,8 +78,8 @@ BenchReport BenchAlign(const BenchAlignOptions& o) {
       r.iters.push_back(sum.iterations);
       r.ambiguous += sum.ambiguous;
       char line[256];
-      std::snprintf(line, sizeof(line), "%s,%d,%.5f,%.4f,%.2f,%d,%d,%.6g\n", names[s].c_str(), p, r.rot.back(), r.trans.back(), ms,
-                    sum.iterations, sum.ambiguous ? 1 : 0, sum.final_cost);
+      std::snprintf(line, sizeof(line), "%s,%d,%.5f,%.4f,%.2f,%d,%d,%.6g\n", names[s].c_str(), p, r.rot.back(), r.trans.back(), ms, sum.iterations,
+                    sum.ambiguous ? 1 : 0, sum.final_cost);
       per_pair << line;
       if (o.progress) progress.Advance();
     }
@@ -98,7 +99,8 @@ BenchReport BenchAlign(const BenchAlignOptions& o) {
   rep.SetConfig("max_points", static_cast<int64_t>(ao.max_points));
   rep.SetConfig("threads", static_cast<int64_t>(o.threads));
   std::ostringstream md;
-  md << "| strategy | rotation error mean (deg) | median | max | translation error mean (mm) | time per pair, median (ms) | iterations, mean | ambiguous pairs |\n"
+  md << "| strategy | rotation error mean (deg) | median | max | translation error mean (mm) | time per pair, median (ms) | iterations, mean | "
+        "ambiguous pairs |\n"
      << "|---|---|---|---|---|---|---|---|\n";
   for (size_t s = 0; s < strategies.size(); ++s) {
     const Row& r = rows[s];
@@ -118,16 +120,17 @@ BenchReport BenchAlign(const BenchAlignOptions& o) {
     rep.SetMetric(k + "iterations_mean", it);
     rep.SetMetric(k + "ambiguous_pairs", r.ambiguous);
     char line[512];
-    std::snprintf(line, sizeof(line), "| %s | %.3f | %.3f | %.3f | %.2f | %.0f | %.1f | %d |\n", names[s].c_str(), rot_mean, Median(r.rot),
-                  rot_max, trans_mean, Median(r.ms), it, r.ambiguous);
+    std::snprintf(line, sizeof(line), "| %s | %.3f | %.3f | %.3f | %.2f | %.0f | %.1f | %d |\n", names[s].c_str(), rot_mean, Median(r.rot), rot_max,
+                  trans_mean, Median(r.ms), it, r.ambiguous);
     md << line;
   }
   if (!o.table.empty()) {
     std::ostringstream doc;
     doc << "<!-- Written by `mmt bench align`; rerun it to refresh. -->\n"
         << "Scene `" << scene_path.filename().string() << "`" << (scene.effects.any() ? " (with effects)" : " (clean)") << ", " << subject
-        << ", sequence `" << seq << "`, pairs (t, t+1) for t = 0.." << pairs - 1 << ", every pair from no initial guess (starts at "
-        << starts << " degrees about the vertical), " << ao.max_points << " points per direction, " << (o.threads ? std::to_string(o.threads) : std::string("all"))
+        << ", sequence `" << seq << "`, pairs (t, t+1) for t = 0.." << pairs - 1 << ", every pair from no initial guess (starts at " << starts
+        << " degrees about the vertical), " << ao.max_points << " points per direction, "
+        << (o.threads ? std::to_string(o.threads) : std::string("all"))
         << " threads. Errors against the true platform motion; translation error is the displacement error at frame 0's hull centroid.\n\n"
         << md.str();
     WriteFileAtomic(o.table, doc.str());

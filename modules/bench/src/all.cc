@@ -44,18 +44,29 @@ struct Headline {
 
 const std::vector<Headline>& Headlines() {
   static const std::vector<Headline> h = {
-      {"motion", {{"hinge_residual_deg_mean", "hinge residual, deg"}}, {{"read_mb_per_s", "read MB/s"}, {"retarget_us_per_frame", "retarget us/frame"}}, ""},
+      {"motion",
+       {{"hinge_residual_deg_mean", "hinge residual, deg"}},
+       {{"read_mb_per_s", "read MB/s"}, {"retarget_us_per_frame", "retarget us/frame"}},
+       ""},
       {"synth", {{"effects_unnamed_overhead", "unnamed effects' cost (ratio)"}}, {{"frames_per_s", "frames/s"}}, ""},
-      {"hull", {{"hull_iou", "one frame's IoU"}, {"refined_iou", "refined IoU"}, {"rot_err_deg_mean", "turntable rotation error, deg"}},
-       {{"hull_ms", "one hull, ms"}}, "hull_voxel_sweep.csv"},
-      {"align", {{"csp.rot_err_deg_mean", "CSP rotation error, deg"}, {"icp_plane.rot_err_deg_mean", "ICP point-to-plane, deg"}},
-       {{"csp.ms_per_pair", "CSP ms/pair"}, {"icp_plane.ms_per_pair", "ICP ms/pair"}}, "alignment_table.csv"},
-      {"model", {{"joint_err_mm_mean", "joint error, mm"}, {"hinge_err_deg_mean", "hinge axis, deg"}, {"label_accuracy", "labels right"}},
-       {{"ms_total", "model, ms"}}, "model_sweep.csv"},
+      {"hull",
+       {{"hull_iou", "one frame's IoU"}, {"refined_iou", "refined IoU"}, {"rot_err_deg_mean", "turntable rotation error, deg"}},
+       {{"hull_ms", "one hull, ms"}},
+       "hull_voxel_sweep.csv"},
+      {"align",
+       {{"csp.rot_err_deg_mean", "CSP rotation error, deg"}, {"icp_plane.rot_err_deg_mean", "ICP point-to-plane, deg"}},
+       {{"csp.ms_per_pair", "CSP ms/pair"}, {"icp_plane.ms_per_pair", "ICP ms/pair"}},
+       "alignment_table.csv"},
+      {"model",
+       {{"joint_err_mm_mean", "joint error, mm"}, {"hinge_err_deg_mean", "hinge axis, deg"}, {"label_accuracy", "labels right"}},
+       {{"ms_total", "model, ms"}},
+       "model_sweep.csv"},
       {"track", {{"mpjpe_mm", "MPJPE, mm"}, {"angle_err_deg", "joint angles, deg"}}, {{"ms_per_frame", "ms/frame"}}, "track_sweep.csv"},
       {"mesh", {{"dist_mm_mean", "distance mean, mm"}, {"dist_mm_max", "distance max, mm"}}, {{"ms_total", "mesh, ms"}}, "mesh_sweep.csv"},
-      {"render", {{"psnr_db", "PSNR, dB"}, {"ssim", "SSIM"}, {"psnr_voxel_db", "voxel baseline, dB"}},
-       {{"ms_per_frame", "ms/frame"}, {"reference_ms_per_frame", "reference ms/frame"}}, ""},
+      {"render",
+       {{"psnr_db", "PSNR, dB"}, {"ssim", "SSIM"}, {"psnr_voxel_db", "voxel baseline, dB"}},
+       {{"ms_per_frame", "ms/frame"}, {"reference_ms_per_frame", "reference ms/frame"}},
+       ""},
   };
   return h;
 }
@@ -188,7 +199,8 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
   // The summary: a row per stage, its headline accuracy and time, its sweep.
   std::ostringstream md, csv;
   md << "Summary of `mmt bench all" << (o.quick ? " --quick" : "") << "` (scenes " << scene.filename().string()
-     << (model_scene != scene ? " and " + model_scene.filename().string() + " for the models" : std::string()) << "; one run, figures as measured):\n\n";
+     << (model_scene != scene ? " and " + model_scene.filename().string() + " for the models" : std::string())
+     << "; one run, figures as measured):\n\n";
   md << "| stage | accuracy | time | sweep | bench time |\n|---|---|---|---|---|\n";
   csv << "stage,key,value\n";
   for (size_t i = 0; i < stages.size(); ++i) {

@@ -29,7 +29,8 @@ using capture::Camera;
 const synth::SequenceSpec& BoardSequence(const synth::Scene& scene) {
   for (const synth::SequenceSpec& s : scene.sequences)
     if (s.type == "board") return s;
-  throw InputError(scene.path.string(), 0, "sequences", "no sequence of type board (the calibration board: {name: board, type: board, frames: 80, board: ...})");
+  throw InputError(scene.path.string(), 0, "sequences",
+                   "no sequence of type board (the calibration board: {name: board, type: board, frames: 80, board: ...})");
 }
 
 // The board's poses: view 0 on the floor, printed side up, its first inner corner at the world's
@@ -48,7 +49,8 @@ std::vector<Rigid3d> BoardPoses(const synth::Scene& scene, const capture::Rig& r
     const Camera& cam = rig[(v - 1) % rig.size()];
     // Drawn again until the whole board, with a square's margin, is in the camera's image.
     for (int tries = 0;; ++tries) {
-      if (tries > 10000) throw Error("bench calibrate: no pose of " + board.Text() + " fits in " + cam.name + "'s view at 1.3 to 2.6 m (a board too large)");
+      if (tries > 10000)
+        throw Error("bench calibrate: no pose of " + board.Text() + " fits in " + cam.name + "'s view at 1.3 to 2.6 m (a board too large)");
       const Eigen::Vector2d px(0.5 * (cam.width - 1) * (1 + 0.7 * u(rng)), 0.5 * (cam.height - 1) * (1 + 0.7 * u(rng)));
       const capture::Ray ray = cam.RayThrough(px);
       const Eigen::Vector3d centre = ray.origin + (1.3 + 0.65 * (1 + u(rng))) * ray.direction;
@@ -56,8 +58,8 @@ std::vector<Rigid3d> BoardPoses(const synth::Scene& scene, const capture::Rig& r
       const Eigen::Matrix3d cam_to_world = cam.cam_from_world.rotation.transpose();
       const double tilt = 40 * M_PI / 180 * std::sqrt(0.5 * (1 + u(rng))), tilt_dir = M_PI * u(rng), roll = 30 * M_PI / 180 * u(rng);
       const Eigen::Vector3d tilt_axis = cam_to_world * Eigen::Vector3d(std::cos(tilt_dir), std::sin(tilt_dir), 0);
-      const Eigen::Matrix3d r =
-          AngleAxisToRotation<double>(Eigen::Vector3d(tilt * tilt_axis)) * AngleAxisToRotation<double>(Eigen::Vector3d(roll * ray.direction)) * cam_to_world;
+      const Eigen::Matrix3d r = AngleAxisToRotation<double>(Eigen::Vector3d(tilt * tilt_axis)) *
+                                AngleAxisToRotation<double>(Eigen::Vector3d(roll * ray.direction)) * cam_to_world;
       const Rigid3d pose(r, centre - r * half);
       bool inside = true;
       for (size_t i = 0; i < corners.size() && inside; ++i)
@@ -172,10 +174,13 @@ BoardSequenceCapture RenderBoardSequence(const synth::Scene& scene, const BoardR
     }
     cap.ms_render += t.ElapsedMs();
     t.Reset();
-    ParallelFor(nv, [&](int v) {
-      if (!images[v].data.empty()) cap.observations.detections[k][v] = calib::DetectBoard(images[v], board_of(v), 6);
-      if (bar) bar->Advance();
-    }, o.threads);
+    ParallelFor(
+        nv,
+        [&](int v) {
+          if (!images[v].data.empty()) cap.observations.detections[k][v] = calib::DetectBoard(images[v], board_of(v), 6);
+          if (bar) bar->Advance();
+        },
+        o.threads);
     cap.ms_detect += t.ElapsedMs();
     for (int v = 0; v < nv; ++v) {
       const calib::BoardDetection& d = cap.observations.detections[k][v];
@@ -302,7 +307,8 @@ BenchReport BenchCalibrate(const BenchCalibrateOptions& options) {
   std::string effects;
   for (const auto& n : scene.effects.Names()) effects += (effects.empty() ? "" : ",") + n;
   rep.SetConfig("effects", effects.empty() ? std::string("none") : effects);
-  int views = o.trial.views > 0 ? std::min<int>(o.trial.views, static_cast<int>(cap.world_from_board.size())) : static_cast<int>(cap.world_from_board.size());
+  int views =
+      o.trial.views > 0 ? std::min<int>(o.trial.views, static_cast<int>(cap.world_from_board.size())) : static_cast<int>(cap.world_from_board.size());
   int seen = 0;
   for (const auto& cam : cap.observations.detections)
     for (int v = 0; v < views; ++v) seen += cam[v].found();
@@ -399,8 +405,8 @@ BenchReport BenchCalibrate(const BenchCalibrateOptions& options) {
           if (bar) bar->Advance();
           continue;
         }
-        csv << v << "," << sigma << "," << t.relative.max_rot_err_deg << "," << t.relative.max_pos_err_mm << "," << t.relative.max_focal_err_pct << ","
-            << t.relative.max_principal_err_px << "," << t.rms_px << "," << t.ms_total << ",\n";
+        csv << v << "," << sigma << "," << t.relative.max_rot_err_deg << "," << t.relative.max_pos_err_mm << "," << t.relative.max_focal_err_pct
+            << "," << t.relative.max_principal_err_px << "," << t.rms_px << "," << t.ms_total << ",\n";
         series.x.push_back(t.ms_total);
         series.y.push_back(t.relative.max_rot_err_deg);
         if (bar) bar->Advance();

@@ -12,8 +12,7 @@ std::filesystem::path EffectsScenePath(const std::filesystem::path& scene, const
   return scene.parent_path() / (scene.stem().string() + "_effects.yaml");
 }
 
-void RenderChartOrSay(const viz::ChartSpec& chart, const std::filesystem::path& png, const std::string& stage,
-                      std::vector<std::string>* wrote) {
+void RenderChartOrSay(const viz::ChartSpec& chart, const std::filesystem::path& png, const std::string& stage, std::vector<std::string>* wrote) {
   try {
     viz::RenderChart(chart, 900, 560, png);
     wrote->push_back(png.string());

@@ -40,8 +40,8 @@ struct HullTimes {
 
 // Octree and dense carving of the same silhouettes, alternating, medians of `repeats` (dense:
 // `dense_repeats`, 0 for none).
-HullTimes TimeHulls(const std::vector<capture::Camera>& cams, const std::vector<const Image8*>& masks,
-                    const hull::HullOptions& ho, int repeats, int dense_repeats) {
+HullTimes TimeHulls(const std::vector<capture::Camera>& cams, const std::vector<const Image8*>& masks, const hull::HullOptions& ho, int repeats,
+                    int dense_repeats) {
   HullTimes h;
   std::vector<double> oct, dense;
   hull::OccupancyGrid d;
@@ -82,8 +82,7 @@ void TryChart(const viz::ChartSpec& spec, const fs::path& png, std::vector<std::
 }
 
 // One frame's hull at each voxel size: time, IoU and distances against the true surface.
-void VoxelSweep(const capture::CaptureFolder& cap, const std::string& seq, const BenchHullOptions& o,
-                std::vector<std::string>* wrote) {
+void VoxelSweep(const capture::CaptureFolder& cap, const std::string& seq, const BenchHullOptions& o, std::vector<std::string>* wrote) {
   const auto frame = cap.LoadFrame(seq, 0, false);
   const auto masks = Pointers(frame.mask);
   const raster::TriangleMesh truth = raster::ReadPly(capture::TruthDir(cap.dir()) / seq / "surface_000000.ply");
@@ -134,8 +133,8 @@ struct PairFigures {
 
 // Aligns pairs (t, t+1) of observed frames from no guess (the default starts) and compares them
 // with the truth.
-PairFigures AlignPairs(const std::vector<align::FrameObservation>& obs, const std::vector<Rigid3d>& truth,
-                       const align::AlignOptions& ao, const std::string& strategy) {
+PairFigures AlignPairs(const std::vector<align::FrameObservation>& obs, const std::vector<Rigid3d>& truth, const align::AlignOptions& ao,
+                       const std::string& strategy) {
   PairFigures f;
   const auto s = align::MakeStrategy(strategy);
   std::vector<double> ms, csp_ms;
@@ -162,8 +161,7 @@ PairFigures AlignPairs(const std::vector<align::FrameObservation>& obs, const st
 }
 
 // CSPs per boundary-pixel stride, and CSPs used per direction: time against rotation error.
-void CspSweep(const capture::CaptureFolder& cap, const std::string& seq, const BenchHullOptions& o,
-              std::vector<std::string>* wrote) {
+void CspSweep(const capture::CaptureFolder& cap, const std::string& seq, const BenchHullOptions& o, std::vector<std::string>* wrote) {
   const std::vector<Rigid3d> truth = eval::TrueTurntablePoses(cap, seq);
   const int frames = std::min<int>(o.sweep_pairs + 1, static_cast<int>(truth.size()));
   if (frames < 2) throw Error("bench hull: the CSP sweep needs at least two frames");
@@ -285,9 +283,13 @@ BenchReport BenchHull(const BenchHullOptions& o) {
     if (calibrated) {
       const model::TurntableResult r = model::BuildTurntableModel(cap, to);
       const eval::TurntableAccuracy a = eval::EvaluateTurntable(cap, r, to);
-      on_true_rig = {{"rot_err_deg_mean", a.rot_err_deg_mean}, {"trans_err_mm_mean", a.trans_err_mm_mean}, {"hull_iou", a.hull_iou},
-                     {"refined_iou", a.refined_iou}, {"refined_dist_mm_mean", a.refined_dist_visible.mean * 1e3},
-                     {"refined_dist_mm_p95", a.refined_dist_visible.p95 * 1e3}, {"loop_drift_deg", a.loop_drift_deg}};
+      on_true_rig = {{"rot_err_deg_mean", a.rot_err_deg_mean},
+                     {"trans_err_mm_mean", a.trans_err_mm_mean},
+                     {"hull_iou", a.hull_iou},
+                     {"refined_iou", a.refined_iou},
+                     {"refined_dist_mm_mean", a.refined_dist_visible.mean * 1e3},
+                     {"refined_dist_mm_p95", a.refined_dist_visible.p95 * 1e3},
+                     {"loop_drift_deg", a.loop_drift_deg}};
       cap.ReplaceRig(*calibrated);
     }
     Timer t;

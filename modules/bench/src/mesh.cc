@@ -27,7 +27,7 @@ struct MeshFigures {
   mesh::SurfaceReport report;
   mesh::SurfaceDistance distance;
   double bend_volume_change = 0;  // signed, the largest in size over the four hinges
-  std::string worst_part;         // the part nearest the largest distance
+  std::string worst_part;  // the part nearest the largest distance
 };
 
 // Signed volume change of each hinge's limb bent 90 degrees, relative to the limb's volume (its
@@ -67,7 +67,8 @@ MeshFigures Measure(const hull::OccupancyGrid& occupancy, const mesh::SurfaceOpt
   f.distance = mesh::MeshDistance(*out, truth);
   int nearest = 0;
   for (size_t i = 1; i < label_points.size(); ++i)
-    if ((label_points[i] - f.distance.max_at).squaredNorm() < (label_points[nearest] - f.distance.max_at).squaredNorm()) nearest = static_cast<int>(i);
+    if ((label_points[i] - f.distance.max_at).squaredNorm() < (label_points[nearest] - f.distance.max_at).squaredNorm())
+      nearest = static_cast<int>(i);
   f.worst_part = body::PartName(label_parts[nearest]);
   const mesh::PartLabels labels = mesh::LabelParts(*out, label_points, label_parts);
   f.bend_volume_change = BendVolumeChange(*out, labels.vertex, labels.face, model);
@@ -106,11 +107,12 @@ void Pool(const std::vector<std::string>& subjects, const std::vector<MeshFigure
 }
 
 void Say(const std::string& what, const MeshFigures& f) {
-  std::printf("%s: %d faces, distance %.2f mm mean / %.2f max (%s), angles >= 20 deg %.4f, closed manifold %d, self-intersections %d, "
-              "bend volume change %+.4f, %.0f ms (marching %.0f, collapse %.0f, remesh %.0f, smooth %.0f, checks %.0f)\n",
-              what.c_str(), f.report.faces, 1000 * f.distance.mean_m, 1000 * f.distance.max_m, f.worst_part.c_str(), f.report.min_angle_ok_fraction,
-              f.report.closed_manifold ? 1 : 0, f.report.self_intersections, f.bend_volume_change, f.report.MsTotal(), f.report.ms_marching,
-              f.report.ms_collapse, f.report.ms_remesh, f.report.ms_smooth, f.report.ms_checks);
+  std::printf(
+      "%s: %d faces, distance %.2f mm mean / %.2f max (%s), angles >= 20 deg %.4f, closed manifold %d, self-intersections %d, "
+      "bend volume change %+.4f, %.0f ms (marching %.0f, collapse %.0f, remesh %.0f, smooth %.0f, checks %.0f)\n",
+      what.c_str(), f.report.faces, 1000 * f.distance.mean_m, 1000 * f.distance.max_m, f.worst_part.c_str(), f.report.min_angle_ok_fraction,
+      f.report.closed_manifold ? 1 : 0, f.report.self_intersections, f.bend_volume_change, f.report.MsTotal(), f.report.ms_marching,
+      f.report.ms_collapse, f.report.ms_remesh, f.report.ms_smooth, f.report.ms_checks);
   std::fflush(stdout);
 }
 
@@ -232,9 +234,8 @@ BenchReport BenchMesh(const BenchMeshOptions& o) {
       }
     };
     sweep("target_edge_m", o.sweep_edges_m, o.surface.target_edge_m, &by_edge, [](mesh::SurfaceOptions* so, double v) { so->target_edge_m = v; });
-    sweep("shape_smoothing_iterations", std::vector<double>(o.sweep_smoothing.begin(), o.sweep_smoothing.end()),
-          o.surface.shape_smoothing_iterations, &by_smooth,
-          [](mesh::SurfaceOptions* so, double v) { so->shape_smoothing_iterations = static_cast<int>(v); });
+    sweep("shape_smoothing_iterations", std::vector<double>(o.sweep_smoothing.begin(), o.sweep_smoothing.end()), o.surface.shape_smoothing_iterations,
+          &by_smooth, [](mesh::SurfaceOptions* so, double v) { so->shape_smoothing_iterations = static_cast<int>(v); });
     sweep("angle_area_smoothing_iterations", std::vector<double>(o.sweep_angle_area.begin(), o.sweep_angle_area.end()),
           o.surface.angle_area_smoothing_iterations, &by_angle_area,
           [](mesh::SurfaceOptions* so, double v) { so->angle_area_smoothing_iterations = static_cast<int>(v); });

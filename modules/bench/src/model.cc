@@ -53,9 +53,8 @@ SubjectFigures RunSubject(const synth::Scene& scene, const std::string& subject,
   f.accuracy = eval::EvaluateKinematicModel(cap, m, seqs.front());
   for (const auto& j : m.joints) f.ill_conditioned += j.ill_conditioned;
   if (built) *built = m;
-  std::printf("%s %s: joint error mean %.1f mm, max %.1f mm; hinge axis %.2f deg; labels %.4f; %.0f s\n", scene.name.c_str(),
-              subject.c_str(), f.accuracy.joint_err_mm_mean, f.accuracy.joint_err_mm_max, f.accuracy.hinge_err_deg_mean,
-              f.accuracy.label_accuracy, f.ms_total / 1000);
+  std::printf("%s %s: joint error mean %.1f mm, max %.1f mm; hinge axis %.2f deg; labels %.4f; %.0f s\n", scene.name.c_str(), subject.c_str(),
+              f.accuracy.joint_err_mm_mean, f.accuracy.joint_err_mm_max, f.accuracy.hinge_err_deg_mean, f.accuracy.label_accuracy, f.ms_total / 1000);
   std::fflush(stdout);
   return f;
 }
@@ -176,8 +175,8 @@ void Sweep(const fs::path& capture_dir, const BenchModelOptions& o, const std::s
     }
     Row row{p, sum / joints.size(), mx, hinge / std::max(1, hinges), ms_sum / joints.size(), tt_ms};
     rows.push_back(row);
-    csv << p.sweep << ',' << Fmt(p.voxel * 1000) << ',' << p.points << ',' << p.iterations << ',' << Fmt(row.err_mean) << ','
-        << Fmt(row.err_max) << ',' << Fmt(row.hinge) << ',' << Fmt(row.ms) << ',' << Fmt(tt_ms) << '\n';
+    csv << p.sweep << ',' << Fmt(p.voxel * 1000) << ',' << p.points << ',' << p.iterations << ',' << Fmt(row.err_mean) << ',' << Fmt(row.err_max)
+        << ',' << Fmt(row.hinge) << ',' << Fmt(row.ms) << ',' << Fmt(tt_ms) << '\n';
     std::printf("sweep %s voxel %.1f mm, %d points, %d iterations: joint error %.1f mm (max %.1f), hinge %.2f deg, %.0f ms a joint\n",
                 p.sweep.c_str(), p.voxel * 1000, p.points, p.iterations, row.err_mean, row.err_max, row.hinge, row.ms);
     std::fflush(stdout);

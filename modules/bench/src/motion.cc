@@ -1,7 +1,7 @@
 #include "mmt/bench/motion.h"
 
-#include <algorithm>
 #include <unistd.h>
+#include <algorithm>
 
 #include "mmt/body/exercise.h"
 #include "mmt/core/error.h"

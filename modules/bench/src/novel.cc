@@ -106,7 +106,8 @@ BenchReport BenchNovel(const BenchNovelOptions& o) {
     for (size_t i = 0; i < tiles.size(); ++i) {
       const Image8& t = tiles[i];
       const int x0 = static_cast<int>(i % per_row) * tile_w, y0 = static_cast<int>(i / per_row) * tile_h;
-      for (int y = 0; y < t.height; ++y) std::copy_n(&t.data[static_cast<size_t>(y) * t.width * 3], t.width * 3, &figure.data[(static_cast<size_t>(y0 + y) * figure.width + x0) * 3]);
+      for (int y = 0; y < t.height; ++y)
+        std::copy_n(&t.data[static_cast<size_t>(y) * t.width * 3], t.width * 3, &figure.data[(static_cast<size_t>(y0 + y) * figure.width + x0) * 3]);
     }
     capture::WriteImagePng(figure, o.figure);
   }

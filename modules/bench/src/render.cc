@@ -117,7 +117,8 @@ void WriteStackedPng(const std::vector<cv::Mat>& rows, const fs::path& path) {
 BenchReport BenchRender(const BenchRenderOptions& o) {
   const fs::path scene_path = o.scene.empty() ? synth::DefaultScenePath("paper") : o.scene;
   const synth::Scene scene = synth::LoadScene(scene_path);
-  const std::string subject = pipeline::ChooseSubjects(scene, o.subject.empty() ? std::vector<std::string>{} : std::vector<std::string>{o.subject}).front();
+  const std::string subject =
+      pipeline::ChooseSubjects(scene, o.subject.empty() ? std::vector<std::string>{} : std::vector<std::string>{o.subject}).front();
   const std::string turntable = pipeline::TurntableSequences(scene).front();
   const synth::SequenceSpec* target_seq = nullptr;
   for (const auto& s : scene.sequences)
@@ -159,7 +160,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
   }
   struct Shot {
     Image8 truth, mask, interior;  // interior: the mask eroded by 2 pixels (no anti-aliased edge)
-    Image8 integral;               // the same view converged (`converged` below)
+    Image8 integral;  // the same view converged (`converged` below)
     std::array<Image8, body::kNumParts> part_mask;  // 255 where the pixel centre sees that part
     ibr::PartTransforms target;
     int view, frame;
@@ -271,9 +272,11 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
           const ibr::RenderedFrame fast = r.Render(views[s.view], s.target, &ft);
           reference_ms = rt.ms_total;
           fast_ms_same = ft.ms_total;
-          for (size_t q = 0; q < ref.color.data.size(); ++q) reference_diff = std::max(reference_diff, std::abs(ref.color.data[q] - fast.color.data[q]));
-          std::printf("  reference renderer: %.0f ms (steps %.0f / %.0f / %.0f / %.0f), fast %.1f ms on the same frame; largest difference %d grey levels\n",
-                      rt.ms_total, rt.ms_step1, rt.ms_step2, rt.ms_step3, rt.ms_step4, ft.ms_total, reference_diff);
+          for (size_t q = 0; q < ref.color.data.size(); ++q)
+            reference_diff = std::max(reference_diff, std::abs(ref.color.data[q] - fast.color.data[q]));
+          std::printf(
+              "  reference renderer: %.0f ms (steps %.0f / %.0f / %.0f / %.0f), fast %.1f ms on the same frame; largest difference %d grey levels\n",
+              rt.ms_total, rt.ms_step1, rt.ms_step2, rt.ms_step3, rt.ms_step4, ft.ms_total, reference_diff);
         }
       }
     }
@@ -313,10 +316,11 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
                              std::vector<double>* fallback, std::array<double, body::kNumParts>* part_psnr = nullptr) {
     const ibr::SuperResTexture tex(m, src, sro);
     const ibr::SuperResStats& st = tex.stats();
-    std::printf("  super-resolved albedo (%s): lattice n = %d, %d texels (%.1f%% observed), %lld source pixels; set-up %.0f ms, %d iterations %.0f ms, "
-                "residual %.2f -> %.2f grey levels\n",
-                key.c_str(), st.lattice_n, st.texels, 100.0 * st.observed_texels / std::max(1, st.texels), static_cast<long long>(st.pixels_used),
-                st.ms_setup, st.iterations, st.ms_solve, st.rms_start, st.rms_end);
+    std::printf(
+        "  super-resolved albedo (%s): lattice n = %d, %d texels (%.1f%% observed), %lld source pixels; set-up %.0f ms, %d iterations %.0f ms, "
+        "residual %.2f -> %.2f grey levels\n",
+        key.c_str(), st.lattice_n, st.texels, 100.0 * st.observed_texels / std::max(1, st.texels), static_cast<long long>(st.pixels_used),
+        st.ms_setup, st.iterations, st.ms_solve, st.rms_start, st.rms_end);
     std::fflush(stdout);
     const ibr::Renderer r(m, src, base);
     for (const Shot& s : shots) {
@@ -340,8 +344,8 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     Variant sr;
     std::vector<double> sr_ms, sr_texture_ms, sr_fallback;
     std::array<double, body::kNumParts> sr_part{};
-    const ibr::SuperResStats st = superres_scores(mesh, sources, [](const Shot& s) { return s.target; }, "psnr_superres_db", &sr, &sr_ms,
-                                                  &sr_texture_ms, &sr_fallback, &sr_part);
+    const ibr::SuperResStats st = superres_scores(
+        mesh, sources, [](const Shot& s) { return s.target; }, "psnr_superres_db", &sr, &sr_ms, &sr_texture_ms, &sr_fallback, &sr_part);
     for (int p = 0; p < body::kNumParts; ++p) rep.SetMetric("psnr_superres_db." + std::string(body::PartName(p)), sr_part[p]);
     rep.SetMetric("psnr_superres_db", mean(sr.psnr));
     rep.SetMetric("ssim_superres", mean(sr.ssim));
@@ -354,7 +358,8 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     rep.SetMetric("superres_fallback_fraction", mean(sr_fallback));
     rep.SetMetric("superres_rms_start", st.rms_start);
     rep.SetMetric("superres_rms_end", st.rms_end);
-    std::printf("  super-resolved albedo: %.2f dB (the paper's blend %.2f), %.1f ms a frame with its blend\n", mean(sr.psnr), mean(n5.psnr), Median(sr_ms));
+    std::printf("  super-resolved albedo: %.2f dB (the paper's blend %.2f), %.1f ms a frame with its blend\n", mean(sr.psnr), mean(n5.psnr),
+                Median(sr_ms));
   }
   rep.SetMetric("psnr_db", mean(n5.psnr));
   rep.SetMetric("ssim", mean(n5.ssim));
@@ -426,7 +431,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
       std::string key, what;
       Variant v;
       std::vector<std::array<double, body::kNumParts>> part;  // per shot
-      Image8 figure;                                          // the figure's shot
+      Image8 figure;  // the figure's shot
       double PartMean(int p) const {
         double sum = 0;
         for (const auto& a : part) sum += a[p] / part.size();
@@ -459,8 +464,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     {
       const std::vector<Eigen::Vector3f> truth0 = mesh.Posed(sources.frames[0]);
       std::vector<uint8_t> truth_part(truth0.size());
-      for (size_t v = 0; v < truth0.size(); ++v)
-        truth_part[v] = mesh.skin[v].Dominant();
+      for (size_t v = 0; v < truth0.size(); ++v) truth_part[v] = mesh.skin[v].Dominant();
       const mesh::PartLabels tl = mesh::LabelParts(em.rest, truth0, truth_part);
       raster::SkinnedMesh m = into_true_rest(tl.vertex);
       m.face_part = tl.face;
@@ -491,7 +495,8 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     score("estimated_joints", "+ the estimated joints (skinning weights from them), the true motion", em, true_motion,
           [&](const Shot& s) { return relative_to_frame0(s.target); });
     // 5. The estimated turntable motion of the sources.
-    score("estimated_source_motion", "+ the estimated turntable motion of the sources", em, es, [&](const Shot& s) { return relative_to_frame0(s.target); });
+    score("estimated_source_motion", "+ the estimated turntable motion of the sources", em, es,
+          [&](const Shot& s) { return relative_to_frame0(s.target); });
     rep.SetMetric("psnr_db_estimated_true_motion", mean(rows.back().v.psnr));
     rep.SetMetric("ssim_estimated_true_motion", mean(rows.back().v.ssim));
     // 6. Tracked: the motion's capture, the estimated model tracked through it.
@@ -502,16 +507,16 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     body::ClampToLimits(tm.body, &first);
     track::TrackOptions to;
     to.progress = false;
-    const track::TrackSummary ts =
-        track::TrackSequence(tm, capture::CaptureFolder(motion_cap), o.motion, to, 0, target_frames.back() + 1, &first);
+    const track::TrackSummary ts = track::TrackSequence(tm, capture::CaptureFolder(motion_cap), o.motion, to, 0, target_frames.back() + 1, &first);
     score("tracked_motion", "+ the tracked motion (the estimated pipeline)", em, es,
           [&](const Shot& s) { return pipeline::PartsFromPose(km.body, ts.frames[target_frames[s.frame]].pose); });
     rep.SetMetric("psnr_db_estimated", mean(rows.back().v.psnr));
     rep.SetMetric("ssim_estimated", mean(rows.back().v.ssim));
     if (o.superres) {
       Variant sr;
-      superres_scores(em, es, [&](const Shot& s) { return pipeline::PartsFromPose(km.body, ts.frames[target_frames[s.frame]].pose); }, "psnr_superres_db_estimated",
-                      &sr, nullptr, nullptr, nullptr);
+      superres_scores(
+          em, es, [&](const Shot& s) { return pipeline::PartsFromPose(km.body, ts.frames[target_frames[s.frame]].pose); },
+          "psnr_superres_db_estimated", &sr, nullptr, nullptr, nullptr);
       rep.SetMetric("psnr_superres_db_estimated", mean(sr.psnr));
       std::printf("  super-resolved albedo on the estimated pipeline: %.2f dB (the paper's blend %.2f)\n", mean(sr.psnr), mean(rows.back().v.psnr));
     }
@@ -541,7 +546,8 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
         char title[96];
         std::snprintf(title, sizeof(title), "%s  %.2f dB", row.key.c_str(), row.v.psnr[figure_shot]);
         cv::putText(small, title, cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-        cv::putText(small, "|error| x4 on the true body", cv::Point(326, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+        cv::putText(small, "|error| x4 on the true body", cv::Point(326, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1,
+                    cv::LINE_AA);
         tiles.push_back(small);
       }
       WriteStackedPng(tiles, o.figure_dir / "images" / "render_decomposition.png");
@@ -583,8 +589,8 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
         cv::Mat m(imgs[t]->height, imgs[t]->width, CV_8UC3, const_cast<uint8_t*>(imgs[t]->data.data()));
         cv::Mat small;
         cv::resize(m, small, cv::Size(320, 240), 0, 0, cv::INTER_AREA);
-        cv::putText(small, std::string(names[t]) + (shots[si].view == 0 ? "  rig cam00" : "  novel"), cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                    cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+        cv::putText(small, std::string(names[t]) + (shots[si].view == 0 ? "  rig cam00" : "  novel"), cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX,
+                    0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
         tiles.push_back(small);
       }
       cv::Mat row;
@@ -615,8 +621,8 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
     std::ostringstream csv;
     csv << "method,viewpoint,frame,psnr_db,ssim\n";
     // The methods in the registry's order (ibr/settings.h), those scored per shot here.
-    const std::map<std::string, const Variant*> scored = {{"voxel", &voxel}, {"textured_mesh", &textured}, {"n1", &n1},
-                                                          {"n5", &n5},       {"n9", &n9},                {"ulr_n5", &ulr}};
+    const std::map<std::string, const Variant*> scored = {{"voxel", &voxel}, {"textured_mesh", &textured}, {"n1", &n1}, {"n5", &n5}, {"n9", &n9},
+                                                          {"ulr_n5", &ulr}};
     for (const ibr::RenderMethodInfo& method : ibr::ListRenderMethods()) {
       const auto it = scored.find(method.name);
       if (it == scored.end()) continue;
@@ -624,12 +630,14 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
       const Variant* v = it->second;
       for (size_t i = 0; i < v->psnr.size(); ++i) {
         char line[160];
-        std::snprintf(line, sizeof(line), "%s,%s,%d,%.3f,%.4f\n", name.c_str(), views[shots[i].view].name.c_str(), shots[i].frame, v->psnr[i], v->ssim[i]);
+        std::snprintf(line, sizeof(line), "%s,%s,%d,%.3f,%.4f\n", name.c_str(), views[shots[i].view].name.c_str(), shots[i].frame, v->psnr[i],
+                      v->ssim[i]);
         csv << line;
       }
     }
     WriteFileAtomic(o.figure_dir / "render_fig5.csv", csv.str());
-    std::printf("wrote %s\nwrote %s\n", (o.figure_dir / "images" / "render_fig5.png").string().c_str(), (o.figure_dir / "render_fig5.csv").string().c_str());
+    std::printf("wrote %s\nwrote %s\n", (o.figure_dir / "images" / "render_fig5.png").string().c_str(),
+                (o.figure_dir / "render_fig5.csv").string().c_str());
   }
   return rep;
 }

@@ -24,7 +24,8 @@ BenchReport BenchSegment(const BenchSegmentOptions& o) {
     throw InputError(scene_path.string(), 0, "effects.background", "bench segment needs the busy studio with clean plates (effects: background)");
   }
   const synth::SequenceSpec& seq = scene.sequences.front();
-  if (seq.type == "turntable") throw InputError(scene_path.string(), 0, "sequences", "bench segment scores the first sequence, which must not be a turntable");
+  if (seq.type == "turntable")
+    throw InputError(scene_path.string(), 0, "sequences", "bench segment scores the first sequence, which must not be a turntable");
   const std::string subject = scene.subjects.front().name;
   std::vector<ingest::SegmentMethod> methods;
   if (o.methods.empty()) {
@@ -45,29 +46,33 @@ BenchReport BenchSegment(const BenchSegmentOptions& o) {
   Progress progress("bench segment", static_cast<int64_t>(cams));
   if (!o.progress) progress.Finish();
   const ingest::SegmentOptions defaults;
-  ParallelFor(cams, [&](int k) {
-    const std::string& name = cap.rig()[k].name;
-    std::vector<Image8> color, truth;
-    for (int f = 0; f < seq.frames; ++f) color.push_back(capture::ReadColorImage(capture::ColorPath(cap_dir, seq.name, name, f)));
-    for (int f = 0; f < frames; ++f) {
-      truth.push_back(capture::ReadMaskImage(synth::TruthSequenceDir(cap_dir, seq.name) / name / "mask" / (capture::FrameName(f) + ".png")));
-      synth_iou[k] += ingest::MaskIou(capture::ReadMaskImage(capture::MaskPath(cap_dir, seq.name, name, f)), truth[f]) / frames;
-    }
-    const Image8 plate = capture::ReadColorImage(ingest::DefaultPlatesDir(cap_dir, seq.name) / (name + ".png"));
-    for (size_t m = 0; m < methods.size(); ++m) {
-      ingest::SegmentOptions so = defaults;
-      so.method = methods[m];
-      Timer t;
-      std::vector<Image8> masks;
-      ingest::SegmentCamera(seq.frames, frames, [&](int f) -> const Image8& { return color[f]; }, &plate, so, nullptr,
-                            [&](int, const Image8& mask) { masks.push_back(mask); });
-      scores[m].ms_per_cam[k] = t.ElapsedMs() / frames;
-      double iou = 0;
-      for (int f = 0; f < frames; ++f) iou += ingest::MaskIou(masks[f], truth[f]);
-      scores[m].iou_per_cam[k] = iou / frames;
-    }
-    if (o.progress) progress.Advance();
-  }, o.threads);
+  ParallelFor(
+      cams,
+      [&](int k) {
+        const std::string& name = cap.rig()[k].name;
+        std::vector<Image8> color, truth;
+        for (int f = 0; f < seq.frames; ++f) color.push_back(capture::ReadColorImage(capture::ColorPath(cap_dir, seq.name, name, f)));
+        for (int f = 0; f < frames; ++f) {
+          truth.push_back(capture::ReadMaskImage(synth::TruthSequenceDir(cap_dir, seq.name) / name / "mask" / (capture::FrameName(f) + ".png")));
+          synth_iou[k] += ingest::MaskIou(capture::ReadMaskImage(capture::MaskPath(cap_dir, seq.name, name, f)), truth[f]) / frames;
+        }
+        const Image8 plate = capture::ReadColorImage(ingest::DefaultPlatesDir(cap_dir, seq.name) / (name + ".png"));
+        for (size_t m = 0; m < methods.size(); ++m) {
+          ingest::SegmentOptions so = defaults;
+          so.method = methods[m];
+          Timer t;
+          std::vector<Image8> masks;
+          ingest::SegmentCamera(
+              seq.frames, frames, [&](int f) -> const Image8& { return color[f]; }, &plate, so, nullptr,
+              [&](int, const Image8& mask) { masks.push_back(mask); });
+          scores[m].ms_per_cam[k] = t.ElapsedMs() / frames;
+          double iou = 0;
+          for (int f = 0; f < frames; ++f) iou += ingest::MaskIou(masks[f], truth[f]);
+          scores[m].iou_per_cam[k] = iou / frames;
+        }
+        if (o.progress) progress.Advance();
+      },
+      o.threads);
   progress.Finish();
 
   BenchReport rep;

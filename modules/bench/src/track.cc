@@ -30,8 +30,8 @@ struct RunFigures {
 
 // Tracks a motion from its true first-frame pose (the benchmark's protocol: the first frame's
 // search is measured apart, by FirstFrameSearch).
-RunFigures RunOne(const track::TrackModel& model, const fs::path& capture_dir, const std::string& motion,
-                  const track::TrackOptions& options, int max_frames) {
+RunFigures RunOne(const track::TrackModel& model, const fs::path& capture_dir, const std::string& motion, const track::TrackOptions& options,
+                  int max_frames) {
   const capture::CaptureFolder cap(capture_dir);
   body::Pose first;
   if (!body::ReadPoseRow(capture::TruthDir(capture_dir) / motion / "poses.csv", 0, &first)) {
@@ -53,8 +53,7 @@ RunFigures RunOne(const track::TrackModel& model, const fs::path& capture_dir, c
 }
 
 // The first frame from no guess (the tracker's heading and stride search): its MPJPE.
-double FirstFrameSearch(const track::TrackModel& model, const fs::path& capture_dir, const std::string& motion,
-                        const track::TrackOptions& options) {
+double FirstFrameSearch(const track::TrackModel& model, const fs::path& capture_dir, const std::string& motion, const track::TrackOptions& options) {
   const capture::CaptureFolder cap(capture_dir);
   track::TrackOptions o = options;
   o.progress = false;
@@ -106,8 +105,8 @@ void SetRun(const std::string& prefix, const RunFigures& f, BenchReport* rep) {
 }
 
 void Say(const std::string& what, const RunFigures& f) {
-  std::printf("%s: MPJPE %.1f mm (worst frame %.1f), angles %.2f deg, %d lost, %d recovered, %.1f ms a frame\n", what.c_str(),
-              f.accuracy.mpjpe_mm, f.accuracy.mpjpe_mm_max, f.accuracy.angle_err_deg, f.lost, f.recovered, f.ms_per_frame);
+  std::printf("%s: MPJPE %.1f mm (worst frame %.1f), angles %.2f deg, %d lost, %d recovered, %.1f ms a frame\n", what.c_str(), f.accuracy.mpjpe_mm,
+              f.accuracy.mpjpe_mm_max, f.accuracy.angle_err_deg, f.lost, f.recovered, f.ms_per_frame);
   std::fflush(stdout);
 }
 
@@ -155,8 +154,8 @@ void Sweep(const track::TrackModel& model, const fs::path& capture_dir, const st
     for (const Point& p : points) {
       const RunFigures f = RunOne(model, capture_dir, motion, p.options, o.sweep_frames);
       char line[256];
-      std::snprintf(line, sizeof(line), "%s,%s,%g,%.3f,%.3f,%d,%.2f\n", strategy.c_str(), p.sweep.c_str(), p.value,
-                    f.accuracy.mpjpe_mm, f.accuracy.angle_err_deg, f.lost, f.ms_per_frame);
+      std::snprintf(line, sizeof(line), "%s,%s,%g,%.3f,%.3f,%d,%.2f\n", strategy.c_str(), p.sweep.c_str(), p.value, f.accuracy.mpjpe_mm,
+                    f.accuracy.angle_err_deg, f.lost, f.ms_per_frame);
       csv << line;
       std::printf("sweep %s %s=%g: MPJPE %.2f mm, %.1f ms a frame\n", strategy.c_str(), p.sweep.c_str(), p.value, f.accuracy.mpjpe_mm,
                   f.ms_per_frame);
@@ -223,8 +222,8 @@ BenchReport BenchTrack(const BenchTrackOptions& o) {
     track::TrackModel truth = track::LoadTrueModel(dir);
     // Every motion of one model and capture: tracked from the true first pose, and the first
     // frame searched from no guess.
-    auto run_motions = [&](const track::TrackModel& model, const fs::path& capture_dir, const std::string& tag,
-                           const std::string& label, Pool* pool) {
+    auto run_motions = [&](const track::TrackModel& model, const fs::path& capture_dir, const std::string& tag, const std::string& label,
+                           Pool* pool) {
       for (const auto& motion : o.motions) {
         const RunFigures f = RunOne(model, capture_dir, motion, to, o.max_frames);
         Say(subject + " " + motion + " (" + label + ")", f);
@@ -237,11 +236,13 @@ BenchReport BenchTrack(const BenchTrackOptions& o) {
       }
     };
     run_motions(truth, dir, "true_model", "true model, clean", &truth_clean);
-    if (o.estimated) run_motions(track::LoadModelFolder(EstimatedModel(scene, subject, o)), dir, "estimated_model", "estimated model, clean", &est_clean);
+    if (o.estimated)
+      run_motions(track::LoadModelFolder(EstimatedModel(scene, subject, o)), dir, "estimated_model", "estimated model, clean", &est_clean);
     if (effects) {
       const synth::Scene fx = synth::LoadScene(effects_path);
       const track::TrackModel est = track::LoadModelFolder(EstimatedModel(fx, subject, o));
-      run_motions(est, pipeline::SyntheticCapture(fx, subject, o.motions, o.cache, o.threads, o.progress), "effects", "estimated model, effects", &est_fx);
+      run_motions(est, pipeline::SyntheticCapture(fx, subject, o.motions, o.cache, o.threads, o.progress), "effects", "estimated model, effects",
+                  &est_fx);
     }
     if (first_capture.empty()) {
       first_capture = dir;

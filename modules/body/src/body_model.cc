@@ -19,15 +19,13 @@ constexpr std::array<JointInfo, kNumJoints> kJoints = {{
     {"knee_r", kUpperLegR, kLowerLegR, 1, 21},
 }};
 
-constexpr std::array<const char*, kNumParts> kPartNames = {
-    "torso",       "upper_arm_l", "lower_arm_l", "upper_arm_r", "lower_arm_r",
-    "upper_leg_l", "lower_leg_l", "upper_leg_r", "lower_leg_r"};
+constexpr std::array<const char*, kNumParts> kPartNames = {"torso",       "upper_arm_l", "lower_arm_l", "upper_arm_r", "lower_arm_r",
+                                                           "upper_leg_l", "lower_leg_l", "upper_leg_r", "lower_leg_r"};
 
-constexpr std::array<const char*, kNumDof> kDofNames = {
-    "root_x",       "root_y",       "root_z",       "torso_rx",     "torso_ry",     "torso_rz",
-    "shoulder_l_x", "shoulder_l_y", "shoulder_l_z", "elbow_l",      "shoulder_r_x", "shoulder_r_y",
-    "shoulder_r_z", "elbow_r",      "hip_l_x",      "hip_l_y",      "hip_l_z",      "knee_l",
-    "hip_r_x",      "hip_r_y",      "hip_r_z",      "knee_r"};
+constexpr std::array<const char*, kNumDof> kDofNames = {"root_x",       "root_y",       "root_z",       "torso_rx", "torso_ry",     "torso_rz",
+                                                        "shoulder_l_x", "shoulder_l_y", "shoulder_l_z", "elbow_l",  "shoulder_r_x", "shoulder_r_y",
+                                                        "shoulder_r_z", "elbow_r",      "hip_l_x",      "hip_l_y",  "hip_l_z",      "knee_l",
+                                                        "hip_r_x",      "hip_r_y",      "hip_r_z",      "knee_r"};
 
 constexpr double kDeg = M_PI / 180.0;
 
@@ -76,9 +74,7 @@ int BodyModel::FindSite(const std::string& site_name) const {
 }
 
 void BodyModel::Check() const {
-  auto fail = [&](const std::string& field, const std::string& what) {
-    throw Error("body model '" + name + "': " + field + ": " + what);
-  };
+  auto fail = [&](const std::string& field, const std::string& what) { throw Error("body model '" + name + "': " + field + ": " + what); };
   if (!AllFinite(root_in_rest)) fail("root_in_rest", "not finite");
   for (int j = 0; j < kNumJoints; ++j) {
     const std::string jn = kJoints[j].name;
@@ -220,8 +216,7 @@ double MaxJointSiteDistance(const BodyModel& model, const Pose& a, const Pose& b
   return d;
 }
 
-Pose PoseFromPartRotations(const BodyModel& model, const Eigen::Vector3d& root_in_world,
-                           const std::array<Eigen::Matrix3d, kNumParts>& rot,
+Pose PoseFromPartRotations(const BodyModel& model, const Eigen::Vector3d& root_in_world, const std::array<Eigen::Matrix3d, kNumParts>& rot,
                            PoseFromRotationsReport* report) {
   Pose pose = Pose::Zero();
   pose.head<3>() = root_in_world;

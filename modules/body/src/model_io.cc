@@ -56,8 +56,8 @@ std::string FormatBodyModel(const BodyModel& m) {
   out << YAML::EndSeq;
   out << YAML::Key << "sites" << YAML::Value << YAML::BeginSeq;
   for (const Site& s : m.sites) {
-    out << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << s.name << YAML::Key << "part"
-        << YAML::Value << PartName(s.part) << YAML::Key << "position" << YAML::Value << Vec(s.point_in_rest) << YAML::EndMap;
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << s.name << YAML::Key << "part" << YAML::Value << PartName(s.part)
+        << YAML::Key << "position" << YAML::Value << Vec(s.point_in_rest) << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
@@ -117,7 +117,8 @@ static BodyModel ParseBodyModelYaml(const std::string& text, const std::string& 
     for (int row = 0; row < 3; ++row) m.rest_from_joint[j].row(row) = vec3(fr[row], f + ".frame").transpose();
     const YAML::Node lim = jn["limits_deg"];
     const int dof = JointTable(j).dof;
-    if (!lim || !lim.IsSequence() || static_cast<int>(lim.size()) != dof) fail(lim, f + ".limits_deg", "must be " + std::to_string(dof) + " [lower, upper] pairs");
+    if (!lim || !lim.IsSequence() || static_cast<int>(lim.size()) != dof)
+      fail(lim, f + ".limits_deg", "must be " + std::to_string(dof) + " [lower, upper] pairs");
     for (int k = 0; k < dof; ++k) m.limits[JointTable(j).pose_offset + k] = limit(lim[k], f + ".limits_deg");
   }
   if (const YAML::Node sites = root["sites"]) {

@@ -22,15 +22,27 @@ constexpr uint8_t kDark = 25, kLight = 230;  // printed black and white, as a ca
 
 // OpenCV's predefined dictionaries by name.
 int DictionaryId(const std::string& name) {
-  static const std::vector<std::pair<const char*, int>> kNames = {
-      {"DICT_4X4_50", cv::aruco::DICT_4X4_50},       {"DICT_4X4_100", cv::aruco::DICT_4X4_100},   {"DICT_4X4_250", cv::aruco::DICT_4X4_250},
-      {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000},   {"DICT_5X5_50", cv::aruco::DICT_5X5_50},     {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
-      {"DICT_5X5_250", cv::aruco::DICT_5X5_250},     {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000}, {"DICT_6X6_50", cv::aruco::DICT_6X6_50},
-      {"DICT_6X6_100", cv::aruco::DICT_6X6_100},     {"DICT_6X6_250", cv::aruco::DICT_6X6_250},   {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000},
-      {"DICT_7X7_50", cv::aruco::DICT_7X7_50},       {"DICT_7X7_100", cv::aruco::DICT_7X7_100},   {"DICT_7X7_250", cv::aruco::DICT_7X7_250},
-      {"DICT_7X7_1000", cv::aruco::DICT_7X7_1000},   {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL},
-      {"DICT_APRILTAG_16h5", cv::aruco::DICT_APRILTAG_16h5}, {"DICT_APRILTAG_25h9", cv::aruco::DICT_APRILTAG_25h9},
-      {"DICT_APRILTAG_36h10", cv::aruco::DICT_APRILTAG_36h10}, {"DICT_APRILTAG_36h11", cv::aruco::DICT_APRILTAG_36h11}};
+  static const std::vector<std::pair<const char*, int>> kNames = {{"DICT_4X4_50", cv::aruco::DICT_4X4_50},
+                                                                  {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
+                                                                  {"DICT_4X4_250", cv::aruco::DICT_4X4_250},
+                                                                  {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000},
+                                                                  {"DICT_5X5_50", cv::aruco::DICT_5X5_50},
+                                                                  {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
+                                                                  {"DICT_5X5_250", cv::aruco::DICT_5X5_250},
+                                                                  {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000},
+                                                                  {"DICT_6X6_50", cv::aruco::DICT_6X6_50},
+                                                                  {"DICT_6X6_100", cv::aruco::DICT_6X6_100},
+                                                                  {"DICT_6X6_250", cv::aruco::DICT_6X6_250},
+                                                                  {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000},
+                                                                  {"DICT_7X7_50", cv::aruco::DICT_7X7_50},
+                                                                  {"DICT_7X7_100", cv::aruco::DICT_7X7_100},
+                                                                  {"DICT_7X7_250", cv::aruco::DICT_7X7_250},
+                                                                  {"DICT_7X7_1000", cv::aruco::DICT_7X7_1000},
+                                                                  {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL},
+                                                                  {"DICT_APRILTAG_16h5", cv::aruco::DICT_APRILTAG_16h5},
+                                                                  {"DICT_APRILTAG_25h9", cv::aruco::DICT_APRILTAG_25h9},
+                                                                  {"DICT_APRILTAG_36h10", cv::aruco::DICT_APRILTAG_36h10},
+                                                                  {"DICT_APRILTAG_36h11", cv::aruco::DICT_APRILTAG_36h11}};
   for (const auto& [n, id] : kNames)
     if (name == n) return id;
   std::string known;
@@ -173,7 +185,8 @@ BoardDetection DetectBoard(const Image8& image, const BoardSpec& board, int min_
       }
     const int half = std::clamp(static_cast<int>(square_px / 4), 2, 15);
     const std::vector<cv::Point2f> detected = corners;
-    cv::cornerSubPix(grey, corners, cv::Size(half, half), cv::Size(-1, -1), cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
+    cv::cornerSubPix(grey, corners, cv::Size(half, half), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
     for (size_t i = 0; i < corners.size(); ++i)
       if (cv::norm(corners[i] - detected[i]) > 0.25 * square_px) corners[i] = detected[i];
     // OpenCV may list the corners from either end: the board's own colours decide. The square
@@ -183,7 +196,8 @@ BoardDetection DetectBoard(const Image8& image, const BoardSpec& board, int min_
     const cv::Point2f far = 0.25f * (corners[corners.size() - 1] + corners[corners.size() - 2] + corners[corners.size() - 1 - board.cols] +
                                      corners[corners.size() - 2 - board.cols]);
     auto at = [&](const cv::Point2f& p) {
-      const int x = std::clamp(static_cast<int>(std::lround(p.x)), 0, grey.cols - 1), y = std::clamp(static_cast<int>(std::lround(p.y)), 0, grey.rows - 1);
+      const int x = std::clamp(static_cast<int>(std::lround(p.x)), 0, grey.cols - 1),
+                y = std::clamp(static_cast<int>(std::lround(p.y)), 0, grey.rows - 1);
       return static_cast<int>(grey.at<uint8_t>(y, x));
     };
     // The square at the far end has the first one's colour when cols + rows is even: such a board
@@ -212,9 +226,11 @@ BoardDetection DetectBoard(const Image8& image, const BoardSpec& board, int min_
     // off (measured on exact renderings): refined again here, as the checkerboard's, with a window
     // of a quarter of a square (the markers' own bits stay outside it).
     double square_px = 1e9;
-    for (size_t m = 0; m < markers.size(); ++m) square_px = std::min<double>(square_px, cv::norm(markers[m][1] - markers[m][0]) * board.square_m / board.marker_m);
+    for (size_t m = 0; m < markers.size(); ++m)
+      square_px = std::min<double>(square_px, cv::norm(markers[m][1] - markers[m][0]) * board.square_m / board.marker_m);
     const int half = std::clamp(static_cast<int>(square_px / 4), 2, 15);
-    cv::cornerSubPix(grey, corners, cv::Size(half, half), cv::Size(-1, -1), cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
+    cv::cornerSubPix(grey, corners, cv::Size(half, half), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
   }
   if (static_cast<int>(ids.size()) < min_charuco_corners) {
     d.reason = std::to_string(ids.size()) + " ChArUco corners found, fewer than " + std::to_string(min_charuco_corners);

@@ -15,8 +15,10 @@ namespace {
 cv::Mat ToMat(const Image8& im) {
   cv::Mat m(im.height, im.width, im.channels == 1 ? CV_8UC1 : CV_8UC3, const_cast<uint8_t*>(im.data.data()));
   cv::Mat rgb;
-  if (im.channels == 1) cv::cvtColor(m, rgb, cv::COLOR_GRAY2RGB);
-  else rgb = m.clone();
+  if (im.channels == 1)
+    cv::cvtColor(m, rgb, cv::COLOR_GRAY2RGB);
+  else
+    rgb = m.clone();
   return rgb;
 }
 
@@ -67,7 +69,8 @@ Image8 ReprojectionMosaic(const std::vector<Image8>& images, const std::vector<s
   cv::Mat all;
   cv::vconcat(row, legend, all);
   Image8 out(all.cols, all.rows, 3);
-  for (int y = 0; y < all.rows; ++y) std::memcpy(out.data.data() + static_cast<size_t>(y) * all.cols * 3, all.ptr(y), static_cast<size_t>(all.cols) * 3);
+  for (int y = 0; y < all.rows; ++y)
+    std::memcpy(out.data.data() + static_cast<size_t>(y) * all.cols * 3, all.ptr(y), static_cast<size_t>(all.cols) * 3);
   return out;
 }
 

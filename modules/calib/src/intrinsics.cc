@@ -24,9 +24,12 @@ constexpr int kCoverageGrid = 16;
 
 int CalibrationFlags(DistortionModel m) {
   switch (m) {
-    case DistortionModel::kK1K2: return cv::CALIB_ZERO_TANGENT_DIST | cv::CALIB_FIX_K3;
-    case DistortionModel::kK1K2P1P2: return cv::CALIB_FIX_K3;
-    case DistortionModel::kK1K2P1P2K3: return 0;
+    case DistortionModel::kK1K2:
+      return cv::CALIB_ZERO_TANGENT_DIST | cv::CALIB_FIX_K3;
+    case DistortionModel::kK1K2P1P2:
+      return cv::CALIB_FIX_K3;
+    case DistortionModel::kK1K2P1P2K3:
+      return 0;
   }
   return 0;
 }
@@ -49,9 +52,12 @@ DistortionModel ParseDistortionModel(const std::string& name) {
 
 const char* DistortionModelName(DistortionModel m) {
   switch (m) {
-    case DistortionModel::kK1K2: return "k1k2";
-    case DistortionModel::kK1K2P1P2: return "k1k2p1p2";
-    case DistortionModel::kK1K2P1P2K3: return "k1k2p1p2k3";
+    case DistortionModel::kK1K2:
+      return "k1k2";
+    case DistortionModel::kK1K2P1P2:
+      return "k1k2p1p2";
+    case DistortionModel::kK1K2P1P2K3:
+      return "k1k2p1p2k3";
   }
   return "";
 }
@@ -62,21 +68,23 @@ IntrinsicsResult CalibrateIntrinsics(const std::vector<Image8>& images, const st
   const int width = images[0].width, height = images[0].height;
   for (size_t i = 1; i < images.size(); ++i) {
     if (images[i].width != width || images[i].height != height) {
-      ThrowInputError(names[i], 0, "", "is " + std::to_string(images[i].width) + "x" + std::to_string(images[i].height) + ", the first image " + names[0] +
-                                           " " + std::to_string(width) + "x" + std::to_string(height) + ": one camera's images have one size");
+      ThrowInputError(names[i], 0, "",
+                      "is " + std::to_string(images[i].width) + "x" + std::to_string(images[i].height) + ", the first image " + names[0] + " " +
+                          std::to_string(width) + "x" + std::to_string(height) + ": one camera's images have one size");
     }
   }
   Timer t;
   std::vector<BoardDetection> found(images.size());
-  ParallelFor(static_cast<int>(images.size()), [&](int i) { found[i] = DetectBoard(images[i], o.board); }, o.threads);
+  ParallelFor(
+      static_cast<int>(images.size()), [&](int i) { found[i] = DetectBoard(images[i], o.board); }, o.threads);
   const double ms_detect = t.ElapsedMs();
   IntrinsicsResult res = CalibrateIntrinsicsFromDetections(found, width, height, names, o);
   res.ms_detect = ms_detect;
   return res;
 }
 
-IntrinsicsResult CalibrateIntrinsicsFromDetections(const std::vector<BoardDetection>& found, int width, int height, const std::vector<std::string>& names,
-                                                   const IntrinsicsOptions& o) {
+IntrinsicsResult CalibrateIntrinsicsFromDetections(const std::vector<BoardDetection>& found, int width, int height,
+                                                   const std::vector<std::string>& names, const IntrinsicsOptions& o) {
   if (found.empty()) throw Error("calibrate intrinsics: no images");
   if (names.size() != found.size()) throw Error("calibrate intrinsics: one name per image is needed");
   IntrinsicsResult res;
@@ -126,8 +134,8 @@ IntrinsicsResult CalibrateIntrinsicsFromDetections(const std::vector<BoardDetect
     }
     rvecs.clear();
     tvecs.clear();
-    res.rms_px = cv::calibrateCamera(object, image, cv::Size(width, height), K, D, rvecs, tvecs, std_intr, std_extr, per_view, CalibrationFlags(o.model),
-                                     cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12));
+    res.rms_px = cv::calibrateCamera(object, image, cv::Size(width, height), K, D, rvecs, tvecs, std_intr, std_extr, per_view,
+                                     CalibrationFlags(o.model), cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12));
     std::vector<double> errors(candidates.size());
     for (size_t c = 0; c < candidates.size(); ++c) errors[c] = per_view.at<double>(static_cast<int>(c));
     std::vector<double> sorted = errors;
@@ -138,8 +146,8 @@ IntrinsicsResult CalibrateIntrinsicsFromDetections(const std::vector<BoardDetect
       CalibrationImage& ci = res.images[candidates[c]];
       ci.rms_px = errors[c];
       if (errors[c] > limit && round < 3) {
-        ci.reason = "an outlier: " + FormatDouble(std::round(errors[c] * 1000) / 1000) + " px RMS, over " + FormatDouble(std::round(limit * 1000) / 1000) +
-                    " (" + FormatDouble(o.outlier_factor) + " x the median image's)";
+        ci.reason = "an outlier: " + FormatDouble(std::round(errors[c] * 1000) / 1000) + " px RMS, over " +
+                    FormatDouble(std::round(limit * 1000) / 1000) + " (" + FormatDouble(o.outlier_factor) + " x the median image's)";
       } else {
         kept.push_back(candidates[c]);
       }
@@ -219,14 +227,16 @@ Image8 CoverageImage(const IntrinsicsResult& r) {
     }
     for (const Eigen::Vector2d& p : ci.corners) {
       const cv::Point q(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y())));
-      if (ci.used) cv::circle(img, q, radius, colour, cv::FILLED, cv::LINE_AA);
-      else cv::drawMarker(img, q, colour, cv::MARKER_CROSS, 3 * radius, 1);
+      if (ci.used)
+        cv::circle(img, q, radius, colour, cv::FILLED, cv::LINE_AA);
+      else
+        cv::drawMarker(img, q, colour, cv::MARKER_CROSS, 3 * radius, 1);
     }
   }
   const std::string text = std::to_string(r.images_used) + " images, " + FormatDouble(std::round(r.rms_px * 1000) / 1000) + " px RMS, coverage " +
                            std::to_string(static_cast<int>(std::lround(100 * r.coverage))) + " %";
-  cv::putText(img, text, cv::Point(10, 10 + 20 * std::max(1, w / 640)), cv::FONT_HERSHEY_SIMPLEX, 0.5 * std::max(1, w / 640), cv::Scalar(255, 255, 255), 1,
-              cv::LINE_AA);
+  cv::putText(img, text, cv::Point(10, 10 + 20 * std::max(1, w / 640)), cv::FONT_HERSHEY_SIMPLEX, 0.5 * std::max(1, w / 640),
+              cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
   Image8 out(w, h, 3);
   std::memcpy(out.data.data(), img.data, out.data.size());
   return out;

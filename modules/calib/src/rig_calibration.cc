@@ -162,7 +162,8 @@ Rigid3d FromBlock(const std::array<double, 6>& b) {
 }  // namespace
 
 RigErrors CompareRigs(const Rig& estimate, const Rig& truth, bool align) {
-  if (estimate.size() != truth.size()) throw Error("compare rigs: " + std::to_string(estimate.size()) + " cameras against " + std::to_string(truth.size()));
+  if (estimate.size() != truth.size())
+    throw Error("compare rigs: " + std::to_string(estimate.size()) + " cameras against " + std::to_string(truth.size()));
   const int n = truth.size();
   Rigid3d truth_from_estimate;
   if (align && n >= 3) {
@@ -233,12 +234,14 @@ PointObservations FloorBoardPoints(const BoardSpec& board, const std::vector<std
   return out;
 }
 
-RigCalibrationResult CalibrateRig(const Rig& cameras, const BoardObservations* boards, const PointObservations* points, const RigCalibrationOptions& o) {
+RigCalibrationResult CalibrateRig(const Rig& cameras, const BoardObservations* boards, const PointObservations* points,
+                                  const RigCalibrationOptions& o) {
   if (!boards && !points) throw Error("calibrate rig: neither board images nor points to pose the cameras by");
   const int nc = cameras.size();
   if (nc == 0) throw Error("calibrate rig: no cameras");
   const int nv = boards ? static_cast<int>(boards->detections.empty() ? 0 : boards->detections[0].size()) : 0;
-  if (boards && static_cast<int>(boards->detections.size()) != nc) throw Error("calibrate rig: board detections for " + std::to_string(boards->detections.size()) + " cameras, the rig has " + std::to_string(nc));
+  if (boards && static_cast<int>(boards->detections.size()) != nc)
+    throw Error("calibrate rig: board detections for " + std::to_string(boards->detections.size()) + " cameras, the rig has " + std::to_string(nc));
   RigCalibrationResult res;
   res.rig = cameras;
   Timer timer;
@@ -271,8 +274,9 @@ RigCalibrationResult CalibrateRig(const Rig& cameras, const BoardObservations* b
         for (size_t i = 0; i < d.ids.size(); ++i) dropped += !(keep[i] = err[i] <= limit);
         if (dropped > 0) {
           use[k][v] = keep;
-          res.notes.push_back(cameras[k].name + ": view " + std::to_string(v) + ": " + std::to_string(dropped) + " of " + std::to_string(d.ids.size()) +
-                              " corners left out (over " + std::to_string(static_cast<int>(std::ceil(limit))) + " px from the view's pose)");
+          res.notes.push_back(cameras[k].name + ": view " + std::to_string(v) + ": " + std::to_string(dropped) + " of " +
+                              std::to_string(d.ids.size()) + " corners left out (over " + std::to_string(static_cast<int>(std::ceil(limit))) +
+                              " px from the view's pose)");
         }
       } else {
         res.notes.push_back(cameras[k].name + ": view " + std::to_string(v) + ": no board pose (too few corners or degenerate)");
@@ -350,7 +354,8 @@ RigCalibrationResult CalibrateRig(const Rig& cameras, const BoardObservations* b
   if (!unposed.empty()) {
     std::string names;
     for (const std::string& n : unposed) names += (names.empty() ? "" : ", ") + n;
-    std::string why = points && !boards ? "sees none of the points (or too few: 4 are needed)" : "shares no board view with the posed cameras and sees too few points";
+    std::string why = points && !boards ? "sees none of the points (or too few: 4 are needed)"
+                                        : "shares no board view with the posed cameras and sees too few points";
     if (!points && boards) why = "shares no board view with the cameras posed from the floor view";
     throw Error("calibrate rig: camera " + names + " " + why + "; it cannot be posed");
   }
@@ -384,8 +389,8 @@ RigCalibrationResult CalibrateRig(const Rig& cameras, const BoardObservations* b
         seen[kv.first][kv.second] = false;
         std::ostringstream m;
         m.precision(3);
-        m << cameras[kv.first].name << ": view " << kv.second << ": left out: " << err << " px RMS through the poses the other views give (over " << limit
-          << "; a board detected turned half round?)";
+        m << cameras[kv.first].name << ": view " << kv.second << ": left out: " << err << " px RMS through the poses the other views give (over "
+          << limit << "; a board detected turned half round?)";
         res.notes.push_back(m.str());
       }
     }
@@ -432,8 +437,10 @@ RigCalibrationResult CalibrateRig(const Rig& cameras, const BoardObservations* b
   int free_params = 0;
   for (int v = 0; v < nv; ++v) {
     if (!problem.HasParameterBlock(board_block[v].data())) continue;
-    if (!points && v == res.floor_view) problem.SetParameterBlockConstant(board_block[v].data());
-    else free_params += 6;
+    if (!points && v == res.floor_view)
+      problem.SetParameterBlockConstant(board_block[v].data());
+    else
+      free_params += 6;
   }
   for (int k = 0; k < nc; ++k) {
     free_params += 6;

@@ -4,13 +4,13 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <toml++/toml.h>
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <cmath>
 #include <limits>
 #include <pugixml.hpp>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
@@ -30,7 +30,8 @@ constexpr double kQualisysSubpixels = 64.0;
 
 // A camera's rotation as a file gives it: orthonormal to capture::kRotationTolerance, replaced by
 // the nearest rotation (noted), else an error naming the camera and field.
-Eigen::Matrix3d CheckedRotation(const Eigen::Matrix3d& r, const std::string& file, int line, const std::string& field, std::vector<std::string>* notes) {
+Eigen::Matrix3d CheckedRotation(const Eigen::Matrix3d& r, const std::string& file, int line, const std::string& field,
+                                std::vector<std::string>* notes) {
   if (!r.allFinite()) ThrowInputError(file, line, field, "not finite");
   double dev = 0;
   const std::optional<Eigen::Matrix3d> accepted = capture::AcceptRotation(r, &dev);
@@ -56,7 +57,8 @@ double Attr(const pugi::xml_node& node, const char* name, const std::string& fil
   const pugi::xml_attribute a = node.attribute(name);
   if (!a) ThrowInputError(file, line, field + "." + name, "missing");
   double v = 0;
-  if (ParseNumber(a.value(), &v) != NumberStatus::kOk) ThrowInputError(file, line, field + "." + name, "not a number: \"" + Excerpt(a.value()) + "\"");
+  if (ParseNumber(a.value(), &v) != NumberStatus::kOk)
+    ThrowInputError(file, line, field + "." + name, "not a number: \"" + Excerpt(a.value()) + "\"");
   return v;
 }
 
@@ -65,7 +67,8 @@ Rig ReadQualisys(const fs::path& path, double metres_per_unit) {
   const std::string file = path.string();
   pugi::xml_document doc;
   const pugi::xml_parse_result parsed = doc.load_buffer(text.data(), text.size());
-  if (!parsed) ThrowInputError(file, LineOfOffset(text, static_cast<size_t>(parsed.offset)), "", std::string("malformed XML: ") + parsed.description());
+  if (!parsed)
+    ThrowInputError(file, LineOfOffset(text, static_cast<size_t>(parsed.offset)), "", std::string("malformed XML: ") + parsed.description());
   auto line_of = [&](const pugi::xml_node& n) { return LineOfOffset(text, static_cast<size_t>(n.offset_debug())); };
   const pugi::xml_node cameras = doc.child("calibration").child("cameras");
   if (!cameras) ThrowInputError(file, 0, "calibration.cameras", "missing (not a Qualisys .qca calibration)");
@@ -100,7 +103,8 @@ Rig ReadQualisys(const fs::path& path, double metres_per_unit) {
     const char* keys[3][3] = {{"r11", "r12", "r13"}, {"r21", "r22", "r23"}, {"r31", "r32", "r33"}};
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) r(i, j) = Attr(tr, keys[i][j], file, tf, tl);
-    const Eigen::Vector3d centre = Eigen::Vector3d(Attr(tr, "x", file, tf, tl), Attr(tr, "y", file, tf, tl), Attr(tr, "z", file, tf, tl)) * metres_per_unit;
+    const Eigen::Vector3d centre =
+        Eigen::Vector3d(Attr(tr, "x", file, tf, tl), Attr(tr, "y", file, tf, tl), Attr(tr, "z", file, tf, tl)) * metres_per_unit;
     // Established on pose2sim-demo (docs/formats.md): the rows of r are the camera's axes in the
     // world (x right, y up, z backward: the view along -z), x y z its centre in millimetres. OpenCV's
     // camera has y down and z forward: flip both.
@@ -139,10 +143,11 @@ void WriteQualisys(const Rig& rig, const fs::path& out) {
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) s << " r" << i + 1 << j + 1 << "=\"" << r(i, j) << "\"";
     s << " x=\"" << p.x() << "\" y=\"" << p.y() << "\" z=\"" << p.z() << "\"/>\n";
-    s << "      <intrinsic focalLengthU=\"" << c.fx * u << "\" focalLengthV=\"" << c.fy * u << "\" centerPointU=\"" << c.cx * u << "\" centerPointV=\""
-      << c.cy * u << "\" skew=\"" << c.skew * u << "\" radialDistortion1=\"" << c.distortion[0] << "\" radialDistortion2=\"" << c.distortion[1]
-      << "\" radialDistortion3=\"" << c.distortion[4] << "\" tangentalDistortion1=\"" << c.distortion[2] << "\" tangentalDistortion2=\"" << c.distortion[3]
-      << "\" sensorMinU=\"0\" sensorMaxU=\"" << (c.width - 1) * u << "\" sensorMinV=\"0\" sensorMaxV=\"" << (c.height - 1) * u << "\"/>\n";
+    s << "      <intrinsic focalLengthU=\"" << c.fx * u << "\" focalLengthV=\"" << c.fy * u << "\" centerPointU=\"" << c.cx * u
+      << "\" centerPointV=\"" << c.cy * u << "\" skew=\"" << c.skew * u << "\" radialDistortion1=\"" << c.distortion[0] << "\" radialDistortion2=\""
+      << c.distortion[1] << "\" radialDistortion3=\"" << c.distortion[4] << "\" tangentalDistortion1=\"" << c.distortion[2]
+      << "\" tangentalDistortion2=\"" << c.distortion[3] << "\" sensorMinU=\"0\" sensorMaxU=\"" << (c.width - 1) * u
+      << "\" sensorMinV=\"0\" sensorMaxV=\"" << (c.height - 1) * u << "\"/>\n";
     s << "    </camera>\n";
   }
   s << "  </cameras>\n</calibration>\n";
@@ -208,10 +213,12 @@ Rig ReadToml(const fs::path& path, double metres_per_unit) {
     c.cx = k[2];
     c.fy = k[4];
     c.cy = k[5];
-    if (k[3] != 0 || k[6] != 0 || k[7] != 0 || k[8] != 1) ThrowInputError(file, LineOf(t->get("matrix")), field + ".matrix", "not a camera matrix (rows 2 and 3 must be [0 fy cy], [0 0 1])");
+    if (k[3] != 0 || k[6] != 0 || k[7] != 0 || k[8] != 1)
+      ThrowInputError(file, LineOf(t->get("matrix")), field + ".matrix", "not a camera matrix (rows 2 and 3 must be [0 fy cy], [0 0 1])");
     const std::vector<double> d = Numbers(*t, "distortions", 0, file, field);
     if (d.size() != 4 && d.size() != 5 && d.size() != 8)
-      ThrowInputError(file, LineOf(t->get("distortions")), field + ".distortions", "has " + std::to_string(d.size()) + " coefficients; 4, 5 or 8 (OpenCV's order) are read");
+      ThrowInputError(file, LineOf(t->get("distortions")), field + ".distortions",
+                      "has " + std::to_string(d.size()) + " coefficients; 4, 5 or 8 (OpenCV's order) are read");
     for (size_t i = 0; i < d.size(); ++i) c.distortion[i] = d[i];
     const std::vector<double> rv = Numbers(*t, "rotation", 3, file, field);
     const std::vector<double> tv = Numbers(*t, "translation", 3, file, field);
@@ -289,7 +296,8 @@ Rig ReadColmap(const std::vector<fs::path>& files, double metres_per_unit) {
       if (w.size() < 4) ThrowInputError(file, line, "", "a camera line is CAMERA_ID MODEL WIDTH HEIGHT PARAMS...");
       long long id = 0, width = 0, height = 0;
       if (!ParseInteger(w[0], &id)) ThrowInputError(file, line, "CAMERA_ID", "not an integer: \"" + Excerpt(w[0]) + "\"");
-      if (!ParseInteger(w[2], &width) || !ParseInteger(w[3], &height) || width <= 0 || height <= 0 || width > capture::kMaxImageSide || height > capture::kMaxImageSide)
+      if (!ParseInteger(w[2], &width) || !ParseInteger(w[3], &height) || width <= 0 || height <= 0 || width > capture::kMaxImageSide ||
+          height > capture::kMaxImageSide)
         ThrowInputError(file, line, "WIDTH HEIGHT", "not an image size");
       std::vector<double> p;
       for (size_t j = 4; j < w.size(); ++j) {
@@ -299,11 +307,14 @@ Rig ReadColmap(const std::vector<fs::path>& files, double metres_per_unit) {
       }
       const std::string model(w[1]);
       // Parameters per model (COLMAP's src/colmap/sensor/models.h); the pinhole family only.
-      const std::map<std::string, size_t> counts = {{"SIMPLE_PINHOLE", 3}, {"PINHOLE", 4}, {"SIMPLE_RADIAL", 4}, {"RADIAL", 5}, {"OPENCV", 8}, {"FULL_OPENCV", 12}};
+      const std::map<std::string, size_t> counts = {{"SIMPLE_PINHOLE", 3}, {"PINHOLE", 4}, {"SIMPLE_RADIAL", 4},
+                                                    {"RADIAL", 5},         {"OPENCV", 8},  {"FULL_OPENCV", 12}};
       const auto it = counts.find(model);
       if (it == counts.end())
-        ThrowInputError(file, line, "MODEL", "\"" + Excerpt(model) + "\" is not read (SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, FULL_OPENCV are)");
-      if (p.size() != it->second) ThrowInputError(file, line, "PARAMS", model + " takes " + std::to_string(it->second) + " parameters, not " + std::to_string(p.size()));
+        ThrowInputError(file, line, "MODEL",
+                        "\"" + Excerpt(model) + "\" is not read (SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, FULL_OPENCV are)");
+      if (p.size() != it->second)
+        ThrowInputError(file, line, "PARAMS", model + " takes " + std::to_string(it->second) + " parameters, not " + std::to_string(p.size()));
       Camera c;
       c.width = static_cast<int>(width);
       c.height = static_cast<int>(height);
@@ -339,9 +350,11 @@ Rig ReadColmap(const std::vector<fs::path>& files, double metres_per_unit) {
     if (w.size() < 10) ThrowInputError(file, line, "", "an image line is IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME");
     double v[7];
     for (int j = 0; j < 7; ++j)
-      if (ParseNumber(w[1 + j], &v[j]) != NumberStatus::kOk) ThrowInputError(file, line, "QW QX QY QZ TX TY TZ", "not a number: \"" + Excerpt(w[1 + j]) + "\"");
+      if (ParseNumber(w[1 + j], &v[j]) != NumberStatus::kOk)
+        ThrowInputError(file, line, "QW QX QY QZ TX TY TZ", "not a number: \"" + Excerpt(w[1 + j]) + "\"");
     long long cam_id = 0;
-    if (!ParseInteger(w[8], &cam_id) || !intrinsics.count(cam_id)) ThrowInputError(file, line, "CAMERA_ID", "\"" + Excerpt(w[8]) + "\" is not in " + f.cameras.string());
+    if (!ParseInteger(w[8], &cam_id) || !intrinsics.count(cam_id))
+      ThrowInputError(file, line, "CAMERA_ID", "\"" + Excerpt(w[8]) + "\" is not in " + f.cameras.string());
     Eigen::Quaterniond q(v[0], v[1], v[2], v[3]);
     if (std::abs(q.norm() - 1) > 1e-4) ThrowInputError(file, line, "QW QX QY QZ", "not a unit quaternion (norm " + FormatDouble(q.norm()) + ")");
     q.normalize();
@@ -363,19 +376,21 @@ void WriteColmap(const Rig& rig, const fs::path& dir) {
   cams.precision(17);
   ims.precision(17);
   cams << "# Camera list with one line of data per camera:\n#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n";
-  ims << "# Image list with two lines of data per image:\n#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n#   POINTS2D[] as (X, Y, POINT3D_ID)\n";
+  ims << "# Image list with two lines of data per image:\n#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n#   POINTS2D[] as (X, Y, "
+         "POINT3D_ID)\n";
   for (size_t k = 0; k < rig.cameras.size(); ++k) {
     const Camera& c = rig.cameras[k];
     if (c.skew != 0) throw Error("colmap: " + c.name + ": COLMAP's models have no skew");
     const auto& d = c.distortion;
     const bool rational = d[5] != 0 || d[6] != 0 || d[7] != 0 || d[4] != 0;
-    cams << k + 1 << (rational ? " FULL_OPENCV " : " OPENCV ") << c.width << " " << c.height << " " << c.fx << " " << c.fy << " " << c.cx + 0.5 << " " << c.cy + 0.5;
+    cams << k + 1 << (rational ? " FULL_OPENCV " : " OPENCV ") << c.width << " " << c.height << " " << c.fx << " " << c.fy << " " << c.cx + 0.5 << " "
+         << c.cy + 0.5;
     for (int i = 0; i < (rational ? 8 : 4); ++i) cams << " " << d[i];
     cams << "\n";
     const Eigen::Quaterniond q(c.cam_from_world.rotation);
     const Eigen::Vector3d& t = c.cam_from_world.translation;
-    ims << k + 1 << " " << q.w() << " " << q.x() << " " << q.y() << " " << q.z() << " " << t.x() << " " << t.y() << " " << t.z() << " " << k + 1 << " " << c.name
-        << ".png\n\n";
+    ims << k + 1 << " " << q.w() << " " << q.x() << " " << q.y() << " " << q.z() << " " << t.x() << " " << t.y() << " " << t.z() << " " << k + 1
+        << " " << c.name << ".png\n\n";
   }
   WriteFileAtomic(dir / "cameras.txt", cams.str());
   WriteFileAtomic(dir / "images.txt", ims.str());
@@ -404,8 +419,12 @@ Eigen::MatrixXd OpenCVMatrix(const YAML::Node& root, const std::string& key, int
   try {
     const int r = n["rows"].as<int>(), c = n["cols"].as<int>();
     const std::vector<double> data = n["data"].as<std::vector<double>>();
-    if (static_cast<int>(data.size()) != r * c) ThrowInputError(file.string(), line, key, "data holds " + std::to_string(data.size()) + " numbers for " + std::to_string(r) + "x" + std::to_string(c));
-    if (rows > 0 && r * c != rows * cols) ThrowInputError(file.string(), line, key, std::to_string(r) + "x" + std::to_string(c) + "; " + std::to_string(rows) + "x" + std::to_string(cols) + " expected");
+    if (static_cast<int>(data.size()) != r * c)
+      ThrowInputError(file.string(), line, key,
+                      "data holds " + std::to_string(data.size()) + " numbers for " + std::to_string(r) + "x" + std::to_string(c));
+    if (rows > 0 && r * c != rows * cols)
+      ThrowInputError(file.string(), line, key,
+                      std::to_string(r) + "x" + std::to_string(c) + "; " + std::to_string(rows) + "x" + std::to_string(cols) + " expected");
     Eigen::MatrixXd m(r, c);
     for (int i = 0; i < r; ++i)
       for (int j = 0; j < c; ++j) m(i, j) = data[i * c + j];
@@ -495,9 +514,12 @@ void WriteEasyMocap(const Rig& rig, const fs::path& dir) {
 
 double DefaultMetresPerUnit(RigFormat format) {
   switch (format) {
-    case RigFormat::kQualisys: return 1e-3;
-    case RigFormat::kAnipose: return 1e-3;
-    default: return 1.0;
+    case RigFormat::kQualisys:
+      return 1e-3;
+    case RigFormat::kAnipose:
+      return 1e-3;
+    default:
+      return 1.0;
   }
 }
 
@@ -515,11 +537,16 @@ RigFormat ParseRigFormat(const std::string& name) {
 
 const char* RigFormatName(RigFormat format) {
   switch (format) {
-    case RigFormat::kQualisys: return "qualisys";
-    case RigFormat::kPose2Sim: return "pose2sim";
-    case RigFormat::kAnipose: return "anipose";
-    case RigFormat::kColmap: return "colmap";
-    case RigFormat::kEasyMocap: return "easymocap";
+    case RigFormat::kQualisys:
+      return "qualisys";
+    case RigFormat::kPose2Sim:
+      return "pose2sim";
+    case RigFormat::kAnipose:
+      return "anipose";
+    case RigFormat::kColmap:
+      return "colmap";
+    case RigFormat::kEasyMocap:
+      return "easymocap";
   }
   return "?";
 }
@@ -535,8 +562,12 @@ Rig ImportRig(RigFormat format, const std::vector<fs::path>& files, const RigImp
       if (files.size() != 1) throw Error(std::string(RigFormatName(format)) + ": one file is read, not " + std::to_string(files.size()));
       rig = format == RigFormat::kQualisys ? ReadQualisys(files[0], unit) : ReadToml(files[0], unit);
       break;
-    case RigFormat::kColmap: rig = ReadColmap(files, unit); break;
-    case RigFormat::kEasyMocap: rig = ReadEasyMocap(files, options, unit); break;
+    case RigFormat::kColmap:
+      rig = ReadColmap(files, unit);
+      break;
+    case RigFormat::kEasyMocap:
+      rig = ReadEasyMocap(files, options, unit);
+      break;
   }
   try {
     rig.Check();
@@ -548,11 +579,21 @@ Rig ImportRig(RigFormat format, const std::vector<fs::path>& files, const RigImp
 
 std::vector<fs::path> ExportRig(const Rig& rig, RigFormat format, const fs::path& out) {
   switch (format) {
-    case RigFormat::kQualisys: WriteQualisys(rig, out); return {out};
-    case RigFormat::kPose2Sim: WriteToml(rig, out, 1.0, 4, true); return {out};
-    case RigFormat::kAnipose: WriteToml(rig, out, 1e3, 5, false); return {out};
-    case RigFormat::kColmap: WriteColmap(rig, out); return {out / "cameras.txt", out / "images.txt"};
-    case RigFormat::kEasyMocap: WriteEasyMocap(rig, out); return {out / "intri.yml", out / "extri.yml"};
+    case RigFormat::kQualisys:
+      WriteQualisys(rig, out);
+      return {out};
+    case RigFormat::kPose2Sim:
+      WriteToml(rig, out, 1.0, 4, true);
+      return {out};
+    case RigFormat::kAnipose:
+      WriteToml(rig, out, 1e3, 5, false);
+      return {out};
+    case RigFormat::kColmap:
+      WriteColmap(rig, out);
+      return {out / "cameras.txt", out / "images.txt"};
+    case RigFormat::kEasyMocap:
+      WriteEasyMocap(rig, out);
+      return {out / "intri.yml", out / "extri.yml"};
   }
   return {};
 }
@@ -587,7 +628,7 @@ PointObservations ReadPointObservations(const fs::path& path) {
     const std::vector<double> x = numbers(p.second, 3, "points." + name);
     obs.points[name] = Eigen::Vector3d(x[0], x[1], x[2]);
   }
-  for (const auto& c : cams && cams.IsMap() ? cams : YAML::Node(YAML::NodeType::Map)) {
+  for (const auto& c : cams&& cams.IsMap() ? cams : YAML::Node(YAML::NodeType::Map)) {
     const std::string cam = c.first.as<std::string>();
     if (!c.second.IsMap()) ThrowInputError(file, line(c.second), "cameras." + cam, "must be a map of NAME: [u, v]");
     for (const auto& p : c.second) {
@@ -603,7 +644,8 @@ PointObservations ReadPointObservations(const fs::path& path) {
 void WritePointObservations(const PointObservations& obs, const fs::path& path) {
   std::ostringstream s;
   s << "# Points of known world coordinates (metres) and their pixels in each camera (OpenCV's pixel convention).\npoints:\n";
-  for (const auto& [name, x] : obs.points) s << "  " << name << ": [" << FormatDouble(x.x()) << ", " << FormatDouble(x.y()) << ", " << FormatDouble(x.z()) << "]\n";
+  for (const auto& [name, x] : obs.points)
+    s << "  " << name << ": [" << FormatDouble(x.x()) << ", " << FormatDouble(x.y()) << ", " << FormatDouble(x.z()) << "]\n";
   s << (obs.pixels.empty() ? "cameras: {}\n" : "cameras:\n");
   for (const auto& [cam, pts] : obs.pixels) {
     s << "  " << cam << ":\n";
@@ -679,7 +721,8 @@ std::vector<std::string> CheckRigGeometry(const Rig& rig) {
   for (int a = 0; a < rig.size(); ++a)
     for (int b = a + 1; b < rig.size(); ++b)
       if ((rig[a].CenterInWorld() - rig[b].CenterInWorld()).norm() < 1e-3)
-        problems.push_back("cameras " + rig[a].name + " and " + rig[b].name + " stand in one place: are the transforms inverted (camera-to-world read as world-to-camera)?");
+        problems.push_back("cameras " + rig[a].name + " and " + rig[b].name +
+                           " stand in one place: are the transforms inverted (camera-to-world read as world-to-camera)?");
   if (!problems.empty()) return problems;
   // The point nearest every optical axis: sum over cameras of (I - d d^T)(x - c) = 0.
   Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
@@ -698,8 +741,8 @@ std::vector<std::string> CheckRigGeometry(const Rig& rig) {
     if (depth <= 0) {
       std::ostringstream m;
       m.precision(3);
-      m << "camera " << c.name << " faces away from the point its fellows look at (" << x.x() << ", " << x.y() << ", " << x.z()
-        << "), " << -depth << " m behind it: is its transform inverted (camera-to-world read as world-to-camera)?";
+      m << "camera " << c.name << " faces away from the point its fellows look at (" << x.x() << ", " << x.y() << ", " << x.z() << "), " << -depth
+        << " m behind it: is its transform inverted (camera-to-world read as world-to-camera)?";
       problems.push_back(m.str());
     }
   }

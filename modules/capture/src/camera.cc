@@ -96,9 +96,7 @@ Ray Camera::RayThrough(const Eigen::Vector2d& pixel) const {
 }
 
 void Camera::Check() const {
-  auto fail = [&](const std::string& field, const std::string& what) {
-    throw Error("camera '" + name + "': " + field + ": " + what);
-  };
+  auto fail = [&](const std::string& field, const std::string& what) { throw Error("camera '" + name + "': " + field + ": " + what); };
   if (width <= 0 || height <= 0) fail("image size", "must be positive");
   if (!(fx > 0) || !(fy > 0) || !std::isfinite(fx) || !std::isfinite(fy)) fail("K", "focal lengths must be positive and finite");
   if (!std::isfinite(cx) || !std::isfinite(cy)) fail("K", "principal point not finite");

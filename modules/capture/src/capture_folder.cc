@@ -33,7 +33,8 @@ Image8 ReadColorImage(const fs::path& path) {
 }
 
 void WriteImagePng(const Image8& image, const fs::path& path) {
-  if (image.data.size() != static_cast<size_t>(image.width) * image.height * image.channels) throw Error(path.string() + ": image to write has an inconsistent size");
+  if (image.data.size() != static_cast<size_t>(image.width) * image.height * image.channels)
+    throw Error(path.string() + ": image to write has an inconsistent size");
   WritePng(path, image.width, image.height, image.channels, image.data.data());
 }
 
@@ -76,10 +77,13 @@ void CheckCameraFolders(const fs::path& dir, const Rig& rig, const std::string& 
   for (const std::string& n : names) {
     bool known = false;
     for (const Camera& c : rig.cameras) known = known || c.name == n;
-    if (!known) ThrowInputError((seq / n).string(), 0, "", "a camera folder of no camera of the rig (" + rig_says + ", " + std::to_string(names.size()) + " camera folders are here)");
+    if (!known)
+      ThrowInputError((seq / n).string(), 0, "",
+                      "a camera folder of no camera of the rig (" + rig_says + ", " + std::to_string(names.size()) + " camera folders are here)");
   }
   for (const Camera& c : rig.cameras) {
-    if (!std::binary_search(names.begin(), names.end(), c.name)) ThrowInputError((seq / c.name).string(), 0, "", "no images of rig camera '" + c.name + "' (" + rig_says + ")");
+    if (!std::binary_search(names.begin(), names.end(), c.name))
+      ThrowInputError((seq / c.name).string(), 0, "", "no images of rig camera '" + c.name + "' (" + rig_says + ")");
   }
 }
 
@@ -132,7 +136,8 @@ CaptureInfo ParseCaptureInfo(std::string_view text, const std::string& file) {
         ThrowInputError(file, 0, std::string("volume.") + key, "needs three numbers (metres)");
       }
       for (int k = 0; k < 3; ++k) {
-        if (!v[key][k].is_number() || !std::isfinite(v[key][k].get<double>())) ThrowInputError(file, 0, std::string("volume.") + key, "needs three numbers (metres)");
+        if (!v[key][k].is_number() || !std::isfinite(v[key][k].get<double>()))
+          ThrowInputError(file, 0, std::string("volume.") + key, "needs three numbers (metres)");
         (*out)[k] = v[key][k].get<double>();
       }
     };
@@ -155,8 +160,9 @@ void CaptureFolder::ReplaceRig(const Rig& rig) {
     throw Error(dir_.string() + ": a rig of " + std::to_string(rig.size()) + " cameras for a capture of " + std::to_string(rig_.size()));
   for (int k = 0; k < rig.size(); ++k) {
     if (rig[k].name != rig_[k].name || rig[k].width != rig_[k].width || rig[k].height != rig_[k].height)
-      throw Error(dir_.string() + ": camera " + std::to_string(k) + " of the replacement rig is " + rig[k].name + " " + std::to_string(rig[k].width) + "x" +
-                  std::to_string(rig[k].height) + ", the capture's " + rig_[k].name + " " + std::to_string(rig_[k].width) + "x" + std::to_string(rig_[k].height));
+      throw Error(dir_.string() + ": camera " + std::to_string(k) + " of the replacement rig is " + rig[k].name + " " + std::to_string(rig[k].width) +
+                  "x" + std::to_string(rig[k].height) + ", the capture's " + rig_[k].name + " " + std::to_string(rig_[k].width) + "x" +
+                  std::to_string(rig_[k].height));
   }
   rig.Check();
   rig_ = rig;
@@ -174,8 +180,8 @@ CaptureFolder::CaptureFolder(const fs::path& dir) : dir_(dir), rig_(ReadCaptureR
     volume_min_ = info.volume_min;
     volume_max_ = info.volume_max;
     if (info.cameras > 0 && info.cameras != rig_.size()) {
-      ThrowInputError(info_file.string(), 0, "cameras", "says " + std::to_string(info.cameras) + " cameras, the rig " +
-                                                           RigPath(dir).string() + " has " + std::to_string(rig_.size()));
+      ThrowInputError(info_file.string(), 0, "cameras",
+                      "says " + std::to_string(info.cameras) + " cameras, the rig " + RigPath(dir).string() + " has " + std::to_string(rig_.size()));
     }
   } else {
     // Without capture.json: every folder under sequences/, frames counted on the first camera.
@@ -200,20 +206,24 @@ CaptureSequence ParseCaptureSequence(const std::string& spec, const std::string&
     const CaptureFolder folder(p);
     std::string list;
     for (const SequenceInfo& s : folder.sequences()) list += (list.empty() ? "" : ", ") + s.name;
-    ThrowInputError(spec, 0, option, "a capture folder; give one of its sequences too, as " + option + " " + (p / "SEQ").string() +
-                                         " (its sequences: " + (list.empty() ? std::string("none") : list) + ")");
+    ThrowInputError(spec, 0, option,
+                    "a capture folder; give one of its sequences too, as " + option + " " + (p / "SEQ").string() +
+                        " (its sequences: " + (list.empty() ? std::string("none") : list) + ")");
   }
   CaptureSequence cs{p.parent_path(), p.filename().string()};
   if (cs.capture.empty() || cs.sequence.empty()) ThrowInputError(spec, 0, option, "expected CAPTURE/SEQ (a capture folder and one of its sequences)");
   if (!fs::exists(RigPath(cs.capture), ec)) {
-    ThrowInputError(spec, 0, option, "expected CAPTURE/SEQ, but " + cs.capture.string() + (fs::is_directory(cs.capture, ec) ? " is not a capture folder (no rig.yaml)" : " does not exist"));
+    ThrowInputError(spec, 0, option,
+                    "expected CAPTURE/SEQ, but " + cs.capture.string() +
+                        (fs::is_directory(cs.capture, ec) ? " is not a capture folder (no rig.yaml)" : " does not exist"));
   }
   return cs;
 }
 
 void CheckModelSubject(const std::string& model_name, const fs::path& model_file, const CaptureFolder& capture) {
   if (model_name.empty() || model_name == "unnamed" || model_name == capture.subject()) return;
-  ThrowInputError(model_file.string(), 0, "name", "a model of '" + model_name + "', but the capture " + capture.dir().string() + " is of '" + capture.subject() + "'");
+  ThrowInputError(model_file.string(), 0, "name",
+                  "a model of '" + model_name + "', but the capture " + capture.dir().string() + " is of '" + capture.subject() + "'");
 }
 
 const SequenceInfo& CaptureFolder::Sequence(const std::string& name) const {
@@ -228,16 +238,17 @@ const SequenceInfo& CaptureFolder::Sequence(const std::string& name) const {
 FrameImages CaptureFolder::LoadFrame(const std::string& sequence, int frame, bool color) const {
   const SequenceInfo& s = Sequence(sequence);
   if (frame < 0 || frame >= s.frames) {
-    ThrowInputError(dir_.string(), 0, "frame", "frame " + std::to_string(frame) + " of sequence '" + sequence + "', which has " +
-                                                   std::to_string(s.frames) + " frames");
+    ThrowInputError(dir_.string(), 0, "frame",
+                    "frame " + std::to_string(frame) + " of sequence '" + sequence + "', which has " + std::to_string(s.frames) + " frames");
   }
   FrameImages out;
   for (const Camera& cam : rig_.cameras) {
     const fs::path mp = MaskPath(dir_, sequence, cam.name, frame);
     out.mask.push_back(ReadMaskImage(mp));
     if (out.mask.back().width != cam.width || out.mask.back().height != cam.height) {
-      ThrowInputError(mp.string(), 0, "", "is " + std::to_string(out.mask.back().width) + "x" + std::to_string(out.mask.back().height) +
-                                              ", the rig says " + std::to_string(cam.width) + "x" + std::to_string(cam.height));
+      ThrowInputError(mp.string(), 0, "",
+                      "is " + std::to_string(out.mask.back().width) + "x" + std::to_string(out.mask.back().height) + ", the rig says " +
+                          std::to_string(cam.width) + "x" + std::to_string(cam.height));
     }
     if (color) {
       const fs::path cp = ColorPath(dir_, sequence, cam.name, frame);

@@ -12,17 +12,13 @@ std::string FrameName(int frame) {
 
 std::filesystem::path RigPath(const std::filesystem::path& capture) { return capture / "rig.yaml"; }
 
-std::filesystem::path SequenceDir(const std::filesystem::path& capture, const std::string& sequence) {
-  return capture / "sequences" / sequence;
-}
+std::filesystem::path SequenceDir(const std::filesystem::path& capture, const std::string& sequence) { return capture / "sequences" / sequence; }
 
-std::filesystem::path ColorPath(const std::filesystem::path& capture, const std::string& sequence,
-                                const std::string& camera, int frame) {
+std::filesystem::path ColorPath(const std::filesystem::path& capture, const std::string& sequence, const std::string& camera, int frame) {
   return SequenceDir(capture, sequence) / camera / "color" / (FrameName(frame) + ".png");
 }
 
-std::filesystem::path MaskPath(const std::filesystem::path& capture, const std::string& sequence,
-                               const std::string& camera, int frame) {
+std::filesystem::path MaskPath(const std::filesystem::path& capture, const std::string& sequence, const std::string& camera, int frame) {
   return SequenceDir(capture, sequence) / camera / "mask" / (FrameName(frame) + ".png");
 }
 

@@ -18,8 +18,7 @@
 namespace mmt::capture {
 namespace fs = std::filesystem;
 
-std::vector<uint8_t> MiddleburySilhouette(const std::vector<uint8_t>& rgb, int width, int height, const MiddleburyOptions& o,
-                                          double* level_used) {
+std::vector<uint8_t> MiddleburySilhouette(const std::vector<uint8_t>& rgb, int width, int height, const MiddleburyOptions& o, double* level_used) {
   cv::Mat largest(height, width, CV_8UC1);
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
@@ -137,7 +136,9 @@ MiddleburyImport ImportMiddlebury(const fs::path& dir, const fs::path& out, cons
     const auto tok = SplitWhitespace(lines[l]);
     if (tok.empty()) continue;
     const int line_no = static_cast<int>(l + 1);
-    if (tok.size() != 22) ThrowInputError(par.string(), line_no, std::string(tok[0]), "needs an image name and 21 numbers (K, R, t), has " + std::to_string(tok.size() - 1));
+    if (tok.size() != 22)
+      ThrowInputError(par.string(), line_no, std::string(tok[0]),
+                      "needs an image name and 21 numbers (K, R, t), has " + std::to_string(tok.size() - 1));
     const std::string image(tok[0]);
     ++views_listed;
     listed.push_back(image);
@@ -148,7 +149,8 @@ MiddleburyImport ImportMiddlebury(const fs::path& dir, const fs::path& out, cons
       }
     }
     if (!o.all_views && std::find(good.begin(), good.end(), image) == good.end()) continue;
-    if (v[3] != 0 || v[6] != 0 || v[7] != 0 || v[8] != 1) ThrowInputError(par.string(), line_no, image + ".K", "not upper triangular with K(2,2) = 1");
+    if (v[3] != 0 || v[6] != 0 || v[7] != 0 || v[8] != 1)
+      ThrowInputError(par.string(), line_no, image + ".K", "not upper triangular with K(2,2) = 1");
     Camera c;
     c.name = fs::path(image).stem().string();
     c.fx = v[0];
@@ -261,7 +263,10 @@ MiddleburyImport ImportMiddlebury(const fs::path& dir, const fs::path& out, cons
   info["image_height"] = rig.cameras[0].height;
   info["sequences"] = nlohmann::ordered_json::array({{{"name", o.sequence}, {"frames", 1}}});
   info["silhouettes"] = {{"threshold", o.threshold > 0 ? nlohmann::ordered_json(o.threshold) : nlohmann::ordered_json("otsu")},
-                         {"levels", levels}, {"largest_component", true}, {"dilate_px", o.dilate_px}, {"erode_px", o.erode_px}};
+                         {"levels", levels},
+                         {"largest_component", true},
+                         {"dilate_px", o.dilate_px},
+                         {"erode_px", o.erode_px}};
   nlohmann::ordered_json world;
   world["up_in_source"] = {up.x(), up.y(), up.z()};
   world["origin_in_source"] = {origin_old.x(), origin_old.y(), origin_old.z()};

@@ -11,9 +11,9 @@
 #include <string_view>
 #include <vector>
 
+#include "mmt/capture/rig.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
-#include "mmt/capture/rig.h"
 #include "mmt/core/text.h"
 
 namespace mmt::capture {
@@ -31,9 +31,7 @@ void CheckSize(const std::filesystem::path& path, int width, int height) {
   if (width < 1 || height < 1) throw Error(path.string() + ": cannot write a " + std::to_string(width) + "x" + std::to_string(height) + " image");
 }
 
-uint32_t BigEndian32(const unsigned char* b) {
-  return (uint32_t{b[0]} << 24) | (uint32_t{b[1]} << 16) | (uint32_t{b[2]} << 8) | uint32_t{b[3]};
-}
+uint32_t BigEndian32(const unsigned char* b) { return (uint32_t{b[0]} << 24) | (uint32_t{b[1]} << 16) | (uint32_t{b[2]} << 8) | uint32_t{b[3]}; }
 
 }  // namespace
 
@@ -112,7 +110,8 @@ bool PngIsComplete(const std::filesystem::path& path, int width, int height) {
     const std::string_view type(reinterpret_cast<const char*>(chunk.data() + 4), 4);
     if (first) {
       if (type != "IHDR" || length != 13) return false;
-      if (BigEndian32(chunk.data() + 8) != static_cast<uint32_t>(width) || BigEndian32(chunk.data() + 12) != static_cast<uint32_t>(height)) return false;
+      if (BigEndian32(chunk.data() + 8) != static_cast<uint32_t>(width) || BigEndian32(chunk.data() + 12) != static_cast<uint32_t>(height))
+        return false;
       first = false;
     }
     at += 12 + std::uintmax_t{length};

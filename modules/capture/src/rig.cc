@@ -66,8 +66,7 @@ Rig GenerateRig(const RigGeneratorOptions& o) {
   Rig rig;
   for (int k = 0; k < o.num_cameras; ++k) {
     const double az = (o.first_azimuth_deg + 360.0 * k / o.num_cameras) * M_PI / 180.0;
-    const Eigen::Vector3d c(o.center.x() + o.radius_m * std::cos(az), o.center.y() + o.radius_m * std::sin(az),
-                            o.height_m);
+    const Eigen::Vector3d c(o.center.x() + o.radius_m * std::cos(az), o.center.y() + o.radius_m * std::sin(az), o.height_m);
     Camera cam;
     char name[16];
     std::snprintf(name, sizeof(name), "cam%02d", k);

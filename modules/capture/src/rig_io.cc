@@ -1,10 +1,10 @@
 #include <yaml-cpp/yaml.h>
 
-#include <opencv2/core.hpp>
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <limits>
+#include <opencv2/core.hpp>
 #include <regex>
 
 #include "mmt/capture/rig.h"
@@ -276,8 +276,9 @@ class RigReader {
     double deviation = 0;
     const std::optional<Eigen::Matrix3d> accepted = AcceptRotation(rr, &deviation);
     if (!accepted) {
-      Fail(k, "R", LineOfKey(c, "R"), "not a rotation matrix (orthonormal with determinant +1, to 1e-5: |R^T R - I| is " +
-                                          FormatDouble(deviation) + (rr.determinant() < 0 ? ", a reflection" : "") + ")");
+      Fail(k, "R", LineOfKey(c, "R"),
+           "not a rotation matrix (orthonormal with determinant +1, to 1e-5: |R^T R - I| is " + FormatDouble(deviation) +
+               (rr.determinant() < 0 ? ", a reflection" : "") + ")");
     }
     if (deviation > 1e-12) {
       cam.cam_from_world.rotation = *accepted;
@@ -321,7 +322,8 @@ std::string FormatRig(const Rig& rig) {
   cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
   fs.writeComment("mmt camera rig: R, t = cam_from_world (OpenCV camera frame), world in metres, Z up");
   fs << "num_cameras" << rig.size();
-  fs << "cameras" << "[";
+  fs << "cameras"
+     << "[";
   for (const Camera& cam : rig.cameras) {
     fs << "{";
     fs << "name" << cam.name << "image_width" << cam.width << "image_height" << cam.height;

@@ -49,10 +49,7 @@ bool SameBytes(const std::filesystem::path& a, const std::filesystem::path& b) {
 
 }  // namespace
 
-AtomicOutputFile::AtomicOutputFile(const std::filesystem::path& path)
-    : path_(path), temp_(TempNameFor(path)) {
-  EnsureParent(path_);
-}
+AtomicOutputFile::AtomicOutputFile(const std::filesystem::path& path) : path_(path), temp_(TempNameFor(path)) { EnsureParent(path_); }
 
 AtomicOutputFile::~AtomicOutputFile() {
   if (!committed_) {

@@ -15,8 +15,7 @@ void AppendPart(std::string* s, std::string_view part, size_t max_chars) {
   if (n < part.size()) s->append("... (cut at " + std::to_string(max_chars) + " of " + std::to_string(part.size()) + " characters)");
 }
 
-std::string Compose(const std::string& file, int line, const std::string& field,
-                    const std::string& message) {
+std::string Compose(const std::string& file, int line, const std::string& field, const std::string& message) {
   std::string s;
   AppendPart(&s, file.empty() ? std::string_view("<input>") : std::string_view(file), 1000);
   if (line > 0) s.append(":").append(std::to_string(line));
@@ -32,14 +31,9 @@ std::string Compose(const std::string& file, int line, const std::string& field,
 }  // namespace
 
 InputError::InputError(std::string file, int line, std::string field, std::string message)
-    : Error(Compose(file, line, field, message)),
-      file_(std::move(file)),
-      line_(line),
-      field_(std::move(field)),
-      message_(std::move(message)) {}
+    : Error(Compose(file, line, field, message)), file_(std::move(file)), line_(line), field_(std::move(field)), message_(std::move(message)) {}
 
-void ThrowInputError(const std::string& file, int line, const std::string& field,
-                     const std::string& message) {
+void ThrowInputError(const std::string& file, int line, const std::string& field, const std::string& message) {
   throw InputError(file, line, field, message);
 }
 

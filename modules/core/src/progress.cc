@@ -26,8 +26,7 @@ bool Progress::ShouldDraw(std::FILE* stream) {
   return ::isatty(::fileno(stream)) == 1;
 }
 
-std::string Progress::Format(const std::string& label, int64_t done, int64_t total,
-                             double elapsed_s, int width) {
+std::string Progress::Format(const std::string& label, int64_t done, int64_t total, double elapsed_s, int width) {
   const double frac = total > 0 ? std::clamp(static_cast<double>(done) / total, 0.0, 1.0) : 1.0;
   const int filled = static_cast<int>(frac * width + 0.5);
   std::string bar(filled, '#');
@@ -35,11 +34,11 @@ std::string Progress::Format(const std::string& label, int64_t done, int64_t tot
   char tail[96];
   if (done > 0 && done < total) {
     const double eta = elapsed_s * (1.0 - frac) / frac;
-    std::snprintf(tail, sizeof(tail), " %lld/%lld %3d%%  %.1f s, eta %.1f s", static_cast<long long>(done),
-                  static_cast<long long>(total), static_cast<int>(frac * 100.0), elapsed_s, eta);
+    std::snprintf(tail, sizeof(tail), " %lld/%lld %3d%%  %.1f s, eta %.1f s", static_cast<long long>(done), static_cast<long long>(total),
+                  static_cast<int>(frac * 100.0), elapsed_s, eta);
   } else {
-    std::snprintf(tail, sizeof(tail), " %lld/%lld %3d%%  %.1f s", static_cast<long long>(done),
-                  static_cast<long long>(total), static_cast<int>(frac * 100.0), elapsed_s);
+    std::snprintf(tail, sizeof(tail), " %lld/%lld %3d%%  %.1f s", static_cast<long long>(done), static_cast<long long>(total),
+                  static_cast<int>(frac * 100.0), elapsed_s);
   }
   return label + " [" + bar + "]" + tail;
 }
@@ -63,8 +62,7 @@ void Progress::Finish() {
 }
 
 void Progress::Draw(bool final_line) {
-  const double elapsed =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const std::string line = Format(label_, std::min(done_.load(), total_), total_, elapsed);
   std::fprintf(stream_, "\r%s\033[K%s", line.c_str(), final_line ? "\n" : "");
   std::fflush(stream_);

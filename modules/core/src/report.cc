@@ -87,9 +87,7 @@ std::string ToJson(const BenchReport& report) {
   return j.dump(2) + "\n";
 }
 
-void WriteJson(const BenchReport& report, const std::filesystem::path& path) {
-  WriteFileAtomic(path, ToJson(report));
-}
+void WriteJson(const BenchReport& report, const std::filesystem::path& path) { WriteFileAtomic(path, ToJson(report)); }
 
 BenchReport ParseReport(std::string_view text, const std::string& file) {
   nlohmann::ordered_json j;
@@ -122,17 +120,25 @@ BenchReport ParseReport(std::string_view text, const std::string& file) {
     r.requested.emplace_back(k, v.get<std::string>());
   }
   for (const auto& [k, v] : object("config").items()) {
-    if (v.is_boolean()) r.config.emplace_back(k, v.get<bool>());
-    else if (v.is_number_integer()) r.config.emplace_back(k, v.get<int64_t>());
-    else if (v.is_number()) r.config.emplace_back(k, v.get<double>());
-    else if (v.is_string()) r.config.emplace_back(k, v.get<std::string>());
-    else ThrowInputError(file, 0, "config." + Excerpt(k), "must be a bool, a number or text");
+    if (v.is_boolean())
+      r.config.emplace_back(k, v.get<bool>());
+    else if (v.is_number_integer())
+      r.config.emplace_back(k, v.get<int64_t>());
+    else if (v.is_number())
+      r.config.emplace_back(k, v.get<double>());
+    else if (v.is_string())
+      r.config.emplace_back(k, v.get<std::string>());
+    else
+      ThrowInputError(file, 0, "config." + Excerpt(k), "must be a bool, a number or text");
   }
   auto numbers = [&](const char* key, std::vector<std::pair<std::string, double>>* out) {
     for (const auto& [k, v] : object(key).items()) {
-      if (v.is_null()) out->emplace_back(k, std::numeric_limits<double>::quiet_NaN());
-      else if (v.is_number()) out->emplace_back(k, v.get<double>());
-      else ThrowInputError(file, 0, std::string(key) + "." + Excerpt(k), "must be a number");
+      if (v.is_null())
+        out->emplace_back(k, std::numeric_limits<double>::quiet_NaN());
+      else if (v.is_number())
+        out->emplace_back(k, v.get<double>());
+      else
+        ThrowInputError(file, 0, std::string(key) + "." + Excerpt(k), "must be a number");
     }
   };
   numbers("metrics", &r.metrics);

@@ -10,10 +10,14 @@ namespace {
 
 int AxisIndex(char c) {
   switch (std::toupper(static_cast<unsigned char>(c))) {
-    case 'X': return 0;
-    case 'Y': return 1;
-    case 'Z': return 2;
-    default: return -1;
+    case 'X':
+      return 0;
+    case 'Y':
+      return 1;
+    case 'Z':
+      return 2;
+    default:
+      return -1;
   }
 }
 
@@ -39,9 +43,7 @@ Eigen::Matrix3d ProjectToRotation(const Eigen::Matrix3d& m) {
   return svd.matrixU() * d * svd.matrixV().transpose();
 }
 
-double RotationAngleBetween(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
-  return RotationToAngleAxis(a.transpose() * b).norm();
-}
+double RotationAngleBetween(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) { return RotationToAngleAxis(a.transpose() * b).norm(); }
 
 Eigen::Matrix3d AxisRotation(int axis, double angle_rad) {
   const double c = std::cos(angle_rad), s = std::sin(angle_rad);
@@ -93,8 +95,7 @@ Eigen::Vector3d EulerFromRotation(std::string_view order, const Eigen::Matrix3d&
   return {a, b, c};
 }
 
-double TwistAngleAbout(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& unit_axis,
-                       double* swing_angle) {
+double TwistAngleAbout(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& unit_axis, double* swing_angle) {
   Eigen::Quaterniond q(rotation);
   q.normalize();
   const double along = q.vec().dot(unit_axis);

@@ -12,9 +12,7 @@ namespace mmt::eval {
 
 namespace {
 
-double AngleBetweenDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
-  return RotationToAngleAxis(a * b.transpose()).norm() * 180 / M_PI;
-}
+double AngleBetweenDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) { return RotationToAngleAxis(a * b.transpose()).norm() * 180 / M_PI; }
 
 // Whether `part` lies in the subtree the joint moves.
 bool MovesWith(int part, int joint) {
@@ -43,9 +41,8 @@ ExerciseMotions TrueExerciseMotions(const capture::CaptureFolder& cap, const std
   return m;
 }
 
-ExerciseAccuracy EvaluateExercise(const capture::CaptureFolder& cap, const std::string& sequence, int joint,
-                                  const model::ModelSurface& surface, const model::ExerciseResult& r,
-                                  const model::ExerciseOptions& options, const std::string& turntable) {
+ExerciseAccuracy EvaluateExercise(const capture::CaptureFolder& cap, const std::string& sequence, int joint, const model::ModelSurface& surface,
+                                  const model::ExerciseResult& r, const model::ExerciseOptions& options, const std::string& turntable) {
   ExerciseAccuracy a;
   const ExerciseMotions truth = TrueExerciseMotions(cap, sequence, joint);
   const int F = std::min<int>(r.frames, static_cast<int>(truth.base.size()));

@@ -37,7 +37,8 @@ double MaskedSsim(const Image8& a, const Image8& b, const Image8& mask) {
       if (mask.at(xx, yy)) x0 = std::min(x0, xx), x1 = std::max(x1, xx), y0 = std::min(y0, yy), y1 = std::max(y1, yy);
   if (x1 < 0) return 0;
   const cv::Rect box(cv::Point(std::max(0, x0 - 5), std::max(0, y0 - 5)), cv::Point(std::min(mask.width, x1 + 6), std::min(mask.height, y1 + 6)));
-  const cv::Mat A(a.height, a.width, CV_8UC3, const_cast<uint8_t*>(a.data.data())), B(b.height, b.width, CV_8UC3, const_cast<uint8_t*>(b.data.data()));
+  const cv::Mat A(a.height, a.width, CV_8UC3, const_cast<uint8_t*>(a.data.data())),
+      B(b.height, b.width, CV_8UC3, const_cast<uint8_t*>(b.data.data()));
   cv::Mat x, y;
   A(box).convertTo(x, CV_64F);
   B(box).convertTo(y, CV_64F);

@@ -21,7 +21,8 @@ std::vector<Rigid3d> TrueTurntablePoses(const capture::CaptureFolder& cap, const
   static const char* kColumns[5] = {"frame", "time_s", "angle_rad", "axis_x", "axis_y"};
   for (const auto l : SplitLines(text)) {
     if (++line == 1) {
-      if (l.rfind("frame,time_s,angle_rad,axis_x,axis_y", 0) != 0) ThrowInputError(csv.string(), 1, "header", "expected frame,time_s,angle_rad,axis_x,axis_y");
+      if (l.rfind("frame,time_s,angle_rad,axis_x,axis_y", 0) != 0)
+        ThrowInputError(csv.string(), 1, "header", "expected frame,time_s,angle_rad,axis_x,axis_y");
       continue;
     }
     if (l.empty()) continue;
@@ -29,7 +30,8 @@ std::vector<Rigid3d> TrueTurntablePoses(const capture::CaptureFolder& cap, const
     if (cells.size() != 5) ThrowInputError(csv.string(), line, "", "expected 5 values, found " + std::to_string(cells.size()));
     double v[5];
     for (int c = 0; c < 5; ++c) {
-      if (ParseNumber(cells[c], &v[c]) != NumberStatus::kOk) ThrowInputError(csv.string(), line, kColumns[c], "'" + std::string(cells[c]) + "' is not a number");
+      if (ParseNumber(cells[c], &v[c]) != NumberStatus::kOk)
+        ThrowInputError(csv.string(), line, kColumns[c], "'" + std::string(cells[c]) + "' is not a number");
     }
     if (v[0] != static_cast<double>(poses.size())) ThrowInputError(csv.string(), line, "frame", "expected frame " + std::to_string(poses.size()));
     if (poses.empty()) a0 = v[2];

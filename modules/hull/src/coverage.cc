@@ -9,8 +9,7 @@
 
 namespace mmt::hull {
 
-bool ClipRayToBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double* t0,
-                  double* t1) {
+bool ClipRayToBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double* t0, double* t1) {
   double a = 0, b = std::numeric_limits<double>::infinity();
   for (int k = 0; k < 3; ++k) {
     if (std::abs(d[k]) < 1e-15) {
@@ -110,21 +109,24 @@ std::vector<SilhouetteCoverage> ReprojectionCoverage(const OccupancyGrid& g, con
     std::atomic<int64_t> sil{0}, covered{0}, spill{0};
     Image8* lab = labels ? &(*labels)[k] : nullptr;
     if (lab) *lab = Image8(cam.width, cam.height, 1, kBackground);
-    ParallelFor(cam.height, [&](int y) {
-      int64_t s = 0, c = 0, sp = 0;
-      for (int x = 0; x < cam.width; ++x) {
-        const bool in = m.at(x, y) != 0;
-        const capture::Ray ray = cam.RayThrough(Eigen::Vector2d(x, y));
-        const bool hit = any && Traverse(g, ray.origin, ray.direction, lo, hi);
-        s += in;
-        c += in && hit;
-        sp += !in && hit;
-        if (lab) lab->at(x, y) = in ? (hit ? kCovered : kUncovered) : (hit ? kSpill : kBackground);
-      }
-      sil += s;
-      covered += c;
-      spill += sp;
-    }, threads);
+    ParallelFor(
+        cam.height,
+        [&](int y) {
+          int64_t s = 0, c = 0, sp = 0;
+          for (int x = 0; x < cam.width; ++x) {
+            const bool in = m.at(x, y) != 0;
+            const capture::Ray ray = cam.RayThrough(Eigen::Vector2d(x, y));
+            const bool hit = any && Traverse(g, ray.origin, ray.direction, lo, hi);
+            s += in;
+            c += in && hit;
+            sp += !in && hit;
+            if (lab) lab->at(x, y) = in ? (hit ? kCovered : kUncovered) : (hit ? kSpill : kBackground);
+          }
+          sil += s;
+          covered += c;
+          spill += sp;
+        },
+        threads);
     out[k].camera = cam.name;
     out[k].silhouette_pixels = sil;
     out[k].covered = covered;

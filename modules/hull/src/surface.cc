@@ -44,9 +44,8 @@ Eigen::Vector3d SurfaceCentroid(const SurfaceCloud& s) {
   return s.points.empty() ? c : Eigen::Vector3d(c / static_cast<double>(s.points.size()));
 }
 
-SurfaceCloud ExtractSurface(const OccupancyGrid& g, const std::vector<capture::Camera>& cameras,
-                            const std::vector<const Image8*>& colors, int threads, const std::vector<const Image8*>& masks,
-                            std::vector<ImageF>* depth_out) {
+SurfaceCloud ExtractSurface(const OccupancyGrid& g, const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& colors,
+                            int threads, const std::vector<const Image8*>& masks, std::vector<ImageF>* depth_out) {
   if (!colors.empty() && colors.size() != cameras.size()) {
     throw Error("surface colours: " + std::to_string(cameras.size()) + " cameras but " + std::to_string(colors.size()) + " colour images");
   }
@@ -72,8 +71,7 @@ SurfaceCloud ExtractSurface(const OccupancyGrid& g, const std::vector<capture::C
           continue;
         }
         if (!((w >> (n & 63)) & 1)) continue;
-        if (Occ(g, i - 1, j, k) && Occ(g, i + 1, j, k) && Occ(g, i, j - 1, k) && Occ(g, i, j + 1, k) && Occ(g, i, j, k - 1) &&
-            Occ(g, i, j, k + 1)) {
+        if (Occ(g, i - 1, j, k) && Occ(g, i + 1, j, k) && Occ(g, i, j - 1, k) && Occ(g, i, j + 1, k) && Occ(g, i, j, k - 1) && Occ(g, i, j, k + 1)) {
           continue;
         }
         s.voxels.emplace_back(i, j, k);
@@ -85,71 +83,77 @@ SurfaceCloud ExtractSurface(const OccupancyGrid& g, const std::vector<capture::C
   s.normals.resize(n);
   s.colors.assign(n, Eigen::Matrix<uint8_t, 3, 1>(0, 0, 0));
   s.seen_by.assign(n, 0);
-  ParallelFor(static_cast<int>(n), [&](int v) {
-    const Eigen::Vector3i& c = s.voxels[v];
-    s.points[v] = g.Center(c.x(), c.y(), c.z()).cast<float>();
-    // Outward normal: towards the empty voxels of the 5x5x5 neighbourhood, weighted by 1/|d|.
-    Eigen::Vector3f nrm = Eigen::Vector3f::Zero();
-    for (int dz = -2; dz <= 2; ++dz) {
-      for (int dy = -2; dy <= 2; ++dy) {
-        for (int dx = -2; dx <= 2; ++dx) {
-          if ((dx | dy | dz) == 0) continue;
-          if (!Occ(g, c.x() + dx, c.y() + dy, c.z() + dz)) {
-            const Eigen::Vector3f d(dx, dy, dz);
-            nrm += d / d.squaredNorm();
+  ParallelFor(
+      static_cast<int>(n),
+      [&](int v) {
+        const Eigen::Vector3i& c = s.voxels[v];
+        s.points[v] = g.Center(c.x(), c.y(), c.z()).cast<float>();
+        // Outward normal: towards the empty voxels of the 5x5x5 neighbourhood, weighted by 1/|d|.
+        Eigen::Vector3f nrm = Eigen::Vector3f::Zero();
+        for (int dz = -2; dz <= 2; ++dz) {
+          for (int dy = -2; dy <= 2; ++dy) {
+            for (int dx = -2; dx <= 2; ++dx) {
+              if ((dx | dy | dz) == 0) continue;
+              if (!Occ(g, c.x() + dx, c.y() + dy, c.z() + dz)) {
+                const Eigen::Vector3f d(dx, dy, dz);
+                nrm += d / d.squaredNorm();
+              }
+            }
           }
         }
-      }
-    }
-    s.normals[v] = nrm.norm() > 0 ? nrm.normalized() : Eigen::Vector3f(0, 0, 1);
-  }, threads);
+        s.normals[v] = nrm.norm() > 0 ? nrm.normalized() : Eigen::Vector3f(0, 0, 1);
+      },
+      threads);
 
   std::vector<ImageF> own_depth;
   if (!colors.empty() || depth_out) own_depth = SurfaceDepthMaps(s, g.voxel, cameras);
   const std::vector<ImageF>& depth = own_depth;
   if (!colors.empty()) {
-    ParallelFor(static_cast<int>(n), [&](int v) {
-      Eigen::Vector3f sum = Eigen::Vector3f::Zero();
-      int seen = 0;
-      for (size_t k = 0; k < cameras.size(); ++k) {
-        Eigen::Vector2d px;
-        double z = 0;
-        if (!cameras[k].Project(s.points[v].cast<double>(), &px, &z)) continue;
-        const int x = static_cast<int>(std::floor(px.x() + 0.5)), y = static_cast<int>(std::floor(px.y() + 0.5));
-        if (!depth[k].Contains(x, y) || z > depth[k].at(x, y) + 1.5 * g.voxel) continue;
-        // Facing the camera.
-        const Eigen::Vector3d view = (cameras[k].CenterInWorld() - s.points[v].cast<double>()).normalized();
-        if (s.normals[v].cast<double>().dot(view) < 0.1) continue;
-        int cx = x, cy = y;
-        if (!masks.empty() && !masks[k]->at(x, y)) {
-          // Near the rim the hull overhangs the silhouette: the nearest silhouette pixel of the
-          // 3x3 around has the body's colour, the background does not.
-          double best = 1e9;
-          cx = -1;
-          for (int dy = -1; dy <= 1; ++dy) {
-            for (int dx = -1; dx <= 1; ++dx) {
-              const int qx = x + dx, qy = y + dy;
-              if (!masks[k]->Contains(qx, qy) || !masks[k]->at(qx, qy)) continue;
-              const double d2 = (Eigen::Vector2d(qx, qy) - px).squaredNorm();
-              if (d2 < best) {
-                best = d2;
-                cx = qx;
-                cy = qy;
+    ParallelFor(
+        static_cast<int>(n),
+        [&](int v) {
+          Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+          int seen = 0;
+          for (size_t k = 0; k < cameras.size(); ++k) {
+            Eigen::Vector2d px;
+            double z = 0;
+            if (!cameras[k].Project(s.points[v].cast<double>(), &px, &z)) continue;
+            const int x = static_cast<int>(std::floor(px.x() + 0.5)), y = static_cast<int>(std::floor(px.y() + 0.5));
+            if (!depth[k].Contains(x, y) || z > depth[k].at(x, y) + 1.5 * g.voxel) continue;
+            // Facing the camera.
+            const Eigen::Vector3d view = (cameras[k].CenterInWorld() - s.points[v].cast<double>()).normalized();
+            if (s.normals[v].cast<double>().dot(view) < 0.1) continue;
+            int cx = x, cy = y;
+            if (!masks.empty() && !masks[k]->at(x, y)) {
+              // Near the rim the hull overhangs the silhouette: the nearest silhouette pixel of the
+              // 3x3 around has the body's colour, the background does not.
+              double best = 1e9;
+              cx = -1;
+              for (int dy = -1; dy <= 1; ++dy) {
+                for (int dx = -1; dx <= 1; ++dx) {
+                  const int qx = x + dx, qy = y + dy;
+                  if (!masks[k]->Contains(qx, qy) || !masks[k]->at(qx, qy)) continue;
+                  const double d2 = (Eigen::Vector2d(qx, qy) - px).squaredNorm();
+                  if (d2 < best) {
+                    best = d2;
+                    cx = qx;
+                    cy = qy;
+                  }
+                }
               }
+              if (cx < 0) continue;
             }
+            const Image8& img = *colors[k];
+            sum += Eigen::Vector3f(img.at(cx, cy, 0), img.at(cx, cy, 1), img.at(cx, cy, 2));
+            ++seen;
           }
-          if (cx < 0) continue;
-        }
-        const Image8& img = *colors[k];
-        sum += Eigen::Vector3f(img.at(cx, cy, 0), img.at(cx, cy, 1), img.at(cx, cy, 2));
-        ++seen;
-      }
-      s.seen_by[v] = static_cast<uint8_t>(std::min(seen, 255));
-      if (seen > 0) {
-        const Eigen::Vector3f c = sum / static_cast<float>(seen);
-        for (int ch = 0; ch < 3; ++ch) s.colors[v][ch] = static_cast<uint8_t>(std::clamp(c[ch] + 0.5f, 0.0f, 255.0f));
-      }
-    }, threads);
+          s.seen_by[v] = static_cast<uint8_t>(std::min(seen, 255));
+          if (seen > 0) {
+            const Eigen::Vector3f c = sum / static_cast<float>(seen);
+            for (int ch = 0; ch < 3; ++ch) s.colors[v][ch] = static_cast<uint8_t>(std::clamp(c[ch] + 0.5f, 0.0f, 255.0f));
+          }
+        },
+        threads);
   }
   if (depth_out) *depth_out = std::move(own_depth);
   CheckAllFinite(s.points, "hull", "surface point");  // a grid with a NaN origin or voxel would get this far

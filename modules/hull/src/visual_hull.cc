@@ -43,8 +43,8 @@ struct CameraSilhouette {
   uint32_t Foreground() const { return sat.back(); }
   uint32_t Sum(int x0, int y0, int x1, int y1) const {  // inclusive pixel ranges
     const int w = probe.mask().width + 1;
-    return sat[static_cast<size_t>(y1 + 1) * w + x1 + 1] - sat[static_cast<size_t>(y0) * w + x1 + 1] -
-           sat[static_cast<size_t>(y1 + 1) * w + x0] + sat[static_cast<size_t>(y0) * w + x0];
+    return sat[static_cast<size_t>(y1 + 1) * w + x1 + 1] - sat[static_cast<size_t>(y0) * w + x1 + 1] - sat[static_cast<size_t>(y1 + 1) * w + x0] +
+           sat[static_cast<size_t>(y0) * w + x0];
   }
   SilhouetteProbe::Sight PointSight(const Eigen::Vector3d& p) const { return probe.Test(p); }
 
@@ -114,7 +114,7 @@ constexpr int kSeen = 1 << 30;
 struct Carver {
   OccupancyGrid* grid;
   const std::vector<CameraSilhouette>* tests;
-  int allowed = 0;    // silhouettes a voxel may be outside of (HullOptions::max_miss_fraction)
+  int allowed = 0;  // silhouettes a voxel may be outside of (HullOptions::max_miss_fraction)
   int min_views = 1;  // cameras that must see a voxel (HullOptions::min_views, at most the cameras used)
   std::atomic<int64_t> cells{0}, projections{0};
 
@@ -155,8 +155,8 @@ struct Carver {
       return;
     }
     const Eigen::Vector3d lo = grid->origin + grid->voxel * Eigen::Vector3d(i0, j0, k0);
-    const Eigen::Vector3d hi = grid->origin + grid->voxel * Eigen::Vector3d(std::min(i0 + size, grid->nx), std::min(j0 + size, grid->ny),
-                                                                           std::min(k0 + size, grid->nz));
+    const Eigen::Vector3d hi =
+        grid->origin + grid->voxel * Eigen::Vector3d(std::min(i0 + size, grid->nx), std::min(j0 + size, grid->ny), std::min(k0 + size, grid->nz));
     // Box of the voxel centres this cell holds (its tests only need to cover those).
     const Eigen::Vector3d clo = lo + Eigen::Vector3d::Constant(0.5 * grid->voxel);
     const Eigen::Vector3d chi = hi - Eigen::Vector3d::Constant(0.5 * grid->voxel);
@@ -198,9 +198,10 @@ std::string NameList(const std::vector<std::string>& names) {
   return out;
 }
 
-std::vector<CameraSilhouette> MakeTests(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks,
-                                      const HullOptions& o, HullStats* stats) {
-  if (cameras.size() != masks.size()) throw Error("visual hull: " + std::to_string(cameras.size()) + " cameras but " + std::to_string(masks.size()) + " silhouettes");
+std::vector<CameraSilhouette> MakeTests(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks, const HullOptions& o,
+                                        HullStats* stats) {
+  if (cameras.size() != masks.size())
+    throw Error("visual hull: " + std::to_string(cameras.size()) + " cameras but " + std::to_string(masks.size()) + " silhouettes");
   if (!(o.voxel_m > 0)) throw Error("visual hull: voxel size must be positive");
   if (!(o.volume.max.array() > o.volume.min.array()).all()) throw Error("visual hull: empty volume");
   std::vector<CameraSilhouette> tests;
@@ -244,7 +245,9 @@ int MinViews(const HullOptions& o, size_t cameras, HullStats* stats) {
   if (o.min_views < 0) throw Error("visual hull: min_views must not be negative");
   const int used = static_cast<int>(cameras);
   if (o.min_views > used && used > 0) {
-    if (stats) stats->notes.push_back("min_views " + std::to_string(o.min_views) + " but " + std::to_string(used) + " cameras used: a voxel needs all of them");
+    if (stats)
+      stats->notes.push_back("min_views " + std::to_string(o.min_views) + " but " + std::to_string(used) +
+                             " cameras used: a voxel needs all of them");
     return used;
   }
   return o.min_views;
@@ -314,8 +317,8 @@ size_t OccupancyGrid::Count() const {
   return n;
 }
 
-OccupancyGrid CarveHull(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks,
-                        const HullOptions& o, HullStats* stats) {
+OccupancyGrid CarveHull(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks, const HullOptions& o,
+                        HullStats* stats) {
   Timer timer;
   HullStats local;
   HullStats& st = stats ? *stats : local;
@@ -344,18 +347,21 @@ OccupancyGrid CarveHull(const std::vector<capture::Camera>& cameras, const std::
   }
   int depth = 1;
   for (int sz = size; sz > 1; sz /= 2) ++depth;
-  ParallelFor(static_cast<int>(cells.size()), [&](int n) {
-    std::vector<int> scratch(all.size() * (depth + 1));
-    carver.Process(cells[n].i, cells[n].j, cells[n].k, cells[n].size, all.data(), static_cast<int>(all.size()), 0, 0, scratch.data());
-  }, o.threads);
+  ParallelFor(
+      static_cast<int>(cells.size()),
+      [&](int n) {
+        std::vector<int> scratch(all.size() * (depth + 1));
+        carver.Process(cells[n].i, cells[n].j, cells[n].k, cells[n].size, all.data(), static_cast<int>(all.size()), 0, 0, scratch.data());
+      },
+      o.threads);
   st.cells_visited = carver.cells;
   st.projections = carver.projections;
   st.ms = timer.ElapsedMs();
   return grid;
 }
 
-OccupancyGrid CarveHullDense(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks,
-                             const HullOptions& o, HullStats* stats) {
+OccupancyGrid CarveHullDense(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks, const HullOptions& o,
+                             HullStats* stats) {
   Timer timer;
   HullStats local;
   HullStats& st = stats ? *stats : local;
@@ -364,28 +370,31 @@ OccupancyGrid CarveHullDense(const std::vector<capture::Camera>& cameras, const 
   std::atomic<int64_t> projections{0};
   const int allowed = AllowedMisses(o, tests.size());
   const int min_views = MinViews(o, tests.size(), &st);
-  ParallelFor(grid.nz, [&](int k) {
-    int64_t proj = 0;
-    for (int j = 0; j < grid.ny; ++j) {
-      for (int i = 0; i < grid.nx; ++i) {
-        const Eigen::Vector3d c = grid.Center(i, j, k);
-        bool inside = true;
-        int misses = 0, seen = 0;
-        for (const CameraSilhouette& t : tests) {
-          ++proj;
-          const SilhouetteProbe::Sight s = t.PointSight(c);
-          if (s == SilhouetteProbe::Sight::kUnseen) continue;
-          ++seen;
-          if (s == SilhouetteProbe::Sight::kOutside && ++misses > allowed) {
-            inside = false;
-            break;
+  ParallelFor(
+      grid.nz,
+      [&](int k) {
+        int64_t proj = 0;
+        for (int j = 0; j < grid.ny; ++j) {
+          for (int i = 0; i < grid.nx; ++i) {
+            const Eigen::Vector3d c = grid.Center(i, j, k);
+            bool inside = true;
+            int misses = 0, seen = 0;
+            for (const CameraSilhouette& t : tests) {
+              ++proj;
+              const SilhouetteProbe::Sight s = t.PointSight(c);
+              if (s == SilhouetteProbe::Sight::kUnseen) continue;
+              ++seen;
+              if (s == SilhouetteProbe::Sight::kOutside && ++misses > allowed) {
+                inside = false;
+                break;
+              }
+            }
+            if (inside && seen >= min_views) AtomicSet(grid.bits, grid.Index(i, j, k));
           }
         }
-        if (inside && seen >= min_views) AtomicSet(grid.bits, grid.Index(i, j, k));
-      }
-    }
-    projections += proj;
-  }, o.threads);
+        projections += proj;
+      },
+      o.threads);
   st.cells_visited = static_cast<int64_t>(grid.nx) * grid.ny * grid.nz;
   st.projections = projections;
   st.ms = timer.ElapsedMs();
@@ -414,7 +423,7 @@ HullVolume CommonFieldOfView(const std::vector<capture::Camera>& cameras, int mi
     for (int s = 0; s <= 16; ++s) {
       const double f = s / 16.0;
       for (const Eigen::Vector2d& px : {Eigen::Vector2d(f * (c.width - 1), 0), Eigen::Vector2d(f * (c.width - 1), c.height - 1),
-                                       Eigen::Vector2d(0, f * (c.height - 1)), Eigen::Vector2d(c.width - 1, f * (c.height - 1))}) {
+                                        Eigen::Vector2d(0, f * (c.height - 1)), Eigen::Vector2d(c.width - 1, f * (c.height - 1))}) {
         r2 = std::max(r2, c.Undistort(c.DistortedOf(px)).squaredNorm());
       }
     }

@@ -12,8 +12,8 @@
 #endif
 
 #include "mmt/core/error.h"
-#include "mmt/core/text.h"
 #include "mmt/core/parallel.h"
+#include "mmt/core/text.h"
 #include "mmt/core/timer.h"
 #include "mmt/raster/rasterizer.h"
 
@@ -72,8 +72,8 @@ Eigen::Vector3f SampleCubic(const Image8& im, const Eigen::Vector2d& p) {
 // pi m / 3, whose sines and cosines are constants.
 void LanczosWeights(double f, double* k) {
   constexpr double kPi = 3.14159265358979323846, kH = 0.86602540378443864676;  // sqrt(3) / 2
-  constexpr double kCos[6] = {-0.5, 0.5, 1.0, 0.5, -0.5, -1.0};                // cos(pi m / 3), m = -2..3
-  constexpr double kSin[6] = {-kH, -kH, 0.0, kH, kH, 0.0};                     // sin(pi m / 3)
+  constexpr double kCos[6] = {-0.5, 0.5, 1.0, 0.5, -0.5, -1.0};  // cos(pi m / 3), m = -2..3
+  constexpr double kSin[6] = {-kH, -kH, 0.0, kH, kH, 0.0};  // sin(pi m / 3)
   if (f < 1e-9) {  // on a pixel centre: that pixel alone
     for (int i = 0; i < 6; ++i) k[i] = i == 2 ? 1.0 : 0.0;
     return;
@@ -83,7 +83,7 @@ void LanczosWeights(double f, double* k) {
   for (int i = 0; i < 6; ++i) {
     const int m = i - 2;
     const double t = m - f;
-    const double sin_pt = (m % 2 == 0 ? -s : s);         // sin(pi (m - f))
+    const double sin_pt = (m % 2 == 0 ? -s : s);  // sin(pi (m - f))
     const double sin_pt3 = sx * kCos[i] + cx * kSin[i];  // sin(pi (m - f) / 3)
     k[i] = 3 * sin_pt * sin_pt3 / (kPi * kPi * t * t);
     sum += k[i];
@@ -163,8 +163,8 @@ Eigen::Vector3f SampleOnSurface(const Image8& image, const Eigen::Vector2d& px, 
 
 // How a source view shows a surface point.
 enum class Seen {
-  kNo,     // outside the image, hidden, or off the silhouette
-  kEdge,   // visible, within a pixel of the surface's edge in the view (its colour may hold the background's)
+  kNo,  // outside the image, hidden, or off the silhouette
+  kEdge,  // visible, within a pixel of the surface's edge in the view (its colour may hold the background's)
   kClean,  // visible, the 3 x 3 pixels around the nearest all on the same surface
 };
 
@@ -246,7 +246,6 @@ std::vector<uint8_t> CoverageBits(const raster::Rasterizer& r, int pixels) {
 // Whether the frame's silhouette goes through the sensor (AntialiasEdges), so needs CoverageBits:
 // supersampling blends the edge's pixels with the background already.
 bool DrawsEdgesThroughSensor(const RenderOptions& o) { return o.antialias_edges && !o.supersample; }
-
 
 // Per pixel of the item buffer: the face its centre sees and the point's barycentrics; with
 // `samples` > 1 also those of the rasteriser's anti-aliasing samples 1..4 ([p * 4 + s - 1]).
@@ -651,7 +650,8 @@ Renderer::Depth Renderer::DepthMap(const capture::Camera& camera, const std::vec
 
 void RenderOptions::Check() const {
   auto range = [](const char* what, double v, double lo, double hi) {
-    if (!(v >= lo && v <= hi)) throw Error(std::string("render: ") + what + " is " + FormatDouble(v) + ", outside [" + FormatDouble(lo) + ", " + FormatDouble(hi) + "]");
+    if (!(v >= lo && v <= hi))
+      throw Error(std::string("render: ") + what + " is " + FormatDouble(v) + ", outside [" + FormatDouble(lo) + ", " + FormatDouble(hi) + "]");
   };
   range("n (source pixels averaged per target pixel, --n)", n, 1, 256);
   range("depth_tolerance_m", depth_tolerance_m, 1e-6, 1);
@@ -684,11 +684,15 @@ Renderer::Renderer(const raster::SkinnedMesh& mesh, const SourceSet& sources, co
   const int J = sources.num_frames(), K = sources.num_cameras();
   source_vertices_.resize(J);
   depth_.assign(J, std::vector<Depth>(K));
-  ParallelFor(J, [&](int j) { source_vertices_[j] = mesh.Posed(sources.frames[j]); }, options.threads);
-  ParallelFor(J * K, [&](int jk) {
-    const int j = jk / K, k = jk % K;
-    depth_[j][k] = DepthMap(sources.rig.cameras[k], source_vertices_[j], mesh.rest.faces);
-  }, options.threads);
+  ParallelFor(
+      J, [&](int j) { source_vertices_[j] = mesh.Posed(sources.frames[j]); }, options.threads);
+  ParallelFor(
+      J * K,
+      [&](int jk) {
+        const int j = jk / K, k = jk % K;
+        depth_[j][k] = DepthMap(sources.rig.cameras[k], source_vertices_[j], mesh.rest.faces);
+      },
+      options.threads);
   // The texture baseline's camera per face: the most frontal reference view that sees its centroid.
   const std::vector<Eigen::Vector3f>& v0 = source_vertices_[0];
   face_normal_.resize(mesh.rest.faces.size());
@@ -706,7 +710,8 @@ Renderer::Renderer(const raster::SkinnedMesh& mesh, const SourceSet& sources, co
       const Eigen::Vector3d to_cam = (sources.rig.cameras[k].CenterInWorld() - centroid).normalized();
       const double facing = normal.dot(to_cam);
       Eigen::Vector3f unused;
-      if (facing > best && VisibleColor(sources.rig.cameras[k], depth_[0][k].z, sources.images[0][k], centroid, options.depth_tolerance_m, &unused) != Seen::kNo) {
+      if (facing > best &&
+          VisibleColor(sources.rig.cameras[k], depth_[0][k].z, sources.images[0][k], centroid, options.depth_tolerance_m, &unused) != Seen::kNo) {
         best = facing;
         texture_camera_[f] = k;
       }
@@ -798,133 +803,136 @@ RenderedFrame Renderer::Render(const capture::Camera& camera, const PartTransfor
   // CPU seconds of steps 2, 3, 4 over the threads, to apportion the section's wall time.
   std::mutex m;
   double cpu2 = 0, cpu3 = 0, cpu4 = 0;
-  ParallelFor(h, [&](int y) {
-    double s2 = 0, s3 = 0, s4 = 0;
-    std::vector<std::pair<float, int>> order(S);
-    std::vector<float> keys(rc.padded);
-    std::vector<double> cosv, wv;
-    std::vector<Eigen::Vector3f> colors;
-    std::vector<int> used, chosen;
-    std::vector<double> chosen_w;
-    std::vector<Eigen::Vector3d> pj(J);
-    // Steps 2-4 for the surface point at barycentrics `a` on `face`.
-    auto shade = [&](int face, const Eigen::Vector3f& a) {
-      const auto c0 = Clock::now();
-      // Step 2: P_1 and P_j from the barycentrics.
-      const Eigen::Vector3i& tri = mesh_.rest.faces[face];
-      for (int j = 0; j < J; ++j) {
-        const auto& V = source_vertices_[j];
-        pj[j] = (a[0] * V[tri[0]] + a[1] * V[tri[1]] + a[2] * V[tri[2]]).cast<double>();
-      }
-      const Eigen::Vector3d& p1 = pj[0];
-      const int z = mesh_.face_part[face];
-      const auto c1 = Clock::now();
-      // Step 4, first half: every source's angle at P_1 (eq. 4), best first.
-      const Eigen::Vector3d dv = (rc.virtual_camera[z] - p1).normalized();
-      AngleKeys(rc, z, p1, dv, face_normal_[face], keys.data());
-      for (int s = 0; s < S; ++s) order[s] = {keys[s], s};  // ascending = largest cos first
-      // The order is made a chunk at a time, as far as step 3 reads it: order[0, sorted) ascending
-      // and no greater than any later entry. Keys tie-break on the source index, so the order is
-      // the reference renderer's.
-      const int chunk = 4 * (n + 1);
-      int sorted = 0;
-      auto sort_to = [&](int i) {
-        while (sorted <= i) {
-          const int end = std::min(S, sorted + chunk);
-          if (end < S) std::nth_element(order.begin() + sorted, order.begin() + end, order.end());
-          std::sort(order.begin() + sorted, order.begin() + end);
-          sorted = end;
-        }
-      };
-      const auto c2 = Clock::now();
-      // Step 3: visibility of the best sources until n (ULR: n + 1) are found.
-      const int want = options_.weighting == Weighting::kUlr ? n + 1 : n;
-      // With avoid_source_edges, the sources that see the point clear of their silhouette's edge
-      // first; those at an edge only when no source sees it clear.
-      auto pick = [&](bool clean_only) {
-        cosv.clear();
-        colors.clear();
-        used.clear();
-        for (int i = 0; i < S && static_cast<int>(used.size()) < want; ++i) {
-          sort_to(i);
-          if (order[i].first >= kBehind) break;  // the rest see the face's back
-          const int s = order[i].second, j = s / K, k = s % K;
-          Eigen::Vector3f c;
-          const Seen seen = VisibleColor(sources_.rig.cameras[k], depth_[j][k].z, sources_.images[j][k], pj[j], tol, &c, clean_only);
-          if (seen == Seen::kNo || (clean_only && seen != Seen::kClean)) continue;
-          cosv.push_back(SourceCos(rc, z, s, p1, dv));
-          colors.push_back(c);
-          used.push_back(s);
-        }
-      };
-      pick(options_.avoid_source_edges);
-      if (used.empty() && options_.avoid_source_edges) pick(false);
-      const auto c3 = Clock::now();
-      // Step 4, second half: the weighted average of the n best.
-      const PixelResult r = Average(options_.weighting, want, &cosv, &colors, &used, &wv);
-      const auto c4 = Clock::now();
-      s2 += Seconds(c0, c1);
-      s3 += Seconds(c2, c3);
-      s4 += Seconds(c1, c2) + Seconds(c3, c4);
-      return r;
-    };
-    for (int x = 0; x < w; ++x) {
-      const int p = y * w + x;
-      const int face = ib.face[p];
-      if (face < 0) continue;
-      PixelResult r = shade(face, ib.bary[p]);
-      if (options_.supersample && !r.hole) {
-        // The four anti-aliasing samples averaged (the background's colour where a sample misses
-        // the body), as the true images are made; the centre decides the hole and provenance. A
-        // sample takes the centre's sources and weights (steps 2 and 3 at the sample's own point);
-        // only one that none of them sees chooses its own.
-        chosen.assign(used.begin(), used.end());
-        chosen_w.assign(wv.begin(), wv.end());
-        const Eigen::Vector3f bg = BackgroundColor(options_, p);
-        Eigen::Vector3f sum = Eigen::Vector3f::Zero();
-        int seen = 0;
-        for (int k = 0; k < raster::kColorSamples; ++k) {
-          const size_t i = static_cast<size_t>(p) * raster::kColorSamples + k;
-          const int sub_face = ib.sub_face[i];
-          if (sub_face < 0) {
-            sum += bg;
-            ++seen;
-            continue;
-          }
+  ParallelFor(
+      h,
+      [&](int y) {
+        double s2 = 0, s3 = 0, s4 = 0;
+        std::vector<std::pair<float, int>> order(S);
+        std::vector<float> keys(rc.padded);
+        std::vector<double> cosv, wv;
+        std::vector<Eigen::Vector3f> colors;
+        std::vector<int> used, chosen;
+        std::vector<double> chosen_w;
+        std::vector<Eigen::Vector3d> pj(J);
+        // Steps 2-4 for the surface point at barycentrics `a` on `face`.
+        auto shade = [&](int face, const Eigen::Vector3f& a) {
           const auto c0 = Clock::now();
-          const Eigen::Vector3i& tri = mesh_.rest.faces[sub_face];
-          const Eigen::Vector3f& a = ib.sub_bary[i];
-          Eigen::Vector3d c = Eigen::Vector3d::Zero();
-          double wsum = 0;
-          for (size_t q = 0; q < chosen.size(); ++q) {
-            const int s = chosen[q], j = s / K, kk = s % K;
+          // Step 2: P_1 and P_j from the barycentrics.
+          const Eigen::Vector3i& tri = mesh_.rest.faces[face];
+          for (int j = 0; j < J; ++j) {
             const auto& V = source_vertices_[j];
-            const Eigen::Vector3d point = (a[0] * V[tri[0]] + a[1] * V[tri[1]] + a[2] * V[tri[2]]).cast<double>();
-            Eigen::Vector3f sc;
-            if (VisibleColor(sources_.rig.cameras[kk], depth_[j][kk].z, sources_.images[j][kk], point, tol, &sc) == Seen::kNo) continue;
-            c += chosen_w[q] * sc.cast<double>();
-            wsum += chosen_w[q];
+            pj[j] = (a[0] * V[tri[0]] + a[1] * V[tri[1]] + a[2] * V[tri[2]]).cast<double>();
           }
-          s3 += Seconds(c0, Clock::now());
-          if (wsum > 0) {
-            sum += (c / wsum).cast<float>();
-            ++seen;
-            continue;
+          const Eigen::Vector3d& p1 = pj[0];
+          const int z = mesh_.face_part[face];
+          const auto c1 = Clock::now();
+          // Step 4, first half: every source's angle at P_1 (eq. 4), best first.
+          const Eigen::Vector3d dv = (rc.virtual_camera[z] - p1).normalized();
+          AngleKeys(rc, z, p1, dv, face_normal_[face], keys.data());
+          for (int s = 0; s < S; ++s) order[s] = {keys[s], s};  // ascending = largest cos first
+          // The order is made a chunk at a time, as far as step 3 reads it: order[0, sorted) ascending
+          // and no greater than any later entry. Keys tie-break on the source index, so the order is
+          // the reference renderer's.
+          const int chunk = 4 * (n + 1);
+          int sorted = 0;
+          auto sort_to = [&](int i) {
+            while (sorted <= i) {
+              const int end = std::min(S, sorted + chunk);
+              if (end < S) std::nth_element(order.begin() + sorted, order.begin() + end, order.end());
+              std::sort(order.begin() + sorted, order.begin() + end);
+              sorted = end;
+            }
+          };
+          const auto c2 = Clock::now();
+          // Step 3: visibility of the best sources until n (ULR: n + 1) are found.
+          const int want = options_.weighting == Weighting::kUlr ? n + 1 : n;
+          // With avoid_source_edges, the sources that see the point clear of their silhouette's edge
+          // first; those at an edge only when no source sees it clear.
+          auto pick = [&](bool clean_only) {
+            cosv.clear();
+            colors.clear();
+            used.clear();
+            for (int i = 0; i < S && static_cast<int>(used.size()) < want; ++i) {
+              sort_to(i);
+              if (order[i].first >= kBehind) break;  // the rest see the face's back
+              const int s = order[i].second, j = s / K, k = s % K;
+              Eigen::Vector3f c;
+              const Seen seen = VisibleColor(sources_.rig.cameras[k], depth_[j][k].z, sources_.images[j][k], pj[j], tol, &c, clean_only);
+              if (seen == Seen::kNo || (clean_only && seen != Seen::kClean)) continue;
+              cosv.push_back(SourceCos(rc, z, s, p1, dv));
+              colors.push_back(c);
+              used.push_back(s);
+            }
+          };
+          pick(options_.avoid_source_edges);
+          if (used.empty() && options_.avoid_source_edges) pick(false);
+          const auto c3 = Clock::now();
+          // Step 4, second half: the weighted average of the n best.
+          const PixelResult r = Average(options_.weighting, want, &cosv, &colors, &used, &wv);
+          const auto c4 = Clock::now();
+          s2 += Seconds(c0, c1);
+          s3 += Seconds(c2, c3);
+          s4 += Seconds(c1, c2) + Seconds(c3, c4);
+          return r;
+        };
+        for (int x = 0; x < w; ++x) {
+          const int p = y * w + x;
+          const int face = ib.face[p];
+          if (face < 0) continue;
+          PixelResult r = shade(face, ib.bary[p]);
+          if (options_.supersample && !r.hole) {
+            // The four anti-aliasing samples averaged (the background's colour where a sample misses
+            // the body), as the true images are made; the centre decides the hole and provenance. A
+            // sample takes the centre's sources and weights (steps 2 and 3 at the sample's own point);
+            // only one that none of them sees chooses its own.
+            chosen.assign(used.begin(), used.end());
+            chosen_w.assign(wv.begin(), wv.end());
+            const Eigen::Vector3f bg = BackgroundColor(options_, p);
+            Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+            int seen = 0;
+            for (int k = 0; k < raster::kColorSamples; ++k) {
+              const size_t i = static_cast<size_t>(p) * raster::kColorSamples + k;
+              const int sub_face = ib.sub_face[i];
+              if (sub_face < 0) {
+                sum += bg;
+                ++seen;
+                continue;
+              }
+              const auto c0 = Clock::now();
+              const Eigen::Vector3i& tri = mesh_.rest.faces[sub_face];
+              const Eigen::Vector3f& a = ib.sub_bary[i];
+              Eigen::Vector3d c = Eigen::Vector3d::Zero();
+              double wsum = 0;
+              for (size_t q = 0; q < chosen.size(); ++q) {
+                const int s = chosen[q], j = s / K, kk = s % K;
+                const auto& V = source_vertices_[j];
+                const Eigen::Vector3d point = (a[0] * V[tri[0]] + a[1] * V[tri[1]] + a[2] * V[tri[2]]).cast<double>();
+                Eigen::Vector3f sc;
+                if (VisibleColor(sources_.rig.cameras[kk], depth_[j][kk].z, sources_.images[j][kk], point, tol, &sc) == Seen::kNo) continue;
+                c += chosen_w[q] * sc.cast<double>();
+                wsum += chosen_w[q];
+              }
+              s3 += Seconds(c0, Clock::now());
+              if (wsum > 0) {
+                sum += (c / wsum).cast<float>();
+                ++seen;
+                continue;
+              }
+              const PixelResult sub = shade(sub_face, a);
+              if (sub.hole) continue;
+              sum += sub.color;
+              ++seen;
+            }
+            if (seen > 0) r.color = sum / static_cast<float>(seen);
           }
-          const PixelResult sub = shade(sub_face, a);
-          if (sub.hole) continue;
-          sum += sub.color;
-          ++seen;
+          Store(r, p, mesh_.face_part[face], &f);
         }
-        if (seen > 0) r.color = sum / static_cast<float>(seen);
-      }
-      Store(r, p, mesh_.face_part[face], &f);
-    }
-    std::lock_guard lock(m);
-    cpu2 += s2;
-    cpu3 += s3;
-    cpu4 += s4;
-  }, options_.threads);
+        std::lock_guard lock(m);
+        cpu2 += s2;
+        cpu3 += s3;
+        cpu4 += s4;
+      },
+      options_.threads);
   const double wall = t.ElapsedMs(), cpu = cpu2 + cpu3 + cpu4;
   tm.ms_step2 = cpu > 0 ? wall * cpu2 / cpu : 0;
   tm.ms_step3 = cpu > 0 ? wall * cpu3 / cpu : 0;
@@ -957,7 +965,8 @@ RenderedFrame Renderer::RenderReference(const capture::Camera& camera, const Par
   for (size_t i = 0; i < pixels.size(); ++i) {
     const Eigen::Vector3i& tri = mesh_.rest.faces[ib.face[pixels[i]]];
     const Eigen::Vector3f& a = ib.bary[pixels[i]];
-    for (int j = 0; j < J; ++j) points[i * J + j] = (a[0] * vertices[j][tri[0]] + a[1] * vertices[j][tri[1]] + a[2] * vertices[j][tri[2]]).cast<double>();
+    for (int j = 0; j < J; ++j)
+      points[i * J + j] = (a[0] * vertices[j][tri[0]] + a[1] * vertices[j][tri[1]] + a[2] * vertices[j][tri[2]]).cast<double>();
   }
   tm.ms_step2 = t.ElapsedMs();
   // Step 3: a depth map per source camera and frame, then every pixel's every source projected.

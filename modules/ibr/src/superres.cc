@@ -48,7 +48,7 @@ struct ViewSamples {
   std::vector<int32_t> face;
   std::vector<uint16_t> bary;
   std::vector<int32_t> pixel;  // y * region.w + x of each pixel used
-  std::vector<float> value;    // its RGB, 0-255
+  std::vector<float> value;  // its RGB, 0-255
 };
 
 // Objects one worker uses at a time, handed out and returned (ParallelFor has no thread index).
@@ -142,13 +142,20 @@ SuperResTexture::SuperResTexture(const raster::SkinnedMesh& mesh, const SourceSe
       for (int b = 0; b <= n - a; ++b) {
         const int c = n - a - b;
         int t;
-        if (c == n) t = v0;
-        else if (a == n) t = v1;
-        else if (b == n) t = v2;
-        else if (b == 0) t = on_edge(v0, v1, a);
-        else if (a == 0) t = on_edge(v0, v2, b);
-        else if (c == 0) t = on_edge(v1, v2, b);
-        else t = next_interior++;
+        if (c == n)
+          t = v0;
+        else if (a == n)
+          t = v1;
+        else if (b == n)
+          t = v2;
+        else if (b == 0)
+          t = on_edge(v0, v1, a);
+        else if (a == 0)
+          t = on_edge(v0, v2, b);
+        else if (c == 0)
+          t = on_edge(v1, v2, b);
+        else
+          t = next_interior++;
         lattice_[static_cast<size_t>(f) * per_face + a * (n + 1) - a * (a - 1) / 2 + b] = t;
       }
   }
@@ -163,135 +170,142 @@ SuperResTexture::SuperResTexture(const raster::SkinnedMesh& mesh, const SourceSe
   const int threads = ThreadCount(options_.threads);
   Pool<raster::Rasterizer> rasters(threads, [] { return std::make_unique<raster::Rasterizer>(); });
   std::vector<std::vector<Eigen::Vector3f>> posed(J);
-  ParallelFor(J, [&](int j) { posed[j] = mesh.Posed(sources.frames[j]); }, options_.threads);
-  ParallelFor(J * K, [&](int jk) {
-    const int j = jk / K, k = jk % K;
-    const capture::Camera& cam = sources.rig.cameras[k];
-    const Image8& img = sources.images[j][k];
-    ViewSamples& vs = views[jk];
-    vs.region = ProjectedRegion(cam, posed[j], R);
-    if (vs.region.w <= 2 * R || vs.region.h <= 2 * R || img.width != cam.width || img.height != cam.height) return;
-    const Region& rg = vs.region;
-    const int fw = rg.w * F, fh = rg.h * F;
-    auto r = rasters.Take();
-    if (r->width() < fw || r->height() < fh) r->Reset(std::max(r->width(), fw), std::max(r->height(), fh));
-    capture::Camera sc = raster::SubPixelCamera(cam, rg.x0, rg.y0, rg.w, rg.h, F);
-    sc.width = r->width(), sc.height = r->height();  // the buffer may be larger: only the region is read
-    r->Clear();
-    r->Draw(sc, posed[j], faces, true);
-    vs.face.resize(static_cast<size_t>(fw) * fh);
-    vs.bary.resize(vs.face.size() * 2);
-    // covered(x, y): sub-pixels covered in [0, x) x [0, y), for whole-window tests.
-    std::vector<int32_t> covered(static_cast<size_t>(fw + 1) * (fh + 1), 0);
-    for (int y = 0; y < fh; ++y)
-      for (int x = 0; x < fw; ++x) {
-        const int f = r->Face(y * r->width() + x, 0);
-        const size_t q = static_cast<size_t>(y) * fw + x;
-        vs.face[q] = f;
-        if (f >= 0) {
-          const Eigen::Vector3f b = r->Barycentric(f, x, y);
-          vs.bary[2 * q] = static_cast<uint16_t>(std::lround(std::clamp(b[1], 0.0f, 1.0f) * 65535));
-          vs.bary[2 * q + 1] = static_cast<uint16_t>(std::lround(std::clamp(b[2], 0.0f, 1.0f) * 65535));
-        }
-        covered[(y + 1) * static_cast<size_t>(fw + 1) + x + 1] = covered[y * static_cast<size_t>(fw + 1) + x + 1] +
-                                                                  covered[(y + 1) * static_cast<size_t>(fw + 1) + x] -
-                                                                  covered[y * static_cast<size_t>(fw + 1) + x] + (f >= 0);
-      }
-    rasters.Give(std::move(r));
-    const Eigen::Vector3d centre = cam.CenterInWorld();
-    for (int y = R; y < rg.h - R; ++y)
-      for (int x = R; x < rg.w - R; ++x) {
-        const int X = rg.x0 + x, Y = rg.y0 + y;
-        if (X < 0 || Y < 0 || X >= cam.width || Y >= cam.height) continue;
-        const int ax = (x - R) * F, ay = (y - R) * F, bx = ax + taps, by = ay + taps;
-        const auto at = [&](int u, int v) { return covered[static_cast<size_t>(v) * (fw + 1) + u]; };
-        if (at(bx, by) - at(ax, by) - at(bx, ay) + at(ax, ay) != taps * taps) continue;  // the window leaves the surface
-        // Seen frontally enough at the pixel centre's sub-pixel.
-        const int f = vs.face[static_cast<size_t>(y * F + F / 2) * fw + x * F + F / 2];
-        const Eigen::Vector3i& t = faces[f];
-        const Eigen::Vector3f &p0 = posed[j][t[0]], &p1 = posed[j][t[1]], &p2 = posed[j][t[2]];
-        const Eigen::Vector3d nrm = (p1 - p0).cross(p2 - p0).cast<double>();
-        const Eigen::Vector3d to_cam = centre - ((p0 + p1 + p2) / 3.0f).cast<double>();
-        if (nrm.norm() == 0 || nrm.dot(to_cam) < options_.min_cos * nrm.norm() * to_cam.norm()) continue;
-        vs.pixel.push_back(y * rg.w + x);
-        const uint8_t* c = &img.data[(static_cast<size_t>(Y) * img.width + X) * 3];
-        for (int ch = 0; ch < 3; ++ch) vs.value.push_back(c[ch]);
-      }
-  }, options_.threads);
+  ParallelFor(
+      J, [&](int j) { posed[j] = mesh.Posed(sources.frames[j]); }, options_.threads);
+  ParallelFor(
+      J * K,
+      [&](int jk) {
+        const int j = jk / K, k = jk % K;
+        const capture::Camera& cam = sources.rig.cameras[k];
+        const Image8& img = sources.images[j][k];
+        ViewSamples& vs = views[jk];
+        vs.region = ProjectedRegion(cam, posed[j], R);
+        if (vs.region.w <= 2 * R || vs.region.h <= 2 * R || img.width != cam.width || img.height != cam.height) return;
+        const Region& rg = vs.region;
+        const int fw = rg.w * F, fh = rg.h * F;
+        auto r = rasters.Take();
+        if (r->width() < fw || r->height() < fh) r->Reset(std::max(r->width(), fw), std::max(r->height(), fh));
+        capture::Camera sc = raster::SubPixelCamera(cam, rg.x0, rg.y0, rg.w, rg.h, F);
+        sc.width = r->width(), sc.height = r->height();  // the buffer may be larger: only the region is read
+        r->Clear();
+        r->Draw(sc, posed[j], faces, true);
+        vs.face.resize(static_cast<size_t>(fw) * fh);
+        vs.bary.resize(vs.face.size() * 2);
+        // covered(x, y): sub-pixels covered in [0, x) x [0, y), for whole-window tests.
+        std::vector<int32_t> covered(static_cast<size_t>(fw + 1) * (fh + 1), 0);
+        for (int y = 0; y < fh; ++y)
+          for (int x = 0; x < fw; ++x) {
+            const int f = r->Face(y * r->width() + x, 0);
+            const size_t q = static_cast<size_t>(y) * fw + x;
+            vs.face[q] = f;
+            if (f >= 0) {
+              const Eigen::Vector3f b = r->Barycentric(f, x, y);
+              vs.bary[2 * q] = static_cast<uint16_t>(std::lround(std::clamp(b[1], 0.0f, 1.0f) * 65535));
+              vs.bary[2 * q + 1] = static_cast<uint16_t>(std::lround(std::clamp(b[2], 0.0f, 1.0f) * 65535));
+            }
+            covered[(y + 1) * static_cast<size_t>(fw + 1) + x + 1] = covered[y * static_cast<size_t>(fw + 1) + x + 1] +
+                                                                     covered[(y + 1) * static_cast<size_t>(fw + 1) + x] -
+                                                                     covered[y * static_cast<size_t>(fw + 1) + x] + (f >= 0);
+          }
+        rasters.Give(std::move(r));
+        const Eigen::Vector3d centre = cam.CenterInWorld();
+        for (int y = R; y < rg.h - R; ++y)
+          for (int x = R; x < rg.w - R; ++x) {
+            const int X = rg.x0 + x, Y = rg.y0 + y;
+            if (X < 0 || Y < 0 || X >= cam.width || Y >= cam.height) continue;
+            const int ax = (x - R) * F, ay = (y - R) * F, bx = ax + taps, by = ay + taps;
+            const auto at = [&](int u, int v) { return covered[static_cast<size_t>(v) * (fw + 1) + u]; };
+            if (at(bx, by) - at(ax, by) - at(bx, ay) + at(ax, ay) != taps * taps) continue;  // the window leaves the surface
+            // Seen frontally enough at the pixel centre's sub-pixel.
+            const int f = vs.face[static_cast<size_t>(y * F + F / 2) * fw + x * F + F / 2];
+            const Eigen::Vector3i& t = faces[f];
+            const Eigen::Vector3f &p0 = posed[j][t[0]], &p1 = posed[j][t[1]], &p2 = posed[j][t[2]];
+            const Eigen::Vector3d nrm = (p1 - p0).cross(p2 - p0).cast<double>();
+            const Eigen::Vector3d to_cam = centre - ((p0 + p1 + p2) / 3.0f).cast<double>();
+            if (nrm.norm() == 0 || nrm.dot(to_cam) < options_.min_cos * nrm.norm() * to_cam.norm()) continue;
+            vs.pixel.push_back(y * rg.w + x);
+            const uint8_t* c = &img.data[(static_cast<size_t>(Y) * img.width + X) * 3];
+            for (int ch = 0; ch < 3; ++ch) vs.value.push_back(c[ch]);
+          }
+      },
+      options_.threads);
   for (const ViewSamples& vs : views) stats_.pixels_used += static_cast<int64_t>(vs.pixel.size());
 
   // y = A^T (A x); with x null A^T b (the pixels' own values), or A^T 1 with `ones`; a view at a time.
   Pool<std::vector<double>> accumulators(threads, [T] { return std::make_unique<std::vector<double>>(3 * T); });
   auto normal_apply = [&](const std::vector<float>* x, bool ones, std::vector<double>* y) {
     for (auto& a : accumulators.all()) std::fill(a->begin(), a->end(), 0.0);
-    ParallelFor(static_cast<int>(views.size()), [&](int vi) {
-      const ViewSamples& vs = views[vi];
-      if (vs.pixel.empty()) return;
-      const Region& rg = vs.region;
-      const int fw = rg.w * F, fh = rg.h * F;
-      std::vector<float> g(vs.pixel.size() * 3);
-      std::vector<float> h;
-      if (x) {
-        // Forward: the texture at every sub-pixel, filtered across (rows of sub-pixels, pixel
-        // columns), then down, at the pixels used.
-        std::vector<float> v(static_cast<size_t>(fw) * fh * 3, 0.0f);
-        for (size_t q = 0; q < vs.face.size(); ++q) {
-          if (vs.face[q] < 0) continue;
-          const Eigen::Vector3f b(0, vs.bary[2 * q] / 65535.0f, vs.bary[2 * q + 1] / 65535.0f);
-          int tx[3];
-          float w[3];
-          Lookup(vs.face[q], b, tx, w);
-          for (int c = 0; c < 3; ++c) v[3 * q + c] = w[0] * (*x)[3 * tx[0] + c] + w[1] * (*x)[3 * tx[1] + c] + w[2] * (*x)[3 * tx[2] + c];
-        }
-        h.assign(static_cast<size_t>(fh) * rg.w * 3, 0.0f);
-        for (int r = 0; r < fh; ++r)
-          for (int px = R; px < rg.w - R; ++px) {
-            const float* in = &v[(static_cast<size_t>(r) * fw + (px - R) * F) * 3];
-            float acc[3] = {0, 0, 0};
-            for (int t = 0; t < taps; ++t)
-              for (int c = 0; c < 3; ++c) acc[c] += kernel_[t] * in[3 * t + c];
-            for (int c = 0; c < 3; ++c) h[(static_cast<size_t>(r) * rg.w + px) * 3 + c] = acc[c];
+    ParallelFor(
+        static_cast<int>(views.size()),
+        [&](int vi) {
+          const ViewSamples& vs = views[vi];
+          if (vs.pixel.empty()) return;
+          const Region& rg = vs.region;
+          const int fw = rg.w * F, fh = rg.h * F;
+          std::vector<float> g(vs.pixel.size() * 3);
+          std::vector<float> h;
+          if (x) {
+            // Forward: the texture at every sub-pixel, filtered across (rows of sub-pixels, pixel
+            // columns), then down, at the pixels used.
+            std::vector<float> v(static_cast<size_t>(fw) * fh * 3, 0.0f);
+            for (size_t q = 0; q < vs.face.size(); ++q) {
+              if (vs.face[q] < 0) continue;
+              const Eigen::Vector3f b(0, vs.bary[2 * q] / 65535.0f, vs.bary[2 * q + 1] / 65535.0f);
+              int tx[3];
+              float w[3];
+              Lookup(vs.face[q], b, tx, w);
+              for (int c = 0; c < 3; ++c) v[3 * q + c] = w[0] * (*x)[3 * tx[0] + c] + w[1] * (*x)[3 * tx[1] + c] + w[2] * (*x)[3 * tx[2] + c];
+            }
+            h.assign(static_cast<size_t>(fh) * rg.w * 3, 0.0f);
+            for (int r = 0; r < fh; ++r)
+              for (int px = R; px < rg.w - R; ++px) {
+                const float* in = &v[(static_cast<size_t>(r) * fw + (px - R) * F) * 3];
+                float acc[3] = {0, 0, 0};
+                for (int t = 0; t < taps; ++t)
+                  for (int c = 0; c < 3; ++c) acc[c] += kernel_[t] * in[3 * t + c];
+                for (int c = 0; c < 3; ++c) h[(static_cast<size_t>(r) * rg.w + px) * 3 + c] = acc[c];
+              }
+            for (size_t i = 0; i < vs.pixel.size(); ++i) {
+              const int px = vs.pixel[i] % rg.w, py = vs.pixel[i] / rg.w;
+              float acc[3] = {0, 0, 0};
+              for (int t = 0; t < taps; ++t)
+                for (int c = 0; c < 3; ++c) acc[c] += kernel_[t] * h[(static_cast<size_t>((py - R) * F + t) * rg.w + px) * 3 + c];
+              for (int c = 0; c < 3; ++c) g[3 * i + c] = acc[c];
+            }
+          } else if (ones) {
+            std::fill(g.begin(), g.end(), 1.0f);
+          } else {
+            g = vs.value;
           }
-        for (size_t i = 0; i < vs.pixel.size(); ++i) {
-          const int px = vs.pixel[i] % rg.w, py = vs.pixel[i] / rg.w;
-          float acc[3] = {0, 0, 0};
-          for (int t = 0; t < taps; ++t)
-            for (int c = 0; c < 3; ++c) acc[c] += kernel_[t] * h[(static_cast<size_t>((py - R) * F + t) * rg.w + px) * 3 + c];
-          for (int c = 0; c < 3; ++c) g[3 * i + c] = acc[c];
-        }
-      } else if (ones) {
-        std::fill(g.begin(), g.end(), 1.0f);
-      } else {
-        g = vs.value;
-      }
-      // Adjoint: down, across, then onto the texels.
-      h.assign(static_cast<size_t>(fh) * rg.w * 3, 0.0f);
-      for (size_t i = 0; i < vs.pixel.size(); ++i) {
-        const int px = vs.pixel[i] % rg.w, py = vs.pixel[i] / rg.w;
-        for (int t = 0; t < taps; ++t)
-          for (int c = 0; c < 3; ++c) h[(static_cast<size_t>((py - R) * F + t) * rg.w + px) * 3 + c] += kernel_[t] * g[3 * i + c];
-      }
-      std::vector<float> v(static_cast<size_t>(fw) * fh * 3, 0.0f);
-      for (int r = 0; r < fh; ++r)
-        for (int px = R; px < rg.w - R; ++px) {
-          const float* hv = &h[(static_cast<size_t>(r) * rg.w + px) * 3];
-          if (hv[0] == 0 && hv[1] == 0 && hv[2] == 0) continue;
-          float* out = &v[(static_cast<size_t>(r) * fw + (px - R) * F) * 3];
-          for (int t = 0; t < taps; ++t)
-            for (int c = 0; c < 3; ++c) out[3 * t + c] += kernel_[t] * hv[c];
-        }
-      auto acc = accumulators.Take();
-      for (size_t q = 0; q < vs.face.size(); ++q) {
-        if (vs.face[q] < 0 || (v[3 * q] == 0 && v[3 * q + 1] == 0 && v[3 * q + 2] == 0)) continue;
-        const Eigen::Vector3f b(0, vs.bary[2 * q] / 65535.0f, vs.bary[2 * q + 1] / 65535.0f);
-        int tx[3];
-        float w[3];
-        Lookup(vs.face[q], b, tx, w);
-        for (int e = 0; e < 3; ++e)
-          for (int c = 0; c < 3; ++c) (*acc)[3 * tx[e] + c] += w[e] * v[3 * q + c];
-      }
-      accumulators.Give(std::move(acc));
-    }, options_.threads);
+          // Adjoint: down, across, then onto the texels.
+          h.assign(static_cast<size_t>(fh) * rg.w * 3, 0.0f);
+          for (size_t i = 0; i < vs.pixel.size(); ++i) {
+            const int px = vs.pixel[i] % rg.w, py = vs.pixel[i] / rg.w;
+            for (int t = 0; t < taps; ++t)
+              for (int c = 0; c < 3; ++c) h[(static_cast<size_t>((py - R) * F + t) * rg.w + px) * 3 + c] += kernel_[t] * g[3 * i + c];
+          }
+          std::vector<float> v(static_cast<size_t>(fw) * fh * 3, 0.0f);
+          for (int r = 0; r < fh; ++r)
+            for (int px = R; px < rg.w - R; ++px) {
+              const float* hv = &h[(static_cast<size_t>(r) * rg.w + px) * 3];
+              if (hv[0] == 0 && hv[1] == 0 && hv[2] == 0) continue;
+              float* out = &v[(static_cast<size_t>(r) * fw + (px - R) * F) * 3];
+              for (int t = 0; t < taps; ++t)
+                for (int c = 0; c < 3; ++c) out[3 * t + c] += kernel_[t] * hv[c];
+            }
+          auto acc = accumulators.Take();
+          for (size_t q = 0; q < vs.face.size(); ++q) {
+            if (vs.face[q] < 0 || (v[3 * q] == 0 && v[3 * q + 1] == 0 && v[3 * q + 2] == 0)) continue;
+            const Eigen::Vector3f b(0, vs.bary[2 * q] / 65535.0f, vs.bary[2 * q + 1] / 65535.0f);
+            int tx[3];
+            float w[3];
+            Lookup(vs.face[q], b, tx, w);
+            for (int e = 0; e < 3; ++e)
+              for (int c = 0; c < 3; ++c) (*acc)[3 * tx[e] + c] += w[e] * v[3 * q + c];
+          }
+          accumulators.Give(std::move(acc));
+        },
+        options_.threads);
     y->assign(3 * T, 0.0);
     for (auto& a : accumulators.all())
       for (int64_t i = 0; i < 3 * T; ++i) (*y)[i] += (*a)[i];
@@ -412,30 +426,36 @@ SuperResFrame SuperResTexture::Render(const capture::Camera& camera, const PartT
   r.Draw(raster::SubPixelCamera(camera, rg.x0, rg.y0, rg.w, rg.h, F), posed, mesh_.rest.faces, true);
   // Premultiplied colour, coverage and "reaches an unobserved texel" per sub-pixel.
   std::vector<float> v(static_cast<size_t>(fw) * fh * 5, 0.0f);
-  ParallelFor(fh, [&](int y) {
-    for (int x = 0; x < fw; ++x) {
-      const int f = r.Face(y * fw + x, 0);
-      if (f < 0) continue;
-      int tx[3];
-      float w[3];
-      Lookup(f, r.Barycentric(f, x, y), tx, w);
-      float* o = &v[(static_cast<size_t>(y) * fw + x) * 5];
-      for (int e = 0; e < 3; ++e) {
-        if (w[e] > 0 && !observed_[tx[e]]) o[4] = 1.0f;
-        for (int c = 0; c < 3; ++c) o[c] += w[e] * x_[3 * tx[e] + c];
-      }
-      o[3] = 1.0f;
-    }
-  }, ro.threads);
+  ParallelFor(
+      fh,
+      [&](int y) {
+        for (int x = 0; x < fw; ++x) {
+          const int f = r.Face(y * fw + x, 0);
+          if (f < 0) continue;
+          int tx[3];
+          float w[3];
+          Lookup(f, r.Barycentric(f, x, y), tx, w);
+          float* o = &v[(static_cast<size_t>(y) * fw + x) * 5];
+          for (int e = 0; e < 3; ++e) {
+            if (w[e] > 0 && !observed_[tx[e]]) o[4] = 1.0f;
+            for (int c = 0; c < 3; ++c) o[c] += w[e] * x_[3 * tx[e] + c];
+          }
+          o[3] = 1.0f;
+        }
+      },
+      ro.threads);
   std::vector<float> across(static_cast<size_t>(fh) * rg.w * 5, 0.0f);
-  ParallelFor(fh, [&](int y) {
-    for (int px = R; px < rg.w - R; ++px) {
-      const float* in = &v[(static_cast<size_t>(y) * fw + (px - R) * F) * 5];
-      float* o = &across[(static_cast<size_t>(y) * rg.w + px) * 5];
-      for (int t = 0; t < taps; ++t)
-        for (int c = 0; c < 5; ++c) o[c] += kernel_[t] * in[5 * t + c];
-    }
-  }, ro.threads);
+  ParallelFor(
+      fh,
+      [&](int y) {
+        for (int px = R; px < rg.w - R; ++px) {
+          const float* in = &v[(static_cast<size_t>(y) * fw + (px - R) * F) * 5];
+          float* o = &across[(static_cast<size_t>(y) * rg.w + px) * 5];
+          for (int t = 0; t < taps; ++t)
+            for (int c = 0; c < 5; ++c) o[c] += kernel_[t] * in[5 * t + c];
+        }
+      },
+      ro.threads);
   const Eigen::Vector3f bg_colour = (ro.background * 255.0).cast<float>();
   for (int py = R; py < rg.h - R; ++py) {
     const int Y = rg.y0 + py;

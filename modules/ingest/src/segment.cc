@@ -22,9 +22,7 @@ namespace mmt::ingest {
 namespace fs = std::filesystem;
 namespace {
 
-cv::Mat Wrap(const Image8& im) {
-  return cv::Mat(im.height, im.width, im.channels == 3 ? CV_8UC3 : CV_8UC1, const_cast<uint8_t*>(im.data.data()));
-}
+cv::Mat Wrap(const Image8& im) { return cv::Mat(im.height, im.width, im.channels == 3 ? CV_8UC3 : CV_8UC1, const_cast<uint8_t*>(im.data.data())); }
 
 Image8 FromMat(const cv::Mat& m) {
   Image8 out(m.cols, m.rows, m.channels());
@@ -43,7 +41,8 @@ void CheckRgb(const Image8& im, const char* what) {
 
 const std::vector<SegmentMethodInfo>& SegmentMethods() {
   static const std::vector<SegmentMethodInfo> methods = {
-      {SegmentMethod::kCleanPlate, "clean_plate", "against a clean plate of each camera (background/<sequence>/<camera>.png): colour distance, hysteresis"},
+      {SegmentMethod::kCleanPlate, "clean_plate",
+       "against a clean plate of each camera (background/<sequence>/<camera>.png): colour distance, hysteresis"},
       {SegmentMethod::kMedian, "median", "against the per-pixel median of frames sampled over the sequence (no clean plate needed)"},
       {SegmentMethod::kMog2, "mog2", "OpenCV's mixture of Gaussians (MOG2) learned over the sequence, shadows as background"},
       {SegmentMethod::kKnn, "knn", "OpenCV's k-nearest-neighbours model (KNN) learned over the sequence, shadows as background"},
@@ -197,20 +196,24 @@ Image8 MedianBackground(const std::vector<const Image8*>& frames, int threads) {
   if (frames.empty()) throw Error("median background: no frames");
   const Image8& first = *frames[0];
   for (const Image8* f : frames) {
-    if (f->width != first.width || f->height != first.height || f->channels != first.channels) throw Error("median background: frames of different sizes");
+    if (f->width != first.width || f->height != first.height || f->channels != first.channels)
+      throw Error("median background: frames of different sizes");
   }
   Image8 out(first.width, first.height, first.channels);
   const int rows = first.height;
   const size_t row = static_cast<size_t>(first.width) * first.channels;
-  ParallelFor(rows, [&](int y) {
-    std::vector<uint8_t> v(frames.size());
-    for (size_t x = 0; x < row; ++x) {
-      const size_t p = static_cast<size_t>(y) * row + x;
-      for (size_t k = 0; k < frames.size(); ++k) v[k] = frames[k]->data[p];
-      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-      out.data[p] = v[v.size() / 2];
-    }
-  }, threads);
+  ParallelFor(
+      rows,
+      [&](int y) {
+        std::vector<uint8_t> v(frames.size());
+        for (size_t x = 0; x < row; ++x) {
+          const size_t p = static_cast<size_t>(y) * row + x;
+          for (size_t k = 0; k < frames.size(); ++k) v[k] = frames[k]->data[p];
+          std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+          out.data[p] = v[v.size() / 2];
+        }
+      },
+      threads);
   return out;
 }
 
@@ -275,9 +278,8 @@ std::vector<int> EvenlySpaced(int frames, int count) {
   return out;
 }
 
-void SegmentCamera(int frames, int classified, const std::function<const Image8&(int)>& frame, const Image8* plate,
-                   const SegmentOptions& o, const Image8* roi, const std::function<void(int, const Image8&)>& emit,
-                   const std::function<void()>& learned) {
+void SegmentCamera(int frames, int classified, const std::function<const Image8&(int)>& frame, const Image8* plate, const SegmentOptions& o,
+                   const Image8* roi, const std::function<void(int, const Image8&)>& emit, const std::function<void()>& learned) {
   if (o.method == SegmentMethod::kMog2 || o.method == SegmentMethod::kKnn) {
     LearnedBackground model(o.method, frames, o);
     for (int f = 0; f < frames; ++f) {
@@ -330,9 +332,11 @@ std::vector<Image8> ReadRoi(const fs::path& file, const std::vector<std::string>
       if (!poly.is_array() || poly.size() < 3) throw InputError(file.string(), 0, name, "a polygon needs at least three [x, y] points");
       std::vector<cv::Point> c;
       for (const auto& p : poly) {
-        if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number()) throw InputError(file.string(), 0, name, "a point is not [x, y]");
+        if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
+          throw InputError(file.string(), 0, name, "a point is not [x, y]");
         const double x = p[0].get<double>(), y = p[1].get<double>();
-        if (!std::isfinite(x) || !std::isfinite(y) || std::abs(x) > 1e6 || std::abs(y) > 1e6) throw InputError(file.string(), 0, name, "a point is not a pixel");
+        if (!std::isfinite(x) || !std::isfinite(y) || std::abs(x) > 1e6 || std::abs(y) > 1e6)
+          throw InputError(file.string(), 0, name, "a point is not a pixel");
         c.emplace_back(static_cast<int>(std::lround(x)), static_cast<int>(std::lround(y)));
       }
       contours.push_back(std::move(c));
@@ -368,12 +372,14 @@ SegmentSequenceResult SegmentSequence(const fs::path& capture_dir, const std::st
     for (size_t k = 0; k < names.size(); ++k) {
       const fs::path f = dir / (names[k] + ".png");
       if (!fs::exists(f)) {
-        throw InputError(f.string(), 0, "", "no clean plate for camera " + names[k] + " (give --plates DIR, or a method that learns the background: median, mog2, knn)");
+        throw InputError(f.string(), 0, "",
+                         "no clean plate for camera " + names[k] + " (give --plates DIR, or a method that learns the background: median, mog2, knn)");
       }
       plates[k] = capture::ReadColorImage(f);
       if (plates[k].width != sizes[k].first || plates[k].height != sizes[k].second) {
-        throw InputError(f.string(), 0, "", "the clean plate is " + std::to_string(plates[k].width) + "x" + std::to_string(plates[k].height) +
-                                                ", camera " + names[k] + "'s images " + std::to_string(sizes[k].first) + "x" + std::to_string(sizes[k].second));
+        throw InputError(f.string(), 0, "",
+                         "the clean plate is " + std::to_string(plates[k].width) + "x" + std::to_string(plates[k].height) + ", camera " + names[k] +
+                             "'s images " + std::to_string(sizes[k].first) + "x" + std::to_string(sizes[k].second));
       }
     }
   }
@@ -383,38 +389,52 @@ SegmentSequenceResult SegmentSequence(const fs::path& capture_dir, const std::st
   res.cameras = names;
   res.foreground_share.assign(names.size(), 0.0);
   auto load = [&](size_t k, int f) { return capture::ReadColorImage(capture::ColorPath(capture_dir, sequence, names[k], f)); };
-  ParallelFor(static_cast<int>(names.size()), [&](int ki) {
-    const size_t k = static_cast<size_t>(ki);
-    const Image8* r = roi[k].empty() ? nullptr : &roi[k];
-    double share = 0;
-    auto emit = [&](int f, const Image8& mask) {
-      capture::WriteImagePng(mask, capture::MaskPath(capture_dir, sequence, names[k], f));
-      size_t fg = 0;
-      for (uint8_t v : mask.data) fg += v != 0;
-      share += static_cast<double>(fg) / static_cast<double>(mask.data.size());
-      if (o.progress) progress.Advance();
-    };
-    Image8 current;
-    auto frame = [&](int f) -> const Image8& { return current = load(k, f); };
-    SegmentCamera(seq.frames, seq.frames, frame, &plates[k], o.segment, r, emit, [&] {
-      if (o.progress) progress.Advance();
-    });
-    res.foreground_share[k] = share / seq.frames;
-  }, o.threads);
+  ParallelFor(
+      static_cast<int>(names.size()),
+      [&](int ki) {
+        const size_t k = static_cast<size_t>(ki);
+        const Image8* r = roi[k].empty() ? nullptr : &roi[k];
+        double share = 0;
+        auto emit = [&](int f, const Image8& mask) {
+          capture::WriteImagePng(mask, capture::MaskPath(capture_dir, sequence, names[k], f));
+          size_t fg = 0;
+          for (uint8_t v : mask.data) fg += v != 0;
+          share += static_cast<double>(fg) / static_cast<double>(mask.data.size());
+          if (o.progress) progress.Advance();
+        };
+        Image8 current;
+        auto frame = [&](int f) -> const Image8& { return current = load(k, f); };
+        SegmentCamera(seq.frames, seq.frames, frame, &plates[k], o.segment, r, emit, [&] {
+          if (o.progress) progress.Advance();
+        });
+        res.foreground_share[k] = share / seq.frames;
+      },
+      o.threads);
   progress.Finish();
   res.views = static_cast<int>(names.size()) * seq.frames;
   for (size_t k = 0; k < names.size(); ++k) {
     if (res.foreground_share[k] == 0) res.notes.push_back("camera " + names[k] + ": no foreground in any frame");
-    if (res.foreground_share[k] > 0.6) res.notes.push_back("camera " + names[k] + ": " + std::to_string(static_cast<int>(100 * res.foreground_share[k])) + " % of its image is foreground (background model wrong?)");
+    if (res.foreground_share[k] > 0.6)
+      res.notes.push_back("camera " + names[k] + ": " + std::to_string(static_cast<int>(100 * res.foreground_share[k])) +
+                          " % of its image is foreground (background model wrong?)");
   }
   nlohmann::ordered_json rec;
   rec["method"] = res.method;
   const SegmentOptions& s = o.segment;
-  rec["settings"] = {{"noise_sigma", s.distance.noise_sigma}, {"gain_share", s.distance.gain_share}, {"low", s.distance.low},
-                     {"high", s.distance.high}, {"shadow_min", s.distance.shadow_min}, {"highlight_max", s.distance.highlight_max},
-                     {"open_px", s.open_px}, {"close_px", s.close_px}, {"fill_holes_share", s.fill_holes_share},
-                     {"group_px", s.group_px}, {"speck_share", s.speck_share}, {"max_components", s.max_components},
-                     {"min_component_share", s.min_component_share}, {"median_frames", s.median_frames},
+  rec["settings"] = {{"noise_sigma", s.distance.noise_sigma},
+                     {"gain_share", s.distance.gain_share},
+                     {"low", s.distance.low},
+                     {"high", s.distance.high},
+                     {"shadow_min", s.distance.shadow_min},
+                     {"highlight_max", s.distance.highlight_max},
+                     {"open_px", s.open_px},
+                     {"close_px", s.close_px},
+                     {"fill_holes_share", s.fill_holes_share},
+                     {"group_px", s.group_px},
+                     {"speck_share", s.speck_share},
+                     {"max_components", s.max_components},
+                     {"min_component_share", s.min_component_share},
+                     {"median_frames", s.median_frames},
                      {"learned_threshold", s.learned_threshold}};
   if (!o.roi.empty()) rec["roi"] = o.roi.string();
   rec["foreground_share"] = nlohmann::ordered_json::object();

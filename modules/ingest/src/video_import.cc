@@ -92,8 +92,9 @@ VideoInfo ProbeVideo(const fs::path& path) {
       info.width = bgr.cols;
       info.height = bgr.rows;
     } else if (bgr.cols != info.width || bgr.rows != info.height) {
-      throw InputError(path.string(), 0, "", "frame " + std::to_string(info.frames) + " is " + std::to_string(bgr.cols) + "x" +
-                                                 std::to_string(bgr.rows) + ", the first " + std::to_string(info.width) + "x" + std::to_string(info.height));
+      throw InputError(path.string(), 0, "",
+                       "frame " + std::to_string(info.frames) + " is " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) + ", the first " +
+                           std::to_string(info.width) + "x" + std::to_string(info.height));
     }
     info.times_s.push_back(cap.get(cv::CAP_PROP_POS_MSEC) / 1000.0);
     cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
@@ -170,8 +171,9 @@ VideoImportResult ImportVideos(const VideoImportOptions& o) {
   }
   capture::Rig rig = capture::ReadRig(o.rig);
   if (static_cast<size_t>(rig.size()) != n) {
-    throw InputError(o.rig.string(), 0, "cameras", "has " + std::to_string(rig.size()) + " cameras but --videos gives " + std::to_string(n) +
-                                                       " videos (one per camera, in the rig's order)");
+    throw InputError(
+        o.rig.string(), 0, "cameras",
+        "has " + std::to_string(rig.size()) + " cameras but --videos gives " + std::to_string(n) + " videos (one per camera, in the rig's order)");
   }
   if (!o.auto_offsets && !o.offsets.empty() && o.offsets.size() != n) {
     throw InputError("--offsets", 0, "", std::to_string(o.offsets.size()) + " offsets for " + std::to_string(n) + " videos");
@@ -185,10 +187,13 @@ VideoImportResult ImportVideos(const VideoImportOptions& o) {
   {
     Progress progress("import: reading videos", static_cast<int64_t>(n));
     if (!o.progress) progress.Finish();
-    ParallelFor(static_cast<int>(n), [&](int k) {
-      res.videos[k] = ProbeVideo(o.videos[k]);
-      if (o.progress) progress.Advance();
-    }, o.threads);
+    ParallelFor(
+        static_cast<int>(n),
+        [&](int k) {
+          res.videos[k] = ProbeVideo(o.videos[k]);
+          if (o.progress) progress.Advance();
+        },
+        o.threads);
   }
   for (size_t k = 0; k < n; ++k) {
     const VideoInfo& v = res.videos[k];
@@ -196,23 +201,27 @@ VideoImportResult ImportVideos(const VideoImportOptions& o) {
     const bool cropped = v.width <= c.width && v.height <= c.height && c.width - v.width <= 16 && c.height - v.height <= 16;
     if ((v.width != c.width || v.height != c.height) && cropped && o.crop_to_videos) {
       res.notes.push_back(c.name + ": " + std::to_string(c.width) + "x" + std::to_string(c.height) + " in the rig, " + std::to_string(v.width) + "x" +
-                          std::to_string(v.height) + " in " + v.path.filename().string() + ": taken as cropped at the right and bottom (pixel coordinates kept)");
+                          std::to_string(v.height) + " in " + v.path.filename().string() +
+                          ": taken as cropped at the right and bottom (pixel coordinates kept)");
       c.width = v.width;
       c.height = v.height;
     }
     if (v.width != c.width || v.height != c.height) {
       const bool turned = v.width == c.height && v.height == c.width;
-      throw InputError(v.path.string(), 0, "", "frames are " + std::to_string(v.width) + "x" + std::to_string(v.height) + " but camera " + c.name +
-                                                   " of " + o.rig.string() + " is " + std::to_string(c.width) + "x" + std::to_string(c.height) +
-                                                   (turned ? " (turned: the rig was calibrated in the other orientation; OpenCV applies the video's rotation tag)"
-                                                    : cropped ? " (an encoder's crop of the right and bottom edge, as H.264 crops 1088 to 1080? --crop-to-videos takes it so)"
-                                                              : " (the video of another camera, or a calibration at another resolution?)"));
+      throw InputError(v.path.string(), 0, "",
+                       "frames are " + std::to_string(v.width) + "x" + std::to_string(v.height) + " but camera " + c.name + " of " + o.rig.string() +
+                           " is " + std::to_string(c.width) + "x" + std::to_string(c.height) +
+                           (turned    ? " (turned: the rig was calibrated in the other orientation; OpenCV applies the video's rotation tag)"
+                            : cropped ? " (an encoder's crop of the right and bottom edge, as H.264 crops 1088 to 1080? --crop-to-videos takes it so)"
+                                      : " (the video of another camera, or a calibration at another resolution?)"));
     }
     if (std::abs(v.fps - res.videos[0].fps) > 0.005 * res.videos[0].fps) {
-      throw InputError(v.path.string(), 0, "", "runs at " + Fps(v.fps) + " but " + res.videos[0].path.filename().string() + " at " + Fps(res.videos[0].fps) +
-                                                   ": the cameras' frame rates differ (convert the videos to one rate first, e.g. ffmpeg -i IN -r RATE OUT)");
+      throw InputError(v.path.string(), 0, "",
+                       "runs at " + Fps(v.fps) + " but " + res.videos[0].path.filename().string() + " at " + Fps(res.videos[0].fps) +
+                           ": the cameras' frame rates differ (convert the videos to one rate first, e.g. ffmpeg -i IN -r RATE OUT)");
     }
-    if (v.variable_rate) res.notes.push_back(v.path.filename().string() + ": variable frame rate; frames picked by their timestamps at " + Fps(v.fps));
+    if (v.variable_rate)
+      res.notes.push_back(v.path.filename().string() + ": variable frame rate; frames picked by their timestamps at " + Fps(v.fps));
   }
   res.fps = res.videos[0].fps;
 
@@ -263,7 +272,8 @@ VideoImportResult ImportVideos(const VideoImportOptions& o) {
     common = o.frames;
   } else if (o.frames > common) {
     const size_t k = static_cast<size_t>(std::min_element(available.begin(), available.end()) - available.begin());
-    res.notes.push_back(res.videos[k].path.filename().string() + " ends early: " + std::to_string(common) + " frames imported, not " + std::to_string(o.frames));
+    res.notes.push_back(res.videos[k].path.filename().string() + " ends early: " + std::to_string(common) + " frames imported, not " +
+                        std::to_string(o.frames));
   }
   res.frames = common;
   std::vector<std::vector<int>> source(n);
@@ -293,13 +303,14 @@ VideoImportResult ImportVideos(const VideoImportOptions& o) {
     for (size_t k = 0; k < n; ++k) {
       plates[k] = FindPlate(o.clean_plate, res.cameras[k], o.videos[k]);
       if (plates[k].empty()) {
-        throw InputError(o.clean_plate.string(), 0, "", "no clean plate for camera " + res.cameras[k] + " (" + res.cameras[k] + ".png or " +
-                                                            o.videos[k].stem().string() + ".png, .jpg or a video of the empty studio)");
+        throw InputError(o.clean_plate.string(), 0, "",
+                         "no clean plate for camera " + res.cameras[k] + " (" + res.cameras[k] + ".png or " + o.videos[k].stem().string() +
+                             ".png, .jpg or a video of the empty studio)");
       }
       if (plates[k].width != rig.cameras[k].width || plates[k].height != rig.cameras[k].height) {
-        throw InputError(o.clean_plate.string(), 0, "", "the clean plate of " + res.cameras[k] + " is " + std::to_string(plates[k].width) + "x" +
-                                                            std::to_string(plates[k].height) + ", its video's frames " +
-                                                            std::to_string(rig.cameras[k].width) + "x" + std::to_string(rig.cameras[k].height));
+        throw InputError(o.clean_plate.string(), 0, "",
+                         "the clean plate of " + res.cameras[k] + " is " + std::to_string(plates[k].width) + "x" + std::to_string(plates[k].height) +
+                             ", its video's frames " + std::to_string(rig.cameras[k].width) + "x" + std::to_string(rig.cameras[k].height));
       }
     }
   }
@@ -313,23 +324,27 @@ VideoImportResult ImportVideos(const VideoImportOptions& o) {
   {
     Progress progress("import " + o.sequence, static_cast<int64_t>(n) * common);
     if (!o.progress) progress.Finish();
-    ParallelFor(static_cast<int>(n), [&](int ki) {
-      const size_t k = static_cast<size_t>(ki);
-      cv::VideoCapture cap = OpenVideo(o.videos[k]);
-      cv::Mat bgr;
-      int j = -1;
-      Image8 rgb;
-      for (int i = 0; i < common; ++i) {
-        while (j < source[k][i]) {
-          if (!cap.read(bgr) || bgr.empty()) throw Error(o.videos[k].string() + ": decoding stopped at frame " + std::to_string(j + 1) + " (read before)");
-          ++j;
-          if (j == source[k][i]) rgb = RgbOf(bgr);
-        }
-        capture::WriteImagePng(rgb, capture::ColorPath(staging.dir, o.sequence, res.cameras[k], i));
-        if (o.progress) progress.Advance();
-      }
-      if (!plates[k].empty()) capture::WriteImagePng(plates[k], staging.dir / "background" / o.sequence / (res.cameras[k] + ".png"));
-    }, o.threads);
+    ParallelFor(
+        static_cast<int>(n),
+        [&](int ki) {
+          const size_t k = static_cast<size_t>(ki);
+          cv::VideoCapture cap = OpenVideo(o.videos[k]);
+          cv::Mat bgr;
+          int j = -1;
+          Image8 rgb;
+          for (int i = 0; i < common; ++i) {
+            while (j < source[k][i]) {
+              if (!cap.read(bgr) || bgr.empty())
+                throw Error(o.videos[k].string() + ": decoding stopped at frame " + std::to_string(j + 1) + " (read before)");
+              ++j;
+              if (j == source[k][i]) rgb = RgbOf(bgr);
+            }
+            capture::WriteImagePng(rgb, capture::ColorPath(staging.dir, o.sequence, res.cameras[k], i));
+            if (o.progress) progress.Advance();
+          }
+          if (!plates[k].empty()) capture::WriteImagePng(plates[k], staging.dir / "background" / o.sequence / (res.cameras[k] + ".png"));
+        },
+        o.threads);
   }
   nlohmann::ordered_json info;
   info["subject"] = o.out.filename().string();
@@ -359,7 +374,9 @@ VideoImportResult ImportVideos(const VideoImportOptions& o) {
     const capture::Rig old = fs::exists(capture::RigPath(o.out)) ? capture::ReadRig(capture::RigPath(o.out)) : rig;
     bool same = old.size() == rig.size();
     for (int k = 0; same && k < rig.size(); ++k) same = old.cameras[k].name == rig.cameras[k].name;
-    if (!same) throw InputError(capture::RigPath(o.out).string(), 0, "cameras", "the folder's rig has other cameras than " + o.rig.string() + ": import into a new folder");
+    if (!same)
+      throw InputError(capture::RigPath(o.out).string(), 0, "cameras",
+                       "the folder's rig has other cameras than " + o.rig.string() + ": import into a new folder");
   } else {
     merged = info;
     merged["sequences"] = nlohmann::ordered_json::array();
@@ -375,9 +392,14 @@ VideoImportResult ImportVideos(const VideoImportOptions& o) {
   src["videos"] = nlohmann::ordered_json::array();
   for (size_t k = 0; k < n; ++k) {
     const VideoInfo& v = res.videos[k];
-    src["videos"].push_back({{"camera", res.cameras[k]}, {"file", fs::absolute(v.path).lexically_normal().string()}, {"frames", v.frames},
-                             {"fps", v.fps}, {"fps_container", v.fps_nominal}, {"variable_rate", v.variable_rate},
-                             {"offset_frames", res.offsets[k]}, {"first_frame", source[k].front()}});
+    src["videos"].push_back({{"camera", res.cameras[k]},
+                             {"file", fs::absolute(v.path).lexically_normal().string()},
+                             {"frames", v.frames},
+                             {"fps", v.fps},
+                             {"fps_container", v.fps_nominal},
+                             {"variable_rate", v.variable_rate},
+                             {"offset_frames", res.offsets[k]},
+                             {"first_frame", source[k].front()}});
   }
   src["offsets"] = res.offsets;
   src["offsets_from"] = o.auto_offsets ? "motion energy cross-correlation" : (o.offsets.empty() ? "none (all 0)" : "--offsets");

@@ -2,10 +2,10 @@
 // tetrahedra.
 
 #include <vtkCellArray.h>
-#include <vtkFlyingEdges3D.h>
-#include <vtkMarchingCubes.h>
 #include <vtkFloatArray.h>
+#include <vtkFlyingEdges3D.h>
 #include <vtkImageData.h>
+#include <vtkMarchingCubes.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
@@ -124,8 +124,7 @@ raster::TriangleMesh Tetrahedra(const ScalarVolume& v, double level) {
           count += in[b];
         }
         if (count == 0 || count == 8) continue;
-        for (int b = 0; b < 8; ++b)
-          p[b] = v.origin + v.spacing * Eigen::Vector3d(i + (b & 1), j + (b >> 1 & 1), k + (b >> 2 & 1));
+        for (int b = 0; b < 8; ++b) p[b] = v.origin + v.spacing * Eigen::Vector3d(i + (b & 1), j + (b >> 1 & 1), k + (b >> 2 & 1));
         for (const auto& tet : tets) {
           int inside[4], outside[4], ni = 0, no = 0;
           for (int c : tet) (in[c] ? inside[ni++] : outside[no++]) = c;
@@ -162,9 +161,12 @@ raster::TriangleMesh Tetrahedra(const ScalarVolume& v, double level) {
 
 const char* IsoMethodName(IsoMethod m) {
   switch (m) {
-    case IsoMethod::kFlyingEdges: return "flying_edges";
-    case IsoMethod::kMarchingCubes: return "marching_cubes";
-    case IsoMethod::kTetrahedra: return "tetrahedra";
+    case IsoMethod::kFlyingEdges:
+      return "flying_edges";
+    case IsoMethod::kMarchingCubes:
+      return "marching_cubes";
+    case IsoMethod::kTetrahedra:
+      return "tetrahedra";
   }
   return "?";
 }
@@ -185,9 +187,15 @@ raster::TriangleMesh IsoSurface(ScalarVolume v, double level, IsoMethod method, 
   }
   raster::TriangleMesh out;
   switch (method) {
-    case IsoMethod::kFlyingEdges: out = VtkContour<vtkFlyingEdges3D>(v, level); break;
-    case IsoMethod::kMarchingCubes: out = VtkContour<vtkMarchingCubes>(v, level); break;
-    case IsoMethod::kTetrahedra: out = Tetrahedra(v, level); break;
+    case IsoMethod::kFlyingEdges:
+      out = VtkContour<vtkFlyingEdges3D>(v, level);
+      break;
+    case IsoMethod::kMarchingCubes:
+      out = VtkContour<vtkMarchingCubes>(v, level);
+      break;
+    case IsoMethod::kTetrahedra:
+      out = Tetrahedra(v, level);
+      break;
   }
   // Faces with a repeated vertex say nothing about the surface; zero-area faces with distinct
   // vertices are kept (the guard prevents them) so that the checks can count them.

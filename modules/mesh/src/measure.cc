@@ -104,8 +104,8 @@ void OneWay(const raster::TriangleMesh& from, const raster::TriangleMesh& to, do
       for (int u : near) {
         for (int f : faces_of[u]) {
           const auto& t = to.faces[f];
-          best = std::min(best, PointTriangleDistance(p, to.vertices[t[0]].cast<double>(), to.vertices[t[1]].cast<double>(),
-                                                      to.vertices[t[2]].cast<double>()));
+          best = std::min(
+              best, PointTriangleDistance(p, to.vertices[t[0]].cast<double>(), to.vertices[t[1]].cast<double>(), to.vertices[t[2]].cast<double>()));
         }
       }
       dist[v] = best;

@@ -65,7 +65,8 @@ std::vector<raster::SkinInfluence> ComputeSkinWeights(const raster::TriangleMesh
       const double share = 0.5 * (1 - smoothstep(std::sqrt(static_cast<double>(d2[0])) / blend));
       child = is_child ? 1 - share : share;
     }
-    w[v] = {{static_cast<uint8_t>(info.parent_part), static_cast<uint8_t>(info.child_part)}, {static_cast<float>(1 - child), static_cast<float>(child)}};
+    w[v] = {{static_cast<uint8_t>(info.parent_part), static_cast<uint8_t>(info.child_part)},
+            {static_cast<float>(1 - child), static_cast<float>(child)}};
   }
   return w;
 }

@@ -44,9 +44,7 @@ int DegenerateFaces(const raster::TriangleMesh& mesh, double min_area) {
 
 namespace {
 
-Eigen::Vector3d FaceNormal(const std::vector<Eigen::Vector3d>& p, const Eigen::Vector3i& f) {
-  return (p[f[1]] - p[f[0]]).cross(p[f[2]] - p[f[0]]);
-}
+Eigen::Vector3d FaceNormal(const std::vector<Eigen::Vector3d>& p, const Eigen::Vector3i& f) { return (p[f[1]] - p[f[0]]).cross(p[f[2]] - p[f[0]]); }
 
 }  // namespace
 
@@ -111,8 +109,10 @@ raster::TriangleMesh CollapseShortEdges(const raster::TriangleMesh& in, double m
           const Eigen::Vector3d before = FaceNormal(p, t);
           std::vector<Eigen::Vector3d> q = {p[t[0]], p[t[1]], p[t[2]]};
           for (int k = 0; k < 3; ++k) {
-            if (t[k] == w) q[k] = m;
-            else if ((m - q[k]).squaredNorm() > max2) ok = false;
+            if (t[k] == w)
+              q[k] = m;
+            else if ((m - q[k]).squaredNorm() > max2)
+              ok = false;
           }
           const Eigen::Vector3d after = (q[1] - q[0]).cross(q[2] - q[0]);
           // No face turns by more than 60 degrees or loses its area.

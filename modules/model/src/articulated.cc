@@ -76,8 +76,8 @@ void ExerciseEstimator::Observe(const std::vector<capture::FrameImages>& images,
       [&](int t) {
         const auto& im = images[t];
         if (im.mask.size() != cams_.size()) {
-          throw Error("exercise frame " + std::to_string(t) + ": " + std::to_string(im.mask.size()) + " masks for " +
-                      std::to_string(cams_.size()) + " cameras");
+          throw Error("exercise frame " + std::to_string(t) + ": " + std::to_string(im.mask.size()) + " masks for " + std::to_string(cams_.size()) +
+                      " cameras");
         }
         ExerciseFrame& f = frames_[t];
         f.masks = im.mask;
@@ -158,7 +158,8 @@ ExerciseResult ExerciseEstimator::Run(const std::vector<capture::FrameImages>& i
     }
     const std::vector<int> sub = Spread(base_idx, options_.base_points);
     const std::vector<Rigid3d> base_prev = base_motion_;
-    ParallelFor(F - 1, [&](int k) { base_motion_[k + 1] = AlignBase(k + 1, base_prev[k + 1], sub); }, options_.threads);
+    ParallelFor(
+        F - 1, [&](int k) { base_motion_[k + 1] = AlignBase(k + 1, base_prev[k + 1], sub); }, options_.threads);
     IndexParts();
     const std::vector<Rigid3d> prev = relative_;
     for (int f = 1; f < F; ++f) {
@@ -171,7 +172,8 @@ ExerciseResult ExerciseEstimator::Run(const std::vector<capture::FrameImages>& i
         if (f >= 2) cand.push_back(relative_[f - 1] * relative_[f - 2].Inverse() * relative_[f - 1]);
         // Exercises move smoothly: the search spans up to search_deg about the last frame's motion.
         for (const Vec3& ax : axes) {
-          for (double deg = 10; deg <= options_.search_deg + 1e-9; deg += 10) cand.push_back(MotionAbout(ax * deg * M_PI / 180, centre_) * relative_[f - 1]);
+          for (double deg = 10; deg <= options_.search_deg + 1e-9; deg += 10)
+            cand.push_back(MotionAbout(ax * deg * M_PI / 180, centre_) * relative_[f - 1]);
         }
       }
       // Slides of the limb from the start, twists once the segmentation has had a round (the axis of
@@ -219,8 +221,8 @@ ExerciseResult ExerciseEstimator::Run(const std::vector<capture::FrameImages>& i
   result_.evidence = evidence_;
   if (result_.ill_conditioned) {
     result_.message = "joint centre uncertain: standard deviation " + std::to_string(static_cast<int>(std::lround(result_.centre_std_mm))) +
-                 " mm (the exercise turns the part by at most " +
-                 std::to_string(static_cast<int>(std::lround(*std::max_element(result_.angle_deg.begin(), result_.angle_deg.end())))) + " deg)";
+                      " mm (the exercise turns the part by at most " +
+                      std::to_string(static_cast<int>(std::lround(*std::max_element(result_.angle_deg.begin(), result_.angle_deg.end())))) + " deg)";
   }
   result_.ms = total.ElapsedMs();
   return result_;
@@ -238,8 +240,8 @@ ModelSurface ToModelSurface(const hull::SurfaceCloud& surface, double voxel) {
   return m;
 }
 
-ExerciseResult EstimateJoint(const std::vector<capture::Camera>& cameras, const std::vector<capture::FrameImages>& frames,
-                             const ModelSurface& model, bool hinge, const hull::HullVolume& volume, const ExerciseOptions& options) {
+ExerciseResult EstimateJoint(const std::vector<capture::Camera>& cameras, const std::vector<capture::FrameImages>& frames, const ModelSurface& model,
+                             bool hinge, const hull::HullVolume& volume, const ExerciseOptions& options) {
   if (cameras.empty()) throw Error("exercise: no cameras");
   ExerciseEstimator e(cameras, model, hinge, options);
   return e.Run(frames, volume);
@@ -249,7 +251,8 @@ ExerciseResult EstimateJoint(const capture::CaptureFolder& capture, const std::s
                              const ExerciseOptions& options) {
   const capture::SequenceInfo& seq = capture.Sequence(sequence);
   std::vector<capture::FrameImages> frames(seq.frames);
-  ParallelFor(seq.frames, [&](int f) { frames[f] = capture.LoadFrame(sequence, f, options.color_weight > 0 && !model.colors.empty()); }, options.threads);
+  ParallelFor(
+      seq.frames, [&](int f) { frames[f] = capture.LoadFrame(sequence, f, options.color_weight > 0 && !model.colors.empty()); }, options.threads);
   const hull::HullVolume volume = CaptureVolume(capture, hull::HullVolume{});
   ExerciseResult r;
   try {

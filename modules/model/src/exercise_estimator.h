@@ -130,19 +130,19 @@ class ExerciseEstimator {
   double metres_per_px_ = 0.006;  // metres per pixel at the subject
 
   std::vector<ExerciseFrame> frames_;
-  std::vector<Vec3> points_;     // model points placed into the exercise's frame 0
-  std::vector<Vec3> normals_;    // ... and their normals
+  std::vector<Vec3> points_;  // model points placed into the exercise's frame 0
+  std::vector<Vec3> normals_;  // ... and their normals
   std::vector<uint8_t> moving_;  // per point: moves with the part
   std::vector<float> evidence_;  // per point: silhouette cost staying minus moving, over the frames
   std::vector<std::vector<int>> graph_;  // surface neighbours
   std::vector<Rigid3d> base_motion_;  // B_t
-  std::vector<Rigid3d> relative_;     // G_t: moving relative to the rest, y_t = B_t G_t y
+  std::vector<Rigid3d> relative_;  // G_t: moving relative to the rest, y_t = B_t G_t y
   Vec3 turn_centre_ = Vec3::Zero();  // centre the free motions turn about (the boundary of the part)
-  Vec3 centre_ = Vec3::Zero();       // joint centre (exercise coordinates)
-  Vec3 prior_ = Vec3::Zero();        // its prior: where the moving part meets the rest
-  Eigen::Matrix3d cov_ = Eigen::Matrix3d::Zero();        // the centre's covariance
+  Vec3 centre_ = Vec3::Zero();  // joint centre (exercise coordinates)
+  Vec3 prior_ = Vec3::Zero();  // its prior: where the moving part meets the rest
+  Eigen::Matrix3d cov_ = Eigen::Matrix3d::Zero();  // the centre's covariance
   Eigen::Matrix3d floor_cov_ = Eigen::Matrix3d::Zero();  // the same at a quarter-pixel noise: conditioning alone
-  Vec3 axis_ = Vec3::UnitX();                            // a hinge's axis
+  Vec3 axis_ = Vec3::UnitX();  // a hinge's axis
   std::unique_ptr<align::NearestIndex> index_all_;
   // The rest's and the moving part's points (exercise frame 0), for matching CSPs.
   std::unique_ptr<align::NearestIndex> base_index_, moving_index_;

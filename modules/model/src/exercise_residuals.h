@@ -175,8 +175,7 @@ class MotionBlocks {
     b.w_ = w;
     return b;
   }
-  static MotionBlocks Hinge(ceres::Problem* problem, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2, double* c, double* phi,
-                            double* theta) {
+  static MotionBlocks Hinge(ceres::Problem* problem, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2, double* c, double* phi, double* theta) {
     MotionBlocks b(problem, kHinge);
     b.e1_ = e1;
     b.e2_ = e2;

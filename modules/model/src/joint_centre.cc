@@ -42,7 +42,8 @@ void ExerciseEstimator::SolveCentre() {
     sigma = std::max(0.25 * metres_per_px_, std::sqrt(ss / std::max(1, rows - 3)));
     cov_ = sigma * sigma * N.inverse();
   }
-  floor_cov_ = std::pow(0.25 * metres_per_px_, 2) * (AtA + std::pow(0.25 * metres_per_px_ / options_.prior_sigma_m, 2) * Eigen::Matrix3d::Identity()).inverse();
+  floor_cov_ = std::pow(0.25 * metres_per_px_, 2) *
+               (AtA + std::pow(0.25 * metres_per_px_ / options_.prior_sigma_m, 2) * Eigen::Matrix3d::Identity()).inverse();
   centre_ = c;
   if (hinge_) {
     // The axis: the dominant direction of the frames' rotation vectors, signed so the exercise is

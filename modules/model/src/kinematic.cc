@@ -30,10 +30,8 @@ constexpr double kDeg = M_PI / 180.0;
 struct Chain {
   int upper, lower;
 };
-constexpr std::array<Chain, 4> kChains = {{{body::kShoulderL, body::kElbowL},
-                                           {body::kShoulderR, body::kElbowR},
-                                           {body::kHipL, body::kKneeL},
-                                           {body::kHipR, body::kKneeR}}};
+constexpr std::array<Chain, 4> kChains = {
+    {{body::kShoulderL, body::kElbowL}, {body::kShoulderR, body::kElbowR}, {body::kHipL, body::kKneeL}, {body::kHipR, body::kKneeR}}};
 
 std::vector<Vec3> PointsOf(const hull::SurfaceCloud& s, const std::vector<uint8_t>& labels, int part) {
   std::vector<Vec3> out;
@@ -72,7 +70,7 @@ Eigen::Matrix3d FrameFromAxes(const Vec3& x_in, const Vec3& z_in) {
 
 Eigen::Matrix<uint8_t, 3, 1> PartColor(int part) {
   static const uint8_t c[body::kNumParts][3] = {{180, 180, 180}, {230, 60, 50},  {250, 160, 40}, {40, 120, 230}, {60, 200, 230},
-                                                {120, 200, 60},  {230, 230, 60}, {170, 80, 210},  {240, 120, 200}};
+                                                {120, 200, 60},  {230, 230, 60}, {170, 80, 210}, {240, 120, 200}};
   const int p = std::clamp(part, 0, body::kNumParts - 1);
   return {c[p][0], c[p][1], c[p][2]};
 }
@@ -169,8 +167,10 @@ KinematicModel AssembleModel(const hull::SurfaceCloud& surface, const hull::Occu
       const Eigen::Matrix3d rel = r.base_motions[f].rotation.transpose() * r.moving_motions[f].rotation;
       const Vec3 w = model_from_ex * RotationToAngleAxis(rel);
       Eigen::VectorXd d(info.dof);
-      if (info.dof == 3) d = b.rest_from_joint[j].transpose() * w;
-      else d[0] = r.angle_deg[f] * kDeg;
+      if (info.dof == 3)
+        d = b.rest_from_joint[j].transpose() * w;
+      else
+        d[0] = r.angle_deg[f] * kDeg;
       for (int k = 0; k < info.dof; ++k) {
         e.observed_min_deg[k] = std::min(e.observed_min_deg[k], d[k] / kDeg);
         e.observed_max_deg[k] = std::max(e.observed_max_deg[k], d[k] / kDeg);
@@ -259,8 +259,9 @@ KinematicModel BuildKinematicModel(const capture::CaptureFolder& cap, const Buil
     if (!found) {
       std::string have;
       for (const auto& s : cap.sequences()) have += (have.empty() ? "" : ", ") + s.name;
-      throw InputError(cap.dir().string(), 0, "sequences", "no exercise sequence '" + seqs[j] + "' for joint " +
-                       body::JointTable(j).name + " (the capture has " + have + "); every joint needs its exercise");
+      throw InputError(cap.dir().string(), 0, "sequences",
+                       "no exercise sequence '" + seqs[j] + "' for joint " + body::JointTable(j).name + " (the capture has " + have +
+                           "); every joint needs its exercise");
     }
   }
 
@@ -281,7 +282,8 @@ KinematicModel BuildKinematicModel(const capture::CaptureFolder& cap, const Buil
     refined = r.refined;
   }
   const double ms_turntable = t.ElapsedMs();
-  if (surface.points.size() < 100) throw Error("model: the refined turntable hull has too few surface points (" + std::to_string(surface.points.size()) + ")");
+  if (surface.points.size() < 100)
+    throw Error("model: the refined turntable hull has too few surface points (" + std::to_string(surface.points.size()) + ")");
   const ModelSurface ms = ToModelSurface(surface, refined.voxel);
 
   std::array<ExerciseResult, body::kNumJoints> ex;
@@ -294,7 +296,8 @@ KinematicModel BuildKinematicModel(const capture::CaptureFolder& cap, const Buil
     const std::string stage = std::string("model: joint ") + body::JointTable(j).name + " from " + seqs[j];
     CheckFinite(ex[j].centre, stage, "centre");
     CheckFinite(ex[j].axis, stage, "axis");
-    for (size_t f = 0; f < ex[j].moving_motions.size(); ++f) CheckFinite(ex[j].moving_motions[f], stage, "motion of the part in frame", static_cast<long long>(f));
+    for (size_t f = 0; f < ex[j].moving_motions.size(); ++f)
+      CheckFinite(ex[j].moving_motions[f], stage, "motion of the part in frame", static_cast<long long>(f));
     for (size_t f = 0; f < ex[j].angle_deg.size(); ++f) CheckFinite(ex[j].angle_deg[f], stage, "angle in frame", static_cast<long long>(f));
     if (o.progress) progress.Advance();
   }

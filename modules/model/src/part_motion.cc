@@ -164,7 +164,7 @@ ExerciseEstimator::Pixels ExerciseEstimator::ProjectMoving(int t, const Rigid3d&
 
 // For each unexplained pixel, the moving point projecting nearest to it and the distance (pixels).
 void ExerciseEstimator::MatchPixels(const Pixels& un, const Pixels& proj, std::vector<std::vector<int>>* match,
-                            std::vector<std::vector<double>>* dist) const {
+                                    std::vector<std::vector<double>>* dist) const {
   match->assign(un.size(), {});
   dist->assign(un.size(), {});
   for (size_t k = 0; k < un.size(); ++k) {
@@ -325,7 +325,7 @@ void ExerciseEstimator::AddCspTerms(const Rigid3d& g, const std::vector<Vec3>& c
 }
 
 double ExerciseEstimator::ScoreMoving(int t, const Rigid3d& g, const std::vector<int>& fwd, const Pixels& un, const std::vector<int>& cover,
-                              const std::vector<Vec3>& csp) const {
+                                      const std::vector<Vec3>& csp) const {
   const Rigid3d m = base_motion_[t] * g;
   double f = 0;
   for (int i : fwd) f += PointCost(cams_, frames_[t], m * points_[i], cap_px_);
@@ -437,7 +437,8 @@ Rigid3d ExerciseEstimator::AlignMoving(int t, const std::vector<Rigid3d>& candid
   for (int pass = 0; pass < (slides || twists ? 2 : 0); ++pass) {
     std::vector<Rigid3d> var;
     if (slides) {
-      for (double d : {-0.04, -0.03, -0.02, -0.01, 0.01, 0.02, 0.03, 0.04}) var.push_back(refined[best] * Rigid3d(Eigen::Matrix3d::Identity(), d * bone));
+      for (double d : {-0.04, -0.03, -0.02, -0.01, 0.01, 0.02, 0.03, 0.04})
+        var.push_back(refined[best] * Rigid3d(Eigen::Matrix3d::Identity(), d * bone));
     }
     if (twists) {
       for (double a : {-30.0, -20.0, -10.0, -5.0, 5.0, 10.0, 20.0, 30.0}) var.push_back(refined[best] * MotionAbout(bone * a * M_PI / 180, mean));

@@ -49,7 +49,8 @@ void ExerciseEstimator::InitialSegmentation() {
   const int F = static_cast<int>(frames_.size());
   const std::vector<int> sub = Spread(AllIndices(N), options_.base_points);
   base_motion_.assign(F, Rigid3d::Identity());
-  ParallelFor(F - 1, [&](int t) { base_motion_[t + 1] = AlignBase(t + 1, Rigid3d::Identity(), sub); }, options_.threads);
+  ParallelFor(
+      F - 1, [&](int t) { base_motion_[t + 1] = AlignBase(t + 1, Rigid3d::Identity(), sub); }, options_.threads);
   // Points the rest's motion leaves outside the silhouettes.
   moving_.assign(N, 0);
   ParallelFor(
@@ -70,8 +71,8 @@ void ExerciseEstimator::InitialSegmentation() {
   int count = 0;
   for (uint8_t m : moving_) count += m;
   if (count < std::max(20, N / 500)) {
-    throw Error("exercise: no part of the body moves out of the first frame's silhouettes (" + std::to_string(count) + " of " +
-                std::to_string(N) + " points; " + std::to_string(cams_.size()) + " cameras, " + std::to_string(frames_.size()) +
+    throw Error("exercise: no part of the body moves out of the first frame's silhouettes (" + std::to_string(count) + " of " + std::to_string(N) +
+                " points; " + std::to_string(cams_.size()) + " cameras, " + std::to_string(frames_.size()) +
                 " frames: too few to see the limb move? the quick demo's 8 cameras and 12 frames an exercise suffice)");
   }
   turn_centre_ = prior_ = centre_ = ProximalEnd();
@@ -88,7 +89,8 @@ int ExerciseEstimator::Segment() {
       [&](int i) {
         double s = 0;
         for (int t = 1; t < F; ++t) {
-          s += PointCost(cams_, frames_[t], base_motion_[t] * points_[i], cap_px_) - PointCost(cams_, frames_[t], base_motion_[t] * (relative_[t] * points_[i]), cap_px_);
+          s += PointCost(cams_, frames_[t], base_motion_[t] * points_[i], cap_px_) -
+               PointCost(cams_, frames_[t], base_motion_[t] * (relative_[t] * points_[i]), cap_px_);
         }
         evidence_[i] = static_cast<float>(s);
       },
@@ -97,8 +99,10 @@ int ExerciseEstimator::Segment() {
   // axis line does not move, so noise there must not start a second part).
   std::vector<int> label(N, -1);
   for (int i = 0; i < N; ++i) {
-    if (evidence_[i] > options_.segment_px) label[i] = 1;
-    else if (evidence_[i] < -options_.segment_px) label[i] = 0;
+    if (evidence_[i] > options_.segment_px)
+      label[i] = 1;
+    else if (evidence_[i] < -options_.segment_px)
+      label[i] = 0;
   }
   for (int value : {1}) {
     std::vector<uint8_t> in(N, 0);
@@ -199,8 +203,10 @@ int KeepLargestComponents(const std::vector<std::vector<int>>& graph, std::vecto
       stack.pop_back();
       members.push_back(i);
       for (int j : graph[i]) {
-        if (!in[j]) touches = true;
-        else if (comp[j] < 0) comp[j] = s, stack.push_back(j);
+        if (!in[j])
+          touches = true;
+        else if (comp[j] < 0)
+          comp[j] = s, stack.push_back(j);
       }
     }
     if (!touches) continue;

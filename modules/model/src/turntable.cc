@@ -3,9 +3,9 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <cstdio>
-#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include "mmt/core/atomic_file.h"
@@ -181,7 +181,8 @@ TurntableResult BuildTurntableModel(const capture::CaptureFolder& cap, const Tur
   } else {
     r.poses = r.chain_poses;
   }
-  for (size_t p = 0; p < r.pair_motions.size(); ++p) CheckFinite(r.pair_motions[p], "model turntable: " + o.sequence, "motion from frame", static_cast<long long>(p));
+  for (size_t p = 0; p < r.pair_motions.size(); ++p)
+    CheckFinite(r.pair_motions[p], "model turntable: " + o.sequence, "motion from frame", static_cast<long long>(p));
   for (int f = 0; f < J; ++f) CheckFinite(r.poses[f], "model turntable: " + o.sequence, "pose of frame", f);
 
   // The refined hull: every camera of every frame, looking at frame 0's coordinates.
@@ -237,11 +238,10 @@ void WriteTurntableModel(const TurntableResult& r, const TurntableOptions& o, co
     const Rigid3d m = PairFromPoses(r.poses, static_cast<int>(p));
     const Eigen::Vector3d w = RotationToAngleAxis(m.rotation);
     const Eigen::Vector3d axis = w.norm() > 0 ? Eigen::Vector3d(w.normalized()) : Eigen::Vector3d::UnitZ();
-    motions += std::to_string(p) + "," + std::to_string(p) + "," + std::to_string((p + 1) % r.frames) + "," +
-               FormatDouble(w.norm() * 180 / M_PI) + "," + FormatDouble(axis.x()) + "," + FormatDouble(axis.y()) + "," +
-               FormatDouble(axis.z()) + "," + FormatDouble(m.translation.x()) + "," + FormatDouble(m.translation.y()) + "," +
-               FormatDouble(m.translation.z()) + "," + FormatDouble(r.pair_summaries[p].final_cost) + "," +
-               (r.pair_summaries[p].ambiguous ? "1" : "0") + "\n";
+    motions += std::to_string(p) + "," + std::to_string(p) + "," + std::to_string((p + 1) % r.frames) + "," + FormatDouble(w.norm() * 180 / M_PI) +
+               "," + FormatDouble(axis.x()) + "," + FormatDouble(axis.y()) + "," + FormatDouble(axis.z()) + "," + FormatDouble(m.translation.x()) +
+               "," + FormatDouble(m.translation.y()) + "," + FormatDouble(m.translation.z()) + "," + FormatDouble(r.pair_summaries[p].final_cost) +
+               "," + (r.pair_summaries[p].ambiguous ? "1" : "0") + "\n";
   }
   WriteFileAtomic(d / "motions.csv", motions);
   std::string poses = "frame,r00,r01,r02,r10,r11,r12,r20,r21,r22,tx,ty,tz\n";

@@ -68,9 +68,12 @@ class LineReader {
 double Num(std::string_view s, const std::string& file, int line, const std::string& field) {
   double v = 0;
   switch (ParseNumber(s, &v)) {
-    case NumberStatus::kOk: return v;
-    case NumberStatus::kNotFinite: Fail(file, line, field, "'" + Excerpt(s) + "' is not a finite number");
-    case NumberStatus::kSyntax: break;
+    case NumberStatus::kOk:
+      return v;
+    case NumberStatus::kNotFinite:
+      Fail(file, line, field, "'" + Excerpt(s) + "' is not a finite number");
+    case NumberStatus::kSyntax:
+      break;
   }
   Fail(file, line, field, "expected a number, found '" + Excerpt(s) + "'");
 }
@@ -85,8 +88,8 @@ bool ParseDof(std::string_view name, Dof* d) {
 
 // `axis ax ay az XYZ`: the axis listed first is applied first (innermost), as for AMC values:
 // C = R_Z(az) R_Y(ay) R_X(ax) for "XYZ" - the convention of the CMU database's own viewer.
-Eigen::Matrix3d AxisFrame(const std::vector<std::string_view>& t, size_t first, bool degrees,
-                          const std::string& file, int line, const std::string& field) {
+Eigen::Matrix3d AxisFrame(const std::vector<std::string_view>& t, size_t first, bool degrees, const std::string& file, int line,
+                          const std::string& field) {
   if (t.size() != first + 4) Fail(file, line, field, "expected three angles and an axis order");
   Eigen::Vector3d a;
   for (int k = 0; k < 3; ++k) a[k] = Num(t[first + k], file, line, field) * (degrees ? kDeg : 1.0);
@@ -228,8 +231,8 @@ Eigen::Matrix3d DofRotation(const std::vector<Dof>& dofs, const std::vector<doub
 
 }  // namespace
 
-MotionClip ParseAsfAmc(std::string_view asf_text, const std::string& asf_name, std::string_view amc_text,
-                       const std::string& amc_name, const AmcOptions& options) {
+MotionClip ParseAsfAmc(std::string_view asf_text, const std::string& asf_name, std::string_view amc_text, const std::string& amc_name,
+                       const AmcOptions& options) {
   const AsfSkeleton s = ParseAsf(asf_text, asf_name);
   if (!(options.fps > 0)) throw Error("AMC frame rate must be positive");
 
@@ -265,7 +268,8 @@ MotionClip ParseAsfAmc(std::string_view asf_text, const std::string& asf_name, s
     if (v.bone < 0) continue;
     const AsfBone& bone = s.bones[v.bone];
     if (v.depth > kMaxJointDepth) {
-      Fail(asf_name, bone.line, "hierarchy", "bones nested more than " + std::to_string(kMaxJointDepth) + " deep (no skeleton of a body is; a damaged file?)");
+      Fail(asf_name, bone.line, "hierarchy",
+           "bones nested more than " + std::to_string(kMaxJointDepth) + " deep (no skeleton of a body is; a damaged file?)");
     }
     SkeletonJoint j;
     j.name = bone.name;
@@ -300,8 +304,7 @@ MotionClip ParseAsfAmc(std::string_view asf_text, const std::string& asf_name, s
     for (size_t j = 0; j < seen.size(); ++j) {
       if (!seen[j] && (j == 0 || !s.bones[order[j - 1]].dofs.empty())) {
         const std::string name = j == 0 ? std::string("root") : s.bones[order[j - 1]].name;
-        Fail(amc_name, frame_line, "frame " + std::to_string(expected_number) + "." + name,
-             "missing from the frame (truncated?)");
+        Fail(amc_name, frame_line, "frame " + std::to_string(expected_number) + "." + name, "missing from the frame (truncated?)");
       }
     }
     clip.frames.push_back(frame);

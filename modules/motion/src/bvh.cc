@@ -40,18 +40,19 @@ class BvhParser {
   // A token as an error quotes it (a damaged file's "token" can be megabytes long).
   static std::string S(const Token& t) { return Excerpt(t.text); }
 
-  [[noreturn]] void Fail(int line, const std::string& field, const std::string& msg) const {
-    ThrowInputError(file_, line, field, msg);
-  }
+  [[noreturn]] void Fail(int line, const std::string& field, const std::string& msg) const { ThrowInputError(file_, line, field, msg); }
 
   double Number(const std::string& field) {
     Token t;
     if (!tok_.Next(&t)) Fail(tok_.last_token_line(), field, "unexpected end of file, expected a number (truncated?)");
     double v = 0;
     switch (ParseNumber(t.text, &v)) {
-      case NumberStatus::kOk: return v;
-      case NumberStatus::kNotFinite: Fail(t.line, field, "'" + S(t) + "' is not a finite number");
-      case NumberStatus::kSyntax: break;
+      case NumberStatus::kOk:
+        return v;
+      case NumberStatus::kNotFinite:
+        Fail(t.line, field, "'" + S(t) + "' is not a finite number");
+      case NumberStatus::kSyntax:
+        break;
     }
     Fail(t.line, field, "expected a number, found '" + S(t) + "'");
   }
@@ -70,7 +71,8 @@ class BvhParser {
     joint.name = std::string(tok_.RestOfLine());
     if (joint.name.empty()) Fail(line, "JOINT", "joint without a name");
     if (depth > kMaxJointDepth) {
-      Fail(line, Excerpt(joint.name), "joints nested more than " + std::to_string(kMaxJointDepth) + " deep (no skeleton of a body is; a damaged file?)");
+      Fail(line, Excerpt(joint.name),
+           "joints nested more than " + std::to_string(kMaxJointDepth) + " deep (no skeleton of a body is; a damaged file?)");
     }
     if (clip_.FindJoint(joint.name) >= 0) Fail(line, Excerpt(joint.name), "joint name used twice");
     const std::string field = Excerpt(joint.name);
@@ -126,8 +128,7 @@ class BvhParser {
       if (!tok_.Next(&t)) Fail(tok_.last_token_line(), field + ".CHANNELS", "unexpected end of file (truncated?)");
       Channel c;
       if (!ParseChannelName(t.text, &c)) {
-        Fail(t.line, field + ".CHANNELS", "unknown channel name '" + S(t) + "' (channel " + std::to_string(k + 1) +
-                                               " of " + std::to_string(n) + ")");
+        Fail(t.line, field + ".CHANNELS", "unknown channel name '" + S(t) + "' (channel " + std::to_string(k + 1) + " of " + std::to_string(n) + ")");
       }
       for (Channel other : j.channels) {
         if (other == c) Fail(t.line, field + ".CHANNELS", std::string("channel ") + ChannelName(c) + " repeated");
@@ -186,8 +187,8 @@ class BvhParser {
       clip_.frames.push_back(std::move(frame));
     }
     if (static_cast<long long>(clip_.frames.size()) != frames) {
-      Fail(line - 1, "Frames", "header says " + std::to_string(frames) + " frames, file has " +
-                                   std::to_string(clip_.frames.size()) + " (truncated?)");
+      Fail(line - 1, "Frames",
+           "header says " + std::to_string(frames) + " frames, file has " + std::to_string(clip_.frames.size()) + " (truncated?)");
     }
   }
 
@@ -214,9 +215,7 @@ void AppendVector(std::string* out, const Eigen::Vector3d& v) {
 
 }  // namespace
 
-MotionClip ParseBvh(std::string_view text, const std::string& file_name) {
-  return BvhParser(text, file_name).Parse();
-}
+MotionClip ParseBvh(std::string_view text, const std::string& file_name) { return BvhParser(text, file_name).Parse(); }
 
 MotionClip ReadBvh(const std::filesystem::path& path) {
   const std::string text = ReadTextFile(path);

@@ -9,8 +9,7 @@
 namespace mmt::motion {
 namespace {
 
-constexpr std::array<const char*, 6> kChannelNames = {"Xposition", "Yposition", "Zposition",
-                                                      "Xrotation", "Yrotation", "Zrotation"};
+constexpr std::array<const char*, 6> kChannelNames = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"};
 constexpr double kDeg = M_PI / 180.0;
 
 }  // namespace
@@ -60,8 +59,8 @@ void MotionClip::Check() const {
   if (expected_first != num_channels) throw Error("motion clip: channel count does not add up");
   for (size_t f = 0; f < frames.size(); ++f) {
     if (static_cast<int>(frames[f].size()) != num_channels) {
-      throw Error("motion clip: frame " + std::to_string(f) + " has " + std::to_string(frames[f].size()) +
-                  " values, expected " + std::to_string(num_channels));
+      throw Error("motion clip: frame " + std::to_string(f) + " has " + std::to_string(frames[f].size()) + " values, expected " +
+                  std::to_string(num_channels));
     }
   }
 }
@@ -89,8 +88,7 @@ Rigid3d LocalTransform(const MotionClip& clip, int joint, const double* values) 
   return Rigid3d(JointLocalRotation(clip, joint, values), t);
 }
 
-void SetJointLocalRotation(const MotionClip& clip, int joint, const Eigen::Matrix3d& rotation,
-                           double* values) {
+void SetJointLocalRotation(const MotionClip& clip, int joint, const Eigen::Matrix3d& rotation, double* values) {
   const SkeletonJoint& j = clip.joints[joint];
   std::string order;
   std::array<int, 3> slot{};

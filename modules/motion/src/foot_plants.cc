@@ -28,9 +28,7 @@ std::array<FootSites, 2> FindFootSites(const body::BodyModel& model) {
   return s;
 }
 
-Eigen::Vector3d SitePosition(const std::array<Rigid3d, body::kNumParts>& parts, const body::Site& s) {
-  return parts[s.part] * s.point_in_rest;
-}
+Eigen::Vector3d SitePosition(const std::array<Rigid3d, body::kNumParts>& parts, const body::Site& s) { return parts[s.part] * s.point_in_rest; }
 
 // The DOFs the plant solver moves: the root position, then per leg the hip's three and the knee.
 std::vector<int> SolvedDofs() {
@@ -96,13 +94,13 @@ std::array<std::vector<Eigen::Vector3d>, 2> FootCentres(const body::BodyModel& m
   std::array<std::vector<Eigen::Vector3d>, 2> c;
   for (const body::Pose& p : poses) {
     const auto parts = body::WorldFromParts(model, p);
-    for (int k = 0; k < 2; ++k) c[k].push_back(0.5 * (SitePosition(parts, model.sites[sites[k].heel]) + SitePosition(parts, model.sites[sites[k].toe])));
+    for (int k = 0; k < 2; ++k)
+      c[k].push_back(0.5 * (SitePosition(parts, model.sites[sites[k].heel]) + SitePosition(parts, model.sites[sites[k].toe])));
   }
   return c;
 }
 
-FootSkate MeasureFootSkate(const body::BodyModel& model, const std::vector<body::Pose>& poses, double frame_time_s,
-                           const FootContacts& contacts) {
+FootSkate MeasureFootSkate(const body::BodyModel& model, const std::vector<body::Pose>& poses, double frame_time_s, const FootContacts& contacts) {
   const auto centre = FootCentres(model, poses);
   FootSkate s;
   std::array<double, 2> travel{}, time{};
@@ -124,8 +122,8 @@ FootSkate MeasureFootSkate(const body::BodyModel& model, const std::vector<body:
   return s;
 }
 
-std::vector<body::Pose> RetargetFootPlants(const body::BodyModel& model, const std::vector<body::Pose>& poses,
-                                           const FootContacts& contacts, const FootPlantOptions& o, FootPlantReport* report) {
+std::vector<body::Pose> RetargetFootPlants(const body::BodyModel& model, const std::vector<body::Pose>& poses, const FootContacts& contacts,
+                                           const FootPlantOptions& o, FootPlantReport* report) {
   const auto sites = FindFootSites(model);
   const int n = static_cast<int>(poses.size());
   const std::vector<int> dofs = SolvedDofs();

@@ -21,13 +21,14 @@ Eigen::Matrix3d FileFromWorld(const ModelClipOptions& o) {
 
 const char* ModelJointName(int part) { return body::PartName(part); }
 
-MotionClip ModelMotionToClip(const body::BodyModel& model, const std::vector<body::Pose>& poses,
-                             double frame_time_s, const ModelClipOptions& options) {
+MotionClip ModelMotionToClip(const body::BodyModel& model, const std::vector<body::Pose>& poses, double frame_time_s,
+                             const ModelClipOptions& options) {
   using namespace body;
   if (!(options.units_per_metre > 0) || !std::isfinite(options.units_per_metre)) {
     throw Error("the BVH's length unit (units per metre) must be a positive number, not " + FormatDouble(options.units_per_metre));
   }
-  if (!(frame_time_s > 0) || !std::isfinite(frame_time_s)) throw Error("the BVH's frame time must be a positive number of seconds, not " + FormatDouble(frame_time_s));
+  if (!(frame_time_s > 0) || !std::isfinite(frame_time_s))
+    throw Error("the BVH's frame time must be a positive number of seconds, not " + FormatDouble(frame_time_s));
   const Eigen::Matrix3d s = FileFromWorld(options);
   const double u = options.units_per_metre;
 
@@ -39,8 +40,7 @@ MotionClip ModelMotionToClip(const body::BodyModel& model, const std::vector<bod
   SkeletonJoint root;
   root.name = ModelJointName(kTorso);
   root.offset = u * (s * model.root_in_rest);
-  root.channels = {Channel::kXposition, Channel::kYposition, Channel::kZposition,
-                   Channel::kZrotation, Channel::kXrotation, Channel::kYrotation};
+  root.channels = {Channel::kXposition, Channel::kYposition, Channel::kZposition, Channel::kZrotation, Channel::kXrotation, Channel::kYrotation};
   std::array<int, kNumParts> joint_of_part{};
   joint_of_part[kTorso] = clip.AddJoint(root);
   const int wrist_l = model.FindSite("wrist_l"), wrist_r = model.FindSite("wrist_r");

@@ -12,7 +12,8 @@ MotionClip LoadMotion(const std::filesystem::path& path, const LoadMotionOptions
   const std::string ext = ToLower(path.extension().string());
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) ThrowInputError(path.string(), 0, "", "no such file");
-  if (std::filesystem::is_directory(path, ec)) ThrowInputError(path.string(), 0, "", "a folder, not a motion file (a .bvh, or an .amc with its .asf)");
+  if (std::filesystem::is_directory(path, ec))
+    ThrowInputError(path.string(), 0, "", "a folder, not a motion file (a .bvh, or an .amc with its .asf)");
   if (ext == ".bvh") {
     MotionClip clip = ReadBvh(path);
     clip.source = path.string();
@@ -30,8 +31,9 @@ MotionClip LoadMotion(const std::filesystem::path& path, const LoadMotionOptions
     return clip;
   }
   if (ext == ".asf") ThrowInputError(path.string(), 0, "", "an ASF file is a skeleton without motion: give the .amc file (and --asf)");
-  ThrowInputError(path.string(), 0, "", ext.empty() ? std::string("no file extension: a motion file is a .bvh, or an .amc with its .asf")
-                                                   : "unknown motion format '" + Excerpt(ext) + "' (supported: .bvh, .amc with .asf)");
+  ThrowInputError(path.string(), 0, "",
+                  ext.empty() ? std::string("no file extension: a motion file is a .bvh, or an .amc with its .asf")
+                              : "unknown motion format '" + Excerpt(ext) + "' (supported: .bvh, .amc with .asf)");
 }
 
 MotionSummary Summarize(const MotionClip& clip) {

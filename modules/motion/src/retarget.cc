@@ -91,8 +91,7 @@ Eigen::Matrix3d MinimalRotation(const Eigen::Vector3d& from, const Eigen::Vector
 }
 
 // Torso frame from hip and shoulder joints: columns (lateral to the left, up x lateral, up).
-Eigen::Matrix3d TorsoFrame(const Eigen::Vector3d& hip_l, const Eigen::Vector3d& hip_r, const Eigen::Vector3d& sh_l,
-                           const Eigen::Vector3d& sh_r) {
+Eigen::Matrix3d TorsoFrame(const Eigen::Vector3d& hip_l, const Eigen::Vector3d& hip_r, const Eigen::Vector3d& sh_l, const Eigen::Vector3d& sh_r) {
   const Eigen::Vector3d up = (0.5 * (sh_l + sh_r) - 0.5 * (hip_l + hip_r)).normalized();
   Eigen::Vector3d lat = (hip_l - hip_r) + (sh_l - sh_r);
   lat = (lat - lat.dot(up) * up).normalized();
@@ -105,8 +104,7 @@ Eigen::Matrix3d TorsoFrame(const Eigen::Vector3d& hip_l, const Eigen::Vector3d& 
 
 // Rotation taking our rest bone `a` with hinge axis `h` onto the source's bone `b` with hinge `hs`
 // (hinges made perpendicular to their bones): frames (a, h, a x h) -> (b, hs, b x hs).
-Eigen::Matrix3d HingeAlignment(const Eigen::Vector3d& a, const Eigen::Vector3d& h, const Eigen::Vector3d& b,
-                               const Eigen::Vector3d& hs) {
+Eigen::Matrix3d HingeAlignment(const Eigen::Vector3d& a, const Eigen::Vector3d& h, const Eigen::Vector3d& b, const Eigen::Vector3d& hs) {
   auto frame = [](const Eigen::Vector3d& bone, const Eigen::Vector3d& hinge) {
     const Eigen::Vector3d z = bone.normalized();
     const Eigen::Vector3d x = (hinge - hinge.dot(z) * z).normalized();
@@ -141,9 +139,8 @@ bool PrincipalHingeAxis(const std::vector<Eigen::Vector3d>& w, Eigen::Vector3d* 
 }  // namespace
 
 const std::vector<std::string>& RetargetKeys() {
-  static const std::vector<std::string> keys = {"upper_arm_l", "lower_arm_l", "hand_l", "upper_arm_r", "lower_arm_r",
-                                                "hand_r",      "upper_leg_l", "lower_leg_l", "foot_l", "upper_leg_r",
-                                                "lower_leg_r", "foot_r"};
+  static const std::vector<std::string> keys = {"upper_arm_l", "lower_arm_l", "hand_l", "upper_arm_r", "lower_arm_r", "hand_r",
+                                                "upper_leg_l", "lower_leg_l", "foot_l", "upper_leg_r", "lower_leg_r", "foot_r"};
   return keys;
 }
 
@@ -159,8 +156,7 @@ const std::array<const char*, 4>& HingeNames() {
   return names;
 }
 
-std::vector<Pose> RetargetToModel(const MotionClip& clip, const BodyModel& model, const RetargetOptions& options,
-                                  RetargetReport* report) {
+std::vector<Pose> RetargetToModel(const MotionClip& clip, const BodyModel& model, const RetargetOptions& options, RetargetReport* report) {
   using namespace body;
   clip.Check();
   RetargetReport rep;
@@ -216,8 +212,7 @@ std::vector<Pose> RetargetToModel(const MotionClip& clip, const BodyModel& model
   auto rest_pos = [&](const std::string& key) { return LandmarkPosition(clip, rest, lm.at(key)); };
   std::string up = options.up_axis;
   if (up == "auto") {
-    const Eigen::Vector3d v = 0.5 * (rest_pos("upper_arm_l") + rest_pos("upper_arm_r")) -
-                              0.5 * (rest_pos("foot_l") + rest_pos("foot_r"));
+    const Eigen::Vector3d v = 0.5 * (rest_pos("upper_arm_l") + rest_pos("upper_arm_r")) - 0.5 * (rest_pos("foot_l") + rest_pos("foot_r"));
     int axis = 0;
     v.cwiseAbs().maxCoeff(&axis);
     up = std::string(v[axis] < 0 ? "-" : "") + "xyz"[axis];
@@ -228,14 +223,11 @@ std::vector<Pose> RetargetToModel(const MotionClip& clip, const BodyModel& model
   const int ankle_l = model.FindSite("ankle_l"), ankle_r = model.FindSite("ankle_r");
   if (ankle_l < 0 || ankle_r < 0) throw Error("retarget: the body model has no ankle_l/ankle_r sites");
   const double model_leg =
-      0.5 * ((model.joint_in_rest[kHipL] - model.joint_in_rest[kKneeL]).norm() +
-             (model.joint_in_rest[kKneeL] - model.sites[ankle_l].point_in_rest).norm() +
-             (model.joint_in_rest[kHipR] - model.joint_in_rest[kKneeR]).norm() +
-             (model.joint_in_rest[kKneeR] - model.sites[ankle_r].point_in_rest).norm());
-  const double src_leg = 0.5 * ((rest_pos("upper_leg_l") - rest_pos("lower_leg_l")).norm() +
-                                (rest_pos("lower_leg_l") - rest_pos("foot_l")).norm() +
-                                (rest_pos("upper_leg_r") - rest_pos("lower_leg_r")).norm() +
-                                (rest_pos("lower_leg_r") - rest_pos("foot_r")).norm());
+      0.5 *
+      ((model.joint_in_rest[kHipL] - model.joint_in_rest[kKneeL]).norm() + (model.joint_in_rest[kKneeL] - model.sites[ankle_l].point_in_rest).norm() +
+       (model.joint_in_rest[kHipR] - model.joint_in_rest[kKneeR]).norm() + (model.joint_in_rest[kKneeR] - model.sites[ankle_r].point_in_rest).norm());
+  const double src_leg = 0.5 * ((rest_pos("upper_leg_l") - rest_pos("lower_leg_l")).norm() + (rest_pos("lower_leg_l") - rest_pos("foot_l")).norm() +
+                                (rest_pos("upper_leg_r") - rest_pos("lower_leg_r")).norm() + (rest_pos("lower_leg_r") - rest_pos("foot_r")).norm());
   if (!(src_leg > 0)) throw Error("retarget: the source skeleton's legs have zero length");
   const double scale = model_leg / src_leg;
   rep.scale = scale;
@@ -285,14 +277,11 @@ std::vector<Pose> RetargetToModel(const MotionClip& clip, const BodyModel& model
     if (!PrincipalHingeAxis(w, &hs)) continue;
     rep.hinge_axis_measured[h] = true;
     const Eigen::Vector3d hm = model.HingeAxis(hinge_joint[h]);
-    align[hinge_limbs[h].first] =
-        HingeAlignment(up.model_to - up.model_from, hm, s_in * (rest_pos(up.distal_key) - rest_pos(up.key)), hs);
-    align[hinge_limbs[h].second] =
-        HingeAlignment(lo.model_to - lo.model_from, hm, s_in * (rest_pos(lo.distal_key) - rest_pos(lo.key)), hs);
+    align[hinge_limbs[h].first] = HingeAlignment(up.model_to - up.model_from, hm, s_in * (rest_pos(up.distal_key) - rest_pos(up.key)), hs);
+    align[hinge_limbs[h].second] = HingeAlignment(lo.model_to - lo.model_from, hm, s_in * (rest_pos(lo.distal_key) - rest_pos(lo.key)), hs);
   }
   const Eigen::Matrix3d model_torso =
-      TorsoFrame(model.joint_in_rest[kHipL], model.joint_in_rest[kHipR], model.joint_in_rest[kShoulderL],
-                 model.joint_in_rest[kShoulderR]);
+      TorsoFrame(model.joint_in_rest[kHipL], model.joint_in_rest[kHipR], model.joint_in_rest[kShoulderL], model.joint_in_rest[kShoulderR]);
   const Eigen::Vector3d model_hip_mid = 0.5 * (model.joint_in_rest[kHipL] + model.joint_in_rest[kHipR]);
 
   // 4. Every frame.
@@ -301,9 +290,7 @@ std::vector<Pose> RetargetToModel(const MotionClip& clip, const BodyModel& model
   std::array<double, 4> sum{};
   for (int f = 0; f < clip.num_frames(); ++f) {
     const std::vector<Rigid3d> g = GlobalTransforms(clip, f);
-    auto pos = [&](const std::string& key) -> Eigen::Vector3d {
-      return scale * (s_in * LandmarkPosition(clip, g, lm.at(key)));
-    };
+    auto pos = [&](const std::string& key) -> Eigen::Vector3d { return scale * (s_in * LandmarkPosition(clip, g, lm.at(key))); };
     std::array<Eigen::Matrix3d, kNumParts> rot;
     const Eigen::Vector3d hl = pos("upper_leg_l"), hr = pos("upper_leg_r");
     rot[kTorso] = TorsoFrame(hl, hr, pos("upper_arm_l"), pos("upper_arm_r")) * model_torso.transpose();

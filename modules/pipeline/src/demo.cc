@@ -2,14 +2,14 @@
 
 #include <algorithm>
 #include <atomic>
-#include <exception>
-#include <thread>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <thread>
 
 #include "mmt/capture/capture_folder.h"
 #include "mmt/capture/layout.h"
@@ -18,21 +18,21 @@
 #include "mmt/core/text.h"
 #include "mmt/core/timer.h"
 #include "mmt/core/version.h"
-#include "mmt/motion/bvh.h"
-#include "mmt/motion/retarget.h"
 #include "mmt/eval/model_eval.h"
 #include "mmt/model/kinematic.h"
+#include "mmt/motion/bvh.h"
+#include "mmt/motion/retarget.h"
 #include "mmt/pipeline/mesh_job.h"
 #include "mmt/pipeline/transfer.h"
-#include "mmt/track/track.h"
-#include "pictures.h"
 #include "mmt/synth/synthesize.h"
 #include "mmt/synth/throughput.h"
+#include "mmt/track/track.h"
 #include "mmt/viz/capture_view.h"
+#include "mmt/viz/display.h"
 #include "mmt/viz/hull_view.h"
 #include "mmt/viz/offscreen.h"
-#include "mmt/viz/display.h"
 #include "mmt/viz/video.h"
+#include "pictures.h"
 
 namespace mmt::pipeline {
 namespace fs = std::filesystem;
@@ -40,7 +40,6 @@ namespace fs = std::filesystem;
 void DemoOptions::Check() const {
   if (out_dir.empty()) throw Error("demo options: out_dir: empty");
 }
-
 
 namespace {
 
@@ -57,8 +56,8 @@ struct Run {
   const DemoOptions& o;
   const synth::Scene& scene;
   BenchReport rep;
-  std::vector<std::string> files;   // written into o.out_dir, for the report's list
-  synth::SynthOptions synth;        // the captures: synth.out / <subject>
+  std::vector<std::string> files;  // written into o.out_dir, for the report's list
+  synth::SynthOptions synth;  // the captures: synth.out / <subject>
   synth::SynthStats synth_stats;
   const synth::SequenceSpec* shown = nullptr;  // the sequence of the video and the BVH round trip
 
@@ -103,8 +102,7 @@ void StartRunFolder(Run* run) {
   cfg["scene"] = o.scene.string();
   // The folder alone reproduces the run: its scene.yaml and these settings.
   cfg["reproduce"] = std::string("mmt demo --scene <this folder>/scene.yaml --out <new folder>") + (o.quick ? " --quick" : "") +
-                     (o.threads ? " --threads " + std::to_string(o.threads) : "") +
-                     (o.render ? "" : " --no-render");
+                     (o.threads ? " --threads " + std::to_string(o.threads) : "") + (o.render ? "" : " --no-render");
   for (const auto& kv : rep.config) std::visit([&](const auto& x) { cfg[kv.first] = x; }, kv.second);  // clang 14 captures no structured binding
   WriteFileAtomic(o.out_dir / "config.json", cfg.dump(2) + "\n");
   WriteFileAtomic(o.out_dir / "scene.yaml", run->scene.text);
@@ -151,8 +149,8 @@ void WritePictures(Run* run) {
       char cam[16];
       std::snprintf(cam, sizeof(cam), "cam%02d", k);
       cv::Mat img = MiddleHalf(ReadBgr(capture::ColorPath(so.out / s.name, first.name, cam, 0)));
-      cv::putText(img, s.name + " " + cam, cv::Point(6, 18), cv::FONT_HERSHEY_SIMPLEX, 0.25 + 0.35 * img.cols / 320.0,
-                  cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+      cv::putText(img, s.name + " " + cam, cv::Point(6, 18), cv::FONT_HERSHEY_SIMPLEX, 0.25 + 0.35 * img.cols / 320.0, cv::Scalar(255, 255, 255), 1,
+                  cv::LINE_AA);
       tiles.push_back(img);
     }
     cv::Mat row;
@@ -362,7 +360,8 @@ std::vector<TransferResult> RenderTransfers(const std::vector<Pair>& pairs, cons
     to.render.threads = o.threads;
     to.charts = o.render;
     to.out = o.out_dir / "transfer" / name;
-    std::printf("demo: %s performs %s's %s\n", scene.subjects[p.target].name.c_str(), scene.subjects[p.performer].name.c_str(), p.motion->name.c_str());
+    std::printf("demo: %s performs %s's %s\n", scene.subjects[p.target].name.c_str(), scene.subjects[p.performer].name.c_str(),
+                p.motion->name.c_str());
     std::fflush(stdout);
     transfers.push_back(RunTransfer(to));
     const BenchReport& tr = transfers.back().report;
@@ -415,13 +414,15 @@ std::string ReportMarkdown(const Run& run, const std::vector<Pair>& pairs, const
   const std::vector<std::string>& files = run.files;
   const int ns = static_cast<int>(scene.subjects.size());
   std::string md = "# mmt demo: markerless human motion transfer\n\n";
-  md += "The built-in synthetic default end to end (" + VersionString() + "): every subject captured, modelled and meshed, the "
+  md += "The built-in synthetic default end to end (" + VersionString() +
+        "): every subject captured, modelled and meshed, the "
         "performers' motions tracked, and each target subject rendered performing them from its own source images (the paper's "
-        "figure 6). Reproduce: `" + std::string("mmt demo --scene scene.yaml") + "` from this folder's scene.yaml (config.json).\n\n";
-  md += "Scene `" + o.scene.string() + "`: " + std::to_string(st.subjects) + " subjects, " + std::to_string(scene.rig.num_cameras) +
-        " cameras at " + std::to_string(scene.rig.width) + "x" + std::to_string(scene.rig.height) + ", " + std::to_string(st.sequences) +
-        " sequences, " + std::to_string(st.frames) + " frames, " + std::to_string(st.views + st.views_skipped) + " views (" +
-        std::to_string(st.views_skipped) + " already complete from an earlier run).";
+        "figure 6). Reproduce: `" +
+        std::string("mmt demo --scene scene.yaml") + "` from this folder's scene.yaml (config.json).\n\n";
+  md += "Scene `" + o.scene.string() + "`: " + std::to_string(st.subjects) + " subjects, " + std::to_string(scene.rig.num_cameras) + " cameras at " +
+        std::to_string(scene.rig.width) + "x" + std::to_string(scene.rig.height) + ", " + std::to_string(st.sequences) + " sequences, " +
+        std::to_string(st.frames) + " frames, " + std::to_string(st.views + st.views_skipped) + " views (" + std::to_string(st.views_skipped) +
+        " already complete from an earlier run).";
   if (o.quick) md += " The quick preset: one small subject and a handful of frames, so every stage runs but no figure means much.";
   md += "\n\n";
   if (o.render) md += "![the first subject's capture in VTK](snapshot.png)\n\n";
@@ -432,7 +433,9 @@ std::string ReportMarkdown(const Run& run, const std::vector<Pair>& pairs, const
   md += "| foot skate as captured (the paper's transfer) | " + Fmt("%.1f", rep.Metric("foot_skate_mm_s")) + " mm/s |\n";
   md += "| foot skate retargeted (planted feet kept planted) | " + Fmt("%.1f", rep.Metric("foot_skate_mm_s_retargeted")) + " mm/s |\n";
   md += "| total | " + Fmt("%.2f", rep.Metric("minutes_total")) + " min |\n\n";
-  md += "## Models (shape from silhouette across time, joints from the exercises)\n\n| subject | joint error mean / max | hinge axis error | labels right | time |\n|---|---|---|---|---|\n";
+  md +=
+      "## Models (shape from silhouette across time, joints from the exercises)\n\n| subject | joint error mean / max | hinge axis error | labels "
+      "right | time |\n|---|---|---|---|---|\n";
   for (int s = 0; s < ns; ++s) {
     if (!models.need_model[s]) continue;
     const auto& a = models.accuracy[s];
@@ -443,10 +446,12 @@ std::string ReportMarkdown(const Run& run, const std::vector<Pair>& pairs, const
   for (int s = 0; s < ns; ++s) {
     if (!models.need_mesh[s]) continue;
     const auto& m = models.mesh[s];
-    md += "| " + scene.subjects[s].name + " | " + std::to_string(m.vertices) + " | " + std::to_string(m.faces) + " | " + (m.closed_manifold ? "yes" : "no") +
-          " | " + std::to_string(m.self_intersections) + " | " + Fmt("%.0f", m.MsTotal()) + " |\n";
+    md += "| " + scene.subjects[s].name + " | " + std::to_string(m.vertices) + " | " + std::to_string(m.faces) + " | " +
+          (m.closed_manifold ? "yes" : "no") + " | " + std::to_string(m.self_intersections) + " | " + Fmt("%.0f", m.MsTotal()) + " |\n";
   }
-  md += "\n## Tracking (the performers, with their own estimated models, first frame from no guess)\n\n| motion | frames | MPJPE mean / worst frame | joint angles | lost | ms a frame |\n|---|---|---|---|---|---|\n";
+  md +=
+      "\n## Tracking (the performers, with their own estimated models, first frame from no guess)\n\n| motion | frames | MPJPE mean / worst frame | "
+      "joint angles | lost | ms a frame |\n|---|---|---|---|---|---|\n";
   for (size_t i = 0; i < pairs.size(); ++i) {
     const Tracked& tr = tracked[i];
     md += "| " + scene.subjects[pairs[i].performer].name + " " + pairs[i].motion->name + " | " + std::to_string(tr.acc.frames) + " | " +

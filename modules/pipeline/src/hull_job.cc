@@ -49,7 +49,8 @@ BenchReport RunHullJob(const HullJobOptions& a) {
   // Every option checked before anything is written.
   if (!a.snapshot.empty()) {
     if (a.snapshot_camera < 0 || a.snapshot_camera >= cap.rig().size()) {
-      throw Error("--snapshot-camera: " + std::to_string(a.snapshot_camera) + " is not a camera of the rig (0.." + std::to_string(cap.rig().size() - 1) + ")");
+      throw Error("--snapshot-camera: " + std::to_string(a.snapshot_camera) + " is not a camera of the rig (0.." +
+                  std::to_string(cap.rig().size() - 1) + ")");
     }
     viz::RequireDisplay();
   }
@@ -65,7 +66,8 @@ BenchReport RunHullJob(const HullJobOptions& a) {
   } else {
     bool field_of_view = false;
     o.volume = hull::CaptureVolume(cap, o.min_views, &field_of_view);
-    if (field_of_view) std::printf("volume: %s (the cameras' common field of view above the floor; capture.json names none)\n", VolumeText(o.volume).c_str());
+    if (field_of_view)
+      std::printf("volume: %s (the cameras' common field of view above the floor; capture.json names none)\n", VolumeText(o.volume).c_str());
   }
   hull::HullStats st;
   auto in_frame = [&](const Error& e) { return Error(std::string(e.what()) + " (frame " + std::to_string(a.frame) + " of " + a.sequence + ")"); };
@@ -89,8 +91,8 @@ BenchReport RunHullJob(const HullJobOptions& a) {
   }
   const double surface_ms = t.ElapsedMs();
   hull::WriteSurfacePly(surface, a.out);
-  std::printf("hull: %zu voxels (%.4f m^3), %zu on the surface, %.1f ms carving (%lld cells)\n", grid.Count(), grid.Volume(),
-              surface.points.size(), st.ms, static_cast<long long>(st.cells_visited));
+  std::printf("hull: %zu voxels (%.4f m^3), %zu on the surface, %.1f ms carving (%lld cells)\n", grid.Count(), grid.Volume(), surface.points.size(),
+              st.ms, static_cast<long long>(st.cells_visited));
   wrote(a.out);
   if (!a.grid.empty()) {
     hull::WriteOccupancy(grid, a.grid);

@@ -46,7 +46,8 @@ void NovelViewOptions::Check() const {
   if (!(miss_fraction >= 0 && miss_fraction < 1)) throw Error("novel view: the miss fraction must be in [0, 1)");
   // mesh::RemeshAndSmooth accepts [voxel / 4, 20 voxel].
   if (!(target_edge_voxels >= 0.25 && target_edge_voxels <= 20)) throw Error("novel view: the target edge must be 0.25 to 20 voxels");
-  if (!(depth_tolerance_voxels > 0 && depth_tolerance_voxels <= 100)) throw Error("novel view: the depth tolerance must be above 0 and at most 100 voxels");
+  if (!(depth_tolerance_voxels > 0 && depth_tolerance_voxels <= 100))
+    throw Error("novel view: the depth tolerance must be above 0 and at most 100 voxels");
   render.Check();
 }
 
@@ -55,8 +56,8 @@ double NovelVoxel(const hull::HullVolume& volume, const NovelViewOptions& option
   return (volume.max - volume.min).maxCoeff() / 200.0;
 }
 
-NovelView RenderNovelView(const capture::Rig& rig, const capture::FrameImages& frame, const std::vector<int>& sources,
-                          const capture::Camera& target, const hull::HullVolume& volume, const NovelViewOptions& options) {
+NovelView RenderNovelView(const capture::Rig& rig, const capture::FrameImages& frame, const std::vector<int>& sources, const capture::Camera& target,
+                          const hull::HullVolume& volume, const NovelViewOptions& options) {
   options.Check();
   if (sources.size() < 2) throw Error("novel view: at least two source cameras are needed, " + std::to_string(sources.size()) + " given");
   NovelView v;
@@ -205,7 +206,8 @@ NovelRenderResult RunNovelRender(const NovelRenderOptions& o) {
   const std::string sequence = o.sequence.empty() ? cap.sequences().front().name : o.sequence;
   const int frames = cap.Sequence(sequence).frames;
   if (o.frame < 0 || o.frame >= frames) {
-    throw Error("render --capture: --frame " + std::to_string(o.frame) + " is outside sequence " + sequence + "'s frames 0.." + std::to_string(frames - 1));
+    throw Error("render --capture: --frame " + std::to_string(o.frame) + " is outside sequence " + sequence + "'s frames 0.." +
+                std::to_string(frames - 1));
   }
   NovelRenderResult res;
   std::vector<int> sources;
@@ -246,7 +248,8 @@ NovelRenderResult RunNovelRender(const NovelRenderOptions& o) {
   } else {
     std::snprintf(label, sizeof label, "%s: %spaper | textured", res.camera.c_str(), real ? "real | " : "");
   }
-  capture::WriteImagePng(NovelTile(res.view, real ? &frame.color[left_out] : nullptr, real ? &frame.mask[left_out] : nullptr, label, 360), compare_png);
+  capture::WriteImagePng(NovelTile(res.view, real ? &frame.color[left_out] : nullptr, real ? &frame.mask[left_out] : nullptr, label, 360),
+                         compare_png);
   raster::MeshAttributes attr;
   attr.normals = raster::VertexNormals(res.view.mesh);
   raster::WritePly(mesh_ply, res.view.mesh, attr);

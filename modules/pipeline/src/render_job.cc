@@ -7,6 +7,7 @@
 #include <optional>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
 #include "mmt/body/model_io.h"
 #include "mmt/capture/capture_folder.h"
 #include "mmt/capture/layout.h"
@@ -31,7 +32,6 @@
 #include "mmt/synth/scene.h"
 #include "mmt/synth/synthesize.h"
 #include "mmt/viz/video.h"
-#include <nlohmann/json.hpp>
 
 namespace mmt::pipeline {
 namespace fs = std::filesystem;
@@ -59,7 +59,8 @@ std::vector<Rigid3d> ReadTurntablePoses(const fs::path& csv) {
     double v[13];
     bool numbers = cells.size() == 13;
     for (size_t i = 0; numbers && i < 13; ++i) numbers = ParseNumber(cells[i], &v[i]) == NumberStatus::kOk;
-    if (!numbers || v[0] != static_cast<double>(poses.size())) throw InputError(csv.string(), row, "frame", "expected 13 numbers, frames in order from 0");
+    if (!numbers || v[0] != static_cast<double>(poses.size()))
+      throw InputError(csv.string(), row, "frame", "expected 13 numbers, frames in order from 0");
     Rigid3d t;
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) t.rotation(i, j) = v[1 + 3 * i + j];
@@ -97,9 +98,10 @@ struct FrameRecord {
 };
 
 nlohmann::json ToJson(const FrameRecord& r) {
-  return {{"ms_total", r.t.ms_total}, {"ms_step1", r.t.ms_step1}, {"ms_step2", r.t.ms_step2}, {"ms_step3", r.t.ms_step3},
+  return {{"ms_total", r.t.ms_total}, {"ms_step1", r.t.ms_step1},     {"ms_step2", r.t.ms_step2},     {"ms_step3", r.t.ms_step3},
           {"ms_step4", r.t.ms_step4}, {"hole_pixels", r.hole_pixels}, {"body_pixels", r.body_pixels}, {"psnr_db", r.psnr},
-          {"ssim", r.ssim}, {"ms_write", r.ms_write}, {"ms_truth", r.ms_truth}, {"ms_video", r.ms_video}, {"ms_wall", r.ms_wall}};
+          {"ssim", r.ssim},           {"ms_write", r.ms_write},       {"ms_truth", r.ms_truth},       {"ms_video", r.ms_video},
+          {"ms_wall", r.ms_wall}};
 }
 
 bool ReadFrameRecord(const fs::path& file, FrameRecord* r) {
@@ -158,8 +160,8 @@ ResumeStamp RenderStamp(const RenderJobOptions& o, const fs::path& mesh_ply, con
 
 }  // namespace
 
-ibr::SourceSet LoadSources(const fs::path& capture, const std::string& sequence, const body::BodyModel& model, bool truth,
-                           const fs::path& model_dir, const fs::path& source_motion, int frames) {
+ibr::SourceSet LoadSources(const fs::path& capture, const std::string& sequence, const body::BodyModel& model, bool truth, const fs::path& model_dir,
+                           const fs::path& source_motion, int frames) {
   const capture::CaptureFolder cap(capture);
   const int total = cap.Sequence(sequence).frames;
   const int J = frames <= 0 || frames > total ? total : frames;
@@ -181,7 +183,8 @@ ibr::SourceSet LoadSources(const fs::path& capture, const std::string& sequence,
       turntable = ReadTurntablePoses(model_dir / "turntable" / "poses.csv");
       if (static_cast<int>(turntable.size()) < total) {
         throw InputError((model_dir / "turntable" / "poses.csv").string(), 0, "frame",
-                         std::to_string(turntable.size()) + " frames, the source sequence has " + std::to_string(total) + " (another sequence? give --source-motion)");
+                         std::to_string(turntable.size()) + " frames, the source sequence has " + std::to_string(total) +
+                             " (another sequence? give --source-motion)");
       }
     }
   }
@@ -248,7 +251,7 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   // renderer's depth maps are made only when a frame is left to render.
   const fs::path record = o.out / "record";
   RemoveStaleTemporaries(o.out);
-  const std::vector<fs::path> outputs = {o.out / "frames", o.out / "holes", o.out / "provenance", o.out / "parts", o.out / "truth",
+  const std::vector<fs::path> outputs = {o.out / "frames",    o.out / "holes",       o.out / "provenance",   o.out / "parts", o.out / "truth",
                                          o.out / "video.mp4", o.out / "render.json", o.out / "cameras.yaml", record};
   ResumeOrStartOver(o.out / "resume.txt", RenderStamp(o, mesh_ply, model_yaml, frames), outputs);
   // A frame is kept when its record and every image of it are there whole (capture/png.h).
@@ -383,9 +386,9 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
     // The images encoded side by side (PNG encoding is most of the writing).
     std::vector<std::pair<const Image8*, const char*>> images = {{&f.color, "frames"}, {&f.hole, "holes"}, {&prov, "provenance"}, {&parts, "parts"}};
     if (!truth.data.empty()) images.emplace_back(&truth, "truth");
-    ParallelFor(static_cast<int>(images.size()), [&](int k) {
-      capture::WriteImagePng(*images[k].first, o.out / images[k].second / (Frame6(i) + ".png"));
-    }, o.render.threads);
+    ParallelFor(
+        static_cast<int>(images.size()), [&](int k) { capture::WriteImagePng(*images[k].first, o.out / images[k].second / (Frame6(i) + ".png")); },
+        o.render.threads);
     rec.ms_write += phase.ElapsedMs();
     phase.Reset();
     if (o.video) {
@@ -395,7 +398,8 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
     }
     rec.ms_video = phase.ElapsedMs();
     rec.ms_wall = wall.ElapsedMs();
-    for (const double v : {rec.t.ms_total, rec.t.ms_step1, rec.t.ms_step2, rec.t.ms_step3, rec.t.ms_step4, rec.psnr, rec.ssim}) CheckFinite(v, "render", "measure of frame", i);
+    for (const double v : {rec.t.ms_total, rec.t.ms_step1, rec.t.ms_step2, rec.t.ms_step3, rec.t.ms_step4, rec.psnr, rec.ssim})
+      CheckFinite(v, "render", "measure of frame", i);
     // The frame is complete once its record is in place.
     WriteFileAtomic(record / (Frame6(i) + ".json"), ToJson(rec).dump() + "\n");
     if (progress) progress->Advance();

@@ -28,9 +28,8 @@ std::vector<std::string> ModelSequences(const synth::Scene& scene) {
   return seqs;
 }
 
-std::filesystem::path SyntheticCapture(const synth::Scene& scene, const std::string& subject,
-                                       const std::vector<std::string>& sequences, const std::filesystem::path& cache,
-                                       int threads, bool progress) {
+std::filesystem::path SyntheticCapture(const synth::Scene& scene, const std::string& subject, const std::vector<std::string>& sequences,
+                                       const std::filesystem::path& cache, int threads, bool progress) {
   synth::SynthOptions so;
   so.out = cache / scene.name;
   so.subjects = {subject};

@@ -49,7 +49,8 @@ std::array<std::vector<double>, 2> FootTravel(const body::BodyModel& m, const st
   const auto c = motion::FootCentres(m, poses);
   std::array<std::vector<double>, 2> t;
   for (int k = 0; k < 2; ++k)
-    for (size_t f = 0; f < poses.size(); ++f) t[k].push_back(f == 0 ? 0.0 : 1e3 * std::hypot(c[k][f].x() - c[k][f - 1].x(), c[k][f].y() - c[k][f - 1].y()));
+    for (size_t f = 0; f < poses.size(); ++f)
+      t[k].push_back(f == 0 ? 0.0 : 1e3 * std::hypot(c[k][f].x() - c[k][f - 1].x(), c[k][f].y() - c[k][f - 1].y()));
   return t;
 }
 
@@ -74,10 +75,13 @@ void CheckTransferInputs(const TransferOptions& o, int frames) {
       known = known || c.name == o.performance_camera;
       names += (names.empty() ? "" : ", ") + c.name;
     }
-    if (!known) ThrowInputError(capture::RigPath(o.performance).string(), 0, "--performance-camera", "no camera '" + o.performance_camera + "' (there are: " + names + ")");
+    if (!known)
+      ThrowInputError(capture::RigPath(o.performance).string(), 0, "--performance-camera",
+                      "no camera '" + o.performance_camera + "' (there are: " + names + ")");
     if (perf_frames < frames) {
-      ThrowInputError(o.performance.string(), 0, "--performance", "sequence '" + o.performance_sequence + "' has " + std::to_string(perf_frames) +
-                                                                     " frames, the motion " + std::to_string(frames) + " (--frames to render fewer)");
+      ThrowInputError(o.performance.string(), 0, "--performance",
+                      "sequence '" + o.performance_sequence + "' has " + std::to_string(perf_frames) + " frames, the motion " +
+                          std::to_string(frames) + " (--frames to render fewer)");
     }
   }
   if (o.charts) viz::RequireDisplay();  // skate.png (or --no-charts)
@@ -148,7 +152,8 @@ TransferResult RunTransfer(const TransferOptions& in) {
   {
     const auto td = FootTravel(target, direct), tr = FootTravel(target, retargeted);
     std::ostringstream csv;
-    csv << "frame,time_s,left_planted,right_planted,left_travel_direct_mm,left_travel_retargeted_mm,right_travel_direct_mm,right_travel_retargeted_mm\n";
+    csv << "frame,time_s,left_planted,right_planted,left_travel_direct_mm,left_travel_retargeted_mm,right_travel_direct_mm,right_travel_retargeted_"
+           "mm\n";
     for (size_t f = 0; f < direct.size(); ++f) {
       csv << f << "," << f * dt << "," << int(contacts[0][f]) << "," << int(contacts[1][f]) << "," << td[0][f] << "," << tr[0][f] << "," << td[1][f]
           << "," << tr[1][f] << "\n";

@@ -90,8 +90,7 @@ ManifoldReport CheckManifold(const TriangleMesh& mesh) {
 double SignedVolume(const TriangleMesh& mesh) {
   double v = 0;
   for (const auto& f : mesh.faces) {
-    const Eigen::Vector3d a = mesh.vertices[f[0]].cast<double>(), b = mesh.vertices[f[1]].cast<double>(),
-                          c = mesh.vertices[f[2]].cast<double>();
+    const Eigen::Vector3d a = mesh.vertices[f[0]].cast<double>(), b = mesh.vertices[f[1]].cast<double>(), c = mesh.vertices[f[2]].cast<double>();
     v += a.dot(b.cross(c));
   }
   return v / 6.0;
@@ -100,8 +99,7 @@ double SignedVolume(const TriangleMesh& mesh) {
 double SurfaceArea(const TriangleMesh& mesh) {
   double s = 0;
   for (const auto& f : mesh.faces) {
-    const Eigen::Vector3d a = mesh.vertices[f[0]].cast<double>(), b = mesh.vertices[f[1]].cast<double>(),
-                          c = mesh.vertices[f[2]].cast<double>();
+    const Eigen::Vector3d a = mesh.vertices[f[0]].cast<double>(), b = mesh.vertices[f[1]].cast<double>(), c = mesh.vertices[f[2]].cast<double>();
     s += 0.5 * (b - a).cross(c - a).norm();
   }
   return s;

@@ -55,7 +55,8 @@ double Get(const char* p, const std::string& t) {
 void WritePly(const std::filesystem::path& path, const TriangleMesh& mesh, const MeshAttributes& a) {
   const size_t nv = mesh.vertices.size(), nf = mesh.faces.size();
   auto check = [&](size_t n, size_t want, const std::string& what) {
-    if (n != 0 && n != want) throw Error(path.string() + ": attribute " + what + " has " + std::to_string(n) + " values, expected " + std::to_string(want));
+    if (n != 0 && n != want)
+      throw Error(path.string() + ": attribute " + what + " has " + std::to_string(n) + " values, expected " + std::to_string(want));
   };
   check(a.normals.size(), nv, "normals");
   check(a.colors.size(), nv, "colors");
@@ -133,7 +134,8 @@ TriangleMesh ParsePly(std::string_view bytes, const std::string& file, MeshAttri
       if (!ParseInteger(t[2], &n) || n < 0) ThrowInputError(file, lineno, "element", "bad count");
       // Every element takes at least a byte: a larger count is a damaged header, not a reason to
       // allocate (or loop) that much.
-      if (static_cast<unsigned long long>(n) > data.size()) ThrowInputError(file, lineno, "element " + std::string(t[1]), "count larger than the file");
+      if (static_cast<unsigned long long>(n) > data.size())
+        ThrowInputError(file, lineno, "element " + std::string(t[1]), "count larger than the file");
       elements.emplace_back(std::string(t[1]), static_cast<size_t>(n));
     }
     if (t[0] == "property") {
@@ -155,7 +157,8 @@ TriangleMesh ParsePly(std::string_view bytes, const std::string& file, MeshAttri
     }
   }
   const bool ascii = format == "ascii";
-  if (!ascii && format != "binary_little_endian") ThrowInputError(file, 2, "format", "'" + format + "' is not supported (ascii or binary_little_endian)");
+  if (!ascii && format != "binary_little_endian")
+    ThrowInputError(file, 2, "format", "'" + format + "' is not supported (ascii or binary_little_endian)");
   TriangleMesh mesh;
   MeshAttributes a;
   size_t pos = body;
@@ -184,15 +187,24 @@ TriangleMesh ParsePly(std::string_view bytes, const std::string& file, MeshAttri
           if (p.list) ThrowInputError(file, 0, "vertex." + p.name, "list properties on vertices are not supported");
           const double v = read(p.type, "vertex." + p.name);
           const std::string field = "vertex " + std::to_string(i) + " " + p.name;
-          if (p.name == "x") mesh.vertices[i].x() = AsFloat(v, file, field);
-          else if (p.name == "y") mesh.vertices[i].y() = AsFloat(v, file, field);
-          else if (p.name == "z") mesh.vertices[i].z() = AsFloat(v, file, field);
-          else if (p.name == "nx" || p.name == "ny" || p.name == "nz") n[p.name[1] - 'x'] = AsFloat(v, file, field), has_n = true;
-          else if (p.name == "red") c[0] = AsByte(v, file, field), has_c = true;
-          else if (p.name == "green") c[1] = AsByte(v, file, field);
-          else if (p.name == "blue") c[2] = AsByte(v, file, field);
-          else if (p.type == "uchar" || p.type == "uint8") a.vertex_uchar[p.name].push_back(AsByte(v, file, field));
-          else a.vertex_float[p.name].push_back(AsFloat(v, file, field));
+          if (p.name == "x")
+            mesh.vertices[i].x() = AsFloat(v, file, field);
+          else if (p.name == "y")
+            mesh.vertices[i].y() = AsFloat(v, file, field);
+          else if (p.name == "z")
+            mesh.vertices[i].z() = AsFloat(v, file, field);
+          else if (p.name == "nx" || p.name == "ny" || p.name == "nz")
+            n[p.name[1] - 'x'] = AsFloat(v, file, field), has_n = true;
+          else if (p.name == "red")
+            c[0] = AsByte(v, file, field), has_c = true;
+          else if (p.name == "green")
+            c[1] = AsByte(v, file, field);
+          else if (p.name == "blue")
+            c[2] = AsByte(v, file, field);
+          else if (p.type == "uchar" || p.type == "uint8")
+            a.vertex_uchar[p.name].push_back(AsByte(v, file, field));
+          else
+            a.vertex_float[p.name].push_back(AsFloat(v, file, field));
         }
         if (has_n) a.normals.push_back(n);
         if (has_c) a.colors.push_back(c);
@@ -206,7 +218,8 @@ TriangleMesh ParsePly(std::string_view bytes, const std::string& file, MeshAttri
             if (n != 3) ThrowInputError(file, 0, "face " + std::to_string(i), "has " + std::to_string(n) + " vertices; only triangles are read");
             for (int k = 0; k < 3; ++k) {
               const double idx = read(p.type, "face." + p.name);
-              if (idx < 0 || idx >= static_cast<double>(mesh.vertices.size())) ThrowInputError(file, 0, "face " + std::to_string(i), "vertex index out of range");
+              if (idx < 0 || idx >= static_cast<double>(mesh.vertices.size()))
+                ThrowInputError(file, 0, "face " + std::to_string(i), "vertex index out of range");
               mesh.faces[i][k] = static_cast<int>(idx);
             }
           } else {

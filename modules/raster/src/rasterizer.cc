@@ -75,8 +75,8 @@ void Rasterizer::Clear() {
   dirty_y1_ = -1;
 }
 
-RasterStats Rasterizer::Draw(const capture::Camera& camera, const std::vector<Eigen::Vector3f>& vertices,
-                             const std::vector<Eigen::Vector3i>& faces, bool cull_back_faces, int face_offset) {
+RasterStats Rasterizer::Draw(const capture::Camera& camera, const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& faces,
+                             bool cull_back_faces, int face_offset) {
   if (camera.width != width_ || camera.height != height_) throw Error("Rasterizer: camera size differs from the buffers");
   RasterStats stats;
   faces_ = &faces;
@@ -105,9 +105,9 @@ RasterStats Rasterizer::Draw(const capture::Camera& camera, const std::vector<Ei
   for (size_t f = 0; f < faces.size(); ++f) {
     const Eigen::Vector3i& tri = faces[f];
     const Eigen::Vector3d* p[3] = {&projected_[tri[0]], &projected_[tri[1]], &projected_[tri[2]]};
-    if ((*p[0]).z() <= 0 || (*p[1]).z() <= 0 || (*p[2]).z() <= 0 || std::abs((*p[0]).x()) > max_coord ||
-        std::abs((*p[1]).x()) > max_coord || std::abs((*p[2]).x()) > max_coord || std::abs((*p[0]).y()) > max_coord ||
-        std::abs((*p[1]).y()) > max_coord || std::abs((*p[2]).y()) > max_coord) {
+    if ((*p[0]).z() <= 0 || (*p[1]).z() <= 0 || (*p[2]).z() <= 0 || std::abs((*p[0]).x()) > max_coord || std::abs((*p[1]).x()) > max_coord ||
+        std::abs((*p[2]).x()) > max_coord || std::abs((*p[0]).y()) > max_coord || std::abs((*p[1]).y()) > max_coord ||
+        std::abs((*p[2]).y()) > max_coord) {
       ++stats.faces_clipped;
       continue;
     }

@@ -63,7 +63,8 @@ SkinnedMesh ReadSkinnedMesh(const std::filesystem::path& ply, const std::string&
     SkinInfluence& s = m.skin[v];
     s.part = {p0[v], p1[v]};
     s.weight = {w0[v], w1[v]};
-    if (s.part[0] >= body::kNumParts || s.part[1] >= body::kNumParts) throw InputError(file, 0, "skin_part0", "vertex " + std::to_string(v) + " names no part");
+    if (s.part[0] >= body::kNumParts || s.part[1] >= body::kNumParts)
+      throw InputError(file, 0, "skin_part0", "vertex " + std::to_string(v) + " names no part");
     const float sum = s.weight[0] + s.weight[1];
     if (!(std::abs(sum - 1.0f) < 1e-3f)) throw InputError(file, 0, "skin_weight0", "vertex " + std::to_string(v) + "'s weights do not sum to one");
   }

@@ -35,8 +35,7 @@ std::mt19937_64 Stream(uint64_t seed, std::initializer_list<uint64_t> keys) {
   return std::mt19937_64(h);
 }
 
-void DrawColorImbalance(const ColorImbalanceEffect& e, std::mt19937_64& rng, std::array<float, 3>* gain,
-                        std::array<float, 3>* bias) {
+void DrawColorImbalance(const ColorImbalanceEffect& e, std::mt19937_64& rng, std::array<float, 3>* gain, std::array<float, 3>* bias) {
   std::normal_distribution<double> n(0.0, 1.0);
   for (int k = 0; k < 3; ++k) {
     (*gain)[k] = static_cast<float>(1.0 + e.gain_sigma * n(rng));
@@ -83,12 +82,12 @@ void ApplySilhouetteErrors(const SilhouetteEffect& e, std::mt19937_64& rng, int 
     box.height *= 2;
     box &= cv::Rect(0, 0, w, h);
     std::uniform_int_distribution<int> ux(box.x, std::max(box.x, box.x + box.width - 1)), uy(box.y, std::max(box.y, box.y + box.height - 1));
-    for (int i = 0; i < e.blobs; ++i) cv::circle(m, cv::Point(ux(rng), uy(rng)), static_cast<int>(std::round(e.blob_radius_px)), cv::Scalar(255), cv::FILLED);
+    for (int i = 0; i < e.blobs; ++i)
+      cv::circle(m, cv::Point(ux(rng), uy(rng)), static_cast<int>(std::round(e.blob_radius_px)), cv::Scalar(255), cv::FILLED);
   }
 }
 
-std::vector<uint8_t> SubtractBackground(const BackgroundEffect& e, int w, int h, const std::vector<uint8_t>& rgb,
-                                        const std::vector<uint8_t>& plate) {
+std::vector<uint8_t> SubtractBackground(const BackgroundEffect& e, int w, int h, const std::vector<uint8_t>& rgb, const std::vector<uint8_t>& plate) {
   const cv::Mat a(h, w, CV_8UC3, const_cast<uint8_t*>(rgb.data())), b(h, w, CV_8UC3, const_cast<uint8_t*>(plate.data()));
   cv::Mat diff;
   cv::absdiff(a, b, diff);
@@ -181,13 +180,9 @@ void CeilingLights::Update(const std::vector<Eigen::Vector3f>& vertices, const s
   }
 }
 
-float CeilingLights::At(const Eigen::Vector3f& point, const Eigen::Vector3f& normal) const {
-  return Factor(point, normal, e_.shadows);
-}
+float CeilingLights::At(const Eigen::Vector3f& point, const Eigen::Vector3f& normal) const { return Factor(point, normal, e_.shadows); }
 
-float CeilingLights::Unoccluded(const Eigen::Vector3f& point, const Eigen::Vector3f& normal) const {
-  return Factor(point, normal, false);
-}
+float CeilingLights::Unoccluded(const Eigen::Vector3f& point, const Eigen::Vector3f& normal) const { return Factor(point, normal, false); }
 
 bool CeilingLights::MayShadow(const Eigen::Vector2f& xy) const {
   return (xy.array() >= shadow_lo_.array()).all() && (xy.array() <= shadow_hi_.array()).all();
@@ -247,8 +242,7 @@ std::vector<uint8_t> ShadowedBackground(const std::vector<uint8_t>& plate, const
   return out;
 }
 
-std::vector<uint8_t> LitPlate(const std::vector<uint8_t>& plate, const std::vector<Eigen::Vector3f>& floor_points,
-                              const CeilingLights& lights) {
+std::vector<uint8_t> LitPlate(const std::vector<uint8_t>& plate, const std::vector<Eigen::Vector3f>& floor_points, const CeilingLights& lights) {
   std::vector<uint8_t> out = plate;
   const Eigen::Vector3f up(0, 0, 1);
   for (size_t i = 0; i < floor_points.size(); ++i) {

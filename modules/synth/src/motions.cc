@@ -14,9 +14,7 @@ namespace {
 using body::Pose;
 constexpr double kDeg = M_PI / 180.0;
 
-void PlaceOnFloor(const body::BodyModel& m, Pose* p, double floor_z = 0.0) {
-  (*p)[2] += floor_z - LowestSoleZ(m, *p);
-}
+void PlaceOnFloor(const body::BodyModel& m, Pose* p, double floor_z = 0.0) { (*p)[2] += floor_z - LowestSoleZ(m, *p); }
 
 // Key poses written in degrees, by DOF name; ab/adduction by a side-independent "outward" angle.
 class KeyBuilder {
@@ -42,8 +40,7 @@ class KeyBuilder {
   }
   KeyBuilder& Torso(double yaw_deg, double pitch_deg = 0, double roll_deg = 0) {
     // Yaw about world Z, forward pitch about X (positive leans forward), roll about Y.
-    const Eigen::Matrix3d r = AxisRotation(2, yaw_deg * kDeg) * AxisRotation(0, -pitch_deg * kDeg) *
-                              AxisRotation(1, roll_deg * kDeg);
+    const Eigen::Matrix3d r = AxisRotation(2, yaw_deg * kDeg) * AxisRotation(0, -pitch_deg * kDeg) * AxisRotation(1, roll_deg * kDeg);
     p_.segment<3>(3) = RotationToAngleAxis(r);
     return *this;
   }
@@ -68,8 +65,7 @@ struct Key {
 // well away from |w| = pi), clamped at the ends; then feet back on the floor.
 class KeyframeCurve : public MotionCurve {
  public:
-  KeyframeCurve(const body::BodyModel& m, std::vector<Key> keys, double duration, bool cyclic_root_y_speed = false,
-                double speed = 0)
+  KeyframeCurve(const body::BodyModel& m, std::vector<Key> keys, double duration, bool cyclic_root_y_speed = false, double speed = 0)
       : m_(m), keys_(std::move(keys)), duration_(duration), walk_(cyclic_root_y_speed), speed_(speed) {}
   Pose At(double t) const override {
     const double u = std::clamp(duration_ > 0 ? t / duration_ : 0.0, 0.0, 1.0);
@@ -100,20 +96,53 @@ std::vector<Key> ThrowKeys(const body::BodyModel& m) {
   // Right-handed overarm throw: set, wind-up with a step, release, follow-through.
   return {
       {0.00, KeyBuilder(m).Ball("shoulder", 'l', 0, 10, 0).Ball("shoulder", 'r', 0, 10, 0).pose()},
-      {0.20, KeyBuilder(m).Torso(-10).Ball("shoulder", 'l', 30, 20, 0).Ball("shoulder", 'r', -20, 40, 20)
-                 .Dof("elbow_r", 60).Dof("elbow_l", 30).pose()},
-      {0.45, KeyBuilder(m).Torso(-35, 5).Ball("shoulder", 'l', 70, 30, 0).Ball("shoulder", 'r', -30, 85, 60)
-                 .Dof("elbow_r", 100).Dof("elbow_l", 20).Ball("hip", 'l', 35, 5, 0).Dof("knee_l", 40)
-                 .Ball("hip", 'r', -10, 5, 0).Root(0, -0.08).pose()},
-      {0.62, KeyBuilder(m).Torso(20, 15).Ball("shoulder", 'l', 20, 20, 0).Ball("shoulder", 'r', 120, 60, -10)
-                 .Dof("elbow_r", 40).Dof("elbow_l", 60).Ball("hip", 'l', 30, 5, 0).Dof("knee_l", 30)
-                 .Ball("hip", 'r', -20, 5, 0).Dof("knee_r", 20).Root(0, -0.2).pose()},
-      {0.80, KeyBuilder(m).Torso(35, 25).Ball("shoulder", 'l', 0, 15, 0).Ball("shoulder", 'r', 70, -10, -30)
-                 .Dof("elbow_r", 20).Dof("elbow_l", 70).Ball("hip", 'l', 25, 5, 0).Dof("knee_l", 25)
-                 .Ball("hip", 'r', -15, 5, 0).Dof("knee_r", 35).Root(0, -0.25).pose()},
-      {1.00, KeyBuilder(m).Torso(15, 5).Ball("shoulder", 'l', 0, 10, 0).Ball("shoulder", 'r', 10, 10, 0)
-                 .Dof("elbow_r", 20).Dof("elbow_l", 20).Ball("hip", 'l', 10, 5, 0).Dof("knee_l", 10)
-                 .Root(0, -0.25).pose()},
+      {0.20,
+       KeyBuilder(m).Torso(-10).Ball("shoulder", 'l', 30, 20, 0).Ball("shoulder", 'r', -20, 40, 20).Dof("elbow_r", 60).Dof("elbow_l", 30).pose()},
+      {0.45, KeyBuilder(m)
+                 .Torso(-35, 5)
+                 .Ball("shoulder", 'l', 70, 30, 0)
+                 .Ball("shoulder", 'r', -30, 85, 60)
+                 .Dof("elbow_r", 100)
+                 .Dof("elbow_l", 20)
+                 .Ball("hip", 'l', 35, 5, 0)
+                 .Dof("knee_l", 40)
+                 .Ball("hip", 'r', -10, 5, 0)
+                 .Root(0, -0.08)
+                 .pose()},
+      {0.62, KeyBuilder(m)
+                 .Torso(20, 15)
+                 .Ball("shoulder", 'l', 20, 20, 0)
+                 .Ball("shoulder", 'r', 120, 60, -10)
+                 .Dof("elbow_r", 40)
+                 .Dof("elbow_l", 60)
+                 .Ball("hip", 'l', 30, 5, 0)
+                 .Dof("knee_l", 30)
+                 .Ball("hip", 'r', -20, 5, 0)
+                 .Dof("knee_r", 20)
+                 .Root(0, -0.2)
+                 .pose()},
+      {0.80, KeyBuilder(m)
+                 .Torso(35, 25)
+                 .Ball("shoulder", 'l', 0, 15, 0)
+                 .Ball("shoulder", 'r', 70, -10, -30)
+                 .Dof("elbow_r", 20)
+                 .Dof("elbow_l", 70)
+                 .Ball("hip", 'l', 25, 5, 0)
+                 .Dof("knee_l", 25)
+                 .Ball("hip", 'r', -15, 5, 0)
+                 .Dof("knee_r", 35)
+                 .Root(0, -0.25)
+                 .pose()},
+      {1.00, KeyBuilder(m)
+                 .Torso(15, 5)
+                 .Ball("shoulder", 'l', 0, 10, 0)
+                 .Ball("shoulder", 'r', 10, 10, 0)
+                 .Dof("elbow_r", 20)
+                 .Dof("elbow_l", 20)
+                 .Ball("hip", 'l', 10, 5, 0)
+                 .Dof("knee_l", 10)
+                 .Root(0, -0.25)
+                 .pose()},
   };
 }
 
@@ -133,12 +162,9 @@ std::vector<Key> KungFuKeys(const body::BodyModel& m) {
       {0.24, guard(stance()).Ball("shoulder", 'r', 90, 0, 0).Dof("elbow_r", 5).Torso(-15, 5).pose()},
       {0.36, guard(stance()).Ball("shoulder", 'l', 90, 0, 0).Dof("elbow_l", 5).Torso(15, 5).pose()},
       {0.48, guard(stance()).Ball("shoulder", 'r', 90, 0, 0).Dof("elbow_r", 5).Torso(-15, 5).pose()},
-      {0.60, guard(KeyBuilder(m)).Ball("hip", 'r', 60, 10, 0).Dof("knee_r", 100).Ball("hip", 'l', 5, 5, 0)
-                 .Dof("knee_l", 15).Torso(0, -5).pose()},
-      {0.72, guard(KeyBuilder(m)).Ball("hip", 'r', 95, 10, 0).Dof("knee_r", 5).Ball("hip", 'l', 5, 5, 0)
-                 .Dof("knee_l", 15).Torso(0, -15).pose()},
-      {0.84, guard(KeyBuilder(m)).Ball("hip", 'r', 50, 10, 0).Dof("knee_r", 90).Ball("hip", 'l', 5, 5, 0)
-                 .Dof("knee_l", 15).pose()},
+      {0.60, guard(KeyBuilder(m)).Ball("hip", 'r', 60, 10, 0).Dof("knee_r", 100).Ball("hip", 'l', 5, 5, 0).Dof("knee_l", 15).Torso(0, -5).pose()},
+      {0.72, guard(KeyBuilder(m)).Ball("hip", 'r', 95, 10, 0).Dof("knee_r", 5).Ball("hip", 'l', 5, 5, 0).Dof("knee_l", 15).Torso(0, -15).pose()},
+      {0.84, guard(KeyBuilder(m)).Ball("hip", 'r', 50, 10, 0).Dof("knee_r", 90).Ball("hip", 'l', 5, 5, 0).Dof("knee_l", 15).pose()},
       {1.00, guard(stance()).pose()},
   };
 }
@@ -278,16 +304,14 @@ std::unique_ptr<MotionCurve> MakeProceduralMotion(const body::BodyModel& model, 
   throw Error("unknown procedural motion '" + name + "' (known: throw, kungfu, walk)");
 }
 
-std::unique_ptr<MotionCurve> MakeFileMotion(const body::BodyModel& model, const std::string& path, double start_s,
-                                            double duration) {
+std::unique_ptr<MotionCurve> MakeFileMotion(const body::BodyModel& model, const std::string& path, double start_s, double duration) {
   const motion::MotionClip clip = motion::LoadMotion(path);
   std::vector<Pose> poses = motion::RetargetToModel(clip, model);
   if (poses.empty()) throw Error(path + ": no frames");
   const double length = clip.frame_time_s * (poses.size() - 1);
   if (start_s < 0 || start_s >= length) throw Error(path + ": start beyond the end of the clip");
   // Centre the clip's first frame over the capture area.
-  const Eigen::Vector2d shift = -poses[static_cast<size_t>(start_s / clip.frame_time_s)].head<2>() +
-                                model.root_in_rest.head<2>();
+  const Eigen::Vector2d shift = -poses[static_cast<size_t>(start_s / clip.frame_time_s)].head<2>() + model.root_in_rest.head<2>();
   // One height correction for the whole clip, so jumps stay jumps: its lowest sole touches the floor.
   double lowest = 1e9;
   for (const Pose& p : poses) lowest = std::min(lowest, LowestSoleZ(model, p));

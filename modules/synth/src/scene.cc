@@ -36,8 +36,7 @@ class Reader {
     }
   }
 
-  double Num(const YAML::Node& map, const std::string& key, const std::string& field, double def,
-             double lo = -1e300, double hi = 1e300) const {
+  double Num(const YAML::Node& map, const std::string& key, const std::string& field, double def, double lo = -1e300, double hi = 1e300) const {
     const YAML::Node n = map[key];
     if (!n) return def;
     const std::string f = field + "." + key;
@@ -92,8 +91,8 @@ class Reader {
   std::string file_;
 };
 
-const std::vector<std::string> kEffectNames = {"noise", "silhouette", "color_imbalance", "calibration_error", "lens_distortion",
-                                               "lighting", "background", "motion_blur", "sync_jitter"};
+const std::vector<std::string> kEffectNames = {"noise",    "silhouette", "color_imbalance", "calibration_error", "lens_distortion",
+                                               "lighting", "background", "motion_blur",     "sync_jitter"};
 
 }  // namespace
 
@@ -156,19 +155,22 @@ static Scene ParseSceneYaml(const std::string& text, const std::filesystem::path
     r.Keys(rig, "rig", {"cameras", "radius_m", "height_m", "look_at", "focal_px", "width", "height", "first_azimuth_deg", "file", "scale"});
     if (rig["file"]) {
       for (const char* other : {"cameras", "radius_m", "height_m", "look_at", "focal_px", "width", "height", "first_azimuth_deg"}) {
-        if (rig[other]) ThrowInputError(fname, rig[other].Mark().line + 1, std::string("rig.") + other, "not with rig.file: the file gives the cameras");
+        if (rig[other])
+          ThrowInputError(fname, rig[other].Mark().line + 1, std::string("rig.") + other, "not with rig.file: the file gives the cameras");
       }
       const std::string name = r.Str(rig, "file", "rig", "");
       const std::filesystem::path rig_path = std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : file.parent_path() / name;
       const double scale = r.Num(rig, "scale", "rig", 1.0, 0.01, 1.0);
       std::error_code ec;
-      if (!std::filesystem::is_regular_file(rig_path, ec)) ThrowInputError(fname, rig["file"].Mark().line + 1, "rig.file", rig_path.string() + ": no such rig file");
+      if (!std::filesystem::is_regular_file(rig_path, ec))
+        ThrowInputError(fname, rig["file"].Mark().line + 1, "rig.file", rig_path.string() + ": no such rig file");
       const capture::Rig from = capture::ReadRig(rig_path);
       if (from.cameras.empty()) ThrowInputError(fname, rig["file"].Mark().line + 1, "rig.file", rig_path.string() + " has no cameras");
       for (capture::Camera c : from.cameras) {
         if (c.width != from.cameras[0].width || c.height != from.cameras[0].height) {
-          ThrowInputError(fname, rig["file"].Mark().line + 1, "rig.file", rig_path.string() + ": the synthetic world renders one image size; " + c.name +
-                                                                            " is " + std::to_string(c.width) + "x" + std::to_string(c.height));
+          ThrowInputError(fname, rig["file"].Mark().line + 1, "rig.file",
+                          rig_path.string() + ": the synthetic world renders one image size; " + c.name + " is " + std::to_string(c.width) + "x" +
+                              std::to_string(c.height));
         }
         // Pixel centres at integers: the scaled image's pixel (u + 0.5) s - 0.5.
         c.width = std::max(8, static_cast<int>(std::lround(c.width * scale)));
@@ -344,8 +346,7 @@ static Scene ParseSceneYaml(const std::string& text, const std::filesystem::path
         const YAML::Node& b = *ob;
         const std::string f = e + "calibration_error";
         r.Keys(b, f, {"rotation_deg", "translation_mm", "focal_percent"});
-        s.effects.calibration_error = CalibrationErrorEffect{r.Num(b, "rotation_deg", f, 0.2, 0, 10),
-                                                             r.Num(b, "translation_mm", f, 5, 0, 500),
+        s.effects.calibration_error = CalibrationErrorEffect{r.Num(b, "rotation_deg", f, 0.2, 0, 10), r.Num(b, "translation_mm", f, 5, 0, 500),
                                                              r.Num(b, "focal_percent", f, 0.5, 0, 20)};
       }
       if (const auto ob = block("lens_distortion")) {
@@ -374,8 +375,8 @@ static Scene ParseSceneYaml(const std::string& text, const std::filesystem::path
         const YAML::Node& b = *ob;
         const std::string f = e + "background";
         r.Keys(b, f, {"threshold", "open_px", "min_area_px"});
-        s.effects.background = BackgroundEffect{r.Num(b, "threshold", f, 30, 1, 255), r.Int(b, "open_px", f, 1, 0, 20),
-                                                r.Int(b, "min_area_px", f, 150, 0, 1000000)};
+        s.effects.background =
+            BackgroundEffect{r.Num(b, "threshold", f, 30, 1, 255), r.Int(b, "open_px", f, 1, 0, 20), r.Int(b, "min_area_px", f, 150, 0, 1000000)};
       }
       if (const auto ob = block("motion_blur")) {
         const YAML::Node& b = *ob;
@@ -398,7 +399,8 @@ static Scene ParseSceneYaml(const std::string& text, const std::filesystem::path
     s.sensor.psf_sigma_px = r.Num(n, "psf_sigma_px", "sensor", s.sensor.psf_sigma_px, 0.0, 5.0);
     s.sensor.supersample = r.Int(n, "supersample", "sensor", s.sensor.supersample, 1, 32);
     if (s.sensor.model == Sensor::Model::kPoint4 && (n["psf_sigma_px"] || n["supersample"])) {
-      r.Fail(n["psf_sigma_px"] ? n["psf_sigma_px"] : n["supersample"], "sensor", "the point4 camera takes four point samples a pixel: no psf_sigma_px or supersample");
+      r.Fail(n["psf_sigma_px"] ? n["psf_sigma_px"] : n["supersample"], "sensor",
+             "the point4 camera takes four point samples a pixel: no psf_sigma_px or supersample");
     }
   }
   if (const YAML::Node t = root["truth"]) {

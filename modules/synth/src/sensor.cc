@@ -76,35 +76,38 @@ std::vector<float> IntegrateImage(const capture::Camera& camera, const Sensor& s
   std::vector<float> image(static_cast<size_t>(W) * H * 4);
   const auto& offsets = raster::SampleOffsets();
   const int strips = (H + SensorFilter::kStripRows - 1) / SensorFilter::kStripRows;
-  ParallelFor(strips, [&](int strip) {
-    SensorFilter filter(camera, sensor);  // its row buffer is the strip's own
-    const int F = filter.supersample(), y0 = strip * SensorFilter::kStripRows, fw = filter.fine_width(), fh = filter.fine_height();
-    // The radiance at every sub-pixel's centre first; then, where it bends across a sub-pixel (or
-    // at the strip's border), the mean of the rasteriser's four sample positions in it instead.
-    // Where the radiance is linear across a sub-pixel the two are equal (the samples are symmetric
-    // about its centre), so only edges pay for four.
-    std::vector<Eigen::Vector4f> centre(static_cast<size_t>(fw) * fh);
-    for (int j = 0; j < fh; ++j)
-      for (int i = 0; i < fw; ++i) centre[static_cast<size_t>(j) * fw + i] = radiance(filter.SubPixelCentre(y0, i, j));
-    std::vector<float> fine(static_cast<size_t>(fw) * fh * 4);
-    for (int j = 0; j < fh; ++j)
-      for (int i = 0; i < fw; ++i) {
-        const size_t q = static_cast<size_t>(j) * fw + i;
-        bool bend = i == 0 || j == 0 || i + 1 == fw || j + 1 == fh;
-        for (const size_t step : {size_t{1}, static_cast<size_t>(fw)}) {
-          if (bend) break;
-          bend = ((centre[q - step] + centre[q + step] - 2 * centre[q]).cwiseAbs().array() > kBendLimit).any();
-        }
-        Eigen::Vector4f v = centre[q];
-        if (bend) {
-          v.setZero();
-          for (int s = 1; s <= raster::kColorSamples; ++s) v += radiance(filter.SubPixelCentre(y0, i, j) + offsets[s] / static_cast<double>(F));
-          v /= raster::kColorSamples;
-        }
-        for (int c = 0; c < 4; ++c) fine[4 * q + c] = v[c];
-      }
-    filter.Apply(fine, std::min(SensorFilter::kStripRows, H - y0), &image[static_cast<size_t>(y0) * W * 4]);
-  }, threads);
+  ParallelFor(
+      strips,
+      [&](int strip) {
+        SensorFilter filter(camera, sensor);  // its row buffer is the strip's own
+        const int F = filter.supersample(), y0 = strip * SensorFilter::kStripRows, fw = filter.fine_width(), fh = filter.fine_height();
+        // The radiance at every sub-pixel's centre first; then, where it bends across a sub-pixel (or
+        // at the strip's border), the mean of the rasteriser's four sample positions in it instead.
+        // Where the radiance is linear across a sub-pixel the two are equal (the samples are symmetric
+        // about its centre), so only edges pay for four.
+        std::vector<Eigen::Vector4f> centre(static_cast<size_t>(fw) * fh);
+        for (int j = 0; j < fh; ++j)
+          for (int i = 0; i < fw; ++i) centre[static_cast<size_t>(j) * fw + i] = radiance(filter.SubPixelCentre(y0, i, j));
+        std::vector<float> fine(static_cast<size_t>(fw) * fh * 4);
+        for (int j = 0; j < fh; ++j)
+          for (int i = 0; i < fw; ++i) {
+            const size_t q = static_cast<size_t>(j) * fw + i;
+            bool bend = i == 0 || j == 0 || i + 1 == fw || j + 1 == fh;
+            for (const size_t step : {size_t{1}, static_cast<size_t>(fw)}) {
+              if (bend) break;
+              bend = ((centre[q - step] + centre[q + step] - 2 * centre[q]).cwiseAbs().array() > kBendLimit).any();
+            }
+            Eigen::Vector4f v = centre[q];
+            if (bend) {
+              v.setZero();
+              for (int s = 1; s <= raster::kColorSamples; ++s) v += radiance(filter.SubPixelCentre(y0, i, j) + offsets[s] / static_cast<double>(F));
+              v /= raster::kColorSamples;
+            }
+            for (int c = 0; c < 4; ++c) fine[4 * q + c] = v[c];
+          }
+        filter.Apply(fine, std::min(SensorFilter::kStripRows, H - y0), &image[static_cast<size_t>(y0) * W * 4]);
+      },
+      threads);
   return image;
 }
 

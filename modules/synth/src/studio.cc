@@ -128,27 +128,33 @@ std::vector<uint8_t> RenderStudio(const capture::Camera& cam, const Studio& stud
   std::vector<uint8_t> plate(static_cast<size_t>(cam.width) * cam.height * 3);
   const auto& offsets = raster::SampleOffsets();
   if (sensor.model == Sensor::Model::kArea) {
-    const std::vector<float> image = IntegrateImage(cam, sensor, [&](const Eigen::Vector2d& x) {
-      const capture::Ray ray = cam.RayThrough(x);
-      const Eigen::Vector3f c = StudioColor(studio, ray.origin, ray.direction);
-      return Eigen::Vector4f(c.x(), c.y(), c.z(), 1.0f);
-    }, threads);
+    const std::vector<float> image = IntegrateImage(
+        cam, sensor,
+        [&](const Eigen::Vector2d& x) {
+          const capture::Ray ray = cam.RayThrough(x);
+          const Eigen::Vector3f c = StudioColor(studio, ray.origin, ray.direction);
+          return Eigen::Vector4f(c.x(), c.y(), c.z(), 1.0f);
+        },
+        threads);
     for (size_t p = 0; p < plate.size() / 3; ++p)
       for (int k = 0; k < 3; ++k) plate[3 * p + k] = ToByte(image[4 * p + k]);
     return plate;
   }
-  ParallelFor(cam.height, [&](int y) {
-    for (int x = 0; x < cam.width; ++x) {
-      Eigen::Vector3f c = Eigen::Vector3f::Zero();
-      for (int s = 1; s <= raster::kColorSamples; ++s) {
-        const capture::Ray ray = cam.RayThrough(Eigen::Vector2d(x + offsets[s].x(), y + offsets[s].y()));
-        c += StudioColor(studio, ray.origin, ray.direction);
-      }
-      c /= static_cast<float>(raster::kColorSamples);
-      uint8_t* px = &plate[(static_cast<size_t>(y) * cam.width + x) * 3];
-      for (int k = 0; k < 3; ++k) px[k] = ToByte(c[k]);
-    }
-  }, threads);
+  ParallelFor(
+      cam.height,
+      [&](int y) {
+        for (int x = 0; x < cam.width; ++x) {
+          Eigen::Vector3f c = Eigen::Vector3f::Zero();
+          for (int s = 1; s <= raster::kColorSamples; ++s) {
+            const capture::Ray ray = cam.RayThrough(Eigen::Vector2d(x + offsets[s].x(), y + offsets[s].y()));
+            c += StudioColor(studio, ray.origin, ray.direction);
+          }
+          c /= static_cast<float>(raster::kColorSamples);
+          uint8_t* px = &plate[(static_cast<size_t>(y) * cam.width + x) * 3];
+          for (int k = 0; k < 3; ++k) px[k] = ToByte(c[k]);
+        }
+      },
+      threads);
   return plate;
 }
 
@@ -221,9 +227,8 @@ void ViewRenderer::AreaColor(const Subject& subject, const std::vector<Eigen::Ve
   }
 }
 
-void ViewRenderer::Render(const Subject& subject, const std::vector<Eigen::Vector3f>& vertices,
-                          const std::vector<Eigen::Vector3f>* normals, const SurfaceLight* light,
-                          const std::vector<uint8_t>* background, ViewImages* out) {
+void ViewRenderer::Render(const Subject& subject, const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3f>* normals,
+                          const SurfaceLight* light, const std::vector<uint8_t>* background, ViewImages* out) {
   if (vertices.size() != subject.rest.vertices.size()) throw Error("ViewRenderer: posed vertices do not match the subject");
   if (light && !normals) throw Error("ViewRenderer: lighting needs normals");
   const int w = camera_.width, h = camera_.height;

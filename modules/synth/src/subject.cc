@@ -170,25 +170,20 @@ BodySurface BuildSurface(const body::BodyModel& m, const SubjectSpec& spec) {
   const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
   auto& P = surf.primitives;
   // Trunk.
-  P.push_back(Ellipsoid(kTorso, 0, Vec3(0, 0.005 * s, hip_z + 0.03 * s), I,
-                        Vec3(b.hip_half_width * s * g, b.hip_half_depth * s * g, 0.115 * s)));
-  P.push_back(Ellipsoid(kTorso, 0, Vec3(0, 0.0, hip_z + 0.42 * l), I,
-                        Vec3(b.waist_half_width * s * g, b.waist_half_depth * s * g, 0.17 * l)));
-  P.push_back(Ellipsoid(kTorso, 0, Vec3(0, -0.008 * s, hip_z + 0.72 * l), I,
-                        Vec3(b.chest_half_width * s * g, b.chest_half_depth * s * g, 0.27 * l)));
+  P.push_back(Ellipsoid(kTorso, 0, Vec3(0, 0.005 * s, hip_z + 0.03 * s), I, Vec3(b.hip_half_width * s * g, b.hip_half_depth * s * g, 0.115 * s)));
+  P.push_back(Ellipsoid(kTorso, 0, Vec3(0, 0.0, hip_z + 0.42 * l), I, Vec3(b.waist_half_width * s * g, b.waist_half_depth * s * g, 0.17 * l)));
+  P.push_back(Ellipsoid(kTorso, 0, Vec3(0, -0.008 * s, hip_z + 0.72 * l), I, Vec3(b.chest_half_width * s * g, b.chest_half_depth * s * g, 0.27 * l)));
   const double sx = m.joint_in_rest[body::kShoulderL].x();
   for (double side : {1.0, -1.0}) {
-    P.push_back(Cone(kTorso, 0, Vec3(side * 0.45 * sx, 0.0, shoulder_z - 0.035 * s),
-                     Vec3(side * sx, 0.0, shoulder_z - 0.005 * s), 0.062 * s * g, 0.055 * s * g));
+    P.push_back(Cone(kTorso, 0, Vec3(side * 0.45 * sx, 0.0, shoulder_z - 0.035 * s), Vec3(side * sx, 0.0, shoulder_z - 0.005 * s), 0.062 * s * g,
+                     0.055 * s * g));
   }
-  P.push_back(Cone(kTorso, 0, Vec3(0, 0.01 * s, shoulder_z - 0.04 * s), site("neck") + Vec3(0, 0.01 * s, 0),
-                   b.neck_radius * s * g, b.neck_radius * s * 0.95));
+  P.push_back(Cone(kTorso, 0, Vec3(0, 0.01 * s, shoulder_z - 0.04 * s), site("neck") + Vec3(0, 0.01 * s, 0), b.neck_radius * s * g,
+                   b.neck_radius * s * 0.95));
   const Vec3 head = site("head");
-  P.push_back(Ellipsoid(kTorso, 0, head + Vec3(0, 0.004 * s, 0), I,
-                        Vec3(b.head_half_width * s, b.head_half_depth * s, b.head_half_height * s)));
+  P.push_back(Ellipsoid(kTorso, 0, head + Vec3(0, 0.004 * s, 0), I, Vec3(b.head_half_width * s, b.head_half_depth * s, b.head_half_height * s)));
   // Nose and chin give the face some relief.
-  P.push_back(Ellipsoid(kTorso, 0, head + Vec3(0, -(b.head_half_depth - 0.004) * s, -0.012 * s), I,
-                        Vec3(0.011 * s, 0.016 * s, 0.022 * s)));
+  P.push_back(Ellipsoid(kTorso, 0, head + Vec3(0, -(b.head_half_depth - 0.004) * s, -0.012 * s), I, Vec3(0.011 * s, 0.016 * s, 0.022 * s)));
   // Limbs.
   const int arm_part[2] = {kUpperArmL, kUpperArmR};
   const int leg_part[2] = {kUpperLegL, kUpperLegR};
@@ -205,14 +200,12 @@ BodySurface BuildSurface(const body::BodyModel& m, const SubjectSpec& spec) {
     P.push_back(Cone(arm_part[side], ga, shoulder, elbow, b.upper_arm_radius * s * g, b.elbow_radius * s * g));
     P.push_back(Cone(arm_part[side] + 1, ga, elbow, wrist, b.elbow_radius * s * g, b.wrist_radius * s * g));
     const Vec3 arm_dir = (hand - wrist).normalized();
-    P.push_back(Ellipsoid(arm_part[side] + 1, ga, 0.5 * (wrist + hand) - 0.01 * s * arm_dir,
-                          FrameAlong(arm_dir, Vec3(0, -1, 0)),
+    P.push_back(Ellipsoid(arm_part[side] + 1, ga, 0.5 * (wrist + hand) - 0.01 * s * arm_dir, FrameAlong(arm_dir, Vec3(0, -1, 0)),
                           Vec3(0.5 * (hand - wrist).norm() + 0.01 * s, b.hand_half_width * s, b.hand_half_thickness * s)));
     P.push_back(Cone(leg_part[side], gl, hip, knee, b.thigh_radius * s * g, b.knee_radius * s * g));
     P.push_back(Cone(leg_part[side] + 1, gl, knee, ankle, b.knee_radius * s * g, b.ankle_radius * s * g));
     const Vec3 foot_axis = toe - heel;
-    P.push_back(Ellipsoid(leg_part[side] + 1, gl, 0.5 * (heel + toe) + Vec3(0, 0, b.foot_half_height * s),
-                          FrameAlong(foot_axis, Vec3(0, 0, 1)),
+    P.push_back(Ellipsoid(leg_part[side] + 1, gl, 0.5 * (heel + toe) + Vec3(0, 0, b.foot_half_height * s), FrameAlong(foot_axis, Vec3(0, 0, 1)),
                           Vec3(0.5 * foot_axis.norm() + 0.012 * s, b.foot_half_height * s, b.foot_half_width * s)));
   }
   surf.bounds.setEmpty();
@@ -289,8 +282,10 @@ raster::TriangleMesh Polygonize(const BodySurface& surf, double cell) {
             id[k] = index(g[k][0], g[k][1], g[k][2]);
             pt[k] = lo + Vec3(g[k][0], g[k][1], g[k][2]) * cell;
             v[k] = f[id[k]];
-            if (v[k] < 0) inside[ni++] = k;
-            else outside[no++] = k;
+            if (v[k] < 0)
+              inside[ni++] = k;
+            else
+              outside[no++] = k;
           }
           if (ni == 0 || no == 0) continue;
           // Orientation by combinatorics rather than by (possibly degenerate) triangle normals: a
@@ -306,8 +301,10 @@ raster::TriangleMesh Polygonize(const BodySurface& surf, double cell) {
           };
           auto ev = [&](int a, int b2) { return vertex_on(id[a], id[b2], pt[a], pt[b2]); };
           auto emit = [&](int a, int b2, int c, bool keep) {
-            if (keep) mesh.faces.emplace_back(a, b2, c);
-            else mesh.faces.emplace_back(a, c, b2);
+            if (keep)
+              mesh.faces.emplace_back(a, b2, c);
+            else
+              mesh.faces.emplace_back(a, c, b2);
           };
           if (ni == 1 || no == 1) {
             const bool lone_inside = ni == 1;
@@ -484,8 +481,7 @@ Subject MakeSubject(const SubjectSpec& spec) {
   return subj;
 }
 
-void PoseSurface(const Subject& subject, const body::Pose& pose, std::vector<Eigen::Vector3f>* vertices,
-                 std::vector<Eigen::Vector3f>* normals) {
+void PoseSurface(const Subject& subject, const body::Pose& pose, std::vector<Eigen::Vector3f>* vertices, std::vector<Eigen::Vector3f>* normals) {
   raster::Skin(subject.rest.vertices, subject.skin, body::WorldFromParts(subject.model, pose), vertices, &subject.rest_normals, normals);
 }
 
@@ -506,8 +502,11 @@ Eigen::Vector3f Subject::Albedo(const Eigen::Vector3f& p, int part) const {
     const float period = static_cast<float>(c.pattern_period_m);
     bool second = false;
     switch (c.shirt_pattern) {
-      case Pattern::kPlain: break;
-      case Pattern::kStripes: second = Fract(p.z() / period) < 0.5f; break;
+      case Pattern::kPlain:
+        break;
+      case Pattern::kStripes:
+        second = Fract(p.z() / period) < 0.5f;
+        break;
       case Pattern::kChecks: {
         const int parity = static_cast<int>(std::floor(p.x() / period) + std::floor(p.y() / period) + std::floor(p.z() / period));
         second = (parity & 1) != 0;
@@ -569,7 +568,7 @@ Eigen::Vector3f Subject::Albedo(const Eigen::Vector3f& p, int part) const {
         };
         if (ell(0.032f * s, 0.013f * s, 0.006f, 0.006f)) return Eigen::Vector3f(0.20f, 0.12f, 0.06f);  // iris
         if (ell(0.032f * s, 0.013f * s, 0.014f, 0.0075f)) return Eigen::Vector3f(0.92f, 0.92f, 0.90f);  // eye white
-        if (ell(0.032f * s, 0.034f * s, 0.019f, 0.0045f)) return c.hair * 0.8f;                         // brow
+        if (ell(0.032f * s, 0.034f * s, 0.019f, 0.0045f)) return c.hair * 0.8f;  // brow
         const float u = q.x() / (0.025f * s), w = (z + 0.052f * s) / (0.0085f * s);
         if (u * u + w * w < 1.0f) return Eigen::Vector3f(0.62f, 0.22f, 0.22f);  // mouth
         const float nu = q.x() / (0.012f * s), nw = (z + 0.02f * s) / (0.006f * s);
@@ -578,11 +577,14 @@ Eigen::Vector3f Subject::Albedo(const Eigen::Vector3f& p, int part) const {
       return skin();
     }
     case kUpperArmL:
-    case kUpperArmR: return along(part) < c.sleeve_length ? shirt() : skin();
+    case kUpperArmR:
+      return along(part) < c.sleeve_length ? shirt() : skin();
     case kLowerArmL:
-    case kLowerArmR: return 1.0f + along(part) < c.sleeve_length ? shirt() : skin();
+    case kLowerArmR:
+      return 1.0f + along(part) < c.sleeve_length ? shirt() : skin();
     case kUpperLegL:
-    case kUpperLegR: return trousers();
+    case kUpperLegR:
+      return trousers();
     default: {
       if (p.z() < lm.ankle_z + 0.012f * s) {
         const float sole = p.z() < 0.012f * s ? 0.5f : 1.0f;

@@ -12,10 +12,10 @@
 #include "mmt/capture/layout.h"
 #include "mmt/capture/png.h"
 #include "mmt/core/atomic_file.h"
-#include "mmt/core/resume.h"
 #include "mmt/core/error.h"
 #include "mmt/core/parallel.h"
 #include "mmt/core/progress.h"
+#include "mmt/core/resume.h"
 #include "mmt/core/text.h"
 #include "mmt/core/timer.h"
 #include "mmt/core/version.h"
@@ -64,9 +64,9 @@ struct SubjectWorld::CameraState {
   capture::Camera camera;
   Studio studio;
   std::unique_ptr<ViewRenderer> renderer;
-  std::vector<uint8_t> plate;                 // the clean plate as written (lit when lighting is named)
+  std::vector<uint8_t> plate;  // the clean plate as written (lit when lighting is named)
   std::vector<Eigen::Vector3f> floor_points;  // lighting only
-  std::unique_ptr<CeilingLights> lights;      // lighting only
+  std::unique_ptr<CeilingLights> lights;  // lighting only
   std::array<float, 3> gain{1, 1, 1}, bias{0, 0, 0};
   std::vector<Eigen::Vector3f> vertices, normals;  // per-camera skinning (jitter)
 };
@@ -87,36 +87,37 @@ void SubjectWorld::EnsureCameras(bool platform) {
   const Scene& scene = scene_;
   const Eigen::Vector3d centre(scene.rig.look_at.x(), scene.rig.look_at.y(), 0.0);
   list.resize(true_rig_.size());
-  ParallelFor(true_rig_.size(), [&](int k) {
-    auto st = std::make_unique<CameraState>();
-    st->camera = true_rig_[k];
-    st->studio = scene.studio;
-    st->studio.platform = platform;
-    st->studio.platform_center = scene.rig.look_at.head<2>();
-    if (scene.effects.background) {
-      st->studio.textured = true;
-      st->studio.walls = true;
-    }
-    st->renderer = std::make_unique<ViewRenderer>(st->camera, st->studio, scene.sensor);
-    st->plate = st->renderer->clean_plate();
-    if (scene.effects.lighting) {
-      st->lights = std::make_unique<CeilingLights>(*scene.effects.lighting, centre);
-      st->floor_points = FloorPoints(st->camera, st->studio);
-      st->plate = LitPlate(st->plate, st->floor_points, *st->lights);
-    }
-    if (scene.effects.color_imbalance) {
-      auto rng = Stream(scene.seed, {HashString(subject_.spec.name), kKeyImbalance, static_cast<uint64_t>(k)});
-      DrawColorImbalance(*scene.effects.color_imbalance, rng, &st->gain, &st->bias);
-    }
-    list[k] = std::move(st);
-  }, threads_);
+  ParallelFor(
+      true_rig_.size(),
+      [&](int k) {
+        auto st = std::make_unique<CameraState>();
+        st->camera = true_rig_[k];
+        st->studio = scene.studio;
+        st->studio.platform = platform;
+        st->studio.platform_center = scene.rig.look_at.head<2>();
+        if (scene.effects.background) {
+          st->studio.textured = true;
+          st->studio.walls = true;
+        }
+        st->renderer = std::make_unique<ViewRenderer>(st->camera, st->studio, scene.sensor);
+        st->plate = st->renderer->clean_plate();
+        if (scene.effects.lighting) {
+          st->lights = std::make_unique<CeilingLights>(*scene.effects.lighting, centre);
+          st->floor_points = FloorPoints(st->camera, st->studio);
+          st->plate = LitPlate(st->plate, st->floor_points, *st->lights);
+        }
+        if (scene.effects.color_imbalance) {
+          auto rng = Stream(scene.seed, {HashString(subject_.spec.name), kKeyImbalance, static_cast<uint64_t>(k)});
+          DrawColorImbalance(*scene.effects.color_imbalance, rng, &st->gain, &st->bias);
+        }
+        list[k] = std::move(st);
+      },
+      threads_);
 }
 
 SubjectWorld::~SubjectWorld() = default;
 
-SubjectWorld::CameraState& SubjectWorld::Cam(const SequenceSpec& seq, int k) {
-  return seq.type == "turntable" ? *cams_platform_[k] : *cams_[k];
-}
+SubjectWorld::CameraState& SubjectWorld::Cam(const SequenceSpec& seq, int k) { return seq.type == "turntable" ? *cams_platform_[k] : *cams_[k]; }
 
 Studio SubjectWorld::studio(const SequenceSpec& seq) const {
   Studio st = scene_.studio;
@@ -153,8 +154,8 @@ std::unique_ptr<MotionCurve> SubjectWorld::Motion(const SequenceSpec& seq) const
 double SubjectWorld::CameraTime(const SequenceSpec& seq, int camera, int frame) const {
   double t = FrameTime(frame);
   if (scene_.effects.sync_jitter) {
-    auto rng = Stream(scene_.seed, {HashString(subject_.spec.name), HashString(seq.name), kKeyJitter,
-                                    static_cast<uint64_t>(camera), static_cast<uint64_t>(frame)});
+    auto rng = Stream(
+        scene_.seed, {HashString(subject_.spec.name), HashString(seq.name), kKeyJitter, static_cast<uint64_t>(camera), static_cast<uint64_t>(frame)});
     std::normal_distribution<double> n(0.0, scene_.effects.sync_jitter->sigma_ms * 1e-3);
     t += n(rng);
   }
@@ -166,7 +167,8 @@ std::vector<ViewImages> SubjectWorld::RenderFrameBare(const SequenceSpec& seq, c
   std::vector<Eigen::Vector3f> v;
   PoseSurface(subject_, motion.At(FrameTime(frame)), &v);
   std::vector<ViewImages> out(true_rig_.size());
-  ParallelFor(true_rig_.size(), [&](int k) { Cam(seq, k).renderer->Render(subject_, v, nullptr, nullptr, nullptr, &out[k]); }, threads_);
+  ParallelFor(
+      true_rig_.size(), [&](int k) { Cam(seq, k).renderer->Render(subject_, v, nullptr, nullptr, nullptr, &out[k]); }, threads_);
   return out;
 }
 
@@ -181,51 +183,54 @@ std::vector<ViewResult> SubjectWorld::RenderFrame(const SequenceSpec& seq, const
   const bool per_camera = fx.sync_jitter.has_value() || fx.motion_blur.has_value();
   if (!per_camera) PoseSurface(subject_, motion.At(FrameTime(frame)), &shared_v, lit ? &shared_n : nullptr);
 
-  ParallelFor(K, [&](int k) {
-    CameraState& cs = Cam(seq, k);
-    ViewResult& r = out[k];
-    r.time_s = CameraTime(seq, k, frame);
-    auto render_at = [&](double t, ViewImages* img) {
-      const std::vector<Eigen::Vector3f>* v = &shared_v;
-      const std::vector<Eigen::Vector3f>* n = &shared_n;
-      if (per_camera) {
-        PoseSurface(subject_, motion.At(t), &cs.vertices, lit ? &cs.normals : nullptr);
-        v = &cs.vertices;
-        n = &cs.normals;
-      }
-      std::vector<uint8_t> background;
-      if (lit) {
-        cs.lights->Update(*v, subject_.rest.faces);
-        background = ShadowedBackground(cs.renderer->clean_plate(), cs.plate, cs.floor_points, *cs.lights);
-      }
-      cs.renderer->Render(subject_, *v, lit ? n : nullptr, lit ? cs.lights.get() : nullptr, lit ? &background : nullptr, img);
-    };
-    render_at(r.time_s, &r.images);
-    if (fx.motion_blur) {
-      // Colour averaged over the exposure; silhouette, depth and labels stay those of mid-exposure.
-      const int n = fx.motion_blur->samples;
-      const double exposure = fx.motion_blur->shutter / scene_.fps;
-      std::vector<float> acc(r.images.color.size(), 0.0f);
-      ViewImages tmp;
-      for (int s = 0; s < n; ++s) {
-        render_at(r.time_s + exposure * ((s + 0.5) / n - 0.5), &tmp);
-        for (size_t i = 0; i < acc.size(); ++i) acc[i] += tmp.color[i];
-      }
-      for (size_t i = 0; i < acc.size(); ++i) r.images.color[i] = static_cast<uint8_t>(std::clamp(acc[i] / n + 0.5f, 0.0f, 255.0f));
-    }
-    if (fx.background || fx.silhouette) r.true_mask = r.images.mask;
-    const uint64_t subj = HashString(subject_.spec.name), sq = HashString(seq.name);
-    if (fx.color_imbalance) ApplyColorImbalance(cs.gain, cs.bias, &r.images.color);
-    if (fx.noise) {
-      auto rng = Stream(scene_.seed, {subj, sq, kKeyNoise, static_cast<uint64_t>(k), static_cast<uint64_t>(frame)});
-      ApplyNoise(*fx.noise, rng, &r.images.color);
-    }
-    if (fx.background) r.images.mask = SubtractBackground(*fx.background, cs.camera.width, cs.camera.height, r.images.color, cs.plate);
-    if (fx.silhouette) {
-      auto rng = Stream(scene_.seed, {subj, sq, kKeySilhouette, static_cast<uint64_t>(k), static_cast<uint64_t>(frame)});
-      ApplySilhouetteErrors(*fx.silhouette, rng, cs.camera.width, cs.camera.height, &r.images.mask);
-    }
-  }, threads_);
+  ParallelFor(
+      K,
+      [&](int k) {
+        CameraState& cs = Cam(seq, k);
+        ViewResult& r = out[k];
+        r.time_s = CameraTime(seq, k, frame);
+        auto render_at = [&](double t, ViewImages* img) {
+          const std::vector<Eigen::Vector3f>* v = &shared_v;
+          const std::vector<Eigen::Vector3f>* n = &shared_n;
+          if (per_camera) {
+            PoseSurface(subject_, motion.At(t), &cs.vertices, lit ? &cs.normals : nullptr);
+            v = &cs.vertices;
+            n = &cs.normals;
+          }
+          std::vector<uint8_t> background;
+          if (lit) {
+            cs.lights->Update(*v, subject_.rest.faces);
+            background = ShadowedBackground(cs.renderer->clean_plate(), cs.plate, cs.floor_points, *cs.lights);
+          }
+          cs.renderer->Render(subject_, *v, lit ? n : nullptr, lit ? cs.lights.get() : nullptr, lit ? &background : nullptr, img);
+        };
+        render_at(r.time_s, &r.images);
+        if (fx.motion_blur) {
+          // Colour averaged over the exposure; silhouette, depth and labels stay those of mid-exposure.
+          const int n = fx.motion_blur->samples;
+          const double exposure = fx.motion_blur->shutter / scene_.fps;
+          std::vector<float> acc(r.images.color.size(), 0.0f);
+          ViewImages tmp;
+          for (int s = 0; s < n; ++s) {
+            render_at(r.time_s + exposure * ((s + 0.5) / n - 0.5), &tmp);
+            for (size_t i = 0; i < acc.size(); ++i) acc[i] += tmp.color[i];
+          }
+          for (size_t i = 0; i < acc.size(); ++i) r.images.color[i] = static_cast<uint8_t>(std::clamp(acc[i] / n + 0.5f, 0.0f, 255.0f));
+        }
+        if (fx.background || fx.silhouette) r.true_mask = r.images.mask;
+        const uint64_t subj = HashString(subject_.spec.name), sq = HashString(seq.name);
+        if (fx.color_imbalance) ApplyColorImbalance(cs.gain, cs.bias, &r.images.color);
+        if (fx.noise) {
+          auto rng = Stream(scene_.seed, {subj, sq, kKeyNoise, static_cast<uint64_t>(k), static_cast<uint64_t>(frame)});
+          ApplyNoise(*fx.noise, rng, &r.images.color);
+        }
+        if (fx.background) r.images.mask = SubtractBackground(*fx.background, cs.camera.width, cs.camera.height, r.images.color, cs.plate);
+        if (fx.silhouette) {
+          auto rng = Stream(scene_.seed, {subj, sq, kKeySilhouette, static_cast<uint64_t>(k), static_cast<uint64_t>(frame)});
+          ApplySilhouetteErrors(*fx.silhouette, rng, cs.camera.width, cs.camera.height, &r.images.mask);
+        }
+      },
+      threads_);
   return out;
 }
 
@@ -249,8 +254,7 @@ void WriteSubjectTruth(const Subject& s, const fs::path& truth) {
   body::WriteBodyModel(s.model, truth / "model.yaml");
 }
 
-void WriteSequenceTruth(const SubjectWorld& world, const Scene& scene, const SequenceSpec& seq, const MotionCurve& motion,
-                        const fs::path& capture) {
+void WriteSequenceTruth(const SubjectWorld& world, const Scene& scene, const SequenceSpec& seq, const MotionCurve& motion, const fs::path& capture) {
   const fs::path dir = TruthSequenceDir(capture, seq.name);
   const body::BodyModel& m = world.subject().model;
   std::string poses = "frame,time_s", joints = "frame", parts = "frame,part,r00,r01,r02,r10,r11,r12,r20,r21,r22,tx,ty,tz\n";
@@ -296,8 +300,8 @@ void WriteSequenceTruth(const SubjectWorld& world, const Scene& scene, const Seq
     const double duration = motion.duration();
     for (int f = 0; f < seq.frames; ++f) {
       const double t = world.FrameTime(f);
-      pl += std::to_string(f) + "," + Csv(t) + "," + Csv(TurntableAngle(o, t, duration)) + "," +
-            Csv(scene.rig.look_at.x()) + "," + Csv(scene.rig.look_at.y()) + "\n";
+      pl += std::to_string(f) + "," + Csv(t) + "," + Csv(TurntableAngle(o, t, duration)) + "," + Csv(scene.rig.look_at.x()) + "," +
+            Csv(scene.rig.look_at.y()) + "\n";
     }
     WriteFileAtomic(dir / "platform.csv", pl);
   }
@@ -470,15 +474,18 @@ SynthStats Synthesize(const Scene& scene, const SynthOptions& o) {
         stats.ms_render += tr.ElapsedMs();
         tr.Reset();
         const bool mask_effects = scene.effects.background || scene.effects.silhouette;
-        ParallelFor(static_cast<int>(views.size()), [&](int k) {
-          const std::string& cam = world.true_rig()[k].name;
-          const ViewImages& im = views[k].images;
-          WriteRgb(capture::ColorPath(cap, seq->name, cam, f), im.width, im.height, im.color);
-          WriteGray(capture::MaskPath(cap, seq->name, cam, f), im.width, im.height, im.mask);
-          if (scene.truth.depth) WriteDepth(TruthViewPath(cap, seq->name, cam, "depth", f), im.width, im.height, im.depth);
-          if (scene.truth.labels) WriteGray(TruthViewPath(cap, seq->name, cam, "labels", f), im.width, im.height, im.label);
-          if (mask_effects) WriteGray(TruthViewPath(cap, seq->name, cam, "mask", f), im.width, im.height, views[k].exact_mask());
-        }, o.threads);
+        ParallelFor(
+            static_cast<int>(views.size()),
+            [&](int k) {
+              const std::string& cam = world.true_rig()[k].name;
+              const ViewImages& im = views[k].images;
+              WriteRgb(capture::ColorPath(cap, seq->name, cam, f), im.width, im.height, im.color);
+              WriteGray(capture::MaskPath(cap, seq->name, cam, f), im.width, im.height, im.mask);
+              if (scene.truth.depth) WriteDepth(TruthViewPath(cap, seq->name, cam, "depth", f), im.width, im.height, im.depth);
+              if (scene.truth.labels) WriteGray(TruthViewPath(cap, seq->name, cam, "labels", f), im.width, im.height, im.label);
+              if (mask_effects) WriteGray(TruthViewPath(cap, seq->name, cam, "mask", f), im.width, im.height, views[k].exact_mask());
+            },
+            o.threads);
         stats.ms_write += tr.ElapsedMs();
         stats.views += static_cast<int>(views.size());
         if (o.progress) progress.Advance(static_cast<int64_t>(views.size()));
@@ -495,8 +502,8 @@ SynthStats Synthesize(const Scene& scene, const SynthOptions& o) {
         for (const SequenceSpec* q : seqs) used |= (q->type == "turntable") == platform;
         if (!used) continue;
         for (int k = 0; k < world.true_rig().size(); ++k) {
-          WriteRgb(cap / "background" / (platform ? "turntable" : "studio") / (world.true_rig()[k].name + ".png"),
-                   scene.rig.width, scene.rig.height, world.CleanPlate(probe, k));
+          WriteRgb(cap / "background" / (platform ? "turntable" : "studio") / (world.true_rig()[k].name + ".png"), scene.rig.width, scene.rig.height,
+                   world.CleanPlate(probe, k));
         }
       }
     }

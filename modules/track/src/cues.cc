@@ -30,14 +30,12 @@ capture::Camera ScaleCamera(const capture::Camera& c, double s) {
 
 namespace {
 
-cv::Mat AsMat(const Image8& im) {
-  return cv::Mat(im.height, im.width, im.channels == 3 ? CV_8UC3 : CV_8UC1, const_cast<uint8_t*>(im.data.data()));
-}
+cv::Mat AsMat(const Image8& im) { return cv::Mat(im.height, im.width, im.channels == 3 ? CV_8UC3 : CV_8UC1, const_cast<uint8_t*>(im.data.data())); }
 
 }  // namespace
 
-std::shared_ptr<const FrameCues> PrepareCues(const std::vector<capture::Camera>& cameras, const capture::FrameImages& images,
-                                             const TrackOptions& o, double* ms_prepare) {
+std::shared_ptr<const FrameCues> PrepareCues(const std::vector<capture::Camera>& cameras, const capture::FrameImages& images, const TrackOptions& o,
+                                             double* ms_prepare) {
   if (images.mask.size() != cameras.size()) {
     throw Error("track: " + std::to_string(cameras.size()) + " cameras but " + std::to_string(images.mask.size()) + " silhouettes");
   }
@@ -48,35 +46,37 @@ std::shared_ptr<const FrameCues> PrepareCues(const std::vector<capture::Camera>&
   const bool color = o.use_color != 0 && images.color.size() == cameras.size();
   cues->color = color;
   cues->cams.resize(cameras.size());
-  ParallelFor(static_cast<int>(cameras.size()), [&](int k) {
-    CameraCue& cc = cues->cams[k];
-    cc.cam = ScaleCamera(cameras[k], s);
-    const Image8& m = images.mask[k];
-    if (m.width != cameras[k].width || m.height != cameras[k].height) {
-      throw Error("track: camera " + cameras[k].name + ": silhouette is " + std::to_string(m.width) + "x" +
-                  std::to_string(m.height) + ", the rig says " + std::to_string(cameras[k].width) + "x" +
-                  std::to_string(cameras[k].height));
-    }
-    if (s == 1.0) {
-      cc.dist = align::SilhouetteDistance(m);
-    } else {
-      cv::Mat small;
-      cv::resize(AsMat(m), small, cv::Size(cc.cam.width, cc.cam.height), 0, 0, cv::INTER_AREA);
-      cv::threshold(small, small, 127, 255, cv::THRESH_BINARY);
-      Image8 sm(small.cols, small.rows, 1);
-      std::memcpy(sm.data.data(), small.data, sm.data.size());
-      cc.dist = align::SilhouetteDistance(sm);
-    }
-    if (color) {
-      // Blurred so that its bilinear interpolant's gradient (the colour term's Jacobian) reaches
-      // a few pixels.
-      cv::Mat c8 = AsMat(images.color[k]);
-      if (s != 1.0) cv::resize(c8, c8, cv::Size(cc.cam.width, cc.cam.height), 0, 0, cv::INTER_AREA);
-      cc.color = Image8(c8.cols, c8.rows, 3);
-      cv::Mat out(c8.rows, c8.cols, CV_8UC3, cc.color.data.data());
-      cv::GaussianBlur(c8, out, cv::Size(5, 5), 1.2);
-    }
-  }, o.threads);
+  ParallelFor(
+      static_cast<int>(cameras.size()),
+      [&](int k) {
+        CameraCue& cc = cues->cams[k];
+        cc.cam = ScaleCamera(cameras[k], s);
+        const Image8& m = images.mask[k];
+        if (m.width != cameras[k].width || m.height != cameras[k].height) {
+          throw Error("track: camera " + cameras[k].name + ": silhouette is " + std::to_string(m.width) + "x" + std::to_string(m.height) +
+                      ", the rig says " + std::to_string(cameras[k].width) + "x" + std::to_string(cameras[k].height));
+        }
+        if (s == 1.0) {
+          cc.dist = align::SilhouetteDistance(m);
+        } else {
+          cv::Mat small;
+          cv::resize(AsMat(m), small, cv::Size(cc.cam.width, cc.cam.height), 0, 0, cv::INTER_AREA);
+          cv::threshold(small, small, 127, 255, cv::THRESH_BINARY);
+          Image8 sm(small.cols, small.rows, 1);
+          std::memcpy(sm.data.data(), small.data, sm.data.size());
+          cc.dist = align::SilhouetteDistance(sm);
+        }
+        if (color) {
+          // Blurred so that its bilinear interpolant's gradient (the colour term's Jacobian) reaches
+          // a few pixels.
+          cv::Mat c8 = AsMat(images.color[k]);
+          if (s != 1.0) cv::resize(c8, c8, cv::Size(cc.cam.width, cc.cam.height), 0, 0, cv::INTER_AREA);
+          cc.color = Image8(c8.cols, c8.rows, 3);
+          cv::Mat out(c8.rows, c8.cols, CV_8UC3, cc.color.data.data());
+          cv::GaussianBlur(c8, out, cv::Size(5, 5), 1.2);
+        }
+      },
+      o.threads);
 
   // The frame's visual hull at a coarse voxel: its surface voxels are where the body is.
   std::vector<const Image8*> masks;

@@ -9,8 +9,8 @@ namespace mmt::track {
 
 struct CameraCue {
   capture::Camera cam;  // scaled to the cue images
-  ImageF dist;          // silhouette distance transform, pixels of the cue images
-  Image8 color;         // RGB, blurred (empty without colour)
+  ImageF dist;  // silhouette distance transform, pixels of the cue images
+  Image8 color;  // RGB, blurred (empty without colour)
 };
 
 struct FrameCues {

@@ -79,37 +79,40 @@ std::vector<uint32_t> Objective::Visibility(const Posed& posed) const {
   std::vector<uint32_t> visible(sample_.size(), 0);
   // Visibility: a z-buffer of the posed model per camera, cells of ~5 full-resolution pixels.
   const double cell = std::max(1.0, 5.0 * cues_->scale);
-  ParallelFor(K, [&](int k) {
-    const capture::Camera& cam = cues_->cams[k].cam;
-    const int gw = static_cast<int>(std::ceil(cam.width / cell)) + 1, gh = static_cast<int>(std::ceil(cam.height / cell)) + 1;
-    std::vector<float> z(static_cast<size_t>(gw) * gh, std::numeric_limits<float>::infinity());
-    auto cell_of = [&](const Vec3& x, double* depth) -> int {
-      Eigen::Vector2d uv;
-      if (!cam.Project(x, &uv, depth) || !cam.InImage(uv)) return -1;
-      const int cx = static_cast<int>((uv.x() + 0.5) / cell), cy = static_cast<int>((uv.y() + 0.5) / cell);
-      return cy * gw + cx;
-    };
-    for (int i : vis_sample_) {
-      double d;
-      const int ci = cell_of(posed.parts[model_.parts[i]] * model_.points[i].cast<double>(), &d);
-      if (ci >= 0) z[ci] = std::min(z[ci], static_cast<float>(d));
-    }
-    const Vec3 centre = cam.CenterInWorld();
-    for (size_t n = 0; n < sample_.size(); ++n) {
-      const int i = sample_[n];
-      const Rigid3d& T = posed.parts[model_.parts[i]];
-      const Vec3 x = T * model_.points[i].cast<double>();
-      const Vec3 nrm = T.rotation * model_.normals[i].cast<double>();
-      if (nrm.dot(centre - x) <= 0) continue;
-      double d;
-      const int ci = cell_of(x, &d);
-      if (ci < 0) continue;
-      // The cameras run on different threads and share each point's word: the bit is set
-      // atomically (a plain |= lost other cameras' bits now and then, so the same frame tracked
-      // twice could differ).
-      if (d <= z[ci] + 0.04) std::atomic_ref<uint32_t>(visible[n]).fetch_or(1u << k, std::memory_order_relaxed);
-    }
-  }, options_.threads);
+  ParallelFor(
+      K,
+      [&](int k) {
+        const capture::Camera& cam = cues_->cams[k].cam;
+        const int gw = static_cast<int>(std::ceil(cam.width / cell)) + 1, gh = static_cast<int>(std::ceil(cam.height / cell)) + 1;
+        std::vector<float> z(static_cast<size_t>(gw) * gh, std::numeric_limits<float>::infinity());
+        auto cell_of = [&](const Vec3& x, double* depth) -> int {
+          Eigen::Vector2d uv;
+          if (!cam.Project(x, &uv, depth) || !cam.InImage(uv)) return -1;
+          const int cx = static_cast<int>((uv.x() + 0.5) / cell), cy = static_cast<int>((uv.y() + 0.5) / cell);
+          return cy * gw + cx;
+        };
+        for (int i : vis_sample_) {
+          double d;
+          const int ci = cell_of(posed.parts[model_.parts[i]] * model_.points[i].cast<double>(), &d);
+          if (ci >= 0) z[ci] = std::min(z[ci], static_cast<float>(d));
+        }
+        const Vec3 centre = cam.CenterInWorld();
+        for (size_t n = 0; n < sample_.size(); ++n) {
+          const int i = sample_[n];
+          const Rigid3d& T = posed.parts[model_.parts[i]];
+          const Vec3 x = T * model_.points[i].cast<double>();
+          const Vec3 nrm = T.rotation * model_.normals[i].cast<double>();
+          if (nrm.dot(centre - x) <= 0) continue;
+          double d;
+          const int ci = cell_of(x, &d);
+          if (ci < 0) continue;
+          // The cameras run on different threads and share each point's word: the bit is set
+          // atomically (a plain |= lost other cameras' bits now and then, so the same frame tracked
+          // twice could differ).
+          if (d <= z[ci] + 0.04) std::atomic_ref<uint32_t>(visible[n]).fetch_or(1u << k, std::memory_order_relaxed);
+        }
+      },
+      options_.threads);
   return visible;
 }
 
@@ -210,57 +213,60 @@ double Objective::Evaluate(const body::Pose& q, const Stage& st, const Correspon
       e.g.setZero(na);
     }
   }
-  ParallelFor(chunks, [&](int t) {
-    Evaluation& e = part[t];
-    Eigen::Matrix<double, 3, Eigen::Dynamic> Jx(3, na);
-    Eigen::RowVectorXd row(na);
-    auto add = [&](double r, double delta, bool cauchy) {
-      double rho, w;
-      Robust(r, delta, cauchy, &rho, &w);
-      e.cost += rho;
-      if (jac) {
-        e.H.selfadjointView<Eigen::Lower>().rankUpdate(row.transpose(), w);
-        e.g += w * r * row.transpose();
-      }
-    };
-    const int begin = static_cast<int>(static_cast<int64_t>(n_items) * t / chunks);
-    const int end = static_cast<int>(static_cast<int64_t>(n_items) * (t + 1) / chunks);
-    for (int item = begin; item < end; ++item) {
-      if (item < static_cast<int>(sample_.size())) {
-        const int n = item;
-        if (!st.parts[model_.parts[sample_[n]]]) continue;
-        Vec3 x;
-        PointJacobian(posed, n, col, na, &x, &Jx);
-        for (int k = 0; k < K; ++k) {
-          const CameraCue& cc = cues_->cams[k];
-          Projection proj;
-          if (!Project(cc, x, &proj)) continue;
-          double r;
-          bool flat;
-          if (!SilhouetteResidual(cc, proj, Jx, sil_scale, &r, jac ? &row : nullptr, &flat)) continue;
-          if (!flat) add(r, c.norm.sil * kHuberSilhouettePx, false);
-          if (color && (c.visible[n] >> k & 1u)) {
-            const Eigen::Vector3f& target = model_.colors[sample_[n]];
-            for (int ch = 0; ch < 3; ++ch) {
-              if (!ColorResidual(cc, proj, Jx, ch, target[ch], color_scale, &r, jac ? &row : nullptr)) break;
-              add(r, c.norm.color * kCauchyColor, true);
+  ParallelFor(
+      chunks,
+      [&](int t) {
+        Evaluation& e = part[t];
+        Eigen::Matrix<double, 3, Eigen::Dynamic> Jx(3, na);
+        Eigen::RowVectorXd row(na);
+        auto add = [&](double r, double delta, bool cauchy) {
+          double rho, w;
+          Robust(r, delta, cauchy, &rho, &w);
+          e.cost += rho;
+          if (jac) {
+            e.H.selfadjointView<Eigen::Lower>().rankUpdate(row.transpose(), w);
+            e.g += w * r * row.transpose();
+          }
+        };
+        const int begin = static_cast<int>(static_cast<int64_t>(n_items) * t / chunks);
+        const int end = static_cast<int>(static_cast<int64_t>(n_items) * (t + 1) / chunks);
+        for (int item = begin; item < end; ++item) {
+          if (item < static_cast<int>(sample_.size())) {
+            const int n = item;
+            if (!st.parts[model_.parts[sample_[n]]]) continue;
+            Vec3 x;
+            PointJacobian(posed, n, col, na, &x, &Jx);
+            for (int k = 0; k < K; ++k) {
+              const CameraCue& cc = cues_->cams[k];
+              Projection proj;
+              if (!Project(cc, x, &proj)) continue;
+              double r;
+              bool flat;
+              if (!SilhouetteResidual(cc, proj, Jx, sil_scale, &r, jac ? &row : nullptr, &flat)) continue;
+              if (!flat) add(r, c.norm.sil * kHuberSilhouettePx, false);
+              if (color && (c.visible[n] >> k & 1u)) {
+                const Eigen::Vector3f& target = model_.colors[sample_[n]];
+                for (int ch = 0; ch < 3; ++ch) {
+                  if (!ColorResidual(cc, proj, Jx, ch, target[ch], color_scale, &r, jac ? &row : nullptr)) break;
+                  add(r, c.norm.color * kCauchyColor, true);
+                }
+              }
+            }
+          } else {
+            const auto& [n, j] = c.hull[item - sample_.size()];
+            Vec3 x;
+            PointJacobian(posed, n, col, na, &x, &Jx);
+            const Vec3 d = cues_->hull_points[j].cast<double>();
+            if (settings_.plane) {
+              add(HullPlaneResidual(x, Jx, d, cues_->hull_normals[j].cast<double>(), hull_scale, jac ? &row : nullptr), c.norm.hull * kHuberHullCm,
+                  false);
+            } else {
+              for (int k = 0; k < 3; ++k) add(HullPointResidual(x, Jx, d, k, hull_scale, jac ? &row : nullptr), c.norm.hull * kHuberHullCm, false);
             }
           }
         }
-      } else {
-        const auto& [n, j] = c.hull[item - sample_.size()];
-        Vec3 x;
-        PointJacobian(posed, n, col, na, &x, &Jx);
-        const Vec3 d = cues_->hull_points[j].cast<double>();
-        if (settings_.plane) {
-          add(HullPlaneResidual(x, Jx, d, cues_->hull_normals[j].cast<double>(), hull_scale, jac ? &row : nullptr),
-              c.norm.hull * kHuberHullCm, false);
-        } else {
-          for (int k = 0; k < 3; ++k) add(HullPointResidual(x, Jx, d, k, hull_scale, jac ? &row : nullptr), c.norm.hull * kHuberHullCm, false);
-        }
-      }
-    }
-  }, threads);
+      },
+      threads);
   Evaluation total;
   total.cost = 0;
   if (jac) {

@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "cues_internal.h"
-#include "strategies.h"
 #include "mmt/track/track.h"
+#include "strategies.h"
 
 namespace mmt::track {
 
@@ -22,7 +22,7 @@ using body::kNumParts;
 // The robust losses' scales, before the cue's normalisation.
 constexpr double kHuberSilhouettePx = 3.0;  // full-resolution pixels
 constexpr double kHuberHullCm = 2.0;
-constexpr double kCauchyColor = 1.0;        // in color_sigma
+constexpr double kCauchyColor = 1.0;  // in color_sigma
 
 // The SO(3) left Jacobian: Exp(w + e) ~ Exp(J_l(w) e) Exp(w).
 Eigen::Matrix3d LeftJacobian(const Eigen::Vector3d& w);
@@ -56,8 +56,8 @@ struct Normalization {
 
 // Correspondences and visibility at a pose, fixed during a solve.
 struct Correspondences {
-  std::vector<std::pair<int, int>> hull;   // (sample index, hull point)
-  std::vector<uint32_t> visible;           // per sample point: bit k = camera k sees it
+  std::vector<std::pair<int, int>> hull;  // (sample index, hull point)
+  std::vector<uint32_t> visible;  // per sample point: bit k = camera k sees it
   Normalization norm;
 };
 
@@ -81,7 +81,7 @@ class Objective {
   const TrackModel& model() const { return model_; }
   const TrackOptions& options() const { return options_; }
   const Settings& settings() const { return settings_; }
-  const std::vector<int>& sample() const { return sample_; }          // model points in the cues
+  const std::vector<int>& sample() const { return sample_; }  // model points in the cues
   const std::vector<int>& vis_sample() const { return vis_sample_; }  // denser, for the z-buffer
   double model_min_z() const { return model_min_z_; }
   const FrameCues& cues() const { return *cues_; }
@@ -160,8 +160,8 @@ inline bool Project(const CameraCue& cc, const Eigen::Vector3d& x, Projection* p
 // bilinearly, a = norm.sil / scale (so r is in full-resolution pixels, weighted);
 // dr/dq = a grad D(u) du/dx Jx. False where u is outside the image. `flat`: D and its gradient
 // are 0 (inside the silhouette, away from its edge), so the term adds nothing.
-inline bool SilhouetteResidual(const CameraCue& cc, const Projection& p, const PointJacobianMatrix& Jx, double a, double* r,
-                               Eigen::RowVectorXd* row, bool* flat) {
+inline bool SilhouetteResidual(const CameraCue& cc, const Projection& p, const PointJacobianMatrix& Jx, double a, double* r, Eigen::RowVectorXd* row,
+                               bool* flat) {
   double v, dx, dy;
   if (!SampleBilinear(cc.dist, p.uv.x(), p.uv.y(), 0, &v, &dx, &dy)) return false;
   *flat = v == 0 && dx == 0 && dy == 0;
@@ -173,8 +173,8 @@ inline bool SilhouetteResidual(const CameraCue& cc, const Projection& p, const P
 // Colour, channel ch of a camera that sees the point: r = b (I_ch(u) - c_ch), I the blurred image
 // (8-bit levels) sampled bilinearly, c the model point's colour, b = norm.color / color_sigma;
 // dr/dq = b grad I_ch(u) du/dx Jx. False where u is outside the image.
-inline bool ColorResidual(const CameraCue& cc, const Projection& p, const PointJacobianMatrix& Jx, int ch, float target, double b,
-                          double* r, Eigen::RowVectorXd* row) {
+inline bool ColorResidual(const CameraCue& cc, const Projection& p, const PointJacobianMatrix& Jx, int ch, float target, double b, double* r,
+                          Eigen::RowVectorXd* row) {
   double v, gx, gy;
   if (!SampleBilinear(cc.color, p.uv.x(), p.uv.y(), ch, &v, &gx, &gy)) return false;
   *r = b * (v - target);
@@ -184,8 +184,8 @@ inline bool ColorResidual(const CameraCue& cc, const Projection& p, const PointJ
 
 // Hull, point to plane: r = a n . (x - d) for the hull voxel d with normal n, a = 100 norm.hull
 // (per centimetre); dr/dq = a n^T Jx.
-inline double HullPlaneResidual(const Eigen::Vector3d& x, const PointJacobianMatrix& Jx, const Eigen::Vector3d& d, const Eigen::Vector3d& n,
-                                double a, Eigen::RowVectorXd* row) {
+inline double HullPlaneResidual(const Eigen::Vector3d& x, const PointJacobianMatrix& Jx, const Eigen::Vector3d& d, const Eigen::Vector3d& n, double a,
+                                Eigen::RowVectorXd* row) {
   if (row) *row = a * n.transpose() * Jx;
   return a * n.dot(x - d);
 }

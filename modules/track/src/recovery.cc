@@ -56,7 +56,8 @@ void ScoreFit(const Objective& objective, const body::Pose& q, FrameFit* f) {
   if (!cues.hull_points.empty()) {
     // The denser visibility set, so the model's point spacing hardly adds to the distance.
     std::vector<Eigen::Vector3f> pts(vis_sample.size());
-    for (size_t n = 0; n < vis_sample.size(); ++n) pts[n] = (posed.parts[model.parts[vis_sample[n]]] * model.points[vis_sample[n]].cast<double>()).cast<float>();
+    for (size_t n = 0; n < vis_sample.size(); ++n)
+      pts[n] = (posed.parts[model.parts[vis_sample[n]]] * model.points[vis_sample[n]].cast<double>()).cast<float>();
     align::NearestIndex index(pts);
     std::vector<int> nn;
     std::vector<float> d2;

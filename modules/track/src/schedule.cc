@@ -4,8 +4,8 @@
 
 #include <algorithm>
 
-#include "solvers.h"
 #include "mmt/core/parallel.h"
+#include "solvers.h"
 
 namespace mmt::track {
 
@@ -99,10 +99,13 @@ int FitSchedule(const Objective& objective, body::Pose* q, int iterations_scale,
   // torso is placed, so they run side by side (each on its own copy of the pose).
   std::array<body::Pose, 4> limb;
   std::array<int, 4> limb_taken{};
-  ParallelFor(4, [&](int l) {
-    limb[l] = *q;
-    for (int k = 1; k <= 3; ++k) limb_taken[l] += run(stages[3 * l + k], per, &limb[l]);
-  }, s.ceres ? 1 : o.threads);
+  ParallelFor(
+      4,
+      [&](int l) {
+        limb[l] = *q;
+        for (int k = 1; k <= 3; ++k) limb_taken[l] += run(stages[3 * l + k], per, &limb[l]);
+      },
+      s.ceres ? 1 : o.threads);
   for (int l = 0; l < 4; ++l) {
     taken += limb_taken[l];
     for (int j = 2 * l; j <= 2 * l + 1; ++j) {

@@ -19,11 +19,14 @@ struct StrategyInfo {
 // polish, limb_refine, ceres, plane, color). A new strategy is a new row.
 const std::vector<StrategyInfo>& Strategies() {
   static const std::vector<StrategyInfo> s = {
-      {"hierarchical", "the paper's order: torso base, then each limb (shoulder/hip from the upper part, elbow/knee from the lower, "
-                       "then both together), a short polish of all 22; "
-                       "silhouette + hull point-to-plane + colour; hand-written Levenberg-Marquardt",
+      {"hierarchical",
+       "the paper's order: torso base, then each limb (shoulder/hip from the upper part, elbow/knee from the lower, "
+       "then both together), a short polish of all 22; "
+       "silhouette + hull point-to-plane + colour; hand-written Levenberg-Marquardt",
        {true, true, true, false, true, true}},
-      {"hierarchical_strict", "the paper's order only: torso, then per limb the ball joint from the upper part and the hinge from the lower part", {true, false, false, false, true, true}},
+      {"hierarchical_strict",
+       "the paper's order only: torso, then per limb the ball joint from the upper part and the hinge from the lower part",
+       {true, false, false, false, true, true}},
       {"all_at_once", "all 22 DOFs together from the prediction; hand-written Levenberg-Marquardt", {false, false, false, false, true, true}},
       {"hierarchical_nocolor", "hierarchical without the colour term", {true, true, true, false, true, false}},
       {"hierarchical_point", "hierarchical with point-to-point hull correspondences", {true, true, true, false, false, true}},
@@ -91,7 +94,8 @@ Settings ResolveSettings(const TrackOptions& o) {
     s.hierarchical = o.schedule == "hierarchical";
   }
   if (!o.correspondence.empty()) {
-    if (o.correspondence != "plane" && o.correspondence != "point") throw Error("track: correspondence must be plane or point, not '" + o.correspondence + "'");
+    if (o.correspondence != "plane" && o.correspondence != "point")
+      throw Error("track: correspondence must be plane or point, not '" + o.correspondence + "'");
     s.plane = o.correspondence == "plane";
   }
   if (o.use_color >= 0) s.color = o.use_color != 0;

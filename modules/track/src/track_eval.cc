@@ -9,8 +9,8 @@ namespace mmt::track {
 
 namespace fs = std::filesystem;
 
-bool EvaluateAgainstTruth(const TrackModel& model, const TrackSummary& summary, const fs::path& capture_dir,
-                          const std::string& sequence, TrackAccuracy* out) {
+bool EvaluateAgainstTruth(const TrackModel& model, const TrackSummary& summary, const fs::path& capture_dir, const std::string& sequence,
+                          TrackAccuracy* out) {
   const fs::path truth = capture::TruthDir(capture_dir);
   const fs::path poses = truth / sequence / "poses.csv";
   if (!fs::exists(truth / "model.yaml") || !fs::exists(poses)) return false;

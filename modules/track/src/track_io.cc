@@ -45,7 +45,8 @@ TrackModel FromPly(body::BodyModel body, const fs::path& ply, const std::string&
     for (size_t i = 0; i < n; ++i) m.colors[i] = a.colors[i].cast<float>();
   }
   for (size_t i = 0; i < n; ++i) {
-    if (m.parts[i] >= body::kNumParts) ThrowInputError(ply.string(), 0, part_field, "part " + std::to_string(m.parts[i]) + " out of range at point " + std::to_string(i));
+    if (m.parts[i] >= body::kNumParts)
+      ThrowInputError(ply.string(), 0, part_field, "part " + std::to_string(m.parts[i]) + " out of range at point " + std::to_string(i));
     if (!m.points[i].allFinite() || !m.normals[i].allFinite()) ThrowInputError(ply.string(), 0, "x", "not finite at point " + std::to_string(i));
     const float len = m.normals[i].norm();
     m.normals[i] = len > 0 ? Eigen::Vector3f(m.normals[i] / len) : Eigen::Vector3f::UnitZ();
@@ -115,11 +116,17 @@ ResumeStamp TrackStamp(const TrackModel& model, const capture::CaptureFolder& ca
   st.Add("solver", o.solver);
   st.Add("correspondence", o.correspondence);
   st.Add("use_color", std::to_string(o.use_color));
-  for (const auto& [k, v] : {std::pair<const char*, double>{"silhouette_weight", o.silhouette_weight}, {"hull_weight", o.hull_weight},
-                             {"color_weight", o.color_weight}, {"color_sigma", o.color_sigma}, {"hull_trim_m", o.hull_trim_m},
-                             {"prior_weight", o.prior_weight}, {"twist_prior_weight", o.twist_prior_weight},
-                             {"prediction_damping", o.prediction_damping}, {"fail_silhouette_px", o.fail_silhouette_px},
-                             {"fail_unexplained", o.fail_unexplained}, {"recover", o.recover ? 1.0 : 0.0}})
+  for (const auto& [k, v] : {std::pair<const char*, double>{"silhouette_weight", o.silhouette_weight},
+                             {"hull_weight", o.hull_weight},
+                             {"color_weight", o.color_weight},
+                             {"color_sigma", o.color_sigma},
+                             {"hull_trim_m", o.hull_trim_m},
+                             {"prior_weight", o.prior_weight},
+                             {"twist_prior_weight", o.twist_prior_weight},
+                             {"prediction_damping", o.prediction_damping},
+                             {"fail_silhouette_px", o.fail_silhouette_px},
+                             {"fail_unexplained", o.fail_unexplained},
+                             {"recover", o.recover ? 1.0 : 0.0}})
     st.Add(k, v);
   for (int a = 0; a < 3; ++a) {
     st.Add("volume.min", o.volume.min[a]);
@@ -190,11 +197,13 @@ bool ReadFrameRecord(const fs::path& file, int frame, FrameFit* f) {
 
 }  // namespace
 
-TrackSummary TrackSequence(const TrackModel& model, const capture::CaptureFolder& capture, const std::string& sequence,
-                           const TrackOptions& options, int first, int count, const body::Pose* initial) {
+TrackSummary TrackSequence(const TrackModel& model, const capture::CaptureFolder& capture, const std::string& sequence, const TrackOptions& options,
+                           int first, int count, const body::Pose* initial) {
   const capture::SequenceInfo& seq = capture.Sequence(sequence);
-  if (first < 0 || first >= seq.frames) throw Error("track: first frame " + std::to_string(first) + " is not in " + sequence + " (" + std::to_string(seq.frames) + " frames)");
-  if (count == 0 || count < -1) throw Error("track: --count " + std::to_string(count) + ": no frames to track (a number of frames, or -1: to the end)");
+  if (first < 0 || first >= seq.frames)
+    throw Error("track: first frame " + std::to_string(first) + " is not in " + sequence + " (" + std::to_string(seq.frames) + " frames)");
+  if (count == 0 || count < -1)
+    throw Error("track: --count " + std::to_string(count) + ": no frames to track (a number of frames, or -1: to the end)");
   const int last = count < 0 ? seq.frames : std::min(seq.frames, first + count);
   TrackOptions o = options;
   if (capture.has_volume()) {
@@ -274,8 +283,7 @@ void WriteTrackResult(const TrackModel& model, const TrackSummary& summary, doub
   csv << ",ms_cues,ms_fit\n";
   for (const auto& f : summary.frames) {
     csv << f.frame << ',' << FormatDouble(f.silhouette_px) << ',' << FormatDouble(f.unexplained) << ',' << FormatDouble(1000 * f.hull_rms_m) << ','
-        << FormatDouble(f.color_rms) << ',' << f.failed << ',' << f.recovered << ',' << f.lost << ',' << f.starts << ','
-        << f.iterations;
+        << FormatDouble(f.color_rms) << ',' << f.failed << ',' << f.recovered << ',' << f.lost << ',' << f.starts << ',' << f.iterations;
     for (double c : f.confidence) csv << ',' << FormatDouble(c);
     csv << ',' << FormatDouble(f.ms_prepare) << ',' << FormatDouble(f.ms_fit) << '\n';
   }

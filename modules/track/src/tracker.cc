@@ -9,11 +9,11 @@
 
 #include <algorithm>
 
+#include "mmt/core/text.h"
+#include "mmt/core/timer.h"
 #include "objective.h"
 #include "recovery.h"
 #include "schedule.h"
-#include "mmt/core/text.h"
-#include "mmt/core/timer.h"
 
 namespace mmt::track {
 
@@ -62,8 +62,10 @@ struct Tracker::Impl {
     std::array<bool, kNumParts> frozen{};
     std::vector<uint32_t> predicted_visible;
     if (history.empty()) {
-      if (initial) starts.push_back(*initial);
-      else starts = InitialStarts(objective);
+      if (initial)
+        starts.push_back(*initial);
+      else
+        starts = InitialStarts(objective);
     } else {
       starts.push_back(Predict());
       Posed posed;

@@ -88,7 +88,8 @@ CaptureView BuildCaptureView(const CaptureViewOptions& o) {
   if (!seq.empty()) {
     const int frames = cap.Sequence(seq).frames;
     if (o.frame < 0 || o.frame >= frames) {
-      ThrowInputError(o.capture.string(), 0, "--frame", std::to_string(o.frame) + " is not a frame of '" + seq + "', which has " + std::to_string(frames));
+      ThrowInputError(o.capture.string(), 0, "--frame",
+                      std::to_string(o.frame) + " is not a frame of '" + seq + "', which has " + std::to_string(frames));
     }
   } else if (o.frame != 0) {
     ThrowInputError(o.capture.string(), 0, "--frame", "the capture has no sequences");

@@ -16,9 +16,9 @@
 #include <vtkTextProperty.h>
 
 #include "grab.h"
-#include "mmt/viz/display.h"
 #include "mmt/core/error.h"
 #include "mmt/core/gl_leak_scope.h"
+#include "mmt/viz/display.h"
 
 namespace mmt::viz {
 

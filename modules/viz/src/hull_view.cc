@@ -21,10 +21,9 @@ MeshSet VoxelFaces(const hull::OccupancyGrid& g, const hull::SurfaceCloud* surfa
   // The six face directions and, for each, the quad's corners in voxel units (counter-clockwise
   // seen from outside).
   static const int dirs[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-  static const int quads[6][4][3] = {
-      {{1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {1, 0, 1}}, {{0, 0, 0}, {0, 0, 1}, {0, 1, 1}, {0, 1, 0}},
-      {{0, 1, 0}, {0, 1, 1}, {1, 1, 1}, {1, 1, 0}}, {{0, 0, 0}, {1, 0, 0}, {1, 0, 1}, {0, 0, 1}},
-      {{0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}}, {{0, 0, 0}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0}}};
+  static const int quads[6][4][3] = {{{1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {1, 0, 1}}, {{0, 0, 0}, {0, 0, 1}, {0, 1, 1}, {0, 1, 0}},
+                                     {{0, 1, 0}, {0, 1, 1}, {1, 1, 1}, {1, 1, 0}}, {{0, 0, 0}, {1, 0, 0}, {1, 0, 1}, {0, 0, 1}},
+                                     {{0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}}, {{0, 0, 0}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0}}};
   auto occupied = [&](int i, int j, int k) { return g.Inside(i, j, k) && g.Get(i, j, k); };
   for (size_t v = 0; v < s.voxels.size(); ++v) {
     const int i = s.voxels[v].x(), j = s.voxels[v].y(), k = s.voxels[v].z();
@@ -76,8 +75,8 @@ HullView BuildHullView(const hull::OccupancyGrid& g, const hull::SurfaceCloud* s
   return v;
 }
 
-RgbImage CoverageMosaic(const std::vector<Image8>& colors, const std::vector<Image8>& labels, const std::vector<std::string>& names,
-                        int columns, int tile_width) {
+RgbImage CoverageMosaic(const std::vector<Image8>& colors, const std::vector<Image8>& labels, const std::vector<std::string>& names, int columns,
+                        int tile_width) {
   if (colors.size() != labels.size() || colors.empty()) throw Error("coverage mosaic: one label image per colour image");
   columns = std::max(1, std::min<int>(columns, static_cast<int>(colors.size())));
   const int rows = (static_cast<int>(colors.size()) + columns - 1) / columns;
@@ -86,7 +85,8 @@ RgbImage CoverageMosaic(const std::vector<Image8>& colors, const std::vector<Ima
   for (size_t k = 0; k < colors.size(); ++k) {
     const Image8& c = colors[k];
     const Image8& l = labels[k];
-    if (c.width != l.width || c.height != l.height || c.channels != 3) throw Error("coverage mosaic: image " + std::to_string(k) + " does not match its labels");
+    if (c.width != l.width || c.height != l.height || c.channels != 3)
+      throw Error("coverage mosaic: image " + std::to_string(k) + " does not match its labels");
     cv::Mat tile(c.height, c.width, CV_8UC3);
     // Stripes 3 px wide in the tile, whatever the image's size (finer ones would average to grey).
     const int period = std::max(2, static_cast<int>(std::lround(3.0 * c.width / tile_width)));
@@ -95,11 +95,18 @@ RgbImage CoverageMosaic(const std::vector<Image8>& colors, const std::vector<Ima
         cv::Vec3b& o = tile.at<cv::Vec3b>(y, x);
         const uint8_t* p = &c.data[(static_cast<size_t>(y) * c.width + x) * 3];
         switch (l.at(x, y)) {
-          case hull::kCovered: o = cv::Vec3b(p[0], p[1], p[2]); break;
+          case hull::kCovered:
+            o = cv::Vec3b(p[0], p[1], p[2]);
+            break;
           // Stripes of two complementary colours: no image hides both (a red shirt hides red).
-          case hull::kUncovered: o = ((x + y) / period) % 2 ? cv::Vec3b(255, 0, 255) : cv::Vec3b(0, 255, 0); break;
-          case hull::kSpill: o = cv::Vec3b(30, 90, 240); break;
-          default: o = cv::Vec3b(p[0] * 0.3, p[1] * 0.3, p[2] * 0.3);
+          case hull::kUncovered:
+            o = ((x + y) / period) % 2 ? cv::Vec3b(255, 0, 255) : cv::Vec3b(0, 255, 0);
+            break;
+          case hull::kSpill:
+            o = cv::Vec3b(30, 90, 240);
+            break;
+          default:
+            o = cv::Vec3b(p[0] * 0.3, p[1] * 0.3, p[2] * 0.3);
         }
       }
     }

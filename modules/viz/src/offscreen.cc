@@ -7,23 +7,23 @@
 #include <vtkCellArray.h>
 #include <vtkGlyph3D.h>
 #include <vtkImageData.h>
+#include <vtkInteractorStyleTrackballCamera.h>
 #include <vtkNew.h>
 #include <vtkPlaneSource.h>
-#include <vtkRenderWindowInteractor.h>
-#include <vtkInteractorStyleTrackballCamera.h>
-#include <vtkTexture.h>
-#include <vtkTriangle.h>
-#include <vtkPoints.h>
 #include <vtkPointData.h>
+#include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
 #include <vtkRenderWindow.h>
+#include <vtkRenderWindowInteractor.h>
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
 #include <vtkSphereSource.h>
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
+#include <vtkTexture.h>
+#include <vtkTriangle.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
 
@@ -31,10 +31,10 @@
 #include <cstring>
 
 #include "grab.h"
-#include "mmt/viz/display.h"
 #include "mmt/capture/png.h"
 #include "mmt/core/error.h"
 #include "mmt/core/gl_leak_scope.h"
+#include "mmt/viz/display.h"
 
 namespace mmt::viz {
 
@@ -285,8 +285,7 @@ void WritePng(const RgbImage& image, const std::filesystem::path& path) {
   capture::WritePng(path, image.width, image.height, 3, image.pixels.data());
 }
 
-void RenderSnapshot(const Scene& scene, const ViewCamera& camera, int width, int height,
-                    const std::filesystem::path& png) {
+void RenderSnapshot(const Scene& scene, const ViewCamera& camera, int width, int height, const std::filesystem::path& png) {
   OffscreenRenderer renderer(width, height);
   WritePng(renderer.Render(scene, camera), png);
 }

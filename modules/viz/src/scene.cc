@@ -6,12 +6,11 @@ namespace mmt::viz {
 
 Eigen::Vector3d CategoryColor(int index) {
   // Tableau 10, which stays distinguishable when printed in grey.
-  static const std::array<Eigen::Vector3d, 10> palette = {
-      Eigen::Vector3d(0.122, 0.467, 0.706), Eigen::Vector3d(1.000, 0.498, 0.055),
-      Eigen::Vector3d(0.173, 0.627, 0.173), Eigen::Vector3d(0.839, 0.153, 0.157),
-      Eigen::Vector3d(0.580, 0.404, 0.741), Eigen::Vector3d(0.549, 0.337, 0.294),
-      Eigen::Vector3d(0.890, 0.467, 0.761), Eigen::Vector3d(0.498, 0.498, 0.498),
-      Eigen::Vector3d(0.737, 0.741, 0.133), Eigen::Vector3d(0.090, 0.745, 0.812)};
+  static const std::array<Eigen::Vector3d, 10> palette = {Eigen::Vector3d(0.122, 0.467, 0.706), Eigen::Vector3d(1.000, 0.498, 0.055),
+                                                          Eigen::Vector3d(0.173, 0.627, 0.173), Eigen::Vector3d(0.839, 0.153, 0.157),
+                                                          Eigen::Vector3d(0.580, 0.404, 0.741), Eigen::Vector3d(0.549, 0.337, 0.294),
+                                                          Eigen::Vector3d(0.890, 0.467, 0.761), Eigen::Vector3d(0.498, 0.498, 0.498),
+                                                          Eigen::Vector3d(0.737, 0.741, 0.133), Eigen::Vector3d(0.090, 0.745, 0.812)};
   return palette[static_cast<size_t>(index) % palette.size()];
 }
 
@@ -40,9 +39,8 @@ void AddRig(const capture::Rig& rig, double depth_m, Scene* scene) {
     f.color = CategoryColor(k);
     f.width_px = 2.0;
     f.points.push_back(cam.CenterInWorld());
-    const std::array<Eigen::Vector2d, 4> corners = {
-        Eigen::Vector2d(-0.5, -0.5), Eigen::Vector2d(cam.width - 0.5, -0.5),
-        Eigen::Vector2d(cam.width - 0.5, cam.height - 0.5), Eigen::Vector2d(-0.5, cam.height - 0.5)};
+    const std::array<Eigen::Vector2d, 4> corners = {Eigen::Vector2d(-0.5, -0.5), Eigen::Vector2d(cam.width - 0.5, -0.5),
+                                                    Eigen::Vector2d(cam.width - 0.5, cam.height - 0.5), Eigen::Vector2d(-0.5, cam.height - 0.5)};
     for (const auto& c : corners) f.points.push_back(cam.Unproject(c, depth_m));
     for (int i = 1; i <= 4; ++i) {
       f.segments.push_back({0, i});

@@ -16,8 +16,7 @@ struct VideoWriter::Impl {
   bool closed = false;
 };
 
-VideoWriter::VideoWriter(const std::filesystem::path& path, int width, int height, double fps)
-    : impl_(std::make_unique<Impl>()) {
+VideoWriter::VideoWriter(const std::filesystem::path& path, int width, int height, double fps) : impl_(std::make_unique<Impl>()) {
   impl_->out = std::make_unique<AtomicOutputFile>(path);
   impl_->width = width;
   impl_->height = height;

@@ -11,9 +11,9 @@
 namespace mmt::align {
 
 struct ObserveOptions {
-  hull::HullOptions hull;     // volume and voxel size of the per-frame hull
+  hull::HullOptions hull;  // volume and voxel size of the per-frame hull
   hull::CspOptions csp;
-  bool csps = true;           // compute CSPs (the silhouette and colour strategies need them)
+  bool csps = true;  // compute CSPs (the silhouette and colour strategies need them)
 };
 
 struct FrameObservation {
@@ -21,8 +21,8 @@ struct FrameObservation {
   std::vector<Image8> masks, colors;
   std::vector<ImageF> distance;  // per camera: 0 inside the silhouette, else pixels to it
   hull::OccupancyGrid hull;
-  hull::SurfaceCloud surface;    // surface voxels with outward normals and colours
-  std::vector<ImageF> depth;     // the hull's depth per camera (visibility)
+  hull::SurfaceCloud surface;  // surface voxels with outward normals and colours
+  std::vector<ImageF> depth;  // the hull's depth per camera (visibility)
   std::vector<hull::Csp> csps;
   double ms_hull = 0, ms_surface = 0, ms_csp = 0, ms_distance = 0;
 };

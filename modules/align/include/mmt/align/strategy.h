@@ -30,18 +30,18 @@
 namespace mmt::align {
 
 struct AlignOptions {
-  Rigid3d initial;                          // initial guess of the motion
+  Rigid3d initial;  // initial guess of the motion
   std::vector<double> start_yaws_deg = {0.0, -15.0, 15.0, 180.0};  // starts, about the vertical axis
-  int max_points = 800;                     // points (CSPs or voxels) used per direction
+  int max_points = 800;  // points (CSPs or voxels) used per direction
   // CSPs used by silhouette and csp: a short bounding edge and agreeing colours locate a CSP best
   // (a CSP can only err outwards, off the surface, and an outward error makes a rotation look
   // smaller by error / radius; long edges are where it errs most).
   double max_edge_m = 1.0;
-  double edge_scale_m = 0.025;              // > 0: weight each CSP's residuals by 1 / (1 + (edge / scale)^2)
-  double max_csp_std = 1e9;                 // colour standard deviation across its views, 8-bit levels
-  int outer_iterations = 2;                 // correspondence / visibility updates
-  int max_solver_iterations = 20;           // Ceres iterations per update
-  double color_sigma = 12.0;                // csp: colour residual scale, 8-bit levels
+  double edge_scale_m = 0.025;  // > 0: weight each CSP's residuals by 1 / (1 + (edge / scale)^2)
+  double max_csp_std = 1e9;  // colour standard deviation across its views, 8-bit levels
+  int outer_iterations = 2;  // correspondence / visibility updates
+  int max_solver_iterations = 20;  // Ceres iterations per update
+  double color_sigma = 12.0;  // csp: colour residual scale, 8-bit levels
   // csp: weight of colour against silhouette residuals. The silhouette term is one-sided (zero
   // wherever a point projects inside), so it leaves a flat basin and stops motions at its edge
   // nearest the start; colour is what places the motion inside it.
@@ -53,28 +53,28 @@ struct AlignOptions {
   double point_weight = 0.2;
   double final_point_weight = 0.0;
   // Starts are compared after a short solve on a subsample; only the best is refined in full.
-  int start_points = 300;                   // points per direction in that comparison
+  int start_points = 300;  // points per direction in that comparison
   int start_solver_iterations = 8;
-  double ambiguity_cost_ratio = 1.05;       // a start within this factor of the best cost ...
-  double ambiguity_deg = 3.0;               // ... and this far from it makes the result ambiguous
+  double ambiguity_cost_ratio = 1.05;  // a start within this factor of the best cost ...
+  double ambiguity_deg = 3.0;  // ... and this far from it makes the result ambiguous
   int threads = 0;
 };
 
 struct AlignSummary {
   std::string strategy;
   std::vector<std::pair<std::string, std::string>> requested;  // settings asked for
-  std::vector<std::pair<std::string, std::string>> used;       // settings as used (after clamping)
+  std::vector<std::pair<std::string, std::string>> used;  // settings as used (after clamping)
   Rigid3d motion;
   int starts = 0;
   int best_start = -1;
-  int iterations = 0;                     // solver (or ICP) iterations over all starts
+  int iterations = 0;  // solver (or ICP) iterations over all starts
   double initial_cost = 0, final_cost = 0;
   std::vector<double> start_costs;
   std::vector<Rigid3d> start_motions;
   std::vector<std::pair<std::string, double>> phase_ms;  // time per phase
   bool ambiguous = false;
-  double ambiguity_spread_deg = 0;        // largest rotation between near-best starts
-  double ambiguity_cost_ratio = 0;        // the cost ratio that counted as near-best
+  double ambiguity_spread_deg = 0;  // largest rotation between near-best starts
+  double ambiguity_cost_ratio = 0;  // the cost ratio that counted as near-best
   std::string message;
 
   double TotalMs() const;
@@ -103,9 +103,8 @@ class Strategy {
   // What the starts of one Align call share (nearest-neighbour indices), built on first use.
   struct PairCache;
   // One local optimisation from a start.
-  virtual LocalResult Solve(const FrameObservation& from, const FrameObservation& to, const Rigid3d& start,
-                            const AlignOptions& options, PairCache& cache,
-                            std::vector<std::pair<std::string, double>>* phase_ms) const = 0;
+  virtual LocalResult Solve(const FrameObservation& from, const FrameObservation& to, const Rigid3d& start, const AlignOptions& options,
+                            PairCache& cache, std::vector<std::pair<std::string, double>>* phase_ms) const = 0;
 };
 
 // Throws mmt::Error listing the known names for an unknown one.

@@ -11,12 +11,12 @@
 namespace mmt::bench {
 
 struct BenchAlignOptions {
-  std::filesystem::path scene;                 // default: datasets_synthetic/scenes/paper.yaml
-  std::string subject;                         // default: the scene's first
-  std::vector<std::string> strategies;         // default: every strategy
-  int pairs = 10;                              // pairs (t, t+1) from frame 0
+  std::filesystem::path scene;  // default: datasets_synthetic/scenes/paper.yaml
+  std::string subject;  // default: the scene's first
+  std::vector<std::string> strategies;  // default: every strategy
+  int pairs = 10;  // pairs (t, t+1) from frame 0
   std::filesystem::path cache = "runs/cache";
-  std::filesystem::path table;                 // markdown table (and a CSV beside it); empty: none
+  std::filesystem::path table;  // markdown table (and a CSV beside it); empty: none
   int threads = 0;
   bool progress = true;
 };

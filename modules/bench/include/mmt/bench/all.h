@@ -13,19 +13,19 @@
 namespace mmt::bench {
 
 struct BenchAllOptions {
-  bool quick = false;                             // small scenes and sweeps (for tests)
+  bool quick = false;  // small scenes and sweeps (for tests)
   std::filesystem::path out_dir = "docs/bench_all";  // <stage>_sweep.csv, images/<stage>_sweep.png, alignment_table.md, bench_<stage>.json
   std::filesystem::path benchmarks_md = "docs/benchmarks.md";  // the summary goes in here
   std::filesystem::path cache = "runs/cache";
   std::filesystem::path model_dir = "runs/bench_model";
-  std::vector<std::string> stages;                // empty: motion synth hull align model track mesh render
+  std::vector<std::string> stages;  // empty: motion synth hull align model track mesh render
   // Model and track: clean scenes only (mmt bench model / track run the effects scenes too).
   int threads = 0;
 };
 
 struct BenchAllResult {
-  std::vector<BenchReport> reports;   // one per stage run, in order
-  std::string summary_md;             // the table written into benchmarks_md
+  std::vector<BenchReport> reports;  // one per stage run, in order
+  std::string summary_md;  // the table written into benchmarks_md
   std::vector<std::filesystem::path> written;
 };
 

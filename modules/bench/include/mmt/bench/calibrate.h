@@ -48,15 +48,15 @@ BoardSequenceCapture RenderBoardSequence(const synth::Scene& scene, const BoardR
 struct CalibrationTrial {
   capture::Rig rig;
   calib::RigErrors relative;  // aligned to the truth by the camera centres
-  calib::RigErrors world;     // in the world the floor board fixes, as calibrated
+  calib::RigErrors world;  // in the world the floor board fixes, as calibrated
   std::vector<calib::CameraUncertainty> uncertainty;  // per camera, the adjustment's covariance (floor board's world)
   double rms_px = 0;
   double ms_intrinsics = 0, ms_rig = 0, ms_total = 0;
 };
 
 struct CalibrationTrialOptions {
-  int views = 0;                  // the first views of the sequence (0: all)
-  double corner_noise_px = 0.2;   // N(0, sigma) added to every found corner's u and v
+  int views = 0;  // the first views of the sequence (0: all)
+  double corner_noise_px = 0.2;  // N(0, sigma) added to every found corner's u and v
   bool refine_intrinsics = true;  // in the bundle adjustment
   // With refine_intrinsics, OpenCV's intrinsics (the adjustment's start) from at most this many
   // views a camera (calib::IntrinsicsOptions::max_images; 0: all).

@@ -15,8 +15,7 @@ std::filesystem::path EffectsScenePath(const std::filesystem::path& scene, const
 
 // Renders the chart (900x560) into `png` and adds it to `wrote`; without a display it says so on
 // stderr, naming `stage`, and the bench goes on (its CSV has the figures).
-void RenderChartOrSay(const viz::ChartSpec& chart, const std::filesystem::path& png, const std::string& stage,
-                      std::vector<std::string>* wrote);
+void RenderChartOrSay(const viz::ChartSpec& chart, const std::filesystem::path& png, const std::string& stage, std::vector<std::string>* wrote);
 
 // A sweep's figures: <dir>/<name>.csv (atomically) and its chart <dir>/images/<name>.png.
 void WriteSweep(const std::filesystem::path& dir, const std::string& name, const std::string& csv, const viz::ChartSpec& chart,

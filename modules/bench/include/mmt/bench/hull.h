@@ -11,12 +11,12 @@
 namespace mmt::bench {
 
 struct BenchHullOptions {
-  std::filesystem::path scene;           // default: datasets_synthetic/scenes/paper.yaml
-  std::vector<std::string> subjects;     // default: the scene's first; {"all"}: every subject
+  std::filesystem::path scene;  // default: datasets_synthetic/scenes/paper.yaml
+  std::vector<std::string> subjects;  // default: the scene's first; {"all"}: every subject
   std::string strategy = "csp";
-  double refined_miss_fraction = 0.0;    // model::TurntableOptions::refined_miss_fraction
+  double refined_miss_fraction = 0.0;  // model::TurntableOptions::refined_miss_fraction
   std::filesystem::path cache = "runs/cache";  // synthesised captures (reused between runs)
-  int repeats = 7;                       // hull timings: medians over this many runs, octree and dense alternating
+  int repeats = 7;  // hull timings: medians over this many runs, octree and dense alternating
   // Sweeps on the first subject: voxel size of one frame's hull (time, IoU, surface distance) and
   // CSP count (time and rotation error of pairs aligned from no guess), written as CSV and VTK
   // charts (PNG, needs an X display) into sweep_dir and sweep_dir/images. Empty: no sweeps.

@@ -17,13 +17,13 @@ struct BenchMeshOptions {
   std::vector<std::string> subjects = {"all"};
   std::filesystem::path cache = "runs/cache";
   std::filesystem::path model_dir = "runs/bench_model";  // estimated models, <scene>/<subject> (skipped when missing)
-  double voxel_m = 0.005;       // the true occupancy's voxel
+  double voxel_m = 0.005;  // the true occupancy's voxel
   mesh::SurfaceOptions surface;
   std::filesystem::path sweep_dir;  // empty: no sweep
   std::vector<double> sweep_edges_m = {0.006, 0.008, 0.015, 0.02};
-  std::vector<int> sweep_smoothing = {3, 6};            // CGAL smooth_shape iterations
-  std::vector<int> sweep_angle_area = {1, 3};           // CGAL angle_and_area_smoothing iterations (Ceres)
-  std::vector<int> sweep_remesh = {2, 3, 5};            // isotropic remeshing iterations
+  std::vector<int> sweep_smoothing = {3, 6};  // CGAL smooth_shape iterations
+  std::vector<int> sweep_angle_area = {1, 3};  // CGAL angle_and_area_smoothing iterations (Ceres)
+  std::vector<int> sweep_remesh = {2, 3, 5};  // isotropic remeshing iterations
   std::vector<double> sweep_pre_collapse = {0.0, 0.3};  // our collapse before remeshing (0: CGAL alone)
   std::vector<double> sweep_blur = {0.4, 0.8, 1.0};
   int threads = 0;

@@ -13,10 +13,10 @@
 namespace mmt::bench {
 
 struct BenchModelOptions {
-  std::filesystem::path scene;           // default: datasets_synthetic/scenes/paper.yaml
-  std::filesystem::path effects_scene;   // default: paper_effects.yaml beside it; "none": no effects run
+  std::filesystem::path scene;  // default: datasets_synthetic/scenes/paper.yaml
+  std::filesystem::path effects_scene;  // default: paper_effects.yaml beside it; "none": no effects run
   std::vector<std::string> subjects = {"all"};
-  std::filesystem::path cache = "runs/cache";       // synthesised captures (reused between runs)
+  std::filesystem::path cache = "runs/cache";  // synthesised captures (reused between runs)
   std::filesystem::path model_dir = "runs/bench_model";  // models built, <scene>/<subject>
   model::BuildOptions build;
   // Sweep on the first subject's left joints (shoulder, elbow, hip, knee): refined voxel size,

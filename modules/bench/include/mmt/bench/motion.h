@@ -9,9 +9,9 @@ namespace mmt::bench {
 
 struct BenchMotionOptions {
   std::filesystem::path file;  // BVH or AMC; empty = the built-in exercise motion (written to a temp BVH)
-  std::filesystem::path asf;   // for AMC
-  int repeats = 5;             // timings are medians over repeats
-  std::filesystem::path scene; // its first subject's model receives the motion (default: paper.yaml)
+  std::filesystem::path asf;  // for AMC
+  int repeats = 5;  // timings are medians over repeats
+  std::filesystem::path scene;  // its first subject's model receives the motion (default: paper.yaml)
 };
 
 // Metrics: frames, joints, read_mb_per_s, retarget_us_per_frame, fk_us_per_pose,

@@ -11,10 +11,10 @@ namespace mmt::bench {
 
 struct BenchNovelOptions {
   std::filesystem::path capture;
-  std::string sequence;           // default: the capture's first
+  std::string sequence;  // default: the capture's first
   int frame = 0;
   pipeline::NovelViewOptions view;
-  std::filesystem::path figure;   // every camera's tile in one PNG; empty: none
+  std::filesystem::path figure;  // every camera's tile in one PNG; empty: none
 };
 
 // Leave-one-camera-out over every camera of the rig: each camera rendered from the others (their

@@ -13,7 +13,7 @@ namespace mmt::bench {
 struct BenchSegmentOptions {
   std::filesystem::path scene;  // default: datasets_synthetic/scenes/segment.yaml (needs the background effect)
   std::vector<std::string> methods;  // default: every method
-  int frames = 0;               // frames of the first sequence scored (0: all); learned models see them all
+  int frames = 0;  // frames of the first sequence scored (0: all); learned models see them all
   std::filesystem::path cache = "runs/cache";
   int threads = 0;
   bool progress = true;

@@ -10,11 +10,11 @@ namespace mmt::bench {
 
 struct BenchSynthOptions {
   std::filesystem::path scene;  // default: datasets_synthetic/scenes/paper.yaml
-  int frames = 10;              // frames of the first sequence, each rendered by every camera
-  int repeats = 5;              // passes over the frames; timings are medians over every frame of
-                                // every pass, pipeline and bare renderer alternating frame by frame
+  int frames = 10;  // frames of the first sequence, each rendered by every camera
+  int repeats = 5;  // passes over the frames; timings are medians over every frame of
+                    // every pass, pipeline and bare renderer alternating frame by frame
   int threads = 0;
-  int sensor_cameras = 2;       // views of the sensor sweep (0: none)
+  int sensor_cameras = 2;  // views of the sensor sweep (0: none)
 };
 
 // Metrics: frames_per_s (all K views of a frame: colour, mask, depth, labels, in memory, with the

@@ -15,7 +15,7 @@
 namespace mmt::bench {
 
 struct BenchTrackOptions {
-  std::filesystem::path scene;          // default: datasets_synthetic/scenes/paper.yaml
+  std::filesystem::path scene;  // default: datasets_synthetic/scenes/paper.yaml
   std::filesystem::path effects_scene;  // default: <scene>_effects.yaml; "none": no effects run
   std::vector<std::string> subjects = {"subject2", "subject3"};
   std::vector<std::string> motions = {"throw", "kungfu", "walk"};
@@ -24,10 +24,10 @@ struct BenchTrackOptions {
   // missing (or always with rebuild_models), then reused.
   std::filesystem::path model_dir = "runs/bench_model";
   bool rebuild_models = false;
-  bool estimated = true;                // the estimated-model runs (clean and effects)
+  bool estimated = true;  // the estimated-model runs (clean and effects)
   model::BuildOptions build;
   track::TrackOptions track;
-  int max_frames = -1;                  // per motion (-1: all)
+  int max_frames = -1;  // per motion (-1: all)
   // Every strategy on these motions (true model, clean).
   std::vector<std::string> compare_strategies;  // empty: all
   std::vector<std::string> compare_motions = {"throw"};

@@ -49,17 +49,17 @@ struct JointInfo {
   const char* name;
   int parent_part;
   int child_part;
-  int dof;          // 3 (ball) or 1 (hinge)
+  int dof;  // 3 (ball) or 1 (hinge)
   int pose_offset;  // index of its first DOF in the pose vector
 };
 
 // Static description of the kinematic tree.
 const JointInfo& JointTable(int joint);
-const char* PartName(int part);   // "torso", "upper_arm_l", ...
-const char* DofName(int dof);     // "root_x", "torso_rx", "shoulder_l_x", "elbow_l", ...
-int PartParent(int part);         // -1 for the torso
-int PartJoint(int part);          // joint that moves the part, -1 for the torso
-int PartFromName(const std::string& name);   // -1 when unknown
+const char* PartName(int part);  // "torso", "upper_arm_l", ...
+const char* DofName(int dof);  // "root_x", "torso_rx", "shoulder_l_x", "elbow_l", ...
+int PartParent(int part);  // -1 for the torso
+int PartJoint(int part);  // joint that moves the part, -1 for the torso
+int PartFromName(const std::string& name);  // -1 when unknown
 int JointFromName(const std::string& name);  // -1 when unknown
 
 using Pose = Eigen::Matrix<double, kNumDof, 1>;
@@ -102,12 +102,12 @@ struct BodyModel {
 // Proportions of a generated subject (fractions of the height follow Winter's anthropometric
 // tables; Biomechanics and Motor Control of Human Movement, 4th ed., fig. 4.1).
 struct BodyDimensions {
-  double height_m = 1.75;          // standing height
+  double height_m = 1.75;  // standing height
   double shoulder_half_width = 0.105;  // glenohumeral centre from the midline, fraction of height
-  double hip_half_width = 0.052;   // hip joint centre from the midline, fraction of height
-  double arm_length_scale = 1.0;   // multiplies upper and lower arm lengths
-  double leg_length_scale = 1.0;   // multiplies thigh and shank lengths
-  double arm_abduction_deg = 30.0; // rest pose: arms away from the body in the frontal plane
+  double hip_half_width = 0.052;  // hip joint centre from the midline, fraction of height
+  double arm_length_scale = 1.0;  // multiplies upper and lower arm lengths
+  double leg_length_scale = 1.0;  // multiplies thigh and shank lengths
+  double arm_abduction_deg = 30.0;  // rest pose: arms away from the body in the frontal plane
   double leg_abduction_deg = 3.0;  // rest pose: legs slightly apart
 };
 
@@ -174,8 +174,7 @@ struct PoseFromRotationsReport {
 // (|w| <= pi); hinge joints keep the twist about their axis (swing-twist decomposition) and report
 // the swing they cannot represent.
 Pose PoseFromPartRotations(const BodyModel& model, const Eigen::Vector3d& root_in_world,
-                           const std::array<Eigen::Matrix3d, kNumParts>& world_rotation_of_part,
-                           PoseFromRotationsReport* report = nullptr);
+                           const std::array<Eigen::Matrix3d, kNumParts>& world_rotation_of_part, PoseFromRotationsReport* report = nullptr);
 
 // Number of DOFs outside their limits (with a tolerance in the DOF's unit).
 int CountLimitViolations(const BodyModel& model, const Pose& pose, double tolerance = 1e-9);

@@ -24,7 +24,7 @@ struct BoardSpec {
   // 4 x 7). ChArUco: squares across and down (OpenCV's CharucoBoard).
   int cols = 4, rows = 7;
   double square_m = 0.06;  // side of a square
-  double marker_m = 0;     // ChArUco: side of a marker
+  double marker_m = 0;  // ChArUco: side of a marker
   std::string dictionary;  // ChArUco: OpenCV's dictionary name, e.g. DICT_4X4_50
 
   // The corners a detection can report, in the board frame (z = 0), indexed by corner id.
@@ -38,9 +38,9 @@ struct BoardSpec {
 BoardSpec ParseBoardSpec(const std::string& text);
 
 struct BoardDetection {
-  std::vector<int> ids;                 // corner ids (BoardSpec::Corners), ascending
+  std::vector<int> ids;  // corner ids (BoardSpec::Corners), ascending
   std::vector<Eigen::Vector2d> pixels;  // where each was found, sub-pixel
-  std::string reason;                   // why nothing was found (empty when found)
+  std::string reason;  // why nothing was found (empty when found)
   bool found() const { return !ids.empty(); }
 };
 

@@ -30,34 +30,34 @@ struct IntrinsicsOptions {
   // OpenCV's adjustment grows with the cube of the images (12 s for 70 images a camera, 160 s for
   // 140), so a rig calibration that refines the intrinsics over every view starts from a subset.
   int max_images = 0;
-  int threads = 0;     // detection in parallel (0: all)
+  int threads = 0;  // detection in parallel (0: all)
 };
 
 struct CalibrationImage {
-  std::string name;        // the file (or the name it was given)
+  std::string name;  // the file (or the name it was given)
   bool used = false;
-  std::string reason;      // why it was dropped
-  double rms_px = 0;       // its RMS reprojection error (used images, and outliers)
+  std::string reason;  // why it was dropped
+  double rms_px = 0;  // its RMS reprojection error (used images, and outliers)
   std::vector<Eigen::Vector2d> corners;  // the corners found
   Rigid3d cam_from_board;  // its board pose (used images)
 };
 
 struct IntrinsicsResult {
-  capture::Camera camera;   // intrinsics; cam_from_world is the identity
-  double rms_px = 0;        // over every corner of the used images
+  capture::Camera camera;  // intrinsics; cam_from_world is the identity
+  double rms_px = 0;  // over every corner of the used images
   int images_used = 0;
   std::vector<CalibrationImage> images;
   // Standard deviations OpenCV estimates: fx, fy, cx, cy, then the distortion coefficients solved.
   std::vector<double> std_dev;
-  double coverage = 0;      // share of the image's cells (16 x 16 grid) holding a corner
+  double coverage = 0;  // share of the image's cells (16 x 16 grid) holding a corner
   double ms_detect = 0, ms_calibrate = 0;
 };
 
 // Calibrates from images given in memory (names for the report), all of one size.
 IntrinsicsResult CalibrateIntrinsics(const std::vector<Image8>& images, const std::vector<std::string>& names, const IntrinsicsOptions& options);
 // The same from corners already found (one detection per image, empty where the board was not).
-IntrinsicsResult CalibrateIntrinsicsFromDetections(const std::vector<BoardDetection>& detections, int width, int height, const std::vector<std::string>& names,
-                                                   const IntrinsicsOptions& options);
+IntrinsicsResult CalibrateIntrinsicsFromDetections(const std::vector<BoardDetection>& detections, int width, int height,
+                                                   const std::vector<std::string>& names, const IntrinsicsOptions& options);
 // The same from image files (any format OpenCV reads); images of different sizes are refused.
 IntrinsicsResult CalibrateIntrinsicsFromFiles(const std::vector<std::filesystem::path>& files, const IntrinsicsOptions& options);
 

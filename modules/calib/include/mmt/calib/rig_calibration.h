@@ -28,27 +28,27 @@ struct BoardObservations {
 
 struct RigCalibrationOptions {
   bool refine_intrinsics = false;  // fx fy cx cy and the non-zero distortion coefficients
-  int floor_view = -1;             // board only: the view whose board lies on the floor (-1: the first seen by the most cameras)
-  double huber_px = 2.0;           // robust loss on the reprojection errors (0: least squares)
+  int floor_view = -1;  // board only: the view whose board lies on the floor (-1: the first seen by the most cameras)
+  double huber_px = 2.0;  // robust loss on the reprojection errors (0: least squares)
   int max_iterations = 200;
 };
 
 struct CameraUncertainty {
   Eigen::Vector3d rotation_deg = Eigen::Vector3d::Constant(NAN);  // std dev of the rotation vector's components
-  Eigen::Vector3d centre_mm = Eigen::Vector3d::Constant(NAN);     // std dev of the centre in the world
-  Eigen::Vector4d intrinsics_px = Eigen::Vector4d::Constant(NAN); // fx fy cx cy (refined only)
+  Eigen::Vector3d centre_mm = Eigen::Vector3d::Constant(NAN);  // std dev of the centre in the world
+  Eigen::Vector4d intrinsics_px = Eigen::Vector4d::Constant(NAN);  // fx fy cx cy (refined only)
 };
 
 struct RigCalibrationResult {
   capture::Rig rig;
   std::vector<Rigid3d> world_from_board;  // per view (board), the identity for views left out
   std::vector<bool> view_used;
-  std::map<std::string, double> rms_px;   // per camera, after the adjustment
+  std::map<std::string, double> rms_px;  // per camera, after the adjustment
   std::map<std::string, double> rms_pnp_px;  // per camera, after PnP alone
-  std::map<std::string, int> observations;   // per camera
+  std::map<std::string, int> observations;  // per camera
   double rms_all_px = 0;
   std::vector<CameraUncertainty> uncertainty;  // per camera
-  std::vector<std::string> notes;              // what was left out, and why
+  std::vector<std::string> notes;  // what was left out, and why
   int floor_view = -1;
   double ms_pnp = 0, ms_adjust = 0, ms_covariance = 0;
 };

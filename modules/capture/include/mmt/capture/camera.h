@@ -22,7 +22,7 @@ namespace mmt::capture {
 using Distortion = std::array<double, 8>;
 
 struct Ray {
-  Eigen::Vector3d origin;     // camera centre in the world
+  Eigen::Vector3d origin;  // camera centre in the world
   Eigen::Vector3d direction;  // unit vector in the world
 };
 
@@ -84,8 +84,7 @@ Eigen::Matrix<T, 2, 1> DistortNormalized(const Distortion& d, const T& x, const 
 // Projection templated on the scalar, for Ceres cost functions (no test for z > 0).
 template <typename T>
 Eigen::Matrix<T, 2, 1> ProjectToPixel(const Camera& cam, const Eigen::Matrix<T, 3, 1>& point_in_world) {
-  const Eigen::Matrix<T, 3, 1> p = cam.cam_from_world.rotation.cast<T>() * point_in_world +
-                                   cam.cam_from_world.translation.cast<T>();
+  const Eigen::Matrix<T, 3, 1> p = cam.cam_from_world.rotation.cast<T>() * point_in_world + cam.cam_from_world.translation.cast<T>();
   const T x = p.x() / p.z(), y = p.y() / p.z();
   // Without distortion the model is the identity (exactly: every term it adds is zero).
   if (!cam.HasDistortion()) return {T(cam.fx) * x + T(cam.skew) * y + T(cam.cx), T(cam.fy) * y + T(cam.cy)};
@@ -94,7 +93,6 @@ Eigen::Matrix<T, 2, 1> ProjectToPixel(const Camera& cam, const Eigen::Matrix<T, 
 }
 
 // cam_from_world of a camera at `center` looking at `target`, with `up` pointing up in the image.
-Rigid3d LookAt(const Eigen::Vector3d& center, const Eigen::Vector3d& target,
-               const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ());
+Rigid3d LookAt(const Eigen::Vector3d& center, const Eigen::Vector3d& target, const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ());
 
 }  // namespace mmt::capture

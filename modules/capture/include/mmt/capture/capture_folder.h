@@ -35,7 +35,7 @@ CaptureInfo ParseCaptureInfo(std::string_view text, const std::string& file);
 // One frame seen by every camera.
 struct FrameImages {
   std::vector<Image8> color;  // RGB, per camera (empty when not loaded)
-  std::vector<Image8> mask;   // 0 / 255, per camera
+  std::vector<Image8> mask;  // 0 / 255, per camera
 };
 
 class CaptureFolder {

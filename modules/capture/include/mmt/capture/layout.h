@@ -12,10 +12,8 @@ namespace mmt::capture {
 
 std::filesystem::path RigPath(const std::filesystem::path& capture);
 std::filesystem::path SequenceDir(const std::filesystem::path& capture, const std::string& sequence);
-std::filesystem::path ColorPath(const std::filesystem::path& capture, const std::string& sequence,
-                                const std::string& camera, int frame);
-std::filesystem::path MaskPath(const std::filesystem::path& capture, const std::string& sequence,
-                               const std::string& camera, int frame);
+std::filesystem::path ColorPath(const std::filesystem::path& capture, const std::string& sequence, const std::string& camera, int frame);
+std::filesystem::path MaskPath(const std::filesystem::path& capture, const std::string& sequence, const std::string& camera, int frame);
 std::filesystem::path TruthDir(const std::filesystem::path& capture);
 // "000042"
 std::string FrameName(int frame);

@@ -16,23 +16,22 @@
 namespace mmt::capture {
 
 struct MiddleburyOptions {
-  double threshold = 0;      // foreground: largest channel above this (colours in [0, 1]); 0: Otsu's level per image
-  int dilate_px = 10;        // then dilated by a disc of this radius ...
-  int erode_px = 7;          // ... and eroded by one of this radius
-  bool all_views = false;    // also the views not listed as having good silhouettes
+  double threshold = 0;  // foreground: largest channel above this (colours in [0, 1]); 0: Otsu's level per image
+  int dilate_px = 10;  // then dilated by a disc of this radius ...
+  int erode_px = 7;  // ... and eroded by one of this radius
+  bool all_views = false;  // also the views not listed as having good silhouettes
   std::string sequence = "object";
   double volume_margin_m = 0.005;  // added to README.txt's bounding box on every side
 };
 
 struct MiddleburyImport {
-  std::string name;                  // "dinoSR"
+  std::string name;  // "dinoSR"
   std::vector<std::string> cameras;  // image stems, in the calibration file's order
-  bool volume = false;               // the bounding box was found in README.txt
+  bool volume = false;  // the bounding box was found in README.txt
 };
 
 // Throws InputError naming the file, line and field of a malformed input.
-MiddleburyImport ImportMiddlebury(const std::filesystem::path& dir, const std::filesystem::path& out,
-                                  const MiddleburyOptions& options = {});
+MiddleburyImport ImportMiddlebury(const std::filesystem::path& dir, const std::filesystem::path& out, const MiddleburyOptions& options = {});
 
 // The silhouette of one image by the recipe above (RGB in, 0 / 255 out).
 // `level`, when given, receives the threshold used (Otsu's when options.threshold is 0), in [0, 1].

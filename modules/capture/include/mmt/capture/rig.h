@@ -42,13 +42,13 @@ struct Rig {
 bool WhereAxesMeet(const std::vector<Camera>& cameras, Eigen::Vector3d* point);
 
 struct RigGeneratorOptions {
-  int num_cameras = 8;       // evenly spaced in azimuth
-  double radius_m = 3.5;     // of the circle the cameras stand on, around the capture area's centre
-  double height_m = 1.3;     // of the camera centres above the floor (z = 0)
+  int num_cameras = 8;  // evenly spaced in azimuth
+  double radius_m = 3.5;  // of the circle the cameras stand on, around the capture area's centre
+  double height_m = 1.3;  // of the camera centres above the floor (z = 0)
   Eigen::Vector3d look_at = Eigen::Vector3d(0.0, 0.0, 0.95);  // every camera looks at this point
-  Eigen::Vector2d center = Eigen::Vector2d::Zero();           // centre of the capture area (x, y)
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();  // centre of the capture area (x, y)
   double first_azimuth_deg = -90.0;  // camera 0 at this azimuth (-90: on -Y, facing the subject)
-  double focal_px = 600.0;   // fx = fy; 600 px at 640x480 is a 56 x 44 degree field of view
+  double focal_px = 600.0;  // fx = fy; 600 px at 640x480 is a 56 x 44 degree field of view
   int width = 640;
   int height = 480;
 

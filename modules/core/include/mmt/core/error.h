@@ -30,7 +30,6 @@ class InputError : public Error {
 };
 
 // Throws an InputError; for parsers that want one-line error sites.
-[[noreturn]] void ThrowInputError(const std::string& file, int line, const std::string& field,
-                                  const std::string& message);
+[[noreturn]] void ThrowInputError(const std::string& file, int line, const std::string& field, const std::string& message);
 
 }  // namespace mmt

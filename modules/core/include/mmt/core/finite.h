@@ -20,8 +20,8 @@ void CheckFinite(const Eigen::MatrixBase<Derived>& m, const std::string& stage, 
   for (Eigen::Index i = 0; i < m.size(); ++i) {
     const double v = static_cast<double>(m.derived().data()[i]);
     if (!std::isfinite(v)) {
-      throw Error(stage + ": " + what + (index >= 0 ? " " + std::to_string(index) : std::string()) + ": not finite (coefficient " + std::to_string(i) +
-                  " is " + std::to_string(v) + ")");
+      throw Error(stage + ": " + what + (index >= 0 ? " " + std::to_string(index) : std::string()) + ": not finite (coefficient " +
+                  std::to_string(i) + " is " + std::to_string(v) + ")");
     }
   }
 }
@@ -35,7 +35,8 @@ void CheckFinite(const Rigid3<Scalar>& m, const std::string& stage, const std::s
 
 // A number.
 inline void CheckFinite(double v, const std::string& stage, const std::string& what, long long index = -1) {
-  if (!std::isfinite(v)) throw Error(stage + ": " + what + (index >= 0 ? " " + std::to_string(index) : std::string()) + ": not finite (" + std::to_string(v) + ")");
+  if (!std::isfinite(v))
+    throw Error(stage + ": " + what + (index >= 0 ? " " + std::to_string(index) : std::string()) + ": not finite (" + std::to_string(v) + ")");
 }
 
 // Every element of a sequence (poses per frame, vertices per index).

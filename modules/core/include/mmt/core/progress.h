@@ -28,8 +28,7 @@ class Progress {
   int64_t done() const { return done_.load(); }
 
   // "label [#######.............] 35/100  35%  2.1 s, eta 3.9 s", `width` characters of bar.
-  static std::string Format(const std::string& label, int64_t done, int64_t total,
-                            double elapsed_s, int width = 30);
+  static std::string Format(const std::string& label, int64_t done, int64_t total, double elapsed_s, int width = 30);
 
   // Whether a bar would be drawn on `stream` (a terminal, unless MMT_PROGRESS says otherwise).
   static bool ShouldDraw(std::FILE* stream);

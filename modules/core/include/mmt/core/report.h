@@ -21,7 +21,7 @@ struct BenchReport {
   std::string scene;  // scene file, capture folder or input file the figures come from
   std::vector<std::pair<std::string, std::string>> requested;  // settings asked for (when recorded apart from config)
   std::vector<std::pair<std::string, ConfigValue>> config;  // settings that produced the figures
-  std::vector<std::pair<std::string, double>> metrics;      // NaN is written as null
+  std::vector<std::pair<std::string, double>> metrics;  // NaN is written as null
   std::vector<std::pair<std::string, double>> timings_ms;
 
   // Set or replace a key, keeping first-insertion order.

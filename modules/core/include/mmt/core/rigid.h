@@ -24,9 +24,7 @@ struct Rigid3 {
   Vec3 operator*(const Vec3& point) const { return rotation * point + translation; }
 
   // (a * b)(x) = a(b(x))
-  Rigid3 operator*(const Rigid3& other) const {
-    return Rigid3(rotation * other.rotation, rotation * other.translation + translation);
-  }
+  Rigid3 operator*(const Rigid3& other) const { return Rigid3(rotation * other.rotation, rotation * other.translation + translation); }
 
   // x = R^T (x' - t)
   Rigid3 Inverse() const {

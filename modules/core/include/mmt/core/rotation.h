@@ -72,7 +72,6 @@ bool IsTaitBryanOrder(std::string_view order);
 
 // Swing-twist decomposition about a unit axis h: rotation = swing * twist, twist = Rot(h, angle).
 // Returns the twist angle in (-pi, pi]; `swing_angle` receives the angle of the remaining swing.
-double TwistAngleAbout(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& unit_axis,
-                       double* swing_angle = nullptr);
+double TwistAngleAbout(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& unit_axis, double* swing_angle = nullptr);
 
 }  // namespace mmt

@@ -17,8 +17,8 @@ struct ModelAccuracy {
   std::array<double, body::kNumJoints> hinge_err_deg{};  // hinges only (0 for ball joints)
   double joint_err_mm_mean = 0, joint_err_mm_max = 0;
   double hinge_err_deg_mean = 0, hinge_err_deg_max = 0;
-  double label_accuracy = 0;                             // share of surface points labelled as the truth
-  std::array<double, body::kNumParts> part_accuracy{};   // per true part: share of its points labelled so
+  double label_accuracy = 0;  // share of surface points labelled as the truth
+  std::array<double, body::kNumParts> part_accuracy{};  // per true part: share of its points labelled so
   std::array<std::array<int, body::kNumParts>, body::kNumParts> confusion{};  // [true][estimated] points
 };
 
@@ -27,11 +27,10 @@ ModelAccuracy EvaluateKinematicModel(const capture::CaptureFolder& capture, cons
 
 // The true part of each point (model frame): that of the nearest point of the true surface at the
 // turntable's frame 0; -1 where there is none.
-std::vector<int> TrueLabels(const capture::CaptureFolder& capture, const std::string& turntable_sequence,
-                            const std::vector<Eigen::Vector3f>& points);
+std::vector<int> TrueLabels(const capture::CaptureFolder& capture, const std::string& turntable_sequence, const std::vector<Eigen::Vector3f>& points);
 
 // The true joint centres and hinge axes at the turntable's frame 0 (world = model frame).
-void TrueJoints(const capture::CaptureFolder& capture, const std::string& turntable_sequence,
-                std::array<Eigen::Vector3d, body::kNumJoints>* centres, std::array<Eigen::Vector3d, body::kNumJoints>* axes);
+void TrueJoints(const capture::CaptureFolder& capture, const std::string& turntable_sequence, std::array<Eigen::Vector3d, body::kNumJoints>* centres,
+                std::array<Eigen::Vector3d, body::kNumJoints>* axes);
 
 }  // namespace mmt::eval

@@ -11,7 +11,7 @@
 namespace mmt::hull {
 
 void WriteSurfacePly(const SurfaceCloud& surface, const std::filesystem::path& path);  // atomic
-void WriteCspPly(const std::vector<Csp>& csps, const std::filesystem::path& path);     // atomic
+void WriteCspPly(const std::vector<Csp>& csps, const std::filesystem::path& path);  // atomic
 // Reads a cloud written by WriteSurfacePly (points, normals, colours).
 SurfaceCloud ReadSurfacePly(const std::filesystem::path& path);
 

@@ -61,14 +61,14 @@ struct HullVolume {
 
 enum class SilhouetteTest {
   kConservative,  // inside when any of the 4 pixel centres around the point is in the silhouette
-  kPixel,         // inside when the pixel containing the point is
+  kPixel,  // inside when the pixel containing the point is
 };
 
 struct HullOptions {
   HullVolume volume;
   SilhouetteTest test = SilhouetteTest::kConservative;
   double voxel_m = 0.0078125;  // 2 m / 256
-  int threads = 0;             // 0: all hardware threads
+  int threads = 0;  // 0: all hardware threads
   // Cameras whose silhouette is empty though they see the volume are taken as failed (an empty
   // silhouette would carve everything) and left out; listed in HullStats::cameras_ignored.
   bool ignore_empty_silhouettes = true;
@@ -87,8 +87,8 @@ struct HullOptions {
 
 struct HullStats {
   double ms = 0;
-  int64_t cells_visited = 0;     // octree cells classified
-  int64_t projections = 0;       // cell corner and voxel centre projections
+  int64_t cells_visited = 0;  // octree cells classified
+  int64_t projections = 0;  // cell corner and voxel centre projections
   std::vector<int> cameras_ignored;
   std::vector<std::string> notes;  // e.g. "camera 3: empty silhouette, ignored"
 };
@@ -118,8 +118,8 @@ class SilhouetteProbe {
   bool conservative_;
   bool distorted_;
   Eigen::Matrix<double, 3, 4> P_;  // K [R | t]
-  Image8 dilated_;                  // conservative: max over the 2x2 box from (x, y) to (x+1, y+1)
-  const Image8* mask_;              // the silhouette given (not owned)
+  Image8 dilated_;  // conservative: max over the 2x2 box from (x, y) to (x+1, y+1)
+  const Image8* mask_;  // the silhouette given (not owned)
 };
 
 // The part of the cameras' common field of view above the floor: the box around the points at z >= 0
@@ -134,19 +134,19 @@ HullVolume CommonFieldOfView(const std::vector<capture::Camera>& cameras, int mi
 HullVolume CaptureVolume(const capture::CaptureFolder& capture, int min_views, bool* from_field_of_view = nullptr);
 
 // Octree carving. `masks[k]` is camera k's silhouette (0 / 255).
-OccupancyGrid CarveHull(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks,
-                        const HullOptions& options, HullStats* stats = nullptr);
+OccupancyGrid CarveHull(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks, const HullOptions& options,
+                        HullStats* stats = nullptr);
 // The plain dense grid: every voxel centre tested (for comparison and tests).
-OccupancyGrid CarveHullDense(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks,
-                             const HullOptions& options, HullStats* stats = nullptr);
+OccupancyGrid CarveHullDense(const std::vector<capture::Camera>& cameras, const std::vector<const Image8*>& masks, const HullOptions& options,
+                             HullStats* stats = nullptr);
 
 // Surface voxels: occupied voxels with an empty 6-neighbour (outside the grid counts as empty).
 struct SurfaceCloud {
-  std::vector<Eigen::Vector3f> points;   // voxel centres
+  std::vector<Eigen::Vector3f> points;  // voxel centres
   std::vector<Eigen::Vector3f> normals;  // outward, from the occupancy gradient
   std::vector<Eigen::Matrix<uint8_t, 3, 1>> colors;  // mean over the cameras that see the voxel
-  std::vector<uint8_t> seen_by;          // how many cameras see it (0: no colour)
-  std::vector<Eigen::Vector3i> voxels;   // grid indices
+  std::vector<uint8_t> seen_by;  // how many cameras see it (0: no colour)
+  std::vector<Eigen::Vector3i> voxels;  // grid indices
 };
 
 // Extracts the surface; with images, colours each voxel from the cameras that see it (visibility by
@@ -154,8 +154,8 @@ struct SurfaceCloud {
 // nearest of the 3x3 around the projection): the hull overhangs the silhouette at its rim.
 // `depth`, when given, receives SurfaceDepthMaps of the surface for `cameras`.
 SurfaceCloud ExtractSurface(const OccupancyGrid& grid, const std::vector<capture::Camera>& cameras = {},
-                            const std::vector<const Image8*>& colors = {}, int threads = 0,
-                            const std::vector<const Image8*>& masks = {}, std::vector<ImageF>* depth = nullptr);
+                            const std::vector<const Image8*>& colors = {}, int threads = 0, const std::vector<const Image8*>& masks = {},
+                            std::vector<ImageF>* depth = nullptr);
 
 // Mean of the surface voxels' centres (zero for none).
 Eigen::Vector3d SurfaceCentroid(const SurfaceCloud& surface);

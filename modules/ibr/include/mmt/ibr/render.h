@@ -46,22 +46,22 @@ struct SourceSet {
 
 enum class Weighting {
   kPaper,  // 1 / (1 - cos theta), the n largest
-  kUlr,    // Unstructured Lumigraph Rendering: the n smallest angles, w = (1 - theta / theta_(n+1)) / theta
+  kUlr,  // Unstructured Lumigraph Rendering: the n smallest angles, w = (1 - theta / theta_(n+1)) / theta
 };
 const char* WeightingName(Weighting w);  // "paper", "ulr"
 Weighting ParseWeighting(const std::string& name);
 
 struct RenderOptions {
-  int n = 5;                          // source pixels averaged per target pixel
+  int n = 5;  // source pixels averaged per target pixel
   Weighting weighting = Weighting::kPaper;
-  double depth_tolerance_m = 0.01;    // a source point is visible when within this of the depth map
+  double depth_tolerance_m = 0.01;  // a source point is visible when within this of the depth map
   bool fill_holes = true;
   bool shadows = true;
   Eigen::Vector3d light_direction = Eigen::Vector3d(0.3, 0.2, -1.0);  // towards the floor
-  double shadow_darkening = 0.55;     // background multiplied by this under the shadow
-  Eigen::Vector3d background = Eigen::Vector3d(0.55, 0.55, 0.58);    // RGB in [0, 1] when no image
+  double shadow_darkening = 0.55;  // background multiplied by this under the shadow
+  Eigen::Vector3d background = Eigen::Vector3d(0.55, 0.55, 0.58);  // RGB in [0, 1] when no image
   const Image8* background_image = nullptr;  // RGB of the target camera's size, or null
-  int threads = 0;                    // 0: every core
+  int threads = 0;  // 0: every core
   // Fast renderer only: the rasteriser's four anti-aliasing samples of each body pixel, averaged as
   // the true images are. Each sample blends the pixel centre's n sources with their weights (steps
   // 2 and 3 at the sample's point; steps 2-4 of its own only when none of them sees it): about
@@ -90,10 +90,10 @@ struct StepTimes {
 };
 
 struct RenderedFrame {
-  Image8 color;                  // RGB
-  Image8 body;                   // 255 where the mesh covers the pixel centre
-  Image8 hole;                   // 255 where no source image saw the point (before filling)
-  Image8 part;                   // part + 1 on the body, 0 off it
+  Image8 color;  // RGB
+  Image8 body;  // 255 where the mesh covers the pixel centre
+  Image8 hole;  // 255 where no source image saw the point (before filling)
+  Image8 part;  // part + 1 on the body, 0 off it
   std::vector<int32_t> provenance;  // per pixel: source j * K + k of the largest weight, -1 none
   int hole_pixels = 0, body_pixels = 0;
 };
@@ -140,9 +140,9 @@ class Renderer {
   const SourceSet& sources_;
   RenderOptions options_;
   std::vector<std::vector<Eigen::Vector3f>> source_vertices_;  // [j]
-  std::vector<std::vector<Depth>> depth_;                      // [j][k]
-  std::vector<int> texture_camera_;                            // per face: the reference camera, -1 none
-  std::vector<Eigen::Vector3f> face_normal_;                   // per face in the reference frame, unnormalised
+  std::vector<std::vector<Depth>> depth_;  // [j][k]
+  std::vector<int> texture_camera_;  // per face: the reference camera, -1 none
+  std::vector<Eigen::Vector3f> face_normal_;  // per face in the reference frame, unnormalised
   double ms_setup_ = 0;
   static Depth DepthMap(const capture::Camera& camera, const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& faces);
 };

@@ -13,9 +13,9 @@
 namespace mmt::ibr {
 
 struct RenderSettingInfo {
-  std::string name;         // key in a render JSON's "config" (used) and "requested"
-  std::string values;       // what it takes, e.g. "paper|ulr", "1..256", "0|1"
-  std::string option;       // the mmt render option that sets it ("" when none does)
+  std::string name;  // key in a render JSON's "config" (used) and "requested"
+  std::string values;  // what it takes, e.g. "paper|ulr", "1..256", "0|1"
+  std::string option;  // the mmt render option that sets it ("" when none does)
   std::string description;  // one line
 };
 const std::vector<RenderSettingInfo>& ListRenderSettings();

@@ -24,31 +24,31 @@
 namespace mmt::ibr {
 
 struct SuperResOptions {
-  double texel_m = 0.0025;     // lattice spacing asked for on the rest surface, metres
-  int supersample = 2;         // sub-pixels a pixel along each axis, in the solve and the render
-  double psf_sigma_px = 0.5;   // the sources' and the target's point spread (Gaussian sigma, pixels)
+  double texel_m = 0.0025;  // lattice spacing asked for on the rest surface, metres
+  int supersample = 2;  // sub-pixels a pixel along each axis, in the solve and the render
+  double psf_sigma_px = 0.5;  // the sources' and the target's point spread (Gaussian sigma, pixels)
   // lambda, relative to the texels' mean support. bench render (paper_area.yaml, subject 1): 0.05 /
   // 0.02 / 0.005 gave 34.86 / 35.95 / 36.42 dB; subject 2, held out, 36.50 / 37.21 at 0.02 / 0.005.
   double smoothness = 0.005;
-  int iterations = 40;         // conjugate-gradient iterations
-  double min_cos = 0.25;       // a source pixel whose surface is seen more obliquely is left out
-  double min_support = 0.05;   // a texel with less than this sum of weights is unobserved
-  int threads = 0;             // 0: every core
+  int iterations = 40;  // conjugate-gradient iterations
+  double min_cos = 0.25;  // a source pixel whose surface is seen more obliquely is left out
+  double min_support = 0.05;  // a texel with less than this sum of weights is unobserved
+  int threads = 0;  // 0: every core
 
   void Check() const;  // throws mmt::Error naming the first setting out of range
 };
 
 struct SuperResStats {
-  int lattice_n = 0;            // sub-triangles along each face edge
+  int lattice_n = 0;  // sub-triangles along each face edge
   int texels = 0, observed_texels = 0;
-  int64_t pixels_used = 0;      // source pixels in the solve
+  int64_t pixels_used = 0;  // source pixels in the solve
   int iterations = 0;
   double rms_start = 0, rms_end = 0;  // RMS of A x - b over the pixels used (0-255), before and after
   double ms_setup = 0, ms_solve = 0;  // sampling the sources; the iterations
 };
 
 struct SuperResFrame {
-  Image8 color;     // RGB
+  Image8 color;  // RGB
   Image8 fallback;  // 255 where the pixel took the paper's blend (an unobserved texel in its window)
   int fallback_pixels = 0;
   double ms = 0;
@@ -80,9 +80,9 @@ class SuperResTexture {
   SuperResOptions options_;
   int n_ = 1;
   std::vector<int32_t> lattice_;  // per face, (n + 1)(n + 2) / 2 texel ids, point (a, b) at a (n + 1) - a (a - 1) / 2 + b
-  std::vector<float> x_;          // 3 per texel
+  std::vector<float> x_;  // 3 per texel
   std::vector<uint8_t> observed_;
-  std::vector<float> kernel_;     // the filter's taps along one axis ((2R + 1) F)
+  std::vector<float> kernel_;  // the filter's taps along one axis ((2R + 1) F)
   int radius_ = 0;
   SuperResStats stats_;
 };

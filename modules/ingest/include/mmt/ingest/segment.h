@@ -27,7 +27,7 @@ enum class SegmentMethod { kCleanPlate, kMedian, kMog2, kKnn };
 
 struct SegmentMethodInfo {
   SegmentMethod method;
-  std::string_view name;         // as --method takes it
+  std::string_view name;  // as --method takes it
   std::string_view description;  // one line
 };
 // Every method, in the order help texts list them.
@@ -39,10 +39,10 @@ std::string_view SegmentMethodName(SegmentMethod method);
 std::string SegmentMethodList();
 
 struct ColorDistanceOptions {
-  double noise_sigma = 2.5;     // the sensor's noise, levels of 255 per channel (sigma)
-  double gain_share = 0.005;    // the chromaticity's tolerance grows by this share of |B| (gain, compression)
+  double noise_sigma = 2.5;  // the sensor's noise, levels of 255 per channel (sigma)
+  double gain_share = 0.005;  // the chromaticity's tolerance grows by this share of |B| (gain, compression)
   double low = 2.0, high = 7.0;  // hysteresis thresholds on the distance, in noise units
-  double shadow_min = 0.45;     // a pixel as dark as this share of its background, same colour: a shadow
+  double shadow_min = 0.45;  // a pixel as dark as this share of its background, same colour: a shadow
   double highlight_max = 1.05;  // ... as bright as this share: more light, still background
 };
 
@@ -63,7 +63,7 @@ struct SegmentOptions {
   double speck_share = 2e-4;
   int max_components = 2;
   double min_component_share = 0.15;
-  int median_frames = 41;       // median: frames sampled evenly over the sequence
+  int median_frames = 41;  // median: frames sampled evenly over the sequence
   double learned_threshold = 16;  // mog2: squared Mahalanobis distance; knn: squared distance (OpenCV's)
 };
 
@@ -103,9 +103,8 @@ std::vector<int> EvenlySpaced(int frames, int count);
 // next call), emit(i, mask) takes the masks of the first `classified` frames. `plate` is the clean
 // plate (clean_plate only); `learned`, when given, is told of each frame a learned model has seen.
 // The median and the learned models learn from all `frames`.
-void SegmentCamera(int frames, int classified, const std::function<const Image8&(int)>& frame, const Image8* plate,
-                   const SegmentOptions& options, const Image8* roi, const std::function<void(int, const Image8&)>& emit,
-                   const std::function<void()>& learned = {});
+void SegmentCamera(int frames, int classified, const std::function<const Image8&(int)>& frame, const Image8* plate, const SegmentOptions& options,
+                   const Image8* roi, const std::function<void(int, const Image8&)>& emit, const std::function<void()>& learned = {});
 
 // A sequence of a capture folder segmented: every camera's masks (sequences/S/<cam>/mask/)
 // rewritten, and sequences/S/segment.json with the method, its settings and per camera the mean
@@ -128,8 +127,7 @@ struct SegmentSequenceResult {
   std::vector<double> foreground_share;  // per camera, mean over frames
   std::vector<std::string> notes;
 };
-SegmentSequenceResult SegmentSequence(const std::filesystem::path& capture, const std::string& sequence,
-                                      const SegmentSequenceOptions& options);
+SegmentSequenceResult SegmentSequence(const std::filesystem::path& capture, const std::string& sequence, const SegmentSequenceOptions& options);
 
 // The clean plates folder SegmentSequence reads for `sequence` when none is given (it may not exist).
 std::filesystem::path DefaultPlatesDir(const std::filesystem::path& capture, const std::string& sequence);

@@ -22,9 +22,9 @@ namespace mmt::ingest {
 struct VideoInfo {
   std::filesystem::path path;
   int width = 0, height = 0;  // of the decoded frames, after the file's rotation tag
-  int frames = 0;             // decoded
-  double fps_nominal = 0;     // the container's rate
-  double fps = 0;             // measured: 1 / the median interval between timestamps
+  int frames = 0;  // decoded
+  double fps_nominal = 0;  // the container's rate
+  double fps = 0;  // measured: 1 / the median interval between timestamps
   bool variable_rate = false;  // intervals that differ by over a quarter of the median
   std::vector<double> times_s;  // per decoded frame, from the first
   std::vector<double> motion_energy;  // per frame: mean |difference| from the previous (grey, ~96 px wide), 0 for the first
@@ -47,14 +47,14 @@ struct VideoImportOptions {
   std::vector<int> offsets;  // frames, one per video; empty: all 0 (ignored when auto_offsets)
   bool auto_offsets = false;
   int max_offset_frames = 0;  // auto: lags searched (0: a quarter of the shortest video)
-  double start_s = 0;         // skipped at the start of the (aligned) videos
-  int frames = 0;             // frames imported (0: every common frame)
+  double start_s = 0;  // skipped at the start of the (aligned) videos
+  int frames = 0;  // frames imported (0: every common frame)
   // A video up to 16 px narrower or lower than its camera is taken as cropped at the right and
   // bottom (as H.264 encoders crop 1088 rows of macroblocks to 1080): the camera takes its size,
   // its pixel coordinates unchanged. Otherwise such a video is refused.
   bool crop_to_videos = false;
   std::filesystem::path clean_plate;  // folder: per camera <camera>.png|jpg or <video stem>.png|jpg, or a video of the empty studio
-  SegmentOptions segment;     // method: clean_plate when plates are given, else median (set by the import)
+  SegmentOptions segment;  // method: clean_plate when plates are given, else median (set by the import)
   int threads = 0;
   bool progress = true;
 };
@@ -62,7 +62,7 @@ struct VideoImportOptions {
 struct VideoImportResult {
   std::vector<VideoInfo> videos;
   std::vector<std::string> cameras;
-  std::vector<int> offsets;          // used
+  std::vector<int> offsets;  // used
   std::vector<double> offset_scores;  // auto: the correlation at the lag chosen (camera 0: 1)
   double fps = 0;
   int frames = 0;

@@ -31,8 +31,8 @@ struct SkinOptions {
   // joints the joint plane scored 23.04 dB, the label boundary 24.93, the true weights 29.20.
   Scheme scheme = Scheme::kLabelBoundary;
   double blend_hinge_m = 0.03;  // half-width of the blend across an elbow or knee
-  double blend_ball_m = 0.04;   // across a shoulder or hip
-  double reach_m = 0.15;        // vertices farther than this from the joint centre stay rigid
+  double blend_ball_m = 0.04;  // across a shoulder or hip
+  double reach_m = 0.15;  // vertices farther than this from the joint centre stay rigid
 };
 
 // Per vertex, its two influences (the same part twice where it is rigid).

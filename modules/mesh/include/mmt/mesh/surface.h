@@ -39,13 +39,13 @@ struct ScalarVolume {
 raster::TriangleMesh IsoSurface(ScalarVolume volume, double level, IsoMethod method, double guard = 0.02);
 
 struct SurfaceOptions {
-  double blur_voxels = 0.6;       // Gaussian blur of the occupancy before the iso-surface (sigma, voxels)
+  double blur_voxels = 0.6;  // Gaussian blur of the occupancy before the iso-surface (sigma, voxels)
   IsoMethod iso_method = IsoMethod::kFlyingEdges;
   // Classify the blurred samples by the voxels themselves (occupied stays inside, empty outside),
   // so the blur moves the surface within a voxel but never changes its topology: without it, a
   // one-voxel gap between an arm and the body fills (blur 0.8: the gap's centre reaches 0.501).
   bool keep_voxel_topology = true;
-  double target_edge_m = 0.01;    // isotropic remeshing's edge length; must lie in [voxel / 4, 20 voxel]
+  double target_edge_m = 0.01;  // isotropic remeshing's edge length; must lie in [voxel / 4, 20 voxel]
   // Edges shorter than pre_collapse x target_edge_m collapsed before CGAL remeshes (0: off): the
   // iso-surface has ~4x the faces of a 1 cm mesh, and CGAL's own collapses cost most of its time.
   double pre_collapse = 0.5;
@@ -61,17 +61,17 @@ struct SurfaceOptions {
   // CGAL angle_and_area_smoothing (area term by Ceres) after remeshing; off by default (bench mesh
   // sweep: remeshing alone already gives every triangle angles >= 20 degrees).
   int angle_area_smoothing_iterations = 0;
-  int relaxation_iterations = 3;       // tangential relaxation after remeshing
+  int relaxation_iterations = 3;  // tangential relaxation after remeshing
   bool check_self_intersections = true;
 };
 
 struct SurfaceReport {
   int mc_vertices = 0, mc_faces = 0;
-  int components_removed = 0;           // specks dropped (SurfaceOptions::min_component_area)
+  int components_removed = 0;  // specks dropped (SurfaceOptions::min_component_area)
   int vertices = 0, faces = 0;
   bool closed_manifold = false;
-  int self_intersections = -1;          // intersecting face pairs (-1: not checked)
-  double min_angle_ok_fraction = 0;     // share of faces whose smallest angle is >= 20 degrees
+  int self_intersections = -1;  // intersecting face pairs (-1: not checked)
+  double min_angle_ok_fraction = 0;  // share of faces whose smallest angle is >= 20 degrees
   double ms_marching = 0, ms_collapse = 0, ms_remesh = 0, ms_smooth = 0, ms_checks = 0;
   double MsTotal() const { return ms_marching + ms_collapse + ms_remesh + ms_smooth + ms_checks; }
 };
@@ -89,8 +89,7 @@ raster::TriangleMesh RemoveSmallComponents(const raster::TriangleMesh& mesh, dou
 // mmt::Error naming target_edge_m when it is outside [voxel / 4, 20 voxel] of `voxel_m` (a target
 // in the wrong units has made CGAL remesh for hours elsewhere), and when the input is not an
 // oriented 2-manifold.
-raster::TriangleMesh RemeshAndSmooth(const raster::TriangleMesh& in, double voxel_m, const SurfaceOptions& options,
-                                     SurfaceReport* report);
+raster::TriangleMesh RemeshAndSmooth(const raster::TriangleMesh& in, double voxel_m, const SurfaceOptions& options, SurfaceReport* report);
 
 // Both, with timings and checks in `report`.
 raster::TriangleMesh SurfaceFromOccupancy(const hull::OccupancyGrid& grid, const SurfaceOptions& options, SurfaceReport* report);
@@ -115,8 +114,7 @@ namespace mmt::mesh {
 struct PartLabels {
   std::vector<uint8_t> vertex, face;
 };
-PartLabels LabelParts(const raster::TriangleMesh& mesh, const std::vector<Eigen::Vector3f>& points,
-                      const std::vector<uint8_t>& labels);
+PartLabels LabelParts(const raster::TriangleMesh& mesh, const std::vector<Eigen::Vector3f>& points, const std::vector<uint8_t>& labels);
 
 }  // namespace mmt::mesh
 

@@ -24,7 +24,7 @@ struct ModelSurface {
   std::vector<Eigen::Vector3f> points;
   std::vector<Eigen::Vector3f> normals;
   std::vector<Eigen::Matrix<uint8_t, 3, 1>> colors;  // optional: colour terms need them
-  std::vector<uint8_t> seen;                         // per point: whether its colour was observed
+  std::vector<uint8_t> seen;  // per point: whether its colour was observed
   double voxel = 0.005;
 };
 
@@ -32,12 +32,12 @@ struct ModelSurface {
 ModelSurface ToModelSurface(const hull::SurfaceCloud& surface, double voxel);
 
 struct ExerciseOptions {
-  int base_points = 800;         // points aligned per frame for the motion of the rest
-  int moving_points = 200;       // ... and for the moving part
-  int alternations = 4;          // segmentation / alignment rounds at most
+  int base_points = 800;  // points aligned per frame for the motion of the rest
+  int moving_points = 200;  // ... and for the moving part
+  int alternations = 4;  // segmentation / alignment rounds at most
   double stable_fraction = 0.002;  // stop when fewer labels than this share change in a round
-  double cap_px = 20.0;          // silhouette distances are capped here when scoring
-  double segment_px = 1.0;       // evidence (pixels, summed over frames) a label needs
+  double cap_px = 20.0;  // silhouette distances are capped here when scoring
+  double segment_px = 1.0;  // evidence (pixels, summed over frames) a label needs
   // Points with less evidence within this distance of the joint take the side of the joint's plane
   // (normal to the part's long axis) they lie on; farther ones the label of their nearest labelled
   // neighbours. 0: the neighbours everywhere.
@@ -48,7 +48,7 @@ struct ExerciseOptions {
   // from the joint, or of the joint itself above it) instead of by the plane.
   bool limb_capsule = true;
   double capsule_margin = 1.1;
-  double hull_voxel_m = 0.01;    // the first frame's visual hull (where the placement starts)
+  double hull_voxel_m = 0.01;  // the first frame's visual hull (where the placement starts)
   // Weight of the coverage term against the silhouette term. It pulls only where the rest does not
   // cover the silhouette, so it is biased where the part passes in front of the rest: keep it low.
   double reverse_weight = 0.2;
@@ -57,7 +57,7 @@ struct ExerciseOptions {
   // Colour constancy of the moving part (the model's colours in the cameras facing each point):
   // what fixes a limb's twist about its own axis, which silhouettes hardly show. 0: silhouettes only.
   double color_weight = 0.5;
-  double color_sigma = 12.0;     // 8-bit levels
+  double color_sigma = 12.0;  // 8-bit levels
   // Weight of the exercise frames' Colored Surface Points the rest does not explain: points on the
   // true surface that must lie on the moving part (point-to-plane). They hold a limb's ends, which
   // the silhouettes alone let slide along the limb's axis. 0: none (and none computed).
@@ -82,7 +82,7 @@ struct ExerciseOptions {
   // degrees the shoulders of 8-frame exercises came out 32-45 cm off; 90 found them within 4 mm
   // and took no longer on the paper's 24-frame ones (docs/kinematic_model.md).
   double search_deg = 90.0;
-  int solver_iterations = 25;   // the sweep (docs/model_sweep.csv): 12 -> 25 took the joint error from 6.6 to 2.7 mm
+  int solver_iterations = 25;  // the sweep (docs/model_sweep.csv): 12 -> 25 took the joint error from 6.6 to 2.7 mm
   int threads = 0;
 };
 
@@ -91,21 +91,21 @@ struct ExerciseResult {
   int joint = -1;
   bool hinge = false;
   int frames = 0;
-  Rigid3d exercise_from_model;          // the model's placement into the exercise's frame 0
-  std::vector<Rigid3d> base_motions;    // per frame, in exercise coordinates: y_t = B_t y_0 for the rest
+  Rigid3d exercise_from_model;  // the model's placement into the exercise's frame 0
+  std::vector<Rigid3d> base_motions;  // per frame, in exercise coordinates: y_t = B_t y_0 for the rest
   std::vector<Rigid3d> moving_motions;  // ... and y_t = M_t y_0 for the moving part
-  std::vector<double> angle_deg;        // rotation of the moving part relative to the rest, per frame
+  std::vector<double> angle_deg;  // rotation of the moving part relative to the rest, per frame
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // joint centre, model frame
   Eigen::Matrix3d centre_cov = Eigen::Matrix3d::Zero();  // its covariance, m^2
-  double centre_std_mm = 0;             // largest standard deviation of the centre
+  double centre_std_mm = 0;  // largest standard deviation of the centre
   bool ill_conditioned = false;
   Eigen::Vector3d axis = Eigen::Vector3d::UnitX();  // hinge axis (model frame), signed so the exercise is positive
-  double axis_spread_deg = 0;           // hinges: rms angle of the frames' rotation axes about it
-  std::vector<uint8_t> moving;          // per model point: 1 when it moves with the part
-  std::vector<float> evidence;          // per model point: base cost minus moving cost, pixels
+  double axis_spread_deg = 0;  // hinges: rms angle of the frames' rotation axes about it
+  std::vector<uint8_t> moving;  // per model point: 1 when it moves with the part
+  std::vector<float> evidence;  // per model point: base cost minus moving cost, pixels
   int alternations = 0;
-  std::vector<int> label_changes;       // per round
-  double placement_cost_px = 0;         // mean silhouette distance of the placed model in frame 0
+  std::vector<int> label_changes;  // per round
+  double placement_cost_px = 0;  // mean silhouette distance of the placed model in frame 0
   double ms = 0;
   std::vector<std::pair<std::string, double>> timings_ms;
   std::string message;
@@ -113,13 +113,12 @@ struct ExerciseResult {
 
 // Estimates one joint from frames of its exercise (frame 0: the subject as on the turntable, in
 // any position on the floor). `hinge` selects the 1-DOF estimate.
-ExerciseResult EstimateJoint(const std::vector<capture::Camera>& cameras, const std::vector<capture::FrameImages>& frames,
-                             const ModelSurface& model, bool hinge, const hull::HullVolume& volume,
-                             const ExerciseOptions& options);
+ExerciseResult EstimateJoint(const std::vector<capture::Camera>& cameras, const std::vector<capture::FrameImages>& frames, const ModelSurface& model,
+                             bool hinge, const hull::HullVolume& volume, const ExerciseOptions& options);
 
 // The same from a capture folder's sequence.
-ExerciseResult EstimateJoint(const capture::CaptureFolder& capture, const std::string& sequence, int joint,
-                             const ModelSurface& model, const ExerciseOptions& options);
+ExerciseResult EstimateJoint(const capture::CaptureFolder& capture, const std::string& sequence, int joint, const ModelSurface& model,
+                             const ExerciseOptions& options);
 
 // Neighbours within `radius` of every point (FLANN radius search), for segmentation.
 std::vector<std::vector<int>> NeighbourGraph(const std::vector<Eigen::Vector3f>& points, double radius);

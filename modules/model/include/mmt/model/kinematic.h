@@ -28,10 +28,10 @@ struct BuildOptions {
 // How one joint was found.
 struct JointEstimate {
   std::string sequence;
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();   // model frame
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // model frame
   double centre_std_mm = 0;
   bool ill_conditioned = false;
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitX();    // hinges
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitX();  // hinges
   double axis_spread_deg = 0;
   std::vector<double> observed_min_deg, observed_max_deg;  // per DOF, in the joint's frame
   int alternations = 0;
@@ -43,10 +43,10 @@ struct JointEstimate {
 };
 
 struct KinematicModel {
-  body::BodyModel body;             // joints, frames, limits, sites; rest frame = the turntable's frame 0
-  hull::SurfaceCloud surface;       // the refined hull's surface voxels
-  std::vector<uint8_t> labels;      // per surface point: its part (body::Part)
-  hull::OccupancyGrid voxels;       // the refined hull
+  body::BodyModel body;  // joints, frames, limits, sites; rest frame = the turntable's frame 0
+  hull::SurfaceCloud surface;  // the refined hull's surface voxels
+  std::vector<uint8_t> labels;  // per surface point: its part (body::Part)
+  hull::OccupancyGrid voxels;  // the refined hull
   std::vector<uint8_t> voxel_labels;  // per occupied voxel, in grid order (x fastest): its part
   std::array<JointEstimate, body::kNumJoints> joints;
   double height_m = 0;
@@ -56,8 +56,7 @@ struct KinematicModel {
 // Runs the turntable step (or reuses MODELDIR/turntable when asked and `model_dir` has one) and
 // every joint's exercise. A missing exercise sequence is an error naming it and listing the
 // sequences there are.
-KinematicModel BuildKinematicModel(const capture::CaptureFolder& capture, const BuildOptions& options,
-                                   const std::filesystem::path& model_dir);
+KinematicModel BuildKinematicModel(const capture::CaptureFolder& capture, const BuildOptions& options, const std::filesystem::path& model_dir);
 
 // From the refined surface and the exercises' segmentations: part labels, joints, frames, limits.
 KinematicModel AssembleModel(const hull::SurfaceCloud& surface, const hull::OccupancyGrid& voxels,

@@ -17,7 +17,7 @@ namespace mmt::model {
 struct TurntableOptions {
   std::string sequence = "turntable";
   std::string strategy = "csp";
-  align::ObserveOptions observe;   // per-frame hull (7.8 mm in the 2 m cube) and CSPs
+  align::ObserveOptions observe;  // per-frame hull (7.8 mm in the 2 m cube) and CSPs
   align::AlignOptions align;
   // The sequence covers one revolution, so frame J-1 is followed by frame 0: align that pair too and
   // distribute the chain's disagreement over the loop (a pose graph in Ceres). The first pair,
@@ -28,8 +28,8 @@ struct TurntableOptions {
   // (HullOptions::max_miss_fraction): silhouette holes and calibration error in single views
   // would otherwise cut into the shape that 240 views intersect.
   double refined_miss_fraction = 0.0;
-  bool refined_colors = true;      // colour the refined surface from all J x K images
-  int frames = 0;                  // 0: all of the sequence
+  bool refined_colors = true;  // colour the refined surface from all J x K images
+  int frames = 0;  // 0: all of the sequence
   int threads = 0;
   bool progress = true;
 };
@@ -40,13 +40,13 @@ struct TurntableResult {
   std::vector<Rigid3d> pair_motions;
   std::vector<align::AlignSummary> pair_summaries;
   std::vector<Rigid3d> chain_poses;  // x_t = chain_poses[t] * x_0, composing the pairs (before closure)
-  std::vector<Rigid3d> poses;        // the same after loop closure
-  double loop_drift_deg = 0;         // rotation left over when the chain comes back to frame 0
-  double loop_drift_mm = 0;          // ... and displacement at the hull's centroid
+  std::vector<Rigid3d> poses;  // the same after loop closure
+  double loop_drift_deg = 0;  // rotation left over when the chain comes back to frame 0
+  double loop_drift_mm = 0;  // ... and displacement at the hull's centroid
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // of frame 0's hull
   hull::OccupancyGrid frame0_hull;
   hull::SurfaceCloud frame0_surface;  // its surface voxels, coloured from frame 0's images
-  hull::OccupancyGrid refined;       // in frame 0's coordinates
+  hull::OccupancyGrid refined;  // in frame 0's coordinates
   hull::SurfaceCloud refined_surface;
   std::vector<std::pair<std::string, double>> timings_ms;
 };

@@ -17,10 +17,9 @@ struct AmcOptions {
   double fps = 120.0;  // AMC files carry no frame rate; CMU's are 120 fps
 };
 
-MotionClip ParseAsfAmc(std::string_view asf_text, const std::string& asf_name, std::string_view amc_text,
-                       const std::string& amc_name, const AmcOptions& options = {});
-MotionClip ReadAsfAmc(const std::filesystem::path& asf, const std::filesystem::path& amc,
-                      const AmcOptions& options = {});
+MotionClip ParseAsfAmc(std::string_view asf_text, const std::string& asf_name, std::string_view amc_text, const std::string& amc_name,
+                       const AmcOptions& options = {});
+MotionClip ReadAsfAmc(const std::filesystem::path& asf, const std::filesystem::path& amc, const AmcOptions& options = {});
 
 // The ASF that goes with an AMC file: CMU names them "<subject>_<trial>.amc" and "<subject>.asf";
 // otherwise the only .asf in the folder. Empty when none is found.

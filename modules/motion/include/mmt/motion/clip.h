@@ -42,8 +42,8 @@ struct MotionClip {
   double frame_time_s = 0.0;
   std::vector<std::vector<double>> frames;  // frames[f].size() == num_channels
   double metres_per_unit = 0.0;  // 0 when the file does not say (BVH)
-  std::string format;            // "BVH", "ASF/AMC", "mmt" (our model's skeleton)
-  std::string source;            // the file it was read from (LoadMotion), for errors; may be empty
+  std::string format;  // "BVH", "ASF/AMC", "mmt" (our model's skeleton)
+  std::string source;  // the file it was read from (LoadMotion), for errors; may be empty
 
   int num_frames() const { return static_cast<int>(frames.size()); }
   double fps() const { return frame_time_s > 0 ? 1.0 / frame_time_s : 0.0; }
@@ -67,8 +67,7 @@ Eigen::Matrix3d JointLocalRotation(const MotionClip& clip, int joint, const doub
 
 // Writes a local rotation into a joint's rotation channels (Euler decomposition in the joint's
 // channel order, which must be three distinct axes).
-void SetJointLocalRotation(const MotionClip& clip, int joint, const Eigen::Matrix3d& rotation,
-                           double* frame_values);
+void SetJointLocalRotation(const MotionClip& clip, int joint, const Eigen::Matrix3d& rotation, double* frame_values);
 
 // world_from_joint for every joint of a frame; frame -1 is the rest pose (offsets, no rotation).
 std::vector<Rigid3d> GlobalTransforms(const MotionClip& clip, int frame);

@@ -42,28 +42,26 @@ FootContacts DetectFootContacts(const body::BodyModel& model, const std::vector<
 std::array<std::vector<Eigen::Vector3d>, 2> FootCentres(const body::BodyModel& model, const std::vector<body::Pose>& poses);
 
 struct FootSkate {
-  double mm_per_s = 0;          // both feet: planted travel over planted time
+  double mm_per_s = 0;  // both feet: planted travel over planted time
   std::array<double, 2> foot_mm_per_s{};
-  double planted_s = 0;         // planted time, both feet summed
+  double planted_s = 0;  // planted time, both feet summed
   int planted_frames = 0;
 };
 
-FootSkate MeasureFootSkate(const body::BodyModel& model, const std::vector<body::Pose>& poses, double frame_time_s,
-                           const FootContacts& contacts);
+FootSkate MeasureFootSkate(const body::BodyModel& model, const std::vector<body::Pose>& poses, double frame_time_s, const FootContacts& contacts);
 
 struct FootPlantOptions {
   int iterations = 12;
-  double dof_weight = 0.005;    // pull of each DOF to its original value (per radian, per metre)
+  double dof_weight = 0.005;  // pull of each DOF to its original value (per radian, per metre)
   int blend_frames = 4;
 };
 
 struct FootPlantReport {
   int solved_frames = 0;
-  double residual_mm_max = 0;   // largest distance of a planted heel or toe from its target after solving
+  double residual_mm_max = 0;  // largest distance of a planted heel or toe from its target after solving
 };
 
-std::vector<body::Pose> RetargetFootPlants(const body::BodyModel& model, const std::vector<body::Pose>& poses,
-                                           const FootContacts& contacts, const FootPlantOptions& options = {},
-                                           FootPlantReport* report = nullptr);
+std::vector<body::Pose> RetargetFootPlants(const body::BodyModel& model, const std::vector<body::Pose>& poses, const FootContacts& contacts,
+                                           const FootPlantOptions& options = {}, FootPlantReport* report = nullptr);
 
 }  // namespace mmt::motion

@@ -19,7 +19,7 @@ namespace mmt::motion {
 
 struct ModelClipOptions {
   double units_per_metre = 1.0;  // 1: metres (Blender's default import); 100: centimetres
-  bool y_up = true;              // false: keep our Z-up world axes (lies on its back in Blender's default import)
+  bool y_up = true;  // false: keep our Z-up world axes (lies on its back in Blender's default import)
 };
 
 // BVH joint name of each part.
@@ -27,7 +27,7 @@ const char* ModelJointName(int part);
 // The joint of the head's End Site (not a part: the head is rigid with the torso).
 inline constexpr const char* kNeckJointName = "neck";
 
-MotionClip ModelMotionToClip(const body::BodyModel& model, const std::vector<body::Pose>& poses,
-                             double frame_time_s, const ModelClipOptions& options = {});
+MotionClip ModelMotionToClip(const body::BodyModel& model, const std::vector<body::Pose>& poses, double frame_time_s,
+                             const ModelClipOptions& options = {});
 
 }  // namespace mmt::motion

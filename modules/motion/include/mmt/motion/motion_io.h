@@ -12,7 +12,7 @@ namespace mmt::motion {
 
 struct LoadMotionOptions {
   std::filesystem::path asf;  // for .amc: the skeleton; empty = FindAsfForAmc
-  double amc_fps = 120.0;     // AMC files carry no frame rate
+  double amc_fps = 120.0;  // AMC files carry no frame rate
 };
 
 // .bvh, or .amc (+ its .asf). Throws mmt::InputError naming the file for anything else.

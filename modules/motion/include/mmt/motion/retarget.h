@@ -35,13 +35,13 @@ const std::vector<std::string>& RetargetKeys();
 const std::vector<std::string>& RetargetAliases(const std::string& key);
 
 struct RetargetOptions {
-  std::string up_axis = "auto";             // auto, x, y, z, -x, -y, -z
+  std::string up_axis = "auto";  // auto, x, y, z, -x, -y, -z
   std::map<std::string, std::string> joint_map;  // key -> source joint name, overriding aliases
 };
 
 struct RetargetReport {
-  std::string up_axis;                         // the one used
-  double scale = 1.0;                          // model metres per source unit
+  std::string up_axis;  // the one used
+  double scale = 1.0;  // model metres per source unit
   std::map<std::string, std::string> mapping;  // key -> source joint (or "<joint>/End Site")
   // Per hinge (elbow_l, elbow_r, knee_l, knee_r): mean and max projection residual, degrees.
   std::array<double, 4> hinge_residual_deg_mean{};
@@ -54,8 +54,7 @@ struct RetargetReport {
 };
 
 // Throws mmt::Error naming the keys that could not be mapped and the skeleton's joints.
-std::vector<body::Pose> RetargetToModel(const MotionClip& clip, const body::BodyModel& model,
-                                        const RetargetOptions& options = {},
+std::vector<body::Pose> RetargetToModel(const MotionClip& clip, const body::BodyModel& model, const RetargetOptions& options = {},
                                         RetargetReport* report = nullptr);
 
 // Names of the hinge joints in RetargetReport order.

@@ -25,17 +25,17 @@ model::BuildOptions QuickModelOptions();
 
 struct DemoOptions {
   std::filesystem::path out_dir = "runs/demo";
-  std::filesystem::path scene;   // default: datasets_synthetic/scenes/demo.yaml (quick: demo_quick.yaml)
-  bool quick = false;            // the quick scene, for tests
-  bool render = true;            // VTK snapshot (needs an X display: xvfb-run -a)
+  std::filesystem::path scene;  // default: datasets_synthetic/scenes/demo.yaml (quick: demo_quick.yaml)
+  bool quick = false;  // the quick scene, for tests
+  bool render = true;  // VTK snapshot (needs an X display: xvfb-run -a)
   int threads = 0;
 
-  void Check() const;            // throws mmt::Error naming the field
+  void Check() const;  // throws mmt::Error naming the field
 };
 
 struct DemoResult {
-  BenchReport report;            // stage "demo"; metrics: ok, minutes_total, mpjpe_mm, psnr_db, foot_skate_mm_s,
-                                 // foot_skate_mm_s_retargeted, per-stage figures
+  BenchReport report;  // stage "demo"; metrics: ok, minutes_total, mpjpe_mm, psnr_db, foot_skate_mm_s,
+                       // foot_skate_mm_s_retargeted, per-stage figures
   std::filesystem::path report_md;
 };
 

@@ -23,16 +23,16 @@ struct HullJobOptions {
   // capture's (capture.json's, or the cameras' common field of view above the floor).
   hull::HullOptions hull;
   std::optional<hull::HullVolume> volume;
-  std::filesystem::path out;           // surface voxels (required)
-  std::filesystem::path grid;          // occupancy grid (.occ); empty: none
-  std::filesystem::path csp;           // CSPs (PLY); empty: none
-  int csp_stride = 1;                  // every n-th silhouette boundary pixel
-  std::filesystem::path coverage;      // per-view coverage (CSV); empty: none
+  std::filesystem::path out;  // surface voxels (required)
+  std::filesystem::path grid;  // occupancy grid (.occ); empty: none
+  std::filesystem::path csp;  // CSPs (PLY); empty: none
+  int csp_stride = 1;  // every n-th silhouette boundary pixel
+  std::filesystem::path coverage;  // per-view coverage (CSV); empty: none
   std::filesystem::path coverage_png;  // with coverage: the views with the hull over them
-  std::filesystem::path snapshot;      // a headless render of the hull (needs an X display)
-  int snapshot_camera = 0;             // the snapshot looks from this camera's side
-  bool snapshot_colors = false;        // colour its voxels from the images
-  std::filesystem::path json;          // the report; empty: none
+  std::filesystem::path snapshot;  // a headless render of the hull (needs an X display)
+  int snapshot_camera = 0;  // the snapshot looks from this camera's side
+  bool snapshot_colors = false;  // colour its voxels from the images
+  std::filesystem::path json;  // the report; empty: none
   std::function<void(const std::filesystem::path&)> on_written;  // called as each file is written
 };
 

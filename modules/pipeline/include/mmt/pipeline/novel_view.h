@@ -21,22 +21,22 @@
 namespace mmt::pipeline {
 
 struct NovelViewOptions {
-  double voxel_m = 0;             // the hull's voxel; 0: the carving volume's longest side / 200
+  double voxel_m = 0;  // the hull's voxel; 0: the carving volume's longest side / 200
   int min_views = hull::HullOptions{}.min_views;
-  double miss_fraction = 0;       // hull::HullOptions::max_miss_fraction
-  double target_edge_voxels = 1.25;     // the mesh's remeshing edge, in voxels
+  double miss_fraction = 0;  // hull::HullOptions::max_miss_fraction
+  double target_edge_voxels = 1.25;  // the mesh's remeshing edge, in voxels
   double depth_tolerance_voxels = 2.0;  // the renderer's visibility tolerance, in voxels
-  ibr::RenderOptions render;      // n, weighting, hole filling; no floor shadow is drawn
-  int threads = 0;                // 0: every core
+  ibr::RenderOptions render;  // n, weighting, hole filling; no floor shadow is drawn
+  int threads = 0;  // 0: every core
 
   // Throws mmt::Error naming the first setting out of its range.
   void Check() const;
 };
 
 struct NovelView {
-  ibr::RenderedFrame blended;     // the paper's weights (or ULR's, by options.render.weighting)
-  ibr::RenderedFrame textured;    // baseline (b) of the paper's figure 5
-  raster::TriangleMesh mesh;      // the hull's surface, world coordinates
+  ibr::RenderedFrame blended;  // the paper's weights (or ULR's, by options.render.weighting)
+  ibr::RenderedFrame textured;  // baseline (b) of the paper's figure 5
+  raster::TriangleMesh mesh;  // the hull's surface, world coordinates
   double voxel_m = 0;
   int64_t voxels = 0;
   mesh::SurfaceReport surface;
@@ -52,8 +52,8 @@ double NovelVoxel(const hull::HullVolume& volume, const NovelViewOptions& option
 // Renders `target` from cameras `sources` (indices into `rig`) of one frame: their silhouettes
 // carve the hull in `volume`, their colour images texture it. Throws Error when fewer than two
 // sources are given, an index is outside the rig, or the hull is empty.
-NovelView RenderNovelView(const capture::Rig& rig, const capture::FrameImages& frame, const std::vector<int>& sources,
-                          const capture::Camera& target, const hull::HullVolume& volume, const NovelViewOptions& options);
+NovelView RenderNovelView(const capture::Rig& rig, const capture::FrameImages& frame, const std::vector<int>& sources, const capture::Camera& target,
+                          const hull::HullVolume& volume, const NovelViewOptions& options);
 
 // A render against the real image of the same camera, inside its silhouette (0 / 255): PSNR and
 // SSIM of the blended view and of the textured baseline, and the share of the silhouette the
@@ -79,18 +79,18 @@ Image8 NovelTile(const NovelView& view, const Image8* real, const Image8* silhou
 // camera found, before anything is written.
 struct NovelRenderOptions {
   std::filesystem::path capture;
-  std::string sequence;           // default: the capture's first
+  std::string sequence;  // default: the capture's first
   int frame = 0;
-  std::string camera;             // exactly one of camera and leave_out
+  std::string camera;  // exactly one of camera and leave_out
   std::string leave_out;
   NovelViewOptions view;
   std::filesystem::path out;
 };
 struct NovelRenderResult {
   NovelView view;
-  std::string camera;             // the rendered camera's name
+  std::string camera;  // the rendered camera's name
   int sources = 0;
-  bool scored = false;            // leave_out with a silhouette that is not empty
+  bool scored = false;  // leave_out with a silhouette that is not empty
   NovelScore score;
   std::vector<std::filesystem::path> written;
 };

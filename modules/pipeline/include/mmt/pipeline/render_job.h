@@ -20,15 +20,15 @@ ibr::SourceSet LoadSources(const std::filesystem::path& capture, const std::stri
                            const std::filesystem::path& model_dir, const std::filesystem::path& source_motion, int frames);
 
 struct RenderJobOptions {
-  std::filesystem::path model_dir;   // model folder (mesh.ply, model.yaml); ignored with truth
-  bool truth = false;                // the capture's truth/subject.ply, model.yaml and source poses
-  std::filesystem::path capture;     // source capture folder
+  std::filesystem::path model_dir;  // model folder (mesh.ply, model.yaml); ignored with truth
+  bool truth = false;  // the capture's truth/subject.ply, model.yaml and source poses
+  std::filesystem::path capture;  // source capture folder
   std::string sequence = "turntable";
   std::filesystem::path source_motion;  // BVH of the source sequence when it is not the turntable
-  std::filesystem::path motion;      // target motion (BVH or ASF/AMC, retargeted onto the model)
-  std::string camera = "rig:0";      // rig:K (a camera of the source rig), orbit, or a rig YAML file (its first camera)
+  std::filesystem::path motion;  // target motion (BVH or ASF/AMC, retargeted onto the model)
+  std::string camera = "rig:0";  // rig:K (a camera of the source rig), orbit, or a rig YAML file (its first camera)
   int source_frames = 30;
-  int max_frames = 0;                // 0: every frame of the motion
+  int max_frames = 0;  // 0: every frame of the motion
   ibr::RenderOptions render;
   std::filesystem::path out;
   bool video = true;
@@ -42,11 +42,11 @@ struct RenderJobOptions {
 
 struct RenderJobResult {
   int frames = 0;
-  double hole_fraction = 0;           // body pixels no source saw, over all frames
-  double ms_setup = 0;                // source skinning and depth maps, once
-  double ms_per_frame = 0;            // median
-  ibr::StepTimes median;              // per step, medians over the frames
-  double psnr_db = -1, ssim = -1;     // against the exact images (synthetic captures), else -1
+  double hole_fraction = 0;  // body pixels no source saw, over all frames
+  double ms_setup = 0;  // source skinning and depth maps, once
+  double ms_per_frame = 0;  // median
+  ibr::StepTimes median;  // per step, medians over the frames
+  double psnr_db = -1, ssim = -1;  // against the exact images (synthetic captures), else -1
   // Medians over the frames whose records hold them (records before these timings do not): PNG
   // writing, the true image made and scored, the video frame, the frame's whole wall time.
   double ms_write_per_frame = 0, ms_truth_per_frame = 0, ms_video_per_frame = 0, ms_wall_per_frame = 0;

@@ -19,9 +19,8 @@ std::vector<std::string> TurntableSequences(const synth::Scene& scene);
 std::vector<std::string> ModelSequences(const synth::Scene& scene);
 
 // The capture folder of `subject` holding at least `sequences`.
-std::filesystem::path SyntheticCapture(const synth::Scene& scene, const std::string& subject,
-                                       const std::vector<std::string>& sequences, const std::filesystem::path& cache,
-                                       int threads, bool progress);
+std::filesystem::path SyntheticCapture(const synth::Scene& scene, const std::string& subject, const std::vector<std::string>& sequences,
+                                       const std::filesystem::path& cache, int threads, bool progress);
 
 // The subjects asked for, checked against the scene (empty: the scene's first subject; "all": every one).
 std::vector<std::string> ChooseSubjects(const synth::Scene& scene, const std::vector<std::string>& asked);

@@ -21,22 +21,22 @@
 namespace mmt::pipeline {
 
 struct TransferOptions {
-  std::filesystem::path model_dir;        // target subject: model.yaml, mesh.ply, turntable/
-  bool truth = false;                     // instead: the capture's true model, mesh and source poses (synthetic)
-  std::filesystem::path capture;          // target subject's capture (source images)
-  std::string sequence = "turntable";     // ... and its sequence
-  std::filesystem::path motion;           // the performer's motion (BVH or ASF/AMC)
+  std::filesystem::path model_dir;  // target subject: model.yaml, mesh.ply, turntable/
+  bool truth = false;  // instead: the capture's true model, mesh and source poses (synthetic)
+  std::filesystem::path capture;  // target subject's capture (source images)
+  std::string sequence = "turntable";  // ... and its sequence
+  std::filesystem::path motion;  // the performer's motion (BVH or ASF/AMC)
   std::filesystem::path performer_model;  // the model folder the motion was tracked with (optional)
-  std::filesystem::path performance;      // the performer's capture (optional: side by side)
-  std::string performance_sequence;       // its sequence (default: the motion file's stem)
+  std::filesystem::path performance;  // the performer's capture (optional: side by side)
+  std::string performance_sequence;  // its sequence (default: the motion file's stem)
   std::string performance_camera = "cam00";
   std::vector<std::string> cameras = {"rig:0", "orbit"};  // virtual cameras (mmt render --camera)
-  bool retarget = true;                   // render the retargeted motion (else the direct one)
+  bool retarget = true;  // render the retargeted motion (else the direct one)
   int source_frames = 30;
-  int max_frames = 0;                     // 0: every frame
+  int max_frames = 0;  // 0: every frame
   ibr::RenderOptions render;
   std::filesystem::path out;
-  bool charts = true;                     // skate.png (VTK, needs an X display)
+  bool charts = true;  // skate.png (VTK, needs an X display)
 };
 
 struct TransferResult {

@@ -4,10 +4,9 @@
 
 #include <Eigen/Core>
 #include <filesystem>
-#include <string>
-#include <string_view>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mmt/raster/mesh.h"
@@ -15,11 +14,11 @@
 namespace mmt::raster {
 
 struct MeshAttributes {
-  std::vector<Eigen::Vector3f> normals;                 // nx ny nz, empty or #V
-  std::vector<Eigen::Matrix<uint8_t, 3, 1>> colors;     // red green blue, empty or #V
+  std::vector<Eigen::Vector3f> normals;  // nx ny nz, empty or #V
+  std::vector<Eigen::Matrix<uint8_t, 3, 1>> colors;  // red green blue, empty or #V
   std::map<std::string, std::vector<float>> vertex_float;  // extra float properties, each #V
-  std::map<std::string, std::vector<uint8_t>> vertex_uchar; // extra uchar properties, each #V
-  std::map<std::string, std::vector<uint8_t>> face_uchar;   // extra uchar properties, each #F
+  std::map<std::string, std::vector<uint8_t>> vertex_uchar;  // extra uchar properties, each #V
+  std::map<std::string, std::vector<uint8_t>> face_uchar;  // extra uchar properties, each #F
 };
 
 // Writes atomically. Properties appear in the order: x y z, normals, colours, float, uchar.

@@ -37,7 +37,7 @@ double PixelResponse(double u, double sigma);
 
 struct RasterStats {
   int faces_drawn = 0;
-  int faces_culled = 0;   // back-facing or degenerate
+  int faces_culled = 0;  // back-facing or degenerate
   int faces_clipped = 0;  // a vertex behind the near plane (skipped)
 };
 
@@ -53,8 +53,8 @@ class Rasterizer {
   // Projects `vertices` (world frame) through `camera` and draws `faces` with the depth test.
   // Face indices recorded in the buffers are positions in `faces` plus `face_offset`, so several
   // meshes can share one buffer. Back faces (clockwise on screen) are skipped when asked.
-  RasterStats Draw(const capture::Camera& camera, const std::vector<Eigen::Vector3f>& vertices,
-                   const std::vector<Eigen::Vector3i>& faces, bool cull_back_faces = true, int face_offset = 0);
+  RasterStats Draw(const capture::Camera& camera, const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& faces,
+                   bool cull_back_faces = true, int face_offset = 0);
 
   int width() const { return width_; }
   int height() const { return height_; }

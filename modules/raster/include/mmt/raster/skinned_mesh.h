@@ -37,11 +37,11 @@ void Skin(const std::vector<Eigen::Vector3f>& rest, const std::vector<SkinInflue
           std::vector<Eigen::Vector3f>* normals = nullptr);
 
 struct SkinnedMesh {
-  TriangleMesh rest;                                 // the rest pose
-  std::vector<SkinInfluence> skin;                   // per vertex
-  std::vector<uint8_t> face_part;                    // per face: its part
-  std::vector<uint8_t> vertex_part;                  // per vertex: its own part label (empty when a file has none)
-  std::vector<Eigen::Vector3f> normals;              // rest normals (empty when a file has none)
+  TriangleMesh rest;  // the rest pose
+  std::vector<SkinInfluence> skin;  // per vertex
+  std::vector<uint8_t> face_part;  // per face: its part
+  std::vector<uint8_t> vertex_part;  // per vertex: its own part label (empty when a file has none)
+  std::vector<Eigen::Vector3f> normals;  // rest normals (empty when a file has none)
   std::vector<Eigen::Matrix<uint8_t, 3, 1>> colors;  // per vertex (empty when a file has none)
 
   // The vertices skinned by per-part transforms.

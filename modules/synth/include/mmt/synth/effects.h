@@ -20,17 +20,15 @@ uint64_t HashString(const std::string& s);
 // colour = colour * gain + bias per channel (8-bit, clamped).
 void ApplyColorImbalance(const std::array<float, 3>& gain, const std::array<float, 3>& bias, std::vector<uint8_t>* rgb);
 // Draws a camera's gains and biases.
-void DrawColorImbalance(const ColorImbalanceEffect& e, std::mt19937_64& rng, std::array<float, 3>* gain,
-                        std::array<float, 3>* bias);
+void DrawColorImbalance(const ColorImbalanceEffect& e, std::mt19937_64& rng, std::array<float, 3>* gain, std::array<float, 3>* bias);
 // Gaussian sensor noise (8-bit, clamped).
 void ApplyNoise(const NoiseEffect& e, std::mt19937_64& rng, std::vector<uint8_t>* rgb);
 // Erosion, dilation, holes and spurious blobs on a 0/255 mask.
-void ApplySilhouetteErrors(const SilhouetteEffect& e, std::mt19937_64& rng, int width, int height,
-                           std::vector<uint8_t>* mask);
+void ApplySilhouetteErrors(const SilhouetteEffect& e, std::mt19937_64& rng, int width, int height, std::vector<uint8_t>* mask);
 // Silhouette by background subtraction against the clean plate (OpenCV): threshold on the largest
 // channel difference, morphological opening, small components dropped, holes closed.
-std::vector<uint8_t> SubtractBackground(const BackgroundEffect& e, int width, int height,
-                                        const std::vector<uint8_t>& rgb, const std::vector<uint8_t>& plate);
+std::vector<uint8_t> SubtractBackground(const BackgroundEffect& e, int width, int height, const std::vector<uint8_t>& rgb,
+                                        const std::vector<uint8_t>& plate);
 // The rig written to disk under calibration error.
 capture::Rig PerturbRig(const capture::Rig& rig, const CalibrationErrorEffect& e, std::mt19937_64& rng);
 
@@ -64,8 +62,7 @@ class CeilingLights : public SurfaceLight {
 
 // The studio under the lights without the subject: the clean plate of a lit scene.
 // `floor_points` holds, per pixel, the floor point the pixel's centre sees (NaN elsewhere).
-std::vector<uint8_t> LitPlate(const std::vector<uint8_t>& plate, const std::vector<Eigen::Vector3f>& floor_points,
-                              const CeilingLights& lights);
+std::vector<uint8_t> LitPlate(const std::vector<uint8_t>& plate, const std::vector<Eigen::Vector3f>& floor_points, const CeilingLights& lights);
 // The background of one view under lighting: the lit plate, with the subject's shadows on the
 // floor where they can fall (recomputed from the unlit `plate` there).
 std::vector<uint8_t> ShadowedBackground(const std::vector<uint8_t>& plate, const std::vector<uint8_t>& lit_plate,

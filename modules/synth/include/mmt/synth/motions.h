@@ -24,25 +24,22 @@ class MotionCurve {
 };
 
 struct TurntableOptions {
-  double revolutions = 1.0;     // over the sequence
-  double speed_wobble = 0.03;   // relative amplitude of a slow variation of the turning speed
+  double revolutions = 1.0;  // over the sequence
+  double speed_wobble = 0.03;  // relative amplitude of a slow variation of the turning speed
   double platform_height_m = 0.04;
-  Eigen::Vector2d axis = Eigen::Vector2d(0.0, 0.0);   // platform centre in the floor plane
+  Eigen::Vector2d axis = Eigen::Vector2d(0.0, 0.0);  // platform centre in the floor plane
   Eigen::Vector2d offset = Eigen::Vector2d(0.02, -0.01);  // subject's root from the axis at t = 0
 };
 
 // Rotation angle (radians) of the platform at time t of a turntable of `duration` seconds.
 double TurntableAngle(const TurntableOptions& o, double t, double duration);
 
-std::unique_ptr<MotionCurve> MakeTurntable(const body::BodyModel& model, const TurntableOptions& options,
-                                           double duration);
+std::unique_ptr<MotionCurve> MakeTurntable(const body::BodyModel& model, const TurntableOptions& options, double duration);
 std::unique_ptr<MotionCurve> MakeExercise(const body::BodyModel& model, int joint, double duration);
 // name: throw | kungfu | walk. Throws mmt::Error for other names.
-std::unique_ptr<MotionCurve> MakeProceduralMotion(const body::BodyModel& model, const std::string& name,
-                                                  double duration);
+std::unique_ptr<MotionCurve> MakeProceduralMotion(const body::BodyModel& model, const std::string& name, double duration);
 // Retargeted clip, `start_s` seconds into the file; duration capped at the clip's end.
-std::unique_ptr<MotionCurve> MakeFileMotion(const body::BodyModel& model, const std::string& path,
-                                            double start_s, double duration);
+std::unique_ptr<MotionCurve> MakeFileMotion(const body::BodyModel& model, const std::string& path, double start_s, double duration);
 
 const std::vector<std::string>& ProceduralMotionNames();
 

@@ -16,7 +16,7 @@ namespace mmt::synth {
 // point samples a pixel, so its images were aliased wherever the albedo has edges of 1-2 pixels.
 struct Sensor {
   enum class Model {
-    kArea,    // the irradiance after a Gaussian point spread, integrated over each pixel's area
+    kArea,  // the irradiance after a Gaussian point spread, integrated over each pixel's area
     kPoint4,  // the earlier camera: four point samples a pixel (a rotated grid), averaged
   };
   // Every scene's default; `sensor: {model: point4}` names the earlier camera (paper_point4.yaml).

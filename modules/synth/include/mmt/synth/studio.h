@@ -15,12 +15,12 @@
 namespace mmt::synth {
 
 struct Studio {
-  bool floor = true;             // tiled floor at z = 0
-  bool walls = false;            // a square room with panelled walls
-  bool textured = false;         // "background" effect: a busy studio (posters, cables, props)
+  bool floor = true;  // tiled floor at z = 0
+  bool walls = false;  // a square room with panelled walls
+  bool textured = false;  // "background" effect: a busy studio (posters, cables, props)
   double room_half_size_m = 5.0;
   double wall_height_m = 3.2;
-  bool platform = false;         // the turntable: a uniform disc, which looks the same at any angle
+  bool platform = false;  // the turntable: a uniform disc, which looks the same at any angle
   double platform_radius_m = 0.5;
   double platform_height_m = 0.04;
   Eigen::Vector2d platform_center = Eigen::Vector2d::Zero();
@@ -33,10 +33,10 @@ Eigen::Vector3f StudioColor(const Studio& studio, const Eigen::Vector3d& origin,
 // One frame of one camera. Images are row-major from the top-left pixel.
 struct ViewImages {
   int width = 0, height = 0;
-  std::vector<uint8_t> color;   // RGB8, anti-aliased
-  std::vector<uint8_t> mask;    // 255 where the pixel centre sees the subject, else 0
-  std::vector<float> depth;     // camera z (m) at the pixel centre, 0 for background
-  std::vector<uint8_t> label;   // part + 1 at the pixel centre, 0 for background
+  std::vector<uint8_t> color;  // RGB8, anti-aliased
+  std::vector<uint8_t> mask;  // 255 where the pixel centre sees the subject, else 0
+  std::vector<float> depth;  // camera z (m) at the pixel centre, 0 for background
+  std::vector<uint8_t> label;  // part + 1 at the pixel centre, 0 for background
 };
 
 // Per-sample light on the subject, for the lighting effect (1 everywhere without it).
@@ -60,9 +60,8 @@ class ViewRenderer {
   // Rasterises the posed subject (vertices in the world, normals needed only with `light`) and
   // composites it over the clean plate. `background` replaces the clean plate when given (e.g. a
   // floor with shadows), RGB8.
-  void Render(const Subject& subject, const std::vector<Eigen::Vector3f>& vertices,
-              const std::vector<Eigen::Vector3f>* normals, const SurfaceLight* light,
-              const std::vector<uint8_t>* background, ViewImages* out);
+  void Render(const Subject& subject, const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3f>* normals,
+              const SurfaceLight* light, const std::vector<uint8_t>* background, ViewImages* out);
 
   const raster::Rasterizer& rasterizer() const { return raster_; }
   const Sensor& sensor() const { return sensor_; }
@@ -77,7 +76,7 @@ class ViewRenderer {
   Sensor sensor_;
   raster::Rasterizer raster_;
   raster::Rasterizer fine_raster_;  // the area sensor's strip of sub-pixels
-  std::vector<float> fine_;         // its premultiplied RGBA
+  std::vector<float> fine_;  // its premultiplied RGBA
   std::vector<uint8_t> plate_;
 };
 

@@ -39,14 +39,14 @@ struct Clothing {
   Eigen::Vector3f shirt = Eigen::Vector3f(0.10f, 0.18f, 0.45f);
   Eigen::Vector3f shirt_second = Eigen::Vector3f(0.92f, 0.92f, 0.90f);  // stripes, checks, logo
   Pattern shirt_pattern = Pattern::kStripes;
-  double pattern_period_m = 0.02;   // stripe or check period (1-2 cm)
-  double sleeve_length = 0.45;      // fraction of the upper arm (0: sleeveless) up to 1 + fraction of the forearm
+  double pattern_period_m = 0.02;  // stripe or check period (1-2 cm)
+  double sleeve_length = 0.45;  // fraction of the upper arm (0: sleeveless) up to 1 + fraction of the forearm
   Eigen::Vector3f trousers = Eigen::Vector3f(0.12f, 0.20f, 0.40f);
-  bool denim = true;                // a diagonal twill in the trousers
-  double trouser_length = 1.0;      // fraction of the shank (0: shorts at the knee)
+  bool denim = true;  // a diagonal twill in the trousers
+  double trouser_length = 1.0;  // fraction of the shank (0: shorts at the knee)
   Eigen::Vector3f shoes = Eigen::Vector3f(0.25f, 0.15f, 0.08f);
-  double hair_line = 0.35;          // height of the hair line on the forehead, fraction of head half height
-  double hair_length = 0.0;         // hair below the ears at the back, fraction of head half height
+  double hair_line = 0.35;  // height of the hair line on the forehead, fraction of head half height
+  double hair_length = 0.0;  // hair below the ears at the back, fraction of head half height
 };
 
 struct SubjectSpec {
@@ -54,7 +54,7 @@ struct SubjectSpec {
   body::BodyDimensions dims;
   BodyShape shape;
   Clothing clothing;
-  double cell_m = 0.008;         // polygonisation grid
+  double cell_m = 0.008;  // polygonisation grid
   double target_edge_m = 0.011;  // the polygonised mesh is decimated to edges of about this length
                                  // (0: keep every triangle): ~2 px triangles at 640x480 and 3.5 m
 };
@@ -85,11 +85,11 @@ struct Subject {
   std::shared_ptr<const BodySurface> surface;
   AlbedoLandmarks landmarks;
   body::BodyModel model;
-  raster::TriangleMesh rest;               // the surface in the rest pose
+  raster::TriangleMesh rest;  // the surface in the rest pose
   std::vector<Eigen::Vector3f> rest_normals;  // from the implicit function's gradient
   std::vector<raster::SkinInfluence> skin;  // per vertex: rigid away from the joints, blended across them
-  std::vector<uint8_t> vertex_part;        // per vertex: the part of largest weight
-  std::vector<uint8_t> face_part;          // per face: the part of most of its vertices
+  std::vector<uint8_t> vertex_part;  // per vertex: the part of largest weight
+  std::vector<uint8_t> face_part;  // per face: the part of most of its vertices
 
   // Albedo (linear RGB) at a rest-pose surface point of the given part.
   Eigen::Vector3f Albedo(const Eigen::Vector3f& point_in_rest, int part) const;

@@ -22,9 +22,9 @@ namespace mmt::synth {
 
 // One camera's output for one frame, after every named effect.
 struct ViewResult {
-  ViewImages images;              // colour and mask as written; depth and labels are truth
-  std::vector<uint8_t> true_mask; // the exact silhouette when a mask effect changed images.mask, else empty
-  double time_s = 0;              // when this camera exposed (sync jitter)
+  ViewImages images;  // colour and mask as written; depth and labels are truth
+  std::vector<uint8_t> true_mask;  // the exact silhouette when a mask effect changed images.mask, else empty
+  double time_s = 0;  // when this camera exposed (sync jitter)
 
   const std::vector<uint8_t>& exact_mask() const { return true_mask.empty() ? images.mask : true_mask; }
 };
@@ -62,18 +62,18 @@ class SubjectWorld {
   Subject subject_;
   capture::Rig true_rig_, written_rig_;
   int threads_;
-  std::vector<std::unique_ptr<CameraState>> cams_;          // studio without platform
-  std::vector<std::unique_ptr<CameraState>> cams_platform_; // turntable sequences
+  std::vector<std::unique_ptr<CameraState>> cams_;  // studio without platform
+  std::vector<std::unique_ptr<CameraState>> cams_platform_;  // turntable sequences
   CameraState& Cam(const SequenceSpec& seq, int k);
   void EnsureCameras(bool platform);  // camera states are made on first use
 };
 
 struct SynthOptions {
   std::filesystem::path out;
-  int threads = 0;                       // 0: all hardware threads
-  bool progress = true;                  // a progress bar on a terminal
-  std::vector<std::string> subjects;     // only these (empty: all)
-  std::vector<std::string> sequences;    // only these (empty: all)
+  int threads = 0;  // 0: all hardware threads
+  bool progress = true;  // a progress bar on a terminal
+  std::vector<std::string> subjects;  // only these (empty: all)
+  std::vector<std::string> sequences;  // only these (empty: all)
 };
 
 struct SynthStats {

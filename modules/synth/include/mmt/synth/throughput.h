@@ -11,18 +11,18 @@
 namespace mmt::synth {
 
 struct ThroughputOptions {
-  int frames = 10;   // frames of the sequence, each rendered by every camera
-  int repeats = 5;   // passes over the frames; every figure is a median over every frame of every pass
+  int frames = 10;  // frames of the sequence, each rendered by every camera
+  int repeats = 5;  // passes over the frames; every figure is a median over every frame of every pass
   int threads = 0;
 };
 
 struct Throughput {
-  int frames = 0;                         // frames timed (the options' frames, at most the sequence's)
-  double ms_frame_with_effects = 0;       // medians, all K views of a frame in memory
-  double ms_frame_clean = 0;              // the scene without effects through the full pipeline
-  double ms_frame_bare = 0;               // the bare renderer on the same frames
-  double effects_unnamed_overhead = 0;    // median of the paired ratios clean / bare
-  double write_ms_per_frame = 0;          // PNG encoding and writing of one frame's outputs
+  int frames = 0;  // frames timed (the options' frames, at most the sequence's)
+  double ms_frame_with_effects = 0;  // medians, all K views of a frame in memory
+  double ms_frame_clean = 0;  // the scene without effects through the full pipeline
+  double ms_frame_bare = 0;  // the bare renderer on the same frames
+  double effects_unnamed_overhead = 0;  // median of the paired ratios clean / bare
+  double write_ms_per_frame = 0;  // PNG encoding and writing of one frame's outputs
   double frames_per_s() const { return ms_frame_with_effects > 0 ? 1e3 / ms_frame_with_effects : 0; }
   double frames_per_s_bare() const { return ms_frame_bare > 0 ? 1e3 / ms_frame_bare : 0; }
 };

@@ -41,10 +41,10 @@ namespace mmt::track {
 // What the tracker fits: the skeleton and the labelled surface in the rest frame.
 struct TrackModel {
   body::BodyModel body;
-  std::vector<Eigen::Vector3f> points, normals;   // rest frame
-  std::vector<Eigen::Vector3f> colors;            // RGB, 0..255
-  std::vector<uint8_t> parts;                     // body::Part per point
-  std::string source;                             // where it came from (file names)
+  std::vector<Eigen::Vector3f> points, normals;  // rest frame
+  std::vector<Eigen::Vector3f> colors;  // RGB, 0..255
+  std::vector<uint8_t> parts;  // body::Part per point
+  std::string source;  // where it came from (file names)
 };
 
 // A model folder of `mmt model build` (model.yaml, parts.ply).
@@ -55,26 +55,26 @@ TrackModel LoadTrueModel(const std::filesystem::path& capture_dir);
 struct TrackOptions {
   std::string strategy = "hierarchical";
   // Overrides of the strategy's choices (empty / -1: the strategy's).
-  std::string solver;          // "lm" | "ceres"
-  std::string schedule;        // "hierarchical" | "all"
+  std::string solver;  // "lm" | "ceres"
+  std::string schedule;  // "hierarchical" | "all"
   std::string correspondence;  // "plane" | "point"
-  int use_color = -1;          // 0 | 1
-  int model_points = 1200;     // model surface points used (spread over the parts, >= 60 a part)
-  int hull_points = 1500;      // frame hull surface voxels used
+  int use_color = -1;  // 0 | 1
+  int model_points = 1200;  // model surface points used (spread over the parts, >= 60 a part)
+  int hull_points = 1500;  // frame hull surface voxels used
   double hull_voxel_m = 0.02;  // the frame's visual hull
-  hull::HullVolume volume;     // where the hull is carved (TrackSequence takes the capture's)
-  double image_scale = 1.0;    // images (and cameras) scaled by this before any cue (0.25 .. 1)
-  int iterations = 8;          // solver iterations per stage
+  hull::HullVolume volume;  // where the hull is carved (TrackSequence takes the capture's)
+  double image_scale = 1.0;  // images (and cameras) scaled by this before any cue (0.25 .. 1)
+  int iterations = 8;  // solver iterations per stage
   int correspondence_updates = 2;  // FLANN and visibility updates per stage
   double silhouette_weight = 1.0;  // per pixel at full resolution
-  double hull_weight = 1.0;        // per centimetre
-  double color_weight = 0.3;       // per color_sigma
-  double color_sigma = 12.0;       // 8-bit levels
-  double hull_trim_m = 0.08;       // hull voxels farther than this from the model are ignored
-  double prior_weight = 0.02;      // pull to the prediction (per radian / per 10 cm), keeps unseen parts
-  double twist_prior_weight = 5.0; // pull of a shoulder's or hip's twist about its bone to the prediction's
-                                   // (on a straight limb; a tenth of it once the elbow or knee is bent)
-  double prediction_damping = 0.7; // share of the last frame's velocity carried into the prediction
+  double hull_weight = 1.0;  // per centimetre
+  double color_weight = 0.3;  // per color_sigma
+  double color_sigma = 12.0;  // 8-bit levels
+  double hull_trim_m = 0.08;  // hull voxels farther than this from the model are ignored
+  double prior_weight = 0.02;  // pull to the prediction (per radian / per 10 cm), keeps unseen parts
+  double twist_prior_weight = 5.0;  // pull of a shoulder's or hip's twist about its bone to the prediction's
+                                    // (on a straight limb; a tenth of it once the elbow or knee is bent)
+  double prediction_damping = 0.7;  // share of the last frame's velocity carried into the prediction
   // A fitted frame failed when the mean silhouette residual (pixels at full resolution) or the
   // share of silhouette the posed model leaves unexplained exceed these: it is retried from
   // other starts.
@@ -93,22 +93,21 @@ struct TrackOptions {
 // One frame's cues, prepared once (distance transforms, colour and its gradients, hull voxels).
 struct FrameCues;
 // `cameras` as in the capture's rig; images of every camera (colour may be empty when unused).
-std::shared_ptr<const FrameCues> PrepareCues(const std::vector<capture::Camera>& cameras,
-                                             const capture::FrameImages& images, const TrackOptions& options,
-                                             double* ms_prepare = nullptr);
+std::shared_ptr<const FrameCues> PrepareCues(const std::vector<capture::Camera>& cameras, const capture::FrameImages& images,
+                                             const TrackOptions& options, double* ms_prepare = nullptr);
 
 struct FrameFit {
   int frame = 0;
   body::Pose pose = body::Pose::Zero();
-  double silhouette_px = 0;     // mean distance transform at the model points' projections (full-res pixels)
-  double hull_rms_m = 0;        // RMS of hull voxel to model distance (capped at hull_trim_m)
-  double unexplained = 0;       // share of silhouette (8-pixel cells) no posed model point covers
-  double color_rms = 0;         // RMS colour residual (8-bit levels), 0 without colour
-  double color_agree = 0;       // share of the views of visible model points whose colour agrees (2 sigma)
-  double cost = 0;              // the objective at the end
-  bool failed = false;          // the first fit failed its residual test
-  bool recovered = false;       // ... and a retry passed
-  bool lost = false;            // no start passed
+  double silhouette_px = 0;  // mean distance transform at the model points' projections (full-res pixels)
+  double hull_rms_m = 0;  // RMS of hull voxel to model distance (capped at hull_trim_m)
+  double unexplained = 0;  // share of silhouette (8-pixel cells) no posed model point covers
+  double color_rms = 0;  // RMS colour residual (8-bit levels), 0 without colour
+  double color_agree = 0;  // share of the views of visible model points whose colour agrees (2 sigma)
+  double cost = 0;  // the objective at the end
+  bool failed = false;  // the first fit failed its residual test
+  bool recovered = false;  // ... and a retry passed
+  bool lost = false;  // no start passed
   int starts = 1;
   int iterations = 0;
   std::array<double, body::kNumParts> confidence{};  // 0..1: how well the cameras see each part
@@ -119,7 +118,7 @@ struct FrameFit {
 struct TrackSummary {
   std::string strategy;
   std::vector<std::pair<std::string, std::string>> requested;  // the strategy and overrides asked for
-  std::vector<std::pair<std::string, std::string>> used;       // settings as used
+  std::vector<std::pair<std::string, std::string>> used;  // settings as used
   std::vector<FrameFit> frames;
   int lost_frames = 0, recovered_frames = 0;
   double ms_load = 0, ms_prepare = 0, ms_fit = 0;  // totals
@@ -152,9 +151,8 @@ class Tracker {
 };
 
 // Tracks frames [first, first + count) of a capture's sequence (count < 0: to the end).
-TrackSummary TrackSequence(const TrackModel& model, const capture::CaptureFolder& capture, const std::string& sequence,
-                           const TrackOptions& options, int first = 0, int count = -1,
-                           const body::Pose* initial = nullptr);
+TrackSummary TrackSequence(const TrackModel& model, const capture::CaptureFolder& capture, const std::string& sequence, const TrackOptions& options,
+                           int first = 0, int count = -1, const body::Pose* initial = nullptr);
 
 // The registry (src/strategies.cc): (name, one-line description) of every strategy;
 // CheckTrackStrategy throws mmt::Error naming the known ones; TrackStrategyHelp is the CLI's help
@@ -178,8 +176,7 @@ std::vector<std::pair<std::string, std::string>> RequestedTrackSettings(const Tr
 // Writes the motion (BVH, docs/formats.md) and beside it <stem>.residuals.csv (per frame: the
 // residuals, failed/recovered/lost, confidence per part, timings), <stem>.poses.csv (the 22 DOFs
 // per frame, radians and metres, as truth/<seq>/poses.csv) and <stem>.json (summary, written last).
-void WriteTrackResult(const TrackModel& model, const TrackSummary& summary, double frame_time_s,
-                      const std::filesystem::path& bvh_path);
+void WriteTrackResult(const TrackModel& model, const TrackSummary& summary, double frame_time_s, const std::filesystem::path& bvh_path);
 
 }  // namespace mmt::track
 
@@ -188,15 +185,15 @@ namespace mmt::track {
 // A tracked motion against the synthetic world's truth (truth/model.yaml, truth/<seq>/poses.csv).
 struct TrackAccuracy {
   int frames = 0;
-  double mpjpe_mm = 0;        // mean over frames of the mean error of the root and the 8 joint centres
-  double mpjpe_mm_max = 0;    // worst frame
-  double angle_err_deg = 0;   // mean geodesic error of the torso's rotation and the 8 joints' local rotations
+  double mpjpe_mm = 0;  // mean over frames of the mean error of the root and the 8 joint centres
+  double mpjpe_mm_max = 0;  // worst frame
+  double angle_err_deg = 0;  // mean geodesic error of the torso's rotation and the 8 joints' local rotations
   std::vector<double> frame_mpjpe_mm;
   std::array<double, body::kNumJoints> joint_err_mm{};  // per joint centre, mean over frames
 };
 
 // False when the capture has no truth for the sequence.
-bool EvaluateAgainstTruth(const TrackModel& model, const TrackSummary& summary, const std::filesystem::path& capture_dir,
-                          const std::string& sequence, TrackAccuracy* out);
+bool EvaluateAgainstTruth(const TrackModel& model, const TrackSummary& summary, const std::filesystem::path& capture_dir, const std::string& sequence,
+                          TrackAccuracy* out);
 
 }  // namespace mmt::track

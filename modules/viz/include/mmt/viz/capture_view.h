@@ -12,18 +12,18 @@ namespace mmt::viz {
 
 struct CaptureViewOptions {
   std::filesystem::path capture;  // a capture folder (rig.yaml, sequences/, [truth/])
-  std::string sequence;           // empty: the first in capture.json (or sequences/)
+  std::string sequence;  // empty: the first in capture.json (or sequences/)
   int frame = 0;
-  bool images = true;             // the frame's colour images as textured planes
-  bool masks = true;              // ... with their masks over them (background dimmed, outline magenta)
-  double image_depth_m = 0;       // where the image planes stand in front of each camera (0: a quarter of the rig's size)
-  bool truth = true;              // surface and skeleton from truth/ when present
+  bool images = true;  // the frame's colour images as textured planes
+  bool masks = true;  // ... with their masks over them (background dimmed, outline magenta)
+  double image_depth_m = 0;  // where the image planes stand in front of each camera (0: a quarter of the rig's size)
+  bool truth = true;  // surface and skeleton from truth/ when present
 };
 
 struct CaptureView {
   Scene scene;
-  ViewCamera camera;       // looking at the capture area from outside the rig
-  std::string title;       // "subject1 turntable frame 0"
+  ViewCamera camera;  // looking at the capture area from outside the rig
+  std::string title;  // "subject1 turntable frame 0"
 };
 
 // How to look at a rig of any scale: the point nearest its optical axes, how far its cameras stand

@@ -25,15 +25,15 @@ struct HullView {
 
 // The hull, and the rig's frusta when `frusta_depth_m` > 0, seen from the direction of camera
 // `from_camera` (raised a little), framing the hull's occupied box.
-HullView BuildHullView(const hull::OccupancyGrid& grid, const hull::SurfaceCloud* surface, const capture::Rig& rig,
-                       int from_camera = 0, double frusta_depth_m = 0.0);
+HullView BuildHullView(const hull::OccupancyGrid& grid, const hull::SurfaceCloud* surface, const capture::Rig& rig, int from_camera = 0,
+                       double frusta_depth_m = 0.0);
 
 // Every camera's image with the hull's reprojection over it (hull/coverage.h labels): covered
 // silhouette in its own colours, uncovered silhouette in magenta and green stripes (they stand out
 // on any image), spill blue, background dimmed; tiles of
 // `tile_width` pixels in `columns` columns, each named.
-RgbImage CoverageMosaic(const std::vector<Image8>& colors, const std::vector<Image8>& labels, const std::vector<std::string>& names,
-                        int columns = 4, int tile_width = 320);
+RgbImage CoverageMosaic(const std::vector<Image8>& colors, const std::vector<Image8>& labels, const std::vector<std::string>& names, int columns = 4,
+                        int tile_width = 320);
 
 // A kinematic model: its voxels coloured by part (`part_colors`: one colour per surface point of
 // `surface`, whose voxels index `grid`), the skeleton in the rest pose, joints as spheres and the

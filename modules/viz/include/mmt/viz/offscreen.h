@@ -47,7 +47,6 @@ void PlayInteractive(const std::function<Scene(int)>& frame, int count, double f
 void WritePng(const RgbImage& image, const std::filesystem::path& path);
 
 // Renders `scene` once and writes it as PNG.
-void RenderSnapshot(const Scene& scene, const ViewCamera& camera, int width, int height,
-                    const std::filesystem::path& png);
+void RenderSnapshot(const Scene& scene, const ViewCamera& camera, int width, int height, const std::filesystem::path& png);
 
 }  // namespace mmt::viz

@@ -72,8 +72,7 @@ void AddFloorGrid(double extent_m, double spacing_m, Scene* scene);
 // Every camera as a frustum (centre to the image corners at `depth_m`) with its name's colour.
 void AddRig(const capture::Rig& rig, double depth_m, Scene* scene);
 // Bones as lines, joints as spheres.
-void AddSkeleton(const body::BodyModel& model, const body::Pose& pose, const Eigen::Vector3d& color,
-                 Scene* scene);
+void AddSkeleton(const body::BodyModel& model, const body::Pose& pose, const Eigen::Vector3d& color, Scene* scene);
 // A camera's image on the plane at `depth_m` in front of it (the frustum's base).
 ImageQuad CameraImageQuad(const capture::Camera& camera, double depth_m, int width, int height, std::vector<uint8_t> rgb);
 

@@ -17,8 +17,8 @@ class VideoWriter {
   VideoWriter& operator=(const VideoWriter&) = delete;
 
   void Add(const RgbImage& frame);  // must match the size given at construction
-  void Close();                     // finishes the file and moves it into place
-  const char* codec() const;        // "avc1" or "mp4v"
+  void Close();  // finishes the file and moves it into place
+  const char* codec() const;  // "avc1" or "mp4v"
   int frames() const;
 
  private:

@@ -13,13 +13,17 @@ if [[ -z "$fmt" ]]; then
 fi
 mapfile -t files < <(find apps modules tests notebooks_cpp \( -name '*.cc' -o -name '*.h' \) -type f | sort)
 if [[ "${1:-}" == "--check" ]]; then
-  bad=()
-  for f in "${files[@]}"; do
-    if ! "$fmt" --dry-run -Werror "$f" > /dev/null 2>&1; then bad+=("$f"); fi
-  done
+  # One clang-format per half of the files, side by side; each difference is reported as
+  # "FILE:LINE:COL: error: code should be clang-formatted".
+  report=$(printf '%s\0' "${files[@]}" | xargs -0 -n $(((${#files[@]} + 1) / 2)) -P 2 "$fmt" --dry-run -Werror 2>&1 || true)
+  mapfile -t bad < <(grep -o '^[^:]*:[0-9]*:[0-9]*: error' <<< "$report" | cut -d: -f1 | sort -u)
   if ((${#bad[@]})); then
     echo "format: ${#bad[@]} of ${#files[@]} files differ from .clang-format (scripts/format.sh rewrites them):" >&2
     printf '  %s\n' "${bad[@]}" >&2
+    exit 1
+  fi
+  if [[ -n "$report" ]]; then
+    echo "format: clang-format failed: $report" >&2
     exit 1
   fi
   echo "format: all ${#files[@]} files as .clang-format lays them out"

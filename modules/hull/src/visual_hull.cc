@@ -5,6 +5,7 @@
 #include <bit>
 #include <cmath>
 #include <numeric>
+#include <optional>
 
 #include "mmt/capture/capture_folder.h"
 #include "mmt/core/error.h"
@@ -116,7 +117,13 @@ struct Carver {
   const std::vector<CameraSilhouette>* tests;
   int allowed = 0;  // silhouettes a voxel may be outside of (HullOptions::max_miss_fraction)
   int min_views = 1;  // cameras that must see a voxel (HullOptions::min_views, at most the cameras used)
-  std::atomic<int64_t> cells{0}, projections{0};
+  std::atomic<int64_t> cells{0}, projections{0};  // totals, added once per top cell
+
+  // A thread's counts of one top cell (per-cell atomic increments from both threads made two
+  // threads slower than one: the counters' cache line went back and forth).
+  struct Counts {
+    int64_t cells = 0, projections = 0;
+  };
 
   void Fill(int i0, int j0, int k0, int size) {
     const int i1 = std::min(i0 + size, grid->nx), j1 = std::min(j0 + size, grid->ny), k1 = std::min(k0 + size, grid->nz);
@@ -143,15 +150,15 @@ struct Carver {
   // `active` holds the n cameras that may still carve inside this cell or whose sight of it is
   // undecided, `misses` the cameras whose silhouette the whole cell is outside of, `seen` the
   // cameras known to see all of it (those in `active` among them carry kSeen); `scratch` has room
-  // for the active lists of every deeper level (no allocation per cell).
-  void Process(int i0, int j0, int k0, int size, const int* active, int n, int misses, int seen, int* scratch) {
+  // for the active lists of every deeper level (no allocation per cell); `counts` are the thread's.
+  void Process(int i0, int j0, int k0, int size, const int* active, int n, int misses, int seen, int* scratch, Counts* counts) {
     if (i0 >= grid->nx || j0 >= grid->ny || k0 >= grid->nz) return;
     int64_t proj = 0;
-    ++cells;
+    ++counts->cells;
     if (size <= 2) {
       // Testing the (up to) eight voxel centres costs what classifying the cell would.
       for (int c = 0; c < (size == 2 ? 8 : 1); ++c) Leaf(i0 + (c & 1), j0 + ((c >> 1) & 1), k0 + ((c >> 2) & 1), active, n, misses, seen, &proj);
-      projections += proj;
+      counts->projections += proj;
       return;
     }
     const Eigen::Vector3d lo = grid->origin + grid->voxel * Eigen::Vector3d(i0, j0, k0);
@@ -168,7 +175,7 @@ struct Carver {
       const Verdict v = (*tests)[cam].Classify(clo, chi, &proj, &whole);
       if (whole && !(active[a] & kSeen)) ++seen;
       if (v == Verdict::kEmpty && ++misses > allowed) {
-        projections += proj;
+        counts->projections += proj;
         return;
       }
       if (v == Verdict::kMixed) {
@@ -176,7 +183,7 @@ struct Carver {
         if (!whole && !(active[a] & kSeen)) ++undecided;
       }
     }
-    projections += proj;
+    counts->projections += proj;
     if (seen + undecided < min_views) return;  // no voxel here is seen by enough cameras
     if (m == 0) {
       Fill(i0, j0, k0, size);
@@ -184,7 +191,7 @@ struct Carver {
     }
     const int h = size / 2;
     for (int c = 0; c < 8; ++c) {
-      Process(i0 + ((c & 1) ? h : 0), j0 + ((c & 2) ? h : 0), k0 + ((c & 4) ? h : 0), h, still, m, misses, seen, scratch + m);
+      Process(i0 + ((c & 1) ? h : 0), j0 + ((c & 2) ? h : 0), k0 + ((c & 4) ? h : 0), h, still, m, misses, seen, scratch + m, counts);
     }
   }
 };
@@ -204,14 +211,21 @@ std::vector<CameraSilhouette> MakeTests(const std::vector<capture::Camera>& came
     throw Error("visual hull: " + std::to_string(cameras.size()) + " cameras but " + std::to_string(masks.size()) + " silhouettes");
   if (!(o.voxel_m > 0)) throw Error("visual hull: voxel size must be positive");
   if (!(o.volume.max.array() > o.volume.min.array()).all()) throw Error("visual hull: empty volume");
-  std::vector<CameraSilhouette> tests;
-  tests.reserve(cameras.size());
-  std::vector<std::string> empty, full;
   for (size_t k = 0; k < cameras.size(); ++k) {
     if (!masks[k] || masks[k]->width != cameras[k].width || masks[k]->height != cameras[k].height || masks[k]->channels != 1) {
       throw Error("visual hull: silhouette " + std::to_string(k) + " does not match camera " + cameras[k].name + "'s image size");
     }
-    CameraSilhouette t(cameras[k], *masks[k], o.test);
+  }
+  // Each camera's dilated silhouette and summed-area table, side by side (a tenth of a 256^3 carve
+  // of eight views made one after another).
+  std::vector<std::optional<CameraSilhouette>> made(cameras.size());
+  ParallelFor(
+      static_cast<int>(cameras.size()), [&](int k) { made[k].emplace(cameras[k], *masks[k], o.test); }, o.threads);
+  std::vector<CameraSilhouette> tests;
+  tests.reserve(cameras.size());
+  std::vector<std::string> empty, full;
+  for (size_t k = 0; k < cameras.size(); ++k) {
+    CameraSilhouette& t = *made[k];
     const uint32_t pixels = static_cast<uint32_t>(masks[k]->width) * static_cast<uint32_t>(masks[k]->height);
     if (t.Foreground() == pixels) full.push_back(cameras[k].name);
     if (t.Foreground() == 0) empty.push_back(cameras[k].name);
@@ -280,23 +294,6 @@ SilhouetteProbe::SilhouetteProbe(const capture::Camera& camera, const Image8& ma
   }
 }
 
-bool SilhouetteProbe::Project(const Eigen::Vector3d& p, Eigen::Vector2d* px) const {
-  if (distorted_) return camera_->Project(p, px);
-  const Eigen::Vector3d h = P_.leftCols<3>() * p + P_.col(3);
-  if (!(h.z() > 0)) return false;
-  *px = h.head<2>() / h.z();
-  return true;
-}
-
-SilhouetteProbe::Sight SilhouetteProbe::Test(const Eigen::Vector3d& p) const {
-  Eigen::Vector2d px;
-  if (!Project(p, &px)) return Sight::kUnseen;
-  const int x = PixelOf(px.x()), y = PixelOf(px.y());
-  const Image8& m = mask();
-  if (x < 0 || y < 0 || x >= m.width || y >= m.height) return Sight::kUnseen;
-  return m.at(x, y) > 0 ? Sight::kInside : Sight::kOutside;
-}
-
 // Behind the camera or beyond its image: unconstrained.
 bool SilhouetteProbe::Inside(const Eigen::Vector3d& p) const { return Test(p) != Sight::kOutside; }
 
@@ -351,7 +348,10 @@ OccupancyGrid CarveHull(const std::vector<capture::Camera>& cameras, const std::
       static_cast<int>(cells.size()),
       [&](int n) {
         std::vector<int> scratch(all.size() * (depth + 1));
-        carver.Process(cells[n].i, cells[n].j, cells[n].k, cells[n].size, all.data(), static_cast<int>(all.size()), 0, 0, scratch.data());
+        Carver::Counts counts;
+        carver.Process(cells[n].i, cells[n].j, cells[n].k, cells[n].size, all.data(), static_cast<int>(all.size()), 0, 0, scratch.data(), &counts);
+        carver.cells += counts.cells;
+        carver.projections += counts.projections;
       },
       o.threads);
   st.cells_visited = carver.cells;

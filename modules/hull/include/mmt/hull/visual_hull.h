@@ -122,6 +122,24 @@ class SilhouetteProbe {
   const Image8* mask_;  // the silhouette given (not owned)
 };
 
+// Inline (the carve's innermost loop tests every active camera at every voxel it reaches).
+inline bool SilhouetteProbe::Project(const Eigen::Vector3d& p, Eigen::Vector2d* px) const {
+  if (distorted_) return camera_->Project(p, px);
+  const Eigen::Vector3d h = P_.leftCols<3>() * p + P_.col(3);
+  if (!(h.z() > 0)) return false;
+  *px = h.head<2>() / h.z();
+  return true;
+}
+
+inline SilhouetteProbe::Sight SilhouetteProbe::Test(const Eigen::Vector3d& p) const {
+  Eigen::Vector2d px;
+  if (!Project(p, &px)) return Sight::kUnseen;
+  const int x = PixelOf(px.x()), y = PixelOf(px.y());
+  const Image8& m = mask();
+  if (x < 0 || y < 0 || x >= m.width || y >= m.height) return Sight::kUnseen;
+  return m.at(x, y) > 0 ? Sight::kInside : Sight::kOutside;
+}
+
 // The part of the cameras' common field of view above the floor: the box around the points at z >= 0
 // that at least `min_views` of the cameras see (clamped to their number), sampled on a grid over
 // the cameras' surroundings (their centres' box grown by its diagonal, at least 2 m, on every side;

@@ -3,3 +3,4 @@ mmt_add_benchmark(NAME track SOURCES track_bench.cc DEPS mmt::align mmt::core op
 mmt_add_benchmark(NAME mesh SOURCES mesh_bench.cc DEPS mmt::mesh mmt::synth)
 mmt_add_benchmark(NAME ibr SOURCES ibr_bench.cc DEPS mmt::pipeline mmt::ibr mmt::synth)
 mmt_add_benchmark(NAME hull SOURCES hull_bench.cc DEPS mmt::hull mmt::synth mmt::capture)
+target_compile_definitions(bench_hull PRIVATE MMT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

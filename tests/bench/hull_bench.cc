@@ -1,18 +1,19 @@
 // The visual hull's kernels (issue 27): one frame's octree carve and the dense grid it must equal,
-// on the paper's rig (8 views 640x480, a 2 m box at 7.8 mm: 256^3) and a studio's (20 views
-// 1024x768, the same box at 5 mm), from exact silhouettes of subject1 in a pose. Run the Release
+// on the rigs of paper.yaml (8 views 640x480, a 2 m box at 7.8 mm: 256^3) and studio20.yaml (20
+// views 1024x768, the same box at 5 mm), from exact silhouettes of subject1 in a pose. Run the Release
 // build:
 //   build/release/tests/bench/bench_hull --benchmark_repetitions=5 --benchmark_report_aggregates_only
 // and record medians in docs/performance.md.
 
 #include <benchmark/benchmark.h>
 
-#include <map>
-#include <memory>
+#include <filesystem>
+#include <string>
 
 #include "mmt/body/body_model.h"
 #include "mmt/capture/rig.h"
 #include "mmt/hull/visual_hull.h"
+#include "mmt/synth/scene.h"
 #include "mmt/synth/studio.h"
 #include "mmt/synth/subject.h"
 
@@ -20,9 +21,11 @@ namespace {
 
 using namespace mmt;
 
-// Exact silhouettes of subject1, arms out a little, from every camera of a generated rig.
+// Exact silhouettes of subject1, arms out a little, from every camera of a scene's rig
+// (datasets_synthetic/scenes/<name>.yaml).
 struct Silhouettes {
-  explicit Silhouettes(const capture::RigGeneratorOptions& ro) : rig(capture::GenerateRig(ro)) {
+  explicit Silhouettes(const std::string& scene)
+      : rig(synth::TrueRig(synth::LoadScene(std::filesystem::path(MMT_SOURCE_DIR) / "datasets_synthetic/scenes" / (scene + ".yaml")))) {
     const synth::Subject subject = synth::MakeSubject(synth::BuiltinSubject("subject1"));
     body::Pose pose = body::RestPose(subject.model);
     pose[body::JointTable(body::kShoulderL).pose_offset] = 0.4;
@@ -44,20 +47,12 @@ struct Silhouettes {
 };
 
 const Silhouettes& Paper() {
-  static const Silhouettes s{capture::RigGeneratorOptions{}};
+  static const Silhouettes s("paper");
   return s;
 }
 
 const Silhouettes& Studio20() {
-  static const Silhouettes s = [] {
-    capture::RigGeneratorOptions ro;
-    ro.num_cameras = 20;
-    ro.width = 1024;
-    ro.height = 768;
-    ro.focal_px = 900;
-    ro.radius_m = 4.0;
-    return Silhouettes(ro);
-  }();
+  static const Silhouettes s("studio20");
   return s;
 }
 

@@ -146,7 +146,8 @@ std::vector<int> BallJoints(const Stage& st);
 // ---- the residuals --------------------------------------------------------------------------
 // One function per cue, shared by the hand-written solver's normal equations (Objective::Evaluate)
 // and Ceres' cost functions (solvers.cc). x is a posed sample point and Jx = dx/dq its Jacobian
-// over the stage's DOFs (PointJacobian); `row` (dr/dq) is filled when given.
+// over the stage's DOFs (PointJacobian); `row` (dr/dq, any Eigen row vector: the solvers pass
+// their own without a heap allocation per residual) is filled when given.
 using PointJacobianMatrix = Eigen::Matrix<double, 3, Eigen::Dynamic>;
 
 // A point's projection into a cue image, u = pi(x), with du/dx.
@@ -160,8 +161,8 @@ inline bool Project(const CameraCue& cc, const Eigen::Vector3d& x, Projection* p
 // bilinearly, a = norm.sil / scale (so r is in full-resolution pixels, weighted);
 // dr/dq = a grad D(u) du/dx Jx. False where u is outside the image. `flat`: D and its gradient
 // are 0 (inside the silhouette, away from its edge), so the term adds nothing.
-inline bool SilhouetteResidual(const CameraCue& cc, const Projection& p, const PointJacobianMatrix& Jx, double a, double* r, Eigen::RowVectorXd* row,
-                               bool* flat) {
+template <typename Row>
+inline bool SilhouetteResidual(const CameraCue& cc, const Projection& p, const PointJacobianMatrix& Jx, double a, double* r, Row* row, bool* flat) {
   double v, dx, dy;
   if (!SampleBilinear(cc.dist, p.uv.x(), p.uv.y(), 0, &v, &dx, &dy)) return false;
   *flat = v == 0 && dx == 0 && dy == 0;
@@ -173,8 +174,9 @@ inline bool SilhouetteResidual(const CameraCue& cc, const Projection& p, const P
 // Colour, channel ch of a camera that sees the point: r = b (I_ch(u) - c_ch), I the blurred image
 // (8-bit levels) sampled bilinearly, c the model point's colour, b = norm.color / color_sigma;
 // dr/dq = b grad I_ch(u) du/dx Jx. False where u is outside the image.
+template <typename Row>
 inline bool ColorResidual(const CameraCue& cc, const Projection& p, const PointJacobianMatrix& Jx, int ch, float target, double b, double* r,
-                          Eigen::RowVectorXd* row) {
+                          Row* row) {
   double v, gx, gy;
   if (!SampleBilinear(cc.color, p.uv.x(), p.uv.y(), ch, &v, &gx, &gy)) return false;
   *r = b * (v - target);
@@ -184,15 +186,16 @@ inline bool ColorResidual(const CameraCue& cc, const Projection& p, const PointJ
 
 // Hull, point to plane: r = a n . (x - d) for the hull voxel d with normal n, a = 100 norm.hull
 // (per centimetre); dr/dq = a n^T Jx.
+template <typename Row>
 inline double HullPlaneResidual(const Eigen::Vector3d& x, const PointJacobianMatrix& Jx, const Eigen::Vector3d& d, const Eigen::Vector3d& n, double a,
-                                Eigen::RowVectorXd* row) {
+                                Row* row) {
   if (row) *row = a * n.transpose() * Jx;
   return a * n.dot(x - d);
 }
 
 // Hull, point to point, axis k: r = a (x_k - d_k); dr/dq = a (Jx)_k.
-inline double HullPointResidual(const Eigen::Vector3d& x, const PointJacobianMatrix& Jx, const Eigen::Vector3d& d, int k, double a,
-                                Eigen::RowVectorXd* row) {
+template <typename Row>
+inline double HullPointResidual(const Eigen::Vector3d& x, const PointJacobianMatrix& Jx, const Eigen::Vector3d& d, int k, double a, Row* row) {
   if (row) *row = a * Jx.row(k);
   return a * (x[k] - d[k]);
 }

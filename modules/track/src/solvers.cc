@@ -19,6 +19,8 @@ namespace {
 
 using Vec3 = Eigen::Vector3d;
 using RowMajorJacobian = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+// A residual's row over the stage's DOFs, on the stack (at most the 22 of the whole body).
+using JacobianRow = Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, kNumDof>;
 
 // Every solve's own number, so the posed model cached per thread is never one of another solve.
 std::atomic<uint64_t> next_solve{1};
@@ -119,7 +121,7 @@ class SilhouetteCost final : public ViewCost {
  private:
   void ViewResiduals(const CameraCue& cc, const Projection& proj, const PointJacobianMatrix& Jx, double* residuals,
                      RowMajorJacobian* J) const override {
-    Eigen::RowVectorXd row;
+    JacobianRow row;
     bool flat;
     if (SilhouetteResidual(cc, proj, Jx, scale_, &residuals[0], J ? &row : nullptr, &flat) && J) J->row(0) = row;
   }
@@ -135,7 +137,7 @@ class ColorCost final : public ViewCost {
   void ViewResiduals(const CameraCue& cc, const Projection& proj, const PointJacobianMatrix& Jx, double* residuals,
                      RowMajorJacobian* J) const override {
     const Eigen::Vector3f& target = objective_->model().colors[objective_->sample()[n_]];
-    Eigen::RowVectorXd row;
+    JacobianRow row;
     for (int ch = 0; ch < 3; ++ch) {
       if (!ColorResidual(cc, proj, Jx, ch, target[ch], scale_, &residuals[ch], J ? &row : nullptr)) return;
       if (J) J->row(ch) = row;
@@ -155,7 +157,7 @@ class HullCost final : public StageCost {
     PointJacobianMatrix Jx;
     PosedPoint(q, pair_.first, &x, &Jx);
     const Vec3 d = objective_->cues().hull_points[pair_.second].cast<double>();
-    Eigen::RowVectorXd row;
+    JacobianRow row;
     if (objective_->settings().plane) {
       residuals[0] = HullPlaneResidual(x, Jx, d, objective_->cues().hull_normals[pair_.second].cast<double>(), scale_, J ? &row : nullptr);
       if (J) J->row(0) = row;

@@ -17,8 +17,8 @@ mmt_add_test(NAME body
   DEPS mmt::body Ceres::ceres)
 
 mmt_add_test(NAME capture
-  SOURCES capture/camera_test.cc capture/rig_test.cc
-  DEPS mmt::capture opencv_core opencv_calib3d)
+  SOURCES capture/camera_test.cc capture/rig_test.cc capture/png_test.cc
+  DEPS mmt::capture opencv_core opencv_calib3d opencv_imgcodecs)
 
 mmt_add_test(NAME calib
   SOURCES calib/intrinsics_test.cc calib/rig_import_test.cc calib/rig_calibration_test.cc

@@ -58,7 +58,7 @@ void RunIntrinsics(IntrinsicsArgs& a) {
   Wrote(a.out);
   const fs::path coverage = a.coverage.empty() ? fs::path(fs::path(a.out).replace_extension().string() + "_coverage.png") : fs::path(a.coverage);
   const Image8 pic = calib::CoverageImage(r);
-  capture::WritePng(coverage, pic.width, pic.height, 3, pic.data.data(), {.run_length = false});
+  capture::WritePng(coverage, pic.width, pic.height, 3, pic.data.data());
   Wrote(coverage.string());
   if (!a.json.empty()) {
     BenchReport rep;

@@ -5,10 +5,17 @@
 #include <benchmark/benchmark.h>
 #include <ceres/jet.h>
 
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
+#include <string_view>
 
 #include "mmt/body/exercise.h"
+#include "mmt/capture/png.h"
 #include "mmt/capture/rig.h"
+#include "mmt/core/atomic_file.h"
 #include "mmt/motion/bvh.h"
 #include "mmt/motion/model_clip.h"
 #include "mmt/motion/retarget.h"
@@ -138,5 +145,75 @@ void BM_SkinSubject(benchmark::State& state) {
   for (auto _ : state) synth::PoseSurface(f.subject, p, &v);
 }
 BENCHMARK(BM_SkinSubject)->Unit(benchmark::kMicrosecond);
+
+// Writing one view's files as `mmt synth` does (capture/png.h: zlib's fastest level, run-length
+// strategy, one row filter per kind), state.range(0): 0 colour, 1 mask, 2 depth (16-bit mm), 3
+// labels; and the same through OpenCV's encoder at the same level, which lets libpng try all five
+// filters on every row (what synthesis used before issue 27), side by side in one run.
+struct WrittenView {
+  WrittenView() {
+    ViewFixture& f = Fixture();
+    synth::Studio studio;
+    studio.walls = true;
+    studio.textured = true;
+    synth::ViewRenderer renderer(capture::GenerateRig()[0], studio);
+    renderer.Render(f.subject, f.vertices, nullptr, nullptr, nullptr, &images);
+    depth_mm.resize(images.depth.size());
+    for (size_t i = 0; i < depth_mm.size(); ++i) depth_mm[i] = images.depth[i] > 0 ? static_cast<uint16_t>(images.depth[i] * 1000.0f) : 0;
+  }
+  cv::Mat Mat(int kind) const {
+    const int w = images.width, h = images.height;
+    auto* rgb = const_cast<uint8_t*>(images.color.data());
+    switch (kind) {
+      case 0: {
+        cv::Mat bgr;
+        cv::cvtColor(cv::Mat(h, w, CV_8UC3, rgb), bgr, cv::COLOR_RGB2BGR);
+        return bgr;
+      }
+      case 1:
+        return cv::Mat(h, w, CV_8UC1, const_cast<uint8_t*>(images.mask.data()));
+      case 2:
+        return cv::Mat(h, w, CV_16UC1, const_cast<uint16_t*>(depth_mm.data()));
+      default:
+        return cv::Mat(h, w, CV_8UC1, const_cast<uint8_t*>(images.label.data()));
+    }
+  }
+  synth::ViewImages images;
+  std::vector<uint16_t> depth_mm;
+  std::filesystem::path path = std::filesystem::temp_directory_path() / "mmt-bench-png.png";
+};
+
+WrittenView& View() {
+  static WrittenView v;
+  return v;
+}
+
+void BM_WritePng640x480(benchmark::State& state) {
+  WrittenView& v = View();
+  const int kind = static_cast<int>(state.range(0)), w = v.images.width, h = v.images.height;
+  for (auto _ : state) {
+    if (kind == 0) capture::WritePng(v.path, w, h, 3, v.images.color.data());
+    if (kind == 1) capture::WritePng(v.path, w, h, 1, v.images.mask.data());
+    if (kind == 2) capture::WritePng16(v.path, w, h, v.depth_mm.data());
+    if (kind == 3) capture::WritePng(v.path, w, h, 1, v.images.label.data());
+  }
+  state.counters["bytes"] = static_cast<double>(std::filesystem::file_size(v.path));
+}
+BENCHMARK(BM_WritePng640x480)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+
+void BM_WritePngOpenCvAllFilters640x480(benchmark::State& state) {
+  WrittenView& v = View();
+  const int kind = static_cast<int>(state.range(0));
+  const cv::Mat m = v.Mat(kind);
+  // Colour had zlib's default strategy then, the rest its run-length one.
+  const int strategy = kind == 0 ? cv::IMWRITE_PNG_STRATEGY_DEFAULT : cv::IMWRITE_PNG_STRATEGY_RLE;
+  std::vector<uchar> bytes;
+  for (auto _ : state) {
+    cv::imencode(".png", m, bytes, {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, strategy});
+    WriteFileAtomic(v.path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  }
+  state.counters["bytes"] = static_cast<double>(bytes.size());
+}
+BENCHMARK(BM_WritePngOpenCvAllFilters640x480)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 
 }  // namespace

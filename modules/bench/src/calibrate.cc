@@ -194,7 +194,8 @@ BoardSequenceCapture RenderBoardSequence(const synth::Scene& scene, const BoardR
       }
       if (!write_images.empty()) {
         Image8 out = images[v].data.empty() ? Image8(cam.width, cam.height, 1, 128) : images[v];
-        capture::WritePng(write_images / cam.name / (cap.observations.view_names[v] + ".png"), out.width, out.height, 1, out.data.data());
+        capture::WritePng(write_images / cam.name / (cap.observations.view_names[v] + ".png"), out.width, out.height, 1, out.data.data(),
+                          {.filter = capture::PngFilter::kSub});  // grey photographs of the board
       }
     }
   }

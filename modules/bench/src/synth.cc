@@ -109,11 +109,13 @@ BenchReport BenchSynth(const BenchSynthOptions& o) {
   rep.SetMetric("height", scene.rig.height);
   rep.SetMetric("faces", world.subject().rest.num_faces());
   rep.SetMetric("write_ms_per_frame", tp.write_ms_per_frame);
+  rep.SetMetric("frames_per_s_written", tp.frames_per_s_written());
   if (o.sensor_cameras > 0) SensorSweep(clean_world, scene, seq, o.sensor_cameras, &rep);
   rep.SetTiming("setup", ms_setup);
   rep.SetTiming("frame_with_effects", tp.ms_frame_with_effects);
   rep.SetTiming("frame_clean_pipeline", tp.ms_frame_clean);
   rep.SetTiming("frame_bare", tp.ms_frame_bare);
+  rep.SetTiming("frame_written", tp.ms_frame_written);
   return rep;
 }
 

@@ -1,13 +1,13 @@
 #include "mmt/capture/png.h"
 
 #include <png.h>
+#include <zlib.h>
 
 #include <array>
+#include <bit>
 #include <cstring>
 #include <fstream>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -19,12 +19,73 @@
 namespace mmt::capture {
 namespace {
 
-void EncodeAndWrite(const std::filesystem::path& path, const cv::Mat& image, const PngEncoding& encoding) {
-  const std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY,
-                                   encoding.run_length ? cv::IMWRITE_PNG_STRATEGY_RLE : cv::IMWRITE_PNG_STRATEGY_DEFAULT};
-  std::vector<uchar> bytes;
-  if (!cv::imencode(".png", image, bytes, params)) throw Error(path.string() + ": PNG encoding failed");
-  WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+// libpng reports a failure by calling an error function that must not return: it keeps the message
+// and jumps back to EncodeRows' setjmp.
+struct PngSink {
+  std::string bytes;
+  std::string error;
+};
+
+void OnPngError(png_structp png, png_const_charp message) {
+  static_cast<PngSink*>(png_get_error_ptr(png))->error = message;
+  png_longjmp(png, 1);
+}
+
+void OnPngWarning(png_structp, png_const_charp) {}
+
+void OnPngBytes(png_structp png, png_bytep data, size_t n) {
+  static_cast<PngSink*>(png_get_io_ptr(png))->bytes.append(reinterpret_cast<const char*>(data), n);
+}
+
+void OnPngFlush(png_structp) {}
+
+struct Raster {
+  int width, height, channels, bit_depth;
+  const uint8_t* pixels;
+};
+
+int FilterFlag(PngFilter filter, const Raster& r) {
+  if (filter == PngFilter::kAuto) filter = r.bit_depth == 16 ? PngFilter::kUp : r.channels == 3 ? PngFilter::kSub : PngFilter::kNone;
+  switch (filter) {
+    case PngFilter::kNone:
+      return PNG_FILTER_NONE;
+    case PngFilter::kSub:
+      return PNG_FILTER_SUB;
+    default:
+      return PNG_FILTER_UP;
+  }
+}
+
+// Encodes into sink->bytes; false with sink->error set when libpng fails. Nothing with a destructor
+// lives in this frame, which libpng's longjmp leaves.
+bool EncodeRows(const Raster& r, int filter_flag, PngSink* sink) {
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, sink, OnPngError, OnPngWarning);
+  if (png == nullptr) return false;
+  png_infop info = png_create_info_struct(png);
+  if (info == nullptr || setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    return false;
+  }
+  png_set_write_fn(png, sink, OnPngBytes, OnPngFlush);
+  png_set_IHDR(png, info, r.width, r.height, r.bit_depth, r.channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, filter_flag);
+  png_set_compression_level(png, Z_BEST_SPEED);
+  png_set_compression_strategy(png, Z_RLE);
+  png_write_info(png, info);
+  if (r.bit_depth == 16 && std::endian::native == std::endian::little) png_set_swap(png);  // PNG's samples are big-endian
+  const size_t stride = static_cast<size_t>(r.width) * r.channels * (r.bit_depth / 8);
+  for (int y = 0; y < r.height; ++y) png_write_row(png, r.pixels + y * stride);
+  png_write_end(png, info);
+  png_destroy_write_struct(&png, &info);
+  return true;
+}
+
+void EncodeAndWrite(const std::filesystem::path& path, const Raster& r, const PngEncoding& encoding) {
+  PngSink sink;
+  sink.bytes.reserve(static_cast<size_t>(r.width) * r.height * r.channels * (r.bit_depth / 8) / 4 + 1024);
+  if (!EncodeRows(r, FilterFlag(encoding.filter, r), &sink)) throw Error(path.string() + ": PNG encoding failed (libpng: " + sink.error + ")");
+  WriteFileAtomic(path, sink.bytes);
 }
 
 void CheckSize(const std::filesystem::path& path, int width, int height) {
@@ -38,16 +99,12 @@ uint32_t BigEndian32(const unsigned char* b) { return (uint32_t{b[0]} << 24) | (
 void WritePng(const std::filesystem::path& path, int width, int height, int channels, const uint8_t* pixels, const PngEncoding& encoding) {
   CheckSize(path, width, height);
   if (channels != 1 && channels != 3) throw Error(path.string() + ": only 1- or 3-channel images are written");
-  const cv::Mat m(height, width, channels == 3 ? CV_8UC3 : CV_8UC1, const_cast<uint8_t*>(pixels));
-  if (channels == 1) return EncodeAndWrite(path, m, encoding);
-  cv::Mat bgr;
-  cv::cvtColor(m, bgr, cv::COLOR_RGB2BGR);
-  EncodeAndWrite(path, bgr, encoding);
+  EncodeAndWrite(path, {width, height, channels, 8, pixels}, encoding);
 }
 
 void WritePng16(const std::filesystem::path& path, int width, int height, const uint16_t* pixels, const PngEncoding& encoding) {
   CheckSize(path, width, height);
-  EncodeAndWrite(path, cv::Mat(height, width, CV_16UC1, const_cast<uint16_t*>(pixels)), encoding);
+  EncodeAndWrite(path, {width, height, 1, 16, reinterpret_cast<const uint8_t*>(pixels)}, encoding);
 }
 
 Image8 DecodePng(std::string_view bytes, int channels, const std::string& file) {

@@ -30,11 +30,9 @@ namespace {
 
 enum StreamKey : uint64_t { kKeyNoise = 1, kKeySilhouette, kKeyImbalance, kKeyCalibration, kKeyJitter };
 
-// The colour images with zlib's default strategy, the mostly flat masks, labels and depth maps
-// with its run-length one (capture/png.h).
-void WriteRgb(const fs::path& path, int w, int h, const std::vector<uint8_t>& rgb) {
-  capture::WritePng(path, w, h, 3, rgb.data(), {.run_length = false});
-}
+// Each kind with its row filter (capture/png.h): colour against the left neighbour, the flat masks
+// and labels as they are, depth against the row above.
+void WriteRgb(const fs::path& path, int w, int h, const std::vector<uint8_t>& rgb) { capture::WritePng(path, w, h, 3, rgb.data()); }
 
 void WriteGray(const fs::path& path, int w, int h, const std::vector<uint8_t>& g) { capture::WritePng(path, w, h, 1, g.data()); }
 
@@ -471,7 +469,8 @@ SynthStats Synthesize(const Scene& scene, const SynthOptions& o) {
         }
         Timer tr;
         std::vector<ViewResult> views = world.RenderFrame(*seq, *motion, f);
-        stats.ms_render += tr.ElapsedMs();
+        stats.ms_render_frames.push_back(tr.ElapsedMs());
+        stats.ms_render += stats.ms_render_frames.back();
         tr.Reset();
         const bool mask_effects = scene.effects.background || scene.effects.silhouette;
         ParallelFor(
@@ -486,7 +485,8 @@ SynthStats Synthesize(const Scene& scene, const SynthOptions& o) {
               if (mask_effects) WriteGray(TruthViewPath(cap, seq->name, cam, "mask", f), im.width, im.height, views[k].exact_mask());
             },
             o.threads);
-        stats.ms_write += tr.ElapsedMs();
+        stats.ms_write_frames.push_back(tr.ElapsedMs());
+        stats.ms_write += stats.ms_write_frames.back();
         stats.views += static_cast<int>(views.size());
         if (o.progress) progress.Advance(static_cast<int64_t>(views.size()));
       }

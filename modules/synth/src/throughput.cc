@@ -51,12 +51,12 @@ Throughput MeasureThroughput(const Scene& scene, SubjectWorld& clean_world, Subj
   }
   if (!effects_world) with_effects = pipeline;
 
-  // Writing one frame's files, as `mmt synth` does, into a scratch folder.
+  // The same frames made and written as `mmt synth` does, into a scratch folder.
   const std::filesystem::path tmp = std::filesystem::temp_directory_path() / ("mmt-synth-throughput-" + std::to_string(::getpid()));
   Scene one = scene;
-  for (auto& q : one.sequences) q.frames = std::min(q.frames, 2);
-  one.sequences.resize(1);
-  one.subjects.resize(1);
+  one.sequences = {seq};
+  one.sequences[0].frames = r.frames;
+  one.subjects = {world.subject().spec};
   SynthOptions so;
   so.out = tmp;
   so.progress = false;
@@ -68,7 +68,11 @@ Throughput MeasureThroughput(const Scene& scene, SubjectWorld& clean_world, Subj
   r.ms_frame_clean = Median(pipeline);
   r.ms_frame_bare = Median(bare);
   r.effects_unnamed_overhead = Median(ratio);
-  r.write_ms_per_frame = st.frames > 0 ? st.ms_write / st.frames : 0.0;
+  std::vector<double> made;
+  for (size_t i = 0; i < st.ms_write_frames.size(); ++i) made.push_back(st.ms_render_frames[i] + st.ms_write_frames[i]);
+  if (made.empty()) throw Error("synth throughput: no frame was written");
+  r.write_ms_per_frame = Median(st.ms_write_frames);
+  r.ms_frame_written = Median(made);
   return r;
 }
 

@@ -20,7 +20,9 @@ struct BenchSynthOptions {
 // Metrics: frames_per_s (all K views of a frame: colour, mask, depth, labels, in memory, with the
 // scene's effects), effects_unnamed_overhead (the scene without effects through the full pipeline,
 // divided by the bare renderer on the same frames, same run), frames_per_s_bare, cameras, width,
-// height, faces, write_ms_per_frame (PNG encoding and writing of one frame's outputs). The sensor
+// height, faces, write_ms_per_frame (PNG encoding and writing of one frame's outputs, median),
+// frames_per_s_written (frames made by `mmt synth` with their files written: the scene's effects,
+// the render and the writing, from the medians over the bench's frames). The sensor
 // sweep (synth/sensor.h): sensor_psnr_db_<s> for s = point4, ss1, ss2, ss4, ss8 (the point-sample
 // camera and the area sensor at that supersample, the scene's point spread, against supersample 16
 // inside the body, mean over sensor_cameras views of the first frame) and sensor_ms_per_view_<s>

@@ -1,5 +1,5 @@
 #pragma once
-// PNG files, written whole or not at all: encoded in memory (OpenCV's libpng) and put in place by
+// PNG files, written whole or not at all: encoded in memory by libpng and put in place by
 // WriteFileAtomic (core/atomic_file.h), which checks every write and the close, so a full disk is an
 // error naming the file, never a truncated image left under its final name. PngIsComplete is the
 // check a resumed run makes of a PNG it keeps: the file's structure, not only its name.
@@ -13,10 +13,19 @@
 
 namespace mmt::capture {
 
+// The row filter every row of a file is written with. libpng's default (and OpenCV's) tries all
+// five filters on each row and keeps the best: 2-5x the encoding time for files no smaller at
+// zlib's fastest level, which is what these files are written at, with its run-length strategy
+// (docs/performance.md, "Synthesis's writing").
+enum class PngFilter {
+  kAuto,  // kSub for colour, kNone for 8-bit grey (masks, labels), kUp for 16-bit (depth maps)
+  kNone,  // rows as they are: runs of a few values
+  kSub,  // each byte against the pixel to its left: photographs, colour or grey
+  kUp,  // each byte against the row above
+};
+
 struct PngEncoding {
-  // zlib's run-length strategy (OpenCV's default; fast and small on masks, labels and depth maps);
-  // false: zlib's default strategy (smaller on photographs). Either way zlib's fastest level, 1.
-  bool run_length = true;
+  PngFilter filter = PngFilter::kAuto;
 };
 
 // `pixels`: width x height x channels bytes, the top row first; 1 channel is grey, 3 are RGB.

@@ -79,6 +79,7 @@ struct SynthOptions {
 struct SynthStats {
   int subjects = 0, sequences = 0, frames = 0, views = 0, views_skipped = 0;
   double ms_total = 0, ms_subjects = 0, ms_render = 0, ms_write = 0;
+  std::vector<double> ms_render_frames, ms_write_frames;  // each frame made, in order (skipped ones not)
 };
 
 SynthStats Synthesize(const Scene& scene, const SynthOptions& options);

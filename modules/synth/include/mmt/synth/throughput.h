@@ -2,7 +2,7 @@
 // Throughput of the synthetic world on a scene: every view of a frame rendered with the scene's
 // effects, through the full pipeline without them and by the bare renderer, frame by frame in
 // alternating order (the median of many paired ratios is steadier on a noisy machine than a ratio
-// of totals), and one frame's files written as `mmt synth` writes them. `mmt bench synth` reports
+// of totals), and the same frames made and written by `mmt synth` into a scratch folder. `mmt bench synth` reports
 // it with the sensor's sweep; `mmt demo` reports it for its scene.
 
 #include "mmt/synth/scene.h"
@@ -22,8 +22,10 @@ struct Throughput {
   double ms_frame_clean = 0;  // the scene without effects through the full pipeline
   double ms_frame_bare = 0;  // the bare renderer on the same frames
   double effects_unnamed_overhead = 0;  // median of the paired ratios clean / bare
-  double write_ms_per_frame = 0;  // PNG encoding and writing of one frame's outputs
+  double write_ms_per_frame = 0;  // PNG encoding and writing of one frame's outputs (median)
+  double ms_frame_written = 0;  // a frame made and written by `mmt synth`: render and write (median)
   double frames_per_s() const { return ms_frame_with_effects > 0 ? 1e3 / ms_frame_with_effects : 0; }
+  double frames_per_s_written() const { return ms_frame_written > 0 ? 1e3 / ms_frame_written : 0; }
   double frames_per_s_bare() const { return ms_frame_bare > 0 ? 1e3 / ms_frame_bare : 0; }
 };
 

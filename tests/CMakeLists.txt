@@ -45,7 +45,7 @@ mmt_add_test(NAME hull
   DEPS mmt::hull opencv_core opencv_calib3d opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 
 mmt_add_test(NAME align
-  SOURCES align/align_test.cc
+  SOURCES align/align_test.cc align/distance_test.cc
   DEPS mmt::align opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 
 mmt_add_test(NAME model

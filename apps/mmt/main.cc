@@ -1,6 +1,9 @@
 // mmt: one executable, one subcommand per pipeline stage (`mmt --help`).
 
+#include <malloc.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <new>
 #include <string>
@@ -50,10 +53,22 @@ std::string OneLine(const char* what) {
   return s;
 }
 
+// The stages make and free buffers of a megabyte or more every frame (images, distance transforms,
+// summed-area tables, grids). glibc hands each of those out as freshly mapped pages and unmaps them
+// when freed, so every frame pays a page fault per 4 kB touched, which the kernel also zeroes: a
+// third of tracking's time on these machines (docs/performance.md). Up to 32 MB (glibc's most) they
+// now come from the heap and are reused, and freed memory is kept until 1 GB of it lies at the
+// heap's top. glibc's own environment variables still decide when set.
+void KeepLargeBuffersInTheHeap() {
+  if (std::getenv("MALLOC_MMAP_THRESHOLD_") == nullptr) mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  if (std::getenv("MALLOC_TRIM_THRESHOLD_") == nullptr) mallopt(M_TRIM_THRESHOLD, 1 << 30);
+}
+
 }  // namespace
 }  // namespace mmt::cli
 
 int main(int argc, char** argv) {
+  mmt::cli::KeepLargeBuffersInTheHeap();
   CLI::App app{
       "mmt: markerless human motion transfer (after Cheung, Baker, Hodgins and Kanade).\n"
       "Kinematic models from silhouettes, markerless motion capture and image-based rendering\n"

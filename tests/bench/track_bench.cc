@@ -14,6 +14,7 @@
 #include "mmt/align/observation.h"
 #include "mmt/capture/rig.h"
 #include "mmt/core/image.h"
+#include "mmt/core/parallel.h"
 #include "mmt/synth/studio.h"
 #include "mmt/synth/subject.h"
 #include "mmt/track/track.h"
@@ -40,6 +41,48 @@ void BM_DistanceTransformPrecise(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(mmt::align::SilhouetteDistance(mask));
 }
 BENCHMARK(BM_DistanceTransformPrecise)->Unit(benchmark::kMillisecond);
+
+// The same exact transform by OpenCV (DIST_MASK_PRECISE, which SilhouetteDistance replaced and
+// equals to the bit), with its threads; the eight cameras of a frame are made side by side, so
+// UseRealTime shows what one image costs when the other core is busy too.
+void BM_DistanceTransformOpenCvPrecise(benchmark::State& state) {
+  const Image8 mask = SilhouetteMask();
+  const cv::Mat m(480, 640, CV_8UC1, const_cast<uint8_t*>(mask.data.data()));
+  for (auto _ : state) {
+    cv::Mat bg, d;
+    cv::compare(m, 0, bg, cv::CMP_EQ);
+    cv::distanceTransform(bg, d, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+    benchmark::DoNotOptimize(d.data);
+  }
+}
+BENCHMARK(BM_DistanceTransformOpenCvPrecise)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A frame's eight transforms as the cues make them, one camera a task over the cores:
+// state.range(0) 0 SilhouetteDistance, 1 OpenCV's (its own threads inside each task).
+void BM_DistanceTransformEightCameras(benchmark::State& state) {
+  const Image8 mask = SilhouetteMask();
+  const cv::Mat m(480, 640, CV_8UC1, const_cast<uint8_t*>(mask.data.data()));
+  const bool opencv = state.range(0) == 1;
+  std::vector<ImageF> out(8);
+  for (auto _ : state) {
+    ParallelFor(
+        8,
+        [&](int k) {
+          if (!opencv) {
+            out[k] = align::SilhouetteDistance(mask);
+            return;
+          }
+          cv::Mat bg, d;
+          cv::compare(m, 0, bg, cv::CMP_EQ);
+          cv::distanceTransform(bg, d, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+          out[k] = ImageF(640, 480, 1);
+          std::memcpy(out[k].data.data(), d.ptr<float>(), out[k].data.size() * sizeof(float));
+        },
+        0);
+    benchmark::DoNotOptimize(out.data());
+  }
+}
+BENCHMARK(BM_DistanceTransformEightCameras)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_DistanceTransformMask5(benchmark::State& state) {
   const mmt::Image8 mask = SilhouetteMask();

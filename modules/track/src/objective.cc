@@ -219,13 +219,28 @@ double Objective::Evaluate(const body::Pose& q, const Stage& st, const Correspon
         Evaluation& e = part[t];
         Eigen::Matrix<double, 3, Eigen::Dynamic> Jx(3, na);
         Eigen::RowVectorXd row(na);
+        // The normal equations a block of residuals at a time: rows sqrt(w) dr/dq and sqrt(w) r
+        // gathered, then H += Jb^T Jb (one symmetric rank-k update) and g += Jb^T rb, instead of a
+        // rank-1 update per residual (IRLS weights are never negative).
+        constexpr int kBlock = 64;
+        Eigen::MatrixXd Jb(jac ? kBlock : 0, na);
+        Eigen::VectorXd rb(jac ? kBlock : 0);
+        int nb = 0;
+        auto flush = [&] {
+          if (nb == 0) return;
+          e.H.selfadjointView<Eigen::Lower>().rankUpdate(Jb.topRows(nb).transpose());
+          e.g.noalias() += Jb.topRows(nb).transpose() * rb.head(nb);
+          nb = 0;
+        };
         auto add = [&](double r, double delta, bool cauchy) {
           double rho, w;
           Robust(r, delta, cauchy, &rho, &w);
           e.cost += rho;
           if (jac) {
-            e.H.selfadjointView<Eigen::Lower>().rankUpdate(row.transpose(), w);
-            e.g += w * r * row.transpose();
+            const double s = std::sqrt(w);
+            Jb.row(nb) = s * row;
+            rb[nb] = s * r;
+            if (++nb == kBlock) flush();
           }
         };
         const int begin = static_cast<int>(static_cast<int64_t>(n_items) * t / chunks);
@@ -265,6 +280,7 @@ double Objective::Evaluate(const body::Pose& q, const Stage& st, const Correspon
             }
           }
         }
+        flush();
       },
       threads);
   Evaluation total;

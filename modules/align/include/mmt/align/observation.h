@@ -29,7 +29,8 @@ struct FrameObservation {
 
 FrameObservation Observe(const std::vector<capture::Camera>& cameras, capture::FrameImages images, const ObserveOptions& options);
 
-// Distance to the nearest silhouette pixel (0 on it), in pixels (OpenCV's exact Euclidean transform).
+// Distance to the nearest silhouette pixel (0 on it), in pixels: the exact Euclidean transform,
+// equal to the bit to OpenCV's DIST_MASK_PRECISE (sqrt(1e15) everywhere when the mask is empty).
 ImageF SilhouetteDistance(const Image8& mask);
 
 }  // namespace mmt::align

@@ -25,24 +25,44 @@ namespace mmt::mesh {
 
 namespace {
 
-// Separable Gaussian blur of a float volume along one axis (x fastest), edges clamped; the lines
-// split over both cores.
+// Separable Gaussian blur of a float volume along one axis (x fastest), edges clamped, the planes
+// split over the cores. Along y and z every tap adds a whole x row of its neighbour to the output's
+// row (contiguous, vectorised) instead of gathering the strided line of each voxel; each output
+// adds the same products in the same order (taps from -r to r) as a voxel-by-voxel loop, so the
+// values are the same to the bit.
 void BlurAxis(std::vector<float>* v, int nx, int ny, int nz, int axis, const std::vector<float>& kernel) {
   const int r = static_cast<int>(kernel.size() / 2);
-  const int n[3] = {nx, ny, nz};
-  const size_t stride[3] = {1, static_cast<size_t>(nx), static_cast<size_t>(nx) * ny};
-  const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
-  ParallelFor(n[a2], [&](int j) {
-    std::vector<float> line(n[axis]), out(n[axis]);
-    for (int i = 0; i < n[a1]; ++i) {
-      const size_t base = i * stride[a1] + j * stride[a2];
-      for (int k = 0; k < n[axis]; ++k) line[k] = (*v)[base + k * stride[axis]];
-      for (int k = 0; k < n[axis]; ++k) {
-        float s = 0;
-        for (int t = -r; t <= r; ++t) s += kernel[t + r] * line[std::clamp(k + t, 0, n[axis] - 1)];
-        out[k] = s;
+  const size_t plane = static_cast<size_t>(nx) * ny;
+  float* data = v->data();
+  if (axis == 0) {
+    ParallelFor(nz, [&](int k) {
+      std::vector<float> line(nx);
+      for (int j = 0; j < ny; ++j) {
+        float* row = data + k * plane + static_cast<size_t>(j) * nx;
+        std::copy(row, row + nx, line.begin());
+        for (int x = 0; x < nx; ++x) {
+          float s = 0;
+          for (int t = -r; t <= r; ++t) s += kernel[t + r] * line[std::clamp(x + t, 0, nx - 1)];
+          row[x] = s;
+        }
       }
-      for (int k = 0; k < n[axis]; ++k) (*v)[base + k * stride[axis]] = out[k];
+    });
+    return;
+  }
+  // The input of the pass: a copy (along z the planes a plane's outputs read are others').
+  const std::vector<float> src(v->begin(), v->end());
+  const int n = axis == 1 ? ny : nz;
+  ParallelFor(nz, [&](int k) {
+    for (int j = 0; j < ny; ++j) {
+      float* out = data + k * plane + static_cast<size_t>(j) * nx;
+      std::fill(out, out + nx, 0.0f);
+      const int at = axis == 1 ? j : k;
+      for (int t = -r; t <= r; ++t) {
+        const int m = std::clamp(at + t, 0, n - 1);
+        const float* in = src.data() + (axis == 1 ? k * plane + static_cast<size_t>(m) * nx : m * plane + static_cast<size_t>(j) * nx);
+        const float w = kernel[t + r];
+        for (int x = 0; x < nx; ++x) out[x] += w * in[x];
+      }
     }
   });
 }

@@ -21,12 +21,21 @@ void AtomicSet(std::vector<uint64_t>& bits, size_t n) {
 
 enum class Verdict { kEmpty, kFull, kMixed, kNoInfo };
 
+// K [R | t]: homogeneous image coordinates of a world point (no lens distortion).
+Eigen::Matrix<double, 3, 4> ProjectionMatrix(const capture::Camera& camera) {
+  Eigen::Matrix<double, 3, 4> P;
+  P.leftCols<3>() = camera.K() * camera.cam_from_world.rotation;
+  P.col(3) = camera.K() * camera.cam_from_world.translation;
+  return P;
+}
+
 // One camera's silhouette probe with the summed-area table of the image it looks points up in.
 struct CameraSilhouette {
   SilhouetteProbe probe;
   std::vector<uint32_t> sat;  // (w + 1) x (h + 1), sat[y][x] = foreground pixels above and left
+  Eigen::Matrix<double, 3, 4> P;  // the probe's projection, for the cells' corners
 
-  CameraSilhouette(const capture::Camera& c, const Image8& m, SilhouetteTest test) : probe(c, m, test) {
+  CameraSilhouette(const capture::Camera& c, const Image8& m, SilhouetteTest test) : probe(c, m, test), P(ProjectionMatrix(c)) {
     const Image8& img = probe.mask();
     const int w = img.width, h = img.height;
     sat.assign(static_cast<size_t>(w + 1) * (h + 1), 0);
@@ -67,14 +76,33 @@ struct CameraSilhouette {
       v0 = std::min(v0, px.y());
       v1 = std::max(v1, px.y());
     };
-    for (int c = 0; c < 8; ++c) {
-      corner3[c] = Eigen::Vector3d((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
-      ++*projections;
-      if (!probe.Project(corner3[c], &corner[c])) {
-        ++behind;
-        continue;
+    if (!probe.distorted()) {
+      // The corners' homogeneous images from one product: h(lo + d) = h(lo) + P d, and each
+      // corner adds some of the box's three edge vectors.
+      const Eigen::Vector3d base = P.leftCols<3>() * lo + P.col(3);
+      const Eigen::Vector3d ex = P.col(0) * (hi.x() - lo.x()), ey = P.col(1) * (hi.y() - lo.y()), ez = P.col(2) * (hi.z() - lo.z());
+      for (int c = 0; c < 8; ++c) {
+        Eigen::Vector3d h = base;
+        if (c & 1) h += ex;
+        if (c & 2) h += ey;
+        if (c & 4) h += ez;
+        ++*projections;
+        if (!(h.z() > 0)) {
+          ++behind;
+          continue;
+        }
+        extend(h.head<2>() / h.z());
       }
-      extend(corner[c]);
+    } else {
+      for (int c = 0; c < 8; ++c) {
+        corner3[c] = Eigen::Vector3d((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
+        ++*projections;
+        if (!probe.Project(corner3[c], &corner[c])) {
+          ++behind;
+          continue;
+        }
+        extend(corner[c]);
+      }
     }
     if (behind == 8) return Verdict::kNoInfo;
     if (behind > 0) return Verdict::kMixed;
@@ -278,9 +306,11 @@ OccupancyGrid EmptyGrid(const HullOptions& o) {
 }  // namespace
 
 SilhouetteProbe::SilhouetteProbe(const capture::Camera& camera, const Image8& mask, SilhouetteTest test)
-    : camera_(&camera), conservative_(test == SilhouetteTest::kConservative), distorted_(camera.HasDistortion()), mask_(&mask) {
-  P_.leftCols<3>() = camera.K() * camera.cam_from_world.rotation;
-  P_.col(3) = camera.K() * camera.cam_from_world.translation;
+    : camera_(&camera),
+      conservative_(test == SilhouetteTest::kConservative),
+      distorted_(camera.HasDistortion()),
+      P_(ProjectionMatrix(camera)),
+      mask_(&mask) {
   if (conservative_) {
     const int w = mask.width, h = mask.height;
     dilated_ = Image8(w, h, 1, 0);

@@ -9,7 +9,7 @@ target_compile_definitions(mmt_test_paths PRIVATE
 
 mmt_add_test(NAME core
   SOURCES core/rotation_test.cc core/text_test.cc core/atomic_file_test.cc core/progress_test.cc core/finite_test.cc
-          core/report_test.cc
+          core/report_test.cc core/parallel_test.cc
   DEPS mmt::core nlohmann_json::nlohmann_json)
 
 mmt_add_test(NAME body

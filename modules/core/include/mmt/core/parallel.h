@@ -2,12 +2,8 @@
 // Independent work split over threads: frames, views and sweep points.
 
 #include <algorithm>
-#include <atomic>
-#include <exception>
 #include <functional>
-#include <mutex>
 #include <thread>
-#include <vector>
 
 namespace mmt {
 
@@ -17,33 +13,12 @@ inline int ThreadCount(int requested = 0) {
   return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 }
 
-// Calls fn(i) for i in [0, n) on up to `threads` threads, items handed out in order. The first
-// exception thrown by any call is rethrown here after every thread has stopped.
-inline void ParallelFor(int n, const std::function<void(int)>& fn, int threads = 0) {
-  const int t = std::min(ThreadCount(threads), n);
-  if (t <= 1) {
-    for (int i = 0; i < n; ++i) fn(i);
-    return;
-  }
-  std::atomic<int> next{0};
-  std::exception_ptr error;
-  std::mutex m;
-  auto work = [&] {
-    for (int i = next++; i < n; i = next++) {
-      try {
-        fn(i);
-      } catch (...) {
-        std::lock_guard lock(m);
-        if (!error) error = std::current_exception();
-        next = n;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int k = 1; k < t; ++k) pool.emplace_back(work);
-  work();
-  for (auto& th : pool) th.join();
-  if (error) std::rethrow_exception(error);
-}
+// Calls fn(i) for i in [0, n) on up to `threads` threads (the caller and threads - 1 helpers),
+// items handed out in order. The first exception thrown by any call is rethrown here after every
+// helper has stopped. The helpers are the process's pool of workers (started when first needed,
+// kept until exit): starting and joining threads per call cost about 44 us a call on these
+// machines, and tracking makes about a hundred calls a frame. A call made inside another call's
+// item works on its own items and is helped by idle workers only, so it never waits for a busy one.
+void ParallelFor(int n, const std::function<void(int)>& fn, int threads = 0);
 
 }  // namespace mmt

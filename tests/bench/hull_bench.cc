@@ -22,10 +22,13 @@ namespace {
 using namespace mmt;
 
 // Exact silhouettes of subject1, arms out a little, from every camera of a scene's rig
-// (datasets_synthetic/scenes/<name>.yaml).
+// (datasets_synthetic/scenes/<name>.yaml); `lens` when given is every camera's distortion (the
+// images rendered through it).
 struct Silhouettes {
-  explicit Silhouettes(const std::string& scene)
+  explicit Silhouettes(const std::string& scene, const capture::Distortion* lens = nullptr)
       : rig(synth::TrueRig(synth::LoadScene(std::filesystem::path(MMT_SOURCE_DIR) / "datasets_synthetic/scenes" / (scene + ".yaml")))) {
+    if (lens)
+      for (capture::Camera& cam : rig.cameras) cam.distortion = *lens;
     const synth::Subject subject = synth::MakeSubject(synth::BuiltinSubject("subject1"));
     body::Pose pose = body::RestPose(subject.model);
     pose[body::JointTable(body::kShoulderL).pose_offset] = 0.4;
@@ -56,6 +59,15 @@ const Silhouettes& Studio20() {
   return s;
 }
 
+// The same rig through the calibration scenes' lenses (k1 -0.12, k2 0.02), as a real studio's
+// calibrated cameras are: the carve's distorted path (each corner through the lens, the edges'
+// midpoints for their bend).
+const Silhouettes& Studio20Distorted() {
+  static const capture::Distortion lens{-0.12, 0.02, 0, 0, 0, 0, 0, 0};
+  static const Silhouettes s("studio20", &lens);
+  return s;
+}
+
 void Carve(benchmark::State& state, const Silhouettes& s, double voxel_m, bool dense) {
   hull::HullOptions o;
   o.voxel_m = voxel_m;
@@ -78,5 +90,8 @@ BENCHMARK(BM_CarveHullDensePaper256)->Arg(2)->Unit(benchmark::kMillisecond)->Use
 
 void BM_CarveHullStudio20At5mm(benchmark::State& state) { Carve(state, Studio20(), 0.005, false); }
 BENCHMARK(BM_CarveHullStudio20At5mm)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_CarveHullStudio20At5mmDistorted(benchmark::State& state) { Carve(state, Studio20Distorted(), 0.005, false); }
+BENCHMARK(BM_CarveHullStudio20At5mmDistorted)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

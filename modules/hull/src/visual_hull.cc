@@ -34,8 +34,11 @@ struct CameraSilhouette {
   SilhouetteProbe probe;
   std::vector<uint32_t> sat;  // (w + 1) x (h + 1), sat[y][x] = foreground pixels above and left
   Eigen::Matrix<double, 3, 4> P;  // the probe's projection, for the cells' corners
+  Eigen::Matrix<double, 3, 4> C;  // [R | t]: the corners' camera coordinates, through a lens
 
   CameraSilhouette(const capture::Camera& c, const Image8& m, SilhouetteTest test) : probe(c, m, test), P(ProjectionMatrix(c)) {
+    C.leftCols<3>() = c.cam_from_world.rotation;
+    C.col(3) = c.cam_from_world.translation;
     const Image8& img = probe.mask();
     const int w = img.width, h = img.height;
     sat.assign(static_cast<size_t>(w + 1) * (h + 1), 0);
@@ -60,65 +63,61 @@ struct CameraSilhouette {
 
   // Every point of the box looks up a pixel of the range its projection spans. Without lens
   // distortion that is the range of the projected corners (a box projects to the convex hull of
-  // its corners); with it, the outline is the distorted image of the box's edges, so the edges'
-  // midpoints are projected too and the range grows by twice the largest bend of an edge (how far
-  // its projected midpoint lies from the middle of its projected ends).
+  // its corners). Through a lens, the corners' pinhole images (normalised coordinates) bound the
+  // box's pinhole image by a rectangle R, and the box's image lies in D(R), whose outline is the
+  // image of R's four edges through the lens: D at R's corners and at its edges' midpoints, the
+  // range grown by twice the largest bend of an edge (how far the midpoint's image lies from the
+  // middle of its ends' images). Eight distortions of 2D points instead of twenty projections of
+  // the box's corners and edges through the lens.
   // `whole` is set when every point of the box lies in front of the camera and inside its image.
   Verdict Classify(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int64_t* projections, bool* whole) const {
     *whole = false;
     double u0 = 1e300, v0 = 1e300, u1 = -1e300, v1 = -1e300;
-    int behind = 0;
-    Eigen::Vector2d corner[8];
-    Eigen::Vector3d corner3[8];
     auto extend = [&](const Eigen::Vector2d& px) {
       u0 = std::min(u0, px.x());
       u1 = std::max(u1, px.x());
       v0 = std::min(v0, px.y());
       v1 = std::max(v1, px.y());
     };
-    if (!probe.distorted()) {
-      // The corners' homogeneous images from one product: h(lo + d) = h(lo) + P d, and each
-      // corner adds some of the box's three edge vectors.
-      const Eigen::Vector3d base = P.leftCols<3>() * lo + P.col(3);
-      const Eigen::Vector3d ex = P.col(0) * (hi.x() - lo.x()), ey = P.col(1) * (hi.y() - lo.y()), ez = P.col(2) * (hi.z() - lo.z());
-      for (int c = 0; c < 8; ++c) {
-        Eigen::Vector3d h = base;
-        if (c & 1) h += ex;
-        if (c & 2) h += ey;
-        if (c & 4) h += ez;
-        ++*projections;
-        if (!(h.z() > 0)) {
-          ++behind;
-          continue;
-        }
-        extend(h.head<2>() / h.z());
+    // The corners' homogeneous images from one product: h(lo + d) = h(lo) + M d, each corner
+    // adding some of the box's three edge vectors; M = K [R | t] without a lens (pixels), [R | t]
+    // with one (normalised coordinates).
+    const bool lens = probe.distorted();
+    const Eigen::Matrix<double, 3, 4>& M = lens ? C : P;
+    const Eigen::Vector3d base = M.leftCols<3>() * lo + M.col(3);
+    const Eigen::Vector3d ex = M.col(0) * (hi.x() - lo.x()), ey = M.col(1) * (hi.y() - lo.y()), ez = M.col(2) * (hi.z() - lo.z());
+    int behind = 0;
+    for (int c = 0; c < 8; ++c) {
+      Eigen::Vector3d h = base;
+      if (c & 1) h += ex;
+      if (c & 2) h += ey;
+      if (c & 4) h += ez;
+      ++*projections;
+      if (!(h.z() > 0)) {
+        ++behind;
+        continue;
       }
-    } else {
-      for (int c = 0; c < 8; ++c) {
-        corner3[c] = Eigen::Vector3d((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
-        ++*projections;
-        if (!probe.Project(corner3[c], &corner[c])) {
-          ++behind;
-          continue;
-        }
-        extend(corner[c]);
-      }
+      extend(h.head<2>() / h.z());
     }
     if (behind == 8) return Verdict::kNoInfo;
     if (behind > 0) return Verdict::kMixed;
     double pad = 0.5;
-    if (probe.distorted()) {
+    if (lens) {
+      // (u0, v0)-(u1, v1) is R, in normalised coordinates; its corners in order around it.
+      const capture::Camera& cam = probe.camera();
+      const Eigen::Vector2d r[4] = {{u0, v0}, {u1, v0}, {u1, v1}, {u0, v1}};
+      Eigen::Vector2d px[4];
+      for (int c = 0; c < 4; ++c) px[c] = cam.PixelOf(cam.Distort(r[c]));
+      u0 = v0 = 1e300;
+      u1 = v1 = -1e300;
       double bend = 0;
-      for (int c = 0; c < 8; ++c) {
-        for (int axis = 0; axis < 3; ++axis) {
-          const int n = c | (1 << axis);
-          if (n == c) continue;  // each edge once, from its lower corner
-          Eigen::Vector2d mid;
-          ++*projections;
-          if (!probe.Project(0.5 * (corner3[c] + corner3[n]), &mid)) return Verdict::kMixed;
-          extend(mid);
-          bend = std::max(bend, (mid - 0.5 * (corner[c] + corner[n])).norm());
-        }
+      for (int c = 0; c < 4; ++c) {
+        const int n = (c + 1) % 4;
+        const Eigen::Vector2d mid = cam.PixelOf(cam.Distort(0.5 * (r[c] + r[n])));
+        *projections += 2;
+        extend(px[c]);
+        extend(mid);
+        bend = std::max(bend, (mid - 0.5 * (px[c] + px[n])).norm());
       }
       pad += 2.0 * bend;
     }

@@ -21,22 +21,13 @@ void AtomicSet(std::vector<uint64_t>& bits, size_t n) {
 
 enum class Verdict { kEmpty, kFull, kMixed, kNoInfo };
 
-// K [R | t]: homogeneous image coordinates of a world point (no lens distortion).
-Eigen::Matrix<double, 3, 4> ProjectionMatrix(const capture::Camera& camera) {
-  Eigen::Matrix<double, 3, 4> P;
-  P.leftCols<3>() = camera.K() * camera.cam_from_world.rotation;
-  P.col(3) = camera.K() * camera.cam_from_world.translation;
-  return P;
-}
-
 // One camera's silhouette probe with the summed-area table of the image it looks points up in.
 struct CameraSilhouette {
   SilhouetteProbe probe;
   std::vector<uint32_t> sat;  // (w + 1) x (h + 1), sat[y][x] = foreground pixels above and left
-  Eigen::Matrix<double, 3, 4> P;  // the probe's projection, for the cells' corners
   Eigen::Matrix<double, 3, 4> C;  // [R | t]: the corners' camera coordinates, through a lens
 
-  CameraSilhouette(const capture::Camera& c, const Image8& m, SilhouetteTest test) : probe(c, m, test), P(ProjectionMatrix(c)) {
+  CameraSilhouette(const capture::Camera& c, const Image8& m, SilhouetteTest test) : probe(c, m, test) {
     C.leftCols<3>() = c.cam_from_world.rotation;
     C.col(3) = c.cam_from_world.translation;
     const Image8& img = probe.mask();
@@ -83,7 +74,7 @@ struct CameraSilhouette {
     // adding some of the box's three edge vectors; M = K [R | t] without a lens (pixels), [R | t]
     // with one (normalised coordinates).
     const bool lens = probe.distorted();
-    const Eigen::Matrix<double, 3, 4>& M = lens ? C : P;
+    const Eigen::Matrix<double, 3, 4>& M = lens ? C : probe.projection();
     const Eigen::Vector3d base = M.leftCols<3>() * lo + M.col(3);
     const Eigen::Vector3d ex = M.col(0) * (hi.x() - lo.x()), ey = M.col(1) * (hi.y() - lo.y()), ez = M.col(2) * (hi.z() - lo.z());
     int behind = 0;
@@ -305,11 +296,9 @@ OccupancyGrid EmptyGrid(const HullOptions& o) {
 }  // namespace
 
 SilhouetteProbe::SilhouetteProbe(const capture::Camera& camera, const Image8& mask, SilhouetteTest test)
-    : camera_(&camera),
-      conservative_(test == SilhouetteTest::kConservative),
-      distorted_(camera.HasDistortion()),
-      P_(ProjectionMatrix(camera)),
-      mask_(&mask) {
+    : camera_(&camera), conservative_(test == SilhouetteTest::kConservative), distorted_(camera.HasDistortion()), mask_(&mask) {
+  P_.leftCols<3>() = camera.K() * camera.cam_from_world.rotation;
+  P_.col(3) = camera.K() * camera.cam_from_world.translation;
   if (conservative_) {
     const int w = mask.width, h = mask.height;
     dilated_ = Image8(w, h, 1, 0);

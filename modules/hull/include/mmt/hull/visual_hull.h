@@ -112,6 +112,8 @@ class SilhouetteProbe {
   const Image8& mask() const { return conservative_ ? dilated_ : *mask_; }
   const capture::Camera& camera() const { return *camera_; }
   bool distorted() const { return distorted_; }
+  // K [R | t]: the homogeneous image of a world point without lens distortion.
+  const Eigen::Matrix<double, 3, 4>& projection() const { return P_; }
 
  private:
   const capture::Camera* camera_;

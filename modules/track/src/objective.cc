@@ -127,18 +127,41 @@ Correspondences Objective::Correspond(const Posed& posed, const Stage& st, std::
     posed_pts[n] = (posed.parts[model_.parts[i]] * model_.points[i].cast<double>()).cast<float>();
   }
   if (!cues_->hull_points.empty()) {
+    const double trim = trim_scale_ * options_.hull_trim_m;
+    const double trim2 = trim_scale_ * trim_scale_ * options_.hull_trim_m * options_.hull_trim_m;
+    // Only the voxels within the trim of the box around the stage's parts are looked up: any
+    // other is either farther than the trim from its nearest point or nearest to a part the stage
+    // leaves out, and both are dropped below (a limb's stage looks up a tenth of the hull). The
+    // box is widened by a millimetre so that rounding never drops a voxel the test keeps.
+    Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity()), hi = -lo;
+    for (size_t n = 0; n < sample_.size(); ++n) {
+      if (!st.parts[model_.parts[sample_[n]]]) continue;
+      lo = lo.cwiseMin(posed_pts[n]);
+      hi = hi.cwiseMax(posed_pts[n]);
+    }
+    const Eigen::Vector3f reach = Eigen::Vector3f::Constant(static_cast<float>(trim + 1e-3));
+    lo -= reach;
+    hi += reach;
+    std::vector<Eigen::Vector3f> queries;
+    std::vector<int> query_voxel;
+    for (size_t j = 0; j < cues_->hull_points.size(); ++j) {
+      const Eigen::Vector3f& h = cues_->hull_points[j];
+      if ((h.array() < lo.array()).any() || (h.array() > hi.array()).any()) continue;
+      queries.push_back(h);
+      query_voxel.push_back(static_cast<int>(j));
+    }
     align::NearestIndex index(posed_pts);
     std::vector<int> nn;
     std::vector<float> d2;
-    index.Nearest(cues_->hull_points, &nn, &d2);
-    const double trim2 = trim_scale_ * trim_scale_ * options_.hull_trim_m * options_.hull_trim_m;
-    for (size_t j = 0; j < nn.size(); ++j) {
-      if (nn[j] < 0 || d2[j] > trim2) continue;
-      const int i = sample_[nn[j]];
+    index.Nearest(queries, &nn, &d2);
+    for (size_t q = 0; q < nn.size(); ++q) {
+      const size_t j = query_voxel[q];
+      if (nn[q] < 0 || d2[q] > trim2) continue;
+      const int i = sample_[nn[q]];
       if (!st.parts[model_.parts[i]]) continue;
       const Vec3 nrm = posed.parts[model_.parts[i]].rotation * model_.normals[i].cast<double>();
       if (nrm.dot(cues_->hull_normals[j].cast<double>()) < 0) continue;
-      c.hull.emplace_back(nn[j], static_cast<int>(j));
+      c.hull.emplace_back(nn[q], static_cast<int>(j));
     }
   }
   // Each cue's weight spread over its residual count.

@@ -218,8 +218,9 @@ int SolveLm(const Objective& objective, const Stage& st, const Correspondences& 
     body::Pose trial = *q;
     for (int a = 0; a < na; ++a) trial[st.dofs[a]] += delta[a];
     objective.Clamp(&trial);
+    // The last trial's normal equations would never be used: its cost alone (a third of the work).
     Evaluation ev2;
-    const double cost2 = objective.Evaluate(trial, st, c, true, &ev2);
+    const double cost2 = objective.Evaluate(trial, st, c, it + 1 < iterations, &ev2);
     if (cost2 < cost) {
       const double gain = cost - cost2;
       *q = trial;

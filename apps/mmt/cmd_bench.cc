@@ -283,6 +283,12 @@ void AddBenchCommands(CLI::App& app) {
   trk->add_flag("--rebuild-models", tr->options.rebuild_models, "build the estimated models even when they are there");
   trk->add_flag("--no-estimated", tr->no_estimated, "only the true model (no model builds, no effects runs)");
   trk->add_option("--strategy", tr->options.track.strategy, "strategy of the main runs (mmt track --list)")->capture_default_str();
+  trk->add_option("--iterations", tr->options.track.iterations, "solver iterations a stage, at most (mmt track --iterations)")
+      ->check(Bounded(1, 10000))
+      ->capture_default_str();
+  trk->add_option("--step-tolerance", tr->options.track.step_tolerance, "a stage's solve stops once its step is shorter (mmt track --step-tolerance)")
+      ->check(Bounded(0, 1))
+      ->capture_default_str();
   trk->add_option("--compare", tr->options.compare_strategies, "strategies compared (default: all)")->delimiter(',');
   trk->add_option("--compare-motions", tr->options.compare_motions, "motions the strategies are compared on")->delimiter(',')->capture_default_str();
   trk->add_option("--max-frames", tr->options.max_frames, "frames per motion (-1: all)")->check(Bounded(-1, 10000000))->capture_default_str();

@@ -95,7 +95,11 @@ void AddTrackCommand(CLI::App& app) {
   c->add_option("--solver", a->options.solver, setting_help("solver"));
   c->add_option("--correspondence", a->options.correspondence, setting_help("correspondence"));
   c->add_option("--color", a->options.use_color, setting_help("color"))->check(Bounded(0, 1));
-  c->add_option("--iterations", a->options.iterations, "solver iterations per stage")->check(Bounded(1, 10000))->capture_default_str();
+  c->add_option("--iterations", a->options.iterations, "solver iterations per stage, at most")->check(Bounded(1, 10000))->capture_default_str();
+  c->add_option("--step-tolerance", a->options.step_tolerance,
+                "a stage's Levenberg-Marquardt stops once its step is shorter (radians and metres; 0: all the iterations)")
+      ->check(Bounded(0, 1))
+      ->capture_default_str();
   c->add_option("--model-points", a->options.model_points, "model surface points used")->check(Bounded(10, 1000000))->capture_default_str();
   c->add_option("--hull-points", a->options.hull_points, "frame hull voxels used")->check(Bounded(10, 1000000))->capture_default_str();
   c->add_option("--image-scale", a->options.image_scale, "images scaled by this before the cues")->check(Bounded(0.05, 4))->capture_default_str();

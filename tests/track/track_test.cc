@@ -336,6 +336,29 @@ TEST(Track, LimbHiddenFromEveryCamera) {
   }
 }
 
+// The solver's step tolerance stops a stage once its step is short: on the fast throw it takes
+// fewer iterations than every iteration (tolerance 0), and each frame's mean joint error stays
+// within 3 mm of the full solve's (both against the true poses).
+TEST(Track, StepToleranceSavesIterationsNotAccuracy) {
+  const body::BodyModel& m = TestSubject().model;
+  const auto throw_motion = synth::MakeProceduralMotion(m, "throw", 2.0);
+  std::vector<Pose> poses;
+  for (int f = 0; f < 8; ++f) poses.push_back(throw_motion->At(f / 10.0 + 0.3));
+  const auto cams = Ring(8, 320, 240, 300);
+  track::TrackOptions full = SmallOptions(), early = SmallOptions();
+  full.step_tolerance = 0;
+  early.step_tolerance = 0.01;
+  const TrackedRun a = TrackPoses(poses, cams, full), b = TrackPoses(poses, cams, early);
+  int iterations_full = 0, iterations_early = 0;
+  for (size_t f = 0; f < poses.size(); ++f) {
+    iterations_full += a.fits[f].iterations;
+    iterations_early += b.fits[f].iterations;
+    EXPECT_FALSE(b.fits[f].lost) << "frame " << f;
+    EXPECT_LT(MeanJointError(m, b.fits[f].pose, poses[f]), MeanJointError(m, a.fits[f].pose, poses[f]) + 0.003) << "frame " << f;
+  }
+  EXPECT_LT(iterations_early, 0.8 * iterations_full);
+}
+
 // The hand-written Levenberg-Marquardt and Ceres solve the same problem: from a start 10 cm and
 // 20 degrees off, both reach the true pose within 1.5 cm per joint.
 TEST(Track, CeresAndLmAgree) {

@@ -161,6 +161,7 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
         b.motions = {"throw"};
         b.sweep_strategies = {"hierarchical", "all_at_once"};
         b.sweep_iterations = {2};
+        b.sweep_step_tolerances = {0};
         b.sweep_points = {300};
         b.sweep_scales = {0.5};
         b.sweep_frames = 4;

@@ -122,10 +122,14 @@ void Sweep(const track::TrackModel& model, const fs::path& capture_dir, const st
   const Eigen::Vector3d colors[] = {{0.12, 0.47, 0.71}, {0.84, 0.15, 0.16}, {0.17, 0.63, 0.17}, {0.58, 0.40, 0.74}, {1.0, 0.5, 0.05}};
   viz::ChartSpec chart;
   chart.title = "Tracking: best accuracy for the time (" + motion + ", " + std::to_string(o.sweep_frames) +
-                " frames, true model; iterations, points, image scale)";
+                " frames, true model; iterations, step tolerance, points, image scale)";
   chart.x_label = "ms per frame (cues and fit, 8 views)";
   chart.y_label = "MPJPE (mm)";
   chart.log_x = true;
+  // Each strategy's default point, and its point with every iteration taken (step tolerance 0, the
+  // default before 2026-12-24; where the sweep has it), as markers beside the curves.
+  viz::ChartSeries defaults{"each strategy's default", {}, {}, {0, 0, 0}, false, viz::ChartMarker::kDiamond};
+  viz::ChartSeries former{"every iteration (the default before 2026-12-24)", {}, {}, {0.5, 0.5, 0.5}, false, viz::ChartMarker::kCross};
   for (size_t si = 0; si < o.sweep_strategies.size(); ++si) {
     const std::string& strategy = o.sweep_strategies[si];
     track::TrackOptions base = o.track;
@@ -136,6 +140,11 @@ void Sweep(const track::TrackModel& model, const fs::path& capture_dir, const st
     for (int it : o.sweep_iterations) {
       Point p{"iterations", static_cast<double>(it), base};
       p.options.iterations = it;
+      points.push_back(p);
+    }
+    for (double tol : o.sweep_step_tolerances) {
+      Point p{"step_tolerance", tol, base};
+      p.options.step_tolerance = tol;
       points.push_back(p);
     }
     for (int n : o.sweep_points) {
@@ -161,6 +170,11 @@ void Sweep(const track::TrackModel& model, const fs::path& capture_dir, const st
                   f.ms_per_frame);
       std::fflush(stdout);
       xy.emplace_back(f.ms_per_frame, f.accuracy.mpjpe_mm);
+      viz::ChartSeries* mark = p.sweep == "default" ? &defaults : p.sweep == "step_tolerance" && p.value == 0 ? &former : nullptr;
+      if (mark) {
+        mark->x.push_back(f.ms_per_frame);
+        mark->y.push_back(f.accuracy.mpjpe_mm);
+      }
     }
     // The strategy's curve: its best accuracy for the time spent (the points no other point of
     // it beats in both), in order of time; the CSV has every point.
@@ -174,6 +188,8 @@ void Sweep(const track::TrackModel& model, const fs::path& capture_dir, const st
     }
     chart.series.push_back(series);
   }
+  for (const viz::ChartSeries& mark : {defaults, former})
+    if (!mark.x.empty()) chart.series.push_back(mark);
   WriteSweep(o.sweep_dir, "track_sweep", csv.str(), chart, "bench track", wrote);
 }
 
@@ -202,6 +218,7 @@ BenchReport BenchTrack(const BenchTrackOptions& o) {
   rep.SetConfig("model_points", static_cast<int64_t>(o.track.model_points));
   rep.SetConfig("hull_points", static_cast<int64_t>(o.track.hull_points));
   rep.SetConfig("iterations", static_cast<int64_t>(o.track.iterations));
+  rep.SetConfig("step_tolerance", o.track.step_tolerance);
   rep.SetConfig("image_scale", o.track.image_scale);
   rep.SetConfig("max_frames", static_cast<int64_t>(o.max_frames));
   rep.SetConfig("threads", static_cast<int64_t>(o.threads));

@@ -204,6 +204,7 @@ class PriorCost final : public StageCost {
 }  // namespace
 
 int SolveLm(const Objective& objective, const Stage& st, const Correspondences& c, int iterations, body::Pose* q) {
+  const double step_tolerance = objective.options().step_tolerance;
   Evaluation ev;
   double cost = objective.Evaluate(*q, st, c, true, &ev);
   double lambda = 1e-3;
@@ -218,9 +219,16 @@ int SolveLm(const Objective& objective, const Stage& st, const Correspondences& 
     body::Pose trial = *q;
     for (int a = 0; a < na; ++a) trial[st.dofs[a]] += delta[a];
     objective.Clamp(&trial);
-    // The last trial's normal equations would never be used: its cost alone (a third of the work).
+    // A step shorter than the tolerance is the last (taken when it lowers the cost, since any step
+    // after it would be shorter still); the last trial's normal equations would never be used, so
+    // its cost alone is evaluated (a third of the work).
+    const bool converged = delta.norm() < step_tolerance;
     Evaluation ev2;
-    const double cost2 = objective.Evaluate(trial, st, c, it + 1 < iterations, &ev2);
+    const double cost2 = objective.Evaluate(trial, st, c, it + 1 < iterations && !converged, &ev2);
+    if (converged) {
+      if (cost2 < cost) *q = trial;
+      break;
+    }
     if (cost2 < cost) {
       const double gain = cost - cost2;
       *q = trial;

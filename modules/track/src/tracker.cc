@@ -40,6 +40,7 @@ struct Tracker::Impl {
             {"hull_voxel_m", FormatDouble(o.hull_voxel_m)},
             {"image_scale", FormatDouble(o.image_scale)},
             {"iterations", std::to_string(o.iterations)},
+            {"step_tolerance", FormatDouble(o.step_tolerance)},
             {"correspondence_updates", std::to_string(o.correspondence_updates)}};
   }
 

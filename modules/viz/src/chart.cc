@@ -53,12 +53,16 @@ void RenderChart(const ChartSpec& spec, int width, int height, const std::filesy
       table->SetValue(static_cast<vtkIdType>(i), 0, s.x[i]);
       table->SetValue(static_cast<vtkIdType>(i), 1, s.y[i]);
     }
-    vtkPlot* line = chart->AddPlot(vtkChart::LINE);
-    line->SetInputData(table, 0, 1);
-    line->SetColor(static_cast<unsigned char>(255 * s.color.x()), static_cast<unsigned char>(255 * s.color.y()),
+    vtkPlot* plot = chart->AddPlot(s.line ? vtkChart::LINE : vtkChart::POINTS);
+    plot->SetInputData(table, 0, 1);
+    plot->SetColor(static_cast<unsigned char>(255 * s.color.x()), static_cast<unsigned char>(255 * s.color.y()),
                    static_cast<unsigned char>(255 * s.color.z()), 255);
-    line->SetWidth(2.0);
-    if (auto* pts = vtkPlotPoints::SafeDownCast(line)) pts->SetMarkerStyle(vtkPlotPoints::CIRCLE);
+    plot->SetWidth(2.0);
+    if (auto* pts = vtkPlotPoints::SafeDownCast(plot)) {
+      const int style[] = {vtkPlotPoints::CIRCLE, vtkPlotPoints::DIAMOND, vtkPlotPoints::CROSS, vtkPlotPoints::SQUARE};
+      pts->SetMarkerStyle(style[static_cast<int>(s.marker)]);
+      if (!s.line) pts->SetMarkerSize(12);
+    }
     tables.push_back(table);
   }
   MMT_GL_ALLOCATIONS_NOT_LEAK_CHECKED();

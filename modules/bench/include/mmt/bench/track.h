@@ -31,11 +31,13 @@ struct BenchTrackOptions {
   // Every strategy on these motions (true model, clean).
   std::vector<std::string> compare_strategies;  // empty: all
   std::vector<std::string> compare_motions = {"throw"};
-  // Sweeps on the first subject's first motion (true model, clean): iterations, model points and
-  // image scale, one curve per strategy; CSV into sweep_dir, chart into sweep_dir/images.
+  // Sweeps on the first subject's first motion (true model, clean): iterations, the solver's step
+  // tolerance, model points and image scale, one curve per strategy; CSV into sweep_dir, chart into sweep_dir/images.
   std::filesystem::path sweep_dir;
   std::vector<std::string> sweep_strategies = {"hierarchical", "all_at_once", "hierarchical_ceres"};
   std::vector<int> sweep_iterations = {2, 4, 12};
+  // 0: every iteration taken, the default before 2026-12-24, drawn beside each strategy's default.
+  std::vector<double> sweep_step_tolerances = {0, 0.003, 0.03};
   std::vector<int> sweep_points = {300, 600, 2400};
   std::vector<double> sweep_scales = {0.25, 0.5};
   int sweep_frames = 30;

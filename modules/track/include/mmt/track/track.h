@@ -64,7 +64,11 @@ struct TrackOptions {
   double hull_voxel_m = 0.02;  // the frame's visual hull
   hull::HullVolume volume;  // where the hull is carved (TrackSequence takes the capture's)
   double image_scale = 1.0;  // images (and cameras) scaled by this before any cue (0.25 .. 1)
-  int iterations = 8;  // solver iterations per stage
+  int iterations = 8;  // solver iterations per stage, at most
+  // A stage's solve (Levenberg-Marquardt) stops once its step is shorter than this (radians and
+  // metres together; 0.01: 0.57 degrees or a centimetre): the next correspondence update and the
+  // polish go on from there. 0: always the full iterations (the default before 2026-12-24).
+  double step_tolerance = 0.01;
   int correspondence_updates = 2;  // FLANN and visibility updates per stage
   double silhouette_weight = 1.0;  // per pixel at full resolution
   double hull_weight = 1.0;  // per centimetre

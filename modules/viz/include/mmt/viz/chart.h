@@ -9,10 +9,15 @@
 
 namespace mmt::viz {
 
+enum class ChartMarker { kCircle, kDiamond, kCross, kSquare };
+
 struct ChartSeries {
   std::string name;
   std::vector<double> x, y;
   Eigen::Vector3d color = Eigen::Vector3d(0.12, 0.47, 0.71);
+  // false: the points' markers alone (points that are not a curve: each strategy's default, say).
+  bool line = true;
+  ChartMarker marker = ChartMarker::kCircle;
 };
 
 struct ChartSpec {
@@ -22,7 +27,7 @@ struct ChartSpec {
   bool log_y = false;
 };
 
-// Lines with point markers, one per series, with a legend; written atomically.
+// Lines with point markers (or the markers alone), one per series, with a legend; written atomically.
 void RenderChart(const ChartSpec& chart, int width, int height, const std::filesystem::path& png);
 
 }  // namespace mmt::viz

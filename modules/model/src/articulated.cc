@@ -114,8 +114,8 @@ void ExerciseEstimator::Observe(const std::vector<capture::FrameImages>& images,
       options_.threads);
 }
 
-ExerciseResult ExerciseEstimator::Run(const std::vector<capture::FrameImages>& images, const hull::HullVolume& volume) {
-  Timer total, t;
+void ExerciseEstimator::Prepare(const std::vector<capture::FrameImages>& images, const hull::HullVolume& volume) {
+  Timer t;
   const int F = static_cast<int>(images.size());
   if (F < 2) throw Error("exercise: needs at least two frames, has " + std::to_string(F));
   if (model_.points.size() < 100 || model_.normals.size() != model_.points.size()) {
@@ -145,37 +145,47 @@ ExerciseResult ExerciseEstimator::Run(const std::vector<capture::FrameImages>& i
   }
   graph_ = NeighbourGraph(model_.points, 1.9 * model_.voxel);
   result_.timings_ms.emplace_back("place", t.ElapsedMs());
-  t.Reset();
   InitialSegmentation();
   relative_.assign(F, Rigid3d::Identity());
-  const std::vector<Vec3> axes = SphereDirections(40);
+}
+
+void ExerciseEstimator::AlignBaseMotions() {
+  std::vector<int> base_idx;
+  for (size_t i = 0; i < points_.size(); ++i) {
+    if (!moving_[i]) base_idx.push_back(static_cast<int>(i));
+  }
+  const std::vector<int> sub = Spread(base_idx, options_.base_points);
+  const std::vector<Rigid3d> base_prev = base_motion_;
+  ParallelFor(
+      static_cast<int>(frames_.size()) - 1, [&](int k) { base_motion_[k + 1] = AlignBase(k + 1, base_prev[k + 1], sub); }, options_.threads);
+  IndexParts();
+}
+
+std::vector<Rigid3d> ExerciseEstimator::Candidates(int f) const {
+  std::vector<Rigid3d> cand = {Rigid3d::Identity(), relative_[f - 1]};
+  if (f >= 2) cand.push_back(relative_[f - 1] * relative_[f - 2].Inverse() * relative_[f - 1]);
+  // Exercises move smoothly: the search spans up to search_deg about the last frame's motion.
+  for (const Vec3& ax : SphereDirections(40)) {
+    for (double deg = 10; deg <= options_.search_deg + 1e-9; deg += 10)
+      cand.push_back(MotionAbout(ax * deg * M_PI / 180, centre_) * relative_[f - 1]);
+  }
+  return cand;
+}
+
+ExerciseResult ExerciseEstimator::Run(const std::vector<capture::FrameImages>& images, const hull::HullVolume& volume) {
+  Timer total;
+  Prepare(images, volume);
+  const int F = static_cast<int>(frames_.size());
+  const Rigid3d P = result_.exercise_from_model;
+  Timer t;
   double ms_align = 0, ms_joint = 0, ms_segment = 0;
   for (int round = 0; round < std::max(1, options_.alternations); ++round) {
     t.Reset();
-    std::vector<int> base_idx;
-    for (size_t i = 0; i < points_.size(); ++i) {
-      if (!moving_[i]) base_idx.push_back(static_cast<int>(i));
-    }
-    const std::vector<int> sub = Spread(base_idx, options_.base_points);
-    const std::vector<Rigid3d> base_prev = base_motion_;
-    ParallelFor(
-        F - 1, [&](int k) { base_motion_[k + 1] = AlignBase(k + 1, base_prev[k + 1], sub); }, options_.threads);
-    IndexParts();
+    AlignBaseMotions();
     const std::vector<Rigid3d> prev = relative_;
     for (int f = 1; f < F; ++f) {
       // The first round searches; later ones refine the last round's motion under the new labels.
-      std::vector<Rigid3d> cand;
-      if (round > 0) {
-        cand = {prev[f]};
-      } else {
-        cand = {Rigid3d::Identity(), relative_[f - 1]};
-        if (f >= 2) cand.push_back(relative_[f - 1] * relative_[f - 2].Inverse() * relative_[f - 1]);
-        // Exercises move smoothly: the search spans up to search_deg about the last frame's motion.
-        for (const Vec3& ax : axes) {
-          for (double deg = 10; deg <= options_.search_deg + 1e-9; deg += 10)
-            cand.push_back(MotionAbout(ax * deg * M_PI / 180, centre_) * relative_[f - 1]);
-        }
-      }
+      const std::vector<Rigid3d> cand = round > 0 ? std::vector<Rigid3d>{prev[f]} : Candidates(f);
       // Slides of the limb from the start, twists once the segmentation has had a round (the axis of
       // a part segmented in part is not the limb's).
       relative_[f] = AlignMoving(f, cand, relative_[f - 1], options_.limb_moves, options_.limb_moves && round > 0);

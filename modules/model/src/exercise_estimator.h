@@ -78,16 +78,36 @@ class ExerciseEstimator {
   ExerciseResult Run(const std::vector<capture::FrameImages>& images, const hull::HullVolume& volume);
 
  private:
+  // The model builder's kernels (tests/bench/model_bench.cc) run the steps below one at a time.
+  friend struct ExerciseEstimatorKernels;
   using Vec3 = Eigen::Vector3d;
   using Pixels = std::vector<std::vector<Eigen::Vector2d>>;  // per camera
+  // What the moving part's motion in a frame is fitted to: its points (all fitted, the refinement's
+  // share, the coarse search's share), the silhouette pixels the rest leaves unexplained and the
+  // unexplained CSPs (all, and the coarse search's share).
+  struct MovingSets {
+    std::vector<int> mov, fwd, fwd_small;
+    Pixels un, un_small;
+    std::vector<Vec3> csp, csp_small;
+  };
 
   // articulated.cc
   void Observe(const std::vector<capture::FrameImages>& images, const hull::HullVolume& volume);
+  // Run's steps: what it sees, the model placed into frame 0 and the first segmentation; each
+  // round's motions of the rest (and the parts' indices); the first round's candidates for the
+  // moving part's motion in frame f.
+  void Prepare(const std::vector<capture::FrameImages>& images, const hull::HullVolume& volume);
+  void AlignBaseMotions();
+  std::vector<Rigid3d> Candidates(int f) const;
 
   // part_motion.cc
   Rigid3d Place();
   Rigid3d AlignBase(int t, const Rigid3d& start, const std::vector<int>& points) const;
   Rigid3d AlignMoving(int t, const std::vector<Rigid3d>& candidates, const Rigid3d& previous, bool slides, bool twists) const;
+  MovingSets SetsFor(int t) const;
+  // The candidates' coarse scores (the small sets), each with the pull towards the previous motion.
+  std::vector<double> ScoreCandidates(int t, const MovingSets& sets, const std::vector<Rigid3d>& candidates, const Rigid3d& previous) const;
+  double Smooth(const Rigid3d& g, const Rigid3d& previous) const;
   Pixels Unexplained(int t, int max_per_camera) const;
   Pixels ProjectMoving(int t, const Rigid3d& g, const std::vector<int>& pts) const;
   void MatchPixels(const Pixels& un, const Pixels& proj, std::vector<std::vector<int>>* match, std::vector<std::vector<double>>* dist) const;

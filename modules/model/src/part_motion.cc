@@ -368,30 +368,47 @@ void ExerciseEstimator::AddPixelTerms(int t, const Rigid3d& g, const Pixels& un,
   }
 }
 
-// The moving part's motion in frame t, relative to the rest: the candidates scored, the best few
-// refined in Ceres (silhouettes forward, unexplained silhouette pixels backward), the best kept.
-Rigid3d ExerciseEstimator::AlignMoving(int t, const std::vector<Rigid3d>& candidates, const Rigid3d& previous, bool slides, bool twists) const {
-  const std::vector<int> mov = FitPoints();
-  const std::vector<int> fwd = Spread(mov, options_.moving_points);
-  const std::vector<int> fwd_small = Spread(mov, std::max(50, options_.moving_points / 3));
-  const Pixels un = Unexplained(t, 60);
-  Pixels un_small(un.size());
-  for (size_t k = 0; k < un.size(); ++k) {
-    for (int j : Spread(AllIndices(un[k].size()), 20)) un_small[k].push_back(un[k][j]);
+ExerciseEstimator::MovingSets ExerciseEstimator::SetsFor(int t) const {
+  MovingSets s;
+  s.mov = FitPoints();
+  s.fwd = Spread(s.mov, options_.moving_points);
+  s.fwd_small = Spread(s.mov, std::max(50, options_.moving_points / 3));
+  s.un = Unexplained(t, 60);
+  s.un_small.resize(s.un.size());
+  for (size_t k = 0; k < s.un.size(); ++k) {
+    for (int j : Spread(AllIndices(s.un[k].size()), 20)) s.un_small[k].push_back(s.un[k][j]);
   }
-  const std::vector<Vec3> csp = UnexplainedCsps(t, 400);
-  std::vector<Vec3> csp_small;
-  for (int j : Spread(AllIndices(csp.size()), 100)) csp_small.push_back(csp[j]);
+  s.csp = UnexplainedCsps(t, 400);
+  for (int j : Spread(AllIndices(s.csp.size()), 100)) s.csp_small.push_back(s.csp[j]);
+  return s;
+}
 
-  // Silhouettes of a limb tie between a swing and the same swing with a twist about the limb's
-  // axis; exercises move smoothly, so among equals the motion nearest the previous frame's wins.
-  auto smooth = [&](const Rigid3d& g) {
-    return options_.smooth_px_per_deg * RotationToAngleAxis(g.rotation * previous.rotation.transpose()).norm() * 180.0 / M_PI;
-  };
+// Silhouettes of a limb tie between a swing and the same swing with a twist about the limb's axis;
+// exercises move smoothly, so among equals the motion nearest the previous frame's wins.
+double ExerciseEstimator::Smooth(const Rigid3d& g, const Rigid3d& previous) const {
+  return options_.smooth_px_per_deg * RotationToAngleAxis(g.rotation * previous.rotation.transpose()).norm() * 180.0 / M_PI;
+}
+
+std::vector<double> ExerciseEstimator::ScoreCandidates(int t, const MovingSets& s, const std::vector<Rigid3d>& candidates,
+                                                       const Rigid3d& previous) const {
   std::vector<double> score(candidates.size());
   ParallelFor(
       static_cast<int>(candidates.size()),
-      [&](int c) { score[c] = ScoreMoving(t, candidates[c], fwd_small, un_small, fwd_small, csp_small) + smooth(candidates[c]); }, options_.threads);
+      [&](int c) { score[c] = ScoreMoving(t, candidates[c], s.fwd_small, s.un_small, s.fwd_small, s.csp_small) + Smooth(candidates[c], previous); },
+      options_.threads);
+  return score;
+}
+
+// The moving part's motion in frame t, relative to the rest: the candidates scored, the best few
+// refined in Ceres (silhouettes forward, unexplained silhouette pixels backward), the best kept.
+Rigid3d ExerciseEstimator::AlignMoving(int t, const std::vector<Rigid3d>& candidates, const Rigid3d& previous, bool slides, bool twists) const {
+  const MovingSets sets = SetsFor(t);
+  const std::vector<int>& mov = sets.mov;
+  const std::vector<int>& fwd = sets.fwd;
+  const Pixels& un = sets.un;
+  const std::vector<Vec3>& csp = sets.csp;
+  auto smooth = [&](const Rigid3d& g) { return Smooth(g, previous); };
+  const std::vector<double> score = ScoreCandidates(t, sets, candidates, previous);
   std::vector<int> order = AllIndices(candidates.size());
   std::sort(order.begin(), order.end(), [&](int a, int b) { return score[a] < score[b]; });
   const int refine = std::min<int>(2, order.size());

@@ -49,8 +49,9 @@ mmt_add_test(NAME align
   DEPS mmt::align opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 
 mmt_add_test(NAME model
-  SOURCES model/turntable_test.cc model/articulated_test.cc
-  DEPS mmt::model mmt::eval opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
+  SOURCES model/turntable_test.cc model/articulated_test.cc model/exercise_residuals_test.cc
+  DEPS mmt::model mmt::eval mmt::capture Ceres::ceres opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
+target_include_directories(test_model PRIVATE ${PROJECT_SOURCE_DIR}/modules/model/src)  # the exercise residuals' private header
 
 mmt_add_test(NAME eval
   SOURCES eval/exercise_eval_test.cc eval/image_metrics_test.cc

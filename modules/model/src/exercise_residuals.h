@@ -15,6 +15,7 @@
 
 #include "mmt/capture/camera.h"
 #include "mmt/core/rigid.h"
+#include "mmt/core/so3_jacobian.h"
 
 namespace mmt::model {
 
@@ -51,6 +52,13 @@ struct SilhouetteResidual {
     r[0] *= T(weight);
     return true;
   }
+  // The residual at the pixel and its derivative in (x, y), for FreeImageCost.
+  void AtPixel(const Eigen::Vector2d& px, double* r, Eigen::Matrix<double, 1, 2>* d) const {
+    double dr, dc;
+    dt->Evaluate(px.y(), px.x(), r, &dr, &dc);
+    r[0] *= weight;
+    if (d) *d << weight * dc, weight * dr;
+  }
 };
 
 // Pixel: a silhouette pixel u the rest does not explain is covered by the part, through the model
@@ -70,6 +78,11 @@ struct PixelResidual {
     r[0] = (px.x() - T(u.x())) * T(weight);
     r[1] = (px.y() - T(u.y())) * T(weight);
     return true;
+  }
+  void AtPixel(const Eigen::Vector2d& px, double* r, Eigen::Matrix<double, 2, 2>* d) const {
+    r[0] = (px.x() - u.x()) * weight;
+    r[1] = (px.y() - u.y()) * weight;
+    if (d) *d = weight * Eigen::Matrix2d::Identity();
   }
 };
 
@@ -92,6 +105,14 @@ struct ColorResidual {
     image->Evaluate(px.y(), px.x(), v);
     for (int k = 0; k < 3; ++k) r[k] = (v[k] - T(color[k])) * T(weight);
     return true;
+  }
+  void AtPixel(const Eigen::Vector2d& px, double* r, Eigen::Matrix<double, 3, 2>* d) const {
+    double v[3], dr[3], dc[3];
+    image->Evaluate(px.y(), px.x(), v, dr, dc);
+    for (int k = 0; k < 3; ++k) {
+      r[k] = (v[k] - color[k]) * weight;
+      if (d) d->row(k) << weight * dc[k], weight * dr[k];
+    }
   }
 };
 
@@ -127,6 +148,48 @@ struct FreeMotion {
     const T c[3] = {T(c0.x()), T(c0.y()), T(c0.z())};
     return residual(w, c, t, r);
   }
+};
+
+// The image residuals above (silhouette, pixel, colour) under a free motion about c0, blocks
+// (w, t), with derivatives in closed form instead of automatic ones: post G y and its derivative
+// (d(R(w) d)/dw = -[R(w) d]x J_l(w)), the camera's analytic projection Jacobian, and the residual's
+// derivative in the pixel (Residual::AtPixel). The derivatives equal FreeMotion<Residual>'s under
+// automatic differentiation to rounding (test ExerciseResiduals.AnalyticFreeMotionMatchesAutomatic).
+template <class Residual>
+class FreeImageCost final : public ceres::SizedCostFunction<Residual::kResiduals, 3, 3> {
+ public:
+  FreeImageCost(const Residual& residual, const Eigen::Vector3d& c0) : residual_(residual), c0_(c0) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    constexpr int n = Residual::kResiduals;
+    const double* w = parameters[0];
+    const double* t = parameters[1];
+    const Eigen::Vector3d d = residual_.y - c0_;
+    Eigen::Vector3d q;
+    ceres::AngleAxisRotatePoint(w, d.data(), q.data());
+    const Eigen::Vector3d x = residual_.post.rotation * (q + c0_ + Eigen::Vector3d(t[0], t[1], t[2])) + residual_.post.translation;
+    if (!jacobians || (!jacobians[0] && !jacobians[1])) {
+      residual_.AtPixel(capture::ProjectToPixel<double>(*residual_.cam, x), residuals, nullptr);
+      return true;
+    }
+    Eigen::Vector2d px;
+    Eigen::Matrix<double, 2, 3> J;
+    if (!residual_.cam->ProjectWithJacobian(x, &px, &J)) {  // at the camera plane: no direction
+      px = capture::ProjectToPixel<double>(*residual_.cam, x);
+      J.setZero();
+    }
+    Eigen::Matrix<double, n, 2> dpx;
+    residual_.AtPixel(px, residuals, &dpx);
+    const Eigen::Matrix<double, n, 3> dt = dpx * J * residual_.post.rotation;  // d r / d t
+    using Rows = Eigen::Map<Eigen::Matrix<double, n, 3, Eigen::RowMajor>>;  // Ceres: row-major n x 3
+    if (jacobians[1]) Rows{jacobians[1]} = dt;
+    if (jacobians[0]) Rows{jacobians[0]} = -dt * Skew<double>(q) * So3LeftJacobian(Eigen::Vector3d(w[0], w[1], w[2]));
+    return true;
+  }
+
+ private:
+  Residual residual_;
+  Eigen::Vector3d c0_;
 };
 
 // A ball joint: a rotation about the centre all frames share, blocks (c, w).
@@ -191,7 +254,10 @@ class MotionBlocks {
     constexpr int n = Residual::kResiduals;
     switch (kind_) {
       case kFree:
-        problem_->AddResidualBlock(new ceres::AutoDiffCostFunction<FreeMotion<Residual>, n, 3, 3>(new FreeMotion<Residual>{r, c0_}), loss, w_, t_);
+        if constexpr (requires { r.AtPixel(Eigen::Vector2d(), nullptr, nullptr); })  // the image residuals: closed form
+          problem_->AddResidualBlock(new FreeImageCost<Residual>(r, c0_), loss, w_, t_);
+        else
+          problem_->AddResidualBlock(new ceres::AutoDiffCostFunction<FreeMotion<Residual>, n, 3, 3>(new FreeMotion<Residual>{r, c0_}), loss, w_, t_);
         break;
       case kBall:
         problem_->AddResidualBlock(new ceres::AutoDiffCostFunction<BallMotion<Residual>, n, 3, 3>(new BallMotion<Residual>{r}), loss, c_, w_);

@@ -11,23 +11,16 @@
 #include "mmt/align/nearest.h"
 #include "mmt/core/error.h"
 #include "mmt/core/parallel.h"
+#include "mmt/core/so3_jacobian.h"
 
 namespace mmt::track {
 
 using Vec3 = Eigen::Vector3d;
 
-// The SO(3) left Jacobian: Exp(w + e) ~ Exp(J_l(w) e) Exp(w).
-Eigen::Matrix3d LeftJacobian(const Vec3& w) {
-  const double t = w.norm();
-  const Eigen::Matrix3d W = Skew<double>(w);
-  if (t < 1e-6) return Eigen::Matrix3d::Identity() + 0.5 * W + W * W / 6.0;
-  return Eigen::Matrix3d::Identity() + (1 - std::cos(t)) / (t * t) * W + (t - std::sin(t)) / (t * t * t) * W * W;
-}
-
 void PoseModel(const body::BodyModel& m, const body::Pose& q, Posed* out) {
   body::WorldFromParts<double>(m, q.data(), &out->parts);
   const Vec3 root(q[0], q[1], q[2]);
-  const Eigen::Matrix3d jl0 = LeftJacobian(Vec3(q[3], q[4], q[5]));
+  const Eigen::Matrix3d jl0 = So3LeftJacobian(Vec3(q[3], q[4], q[5]));
   std::array<std::vector<DofAxis>, kNumParts>& chain = out->chain;
   for (auto& c : chain) c.clear();
   for (int k = 0; k < 3; ++k) chain[body::kTorso].push_back({k, true, Vec3::Unit(k), Vec3::Zero()});
@@ -39,7 +32,7 @@ void PoseModel(const body::BodyModel& m, const body::Pose& q, Posed* out) {
     std::vector<DofAxis> axes = chain[info.parent_part];
     if (info.dof == 3) {
       const Vec3 w(q[info.pose_offset], q[info.pose_offset + 1], q[info.pose_offset + 2]);
-      const Eigen::Matrix3d a = parent.rotation * m.rest_from_joint[j] * LeftJacobian(w);
+      const Eigen::Matrix3d a = parent.rotation * m.rest_from_joint[j] * So3LeftJacobian(w);
       for (int k = 0; k < 3; ++k) axes.push_back({info.pose_offset + k, false, a.col(k), c});
     } else {
       axes.push_back({info.pose_offset, false, parent.rotation * m.HingeAxis(j), c});
@@ -367,7 +360,7 @@ double Objective::TwistTerm(const body::Pose& q, int j, Eigen::RowVector3d* grad
   const double bend = std::abs(prediction_[body::JointTable(j + 1).pose_offset]);
   const double straight = std::max(0.0, 1.0 - bend / 0.5);
   const double sw = std::sqrt(options_.twist_prior_weight * (0.1 + 0.9 * straight)) * held;
-  if (grad) *grad = sw * b.transpose() * A * LeftJacobian(q.segment<3>(info.pose_offset));
+  if (grad) *grad = sw * b.transpose() * A * So3LeftJacobian(q.segment<3>(info.pose_offset));
   return sw * b.dot(phi);
 }
 

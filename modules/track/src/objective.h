@@ -24,9 +24,6 @@ constexpr double kHuberSilhouettePx = 3.0;  // full-resolution pixels
 constexpr double kHuberHullCm = 2.0;
 constexpr double kCauchyColor = 1.0;  // in color_sigma
 
-// The SO(3) left Jacobian: Exp(w + e) ~ Exp(J_l(w) e) Exp(w).
-Eigen::Matrix3d LeftJacobian(const Eigen::Vector3d& w);
-
 // A DOF's effect on a point x of a part it moves: dx/dq = axis x (x - centre), or the unit
 // `axis` itself for the root's position.
 struct DofAxis {

@@ -69,8 +69,8 @@ mmt_add_test(NAME ibr
   DEPS mmt::ibr mmt::eval)
 
 mmt_add_test(NAME pipeline
-  SOURCES pipeline/novel_view_test.cc pipeline/hull_job_test.cc
-  DEPS mmt::pipeline mmt::raster)
+  SOURCES pipeline/novel_view_test.cc pipeline/hull_job_test.cc pipeline/bench_compare_test.cc
+  DEPS mmt::pipeline mmt::bench mmt::raster)
 
 mmt_add_test(NAME viz XVFB
   SOURCES viz/offscreen_test.cc viz/capture_view_test.cc

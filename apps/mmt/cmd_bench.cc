@@ -1,6 +1,7 @@
 // mmt bench <stage>: measured figures, written with --json as {stage, scene, config, metrics, timings_ms}.
 
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -18,7 +19,9 @@
 #include "mmt/bench/segment.h"
 #include "mmt/bench/synth.h"
 #include "mmt/bench/track.h"
+#include "mmt/core/atomic_file.h"
 #include "mmt/core/report.h"
+#include "mmt/core/text.h"
 #include "mmt/core/units.h"
 #include "mmt/ibr/settings.h"
 #include "mmt/ingest/segment.h"
@@ -435,7 +438,7 @@ void AddBenchCommands(CLI::App& app) {
 
   struct AllArgs {
     bench::BenchAllOptions options;
-    std::string out_dir = "docs/bench_all", benchmarks_md = "docs/benchmarks.md", cache = "runs/cache", model_dir = "runs/bench_model";
+    std::string out_dir = "docs/bench_all", benchmarks_md = "docs/benchmarks.md", cache = "runs/cache", model_dir = "runs/bench_model", baseline;
   };
   auto ba = std::make_shared<AllArgs>();
   auto* all = bench->add_subcommand("all",
@@ -449,14 +452,40 @@ void AddBenchCommands(CLI::App& app) {
   all->add_option("--cache", ba->cache, "where synthesised captures are kept between runs")->capture_default_str();
   all->add_option("--model-dir", ba->model_dir, "estimated models, <dir>/<scene>/<subject> (built when missing)")->capture_default_str();
   all->add_option("--threads", ba->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
+  all->add_option("--baseline", ba->baseline,
+                  "an earlier run's bench_all_summary.csv: both runs' figures side by side at the top of --benchmarks-md");
+  all->add_option("--baseline-label", ba->options.baseline_label, "the earlier run's column")->capture_default_str();
+  all->add_option("--label", ba->options.label, "this run's column")->capture_default_str();
   all->callback([ba] {
     ba->options.out_dir = ba->out_dir;
     ba->options.benchmarks_md = ba->benchmarks_md;
     ba->options.cache = ba->cache;
     ba->options.model_dir = ba->model_dir;
+    ba->options.baseline = ba->baseline;
     const bench::BenchAllResult r = bench::BenchAll(ba->options);
-    std::printf("%s", r.summary_md.c_str());
+    std::printf("%s%s", r.summary_md.c_str(), r.comparison_md.c_str());
     for (const auto& w : r.written) Wrote(w.string());
+  });
+
+  // Two finished runs side by side, without running anything.
+  struct CompareArgs {
+    std::string before, after, before_label = "before", after_label = "after", benchmarks_md;
+  };
+  auto cmp = std::make_shared<CompareArgs>();
+  auto* compare = bench->add_subcommand("compare", "Two mmt bench all runs' headline figures side by side (their bench_all_summary.csv files)");
+  compare->add_option("--before", cmp->before, "the earlier run's bench_all_summary.csv")->required();
+  compare->add_option("--after", cmp->after, "the later run's bench_all_summary.csv")->required();
+  compare->add_option("--before-label", cmp->before_label, "the earlier run's column")->capture_default_str();
+  compare->add_option("--after-label", cmp->after_label, "the later run's column")->capture_default_str();
+  compare->add_option("--benchmarks-md", cmp->benchmarks_md, "also write the table into this Markdown file's comparison block (at its top)");
+  compare->callback([cmp] {
+    const std::string table = bench::CompareBenchAll(cmp->before, cmp->before_label, cmp->after, cmp->after_label);
+    std::printf("%s", table.c_str());
+    if (!cmp->benchmarks_md.empty()) {
+      const std::string old = std::filesystem::exists(cmp->benchmarks_md) ? ReadTextFile(cmp->benchmarks_md) : std::string();
+      WriteFileAtomic(cmp->benchmarks_md, bench::ReplaceComparisonBlock(old, table));
+      Wrote(cmp->benchmarks_md);
+    }
   });
 }
 

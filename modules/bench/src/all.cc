@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <map>
 #include <sstream>
 
 #include "mmt/bench/align.h"
@@ -27,6 +29,8 @@ namespace {
 
 constexpr const char* kBegin = "<!-- bench all: begin -->";
 constexpr const char* kEnd = "<!-- bench all: end -->";
+constexpr const char* kCompareBegin = "<!-- bench all compared: begin -->";
+constexpr const char* kCompareEnd = "<!-- bench all compared: end -->";
 
 std::string Fmt(double v) {
   if (std::isnan(v)) return "-";
@@ -71,7 +75,66 @@ const std::vector<Headline>& Headlines() {
   return h;
 }
 
+// A summary CSV's figures: (stage, key) -> value.
+std::map<std::pair<std::string, std::string>, double> ReadSummary(const fs::path& csv) {
+  if (!fs::exists(csv)) throw InputError(csv.string(), 0, "", "no such summary (a bench_all_summary.csv of mmt bench all)");
+  std::istringstream in(ReadTextFile(csv));
+  std::map<std::pair<std::string, std::string>, double> out;
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (n == 1) {
+      if (line != "stage,key,value") throw InputError(csv.string(), n, "header", "expected 'stage,key,value', found '" + line + "'");
+      continue;
+    }
+    if (line.empty()) continue;
+    const size_t a = line.find(','), b = a == std::string::npos ? a : line.find(',', a + 1);
+    if (b == std::string::npos) throw InputError(csv.string(), n, "value", "expected stage,key,value, found '" + line + "'");
+    const std::string value = line.substr(b + 1);
+    char* end = nullptr;
+    const double v = std::strtod(value.c_str(), &end);
+    if (end == value.c_str() || *end != '\0') throw InputError(csv.string(), n, "value", "'" + value + "' is not a number");
+    out[{line.substr(0, a), line.substr(a + 1, b - a - 1)}] = v;
+  }
+  return out;
+}
+
 }  // namespace
+
+std::string CompareBenchAll(const fs::path& before_csv, const std::string& before_label, const fs::path& after_csv, const std::string& after_label) {
+  const auto before = ReadSummary(before_csv), after = ReadSummary(after_csv);
+  std::ostringstream md;
+  md << "| stage | figure | " << before_label << " | " << after_label << " | " << after_label << " / " << before_label
+     << " |\n|---|---|---|---|---|\n";
+  auto row = [&](const std::string& stage, const std::string& key, const std::string& what) {
+    const auto b = before.find({stage, key}), a = after.find({stage, key});
+    if (b == before.end() && a == after.end()) return;
+    const double vb = b == before.end() ? std::nan("") : b->second, va = a == after.end() ? std::nan("") : a->second;
+    const std::string ratio = std::isnan(vb) || std::isnan(va) || vb == 0 ? "-" : Fmt(va / vb);
+    md << "| " << stage << " | " << what << " | " << Fmt(vb) << " | " << Fmt(va) << " | " << ratio << " |\n";
+  };
+  for (const Headline& h : Headlines()) {
+    for (const auto& [k, what] : h.accuracy) row(h.stage, k, what);
+    for (const auto& [k, what] : h.time) row(h.stage, k, what);
+  }
+  return md.str();
+}
+
+std::string ReplaceComparisonBlock(const std::string& md, const std::string& block) {
+  const std::string full = std::string(kCompareBegin) + "\n" + block + kCompareEnd;
+  const size_t a = md.find(kCompareBegin), b = md.find(kCompareEnd);
+  if (a != std::string::npos && b != std::string::npos && b > a) return md.substr(0, a) + full + md.substr(b + std::string(kCompareEnd).size());
+  // At the top: after the title line and the paragraph below it (the first blank line after text).
+  size_t at = 0;
+  if (md.rfind("# ", 0) == 0) {
+    const size_t text = md.find_first_not_of('\n', md.find('\n'));
+    const size_t blank = text == std::string::npos ? std::string::npos : md.find("\n\n", text);
+    at = blank == std::string::npos ? md.size() : blank + 2;
+  }
+  return md.substr(0, at) + full + "\n\n" + md.substr(at);
+}
 
 std::string ReplaceBenchAllBlock(const std::string& md, const std::string& block) {
   const std::string full = std::string(kBegin) + "\n" + block + kEnd;
@@ -81,6 +144,7 @@ std::string ReplaceBenchAllBlock(const std::string& md, const std::string& block
 }
 
 BenchAllResult BenchAll(const BenchAllOptions& o) {
+  if (!o.baseline.empty()) ReadSummary(o.baseline);  // a bad baseline is refused before the hour's run, not after
   std::vector<std::string> stages = o.stages;
   if (stages.empty()) stages = {"motion", "synth", "hull", "align", "model", "track", "mesh", "render"};
   for (const auto& s : stages) {
@@ -234,7 +298,12 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
   WriteFileAtomic(o.out_dir / "bench_all_summary.csv", csv.str());
   res.written.push_back(o.out_dir / "bench_all_summary.csv");
   const std::string old = fs::exists(o.benchmarks_md) ? ReadTextFile(o.benchmarks_md) : std::string();
-  WriteFileAtomic(o.benchmarks_md, ReplaceBenchAllBlock(old, res.summary_md));
+  std::string updated = ReplaceBenchAllBlock(old, res.summary_md);
+  if (!o.baseline.empty()) {
+    res.comparison_md = CompareBenchAll(o.baseline, o.baseline_label, o.out_dir / "bench_all_summary.csv", o.label);
+    updated = ReplaceComparisonBlock(updated, res.comparison_md);
+  }
+  WriteFileAtomic(o.benchmarks_md, updated);
   res.written.push_back(o.benchmarks_md);
   return res;
 }

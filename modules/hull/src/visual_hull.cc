@@ -152,7 +152,7 @@ struct Carver {
     }
   }
 
-  void Leaf(int i, int j, int k, const int* active, int n, int misses, int seen, int64_t* proj) {
+  void Leaf(int i, int j, int k, int* active, int n, int misses, int seen, int64_t* proj) {
     if (i >= grid->nx || j >= grid->ny || k >= grid->nz) return;
     const Eigen::Vector3d c = grid->Center(i, j, k);
     for (int a = 0; a < n; ++a) {
@@ -160,7 +160,10 @@ struct Carver {
       const SilhouetteProbe::Sight s = (*tests)[active[a] & ~kSeen].PointSight(c);
       if (s == SilhouetteProbe::Sight::kUnseen) continue;
       if (!(active[a] & kSeen)) ++seen;
-      if (s == SilhouetteProbe::Sight::kOutside && ++misses > allowed) return;
+      if (s == SilhouetteProbe::Sight::kOutside && ++misses > allowed) {
+        std::swap(active[0], active[a]);  // the camera that carved it first for its neighbours
+        return;
+      }
     }
     if (seen >= min_views) AtomicSet(grid->bits, grid->Index(i, j, k));
   }
@@ -169,7 +172,9 @@ struct Carver {
   // undecided, `misses` the cameras whose silhouette the whole cell is outside of, `seen` the
   // cameras known to see all of it (those in `active` among them carry kSeen); `scratch` has room
   // for the active lists of every deeper level (no allocation per cell); `counts` are the thread's.
-  void Process(int i0, int j0, int k0, int size, const int* active, int n, int misses, int seen, int* scratch, Counts* counts) {
+  // A camera that carves a cell or voxel away moves to the front of `active`, so its neighbours
+  // (processed next, from the same list) try it first; the verdicts do not depend on the order.
+  void Process(int i0, int j0, int k0, int size, int* active, int n, int misses, int seen, int* scratch, Counts* counts) {
     if (i0 >= grid->nx || j0 >= grid->ny || k0 >= grid->nz) return;
     int64_t proj = 0;
     ++counts->cells;
@@ -193,6 +198,7 @@ struct Carver {
       const Verdict v = (*tests)[cam].Classify(clo, chi, &proj, &whole);
       if (whole && !(active[a] & kSeen)) ++seen;
       if (v == Verdict::kEmpty && ++misses > allowed) {
+        std::swap(active[0], active[a]);
         counts->projections += proj;
         return;
       }
@@ -366,8 +372,9 @@ OccupancyGrid CarveHull(const std::vector<capture::Camera>& cameras, const std::
       static_cast<int>(cells.size()),
       [&](int n) {
         std::vector<int> scratch(all.size() * (depth + 1));
+        std::vector<int> top = all;  // reordered as cameras carve (Process)
         Carver::Counts counts;
-        carver.Process(cells[n].i, cells[n].j, cells[n].k, cells[n].size, all.data(), static_cast<int>(all.size()), 0, 0, scratch.data(), &counts);
+        carver.Process(cells[n].i, cells[n].j, cells[n].k, cells[n].size, top.data(), static_cast<int>(top.size()), 0, 0, scratch.data(), &counts);
         carver.cells += counts.cells;
         carver.projections += counts.projections;
       },

@@ -165,7 +165,8 @@ std::vector<Rigid3d> ExerciseEstimator::Candidates(int f) const {
   std::vector<Rigid3d> cand = {Rigid3d::Identity(), relative_[f - 1]};
   if (f >= 2) cand.push_back(relative_[f - 1] * relative_[f - 2].Inverse() * relative_[f - 1]);
   // Exercises move smoothly: the search spans up to search_deg about the last frame's motion.
-  for (const Vec3& ax : SphereDirections(40)) {
+  static const std::vector<Vec3> kAxes = SphereDirections(40);
+  for (const Vec3& ax : kAxes) {
     for (double deg = 10; deg <= options_.search_deg + 1e-9; deg += 10)
       cand.push_back(MotionAbout(ax * deg * M_PI / 180, centre_) * relative_[f - 1]);
   }

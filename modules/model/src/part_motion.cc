@@ -403,11 +403,9 @@ std::vector<double> ExerciseEstimator::ScoreCandidates(int t, const MovingSets& 
 // refined in Ceres (silhouettes forward, unexplained silhouette pixels backward), the best kept.
 Rigid3d ExerciseEstimator::AlignMoving(int t, const std::vector<Rigid3d>& candidates, const Rigid3d& previous, bool slides, bool twists) const {
   const MovingSets sets = SetsFor(t);
-  const std::vector<int>& mov = sets.mov;
   const std::vector<int>& fwd = sets.fwd;
-  const Pixels& un = sets.un;
-  const std::vector<Vec3>& csp = sets.csp;
-  auto smooth = [&](const Rigid3d& g) { return Smooth(g, previous); };
+  // A motion's score on the full sets (the search's are the small ones).
+  auto full_score = [&](const Rigid3d& g) { return ScoreMoving(t, g, fwd, sets.un, fwd, sets.csp) + Smooth(g, previous); };
   const std::vector<double> score = ScoreCandidates(t, sets, candidates, previous);
   std::vector<int> order = AllIndices(candidates.size());
   std::sort(order.begin(), order.end(), [&](int a, int b) { return score[a] < score[b]; });
@@ -421,9 +419,9 @@ Rigid3d ExerciseEstimator::AlignMoving(int t, const std::vector<Rigid3d>& candid
       const MotionBlocks blocks = MotionBlocks::Free(&problem, turn_centre_, w, tt);
       const int forward = static_cast<int>(fwd.size() * cams_.size());
       AddSilhouetteTerms(t, base_motion_[t], fwd, blocks);
-      AddPixelTerms(t, g, un, fwd, forward, blocks);
+      AddPixelTerms(t, g, sets.un, fwd, forward, blocks);
       AddColorTerms(t, g, fwd, forward, blocks);
-      AddCspTerms(g, csp, forward, blocks);
+      AddCspTerms(g, sets.csp, forward, blocks);
       ceres::Solver::Summary s;
       ceres::Solve(ExerciseSolverOptions(options_.solver_iterations), &problem, &s);
       g = MotionAbout(Vec3(w[0], w[1], w[2]), turn_centre_, Vec3(tt[0], tt[1], tt[2]));
@@ -436,7 +434,7 @@ Rigid3d ExerciseEstimator::AlignMoving(int t, const std::vector<Rigid3d>& candid
       refine,
       [&](int s) {
         refined[s] = refine_one(candidates[order[s]]);
-        final_score[s] = ScoreMoving(t, refined[s], fwd, un, fwd, csp) + smooth(refined[s]);
+        final_score[s] = full_score(refined[s]);
       },
       options_.threads);
   int best = 0;
@@ -447,10 +445,10 @@ Rigid3d ExerciseEstimator::AlignMoving(int t, const std::vector<Rigid3d>& candid
   // the skin near the joint (which moves with both sides) pulls it in: such moves of the best,
   // scored, and the best of them refined when it scores better.
   // The limb's axis: the long axis of its points through their mean.
-  const Vec3 bone = LongAxisOf(mov);
+  const Vec3 bone = LongAxisOf(sets.mov);
   Vec3 mean = Vec3::Zero();
-  for (int i : mov) mean += points_[i];
-  mean /= std::max<size_t>(mov.size(), 1);
+  for (int i : sets.mov) mean += points_[i];
+  mean /= std::max<size_t>(sets.mov.size(), 1);
   for (int pass = 0; pass < (slides || twists ? 2 : 0); ++pass) {
     std::vector<Rigid3d> var;
     if (slides) {
@@ -462,13 +460,13 @@ Rigid3d ExerciseEstimator::AlignMoving(int t, const std::vector<Rigid3d>& candid
     }
     std::vector<double> vs(var.size());
     ParallelFor(
-        static_cast<int>(var.size()), [&](int v) { vs[v] = ScoreMoving(t, var[v], fwd, un, fwd, csp) + smooth(var[v]); }, options_.threads);
+        static_cast<int>(var.size()), [&](int v) { vs[v] = full_score(var[v]); }, options_.threads);
     const int vb = static_cast<int>(std::min_element(vs.begin(), vs.end()) - vs.begin());
     // Taken only when clearly better (1 %): where the score is flat, noise must not move the limb.
     const double bar = 0.99 * final_score[best];
     if (vs[vb] >= bar) break;
     const Rigid3d g = refine_one(var[vb]);
-    const double gs = ScoreMoving(t, g, fwd, un, fwd, csp) + smooth(g);
+    const double gs = full_score(g);
     if (gs >= bar) break;
     refined[best] = g;
     final_score[best] = gs;

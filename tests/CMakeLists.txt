@@ -45,8 +45,9 @@ mmt_add_test(NAME hull
   DEPS mmt::hull opencv_core opencv_calib3d opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 
 mmt_add_test(NAME align
-  SOURCES align/align_test.cc align/distance_test.cc
-  DEPS mmt::align opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
+  SOURCES align/align_test.cc align/distance_test.cc align/csp_residuals_test.cc
+  DEPS mmt::align mmt::capture Ceres::ceres opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
+target_include_directories(test_align PRIVATE ${PROJECT_SOURCE_DIR}/modules/align/src)  # the csp residuals' private header
 
 mmt_add_test(NAME model
   SOURCES model/turntable_test.cc model/articulated_test.cc model/exercise_residuals_test.cc

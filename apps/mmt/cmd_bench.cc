@@ -210,6 +210,9 @@ void AddBenchCommands(CLI::App& app) {
   hull->add_option("--refined-miss-fraction", h->options.refined_miss_fraction, "see mmt model turntable")
       ->check(Bounded(0, 0.99))
       ->capture_default_str();
+  hull->add_option("--points", h->options.points, "points each turntable pair's alignment uses per direction (mmt model turntable --points)")
+      ->check(Bounded(10, 1e6))
+      ->capture_default_str();
   hull->add_option("--repeats", h->options.repeats, "hull timings: medians of this many runs")->check(Bounded(1, 1000))->capture_default_str();
   hull->add_option("--cache", h->cache, "where synthesised captures are kept between runs")->capture_default_str();
   hull->add_option("--sweep-dir", h->sweep_dir, "where the sweeps' CSV (and charts under images/) go")->capture_default_str();

@@ -8,54 +8,22 @@
 #include <cmath>
 #include <random>
 
+#include "../support/derivative_fixtures.h"
 #include "exercise_residuals.h"
-#include "mmt/capture/rig.h"
 
 namespace mmt::model {
 namespace {
 
-capture::Camera DistortedCamera() {
-  capture::Camera cam = capture::GenerateRig().cameras[0];
-  cam.distortion = {-0.12, 0.02, 0.001, -0.0005, 0, 0, 0, 0};
-  cam.skew = 0.4;
-  return cam;
-}
+using mmt::testing::DistortedCamera;
+using mmt::testing::SmoothField;
 
-// A smooth 640x480 field (values of a few tens, like distances in pixels or 8-bit levels).
-template <int C, typename T>
-std::vector<T> SmoothField(int width, int height) {
-  std::vector<T> v(static_cast<size_t>(width) * height * C);
-  for (int y = 0; y < height; ++y)
-    for (int x = 0; x < width; ++x)
-      for (int c = 0; c < C; ++c)
-        v[(static_cast<size_t>(y) * width + x) * C + c] = static_cast<T>(40 + 30 * std::sin(0.021 * x + 0.7 * c) * std::cos(0.017 * y - 0.3 * c));
-  return v;
-}
-
-// Evaluates both cost functions at (w, t) and compares residuals and Jacobians.
+// The residual under FreeImageCost against the same under Ceres' automatic derivatives, at (w, t).
 template <class Residual>
 void ExpectSameDerivatives(const Residual& r, const Eigen::Vector3d& c0, const Eigen::Vector3d& w, const Eigen::Vector3d& t) {
   constexpr int n = Residual::kResiduals;
   const FreeImageCost<Residual> analytic(r, c0);
   const ceres::AutoDiffCostFunction<FreeMotion<Residual>, n, 3, 3> automatic(new FreeMotion<Residual>{r, c0});
-  const double* params[2] = {w.data(), t.data()};
-  double ra[n], rb[n], ja0[n * 3], ja1[n * 3], jb0[n * 3], jb1[n * 3];
-  double* ja[2] = {ja0, ja1};
-  double* jb[2] = {jb0, jb1};
-  ASSERT_TRUE(analytic.Evaluate(params, ra, ja));
-  ASSERT_TRUE(automatic.Evaluate(params, rb, jb));
-  double scale = 0;
-  for (int k = 0; k < n * 3; ++k) scale = std::max({scale, std::abs(jb0[k]), std::abs(jb1[k])});
-  ASSERT_GT(scale, 1.0) << "the residual does not move with the motion: nothing compared";
-  for (int k = 0; k < n; ++k) EXPECT_NEAR(ra[k], rb[k], 1e-9 * (1 + std::abs(rb[k]))) << "residual " << k;
-  for (int k = 0; k < n * 3; ++k) {
-    EXPECT_NEAR(ja0[k], jb0[k], 1e-7 * scale) << "d r / d w, entry " << k;
-    EXPECT_NEAR(ja1[k], jb1[k], 1e-7 * scale) << "d r / d t, entry " << k;
-  }
-  // Without Jacobians: the same residual.
-  double rc[n];
-  ASSERT_TRUE(analytic.Evaluate(params, rc, nullptr));
-  for (int k = 0; k < n; ++k) EXPECT_NEAR(rc[k], rb[k], 1e-9 * (1 + std::abs(rb[k])));
+  mmt::testing::ExpectSameDerivatives<n>(analytic, automatic, w, t);
 }
 
 TEST(ExerciseResiduals, AnalyticFreeMotionMatchesAutomaticDerivatives) {

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <numeric>
 
+#include "csp_residuals.h"
 #include "mmt/align/strategy.h"
 #include "mmt/core/error.h"
 #include "mmt/core/motion_about.h"
@@ -17,75 +18,6 @@
 
 namespace mmt::align {
 namespace {
-
-using DistanceGrid = ceres::Grid2D<float, 1>;
-using DistanceInterp = ceres::BiCubicInterpolator<DistanceGrid>;
-using ColorGrid = ceres::Grid2D<uint8_t, 3>;
-using ColorInterp = ceres::BiCubicInterpolator<ColorGrid>;
-
-template <typename T>
-void Transform(const T* w, const T* t, const Eigen::Vector3d& c, bool inverse, const T* p, T* q) {
-  if (!inverse) {
-    const T d[3] = {p[0] - T(c.x()), p[1] - T(c.y()), p[2] - T(c.z())};
-    ceres::AngleAxisRotatePoint(w, d, q);
-    for (int k = 0; k < 3; ++k) q[k] += T(c[k]) + t[k];
-  } else {
-    const T d[3] = {p[0] - T(c.x()) - t[0], p[1] - T(c.y()) - t[1], p[2] - T(c.z()) - t[2]};
-    const T wn[3] = {-w[0], -w[1], -w[2]};
-    ceres::AngleAxisRotatePoint(wn, d, q);
-    for (int k = 0; k < 3; ++k) q[k] += T(c[k]);
-  }
-}
-
-// r = DT(pi(M p)) (or pi(M^-1 p)): a point that must lie inside the silhouette, pixels.
-struct SilhouetteResidual {
-  SilhouetteResidual(const capture::Camera* cam, const DistanceInterp* dt, const Eigen::Vector3d& p, const Eigen::Vector3d& c, bool inverse)
-      : cam(cam), dt(dt), p(p), c(c), inverse(inverse) {}
-  template <typename T>
-  bool operator()(const T* w, const T* t, T* r) const {
-    const T x[3] = {T(p.x()), T(p.y()), T(p.z())};
-    T q[3];
-    Transform(w, t, c, inverse, x, q);
-    const Eigen::Matrix<T, 2, 1> px = capture::ProjectToPixel<T>(*cam, Eigen::Matrix<T, 3, 1>(q[0], q[1], q[2]));
-    dt->Evaluate(px.y(), px.x(), r);
-    return true;
-  }
-  static ceres::CostFunction* Create(const capture::Camera* cam, const DistanceInterp* dt, const Eigen::Vector3d& p, const Eigen::Vector3d& c,
-                                     bool inverse) {
-    return new ceres::AutoDiffCostFunction<SilhouetteResidual, 1, 3, 3>(new SilhouetteResidual(cam, dt, p, c, inverse));
-  }
-  const capture::Camera* cam;
-  const DistanceInterp* dt;
-  Eigen::Vector3d p, c;
-  bool inverse;
-};
-
-// r = (I(pi(M p)) - c) / sigma: colour constancy of a CSP in a camera that sees it.
-struct ColorResidual {
-  ColorResidual(const capture::Camera* cam, const ColorInterp* img, const Eigen::Vector3d& p, const Eigen::Vector3d& c, double sigma,
-                const Eigen::Vector3d& centre, bool inverse)
-      : cam(cam), img(img), p(p), c(c), centre(centre), inv_sigma(1.0 / sigma), inverse(inverse) {}
-  template <typename T>
-  bool operator()(const T* w, const T* t, T* r) const {
-    const T x[3] = {T(p.x()), T(p.y()), T(p.z())};
-    T q[3];
-    Transform(w, t, centre, inverse, x, q);
-    const Eigen::Matrix<T, 2, 1> px = capture::ProjectToPixel<T>(*cam, Eigen::Matrix<T, 3, 1>(q[0], q[1], q[2]));
-    T v[3];
-    img->Evaluate(px.y(), px.x(), v);
-    for (int k = 0; k < 3; ++k) r[k] = (v[k] - T(c[k])) * T(inv_sigma);
-    return true;
-  }
-  static ceres::CostFunction* Create(const capture::Camera* cam, const ColorInterp* img, const Eigen::Vector3d& p, const Eigen::Vector3d& c,
-                                     double sigma, const Eigen::Vector3d& centre, bool inverse) {
-    return new ceres::AutoDiffCostFunction<ColorResidual, 3, 3, 3>(new ColorResidual(cam, img, p, c, sigma, centre, inverse));
-  }
-  const capture::Camera* cam;
-  const ColorInterp* img;
-  Eigen::Vector3d p, c, centre;
-  double inv_sigma;
-  bool inverse;
-};
 
 // r = n . (M p - q) / scale: point-to-plane distance to a FLANN correspondence.
 struct PointToPlaneResidual {
@@ -334,12 +266,12 @@ class CspAlign : public Strategy {
             Eigen::Vector2d px;
             double z;
             if (!InImage(dst.cameras[k], q, &px, &z)) continue;
-            problem.AddResidualBlock(SilhouetteResidual::Create(&dst.cameras[k], dst_i.dt[k].get(), p, centre, inverse),
+            problem.AddResidualBlock(new SilhouetteCost(&dst.cameras[k], dst_i.dt[k].get(), p, centre, inverse),
                                      new ceres::ScaledLoss(new ceres::HuberLoss(1.0), wt, ceres::TAKE_OWNERSHIP), w, tr);
             ++blocks;
             if (color_ && Visible(dst, static_cast<int>(k), q, tol)) {
               const Eigen::Vector3d c(src.csps[i].color[0], src.csps[i].color[1], src.csps[i].color[2]);
-              problem.AddResidualBlock(ColorResidual::Create(&dst.cameras[k], dst_i.color[k].get(), p, c, o.color_sigma, centre, inverse),
+              problem.AddResidualBlock(new ColorCost(&dst.cameras[k], dst_i.color[k].get(), p, c, o.color_sigma, centre, inverse),
                                        new ceres::ScaledLoss(new ceres::CauchyLoss(1.0), o.color_weight * wt, ceres::TAKE_OWNERSHIP), w, tr);
               ++blocks;
             }

@@ -169,13 +169,14 @@ void CspSweep(const capture::CaptureFolder& cap, const std::string& seq, const B
   for (int f = 0; f < frames; ++f) images.push_back(cap.LoadFrame(seq, f, true));
   align::AlignOptions ao;
   ao.threads = o.threads;
+  ao.max_points = o.points;
   const std::vector<int> strides = {8, 4, 2, 1};
-  const std::vector<int> counts = {100, 200, 400, 800, 1600, 3200};
+  const std::vector<int> counts = {100, 200, 400, 800, 1200, 1600, 3200};
   Progress progress("bench hull: CSP sweep", static_cast<int64_t>(strides.size() + counts.size() - 1), nullptr);
   std::ostringstream csv;
   csv << "sweep,pixel_stride,max_points,csps_per_frame,csp_ms,align_ms_per_pair,time_ms_per_pair,rot_err_deg_mean,rot_err_deg_max,"
          "trans_err_mm_mean,pairs\n";
-  viz::ChartSeries by_stride{"pixel stride 8, 4, 2, 1 (800 CSPs used)", {}, {}, Eigen::Vector3d(0.17, 0.63, 0.17)};
+  viz::ChartSeries by_stride{"pixel stride 8, 4, 2, 1 (" + std::to_string(ao.max_points) + " CSPs used)", {}, {}, Eigen::Vector3d(0.17, 0.63, 0.17)};
   viz::ChartSeries by_count{"CSPs used 100 to 3200 (stride 1)", {}, {}, Eigen::Vector3d(0.58, 0.40, 0.74)};
   auto row = [&](const char* sweep, int stride, int count, const PairFigures& f, viz::ChartSeries* series) {
     const double time = f.csp_ms + f.align_ms;
@@ -218,6 +219,20 @@ void CspSweep(const capture::CaptureFolder& cap, const std::string& seq, const B
     if (o.progress) progress.Advance();
   }
   progress.Finish();
+  // The default's point, and the default's before 2026-12-24 (800 CSPs), where the sweep has it.
+  viz::ChartSeries now{"the default (" + std::to_string(ao.max_points) + " CSPs)",
+                       {by_stride.x.back()},
+                       {by_stride.y.back()},
+                       {0, 0, 0},
+                       false,
+                       viz::ChartMarker::kDiamond};
+  viz::ChartSeries former{"the default before 2026-12-24 (800 CSPs)", {}, {}, {0.5, 0.5, 0.5}, false, viz::ChartMarker::kCross};
+  for (size_t i = 0; i < counts.size(); ++i) {
+    if (counts[i] == 800 && ao.max_points != 800) {
+      former.x.push_back(by_count.x[i]);
+      former.y.push_back(by_count.y[i]);
+    }
+  }
   const fs::path csv_path = o.sweep_dir / "csp_count_sweep.csv";
   WriteFileAtomic(csv_path, csv.str());
   wrote->push_back(csv_path.string());
@@ -226,7 +241,8 @@ void CspSweep(const capture::CaptureFolder& cap, const std::string& seq, const B
   chart.x_label = "CSPs + alignment, ms per pair (log scale)";
   chart.y_label = "rotation error (deg, mean over pairs)";
   chart.log_x = true;
-  chart.series = {by_stride, by_count};
+  chart.series = {by_stride, by_count, now};
+  if (!former.x.empty()) chart.series.push_back(former);
   TryChart(chart, o.sweep_dir / "images" / "csp_count_sweep.png", wrote);
 }
 
@@ -249,6 +265,7 @@ BenchReport BenchHull(const BenchHullOptions& o) {
   rep.SetConfig("sequence", seq);
   rep.SetConfig("strategy", o.strategy);
   rep.SetConfig("refined_miss_fraction", o.refined_miss_fraction);
+  rep.SetConfig("points", static_cast<int64_t>(o.points));
   std::string effects;
   for (const auto& n : scene.effects.Names()) effects += (effects.empty() ? "" : ",") + n;
   rep.SetConfig("effects", effects.empty() ? std::string("none") : effects);
@@ -277,6 +294,7 @@ BenchReport BenchHull(const BenchHullOptions& o) {
     to.sequence = seq;
     to.strategy = o.strategy;
     to.refined_miss_fraction = o.refined_miss_fraction;
+    to.align.max_points = o.points;
     to.threads = o.threads;
     to.progress = o.progress;
     std::map<std::string, double> on_true_rig;

@@ -503,7 +503,7 @@ model::BuildOptions QuickModelOptions() {
   b.exercise.moving_points = 60;
   b.exercise.solver_iterations = 8;
   b.turntable.refined_voxel_m = 0.008;
-  b.turntable.align.max_points = 400;  // half the default: 256 x 192 images, 30 degrees a frame
+  b.turntable.align.max_points = 400;  // a third of the turntable default: 256 x 192 images, 30 degrees a frame
   return b;
 }
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mmt/core/report.h"
+#include "mmt/model/turntable.h"
 
 namespace mmt::bench {
 
@@ -15,6 +16,7 @@ struct BenchHullOptions {
   std::vector<std::string> subjects;  // default: the scene's first; {"all"}: every subject
   std::string strategy = "csp";
   double refined_miss_fraction = 0.0;  // model::TurntableOptions::refined_miss_fraction
+  int points = model::TurntableOptions::kDefaultPoints;  // points each turntable pair's alignment uses per direction
   std::filesystem::path cache = "runs/cache";  // synthesised captures (reused between runs)
   int repeats = 7;  // hull timings: medians over this many runs, octree and dense alternating
   // Sweeps on the first subject: voxel size of one frame's hull (time, IoU, surface distance) and

@@ -18,7 +18,16 @@ struct TurntableOptions {
   std::string sequence = "turntable";
   std::string strategy = "csp";
   align::ObserveOptions observe;  // per-frame hull (7.8 mm in the 2 m cube) and CSPs
-  align::AlignOptions align;
+  // A pair's alignment uses 1200 CSPs a direction (AlignOptions' 800 elsewhere): with the
+  // residuals' closed-form derivatives, 1200 cost less time than 800 did before, and took the
+  // rotation error from 0.091 / 0.029 / 0.074 to 0.071 / 0.025 / 0.060 deg on paper.yaml's three
+  // subjects (docs/performance.md).
+  static constexpr int kDefaultPoints = 1200;
+  align::AlignOptions align = [] {
+    align::AlignOptions a;
+    a.max_points = kDefaultPoints;
+    return a;
+  }();
   // The sequence covers one revolution, so frame J-1 is followed by frame 0: align that pair too and
   // distribute the chain's disagreement over the loop (a pose graph in Ceres). The first pair,
   // which has no velocity to start from, also starts from +-360/J degrees.

@@ -220,8 +220,12 @@ double Objective::Evaluate(const body::Pose& q, const Stage& st, const Correspon
   const bool color = UseColor() && c.norm.color > 0;
   const double sil_scale = SilhouetteScale(c), color_scale = ColorScale(c), hull_scale = HullScale(c);
   const int n_items = static_cast<int>(sample_.size() + c.hull.size());
+  // A fixed number of chunks, whatever the threads: each chunk's sums are added in chunk order, so
+  // the cost and the normal equations are the same to the bit on any number of threads (and so
+  // on any number of MPI ranks, docs/scale.md).
+  constexpr int kChunks = 8;
   const int threads = n_items > 1500 ? ThreadCount(options_.threads) : 1;
-  const int chunks = threads;
+  const int chunks = n_items > 1500 ? kChunks : 1;
   std::vector<Evaluation> part(chunks);
   for (auto& e : part) {
     if (jac) {

@@ -13,6 +13,8 @@ endif()
 option(MMT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MMT_BUILD_BENCHMARKS "Build the Google Benchmark kernels" ON)
 option(MMT_BUILD_NOTEBOOKS "Build the literate notebooks in notebooks_cpp/" ON)
+# Ranks of a job under mpirun / srun (modules/dist, docs/scale.md); OFF: one process only.
+option(MMT_WITH_MPI "Spread long jobs over MPI ranks" ON)
 # libFuzzer harnesses (tests/fuzz): clang only; every module is built with coverage for the fuzzer
 # and AddressSanitizer + UndefinedBehaviorSanitizer (scripts/fuzz.sh).
 option(MMT_FUZZ "Build the libFuzzer harnesses (clang)" OFF)

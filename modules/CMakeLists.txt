@@ -1,5 +1,6 @@
 # Dependencies run one way, down the pipeline (STYLE.md): a module links only those listed before it.
 add_subdirectory(core)
+add_subdirectory(dist)
 add_subdirectory(body)
 add_subdirectory(capture)
 add_subdirectory(calib)

@@ -44,6 +44,14 @@ mmt_add_test(NAME hull
   SOURCES hull/hull_test.cc hull/dino_realdata_test.cc
   DEPS mmt::hull opencv_core opencv_calib3d opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 
+mmt_add_test(NAME dist
+  SOURCES dist/dist_test.cc
+  DEPS mmt::dist)
+# The job dist_test.cc runs under mpirun.
+add_executable(dist_work_queue_ranks dist/work_queue_ranks.cc)
+target_link_libraries(dist_work_queue_ranks PRIVATE mmt::dist)
+add_dependencies(test_dist dist_work_queue_ranks)
+
 mmt_add_test(NAME align
   SOURCES align/align_test.cc align/distance_test.cc align/csp_residuals_test.cc
   DEPS mmt::align mmt::capture Ceres::ceres opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)

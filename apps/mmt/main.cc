@@ -14,6 +14,7 @@
 #include "mmt/core/error.h"
 #include "mmt/core/text.h"
 #include "mmt/core/version.h"
+#include "mmt/dist/cluster.h"
 #include "mmt/viz/display.h"
 
 namespace mmt::cli {
@@ -46,6 +47,36 @@ std::string UnknownSubcommand(CLI::App& app, int argc, char** argv) {
   return "";
 }
 
+// The subcommands the command line names, followed down from `app`: "mmt bench all".
+std::string CommandPath(CLI::App& app, int argc, char** argv) {
+  CLI::App* at = &app;
+  std::string path = "mmt";
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    CLI::App* sub = nullptr;
+    if (!word.empty() && word[0] != '-') {
+      for (CLI::App* s : at->get_subcommands({}))
+        if (s->check_name(word)) sub = s;
+    }
+    if (!sub) {
+      if (!word.empty() && word[0] == '-') continue;  // an option of the command above (-v, --verbose)
+      break;
+    }
+    at = sub;
+    path += " " + word;
+  }
+  return path;
+}
+
+// The commands that spread their work over the ranks of an MPI job (docs/scale.md); every other
+// command runs as one process.
+bool SpreadsOverRanks(const std::string& path) {
+  for (const char* c : {"mmt bench all"}) {
+    if (path == c) return true;
+  }
+  return false;
+}
+
 // An error is one line: what the library said, without line breaks.
 std::string OneLine(const char* what) {
   std::string s;
@@ -69,6 +100,11 @@ void KeepLargeBuffersInTheHeap() {
 
 int main(int argc, char** argv) {
   mmt::cli::KeepLargeBuffersInTheHeap();
+  // A rank of an MPI job when a launcher started this process (docs/scale.md), else a world of one.
+  const mmt::dist::World& world = mmt::dist::Init(&argc, &argv);
+  struct EndMpi {
+    ~EndMpi() { mmt::dist::Finalize(); }
+  } end_mpi;
   CLI::App app{
       "mmt: markerless human motion transfer (after Cheung, Baker, Hodgins and Kanade).\n"
       "Kinematic models from silhouettes, markerless motion capture and image-based rendering\n"
@@ -104,33 +140,51 @@ int main(int argc, char** argv) {
   // Exit status: 0 done, 1 bad input or an output that cannot be written, 2 a usage error, 3 a
   // fault of mmt's own.
   // What a command printed before it failed goes out before its error line.
-  auto error_line = [](const char* kind, const std::string& text) {
+  // With other ranks in the job, one rank's error ends them all (they would wait for it forever).
+  auto error_line = [&world](const char* kind, const std::string& text) {
     std::fflush(stdout);
-    std::fprintf(stderr, "mmt: %s: %s\n", kind, text.c_str());
+    const std::string rank = world.size > 1 ? "rank " + std::to_string(world.rank) + ": " : "";
+    std::fprintf(stderr, "mmt: %s%s: %s\n", rank.c_str(), kind, text.c_str());
   };
+  auto fail = [&world](int code) {
+    if (world.size > 1) mmt::dist::AbortJob("mmt: the job stops (every rank)", code);
+    return code;
+  };
+  if (world.size > 1) {
+    const std::string path = mmt::cli::CommandPath(app, argc, argv);
+    bool help = false;
+    for (int i = 1; i < argc; ++i) help = help || std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h";
+    if (path != "mmt" && !help && !mmt::cli::SpreadsOverRanks(path)) {
+      if (world.rank == 0) {
+        error_line("error", path + " runs as one process, not as " + std::to_string(world.size) +
+                                " ranks under MPI: run it without mpirun, or give mpirun -np 1 (docs/scale.md lists the commands that spread)");
+      }
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
     const std::string unknown = mmt::cli::UnknownSubcommand(app, argc, argv);
     error_line("error", unknown.empty() ? std::string(e.what()) + " (mmt --help, mmt SUBCOMMAND --help)" : unknown);
-    return 2;
+    return fail(2);
   } catch (const mmt::Error& e) {
     error_line("error", mmt::cli::OneLine(e.what()));
-    return 1;
+    return fail(1);
   } catch (const std::filesystem::filesystem_error& e) {
     // A folder that cannot be made or a file that cannot be moved (a read-only or full disk): the
     // user's to fix, like bad input.
     std::string where = e.path1().string();
     if (!e.path2().empty()) where += " -> " + e.path2().string();
     error_line("error", where + ": " + e.code().message());
-    return 1;
+    return fail(1);
   } catch (const std::bad_alloc&) {
     error_line("error", "out of memory (a smaller size, resolution or frame count?)");
-    return 1;
+    return fail(1);
   } catch (const std::exception& e) {
     error_line("internal error", mmt::cli::OneLine(e.what()));
-    return 3;
+    return fail(3);
   }
   return 0;
 }

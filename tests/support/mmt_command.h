@@ -19,10 +19,9 @@ struct CommandResult {
   std::string out;  // stdout and stderr
 };
 
-// `mmt ARGS` through the shell, stdout and stderr captured; `prefix` goes before the executable
-// (an environment change such as "env -u DISPLAY").
-inline CommandResult Mmt(const std::string& args, const std::string& prefix = "") {
-  const std::string cmd = prefix + (prefix.empty() ? "" : " ") + std::string(::mmt::testing::MmtExecutable()) + " " + args + " 2>&1";
+// A shell command line run to completion, stdout and stderr captured.
+inline CommandResult Run(const std::string& command_line) {
+  const std::string cmd = command_line + " 2>&1";
   CommandResult r{-1, ""};
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -32,6 +31,12 @@ inline CommandResult Mmt(const std::string& args, const std::string& prefix = ""
   const int status = pclose(p);
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+// `mmt ARGS` through the shell, stdout and stderr captured; `prefix` goes before the executable
+// (an environment change such as "env -u DISPLAY", a launcher such as "mpirun -np 2").
+inline CommandResult Mmt(const std::string& args, const std::string& prefix = "") {
+  return Run(prefix + (prefix.empty() ? "" : " ") + std::string(::mmt::testing::MmtExecutable()) + " " + args);
 }
 
 // Starts `mmt ARGS...` with its output discarded; returns its process id.

@@ -17,8 +17,12 @@
 #include "mmt/bench/track.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
+#include "mmt/core/resume.h"
 #include "mmt/core/text.h"
 #include "mmt/core/timer.h"
+#include "mmt/core/version.h"
+#include "mmt/dist/cluster.h"
+#include "mmt/dist/work_queue.h"
 #include "mmt/pipeline/demo.h"
 #include "mmt/synth/scene.h"
 
@@ -143,6 +147,129 @@ std::string ReplaceBenchAllBlock(const std::string& md, const std::string& block
   return md.substr(0, a) + full + md.substr(b + std::string(kEnd).size());
 }
 
+namespace {
+
+// One stage of the bench, its sweeps, tables and figures written under `out`.
+BenchReport RunStage(const std::string& s, const BenchAllOptions& o, const fs::path& scene, const fs::path& model_scene, const fs::path& out) {
+  // What the stages' options share, each set where a stage has it: the scene, the caches, the
+  // sweeps' folder, the threads, no progress bars, the clean scene only.
+  auto common = [&](auto& b) {
+    b.scene = scene;
+    if constexpr (requires { b.cache; }) b.cache = o.cache;
+    if constexpr (requires { b.model_dir; }) b.model_dir = o.model_dir;
+    if constexpr (requires { b.sweep_dir; }) b.sweep_dir = out;
+    if constexpr (requires { b.threads; }) b.threads = o.threads;
+    if constexpr (requires { b.progress; }) b.progress = false;
+    if constexpr (requires { b.effects_scene; }) b.effects_scene = "none";
+  };
+  BenchReport r;
+  if (s == "motion") {
+    BenchMotionOptions b;
+    common(b);
+    b.repeats = o.quick ? 1 : 5;
+    r = BenchMotion(b);
+  } else if (s == "synth") {
+    BenchSynthOptions b;
+    common(b);
+    b.frames = o.quick ? 2 : 10;
+    b.repeats = o.quick ? 1 : 5;
+    b.sensor_cameras = o.quick ? 1 : 2;
+    r = BenchSynth(b);
+  } else if (s == "hull") {
+    BenchHullOptions b;
+    common(b);
+    if (o.quick) {
+      b.sweep_voxels_m = {0.04, 0.02};
+      b.sweep_pairs = 2;
+      b.repeats = 1;
+    }
+    r = BenchHull(b);
+  } else if (s == "align") {
+    BenchAlignOptions b;
+    common(b);
+    b.pairs = o.quick ? 2 : 10;
+    b.table = out / "alignment_table.md";
+    r = BenchAlign(b);
+  } else if (s == "model") {
+    BenchModelOptions b;
+    common(b);
+    b.scene = model_scene;
+    if (o.quick) {
+      b.subjects = {"subject1"};
+      b.build = pipeline::QuickModelOptions();
+      // The sweep's default point alone, taken from the model just built: the sweep's table and
+      // chart are written, and no second model is built (under the sanitizers, CI's run, that
+      // second model took longer than the rest of the quick bench's model stage).
+      b.sweep_voxels_m = {};
+      b.sweep_points = {};
+      b.sweep_iterations = {};
+    }
+    r = BenchModel(b);
+  } else if (s == "track") {
+    BenchTrackOptions b;
+    common(b);
+    if (o.quick) {
+      b.estimated = false;
+      b.subjects = {"subject1"};
+      b.motions = {"throw"};
+      b.sweep_strategies = {"hierarchical", "all_at_once"};
+      b.sweep_iterations = {2};
+      b.sweep_step_tolerances = {0};
+      b.sweep_points = {300};
+      b.sweep_scales = {0.5};
+      b.sweep_frames = 4;
+    }
+    r = BenchTrack(b);
+  } else if (s == "mesh") {
+    BenchMeshOptions b;
+    common(b);
+    if (o.quick) {
+      b.voxel_m = 0.01;
+      b.surface.target_edge_m = 0.02;
+      b.sweep_edges_m = {0.03};
+      b.sweep_smoothing = {};
+      b.sweep_angle_area = {};
+      b.sweep_remesh = {};
+      b.sweep_pre_collapse = {};
+      b.sweep_blur = {};
+    }
+    r = BenchMesh(b);
+  } else if (s == "render") {
+    BenchRenderOptions b;
+    common(b);
+    b.frames = o.quick ? 2 : 4;
+    b.source_frames = o.quick ? 6 : 30;
+    b.figure_dir = out;
+    r = BenchRender(b);
+  }
+  if (r.stage.empty()) r.stage = s;
+  return r;
+}
+
+// A stage's time in a full run (docs/benchmarks.md's "bench time", 2026-12-24; the quick run's
+// are in proportion): only the order the ranks take the stages in uses it, longest first.
+double EstimatedSeconds(const std::string& stage) {
+  static const std::map<std::string, double> full = {{"motion", 0.1}, {"synth", 80},  {"hull", 100}, {"align", 15},
+                                                     {"model", 990},  {"track", 290}, {"mesh", 500}, {"render", 160}};
+  const auto it = full.find(stage);
+  return it == full.end() ? 1.0 : it->second;
+}
+
+// Moves every file under `from` (but `except`) to the same place under `to`, folders made.
+void MoveTree(const fs::path& from, const fs::path& to, const fs::path& except) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::recursive_directory_iterator(from)) {
+    if (e.is_regular_file() && e.path() != except) files.push_back(e.path());
+  }
+  for (const auto& f : files) {
+    const fs::path target = to / fs::relative(f, from);
+    fs::create_directories(target.parent_path());
+    fs::rename(f, target);
+  }
+}
+
+}  // namespace
+
 BenchAllResult BenchAll(const BenchAllOptions& o) {
   if (!o.baseline.empty()) ReadSummary(o.baseline);  // a bad baseline is refused before the hour's run, not after
   std::vector<std::string> stages = o.stages;
@@ -155,107 +282,65 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
   const fs::path scene = synth::DefaultScenePath(o.quick ? "quick" : "paper");
   // The quick model scene has exercises the joint search can follow (12 frames, 80 degrees).
   const fs::path model_scene = synth::DefaultScenePath(o.quick ? "demo_quick" : "paper");
-  fs::create_directories(o.out_dir);
-  BenchAllResult res;
-  std::vector<double> stage_ms;
-  // What the stages' options share, each set where a stage has it: the scene, the caches, the
-  // sweeps' folder, the threads, no progress bars, the clean scene only.
-  auto common = [&](auto& b) {
-    b.scene = scene;
-    if constexpr (requires { b.cache; }) b.cache = o.cache;
-    if constexpr (requires { b.model_dir; }) b.model_dir = o.model_dir;
-    if constexpr (requires { b.sweep_dir; }) b.sweep_dir = o.out_dir;
-    if constexpr (requires { b.threads; }) b.threads = o.threads;
-    if constexpr (requires { b.progress; }) b.progress = false;
-    if constexpr (requires { b.effects_scene; }) b.effects_scene = "none";
-  };
-  for (const auto& s : stages) {
-    std::printf("bench all: %s\n", s.c_str());
+  const dist::World& world = dist::Current();
+  // Each stage is a work item (dist/work_queue.h): it writes its sweeps and figures under
+  // <out>/.bench_all_items/<stage>/ and, last, its report there; rank 0 moves them into <out>
+  // once every stage is done. A rerun with the same settings keeps the stages whose report is
+  // there (a job that was stopped resumes), other settings start over.
+  const fs::path items_dir = o.out_dir / ".bench_all_items";
+  if (world.rank == 0) {
+    fs::create_directories(o.out_dir);
+    ResumeStamp stamp;
+    stamp.Add("version", VersionString());
+    stamp.Add("quick", o.quick ? "yes" : "no");
+    stamp.Add("cache", fs::absolute(o.cache).string());
+    stamp.Add("model_dir", fs::absolute(o.model_dir).string());
+    std::vector<fs::path> clear;
+    for (const auto& s : stages) clear.push_back(items_dir / s);
+    fs::create_directories(items_dir);
+    ResumeOrStartOver(items_dir / "settings.txt", stamp, clear);
+  }
+  std::vector<dist::WorkItem> items;
+  for (const auto& s : stages) items.push_back({"bench all: " + s, EstimatedSeconds(s)});
+  const std::vector<dist::ItemRun> runs = dist::RunItems(items, [&](int i) {
+    const std::string& s = stages[i];
+    const fs::path dir = items_dir / s, done = dir / "report.json";
+    if (fs::exists(done)) {
+      std::printf("bench all: %s (kept from the run before)\n", s.c_str());
+      std::fflush(stdout);
+      return ReadTextFile(done);
+    }
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    std::printf("bench all: %s%s\n", s.c_str(), world.size > 1 ? (" (rank " + std::to_string(world.rank) + ")").c_str() : "");
     std::fflush(stdout);
     Timer t;
-    BenchReport r;
-    if (s == "motion") {
-      BenchMotionOptions b;
-      common(b);
-      b.repeats = o.quick ? 1 : 5;
-      r = BenchMotion(b);
-    } else if (s == "synth") {
-      BenchSynthOptions b;
-      common(b);
-      b.frames = o.quick ? 2 : 10;
-      b.repeats = o.quick ? 1 : 5;
-      b.sensor_cameras = o.quick ? 1 : 2;
-      r = BenchSynth(b);
-    } else if (s == "hull") {
-      BenchHullOptions b;
-      common(b);
-      if (o.quick) {
-        b.sweep_voxels_m = {0.04, 0.02};
-        b.sweep_pairs = 2;
-        b.repeats = 1;
-      }
-      r = BenchHull(b);
-    } else if (s == "align") {
-      BenchAlignOptions b;
-      common(b);
-      b.pairs = o.quick ? 2 : 10;
-      b.table = o.out_dir / "alignment_table.md";
-      r = BenchAlign(b);
-    } else if (s == "model") {
-      BenchModelOptions b;
-      common(b);
-      b.scene = model_scene;
-      if (o.quick) {
-        b.subjects = {"subject1"};
-        b.build = pipeline::QuickModelOptions();
-        // The sweep's default point alone, taken from the model just built: the sweep's table and
-        // chart are written, and no second model is built (under the sanitizers, CI's run, that
-        // second model took longer than the rest of the quick bench's model stage).
-        b.sweep_voxels_m = {};
-        b.sweep_points = {};
-        b.sweep_iterations = {};
-      }
-      r = BenchModel(b);
-    } else if (s == "track") {
-      BenchTrackOptions b;
-      common(b);
-      if (o.quick) {
-        b.estimated = false;
-        b.subjects = {"subject1"};
-        b.motions = {"throw"};
-        b.sweep_strategies = {"hierarchical", "all_at_once"};
-        b.sweep_iterations = {2};
-        b.sweep_step_tolerances = {0};
-        b.sweep_points = {300};
-        b.sweep_scales = {0.5};
-        b.sweep_frames = 4;
-      }
-      r = BenchTrack(b);
-    } else if (s == "mesh") {
-      BenchMeshOptions b;
-      common(b);
-      if (o.quick) {
-        b.voxel_m = 0.01;
-        b.surface.target_edge_m = 0.02;
-        b.sweep_edges_m = {0.03};
-        b.sweep_smoothing = {};
-        b.sweep_angle_area = {};
-        b.sweep_remesh = {};
-        b.sweep_pre_collapse = {};
-        b.sweep_blur = {};
-      }
-      r = BenchMesh(b);
-    } else if (s == "render") {
-      BenchRenderOptions b;
-      common(b);
-      b.frames = o.quick ? 2 : 4;
-      b.source_frames = o.quick ? 6 : 30;
-      b.figure_dir = o.out_dir;
-      r = BenchRender(b);
-    }
-    if (r.stage.empty()) r.stage = s;
-    stage_ms.push_back(t.ElapsedMs());
-    const fs::path json = o.out_dir / ("bench_" + s + ".json");
+    BenchReport r = RunStage(s, o, scene, model_scene, dir);
+    // The stage's time, on the rank that ran it, goes with its report.
+    r.SetConfig("bench_all_stage_ms", t.ElapsedMs());
+    r.SetConfig("bench_all_rank", static_cast<int64_t>(world.rank));
+    r.SetConfig("bench_all_ranks", static_cast<int64_t>(world.size));
+    const std::string json = ToJson(r);
+    WriteFileAtomic(done, json);
+    return json;
+  });
+  if (world.rank != 0) return {};  // rank 0 writes every report, table and chart
+
+  BenchAllResult res;
+  std::vector<double> stage_ms;
+  std::vector<std::string> stage_where;  // with several ranks, the one that ran the stage
+  for (size_t i = 0; i < stages.size(); ++i) {
+    const fs::path dir = items_dir / stages[i];
+    BenchReport r = ParseReport(runs[i].result, (dir / "report.json").string());
+    const ConfigValue* ms = r.Config("bench_all_stage_ms");
+    stage_ms.push_back(ms && std::holds_alternative<double>(*ms) ? std::get<double>(*ms) : runs[i].ms);
+    const ConfigValue* rank = r.Config("bench_all_rank");
+    const ConfigValue* ranks = r.Config("bench_all_ranks");
+    const bool several = ranks && std::holds_alternative<int64_t>(*ranks) && std::get<int64_t>(*ranks) > 1;
+    stage_where.push_back(several && rank && std::holds_alternative<int64_t>(*rank) ? " (rank " + std::to_string(std::get<int64_t>(*rank)) + ")"
+                                                                                    : "");
+    MoveTree(dir, o.out_dir, dir / "report.json");
+    const fs::path json = o.out_dir / ("bench_" + stages[i] + ".json");
     WriteJson(r, json);
     res.written.push_back(json);
     res.reports.push_back(std::move(r));
@@ -292,7 +377,7 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
       const std::string png = fs::path(h->sweep).stem().string() + ".png";
       if (fs::exists(o.out_dir / "images" / png)) sweep += ", ![" + std::string(h->stage) + " sweep](" + (rel / "images" / png).string() + ")";
     }
-    md << "| " << stages[i] << " | " << acc << " | " << tim << " | " << sweep << " | " << Fmt(stage_ms[i] / 1000) << " s |\n";
+    md << "| " << stages[i] << " | " << acc << " | " << tim << " | " << sweep << " | " << Fmt(stage_ms[i] / 1000) << " s" << stage_where[i] << " |\n";
   }
   res.summary_md = md.str();
   WriteFileAtomic(o.out_dir / "bench_all_summary.csv", csv.str());
@@ -305,6 +390,7 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
   }
   WriteFileAtomic(o.benchmarks_md, updated);
   res.written.push_back(o.benchmarks_md);
+  fs::remove_all(items_dir);  // every stage's files are in place
   return res;
 }
 

@@ -9,6 +9,8 @@
 namespace mmt {
 namespace {
 
+std::atomic<int> g_default_threads{0};
+
 // One ParallelFor call: its items, handed out by `next`, and the workers helping with it.
 struct Job {
   const std::function<void(int)>* fn = nullptr;
@@ -93,5 +95,14 @@ void ParallelFor(int n, const std::function<void(int)>& fn, int threads) {
   Pool::Get().Run(&job, t - 1);
   if (job.error) std::rethrow_exception(job.error);
 }
+
+int ThreadCount(int requested) {
+  if (requested > 0) return requested;
+  const int d = g_default_threads.load(std::memory_order_relaxed);
+  if (d > 0) return d;
+  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+}
+
+void SetDefaultThreadCount(int threads) { g_default_threads.store(std::max(0, threads), std::memory_order_relaxed); }
 
 }  // namespace mmt

@@ -15,6 +15,7 @@
 #include "mmt/capture/layout.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
+#include "mmt/core/parallel.h"
 #include "mmt/core/text.h"
 #include "mmt/core/timer.h"
 #include "mmt/core/version.h"
@@ -253,7 +254,7 @@ Models BuildModels(const std::vector<Pair>& pairs, Run* run) {
     std::vector<int> jobs;
     for (int s = 0; s < ns; ++s)
       if (m.need_model[s]) jobs.push_back(s);
-    const int cores = o.threads > 0 ? o.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+    const int cores = ThreadCount(o.threads);
     const int workers = std::max(1, std::min<int>(static_cast<int>(jobs.size()), cores));
     std::printf("demo: models of %zu subjects (turntable, %d exercises each), %d at a time\n", jobs.size(), body::kNumJoints, workers);
     std::fflush(stdout);

@@ -7,11 +7,11 @@
 
 namespace mmt {
 
-// Threads to use: `requested` if positive, else the machine's hardware threads.
-inline int ThreadCount(int requested = 0) {
-  if (requested > 0) return requested;
-  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-}
+// Threads to use: `requested` if positive, else the process's default: the machine's hardware
+// threads, unless SetDefaultThreadCount set one (a rank of an MPI job: its share of the node).
+int ThreadCount(int requested = 0);
+// Sets what ThreadCount(0) returns (0: the hardware threads again).
+void SetDefaultThreadCount(int threads);
 
 // Calls fn(i) for i in [0, n) on up to `threads` threads (the caller and threads - 1 helpers),
 // items handed out in order. The first exception thrown by any call is rethrown here after every

@@ -1,0 +1,172 @@
+#include "mmt/dist/work_queue.h"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <mutex>
+#include <thread>
+
+#include "mmt/core/error.h"
+#include "mmt/core/timer.h"
+#include "mmt/dist/cluster.h"
+#include "mmt/dist/schedule.h"
+
+namespace mmt::dist {
+namespace {
+
+constexpr int kTagRequest = 7101;  // worker -> rank 0: "<done item> <ms>\n<result>" (done item -1: the first request)
+constexpr int kTagAssign = 7102;  // rank 0 -> worker: the next item, -1 when there is none
+
+// What a rank says when the launcher stops the job (SIGTERM: Open MPI's mpirun sends it to every
+// rank when one has died, SLURM when the time limit is reached): the items in progress, so that
+// beside the launcher's line naming the rank that died the item it was running is named too. The
+// text is made when items change hands (two buffers, switched atomically) and only written out
+// in the handler (write(2) is safe there).
+struct StopNote {
+  char text[2][16384] = {};
+  std::atomic<int> current{0};
+  std::atomic<size_t> length{0};
+  void Set(const std::string& s) {
+    const int next = 1 - current.load();
+    const size_t n = std::min(s.size(), sizeof(text[next]) - 1);
+    std::memcpy(text[next], s.data(), n);
+    text[next][n] = '\0';
+    length.store(0);
+    current.store(next);
+    length.store(n);
+  }
+};
+StopNote g_note;
+
+extern "C" void OnStop(int sig) {
+  const int c = g_note.current.load();
+  const size_t n = g_note.length.load();
+  if (n > 0) {
+    const ssize_t ignored = ::write(2, g_note.text[c], n);
+    (void)ignored;
+  }
+  std::signal(sig, SIG_DFL);
+  ::raise(sig);
+}
+
+class StopHandler {
+ public:
+  StopHandler() {
+    struct sigaction sa = {};
+    sa.sa_handler = OnStop;
+    sigemptyset(&sa.sa_mask);
+    ::sigaction(SIGTERM, &sa, &old_);
+  }
+  ~StopHandler() {
+    ::sigaction(SIGTERM, &old_, nullptr);
+    g_note.Set("");
+  }
+
+ private:
+  struct sigaction old_ = {};
+};
+
+std::string InProgress(const std::vector<WorkItem>& items, const std::vector<int>& running) {
+  std::string s;
+  for (size_t r = 0; r < running.size(); ++r) {
+    if (running[r] < 0) continue;
+    s += (s.empty() ? "" : "; ") + std::string("rank ") + std::to_string(r) + ": '" + items[running[r]].name + "'";
+  }
+  if (s.empty()) return "";
+  return "mmt: the job was stopped with work items in progress (" + s +
+         "); the items that finished are kept: the same command again resumes from them (docs/scale.md)\n";
+}
+
+ItemRun RunOne(const std::vector<WorkItem>& items, const std::function<std::string(int)>& fn, int i) {
+  ItemRun r;
+  r.rank = Current().rank;
+  Timer t;
+  try {
+    r.result = fn(i);
+  } catch (const std::exception& e) {
+    const World& w = Current();
+    const std::string where = w.size > 1 ? "rank " + std::to_string(w.rank) + " (" + w.node + "), " : "";
+    if (w.size == 1) throw;
+    AbortJob("mmt: " + where + "work item '" + items[i].name + "': " + e.what());
+  }
+  r.ms = t.ElapsedMs();
+  return r;
+}
+
+}  // namespace
+
+std::vector<ItemRun> RunItems(const std::vector<WorkItem>& items, const std::function<std::string(int)>& fn) {
+  const World& w = Current();
+  std::vector<double> costs;
+  for (const auto& it : items) costs.push_back(it.cost);
+  const std::vector<int> order = LongestFirst(costs);
+  std::vector<ItemRun> runs(items.size());
+  if (!w.mpi || w.size == 1) {
+    for (const int i : order) runs[i] = RunOne(items, fn, i);
+    return runs;
+  }
+  const StopHandler stop_handler;
+  if (w.rank != 0) {
+    std::string request = "-1 0\n";
+    for (;;) {
+      Send(0, kTagRequest, request);
+      const int i = std::stoi(Receive(0, kTagAssign));
+      if (i < 0) break;
+      std::vector<int> mine(w.size, -1);
+      mine[w.rank] = i;
+      g_note.Set(InProgress(items, mine));
+      const ItemRun r = RunOne(items, fn, i);
+      request = std::to_string(i) + " " + std::to_string(r.ms) + "\n" + r.result;
+    }
+    return {};
+  }
+  // Rank 0: the queue is served on a thread of its own (polling, so that it does not spin a core
+  // in a blocking receive) while this thread works on items from the same queue.
+  std::mutex mutex;
+  size_t next = 0;
+  std::vector<int> running(w.size, -1);  // the item each rank works on
+  auto take = [&](int rank) -> int {
+    std::lock_guard lock(mutex);
+    running[rank] = next < order.size() ? order[next++] : -1;
+    g_note.Set(InProgress(items, running));
+    return running[rank];
+  };
+  std::thread server([&] {
+    try {
+      int stopped = 0;
+      while (stopped < w.size - 1) {
+        if (!Waiting(-1, kTagRequest)) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
+          continue;
+        }
+        int source = -1;
+        const std::string msg = Receive(-1, kTagRequest, &source);
+        const size_t eol = msg.find('\n');
+        if (eol == std::string::npos) throw Error("work queue: a malformed request from rank " + std::to_string(source));
+        const size_t space = msg.find(' ');
+        const int done = std::stoi(msg.substr(0, space));
+        if (done >= 0 && done < static_cast<int>(runs.size())) {
+          runs[done].rank = source;
+          runs[done].ms = std::stod(msg.substr(space + 1, eol - space - 1));
+          runs[done].result = msg.substr(eol + 1);
+        }
+        const int i = take(source);
+        Send(source, kTagAssign, std::to_string(i));
+        if (i < 0) ++stopped;
+      }
+    } catch (const std::exception& e) {
+      // The other ranks wait on this queue: end them all.
+      AbortJob(std::string("mmt: rank 0's work queue: ") + e.what());
+    }
+  });
+  for (int i = take(0); i >= 0; i = take(0)) runs[i] = RunOne(items, fn, i);
+  server.join();
+  return runs;
+}
+
+}  // namespace mmt::dist

@@ -1,0 +1,137 @@
+// The work queue and its schedule (modules/dist): list scheduling longest first against worked
+// examples, the queue in one process, and the same job under mpirun with 1, 2 and 3 ranks
+// (work_queue_ranks.cc): the same results, spread over the ranks, and a failing or killed item
+// ending the job with its name.
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "../support/mmt_command.h"
+#include "../support/paths.h"
+#include "mmt/core/error.h"
+#include "mmt/dist/cluster.h"
+#include "mmt/dist/schedule.h"
+#include "mmt/dist/work_queue.h"
+
+namespace mmt::dist {
+namespace {
+
+TEST(Schedule, LongestFirstOrdersByCostThenIndex) {
+  EXPECT_EQ(LongestFirst({2, 7, 2, 9, 0}), (std::vector<int>{3, 1, 0, 2, 4}));
+  EXPECT_TRUE(LongestFirst({}).empty());
+}
+
+TEST(Schedule, GrahamsExampleOnTwoWorkers) {
+  // 3 3 2 2 2 on two workers: longest first gives 3+2+2 = 7 on one of them, the best is 6 (3+3,
+  // 2+2+2): Graham's 4/3 - 1/(3m) bound is met with equality.
+  const Schedule s = SimulateLongestFirst({3, 3, 2, 2, 2}, 2);
+  EXPECT_DOUBLE_EQ(s.makespan, 7);
+  EXPECT_EQ(s.worker, (std::vector<int>{0, 1, 0, 1, 0}));
+  EXPECT_EQ(s.last_item, 4);
+  EXPECT_DOUBLE_EQ(s.start[4], 5);
+  EXPECT_DOUBLE_EQ(s.load[0] + s.load[1], 12);
+}
+
+TEST(Schedule, OneWorkerSumsManyWorkersTakeTheLongest) {
+  const std::vector<double> c = {4, 1, 6, 2};
+  EXPECT_DOUBLE_EQ(SimulateLongestFirst(c, 1).makespan, 13);
+  const Schedule wide = SimulateLongestFirst(c, 8);
+  EXPECT_DOUBLE_EQ(wide.makespan, 6);
+  EXPECT_EQ(wide.last_item, 2);  // the longest bounds it
+  // The overhead goes on every item: with two workers 6.5 then 1.5 on one (the 1 goes where the
+  // 6 ended, 6.5 < 4.5 + 2.5), 4.5 then 2.5 on the other.
+  const Schedule two = SimulateLongestFirst(c, 2, 0.5);
+  EXPECT_DOUBLE_EQ(two.makespan, 8.0);
+  EXPECT_EQ(two.worker, (std::vector<int>{1, 0, 0, 1}));
+}
+
+TEST(Schedule, RefusesNoWorkersAndNegativeCosts) {
+  EXPECT_THROW(SimulateLongestFirst({1}, 0), Error);
+  EXPECT_THROW(SimulateLongestFirst({1, -2}, 2), Error);
+}
+
+TEST(WorkQueue, OneProcessRunsLongestFirstAndKeepsItemOrder) {
+  ASSERT_EQ(Current().size, 1);
+  std::vector<WorkItem> items = {{"a", 1}, {"b", 5}, {"c", 3}};
+  std::vector<int> ran;
+  const std::vector<ItemRun> runs = RunItems(items, [&](int i) {
+    ran.push_back(i);
+    return items[i].name + "!";
+  });
+  EXPECT_EQ(ran, (std::vector<int>{1, 2, 0}));
+  ASSERT_EQ(runs.size(), 3u);
+  EXPECT_EQ(runs[0].result, "a!");
+  EXPECT_EQ(runs[1].result, "b!");
+  EXPECT_EQ(runs[2].result, "c!");
+  // An item's error reaches the caller in one process.
+  EXPECT_THROW(RunItems(items, [](int i) -> std::string { throw Error("item " + std::to_string(i)); }), Error);
+}
+
+// The helper job under mpirun with `ranks` ranks (two cores here: oversubscribed beyond them).
+testing::CommandResult RunRanks(int ranks, const std::string& env = "") {
+  const std::string helper = std::string(testing::BinaryDir()) + "/tests/dist_work_queue_ranks";
+  return testing::Run(env + " mpirun --oversubscribe --allow-run-as-root -np " + std::to_string(ranks) + " " + helper);
+}
+
+struct Parsed {
+  std::map<int, std::string> results;
+  std::map<int, int> rank_of;
+  int ranks_used = 0;
+};
+
+Parsed Parse(const std::string& out) {
+  Parsed p;
+  std::istringstream in(out);
+  std::string word;
+  while (in >> word) {
+    if (word == "result") {
+      int i = -1, r = -1;
+      std::string value, rank_word;
+      in >> i >> value >> rank_word >> r;
+      p.results[i] = value;
+      p.rank_of[i] = r;
+    } else if (word == "ranks") {
+      in >> p.ranks_used;
+    }
+  }
+  return p;
+}
+
+TEST(WorkQueueMpi, SameResultsOverOneTwoAndThreeRanks) {
+  if (!BuiltWithMpi()) GTEST_SKIP() << "built without MPI (MMT_WITH_MPI=OFF)";
+  const testing::CommandResult one = RunRanks(1);
+  ASSERT_EQ(one.code, 0) << one.out;
+  const Parsed p1 = Parse(one.out);
+  ASSERT_EQ(p1.results.size(), 7u) << one.out;
+  for (int ranks : {2, 3}) {
+    const testing::CommandResult r = RunRanks(ranks);
+    ASSERT_EQ(r.code, 0) << r.out;
+    const Parsed p = Parse(r.out);
+    EXPECT_EQ(p.results, p1.results) << ranks << " ranks:\n" << r.out;
+    // Every rank took items: 7 items of 30-210 ms leave none idle.
+    EXPECT_EQ(p.ranks_used, ranks) << r.out;
+    // The longest item is handed out first, so it never waits behind a short one: with two ranks
+    // the two longest run at once, on different ranks.
+    EXPECT_NE(p.rank_of.at(6), p.rank_of.at(5)) << r.out;
+  }
+}
+
+TEST(WorkQueueMpi, AFailingItemEndsTheJobNamingRankAndItem) {
+  if (!BuiltWithMpi()) GTEST_SKIP() << "built without MPI (MMT_WITH_MPI=OFF)";
+  const auto t0 = std::chrono::steady_clock::now();
+  const testing::CommandResult r = RunRanks(2, "MMT_TEST_FAIL_ITEM=2");
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_NE(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("work item 'item 2': item 2 failed on purpose"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("rank "), std::string::npos) << r.out;
+  EXPECT_LT(s, 30.0) << "the job took " << s << " s to end";
+}
+
+}  // namespace
+}  // namespace mmt::dist

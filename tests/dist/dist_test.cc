@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -74,9 +75,14 @@ TEST(WorkQueue, OneProcessRunsLongestFirstAndKeepsItemOrder) {
 }
 
 // The helper job under mpirun with `ranks` ranks (two cores here: oversubscribed beyond them).
+// Under AddressSanitizer the leak check is off for the job: Open MPI keeps what its plugins
+// allocate until exit (and unloads them first, so no suppression can name them); the queue's
+// own allocations are checked by the one-process test above.
 testing::CommandResult RunRanks(int ranks, const std::string& env = "") {
   const std::string helper = std::string(testing::BinaryDir()) + "/tests/dist_work_queue_ranks";
-  return testing::Run(env + " mpirun --oversubscribe --allow-run-as-root -np " + std::to_string(ranks) + " " + helper);
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  const std::string no_leaks = asan ? "ASAN_OPTIONS='" + std::string(asan) + ":detect_leaks=0' " : "";
+  return testing::Run(no_leaks + env + " mpirun --oversubscribe --allow-run-as-root -np " + std::to_string(ranks) + " " + helper);
 }
 
 struct Parsed {

@@ -104,7 +104,7 @@ add_dependencies(test_cli mmt)
 # tests are here too: under the sanitizers they took 167 and 111 s (30 and 21 s in Release), the
 # two longest of that run, which kept CI over its time.
 mmt_add_test(NAME e2e XVFB
-  SOURCES cli/end_to_end_test.cc cli/options_test.cc cli/calibrate_test.cc cli/novel_test.cc cli/robustness_test.cc
+  SOURCES cli/end_to_end_test.cc cli/options_test.cc cli/calibrate_test.cc cli/novel_test.cc cli/robustness_test.cc cli/ranks_test.cc
   DEPS mmt::motion mmt::hull mmt::model mmt::raster mmt::capture mmt::core nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs
        opencv_videoio)
 add_dependencies(test_e2e mmt)

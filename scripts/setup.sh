@@ -14,6 +14,7 @@ packages=(
   libpng-dev libx11-dev libopencv-contrib-dev libtomlplusplus-dev libpugixml-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
   xvfb xauth ffmpeg
+  libopenmpi-dev openmpi-bin
   clang libclang-rt-14-dev clang-format
 )
 

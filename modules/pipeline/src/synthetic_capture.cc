@@ -1,6 +1,13 @@
 #include "mmt/pipeline/synthetic_capture.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
 
 #include "mmt/body/body_model.h"
 #include "mmt/core/error.h"
@@ -36,8 +43,23 @@ std::filesystem::path SyntheticCapture(const synth::Scene& scene, const std::str
   so.sequences = sequences;
   so.threads = threads;
   so.progress = progress;
+  // One process at a time makes a subject's capture (the ranks of a job, benches sharing the
+  // cache): the others wait for the lock and then find the views complete, so a capture is made
+  // once. The kernel releases the lock when its holder ends, killed or not.
+  const std::filesystem::path dir = so.out / subject;
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path lock_file = dir / ".synthesis.lock";
+  const int fd = ::open(lock_file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw Error(lock_file.string() + ": cannot open: " + std::strerror(errno));
+  struct Unlock {
+    int fd;
+    ~Unlock() { ::close(fd); }
+  } unlock{fd};
+  while (::flock(fd, LOCK_EX) != 0) {
+    if (errno != EINTR) throw Error(lock_file.string() + ": cannot lock: " + std::strerror(errno));
+  }
   synth::Synthesize(scene, so);
-  return so.out / subject;
+  return dir;
 }
 
 std::vector<std::string> ChooseSubjects(const synth::Scene& scene, const std::vector<std::string>& asked) {

@@ -78,7 +78,7 @@ mmt_add_test(NAME ibr
   DEPS mmt::ibr mmt::eval)
 
 mmt_add_test(NAME pipeline
-  SOURCES pipeline/novel_view_test.cc pipeline/hull_job_test.cc pipeline/bench_compare_test.cc
+  SOURCES pipeline/novel_view_test.cc pipeline/hull_job_test.cc pipeline/bench_compare_test.cc pipeline/bench_scale_test.cc
   DEPS mmt::pipeline mmt::bench mmt::raster)
 
 mmt_add_test(NAME viz XVFB

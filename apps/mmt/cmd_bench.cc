@@ -16,6 +16,7 @@
 #include "mmt/bench/motion.h"
 #include "mmt/bench/novel.h"
 #include "mmt/bench/render.h"
+#include "mmt/bench/scale.h"
 #include "mmt/bench/segment.h"
 #include "mmt/bench/synth.h"
 #include "mmt/bench/track.h"
@@ -488,6 +489,44 @@ void AddBenchCommands(CLI::App& app) {
       const std::string old = std::filesystem::exists(cmp->benchmarks_md) ? ReadTextFile(cmp->benchmarks_md) : std::string();
       WriteFileAtomic(cmp->benchmarks_md, bench::ReplaceComparisonBlock(old, table));
       Wrote(cmp->benchmarks_md);
+    }
+  });
+
+  struct ScaleArgs {
+    std::string items, csv, chart;
+    std::vector<int> ranks = {1, 2, 4, 8, 16, 32, 64};
+    double overhead_ms = 2.0;
+    double gather_ms = -1;
+  };
+  auto sc = std::make_shared<ScaleArgs>();
+  auto* scale = bench->add_subcommand("scale", "Simulated makespans on more ranks from a bench all run's measured work items (docs/scale.md)");
+  scale->add_option("--items", sc->items, "an mmt bench all run's out folder (its bench_<stage>.json)")->required();
+  scale->add_option("--ranks", sc->ranks, "rank counts to simulate, comma-separated")
+      ->delimiter(',')
+      ->check(Bounded(1, 100000))
+      ->capture_default_str();
+  scale
+      ->add_option("--overhead-ms", sc->overhead_ms,
+                   "each item's cost beyond its own time with more than one rank (the queue's round trip, its result sent)")
+      ->check(Bounded(0, 1e9))
+      ->capture_default_str();
+  scale->add_option("--gather-ms", sc->gather_ms, "rank 0's gathering at the end (default: as the run measured it, bench_all_timing.json)")
+      ->check(Bounded(0, 1e12));
+  scale->add_option("--csv", sc->csv, "write the table as CSV (ranks,makespan_s,speedup,efficiency,bound)");
+  scale->add_option("--chart", sc->chart, "write the speed-up chart (PNG; needs an X display: xvfb-run -a)");
+  scale->callback([sc] {
+    const std::vector<bench::ScaleItem> items = bench::BenchAllItems(sc->items);
+    const double gather = sc->gather_ms >= 0 ? sc->gather_ms : bench::BenchAllGatherMs(sc->items);
+    const bench::ScaleResult r = bench::SimulateScale(items, sc->ranks, sc->overhead_ms, gather);
+    std::printf("%s", bench::ScaleMarkdown(r).c_str());
+    if (!sc->csv.empty()) {
+      WriteFileAtomic(sc->csv, bench::ScaleCsv(r));
+      Wrote(sc->csv);
+    }
+    if (!sc->chart.empty()) {
+      std::vector<std::string> wrote;
+      bench::WriteScaleChart(r, sc->chart, &wrote);
+      for (const auto& w : wrote) Wrote(w);
     }
   });
 }

@@ -326,6 +326,7 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
   });
   if (world.rank != 0) return {};  // rank 0 writes every report, table and chart
 
+  Timer gather;
   BenchAllResult res;
   std::vector<double> stage_ms;
   std::vector<std::string> stage_where;  // with several ranks, the one that ran the stage
@@ -391,6 +392,14 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
   WriteFileAtomic(o.benchmarks_md, updated);
   res.written.push_back(o.benchmarks_md);
   fs::remove_all(items_dir);  // every stage's files are in place
+  // What gathering cost rank 0, for mmt bench scale's simulation (docs/scale.md).
+  BenchReport timing;
+  timing.stage = "all";
+  timing.SetConfig("ranks", static_cast<int64_t>(world.size));
+  timing.SetTiming("gather", gather.ElapsedMs());
+  for (size_t i = 0; i < stages.size(); ++i) timing.SetTiming("item." + stages[i], stage_ms[i]);
+  WriteJson(timing, o.out_dir / "bench_all_timing.json");
+  res.written.push_back(o.out_dir / "bench_all_timing.json");
   return res;
 }
 

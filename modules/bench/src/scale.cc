@@ -1,0 +1,122 @@
+#include "mmt/bench/scale.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <sstream>
+#include <variant>
+
+#include "mmt/bench/common.h"
+#include "mmt/core/error.h"
+#include "mmt/core/report.h"
+#include "mmt/dist/schedule.h"
+#include "mmt/viz/chart.h"
+
+namespace mmt::bench {
+namespace fs = std::filesystem;
+
+double BenchAllGatherMs(const fs::path& out_dir) {
+  const fs::path f = out_dir / "bench_all_timing.json";
+  if (!fs::exists(f)) return 0;
+  for (const auto& [k, v] : ReadReport(f).timings_ms) {
+    if (k == "gather") return v;
+  }
+  return 0;
+}
+
+std::vector<ScaleItem> BenchAllItems(const fs::path& out_dir) {
+  std::vector<fs::path> files;
+  if (fs::is_directory(out_dir)) {
+    for (const auto& e : fs::directory_iterator(out_dir)) {
+      const std::string n = e.path().filename().string();
+      if (e.is_regular_file() && n.rfind("bench_", 0) == 0 && n != "bench_all_timing.json" && e.path().extension() == ".json")
+        files.push_back(e.path());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  std::vector<ScaleItem> items;
+  for (const auto& f : files) {
+    const BenchReport r = ReadReport(f);
+    const ConfigValue* ms = r.Config("bench_all_stage_ms");
+    if (!ms) continue;  // not a stage of bench all (an older run's, or another bench's)
+    if (!std::holds_alternative<double>(*ms)) throw InputError(f.string(), 0, "config.bench_all_stage_ms", "not a number");
+    items.push_back({r.stage, std::get<double>(*ms)});
+  }
+  if (items.empty()) {
+    throw InputError(out_dir.string(), 0, "", "no bench_<stage>.json with config.bench_all_stage_ms (the out folder of an mmt bench all run)");
+  }
+  return items;
+}
+
+ScaleResult SimulateScale(const std::vector<ScaleItem>& items, const std::vector<int>& ranks, double overhead_ms, double gather_ms) {
+  if (items.empty()) throw Error("bench scale: no work items");
+  ScaleResult res;
+  res.items = items;
+  std::vector<double> costs;
+  for (const auto& it : items) {
+    costs.push_back(it.ms);
+    res.total_ms += it.ms;
+    if (it.ms > res.longest_ms) {
+      res.longest_ms = it.ms;
+      res.longest = it.name;
+    }
+  }
+  // One rank runs every item in turn, with no queue to ask.
+  const double serial = res.total_ms + gather_ms;
+  res.max_speedup = serial / (res.longest_ms + overhead_ms + gather_ms);
+  for (const int n : ranks) {
+    if (n < 1) throw Error("bench scale: ranks must be at least 1, got " + std::to_string(n));
+    const dist::Schedule s = dist::SimulateLongestFirst(costs, n, n > 1 ? overhead_ms : 0.0);
+    ScaleRow row;
+    row.ranks = n;
+    row.makespan_ms = s.makespan + gather_ms;
+    row.speedup = serial / row.makespan_ms;
+    row.efficiency = row.speedup / n;
+    row.bound = s.last_item >= 0 ? items[s.last_item].name : "";
+    res.rows.push_back(row);
+  }
+  return res;
+}
+
+std::string ScaleMarkdown(const ScaleResult& r) {
+  std::ostringstream md;
+  char buf[256];
+  md << "| ranks | makespan | speed-up | efficiency | ends last |\n|---|---|---|---|---|\n";
+  for (const auto& row : r.rows) {
+    std::snprintf(buf, sizeof(buf), "| %d | %.1f s | %.2f | %.2f | %s |\n", row.ranks, row.makespan_ms / 1000, row.speedup, row.efficiency,
+                  row.bound.c_str());
+    md << buf;
+  }
+  std::snprintf(buf, sizeof(buf), "\n%zu items, %.1f s in all; the longest, %s, %.1f s: at most %.2f times faster on any number of ranks.\n",
+                r.items.size(), r.total_ms / 1000, r.longest.c_str(), r.longest_ms / 1000, r.max_speedup);
+  md << buf;
+  return md.str();
+}
+
+std::string ScaleCsv(const ScaleResult& r) {
+  std::ostringstream csv;
+  csv.precision(10);
+  csv << "ranks,makespan_s,speedup,efficiency,bound\n";
+  for (const auto& row : r.rows)
+    csv << row.ranks << ',' << row.makespan_ms / 1000 << ',' << row.speedup << ',' << row.efficiency << ',' << row.bound << '\n';
+  return csv.str();
+}
+
+void WriteScaleChart(const ScaleResult& r, const fs::path& png, std::vector<std::string>* wrote) {
+  viz::ChartSpec chart;
+  chart.title = "Simulated speed-up (list scheduling, longest first) from the items' measured times";
+  chart.x_label = "ranks (log scale)";
+  chart.y_label = "speed-up over one rank";
+  chart.log_x = true;
+  viz::ChartSeries sim{"simulated", {}, {}, Eigen::Vector3d(0.12, 0.47, 0.71)};
+  viz::ChartSeries bound{"bound: all items over the longest (" + r.longest + ")", {}, {}, Eigen::Vector3d(0.84, 0.15, 0.16)};
+  for (const auto& row : r.rows) {
+    sim.x.push_back(row.ranks);
+    sim.y.push_back(row.speedup);
+    bound.x.push_back(row.ranks);
+    bound.y.push_back(r.max_speedup);
+  }
+  chart.series = {sim, bound};
+  RenderChartOrSay(chart, png, "bench scale", wrote);
+}
+
+}  // namespace mmt::bench

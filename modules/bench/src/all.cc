@@ -397,7 +397,6 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
   timing.stage = "all";
   timing.SetConfig("ranks", static_cast<int64_t>(world.size));
   timing.SetTiming("gather", gather.ElapsedMs());
-  for (size_t i = 0; i < stages.size(); ++i) timing.SetTiming("item." + stages[i], stage_ms[i]);
   WriteJson(timing, o.out_dir / "bench_all_timing.json");
   res.written.push_back(o.out_dir / "bench_all_timing.json");
   return res;

@@ -90,9 +90,8 @@ ItemRun RunOne(const std::vector<WorkItem>& items, const std::function<std::stri
     r.result = fn(i);
   } catch (const std::exception& e) {
     const World& w = Current();
-    const std::string where = w.size > 1 ? "rank " + std::to_string(w.rank) + " (" + w.node + "), " : "";
     if (w.size == 1) throw;
-    AbortJob("mmt: " + where + "work item '" + items[i].name + "': " + e.what());
+    AbortJob("mmt: rank " + std::to_string(w.rank) + " (" + w.node + "), work item '" + items[i].name + "': " + e.what());
   }
   r.ms = t.ElapsedMs();
   return r;

@@ -1,16 +1,11 @@
 #include "mmt/pipeline/synthetic_capture.h"
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
-#include <cstring>
 #include <filesystem>
 
 #include "mmt/body/body_model.h"
 #include "mmt/core/error.h"
+#include "mmt/core/file_lock.h"
 #include "mmt/synth/synthesize.h"
 
 namespace mmt::pipeline {
@@ -48,16 +43,7 @@ std::filesystem::path SyntheticCapture(const synth::Scene& scene, const std::str
   // once. The kernel releases the lock when its holder ends, killed or not.
   const std::filesystem::path dir = so.out / subject;
   std::filesystem::create_directories(dir);
-  const std::filesystem::path lock_file = dir / ".synthesis.lock";
-  const int fd = ::open(lock_file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0) throw Error(lock_file.string() + ": cannot open: " + std::strerror(errno));
-  struct Unlock {
-    int fd;
-    ~Unlock() { ::close(fd); }
-  } unlock{fd};
-  while (::flock(fd, LOCK_EX) != 0) {
-    if (errno != EINTR) throw Error(lock_file.string() + ": cannot lock: " + std::strerror(errno));
-  }
+  const FileLock lock(dir / ".synthesis.lock");
   synth::Synthesize(scene, so);
   return dir;
 }

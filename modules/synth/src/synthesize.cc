@@ -1,11 +1,5 @@
 #include "mmt/synth/synthesize.h"
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstring>
 #include <nlohmann/json.hpp>
 
 #include "mmt/body/model_io.h"
@@ -13,6 +7,7 @@
 #include "mmt/capture/png.h"
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
+#include "mmt/core/file_lock.h"
 #include "mmt/core/parallel.h"
 #include "mmt/core/progress.h"
 #include "mmt/core/resume.h"
@@ -357,15 +352,7 @@ bool SequenceComplete(const Scene& scene, const fs::path& cap, const SequenceSpe
 // benches share a cache) never drop each other's. A lock makes the look and the write one step.
 void WriteCaptureInfo(const Scene& scene, const SubjectSpec& spec, const SubjectWorld& world, const std::vector<const SequenceSpec*>& made,
                       const fs::path& cap) {
-  const int fd = ::open((cap / ".capture.json.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0) throw Error((cap / ".capture.json.lock").string() + ": cannot open: " + std::strerror(errno));
-  struct Unlock {
-    int fd;
-    ~Unlock() { ::close(fd); }  // closing releases the lock
-  } unlock{fd};
-  while (::flock(fd, LOCK_EX) != 0) {
-    if (errno != EINTR) throw Error((cap / ".capture.json.lock").string() + ": cannot lock: " + std::strerror(errno));
-  }
+  const FileLock lock(cap / ".capture.json.lock");
   nlohmann::ordered_json info;
   info["subject"] = spec.name;
   info["fps"] = scene.fps;

@@ -9,7 +9,7 @@ target_compile_definitions(mmt_test_paths PRIVATE
 
 mmt_add_test(NAME core
   SOURCES core/rotation_test.cc core/text_test.cc core/atomic_file_test.cc core/progress_test.cc core/finite_test.cc
-          core/report_test.cc core/parallel_test.cc
+          core/report_test.cc core/parallel_test.cc core/bytes_test.cc
   DEPS mmt::core nlohmann_json::nlohmann_json)
 
 mmt_add_test(NAME body
@@ -58,7 +58,7 @@ mmt_add_test(NAME align
 target_include_directories(test_align PRIVATE ${PROJECT_SOURCE_DIR}/modules/align/src)  # the csp residuals' private header
 
 mmt_add_test(NAME model
-  SOURCES model/turntable_test.cc model/articulated_test.cc model/exercise_residuals_test.cc
+  SOURCES model/turntable_test.cc model/articulated_test.cc model/exercise_residuals_test.cc model/kinematic_pack_test.cc
   DEPS mmt::model mmt::eval mmt::capture Ceres::ceres opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 target_include_directories(test_model PRIVATE ${PROJECT_SOURCE_DIR}/modules/model/src)  # the exercise residuals' private header
 

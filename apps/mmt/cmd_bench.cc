@@ -24,8 +24,10 @@
 #include "mmt/core/report.h"
 #include "mmt/core/text.h"
 #include "mmt/core/units.h"
+#include "mmt/dist/cluster.h"
 #include "mmt/ibr/settings.h"
 #include "mmt/ingest/segment.h"
+#include "mmt/pipeline/demo.h"
 
 namespace mmt::cli {
 namespace {
@@ -34,6 +36,17 @@ void Print(const BenchReport& r) {
   std::printf("%s on %s\n", r.stage.c_str(), r.scene.c_str());
   for (const auto& [k, v] : r.metrics) std::printf("  %-28s %.6g\n", k.c_str(), v);
   for (const auto& [k, v] : r.timings_ms) std::printf("  %-28s %.3f ms\n", (k + " (time)").c_str(), v);
+}
+
+// Under several ranks (docs/scale.md) rank 0 alone prints and writes the report; the others
+// return from the bench with nothing to write.
+void Emit(const BenchReport& r, const std::string& json) {
+  if (dist::Current().rank != 0) return;
+  Print(r);
+  if (!json.empty()) {
+    WriteJson(r, json);
+    Wrote(json);
+  }
 }
 
 }  // namespace
@@ -234,19 +247,14 @@ void AddBenchCommands(CLI::App& app) {
     h->options.subjects = h->subjects;
     h->options.cache = h->cache;
     h->options.sweep_dir = h->no_sweep ? std::string() : h->sweep_dir;
-    const BenchReport r = bench::BenchHull(h->options);
-    Print(r);
-    if (!h->json.empty()) {
-      WriteJson(r, h->json);
-      Wrote(h->json);
-    }
+    Emit(bench::BenchHull(h->options), h->json);
   });
 
   struct ModelArgs {
     bench::BenchModelOptions options;
     std::string scene, effects_scene, json, cache = "runs/cache", sweep_dir = "docs";
     std::vector<std::string> subjects = {"all"};
-    bool no_sweep = false;
+    bool no_sweep = false, quick = false;
   };
   auto mo = std::make_shared<ModelArgs>();
   auto* model = bench->add_subcommand("model", "Kinematic models (turntable and joint exercises) against truth, clean and with effects; a sweep");
@@ -257,6 +265,7 @@ void AddBenchCommands(CLI::App& app) {
   model->add_option("--model-dir", mo->options.model_dir, "where the models built go")->capture_default_str();
   model->add_option("--sweep-dir", mo->sweep_dir, "where the sweep's CSV (and chart under images/) go")->capture_default_str();
   model->add_flag("--no-sweep", mo->no_sweep, "skip the sweep");
+  model->add_flag("--quick", mo->quick, "the quick build's settings (mmt demo --quick's, mmt bench all --quick's): fewer alternations and points");
   model->add_option("--threads", mo->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
   model->add_option("--json", mo->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   model->callback([mo] {
@@ -265,12 +274,8 @@ void AddBenchCommands(CLI::App& app) {
     mo->options.subjects = mo->subjects;
     mo->options.cache = mo->cache;
     mo->options.sweep_dir = mo->no_sweep ? std::string() : mo->sweep_dir;
-    const BenchReport r = bench::BenchModel(mo->options);
-    Print(r);
-    if (!mo->json.empty()) {
-      WriteJson(r, mo->json);
-      Wrote(mo->json);
-    }
+    if (mo->quick) mo->options.build = pipeline::QuickModelOptions();
+    Emit(bench::BenchModel(mo->options), mo->json);
   });
 
   struct TrackArgs {
@@ -312,12 +317,7 @@ void AddBenchCommands(CLI::App& app) {
     tr->options.effects_scene = tr->effects_scene;
     tr->options.estimated = !tr->no_estimated;
     tr->options.sweep_dir = tr->no_sweep ? std::string() : tr->sweep_dir;
-    const BenchReport r = bench::BenchTrack(tr->options);
-    Print(r);
-    if (!tr->json.empty()) {
-      WriteJson(r, tr->json);
-      Wrote(tr->json);
-    }
+    Emit(bench::BenchTrack(tr->options), tr->json);
   });
 
   struct RenderArgs {
@@ -406,12 +406,7 @@ void AddBenchCommands(CLI::App& app) {
     me->options.scene = me->scene;
     me->options.surface.iso_method = mesh::ParseIsoMethod(me->iso_method);
     me->options.sweep_dir = me->no_sweep ? std::string() : me->sweep_dir;
-    const BenchReport r = bench::BenchMesh(me->options);
-    Print(r);
-    if (!me->json.empty()) {
-      WriteJson(r, me->json);
-      Wrote(me->json);
-    }
+    Emit(bench::BenchMesh(me->options), me->json);
   });
 
   struct AlignArgs {
@@ -497,10 +492,16 @@ void AddBenchCommands(CLI::App& app) {
     std::vector<int> ranks = {1, 2, 4, 8, 16, 32, 64};
     double overhead_ms = 2.0;
     double gather_ms = -1;
+    bool whole_builds = false;
   };
   auto sc = std::make_shared<ScaleArgs>();
-  auto* scale = bench->add_subcommand("scale", "Simulated makespans on more ranks from a bench all run's measured work items (docs/scale.md)");
-  scale->add_option("--items", sc->items, "an mmt bench all run's out folder (its bench_<stage>.json)")->required();
+  auto* scale = bench->add_subcommand(
+      "scale", "Simulated makespans on more ranks from a run's measured work items (bench all, or a spread bench's --json; docs/scale.md)");
+  scale
+      ->add_option("--items", sc->items,
+                   "an mmt bench all run's out folder (its bench_<stage>.json), or the --json of a bench that spreads its items")
+      ->required();
+  scale->add_flag("--whole-builds", sc->whole_builds, "with a report: each model build one item again (its turntable and exercises)");
   scale->add_option("--ranks", sc->ranks, "rank counts to simulate, comma-separated")
       ->delimiter(',')
       ->check(Bounded(1, 100000))
@@ -515,8 +516,9 @@ void AddBenchCommands(CLI::App& app) {
   scale->add_option("--csv", sc->csv, "write the table as CSV (ranks,makespan_s,speedup,efficiency,bound)");
   scale->add_option("--chart", sc->chart, "write the speed-up chart (PNG; needs an X display: xvfb-run -a)");
   scale->callback([sc] {
-    const std::vector<bench::ScaleItem> items = bench::BenchAllItems(sc->items);
-    const double gather = sc->gather_ms >= 0 ? sc->gather_ms : bench::BenchAllGatherMs(sc->items);
+    const bool report = std::filesystem::is_regular_file(sc->items);
+    const std::vector<bench::ScaleItem> items = report ? bench::ReportItems(sc->items, sc->whole_builds) : bench::BenchAllItems(sc->items);
+    const double gather = sc->gather_ms >= 0 ? sc->gather_ms : report ? bench::ReportGatherMs(sc->items) : bench::BenchAllGatherMs(sc->items);
     const bench::ScaleResult r = bench::SimulateScale(items, sc->ranks, sc->overhead_ms, gather);
     std::printf("%s", bench::ScaleMarkdown(r).c_str());
     if (!sc->csv.empty()) {

@@ -5,6 +5,7 @@
 
 #include "commands.h"
 #include "mmt/core/report.h"
+#include "mmt/dist/cluster.h"
 #include "mmt/pipeline/demo.h"
 
 namespace mmt::cli {
@@ -30,6 +31,7 @@ void AddDemoCommand(CLI::App& app) {
     a->options.render = !a->no_render;
     a->options.scene = a->scene;
     const pipeline::DemoResult r = pipeline::RunDemo(a->options);
+    if (dist::Current().rank != 0) return;  // rank 0 wrote the report
     const BenchReport& m = r.report;
     std::printf("demo: MPJPE %.1f mm, PSNR %.2f dB, foot skate %.1f mm/s as captured and %.1f mm/s retargeted; %.2f min in all\n",
                 m.Metric("mpjpe_mm"), m.Metric("psnr_db"), m.Metric("foot_skate_mm_s"), m.Metric("foot_skate_mm_s_retargeted"),

@@ -8,6 +8,7 @@
 #include "mmt/capture/capture_folder.h"
 #include "mmt/core/error.h"
 #include "mmt/core/units.h"
+#include "mmt/dist/cluster.h"
 #include "mmt/ibr/settings.h"
 #include "mmt/pipeline/novel_view.h"
 #include "mmt/pipeline/render_job.h"
@@ -146,6 +147,7 @@ void AddRenderCommand(CLI::App& app) {
     }
     if (out->count() == 0) throw Error("render: --out DIR is needed");
     if (capture->count() > 0) {
+      if (dist::Current().size > 1) throw Error("render --capture: a novel view is one frame; run it as one process, without mpirun");
       RunNovel(*a, camera->count() > 0);
       return;
     }
@@ -162,6 +164,7 @@ void AddRenderCommand(CLI::App& app) {
     a->options.render.avoid_source_edges = !a->edge_sources;
     a->options.video = !a->no_video;
     const pipeline::RenderJobResult r = pipeline::RunRenderJob(a->options);
+    if (dist::Current().rank != 0) return;  // rank 0 wrote the video and render.json
     std::printf(
         "render: %d frames, holes %.4f of the body pixels, %.1f ms a frame (median; step 1 %.1f, 2 %.1f, 3 %.1f, 4 %.1f), "
         "set-up %.0f ms\n",

@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "mmt/capture/capture_folder.h"
 #include "mmt/core/error.h"
+#include "mmt/dist/cluster.h"
 #include "mmt/ibr/settings.h"
 #include "mmt/pipeline/transfer.h"
 
@@ -56,6 +57,7 @@ void AddTransferCommand(CLI::App& app) {
     a->options.charts = !a->no_charts;
     a->options.render.weighting = ibr::ParseWeighting(a->weighting);
     const pipeline::TransferResult r = pipeline::RunTransfer(a->options);
+    if (dist::Current().rank != 0) return;  // rank 0 wrote the videos, figure 6 and transfer.json
     std::printf("transfer: foot skate %.1f mm/s as captured, %.1f mm/s retargeted", r.report.Metric("foot_skate_mm_s"),
                 r.report.Metric("foot_skate_mm_s_retargeted"));
     if (!std::isnan(r.report.Metric("psnr_db"))) std::printf("; PSNR %.2f dB against the exact images", r.report.Metric("psnr_db"));

@@ -1,6 +1,6 @@
-// mmt bench all spread over MPI ranks (docs/scale.md): the same figures alone and under mpirun
-// with two and three ranks (bitwise, every accuracy key of every stage's JSON), the stages' times
-// labelled with their rank; a rank killed mid-run ends the job naming the item it ran, leaves no
+// mmt bench all, model and track spread over MPI ranks (docs/scale.md): the same figures alone and
+// under mpirun with two and three ranks (bitwise, every accuracy key of every stage's JSON), the
+// times labelled with their rank; a rank killed mid-run ends the job naming the item it ran, leaves no
 // report half-written, and the same command again resumes from the stages that finished.
 
 #include <gtest/gtest.h>
@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "../support/mmt_command.h"
+#include "../support/paths.h"
 #include "../support/temp_dir.h"
 #include "mmt/core/text.h"
 
@@ -84,6 +85,71 @@ TEST(Ranks, BenchAllQuickSameFiguresAloneAndOnTwoAndThreeRanks) {
     for (auto it = std::sregex_iterator(md.begin(), md.end(), label); it != std::sregex_iterator(); ++it) labels.insert(it->str());
     EXPECT_GE(labels.size(), 2u) << md;
     EXPECT_FALSE(fs::exists(dir / run / ".bench_all_items")) << "the staged items are moved into place and removed";
+  }
+}
+
+// The accuracy keys of one report, as its JSON's text writes them.
+std::map<std::string, std::string> ReportAccuracy(const fs::path& json) {
+  std::map<std::string, std::string> keys;
+  const auto j = nlohmann::json::parse(ReadTextFile(json));
+  for (const auto& [k, v] : j["metrics"].items())
+    if (!IsTiming(k)) keys[k] = v.dump();
+  return keys;
+}
+
+// mmt bench model spreads a build's turntable and then its joints' exercises as work items, mmt
+// bench track its runs (the estimated model's, the strategies', the sweep's points), mmt render
+// its frames in chunks: the same figures, the same model and the same frames alone and on three
+// ranks.
+TEST(Ranks, BenchModelTrackAndRenderSameFiguresAloneAndOnThreeRanks) {
+  testing::TempDir dir;
+  const std::string scene = (fs::path(testing::SourceDir()) / "datasets_synthetic/scenes/demo_quick.yaml").string();
+  auto run = [&](const std::string& name, const std::string& launcher) {
+    const fs::path out = dir / name;
+    const std::string common = " --scene " + scene + " --subjects subject1 --effects-scene none --threads 1 --cache " + (dir / "cache").string() +
+                               " --model-dir " + (out / "models").string();
+    const CommandResult model = Mmt("bench model --quick --no-sweep" + common + " --json " + (out / "model.json").string(), launcher);
+    EXPECT_EQ(model.code, 0) << model.out;
+    const CommandResult track =
+        Mmt("bench track --motions throw --compare hierarchical,all_at_once --compare-motions throw --max-frames 4 "
+            "--sweep-frames 3 --sweep-strategies hierarchical --sweep-dir " +
+                (out / "sweep").string() + common + " --json " + (out / "track.json").string(),
+            launcher);
+    EXPECT_EQ(track.code, 0) << track.out;
+    // The true subject rendered along the throw by the orbiting camera, its frames in chunks.
+    const fs::path cap = dir / "cache/demo_quick/subject1";
+    const CommandResult render = Mmt("render --truth --source " + (cap / "turntable").string() + " --motion " +
+                                         (cap / "truth/throw/motion.bvh").string() + " --camera orbit --frames 9 --out " + (out / "render").string(),
+                                     launcher);
+    EXPECT_EQ(render.code, 0) << render.out;
+    return model.out + track.out + render.out;
+  };
+  run("alone", "");
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  const auto model = ReportAccuracy(dir / "alone/model.json"), track = ReportAccuracy(dir / "alone/track.json");
+  const auto render = ReportAccuracy(dir / "alone/render/render.json");
+  ASSERT_GT(model.size(), 20u);
+  ASSERT_GT(track.size(), 20u);
+  ASSERT_GT(render.size(), 9u);  // psnr_db of every frame among them
+  const std::string model_yaml = ReadTextFile(dir / "alone/models/demo_quick/subject1/model.yaml");
+  // Three ranks (two, checked by hand, and the queue's two-rank runs are in the test above: this
+  // one's capture and models take a minute a run under CI).
+  for (const int ranks : {3}) {
+    const std::string name = "np" + std::to_string(ranks);
+    const std::string out = run(name, std::string(kMpirun) + " -np " + std::to_string(ranks));
+    ASSERT_FALSE(::testing::Test::HasFailure());
+    EXPECT_EQ(ReportAccuracy(dir / name / "model.json"), model) << ranks << " ranks";
+    EXPECT_EQ(ReportAccuracy(dir / name / "track.json"), track) << ranks << " ranks";
+    EXPECT_EQ(ReadTextFile(dir / name / "models/demo_quick/subject1/model.yaml"), model_yaml) << ranks << " ranks: the model differs";
+    EXPECT_TRUE(fs::exists(dir / name / "sweep/track_sweep.csv"));
+    EXPECT_EQ(ReportAccuracy(dir / name / "render/render.json"), render) << ranks << " ranks";
+    for (int f = 0; f < 9; ++f) {
+      const std::string png = "render/frames/00000" + std::to_string(f) + ".png";
+      EXPECT_EQ(ReadTextFile(dir / name / png), ReadTextFile(dir / "alone" / png)) << ranks << " ranks: " << png << " differs";
+    }
+    EXPECT_TRUE(fs::exists(dir / name / "render/video.mp4"));
+    // The items' times are printed with the rank that ran them, and more than rank 0 ran some.
+    EXPECT_NE(out.find("(rank 1)"), std::string::npos) << out;
   }
 }
 

@@ -4,6 +4,9 @@
 #include <exception>
 
 #include "mmt/core/atomic_file.h"
+#include "mmt/core/bytes.h"
+#include "mmt/dist/cluster.h"
+#include "mmt/dist/work_queue.h"
 
 namespace mmt::bench {
 
@@ -28,5 +31,68 @@ void WriteSweep(const std::filesystem::path& dir, const std::string& name, const
   wrote->push_back((dir / (name + ".csv")).string());
   RenderChartOrSay(chart, dir / "images" / (name + ".png"), stage, wrote);
 }
+
+std::string OnRank(int rank) { return dist::Current().size > 1 ? " (rank " + std::to_string(rank) + ")" : ""; }
+
+void AddItemTimes(BenchReport* report) {
+  if (dist::InsideItem()) return;
+  const std::vector<dist::RoundLog>& log = dist::ItemLog();
+  for (size_t r = 0; r < log.size(); ++r)
+    for (size_t i = 0; i < log[r].items.size(); ++i) report->SetTiming("items." + std::to_string(r) + "." + log[r].items[i].name, log[r].runs[i].ms);
+  dist::ClearItemLog();
+}
+
+std::string PackSweep(const SweepFiles& sweep) {
+  ByteWriter w;
+  w.PutString(sweep.name);
+  w.PutString(sweep.csv);
+  const viz::ChartSpec& c = sweep.chart;
+  w.PutString(c.title);
+  w.PutString(c.x_label);
+  w.PutString(c.y_label);
+  w.Put(c.log_x);
+  w.Put(c.log_y);
+  w.Put<uint64_t>(c.series.size());
+  for (const viz::ChartSeries& s : c.series) {
+    w.PutString(s.name);
+    w.PutVector(s.x);
+    w.PutVector(s.y);
+    w.Put(s.color);
+    w.Put(s.line);
+    w.Put(s.marker);
+  }
+  return w.bytes();
+}
+
+SweepFiles UnpackSweep(std::string_view bytes) {
+  ByteReader r(bytes);
+  SweepFiles sweep;
+  sweep.name = r.GetString();
+  sweep.csv = r.GetString();
+  viz::ChartSpec& c = sweep.chart;
+  c.title = r.GetString();
+  c.x_label = r.GetString();
+  c.y_label = r.GetString();
+  c.log_x = r.Get<bool>();
+  c.log_y = r.Get<bool>();
+  c.series.resize(r.GetCount(1));
+  for (viz::ChartSeries& s : c.series) {
+    s.name = r.GetString();
+    s.x = r.GetVector<double>();
+    s.y = r.GetVector<double>();
+    s.color = r.Get<Eigen::Vector3d>();
+    s.line = r.Get<bool>();
+    s.marker = r.Get<viz::ChartMarker>();
+  }
+  return sweep;
+}
+
+std::string PackFigures(const std::vector<std::pair<std::string, double>>& figures) {
+  ByteWriter w;
+  w.PutNamed(figures);
+  return w.bytes();
+}
+
+std::vector<std::pair<std::string, double>> UnpackFigures(std::string_view bytes) { return ByteReader(bytes).GetNamed(); }
 
 }  // namespace mmt::bench

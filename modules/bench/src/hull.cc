@@ -7,13 +7,17 @@
 
 #include "mmt/align/strategy.h"
 #include "mmt/bench/calibrate.h"
+#include "mmt/bench/common.h"
 #include "mmt/capture/capture_folder.h"
 #include "mmt/capture/layout.h"
 #include "mmt/core/atomic_file.h"
+#include "mmt/core/bytes.h"
 #include "mmt/core/error.h"
 #include "mmt/core/progress.h"
 #include "mmt/core/stats.h"
 #include "mmt/core/timer.h"
+#include "mmt/dist/cluster.h"
+#include "mmt/dist/work_queue.h"
 #include "mmt/eval/turntable_eval.h"
 #include "mmt/model/turntable.h"
 #include "mmt/pipeline/synthetic_capture.h"
@@ -72,17 +76,8 @@ std::string Fmt(double v, int digits = 4) {
   return b;
 }
 
-void TryChart(const viz::ChartSpec& spec, const fs::path& png, std::vector<std::string>* wrote) {
-  try {
-    viz::RenderChart(spec, 900, 560, png);
-    wrote->push_back(png.string());
-  } catch (const Error& e) {
-    std::fprintf(stderr, "bench hull: chart %s not written: %s\n", png.string().c_str(), e.what());
-  }
-}
-
 // One frame's hull at each voxel size: time, IoU and distances against the true surface.
-void VoxelSweep(const capture::CaptureFolder& cap, const std::string& seq, const BenchHullOptions& o, std::vector<std::string>* wrote) {
+SweepFiles VoxelSweep(const capture::CaptureFolder& cap, const std::string& seq, const BenchHullOptions& o) {
   const auto frame = cap.LoadFrame(seq, 0, false);
   const auto masks = Pointers(frame.mask);
   const raster::TriangleMesh truth = raster::ReadPly(capture::TruthDir(cap.dir()) / seq / "surface_000000.ply");
@@ -115,16 +110,13 @@ void VoxelSweep(const capture::CaptureFolder& cap, const std::string& seq, const
     if (o.progress) progress.Advance();
   }
   progress.Finish();
-  const fs::path csv_path = o.sweep_dir / "hull_voxel_sweep.csv";
-  WriteFileAtomic(csv_path, csv.str());
-  wrote->push_back(csv_path.string());
   viz::ChartSpec chart;
   chart.title = "Visual hull of one frame (8 views): IoU with the true volume against time, voxels 20 to 2.5 mm";
   chart.x_label = "carving time (ms, log scale)";
   chart.y_label = "IoU with the true volume";
   chart.log_x = true;
   chart.series = {oct, dense};
-  TryChart(chart, o.sweep_dir / "images" / "hull_voxel_sweep.png", wrote);
+  return {"hull_voxel_sweep", csv.str(), chart};
 }
 
 struct PairFigures {
@@ -161,7 +153,7 @@ PairFigures AlignPairs(const std::vector<align::FrameObservation>& obs, const st
 }
 
 // CSPs per boundary-pixel stride, and CSPs used per direction: time against rotation error.
-void CspSweep(const capture::CaptureFolder& cap, const std::string& seq, const BenchHullOptions& o, std::vector<std::string>* wrote) {
+SweepFiles CspSweep(const capture::CaptureFolder& cap, const std::string& seq, const BenchHullOptions& o) {
   const std::vector<Rigid3d> truth = eval::TrueTurntablePoses(cap, seq);
   const int frames = std::min<int>(o.sweep_pairs + 1, static_cast<int>(truth.size()));
   if (frames < 2) throw Error("bench hull: the CSP sweep needs at least two frames");
@@ -233,9 +225,6 @@ void CspSweep(const capture::CaptureFolder& cap, const std::string& seq, const B
       former.y.push_back(by_count.y[i]);
     }
   }
-  const fs::path csv_path = o.sweep_dir / "csp_count_sweep.csv";
-  WriteFileAtomic(csv_path, csv.str());
-  wrote->push_back(csv_path.string());
   viz::ChartSpec chart;
   chart.title = "CSP alignment of turntable pairs (" + o.strategy + ", no initial guess): rotation error against time";
   chart.x_label = "CSPs + alignment, ms per pair (log scale)";
@@ -243,7 +232,7 @@ void CspSweep(const capture::CaptureFolder& cap, const std::string& seq, const B
   chart.log_x = true;
   chart.series = {by_stride, by_count, now};
   if (!former.x.empty()) chart.series.push_back(former);
-  TryChart(chart, o.sweep_dir / "images" / "csp_count_sweep.png", wrote);
+  return {"csp_count_sweep", csv.str(), chart};
 }
 
 }  // namespace
@@ -271,6 +260,7 @@ BenchReport BenchHull(const BenchHullOptions& o) {
   rep.SetConfig("effects", effects.empty() ? std::string("none") : effects);
   rep.SetConfig("repeats", static_cast<int64_t>(o.repeats));
   rep.SetConfig("threads", static_cast<int64_t>(o.threads));
+  rep.SetConfig("ranks", static_cast<int64_t>(dist::Current().size));  // the times are each item's on its rank
 
   if (o.rig != "true" && o.rig != "calibrated") throw Error("bench hull: --rig '" + o.rig + "' is not true or calibrated");
   rep.SetConfig("rig", o.rig);
@@ -285,19 +275,33 @@ BenchReport BenchHull(const BenchHullOptions& o) {
     rep.SetMetric("calibration.rms_px", trial.rms_px);
   }
 
-  std::vector<std::string> wrote;
-  for (size_t n = 0; n < subjects.size(); ++n) {
-    const std::string& subject = subjects[n];
-    const fs::path dir = pipeline::SyntheticCapture(scene, subject, {seq}, o.cache, o.threads, o.progress);
-    capture::CaptureFolder cap(dir);
+  // Work items (over the ranks of a job, docs/scale.md): each subject's turntable model and one
+  // frame's hulls, then the first subject's two sweeps. Each gives back its figures; rank 0 writes.
+  auto subject_capture = [&](size_t n) { return pipeline::SyntheticCapture(scene, subjects[n], {seq}, o.cache, o.threads, o.progress); };
+  const bool sweeps = !o.sweep_dir.empty() && !subjects.empty();
+  std::vector<dist::WorkItem> items;
+  for (const auto& subject : subjects) items.push_back({"hull " + subject, 3});
+  if (sweeps) {
+    items.push_back({"hull voxel sweep", 2});
+    items.push_back({"hull CSP sweep", 1});
+  }
+  const dist::World& world = dist::Current();
+  const std::vector<dist::ItemRun> runs = dist::RunItems(items, [&](int i) -> std::string {
+    if (i >= static_cast<int>(subjects.size())) {
+      capture::CaptureFolder cap(subject_capture(0));
+      if (calibrated) cap.ReplaceRig(*calibrated);  // as the first subject's figures
+      return PackSweep(i == static_cast<int>(subjects.size()) ? VoxelSweep(cap, seq, o) : CspSweep(cap, seq, o));
+    }
+    const std::string& subject = subjects[i];
+    capture::CaptureFolder cap(subject_capture(i));
     model::TurntableOptions to;
     to.sequence = seq;
     to.strategy = o.strategy;
     to.refined_miss_fraction = o.refined_miss_fraction;
     to.align.max_points = o.points;
     to.threads = o.threads;
-    to.progress = o.progress;
-    std::map<std::string, double> on_true_rig;
+    to.progress = o.progress && world.size == 1;
+    std::vector<std::pair<std::string, double>> on_true_rig;
     if (calibrated) {
       const model::TurntableResult r = model::BuildTurntableModel(cap, to);
       const eval::TurntableAccuracy a = eval::EvaluateTurntable(cap, r, to);
@@ -325,8 +329,11 @@ BenchReport BenchHull(const BenchHullOptions& o) {
     ho.threads = o.threads;
     const HullTimes h = TimeHulls(cap.rig().cameras, Pointers(frame.mask), ho, o.repeats, o.repeats);
     if (!h.identical) throw Error("bench hull: octree and dense hulls differ on " + subject + " (a bug)");
+    std::printf("bench hull: %s: rotation error %.4f deg, one hull %.1f ms%s\n", subject.c_str(), a.rot_err_deg_mean, h.octree_ms,
+                OnRank(world.rank).c_str());
+    std::fflush(stdout);
 
-    std::vector<std::pair<std::string, double>> m = {
+    const std::vector<std::pair<std::string, double>> m = {
         {"rot_err_deg_mean", a.rot_err_deg_mean},
         {"rot_err_deg_max", a.rot_err_deg_max},
         {"loop_drift_deg", a.loop_drift_deg},
@@ -346,26 +353,47 @@ BenchReport BenchHull(const BenchHullOptions& o) {
         {"ambiguous_pairs", ambiguous},
         {"frames", r.frames},
     };
+    std::vector<std::pair<std::string, double>> timings = r.timings_ms;
+    timings.emplace_back("total", ms_model);
+    ByteWriter w;
+    w.PutString(PackFigures(m));
+    w.PutString(PackFigures(on_true_rig));
+    w.PutString(PackFigures(timings));
+    w.Put(ms_eval);
+    return w.bytes();
+  });
+  if (world.rank != 0) return {};  // rank 0 writes the report and the sweeps
+
+  std::vector<std::string> wrote;
+  for (size_t n = 0; n < subjects.size(); ++n) {
+    const std::string& subject = subjects[n];
+    ByteReader in(runs[n].result);
+    const auto m = UnpackFigures(in.GetString());
+    const auto true_rig = UnpackFigures(in.GetString());
+    const auto timings = UnpackFigures(in.GetString());
+    const double ms_eval = in.Get<double>();
     for (const auto& [k, v] : m) {
       if (n == 0) rep.SetMetric(k, v);
       if (subjects.size() > 1) rep.SetMetric(subject + "." + k, v);
-      if (const auto it = on_true_rig.find(k); it != on_true_rig.end()) {
+      for (const auto& [tk, tv] : true_rig) {
+        if (tk != k) continue;
         const std::string prefix = subjects.size() > 1 ? subject + "." : "";
-        rep.SetMetric(prefix + "true_rig." + k, it->second);
-        rep.SetMetric(prefix + "moved." + k, v - it->second);
+        rep.SetMetric(prefix + "true_rig." + k, tv);
+        rep.SetMetric(prefix + "moved." + k, v - tv);
       }
     }
     const std::string prefix = subjects.size() > 1 ? subject + "." : "";
-    for (const auto& [k, v] : r.timings_ms) rep.SetTiming(prefix + "model_" + k, v);
-    rep.SetTiming(prefix + "model_total", ms_model);
+    for (const auto& [k, v] : timings) rep.SetTiming(prefix + "model_" + k, v);
     rep.SetTiming(prefix + "evaluation", ms_eval);
-
-    if (n == 0 && !o.sweep_dir.empty()) {
-      VoxelSweep(cap, seq, o, &wrote);
-      CspSweep(cap, seq, o, &wrote);
+  }
+  if (sweeps) {
+    for (size_t i = subjects.size(); i < runs.size(); ++i) {
+      const SweepFiles sweep = UnpackSweep(runs[i].result);
+      WriteSweep(o.sweep_dir, sweep.name, sweep.csv, sweep.chart, "bench hull", &wrote);
     }
   }
   for (const auto& w : wrote) std::printf("wrote %s\n", w.c_str());
+  AddItemTimes(&rep);  // for mmt bench scale
   return rep;
 }
 

@@ -4,14 +4,18 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <map>
 #include <sstream>
 
 #include "mmt/bench/common.h"
 #include "mmt/body/model_io.h"
 #include "mmt/capture/layout.h"
 #include "mmt/core/atomic_file.h"
+#include "mmt/core/bytes.h"
 #include "mmt/core/error.h"
 #include "mmt/core/timer.h"
+#include "mmt/dist/cluster.h"
+#include "mmt/dist/work_queue.h"
 #include "mmt/mesh/skinning.h"
 #include "mmt/model/kinematic.h"
 #include "mmt/pipeline/synthetic_capture.h"
@@ -136,69 +140,171 @@ BenchReport BenchMesh(const BenchMeshOptions& o) {
   rep.SetConfig("pre_collapse", o.surface.pre_collapse);
   rep.SetConfig("iso_method", std::string(mesh::IsoMethodName(o.surface.iso_method)));
 
-  std::vector<MeshFigures> truth_figs, est_figs;
-  bool iso_first = true;
-  std::vector<std::string> est_subjects;
-  raster::TriangleMesh first_truth;
-  hull::OccupancyGrid first_occupancy;
-  body::BodyModel first_model;
-  std::vector<uint8_t> first_parts;
-  for (const auto& subject : subjects) {
-    const fs::path dir = pipeline::SyntheticCapture(scene, subject, {turntable}, o.cache, o.threads, o.progress);
-    const fs::path truth_dir = capture::TruthDir(dir);
+  rep.SetConfig("ranks", static_cast<int64_t>(dist::Current().size));  // the times are each item's on its rank
+
+  // What a subject's items start from, loaded once on each rank that needs it.
+  struct SubjectData {
+    fs::path truth_dir;
+    raster::TriangleMesh truth;
+    std::vector<uint8_t> parts;
+    body::BodyModel model;
+    hull::OccupancyGrid occupancy;
+  };
+  std::map<int, SubjectData> loaded;
+  auto subject_data = [&](int n) -> const SubjectData& {
+    auto it = loaded.find(n);
+    if (it != loaded.end()) return it->second;
+    SubjectData d;
+    d.truth_dir = capture::TruthDir(pipeline::SyntheticCapture(scene, subjects[n], {turntable}, o.cache, o.threads, o.progress));
     raster::MeshAttributes attr;
-    const raster::TriangleMesh truth = raster::ReadPly(truth_dir / "subject.ply", &attr);
-    const std::vector<uint8_t> parts = attr.vertex_uchar["part"];
-    const body::BodyModel model = body::ReadBodyModel(truth_dir / "model.yaml");
-    const hull::OccupancyGrid occupancy = mesh::VoxelizeMesh(truth, o.voxel_m);
-    raster::TriangleMesh out;
-    truth_figs.push_back(Measure(occupancy, o.surface, truth, truth.vertices, parts, model, &out));
-    Say(subject + " (true occupancy at " + std::to_string(static_cast<int>(std::lround(o.voxel_m * 1000))) + " mm)", truth_figs.back());
+    d.truth = raster::ReadPly(d.truth_dir / "subject.ply", &attr);
+    d.parts = attr.vertex_uchar["part"];
+    d.model = body::ReadBodyModel(d.truth_dir / "model.yaml");
+    d.occupancy = mesh::VoxelizeMesh(d.truth, o.voxel_m);
+    return loaded.emplace(n, std::move(d)).first->second;
+  };
+
+  // The work items (over the ranks of a job, docs/scale.md): each subject's mesh from its true
+  // occupancy and from its estimated model (where one is there), the first subject's dense
+  // iso-surfaces, and the sweep's points; rank 0 writes the report and the sweep.
+  enum class Kind { kTruth, kEstimated, kIso, kSweepPoint };
+  struct Item {
+    Kind kind;
+    int subject;
+    std::string sweep;  // the sweep's point: what it varies, its value, its options
+    double value = 0;
+    mesh::SurfaceOptions options;
+  };
+  std::vector<Item> work;
+  std::vector<std::string> est_subjects;
+  for (size_t n = 0; n < subjects.size(); ++n) work.push_back({Kind::kTruth, static_cast<int>(n), "", 0, o.surface});
+  if (!o.sweep_dir.empty() && !subjects.empty()) work.push_back({Kind::kIso, 0, "", 0, o.surface});
+  for (size_t n = 0; n < subjects.size(); ++n) {
+    if (!fs::exists(o.model_dir / scene.name / subjects[n] / "model.yaml")) continue;
+    work.push_back({Kind::kEstimated, static_cast<int>(n), "", 0, o.surface});
+    est_subjects.push_back(subjects[n]);
+  }
+  const size_t sweep_from = work.size();
+  if (!o.sweep_dir.empty() && !subjects.empty()) {
+    // One setting swept at a time from the defaults (the default's value included), in order.
+    auto sweep = [&](const std::string& name, std::vector<double> values, double current,
+                     const std::function<void(mesh::SurfaceOptions*, double)>& set) {
+      values.push_back(current);
+      std::sort(values.begin(), values.end());
+      for (double value : values) {
+        mesh::SurfaceOptions so = o.surface;
+        set(&so, value);
+        work.push_back({Kind::kSweepPoint, 0, name, value, so});
+      }
+    };
+    sweep("target_edge_m", o.sweep_edges_m, o.surface.target_edge_m, [](mesh::SurfaceOptions* so, double v) { so->target_edge_m = v; });
+    sweep("shape_smoothing_iterations", std::vector<double>(o.sweep_smoothing.begin(), o.sweep_smoothing.end()), o.surface.shape_smoothing_iterations,
+          [](mesh::SurfaceOptions* so, double v) { so->shape_smoothing_iterations = static_cast<int>(v); });
+    sweep("angle_area_smoothing_iterations", std::vector<double>(o.sweep_angle_area.begin(), o.sweep_angle_area.end()),
+          o.surface.angle_area_smoothing_iterations,
+          [](mesh::SurfaceOptions* so, double v) { so->angle_area_smoothing_iterations = static_cast<int>(v); });
+    sweep("remesh_iterations", std::vector<double>(o.sweep_remesh.begin(), o.sweep_remesh.end()), o.surface.remesh_iterations,
+          [](mesh::SurfaceOptions* so, double v) { so->remesh_iterations = static_cast<int>(v); });
+    sweep("pre_collapse", o.sweep_pre_collapse, o.surface.pre_collapse, [](mesh::SurfaceOptions* so, double v) { so->pre_collapse = v; });
+    sweep("blur_voxels", o.sweep_blur, o.surface.blur_voxels, [](mesh::SurfaceOptions* so, double v) { so->blur_voxels = v; });
+    // The extractors through the whole pipeline (value: 0 flying edges, 1 marching cubes, 2 tetrahedra).
     for (mesh::IsoMethod method : {mesh::IsoMethod::kFlyingEdges, mesh::IsoMethod::kMarchingCubes, mesh::IsoMethod::kTetrahedra}) {
-      // With the sweep, on the first subject only: distances of the dense iso-surfaces take a while.
-      if (!iso_first || o.sweep_dir.empty()) break;
-      Timer timer;
-      const raster::TriangleMesh iso = mesh::MarchingCubes(occupancy, o.surface.blur_voxels, method, o.surface.keep_voxel_topology);
-      const double ms = timer.ElapsedMs();
-      const raster::ManifoldReport mr = raster::CheckManifold(iso);
-      const mesh::SurfaceDistance d = mesh::MeshDistance(iso, truth);
-      const int degenerate = mesh::DegenerateFaces(iso, 1e-12);
-      const std::string k = std::string("iso.") + mesh::IsoMethodName(method) + ".";
-      const bool closed = mr.closed && mr.manifold && mr.oriented;
-      rep.SetMetric(k + "ms", ms);
-      rep.SetMetric(k + "faces", iso.num_faces());
-      rep.SetMetric(k + "dist_mm_mean", 1000 * d.mean_m);
-      rep.SetMetric(k + "dist_mm_max", 1000 * d.max_m);
-      rep.SetMetric(k + "closed_manifold", closed ? 1 : 0);
-      rep.SetMetric(k + "degenerate_faces", degenerate);
-      std::printf("  %s iso-surface %s: %d faces, %.0f ms, distance %.2f mm mean / %.2f max, closed 2-manifold %d, degenerate faces %d\n",
-                  subject.c_str(), mesh::IsoMethodName(method), iso.num_faces(), ms, 1000 * d.mean_m, 1000 * d.max_m, closed ? 1 : 0, degenerate);
-      std::fflush(stdout);
+      mesh::SurfaceOptions so = o.surface;
+      so.iso_method = method;
+      work.push_back({Kind::kSweepPoint, 0, std::string("iso_method_") + mesh::IsoMethodName(method), static_cast<double>(method), so});
     }
-    iso_first = false;
-    if (first_truth.faces.empty()) {
-      first_truth = truth;
-      first_occupancy = occupancy;
-      first_model = model;
-      first_parts = parts;
+  }
+  std::vector<dist::WorkItem> items;
+  for (const Item& w : work) {
+    const std::string what = w.kind == Kind::kTruth       ? "true occupancy"
+                             : w.kind == Kind::kEstimated ? "estimated model"
+                             : w.kind == Kind::kIso       ? "iso-surfaces"
+                                                          : "sweep " + w.sweep + "=" + std::to_string(w.value);
+    items.push_back({"mesh " + subjects[w.subject] + " " + what, w.kind == Kind::kIso ? 3.0 : 1.0});
+  }
+  const int rank = dist::Current().rank;
+  const std::vector<dist::ItemRun> runs = dist::RunItems(items, [&](int i) -> std::string {
+    const Item& w = work[i];
+    const std::string& subject = subjects[w.subject];
+    const SubjectData& d = subject_data(w.subject);
+    raster::TriangleMesh out;
+    ByteWriter bytes;
+    if (w.kind == Kind::kIso) {
+      std::vector<std::pair<std::string, double>> figures;
+      for (mesh::IsoMethod method : {mesh::IsoMethod::kFlyingEdges, mesh::IsoMethod::kMarchingCubes, mesh::IsoMethod::kTetrahedra}) {
+        Timer timer;
+        const raster::TriangleMesh iso = mesh::MarchingCubes(d.occupancy, o.surface.blur_voxels, method, o.surface.keep_voxel_topology);
+        const double ms = timer.ElapsedMs();
+        const raster::ManifoldReport mr = raster::CheckManifold(iso);
+        const mesh::SurfaceDistance distance = mesh::MeshDistance(iso, d.truth);
+        const int degenerate = mesh::DegenerateFaces(iso, 1e-12);
+        const std::string k = std::string("iso.") + mesh::IsoMethodName(method) + ".";
+        const bool closed = mr.closed && mr.manifold && mr.oriented;
+        figures.insert(figures.end(), {{k + "ms", ms},
+                                       {k + "faces", iso.num_faces()},
+                                       {k + "dist_mm_mean", 1000 * distance.mean_m},
+                                       {k + "dist_mm_max", 1000 * distance.max_m},
+                                       {k + "closed_manifold", closed ? 1 : 0},
+                                       {k + "degenerate_faces", degenerate}});
+        std::printf("  %s iso-surface %s: %d faces, %.0f ms, distance %.2f mm mean / %.2f max, closed 2-manifold %d, degenerate faces %d%s\n",
+                    subject.c_str(), mesh::IsoMethodName(method), iso.num_faces(), ms, 1000 * distance.mean_m, 1000 * distance.max_m, closed ? 1 : 0,
+                    degenerate, OnRank(rank).c_str());
+        std::fflush(stdout);
+      }
+      return PackFigures(figures);
     }
-    // The estimated model lives in the turntable's frame 0: the true surface posed there.
-    const fs::path model_dir = o.model_dir / scene.name / subject;
-    body::Pose pose0;
-    if (fs::exists(model_dir / "model.yaml") && body::ReadPoseRow(truth_dir / turntable / "poses.csv", 0, &pose0)) {
+    MeshFigures f;
+    if (w.kind == Kind::kEstimated) {
+      // The estimated model lives in the turntable's frame 0: the true surface posed there.
+      const fs::path model_dir = o.model_dir / scene.name / subject;
+      body::Pose pose0;
+      if (!body::ReadPoseRow(d.truth_dir / turntable / "poses.csv", 0, &pose0))
+        throw Error("bench mesh: " + (d.truth_dir / turntable / "poses.csv").string() + " has no first pose");
       const model::KinematicModel km = model::ReadKinematicModel(model_dir);
-      raster::TriangleMesh truth0 = truth;
-      const auto wp = body::WorldFromParts(model, pose0);
-      for (size_t v = 0; v < truth0.vertices.size(); ++v) truth0.vertices[v] = (wp[parts[v]] * truth.vertices[v].cast<double>()).cast<float>();
-      est_figs.push_back(Measure(km.voxels, o.surface, truth0, km.surface.points, km.labels, km.body, &out));
-      est_subjects.push_back(subject);
-      Say(subject + " (estimated model, " + model_dir.string() + ")", est_figs.back());
+      raster::TriangleMesh truth0 = d.truth;
+      const auto wp = body::WorldFromParts(d.model, pose0);
+      for (size_t v = 0; v < truth0.vertices.size(); ++v) truth0.vertices[v] = (wp[d.parts[v]] * d.truth.vertices[v].cast<double>()).cast<float>();
+      f = Measure(km.voxels, o.surface, truth0, km.surface.points, km.labels, km.body, &out);
+      Say(subject + " (estimated model, " + model_dir.string() + ")" + OnRank(rank), f);
+    } else {
+      f = Measure(d.occupancy, w.options, d.truth, d.truth.vertices, d.parts, d.model, &out);
+      char what[160];
+      if (w.kind == Kind::kTruth)
+        std::snprintf(what, sizeof(what), "%s (true occupancy at %d mm)", subject.c_str(), static_cast<int>(std::lround(o.voxel_m * 1000)));
+      else
+        std::snprintf(what, sizeof(what), "sweep %s=%g", w.sweep.c_str(), w.value);
+      Say(what + OnRank(rank), f);
     }
+    bytes.Put(f.report);
+    bytes.Put(f.distance);
+    bytes.Put(f.bend_volume_change);
+    bytes.PutString(f.worst_part);
+    return bytes.bytes();
+  });
+  if (rank != 0) return {};  // rank 0 writes the report and the sweep
+
+  auto figures_of = [&](size_t i) {
+    ByteReader in(runs[i].result);
+    MeshFigures f;
+    f.report = in.Get<mesh::SurfaceReport>();
+    f.distance = in.Get<mesh::SurfaceDistance>();
+    f.bend_volume_change = in.Get<double>();
+    f.worst_part = in.GetString();
+    return f;
+  };
+  std::vector<MeshFigures> truth_figs, est_figs;
+  for (size_t i = 0; i < sweep_from; ++i) {
+    if (work[i].kind == Kind::kIso)
+      for (const auto& [k, v] : UnpackFigures(runs[i].result)) rep.SetMetric(k, v);
+  }
+  for (size_t i = 0; i < sweep_from; ++i) {
+    if (work[i].kind == Kind::kTruth) truth_figs.push_back(figures_of(i));
+    if (work[i].kind == Kind::kEstimated) est_figs.push_back(figures_of(i));
   }
   Pool(subjects, truth_figs, "", &rep);
   if (!est_figs.empty()) Pool(est_subjects, est_figs, "_estimated", &rep);
 
-  if (!o.sweep_dir.empty()) {
+  if (sweep_from < work.size()) {
     std::ostringstream csv;
     csv << "sweep,value,dist_mm_mean,dist_mm_max,min_angle_ok_fraction,faces,ms_total\n";
     viz::ChartSeries by_edge{"target edge 6, 8, 10, 15, 20 mm", {}, {}, Eigen::Vector3d(0.12, 0.47, 0.71)};
@@ -208,49 +314,22 @@ BenchReport BenchMesh(const BenchMeshOptions& o) {
     viz::ChartSeries by_collapse{"collapse before remeshing 0 (CGAL alone), 0.3, 0.5 x edge", {}, {}, Eigen::Vector3d(1.0, 0.5, 0.05)};
     viz::ChartSeries by_blur{"blur 0.4, 0.6, 0.8, 1.0 voxels", {}, {}, Eigen::Vector3d(0.55, 0.34, 0.29)};
     viz::ChartSeries by_iso{"iso-surface: flying edges, marching cubes, tetrahedra", {}, {}, Eigen::Vector3d(0.09, 0.75, 0.81)};
-    auto run = [&](const std::string& sweep, double value, const mesh::SurfaceOptions& so) {
-      raster::TriangleMesh out;
-      const MeshFigures f = Measure(first_occupancy, so, first_truth, first_truth.vertices, first_parts, first_model, &out);
+    const std::map<std::string, viz::ChartSeries*> series = {{"target_edge_m", &by_edge},
+                                                             {"shape_smoothing_iterations", &by_smooth},
+                                                             {"angle_area_smoothing_iterations", &by_angle_area},
+                                                             {"remesh_iterations", &by_remesh},
+                                                             {"pre_collapse", &by_collapse},
+                                                             {"blur_voxels", &by_blur}};
+    for (size_t i = sweep_from; i < work.size(); ++i) {
+      const MeshFigures f = figures_of(i);
       char line[256];
-      std::snprintf(line, sizeof(line), "%s,%g,%.4f,%.4f,%.4f,%d,%.1f\n", sweep.c_str(), value, 1000 * f.distance.mean_m, 1000 * f.distance.max_m,
-                    f.report.min_angle_ok_fraction, f.report.faces, f.report.MsTotal());
+      std::snprintf(line, sizeof(line), "%s,%g,%.4f,%.4f,%.4f,%d,%.1f\n", work[i].sweep.c_str(), work[i].value, 1000 * f.distance.mean_m,
+                    1000 * f.distance.max_m, f.report.min_angle_ok_fraction, f.report.faces, f.report.MsTotal());
       csv << line;
-      char what[96];
-      std::snprintf(what, sizeof(what), "sweep %s=%g", sweep.c_str(), value);
-      Say(what, f);
-      return f;
-    };
-    // One setting swept at a time from the defaults (the default's value included), in order.
-    auto sweep = [&](const std::string& name, std::vector<double> values, double current, viz::ChartSeries* series,
-                     const std::function<void(mesh::SurfaceOptions*, double)>& set) {
-      values.push_back(current);
-      std::sort(values.begin(), values.end());
-      for (double value : values) {
-        mesh::SurfaceOptions so = o.surface;
-        set(&so, value);
-        const MeshFigures f = run(name, value, so);
-        series->x.push_back(f.report.MsTotal());
-        series->y.push_back(1000 * f.distance.mean_m);
-      }
-    };
-    sweep("target_edge_m", o.sweep_edges_m, o.surface.target_edge_m, &by_edge, [](mesh::SurfaceOptions* so, double v) { so->target_edge_m = v; });
-    sweep("shape_smoothing_iterations", std::vector<double>(o.sweep_smoothing.begin(), o.sweep_smoothing.end()), o.surface.shape_smoothing_iterations,
-          &by_smooth, [](mesh::SurfaceOptions* so, double v) { so->shape_smoothing_iterations = static_cast<int>(v); });
-    sweep("angle_area_smoothing_iterations", std::vector<double>(o.sweep_angle_area.begin(), o.sweep_angle_area.end()),
-          o.surface.angle_area_smoothing_iterations, &by_angle_area,
-          [](mesh::SurfaceOptions* so, double v) { so->angle_area_smoothing_iterations = static_cast<int>(v); });
-    sweep("remesh_iterations", std::vector<double>(o.sweep_remesh.begin(), o.sweep_remesh.end()), o.surface.remesh_iterations, &by_remesh,
-          [](mesh::SurfaceOptions* so, double v) { so->remesh_iterations = static_cast<int>(v); });
-    sweep("pre_collapse", o.sweep_pre_collapse, o.surface.pre_collapse, &by_collapse,
-          [](mesh::SurfaceOptions* so, double v) { so->pre_collapse = v; });
-    sweep("blur_voxels", o.sweep_blur, o.surface.blur_voxels, &by_blur, [](mesh::SurfaceOptions* so, double v) { so->blur_voxels = v; });
-    // The extractors through the whole pipeline (value: 0 flying edges, 1 marching cubes, 2 tetrahedra).
-    for (mesh::IsoMethod method : {mesh::IsoMethod::kFlyingEdges, mesh::IsoMethod::kMarchingCubes, mesh::IsoMethod::kTetrahedra}) {
-      mesh::SurfaceOptions so = o.surface;
-      so.iso_method = method;
-      const MeshFigures f = run(std::string("iso_method_") + mesh::IsoMethodName(method), static_cast<double>(method), so);
-      by_iso.x.push_back(f.report.MsTotal());
-      by_iso.y.push_back(1000 * f.distance.mean_m);
+      const auto it = series.find(work[i].sweep);
+      viz::ChartSeries* s = it != series.end() ? it->second : &by_iso;
+      s->x.push_back(f.report.MsTotal());
+      s->y.push_back(1000 * f.distance.mean_m);
     }
     viz::ChartSpec chart;
     chart.title = "Surface mesh from the true occupancy at 5 mm (" + subjects.front() + "): distance against time";
@@ -262,6 +341,7 @@ BenchReport BenchMesh(const BenchMeshOptions& o) {
     WriteSweep(o.sweep_dir, "mesh_sweep", csv.str(), chart, "bench mesh", &wrote);
     for (const auto& w : wrote) std::printf("wrote %s\n", w.c_str());
   }
+  AddItemTimes(&rep);  // for mmt bench scale
   return rep;
 }
 

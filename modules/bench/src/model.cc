@@ -10,10 +10,14 @@
 #include "mmt/body/body_model.h"
 #include "mmt/capture/capture_folder.h"
 #include "mmt/core/atomic_file.h"
+#include "mmt/core/bytes.h"
 #include "mmt/core/error.h"
 #include "mmt/core/timer.h"
+#include "mmt/dist/cluster.h"
+#include "mmt/dist/work_queue.h"
 #include "mmt/eval/model_eval.h"
 #include "mmt/hull/hull_io.h"
+#include "mmt/pipeline/model_builds.h"
 #include "mmt/pipeline/synthetic_capture.h"
 #include "mmt/synth/scene.h"
 #include "mmt/viz/chart.h"
@@ -34,25 +38,13 @@ struct SubjectFigures {
   int ill_conditioned = 0;
 };
 
-SubjectFigures RunSubject(const synth::Scene& scene, const std::string& subject, const BenchModelOptions& o, fs::path* capture_dir,
-                          model::KinematicModel* built = nullptr) {
-  const std::vector<std::string> seqs = pipeline::ModelSequences(scene);
-  const fs::path dir = pipeline::SyntheticCapture(scene, subject, seqs, o.cache, o.threads, o.progress);
-  *capture_dir = dir;
-  const capture::CaptureFolder cap(dir);
-  model::BuildOptions b = o.build;
-  b.threads = o.threads;
-  b.progress = o.progress;
-  b.turntable.sequence = seqs.front();
-  const fs::path out = o.model_dir / scene.name / subject;
-  Timer t;
-  const model::KinematicModel m = model::BuildKinematicModel(cap, b, out);
+// A subject's figures from its model, built by BuildModels.
+SubjectFigures Figures(const synth::Scene& scene, const std::string& subject, const pipeline::BuiltModel& b) {
+  const capture::CaptureFolder cap(b.capture_dir);
   SubjectFigures f;
-  f.ms_total = t.ElapsedMs();
-  model::WriteKinematicModel(m, out);
-  f.accuracy = eval::EvaluateKinematicModel(cap, m, seqs.front());
-  for (const auto& j : m.joints) f.ill_conditioned += j.ill_conditioned;
-  if (built) *built = m;
+  f.ms_total = b.ms_total;
+  f.accuracy = eval::EvaluateKinematicModel(cap, b.model, pipeline::ModelSequences(scene).front());
+  for (const auto& j : b.model.joints) f.ill_conditioned += j.ill_conditioned;
   std::printf("%s %s: joint error mean %.1f mm, max %.1f mm; hinge axis %.2f deg; labels %.4f; %.0f s\n", scene.name.c_str(), subject.c_str(),
               f.accuracy.joint_err_mm_mean, f.accuracy.joint_err_mm_max, f.accuracy.hinge_err_deg_mean, f.accuracy.label_accuracy, f.ms_total / 1000);
   std::fflush(stdout);
@@ -93,13 +85,13 @@ void Report(const std::vector<std::string>& subjects, const std::vector<SubjectF
 }
 
 // The sweep: the left joints of one subject under different settings, against truth.
-// `built` is the model the bench built of that capture with the default settings: the sweep's
-// default point is that build's joints and times rather than the same work done again.
-void Sweep(const fs::path& capture_dir, const BenchModelOptions& o, const std::string& turntable, const model::KinematicModel* built,
+// `built` is the model the bench built of that capture with the default settings (on rank 0; the
+// other ranks pass null with `have_built` the same): the sweep's default point is that build's
+// joints and times rather than the same work done again. The other points' turntables, then their
+// joints, are work items spread over the ranks.
+void Sweep(const fs::path& capture_dir, const BenchModelOptions& o, const std::string& turntable, bool have_built, const model::KinematicModel* built,
            std::vector<std::string>* wrote) {
   const capture::CaptureFolder cap(capture_dir);
-  std::array<Eigen::Vector3d, body::kNumJoints> centres, axes;
-  eval::TrueJoints(cap, turntable, &centres, &axes);
   const std::vector<int> joints = {body::kShoulderL, body::kElbowL, body::kHipL, body::kKneeL};
   struct Point {
     std::string sweep;
@@ -112,57 +104,96 @@ void Sweep(const fs::path& capture_dir, const BenchModelOptions& o, const std::s
   for (double v : o.sweep_voxels_m) points.push_back({"voxel", v, d.moving_points, d.solver_iterations});
   for (int p : o.sweep_points) points.push_back({"points", o.build.turntable.refined_voxel_m, p, d.solver_iterations});
   for (int it : o.sweep_iterations) points.push_back({"iterations", o.build.turntable.refined_voxel_m, d.moving_points, it});
+  const bool default_from_build = have_built && !o.build.reuse_turntable;
+  auto from_build = [&](const Point& p) { return p.sweep == "default" && default_from_build; };
 
+  // The turntables the points need, one per voxel size.
+  std::vector<double> voxels;
+  for (const Point& p : points)
+    if (!from_build(p) && std::find(voxels.begin(), voxels.end(), p.voxel) == voxels.end()) voxels.push_back(p.voxel);
+  std::vector<dist::WorkItem> items;
+  for (double v : voxels) items.push_back({"model sweep: turntable at voxel " + Fmt(v * 1000) + " mm", 1 / (v * v * v)});
+  const std::vector<dist::ItemRun> tt_runs = dist::RunItemsForAll(items, [&](int i) {
+    model::TurntableOptions to = o.build.turntable;
+    to.sequence = turntable;
+    to.refined_voxel_m = voxels[i];
+    to.threads = o.threads;
+    to.progress = false;
+    Timer t;
+    model::TurntableResult r = model::BuildTurntableModel(cap, to);
+    model::ModelTurntable tt{std::move(r.refined_surface), std::move(r.refined), t.ElapsedMs()};
+    return model::PackTurntable(tt);
+  });
+  std::map<double, model::ModelTurntable> surfaces;  // voxel -> its turntable
+  for (size_t i = 0; i < voxels.size(); ++i) surfaces[voxels[i]] = model::UnpackTurntable(tt_runs[i].result);
+
+  // Every point's joints.
+  struct Estimate {
+    int point, joint;
+  };
+  std::vector<Estimate> estimates;
+  items.clear();
+  for (size_t pi = 0; pi < points.size(); ++pi) {
+    if (from_build(points[pi])) continue;
+    for (int j : joints) {
+      estimates.push_back({static_cast<int>(pi), j});
+      items.push_back({"model sweep: " + points[pi].sweep + " point " + std::to_string(pi) + " joint " + body::JointTable(j).name,
+                       static_cast<double>(points[pi].points) * points[pi].iterations});
+    }
+  }
+  const std::vector<dist::ItemRun> joint_runs = dist::RunItems(items, [&](int i) {
+    const Point& p = points[estimates[i].point];
+    const int j = estimates[i].joint;
+    model::ExerciseOptions eo = d;
+    eo.moving_points = p.points;
+    eo.solver_iterations = p.iterations;
+    eo.threads = o.threads;
+    const model::ModelTurntable& tt = surfaces.at(p.voxel);
+    Timer t;
+    const model::ExerciseResult r =
+        model::EstimateJoint(cap, o.build.exercise_prefix + body::JointTable(j).name, j, model::ToModelSurface(tt.surface, p.voxel), eo);
+    ByteWriter w;
+    w.Put(r.centre);
+    w.Put(r.axis);
+    w.Put(t.ElapsedMs());
+    return w.bytes();
+  });
+  if (dist::Current().rank != 0) return;
+
+  std::array<Eigen::Vector3d, body::kNumJoints> centres, axes;
+  eval::TrueJoints(cap, turntable, &centres, &axes);
   std::ostringstream csv;
   csv << "sweep,voxel_mm,moving_points,solver_iterations,joint_err_mm_mean,joint_err_mm_max,hinge_err_deg_mean,ms_per_joint,turntable_ms\n";
   viz::ChartSeries by_voxel{"refined voxel 10, 7.5, 5 mm", {}, {}, Eigen::Vector3d(0.12, 0.47, 0.71)};
   viz::ChartSeries by_points{"model points per frame 100, 200, 400", {}, {}, Eigen::Vector3d(0.84, 0.15, 0.16)};
   viz::ChartSeries by_iter{"solver iterations 6, 12, 25", {}, {}, Eigen::Vector3d(0.17, 0.63, 0.17)};
-  std::map<double, std::pair<hull::SurfaceCloud, double>> surfaces;  // voxel -> surface, turntable ms
   struct Row {
     Point p;
     double err_mean, err_max, hinge, ms, tt_ms;
   };
   std::vector<Row> rows;
-  double built_turntable_ms = -1;
-  if (built && !o.build.reuse_turntable) {
-    for (const auto& [k, v] : built->timings_ms) {
+  double built_turntable_ms = 0;
+  if (built) {
+    for (const auto& [k, v] : built->timings_ms)
       if (k == "turntable") built_turntable_ms = v;
-    }
   }
-  for (const Point& p : points) {
-    const bool from_build = p.sweep == "default" && built_turntable_ms >= 0;
-    if (!from_build && !surfaces.count(p.voxel)) {
-      model::TurntableOptions to = o.build.turntable;
-      to.sequence = turntable;
-      to.refined_voxel_m = p.voxel;
-      to.threads = o.threads;
-      to.progress = false;
-      Timer t;
-      const model::TurntableResult r = model::BuildTurntableModel(cap, to);
-      surfaces[p.voxel] = {r.refined_surface, t.ElapsedMs()};
-    }
-    const double tt_ms = from_build ? built_turntable_ms : surfaces[p.voxel].second;
-    model::ExerciseOptions eo = d;
-    eo.moving_points = p.points;
-    eo.solver_iterations = p.iterations;
-    eo.threads = o.threads;
-    model::ModelSurface ms;
-    if (!from_build) ms = model::ToModelSurface(surfaces[p.voxel].first, p.voxel);
+  size_t next = 0;  // into estimates, which run through the points in order
+  for (size_t pi = 0; pi < points.size(); ++pi) {
+    const Point& p = points[pi];
+    const double tt_ms = from_build(p) ? built_turntable_ms : surfaces.at(p.voxel).ms;
     double sum = 0, mx = 0, hinge = 0, ms_sum = 0;
     int hinges = 0;
     for (int j : joints) {
       Eigen::Vector3d centre, axis;
-      if (from_build) {
+      if (from_build(p)) {
         centre = built->joints[j].centre;
         axis = built->joints[j].axis;
         ms_sum += built->joints[j].ms;
       } else {
-        Timer t;
-        const model::ExerciseResult r = model::EstimateJoint(cap, o.build.exercise_prefix + body::JointTable(j).name, j, ms, eo);
-        ms_sum += t.ElapsedMs();
-        centre = r.centre;
-        axis = r.axis;
+        ByteReader in(joint_runs[next++].result);
+        centre = in.Get<Eigen::Vector3d>();
+        axis = in.Get<Eigen::Vector3d>();
+        ms_sum += in.Get<double>();
       }
       const double e = (centre - centres[j]).norm() * 1000;
       sum += e;
@@ -225,29 +256,45 @@ BenchReport BenchModel(const BenchModelOptions& o) {
   rep.SetConfig("color_weight", o.build.exercise.color_weight);
   rep.SetConfig("refined_voxel_m", o.build.turntable.refined_voxel_m);
   rep.SetConfig("threads", static_cast<int64_t>(o.threads));
+  rep.SetConfig("ranks", static_cast<int64_t>(dist::Current().size));  // the times are each item's on its rank
 
-  std::vector<SubjectFigures> clean;
-  fs::path first_capture;
-  model::KinematicModel first_model;
-  for (const auto& s : subjects) {
-    fs::path dir;
-    const bool first = first_capture.empty();
-    clean.push_back(RunSubject(scene, s, o, &dir, first ? &first_model : nullptr));
-    if (first) first_capture = dir;
-  }
-  Report(subjects, clean, "", "", &rep);
-  if (effects) {
-    const synth::Scene fx = synth::LoadScene(effects_path);
-    std::vector<SubjectFigures> figs;
+  // Every model (the clean scene's subjects, then the effects scene's) built over the ranks.
+  const synth::Scene fx = effects ? synth::LoadScene(effects_path) : synth::Scene();
+  std::vector<pipeline::ModelJob> jobs;
+  auto add_jobs = [&](const synth::Scene& sc) {
+    model::BuildOptions b = o.build;
+    b.threads = o.threads;
+    b.progress = o.progress;
+    b.turntable.sequence = pipeline::ModelSequences(sc).front();
     for (const auto& s : subjects) {
-      fs::path dir;
-      figs.push_back(RunSubject(fx, s, o, &dir));
+      auto capture = [&sc, s, &o] { return pipeline::SyntheticCapture(sc, s, pipeline::ModelSequences(sc), o.cache, o.threads, o.progress); };
+      jobs.push_back({sc.name + " " + s, capture, o.model_dir / sc.name / s, b});
     }
-    Report(subjects, figs, "_effects", "effects.", &rep);
+  };
+  add_jobs(scene);
+  if (effects) add_jobs(fx);
+  const std::vector<pipeline::BuiltModel> built = pipeline::BuildModels(jobs);
+  const bool root = dist::Current().rank == 0;
+  if (root) {
+    Timer gather;  // rank 0's own work between the rounds, for mmt bench scale
+    std::vector<SubjectFigures> clean, figs;
+    for (size_t i = 0; i < subjects.size(); ++i) clean.push_back(Figures(scene, subjects[i], built[i]));
+    Report(subjects, clean, "", "", &rep);
+    if (effects) {
+      for (size_t i = 0; i < subjects.size(); ++i) figs.push_back(Figures(fx, subjects[i], built[subjects.size() + i]));
+      Report(subjects, figs, "_effects", "effects.", &rep);
+    }
+    double ms = gather.ElapsedMs();
+    for (const auto& b : built) ms += b.ms_gather;
+    rep.SetTiming("gather", ms);
   }
   std::vector<std::string> wrote;
-  if (!o.sweep_dir.empty()) Sweep(first_capture, o, pipeline::TurntableSequences(scene).front(), &first_model, &wrote);
+  if (!o.sweep_dir.empty() && !subjects.empty()) {
+    const fs::path first_capture = jobs.front().capture();
+    Sweep(first_capture, o, pipeline::TurntableSequences(scene).front(), true, root ? &built.front().model : nullptr, &wrote);
+  }
   for (const auto& w : wrote) std::printf("wrote %s\n", w.c_str());
+  AddItemTimes(&rep);  // for mmt bench scale
   return rep;
 }
 

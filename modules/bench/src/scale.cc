@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <map>
 #include <sstream>
 #include <variant>
 
@@ -47,31 +49,85 @@ std::vector<ScaleItem> BenchAllItems(const fs::path& out_dir) {
   return items;
 }
 
+std::vector<ScaleItem> ReportItems(const fs::path& json, bool whole_builds) {
+  const BenchReport r = ReadReport(json);
+  std::vector<ScaleItem> items;
+  std::map<std::string, size_t> builds;  // whole_builds: the build's name -> its item
+  for (const auto& [k, ms] : r.timings_ms) {
+    if (k.rfind("items.", 0) != 0) continue;
+    const size_t dot = k.find('.', 6);
+    if (dot == std::string::npos) throw InputError(json.string(), 0, "timings_ms." + k, "expected items.<round>.<item>");
+    ScaleItem it{k.substr(dot + 1), ms, std::atoi(k.substr(6, dot - 6).c_str())};
+    if (whole_builds) {
+      // pipeline::BuildModels' items: "model turntable <build>", "model <build> joint <joint>".
+      std::string build;
+      if (it.name.rfind("model turntable ", 0) == 0) build = it.name.substr(16);
+      const size_t joint = it.name.rfind(" joint ");
+      if (build.empty() && it.name.rfind("model ", 0) == 0 && joint != std::string::npos) build = it.name.substr(6, joint - 6);
+      if (!build.empty()) {
+        const auto found = builds.find(build);
+        if (found != builds.end()) {
+          items[found->second].ms += it.ms;
+          continue;
+        }
+        it.name = "model " + build;
+        builds[build] = items.size();
+      }
+    }
+    items.push_back(it);
+  }
+  if (items.empty())
+    throw InputError(json.string(), 0, "timings_ms", "no items.<round>.<item> timings (a report of a bench that spreads its work items)");
+  return items;
+}
+
+double ReportGatherMs(const fs::path& json) {
+  for (const auto& [k, v] : ReadReport(json).timings_ms)
+    if (k == "gather") return v;
+  return 0;
+}
+
 ScaleResult SimulateScale(const std::vector<ScaleItem>& items, const std::vector<int>& ranks, double overhead_ms, double gather_ms) {
   if (items.empty()) throw Error("bench scale: no work items");
   ScaleResult res;
   res.items = items;
-  std::vector<double> costs;
-  for (const auto& it : items) {
-    costs.push_back(it.ms);
-    res.total_ms += it.ms;
-    if (it.ms > res.longest_ms) {
-      res.longest_ms = it.ms;
-      res.longest = it.name;
+  // The rounds in order, each its items' indices.
+  std::map<int, std::vector<int>> rounds;
+  for (size_t i = 0; i < items.size(); ++i) rounds[items[i].round].push_back(static_cast<int>(i));
+  double bound_ms = 0;  // every round's longest item, one after the other
+  for (const auto& [round, idx] : rounds) {
+    double longest = 0;
+    for (const int i : idx) {
+      res.total_ms += items[i].ms;
+      longest = std::max(longest, items[i].ms);
+      if (items[i].ms > res.longest_ms) {
+        res.longest_ms = items[i].ms;
+        res.longest = items[i].name;
+      }
     }
+    bound_ms += longest + overhead_ms;
   }
   // One rank runs every item in turn, with no queue to ask.
   const double serial = res.total_ms + gather_ms;
-  res.max_speedup = serial / (res.longest_ms + overhead_ms + gather_ms);
+  res.max_speedup = serial / (bound_ms + gather_ms);
   for (const int n : ranks) {
     if (n < 1) throw Error("bench scale: ranks must be at least 1, got " + std::to_string(n));
-    const dist::Schedule s = dist::SimulateLongestFirst(costs, n, n > 1 ? overhead_ms : 0.0);
     ScaleRow row;
     row.ranks = n;
-    row.makespan_ms = s.makespan + gather_ms;
+    double slowest_round = -1;
+    for (const auto& [round, idx] : rounds) {
+      std::vector<double> costs;
+      for (const int i : idx) costs.push_back(items[i].ms);
+      const dist::Schedule s = dist::SimulateLongestFirst(costs, n, n > 1 ? overhead_ms : 0.0);
+      row.makespan_ms += s.makespan;
+      if (s.makespan > slowest_round && s.last_item >= 0) {
+        slowest_round = s.makespan;
+        row.bound = items[idx[s.last_item]].name;
+      }
+    }
+    row.makespan_ms += gather_ms;
     row.speedup = serial / row.makespan_ms;
     row.efficiency = row.speedup / n;
-    row.bound = s.last_item >= 0 ? items[s.last_item].name : "";
     res.rows.push_back(row);
   }
   return res;
@@ -86,8 +142,11 @@ std::string ScaleMarkdown(const ScaleResult& r) {
                   row.bound.c_str());
     md << buf;
   }
-  std::snprintf(buf, sizeof(buf), "\n%zu items, %.1f s in all; the longest, %s, %.1f s: at most %.2f times faster on any number of ranks.\n",
-                r.items.size(), r.total_ms / 1000, r.longest.c_str(), r.longest_ms / 1000, r.max_speedup);
+  int rounds = 0;
+  for (size_t i = 0; i < r.items.size(); ++i) rounds = std::max(rounds, r.items[i].round + 1);
+  std::snprintf(buf, sizeof(buf),
+                "\n%zu items in %d round%s, %.1f s in all; the longest, %s, %.1f s: at most %.2f times faster on any number of ranks.\n",
+                r.items.size(), rounds, rounds == 1 ? "" : "s", r.total_ms / 1000, r.longest.c_str(), r.longest_ms / 1000, r.max_speedup);
   md << buf;
   return md.str();
 }
@@ -108,7 +167,7 @@ void WriteScaleChart(const ScaleResult& r, const fs::path& png, std::vector<std:
   chart.y_label = "speed-up over one rank";
   chart.log_x = true;
   viz::ChartSeries sim{"simulated", {}, {}, Eigen::Vector3d(0.12, 0.47, 0.71)};
-  viz::ChartSeries bound{"bound: all items over the longest (" + r.longest + ")", {}, {}, Eigen::Vector3d(0.84, 0.15, 0.16)};
+  viz::ChartSeries bound{"bound: all items over the longest of each round (" + r.longest + ")", {}, {}, Eigen::Vector3d(0.84, 0.15, 0.16)};
   for (const auto& row : r.rows) {
     sim.x.push_back(row.ranks);
     sim.y.push_back(row.speedup);

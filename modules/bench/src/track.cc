@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <sstream>
 
 #include "mmt/bench/common.h"
@@ -11,9 +12,13 @@
 #include "mmt/capture/capture_folder.h"
 #include "mmt/capture/layout.h"
 #include "mmt/core/atomic_file.h"
+#include "mmt/core/bytes.h"
 #include "mmt/core/error.h"
 #include "mmt/core/stats.h"
 #include "mmt/core/timer.h"
+#include "mmt/dist/cluster.h"
+#include "mmt/dist/work_queue.h"
+#include "mmt/pipeline/model_builds.h"
 #include "mmt/pipeline/synthetic_capture.h"
 #include "mmt/synth/scene.h"
 #include "mmt/viz/chart.h"
@@ -63,20 +68,49 @@ double FirstFrameSearch(const track::TrackModel& model, const fs::path& capture_
   return a.mpjpe_mm;
 }
 
-// The model `mmt model build` makes of a subject, built once and reused.
-fs::path EstimatedModel(const synth::Scene& scene, const std::string& subject, const BenchTrackOptions& o) {
-  const fs::path out = o.model_dir / scene.name / subject;
-  if (!o.rebuild_models && fs::exists(out / "model.yaml") && fs::exists(out / "parts.ply")) return out;
-  const std::vector<std::string> seqs = pipeline::ModelSequences(scene);
-  const fs::path dir = pipeline::SyntheticCapture(scene, subject, seqs, o.cache, o.threads, o.progress);
-  const capture::CaptureFolder cap(dir);
+// The model `mmt model build` makes of a subject, built once and reused: the folder, and the job
+// that builds it when it is missing (or always with rebuild_models).
+fs::path EstimatedModelDir(const synth::Scene& scene, const std::string& subject, const BenchTrackOptions& o) {
+  return o.model_dir / scene.name / subject;
+}
+bool NeedsBuilding(const fs::path& dir, const BenchTrackOptions& o) {
+  return o.rebuild_models || !fs::exists(dir / "model.yaml") || !fs::exists(dir / "parts.ply");
+}
+pipeline::ModelJob EstimatedModelJob(const synth::Scene& scene, const std::string& subject, const BenchTrackOptions& o) {
   model::BuildOptions b = o.build;
   b.threads = o.threads;
   b.progress = o.progress;
-  b.turntable.sequence = seqs.front();
-  const model::KinematicModel m = model::BuildKinematicModel(cap, b, out);
-  model::WriteKinematicModel(m, out);
-  return out;
+  b.turntable.sequence = pipeline::ModelSequences(scene).front();
+  auto capture = [&scene, subject, &o] {
+    return pipeline::SyntheticCapture(scene, subject, pipeline::ModelSequences(scene), o.cache, o.threads, o.progress);
+  };
+  return {scene.name + " " + subject, capture, EstimatedModelDir(scene, subject, o), b};
+}
+
+std::string PackRun(const RunFigures& f, double search_mpjpe) {
+  ByteWriter w;
+  w.Put(f.accuracy.mpjpe_mm);
+  w.Put(f.accuracy.mpjpe_mm_max);
+  w.Put(f.accuracy.angle_err_deg);
+  w.Put(f.ms_per_frame);
+  w.Put(f.lost);
+  w.Put(f.recovered);
+  w.Put(f.frames);
+  w.Put(search_mpjpe);
+  return w.bytes();
+}
+RunFigures UnpackRun(const std::string& bytes, double* search_mpjpe) {
+  ByteReader r(bytes);
+  RunFigures f;
+  f.accuracy.mpjpe_mm = r.Get<double>();
+  f.accuracy.mpjpe_mm_max = r.Get<double>();
+  f.accuracy.angle_err_deg = r.Get<double>();
+  f.ms_per_frame = r.Get<double>();
+  f.lost = r.Get<int>();
+  f.recovered = r.Get<int>();
+  f.frames = r.Get<int>();
+  *search_mpjpe = r.Get<double>();
+  return f;
 }
 
 // Frame-weighted pooling of runs.
@@ -110,13 +144,59 @@ void Say(const std::string& what, const RunFigures& f) {
   std::fflush(stdout);
 }
 
-void Sweep(const track::TrackModel& model, const fs::path& capture_dir, const std::string& motion, const BenchTrackOptions& o,
-           std::vector<std::string>* wrote) {
-  struct Point {
-    std::string sweep;
-    double value;
-    track::TrackOptions options;
-  };
+// One tracked run of the bench, a work item: a model on a capture, one motion, the options; with
+// the first frame searched from no guess when asked.
+enum class ModelKind { kTrue, kEstimated, kEffects };
+struct RunSpec {
+  std::string what;  // for messages ("" for the sweep's points: their lines come from rank 0)
+  int subject = 0;  // index into the bench's subjects
+  ModelKind model = ModelKind::kTrue;
+  std::string motion;
+  track::TrackOptions options;
+  int max_frames = -1;
+  bool search = false;
+};
+
+// A point of the sweep: its strategy (index into sweep_strategies), what it varies, its value.
+struct SweepPoint {
+  int strategy = 0;
+  std::string sweep;
+  double value = 0;
+};
+
+// The sweep's points, every strategy's in turn.
+std::vector<std::pair<SweepPoint, track::TrackOptions>> SweepPoints(const BenchTrackOptions& o) {
+  std::vector<std::pair<SweepPoint, track::TrackOptions>> points;
+  for (size_t si = 0; si < o.sweep_strategies.size(); ++si) {
+    const int st = static_cast<int>(si);
+    track::TrackOptions base = o.track;
+    base.strategy = o.sweep_strategies[si];
+    base.progress = false;
+    base.threads = o.threads;
+    points.push_back({{st, "default", 0}, base});
+    for (int it : o.sweep_iterations) {
+      points.push_back({{st, "iterations", static_cast<double>(it)}, base});
+      points.back().second.iterations = it;
+    }
+    for (double tol : o.sweep_step_tolerances) {
+      points.push_back({{st, "step_tolerance", tol}, base});
+      points.back().second.step_tolerance = tol;
+    }
+    for (int n : o.sweep_points) {
+      points.push_back({{st, "model_points", static_cast<double>(n)}, base});
+      points.back().second.model_points = n;
+      points.back().second.hull_points = n * base.hull_points / std::max(1, base.model_points);
+    }
+    for (double sc : o.sweep_scales) {
+      points.push_back({{st, "image_scale", sc}, base});
+      points.back().second.image_scale = sc;
+    }
+  }
+  return points;
+}
+
+void WriteTrackSweep(const std::vector<SweepPoint>& points, const std::vector<RunFigures>& figures, const std::string& motion,
+                     const BenchTrackOptions& o, std::vector<std::string>* wrote) {
   std::ostringstream csv;
   csv << "strategy,sweep,value,mpjpe_mm,angle_err_deg,lost_frames,ms_per_frame\n";
   const Eigen::Vector3d colors[] = {{0.12, 0.47, 0.71}, {0.84, 0.15, 0.16}, {0.17, 0.63, 0.17}, {0.58, 0.40, 0.74}, {1.0, 0.5, 0.05}};
@@ -132,36 +212,12 @@ void Sweep(const track::TrackModel& model, const fs::path& capture_dir, const st
   viz::ChartSeries former{"every iteration (the default before 2026-12-24)", {}, {}, {0.5, 0.5, 0.5}, false, viz::ChartMarker::kCross};
   for (size_t si = 0; si < o.sweep_strategies.size(); ++si) {
     const std::string& strategy = o.sweep_strategies[si];
-    track::TrackOptions base = o.track;
-    base.strategy = strategy;
-    base.progress = false;
-    base.threads = o.threads;
-    std::vector<Point> points = {{"default", 0, base}};
-    for (int it : o.sweep_iterations) {
-      Point p{"iterations", static_cast<double>(it), base};
-      p.options.iterations = it;
-      points.push_back(p);
-    }
-    for (double tol : o.sweep_step_tolerances) {
-      Point p{"step_tolerance", tol, base};
-      p.options.step_tolerance = tol;
-      points.push_back(p);
-    }
-    for (int n : o.sweep_points) {
-      Point p{"model_points", static_cast<double>(n), base};
-      p.options.model_points = n;
-      p.options.hull_points = n * base.hull_points / std::max(1, base.model_points);
-      points.push_back(p);
-    }
-    for (double sc : o.sweep_scales) {
-      Point p{"image_scale", sc, base};
-      p.options.image_scale = sc;
-      points.push_back(p);
-    }
     viz::ChartSeries series{strategy, {}, {}, colors[si % 5]};
     std::vector<std::pair<double, double>> xy;
-    for (const Point& p : points) {
-      const RunFigures f = RunOne(model, capture_dir, motion, p.options, o.sweep_frames);
+    for (size_t i = 0; i < points.size(); ++i) {
+      const SweepPoint& p = points[i];
+      if (p.strategy != static_cast<int>(si)) continue;
+      const RunFigures& f = figures[i];
       char line[256];
       std::snprintf(line, sizeof(line), "%s,%s,%g,%.3f,%.3f,%d,%.2f\n", strategy.c_str(), p.sweep.c_str(), p.value, f.accuracy.mpjpe_mm,
                     f.accuracy.angle_err_deg, f.lost, f.ms_per_frame);
@@ -204,6 +260,8 @@ BenchReport BenchTrack(const BenchTrackOptions& o) {
   track::CheckTrackStrategy(o.track.strategy);
   for (const auto& s : o.compare_strategies) track::CheckTrackStrategy(s);
   for (const auto& s : o.sweep_strategies) track::CheckTrackStrategy(s);
+  const synth::Scene fx = effects ? synth::LoadScene(effects_path) : synth::Scene();
+  const dist::World& world = dist::Current();
 
   BenchReport rep;
   rep.stage = "track";
@@ -222,50 +280,110 @@ BenchReport BenchTrack(const BenchTrackOptions& o) {
   rep.SetConfig("image_scale", o.track.image_scale);
   rep.SetConfig("max_frames", static_cast<int64_t>(o.max_frames));
   rep.SetConfig("threads", static_cast<int64_t>(o.threads));
+  rep.SetConfig("ranks", static_cast<int64_t>(world.size));  // the times are each run's on its rank
+
+  // The estimated models that are missing, built over the ranks first (model_builds.h).
+  if (o.estimated) {
+    std::vector<pipeline::ModelJob> jobs;
+    for (const auto& subject : subjects) {
+      if (NeedsBuilding(EstimatedModelDir(scene, subject, o), o)) jobs.push_back(EstimatedModelJob(scene, subject, o));
+      if (effects && NeedsBuilding(EstimatedModelDir(fx, subject, o), o)) jobs.push_back(EstimatedModelJob(fx, subject, o));
+    }
+    // Rank 0 writes them before it serves the runs below, which load them.
+    pipeline::BuildModels(jobs);
+  }
 
   track::TrackOptions to = o.track;
   to.threads = o.threads;
-  to.progress = o.progress;
-  Pool truth_clean, est_clean, est_fx;
-  int searches = 0, search_failures = 0;
-  fs::path first_capture;
-  track::TrackModel first_model;
+  to.progress = o.progress && world.size == 1;  // one bar per run makes no sense with runs in parallel
   std::vector<std::string> motion_names = o.motions;
   for (const auto& m : o.compare_motions)
     if (std::find(motion_names.begin(), motion_names.end(), m) == motion_names.end()) motion_names.push_back(m);
-  std::vector<std::pair<fs::path, track::TrackModel>> true_models;
-  for (const auto& subject : subjects) {
-    const fs::path dir = pipeline::SyntheticCapture(scene, subject, motion_names, o.cache, o.threads, o.progress);
-    track::TrackModel truth = track::LoadTrueModel(dir);
-    // Every motion of one model and capture: tracked from the true first pose, and the first
-    // frame searched from no guess.
-    auto run_motions = [&](const track::TrackModel& model, const fs::path& capture_dir, const std::string& tag, const std::string& label,
-                           Pool* pool) {
-      for (const auto& motion : o.motions) {
-        const RunFigures f = RunOne(model, capture_dir, motion, to, o.max_frames);
-        Say(subject + " " + motion + " (" + label + ")", f);
-        SetRun(subject + "." + motion + "." + tag, f, &rep);
-        pool->Add(f);
-        const double search = FirstFrameSearch(model, capture_dir, motion, to);
-        rep.SetMetric(subject + "." + motion + "." + tag + ".first_frame_search_mpjpe_mm", search);
-        search_failures += search > 50.0;
-        ++searches;
-      }
+
+  // Every run, in the order the report lists them: each subject's motions with the true model,
+  // the estimated model and with the effects; then the strategies side by side (true model,
+  // clean, each on the same motions); then the sweep's points.
+  std::vector<RunSpec> specs;
+  for (size_t si = 0; si < subjects.size(); ++si) {
+    const int sub = static_cast<int>(si);
+    auto add_motions = [&](ModelKind kind, const std::string& label) {
+      for (const auto& motion : o.motions)
+        specs.push_back({subjects[si] + " " + motion + " (" + label + ")", sub, kind, motion, to, o.max_frames, true});
     };
-    run_motions(truth, dir, "true_model", "true model, clean", &truth_clean);
-    if (o.estimated)
-      run_motions(track::LoadModelFolder(EstimatedModel(scene, subject, o)), dir, "estimated_model", "estimated model, clean", &est_clean);
-    if (effects) {
-      const synth::Scene fx = synth::LoadScene(effects_path);
-      const track::TrackModel est = track::LoadModelFolder(EstimatedModel(fx, subject, o));
-      run_motions(est, pipeline::SyntheticCapture(fx, subject, o.motions, o.cache, o.threads, o.progress), "effects", "estimated model, effects",
-                  &est_fx);
+    add_motions(ModelKind::kTrue, "true model, clean");
+    if (o.estimated) add_motions(ModelKind::kEstimated, "estimated model, clean");
+    if (effects) add_motions(ModelKind::kEffects, "estimated model, effects");
+  }
+  const size_t compare_from = specs.size();
+  std::vector<std::string> strategies = o.compare_strategies;
+  if (strategies.empty())
+    for (const auto& [name, description] : track::ListTrackStrategies()) strategies.push_back(name);
+  for (const auto& strategy : strategies) {
+    track::TrackOptions so = to;
+    so.strategy = strategy;
+    so.progress = false;
+    for (size_t si = 0; si < subjects.size(); ++si) {
+      for (const auto& motion : o.compare_motions)
+        specs.push_back(
+            {"strategy " + strategy + ": " + subjects[si] + " " + motion, static_cast<int>(si), ModelKind::kTrue, motion, so, o.max_frames, false});
     }
-    if (first_capture.empty()) {
-      first_capture = dir;
-      first_model = truth;
+  }
+  const size_t sweep_from = specs.size();
+  const bool sweep = !o.sweep_dir.empty() && !o.motions.empty() && !subjects.empty();
+  std::vector<SweepPoint> sweep_points;
+  if (sweep) {
+    for (const auto& [p, options] : SweepPoints(o)) {
+      sweep_points.push_back(p);
+      specs.push_back({"", 0, ModelKind::kTrue, o.motions.front(), options, o.sweep_frames, false});
     }
-    true_models.emplace_back(dir, std::move(truth));
+  }
+
+  std::vector<dist::WorkItem> items;
+  for (size_t i = 0; i < specs.size(); ++i) {
+    const RunSpec& r = specs[i];
+    const double frames = r.max_frames > 0 ? r.max_frames : 100;
+    const std::string what = i < sweep_from ? r.what : "sweep " + sweep_points[i - sweep_from].sweep + " point " + std::to_string(i - sweep_from);
+    items.push_back({"track " + what, frames * (r.search ? 1.2 : 1.0)});
+  }
+  // Each rank keeps the models it has loaded: (subject, kind) -> model.
+  std::map<std::pair<int, ModelKind>, track::TrackModel> models;
+  const std::vector<dist::ItemRun> runs = dist::RunItems(items, [&](int i) {
+    const RunSpec& r = specs[i];
+    const std::string& subject = subjects[r.subject];
+    const fs::path dir = r.model == ModelKind::kEffects ? pipeline::SyntheticCapture(fx, subject, o.motions, o.cache, o.threads, o.progress)
+                                                        : pipeline::SyntheticCapture(scene, subject, motion_names, o.cache, o.threads, o.progress);
+    auto found = models.find({r.subject, r.model});
+    if (found == models.end()) {
+      track::TrackModel m = r.model == ModelKind::kTrue        ? track::LoadTrueModel(dir)
+                            : r.model == ModelKind::kEstimated ? track::LoadModelFolder(EstimatedModelDir(scene, subject, o))
+                                                               : track::LoadModelFolder(EstimatedModelDir(fx, subject, o));
+      found = models.emplace(std::make_pair(r.subject, r.model), std::move(m)).first;
+    }
+    const RunFigures f = RunOne(found->second, dir, r.motion, r.options, r.max_frames);
+    if (!r.what.empty()) Say(r.what + OnRank(world.rank), f);
+    const double search = r.search ? FirstFrameSearch(found->second, dir, r.motion, r.options) : std::nan("");
+    return PackRun(f, search);
+  });
+  if (world.rank != 0) return {};  // rank 0 writes the report, the sweep's table and chart
+
+  std::vector<RunFigures> figures;
+  std::vector<double> searches_mm;
+  for (const dist::ItemRun& run : runs) {
+    double search = 0;
+    figures.push_back(UnpackRun(run.result, &search));
+    searches_mm.push_back(search);
+  }
+  Pool truth_clean, est_clean, est_fx;
+  int searches = 0, search_failures = 0;
+  for (size_t i = 0; i < compare_from; ++i) {
+    const RunSpec& r = specs[i];
+    const std::string tag = r.model == ModelKind::kTrue ? "true_model" : r.model == ModelKind::kEstimated ? "estimated_model" : "effects";
+    const std::string key = subjects[r.subject] + "." + r.motion + "." + tag;
+    SetRun(key, figures[i], &rep);
+    (r.model == ModelKind::kTrue ? truth_clean : r.model == ModelKind::kEstimated ? est_clean : est_fx).Add(figures[i]);
+    rep.SetMetric(key + ".first_frame_search_mpjpe_mm", searches_mm[i]);
+    search_failures += searches_mm[i] > 50.0;
+    ++searches;
   }
   rep.SetMetric("mpjpe_mm", truth_clean.Mpjpe());
   rep.SetMetric("angle_err_deg", truth_clean.Angle());
@@ -286,22 +404,10 @@ BenchReport BenchTrack(const BenchTrackOptions& o) {
   rep.SetMetric("first_frame_searches", searches);
   rep.SetMetric("first_frame_search_failures", search_failures);  // MPJPE above 50 mm
 
-  // The strategies side by side (true model, clean), each on the same motions.
-  std::vector<std::string> strategies = o.compare_strategies;
-  if (strategies.empty())
-    for (const auto& [name, description] : track::ListTrackStrategies()) strategies.push_back(name);
+  size_t i = compare_from;
   for (const auto& strategy : strategies) {
     Pool pool;
-    track::TrackOptions so = to;
-    so.strategy = strategy;
-    so.progress = false;
-    for (const auto& [dir, truth] : true_models) {
-      for (const auto& motion : o.compare_motions) {
-        const RunFigures f = RunOne(truth, dir, motion, so, o.max_frames);
-        Say("strategy " + strategy + ": " + dir.filename().string() + " " + motion, f);
-        pool.Add(f);
-      }
-    }
+    for (size_t n = 0; n < subjects.size() * o.compare_motions.size(); ++n) pool.Add(figures[i++]);
     const std::string p = "strategy." + strategy + ".";
     rep.SetMetric(p + "mpjpe_mm", pool.Mpjpe());
     rep.SetMetric(p + "angle_err_deg", pool.Angle());
@@ -310,8 +416,9 @@ BenchReport BenchTrack(const BenchTrackOptions& o) {
   }
 
   std::vector<std::string> wrote;
-  if (!o.sweep_dir.empty() && !o.motions.empty()) Sweep(first_model, first_capture, o.motions.front(), o, &wrote);
+  if (sweep) WriteTrackSweep(sweep_points, std::vector<RunFigures>(figures.begin() + sweep_from, figures.end()), o.motions.front(), o, &wrote);
   for (const auto& w : wrote) std::printf("wrote %s\n", w.c_str());
+  AddItemTimes(&rep);  // for mmt bench scale
   return rep;
 }
 

@@ -11,6 +11,7 @@
 #include <mutex>
 #include <thread>
 
+#include "mmt/core/bytes.h"
 #include "mmt/core/error.h"
 #include "mmt/core/timer.h"
 #include "mmt/dist/cluster.h"
@@ -19,8 +20,28 @@
 namespace mmt::dist {
 namespace {
 
-constexpr int kTagRequest = 7101;  // worker -> rank 0: "<done item> <ms>\n<result>" (done item -1: the first request)
-constexpr int kTagAssign = 7102;  // rank 0 -> worker: the next item, -1 when there is none
+// Each call of RunItems is a round with tags of its own, so that a rank already asking for the
+// next round's items is not answered by this round's queue, still waiting for the others' last
+// results. Every rank calls RunItems in the same order (a collective), so the rounds agree.
+// Per round: worker -> rank 0 "<done item> <ms>\n<result>" (done item -1: the first request), and
+// rank 0 -> worker the next item, -1 when there is none.
+int g_round = 0;
+int RequestTag(int round) { return 7200 + 2 * (round % 4000); }
+int AssignTag(int round) { return RequestTag(round) + 1; }
+
+// Items inside an item (mmt bench all's model stage runs mmt bench model's items) run on the rank
+// that runs the outer item, in turn.
+thread_local int g_inside_item = 0;
+
+std::vector<RoundLog> g_log;
+
+// The round's items and their runs (without results) in the log.
+void Log(const std::vector<WorkItem>& items, const std::vector<ItemRun>& runs) {
+  RoundLog r;
+  r.items = items;
+  for (const ItemRun& run : runs) r.runs.push_back({std::string(), run.rank, run.ms});
+  g_log.push_back(std::move(r));
+}
 
 // What a rank says when the launcher stops the job (SIGTERM: Open MPI's mpirun sends it to every
 // rank when one has died, SLURM when the time limit is reached): the items in progress, so that
@@ -86,6 +107,10 @@ ItemRun RunOne(const std::vector<WorkItem>& items, const std::function<std::stri
   ItemRun r;
   r.rank = Current().rank;
   Timer t;
+  struct Inside {
+    Inside() { ++g_inside_item; }
+    ~Inside() { --g_inside_item; }
+  } inside;
   try {
     r.result = fn(i);
   } catch (const std::exception& e) {
@@ -105,16 +130,19 @@ std::vector<ItemRun> RunItems(const std::vector<WorkItem>& items, const std::fun
   for (const auto& it : items) costs.push_back(it.cost);
   const std::vector<int> order = LongestFirst(costs);
   std::vector<ItemRun> runs(items.size());
-  if (!w.mpi || w.size == 1) {
+  if (!w.mpi || w.size == 1 || g_inside_item > 0) {
     for (const int i : order) runs[i] = RunOne(items, fn, i);
+    if (g_inside_item == 0 && !items.empty()) Log(items, runs);
     return runs;
   }
   const StopHandler stop_handler;
+  const int round = g_round++;
+  const int request_tag = RequestTag(round), assign_tag = AssignTag(round);
   if (w.rank != 0) {
     std::string request = "-1 0\n";
     for (;;) {
-      Send(0, kTagRequest, request);
-      const int i = std::stoi(Receive(0, kTagAssign));
+      Send(0, request_tag, request);
+      const int i = std::stoi(Receive(0, assign_tag));
       if (i < 0) break;
       std::vector<int> mine(w.size, -1);
       mine[w.rank] = i;
@@ -139,12 +167,12 @@ std::vector<ItemRun> RunItems(const std::vector<WorkItem>& items, const std::fun
     try {
       int stopped = 0;
       while (stopped < w.size - 1) {
-        if (!Waiting(-1, kTagRequest)) {
+        if (!Waiting(-1, request_tag)) {
           std::this_thread::sleep_for(std::chrono::milliseconds(1));
           continue;
         }
         int source = -1;
-        const std::string msg = Receive(-1, kTagRequest, &source);
+        const std::string msg = Receive(-1, request_tag, &source);
         const size_t eol = msg.find('\n');
         if (eol == std::string::npos) throw Error("work queue: a malformed request from rank " + std::to_string(source));
         const size_t space = msg.find(' ');
@@ -155,7 +183,7 @@ std::vector<ItemRun> RunItems(const std::vector<WorkItem>& items, const std::fun
           runs[done].result = msg.substr(eol + 1);
         }
         const int i = take(source);
-        Send(source, kTagAssign, std::to_string(i));
+        Send(source, assign_tag, std::to_string(i));
         if (i < 0) ++stopped;
       }
     } catch (const std::exception& e) {
@@ -165,6 +193,41 @@ std::vector<ItemRun> RunItems(const std::vector<WorkItem>& items, const std::fun
   });
   for (int i = take(0); i >= 0; i = take(0)) runs[i] = RunOne(items, fn, i);
   server.join();
+  if (!items.empty()) Log(items, runs);
+  return runs;
+}
+
+const std::vector<RoundLog>& ItemLog() { return g_log; }
+void ClearItemLog() { g_log.clear(); }
+bool InsideItem() { return g_inside_item > 0; }
+
+int ItemRanks() { return g_inside_item > 0 ? 1 : Current().size; }
+
+// No items: rank 0 answers each other rank's first request once it is here itself, and leaves
+// once every other rank has asked.
+void SyncRanks() {
+  RunItems({}, [](int) { return std::string(); });
+}
+
+std::vector<ItemRun> RunItemsForAll(const std::vector<WorkItem>& items, const std::function<std::string(int)>& fn) {
+  std::vector<ItemRun> runs = RunItems(items, fn);
+  const World& w = Current();
+  if (!w.mpi || w.size == 1 || g_inside_item > 0) return runs;
+  ByteWriter out;
+  for (const ItemRun& r : runs) {
+    out.PutString(r.result);
+    out.Put(r.rank);
+    out.Put(r.ms);
+  }
+  const std::string all = BroadcastFromRoot(w.rank == 0 ? out.bytes() : std::string());
+  if (w.rank == 0) return runs;
+  ByteReader in(all);
+  runs.resize(items.size());
+  for (ItemRun& r : runs) {
+    r.result = in.GetString();
+    r.rank = in.Get<int>();
+    r.ms = in.Get<double>();
+  }
   return runs;
 }
 

@@ -9,6 +9,7 @@
 #include "mmt/align/nearest.h"
 #include "mmt/body/model_io.h"
 #include "mmt/core/atomic_file.h"
+#include "mmt/core/bytes.h"
 #include "mmt/core/error.h"
 #include "mmt/core/finite.h"
 #include "mmt/core/progress.h"
@@ -248,12 +249,10 @@ KinematicModel AssembleModel(const hull::SurfaceCloud& surface, const hull::Occu
   return m;
 }
 
-KinematicModel BuildKinematicModel(const capture::CaptureFolder& cap, const BuildOptions& o, const fs::path& model_dir) {
-  Timer total, t;
-  // Every exercise must be there before any work starts.
+std::array<std::string, body::kNumJoints> ExerciseSequences(const capture::CaptureFolder& cap, const std::string& prefix) {
   std::array<std::string, body::kNumJoints> seqs;
   for (int j = 0; j < body::kNumJoints; ++j) {
-    seqs[j] = o.exercise_prefix + body::JointTable(j).name;
+    seqs[j] = prefix + body::JointTable(j).name;
     bool found = false;
     for (const auto& s : cap.sequences()) found = found || s.name == seqs[j];
     if (!found) {
@@ -264,49 +263,191 @@ KinematicModel BuildKinematicModel(const capture::CaptureFolder& cap, const Buil
                            "); every joint needs its exercise");
     }
   }
+  return seqs;
+}
 
-  hull::SurfaceCloud surface;
-  hull::OccupancyGrid refined;
+ModelTurntable BuildModelTurntable(const capture::CaptureFolder& cap, const BuildOptions& o, const fs::path& model_dir) {
+  Timer t;
+  ModelTurntable tt;
   const fs::path tt_dir = model_dir / "turntable";
   std::error_code ec;
   if (o.reuse_turntable && fs::exists(tt_dir / "refined_hull.ply", ec) && fs::exists(tt_dir / "refined_hull.occ", ec)) {
-    surface = hull::ReadSurfacePly(tt_dir / "refined_hull.ply");
-    refined = hull::ReadOccupancy(tt_dir / "refined_hull.occ");
+    tt.surface = hull::ReadSurfacePly(tt_dir / "refined_hull.ply");
+    tt.refined = hull::ReadOccupancy(tt_dir / "refined_hull.occ");
   } else {
     TurntableOptions to = o.turntable;
     to.threads = o.threads;
     to.progress = o.progress;
-    const TurntableResult r = BuildTurntableModel(cap, to);
+    TurntableResult r = BuildTurntableModel(cap, to);
     WriteTurntableModel(r, to, model_dir);
-    surface = r.refined_surface;
-    refined = r.refined;
+    tt.surface = std::move(r.refined_surface);
+    tt.refined = std::move(r.refined);
   }
-  const double ms_turntable = t.ElapsedMs();
-  if (surface.points.size() < 100)
-    throw Error("model: the refined turntable hull has too few surface points (" + std::to_string(surface.points.size()) + ")");
-  const ModelSurface ms = ToModelSurface(surface, refined.voxel);
+  if (tt.surface.points.size() < 100)
+    throw Error("model: the refined turntable hull has too few surface points (" + std::to_string(tt.surface.points.size()) + ")");
+  tt.ms = t.ElapsedMs();
+  return tt;
+}
 
-  std::array<ExerciseResult, body::kNumJoints> ex;
+ExerciseResult EstimateModelJoint(const capture::CaptureFolder& cap, const BuildOptions& o, const ModelTurntable& tt, int j) {
+  const std::string seq = o.exercise_prefix + body::JointTable(j).name;
   ExerciseOptions eo = o.exercise;
   eo.threads = o.threads;
+  ExerciseResult ex = EstimateJoint(cap, seq, j, ToModelSurface(tt.surface, tt.refined.voxel), eo);
+  const std::string stage = std::string("model: joint ") + body::JointTable(j).name + " from " + seq;
+  CheckFinite(ex.centre, stage, "centre");
+  CheckFinite(ex.axis, stage, "axis");
+  for (size_t f = 0; f < ex.moving_motions.size(); ++f)
+    CheckFinite(ex.moving_motions[f], stage, "motion of the part in frame", static_cast<long long>(f));
+  for (size_t f = 0; f < ex.angle_deg.size(); ++f) CheckFinite(ex.angle_deg[f], stage, "angle in frame", static_cast<long long>(f));
+  return ex;
+}
+
+KinematicModel AssembleKinematicModel(const ModelTurntable& tt, const std::array<ExerciseResult, body::kNumJoints>& ex, const std::string& name,
+                                      double ms_exercises) {
+  Timer t;
+  KinematicModel m = AssembleModel(tt.surface, tt.refined, ex, name);
+  const double ms_assemble = t.ElapsedMs();
+  m.timings_ms = {{"turntable", tt.ms}, {"exercises", ms_exercises}, {"assemble", ms_assemble}, {"total", tt.ms + ms_exercises + ms_assemble}};
+  return m;
+}
+
+KinematicModel BuildKinematicModel(const capture::CaptureFolder& cap, const BuildOptions& o, const fs::path& model_dir) {
+  // Every exercise must be there before any work starts.
+  ExerciseSequences(cap, o.exercise_prefix);
+  const ModelTurntable tt = BuildModelTurntable(cap, o, model_dir);
+  std::array<ExerciseResult, body::kNumJoints> ex;
   Progress progress("exercises", body::kNumJoints, nullptr);
-  t.Reset();
+  Timer t;
   for (int j = 0; j < body::kNumJoints; ++j) {
-    ex[j] = EstimateJoint(cap, seqs[j], j, ms, eo);
-    const std::string stage = std::string("model: joint ") + body::JointTable(j).name + " from " + seqs[j];
-    CheckFinite(ex[j].centre, stage, "centre");
-    CheckFinite(ex[j].axis, stage, "axis");
-    for (size_t f = 0; f < ex[j].moving_motions.size(); ++f)
-      CheckFinite(ex[j].moving_motions[f], stage, "motion of the part in frame", static_cast<long long>(f));
-    for (size_t f = 0; f < ex[j].angle_deg.size(); ++f) CheckFinite(ex[j].angle_deg[f], stage, "angle in frame", static_cast<long long>(f));
+    ex[j] = EstimateModelJoint(cap, o, tt, j);
     if (o.progress) progress.Advance();
   }
   progress.Finish();
-  const double ms_ex = t.ElapsedMs();
-  t.Reset();
-  KinematicModel m = AssembleModel(surface, refined, ex, cap.subject());
-  m.timings_ms = {{"turntable", ms_turntable}, {"exercises", ms_ex}, {"assemble", t.ElapsedMs()}, {"total", total.ElapsedMs()}};
-  return m;
+  return AssembleKinematicModel(tt, ex, cap.subject(), t.ElapsedMs());
+}
+
+namespace {
+
+void PutRigid(ByteWriter& w, const Rigid3d& r) {
+  w.Put(r.rotation);
+  w.Put(r.translation);
+}
+Rigid3d GetRigid(ByteReader& r) {
+  Rigid3d x;
+  x.rotation = r.Get<Eigen::Matrix3d>();
+  x.translation = r.Get<Eigen::Vector3d>();
+  return x;
+}
+void PutRigids(ByteWriter& w, const std::vector<Rigid3d>& v) {
+  w.Put<uint64_t>(v.size());
+  for (const auto& x : v) PutRigid(w, x);
+}
+std::vector<Rigid3d> GetRigids(ByteReader& r) {
+  std::vector<Rigid3d> v(r.GetCount(sizeof(Eigen::Matrix3d) + sizeof(Eigen::Vector3d)));
+  for (auto& x : v) x = GetRigid(r);
+  return v;
+}
+void CheckEnd(const ByteReader& r, const char* what) {
+  if (!r.AtEnd()) throw Error(std::string("model: ") + what + ": bytes left over (not what Pack wrote)");
+}
+
+}  // namespace
+
+std::string PackTurntable(const ModelTurntable& tt) {
+  ByteWriter w;
+  const hull::SurfaceCloud& s = tt.surface;
+  w.PutVector(s.points);
+  w.PutVector(s.normals);
+  w.PutVector(s.colors);
+  w.PutVector(s.seen_by);
+  w.PutVector(s.voxels);
+  const hull::OccupancyGrid& g = tt.refined;
+  w.Put(g.origin);
+  w.Put(g.voxel);
+  w.Put(g.nx);
+  w.Put(g.ny);
+  w.Put(g.nz);
+  w.PutVector(g.bits);
+  w.Put(tt.ms);
+  return w.bytes();
+}
+
+ModelTurntable UnpackTurntable(std::string_view bytes) {
+  ByteReader r(bytes);
+  ModelTurntable tt;
+  hull::SurfaceCloud& s = tt.surface;
+  s.points = r.GetVector<Eigen::Vector3f>();
+  s.normals = r.GetVector<Eigen::Vector3f>();
+  s.colors = r.GetVector<Eigen::Matrix<uint8_t, 3, 1>>();
+  s.seen_by = r.GetVector<uint8_t>();
+  s.voxels = r.GetVector<Eigen::Vector3i>();
+  hull::OccupancyGrid& g = tt.refined;
+  g.origin = r.Get<Eigen::Vector3d>();
+  g.voxel = r.Get<double>();
+  g.nx = r.Get<int>();
+  g.ny = r.Get<int>();
+  g.nz = r.Get<int>();
+  g.bits = r.GetVector<uint64_t>();
+  tt.ms = r.Get<double>();
+  CheckEnd(r, "a turntable");
+  return tt;
+}
+
+std::string PackExercise(const ExerciseResult& e) {
+  ByteWriter w;
+  w.PutString(e.sequence);
+  w.Put(e.joint);
+  w.Put(e.hinge);
+  w.Put(e.frames);
+  PutRigid(w, e.exercise_from_model);
+  PutRigids(w, e.base_motions);
+  PutRigids(w, e.moving_motions);
+  w.PutVector(e.angle_deg);
+  w.Put(e.centre);
+  w.Put(e.centre_cov);
+  w.Put(e.centre_std_mm);
+  w.Put(e.ill_conditioned);
+  w.Put(e.axis);
+  w.Put(e.axis_spread_deg);
+  w.PutVector(e.moving);
+  w.PutVector(e.evidence);
+  w.Put(e.alternations);
+  w.PutVector(e.label_changes);
+  w.Put(e.placement_cost_px);
+  w.Put(e.ms);
+  w.PutNamed(e.timings_ms);
+  w.PutString(e.message);
+  return w.bytes();
+}
+
+ExerciseResult UnpackExercise(std::string_view bytes) {
+  ByteReader r(bytes);
+  ExerciseResult e;
+  e.sequence = r.GetString();
+  e.joint = r.Get<int>();
+  e.hinge = r.Get<bool>();
+  e.frames = r.Get<int>();
+  e.exercise_from_model = GetRigid(r);
+  e.base_motions = GetRigids(r);
+  e.moving_motions = GetRigids(r);
+  e.angle_deg = r.GetVector<double>();
+  e.centre = r.Get<Eigen::Vector3d>();
+  e.centre_cov = r.Get<Eigen::Matrix3d>();
+  e.centre_std_mm = r.Get<double>();
+  e.ill_conditioned = r.Get<bool>();
+  e.axis = r.Get<Eigen::Vector3d>();
+  e.axis_spread_deg = r.Get<double>();
+  e.moving = r.GetVector<uint8_t>();
+  e.evidence = r.GetVector<float>();
+  e.alternations = r.Get<int>();
+  e.label_changes = r.GetVector<int>();
+  e.placement_cost_px = r.Get<double>();
+  e.ms = r.Get<double>();
+  e.timings_ms = r.GetNamed();
+  e.message = r.GetString();
+  CheckEnd(r, "an exercise");
+  return e;
 }
 
 void WriteKinematicModel(const KinematicModel& m, const fs::path& dir) {

@@ -14,16 +14,20 @@
 #include "mmt/capture/capture_folder.h"
 #include "mmt/capture/layout.h"
 #include "mmt/core/atomic_file.h"
+#include "mmt/core/bytes.h"
 #include "mmt/core/error.h"
 #include "mmt/core/parallel.h"
 #include "mmt/core/text.h"
 #include "mmt/core/timer.h"
 #include "mmt/core/version.h"
+#include "mmt/dist/cluster.h"
+#include "mmt/dist/work_queue.h"
 #include "mmt/eval/model_eval.h"
 #include "mmt/model/kinematic.h"
 #include "mmt/motion/bvh.h"
 #include "mmt/motion/retarget.h"
 #include "mmt/pipeline/mesh_job.h"
+#include "mmt/pipeline/model_builds.h"
 #include "mmt/pipeline/transfer.h"
 #include "mmt/synth/synthesize.h"
 #include "mmt/synth/throughput.h"
@@ -61,6 +65,10 @@ struct Run {
   synth::SynthOptions synth;  // the captures: synth.out / <subject>
   synth::SynthStats synth_stats;
   const synth::SequenceSpec* shown = nullptr;  // the sequence of the video and the BVH round trip
+
+  // Under several ranks (docs/scale.md) rank 0 alone writes the run folder's own files; every
+  // rank runs the work items of each step.
+  bool writer = dist::ItemRanks() == 1 || dist::Current().rank == 0;
 
   fs::path CaptureOf(int s) const { return synth.out / scene.subjects[s].name; }
   fs::path ModelOf(int s) const { return o.out_dir / "model" / scene.subjects[s].name; }
@@ -121,7 +129,37 @@ void SynthesizeCaptures(Run* run) {
   // What the transfers need: turntables, exercises, throws and kung fu (not the walks).
   for (const auto& q : scene.sequences)
     if (q.type == "turntable" || q.type == "exercise" || q.type == "throw" || q.type == "kungfu") so.sequences.push_back(q.name);
-  const synth::SynthStats& st = run->synth_stats = synth::Synthesize(scene, so);
+  if (dist::ItemRanks() > 1) {
+    // Under several ranks (docs/scale.md) each subject is a work item: one writer a capture folder.
+    std::vector<dist::WorkItem> items;
+    for (const auto& s : scene.subjects) items.push_back({"demo: synthesise " + s.name, 1});
+    const std::vector<dist::ItemRun> runs = dist::RunItems(items, [&](int i) {
+      synth::SynthOptions one = so;
+      one.subjects = {scene.subjects[i].name};
+      one.progress = false;
+      const synth::SynthStats st = synth::Synthesize(scene, one);
+      std::printf("demo: synthesised %s, %d views in %.0f s (rank %d)\n", scene.subjects[i].name.c_str(), st.views, st.ms_total / 1000,
+                  dist::Current().rank);
+      std::fflush(stdout);
+      ByteWriter w;
+      for (int v : {st.subjects, st.sequences, st.frames, st.views, st.views_skipped}) w.Put(v);
+      for (double v : {st.ms_total, st.ms_subjects, st.ms_render, st.ms_write}) w.Put(v);
+      w.PutVector(st.ms_render_frames);
+      w.PutVector(st.ms_write_frames);
+      return w.bytes();
+    });
+    synth::SynthStats& st = run->synth_stats;
+    for (const dist::ItemRun& r : runs) {  // none on the other ranks: rank 0 reports
+      ByteReader in(r.result);
+      for (int* v : {&st.subjects, &st.sequences, &st.frames, &st.views, &st.views_skipped}) *v += in.Get<int>();
+      for (double* v : {&st.ms_total, &st.ms_subjects, &st.ms_render, &st.ms_write}) *v += in.Get<double>();
+      for (double v : in.GetVector<double>()) st.ms_render_frames.push_back(v);
+      for (double v : in.GetVector<double>()) st.ms_write_frames.push_back(v);
+    }
+  } else {
+    run->synth_stats = synth::Synthesize(scene, so);
+  }
+  const synth::SynthStats& st = run->synth_stats;
   rep.SetMetric("subjects", st.subjects);
   rep.SetMetric("sequences", st.sequences);
   rep.SetMetric("frames", st.frames);
@@ -237,7 +275,7 @@ std::vector<Pair> PlanTransfers(const synth::Scene& scene) {
 
 // 6a. Kinematic models (turntable shape, joints from the exercises) of every subject the transfers
 //     need, against the truth; then the meshes of the targets.
-Models BuildModels(const std::vector<Pair>& pairs, Run* run) {
+Models BuildSubjectModels(const std::vector<Pair>& pairs, Run* run) {
   const synth::Scene& scene = run->scene;
   const DemoOptions& o = run->o;
   BenchReport& rep = run->rep;
@@ -249,11 +287,28 @@ Models BuildModels(const std::vector<Pair>& pairs, Run* run) {
   m.accuracy.resize(ns);
   m.ms.assign(ns, 0);
   Timer t;
-  {
+  std::vector<int> jobs;
+  for (int s = 0; s < ns; ++s)
+    if (m.need_model[s]) jobs.push_back(s);
+  if (dist::ItemRanks() > 1) {
+    // Under several ranks (docs/scale.md) every turntable and every exercise is a work item.
+    std::vector<ModelJob> model_jobs;
+    for (int s : jobs) {
+      model::BuildOptions bo = o.quick ? QuickModelOptions() : model::BuildOptions{};
+      bo.threads = o.threads;
+      bo.progress = false;
+      model_jobs.push_back({scene.subjects[s].name, [run, s] { return run->CaptureOf(s); }, run->ModelOf(s), bo});
+    }
+    const std::vector<BuiltModel> built = pipeline::BuildModels(model_jobs);
+    for (size_t k = 0; k < built.size(); ++k) {  // rank 0 alone has them
+      const int s = jobs[k];
+      m.ms[s] = built[k].ms_total;
+      m.accuracy[s] = eval::EvaluateKinematicModel(capture::CaptureFolder(built[k].capture_dir), built[k].model);
+      std::printf("demo: model of %s: joint error %.1f mm mean, %.0f s\n", scene.subjects[s].name.c_str(), m.accuracy[s].joint_err_mm_mean,
+                  m.ms[s] / 1000);
+    }
+  } else {
     // Two subjects at a time, one thread each: a build keeps about 1.6 of two cores busy alone.
-    std::vector<int> jobs;
-    for (int s = 0; s < ns; ++s)
-      if (m.need_model[s]) jobs.push_back(s);
     const int cores = ThreadCount(o.threads);
     const int workers = std::max(1, std::min<int>(static_cast<int>(jobs.size()), cores));
     std::printf("demo: models of %zu subjects (turntable, %d exercises each), %d at a time\n", jobs.size(), body::kNumJoints, workers);
@@ -287,20 +342,28 @@ Models BuildModels(const std::vector<Pair>& pairs, Run* run) {
     for (auto& th : pool) th.join();
     for (const auto& e : errors)
       if (e) std::rethrow_exception(e);
-    rep.SetTiming("models", t.ElapsedMs());
-    for (int s : jobs) {
-      rep.SetTiming("model." + scene.subjects[s].name, m.ms[s]);
-      rep.SetMetric("joint_err_mm." + scene.subjects[s].name, m.accuracy[s].joint_err_mm_mean);
-      rep.SetMetric("label_accuracy." + scene.subjects[s].name, m.accuracy[s].label_accuracy);
-      run->files.push_back("model/" + scene.subjects[s].name + "/");
-    }
   }
+  rep.SetTiming("models", t.ElapsedMs());
+  for (int s : jobs) {
+    rep.SetTiming("model." + scene.subjects[s].name, m.ms[s]);
+    rep.SetMetric("joint_err_mm." + scene.subjects[s].name, m.accuracy[s].joint_err_mm_mean);
+    rep.SetMetric("label_accuracy." + scene.subjects[s].name, m.accuracy[s].label_accuracy);
+    run->files.push_back("model/" + scene.subjects[s].name + "/");
+  }
+  // The meshes, each a work item (one after the other alone); the mesh goes into its model folder.
   m.mesh.resize(ns);
-  for (int s = 0; s < ns; ++s) {
-    if (!m.need_mesh[s]) continue;
-    t.Reset();
-    m.mesh[s] = MeshModelFolder(run->ModelOf(s), mesh::SurfaceOptions{});
-    rep.SetTiming("mesh." + scene.subjects[s].name, t.ElapsedMs());
+  std::vector<int> meshes;
+  std::vector<dist::WorkItem> items;
+  for (int s = 0; s < ns; ++s)
+    if (m.need_mesh[s]) meshes.push_back(s), items.push_back({"demo: mesh " + scene.subjects[s].name, 1});
+  const std::vector<dist::ItemRun> runs = dist::RunItems(items, [&](int k) {
+    ByteWriter w;
+    w.Put(MeshModelFolder(run->ModelOf(meshes[k]), mesh::SurfaceOptions{}));
+    return w.bytes();
+  });
+  for (size_t k = 0; k < runs.size(); ++k) {
+    m.mesh[meshes[k]] = ByteReader(runs[k].result).Get<mesh::SurfaceReport>();
+    rep.SetTiming("mesh." + scene.subjects[meshes[k]].name, runs[k].ms);
   }
   return m;
 }
@@ -310,30 +373,57 @@ std::vector<Tracked> TrackPerformers(const std::vector<Pair>& pairs, Run* run) {
   const synth::Scene& scene = run->scene;
   const DemoOptions& o = run->o;
   BenchReport& rep = run->rep;
-  Timer t;
-  std::vector<Tracked> tracked(pairs.size());
-  for (size_t i = 0; i < pairs.size(); ++i) {
+  // Each motion a work item (over the ranks of a job, docs/scale.md), its BVH written there.
+  std::vector<dist::WorkItem> items;
+  for (const Pair& p : pairs)
+    items.push_back({"demo: track " + scene.subjects[p.performer].name + " " + p.motion->name, static_cast<double>(p.motion->frames)});
+  const bool alone = dist::ItemRanks() == 1;
+  const std::vector<dist::ItemRun> runs = dist::RunItems(items, [&](int i) {
     const Pair& p = pairs[i];
-    t.Reset();
     const std::string& who = scene.subjects[p.performer].name;
     const capture::CaptureFolder cap(run->CaptureOf(p.performer));
     const track::TrackModel tm = track::LoadModelFolder(run->ModelOf(p.performer));
     track::TrackOptions to;
     to.threads = o.threads;
+    to.progress = alone;  // one bar a motion, not several interleaved
     std::printf("demo: tracking %s's %s\n", who.c_str(), p.motion->name.c_str());
     std::fflush(stdout);
     const track::TrackSummary sum = track::TrackSequence(tm, cap, p.motion->name, to);
+    const fs::path bvh = o.out_dir / "track" / (who + "_" + p.motion->name + ".bvh");
+    fs::create_directories(bvh.parent_path());
+    track::WriteTrackResult(tm, sum, 1.0 / cap.fps(), bvh);
+    track::TrackAccuracy acc;
+    const bool has_truth = track::EvaluateAgainstTruth(tm, sum, run->CaptureOf(p.performer), p.motion->name, &acc);
+    ByteWriter w;
+    w.Put(has_truth);
+    w.Put(acc.frames);
+    w.Put(acc.mpjpe_mm);
+    w.Put(acc.mpjpe_mm_max);
+    w.Put(acc.angle_err_deg);
+    w.Put(sum.MsPerFrame());
+    w.Put(sum.lost_frames);
+    return w.bytes();
+  });
+  std::vector<Tracked> tracked(pairs.size());
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    const Pair& p = pairs[i];
+    const std::string& who = scene.subjects[p.performer].name;
     Tracked& tr = tracked[i];
     tr.bvh = o.out_dir / "track" / (who + "_" + p.motion->name + ".bvh");
-    fs::create_directories(tr.bvh.parent_path());
-    track::WriteTrackResult(tm, sum, 1.0 / cap.fps(), tr.bvh);
-    tr.has_truth = track::EvaluateAgainstTruth(tm, sum, run->CaptureOf(p.performer), p.motion->name, &tr.acc);
-    tr.ms_per_frame = sum.MsPerFrame();
-    tr.lost = sum.lost_frames;
+    if (runs.empty()) continue;  // the other ranks: rank 0 reports
+    ByteReader in(runs[i].result);
+    tr.has_truth = in.Get<bool>();
+    tr.acc.frames = in.Get<int>();
+    tr.acc.mpjpe_mm = in.Get<double>();
+    tr.acc.mpjpe_mm_max = in.Get<double>();
+    tr.acc.angle_err_deg = in.Get<double>();
+    tr.ms_per_frame = in.Get<double>();
+    tr.lost = in.Get<int>();
     if (tr.has_truth) rep.SetMetric("mpjpe_mm." + who + "_" + p.motion->name, tr.acc.mpjpe_mm);
-    rep.SetTiming("track." + who + "_" + p.motion->name, t.ElapsedMs());
+    rep.SetTiming("track." + who + "_" + p.motion->name, runs[i].ms);
     run->files.push_back("track/" + who + "_" + p.motion->name + ".bvh");
   }
+  dist::SyncRanks();  // every BVH written before the transfers read them
   return tracked;
 }
 
@@ -365,6 +455,7 @@ std::vector<TransferResult> RenderTransfers(const std::vector<Pair>& pairs, cons
                 p.motion->name.c_str());
     std::fflush(stdout);
     transfers.push_back(RunTransfer(to));
+    if (!run->writer) continue;  // rank 0 has the transfer's figures
     const BenchReport& tr = transfers.back().report;
     rep.SetMetric("psnr_db." + name, tr.Metric("psnr_db"));
     rep.SetMetric("foot_skate_mm_s." + name, tr.Metric("foot_skate_mm_s"));
@@ -514,19 +605,23 @@ DemoResult RunDemo(const DemoOptions& in) {
   if (o.scene.empty()) o.scene = synth::DefaultScenePath(o.quick ? "demo_quick" : "demo");
   Timer total;
   const synth::Scene scene = synth::LoadScene(o.scene);  // before the run folder is made: bad input leaves none
-  if (o.render) viz::RequireDisplay();  // the snapshot and charts, at the end: said now, not after minutes
+  // The snapshot and charts, at the end: said now, not after minutes (rank 0 draws them).
+  if (o.render && (dist::ItemRanks() == 1 || dist::Current().rank == 0)) viz::RequireDisplay();
   fs::create_directories(o.out_dir);
 
   Run run{o, scene};
-  StartRunFolder(&run);
+  if (run.writer) StartRunFolder(&run);
   SynthesizeCaptures(&run);
-  WritePictures(&run);
-  CheckMotionRoundTrip(&run);
-  if (o.render) WriteSnapshot(&run);
+  if (run.writer) {
+    WritePictures(&run);
+    CheckMotionRoundTrip(&run);
+    if (o.render) WriteSnapshot(&run);
+  }
   const std::vector<Pair> pairs = PlanTransfers(scene);
-  const Models models = BuildModels(pairs, &run);
+  const Models models = BuildSubjectModels(pairs, &run);
   const std::vector<Tracked> tracked = TrackPerformers(pairs, &run);
   const std::vector<TransferResult> transfers = RenderTransfers(pairs, tracked, &run);
+  if (!run.writer) return {};  // rank 0 writes the report
   if (!o.quick) MeasureSynthesisThroughput(&run);
 
   run.rep.SetTiming("total", total.ElapsedMs());

@@ -22,6 +22,8 @@
 #include "mmt/core/stats.h"
 #include "mmt/core/text.h"
 #include "mmt/core/timer.h"
+#include "mmt/dist/cluster.h"
+#include "mmt/dist/work_queue.h"
 #include "mmt/eval/image_metrics.h"
 #include "mmt/ibr/settings.h"
 #include "mmt/model/kinematic.h"
@@ -249,11 +251,19 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   const capture::Camera first_camera = VirtualCamera(o.camera, source_capture.rig(), Eigen::Vector3d::Zero(), 0, frames);
   // Frames a killed (or earlier) run of the same settings completed are kept; the sources and the
   // renderer's depth maps are made only when a frame is left to render.
+  // Under several ranks (docs/scale.md) the frames are work items in chunks: rank 0 prepares the
+  // folder before it serves them, every rank renders the chunks it is given (each frame's images
+  // and record written as alone), and rank 0 then writes the video and render.json from them.
+  const int rank = dist::Current().rank;
+  const bool spread = dist::ItemRanks() > 1;
+  const bool writer = !spread || rank == 0;
   const fs::path record = o.out / "record";
-  RemoveStaleTemporaries(o.out);
-  const std::vector<fs::path> outputs = {o.out / "frames",    o.out / "holes",       o.out / "provenance",   o.out / "parts", o.out / "truth",
-                                         o.out / "video.mp4", o.out / "render.json", o.out / "cameras.yaml", record};
-  ResumeOrStartOver(o.out / "resume.txt", RenderStamp(o, mesh_ply, model_yaml, frames), outputs);
+  if (writer) {
+    RemoveStaleTemporaries(o.out);
+    const std::vector<fs::path> outputs = {o.out / "frames",    o.out / "holes",       o.out / "provenance",   o.out / "parts", o.out / "truth",
+                                           o.out / "video.mp4", o.out / "render.json", o.out / "cameras.yaml", record};
+    ResumeOrStartOver(o.out / "resume.txt", RenderStamp(o, mesh_ply, model_yaml, frames), outputs);
+  }
   // A frame is kept when its record and every image of it are there whole (capture/png.h).
   auto complete = [&](int i, FrameRecord* rec) {
     if (!ReadFrameRecord(record / (Frame6(i) + ".json"), rec)) return false;
@@ -272,16 +282,21 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   std::optional<ibr::Renderer> renderer;
   RenderJobResult res;
   res.phases_ms.emplace_back("load", phase_timer.ElapsedMs());
-  if (resumed < frames) {
-    phase_timer.Reset();
+  // The sources and the renderer's depth maps, once on each rank with a frame to render.
+  auto make_renderer = [&] {
+    if (renderer) return;
+    Timer t;
     sources.emplace(LoadSources(o.capture, o.sequence, model, o.truth, o.model_dir, o.source_motion, o.source_frames));
-    std::printf("render: %d source images (%d frames x %d cameras), %d faces, %d target frames\n", sources->num_frames() * sources->num_cameras(),
-                sources->num_frames(), sources->num_cameras(), mesh.rest.num_faces(), frames);
-    res.phases_ms.emplace_back("sources", phase_timer.ElapsedMs());
+    std::printf("render: %d source images (%d frames x %d cameras), %d faces, %d target frames%s\n", sources->num_frames() * sources->num_cameras(),
+                sources->num_frames(), sources->num_cameras(), mesh.rest.num_faces(), frames,
+                spread ? (" (rank " + std::to_string(rank) + ")").c_str() : "");
+    std::fflush(stdout);
+    res.phases_ms.emplace_back("sources", t.ElapsedMs());
     renderer.emplace(mesh, *sources, o.render);
     res.phases_ms.emplace_back("setup", renderer->ms_setup());
-  }
-  if (resumed > 0) std::printf("render: %d of %d frames complete in %s, %d to render\n", resumed, frames, o.out.c_str(), frames - resumed);
+  };
+  if (resumed < frames && !spread) make_renderer();
+  if (resumed > 0 && writer) std::printf("render: %d of %d frames complete in %s, %d to render\n", resumed, frames, o.out.c_str(), frames - resumed);
   // A synthetic capture knows its world (truth/scene.yaml and the subject): the exact image of the
   // subject in each target pose from the same camera goes beside each frame, with PSNR and SSIM.
   std::unique_ptr<synth::Scene> world_scene;
@@ -314,28 +329,22 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
       }
     }
   }
-  capture::Rig virtual_cameras;
-  res.ms_setup = renderer ? renderer->ms_setup() : 0.0;
-  phase_timer.Reset();
-  fs::create_directories(o.out);
+  auto world_model_ready = [&](int i) { return world && i < static_cast<int>(true_poses.size()); };
   std::unique_ptr<viz::VideoWriter> video;
   std::unique_ptr<synth::ViewRenderer> truth_renderer;
   std::optional<Progress> progress;
-  if (resumed < frames) progress.emplace("render", frames - resumed);
   const int num_cameras = rig.size();
-  for (int i = 0; i < frames; ++i) {
+  auto frame_camera = [&](int i) {
     const Eigen::Vector3d root(target[i][0], target[i][1], target[i][2]);
     capture::Camera cam = VirtualCamera(o.camera, rig, root, i, frames);
     cam.name = "frame" + Frame6(i);
-    virtual_cameras.cameras.push_back(cam);
-    if (done[i]) {
-      if (o.video) {
-        const Image8 frame = capture::ReadColorImage(o.out / "frames" / (Frame6(i) + ".png"));
-        if (!video) video = std::make_unique<viz::VideoWriter>(o.out / "video.mp4", frame.width, frame.height, 30.0);
-        video->Add(viz::RgbImage{frame.width, frame.height, frame.data});
-      }
-      continue;
-    }
+    return cam;
+  };
+  // One frame rendered, its images written and, last, its record; the video frame added when
+  // the video is made as the frames come.
+  auto render_frame = [&](int i, bool add_video) {
+    make_renderer();
+    const capture::Camera cam = frame_camera(i);
     FrameRecord& rec = records[i];
     Timer wall;
     CheckFinite(cam.cam_from_world, "render", "virtual camera of frame", i);
@@ -361,7 +370,7 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
     rec.ms_write = phase.ElapsedMs();
     phase.Reset();
     Image8 truth;
-    if (world && i < static_cast<int>(true_poses.size())) {
+    if (world_model_ready(i)) {
       std::vector<Eigen::Vector3f> v;
       synth::PoseSurface(world->subject(), true_poses[i], &v);
       // The true camera's studio plate is made once while the camera stays where it is (rig:K).
@@ -391,7 +400,7 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
         o.render.threads);
     rec.ms_write += phase.ElapsedMs();
     phase.Reset();
-    if (o.video) {
+    if (add_video) {
       if (!video) video = std::make_unique<viz::VideoWriter>(o.out / "video.mp4", f.color.width, f.color.height, 30.0);
       viz::RgbImage rgb{f.color.width, f.color.height, f.color.data};
       video->Add(rgb);
@@ -403,10 +412,53 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
     // The frame is complete once its record is in place.
     WriteFileAtomic(record / (Frame6(i) + ".json"), ToJson(rec).dump() + "\n");
     if (progress) progress->Advance();
+  };
+  fs::create_directories(o.out);
+  phase_timer.Reset();
+  if (spread) {
+    // Chunks of consecutive frames (a rank's truth plate and caches stay warm along one), about
+    // four a rank so that the last ones even out the ranks' finishing times.
+    const int chunk = std::max(1, frames / (4 * dist::ItemRanks()));
+    std::vector<dist::WorkItem> items;
+    std::vector<std::pair<int, int>> ranges;
+    for (int a = 0; a < frames; a += chunk) {
+      const int b = std::min(frames, a + chunk);
+      int todo = 0;
+      for (int i = a; i < b; ++i) todo += !done[i];
+      ranges.emplace_back(a, b);
+      items.push_back({"render " + o.camera + " frames " + std::to_string(a) + "-" + std::to_string(b - 1), static_cast<double>(todo)});
+    }
+    dist::RunItems(items, [&](int c) {
+      for (int i = ranges[c].first; i < ranges[c].second; ++i)
+        if (!done[i]) render_frame(i, false);
+      std::printf("render: frames %d-%d%s\n", ranges[c].first, ranges[c].second - 1, (" (rank " + std::to_string(rank) + ")").c_str());
+      std::fflush(stdout);
+      return std::string();
+    });
+    if (!writer) return {};  // rank 0 writes the video and render.json
+    for (int i = 0; i < frames; ++i) {
+      done[i] = complete(i, &records[i]);
+      if (!done[i]) throw Error("render: frame " + std::to_string(i) + " of " + o.out.string() + " is not complete after its work item");
+    }
+  }
+  capture::Rig virtual_cameras;
+  if (resumed < frames && !spread) progress.emplace("render", frames - resumed);
+  for (int i = 0; i < frames; ++i) {
+    virtual_cameras.cameras.push_back(frame_camera(i));
+    if (done[i]) {
+      if (o.video) {
+        const Image8 frame = capture::ReadColorImage(o.out / "frames" / (Frame6(i) + ".png"));
+        if (!video) video = std::make_unique<viz::VideoWriter>(o.out / "video.mp4", frame.width, frame.height, 30.0);
+        video->Add(viz::RgbImage{frame.width, frame.height, frame.data});
+      }
+      continue;
+    }
+    render_frame(i, o.video);
   }
   if (progress) progress->Finish();
   if (video) video->Close();
   res.phases_ms.emplace_back("frames", phase_timer.ElapsedMs());
+  res.ms_setup = renderer ? renderer->ms_setup() : 0.0;  // this rank's
   std::vector<double> psnr, ssim, total, s1, s2, s3, s4, write, truth_ms, video_ms, wall;
   long long holes = 0, body_px = 0;
   for (const FrameRecord& rec : records) {

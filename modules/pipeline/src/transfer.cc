@@ -15,6 +15,8 @@
 #include "mmt/core/error.h"
 #include "mmt/core/finite.h"
 #include "mmt/core/timer.h"
+#include "mmt/dist/cluster.h"
+#include "mmt/dist/work_queue.h"
 #include "mmt/ibr/settings.h"
 #include "mmt/motion/bvh.h"
 #include "mmt/motion/foot_plants.h"
@@ -120,7 +122,10 @@ TransferResult RunTransfer(const TransferOptions& in) {
   if (direct.empty()) throw InputError(o.motion.string(), 0, "", "no frames");
   CheckAllFinite(direct, "transfer: " + o.motion.string(), "frame");
   CheckTransferInputs(o, static_cast<int>(direct.size()));
-  fs::create_directories(o.out);  // only once the inputs have been read: bad input leaves no folder behind
+  // Under several ranks (docs/scale.md) every rank reads the inputs and retargets (milliseconds);
+  // rank 0 alone writes, and each camera's frames are spread over the ranks (RunRenderJob).
+  const bool writer = dist::ItemRanks() == 1 || dist::Current().rank == 0;
+  if (writer) fs::create_directories(o.out);  // only once the inputs have been read: bad input leaves no folder behind
   motion::FootContacts contacts;
   if (!o.performer_model.empty()) {
     const body::BodyModel performer = body::ReadBodyModel(o.performer_model / "model.yaml");
@@ -143,13 +148,16 @@ TransferResult RunTransfer(const TransferOptions& in) {
   rep.SetMetric("foot_skate_ratio", before.mm_per_s > 0 ? after.mm_per_s / before.mm_per_s : 0.0);
   rep.SetMetric("plant_residual_mm_max", plant.residual_mm_max);
   rep.SetTiming("retarget", t.ElapsedMs());
-  std::printf("transfer: %zu frames, planted %.1f s; foot skate %.1f mm/s as captured, %.1f mm/s retargeted\n", direct.size(), before.planted_s,
-              before.mm_per_s, after.mm_per_s);
+  if (writer)
+    std::printf("transfer: %zu frames, planted %.1f s; foot skate %.1f mm/s as captured, %.1f mm/s retargeted\n", direct.size(), before.planted_s,
+                before.mm_per_s, after.mm_per_s);
   const fs::path direct_bvh = o.out / "motion_direct.bvh", retargeted_bvh = o.out / "motion_retargeted.bvh";
-  motion::WriteBvh(motion::ModelMotionToClip(target, direct, dt), direct_bvh);
-  motion::WriteBvh(motion::ModelMotionToClip(target, retargeted, dt), retargeted_bvh);
-  res.written = {direct_bvh, retargeted_bvh};
-  {
+  if (writer) {
+    motion::WriteBvh(motion::ModelMotionToClip(target, direct, dt), direct_bvh);
+    motion::WriteBvh(motion::ModelMotionToClip(target, retargeted, dt), retargeted_bvh);
+    res.written = {direct_bvh, retargeted_bvh};
+  }
+  if (writer) {
     const auto td = FootTravel(target, direct), tr = FootTravel(target, retargeted);
     std::ostringstream csv;
     csv << "frame,time_s,left_planted,right_planted,left_travel_direct_mm,left_travel_retargeted_mm,right_travel_direct_mm,right_travel_retargeted_"
@@ -188,13 +196,14 @@ TransferResult RunTransfer(const TransferOptions& in) {
 
   // 2. The target subject rendered from its own source images, per virtual camera, beside the
   //    performer's images.
+  dist::SyncRanks();  // the motions the render jobs read are written
   std::vector<std::vector<cv::Mat>> stills;  // per row: performer, then each camera
   const int n_stills = 4;
   const int frames = static_cast<int>(direct.size());
   auto still_frame = [&](int i) { return static_cast<int>(std::lround((frames - 1) * (i + 0.5) / n_stills)); };
   const bool have_performance = !o.performance.empty();  // checked above: its sequence has every frame
   auto performance_frame = [&](int f) { return ReadBgr(capture::ColorPath(o.performance, o.performance_sequence, o.performance_camera, f)); };
-  if (have_performance) {
+  if (have_performance && writer) {
     std::vector<cv::Mat> row;
     for (int i = 0; i < n_stills; ++i) row.push_back(performance_frame(still_frame(i)));
     stills.push_back(row);
@@ -215,6 +224,7 @@ TransferResult RunTransfer(const TransferOptions& in) {
     ro.render = o.render;
     ro.out = o.out / ("render_" + name);
     const RenderJobResult rr = RunRenderJob(ro);
+    if (!writer) continue;  // rank 0 has the render's figures and writes the video
     rep.SetMetric("hole_fraction." + name, rr.hole_fraction);
     rep.SetMetric("ms_per_frame." + name, rr.ms_per_frame);
     // What the render job spent around the render, a frame (medians; docs/rendering.md, "Speed").
@@ -255,6 +265,7 @@ TransferResult RunTransfer(const TransferOptions& in) {
     stills.push_back(row);
     rep.SetTiming("render_" + name, t.ElapsedMs());
   }
+  if (!writer) return {};
   if (psnr_n) rep.SetMetric("psnr_db", psnr_sum / psnr_n);
 
   // 3. Figure 6 as a still: rows performer and each camera, columns four frames, the middle half

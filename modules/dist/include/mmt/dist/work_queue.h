@@ -28,4 +28,28 @@ struct ItemRun {
 // that message, naming the rank and the item.
 std::vector<ItemRun> RunItems(const std::vector<WorkItem>& items, const std::function<std::string(int)>& fn);
 
+// Every round of items this process ran (alone) or served (rank 0), outside items: each item's
+// name, rank and time, for the simulation of more ranks (mmt bench scale, docs/scale.md). The
+// other ranks' log is empty.
+struct RoundLog {
+  std::vector<WorkItem> items;
+  std::vector<ItemRun> runs;  // results left out
+};
+const std::vector<RoundLog>& ItemLog();
+void ClearItemLog();
+// Whether this thread runs inside a work item (its own rounds then run in turn and are not logged).
+bool InsideItem();
+
+// The ranks RunItems spreads items over from here: the world's, or 1 inside a work item (whose own
+// items run in turn on its rank).
+int ItemRanks();
+
+// Every rank waits here until every other has come here too (a no-op inside a work item): after
+// rank 0 has written what the others read next.
+void SyncRanks();
+
+// The same, and then every rank gets every item's run (rank 0 sends them out): for a step whose
+// results the next step's items need wherever they run.
+std::vector<ItemRun> RunItemsForAll(const std::vector<WorkItem>& items, const std::function<std::string(int)>& fn);
+
 }  // namespace mmt::dist

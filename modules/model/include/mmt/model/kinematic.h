@@ -6,6 +6,7 @@
 #include <array>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mmt/body/body_model.h"
@@ -57,6 +58,29 @@ struct KinematicModel {
 // every joint's exercise. A missing exercise sequence is an error naming it and listing the
 // sequences there are.
 KinematicModel BuildKinematicModel(const capture::CaptureFolder& capture, const BuildOptions& options, const std::filesystem::path& model_dir);
+
+// The build in its steps, BuildKinematicModel being them in turn: a job can run a subject's
+// exercises apart from each other (mmt bench model over the ranks of an MPI job, docs/scale.md),
+// with the same model as one process makes.
+struct ModelTurntable {
+  hull::SurfaceCloud surface;  // the refined hull's surface
+  hull::OccupancyGrid refined;  // the refined hull
+  double ms = 0;  // its time
+};
+// Every joint's exercise sequence (<prefix><joint name>), checked to be in the capture.
+std::array<std::string, body::kNumJoints> ExerciseSequences(const capture::CaptureFolder& capture, const std::string& prefix);
+// The turntable step: built and written into MODELDIR/turntable (or reused from there when asked).
+ModelTurntable BuildModelTurntable(const capture::CaptureFolder& capture, const BuildOptions& options, const std::filesystem::path& model_dir);
+// One joint from its exercise, its figures checked finite.
+ExerciseResult EstimateModelJoint(const capture::CaptureFolder& capture, const BuildOptions& options, const ModelTurntable& turntable, int joint);
+// The model from the turntable and every joint; `ms_exercises` is the exercises' time (timings_ms).
+KinematicModel AssembleKinematicModel(const ModelTurntable& turntable, const std::array<ExerciseResult, body::kNumJoints>& exercises,
+                                      const std::string& name, double ms_exercises);
+// A step's result as bytes and back, bit for bit (core/bytes.h: between the ranks of a job).
+std::string PackTurntable(const ModelTurntable& turntable);
+ModelTurntable UnpackTurntable(std::string_view bytes);
+std::string PackExercise(const ExerciseResult& exercise);
+ExerciseResult UnpackExercise(std::string_view bytes);
 
 // From the refined surface and the exercises' segmentations: part labels, joints, frames, limits.
 KinematicModel AssembleModel(const hull::SurfaceCloud& surface, const hull::OccupancyGrid& voxels,

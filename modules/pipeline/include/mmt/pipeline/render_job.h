@@ -66,6 +66,10 @@ ibr::PartTransforms PartsFromPose(const body::BodyModel& model, const body::Pose
 // root over the motion, 3.2 m away, 1.3 m high, at the source rig's first camera's intrinsics).
 capture::Camera VirtualCamera(const std::string& spec, const capture::Rig& rig, const Eigen::Vector3d& subject, int frame, int frames);
 
+// Renders every frame not complete from a run before (OUT/record), then the video and
+// render.json. Under several ranks (docs/scale.md) the frames are spread in chunks and every rank
+// must call it; rank 0 alone writes the video and render.json and returns the result (the others
+// an empty one).
 RenderJobResult RunRenderJob(const RenderJobOptions& options);
 
 }  // namespace mmt::pipeline

@@ -355,16 +355,12 @@ void AddBenchCommands(CLI::App& app) {
   rnd->add_option("--superres-iterations", sro.iterations, "super-resolved albedo: conjugate-gradient iterations")
       ->check(Bounded(0, 10000))
       ->capture_default_str();
+  rnd->add_option("--threads", re->options.threads, "worker threads (0: all)")->check(Bounded(0, 256))->capture_default_str();
   rnd->add_option("--json", re->json, "write {stage, scene, config, metrics, timings_ms} to this file");
   rnd->callback([re] {
     re->options.scene = re->scene;
     re->options.figure_dir = re->no_figure ? std::string() : re->figure_dir;
-    const BenchReport r = bench::BenchRender(re->options);
-    Print(r);
-    if (!re->json.empty()) {
-      WriteJson(r, re->json);
-      Wrote(re->json);
-    }
+    Emit(bench::BenchRender(re->options), re->json);
   });
 
   struct MeshArgs {

@@ -71,8 +71,8 @@ std::string CommandPath(CLI::App& app, int argc, char** argv) {
 // The commands that spread their work over the ranks of an MPI job (docs/scale.md); every other
 // command runs as one process.
 bool SpreadsOverRanks(const std::string& path) {
-  for (const char* c :
-       {"mmt bench all", "mmt bench hull", "mmt bench model", "mmt bench track", "mmt bench mesh", "mmt demo", "mmt render", "mmt transfer"}) {
+  for (const char* c : {"mmt bench all", "mmt bench hull", "mmt bench model", "mmt bench track", "mmt bench mesh", "mmt bench render", "mmt demo",
+                        "mmt render", "mmt transfer"}) {
     if (path == c) return true;
   }
   return false;

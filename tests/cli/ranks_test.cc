@@ -1,5 +1,5 @@
-// mmt bench all, model and track spread over MPI ranks (docs/scale.md): the same figures alone and
-// under mpirun with two and three ranks (bitwise, every accuracy key of every stage's JSON), the
+// mmt bench all, model, track and render, and mmt render, spread over MPI ranks (docs/scale.md):
+// the same figures alone and under mpirun with two and three ranks (bitwise, every accuracy key of every stage's JSON), the
 // times labelled with their rank; a rank killed mid-run ends the job naming the item it ran, leaves no
 // report half-written, and the same command again resumes from the stages that finished.
 
@@ -7,6 +7,7 @@
 #include <signal.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <regex>
@@ -99,9 +100,9 @@ std::map<std::string, std::string> ReportAccuracy(const fs::path& json) {
 
 // mmt bench model spreads a build's turntable and then its joints' exercises as work items, mmt
 // bench track its runs (the estimated model's, the strategies', the sweep's points), mmt render
-// its frames in chunks: the same figures, the same model and the same frames alone and on three
-// ranks.
-TEST(Ranks, BenchModelTrackAndRenderSameFiguresAloneAndOnThreeRanks) {
+// its frames in chunks, mmt bench render its variants and the estimated pipeline: the same figures, the same model and the same frames alone and on
+// three ranks.
+TEST(Ranks, BenchModelTrackRenderAndBenchRenderSameFiguresAloneAndOnThreeRanks) {
   testing::TempDir dir;
   const std::string scene = (fs::path(testing::SourceDir()) / "datasets_synthetic/scenes/demo_quick.yaml").string();
   auto run = [&](const std::string& name, const std::string& launcher) {
@@ -122,12 +123,21 @@ TEST(Ranks, BenchModelTrackAndRenderSameFiguresAloneAndOnThreeRanks) {
                                          (cap / "truth/throw/motion.bvh").string() + " --camera orbit --frames 9 --out " + (out / "render").string(),
                                      launcher);
     EXPECT_EQ(render.code, 0) << render.out;
-    return model.out + track.out + render.out;
+    // bench render: its variants and the estimated pipeline (the model above) as items.
+    const CommandResult bench_render =
+        Mmt("bench render --scene " + scene + " --frames 2 --source-frames 6 --threads 1 --cache " + (dir / "cache").string() + " --model-dir " +
+                (out / "models").string() + " --figure-dir " + (out / "figures").string() + " --json " + (out / "bench_render.json").string(),
+            launcher);
+    EXPECT_EQ(bench_render.code, 0) << bench_render.out;
+    return model.out + track.out + render.out + bench_render.out;
   };
   run("alone", "");
   ASSERT_FALSE(::testing::Test::HasFailure());
   const auto model = ReportAccuracy(dir / "alone/model.json"), track = ReportAccuracy(dir / "alone/track.json");
   const auto render = ReportAccuracy(dir / "alone/render/render.json");
+  const auto bench_render = ReportAccuracy(dir / "alone/bench_render.json");
+  ASSERT_GT(bench_render.size(), 40u);
+  ASSERT_FALSE(std::isnan(nlohmann::json::parse(ReadTextFile(dir / "alone/bench_render.json"))["metrics"].value("psnr_db_estimated", NAN)));
   ASSERT_GT(model.size(), 20u);
   ASSERT_GT(track.size(), 20u);
   ASSERT_GT(render.size(), 9u);  // psnr_db of every frame among them
@@ -148,6 +158,9 @@ TEST(Ranks, BenchModelTrackAndRenderSameFiguresAloneAndOnThreeRanks) {
       EXPECT_EQ(ReadTextFile(dir / name / png), ReadTextFile(dir / "alone" / png)) << ranks << " ranks: " << png << " differs";
     }
     EXPECT_TRUE(fs::exists(dir / name / "render/video.mp4"));
+    EXPECT_EQ(ReportAccuracy(dir / name / "bench_render.json"), bench_render) << ranks << " ranks";
+    for (const char* f : {"figures/images/render_fig5.png", "figures/images/render_decomposition.png", "figures/render_decomposition.csv"})
+      EXPECT_TRUE(fs::exists(dir / name / f)) << f;
     // The items' times are printed with the rank that ran them, and more than rank 0 ran some.
     EXPECT_NE(out.find("(rank 1)"), std::string::npos) << out;
   }

@@ -300,30 +300,58 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
     fs::create_directories(items_dir);
     ResumeOrStartOver(items_dir / "settings.txt", stamp, clear);
   }
-  std::vector<dist::WorkItem> items;
-  for (const auto& s : stages) items.push_back({"bench all: " + s, EstimatedSeconds(s)});
-  const std::vector<dist::ItemRun> runs = dist::RunItems(items, [&](int i) {
+  // The stages every rank runs together (the model stage, below).
+  std::vector<bool> together(stages.size(), false);
+  // One stage, staged under its folder: its report last (kept by a rerun), or the one kept.
+  auto run_stage = [&](int i) {
     const std::string& s = stages[i];
     const fs::path dir = items_dir / s, done = dir / "report.json";
     if (fs::exists(done)) {
-      std::printf("bench all: %s (kept from the run before)\n", s.c_str());
+      if (world.rank == 0) std::printf("bench all: %s (kept from the run before)\n", s.c_str());
       std::fflush(stdout);
       return ReadTextFile(done);
     }
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    std::printf("bench all: %s%s\n", s.c_str(), world.size > 1 ? (" (rank " + std::to_string(world.rank) + ")").c_str() : "");
+    if (world.rank == 0 || !together[i]) {
+      fs::remove_all(dir);
+      fs::create_directories(dir);
+    }
+    if (world.rank == 0 || !together[i])
+      std::printf("bench all: %s%s\n", s.c_str(), world.size > 1 && !together[i] ? (" (rank " + std::to_string(world.rank) + ")").c_str() : "");
     std::fflush(stdout);
     Timer t;
     BenchReport r = RunStage(s, o, scene, model_scene, dir);
-    // The stage's time, on the rank that ran it, goes with its report.
+    if (world.rank != 0 && together[i]) return std::string();  // rank 0 has the stage's report
+    // The stage's time, on the rank that ran it (all of them for a stage they ran together), goes
+    // with its report.
     r.SetConfig("bench_all_stage_ms", t.ElapsedMs());
-    r.SetConfig("bench_all_rank", static_cast<int64_t>(world.rank));
+    r.SetConfig("bench_all_rank", static_cast<int64_t>(together[i] ? -1 : world.rank));
     r.SetConfig("bench_all_ranks", static_cast<int64_t>(world.size));
     const std::string json = ToJson(r);
     WriteFileAtomic(done, json);
     return json;
-  });
+  };
+  // The model stage first, every rank on its items together (its builds' turntables and
+  // exercises spread over the ranks: alone it bounds the job), so that the stages after it find
+  // its models as they do alone; then the other stages, each a work item whose own items run in
+  // turn on its rank.
+  std::vector<dist::ItemRun> runs(stages.size());
+  for (size_t i = 0; i < stages.size(); ++i) {
+    if (stages[i] != "model") continue;
+    together[i] = true;
+    dist::SyncRanks();  // rank 0 has prepared the staging folder
+    Timer t;
+    runs[i].result = run_stage(static_cast<int>(i));
+    runs[i].ms = t.ElapsedMs();
+  }
+  std::vector<int> rest;
+  std::vector<dist::WorkItem> items;
+  for (size_t i = 0; i < stages.size(); ++i) {
+    if (together[i]) continue;
+    rest.push_back(static_cast<int>(i));
+    items.push_back({"bench all: " + stages[i], EstimatedSeconds(stages[i])});
+  }
+  const std::vector<dist::ItemRun> rest_runs = dist::RunItems(items, [&](int k) { return run_stage(rest[k]); });
+  for (size_t k = 0; k < rest_runs.size(); ++k) runs[rest[k]] = rest_runs[k];
   if (world.rank != 0) return {};  // rank 0 writes every report, table and chart
 
   Timer gather;
@@ -338,8 +366,8 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
     const ConfigValue* rank = r.Config("bench_all_rank");
     const ConfigValue* ranks = r.Config("bench_all_ranks");
     const bool several = ranks && std::holds_alternative<int64_t>(*ranks) && std::get<int64_t>(*ranks) > 1;
-    stage_where.push_back(several && rank && std::holds_alternative<int64_t>(*rank) ? " (rank " + std::to_string(std::get<int64_t>(*rank)) + ")"
-                                                                                    : "");
+    const int64_t on = rank && std::holds_alternative<int64_t>(*rank) ? std::get<int64_t>(*rank) : 0;
+    stage_where.push_back(!several ? "" : on < 0 ? " (every rank)" : " (rank " + std::to_string(on) + ")");
     MoveTree(dir, o.out_dir, dir / "report.json");
     const fs::path json = o.out_dir / ("bench_" + stages[i] + ".json");
     WriteJson(r, json);

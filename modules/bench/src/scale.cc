@@ -35,13 +35,28 @@ std::vector<ScaleItem> BenchAllItems(const fs::path& out_dir) {
     }
   }
   std::sort(files.begin(), files.end());
-  std::vector<ScaleItem> items;
+  // A stage the ranks ran together (the model stage: bench_all_rank -1) is its own items, in its
+  // rounds (items.<round>.<item>), before the other stages' round.
+  std::vector<ScaleItem> items, together;
   for (const auto& f : files) {
     const BenchReport r = ReadReport(f);
     const ConfigValue* ms = r.Config("bench_all_stage_ms");
     if (!ms) continue;  // not a stage of bench all (an older run's, or another bench's)
     if (!std::holds_alternative<double>(*ms)) throw InputError(f.string(), 0, "config.bench_all_stage_ms", "not a number");
-    items.push_back({r.stage, std::get<double>(*ms)});
+    const ConfigValue* rank = r.Config("bench_all_rank");
+    const bool all_ranks = rank && std::holds_alternative<int64_t>(*rank) && std::get<int64_t>(*rank) < 0;
+    bool expanded = false;
+    if (all_ranks) {
+      const int base = together.empty() ? 0 : together.back().round + 1;
+      for (const ScaleItem& it : ReportItems(f, false)) together.push_back({r.stage + ": " + it.name, it.ms, base + it.round});
+      expanded = true;
+    }
+    if (!expanded) items.push_back({r.stage, std::get<double>(*ms)});
+  }
+  if (!together.empty()) {
+    const int after = together.back().round + 1;
+    for (ScaleItem& it : items) it.round = after;
+    items.insert(items.begin(), together.begin(), together.end());
   }
   if (items.empty()) {
     throw InputError(out_dir.string(), 0, "", "no bench_<stage>.json with config.bench_all_stage_ms (the out folder of an mmt bench all run)");

@@ -92,6 +92,15 @@ class StopHandler {
   struct sigaction old_ = {};
 };
 
+// A blocking MPI receive busy-polls (Open MPI's default): a rank waiting for its next item, or for
+// rank 0 to finish the round, would spin a core the working ranks on its node could use (a model
+// build's turntable went 4.9 -> 6.7 s beside a waiting rank here). This one sleeps 1 ms between
+// looks.
+std::string ReceiveWaiting(int from_rank, int tag) {
+  while (!Waiting(from_rank, tag)) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  return Receive(from_rank, tag);
+}
+
 std::string InProgress(const std::vector<WorkItem>& items, const std::vector<int>& running) {
   std::string s;
   for (size_t r = 0; r < running.size(); ++r) {
@@ -142,7 +151,7 @@ std::vector<ItemRun> RunItems(const std::vector<WorkItem>& items, const std::fun
     std::string request = "-1 0\n";
     for (;;) {
       Send(0, request_tag, request);
-      const int i = std::stoi(Receive(0, assign_tag));
+      const int i = std::stoi(ReceiveWaiting(0, assign_tag));
       if (i < 0) break;
       std::vector<int> mine(w.size, -1);
       mine[w.rank] = i;
@@ -219,8 +228,13 @@ std::vector<ItemRun> RunItemsForAll(const std::vector<WorkItem>& items, const st
     out.Put(r.rank);
     out.Put(r.ms);
   }
-  const std::string all = BroadcastFromRoot(w.rank == 0 ? out.bytes() : std::string());
-  if (w.rank == 0) return runs;
+  // Sent to each rank (not MPI_Bcast, whose wait spins: see ReceiveWaiting), with the round's tag.
+  const int tag = AssignTag(g_round - 1);
+  if (w.rank == 0) {
+    for (int r = 1; r < w.size; ++r) Send(r, tag, out.bytes());
+    return runs;
+  }
+  const std::string all = ReceiveWaiting(0, tag);
   ByteReader in(all);
   runs.resize(items.size());
   for (ItemRun& r : runs) {

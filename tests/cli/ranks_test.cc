@@ -124,10 +124,10 @@ TEST(Ranks, BenchModelTrackRenderAndBenchRenderSameFiguresAloneAndOnThreeRanks) 
                                      launcher);
     EXPECT_EQ(render.code, 0) << render.out;
     // bench render: its variants and the estimated pipeline (the model above) as items.
-    const CommandResult bench_render =
-        Mmt("bench render --scene " + scene + " --frames 2 --source-frames 6 --threads 1 --cache " + (dir / "cache").string() + " --model-dir " +
-                (out / "models").string() + " --figure-dir " + (out / "figures").string() + " --json " + (out / "bench_render.json").string(),
-            launcher);
+    const CommandResult bench_render = Mmt("bench render --scene " + scene + " --frames 2 --source-frames 6 --no-superres --threads 1 --cache " +
+                                               (dir / "cache").string() + " --model-dir " + (out / "models").string() + " --figure-dir " +
+                                               (out / "figures").string() + " --json " + (out / "bench_render.json").string(),
+                                           launcher);
     EXPECT_EQ(bench_render.code, 0) << bench_render.out;
     return model.out + track.out + render.out + bench_render.out;
   };

@@ -362,7 +362,7 @@ BenchReport BenchHull(const BenchHullOptions& o) {
     w.Put(ms_eval);
     return w.bytes();
   });
-  if (world.rank != 0) return {};  // rank 0 writes the report and the sweeps
+  if (!dist::WritesOutputs()) return {};  // rank 0 writes the report and the sweeps
 
   std::vector<std::string> wrote;
   for (size_t n = 0; n < subjects.size(); ++n) {

@@ -281,7 +281,7 @@ BenchReport BenchMesh(const BenchMeshOptions& o) {
     bytes.PutString(f.worst_part);
     return bytes.bytes();
   });
-  if (rank != 0) return {};  // rank 0 writes the report and the sweep
+  if (!dist::WritesOutputs()) return {};  // rank 0 writes the report and the sweep
 
   auto figures_of = [&](size_t i) {
     ByteReader in(runs[i].result);

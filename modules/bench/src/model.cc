@@ -158,7 +158,7 @@ void Sweep(const fs::path& capture_dir, const BenchModelOptions& o, const std::s
     w.Put(t.ElapsedMs());
     return w.bytes();
   });
-  if (dist::Current().rank != 0) return;
+  if (!dist::WritesOutputs()) return;
 
   std::array<Eigen::Vector3d, body::kNumJoints> centres, axes;
   eval::TrueJoints(cap, turntable, &centres, &axes);
@@ -274,7 +274,7 @@ BenchReport BenchModel(const BenchModelOptions& o) {
   add_jobs(scene);
   if (effects) add_jobs(fx);
   const std::vector<pipeline::BuiltModel> built = pipeline::BuildModels(jobs);
-  const bool root = dist::Current().rank == 0;
+  const bool root = dist::WritesOutputs();
   if (root) {
     Timer gather;  // rank 0's own work between the rounds, for mmt bench scale
     std::vector<SubjectFigures> clean, figs;

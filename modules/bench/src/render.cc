@@ -614,7 +614,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
       return w.bytes();
     }
   });
-  if (rank != 0) return {};  // rank 0 reports and writes the figures
+  if (!dist::WritesOutputs()) return {};  // rank 0 reports and writes the figures
 
   // The items' figures, in the order the report has always listed them.
   auto reader = [&](Part part) {

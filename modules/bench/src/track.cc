@@ -364,7 +364,7 @@ BenchReport BenchTrack(const BenchTrackOptions& o) {
     const double search = r.search ? FirstFrameSearch(found->second, dir, r.motion, r.options) : std::nan("");
     return PackRun(f, search);
   });
-  if (world.rank != 0) return {};  // rank 0 writes the report, the sweep's table and chart
+  if (!dist::WritesOutputs()) return {};  // rank 0 writes the report, the sweep's table and chart
 
   std::vector<RunFigures> figures;
   std::vector<double> searches_mm;

@@ -210,6 +210,8 @@ const std::vector<RoundLog>& ItemLog() { return g_log; }
 void ClearItemLog() { g_log.clear(); }
 bool InsideItem() { return g_inside_item > 0; }
 
+bool WritesOutputs() { return g_inside_item > 0 || Current().rank == 0; }
+
 int ItemRanks() { return g_inside_item > 0 ? 1 : Current().size; }
 
 // No items: rank 0 answers each other rank's first request once it is here itself, and leaves

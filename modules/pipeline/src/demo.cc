@@ -68,7 +68,7 @@ struct Run {
 
   // Under several ranks (docs/scale.md) rank 0 alone writes the run folder's own files; every
   // rank runs the work items of each step.
-  bool writer = dist::ItemRanks() == 1 || dist::Current().rank == 0;
+  bool writer = dist::WritesOutputs();
 
   fs::path CaptureOf(int s) const { return synth.out / scene.subjects[s].name; }
   fs::path ModelOf(int s) const { return o.out_dir / "model" / scene.subjects[s].name; }
@@ -606,7 +606,7 @@ DemoResult RunDemo(const DemoOptions& in) {
   Timer total;
   const synth::Scene scene = synth::LoadScene(o.scene);  // before the run folder is made: bad input leaves none
   // The snapshot and charts, at the end: said now, not after minutes (rank 0 draws them).
-  if (o.render && (dist::ItemRanks() == 1 || dist::Current().rank == 0)) viz::RequireDisplay();
+  if (o.render && dist::WritesOutputs()) viz::RequireDisplay();
   fs::create_directories(o.out_dir);
 
   Run run{o, scene};

@@ -74,7 +74,7 @@ std::vector<BuiltModel> BuildModels(const std::vector<ModelJob>& jobs) {
     }
     return model::PackExercise(r);
   });
-  if (rank != 0) return {};
+  if (!dist::WritesOutputs()) return {};
 
   std::vector<BuiltModel> built(jobs.size());
   std::vector<std::array<model::ExerciseResult, body::kNumJoints>> by_job(jobs.size());

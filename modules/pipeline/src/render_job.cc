@@ -256,7 +256,7 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
   // and record written as alone), and rank 0 then writes the video and render.json from them.
   const int rank = dist::Current().rank;
   const bool spread = dist::ItemRanks() > 1;
-  const bool writer = !spread || rank == 0;
+  const bool writer = dist::WritesOutputs();
   const fs::path record = o.out / "record";
   if (writer) {
     RemoveStaleTemporaries(o.out);

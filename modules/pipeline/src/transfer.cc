@@ -124,7 +124,7 @@ TransferResult RunTransfer(const TransferOptions& in) {
   CheckTransferInputs(o, static_cast<int>(direct.size()));
   // Under several ranks (docs/scale.md) every rank reads the inputs and retargets (milliseconds);
   // rank 0 alone writes, and each camera's frames are spread over the ranks (RunRenderJob).
-  const bool writer = dist::ItemRanks() == 1 || dist::Current().rank == 0;
+  const bool writer = dist::WritesOutputs();
   if (writer) fs::create_directories(o.out);  // only once the inputs have been read: bad input leaves no folder behind
   motion::FootContacts contacts;
   if (!o.performer_model.empty()) {

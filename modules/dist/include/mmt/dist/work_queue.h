@@ -44,6 +44,10 @@ bool InsideItem();
 // items run in turn on its rank).
 int ItemRanks();
 
+// Whether this thread writes a spreading job's reports: alone, on rank 0, or inside a work item
+// (whose rank runs the item's own items in turn, as alone).
+bool WritesOutputs();
+
 // Every rank waits here until every other has come here too (a no-op inside a work item): after
 // rank 0 has written what the others read next.
 void SyncRanks();

@@ -331,12 +331,14 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
     return json;
   };
   // The model stage first, every rank on its items together (its builds' turntables and
-  // exercises spread over the ranks: alone it bounds the job), so that the stages after it find
-  // its models as they do alone; then the other stages, each a work item whose own items run in
-  // turn on its rank.
+  // exercises spread over the ranks: alone it bounds the job), so that the mesh stage finds its
+  // models as it does alone; then the mesh stage so (its meshes and sweep points; one item, it
+  // became the bound); then the other stages, each a work item whose own items run in turn on its
+  // rank.
   std::vector<dist::ItemRun> runs(stages.size());
-  for (size_t i = 0; i < stages.size(); ++i) {
-    if (stages[i] != "model") continue;
+  for (const char* first : {"model", "mesh"}) {
+    const size_t i = std::find(stages.begin(), stages.end(), std::string(first)) - stages.begin();
+    if (i == stages.size()) continue;
     together[i] = true;
     dist::SyncRanks();  // rank 0 has prepared the staging folder
     Timer t;

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
+#include <mutex>
+#include <set>
 
 #include "mmt/body/body_model.h"
 #include "mmt/core/error.h"
@@ -42,9 +45,24 @@ std::filesystem::path SyntheticCapture(const synth::Scene& scene, const std::str
   // cache): the others wait for the lock and then find the views complete, so a capture is made
   // once. The kernel releases the lock when its holder ends, killed or not.
   const std::filesystem::path dir = so.out / subject;
+  // What this process has made or found complete already is not looked over again: a spread
+  // bench asks once per work item, and a look costs a second or two (the subject's world, every
+  // view's file checked, the truth files written again).
+  static std::mutex mutex;
+  static std::map<std::string, std::set<std::string>> made;  // capture folder and scene text -> sequences
+  const std::string key = std::filesystem::absolute(dir).string() + "\n" + scene.text;
+  {
+    const std::lock_guard<std::mutex> guard(mutex);
+    const auto it = made.find(key);
+    bool all = it != made.end() && !sequences.empty();
+    for (const auto& q : sequences) all = all && it->second.count(q);
+    if (all) return dir;
+  }
   std::filesystem::create_directories(dir);
   const FileLock lock(dir / ".synthesis.lock");
   synth::Synthesize(scene, so);
+  const std::lock_guard<std::mutex> guard(mutex);
+  made[key].insert(sequences.begin(), sequences.end());
   return dir;
 }
 

@@ -178,7 +178,14 @@ BenchReport BenchMesh(const BenchMeshOptions& o) {
   std::vector<Item> work;
   std::vector<std::string> est_subjects;
   for (size_t n = 0; n < subjects.size(); ++n) work.push_back({Kind::kTruth, static_cast<int>(n), "", 0, o.surface});
-  if (!o.sweep_dir.empty() && !subjects.empty()) work.push_back({Kind::kIso, 0, "", 0, o.surface});
+  if (!o.sweep_dir.empty() && !subjects.empty()) {
+    // The dense iso-surfaces of the first subject, one item each (together they bounded the quick
+    // bench on more ranks).
+    for (mesh::IsoMethod method : {mesh::IsoMethod::kFlyingEdges, mesh::IsoMethod::kMarchingCubes, mesh::IsoMethod::kTetrahedra}) {
+      work.push_back({Kind::kIso, 0, "", 0, o.surface});
+      work.back().options.iso_method = method;
+    }
+  }
   for (size_t n = 0; n < subjects.size(); ++n) {
     if (!fs::exists(o.model_dir / scene.name / subjects[n] / "model.yaml")) continue;
     work.push_back({Kind::kEstimated, static_cast<int>(n), "", 0, o.surface});
@@ -218,9 +225,9 @@ BenchReport BenchMesh(const BenchMeshOptions& o) {
   for (const Item& w : work) {
     const std::string what = w.kind == Kind::kTruth       ? "true occupancy"
                              : w.kind == Kind::kEstimated ? "estimated model"
-                             : w.kind == Kind::kIso       ? "iso-surfaces"
+                             : w.kind == Kind::kIso       ? std::string("iso-surface ") + mesh::IsoMethodName(w.options.iso_method)
                                                           : "sweep " + w.sweep + "=" + std::to_string(w.value);
-    items.push_back({"mesh " + subjects[w.subject] + " " + what, w.kind == Kind::kIso ? 3.0 : 1.0});
+    items.push_back({"mesh " + subjects[w.subject] + " " + what, 1.0});
   }
   const int rank = dist::Current().rank;
   const std::vector<dist::ItemRun> runs = dist::RunItems(items, [&](int i) -> std::string {
@@ -231,7 +238,8 @@ BenchReport BenchMesh(const BenchMeshOptions& o) {
     ByteWriter bytes;
     if (w.kind == Kind::kIso) {
       std::vector<std::pair<std::string, double>> figures;
-      for (mesh::IsoMethod method : {mesh::IsoMethod::kFlyingEdges, mesh::IsoMethod::kMarchingCubes, mesh::IsoMethod::kTetrahedra}) {
+      {
+        const mesh::IsoMethod method = w.options.iso_method;
         Timer timer;
         const raster::TriangleMesh iso = mesh::MarchingCubes(d.occupancy, o.surface.blur_voxels, method, o.surface.keep_voxel_topology);
         const double ms = timer.ElapsedMs();

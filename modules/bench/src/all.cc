@@ -315,8 +315,7 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
       fs::remove_all(dir);
       fs::create_directories(dir);
     }
-    if (world.rank == 0 || !together[i])
-      std::printf("bench all: %s%s\n", s.c_str(), world.size > 1 && !together[i] ? (" (rank " + std::to_string(world.rank) + ")").c_str() : "");
+    if (world.rank == 0 || !together[i]) std::printf("bench all: %s%s\n", s.c_str(), together[i] ? "" : dist::RankLabel(world.rank).c_str());
     std::fflush(stdout);
     Timer t;
     BenchReport r = RunStage(s, o, scene, model_scene, dir);

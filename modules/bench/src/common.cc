@@ -39,8 +39,6 @@ void WriteSweep(const std::filesystem::path& dir, const std::string& name, const
   RenderChartOrSay(chart, dir / "images" / (name + ".png"), stage, wrote);
 }
 
-std::string OnRank(int rank) { return dist::Current().size > 1 ? " (rank " + std::to_string(rank) + ")" : ""; }
-
 void AddItemTimes(BenchReport* report) {
   if (dist::InsideItem()) return;
   const std::vector<dist::RoundLog>& log = dist::ItemLog();

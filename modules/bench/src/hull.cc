@@ -330,7 +330,7 @@ BenchReport BenchHull(const BenchHullOptions& o) {
     const HullTimes h = TimeHulls(cap.rig().cameras, Pointers(frame.mask), ho, o.repeats, o.repeats);
     if (!h.identical) throw Error("bench hull: octree and dense hulls differ on " + subject + " (a bug)");
     std::printf("bench hull: %s: rotation error %.4f deg, one hull %.1f ms%s\n", subject.c_str(), a.rot_err_deg_mean, h.octree_ms,
-                OnRank(world.rank).c_str());
+                dist::RankLabel(world.rank).c_str());
     std::fflush(stdout);
 
     const std::vector<std::pair<std::string, double>> m = {

@@ -256,7 +256,7 @@ BenchReport BenchMesh(const BenchMeshOptions& o) {
                                        {k + "degenerate_faces", degenerate}});
         std::printf("  %s iso-surface %s: %d faces, %.0f ms, distance %.2f mm mean / %.2f max, closed 2-manifold %d, degenerate faces %d%s\n",
                     subject.c_str(), mesh::IsoMethodName(method), iso.num_faces(), ms, 1000 * distance.mean_m, 1000 * distance.max_m, closed ? 1 : 0,
-                    degenerate, OnRank(rank).c_str());
+                    degenerate, dist::RankLabel(rank).c_str());
         std::fflush(stdout);
       }
       return PackFigures(figures);
@@ -273,7 +273,7 @@ BenchReport BenchMesh(const BenchMeshOptions& o) {
       const auto wp = body::WorldFromParts(d.model, pose0);
       for (size_t v = 0; v < truth0.vertices.size(); ++v) truth0.vertices[v] = (wp[d.parts[v]] * d.truth.vertices[v].cast<double>()).cast<float>();
       f = Measure(km.voxels, o.surface, truth0, km.surface.points, km.labels, km.body, &out);
-      Say(subject + " (estimated model, " + model_dir.string() + ")" + OnRank(rank), f);
+      Say(subject + " (estimated model, " + model_dir.string() + ")" + dist::RankLabel(rank), f);
     } else {
       f = Measure(d.occupancy, w.options, d.truth, d.truth.vertices, d.parts, d.model, &out);
       char what[160];
@@ -281,7 +281,7 @@ BenchReport BenchMesh(const BenchMeshOptions& o) {
         std::snprintf(what, sizeof(what), "%s (true occupancy at %d mm)", subject.c_str(), static_cast<int>(std::lround(o.voxel_m * 1000)));
       else
         std::snprintf(what, sizeof(what), "sweep %s=%g", w.sweep.c_str(), w.value);
-      Say(what + OnRank(rank), f);
+      Say(what + dist::RankLabel(rank), f);
     }
     bytes.Put(f.report);
     bytes.Put(f.distance);

@@ -325,7 +325,7 @@ BenchReport BenchRender(const BenchRenderOptions& o) {
       ro.n = n;
       const ibr::Renderer r(mesh, sources, ro);
       std::printf("  n = %d: set-up (skinning, %d depth maps) %.0f ms%s\n", n, sources.num_frames() * sources.num_cameras(), r.ms_setup(),
-                  OnRank(rank).c_str());
+                  dist::RankLabel(rank).c_str());
       Variant v, voxel, textured;
       std::vector<double> interior, vs_integral, ms, s1, s2, s3, s4, holes;
       std::vector<Image8> figure;  // per figure shot: n5's voxel, mesh and own image; else its own

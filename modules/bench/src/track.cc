@@ -360,7 +360,7 @@ BenchReport BenchTrack(const BenchTrackOptions& o) {
       found = models.emplace(std::make_pair(r.subject, r.model), std::move(m)).first;
     }
     const RunFigures f = RunOne(found->second, dir, r.motion, r.options, r.max_frames);
-    if (!r.what.empty()) Say(r.what + OnRank(world.rank), f);
+    if (!r.what.empty()) Say(r.what + dist::RankLabel(world.rank), f);
     const double search = r.search ? FirstFrameSearch(found->second, dir, r.motion, r.options) : std::nan("");
     return PackRun(f, search);
   });

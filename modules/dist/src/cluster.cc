@@ -200,4 +200,6 @@ bool Waiting(int from_rank, int tag) {
 #endif
 }
 
+std::string RankLabel(int rank) { return Current().size > 1 ? " (rank " + std::to_string(rank) + ")" : ""; }
+
 }  // namespace mmt::dist

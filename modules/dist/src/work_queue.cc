@@ -224,15 +224,15 @@ std::vector<ItemRun> RunItemsForAll(const std::vector<WorkItem>& items, const st
   std::vector<ItemRun> runs = RunItems(items, fn);
   const World& w = Current();
   if (!w.mpi || w.size == 1 || g_inside_item > 0) return runs;
-  ByteWriter out;
-  for (const ItemRun& r : runs) {
-    out.PutString(r.result);
-    out.Put(r.rank);
-    out.Put(r.ms);
-  }
   // Sent to each rank (not MPI_Bcast, whose wait spins: see ReceiveWaiting), with the round's tag.
   const int tag = AssignTag(g_round - 1);
   if (w.rank == 0) {
+    ByteWriter out;
+    for (const ItemRun& r : runs) {
+      out.PutString(r.result);
+      out.Put(r.rank);
+      out.Put(r.ms);
+    }
     for (int r = 1; r < w.size; ++r) Send(r, tag, out.bytes());
     return runs;
   }

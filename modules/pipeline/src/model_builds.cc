@@ -11,12 +11,6 @@
 namespace mmt::pipeline {
 namespace fs = std::filesystem;
 
-namespace {
-
-std::string OnRank(int rank) { return dist::Current().size > 1 ? " (rank " + std::to_string(rank) + ")" : ""; }
-
-}  // namespace
-
 std::vector<BuiltModel> BuildModels(const std::vector<ModelJob>& jobs) {
   if (jobs.empty()) return {};
   const int rank = dist::Current().rank;
@@ -30,7 +24,7 @@ std::vector<BuiltModel> BuildModels(const std::vector<ModelJob>& jobs) {
     const capture::CaptureFolder cap(dir);
     model::ExerciseSequences(cap, o.exercise_prefix);  // every exercise there before the work starts
     const model::ModelTurntable tt = model::BuildModelTurntable(cap, o, jobs[i].model_dir);
-    std::printf("%s: turntable %.1f s%s\n", jobs[i].name.c_str(), tt.ms / 1000, OnRank(rank).c_str());
+    std::printf("%s: turntable %.1f s%s\n", jobs[i].name.c_str(), tt.ms / 1000, dist::RankLabel(rank).c_str());
     std::fflush(stdout);
     ByteWriter w;
     w.PutString(dir.string());
@@ -69,7 +63,7 @@ std::vector<BuiltModel> BuildModels(const std::vector<ModelJob>& jobs) {
     const capture::CaptureFolder cap(captures[e.job]);
     const model::ExerciseResult r = model::EstimateModelJoint(cap, o, turntables[e.job], e.joint);
     if (o.progress) {
-      std::printf("%s: joint %s %.1f s%s\n", jobs[e.job].name.c_str(), body::JointTable(e.joint).name, r.ms / 1000, OnRank(rank).c_str());
+      std::printf("%s: joint %s %.1f s%s\n", jobs[e.job].name.c_str(), body::JointTable(e.joint).name, r.ms / 1000, dist::RankLabel(rank).c_str());
       std::fflush(stdout);
     }
     return model::PackExercise(r);

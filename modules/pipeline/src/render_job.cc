@@ -288,8 +288,7 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
     Timer t;
     sources.emplace(LoadSources(o.capture, o.sequence, model, o.truth, o.model_dir, o.source_motion, o.source_frames));
     std::printf("render: %d source images (%d frames x %d cameras), %d faces, %d target frames%s\n", sources->num_frames() * sources->num_cameras(),
-                sources->num_frames(), sources->num_cameras(), mesh.rest.num_faces(), frames,
-                spread ? (" (rank " + std::to_string(rank) + ")").c_str() : "");
+                sources->num_frames(), sources->num_cameras(), mesh.rest.num_faces(), frames, dist::RankLabel(rank).c_str());
     std::fflush(stdout);
     res.phases_ms.emplace_back("sources", t.ElapsedMs());
     renderer.emplace(mesh, *sources, o.render);
@@ -431,7 +430,7 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
     dist::RunItems(items, [&](int c) {
       for (int i = ranges[c].first; i < ranges[c].second; ++i)
         if (!done[i]) render_frame(i, false);
-      std::printf("render: frames %d-%d%s\n", ranges[c].first, ranges[c].second - 1, (" (rank " + std::to_string(rank) + ")").c_str());
+      std::printf("render: frames %d-%d%s\n", ranges[c].first, ranges[c].second - 1, dist::RankLabel(rank).c_str());
       std::fflush(stdout);
       return std::string();
     });

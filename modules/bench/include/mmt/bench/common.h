@@ -24,10 +24,6 @@ void RenderChartOrSay(const viz::ChartSpec& chart, const std::filesystem::path& 
 void WriteSweep(const std::filesystem::path& dir, const std::string& name, const std::string& csv, const viz::ChartSpec& chart,
                 const std::string& stage, std::vector<std::string>* wrote);
 
-// The rank a work item ran on, for the lines its times are printed on: " (rank N)" under several
-// ranks (docs/scale.md), nothing alone.
-std::string OnRank(int rank);
-
 // The work items this bench ran (dist::ItemLog) as timings "items.<round>.<item>" (ms, on the rank
 // that ran it), for mmt bench scale; the log is cleared. Nothing inside another bench's item
 // (mmt bench all's stages: their items are the stage's).

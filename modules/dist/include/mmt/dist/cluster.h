@@ -29,6 +29,9 @@ bool BuiltWithMpi();
 // Ends MPI if Init started it (every rank must call it; a no-op otherwise).
 void Finalize();
 
+// " (rank N)" under several ranks, nothing alone: for the lines a rank prints its times on.
+std::string RankLabel(int rank);
+
 // Collectives over every rank of the world (no-ops in a world of one).
 void Barrier();
 // Rank 0 gets every rank's bytes in rank order; the other ranks get an empty vector.

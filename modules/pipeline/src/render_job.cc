@@ -422,10 +422,10 @@ RenderJobResult RunRenderJob(const RenderJobOptions& o) {
     std::vector<std::pair<int, int>> ranges;
     for (int a = 0; a < frames; a += chunk) {
       const int b = std::min(frames, a + chunk);
-      int todo = 0;
-      for (int i = a; i < b; ++i) todo += !done[i];
+      int left = 0;
+      for (int i = a; i < b; ++i) left += !done[i];
       ranges.emplace_back(a, b);
-      items.push_back({"render " + o.camera + " frames " + std::to_string(a) + "-" + std::to_string(b - 1), static_cast<double>(todo)});
+      items.push_back({"render " + o.camera + " frames " + std::to_string(a) + "-" + std::to_string(b - 1), static_cast<double>(left)});
     }
     dist::RunItems(items, [&](int c) {
       for (int i = ranges[c].first; i < ranges[c].second; ++i)

@@ -38,6 +38,10 @@ if(MMT_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   find_program(MMT_XVFB_RUN xvfb-run)
+  # Xvfb by default resets when its last client leaves and drops clients that connect meanwhile
+  # (VTK then crashes in XSync): tests that draw from several processes at once (ranks, parallel
+  # ctest) hit it now and then, so the tests' servers never reset. The screen is xvfb-run's default.
+  set(MMT_XVFB_SERVER_ARGS "-noreset -screen 0 1280x1024x24")
 endif()
 if(MMT_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

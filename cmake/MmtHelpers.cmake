@@ -15,7 +15,8 @@ endfunction()
 
 # mmt_add_test(NAME <name> SOURCES ... [DEPS ...] [XVFB])
 #   One GoogleTest executable; every test case becomes one ctest entry, labelled <name>. XVFB
-#   runs the executable under `xvfb-run -a` (VTK renders through X, see docs/dependencies.md).
+#   runs the executable under `xvfb-run -a`, its Xvfb started with -noreset (VTK renders through X,
+#   see docs/dependencies.md).
 #   Tests find the project, the build and mmt through tests/support/paths.h, ../shared/realdata
 #   through MMT_REALDATA.
 function(mmt_add_test)
@@ -27,7 +28,7 @@ function(mmt_add_test)
     if(NOT MMT_XVFB_RUN)
       message(FATAL_ERROR "xvfb-run is needed for ${target}: install xvfb (scripts/setup.sh does)")
     endif()
-    set_target_properties(${target} PROPERTIES CROSSCOMPILING_EMULATOR "${MMT_XVFB_RUN};-a")
+    set_target_properties(${target} PROPERTIES CROSSCOMPILING_EMULATOR "${MMT_XVFB_RUN};-a;-s;${MMT_XVFB_SERVER_ARGS}")
   endif()
   gtest_discover_tests(${target}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
@@ -53,7 +54,7 @@ function(mmt_add_notebook)
     set(out ${PROJECT_BINARY_DIR}/notebooks/${ARG_NAME})
     set(cmd $<TARGET_FILE:${target}> --out ${out} ${ARG_QUICK_ARGS})
     if(ARG_XVFB)
-      set(cmd ${MMT_XVFB_RUN} -a ${cmd})
+      set(cmd ${MMT_XVFB_RUN} -a -s ${MMT_XVFB_SERVER_ARGS} ${cmd})
     endif()
     add_test(NAME notebook.${ARG_NAME} COMMAND ${cmd} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties(notebook.${ARG_NAME} PROPERTIES LABELS "notebook;${ARG_LABELS}")

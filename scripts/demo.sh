@@ -8,5 +8,5 @@ scripts/setup.sh Release
 build_dir=${MMT_BUILD_DIR:-build/release}
 # VTK renders through X; without a display, give it a virtual one.
 run=()
-if [[ -z "${DISPLAY:-}" ]]; then run=(xvfb-run -a); fi
+if [[ -z "${DISPLAY:-}" ]]; then run=(xvfb-run -a -s "-noreset -screen 0 1280x1024x24"); fi
 "${run[@]}" "$build_dir/apps/mmt/mmt" demo "$@"

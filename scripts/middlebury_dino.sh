@@ -10,7 +10,7 @@ voxel=${1:-0.5mm}
 data=${MMT_REALDATA:-../shared/realdata}/middlebury-dino
 mmt=${MMT_BUILD_DIR:-build/release}/apps/mmt/mmt
 run=()
-if [[ -z "${DISPLAY:-}" ]]; then run=(xvfb-run -a); fi
+if [[ -z "${DISPLAY:-}" ]]; then run=(xvfb-run -a -s "-noreset -screen 0 1280x1024x24"); fi
 "$mmt" import middlebury --dir "$data" --out runs/dino
 "${run[@]}" "$mmt" hull --capture runs/dino --sequence object --voxel "$voxel" --out runs/dino/hull.ply --grid runs/dino/hull.occ \
   --coverage docs/dino_coverage.csv --coverage-png docs/images/dino_coverage.png --snapshot docs/images/dino_hull.png \

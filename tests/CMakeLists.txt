@@ -84,6 +84,9 @@ mmt_add_test(NAME pipeline
 mmt_add_test(NAME viz XVFB
   SOURCES viz/offscreen_test.cc viz/capture_view_test.cc
   DEPS mmt::viz mmt::synth opencv_core opencv_imgcodecs opencv_videoio)
+# Its own executable, not under xvfb-run: it starts an X server of its own, and its processes must
+# not have connected to another before (RequireDisplay holds the first connection it makes).
+mmt_add_test(NAME display SOURCES viz/display_test.cc DEPS mmt::viz X11::X11)
 
 # One test per library the project builds on: it links and does something real.
 mmt_add_test(NAME deps_pcl SOURCES deps/pcl_test.cc DEPS mmt_pcl)

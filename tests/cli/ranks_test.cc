@@ -1,6 +1,6 @@
 // mmt bench all, model, track and render, and mmt render, spread over MPI ranks (docs/scale.md):
 // the same figures alone and under mpirun with two and three ranks (bitwise, every accuracy key of every stage's JSON), the
-// times labelled with their rank; a rank killed mid-run ends the job naming the item it ran, leaves no
+// times labelled with their rank, every chart drawn; a rank killed mid-run ends the job naming the item it ran, leaves no
 // report half-written, and the same command again resumes from the stages that finished.
 
 #include <gtest/gtest.h>
@@ -86,6 +86,12 @@ TEST(Ranks, BenchAllQuickSameFiguresAloneAndOnTwoAndThreeRanks) {
     for (auto it = std::sregex_iterator(md.begin(), md.end(), label); it != std::sregex_iterator(); ++it) labels.insert(it->str());
     EXPECT_GE(labels.size(), 2u) << md;
     EXPECT_FALSE(fs::exists(dir / run / ".bench_all_items")) << "the staged items are moved into place and removed";
+    // Every chart drawn alone is drawn too, whichever rank ran its stage.
+    for (const auto& e : fs::recursive_directory_iterator(dir / "alone")) {
+      if (e.path().extension() != ".png") continue;
+      const fs::path relative = fs::relative(e.path(), dir / "alone");
+      EXPECT_TRUE(fs::exists(dir / run / relative)) << ranks << " ranks: no " << relative;
+    }
   }
 }
 

@@ -16,13 +16,6 @@ std::filesystem::path EffectsScenePath(const std::filesystem::path& scene, const
 }
 
 void RenderChartOrSay(const viz::ChartSpec& chart, const std::filesystem::path& png, const std::string& stage, std::vector<std::string>* wrote) {
-  // Under several ranks only rank 0 is sure of a display (mpirun's other ranks could not reach
-  // xvfb-run's, and VTK then crashes rather than fails): a stage of mmt bench all run on another
-  // rank leaves its chart out (docs/scale.md).
-  if (dist::Current().rank != 0) {
-    std::fprintf(stderr, "%s: no chart on rank %d (rank 0 alone draws); the CSV has the figures\n", stage.c_str(), dist::Current().rank);
-    return;
-  }
   try {
     viz::RenderChart(chart, 900, 560, png);
     wrote->push_back(png.string());

@@ -5,7 +5,8 @@
 namespace mmt::viz {
 
 // Throws mmt::Error unless an X display is set and answers (run headless under `xvfb-run -a`).
-// The first successful check is remembered.
+// The first connection made is kept open until the process exits, so that the server does not
+// reset (and drop the connections VTK opens meanwhile) while this process renders.
 void RequireDisplay();
 
 // VTK's warnings, errors and log lines on stderr: shown when `visible` (mmt --verbose), else

@@ -1,0 +1,107 @@
+// viz::RequireDisplay against an X server that resets: Xvfb started without -noreset resets when
+// its last client disconnects and drops the clients that connect meanwhile (VTK, which opens a
+// connection per window, then crashed in XSync under mpirun). Four processes open and close
+// connections as fast as they can on one such server (the test's own, not ctest's xvfb-run's),
+// first as they are, then each after RequireDisplay, which holds its first connection: then none
+// is refused.
+
+#include "mmt/viz/display.h"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+// Last: Xlib defines macros (None, Bool, Status) that gtest's headers would trip on.
+#include <X11/Xlib.h>
+
+namespace mmt::viz {
+namespace {
+
+constexpr int kProcesses = 4;
+constexpr int kConnections = 300;  // a process's connections opened and closed in turn
+
+// In `kProcesses` processes at once, each `kConnections` connections opened and closed, after
+// RequireDisplay when `hold`; the connections refused, summed.
+int RefusedConnections(bool hold) {
+  std::fflush(nullptr);
+  for (int p = 0; p < kProcesses; ++p) {
+    if (fork() != 0) continue;
+    int refused = 0;
+    try {
+      if (hold) RequireDisplay();
+    } catch (...) {
+      _exit(255);
+    }
+    for (int i = 0; i < kConnections; ++i) {
+      if (Display* d = XOpenDisplay(nullptr)) {
+        XCloseDisplay(d);
+      } else {
+        ++refused;
+      }
+    }
+    _exit(refused > 254 ? 254 : refused);
+  }
+  int refused = 0;
+  for (int p = 0; p < kProcesses; ++p) {
+    int status = 0;
+    if (wait(&status) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) == 255) return -1;
+    refused += WEXITSTATUS(status);
+  }
+  return refused;
+}
+
+// An Xvfb of the test's own, as xvfb-run starts it but without -noreset: it resets whenever its
+// last client leaves. Stopped when the test ends.
+class ResettingXvfb {
+ public:
+  ResettingXvfb() {
+    int fds[2];
+    if (pipe(fds) != 0) return;
+    std::fflush(nullptr);
+    pid_ = fork();
+    if (pid_ == 0) {
+      close(fds[0]);
+      if (FILE* null = std::freopen("/dev/null", "w", stderr)) (void)null;
+      const std::string fd = std::to_string(fds[1]);
+      // -displayfd: the server takes a free display number and writes it there once it listens.
+      execlp("Xvfb", "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "64x64x24", "-nolisten", "tcp", static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    close(fds[1]);
+    char buf[32] = {0};
+    const ssize_t n = read(fds[0], buf, sizeof buf - 1);
+    close(fds[0]);
+    if (n > 0) display_ = ":" + std::to_string(std::atoi(buf));
+  }
+  ~ResettingXvfb() {
+    if (pid_ <= 0) return;
+    kill(pid_, SIGTERM);
+    waitpid(pid_, nullptr, 0);
+  }
+  const std::string& display() const { return display_; }
+
+ private:
+  pid_t pid_ = -1;
+  std::string display_;
+};
+
+TEST(Display, AHeldConnectionKeepsAResettingServerFromDroppingClients) {
+  const ResettingXvfb server;
+  ASSERT_FALSE(server.display().empty()) << "Xvfb did not start (package xvfb)";
+  setenv("DISPLAY", server.display().c_str(), 1);
+  const int as_they_are = RefusedConnections(false);
+  const int held = RefusedConnections(true);
+  ASSERT_GE(as_they_are, 0) << "a process could not connect at all to " << server.display();
+  ASSERT_GE(held, 0) << "RequireDisplay could not connect to " << server.display();
+  // Not asserted: how many are refused without the held connection (by chance; 22 of 1200 here).
+  RecordProperty("refused_without_held_connection", as_they_are);
+  EXPECT_EQ(held, 0) << "of " << kProcesses * kConnections << " connections, with each process holding one (" << as_they_are << " without)";
+}
+
+}  // namespace
+}  // namespace mmt::viz

@@ -58,7 +58,7 @@ class ByteReader {
   T Get() {
     static_assert(kPlain<T>);
     T v;
-    std::memcpy(&v, Take(sizeof(T)), sizeof(T));
+    std::memcpy(static_cast<void*>(&v), Take(sizeof(T)), sizeof(T));  // void*: T may be an Eigen matrix (kPlain)
     return v;
   }
   template <typename T>
@@ -67,7 +67,7 @@ class ByteReader {
     const uint64_t n = Get<uint64_t>();
     if (n > (bytes_.size() - at_) / sizeof(T)) throw std::runtime_error("bytes: a vector longer than what is left");
     std::vector<T> v(n);
-    if (n) std::memcpy(v.data(), Take(n * sizeof(T)), n * sizeof(T));
+    if (n) std::memcpy(static_cast<void*>(v.data()), Take(n * sizeof(T)), n * sizeof(T));
     return v;
   }
   std::string GetString() {

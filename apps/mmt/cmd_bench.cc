@@ -25,6 +25,7 @@
 #include "mmt/core/text.h"
 #include "mmt/core/units.h"
 #include "mmt/dist/cluster.h"
+#include "mmt/dist/work_queue.h"
 #include "mmt/ibr/settings.h"
 #include "mmt/ingest/segment.h"
 #include "mmt/pipeline/demo.h"
@@ -47,6 +48,15 @@ void Emit(const BenchReport& r, const std::string& json) {
     WriteJson(r, json);
     Wrote(json);
   }
+}
+
+// A spread bench (docs/scale.md): its finished work items kept under <cache>/.kept_items until its
+// report is written, so that a stopped job run again resumes from them (dist::KeepFinishedItems).
+template <typename Bench>
+void EmitKeepingItems(const std::string& what, const std::filesystem::path& cache, const std::string& json, Bench bench) {
+  dist::KeepFinishedItems keep(cache / ".kept_items", what, CommandSettings());
+  Emit(bench(), json);
+  keep.Done();
 }
 
 }  // namespace
@@ -247,7 +257,7 @@ void AddBenchCommands(CLI::App& app) {
     h->options.subjects = h->subjects;
     h->options.cache = h->cache;
     h->options.sweep_dir = h->no_sweep ? std::string() : h->sweep_dir;
-    Emit(bench::BenchHull(h->options), h->json);
+    EmitKeepingItems("bench hull", h->options.cache, h->json, [h] { return bench::BenchHull(h->options); });
   });
 
   struct ModelArgs {
@@ -275,7 +285,7 @@ void AddBenchCommands(CLI::App& app) {
     mo->options.cache = mo->cache;
     mo->options.sweep_dir = mo->no_sweep ? std::string() : mo->sweep_dir;
     if (mo->quick) mo->options.build = pipeline::QuickModelOptions();
-    Emit(bench::BenchModel(mo->options), mo->json);
+    EmitKeepingItems("bench model", mo->options.cache, mo->json, [mo] { return bench::BenchModel(mo->options); });
   });
 
   struct TrackArgs {
@@ -317,7 +327,7 @@ void AddBenchCommands(CLI::App& app) {
     tr->options.effects_scene = tr->effects_scene;
     tr->options.estimated = !tr->no_estimated;
     tr->options.sweep_dir = tr->no_sweep ? std::string() : tr->sweep_dir;
-    Emit(bench::BenchTrack(tr->options), tr->json);
+    EmitKeepingItems("bench track", tr->options.cache, tr->json, [tr] { return bench::BenchTrack(tr->options); });
   });
 
   struct RenderArgs {
@@ -360,7 +370,7 @@ void AddBenchCommands(CLI::App& app) {
   rnd->callback([re] {
     re->options.scene = re->scene;
     re->options.figure_dir = re->no_figure ? std::string() : re->figure_dir;
-    Emit(bench::BenchRender(re->options), re->json);
+    EmitKeepingItems("bench render", re->options.cache, re->json, [re] { return bench::BenchRender(re->options); });
   });
 
   struct MeshArgs {
@@ -402,7 +412,7 @@ void AddBenchCommands(CLI::App& app) {
     me->options.scene = me->scene;
     me->options.surface.iso_method = mesh::ParseIsoMethod(me->iso_method);
     me->options.sweep_dir = me->no_sweep ? std::string() : me->sweep_dir;
-    Emit(bench::BenchMesh(me->options), me->json);
+    EmitKeepingItems("bench mesh", me->options.cache, me->json, [me] { return bench::BenchMesh(me->options); });
   });
 
   struct AlignArgs {

@@ -1,11 +1,13 @@
 // mmt demo: the main job on the built-in synthetic default.
 
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include "commands.h"
 #include "mmt/core/report.h"
 #include "mmt/dist/cluster.h"
+#include "mmt/dist/work_queue.h"
 #include "mmt/pipeline/demo.h"
 
 namespace mmt::cli {
@@ -30,6 +32,9 @@ void AddDemoCommand(CLI::App& app) {
     a->options.out_dir = a->out;
     a->options.render = !a->no_render;
     a->options.scene = a->scene;
+    // Its finished work items kept until the report is written (docs/scale.md): a stopped demo
+    // run again resumes from them (its captures and transfers' frames resume by themselves).
+    dist::KeepFinishedItems keep(std::filesystem::path(a->out) / ".kept_items", "demo", CommandSettings());
     const pipeline::DemoResult r = pipeline::RunDemo(a->options);
     if (dist::Current().rank != 0) return;  // rank 0 wrote the report
     const BenchReport& m = r.report;
@@ -41,6 +46,7 @@ void AddDemoCommand(CLI::App& app) {
       WriteJson(r.report, a->json);
       Wrote(a->json);
     }
+    keep.Done();
   });
 }
 

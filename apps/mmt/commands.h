@@ -37,6 +37,13 @@ CLI::Validator BoundedLength(double lo_m, double hi_m);
 // in order, their readers' notes printed; names must not repeat.
 capture::Rig ReadCameraFiles(const std::vector<std::string>& files);
 
+// This process's command, recorded by main before parsing: what a spread command's kept work
+// items depend on (dist::KeepFinishedItems, docs/scale.md). The binary and every file the
+// arguments name, and the built-in scene files, by path, size and modification time; the working
+// folder; every argument.
+void RecordCommand(int argc, const char* const* argv);
+const std::string& CommandSettings();
+
 // Prints "wrote FILE" to stdout (so scripts can follow what a command produced).
 void Wrote(const std::string& path);
 

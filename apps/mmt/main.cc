@@ -2,19 +2,23 @@
 
 #include <malloc.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <new>
 #include <string>
+#include <vector>
 
 #include "commands.h"
 #include "mmt/align/library_logs.h"
 #include "mmt/capture/library_logs.h"
 #include "mmt/core/error.h"
+#include "mmt/core/resume.h"
 #include "mmt/core/text.h"
 #include "mmt/core/version.h"
 #include "mmt/dist/cluster.h"
+#include "mmt/synth/scene.h"
 #include "mmt/viz/display.h"
 
 namespace mmt::cli {
@@ -68,6 +72,38 @@ std::string CommandPath(CLI::App& app, int argc, char** argv) {
   return path;
 }
 
+std::string g_command_settings;  // RecordCommand's
+
+}  // namespace
+
+void RecordCommand(int argc, const char* const* argv) {
+  namespace fs = std::filesystem;
+  ResumeStamp st;
+  std::error_code ec;
+  st.Add("version", VersionString());
+  st.AddFile("binary", fs::read_symlink("/proc/self/exe", ec));
+  st.Add("folder", fs::current_path(ec).string());
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    st.Add("argument", arg);
+    // A file named by the argument ("--scene F") or after its '=' ("--scene=F").
+    const size_t eq = arg.rfind("--", 0) == 0 ? arg.find('=') : std::string::npos;
+    const std::string value = eq == std::string::npos ? arg : arg.substr(eq + 1);
+    if (!value.empty() && fs::is_regular_file(value, ec)) st.AddFile("file", value);
+  }
+  // The built-in synthetic world's scene files, which commands read when no --scene is given.
+  std::vector<fs::path> scenes;
+  for (const auto& e : fs::directory_iterator(synth::DefaultScenePath().parent_path(), ec))
+    if (e.is_regular_file(ec)) scenes.push_back(e.path());
+  std::sort(scenes.begin(), scenes.end());
+  for (const auto& f : scenes) st.AddFile("scene file", f);
+  g_command_settings = st.text();
+}
+
+const std::string& CommandSettings() { return g_command_settings; }
+
+namespace {
+
 // The commands that spread their work over the ranks of an MPI job (docs/scale.md); every other
 // command runs as one process.
 bool SpreadsOverRanks(const std::string& path) {
@@ -106,6 +142,7 @@ int main(int argc, char** argv) {
   struct EndMpi {
     ~EndMpi() { mmt::dist::Finalize(); }
   } end_mpi;
+  mmt::cli::RecordCommand(argc, argv);
   CLI::App app{
       "mmt: markerless human motion transfer (after Cheung, Baker, Hodgins and Kanade).\n"
       "Kinematic models from silhouettes, markerless motion capture and image-based rendering\n"

@@ -19,6 +19,7 @@
 #include "../support/mmt_command.h"
 #include "../support/paths.h"
 #include "../support/temp_dir.h"
+#include "mmt/core/atomic_file.h"
 #include "mmt/core/text.h"
 
 namespace mmt {
@@ -216,6 +217,71 @@ TEST(Ranks, AKilledRankEndsTheJobAndTheRerunResumes) {
   std::stringstream stages(kStages);
   std::string stage;
   while (std::getline(stages, stage, ',')) EXPECT_TRUE(fs::exists(out / ("bench_" + stage + ".json"))) << stage;
+}
+
+// mmt bench model over two ranks, a rank killed once the turntable and a few exercises have
+// finished: the job ends without its report, and the same command again (alone) takes the
+// finished items from what the job kept (<cache>/.kept_items) instead of building them again,
+// with the figures and the model of a run that went through; once done it removes them.
+TEST(Ranks, AKilledBenchModelResumesFromItsFinishedItems) {
+  testing::TempDir dir;
+  // A tiny world (small images, eight frames a sequence): its figures matter only as equal or not.
+  const std::string scene = (dir / "tiny.yaml").string();
+  WriteFileAtomic(scene,
+                  "name: tiny_model\nseed: 11\nfps: 30\n"
+                  "rig: {cameras: 8, radius_m: 3.5, height_m: 1.3, look_at: [0.0, 0.0, 0.95], focal_px: 150, width: 160, height: 120}\n"
+                  "subjects:\n  - {name: subject1, base: subject1, cell_m: 0.015, target_edge_m: 0.025}\n"
+                  "sequences:\n  - {name: turntable, type: turntable, frames: 8}\n  - {name: exercise, type: exercises, frames: 8}\n");
+  const fs::path kept = dir / "cache/.kept_items";
+  auto args = [&](const std::string& run) {
+    return "bench model --quick --no-sweep --scene " + scene + " --subjects subject1 --effects-scene none --threads 1 --cache " +
+           (dir / "cache").string() + " --model-dir " + (dir / (run + "_models")).string() + " --json " + (dir / (run + ".json")).string();
+  };
+  const CommandResult reference = Mmt(args("reference"));
+  ASSERT_EQ(reference.code, 0) << reference.out;
+  ASSERT_FALSE(fs::exists(kept) && !fs::is_empty(kept)) << "a job that went through keeps nothing";
+  int items = 0;  // the turntable and each joint's exercise, timed as items.<round>.<item>
+  const nlohmann::json report = nlohmann::json::parse(ReadTextFile(dir / "reference.json"));
+  for (const auto& [k, v] : report["timings_ms"].items()) items += k.rfind("items.", 0) == 0;
+  ASSERT_GE(items, 8);
+  auto kept_items = [&] {
+    int n = 0;
+    std::error_code ec;
+    for (const auto& job : fs::directory_iterator(kept, ec))
+      for (const auto& e : fs::directory_iterator(job.path(), ec)) n += e.path().extension() == ".item";
+    return n;
+  };
+  const fs::path log = dir / "log.txt", rc = dir / "rc.txt";
+  const std::string exe = testing::MmtExecutable();
+  testing::Run("(" + std::string(kMpirun) + " -np 2 " + exe + " " + args("run") + " > " + log.string() + " 2>&1; echo $? > " + rc.string() +
+               ") < /dev/null > /dev/null 2>&1 &");
+  const auto start = std::chrono::steady_clock::now();
+  while (kept_items() < 4 && !fs::exists(rc) && std::chrono::steady_clock::now() - start < std::chrono::seconds(300))
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_GE(kept_items(), 4) << ReadTextFile(log);
+  const CommandResult pids = testing::Run("pgrep -n -f '^" + exe + " bench model.*" + (dir / "run.json").string() + "'");
+  ASSERT_EQ(pids.code, 0) << pids.out;
+  ASSERT_EQ(::kill(std::stoi(pids.out), SIGKILL), 0);
+  const auto killed_at = std::chrono::steady_clock::now();
+  while (!fs::exists(rc) && std::chrono::steady_clock::now() - killed_at < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_TRUE(fs::exists(rc)) << "the job did not end within 60 s of the kill";
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the rc file written, the log closed
+  EXPECT_NE(std::stoi(ReadTextFile(rc)), 0) << ReadTextFile(log);
+  EXPECT_FALSE(fs::exists(dir / "run.json")) << "no report from a job that stopped";
+  const int kept_before = kept_items();
+  ASSERT_GE(kept_before, 4);
+  ASSERT_LT(kept_before, items) << "the kill came after every item had finished";
+
+  const CommandResult again = Mmt(args("run"));
+  ASSERT_EQ(again.code, 0) << again.out;
+  const std::regex said("mmt: ([0-9]+) of ([0-9]+) work items kept from the run before");
+  int taken = 0;
+  for (auto it = std::sregex_iterator(again.out.begin(), again.out.end(), said); it != std::sregex_iterator(); ++it) taken += std::stoi((*it)[1]);
+  EXPECT_EQ(taken, kept_before) << again.out;
+  EXPECT_EQ(ReportAccuracy(dir / "run.json"), ReportAccuracy(dir / "reference.json"));
+  EXPECT_EQ(ReadTextFile(dir / "run_models/tiny_model/subject1/model.yaml"), ReadTextFile(dir / "reference_models/tiny_model/subject1/model.yaml"));
+  EXPECT_EQ(kept_items(), 0) << "the job that went through removed what was kept";
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -15,6 +16,7 @@
 
 #include "../support/mmt_command.h"
 #include "../support/paths.h"
+#include "../support/temp_dir.h"
 #include "mmt/core/error.h"
 #include "mmt/dist/cluster.h"
 #include "mmt/dist/schedule.h"
@@ -74,6 +76,76 @@ TEST(WorkQueue, OneProcessRunsLongestFirstAndKeepsItemOrder) {
   EXPECT_THROW(RunItems(items, [](int i) -> std::string { throw Error("item " + std::to_string(i)); }), Error);
 }
 
+int FilesIn(const std::filesystem::path& dir, const std::string& extension) {
+  int n = 0;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) n += e.path().extension() == extension;
+  return n;
+}
+
+// A job stopped by an item's error keeps the items that finished; the same job again (same what
+// and settings) takes them instead of running them, item by item and round by round; other
+// settings, or none, run everything; Done() removes what was kept.
+TEST(WorkQueue, FinishedItemsAreKeptForARerunWithTheSameSettings) {
+  ASSERT_EQ(Current().size, 1);
+  testing::TempDir dir;
+  const std::vector<WorkItem> items = {{"a", 1}, {"b", 5}, {"c", 3}};
+  std::vector<int> ran;
+  bool fail_c = true;
+  auto job = [&](const std::string& settings, bool done) {
+    ran.clear();
+    KeepFinishedItems keep(dir.path(), "test job", settings);
+    // Two rounds of the same names: kept apart by their occurrence. Inside an item of the first, a
+    // round of its own, part of that item (not kept on its own).
+    const std::vector<ItemRun> first = RunItems(items, [&](int i) {
+      ran.push_back(i);
+      if (i == 2 && fail_c) throw Error("c fails");
+      const std::vector<ItemRun> inner = RunItems({{"inner", 1}}, [](int) { return std::string("in"); });
+      return items[i].name + "1" + inner[0].result;
+    });
+    const std::vector<ItemRun> second = RunItems(items, [&](int i) {
+      ran.push_back(10 + i);
+      return items[i].name + "2";
+    });
+    if (done) keep.Done();
+    std::vector<std::string> results;
+    for (const auto& r : first) results.push_back(r.result + (r.kept ? " kept" : ""));
+    for (const auto& r : second) results.push_back(r.result + (r.kept ? " kept" : ""));
+    return std::make_pair(keep.dir(), results);
+  };
+  // Longest first: b, then c fails; a never ran.
+  EXPECT_THROW(job("threads = 1", false), Error);
+  EXPECT_EQ(ran, (std::vector<int>{1, 2}));
+  std::filesystem::path kept_dir;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path())) kept_dir = e.path();
+  ASSERT_FALSE(kept_dir.empty());
+  EXPECT_EQ(FilesIn(kept_dir, ".item"), 1) << "b alone finished";
+  // Again: b is taken as kept; c and a run, then the second round.
+  fail_c = false;
+  auto [folder, results] = job("threads = 1", false);
+  EXPECT_EQ(folder, kept_dir);
+  EXPECT_EQ(ran, (std::vector<int>{2, 0, 11, 12, 10}));
+  EXPECT_EQ(results, (std::vector<std::string>{"a1in", "b1in kept", "c1in", "a2", "b2", "c2"}));
+  EXPECT_EQ(FilesIn(kept_dir, ".item"), 6) << "both rounds' items, not the inner rounds";
+  // A third time, everything kept: nothing runs, the same results.
+  std::tie(folder, results) = job("threads = 1", true);
+  EXPECT_TRUE(ran.empty());
+  EXPECT_EQ(results, (std::vector<std::string>{"a1in kept", "b1in kept", "c1in kept", "a2 kept", "b2 kept", "c2 kept"}));
+  EXPECT_FALSE(std::filesystem::exists(kept_dir)) << "Done() removes what was kept";
+  // A kept file cut short is run again; other settings keep apart; no settings keep nothing.
+  job("threads = 1", false);
+  for (const auto& e : std::filesystem::directory_iterator(kept_dir))
+    if (e.path().extension() == ".item") std::filesystem::resize_file(e.path(), 10);
+  std::tie(folder, results) = job("threads = 1", false);
+  EXPECT_EQ(ran.size(), 6u) << "every cut-short item runs again";
+  std::tie(folder, results) = job("threads = 2", false);
+  EXPECT_NE(folder, kept_dir);
+  EXPECT_EQ(ran.size(), 6u);
+  std::tie(folder, results) = job("", false);
+  EXPECT_TRUE(folder.empty());
+  EXPECT_EQ(ran.size(), 6u);
+}
+
 // The helper job under mpirun with `ranks` ranks (two cores here: oversubscribed beyond them).
 // Under AddressSanitizer the leak check is off for the job: Open MPI keeps what its plugins
 // allocate until exit (and unloads them first, so no suppression can name them); the queue's
@@ -89,6 +161,7 @@ struct Parsed {
   std::map<int, std::string> results;
   std::map<int, int> rank_of;
   int ranks_used = 0;
+  int kept = 0;  // items taken from the run before
 };
 
 Parsed Parse(const std::string& out) {
@@ -102,6 +175,8 @@ Parsed Parse(const std::string& out) {
       in >> i >> value >> rank_word >> r;
       p.results[i] = value;
       p.rank_of[i] = r;
+      int kept = 0;
+      if (in >> word >> kept && word == "kept") p.kept += kept;
     } else if (word == "ranks") {
       in >> p.ranks_used;
     }
@@ -137,6 +212,32 @@ TEST(WorkQueueMpi, AFailingItemEndsTheJobNamingRankAndItem) {
   EXPECT_NE(r.out.find("work item 'item 2': item 2 failed on purpose"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("rank "), std::string::npos) << r.out;
   EXPECT_LT(s, 30.0) << "the job took " << s << " s to end";
+}
+
+// A rank killed in the middle of a job that keeps its items (as mmt bench model and the others
+// do): the job ends, the items that had finished stay kept, and the same job again takes them
+// instead of running them, with the results of a job that ran through.
+TEST(WorkQueueMpi, AKilledRankLeavesTheFinishedItemsKeptAndTheRerunTakesThem) {
+  if (!BuiltWithMpi()) GTEST_SKIP() << "built without MPI (MMT_WITH_MPI=OFF)";
+  testing::TempDir dir;
+  const std::string keep = "MMT_TEST_KEEP_DIR=" + dir.path().string();
+  const Parsed reference = Parse(RunRanks(1).out);
+  ASSERT_EQ(reference.results.size(), 7u);
+  // Item 0, the shortest, is handed out last: by then at least five of the other six are done
+  // (the longest first on two ranks: 6 5 | 4 3 | then 2 and 1, one of them finished).
+  const testing::CommandResult killed = RunRanks(2, keep + " MMT_TEST_KILL_ITEM=0");
+  EXPECT_NE(killed.code, 0) << killed.out;
+  int kept_files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path())) kept_files += FilesIn(e.path(), ".item");
+  EXPECT_GE(kept_files, 5) << killed.out;
+  EXPECT_LE(kept_files, 6) << "item 0 never finished";
+  const testing::CommandResult again = RunRanks(2, keep);
+  ASSERT_EQ(again.code, 0) << again.out;
+  const Parsed p = Parse(again.out);
+  EXPECT_EQ(p.results, reference.results) << again.out;
+  EXPECT_EQ(p.kept, kept_files) << again.out;
+  EXPECT_NE(again.out.find("work items kept from the run before"), std::string::npos) << again.out;
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path())) << "the finished job removed what it kept";
 }
 
 }  // namespace

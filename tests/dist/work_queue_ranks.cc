@@ -2,7 +2,8 @@
 // cost i + 1, sleeps 30 ms a unit of cost and returns a text computed from i alone. Rank 0 prints
 // a line per item (its result, the rank that ran it) and the ranks that took part.
 // MMT_TEST_FAIL_ITEM=i makes item i throw; MMT_TEST_KILL_ITEM=i makes the rank running it kill
-// itself (SIGKILL) once the item has started.
+// itself (SIGKILL) once the item has started. MMT_TEST_KEEP_DIR=D keeps the finished items there
+// (dist::KeepFinishedItems) and removes them once the job is done.
 
 #include <signal.h>
 #include <unistd.h>
@@ -22,6 +23,8 @@ int main(int argc, char** argv) {
   const mmt::dist::World& w = mmt::dist::Init(&argc, &argv);
   const char* fail = std::getenv("MMT_TEST_FAIL_ITEM");
   const char* kill = std::getenv("MMT_TEST_KILL_ITEM");
+  const char* keep_dir = std::getenv("MMT_TEST_KEEP_DIR");
+  mmt::dist::KeepFinishedItems keep(keep_dir ? keep_dir : "", "helper job", keep_dir ? "seven items" : "");
   std::vector<mmt::dist::WorkItem> items;
   for (int i = 0; i < 7; ++i) items.push_back({"item " + std::to_string(i), static_cast<double>(i + 1)});
   const auto runs = mmt::dist::RunItems(items, [&](int i) {
@@ -35,11 +38,12 @@ int main(int argc, char** argv) {
   if (w.rank == 0) {
     std::set<int> ranks;
     for (size_t i = 0; i < runs.size(); ++i) {
-      std::printf("result %zu %s rank %d\n", i, runs[i].result.c_str(), runs[i].rank);
+      std::printf("result %zu %s rank %d kept %d\n", i, runs[i].result.c_str(), runs[i].rank, runs[i].kept ? 1 : 0);
       ranks.insert(runs[i].rank);
     }
     std::printf("ranks %zu of %d\n", ranks.size(), w.size);
   }
+  keep.Done();
   mmt::dist::Finalize();
   return 0;
 }

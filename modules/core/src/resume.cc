@@ -43,14 +43,18 @@ void ResumeStamp::AddFile(std::string_view key, const fs::path& file) {
 }
 
 void ResumeStamp::AddContent(std::string_view key, std::string_view bytes) {
-  uint64_t h = 1469598103934665603ull;
+  Add(key, DigestHex(bytes) + " (" + std::to_string(bytes.size()) + " bytes)");
+}
+
+std::string DigestHex(std::string_view bytes) {
+  uint64_t h = 14695981039346656037ull;  // FNV-1a, 64 bits
   for (unsigned char c : bytes) {
     h ^= c;
     h *= 1099511628211ull;
   }
   char buf[24];
   std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
-  Add(key, std::string(buf) + " (" + std::to_string(bytes.size()) + " bytes)");
+  return buf;
 }
 
 bool ResumeOrStartOver(const fs::path& stamp_file, const ResumeStamp& stamp, const std::vector<fs::path>& clear) {

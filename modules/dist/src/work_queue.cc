@@ -5,14 +5,19 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <mutex>
 #include <thread>
 
+#include "mmt/core/atomic_file.h"
 #include "mmt/core/bytes.h"
 #include "mmt/core/error.h"
+#include "mmt/core/resume.h"
+#include "mmt/core/text.h"
 #include "mmt/core/timer.h"
 #include "mmt/dist/cluster.h"
 #include "mmt/dist/schedule.h"
@@ -41,6 +46,44 @@ void Log(const std::vector<WorkItem>& items, const std::vector<ItemRun>& runs) {
   r.items = items;
   for (const ItemRun& run : runs) r.runs.push_back({std::string(), run.rank, run.ms});
   g_log.push_back(std::move(r));
+}
+
+// The innermost KeepFinishedItems open (only the thread that runs the job's rounds uses it).
+KeepFinishedItems* g_keep = nullptr;
+
+// An item's saved run: its name (checked on reading: a digest could collide), rank, time, result.
+void SaveKept(const std::filesystem::path& file, const WorkItem& item, const ItemRun& run) {
+  ByteWriter w;
+  w.PutString(item.name);
+  w.Put(run.rank);
+  w.Put(run.ms);
+  w.PutString(run.result);
+  try {
+    WriteFileAtomic(file, w.bytes());
+  } catch (const std::exception& e) {
+    // Keeping is for a rerun's sake: a file that cannot be written costs that item's time then.
+    std::fprintf(stderr, "mmt: the finished item '%s' is not kept for a rerun (%s)\n", item.name.c_str(), e.what());
+  }
+}
+
+bool LoadKept(const std::filesystem::path& file, const WorkItem& item, ItemRun* run) {
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) return false;
+  try {
+    const std::string bytes = ReadTextFile(file);
+    ByteReader in(bytes);
+    if (in.GetString() != item.name) return false;
+    ItemRun r;
+    r.rank = in.Get<int>();
+    r.ms = in.Get<double>();
+    r.result = in.GetString();
+    if (!in.AtEnd()) return false;
+    r.kept = true;
+    *run = std::move(r);
+    return true;
+  } catch (const std::exception&) {
+    return false;  // cut short or unreadable: the item runs again
+  }
 }
 
 // What a rank says when the launcher stops the job (SIGTERM: Open MPI's mpirun sends it to every
@@ -137,10 +180,33 @@ std::vector<ItemRun> RunItems(const std::vector<WorkItem>& items, const std::fun
   const World& w = Current();
   std::vector<double> costs;
   for (const auto& it : items) costs.push_back(it.cost);
-  const std::vector<int> order = LongestFirst(costs);
   std::vector<ItemRun> runs(items.size());
+  // Items a run before kept (KeepFinishedItems): rank 0 reads the kept runs and saves the new ones.
+  KeepFinishedItems* keep = g_inside_item == 0 && w.rank == 0 && g_keep && !g_keep->dir().empty() ? g_keep : nullptr;
+  std::vector<std::filesystem::path> kept_files;
+  if (keep)
+    for (const WorkItem& item : items) kept_files.push_back(keep->NextFile(item.name));
+  std::vector<int> order;
+  int kept = 0;
+  for (const int i : LongestFirst(costs)) {
+    if (keep && LoadKept(kept_files[i], items[i], &runs[i])) {
+      ++kept;
+    } else {
+      order.push_back(i);
+    }
+  }
+  if (kept > 0) {
+    std::printf("mmt: %d of %zu work items kept from the run before (%s)\n", kept, items.size(), items[0].name.c_str());
+    std::fflush(stdout);
+  }
+  auto save = [&](int i) {
+    if (keep) SaveKept(kept_files[i], items[i], runs[i]);
+  };
   if (!w.mpi || w.size == 1 || g_inside_item > 0) {
-    for (const int i : order) runs[i] = RunOne(items, fn, i);
+    for (const int i : order) {
+      runs[i] = RunOne(items, fn, i);
+      save(i);
+    }
     if (g_inside_item == 0 && !items.empty()) Log(items, runs);
     return runs;
   }
@@ -190,6 +256,7 @@ std::vector<ItemRun> RunItems(const std::vector<WorkItem>& items, const std::fun
           runs[done].rank = source;
           runs[done].ms = std::stod(msg.substr(space + 1, eol - space - 1));
           runs[done].result = msg.substr(eol + 1);
+          save(done);
         }
         const int i = take(source);
         Send(source, assign_tag, std::to_string(i));
@@ -200,10 +267,44 @@ std::vector<ItemRun> RunItems(const std::vector<WorkItem>& items, const std::fun
       AbortJob(std::string("mmt: rank 0's work queue: ") + e.what());
     }
   });
-  for (int i = take(0); i >= 0; i = take(0)) runs[i] = RunOne(items, fn, i);
+  for (int i = take(0); i >= 0; i = take(0)) {
+    runs[i] = RunOne(items, fn, i);
+    save(i);
+  }
   server.join();
   if (!items.empty()) Log(items, runs);
   return runs;
+}
+
+KeepFinishedItems::KeepFinishedItems(const std::filesystem::path& base, const std::string& what, const std::string& settings) : outer_(g_keep) {
+  g_keep = this;
+  if (settings.empty() || g_inside_item > 0) return;
+  std::string name;
+  for (char c : what) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  dir_ = base / (name + "-" + DigestHex(what + "\n" + settings));
+  if (Current().rank != 0) return;
+  try {
+    // What the folder's results were made with, for a reader (the name's digest is of it).
+    WriteFileAtomic(dir_ / "settings.txt", what + "\n" + settings);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mmt: finished items are not kept for a rerun (%s)\n", e.what());
+    dir_.clear();
+  }
+}
+
+KeepFinishedItems::~KeepFinishedItems() { g_keep = outer_; }
+
+std::filesystem::path KeepFinishedItems::NextFile(const std::string& item_name) {
+  const int occurrence = seen_[item_name]++;
+  return dir_ / (DigestHex(item_name) + "-" + std::to_string(occurrence) + ".item");
+}
+
+void KeepFinishedItems::Done() {
+  if (!dir_.empty() && Current().rank == 0) {
+    std::error_code ec;
+    std::filesystem::remove_all(dir_, ec);
+  }
+  dir_.clear();
 }
 
 const std::vector<RoundLog>& ItemLog() { return g_log; }

@@ -25,6 +25,10 @@ class ResumeStamp {
   std::string text_;
 };
 
+// A 64-bit FNV-1a digest of the bytes as 16 hex digits: names what a stamp or a kept result is of
+// (not cryptographic: a reader that must be sure compares the bytes too).
+std::string DigestHex(std::string_view bytes);
+
 // Compares `stamp` with the one saved in `stamp_file`. Same: returns true (resume). Different or
 // none: returns false after removing the files and folders of `clear` (the partial outputs of
 // other settings) and saving the new stamp, so that the next run resumes from this one.

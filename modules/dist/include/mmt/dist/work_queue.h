@@ -6,7 +6,9 @@
 // an item computes must not depend on the rank or the threads that compute it, so that every
 // result is the same under any number of ranks.
 
+#include <filesystem>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -21,12 +23,42 @@ struct ItemRun {
   std::string result;
   int rank = 0;  // who ran it
   double ms = 0;  // its time there
+  bool kept = false;  // taken from a run before (KeepFinishedItems): rank and time are that run's
 };
 
 // Runs fn(i) for every item, longest first. Rank 0 gets every item's run in item order; the other
 // ranks get an empty vector. An exception thrown by fn on any rank ends the job on every rank with
 // that message, naming the rank and the item.
 std::vector<ItemRun> RunItems(const std::vector<WorkItem>& items, const std::function<std::string(int)>& fn);
+
+// A job's finished items kept for a rerun (docs/scale.md, "Resuming"). While one is open, each
+// round RunItems runs outside items saves every finished item's result, rank and time in a file
+// of its own under `base`/<what>-<digest of what and settings>/ (rank 0 writes it, renamed into
+// place, as the result arrives), and takes the result of an item that a run before with the same
+// `what` and `settings` saved instead of running that item again. An item is known by its name
+// and how many items of that name came before it under this scope (so a round that runs under
+// some numbers of ranks only, such as the demo's syntheses, moves no other item's key).
+// `settings` is everything the results depend on (mmt's command line, its binary and the files
+// it names); empty, nothing is kept. Every rank opens it at the same point with the same
+// arguments. Done() once the job's outputs are written removes the saved results; a job that
+// stops (an error, a killed rank, a time limit) leaves them for the next run. Items are kept as
+// results: what an item wrote to files beside its result is there from the run that kept it.
+class KeepFinishedItems {
+ public:
+  KeepFinishedItems(const std::filesystem::path& base, const std::string& what, const std::string& settings);
+  ~KeepFinishedItems();
+  KeepFinishedItems(const KeepFinishedItems&) = delete;
+  KeepFinishedItems& operator=(const KeepFinishedItems&) = delete;
+  const std::filesystem::path& dir() const { return dir_; }  // empty when nothing is kept
+  void Done();
+  // The file an item's run is kept in: the item's next occurrence under this scope (RunItems').
+  std::filesystem::path NextFile(const std::string& item_name);
+
+ private:
+  std::filesystem::path dir_;
+  std::map<std::string, int> seen_;  // items of each name so far
+  KeepFinishedItems* outer_ = nullptr;
+};
 
 // Every round of items this process ran (alone) or served (rank 0), outside items: each item's
 // name, rank and time, for the simulation of more ranks (mmt bench scale, docs/scale.md). The

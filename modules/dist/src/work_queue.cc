@@ -303,6 +303,7 @@ void KeepFinishedItems::Done() {
   if (!dir_.empty() && Current().rank == 0) {
     std::error_code ec;
     std::filesystem::remove_all(dir_, ec);
+    std::filesystem::remove(dir_.parent_path(), ec);  // when no other job's are there
   }
   dir_.clear();
 }

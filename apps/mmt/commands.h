@@ -38,9 +38,9 @@ CLI::Validator BoundedLength(double lo_m, double hi_m);
 capture::Rig ReadCameraFiles(const std::vector<std::string>& files);
 
 // This process's command, recorded by main before parsing: what a spread command's kept work
-// items depend on (dist::KeepFinishedItems, docs/scale.md). The binary and every file the
-// arguments name, and the built-in scene files, by path, size and modification time; the working
-// folder; every argument.
+// items depend on (dist::KeepFinishedItems, docs/scale.md): the binary (by path, size and
+// modification time), every file the arguments name and the built-in scene files (by content),
+// the working folder and every argument.
 void RecordCommand(int argc, const char* const* argv);
 const std::string& CommandSettings();
 

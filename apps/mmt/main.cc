@@ -72,35 +72,38 @@ std::string CommandPath(CLI::App& app, int argc, char** argv) {
   return path;
 }
 
-std::string g_command_settings;  // RecordCommand's
+std::vector<std::string> g_command;  // RecordCommand's arguments
 
 }  // namespace
 
-void RecordCommand(int argc, const char* const* argv) {
-  namespace fs = std::filesystem;
-  ResumeStamp st;
-  std::error_code ec;
-  st.Add("version", VersionString());
-  st.AddFile("binary", fs::read_symlink("/proc/self/exe", ec));
-  st.Add("folder", fs::current_path(ec).string());
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    st.Add("argument", arg);
-    // A file named by the argument ("--scene F") or after its '=' ("--scene=F").
-    const size_t eq = arg.rfind("--", 0) == 0 ? arg.find('=') : std::string::npos;
-    const std::string value = eq == std::string::npos ? arg : arg.substr(eq + 1);
-    if (!value.empty() && fs::is_regular_file(value, ec)) st.AddFile("file", value);
-  }
-  // The built-in synthetic world's scene files, which commands read when no --scene is given.
-  std::vector<fs::path> scenes;
-  for (const auto& e : fs::directory_iterator(synth::DefaultScenePath().parent_path(), ec))
-    if (e.is_regular_file(ec)) scenes.push_back(e.path());
-  std::sort(scenes.begin(), scenes.end());
-  for (const auto& f : scenes) st.AddFile("scene file", f);
-  g_command_settings = st.text();
-}
+void RecordCommand(int argc, const char* const* argv) { g_command.assign(argv + 1, argv + argc); }
 
-const std::string& CommandSettings() { return g_command_settings; }
+// Made when first asked for (only the spread commands ask): the files are read for their digests.
+const std::string& CommandSettings() {
+  static const std::string settings = [] {
+    namespace fs = std::filesystem;
+    ResumeStamp st;
+    std::error_code ec;
+    st.Add("version", VersionString());
+    st.AddFileTime("binary", fs::read_symlink("/proc/self/exe", ec));
+    st.Add("folder", fs::current_path(ec).string());
+    for (const std::string& arg : g_command) {
+      st.Add("argument", arg);
+      // A file named by the argument ("--scene F") or after its '=' ("--scene=F").
+      const size_t eq = arg.rfind("--", 0) == 0 ? arg.find('=') : std::string::npos;
+      const std::string value = eq == std::string::npos ? arg : arg.substr(eq + 1);
+      if (!value.empty() && fs::is_regular_file(value, ec)) st.AddFile("file", value);
+    }
+    // The built-in synthetic world's scene files, which commands read when no --scene is given.
+    std::vector<fs::path> scenes;
+    for (const auto& e : fs::directory_iterator(synth::DefaultScenePath().parent_path(), ec))
+      if (e.is_regular_file(ec)) scenes.push_back(e.path());
+    std::sort(scenes.begin(), scenes.end());
+    for (const auto& f : scenes) st.AddFile("scene file", f);
+    return st.text();
+  }();
+  return settings;
+}
 
 namespace {
 

@@ -94,7 +94,7 @@ TEST(WorkQueue, FinishedItemsAreKeptForARerunWithTheSameSettings) {
   bool fail_c = true;
   auto job = [&](const std::string& settings, bool done) {
     ran.clear();
-    KeepFinishedItems keep(dir.path(), "test job", settings);
+    KeepFinishedItems keep(dir / "kept", "test job", settings);
     // Two rounds of the same names: kept apart by their occurrence. Inside an item of the first, a
     // round of its own, part of that item (not kept on its own).
     const std::vector<ItemRun> first = RunItems(items, [&](int i) {
@@ -117,7 +117,7 @@ TEST(WorkQueue, FinishedItemsAreKeptForARerunWithTheSameSettings) {
   EXPECT_THROW(job("threads = 1", false), Error);
   EXPECT_EQ(ran, (std::vector<int>{1, 2}));
   std::filesystem::path kept_dir;
-  for (const auto& e : std::filesystem::directory_iterator(dir.path())) kept_dir = e.path();
+  for (const auto& e : std::filesystem::directory_iterator(dir / "kept")) kept_dir = e.path();
   ASSERT_FALSE(kept_dir.empty());
   EXPECT_EQ(FilesIn(kept_dir, ".item"), 1) << "b alone finished";
   // Again: b is taken as kept; c and a run, then the second round.
@@ -131,7 +131,7 @@ TEST(WorkQueue, FinishedItemsAreKeptForARerunWithTheSameSettings) {
   std::tie(folder, results) = job("threads = 1", true);
   EXPECT_TRUE(ran.empty());
   EXPECT_EQ(results, (std::vector<std::string>{"a1in kept", "b1in kept", "c1in kept", "a2 kept", "b2 kept", "c2 kept"}));
-  EXPECT_FALSE(std::filesystem::exists(kept_dir)) << "Done() removes what was kept";
+  EXPECT_FALSE(std::filesystem::exists(dir / "kept")) << "Done() removes what was kept (and the folder it made)";
   // A kept file cut short is run again; other settings keep apart; no settings keep nothing.
   job("threads = 1", false);
   for (const auto& e : std::filesystem::directory_iterator(kept_dir))
@@ -220,7 +220,8 @@ TEST(WorkQueueMpi, AFailingItemEndsTheJobNamingRankAndItem) {
 TEST(WorkQueueMpi, AKilledRankLeavesTheFinishedItemsKeptAndTheRerunTakesThem) {
   if (!BuiltWithMpi()) GTEST_SKIP() << "built without MPI (MMT_WITH_MPI=OFF)";
   testing::TempDir dir;
-  const std::string keep = "MMT_TEST_KEEP_DIR=" + dir.path().string();
+  const std::filesystem::path base = dir / "kept";
+  const std::string keep = "MMT_TEST_KEEP_DIR=" + base.string();
   const Parsed reference = Parse(RunRanks(1).out);
   ASSERT_EQ(reference.results.size(), 7u);
   // Item 0, the shortest, is handed out last: by then at least five of the other six are done
@@ -228,7 +229,7 @@ TEST(WorkQueueMpi, AKilledRankLeavesTheFinishedItemsKeptAndTheRerunTakesThem) {
   const testing::CommandResult killed = RunRanks(2, keep + " MMT_TEST_KILL_ITEM=0");
   EXPECT_NE(killed.code, 0) << killed.out;
   int kept_files = 0;
-  for (const auto& e : std::filesystem::directory_iterator(dir.path())) kept_files += FilesIn(e.path(), ".item");
+  for (const auto& e : std::filesystem::directory_iterator(base)) kept_files += FilesIn(e.path(), ".item");
   EXPECT_GE(kept_files, 5) << killed.out;
   EXPECT_LE(kept_files, 6) << "item 0 never finished";
   const testing::CommandResult again = RunRanks(2, keep);
@@ -237,7 +238,7 @@ TEST(WorkQueueMpi, AKilledRankLeavesTheFinishedItemsKeptAndTheRerunTakesThem) {
   EXPECT_EQ(p.results, reference.results) << again.out;
   EXPECT_EQ(p.kept, kept_files) << again.out;
   EXPECT_NE(again.out.find("work items kept from the run before"), std::string::npos) << again.out;
-  EXPECT_TRUE(std::filesystem::is_empty(dir.path())) << "the finished job removed what it kept";
+  EXPECT_FALSE(std::filesystem::exists(base)) << "the finished job removed what it kept";
 }
 
 }  // namespace

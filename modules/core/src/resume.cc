@@ -12,6 +12,7 @@
 
 #include "mmt/core/atomic_file.h"
 #include "mmt/core/error.h"
+#include "mmt/core/text.h"
 
 namespace mmt {
 namespace fs = std::filesystem;
@@ -30,6 +31,23 @@ void ResumeStamp::Add(std::string_view key, double value) {
 }
 
 void ResumeStamp::AddFile(std::string_view key, const fs::path& file) {
+  std::error_code ec;
+  const fs::path abs = fs::absolute(file, ec);
+  if (!fs::is_regular_file(file, ec)) {
+    Add(key, abs.string() + " missing");
+    return;
+  }
+  std::string bytes;
+  try {
+    bytes = ReadTextFile(file);
+  } catch (const std::exception&) {
+    Add(key, abs.string() + " unreadable");
+    return;
+  }
+  Add(key, abs.string() + " " + std::to_string(bytes.size()) + " bytes, digest " + DigestHex(bytes));
+}
+
+void ResumeStamp::AddFileTime(std::string_view key, const fs::path& file) {
   std::error_code ec;
   const fs::path abs = fs::absolute(file, ec);
   const auto size = fs::file_size(file, ec);

@@ -2,7 +2,7 @@
 // Runs that resume: a long job (mmt track, mmt render) records each unit of work (a frame) as it
 // completes, every file renamed into place (atomic_file.h). A rerun with the same settings keeps
 // what is complete and does the rest; a rerun with other settings starts over. The settings are a
-// stamp: key = value lines, input files by path, size and modification time.
+// stamp: key = value lines, input files by path, size and content.
 
 #include <filesystem>
 #include <string>
@@ -15,8 +15,12 @@ class ResumeStamp {
  public:
   void Add(std::string_view key, std::string_view value);
   void Add(std::string_view key, double value);  // round-trip precision
-  // The file's absolute path, size and modification time ("missing" when it does not exist).
+  // The file's absolute path, size and a digest of its bytes ("missing" when it does not exist):
+  // a rerun that rewrote an input with the same bytes (a model folder built again) keeps the stamp.
   void AddFile(std::string_view key, const std::filesystem::path& file);
+  // The file's absolute path, size and modification time: for a file too large to read each time
+  // (mmt's own binary).
+  void AddFileTime(std::string_view key, const std::filesystem::path& file);
   // A 64-bit FNV-1a digest of the bytes (a model's points, a motion's poses).
   void AddContent(std::string_view key, std::string_view bytes);
   const std::string& text() const { return text_; }

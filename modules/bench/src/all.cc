@@ -300,7 +300,7 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
     fs::create_directories(items_dir);
     ResumeOrStartOver(items_dir / "settings.txt", stamp, clear);
   }
-  // The stages every rank runs together (the model stage, below).
+  // The stages every rank runs together (the model, mesh and track stages, below).
   std::vector<bool> together(stages.size(), false);
   // One stage, staged under its folder: its report last (kept by a rerun), or the one kept.
   auto run_stage = [&](int i) {
@@ -330,12 +330,13 @@ BenchAllResult BenchAll(const BenchAllOptions& o) {
     return json;
   };
   // The model stage first, every rank on its items together (its builds' turntables and
-  // exercises spread over the ranks: alone it bounds the job), so that the mesh stage finds its
-  // models as it does alone; then the mesh stage so (its meshes and sweep points; one item, it
-  // became the bound); then the other stages, each a work item whose own items run in turn on its
-  // rank.
+  // exercises spread over the ranks: alone it bounds the job), so that the mesh and track stages
+  // find its models as they do alone; then the mesh stage so (its meshes and sweep points; one
+  // item, it became the bound), and the track stage (its runs and sweep points; one item, it was
+  // the next bound, docs/scale.md); then the other stages, each a work item whose own items run
+  // in turn on its rank.
   std::vector<dist::ItemRun> runs(stages.size());
-  for (const char* first : {"model", "mesh"}) {
+  for (const char* first : {"model", "mesh", "track"}) {
     const size_t i = std::find(stages.begin(), stages.end(), std::string(first)) - stages.begin();
     if (i == stages.size()) continue;
     together[i] = true;

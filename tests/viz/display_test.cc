@@ -15,6 +15,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
+
+#include "../support/temp_dir.h"
+#include "mmt/core/text.h"
 
 // Last: Xlib defines macros (None, Bool, Status) that gtest's headers would trip on.
 #include <X11/Xlib.h>
@@ -29,8 +33,13 @@ constexpr int kConnections = 300;  // a process's connections opened and closed 
 // RequireDisplay when `hold`; the connections refused, summed.
 int RefusedConnections(bool hold) {
   std::fflush(nullptr);
+  std::vector<pid_t> workers;
   for (int p = 0; p < kProcesses; ++p) {
-    if (fork() != 0) continue;
+    const pid_t pid = fork();
+    if (pid != 0) {
+      workers.push_back(pid);
+      continue;
+    }
     int refused = 0;
     try {
       if (hold) RequireDisplay();
@@ -47,57 +56,74 @@ int RefusedConnections(bool hold) {
     _exit(refused > 254 ? 254 : refused);
   }
   int refused = 0;
-  for (int p = 0; p < kProcesses; ++p) {
+  bool failed = false;
+  for (const pid_t pid : workers) {
     int status = 0;
-    if (wait(&status) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) == 255) return -1;
-    refused += WEXITSTATUS(status);
+    failed = failed || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) == 255;
+    refused += WIFEXITED(status) ? WEXITSTATUS(status) : 0;
   }
-  return refused;
+  return failed ? -1 : refused;
 }
 
 // An Xvfb of the test's own, as xvfb-run starts it but without -noreset: it resets whenever its
 // last client leaves. Stopped when the test ends.
 class ResettingXvfb {
  public:
-  ResettingXvfb() {
+  explicit ResettingXvfb(const std::string& log) {
     int fds[2];
     if (pipe(fds) != 0) return;
     std::fflush(nullptr);
     pid_ = fork();
     if (pid_ == 0) {
       close(fds[0]);
-      if (FILE* null = std::freopen("/dev/null", "w", stderr)) (void)null;
+      if (FILE* f = std::freopen(log.c_str(), "w", stderr)) (void)f;
       const std::string fd = std::to_string(fds[1]);
       // -displayfd: the server takes a free display number and writes it there once it listens.
       execlp("Xvfb", "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "64x64x24", "-nolisten", "tcp", static_cast<char*>(nullptr));
       _exit(127);
     }
     close(fds[1]);
+    // Kept open while the server runs: Xvfb writes its number there again at every reset, and a
+    // closed pipe is a fatal error to it ("Cannot write display number to fd").
+    numbers_ = fds[0];
     char buf[32] = {0};
-    const ssize_t n = read(fds[0], buf, sizeof buf - 1);
-    close(fds[0]);
+    const ssize_t n = read(numbers_, buf, sizeof buf - 1);
     if (n > 0) display_ = ":" + std::to_string(std::atoi(buf));
   }
   ~ResettingXvfb() {
-    if (pid_ <= 0) return;
-    kill(pid_, SIGTERM);
-    waitpid(pid_, nullptr, 0);
+    if (pid_ > 0) {
+      kill(pid_, SIGTERM);
+      waitpid(pid_, nullptr, 0);
+    }
+    if (numbers_ >= 0) close(numbers_);
   }
   const std::string& display() const { return display_; }
+  // "running", or how it ended.
+  std::string State() const {
+    int status = 0;
+    const pid_t r = waitpid(pid_, &status, WNOHANG);
+    if (r == 0) return "running";
+    if (r < 0) return "gone";
+    return WIFEXITED(status) ? "exited with " + std::to_string(WEXITSTATUS(status)) : "killed by signal " + std::to_string(WTERMSIG(status));
+  }
 
  private:
   pid_t pid_ = -1;
+  int numbers_ = -1;  // the read end of -displayfd's pipe
   std::string display_;
 };
 
 TEST(Display, AHeldConnectionKeepsAResettingServerFromDroppingClients) {
-  const ResettingXvfb server;
+  testing::TempDir dir;
+  const std::string log = (dir / "xvfb.log").string();
+  const ResettingXvfb server(log);
   ASSERT_FALSE(server.display().empty()) << "Xvfb did not start (package xvfb)";
   setenv("DISPLAY", server.display().c_str(), 1);
   const int as_they_are = RefusedConnections(false);
   const int held = RefusedConnections(true);
-  ASSERT_GE(as_they_are, 0) << "a process could not connect at all to " << server.display();
-  ASSERT_GE(held, 0) << "RequireDisplay could not connect to " << server.display();
+  ASSERT_GE(as_they_are, 0) << "a process could not connect at all to " << server.display() << ", Xvfb " << server.State() << ":\n"
+                            << ReadTextFile(log);
+  ASSERT_GE(held, 0) << "RequireDisplay could not connect to " << server.display() << ", Xvfb " << server.State() << ":\n" << ReadTextFile(log);
   // Not asserted: how many are refused without the held connection (by chance; 22 of 1200 here).
   RecordProperty("refused_without_held_connection", as_they_are);
   EXPECT_EQ(held, 0) << "of " << kProcesses * kConnections << " connections, with each process holding one (" << as_they_are << " without)";

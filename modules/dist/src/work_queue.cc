@@ -51,21 +51,6 @@ void Log(const std::vector<WorkItem>& items, const std::vector<ItemRun>& runs) {
 // The innermost KeepFinishedItems open (only the thread that runs the job's rounds uses it).
 KeepFinishedItems* g_keep = nullptr;
 
-// An item's saved run: its name (checked on reading: a digest could collide), rank, time, result.
-void SaveKept(const std::filesystem::path& file, const WorkItem& item, const ItemRun& run) {
-  ByteWriter w;
-  w.PutString(item.name);
-  w.Put(run.rank);
-  w.Put(run.ms);
-  w.PutString(run.result);
-  try {
-    WriteFileAtomic(file, w.bytes());
-  } catch (const std::exception& e) {
-    // Keeping is for a rerun's sake: a file that cannot be written costs that item's time then.
-    std::fprintf(stderr, "mmt: the finished item '%s' is not kept for a rerun (%s)\n", item.name.c_str(), e.what());
-  }
-}
-
 bool LoadKept(const std::filesystem::path& file, const WorkItem& item, ItemRun* run) {
   std::error_code ec;
   if (!std::filesystem::exists(file, ec)) return false;
@@ -200,7 +185,7 @@ std::vector<ItemRun> RunItems(const std::vector<WorkItem>& items, const std::fun
     std::fflush(stdout);
   }
   auto save = [&](int i) {
-    if (keep) SaveKept(kept_files[i], items[i], runs[i]);
+    if (keep) keep->Save(kept_files[i], items[i].name, runs[i]);
   };
   if (!w.mpi || w.size == 1 || g_inside_item > 0) {
     for (const int i : order) {
@@ -281,14 +266,32 @@ KeepFinishedItems::KeepFinishedItems(const std::filesystem::path& base, const st
   if (settings.empty() || g_inside_item > 0) return;
   std::string name;
   for (char c : what) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-  dir_ = base / (name + "-" + DigestHex(what + "\n" + settings));
-  if (Current().rank != 0) return;
+  about_ = what + "\n" + settings;
+  dir_ = base / (name + "-" + DigestHex(about_));
+}
+
+// An item's saved run: its name (checked on reading: a digest could collide), rank, time, result.
+void KeepFinishedItems::Save(const std::filesystem::path& file, const std::string& item_name, const ItemRun& run) {
+  std::call_once(described_, [&] {
+    try {
+      // What the folder's results were made with, for a reader (the name's digest is of it).
+      WriteFileAtomic(dir_ / "settings.txt", about_);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "mmt: finished items are not kept for a rerun (%s)\n", e.what());
+      failed_ = true;
+    }
+  });
+  if (failed_) return;
+  ByteWriter w;
+  w.PutString(item_name);
+  w.Put(run.rank);
+  w.Put(run.ms);
+  w.PutString(run.result);
   try {
-    // What the folder's results were made with, for a reader (the name's digest is of it).
-    WriteFileAtomic(dir_ / "settings.txt", what + "\n" + settings);
+    WriteFileAtomic(file, w.bytes());
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "mmt: finished items are not kept for a rerun (%s)\n", e.what());
-    dir_.clear();
+    // Keeping is for a rerun's sake: a file that cannot be written costs that item's time then.
+    std::fprintf(stderr, "mmt: the finished item '%s' is not kept for a rerun (%s)\n", item_name.c_str(), e.what());
   }
 }
 

@@ -28,6 +28,7 @@ namespace {
 Display* g_held = nullptr;
 std::mutex g_held_mutex;
 
+// Up to 2 s (a display that is not there is then named after 2 s).
 constexpr int kConnectTries = 40;
 constexpr auto kConnectPause = std::chrono::milliseconds(50);
 

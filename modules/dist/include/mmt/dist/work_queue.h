@@ -6,9 +6,11 @@
 // an item computes must not depend on the rank or the threads that compute it, so that every
 // result is the same under any number of ranks.
 
+#include <atomic>
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -53,9 +55,16 @@ class KeepFinishedItems {
   void Done();
   // The file an item's run is kept in: the item's next occurrence under this scope (RunItems').
   std::filesystem::path NextFile(const std::string& item_name);
+  // Saves an item's run there (RunItems' rank 0, from either of its threads); the folder and its
+  // settings.txt are made with the first, so a job that stops before any item (bad input) leaves
+  // nothing behind.
+  void Save(const std::filesystem::path& file, const std::string& item_name, const ItemRun& run);
 
  private:
   std::filesystem::path dir_;
+  std::string about_;  // what and settings, for settings.txt
+  std::once_flag described_;
+  std::atomic<bool> failed_{false};
   std::map<std::string, int> seen_;  // items of each name so far
   KeepFinishedItems* outer_ = nullptr;
 };

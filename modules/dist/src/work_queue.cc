@@ -51,26 +51,6 @@ void Log(const std::vector<WorkItem>& items, const std::vector<ItemRun>& runs) {
 // The innermost KeepFinishedItems open (only the thread that runs the job's rounds uses it).
 KeepFinishedItems* g_keep = nullptr;
 
-bool LoadKept(const std::filesystem::path& file, const WorkItem& item, ItemRun* run) {
-  std::error_code ec;
-  if (!std::filesystem::exists(file, ec)) return false;
-  try {
-    const std::string bytes = ReadTextFile(file);
-    ByteReader in(bytes);
-    if (in.GetString() != item.name) return false;
-    ItemRun r;
-    r.rank = in.Get<int>();
-    r.ms = in.Get<double>();
-    r.result = in.GetString();
-    if (!in.AtEnd()) return false;
-    r.kept = true;
-    *run = std::move(r);
-    return true;
-  } catch (const std::exception&) {
-    return false;  // cut short or unreadable: the item runs again
-  }
-}
-
 // What a rank says when the launcher stops the job (SIGTERM: Open MPI's mpirun sends it to every
 // rank when one has died, SLURM when the time limit is reached): the items in progress, so that
 // beside the launcher's line naming the rank that died the item it was running is named too. The
@@ -174,7 +154,7 @@ std::vector<ItemRun> RunItems(const std::vector<WorkItem>& items, const std::fun
   std::vector<int> order;
   int kept = 0;
   for (const int i : LongestFirst(costs)) {
-    if (keep && LoadKept(kept_files[i], items[i], &runs[i])) {
+    if (keep && keep->Load(kept_files[i], items[i].name, &runs[i])) {
       ++kept;
     } else {
       order.push_back(i);
@@ -271,6 +251,26 @@ KeepFinishedItems::KeepFinishedItems(const std::filesystem::path& base, const st
 }
 
 // An item's saved run: its name (checked on reading: a digest could collide), rank, time, result.
+bool KeepFinishedItems::Load(const std::filesystem::path& file, const std::string& item_name, ItemRun* run) const {
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) return false;
+  try {
+    const std::string bytes = ReadTextFile(file);
+    ByteReader in(bytes);
+    if (in.GetString() != item_name) return false;
+    ItemRun r;
+    r.rank = in.Get<int>();
+    r.ms = in.Get<double>();
+    r.result = in.GetString();
+    if (!in.AtEnd()) return false;
+    r.kept = true;
+    *run = std::move(r);
+    return true;
+  } catch (const std::exception&) {
+    return false;  // cut short or unreadable: the item runs again
+  }
+}
+
 void KeepFinishedItems::Save(const std::filesystem::path& file, const std::string& item_name, const ItemRun& run) {
   std::call_once(described_, [&] {
     try {

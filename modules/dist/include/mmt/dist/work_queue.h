@@ -59,6 +59,8 @@ class KeepFinishedItems {
   // settings.txt are made with the first, so a job that stops before any item (bad input) leaves
   // nothing behind.
   void Save(const std::filesystem::path& file, const std::string& item_name, const ItemRun& run);
+  // The run saved there, when it is whole and of that item (else the item runs again).
+  bool Load(const std::filesystem::path& file, const std::string& item_name, ItemRun* run) const;
 
  private:
   std::filesystem::path dir_;

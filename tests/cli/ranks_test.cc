@@ -173,14 +173,25 @@ TEST(Ranks, BenchModelTrackRenderAndBenchRenderSameFiguresAloneAndOnThreeRanks) 
   }
 }
 
+// `mpirun -np 2 mmt ARGS` in the background, its output to `log` and, once it ends, its exit status
+// to `rc` (files, so that nothing holds the pipe Run reads to its end).
+void StartOnTwoRanks(const std::string& args, const fs::path& log, const fs::path& rc) {
+  testing::Run("(" + std::string(kMpirun) + " -np 2 " + testing::MmtExecutable() + " " + args + " > " + log.string() + " 2>&1; echo $? > " +
+               rc.string() + ") < /dev/null > /dev/null 2>&1 &");
+}
+
+// Whether the background job wrote its exit status within `limit`.
+bool EndsWithin(const fs::path& rc, std::chrono::seconds limit) {
+  const auto start = std::chrono::steady_clock::now();
+  while (!fs::exists(rc) && std::chrono::steady_clock::now() - start < limit) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  return fs::exists(rc);
+}
+
 TEST(Ranks, AKilledRankEndsTheJobAndTheRerunResumes) {
   testing::TempDir dir;
   const fs::path out = dir / "run", log = dir / "log.txt", rc = dir / "rc.txt";
   const std::string exe = testing::MmtExecutable();
-  // The job in the background, two ranks (its output to a file, so that nothing holds the pipe
-  // Run reads to its end).
-  testing::Run("(" + std::string(kMpirun) + " -np 2 " + exe + " " + Args(dir, "run") + " > " + log.string() + " 2>&1; echo $? > " + rc.string() +
-               ") < /dev/null > /dev/null 2>&1 &");
+  StartOnTwoRanks(Args(dir, "run"), log, rc);
   // Once a stage has finished, a rank is killed (the newest of the two mmt processes).
   const auto start = std::chrono::steady_clock::now();
   bool finished_one = false;
@@ -196,9 +207,7 @@ TEST(Ranks, AKilledRankEndsTheJobAndTheRerunResumes) {
   const int pid = std::stoi(pids.out);
   const auto killed_at = std::chrono::steady_clock::now();
   ASSERT_EQ(::kill(pid, SIGKILL), 0);
-  while (!fs::exists(rc) && std::chrono::steady_clock::now() - killed_at < std::chrono::seconds(60))
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  ASSERT_TRUE(fs::exists(rc)) << "the job did not end within 60 s of the kill";
+  ASSERT_TRUE(EndsWithin(rc, std::chrono::seconds(60))) << "the job did not end within 60 s of the kill";
   const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed_at).count();
   EXPECT_LT(took, 15.0) << "the job ended " << took << " s after the kill";
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the rc file written, the log closed
@@ -253,8 +262,7 @@ TEST(Ranks, AKilledBenchModelResumesFromItsFinishedItems) {
   };
   const fs::path log = dir / "log.txt", rc = dir / "rc.txt";
   const std::string exe = testing::MmtExecutable();
-  testing::Run("(" + std::string(kMpirun) + " -np 2 " + exe + " " + args("run") + " > " + log.string() + " 2>&1; echo $? > " + rc.string() +
-               ") < /dev/null > /dev/null 2>&1 &");
+  StartOnTwoRanks(args("run"), log, rc);
   const auto start = std::chrono::steady_clock::now();
   while (kept_items() < 4 && !fs::exists(rc) && std::chrono::steady_clock::now() - start < std::chrono::seconds(300))
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -262,10 +270,7 @@ TEST(Ranks, AKilledBenchModelResumesFromItsFinishedItems) {
   const CommandResult pids = testing::Run("pgrep -n -f '^" + exe + " bench model.*" + (dir / "run.json").string() + "'");
   ASSERT_EQ(pids.code, 0) << pids.out;
   ASSERT_EQ(::kill(std::stoi(pids.out), SIGKILL), 0);
-  const auto killed_at = std::chrono::steady_clock::now();
-  while (!fs::exists(rc) && std::chrono::steady_clock::now() - killed_at < std::chrono::seconds(60))
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  ASSERT_TRUE(fs::exists(rc)) << "the job did not end within 60 s of the kill";
+  ASSERT_TRUE(EndsWithin(rc, std::chrono::seconds(60))) << "the job did not end within 60 s of the kill";
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the rc file written, the log closed
   EXPECT_NE(std::stoi(ReadTextFile(rc)), 0) << ReadTextFile(log);
   EXPECT_FALSE(fs::exists(dir / "run.json")) << "no report from a job that stopped";

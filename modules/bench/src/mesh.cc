@@ -237,29 +237,25 @@ BenchReport BenchMesh(const BenchMeshOptions& o) {
     raster::TriangleMesh out;
     ByteWriter bytes;
     if (w.kind == Kind::kIso) {
-      std::vector<std::pair<std::string, double>> figures;
-      {
-        const mesh::IsoMethod method = w.options.iso_method;
-        Timer timer;
-        const raster::TriangleMesh iso = mesh::MarchingCubes(d.occupancy, o.surface.blur_voxels, method, o.surface.keep_voxel_topology);
-        const double ms = timer.ElapsedMs();
-        const raster::ManifoldReport mr = raster::CheckManifold(iso);
-        const mesh::SurfaceDistance distance = mesh::MeshDistance(iso, d.truth);
-        const int degenerate = mesh::DegenerateFaces(iso, 1e-12);
-        const std::string k = std::string("iso.") + mesh::IsoMethodName(method) + ".";
-        const bool closed = mr.closed && mr.manifold && mr.oriented;
-        figures.insert(figures.end(), {{k + "ms", ms},
-                                       {k + "faces", iso.num_faces()},
-                                       {k + "dist_mm_mean", 1000 * distance.mean_m},
-                                       {k + "dist_mm_max", 1000 * distance.max_m},
-                                       {k + "closed_manifold", closed ? 1 : 0},
-                                       {k + "degenerate_faces", degenerate}});
-        std::printf("  %s iso-surface %s: %d faces, %.0f ms, distance %.2f mm mean / %.2f max, closed 2-manifold %d, degenerate faces %d%s\n",
-                    subject.c_str(), mesh::IsoMethodName(method), iso.num_faces(), ms, 1000 * distance.mean_m, 1000 * distance.max_m, closed ? 1 : 0,
-                    degenerate, dist::RankLabel(rank).c_str());
-        std::fflush(stdout);
-      }
-      return PackFigures(figures);
+      const mesh::IsoMethod method = w.options.iso_method;
+      Timer timer;
+      const raster::TriangleMesh iso = mesh::MarchingCubes(d.occupancy, o.surface.blur_voxels, method, o.surface.keep_voxel_topology);
+      const double ms = timer.ElapsedMs();
+      const raster::ManifoldReport mr = raster::CheckManifold(iso);
+      const mesh::SurfaceDistance distance = mesh::MeshDistance(iso, d.truth);
+      const int degenerate = mesh::DegenerateFaces(iso, 1e-12);
+      const std::string k = std::string("iso.") + mesh::IsoMethodName(method) + ".";
+      const bool closed = mr.closed && mr.manifold && mr.oriented;
+      std::printf("  %s iso-surface %s: %d faces, %.0f ms, distance %.2f mm mean / %.2f max, closed 2-manifold %d, degenerate faces %d%s\n",
+                  subject.c_str(), mesh::IsoMethodName(method), iso.num_faces(), ms, 1000 * distance.mean_m, 1000 * distance.max_m, closed ? 1 : 0,
+                  degenerate, dist::RankLabel(rank).c_str());
+      std::fflush(stdout);
+      return PackFigures({{k + "ms", ms},
+                          {k + "faces", iso.num_faces()},
+                          {k + "dist_mm_mean", 1000 * distance.mean_m},
+                          {k + "dist_mm_max", 1000 * distance.max_m},
+                          {k + "closed_manifold", closed ? 1 : 0},
+                          {k + "degenerate_faces", degenerate}});
     }
     MeshFigures f;
     if (w.kind == Kind::kEstimated) {

@@ -28,10 +28,22 @@ namespace {
 
 constexpr int kProcesses = 4;
 constexpr int kConnections = 300;  // a process's connections opened and closed in turn
+// A worker's exit status: kRefusedBase + its refused connections (at most kMaxRefused), or
+// kCouldNotHold; anything else is Xlib ending it (its I/O error handler exits with 1).
+constexpr int kRefusedBase = 10;
+constexpr int kMaxRefused = 200;
+constexpr int kCouldNotHold = 255;
+
+// How the workers of one round ended.
+struct Round {
+  int refused = 0;  // connections XOpenDisplay refused, summed
+  int ended_by_server = 0;  // workers Xlib ended on a connection the server dropped (exit 1)
+  std::string failures;  // workers that did not run their loop: how each ended
+};
 
 // In `kProcesses` processes at once, each `kConnections` connections opened and closed, after
-// RequireDisplay when `hold`; the connections refused, summed.
-int RefusedConnections(bool hold) {
+// RequireDisplay when `hold`.
+Round OpenAndCloseConnections(bool hold) {
   std::fflush(nullptr);
   std::vector<pid_t> workers;
   for (int p = 0; p < kProcesses; ++p) {
@@ -40,11 +52,15 @@ int RefusedConnections(bool hold) {
       workers.push_back(pid);
       continue;
     }
+    // A connection the server drops while Xlib writes to it raises SIGPIPE, which ended a worker
+    // of the round without the held connection in 3 of 30 runs here (and failed CI); ignored,
+    // XOpenDisplay returns null instead, or Xlib's I/O error handler exits with 1.
+    std::signal(SIGPIPE, SIG_IGN);
     int refused = 0;
     try {
       if (hold) RequireDisplay();
     } catch (...) {
-      _exit(255);
+      _exit(kCouldNotHold);
     }
     for (int i = 0; i < kConnections; ++i) {
       if (Display* d = XOpenDisplay(nullptr)) {
@@ -53,16 +69,24 @@ int RefusedConnections(bool hold) {
         ++refused;
       }
     }
-    _exit(refused > 254 ? 254 : refused);
+    _exit(kRefusedBase + (refused > kMaxRefused ? kMaxRefused : refused));
   }
-  int refused = 0;
-  bool failed = false;
+  Round round;
   for (const pid_t pid : workers) {
     int status = 0;
-    failed = failed || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) == 255;
-    refused += WIFEXITED(status) ? WEXITSTATUS(status) : 0;
+    if (waitpid(pid, &status, 0) < 0) {
+      round.failures += " waitpid failed;";
+    } else if (WIFSIGNALED(status)) {
+      round.failures += " killed by signal " + std::to_string(WTERMSIG(status)) + ";";
+    } else if (WEXITSTATUS(status) == kCouldNotHold) {
+      round.failures += " RequireDisplay threw;";
+    } else if (WEXITSTATUS(status) >= kRefusedBase) {
+      round.refused += WEXITSTATUS(status) - kRefusedBase;
+    } else {
+      ++round.ended_by_server;
+    }
   }
-  return failed ? -1 : refused;
+  return round;
 }
 
 // An Xvfb of the test's own, as xvfb-run starts it but without -noreset: it resets whenever its
@@ -119,14 +143,20 @@ TEST(Display, AHeldConnectionKeepsAResettingServerFromDroppingClients) {
   const ResettingXvfb server(log);
   ASSERT_FALSE(server.display().empty()) << "Xvfb did not start (package xvfb)";
   setenv("DISPLAY", server.display().c_str(), 1);
-  const int as_they_are = RefusedConnections(false);
-  const int held = RefusedConnections(true);
-  ASSERT_GE(as_they_are, 0) << "a process could not connect at all to " << server.display() << ", Xvfb " << server.State() << ":\n"
-                            << ReadTextFile(log);
-  ASSERT_GE(held, 0) << "RequireDisplay could not connect to " << server.display() << ", Xvfb " << server.State() << ":\n" << ReadTextFile(log);
-  // Not asserted: how many are refused without the held connection (by chance; 22 of 1200 here).
-  RecordProperty("refused_without_held_connection", as_they_are);
-  EXPECT_EQ(held, 0) << "of " << kProcesses * kConnections << " connections, with each process holding one (" << as_they_are << " without)";
+  const Round as_they_are = OpenAndCloseConnections(false);
+  // The last of those connections to close reset the server; the next round starts after it.
+  usleep(300 * 1000);
+  const Round held = OpenAndCloseConnections(true);
+  // Not asserted: how the round without the held connection went (by chance: 14 to 48 of 1200
+  // refused in 20 runs here).
+  RecordProperty("refused_without_held_connection", as_they_are.refused);
+  RecordProperty("ended_by_server_without_held_connection", as_they_are.ended_by_server);
+  RecordProperty("failures_without_held_connection", as_they_are.failures);
+  ASSERT_EQ(held.failures, "") << "with RequireDisplay on " << server.display() << ", Xvfb " << server.State() << ":\n" << ReadTextFile(log);
+  EXPECT_EQ(held.refused, 0) << "of " << kProcesses * kConnections << " connections, with each process holding one (" << as_they_are.refused
+                             << " without)";
+  EXPECT_EQ(held.ended_by_server, 0) << "workers ended by Xlib on a dropped connection, with each process holding one ("
+                                     << as_they_are.ended_by_server << " without)";
 }
 
 }  // namespace

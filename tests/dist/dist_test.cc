@@ -241,5 +241,31 @@ TEST(WorkQueueMpi, AKilledRankLeavesTheFinishedItemsKeptAndTheRerunTakesThem) {
   EXPECT_FALSE(std::filesystem::exists(base)) << "the finished job removed what it kept";
 }
 
+// Rank 0 keeps the queue and works on items too; when it dies, only its own note tells which item
+// it was on, and rank 1 prints it as the launcher stops it: with the job's items kept (the note in
+// their folder) and without (in the temporary folder under the job's id).
+TEST(WorkQueueMpi, ADeadRankZeroIsNamedWithItsItemByRankOne) {
+  if (!BuiltWithMpi()) GTEST_SKIP() << "built without MPI (MMT_WITH_MPI=OFF)";
+  for (const bool keeping : {false, true}) {
+    SCOPED_TRACE(keeping ? "items kept" : "items not kept");
+    testing::TempDir dir;
+    const std::filesystem::path base = dir / "kept";
+    const testing::CommandResult r = RunRanks(2, "MMT_TEST_KILL_RANK0=1" + (keeping ? " MMT_TEST_KEEP_DIR=" + base.string() : ""));
+    EXPECT_NE(r.code, 0) << r.out;
+    const std::string said = "helper: rank 0 kills itself on item ";
+    const size_t at = r.out.find(said);
+    ASSERT_NE(at, std::string::npos) << r.out;
+    const int item = std::atoi(r.out.c_str() + at + said.size());
+    const std::string named = ") was on work item 'item " + std::to_string(item) + "'";
+    const size_t line = r.out.find(named);
+    ASSERT_NE(line, std::string::npos) << r.out;
+    const size_t line_start = r.out.rfind('\n', line) + 1;  // npos + 1: the first line
+    EXPECT_EQ(r.out.compare(line_start, 13, "mmt: rank 0 ("), 0) << r.out;
+    // Rank 1 removed the note it printed, and with it the kept items' folder that only the note
+    // was in (rank 0 died on the first item handed out, before any finished).
+    if (keeping) EXPECT_FALSE(std::filesystem::exists(base)) << r.out;
+  }
+}
+
 }  // namespace
 }  // namespace mmt::dist

@@ -2,7 +2,8 @@
 // cost i + 1, sleeps 30 ms a unit of cost and returns a text computed from i alone. Rank 0 prints
 // a line per item (its result, the rank that ran it) and the ranks that took part.
 // MMT_TEST_FAIL_ITEM=i makes item i throw; MMT_TEST_KILL_ITEM=i makes the rank running it kill
-// itself (SIGKILL) once the item has started. MMT_TEST_KEEP_DIR=D keeps the finished items there
+// itself (SIGKILL) once the item has started; MMT_TEST_KILL_RANK0=1 makes rank 0 kill itself on the
+// first item it runs, saying which first. MMT_TEST_KEEP_DIR=D keeps the finished items there
 // (dist::KeepFinishedItems) and removes them once the job is done.
 
 #include <signal.h>
@@ -23,12 +24,18 @@ int main(int argc, char** argv) {
   const mmt::dist::World& w = mmt::dist::Init(&argc, &argv);
   const char* fail = std::getenv("MMT_TEST_FAIL_ITEM");
   const char* kill = std::getenv("MMT_TEST_KILL_ITEM");
+  const char* kill_rank0 = std::getenv("MMT_TEST_KILL_RANK0");
   const char* keep_dir = std::getenv("MMT_TEST_KEEP_DIR");
   mmt::dist::KeepFinishedItems keep(keep_dir ? keep_dir : "", "helper job", keep_dir ? "seven items" : "");
   std::vector<mmt::dist::WorkItem> items;
   for (int i = 0; i < 7; ++i) items.push_back({"item " + std::to_string(i), static_cast<double>(i + 1)});
   const auto runs = mmt::dist::RunItems(items, [&](int i) {
     if (kill && std::atoi(kill) == i) ::raise(SIGKILL);
+    if (kill_rank0 && w.rank == 0) {
+      std::fprintf(stderr, "helper: rank 0 kills itself on item %d\n", i);
+      std::fflush(stderr);
+      ::raise(SIGKILL);
+    }
     if (fail && std::atoi(fail) == i) throw std::runtime_error("item " + std::to_string(i) + " failed on purpose");
     std::this_thread::sleep_for(std::chrono::milliseconds(30 * (i + 1)));
     unsigned long long h = 1469598103934665603ull;

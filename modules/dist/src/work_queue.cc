@@ -1,5 +1,6 @@
 #include "mmt/dist/work_queue.h"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -9,6 +10,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <mutex>
 #include <thread>
@@ -72,6 +74,15 @@ struct StopNote {
 };
 StopNote g_note;
 
+// Rank 0 knows every rank's item, but when rank 0 itself dies nobody else does: it notes the item
+// it works on in a file (Rank0NoteFile), which rank 1 prints when the launcher stops it. Either of
+// them removes the file then; rank 0 removes it at the end of each round.
+char g_rank0_file[4096] = {};  // rank 0 and rank 1, while a round runs
+bool g_print_rank0_file = false;  // rank 1
+// The kept items' folder and its parent when the note is in it: removed after the note when that
+// leaves them empty (rank 0 died before any item finished).
+char g_rank0_dirs[2][4096] = {};
+
 extern "C" void OnStop(int sig) {
   const int c = g_note.current.load();
   const size_t n = g_note.length.load();
@@ -79,13 +90,39 @@ extern "C" void OnStop(int sig) {
     const ssize_t ignored = ::write(2, g_note.text[c], n);
     (void)ignored;
   }
+  if (g_rank0_file[0] != '\0') {
+    if (g_print_rank0_file) {
+      const int fd = ::open(g_rank0_file, O_RDONLY | O_CLOEXEC);
+      if (fd >= 0) {
+        static char line[4096];
+        const ssize_t got = ::read(fd, line, sizeof line);
+        ::close(fd);
+        if (got > 0) {
+          const ssize_t ignored = ::write(2, line, static_cast<size_t>(got));
+          (void)ignored;
+        }
+      }
+    }
+    ::unlink(g_rank0_file);
+    for (const char* dir : g_rank0_dirs)
+      if (dir[0] != '\0') ::rmdir(dir);  // only when empty
+  }
   std::signal(sig, SIG_DFL);
   ::raise(sig);
 }
 
 class StopHandler {
  public:
-  StopHandler() {
+  // `rank0_file`: where rank 0 notes its item (empty: nowhere), for `rank` 0 and 1; `kept_dir`:
+  // the kept items' folder when the note is in it.
+  StopHandler(int rank, const std::filesystem::path& rank0_file, const std::filesystem::path& kept_dir) {
+    if ((rank == 0 || rank == 1) && Copy(rank0_file, g_rank0_file)) {
+      g_print_rank0_file = rank == 1;
+      if (!kept_dir.empty() && rank0_file.parent_path() == kept_dir) {
+        Copy(kept_dir, g_rank0_dirs[0]);
+        Copy(kept_dir.parent_path(), g_rank0_dirs[1]);
+      }
+    }
     struct sigaction sa = {};
     sa.sa_handler = OnStop;
     sigemptyset(&sa.sa_mask);
@@ -94,11 +131,81 @@ class StopHandler {
   ~StopHandler() {
     ::sigaction(SIGTERM, &old_, nullptr);
     g_note.Set("");
+    g_rank0_file[0] = '\0';
+    for (char* dir : g_rank0_dirs) dir[0] = '\0';
   }
+  StopHandler(const StopHandler&) = delete;
+  StopHandler& operator=(const StopHandler&) = delete;
 
  private:
+  // A path into one of the handler's buffers, when it is not empty and fits.
+  static bool Copy(const std::filesystem::path& path, char (&to)[4096]) {
+    const std::string s = path.string();
+    if (s.empty() || s.size() >= sizeof to) return false;
+    std::memcpy(to, s.c_str(), s.size() + 1);
+    return true;
+  }
+
   struct sigaction old_ = {};
 };
+
+// A part of a file name: letters and digits as they are, anything else '_'.
+std::string FileNamePart(const std::string& s) {
+  std::string name;
+  for (char c : s) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  return name;
+}
+
+// Where rank 0 notes its item: in the kept items' folder when the job keeps them (on the cache,
+// which every rank reaches), else in the temporary folder under the job's id (PMIx's namespace,
+// as Open MPI and SLURM's srun set it, or SLURM's job and step), which the ranks on rank 0's node
+// share; empty without either. Every rank finds the same.
+std::filesystem::path Rank0NoteFile() {
+  if (g_keep && !g_keep->dir().empty()) return g_keep->dir() / "rank0_item.txt";
+  std::string job;
+  if (const char* ns = std::getenv("PMIX_NAMESPACE")) {
+    job = ns;
+  } else if (const char* id = std::getenv("SLURM_JOB_ID")) {
+    const char* step = std::getenv("SLURM_STEP_ID");
+    job = std::string(id) + "." + (step ? step : "0");
+  }
+  if (job.empty()) return {};
+  std::error_code ec;
+  const std::filesystem::path tmp = std::filesystem::temp_directory_path(ec);
+  if (ec) return {};
+  return tmp / ("mmt-" + FileNamePart(job) + "-rank0_item.txt");
+}
+
+// Rank 0's note of the item it works on ("": none, the note is removed). Best effort: a note that
+// cannot be written costs only that line, once said.
+void NoteRank0Item(const std::filesystem::path& file, const std::string& item_name) {
+  if (file.empty()) return;
+  if (item_name.empty()) {
+    std::error_code ec;
+    std::filesystem::remove(file, ec);
+    return;
+  }
+  try {
+    WriteFileAtomic(file, "mmt: rank 0 (" + Current().node + ") was on work item '" + item_name + "' (as it noted in " + file.string() + ")\n");
+  } catch (const std::exception& e) {
+    static std::once_flag said;
+    std::call_once(said, [&] { std::fprintf(stderr, "mmt: rank 0's work item is not noted for the other ranks (%s)\n", e.what()); });
+  }
+}
+
+// Before rank 0 ends the job over an item's error (which names the item): its note removed, and
+// the kept items' folder with it when the note was all it held (no item had finished), as
+// KeepFinishedItems makes its folder only with an item.
+void DropRank0Note() {
+  if (g_rank0_file[0] == '\0') return;
+  const std::filesystem::path file(g_rank0_file);
+  std::error_code ec;
+  std::filesystem::remove(file, ec);
+  if (g_keep && file.parent_path() == g_keep->dir()) {
+    std::filesystem::remove(g_keep->dir(), ec);  // only when empty
+    std::filesystem::remove(g_keep->dir().parent_path(), ec);
+  }
+}
 
 // A blocking MPI receive busy-polls (Open MPI's default): a rank waiting for its next item, or for
 // rank 0 to finish the round, would spin a core the working ranks on its node could use (a model
@@ -133,6 +240,7 @@ ItemRun RunOne(const std::vector<WorkItem>& items, const std::function<std::stri
   } catch (const std::exception& e) {
     const World& w = Current();
     if (w.size == 1) throw;
+    if (w.rank == 0) DropRank0Note();
     AbortJob("mmt: rank " + std::to_string(w.rank) + " (" + w.node + "), work item '" + items[i].name + "': " + e.what());
   }
   r.ms = t.ElapsedMs();
@@ -175,7 +283,8 @@ std::vector<ItemRun> RunItems(const std::vector<WorkItem>& items, const std::fun
     if (g_inside_item == 0 && !items.empty()) Log(items, runs);
     return runs;
   }
-  const StopHandler stop_handler;
+  const std::filesystem::path rank0_file = Rank0NoteFile();
+  const StopHandler stop_handler(w.rank, rank0_file, g_keep ? g_keep->dir() : std::filesystem::path());
   const int round = g_round++;
   const int request_tag = RequestTag(round), assign_tag = AssignTag(round);
   if (w.rank != 0) {
@@ -201,6 +310,7 @@ std::vector<ItemRun> RunItems(const std::vector<WorkItem>& items, const std::fun
     std::lock_guard lock(mutex);
     running[rank] = next < order.size() ? order[next++] : -1;
     g_note.Set(InProgress(items, running));
+    if (rank == 0) NoteRank0Item(rank0_file, running[0] >= 0 ? items[running[0]].name : "");
     return running[rank];
   };
   std::thread server([&] {
@@ -244,10 +354,8 @@ std::vector<ItemRun> RunItems(const std::vector<WorkItem>& items, const std::fun
 KeepFinishedItems::KeepFinishedItems(const std::filesystem::path& base, const std::string& what, const std::string& settings) : outer_(g_keep) {
   g_keep = this;
   if (settings.empty() || g_inside_item > 0) return;
-  std::string name;
-  for (char c : what) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
   about_ = what + "\n" + settings;
-  dir_ = base / (name + "-" + DigestHex(about_));
+  dir_ = base / (FileNamePart(what) + "-" + DigestHex(about_));
 }
 
 // An item's saved run: its name (checked on reading: a digest could collide), rank, time, result.

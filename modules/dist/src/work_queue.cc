@@ -76,12 +76,22 @@ StopNote g_note;
 
 // Rank 0 knows every rank's item, but when rank 0 itself dies nobody else does: it notes the item
 // it works on in a file (Rank0NoteFile), which rank 1 prints when the launcher stops it. Either of
-// them removes the file then; rank 0 removes it at the end of each round.
+// them removes the file then; rank 0 also when it has no item left in the round, or before it ends
+// the job over an item's error.
 char g_rank0_file[4096] = {};  // rank 0 and rank 1, while a round runs
 bool g_print_rank0_file = false;  // rank 1
 // The kept items' folder and its parent when the note is in it: removed after the note when that
 // leaves them empty (rank 0 died before any item finished).
 char g_rank0_dirs[2][4096] = {};
+
+// Removes rank 0's note, and the kept items' folder and its parent when that leaves them empty
+// (no item had finished). Only calls that are safe in a signal handler.
+void RemoveRank0Note() {
+  if (g_rank0_file[0] == '\0') return;
+  ::unlink(g_rank0_file);
+  for (const char* dir : g_rank0_dirs)
+    if (dir[0] != '\0') ::rmdir(dir);  // only when empty
+}
 
 extern "C" void OnStop(int sig) {
   const int c = g_note.current.load();
@@ -90,23 +100,19 @@ extern "C" void OnStop(int sig) {
     const ssize_t ignored = ::write(2, g_note.text[c], n);
     (void)ignored;
   }
-  if (g_rank0_file[0] != '\0') {
-    if (g_print_rank0_file) {
-      const int fd = ::open(g_rank0_file, O_RDONLY | O_CLOEXEC);
-      if (fd >= 0) {
-        static char line[4096];
-        const ssize_t got = ::read(fd, line, sizeof line);
-        ::close(fd);
-        if (got > 0) {
-          const ssize_t ignored = ::write(2, line, static_cast<size_t>(got));
-          (void)ignored;
-        }
+  if (g_print_rank0_file && g_rank0_file[0] != '\0') {
+    const int fd = ::open(g_rank0_file, O_RDONLY | O_CLOEXEC);
+    if (fd >= 0) {
+      static char line[4096];
+      const ssize_t got = ::read(fd, line, sizeof line);
+      ::close(fd);
+      if (got > 0) {
+        const ssize_t ignored = ::write(2, line, static_cast<size_t>(got));
+        (void)ignored;
       }
     }
-    ::unlink(g_rank0_file);
-    for (const char* dir : g_rank0_dirs)
-      if (dir[0] != '\0') ::rmdir(dir);  // only when empty
   }
+  RemoveRank0Note();
   std::signal(sig, SIG_DFL);
   ::raise(sig);
 }
@@ -193,20 +199,6 @@ void NoteRank0Item(const std::filesystem::path& file, const std::string& item_na
   }
 }
 
-// Before rank 0 ends the job over an item's error (which names the item): its note removed, and
-// the kept items' folder with it when the note was all it held (no item had finished), as
-// KeepFinishedItems makes its folder only with an item.
-void DropRank0Note() {
-  if (g_rank0_file[0] == '\0') return;
-  const std::filesystem::path file(g_rank0_file);
-  std::error_code ec;
-  std::filesystem::remove(file, ec);
-  if (g_keep && file.parent_path() == g_keep->dir()) {
-    std::filesystem::remove(g_keep->dir(), ec);  // only when empty
-    std::filesystem::remove(g_keep->dir().parent_path(), ec);
-  }
-}
-
 // A blocking MPI receive busy-polls (Open MPI's default): a rank waiting for its next item, or for
 // rank 0 to finish the round, would spin a core the working ranks on its node could use (a model
 // build's turntable went 4.9 -> 6.7 s beside a waiting rank here). This one sleeps 1 ms between
@@ -240,7 +232,7 @@ ItemRun RunOne(const std::vector<WorkItem>& items, const std::function<std::stri
   } catch (const std::exception& e) {
     const World& w = Current();
     if (w.size == 1) throw;
-    if (w.rank == 0) DropRank0Note();
+    if (w.rank == 0) RemoveRank0Note();  // the error names the item
     AbortJob("mmt: rank " + std::to_string(w.rank) + " (" + w.node + "), work item '" + items[i].name + "': " + e.what());
   }
   r.ms = t.ElapsedMs();

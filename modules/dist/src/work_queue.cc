@@ -138,6 +138,7 @@ class StopHandler {
     ::sigaction(SIGTERM, &old_, nullptr);
     g_note.Set("");
     g_rank0_file[0] = '\0';
+    g_print_rank0_file = false;
     for (char* dir : g_rank0_dirs) dir[0] = '\0';
   }
   StopHandler(const StopHandler&) = delete;
@@ -302,7 +303,6 @@ std::vector<ItemRun> RunItems(const std::vector<WorkItem>& items, const std::fun
     std::lock_guard lock(mutex);
     running[rank] = next < order.size() ? order[next++] : -1;
     g_note.Set(InProgress(items, running));
-    if (rank == 0) NoteRank0Item(rank0_file, running[0] >= 0 ? items[running[0]].name : "");
     return running[rank];
   };
   std::thread server([&] {
@@ -334,10 +334,14 @@ std::vector<ItemRun> RunItems(const std::vector<WorkItem>& items, const std::fun
       AbortJob(std::string("mmt: rank 0's work queue: ") + e.what());
     }
   });
+  // Rank 0's note written outside the queue's lock (the cache may be a slow network file system,
+  // and the server thread hands the other ranks their items under it).
   for (int i = take(0); i >= 0; i = take(0)) {
+    NoteRank0Item(rank0_file, items[i].name);
     runs[i] = RunOne(items, fn, i);
     save(i);
   }
+  NoteRank0Item(rank0_file, "");
   server.join();
   if (!items.empty()) Log(items, runs);
   return runs;
